@@ -51,12 +51,8 @@ pub enum Command {
         file: PathBuf,
         #[command(flatten)]
         subject: SubjectArgs,
-        /// A marker-set JSON (default: chosen from the labels among the presets).
-        #[arg(long)]
-        markerset: Option<PathBuf>,
-        /// A static trial to calibrate cluster-fixed centres (e.g. subject01_static.trc).
-        #[arg(long = "static")]
-        static_trial: Option<PathBuf>,
+        #[command(flatten)]
+        centres: CentreArgs,
         /// Low-pass cut-off of the centres, Hz (4th-order zero-lag Butterworth).
         #[arg(long, default_value_t = 6.0)]
         cutoff_hz: f64,
@@ -100,8 +96,8 @@ pub enum Command {
         grf: Option<PathBuf>,
         #[command(flatten)]
         subject: SubjectArgs,
-        #[arg(long)]
-        markerset: Option<PathBuf>,
+        #[command(flatten)]
+        centres: CentreArgs,
         /// Event method (best, speed, height, config, zeni, oconnor, forceplate).
         #[arg(long)]
         events: Option<String>,
@@ -163,6 +159,44 @@ pub struct SubjectArgs {
     pub height: Option<f64>,
     #[arg(long, value_parser = ["male", "female"])]
     pub sex: Option<String>,
+}
+
+/// Where the articular centres come from.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct CentreArgs {
+    /// A marker-set JSON (default: chosen from the labels among the presets).
+    #[arg(long)]
+    pub markerset: Option<PathBuf>,
+    /// A static trial to calibrate cluster-fixed centres (e.g. subject01_static.trc).
+    #[arg(long = "static")]
+    pub static_trial: Option<PathBuf>,
+    /// A scaled OpenSim model (.osim): its hip joint centres, placed among its pelvis markers,
+    /// replace the set's hip regression.
+    #[arg(long)]
+    pub osim: Option<PathBuf>,
+}
+
+impl CentreArgs {
+    pub fn apply(&self, opts: &mut crate::model::pipeline::ModelOptions) -> Result<()> {
+        let read = |p: &Path| {
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
+        };
+        if let Some(p) = &self.markerset {
+            opts.markerset = Some(crate::model::markerset::MarkerSet::parse(
+                &read(p)?,
+                &p.display().to_string(),
+            )?);
+        }
+        if let Some(p) = &self.static_trial {
+            opts.static_trial = Some(open(p)?);
+        }
+        if let Some(p) = &self.osim {
+            opts.osim = Some(
+                crate::io::osim::parse(&read(p)?).with_context(|| format!("{}", p.display()))?,
+            );
+        }
+        Ok(())
+    }
 }
 
 impl SubjectArgs {
@@ -520,6 +554,21 @@ fn v3(v: &[glam::DVec3]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
 }
 
+/// Joint loads by name: force and moment in the lab and in the joint frame.
+fn joints_json(joints: &[crate::dynamics::joints::JointLoad]) -> Value {
+    let mut out = serde_json::Map::new();
+    for j in joints {
+        let (fj, mj) = j.in_joint_frame();
+        out.insert(
+            j.name.clone(),
+            json!({"proximal": j.proximal, "distal": j.distal,
+                   "force_n": v3(&j.force_n), "moment_nm": v3(&j.moment_nm),
+                   "force_joint_n": v3(&fj), "moment_joint_nm": v3(&mj)}),
+        );
+    }
+    Value::Object(out)
+}
+
 /// The `analyze --json` document.
 pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
     let sag =
@@ -546,6 +595,11 @@ pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
     });
     if let Some(m) = &a.measured {
         doc["grf"]["measured"] = json!({"left": v3(&m.left), "right": v3(&m.right)});
+    }
+    doc["joints"] = json!({"frame": "lab; *_joint: the proximal segment's x anterior, y proximal, z right",
+                           "estimated": joints_json(&a.joints_estimated)});
+    if let Some(j) = &a.joints_measured {
+        doc["joints"]["measured"] = joints_json(j);
     }
     if let Some((l, r)) = &a.moments_measured {
         doc["moments"]["measured"] = json!({"left": sag(l), "right": sag(r)});
@@ -692,6 +746,33 @@ pub fn write_sto_files(a: &crate::dynamics::analysis::Analysis, dir: &Path) -> R
         write_atomic(
             &dir.join("residuals.sto"),
             sto_text("residuals", &labels, &a.time_s, &cols).as_bytes(),
+        )?;
+    }
+    // Every joint's load, named as OpenSim's JointReaction names its columns.
+    for (what, joints) in [
+        ("estimated_grf", Some(&a.joints_estimated)),
+        ("measured_grf", a.joints_measured.as_ref()),
+    ] {
+        let Some(joints) = joints else { continue };
+        let mut labels = Vec::new();
+        let mut cols: Vec<Vec<f64>> = Vec::new();
+        for j in joints {
+            let (fj, mj) = j.in_joint_frame();
+            for (frame, f, m) in [
+                ("ground", &j.force_n, &j.moment_nm),
+                (j.proximal.as_str(), &fj, &mj),
+            ] {
+                for (q, v) in [("f", f), ("m", m)] {
+                    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                        labels.push(format!("{}_on_{}_in_{frame}_{q}{axis}", j.name, j.distal));
+                        cols.push(v.iter().map(|p| p[k]).collect());
+                    }
+                }
+            }
+        }
+        write_atomic(
+            &dir.join(format!("joint_loads_{what}.sto")),
+            sto_text("joint_loads", &labels, &a.time_s, &cols).as_bytes(),
         )?;
     }
     Ok(())
@@ -928,8 +1009,7 @@ pub fn run(cmd: &Command) -> Result<bool> {
         Command::Model {
             file,
             subject,
-            markerset,
-            static_trial,
+            centres,
             cutoff_hz,
             angles,
             dof,
@@ -943,17 +1023,7 @@ pub fn run(cmd: &Command) -> Result<bool> {
             };
             opts.subject = subject.input();
             opts.cutoff_hz = Some(*cutoff_hz);
-            if let Some(p) = markerset {
-                let text = std::fs::read_to_string(p)
-                    .with_context(|| format!("cannot read {}", p.display()))?;
-                opts.markerset = Some(crate::model::markerset::MarkerSet::parse(
-                    &text,
-                    &p.display().to_string(),
-                )?);
-            }
-            if let Some(p) = static_trial {
-                opts.static_trial = Some(open(p)?);
-            }
+            centres.apply(&mut opts)?;
             let m = crate::model::pipeline::build(&t, &opts)?;
             if let Some(p) = save_markerset {
                 write_atomic(p, serde_json::to_string_pretty(&m.set)?.as_bytes())?;
@@ -1030,7 +1100,7 @@ pub fn run(cmd: &Command) -> Result<bool> {
             file,
             grf,
             subject,
-            markerset,
+            centres,
             events,
             double_support,
             json,
@@ -1040,14 +1110,7 @@ pub fn run(cmd: &Command) -> Result<bool> {
             let (t, forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
             let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
             opts.model.subject = subject.input();
-            if let Some(p) = markerset {
-                let text = std::fs::read_to_string(p)
-                    .with_context(|| format!("cannot read {}", p.display()))?;
-                opts.model.markerset = Some(crate::model::markerset::MarkerSet::parse(
-                    &text,
-                    &p.display().to_string(),
-                )?);
-            }
+            centres.apply(&mut opts.model)?;
             opts.events = events.clone();
             opts.double_support = crate::dynamics::DoubleSupport::parse(double_support)
                 .context("unknown double-support method")?;

@@ -307,9 +307,10 @@ fn bottom_up_equals_top_down_on_a_consistent_motion() {
 
 /// The treadmill walk with 72.6 kg against its plates (ends trimmed 0.2 s): the default
 /// double-support method is within 4 % BW vertical, 4 % fore-aft, 3 % lateral on both feet and
-/// better than the paper's formulation; and the bottom-up moments against OpenSim. The knee and
-/// ankle bounds here are what the model reaches today (the issue asks 0.15 N·m/kg and the hips
-/// too; hips are at r ≈ 0.84, 0.21 N·m/kg and are not asserted — see the closing note).
+/// better than the paper's formulation; and the bottom-up moments against OpenSim with the
+/// marker set's own centres (Harrington hips: r ≈ 0.85, 0.21 N·m/kg, because the regression puts
+/// the hips 3 cm in front of the scaled model's; the issue's bounds with the model's hips are in
+/// `subject01_moments_with_the_scaled_models_hips`).
 #[test]
 fn subject01_grf_and_moments() {
     let (t, forces) = io::open_with_forces(
@@ -357,7 +358,24 @@ fn subject01_grf_and_moments() {
         .sqrt();
     assert!(res < 0.10 * a.body_weight_n, "residual {res} N");
 
-    // Sagittal moments (bottom-up, measured GRF) against OpenSim's inverse dynamics.
+    // Harrington hips: the knees and ankles hold; the hips are what the regression gives.
+    for (s, joint, corr, rms) in moments_vs_opensim(&t, &a) {
+        let (min_r, max_rms) = match (s, joint) {
+            (_, "hip") => (0.8, 0.22),
+            ("left", "knee") => (0.9, 0.18),
+            _ => (0.9, 0.15),
+        };
+        assert!(corr >= min_r, "{s} {joint}: correlation {corr:.3}");
+        assert!(rms <= max_rms, "{s} {joint}: RMS {rms:.3} N·m/kg");
+    }
+}
+
+/// Sagittal moments (bottom-up, measured GRF) against OpenSim's `inverse_dynamics.sto`
+/// (0.4–1.6 s): (side, joint, correlation, RMS difference in N·m/kg) per joint.
+fn moments_vs_opensim(
+    t: &Trial,
+    a: &analysis::Analysis,
+) -> Vec<(&'static str, &'static str, f64, f64)> {
     let id =
         mot::read_table(&std::fs::read_to_string(data("inverse_dynamics.sto")).unwrap()).unwrap();
     let ti = id.time().unwrap();
@@ -367,15 +385,17 @@ fn subject01_grf_and_moments() {
         let i = (f.floor() as usize).min(v.len() - 2);
         v[i] + (v[i + 1] - v[i]) * (f - i as f64)
     };
+    let mut out = Vec::new();
     for (side, s, sg) in [("r", "right", mr), ("l", "left", ml)] {
         for (joint, col, sign, ours) in [
+            ("hip", format!("hip_flexion_{side}_moment"), -1.0, &sg.hip),
+            ("knee", format!("knee_angle_{side}_moment"), 1.0, &sg.knee),
             (
                 "ankle",
                 format!("ankle_angle_{side}_moment"),
                 -1.0,
                 &sg.ankle,
             ),
-            ("knee", format!("knee_angle_{side}_moment"), 1.0, &sg.knee),
         ] {
             let reference: Vec<f64> = id.column(&col).unwrap().iter().map(|v| v * sign).collect();
             let got: Vec<f64> = ti.iter().map(|&x| interp(x, ours)).collect();
@@ -400,9 +420,100 @@ fn subject01_grf_and_moments() {
                 / n)
                 .sqrt()
                 / 72.6;
-            assert!(corr >= 0.9, "{s} {joint}: correlation {corr:.3}");
-            assert!(rms <= 0.2, "{s} {joint}: RMS {rms:.3} N·m/kg");
+            eprintln!("{s} {joint}: r {corr:.3}, RMS {rms:.3} N·m/kg");
+            out.push((s, joint, corr, rms));
         }
+    }
+    out
+}
+
+fn subject01_with_model() -> (Trial, analysis::Analysis) {
+    let (t, forces) = io::open_with_forces(
+        &data("subject01_walk1.trc"),
+        Some(&data("subject01_walk1_grf.mot")),
+        &OpenOptions::default(),
+    )
+    .unwrap();
+    let mut opts = analysis::AnalysisOptions::default();
+    opts.model.subject.mass_kg = Some(72.6);
+    opts.model.osim = Some(
+        locoproof::io::osim::parse(
+            &std::fs::read_to_string(data("subject01_simbody.osim")).unwrap(),
+        )
+        .unwrap(),
+    );
+    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    (t, a)
+}
+
+/// With the scaled model's hip centres (`--osim`), the issue's bounds: r ≥ 0.9 and RMS ≤ 0.15
+/// N·m/kg at every joint but the left knee, which stays at 0.18 (its marker-built centre sits
+/// 19 mm in front of OpenSim's on average, 40 mm in late stance; see the closing note).
+#[test]
+fn subject01_moments_with_the_scaled_models_hips() {
+    let (t, a) = subject01_with_model();
+    for (s, joint, corr, rms) in moments_vs_opensim(&t, &a) {
+        let max_rms = if (s, joint) == ("left", "knee") {
+            0.18
+        } else {
+            0.15
+        };
+        assert!(corr >= 0.9, "{s} {joint}: correlation {corr:.3}");
+        assert!(rms <= max_rms, "{s} {joint}: RMS {rms:.3} N·m/kg");
+    }
+    // The GRF bounds hold with these centres too.
+    let r = a.validation.rmse.clone().unwrap();
+    for bw in [r.left_bw, r.right_bw] {
+        assert!(bw[0] <= 0.04 && bw[1] <= 0.04 && bw[2] <= 0.03, "{bw:?}");
+    }
+}
+
+/// The adopted hip centres follow OpenSim's own hips along its IK (an independent reference
+/// made by OpenSim 4.6, `tests/data/make_osim_joint_centres.py`) within a centimetre; the
+/// Harrington regression sits 3 cm in front of them. The ankles (foot markers) within 1.5 cm.
+#[test]
+fn adopted_hips_follow_opensims_hips() {
+    let t = io::open(&data("subject01_walk1.trc"), &OpenOptions::default()).unwrap();
+    let text = std::fs::read_to_string(data("subject01_walk1_osim_joint_centres.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let mean_error = |m: &Model, centre: &str, body: &str| -> f64 {
+        let tr = m.centres.trajectory(centre).unwrap();
+        let mut sum = DVec3::ZERO;
+        for r in &rows {
+            let f = ((r[0] - t.first_frame_time_s) * t.point_rate_hz).round() as usize;
+            let osim = DVec3::new(
+                r[col(&format!("{body}_x"))],
+                r[col(&format!("{body}_y"))],
+                r[col(&format!("{body}_z"))],
+            );
+            sum += tr[f] - osim;
+        }
+        (sum / rows.len() as f64).length()
+    };
+    let mut opts = ModelOptions::default();
+    let plain = pipeline::build(&t, &opts).unwrap();
+    opts.osim = Some(
+        locoproof::io::osim::parse(
+            &std::fs::read_to_string(data("subject01_simbody.osim")).unwrap(),
+        )
+        .unwrap(),
+    );
+    let adopted = pipeline::build(&t, &opts).unwrap();
+    assert_eq!(adopted.calibrated.len(), 2, "{:?}", adopted.calibrated);
+    for (c, b) in [("r_hip", "femur_r"), ("l_hip", "femur_l")] {
+        let e = mean_error(&adopted, c, b);
+        assert!(e < 0.010, "{c}: {e} m from OpenSim's");
+        let e0 = mean_error(&plain, c, b);
+        assert!(e0 > 0.025, "{c} by Harrington: {e0} m");
+    }
+    for (c, b) in [("r_ankle", "talus_r"), ("l_ankle", "talus_l")] {
+        let e = mean_error(&adopted, c, b);
+        assert!(e < 0.015, "{c}: {e} m from OpenSim's");
     }
 }
 
@@ -444,5 +555,122 @@ fn sto_output_reads_back() {
     let m = mot::read_table(&std::fs::read_to_string(dir.join("moments.sto")).unwrap()).unwrap();
     let knee = m.column("knee_extension_r_moment_measured_grf").unwrap();
     assert!((knee[70] - a.moments_measured.as_ref().unwrap().1.knee[70]).abs() < 1e-6);
+    // Every joint's load, in the ground and in the proximal segment's frame.
+    let jl = mot::read_table(
+        &std::fs::read_to_string(dir.join("joint_loads_measured_grf.sto")).unwrap(),
+    )
+    .unwrap();
+    let joints = a.joints_measured.as_ref().unwrap();
+    let knee = joints.iter().find(|j| j.name == "r_knee").unwrap();
+    let (_, mj) = knee.in_joint_frame();
+    let fy = jl.column("r_knee_on_r_shank_in_ground_fy").unwrap();
+    let mz = jl.column("r_knee_on_r_shank_in_r_thigh_mz").unwrap();
+    assert!((fy[70] - knee.force_n[70].y).abs() < 1e-6);
+    assert!((mz[70] - mj[70].z).abs() < 1e-6);
+    for name in [
+        "l_wrist_on_l_hand_in_ground_fz",
+        "neck_on_head_in_trunk_my",
+        "r_shoulder_on_r_upper_arm_in_trunk_fx",
+    ] {
+        assert!(jl.column(name).is_some(), "{name}");
+    }
+    // The knee's sagittal moment is the joint frame's z moment (extension +).
+    let sag = &a.moments_measured.as_ref().unwrap().1.knee;
+    let rms = (20..130).map(|i| (sag[i] - mj[i].z).powi(2)).sum::<f64>() / 110.0;
+    assert!(
+        rms.sqrt() < 2.0,
+        "sagittal vs joint-frame knee moment: RMS {} N·m",
+        rms.sqrt()
+    );
     std::fs::remove_dir_all(dir).ok();
+}
+
+/// Static pose, upper body and joint frames: the wrist holds the hand's weight, the elbow the
+/// forearm and hand, the shoulder the whole arm, the neck the head, each with the gravity moment
+/// of what hangs below it; in the joint frame (the proximal segment's), the load keeps its size,
+/// and a vertical trunk carries the neck's force along its y axis.
+#[test]
+fn static_pose_arm_and_neck_loads_and_joint_frames() {
+    let t = synthetic(100.0, 1.0, |l, _| standing(l));
+    let m = model(&t);
+    let up = DVec3::Z;
+    let mo = dynamics::segment_motions(&m, 100.0);
+    let joints = dynamics::joints::all_joints(&m, &mo, None, None, up);
+    let i = 50;
+    let g = -up * GRAVITY_M_S2;
+    let seg = |n: &str| mo.iter().find(|s| s.name == n).unwrap();
+    let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+    for want in [
+        "l_ankle",
+        "l_knee",
+        "l_hip",
+        "r_ankle",
+        "r_knee",
+        "r_hip",
+        "l_wrist",
+        "l_elbow",
+        "l_shoulder",
+        "r_wrist",
+        "r_elbow",
+        "r_shoulder",
+        "neck",
+    ] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+    for (joint, below) in [
+        ("r_wrist", vec!["r_hand"]),
+        ("r_elbow", vec!["r_hand", "r_forearm"]),
+        ("l_shoulder", vec!["l_hand", "l_forearm", "l_upper_arm"]),
+        ("neck", vec!["head"]),
+    ] {
+        let j = joints.iter().find(|j| j.name == joint).unwrap();
+        let centre = m
+            .centres
+            .get(
+                i,
+                &if joint == "neck" {
+                    "neck".to_string()
+                } else {
+                    joint.to_string()
+                },
+            )
+            .unwrap();
+        let weight: DVec3 = below.iter().map(|s| -g * seg(s).mass_kg).sum();
+        let moment: DVec3 = below
+            .iter()
+            .map(|s| -(seg(s).com_m[i] - centre).cross(g * seg(s).mass_kg))
+            .sum();
+        assert!(
+            (j.force_n[i] - weight).length() < 1e-9,
+            "{joint} force {}",
+            j.force_n[i]
+        );
+        assert!(
+            (j.moment_nm[i] - moment).length() < 1e-9,
+            "{joint} moment {} vs {moment}",
+            j.moment_nm[i]
+        );
+        assert!(
+            moment.length() > 0.01,
+            "{joint}: the pose should load the joint"
+        );
+        let (fj, mj) = j.in_joint_frame();
+        assert!((fj[i].length() - j.force_n[i].length()).abs() < 1e-9);
+        assert!((mj[i].length() - j.moment_nm[i].length()).abs() < 1e-9);
+    }
+    // The trunk is vertical and the hips lie along the lab's y: the neck's force is along the
+    // trunk's y, and z (right) is −y of the lab.
+    let neck = joints.iter().find(|j| j.name == "neck").unwrap();
+    let (fj, _) = neck.in_joint_frame();
+    assert!(
+        (fj[i].y - seg("head").mass_kg * GRAVITY_M_S2).abs() < 1e-9,
+        "{}",
+        fj[i]
+    );
+    assert!(fj[i].x.abs() < 1e-9 && fj[i].z.abs() < 1e-9, "{}", fj[i]);
+    assert!((neck.frame[i].z_axis - DVec3::new(0.0, -1.0, 0.0)).length() < 1e-9);
+    assert!(
+        (neck.frame[i].x_axis - DVec3::X).length() < 1e-9,
+        "x anterior"
+    );
 }

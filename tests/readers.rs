@@ -319,3 +319,49 @@ fn c3d_parameters_are_kept_raw() {
         "lookup is case-insensitive"
     );
 }
+
+/// The scaled Gait2354 model: masses and centres as OpenSim 4.6 reports them for this file.
+#[test]
+fn osim_model_reads_bodies_joints_and_markers() {
+    use locoproof::io::osim;
+    let text = std::fs::read_to_string(data("subject01_simbody.osim")).unwrap();
+    let m = osim::parse(&text).unwrap();
+    let mass = |b: &str| m.bodies.iter().find(|x| x.name == b).unwrap().mass_kg;
+    assert!((mass("femur_r") - 8.98403823076288).abs() < 1e-9);
+    assert!((mass("tibia_l") - 3.58100089669871).abs() < 1e-9);
+    assert!((mass("torso") - 33.0684545650479).abs() < 1e-9);
+    let total: f64 = m.bodies.iter().map(|b| b.mass_kg).sum();
+    assert!((total - 72.6).abs() < 0.5, "total {total}");
+    let hip = m.joint("hip_r").unwrap();
+    assert_eq!(
+        (hip.parent_body.as_str(), hip.child_body.as_str()),
+        ("pelvis", "femur_r")
+    );
+    assert!(hip.fixed_centre);
+    let want = glam::DVec3::new(-0.0724376, -0.0677245, 0.0855522);
+    assert!((hip.centre_in_parent_m - want).length() < 1e-6);
+    // The knee's translation follows its angle: no fixed centre.
+    assert!(!m.joint("knee_r").unwrap().fixed_centre);
+    let asis = m.markers.iter().find(|x| x.name == "R.ASIS").unwrap();
+    assert_eq!(asis.body, "pelvis");
+    assert!((asis.location_m - glam::DVec3::new(0.0228989, 0.0358624, 0.130116)).length() < 1e-9);
+    assert_eq!(m.markers_on("pelvis").count(), 3);
+}
+
+#[test]
+fn osim_errors_say_what_is_wrong() {
+    use locoproof::io::osim;
+    let e = osim::parse("<OpenSimDocument><Model name='x'><BodySet><objects><Body name='b'><mass>heavy</mass></Body></objects></BodySet></Model></OpenSimDocument>")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("body 'b'") && e.contains("mass"), "{e}");
+    let e = osim::parse("<Model><BodySet>").unwrap_err().to_string();
+    assert!(e.contains("not an OpenSim model"), "{e}");
+    let text = std::fs::read_to_string(data("subject01_simbody.osim")).unwrap();
+    let cut = text.replace(
+        "<location>0.0228989 0.035862400000000003 0.13011600000000001</location>",
+        "<location>0.02 nan</location>",
+    );
+    let e = osim::parse(&cut).unwrap_err().to_string();
+    assert!(e.contains("marker 'R.ASIS'"), "{e}");
+}

@@ -6,9 +6,10 @@ use glam::DVec3;
 use serde::Serialize;
 use thiserror::Error;
 
+use super::joints::{all_joints, EndLoad, JointLoad};
 use super::{
-    contacts, estimate_grf, leg_joints, right_axis, sagittal, segment_motions, whole_body,
-    DoubleSupport, Estimate, Sagittal, GRAVITY_M_S2,
+    contacts, estimate_grf, right_axis, sagittal, segment_motions, whole_body, DoubleSupport,
+    Estimate, LegJoints, Sagittal, GRAVITY_M_S2,
 };
 use crate::events::{self, Events, Thresholds};
 use crate::model::pipeline::{self, Model, ModelError, ModelOptions};
@@ -108,6 +109,10 @@ pub struct Analysis {
     pub measured: Option<FeetGrf>,
     pub moments_estimated: (Sagittal, Sagittal),
     pub moments_measured: Option<(Sagittal, Sagittal)>,
+    /// Every joint's load with the estimated ground reactions (see [`crate::dynamics::joints`]).
+    pub joints_estimated: Vec<JointLoad>,
+    /// The same with the measured ground reactions (the bottom-up solution).
+    pub joints_measured: Option<Vec<JointLoad>>,
     /// Whole-body residual with measured GRF: Σ m(a − g) − F_measured, and the moment.
     pub residual_force_n: Vec<DVec3>,
     pub residual_moment_nm: Vec<DVec3>,
@@ -525,24 +530,23 @@ pub fn analyze_model(
     let right = right_axis(&model, up);
     let bw = model.body.mass_kg * GRAVITY_M_S2;
     let zeros = vec![0.0; n];
-    let est_l = leg_joints(
+    let joints_estimated = all_joints(
         &model,
         &motions,
-        Side::Left,
-        &estimate.left_n,
-        &estimate.left_cop_m,
-        &zeros,
+        Some(EndLoad {
+            force_n: &estimate.left_n,
+            point_m: &estimate.left_cop_m,
+            free_nm: &zeros,
+        }),
+        Some(EndLoad {
+            force_n: &estimate.right_n,
+            point_m: &estimate.right_cop_m,
+            free_nm: &zeros,
+        }),
         up,
     );
-    let est_r = leg_joints(
-        &model,
-        &motions,
-        Side::Right,
-        &estimate.right_n,
-        &estimate.right_cop_m,
-        &zeros,
-        up,
-    );
+    let est_l = LegJoints::from_joints(&joints_estimated, Side::Left);
+    let est_r = LegJoints::from_joints(&joints_estimated, Side::Right);
     let moments_estimated = (sagittal(&est_l, &right), sagittal(&est_r, &right));
     let measured = gr_src.map(|g| {
         // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
@@ -550,25 +554,26 @@ pub fn analyze_model(
     });
     let mut residual_force_n = Vec::new();
     let mut residual_moment_nm = Vec::new();
+    let mut joints_measured = None;
     let moments_measured = measured.as_ref().map(|m| {
-        let jl = leg_joints(
+        let all = all_joints(
             &model,
             &motions,
-            Side::Left,
-            &m.left,
-            &m.left_cop,
-            &m.left_free,
+            Some(EndLoad {
+                force_n: &m.left,
+                point_m: &m.left_cop,
+                free_nm: &m.left_free,
+            }),
+            Some(EndLoad {
+                force_n: &m.right,
+                point_m: &m.right_cop,
+                free_nm: &m.right_free,
+            }),
             up,
         );
-        let jr = leg_joints(
-            &model,
-            &motions,
-            Side::Right,
-            &m.right,
-            &m.right_cop,
-            &m.right_free,
-            up,
-        );
+        let jl = LegJoints::from_joints(&all, Side::Left);
+        let jr = LegJoints::from_joints(&all, Side::Right);
+        joints_measured = Some(all);
         for i in 0..n {
             let f = m.left[i] + m.right[i];
             residual_force_n.push(total_f[i] - f);
@@ -627,6 +632,8 @@ pub fn analyze_model(
         measured,
         moments_estimated,
         moments_measured,
+        joints_estimated,
+        joints_measured,
         residual_force_n,
         residual_moment_nm,
         up,

@@ -25,6 +25,7 @@
 //!   with signs hip extension +, knee extension +, ankle plantar-flexion +.
 
 pub mod analysis;
+pub mod joints;
 
 use glam::DVec3;
 use serde::Serialize;
@@ -381,7 +382,8 @@ pub struct Sagittal {
     pub ankle: Vec<f64>,
 }
 
-/// Bottom-up recursion of one leg from its ground reaction (force, COP, free moment about up).
+/// Bottom-up recursion of one leg from its ground reaction (force, COP, free moment about up):
+/// the leg's part of [`joints::all_joints`].
 pub fn leg_joints(
     model: &Model,
     motions: &[SegmentMotion],
@@ -391,48 +393,37 @@ pub fn leg_joints(
     free_nm: &[f64],
     up: DVec3,
 ) -> LegJoints {
-    let s = if side == Side::Left { "l" } else { "r" };
-    let n = grf.len();
-    let g = -up * GRAVITY_M_S2;
-    let seg = |name: &str| motions.iter().find(|m| m.name == format!("{s}_{name}"));
-    let c = &model.centres;
-    let nan = vec![DVec3::NAN; n];
-    let traj = |name: &str| c.trajectory(&format!("{s}_{name}")).unwrap_or(&nan);
-    let (ankle, knee, hip) = (traj("ankle"), traj("knee"), traj("hip"));
-    let mut out = LegJoints::default();
-    let (Some(foot), Some(shank), Some(thigh)) = (seg("foot"), seg("shank"), seg("thigh")) else {
-        return out;
+    let end = joints::EndLoad {
+        force_n: grf,
+        point_m: cop,
+        free_nm,
     };
-    for i in 0..n {
-        // Foot: external GRF at the COP (zero when unloaded).
-        let loaded = grf[i].length() > 1e-9 && cop[i].is_finite();
-        let (fg, mg) = if loaded {
-            let tz = if free_nm[i].is_finite() {
-                free_nm[i]
-            } else {
-                0.0
-            };
-            (grf[i], (cop[i] - foot.com_m[i]).cross(grf[i]) + up * tz)
-        } else {
-            (DVec3::ZERO, DVec3::ZERO)
-        };
-        let fa = (foot.accel_m_s2[i] - g) * foot.mass_kg - fg;
-        let ma = foot.dh_nm[i] - mg - (ankle[i] - foot.com_m[i]).cross(fa);
-        // Shank: ankle reaction −fa at the ankle, −ma.
-        let fk = (shank.accel_m_s2[i] - g) * shank.mass_kg + fa;
-        let mk = shank.dh_nm[i] + ma - (knee[i] - shank.com_m[i]).cross(fk)
-            + (ankle[i] - shank.com_m[i]).cross(fa);
-        let fh = (thigh.accel_m_s2[i] - g) * thigh.mass_kg + fk;
-        let mh = thigh.dh_nm[i] + mk - (hip[i] - thigh.com_m[i]).cross(fh)
-            + (knee[i] - thigh.com_m[i]).cross(fk);
-        out.ankle_force_n.push(fa);
-        out.ankle_moment_nm.push(ma);
-        out.knee_force_n.push(fk);
-        out.knee_moment_nm.push(mk);
-        out.hip_force_n.push(fh);
-        out.hip_moment_nm.push(mh);
+    let (l, r) = if side == Side::Left {
+        (Some(end), None)
+    } else {
+        (None, Some(end))
+    };
+    LegJoints::from_joints(&joints::all_joints(model, motions, l, r, up), side)
+}
+
+impl LegJoints {
+    /// The ankle, knee and hip loads of one side from a list of joint loads (empty when the
+    /// leg is missing).
+    pub fn from_joints(all: &[joints::JointLoad], side: Side) -> LegJoints {
+        let s = if side == Side::Left { "l" } else { "r" };
+        let get = |j: &str| all.iter().find(|x| x.name == format!("{s}_{j}"));
+        match (get("ankle"), get("knee"), get("hip")) {
+            (Some(a), Some(k), Some(h)) => LegJoints {
+                ankle_force_n: a.force_n.clone(),
+                ankle_moment_nm: a.moment_nm.clone(),
+                knee_force_n: k.force_n.clone(),
+                knee_moment_nm: k.moment_nm.clone(),
+                hip_force_n: h.force_n.clone(),
+                hip_moment_nm: h.moment_nm.clone(),
+            },
+            _ => LegJoints::default(),
+        }
     }
-    out
 }
 
 /// The pelvis's right axis per frame (from the hip centres, horizontal).

@@ -6,6 +6,7 @@ pub mod c3d;
 pub mod forceplate;
 pub mod gltf;
 pub mod mot;
+pub mod osim;
 pub mod trc;
 
 use std::path::{Path, PathBuf};

@@ -415,3 +415,75 @@ pub fn calibrate_clusters(
     }
     Ok(done)
 }
+
+/// Takes the hip centres from a scaled OpenSim model instead of the set's regression: the
+/// model's hip joint centre in its pelvis, expressed in the frame of three of the pelvis's
+/// placed markers that the trial has (the three spanning the largest triangle). A scaled and
+/// marker-placed model fixes where the centre sits among the markers, as a static calibration
+/// does; landmark-built centres (knees, ankles) are kept. Returns what was adopted, e.g.
+/// `r_hip from hip_r (R.ASIS L.ASIS V.Sacral)`.
+pub fn adopt_model_centres(
+    set: &mut MarkerSet,
+    model: &crate::io::osim::OsimModel,
+    markers: &Markers,
+) -> Result<Vec<String>, MarkerSetError> {
+    let mut done = Vec::new();
+    let set_name = set.name.clone();
+    for (name, def) in set.centres.iter_mut() {
+        if !matches!(def, CentreDef::Hip { .. }) {
+            continue;
+        }
+        let bad = |why: String| MarkerSetError::BadCentre {
+            set: set_name.clone(),
+            centre: name.clone(),
+            why,
+        };
+        let (side, joint) = name.split_once('_').unwrap_or(("", name));
+        let j = [
+            format!("{joint}_{side}"),
+            format!("{side}_{joint}"),
+            format!("{joint}_{}", side.to_uppercase()),
+        ]
+        .iter()
+        .find_map(|n| model.joint(n))
+        .ok_or_else(|| bad(format!("the OpenSim model has no joint {joint}_{side}")))?;
+        if !j.fixed_centre {
+            return Err(bad(format!(
+                "joint {} of the OpenSim model moves its centre",
+                j.name
+            )));
+        }
+        let on: Vec<_> = model
+            .markers_on(&j.parent_body)
+            .filter(|m| markers.find(&m.name).is_some())
+            .collect();
+        let mut best: Option<(f64, [usize; 3])> = None;
+        for a in 0..on.len() {
+            for b in a + 1..on.len() {
+                for c in b + 1..on.len() {
+                    let (pa, pb, pc) = (on[a].location_m, on[b].location_m, on[c].location_m);
+                    let area = (pb - pa).cross(pc - pa).length();
+                    if best.is_none_or(|(s, _)| area > s) {
+                        best = Some((area, [a, b, c]));
+                    }
+                }
+            }
+        }
+        let Some((_, [a, b, c])) = best.filter(|(s, _)| *s > 1e-4) else {
+            return Err(bad(format!(
+                "the trial has fewer than three well-spread markers of the model's {}",
+                j.parent_body
+            )));
+        };
+        let (o, r) = cluster_frame(on[a].location_m, on[b].location_m, on[c].location_m);
+        let local = r.transpose() * (j.centre_in_parent_m - o);
+        let cluster: Vec<String> = [a, b, c].iter().map(|&i| on[i].name.clone()).collect();
+        done.push(format!("{name} from {} ({})", j.name, cluster.join(" ")));
+        *def = CentreDef::Cluster {
+            cluster,
+            local_m: local.to_array(),
+            calibrate: Vec::new(),
+        };
+    }
+    Ok(done)
+}

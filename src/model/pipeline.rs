@@ -29,6 +29,8 @@ pub struct ModelOptions {
     pub markerset: Option<MarkerSet>,
     /// A static trial to calibrate cluster-fixed centres on.
     pub static_trial: Option<Trial>,
+    /// A scaled OpenSim model whose hip centres replace the set's regression.
+    pub osim: Option<crate::io::osim::OsimModel>,
     /// Zero-lag low-pass applied to the centres (None: no filtering).
     pub cutoff_hz: Option<f64>,
     pub filter_order: usize,
@@ -42,6 +44,7 @@ impl Default for ModelOptions {
             subject: SubjectInput::default(),
             markerset: None,
             static_trial: None,
+            osim: None,
             cutoff_hz: Some(6.0),
             filter_order: 4,
             dof: 38,
@@ -74,10 +77,17 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
         Some(s) => s.clone(),
         None => MarkerSet::choose(&trial.markers)?,
     };
-    let calibrated = match &opts.static_trial {
+    let mut calibrated = match &opts.static_trial {
         Some(st) => markerset::calibrate_clusters(&mut set, &st.markers)?,
         None => Vec::new(),
     };
+    if let Some(osim) = &opts.osim {
+        calibrated.extend(markerset::adopt_model_centres(
+            &mut set,
+            osim,
+            &trial.markers,
+        )?);
+    }
     let mut centres = markerset::centres(&set, &trial.markers)?;
     let mut pelvis: Option<PelvisTrack> = None;
     if let Some(p) = &set.pelvis {

@@ -1,0 +1,236 @@
+//! Forces and moments at every joint of the model (eq. 7), in the lab frame and in the joint
+//! frame.
+//!
+//! Each limb is a chain solved from its free end: the legs from the foot (with its ground
+//! reaction, zero in swing), the arms from the hand, the head alone. For each segment of a chain,
+//! Newton and Euler about its COM give the load that the proximal segment exerts on it at its
+//! proximal centre:
+//!
+//! F_p = m (a − g) − F_d,   M_p = dH/dt − M_d − (r_d − c) × F_d − (r_p − c) × F_p,
+//!
+//! where (F_d, M_d) is the load applied at the distal point r_d (the ground reaction at the COP
+//! with its free moment for the foot; minus the child's proximal load for the others). What
+//! remains on the trunk (the root) is the whole-body residual that `analysis` reports.
+//!
+//! Joint frames: a load is resolved in the frame of the joint's proximal segment, as gait
+//! laboratories and OpenSim's hip/knee/ankle coordinates do: x anterior, y along the segment
+//! toward its proximal end (up for the trunk), z to the right. The trunk's z runs from the left
+//! hip centre to the right; a limb's z is its parent's z made perpendicular to the limb's axis
+//! (two centres fix only the long axis: the spin of a limb about it is not observed).
+
+use glam::{DMat3, DVec3};
+use serde::Serialize;
+
+use crate::dynamics::{SegmentMotion, GRAVITY_M_S2};
+use crate::model::pipeline::Model;
+
+/// A load applied at the free end of a chain: force at a point, plus a free moment about `up`.
+#[derive(Clone, Copy)]
+pub struct EndLoad<'a> {
+    pub force_n: &'a [DVec3],
+    pub point_m: &'a [DVec3],
+    pub free_nm: &'a [f64],
+}
+
+/// The load at one joint: what the proximal segment exerts on the distal one.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct JointLoad {
+    pub name: String,
+    /// The segment whose frame resolves the load.
+    pub proximal: String,
+    pub distal: String,
+    pub force_n: Vec<DVec3>,
+    /// About the joint centre.
+    pub moment_nm: Vec<DVec3>,
+    /// Columns: the proximal segment's x (anterior), y (proximal), z (right) in the lab.
+    #[serde(skip)]
+    pub frame: Vec<DMat3>,
+}
+
+impl JointLoad {
+    /// Force and moment in the joint frame, per frame.
+    pub fn in_joint_frame(&self) -> (Vec<DVec3>, Vec<DVec3>) {
+        let tr = |v: &[DVec3]| -> Vec<DVec3> {
+            v.iter()
+                .zip(&self.frame)
+                .map(|(v, r)| r.transpose() * *v)
+                .collect()
+        };
+        (tr(&self.force_n), tr(&self.moment_nm))
+    }
+}
+
+/// One link of a chain: a segment and the centre where it hangs from its parent.
+struct Link<'a> {
+    motion: &'a SegmentMotion,
+    proximal_m: &'a [DVec3],
+}
+
+/// Proximal loads of every link of a chain, from its free end.
+fn solve_chain(links: &[Link], end: Option<EndLoad>, up: DVec3) -> Vec<(Vec<DVec3>, Vec<DVec3>)> {
+    let g = -up * GRAVITY_M_S2;
+    let n = links.first().map_or(0, |l| l.motion.com_m.len());
+    let mut out: Vec<(Vec<DVec3>, Vec<DVec3>)> = links
+        .iter()
+        .map(|_| (Vec::with_capacity(n), Vec::with_capacity(n)))
+        .collect();
+    for i in 0..n {
+        // The load applied on the current link at its distal point.
+        let (mut fd, mut md, mut rd) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        if let Some(e) = end {
+            if e.force_n[i].length() > 1e-9 && e.point_m[i].is_finite() {
+                let tz = if e.free_nm[i].is_finite() {
+                    e.free_nm[i]
+                } else {
+                    0.0
+                };
+                (fd, md, rd) = (e.force_n[i], up * tz, e.point_m[i]);
+            }
+        }
+        for (k, l) in links.iter().enumerate() {
+            let m = l.motion;
+            let c = m.com_m[i];
+            let rp = l.proximal_m[i];
+            let fp = (m.accel_m_s2[i] - g) * m.mass_kg - fd;
+            let arm_d = if fd == DVec3::ZERO {
+                DVec3::ZERO
+            } else {
+                rd - c
+            };
+            let mp = m.dh_nm[i] - md - arm_d.cross(fd) - (rp - c).cross(fp);
+            out[k].0.push(fp);
+            out[k].1.push(mp);
+            (fd, md, rd) = (-fp, -mp, rp);
+        }
+    }
+    out
+}
+
+/// The frames of the proximal segments, per frame (see the module notes).
+fn trunk_frame(model: &Model, n: usize, up: DVec3) -> Vec<DMat3> {
+    let c = &model.centres;
+    let nan = vec![DVec3::NAN; n];
+    let t = |s: &str| c.trajectory(s).unwrap_or(&nan);
+    let (r, l, base, neck) = (t("r_hip"), t("l_hip"), t("mid_hip"), t("neck"));
+    (0..n)
+        .map(|i| {
+            let z = (r[i] - l[i]).normalize_or(DVec3::NAN);
+            let long = if neck[i].is_finite() && base[i].is_finite() {
+                neck[i] - base[i]
+            } else {
+                up
+            };
+            frame_from(long, z)
+        })
+        .collect()
+}
+
+/// x = y × z with y along `long` and z the reference made perpendicular to y.
+fn frame_from(long: DVec3, z_ref: DVec3) -> DMat3 {
+    let y = long.normalize_or(DVec3::NAN);
+    let z = (z_ref - y * z_ref.dot(y)).normalize_or(DVec3::NAN);
+    DMat3::from_cols(y.cross(z), y, z)
+}
+
+fn limb_frames(parent: &[DMat3], proximal: &[DVec3], distal: &[DVec3]) -> Vec<DMat3> {
+    parent
+        .iter()
+        .zip(proximal.iter().zip(distal))
+        .map(|(p, (a, b))| frame_from(*a - *b, p.z_axis))
+        .collect()
+}
+
+/// Every joint of the model: ankles, knees, hips (legs loaded by `left`/`right`), wrists,
+/// elbows, shoulders and the neck. Joints whose segments the model lacks are left out.
+pub fn all_joints(
+    model: &Model,
+    motions: &[SegmentMotion],
+    left: Option<EndLoad>,
+    right: Option<EndLoad>,
+    up: DVec3,
+) -> Vec<JointLoad> {
+    let n = motions.first().map_or(0, |m| m.com_m.len());
+    let c = &model.centres;
+    let seg = |name: &str| motions.iter().find(|m| m.name == name);
+    let trunk = trunk_frame(model, n, up);
+    let mut out = Vec::new();
+    // (segment, proximal centre, distal centre, joint name, proximal segment) from the free end.
+    type Chain = [(&'static str, &'static str, &'static str, &'static str); 3];
+    let leg: Chain = [
+        ("foot", "ankle", "toe", "ankle"),
+        ("shank", "knee", "ankle", "knee"),
+        ("thigh", "hip", "knee", "hip"),
+    ];
+    let arm: Chain = [
+        ("hand", "wrist", "hand_end", "wrist"),
+        ("forearm", "elbow", "wrist", "elbow"),
+        ("upper_arm", "shoulder", "elbow", "shoulder"),
+    ];
+    for side in ["l", "r"] {
+        let end = if side == "l" { left } else { right };
+        for (chain, end) in [(&leg, end), (&arm, None)] {
+            let name = |s: &str| format!("{side}_{s}");
+            let links: Option<Vec<Link>> = chain
+                .iter()
+                .map(|(s, p, _, _)| {
+                    Some(Link {
+                        motion: seg(&name(s))?,
+                        proximal_m: c.trajectory(&name(p))?,
+                    })
+                })
+                .collect();
+            let Some(links) = links else { continue };
+            let loads = solve_chain(&links, end, up);
+            // Frames from the root outward: trunk → thigh/upper arm → shank/forearm.
+            let mut frames = vec![trunk.clone()];
+            for k in (1..chain.len()).rev() {
+                let (_, p, d, _) = chain[k];
+                let (Some(pp), Some(dd)) = (c.trajectory(&name(p)), c.trajectory(&name(d))) else {
+                    break;
+                };
+                let f = limb_frames(frames.last().unwrap(), pp, dd);
+                frames.push(f);
+            }
+            for (k, (f, m)) in loads.into_iter().enumerate() {
+                // Link k hangs from link k + 1 (or the trunk for the last).
+                let frame = frames
+                    .get(chain.len() - 1 - k)
+                    .cloned()
+                    .unwrap_or_else(|| vec![DMat3::IDENTITY * f64::NAN; n]);
+                let proximal = if k + 1 < chain.len() {
+                    name(chain[k + 1].0)
+                } else {
+                    "trunk".to_string()
+                };
+                out.push(JointLoad {
+                    name: name(chain[k].3),
+                    proximal,
+                    distal: name(chain[k].0),
+                    force_n: f,
+                    moment_nm: m,
+                    frame,
+                });
+            }
+        }
+    }
+    if let (Some(head), Some(neck)) = (seg("head"), c.trajectory("neck")) {
+        let mut loads = solve_chain(
+            &[Link {
+                motion: head,
+                proximal_m: neck,
+            }],
+            None,
+            up,
+        );
+        let (f, m) = loads.remove(0);
+        out.push(JointLoad {
+            name: "neck".into(),
+            proximal: "trunk".into(),
+            distal: "head".into(),
+            force_n: f,
+            moment_nm: m,
+            frame: trunk,
+        });
+    }
+    out
+}
