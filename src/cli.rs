@@ -174,10 +174,20 @@ pub struct CentreArgs {
     /// replace the set's hip regression.
     #[arg(long)]
     pub osim: Option<PathBuf>,
+    /// Longest gap of a needed landmark that is filled (cubic spline), s; longer interior gaps
+    /// are refused.
+    #[arg(long = "max-gap", default_value_t = 0.1)]
+    pub max_gap_s: f64,
 }
 
 impl CentreArgs {
     pub fn apply(&self, opts: &mut crate::model::pipeline::ModelOptions) -> Result<()> {
+        anyhow::ensure!(
+            self.max_gap_s.is_finite() && self.max_gap_s >= 0.0,
+            "--max-gap must be a duration in seconds, not {}",
+            self.max_gap_s
+        );
+        opts.max_gap_s = self.max_gap_s;
         let read = |p: &Path| {
             std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
         };
@@ -364,6 +374,7 @@ pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value
         "dof": m.posture.dof,
         "joints": m.posture.reports,
         "calibrated_centres": m.calibrated,
+        "gaps": m.gaps,
         "notes": b.notes,
     });
     if with_angles {

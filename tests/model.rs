@@ -259,3 +259,63 @@ fn chain_38_and_26_dof_reconstruction() {
     let meas = m.centres.trajectory("r_knee").unwrap();
     assert!((knee[70] - meas[70]).length() < 0.03);
 }
+
+/// A short gap in a needed landmark is filled by the spline (and reported) and rebuilds the
+/// centres within millimetres of the measured ones; a long interior gap is refused with the
+/// landmark, the frames and the duration.
+#[test]
+fn landmark_gaps_are_filled_or_refused() {
+    use locoproof::model::pipeline::{self, ModelError, ModelOptions};
+    let t = io::open(&data("subject01_walk1.trc"), &OpenOptions::default()).unwrap();
+    let opts = ModelOptions::default();
+    let whole = pipeline::build(&t, &opts).unwrap();
+    assert!(whole.gaps.is_empty());
+    let k = t.markers.find("R.Shank.Front").unwrap();
+    let mut short = t.clone();
+    for f in 70..75 {
+        short.markers.set(f, k, glam::DVec3::NAN);
+    }
+    let m = pipeline::build(&short, &opts).unwrap();
+    assert_eq!(m.gaps.len(), 1);
+    assert_eq!(m.gaps[0].label, "R.Shank.Front");
+    assert_eq!(m.gaps[0].filled_samples, 5);
+    assert!(m.gaps[0].missing_at_ends.is_empty());
+    let worst = (70..75)
+        .map(|f| {
+            (m.centres.get(f, "r_knee").unwrap() - whole.centres.get(f, "r_knee").unwrap()).length()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < 0.003, "knee moved {worst} m by the filled gap");
+
+    let mut long = t.clone();
+    for f in 60..80 {
+        long.markers.set(f, k, glam::DVec3::NAN);
+    }
+    match pipeline::build(&long, &opts) {
+        Err(e @ ModelError::Gap { .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("R.Shank.Front") && msg.contains("60–79") && msg.contains("0.33 s"),
+                "{msg}"
+            );
+        }
+        other => panic!("expected a gap error, got {:?}", other.map(|m| m.gaps)),
+    }
+    // Allowing longer gaps fills it.
+    let lenient = ModelOptions {
+        max_gap_s: 0.5,
+        ..ModelOptions::default()
+    };
+    assert_eq!(
+        pipeline::build(&long, &lenient).unwrap().gaps[0].filled_samples,
+        20
+    );
+    // A landmark lost at the end (walking out of the volume) is reported, not refused.
+    let mut end = t.clone();
+    for f in 140..t.frames() {
+        end.markers.set(f, k, glam::DVec3::NAN);
+    }
+    let m = pipeline::build(&end, &opts).unwrap();
+    assert_eq!(m.gaps[0].missing_at_ends, vec![[140, t.frames() - 1]]);
+    assert!(m.centres.get(145, "r_knee").is_none_or(|p| !p.is_finite()));
+}

@@ -61,9 +61,10 @@ pub fn filter_trajectory(t: &mut [DVec3], lp: &LowPass) -> Result<(), SignalErro
 }
 
 fn angle_deg(a: DVec3, b: DVec3) -> f64 {
+    // NaN (not 90°) when a centre is missing.
     let c = a
-        .normalize_or_zero()
-        .dot(b.normalize_or_zero())
+        .normalize_or(DVec3::NAN)
+        .dot(b.normalize_or(DVec3::NAN))
         .clamp(-1.0, 1.0);
     c.acos().to_degrees()
 }

@@ -116,6 +116,29 @@ pub const PRESETS: [(&str, &str); 5] = [
 ];
 
 impl MarkerSet {
+    /// Every landmark label the set reads (its centres, its pelvis and its requirements).
+    pub fn landmarks(&self) -> Vec<String> {
+        let mut out: Vec<String> = self.requires.clone();
+        if let Some(p) = &self.pelvis {
+            out.push(p.rasi.clone());
+            out.push(p.lasi.clone());
+            out.extend(p.sacrum.iter().cloned());
+        }
+        for def in self.centres.values() {
+            match def {
+                CentreDef::Mean { mean: l } | CentreDef::Cluster { cluster: l, .. } => {
+                    out.extend(l.iter().cloned())
+                }
+                // Alternatives: only the first present is read (see `centres`).
+                CentreDef::First { .. } | CentreDef::Hip { .. } => {}
+                CentreDef::Lateral { lateral, .. } => out.push(lateral.clone()),
+            }
+        }
+        out.sort();
+        out.dedup();
+        out
+    }
+
     pub fn parse(json: &str, path: &str) -> Result<MarkerSet, MarkerSetError> {
         serde_json::from_str(json).map_err(|e| MarkerSetError::BadFile {
             path: path.to_string(),
@@ -208,17 +231,19 @@ fn need(
 /// Pelvis frame at a frame: origin mid-ASIS, z toward the right ASIS, x anterior, y superior.
 pub fn pelvis_frame(rasi: DVec3, lasi: DVec3, sacrum: DVec3) -> (DVec3, DMat3) {
     let origin = (rasi + lasi) / 2.0;
-    let z = (rasi - lasi).normalize_or_zero();
+    let z = (rasi - lasi).normalize_or(DVec3::NAN);
     let fwd = origin - sacrum;
-    let x = (fwd - z * fwd.dot(z)).normalize_or_zero();
+    let x = (fwd - z * fwd.dot(z)).normalize_or(DVec3::NAN);
     let y = z.cross(x);
     (origin, DMat3::from_cols(x, y, z))
 }
 
 /// Cluster frame: origin at the first marker, x toward the second, z normal to the plane.
+/// NaN when a landmark is missing or the three are collinear (never a degenerate frame that
+/// would put the centre on the first landmark).
 pub fn cluster_frame(a: DVec3, b: DVec3, c: DVec3) -> (DVec3, DMat3) {
-    let x = (b - a).normalize_or_zero();
-    let z = x.cross(c - a).normalize_or_zero();
+    let x = (b - a).normalize_or(DVec3::NAN);
+    let z = x.cross(c - a).normalize_or(DVec3::NAN);
     let y = z.cross(x);
     (a, DMat3::from_cols(x, y, z))
 }

@@ -20,6 +20,18 @@ pub enum ModelError {
     Empty,
     #[error("no mechanical model with {0} dof (38 or 26)")]
     Dof(usize),
+    #[error(
+        "landmark {label} is missing for {duration_s:.2} s (frames {first}–{last}); gaps up to \
+         {max_gap_s:.2} s are filled: fill it in the capture software, or allow longer gaps \
+         (--max-gap)"
+    )]
+    Gap {
+        label: String,
+        first: usize,
+        last: usize,
+        duration_s: f64,
+        max_gap_s: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -36,6 +48,9 @@ pub struct ModelOptions {
     pub filter_order: usize,
     /// The mechanical chain: 38 or 26 dof.
     pub dof: usize,
+    /// Gaps of a needed landmark up to this long are filled by a cubic spline (flagged in
+    /// `Model::filled`); a longer gap, or one at an end of the trial, is refused.
+    pub max_gap_s: f64,
 }
 
 impl Default for ModelOptions {
@@ -48,6 +63,7 @@ impl Default for ModelOptions {
             cutoff_hz: Some(6.0),
             filter_order: 4,
             dof: 38,
+            max_gap_s: 0.1,
         }
     }
 }
@@ -67,6 +83,19 @@ pub struct Model {
     #[serde(skip)]
     pub posture: crate::model::chain::Posture,
     pub calibrated: Vec<String>,
+    /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
+    pub gaps: Vec<GapReport>,
+}
+
+/// The gaps of one needed landmark.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct GapReport {
+    pub label: String,
+    /// Samples filled by the spline.
+    pub filled_samples: usize,
+    /// Missing runs at the start or end of the trial, `[first, last]` frames: the centres built
+    /// on this landmark, and the dynamics, have no value there.
+    pub missing_at_ends: Vec<[usize; 2]>,
 }
 
 pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
@@ -88,23 +117,22 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
             &trial.markers,
         )?);
     }
-    let mut centres = markerset::centres(&set, &trial.markers)?;
+    let (markers, filled) = fill_landmark_gaps(trial, &set, opts.max_gap_s)?;
+    let markers = markers.as_ref().unwrap_or(&trial.markers);
+    let mut centres = markerset::centres(&set, markers)?;
     let mut pelvis: Option<PelvisTrack> = None;
     if let Some(p) = &set.pelvis {
-        let r = trial.markers.find(&p.rasi);
-        let l = trial.markers.find(&p.lasi);
-        let s: Vec<Option<usize>> = p.sacrum.iter().map(|x| trial.markers.find(x)).collect();
+        let r = markers.find(&p.rasi);
+        let l = markers.find(&p.lasi);
+        let s: Vec<Option<usize>> = p.sacrum.iter().map(|x| markers.find(x)).collect();
         if let (Some(r), Some(l), true) = (r, l, s.iter().all(Option::is_some)) {
             let s: Vec<usize> = s.into_iter().flatten().collect();
             pelvis = Some(
                 (0..trial.frames())
                     .map(|f| {
-                        let sac = s
-                            .iter()
-                            .map(|&i| trial.markers.at(f, i))
-                            .sum::<glam::DVec3>()
+                        let sac = s.iter().map(|&i| markers.at(f, i)).sum::<glam::DVec3>()
                             / s.len() as f64;
-                        (trial.markers.at(f, r), trial.markers.at(f, l), sac)
+                        (markers.at(f, r), markers.at(f, l), sac)
                     })
                     .collect(),
             );
@@ -129,7 +157,80 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
             }
         }
     }
-    finish(trial, set, centres, pelvis.as_ref(), calibrated, opts)
+    let mut m = finish(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
+    m.gaps = filled;
+    Ok(m)
+}
+
+/// Fills the short interior gaps of the landmarks the set reads (in a copy of the markers, made
+/// only when one has a gap) and refuses a longer interior gap. Runs missing at the start or end
+/// (a subject walking in or out of the volume) stay missing and are reported.
+fn fill_landmark_gaps(
+    trial: &Trial,
+    set: &MarkerSet,
+    max_gap_s: f64,
+) -> Result<(Option<crate::trial::Markers>, Vec<GapReport>), ModelError> {
+    let m = &trial.markers;
+    let rate = trial.point_rate_hz;
+    let max_gap = (max_gap_s * rate).floor().max(0.0) as usize;
+    let mut copy: Option<crate::trial::Markers> = None;
+    let mut filled = Vec::new();
+    for label in set.landmarks() {
+        let Some(k) = m.find(&label) else { continue };
+        if (0..m.frames).all(|f| m.at(f, k).is_finite()) {
+            continue;
+        }
+        let c = copy.get_or_insert_with(|| m.clone());
+        let mut count = 0;
+        let mut axes: [Vec<f64>; 3] = Default::default();
+        for (a, axis) in axes.iter_mut().enumerate() {
+            // A sample is missing when any coordinate is.
+            *axis = (0..m.frames)
+                .map(|f| {
+                    let p = m.at(f, k);
+                    if p.is_finite() {
+                        p[a]
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            let flags = crate::kinematics::signal::fill_gaps(axis, max_gap)?;
+            count = flags.iter().filter(|x| **x).count();
+        }
+        let mut missing_at_ends = Vec::new();
+        let mut f = 0;
+        while f < m.frames {
+            if !axes[0][f].is_nan() {
+                f += 1;
+                continue;
+            }
+            let start = f;
+            while f < m.frames && axes[0][f].is_nan() {
+                f += 1;
+            }
+            if start == 0 || f == m.frames {
+                missing_at_ends.push([start, f - 1]);
+                continue;
+            }
+            return Err(ModelError::Gap {
+                label,
+                first: start,
+                last: f - 1,
+                duration_s: (f - start) as f64 / rate,
+                max_gap_s,
+            });
+        }
+        for f in 0..m.frames {
+            c.set(f, k, glam::DVec3::new(axes[0][f], axes[1][f], axes[2][f]));
+        }
+        filled.push(GapReport {
+            label,
+            filled_samples: count,
+            missing_at_ends,
+        });
+    }
+    Ok((copy, filled))
 }
 
 /// The model from articular centres (measured, or adapted by `crate::adapt`): derived centres,
@@ -156,5 +257,6 @@ pub fn finish(
         angles,
         posture,
         calibrated,
+        gaps: Vec::new(),
     })
 }
