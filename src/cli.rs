@@ -101,6 +101,10 @@ pub enum Command {
         /// Event method (best, speed, height, config, zeni, oconnor, forceplate).
         #[arg(long)]
         events: Option<String>,
+        /// Put a force plate (or .mot series) under a foot instead of the automatic assignment
+        /// (the foot nearest each COP), e.g. `--plate fp1=left --plate fp2=right`.
+        #[arg(long = "plate", value_name = "NAME=left|right")]
+        plates: Vec<String>,
         /// Double-support distribution: smooth (default), hybrid or paper.
         #[arg(long, default_value = "smooth", value_parser = ["smooth", "hybrid", "paper"])]
         double_support: String,
@@ -578,6 +582,37 @@ fn joints_json(joints: &[crate::dynamics::joints::JointLoad]) -> Value {
         );
     }
     Value::Object(out)
+}
+
+/// Applies `NAME=left|right` plate assignments to the trial that holds the ground reactions.
+pub fn assign_plates(trial: Option<&mut Trial>, specs: &[String]) -> Result<()> {
+    if specs.is_empty() {
+        return Ok(());
+    }
+    let t = trial.context("--plate: this trial has no force plates or ground reactions")?;
+    for spec in specs {
+        let (name, side) = spec
+            .split_once('=')
+            .with_context(|| format!("--plate {spec}: expected NAME=left or NAME=right"))?;
+        let side = match side.trim() {
+            "left" | "l" => crate::trial::Side::Left,
+            "right" | "r" => crate::trial::Side::Right,
+            other => anyhow::bail!("--plate {spec}: '{other}' is not left or right"),
+        };
+        let names: Vec<String> = t.ground_reactions.iter().map(|g| g.name.clone()).collect();
+        let g = t
+            .ground_reactions
+            .iter_mut()
+            .find(|g| g.name == name.trim())
+            .with_context(|| {
+                format!(
+                    "--plate {spec}: no series '{name}' (this trial has {})",
+                    names.join(", ")
+                )
+            })?;
+        g.side = Some(side);
+    }
+    Ok(())
 }
 
 /// The `analyze --json` document.
@@ -1113,12 +1148,20 @@ pub fn run(cmd: &Command) -> Result<bool> {
             subject,
             centres,
             events,
+            plates,
             double_support,
             json,
             sto,
             glb,
         } => {
-            let (t, forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+            let (mut t, mut forces) =
+                io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+            let target = if t.ground_reactions.is_empty() {
+                forces.as_mut()
+            } else {
+                Some(&mut t)
+            };
+            assign_plates(target, plates)?;
             let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
             opts.model.subject = subject.input();
             centres.apply(&mut opts.model)?;

@@ -674,3 +674,31 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
         "x anterior"
     );
 }
+
+/// The manual plate override: swapping walking2's plates (each under the wrong foot) is obeyed
+/// and makes the comparison much worse than the automatic assignment; a wrong name is refused
+/// with the names the trial has.
+#[test]
+fn plates_can_be_assigned_by_hand() {
+    let t = io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap();
+    let opts = analysis::AnalysisOptions::default();
+    let auto = analysis::analyze(&t, None, &opts).unwrap();
+    let mut swapped = t.clone();
+    locoproof::cli::assign_plates(
+        Some(&mut swapped),
+        &["fp1=right".to_string(), "fp2=left".to_string()],
+    )
+    .unwrap();
+    assert_eq!(swapped.ground_reactions[0].side, Some(Side::Right));
+    let s = analysis::analyze(&swapped, None, &opts).unwrap();
+    let (ra, rs) = (auto.validation.rmse.unwrap(), s.validation.rmse.unwrap());
+    assert!(
+        rs.left_bw[0] > ra.left_bw[0] && rs.right_bw[0] > ra.right_bw[0],
+        "{ra:?} {rs:?}"
+    );
+    let mut t2 = t.clone();
+    let e = locoproof::cli::assign_plates(Some(&mut t2), &["fp9=left".to_string()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fp9") && e.contains("fp1, fp2"), "{e}");
+}
