@@ -225,6 +225,7 @@ impl SubjectArgs {
                     crate::trial::Sex::Male
                 }
             }),
+            plates_mass_kg: None,
         }
     }
 }
@@ -677,6 +678,48 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
             r.right_bw[2] * 100.0,
             r.frames
         );
+    }
+    if let Some(m) = &a.measured {
+        // Every double-support method side by side, and their double-support frames alone.
+        let trim = (0.2 * a.rate_hz).round() as usize;
+        let n = a.time_s.len();
+        let range = trim.min(n)..n.saturating_sub(trim).max(trim.min(n));
+        s += "double-support methods, RMS % BW (vertical, fore-aft, lateral) left | right | double-support frames:\n";
+        for (method, e) in &a.methods {
+            let r = crate::dynamics::analysis::rmse(
+                e,
+                m,
+                range.clone(),
+                a.up,
+                a.progression,
+                &a.right,
+                a.body_weight_n,
+            );
+            let pc = |v: [f64; 3]| {
+                format!(
+                    "{:.1} {:.1} {:.1}",
+                    v[0] * 100.0,
+                    v[1] * 100.0,
+                    v[2] * 100.0
+                )
+            };
+            let ds = r.double_support_n.map(|v| v / a.body_weight_n);
+            s += &format!(
+                "  {:<7}{} {} | {} | {}\n",
+                format!("{method:?}").to_lowercase(),
+                if *method == a.double_support {
+                    "*"
+                } else {
+                    " "
+                },
+                pc(r.left_bw),
+                pc(r.right_bw),
+                pc(ds)
+            );
+        }
+    }
+    for note in &b.notes {
+        s += &format!("note: {note}\n");
     }
     for c in &a.validation.checks {
         s += &format!(

@@ -517,14 +517,49 @@ fn adopted_hips_follow_opensims_hips() {
     }
 }
 
+/// Without a given mass, the treadmill's plates weigh subject01 within 0.5 % of the 72.6 kg
+/// that OpenSim's model was scaled to.
+#[test]
+fn subject01_weighed_by_the_plates() {
+    let (t, forces) = io::open_with_forces(
+        &data("subject01_walk1.trc"),
+        Some(&data("subject01_walk1_grf.mot")),
+        &OpenOptions::default(),
+    )
+    .unwrap();
+    let a = analysis::analyze(&t, forces.as_ref(), &analysis::AnalysisOptions::default()).unwrap();
+    assert_eq!(
+        a.model.body.mass_source,
+        locoproof::model::body::Source::Plates
+    );
+    assert!(
+        (a.model.body.mass_kg - 72.6).abs() < 0.005 * 72.6,
+        "{}",
+        a.model.body.mass_kg
+    );
+}
+
 #[test]
 fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
     let t = io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap();
     let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
+    // The file has no mass: the plates weigh the subject over the half cycles they carry
+    // entirely (the model's estimate from segment lengths would be 73 kg).
     assert_eq!(
         a.model.body.mass_source,
-        locoproof::model::body::Source::Estimated
+        locoproof::model::body::Source::Plates
     );
+    assert!(
+        (50.0..65.0).contains(&a.model.body.mass_kg),
+        "{}",
+        a.model.body.mass_kg
+    );
+    assert!(a
+        .model
+        .body
+        .notes
+        .iter()
+        .any(|n| n.contains("from the plates")));
     let m = a.measured.as_ref().unwrap();
     // Plate 2 (2.25–2.75 s) is under the left foot, plate 1 (2.67–3.24 s) under the right.
     let at = |s: f64| t.frame_at(s) as usize;

@@ -104,6 +104,8 @@ pub struct Analysis {
     pub events_method: String,
     pub events: Events,
     pub estimate: Estimate,
+    /// The method `estimate` was made with.
+    pub double_support: DoubleSupport,
     /// Every double-support method, for the side-by-side figures.
     pub methods: Vec<(DoubleSupport, Estimate)>,
     pub measured: Option<FeetGrf>,
@@ -432,46 +434,89 @@ pub fn analyze(
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
-    let mut mopts = opts.model.clone();
-    if mopts.subject.mass_kg.is_none() && trial.subject.mass_kg.is_none() {
-        // Mass unknown: the mean total vertical plate force over the trial when plates carry
-        // the subject throughout (treadmill), else the model's estimate.
-        if let Some(g) = forces
-            .or(Some(trial))
-            .filter(|t| !t.ground_reactions.is_empty())
-        {
-            let up = g.vertical_axis.unit();
-            let n = g
-                .ground_reactions
-                .iter()
-                .map(|r| r.len())
-                .min()
-                .unwrap_or(0);
-            if n > 0 {
-                let mean: f64 = (0..n)
-                    .map(|i| {
-                        g.ground_reactions
-                            .iter()
-                            .map(|r| r.force_n[i].dot(up))
-                            .sum::<f64>()
-                    })
-                    .sum::<f64>()
-                    / n as f64;
-                let always_loaded = (0..n).all(|i| {
-                    g.ground_reactions
-                        .iter()
-                        .map(|r| r.force_n[i].dot(up))
-                        .sum::<f64>()
-                        > 100.0
-                });
-                if always_loaded {
-                    mopts.subject.mass_kg = Some(mean / GRAVITY_M_S2);
-                }
-            }
+    let model = pipeline::build(trial, &opts.model)?;
+    let mut a = analyze_model(trial, model, forces, opts)?;
+    if opts.model.subject.mass_kg.is_none() && trial.subject.mass_kg.is_none() {
+        // Mass unknown to the user and the file: weigh the subject on the plates if they carry
+        // all of a whole or half gait cycle, and analyse again with that mass.
+        if let Some((kg, why)) = mass_from_plates(&a) {
+            let mut mopts = opts.model.clone();
+            mopts.subject.plates_mass_kg = Some(kg);
+            let model = pipeline::build(trial, &mopts)?;
+            a = analyze_model(trial, model, forces, opts)?;
+            a.model.body.notes.push(why);
         }
     }
-    let model = pipeline::build(trial, &mopts)?;
-    analyze_model(trial, model, forces, opts)
+    Ok(a)
+}
+
+/// Body mass from the measured ground reactions: the mean total vertical force over windows
+/// that the plates cover entirely, divided by g. A window runs between successive events of the
+/// same kind on opposite feet (a half cycle; over it the vertical momentum of a steady, symmetric
+/// walk returns to its start) or on the same foot (a cycle); it qualifies when, at 90 % of its
+/// frames or more, every foot on the ground (by the kinematic events) stands on a plate. A
+/// treadmill's plates cover every window. The mean over the qualifying windows is returned with
+/// a note saying which.
+pub fn mass_from_plates(a: &Analysis) -> Option<(f64, String)> {
+    let m = a.measured.as_ref()?;
+    let n = a.time_s.len();
+    let cts = contacts(&a.events, &a.time_s);
+    let t0 = *a.time_s.first()?;
+    let frame = |t: f64| -> Option<usize> {
+        let f = ((t - t0) * a.rate_hz).round();
+        (f.is_finite() && f >= 0.0).then(|| (f as usize).min(n - 1))
+    };
+    let mut events: Vec<(f64, bool, bool)> = Vec::new(); // (time, left foot, heel strike)
+    for (foot, left) in [(&a.events.left, true), (&a.events.right, false)] {
+        events.extend(foot.heel_strike.iter().map(|&t| (t, left, true)));
+        events.extend(foot.toe_off.iter().map(|&t| (t, left, false)));
+    }
+    events.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let ok = |k: usize| {
+        (cts.left[k].is_none() || m.left_covered[k])
+            && (cts.right[k].is_none() || m.right_covered[k])
+    };
+    let mut windows: Vec<(usize, usize, f64)> = Vec::new();
+    for (i, &(t0, left0, hs0)) in events.iter().enumerate() {
+        // The next event of the same kind (on the other foot, else on the same foot).
+        let Some(&(t1, _, _)) = events[i + 1..].iter().find(|e| e.2 == hs0 && e.1 != left0) else {
+            continue;
+        };
+        let (Some(f0), Some(f1)) = (frame(t0), frame(t1)) else {
+            continue;
+        };
+        if f1 <= f0 + 2 {
+            continue;
+        }
+        let good = (f0..f1).filter(|&k| ok(k)).count();
+        if (good as f64) < 0.9 * (f1 - f0) as f64 {
+            continue;
+        }
+        let mean = (f0..f1)
+            .map(|k| (m.left[k] + m.right[k]).dot(a.up))
+            .sum::<f64>()
+            / (f1 - f0) as f64;
+        windows.push((f0, f1, mean));
+    }
+    if windows.is_empty() {
+        return None;
+    }
+    let w = windows.iter().map(|x| x.2).sum::<f64>() / windows.len() as f64;
+    let kg = w / GRAVITY_M_S2;
+    (kg.is_finite() && kg > 5.0).then(|| {
+        let list: Vec<String> = windows
+            .iter()
+            .map(|(f0, f1, _)| format!("{:.2}–{:.2} s", a.time_s[*f0], a.time_s[*f1]))
+            .collect();
+        (
+            kg,
+            format!(
+                "mass {kg:.1} kg from the plates: mean vertical force over {} half cycle(s) on the plates ({})",
+                windows.len(),
+                list.join(", ")
+            ),
+        )
+    })
 }
 
 /// The analysis of an already built (possibly adapted) model; `trial` gives the clock, the
@@ -628,6 +673,7 @@ pub fn analyze_model(
         events_method: method,
         events: ev,
         estimate,
+        double_support: opts.double_support,
         methods,
         measured,
         moments_estimated,

@@ -23,6 +23,8 @@ use crate::trial::{Sex, Subject};
 pub enum Source {
     Given,
     File,
+    /// Body weight measured by the force plates (see `dynamics::analysis::mass_from_plates`).
+    Plates,
     Estimated,
 }
 
@@ -101,6 +103,8 @@ pub struct SubjectInput {
     pub mass_kg: Option<f64>,
     pub height_m: Option<f64>,
     pub sex: Option<Sex>,
+    /// The mass the force plates measured, used when neither the user nor the file gives one.
+    pub plates_mass_kg: Option<f64>,
 }
 
 /// Adds the derived centres the layout needs: `mid_hip`, and `*_hand_end` along the forearm.
@@ -166,10 +170,13 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
     let (mass_kg, mass_source) = match (input.mass_kg, subject_file.mass_kg) {
         (Some(m), _) => (m, Source::Given),
         (None, Some(m)) => (m, Source::File),
-        (None, None) => (
-            anthro::estimate_mass_from_height(height_m, asex),
-            Source::Estimated,
-        ),
+        (None, None) => match input.plates_mass_kg {
+            Some(m) => (m, Source::Plates),
+            None => (
+                anthro::estimate_mass_from_height(height_m, asex),
+                Source::Estimated,
+            ),
+        },
     };
     // Segments present; the mass of missing arm segments goes to the trunk.
     let mut segments = Vec::new();
@@ -231,7 +238,7 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             "height estimated from leg segment lengths: {height_m:.3} m"
         )),
         Source::File => notes.push("height from the file".into()),
-        Source::Given => {}
+        Source::Given | Source::Plates => {}
     }
     if mass_source == Source::Estimated {
         notes.push(format!(
