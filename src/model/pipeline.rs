@@ -221,8 +221,9 @@ fn fill_landmark_gaps(
                 max_gap_s,
             });
         }
-        for f in 0..m.frames {
-            c.set(f, k, glam::DVec3::new(axes[0][f], axes[1][f], axes[2][f]));
+        let [x, y, z] = &axes;
+        for (f, ((x, y), z)) in x.iter().zip(y).zip(z).enumerate() {
+            c.set(f, k, glam::DVec3::new(*x, *y, *z));
         }
         filled.push(GapReport {
             label,
