@@ -131,6 +131,23 @@ pub enum Command {
         #[command(flatten)]
         subject: SubjectArgs,
     },
+    /// Blend several trials of one subject over the normalised gait cycle and analyse the blend.
+    Blend {
+        files: Vec<PathBuf>,
+        /// One weight per file (normalised; default equal).
+        #[arg(long, value_delimiter = ',')]
+        weights: Option<Vec<f64>>,
+        /// Gait cycles in the blended motion.
+        #[arg(long, default_value_t = 3)]
+        cycles: usize,
+        /// Write the blended centres as a TRC file (Y up, mm).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        subject: SubjectArgs,
+        #[arg(long)]
+        json: bool,
+    },
     /// Compare the dynamics of a motion adapted elsewhere with its original.
     Compare {
         original: PathBuf,
@@ -983,6 +1000,97 @@ pub fn compare_files(original: &Path, adapted: &Path, mass: Option<f64>) -> Resu
     Ok(doc)
 }
 
+fn peak_vertical(a: &crate::dynamics::analysis::Analysis) -> f64 {
+    a.estimate
+        .left_n
+        .iter()
+        .chain(&a.estimate.right_n)
+        .map(|f| f.dot(a.up))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Walking speed over the analysis: the pelvis's horizontal travel per second (0 on a
+/// treadmill).
+fn pelvis_speed(a: &crate::dynamics::analysis::Analysis) -> f64 {
+    let Some(m) = a.model.centres.trajectory("mid_hip") else {
+        return f64::NAN;
+    };
+    let ok: Vec<(usize, glam::DVec3)> = m
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, p)| p.is_finite())
+        .collect();
+    match (ok.first(), ok.last()) {
+        (Some((i, p)), Some((j, q))) if j > i => {
+            let d = *q - *p;
+            (d - a.up * d.dot(a.up)).length() / ((j - i) as f64 / a.rate_hz)
+        }
+        _ => f64::NAN,
+    }
+}
+
+/// The `blend` command: analyse each trial, blend them, analyse the blend.
+pub fn blend_files(
+    files: &[PathBuf],
+    weights: Option<&[f64]>,
+    cycles: usize,
+    out: Option<&Path>,
+    subject: &SubjectArgs,
+) -> Result<Value> {
+    anyhow::ensure!(!files.is_empty(), "blend needs at least one trial");
+    let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
+    opts.model.subject = subject.input();
+    let mut trials = Vec::new();
+    let mut analyses = Vec::new();
+    for f in files {
+        let (t, forces) = io::open_with_forces(f, None, &OpenOptions::default())?;
+        let a = crate::dynamics::analysis::analyze(&t, forces.as_ref(), &opts)
+            .with_context(|| format!("{}", f.display()))?;
+        trials.push(t);
+        analyses.push(a);
+    }
+    let inputs: Vec<crate::adapt::blend::BlendInput> = trials
+        .iter()
+        .zip(&analyses)
+        .map(|(t, a)| crate::adapt::blend::BlendInput {
+            trial: t,
+            model: &a.model,
+            events: &a.events,
+        })
+        .collect();
+    let equal = vec![1.0; files.len()];
+    let b = crate::adapt::blend::blend(&inputs, weights.unwrap_or(&equal), cycles)?;
+    // The same subject: the first trial's mass unless one is given.
+    let mut bopts = opts.clone();
+    bopts.model.subject.mass_kg = Some(subject.mass.unwrap_or(analyses[0].model.body.mass_kg));
+    let a = crate::adapt::blend::analyze_blend(&b, &bopts)?;
+    if let Some(p) = out {
+        write_atomic(p, crate::io::trc::write(&b.trial).as_bytes())?;
+    }
+    let trials_doc: Vec<Value> = files
+        .iter()
+        .zip(&analyses)
+        .zip(&b.cycles)
+        .map(|((f, x), c)| {
+            json!({"file": f, "cycle_s": c[1] - c[0], "cycle_start_s": c[0], "speed_m_s": pelvis_speed(x),
+                   "peak_vertical_grf_n": peak_vertical(x), "verdict": x.validation.verdict, "mass_kg": x.model.body.mass_kg})
+        })
+        .collect();
+    Ok(json!({
+        "weights": b.weights,
+        "cycles": cycles,
+        "cycle_s": b.cycle_s,
+        "speed_m_s": pelvis_speed(&a),
+        "mass_kg": a.model.body.mass_kg,
+        "peak_vertical_grf_n": peak_vertical(&a),
+        "verdict": a.validation.verdict,
+        "reasons": a.validation.reasons,
+        "trials": trials_doc,
+        "out": out,
+    }))
+}
+
 /// Writes the `forces` CSV.
 pub fn write_forces_csv(t: &Trial, out: &mut dyn Write) -> Result<()> {
     let g = &t.ground_reactions;
@@ -1265,6 +1373,38 @@ pub fn run(cmd: &Command) -> Result<bool> {
                     "RMS difference (vertical, fore-aft, lateral): {} N; GRF scale {}; largest vertical difference {} N = {} kg of body mass; adapted: {}",
                     doc["rmse_n"], doc["grf_scale"], doc["largest_vertical_difference_n"], doc["equivalent_mass_change_kg"], doc["adapted"]["verdict"]
                 );
+            }
+        }
+        Command::Blend {
+            files,
+            weights,
+            cycles,
+            out,
+            subject,
+            json,
+        } => {
+            let doc = blend_files(files, weights.as_deref(), *cycles, out.as_deref(), subject)?;
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&doc)?);
+            } else {
+                println!(
+                    "blend of {} trials, weights {}: cycle {:.3} s, speed {:.2} m/s, peak vertical GRF {:.0} N, verdict: {}",
+                    files.len(),
+                    doc["weights"],
+                    doc["cycle_s"].as_f64().unwrap_or(f64::NAN),
+                    doc["speed_m_s"].as_f64().unwrap_or(f64::NAN),
+                    doc["peak_vertical_grf_n"].as_f64().unwrap_or(f64::NAN),
+                    doc["verdict"]
+                );
+                for t in doc["trials"].as_array().into_iter().flatten() {
+                    println!(
+                        "  {}: cycle {} s, speed {:.2} m/s, peak vertical GRF {:.0} N",
+                        t["file"],
+                        t["cycle_s"],
+                        t["speed_m_s"].as_f64().unwrap_or(f64::NAN),
+                        t["peak_vertical_grf_n"].as_f64().unwrap_or(f64::NAN)
+                    );
+                }
             }
         }
         Command::Bench { file, repeat } => crate::bench::run(file.as_deref(), *repeat)?,

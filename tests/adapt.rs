@@ -177,3 +177,138 @@ fn compare_files_with_themselves_and_with_a_reexport() {
     assert!(other["equivalent_mass_change_kg"].as_f64().unwrap() > 0.0);
     std::fs::remove_file(glb).ok();
 }
+
+/// Blending over the normalised gait cycle: a trial blended with itself, at any weights, is the
+/// single-trial loop; the loop starts on the captured cycle's first pose and its cycles join
+/// without a jump; blending with a faster copy gives the weighted cycle duration and a walk the
+/// dynamics can analyse, whose peak vertical GRF lies between the two; a TRC of the blend reads
+/// back to the same centres; bad weights and short trials are refused with a reason.
+#[test]
+fn blending_trials_over_the_gait_cycle() {
+    use locoproof::adapt::blend::{self, BlendInput};
+    let (t, opts) = setup();
+    let a = analysis::analyze(&t, None, &opts).unwrap();
+    let one = |w: &[f64], inputs: &[BlendInput]| blend::blend(inputs, w, 3).unwrap();
+    let input = || BlendInput {
+        trial: &t,
+        model: &a.model,
+        events: &a.events,
+    };
+    let single = one(&[1.0], &[input()]);
+    let twice = one(&[0.3, 0.7], &[input(), input()]);
+    assert_eq!(single.trial.frames(), twice.trial.frames());
+    let (ms, mt) = (&single.trial.markers, &twice.trial.markers);
+    let worst = (0..ms.positions_m.len())
+        .map(|i| (ms.positions_m[i] - mt.positions_m[i]).length())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "self-blend differs by {worst} m");
+    // Frame 0 is the captured pose at the cycle's first heel strike.
+    let start = single.cycles[0][0];
+    let f = (start - t.first_frame_time_s) * t.point_rate_hz;
+    let (i, x) = (f.floor() as usize, f - f.floor());
+    for name in ["r_knee", "l_ankle", "neck"] {
+        let tr = a.model.centres.trajectory(name).unwrap();
+        let want = tr[i] * (1.0 - x) + tr[i + 1] * x;
+        let k = ms.find(name).unwrap();
+        assert!((ms.at(0, k) - want).length() < 1e-9, "{name}");
+    }
+    // The joins are as smooth as the rest: no step there above three times the median step.
+    let per = (single.trial.frames() - 1) / 3;
+    let k = ms.find("r_ankle").unwrap();
+    let mut steps: Vec<f64> = (1..ms.frames)
+        .map(|f| (ms.at(f, k) - ms.at(f - 1, k)).length())
+        .collect();
+    let joins = [steps[per - 1], steps[2 * per - 1]];
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    let p95 = steps[steps.len() * 95 / 100];
+    for j in joins {
+        assert!(
+            j < p95.max(3.0 * median),
+            "join step {j} vs median {median}"
+        );
+    }
+
+    // With the same walk played 1.25 times faster.
+    let fast = adapt::adapt(&a.model, &t, Param::Speed, 1.25, &opts, a.up, a.progression).unwrap();
+    let af = analysis::analyze_model(&fast.trial, fast.model.clone(), None, &opts).unwrap();
+    let mixed = blend::blend(
+        &[
+            input(),
+            BlendInput {
+                trial: &fast.trial,
+                model: &af.model,
+                events: &af.events,
+            },
+        ],
+        &[1.0, 1.0],
+        3,
+    )
+    .unwrap();
+    let (t0, t1) = (
+        mixed.cycles[0][1] - mixed.cycles[0][0],
+        mixed.cycles[1][1] - mixed.cycles[1][0],
+    );
+    assert!((t1 - t0 / 1.25).abs() < 0.05, "cycles {t0} and {t1}");
+    assert!((mixed.cycle_s - 0.5 * (t0 + t1)).abs() < 1e-12);
+    let b = blend::analyze_blend(&mixed, &opts).unwrap();
+    let peak = |x: &analysis::Analysis| {
+        x.estimate
+            .left_n
+            .iter()
+            .chain(&x.estimate.right_n)
+            .map(|f| f.dot(x.up))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (pb, p0, p1) = (peak(&b), peak(&a), peak(&af));
+    assert!(
+        pb > 0.95 * p0.min(p1) && pb < 1.05 * p0.max(p1),
+        "blend peak {pb} N vs {p0} and {p1}"
+    );
+
+    // TRC round trip: the written blend reads back to the same centres (0.01 mm).
+    let text = locoproof::io::trc::write(&mixed.trial);
+    let back = locoproof::io::trc::read(&text).unwrap();
+    let set = locoproof::model::markerset::MarkerSet::choose(&back.markers).unwrap();
+    assert_eq!(set.name, "locoproof-centres");
+    for name in ["r_knee", "l_wrist", "head_top"] {
+        let (k0, k1) = (
+            mixed.trial.markers.find(name).unwrap(),
+            back.markers.find(name).unwrap(),
+        );
+        for f in [0, 50, 150] {
+            let d = (mixed.trial.markers.at(f, k0) - back.markers.at(f, k1)).length();
+            assert!(d < 1e-5, "{name} frame {f}: {d} m");
+        }
+    }
+
+    // Refusals.
+    let e = blend::blend(&[input()], &[1.0, 2.0], 3)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 weights for 1 trials"), "{e}");
+    let e = blend::blend(&[input(), input()], &[1.0, -1.0], 3)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("non-negative"), "{e}");
+    let mut short = t.clone();
+    short.markers = locoproof::trial::Markers::new(t.markers.labels.clone(), 30);
+    for f in 0..30 {
+        for m in 0..t.markers.count() {
+            short.markers.set(f, m, t.markers.at(f, m));
+        }
+    }
+    let s = analysis::analyze(&short, None, &opts).unwrap();
+    let e = blend::blend(
+        &[BlendInput {
+            trial: &short,
+            model: &s.model,
+            events: &s.events,
+        }],
+        &[1.0],
+        3,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no complete right gait cycle"), "{e}");
+}

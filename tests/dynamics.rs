@@ -630,7 +630,14 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
     let m = model(&t);
     let up = DVec3::Z;
     let mo = dynamics::segment_motions(&m, 100.0);
-    let joints = dynamics::joints::all_joints(&m, &mo, None, None, up);
+    let joints = dynamics::joints::all_joints(
+        &m,
+        &mo,
+        &dynamics::joints::SegmentFrames::new(&m, up),
+        None,
+        None,
+        up,
+    );
     let i = 50;
     let g = -up * GRAVITY_M_S2;
     let seg = |n: &str| mo.iter().find(|s| s.name == n).unwrap();

@@ -19,8 +19,11 @@
 //!   bone lengths (frames where the leg cannot reach are clamped straight and counted).
 //! - `speed` γ: the motion is played γ times faster (the same steps at a higher cadence).
 //!
+//!
 //! Blending several trials of the same subject over the normalised gait cycle (the paper's
-//! database interpolation) is not implemented yet.
+//! database interpolation) is in [`blend`].
+
+pub mod blend;
 
 use glam::DVec3;
 use serde::Serialize;

@@ -6,10 +6,10 @@ use glam::DVec3;
 use serde::Serialize;
 use thiserror::Error;
 
-use super::joints::{all_joints, EndLoad, JointLoad};
+use super::joints::{all_joints, EndLoad, JointLoad, SegmentFrames};
 use super::{
-    contacts, estimate_grf, right_axis, sagittal, segment_motions, whole_body, DoubleSupport,
-    Estimate, LegJoints, Sagittal, GRAVITY_M_S2,
+    contacts, estimate_grf, right_axis, sagittal_of, segment_motions, whole_body, DoubleSupport,
+    Estimate, Sagittal, GRAVITY_M_S2,
 };
 use crate::events::{self, Events, Thresholds};
 use crate::model::pipeline::{self, Model, ModelError, ModelOptions};
@@ -575,9 +575,11 @@ pub fn analyze_model(
     let right = right_axis(&model, up);
     let bw = model.body.mass_kg * GRAVITY_M_S2;
     let zeros = vec![0.0; n];
+    let frames = SegmentFrames::new(&model, up);
     let joints_estimated = all_joints(
         &model,
         &motions,
+        &frames,
         Some(EndLoad {
             force_n: &estimate.left_n,
             point_m: &estimate.left_cop_m,
@@ -590,9 +592,10 @@ pub fn analyze_model(
         }),
         up,
     );
-    let est_l = LegJoints::from_joints(&joints_estimated, Side::Left);
-    let est_r = LegJoints::from_joints(&joints_estimated, Side::Right);
-    let moments_estimated = (sagittal(&est_l, &right), sagittal(&est_r, &right));
+    let moments_estimated = (
+        sagittal_of(&joints_estimated, Side::Left, &right),
+        sagittal_of(&joints_estimated, Side::Right, &right),
+    );
     let measured = gr_src.map(|g| {
         // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
         measured_per_foot(&g.ground_reactions, &times, rate, &model, up)
@@ -604,6 +607,7 @@ pub fn analyze_model(
         let all = all_joints(
             &model,
             &motions,
+            &frames,
             Some(EndLoad {
                 force_n: &m.left,
                 point_m: &m.left_cop,
@@ -616,8 +620,10 @@ pub fn analyze_model(
             }),
             up,
         );
-        let jl = LegJoints::from_joints(&all, Side::Left);
-        let jr = LegJoints::from_joints(&all, Side::Right);
+        let sag = (
+            sagittal_of(&all, Side::Left, &right),
+            sagittal_of(&all, Side::Right, &right),
+        );
         joints_measured = Some(all);
         for i in 0..n {
             let f = m.left[i] + m.right[i];
@@ -633,7 +639,7 @@ pub fn analyze_model(
             }
             residual_moment_nm.push(total_m[i] - mm);
         }
-        (sagittal(&jl, &right), sagittal(&jr, &right))
+        sag
     });
     let trim = (opts.trim_s * rate).round() as usize;
     let range = trim.min(n)..n.saturating_sub(trim).max(trim.min(n));

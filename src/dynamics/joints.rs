@@ -18,6 +18,8 @@
 //! hip centre to the right; a limb's z is its parent's z made perpendicular to the limb's axis
 //! (two centres fix only the long axis: the spin of a limb about it is not observed).
 
+use std::sync::Arc;
+
 use glam::{DMat3, DVec3};
 use serde::Serialize;
 
@@ -42,9 +44,10 @@ pub struct JointLoad {
     pub force_n: Vec<DVec3>,
     /// About the joint centre.
     pub moment_nm: Vec<DVec3>,
-    /// Columns: the proximal segment's x (anterior), y (proximal), z (right) in the lab.
+    /// Columns: the proximal segment's x (anterior), y (proximal), z (right) in the lab
+    /// (shared by the joints of one segment).
     #[serde(skip)]
-    pub frame: Vec<DMat3>,
+    pub frame: Arc<Vec<DMat3>>,
 }
 
 impl JointLoad {
@@ -52,7 +55,7 @@ impl JointLoad {
     pub fn in_joint_frame(&self) -> (Vec<DVec3>, Vec<DVec3>) {
         let tr = |v: &[DVec3]| -> Vec<DVec3> {
             v.iter()
-                .zip(&self.frame)
+                .zip(self.frame.iter())
                 .map(|(v, r)| r.transpose() * *v)
                 .collect()
         };
@@ -140,11 +143,52 @@ fn limb_frames(parent: &[DMat3], proximal: &[DVec3], distal: &[DVec3]) -> Vec<DM
         .collect()
 }
 
+/// The frames of the segments that resolve joint loads, per frame: the trunk and the limbs
+/// (see the module notes). Computed once per model and shared by every set of joint loads.
+#[derive(Clone, Debug, Default)]
+pub struct SegmentFrames {
+    pub by_segment: Vec<(String, Arc<Vec<DMat3>>)>,
+}
+
+impl SegmentFrames {
+    pub fn new(model: &Model, up: DVec3) -> SegmentFrames {
+        let n = model.centres.frames;
+        let c = &model.centres;
+        let trunk = Arc::new(trunk_frame(model, n, up));
+        let mut by_segment = vec![("trunk".to_string(), trunk.clone())];
+        for side in ["l", "r"] {
+            for chain in [
+                ["thigh", "hip", "knee", "shank", "ankle"],
+                ["upper_arm", "shoulder", "elbow", "forearm", "wrist"],
+            ] {
+                let [s1, p1, d1, s2, d2] = chain;
+                let name = |x: &str| format!("{side}_{x}");
+                let (Some(a), Some(b)) = (c.trajectory(&name(p1)), c.trajectory(&name(d1))) else {
+                    continue;
+                };
+                let upper = Arc::new(limb_frames(&trunk, a, b));
+                by_segment.push((name(s1), upper.clone()));
+                if let Some(e) = c.trajectory(&name(d2)) {
+                    by_segment.push((name(s2), Arc::new(limb_frames(&upper, b, e))));
+                }
+            }
+        }
+        SegmentFrames { by_segment }
+    }
+    pub fn get(&self, segment: &str) -> Option<Arc<Vec<DMat3>>> {
+        self.by_segment
+            .iter()
+            .find(|(s, _)| s == segment)
+            .map(|(_, f)| f.clone())
+    }
+}
+
 /// Every joint of the model: ankles, knees, hips (legs loaded by `left`/`right`), wrists,
 /// elbows, shoulders and the neck. Joints whose segments the model lacks are left out.
 pub fn all_joints(
     model: &Model,
     motions: &[SegmentMotion],
+    frames: &SegmentFrames,
     left: Option<EndLoad>,
     right: Option<EndLoad>,
     up: DVec3,
@@ -152,19 +196,19 @@ pub fn all_joints(
     let n = motions.first().map_or(0, |m| m.com_m.len());
     let c = &model.centres;
     let seg = |name: &str| motions.iter().find(|m| m.name == name);
-    let trunk = trunk_frame(model, n, up);
+    let frame_of = |segment: &str| {
+        frames
+            .get(segment)
+            .unwrap_or_else(|| Arc::new(vec![DMat3::IDENTITY * f64::NAN; n]))
+    };
     let mut out = Vec::new();
-    // (segment, proximal centre, distal centre, joint name, proximal segment) from the free end.
-    type Chain = [(&'static str, &'static str, &'static str, &'static str); 3];
-    let leg: Chain = [
-        ("foot", "ankle", "toe", "ankle"),
-        ("shank", "knee", "ankle", "knee"),
-        ("thigh", "hip", "knee", "hip"),
-    ];
+    // (segment, proximal centre, joint name) from the free end.
+    type Chain = [(&'static str, &'static str); 3];
+    let leg: Chain = [("foot", "ankle"), ("shank", "knee"), ("thigh", "hip")];
     let arm: Chain = [
-        ("hand", "wrist", "hand_end", "wrist"),
-        ("forearm", "elbow", "wrist", "elbow"),
-        ("upper_arm", "shoulder", "elbow", "shoulder"),
+        ("hand", "wrist"),
+        ("forearm", "elbow"),
+        ("upper_arm", "shoulder"),
     ];
     for side in ["l", "r"] {
         let end = if side == "l" { left } else { right };
@@ -172,7 +216,7 @@ pub fn all_joints(
             let name = |s: &str| format!("{side}_{s}");
             let links: Option<Vec<Link>> = chain
                 .iter()
-                .map(|(s, p, _, _)| {
+                .map(|(s, p)| {
                     Some(Link {
                         motion: seg(&name(s))?,
                         proximal_m: c.trajectory(&name(p))?,
@@ -180,35 +224,19 @@ pub fn all_joints(
                 })
                 .collect();
             let Some(links) = links else { continue };
-            let loads = solve_chain(&links, end, up);
-            // Frames from the root outward: trunk → thigh/upper arm → shank/forearm.
-            let mut frames = vec![trunk.clone()];
-            for k in (1..chain.len()).rev() {
-                let (_, p, d, _) = chain[k];
-                let (Some(pp), Some(dd)) = (c.trajectory(&name(p)), c.trajectory(&name(d))) else {
-                    break;
-                };
-                let f = limb_frames(frames.last().unwrap(), pp, dd);
-                frames.push(f);
-            }
-            for (k, (f, m)) in loads.into_iter().enumerate() {
-                // Link k hangs from link k + 1 (or the trunk for the last).
-                let frame = frames
-                    .get(chain.len() - 1 - k)
-                    .cloned()
-                    .unwrap_or_else(|| vec![DMat3::IDENTITY * f64::NAN; n]);
-                let proximal = if k + 1 < chain.len() {
-                    name(chain[k + 1].0)
-                } else {
-                    "trunk".to_string()
+            for (k, (f, m)) in solve_chain(&links, end, up).into_iter().enumerate() {
+                // Link k hangs from link k + 1, the last from the trunk.
+                let proximal = match chain.get(k + 1) {
+                    Some((s, _)) => name(s),
+                    None => "trunk".to_string(),
                 };
                 out.push(JointLoad {
-                    name: name(chain[k].3),
+                    name: name(chain[k].1),
+                    frame: frame_of(&proximal),
                     proximal,
                     distal: name(chain[k].0),
                     force_n: f,
                     moment_nm: m,
-                    frame,
                 });
             }
         }
@@ -229,7 +257,7 @@ pub fn all_joints(
             distal: "head".into(),
             force_n: f,
             moment_nm: m,
-            frame: trunk,
+            frame: frame_of("trunk"),
         });
     }
     out

@@ -403,7 +403,8 @@ pub fn leg_joints(
     } else {
         (None, Some(end))
     };
-    LegJoints::from_joints(&joints::all_joints(model, motions, l, r, up), side)
+    let frames = joints::SegmentFrames::new(model, up);
+    LegJoints::from_joints(&joints::all_joints(model, motions, &frames, l, r, up), side)
 }
 
 impl LegJoints {
@@ -439,6 +440,28 @@ pub fn right_axis(model: &Model, up: DVec3) -> Vec<DVec3> {
             })
             .collect(),
         _ => Vec::new(),
+    }
+}
+
+/// The sagittal moments of one side straight from a list of joint loads.
+pub fn sagittal_of(all: &[joints::JointLoad], side: Side, right: &[DVec3]) -> Sagittal {
+    let s = if side == Side::Left { "l" } else { "r" };
+    let p = |j: &str, sign: f64| -> Vec<f64> {
+        all.iter()
+            .find(|x| x.name == format!("{s}_{j}"))
+            .map(|x| {
+                x.moment_nm
+                    .iter()
+                    .zip(right)
+                    .map(|(m, z)| sign * m.dot(*z))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    Sagittal {
+        hip: p("hip", -1.0),
+        knee: p("knee", 1.0),
+        ankle: p("ankle", -1.0),
     }
 }
 

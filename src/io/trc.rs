@@ -136,3 +136,46 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
     trial.markers = markers;
     Ok(trial)
 }
+
+/// Writes markers as a TRC file in millimetres with Y up (OpenSim's convention, which `read`
+/// assumes): a Z-up trial is turned −90° about x ((x, y, z) → (x, z, −y)), an X-up one about z.
+/// Missing samples are written as empty fields.
+pub fn write(trial: &Trial) -> String {
+    let m = &trial.markers;
+    let to_y_up = |p: DVec3| match trial.vertical_axis {
+        Axis::Y => p,
+        Axis::Z => DVec3::new(p.x, p.z, -p.y),
+        Axis::X => DVec3::new(-p.y, p.x, p.z),
+    };
+    let mut s = String::new();
+    s += "PathFileType\t4\t(X/Y/Z)\tlocoproof.trc\n";
+    s += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+    s += &format!(
+        "{r}\t{r}\t{n}\t{k}\tmm\t{r}\t1\t{n}\n",
+        r = trial.point_rate_hz,
+        n = m.frames,
+        k = m.count()
+    );
+    s += "Frame#\tTime";
+    for l in &m.labels {
+        s += &format!("\t{l}\t\t");
+    }
+    s += "\n\t";
+    for i in 1..=m.count() {
+        s += &format!("\tX{i}\tY{i}\tZ{i}");
+    }
+    s += "\n\n";
+    for f in 0..m.frames {
+        s += &format!("{}\t{:.6}", f + 1, trial.frame_time_s(f));
+        for k in 0..m.count() {
+            let p = to_y_up(m.at(f, k)) * 1000.0;
+            if p.is_finite() {
+                s += &format!("\t{:.5}\t{:.5}\t{:.5}", p.x, p.y, p.z);
+            } else {
+                s += "\t\t\t";
+            }
+        }
+        s += "\n";
+    }
+    s
+}

@@ -67,6 +67,10 @@ pub struct MarkerSet {
     #[serde(default)]
     pub pelvis: Option<PelvisDef>,
     pub centres: BTreeMap<String, CentreDef>,
+    /// Centres left out, without an error, when the trial lacks their landmarks (a file that
+    /// may or may not carry arms).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub optional: Vec<String>,
 }
 
 #[derive(Debug, Error)]
@@ -251,7 +255,23 @@ pub fn cluster_frame(a: DVec3, b: DVec3, c: DVec3) -> (DVec3, DMat3) {
 /// Builds every centre of the set at every frame. NaN where a landmark is missing.
 pub fn centres(set: &MarkerSet, markers: &Markers) -> Result<Centres, MarkerSetError> {
     let frames = markers.frames;
-    let names: Vec<String> = set.centres.keys().cloned().collect();
+    let has = |l: &String| markers.find(l).is_some();
+    let names: Vec<String> = set
+        .centres
+        .iter()
+        .filter(|(name, def)| {
+            !set.optional.contains(name)
+                || match def {
+                    CentreDef::Mean { mean: l } | CentreDef::Cluster { cluster: l, .. } => {
+                        l.iter().all(has)
+                    }
+                    CentreDef::First { first } => first.iter().any(has),
+                    CentreDef::Lateral { lateral, .. } => has(lateral),
+                    CentreDef::Hip { .. } => true,
+                }
+        })
+        .map(|(name, _)| name.clone())
+        .collect();
     let mut out = Centres {
         names: names.clone(),
         frames,
