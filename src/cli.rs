@@ -588,10 +588,13 @@ fn v3(v: &[glam::DVec3]) -> Vec<[f64; 3]> {
 }
 
 /// Joint loads by name: force and moment in the lab and in the joint frame.
-fn joints_json(joints: &[crate::dynamics::joints::JointLoad]) -> Value {
+fn joints_json(
+    joints: &[crate::dynamics::joints::JointLoad],
+    frames: &crate::dynamics::joints::SegmentFrames,
+) -> Value {
     let mut out = serde_json::Map::new();
     for j in joints {
-        let (fj, mj) = j.in_joint_frame();
+        let (fj, mj) = j.in_joint_frame(frames);
         out.insert(
             j.name.clone(),
             json!({"proximal": j.proximal, "distal": j.distal,
@@ -660,10 +663,11 @@ pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
     if let Some(m) = &a.measured {
         doc["grf"]["measured"] = json!({"left": v3(&m.left), "right": v3(&m.right)});
     }
+    let frames = crate::dynamics::joints::SegmentFrames::new(&a.model, a.up);
     doc["joints"] = json!({"frame": "lab; *_joint: the proximal segment's x anterior, y proximal, z right",
-                           "estimated": joints_json(&a.joints_estimated)});
+                           "estimated": joints_json(&a.joints_estimated, &frames)});
     if let Some(j) = &a.joints_measured {
-        doc["joints"]["measured"] = joints_json(j);
+        doc["joints"]["measured"] = joints_json(j, &frames);
     }
     if let Some((l, r)) = &a.moments_measured {
         doc["moments"]["measured"] = json!({"left": sag(l), "right": sag(r)});
@@ -860,10 +864,11 @@ pub fn write_sto_files(a: &crate::dynamics::analysis::Analysis, dir: &Path) -> R
         ("measured_grf", a.joints_measured.as_ref()),
     ] {
         let Some(joints) = joints else { continue };
+        let frames = crate::dynamics::joints::SegmentFrames::new(&a.model, a.up);
         let mut labels = Vec::new();
         let mut cols: Vec<Vec<f64>> = Vec::new();
         for j in joints {
-            let (fj, mj) = j.in_joint_frame();
+            let (fj, mj) = j.in_joint_frame(&frames);
             for (frame, f, m) in [
                 ("ground", &j.force_n, &j.moment_nm),
                 (j.proximal.as_str(), &fj, &mj),

@@ -597,7 +597,9 @@ fn sto_output_reads_back() {
     .unwrap();
     let joints = a.joints_measured.as_ref().unwrap();
     let knee = joints.iter().find(|j| j.name == "r_knee").unwrap();
-    let (_, mj) = knee.in_joint_frame();
+    let (_, mj) = knee.in_joint_frame(&locoproof::dynamics::joints::SegmentFrames::new(
+        &a.model, a.up,
+    ));
     let fy = jl.column("r_knee_on_r_shank_in_ground_fy").unwrap();
     let mz = jl.column("r_knee_on_r_shank_in_r_thigh_mz").unwrap();
     assert!((fy[70] - knee.force_n[70].y).abs() < 1e-6);
@@ -630,14 +632,8 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
     let m = model(&t);
     let up = DVec3::Z;
     let mo = dynamics::segment_motions(&m, 100.0);
-    let joints = dynamics::joints::all_joints(
-        &m,
-        &mo,
-        &dynamics::joints::SegmentFrames::new(&m, up),
-        None,
-        None,
-        up,
-    );
+    let frames = dynamics::joints::SegmentFrames::new(&m, up);
+    let joints = dynamics::joints::all_joints(&m, &mo, None, None, up);
     let i = 50;
     let g = -up * GRAVITY_M_S2;
     let seg = |n: &str| mo.iter().find(|s| s.name == n).unwrap();
@@ -696,25 +692,23 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
             moment.length() > 0.01,
             "{joint}: the pose should load the joint"
         );
-        let (fj, mj) = j.in_joint_frame();
+        let (fj, mj) = j.in_joint_frame(&frames);
         assert!((fj[i].length() - j.force_n[i].length()).abs() < 1e-9);
         assert!((mj[i].length() - j.moment_nm[i].length()).abs() < 1e-9);
     }
     // The trunk is vertical and the hips lie along the lab's y: the neck's force is along the
     // trunk's y, and z (right) is −y of the lab.
     let neck = joints.iter().find(|j| j.name == "neck").unwrap();
-    let (fj, _) = neck.in_joint_frame();
+    let (fj, _) = neck.in_joint_frame(&frames);
     assert!(
         (fj[i].y - seg("head").mass_kg * GRAVITY_M_S2).abs() < 1e-9,
         "{}",
         fj[i]
     );
     assert!(fj[i].x.abs() < 1e-9 && fj[i].z.abs() < 1e-9, "{}", fj[i]);
-    assert!((neck.frame[i].z_axis - DVec3::new(0.0, -1.0, 0.0)).length() < 1e-9);
-    assert!(
-        (neck.frame[i].x_axis - DVec3::X).length() < 1e-9,
-        "x anterior"
-    );
+    let trunk = frames.get("trunk").unwrap();
+    assert!((trunk[i].z_axis - DVec3::new(0.0, -1.0, 0.0)).length() < 1e-9);
+    assert!((trunk[i].x_axis - DVec3::X).length() < 1e-9, "x anterior");
 }
 
 /// The manual plate override: swapping walking2's plates (each under the wrong foot) is obeyed

@@ -6,7 +6,7 @@ use glam::DVec3;
 use serde::Serialize;
 use thiserror::Error;
 
-use super::joints::{all_joints, EndLoad, JointLoad, SegmentFrames};
+use super::joints::{all_joints, EndLoad, JointLoad};
 use super::{
     contacts, estimate_grf, right_axis, sagittal_of, segment_motions, whole_body, DoubleSupport,
     Estimate, Sagittal, GRAVITY_M_S2,
@@ -106,7 +106,8 @@ pub struct Analysis {
     pub estimate: Estimate,
     /// The method `estimate` was made with.
     pub double_support: DoubleSupport,
-    /// Every double-support method, for the side-by-side figures.
+    /// Every double-support method, for the side-by-side figures (empty when there is no
+    /// measured ground reaction to compare them with).
     pub methods: Vec<(DoubleSupport, Estimate)>,
     pub measured: Option<FeetGrf>,
     pub moments_estimated: (Sagittal, Sagittal),
@@ -559,27 +560,33 @@ pub fn analyze_model(
     let motions = segment_motions(&model, rate);
     let (total_f, total_m) = whole_body(&motions, up, n);
     let cts = contacts(&ev, &times);
-    let methods: Vec<(DoubleSupport, Estimate)> = [
-        DoubleSupport::Paper,
-        DoubleSupport::Smooth,
-        DoubleSupport::Hybrid,
-    ]
-    .into_iter()
-    .map(|m| (m, estimate_grf(&model, &total_f, &total_m, &cts, up, m)))
-    .collect();
-    let estimate = methods
-        .iter()
-        .find(|(m, _)| *m == opts.double_support)
-        .map(|(_, e)| e.clone())
-        .unwrap_or_default();
+    // Every double-support method when there is a measurement to rank them against.
+    let estimate = estimate_grf(&model, &total_f, &total_m, &cts, up, opts.double_support);
+    let methods: Vec<(DoubleSupport, Estimate)> = if gr_src.is_some() {
+        [
+            DoubleSupport::Paper,
+            DoubleSupport::Smooth,
+            DoubleSupport::Hybrid,
+        ]
+        .into_iter()
+        .map(|m| {
+            let e = if m == opts.double_support {
+                estimate.clone()
+            } else {
+                estimate_grf(&model, &total_f, &total_m, &cts, up, m)
+            };
+            (m, e)
+        })
+        .collect()
+    } else {
+        Vec::new()
+    };
     let right = right_axis(&model, up);
     let bw = model.body.mass_kg * GRAVITY_M_S2;
     let zeros = vec![0.0; n];
-    let frames = SegmentFrames::new(&model, up);
     let joints_estimated = all_joints(
         &model,
         &motions,
-        &frames,
         Some(EndLoad {
             force_n: &estimate.left_n,
             point_m: &estimate.left_cop_m,
@@ -607,7 +614,6 @@ pub fn analyze_model(
         let all = all_joints(
             &model,
             &motions,
-            &frames,
             Some(EndLoad {
                 force_n: &m.left,
                 point_m: &m.left_cop,

@@ -44,20 +44,22 @@ pub struct JointLoad {
     pub force_n: Vec<DVec3>,
     /// About the joint centre.
     pub moment_nm: Vec<DVec3>,
-    /// Columns: the proximal segment's x (anterior), y (proximal), z (right) in the lab
-    /// (shared by the joints of one segment).
-    #[serde(skip)]
-    pub frame: Arc<Vec<DMat3>>,
 }
 
 impl JointLoad {
-    /// Force and moment in the joint frame, per frame.
-    pub fn in_joint_frame(&self) -> (Vec<DVec3>, Vec<DVec3>) {
+    /// Force and moment in the joint frame (the proximal segment's, from `frames`), per frame;
+    /// NaN where that frame is unknown.
+    pub fn in_joint_frame(&self, frames: &SegmentFrames) -> (Vec<DVec3>, Vec<DVec3>) {
+        let frame = frames.get(&self.proximal);
         let tr = |v: &[DVec3]| -> Vec<DVec3> {
-            v.iter()
-                .zip(self.frame.iter())
-                .map(|(v, r)| r.transpose() * *v)
-                .collect()
+            match &frame {
+                Some(f) => v
+                    .iter()
+                    .zip(f.iter())
+                    .map(|(v, r)| r.transpose() * *v)
+                    .collect(),
+                None => vec![DVec3::NAN; v.len()],
+            }
         };
         (tr(&self.force_n), tr(&self.moment_nm))
     }
@@ -144,7 +146,8 @@ fn limb_frames(parent: &[DMat3], proximal: &[DVec3], distal: &[DVec3]) -> Vec<DM
 }
 
 /// The frames of the segments that resolve joint loads, per frame: the trunk and the limbs
-/// (see the module notes). Computed once per model and shared by every set of joint loads.
+/// (see the module notes). Made from the model when a joint-frame output is asked for (they
+/// are not kept with the loads: an hour of capture would carry a quarter of a gigabyte).
 #[derive(Clone, Debug, Default)]
 pub struct SegmentFrames {
     pub by_segment: Vec<(String, Arc<Vec<DMat3>>)>,
@@ -188,19 +191,12 @@ impl SegmentFrames {
 pub fn all_joints(
     model: &Model,
     motions: &[SegmentMotion],
-    frames: &SegmentFrames,
     left: Option<EndLoad>,
     right: Option<EndLoad>,
     up: DVec3,
 ) -> Vec<JointLoad> {
-    let n = motions.first().map_or(0, |m| m.com_m.len());
     let c = &model.centres;
     let seg = |name: &str| motions.iter().find(|m| m.name == name);
-    let frame_of = |segment: &str| {
-        frames
-            .get(segment)
-            .unwrap_or_else(|| Arc::new(vec![DMat3::IDENTITY * f64::NAN; n]))
-    };
     let mut out = Vec::new();
     // (segment, proximal centre, joint name) from the free end.
     type Chain = [(&'static str, &'static str); 3];
@@ -232,7 +228,6 @@ pub fn all_joints(
                 };
                 out.push(JointLoad {
                     name: name(chain[k].1),
-                    frame: frame_of(&proximal),
                     proximal,
                     distal: name(chain[k].0),
                     force_n: f,
@@ -257,7 +252,6 @@ pub fn all_joints(
             distal: "head".into(),
             force_n: f,
             moment_nm: m,
-            frame: frame_of("trunk"),
         });
     }
     out

@@ -403,8 +403,7 @@ pub fn leg_joints(
     } else {
         (None, Some(end))
     };
-    let frames = joints::SegmentFrames::new(model, up);
-    LegJoints::from_joints(&joints::all_joints(model, motions, &frames, l, r, up), side)
+    LegJoints::from_joints(&joints::all_joints(model, motions, l, r, up), side)
 }
 
 impl LegJoints {
