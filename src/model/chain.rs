@@ -137,7 +137,31 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
         .iter()
         .filter(|j| c.index(&j.centre).is_some() && c.index(&j.child).is_some())
         .collect();
-    let seg_of = |name: &str| joints.iter().position(|j| j.name == name);
+    // Resolved once: each joint's centre and child tracks, its parent joint (None: the root) and
+    // the child track of a following pin joint.
+    let track = |name: &str| c.trajectory(name).unwrap_or(&[]);
+    let centre_t: Vec<&[DVec3]> = joints.iter().map(|j| track(&j.centre)).collect();
+    let child_t: Vec<&[DVec3]> = joints.iter().map(|j| track(&j.child)).collect();
+    let parent_of: Vec<Option<Option<usize>>> = joints
+        .iter()
+        .map(|j| {
+            if j.parent == "root" {
+                Some(None)
+            } else {
+                joints.iter().position(|x| x.name == j.parent).map(Some)
+            }
+        })
+        .collect();
+    let next_pin_t: Vec<Option<&[DVec3]>> = joints
+        .iter()
+        .map(|j| {
+            joints
+                .iter()
+                .find(|x| x.parent == j.name && x.kind == JointKind::Pin)
+                .map(|np| track(&np.child))
+        })
+        .collect();
+    let finite = |t: &[DVec3], f: usize| t.get(f).copied().filter(|p| p.is_finite());
     // Mean offset of each joint centre in its parent's segment frame, and mean bone lengths.
     let mut frames_world: Vec<Vec<Option<DMat3>>> = vec![vec![None; n]; joints.len()];
     let lengths: Vec<f64> = joints
@@ -153,18 +177,16 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
     let roots: Vec<Option<(DVec3, DMat3)>> = (0..n).map(|f| root_frame(c, f)).collect();
     // Orientation of each segment, frame by frame, parents first (the file lists parents first).
     for (k, j) in joints.iter().enumerate() {
-        let next_pin = joints
-            .iter()
-            .find(|x| x.parent == j.name && x.kind == JointKind::Pin);
+        let next_pin = next_pin_t[k];
         let mut previous: Option<DMat3> = None;
         for f in 0..n {
-            let parent_rot = if j.parent == "root" {
-                roots[f].map(|r| r.1)
-            } else {
-                seg_of(&j.parent).and_then(|p| frames_world[p][f])
+            let parent_rot = match parent_of[k] {
+                Some(None) => roots[f].map(|r| r.1),
+                Some(Some(p)) => frames_world[p][f],
+                None => None,
             };
             let (Some(rp), Some(a), Some(b)) =
-                (parent_rot, c.get(f, &j.centre), c.get(f, &j.child))
+                (parent_rot, finite(centre_t[k], f), finite(child_t[k], f))
             else {
                 continue;
             };
@@ -186,7 +208,7 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
                         None => arc(rp.y_axis, bone) * rp,
                     };
                     let normal = next_pin.and_then(|np| {
-                        let g = c.get(f, &np.child)?;
+                        let g = finite(np, f)?;
                         let next = (g - b).normalize_or_zero();
                         let nrm = bone.cross(next);
                         (nrm.length() > 0.05).then(|| nrm.normalize())
@@ -213,20 +235,20 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
     // Forward kinematics with the mean lengths and mean child offsets.
     // Offsets of joint centres carried by a segment (e.g. hips on the pelvis, shoulders on the
     // trunk), in that segment's frame, averaged over the motion.
-    let carrier = |j: &JointDef, f: usize| -> Option<(DVec3, DMat3)> {
-        if j.parent == "root" {
-            roots[f]
-        } else {
-            let p = seg_of(&j.parent)?;
-            let r = frames_world[p][f]?;
-            Some((c.get(f, &joints[p].centre)?, r))
+    let carrier = |k: usize, f: usize| -> Option<(DVec3, DMat3)> {
+        match parent_of[k]? {
+            None => roots[f],
+            Some(p) => {
+                let r = frames_world[p][f]?;
+                Some((finite(centre_t[p], f)?, r))
+            }
         }
     };
     let mut offsets = Vec::with_capacity(joints.len());
-    for j in &joints {
+    for k in 0..joints.len() {
         let (mut s, mut m) = (DVec3::ZERO, 0);
         for f in 0..n {
-            if let (Some((o, r)), Some(p)) = (carrier(j, f), c.get(f, &j.centre)) {
+            if let (Some((o, r)), Some(p)) = (carrier(k, f), finite(centre_t[k], f)) {
                 let l = r.transpose() * (p - o);
                 if l.is_finite() {
                     s += l;
@@ -239,12 +261,11 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
     let mut pos: Vec<Vec<DVec3>> = vec![vec![DVec3::NAN; n]; joints.len()];
     let mut child_pos: Vec<Vec<DVec3>> = vec![vec![DVec3::NAN; n]; joints.len()];
     for f in 0..n {
-        for (k, j) in joints.iter().enumerate() {
-            let base = if j.parent == "root" {
-                roots[f].map(|(o, r)| o + r * offsets[k])
-            } else {
-                seg_of(&j.parent)
-                    .and_then(|p| frames_world[p][f].map(|r| pos[p][f] + r * offsets[k]))
+        for k in 0..joints.len() {
+            let base = match parent_of[k] {
+                Some(None) => roots[f].map(|(o, r)| o + r * offsets[k]),
+                Some(Some(p)) => frames_world[p][f].map(|r| pos[p][f] + r * offsets[k]),
+                None => None,
             };
             let (Some(p), Some(r)) = (base, frames_world[k][f]) else {
                 continue;
