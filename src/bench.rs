@@ -110,6 +110,46 @@ pub fn run(file: Option<&Path>, repeat: usize) -> Result<()> {
                 med * 1000.0,
                 min * 1000.0
             );
+            // The window's panels: re-detection with scoring, the adapted analysis, its ghost.
+            let mut detectors = crate::ui::detectors::DetectorPanel::default();
+            detectors.reference = crate::ui::detectors::Reference::ForcePlates;
+            let (med, min) = time_ms(repeat.max(100), || {
+                detectors.invalidate();
+                detectors.refresh(&markers, Some(&grf), Some(&a), 1, &[]);
+                detectors.results.len()
+            });
+            println!(
+                "detector panel: re-detection of {} methods and their scores against the plates: median {med:.3} ms, min {min:.3} ms",
+                detectors.results.len()
+            );
+            let mut adaptation = crate::ui::adaptation::AdaptPanel::default();
+            adaptation.set(crate::adapt::Param::Style, 0.9);
+            let mut scale = 1.2;
+            let (med, min) = time_ms(repeat.min(50), || {
+                // A new value each time, as a dragged slider gives.
+                scale += 1e-3;
+                adaptation.set(crate::adapt::Param::Scale, scale);
+                adaptation.refresh(&markers, Some(&a), &opts, 1)
+            });
+            println!(
+                "adaptation panel: scale and style applied, analysed and compared: median {med:.3} ms, min {min:.3} ms"
+            );
+            if let Some(ad) = adaptation.adapted() {
+                let (med, min) = time_ms(repeat.max(100), || {
+                    crate::ui::scene::build(&mut scene, &markers, Some(&grf), t);
+                    crate::ui::scene::add_model(&mut scene, &a, mid);
+                    crate::ui::scene::add_ghost(&mut scene, &ad.analysis, mid);
+                    scene.cylinders.len()
+                });
+                println!(
+                    "viewport scene with the adapted ghost ({} cylinders, {} spheres, {} arrows): median {:.1} µs, min {:.1} µs",
+                    scene.cylinders.len(),
+                    scene.spheres.len(),
+                    scene.arrows.len(),
+                    med * 1000.0,
+                    min * 1000.0
+                );
+            }
         }
         // An hour at 100 Hz: the sample's frames repeated to 360 000 and played at 100 Hz
         // (the cost is per frame; the speeds are not the walk's).

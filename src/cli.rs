@@ -22,6 +22,23 @@ pub struct Cli {
     pub command: Option<Command>,
     /// A trial to open in the window (no argument: the embedded sample trial).
     pub file: Option<PathBuf>,
+    #[command(flatten)]
+    pub window: WindowArgs,
+}
+
+/// How the window starts.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct WindowArgs {
+    /// The side panel shown first.
+    #[arg(long, value_parser = ["trial", "detectors", "adaptation"])]
+    pub panel: Option<String>,
+    /// Measure the window: play the trial, repaint continuously, print the frame-time
+    /// statistics (stderr) after N frames and close.
+    #[arg(long, value_name = "N")]
+    pub frame_stats: Option<usize>,
+    /// Multisampling of the 3D view (1: none, cheapest on a software renderer).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub msaa: Option<u32>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -149,7 +166,11 @@ pub enum Command {
     },
     /// Open the desktop application (optionally on a file).
     #[cfg(feature = "gui")]
-    Gui { file: Option<PathBuf> },
+    Gui {
+        file: Option<PathBuf>,
+        #[command(flatten)]
+        window: WindowArgs,
+    },
 }
 
 /// The subject options shared by `model`, `analyze` and `sweep`.
@@ -359,10 +380,10 @@ pub fn event_sources(file: &Path, grf: Option<&Path>) -> Result<EventSources> {
 
 /// Hand labels of a session file beside the trial (`NAME.EXT.locoproof.json`), if any and
 /// readable.
-pub fn session_labels(file: &Path) -> Option<crate::events::Events> {
+pub fn session_labels(file: &Path) -> Option<Vec<crate::session::Label>> {
     let path = crate::session::path_beside(file)?;
     let session = crate::session::load(&path).ok()??;
-    Some(crate::events::from_session_labels(&session.labels))
+    Some(session.labels)
 }
 
 /// All methods' events for one file.
@@ -373,38 +394,22 @@ pub fn all_events(
 ) -> Vec<(String, crate::events::Events)> {
     use crate::events;
     let thr = events::Thresholds::default();
-    let mut out = Vec::new();
-    for m in events::METHODS {
-        if let Some(e) = events::detect(&src.input, m, support, &thr) {
-            out.push((m.to_string(), e));
-        }
+    let walk = src.input.walk();
+    let mut out: Vec<(String, events::Events)> =
+        events::detect_all(&src.input, &walk, support, |_| thr)
+            .into_iter()
+            .map(|(m, e)| (m.to_string(), e))
+            .collect();
+    if let Some(e) = events::from_trial_forces(
+        &src.trial,
+        src.forces.as_ref(),
+        thr.force_n,
+        Some(&src.input),
+    ) {
+        out.push(("forceplate".into(), e));
     }
-    let gr_src = if src.trial.ground_reactions.is_empty() {
-        src.forces.as_ref()
-    } else {
-        Some(&src.trial)
-    };
-    if let Some(g) = gr_src {
-        if !g.ground_reactions.is_empty() {
-            out.push((
-                "forceplate".into(),
-                events::from_force(
-                    &g.ground_reactions,
-                    g.vertical_axis.unit(),
-                    thr.force_n,
-                    Some(&src.input),
-                ),
-            ));
-        }
-    }
-    let visual = session_labels(file).or_else(|| {
-        let e = events::from_labels(&src.trial.events);
-        (!e.left.heel_strike.is_empty()
-            || !e.right.heel_strike.is_empty()
-            || !e.left.toe_off.is_empty()
-            || !e.right.toe_off.is_empty())
-        .then_some(e)
-    });
+    let visual =
+        events::visual_reference(&session_labels(file).unwrap_or_default(), &src.trial.events);
     if let Some(v) = visual {
         out.push(("visual".into(), v));
     }

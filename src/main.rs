@@ -1,15 +1,16 @@
 use clap::Parser;
-use locoproof::cli::{self, Cli};
+use locoproof::cli::{self, Cli, WindowArgs};
 
 fn main() -> std::process::ExitCode {
     let args = Cli::parse();
+    let window = (args.file.clone(), args.window.clone());
     let result = match &args.command {
-        Some(cmd) => cli::run(cmd).map(|done| (done, gui_file(cmd).or(args.file.clone()))),
-        None => Ok((false, args.file.clone())),
+        Some(cmd) => cli::run(cmd).map(|done| (done, gui_args(cmd).unwrap_or(window))),
+        None => Ok((false, window)),
     };
     match result {
         Ok((true, _)) => std::process::ExitCode::SUCCESS,
-        Ok((false, file)) => launch_gui(file),
+        Ok((false, (file, window))) => launch_gui(file, &window),
         Err(e) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
@@ -17,22 +18,36 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+type GuiArgs = (Option<std::path::PathBuf>, WindowArgs);
+
 #[cfg(feature = "gui")]
-fn gui_file(cmd: &cli::Command) -> Option<std::path::PathBuf> {
+fn gui_args(cmd: &cli::Command) -> Option<GuiArgs> {
     match cmd {
-        cli::Command::Gui { file } => file.clone(),
+        cli::Command::Gui { file, window } => Some((file.clone(), window.clone())),
         _ => None,
     }
 }
 
 #[cfg(not(feature = "gui"))]
-fn gui_file(_: &cli::Command) -> Option<std::path::PathBuf> {
+fn gui_args(_: &cli::Command) -> Option<GuiArgs> {
     None
 }
 
 #[cfg(feature = "gui")]
-fn launch_gui(file: Option<std::path::PathBuf>) -> std::process::ExitCode {
-    match locoproof::ui::run(file) {
+fn launch_gui(file: Option<std::path::PathBuf>, window: &WindowArgs) -> std::process::ExitCode {
+    use locoproof::ui::{Tool, WindowOptions};
+    let options = WindowOptions {
+        panel: window
+            .panel
+            .as_deref()
+            .and_then(Tool::parse)
+            .unwrap_or(Tool::Trial),
+        frame_stats: window.frame_stats,
+        msaa: window
+            .msaa
+            .unwrap_or(locoproof::render::DEFAULT_SAMPLE_COUNT),
+    };
+    match locoproof::ui::run(file, options) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -42,7 +57,7 @@ fn launch_gui(file: Option<std::path::PathBuf>) -> std::process::ExitCode {
 }
 
 #[cfg(not(feature = "gui"))]
-fn launch_gui(_: Option<std::path::PathBuf>) -> std::process::ExitCode {
+fn launch_gui(_: Option<std::path::PathBuf>, _: &WindowArgs) -> std::process::ExitCode {
     eprintln!("this build has no window (built without the `gui` feature); see `locoproof --help`");
     std::process::ExitCode::from(2)
 }

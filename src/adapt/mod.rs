@@ -340,6 +340,60 @@ pub fn adapt(
     })
 }
 
+/// The order in which [`adapt_all`] applies the parameters given together: the chain's
+/// structure first, then the legs, the gait, the size, the clock.
+pub const CHAIN_ORDER: [Param; 6] = [
+    Param::Dof,
+    Param::FemurTibia,
+    Param::StepLength,
+    Param::Style,
+    Param::Scale,
+    Param::Speed,
+];
+
+/// Several parameters at once: each `(param, value)` of `steps` is applied, in the order given,
+/// to the previous step's motion (the first to `original` on `trial`). The mass is carried from
+/// step to step (so `scale` gives the current mass × s²), as are the chain's dof and a given
+/// height; the clamped frames add up. No step gives the original model on the original clock.
+pub fn adapt_all(
+    original: &Model,
+    trial: &Trial,
+    steps: &[(Param, f64)],
+    opts: &AnalysisOptions,
+    up: DVec3,
+    prog: DVec3,
+) -> Result<Adapted, AdaptError> {
+    let mut current = Adapted {
+        model: original.clone(),
+        trial: trial.clone(),
+        clamped_frames: 0,
+    };
+    let mut aopts = opts.clone();
+    for &(param, value) in steps {
+        aopts.model.subject.mass_kg = Some(current.model.body.mass_kg);
+        if opts.model.subject.height_m.is_some() {
+            aopts.model.subject.height_m = Some(current.model.body.height_m);
+        }
+        let next = adapt(
+            &current.model,
+            &current.trial,
+            param,
+            value,
+            &aopts,
+            up,
+            prog,
+        )?;
+        if param == Param::Dof {
+            aopts.model.dof = value.round() as usize;
+        }
+        current = Adapted {
+            clamped_frames: current.clamped_frames + next.clamped_frames,
+            ..next
+        };
+    }
+    Ok(current)
+}
+
 /// One value of a sweep.
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepValue {

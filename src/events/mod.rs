@@ -107,6 +107,16 @@ impl Events {
             &self.right
         }
     }
+    /// Heel strikes and toe offs of both feet.
+    pub fn count(&self) -> usize {
+        [&self.left, &self.right]
+            .iter()
+            .map(|f| f.heel_strike.len() + f.toe_off.len())
+            .sum()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.count() == 0
+    }
     fn foot_mut(&mut self, side: Side) -> &mut FootEvents {
         if side == Side::Left {
             &mut self.left
@@ -507,6 +517,38 @@ fn detect_parts(
     Some(out)
 }
 
+/// Every kinematic method of [`METHODS`], in that order, each with its own thresholds
+/// (`thresholds(method)`); a method that gives nothing for this input is left out. The
+/// command line's `events` and the window's detector panel both list the detectors this way.
+pub fn detect_all(
+    input: &Input,
+    walk: &Walk,
+    support: SupportSet,
+    thresholds: impl Fn(&str) -> Thresholds,
+) -> Vec<(&'static str, Events)> {
+    METHODS
+        .iter()
+        .filter_map(|&m| detect_with(input, walk, m, support, &thresholds(m)).map(|e| (m, e)))
+        .collect()
+}
+
+/// Force-plate contacts of a trial, from its own ground reactions or else those of its separate
+/// force file (`forces`); `None` when neither has any.
+pub fn from_trial_forces(
+    trial: &crate::trial::Trial,
+    forces: Option<&crate::trial::Trial>,
+    thr_n: f64,
+    feet: Option<&Input>,
+) -> Option<Events> {
+    let g = if trial.ground_reactions.is_empty() {
+        forces?
+    } else {
+        trial
+    };
+    (!g.ground_reactions.is_empty())
+        .then(|| from_force(&g.ground_reactions, g.vertical_axis.unit(), thr_n, feet))
+}
+
 /// Contacts from ground reactions: vertical force above the threshold for at least 50 ms.
 /// Series with a known foot keep it; others (force plates) go to the foot whose centre
 /// (mean of heel and toe) is nearest the mean COP of the contact.
@@ -608,6 +650,17 @@ pub fn from_session_labels(labels: &[crate::session::Label]) -> Events {
 /// LHS/RHS/LTO/RTO-style labels), classified as the session import does.
 pub fn from_labels(events: &[Event]) -> Events {
     from_session_labels(&crate::session::labels_from_events(events).0)
+}
+
+/// The visual reference of a trial: its hand labels when it has any, else the file's own
+/// heel-strike and toe-off events; `None` when there is neither.
+pub fn visual_reference(hand: &[crate::session::Label], file_events: &[Event]) -> Option<Events> {
+    let e = if hand.is_empty() {
+        from_labels(file_events)
+    } else {
+        from_session_labels(hand)
+    };
+    (!e.is_empty()).then_some(e)
 }
 
 /// The detectors' input from a built model (its filtered centres and angles).

@@ -10,6 +10,8 @@
 //!
 //! Persisted through eframe's storage: the recent files and the view settings ([`Settings`]).
 
+pub mod adaptation;
+pub mod detectors;
 pub mod labels;
 pub mod scene;
 pub mod timeline;
@@ -107,6 +109,101 @@ impl Default for SubjectPanel {
     }
 }
 
+/// What the side panel shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// The subject, the verdict, the hand labels and the file summary.
+    Trial,
+    /// The detector comparison ([`detectors`]).
+    Detectors,
+    /// The adaptation sliders ([`adaptation`]).
+    Adaptation,
+}
+
+impl Tool {
+    pub fn parse(s: &str) -> Option<Tool> {
+        match s {
+            "trial" => Some(Tool::Trial),
+            "detectors" => Some(Tool::Detectors),
+            "adaptation" => Some(Tool::Adaptation),
+            _ => None,
+        }
+    }
+}
+
+/// How the window starts (`locoproof [--panel P] [--frame-stats N] [--msaa 1|4]`).
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    pub panel: Tool,
+    /// After this many frames, print the frame-time statistics and close the window.
+    pub frame_stats: Option<usize>,
+    /// Multisampling of the 3D view: 1 or 4.
+    pub msaa: u32,
+}
+
+impl Default for WindowOptions {
+    fn default() -> Self {
+        WindowOptions {
+            panel: Tool::Trial,
+            frame_stats: None,
+            msaa: crate::render::DEFAULT_SAMPLE_COUNT,
+        }
+    }
+}
+
+/// Frame-time measurement of the running window (`--frame-stats N`): the window repaints
+/// continuously while playing the trial; after `target` frames it prints the statistics.
+pub struct FrameStats {
+    pub target: usize,
+    last: Option<std::time::Instant>,
+    /// Wall time between consecutive frames, ms.
+    pub intervals_ms: Vec<f64>,
+    /// egui's CPU time of each frame's update (layout, our code, tessellation), ms.
+    pub cpu_ms: Vec<f64>,
+    /// The 3D view's prepare + record + submit, ms.
+    pub viewport_ms: Vec<f64>,
+    /// The scene building (instances, arrows), ms.
+    pub scene_ms: Vec<f64>,
+}
+
+impl FrameStats {
+    pub fn new(target: usize) -> FrameStats {
+        FrameStats {
+            target: target.max(2),
+            last: None,
+            intervals_ms: Vec::new(),
+            cpu_ms: Vec::new(),
+            viewport_ms: Vec::new(),
+            scene_ms: Vec::new(),
+        }
+    }
+
+    /// The summary line.
+    pub fn report(&self) -> String {
+        let stat = |v: &[f64]| {
+            let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+            if s.is_empty() {
+                return "–".to_string();
+            }
+            s.sort_by(f64::total_cmp);
+            let mean = s.iter().sum::<f64>() / s.len() as f64;
+            let p95 = s[((s.len() as f64 * 0.95) as usize).min(s.len() - 1)];
+            format!(
+                "mean {mean:.2} ms, median {:.2} ms, p95 {p95:.2} ms",
+                s[s.len() / 2]
+            )
+        };
+        format!(
+            "frame stats over {} frames: interval {}; egui CPU {}; 3D prepare+submit {}; scene build {}",
+            self.intervals_ms.len(),
+            stat(&self.intervals_ms),
+            stat(&self.cpu_ms),
+            stat(&self.viewport_ms),
+            stat(&self.scene_ms)
+        )
+    }
+}
+
 /// Which curves the plot shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlotChoice {
@@ -131,6 +228,32 @@ pub struct App {
     pub data_dir: Option<PathBuf>,
     pub subject: SubjectPanel,
     pub plot: PlotChoice,
+    /// What the side panel shows.
+    pub tool: Tool,
+    pub detectors: detectors::DetectorPanel,
+    pub adaptation: adaptation::AdaptPanel,
+    /// Changes at every analysis (the panels recompute what depends on it).
+    pub analysis_generation: u64,
+    pub frame_stats: Option<FrameStats>,
+    /// Multisampling of the 3D view (1 or 4).
+    pub msaa: u32,
+}
+
+/// One curve of the plot.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub name: String,
+    pub colour: egui::Color32,
+    pub points: Vec<[f64; 2]>,
+    pub kind: SeriesKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeriesKind {
+    Measured,
+    Estimated,
+    /// The adapted motion's estimate, frame by frame with the original.
+    Adapted,
 }
 
 impl App {
@@ -171,6 +294,12 @@ impl App {
             data_dir,
             subject: SubjectPanel::default(),
             plot: PlotChoice::Grf,
+            tool: Tool::Trial,
+            detectors: detectors::DetectorPanel::default(),
+            adaptation: adaptation::AdaptPanel::default(),
+            analysis_generation: 0,
+            frame_stats: None,
+            msaa: crate::render::DEFAULT_SAMPLE_COUNT,
         };
         match file {
             Some(p) => app.open(&p),
@@ -231,11 +360,8 @@ impl App {
         }
     }
 
-    /// Runs (again) the whole analysis of the trial on screen with the subject panel's values.
-    pub fn analyse(&mut self) {
-        let Some(l) = self.loaded.as_mut() else {
-            return;
-        };
+    /// The analysis options the subject panel sets.
+    pub fn analysis_options(&self) -> crate::dynamics::analysis::AnalysisOptions {
         let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
         opts.model.subject.mass_kg = (self.subject.mass_kg > 0.0).then_some(self.subject.mass_kg);
         opts.model.subject.sex = Some(if self.subject.female {
@@ -244,6 +370,16 @@ impl App {
             crate::trial::Sex::Male
         });
         opts.model.cutoff_hz = Some(self.subject.cutoff_hz);
+        opts
+    }
+
+    /// Runs (again) the whole analysis of the trial on screen with the subject panel's values.
+    pub fn analyse(&mut self) {
+        let opts = self.analysis_options();
+        let Some(l) = self.loaded.as_mut() else {
+            return;
+        };
+        self.analysis_generation += 1;
         l.analysis = Some(
             crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts)
                 .map_err(|e| e.to_string()),
@@ -635,6 +771,22 @@ impl App {
                 self.after_edit();
             }
         }
+        if self.tool == Tool::Detectors {
+            let rows: Vec<timeline::DetectorRow<'_>> = self
+                .detectors
+                .results
+                .iter()
+                .filter(|r| self.detectors.is_shown(r.method))
+                .map(|r| timeline::DetectorRow {
+                    method: r.method,
+                    events: &r.events,
+                })
+                .collect();
+            if let Some(t) = timeline::detector_track_ui(ui, &rows, (t0, t1), now) {
+                self.time_s = t;
+                self.playing = false;
+            }
+        }
         ui.horizontal_wrapped(|ui| {
             ui.label(
                 egui::RichText::new(format!("Labels at the current frame: {KEY_HELP}"))
@@ -776,21 +928,76 @@ impl App {
         let vp = self.viewport.get_or_insert_with(|| {
             let mut cam = crate::render::OrbitCamera::new(up);
             cam.distance = 3.5;
-            viewport::Viewport3d::new(rs, cam)
+            viewport::Viewport3d::with_sample_count(rs, cam, self.msaa)
         });
         if vp.camera.up != up {
             vp.camera = crate::render::OrbitCamera::new(up);
         }
+        let started = std::time::Instant::now();
         scene::build(&mut self.scene, &l.trial, l.forces.as_ref(), self.time_s);
         if let Some(Ok(a)) = &l.analysis {
             scene::add_model(&mut self.scene, a, current);
         }
+        if self.tool == Tool::Adaptation && self.adaptation.ghost {
+            if let Some(a) = self.adaptation.adapted() {
+                scene::add_ghost(&mut self.scene, &a.analysis, current);
+            }
+        }
+        let scene_ms = started.elapsed().as_secs_f64() * 1e3;
         if self.settings.follow {
             if let Some(c) = scene::centroid(&l.trial, current) {
                 vp.camera.target = glam::Vec3::new(c.x as f32, c.y as f32, c.z as f32);
             }
         }
         vp.viewport_ui(ui, rs, &self.scene);
+        if let Some(st) = &mut self.frame_stats {
+            st.scene_ms.push(scene_ms);
+            st.viewport_ms.push(vp.last_frame_cpu_secs * 1e3);
+        }
+    }
+
+    /// Brings the open panel's results up to date (the detections, the adapted analysis);
+    /// `true` when something was recomputed.
+    pub fn refresh_tools(&mut self) -> bool {
+        let opts = self.analysis_options();
+        let generation = self.analysis_generation;
+        let Some(l) = &self.loaded else { return false };
+        let analysis = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+        match self.tool {
+            Tool::Detectors => self.detectors.refresh(
+                &l.trial,
+                l.forces.as_ref(),
+                analysis,
+                generation,
+                l.labels.labels(),
+            ),
+            Tool::Adaptation => self
+                .adaptation
+                .refresh(&l.trial, analysis, &opts, generation),
+            Tool::Trial => false,
+        }
+    }
+
+    fn detectors_ui(&mut self, ui: &mut egui::Ui) {
+        let has_plates = self.loaded.as_ref().is_some_and(|l| {
+            !l.trial.ground_reactions.is_empty()
+                || l.forces
+                    .as_ref()
+                    .is_some_and(|f| !f.ground_reactions.is_empty())
+        });
+        if let Some(t) = self.detectors.ui(ui, has_plates) {
+            self.time_s = t;
+            self.playing = false;
+        }
+    }
+
+    fn adaptation_ui(&mut self, ui: &mut egui::Ui) {
+        let original = self
+            .loaded
+            .as_ref()
+            .and_then(|l| l.analysis.as_ref())
+            .and_then(|a| a.as_ref().ok());
+        self.adaptation.ui(ui, original);
     }
 
     /// The subject panel (mass, sex, filter cut-off) and the validation verdict.
@@ -863,12 +1070,30 @@ impl App {
         }
     }
 
-    /// The plotted curves: (name, colour, points).
-    pub fn plot_series(&self) -> Vec<(String, egui::Color32, Vec<[f64; 2]>)> {
+    /// The plotted curves: measured (plates), estimated, and the adapted motion's estimate when
+    /// the adaptation panel is open.
+    pub fn plot_series(&self) -> Vec<Series> {
         let mut out = Vec::new();
         let Some(l) = &self.loaded else { return out };
-        // Estimated and measured curves share the foot colours (see grf_plot_ui for the styles).
-        let colour = |side: Foot, _estimated: bool| timeline::foot_colour(side);
+        let mut push = |name: String, colour, points, kind| {
+            out.push(Series {
+                name,
+                colour,
+                points,
+                kind,
+            })
+        };
+        let colour = timeline::foot_colour;
+        let side_name = |side: Foot| side.name();
+        let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+        let adapted = self
+            .adaptation
+            .adapted()
+            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.curves);
+        // The adapted motion frame by frame with the original (its clock differs with speed).
+        let frame_aligned = |a: &crate::dynamics::analysis::Analysis, v: &[f64]| -> Vec<[f64; 2]> {
+            a.time_s.iter().zip(v).map(|(t, y)| [*t, *y]).collect()
+        };
         match self.plot {
             PlotChoice::Grf => {
                 let source = if l.trial.ground_reactions.is_empty() {
@@ -876,7 +1101,6 @@ impl App {
                 } else {
                     Some(&l.trial)
                 };
-                let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
                 let plates_without_feet =
                     source.is_some_and(|s| s.ground_reactions.iter().any(|g| g.side.is_none()));
                 if let (true, Some(a), Some(m)) = (
@@ -885,17 +1109,19 @@ impl App {
                     analysed.and_then(|a| a.measured.as_ref()),
                 ) {
                     // Plates: the reactions as the analysis assigned them to the feet.
-                    for (side, f, name) in [
-                        (Foot::Left, &m.left, "measured left (plates)"),
-                        (Foot::Right, &m.right, "measured right (plates)"),
-                    ] {
+                    for (side, f) in [(Foot::Left, &m.left), (Foot::Right, &m.right)] {
                         let pts = a
                             .time_s
                             .iter()
                             .zip(f.iter())
                             .map(|(t, v)| [*t, v.dot(a.up)])
                             .collect();
-                        out.push((name.to_string(), colour(side, false), pts));
+                        push(
+                            format!("measured {} (plates)", side_name(side)),
+                            colour(side),
+                            pts,
+                            SeriesKind::Measured,
+                        );
                     }
                 } else if let Some(src) = source {
                     let up = src.vertical_axis.unit();
@@ -906,65 +1132,78 @@ impl App {
                             .map(|i| [g.time_s(i), g.force_n[i].dot(up)])
                             .collect();
                         let (name, c) = match g.side {
-                            Some(crate::trial::Side::Left) => (
-                                format!("measured left ({})", g.name),
-                                colour(Foot::Left, false),
-                            ),
-                            Some(crate::trial::Side::Right) => (
-                                format!("measured right ({})", g.name),
-                                colour(Foot::Right, false),
-                            ),
+                            Some(crate::trial::Side::Left) => {
+                                (format!("measured left ({})", g.name), colour(Foot::Left))
+                            }
+                            Some(crate::trial::Side::Right) => {
+                                (format!("measured right ({})", g.name), colour(Foot::Right))
+                            }
                             _ => (format!("measured {}", g.name), egui::Color32::LIGHT_GRAY),
                         };
-                        out.push((name, c, pts));
+                        push(name, c, pts, SeriesKind::Measured);
                     }
                 }
-                if let Some(Ok(a)) = &l.analysis {
+                if let Some(a) = analysed {
                     for (side, f) in [
                         (Foot::Left, &a.estimate.left_n),
                         (Foot::Right, &a.estimate.right_n),
                     ] {
-                        let pts = a
-                            .time_s
-                            .iter()
-                            .zip(f.iter())
-                            .map(|(t, v)| [*t, v.dot(a.up)])
-                            .collect();
-                        out.push((
-                            format!(
-                                "estimated {}",
-                                if side == Foot::Left { "left" } else { "right" }
-                            ),
-                            colour(side, true),
-                            pts,
-                        ));
+                        let v: Vec<f64> = f.iter().map(|v| v.dot(a.up)).collect();
+                        push(
+                            format!("estimated {}", side_name(side)),
+                            colour(side),
+                            frame_aligned(a, &v),
+                            SeriesKind::Estimated,
+                        );
+                    }
+                    if let Some(ad) = adapted {
+                        let r = &ad.analysis;
+                        for (side, f) in [
+                            (Foot::Left, &r.estimate.left_n),
+                            (Foot::Right, &r.estimate.right_n),
+                        ] {
+                            let v: Vec<f64> = f.iter().map(|v| v.dot(r.up)).collect();
+                            push(
+                                format!("adapted {}", side_name(side)),
+                                adapted_colour(side),
+                                frame_aligned(a, &v),
+                                SeriesKind::Adapted,
+                            );
+                        }
                     }
                 }
             }
             PlotChoice::Knee => {
-                if let Some(Ok(a)) = &l.analysis {
-                    let mut add = |name: &str, side: Foot, v: &[f64], est: bool| {
-                        out.push((
-                            name.to_string(),
-                            colour(side, est),
-                            a.time_s.iter().zip(v).map(|(t, m)| [*t, *m]).collect(),
-                        ));
-                    };
-                    add(
-                        "knee, estimated GRF, left",
-                        Foot::Left,
-                        &a.moments_estimated.0.knee,
-                        true,
-                    );
-                    add(
-                        "knee, estimated GRF, right",
-                        Foot::Right,
-                        &a.moments_estimated.1.knee,
-                        true,
-                    );
+                if let Some(a) = analysed {
+                    let (el, er) = &a.moments_estimated;
+                    for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
+                        push(
+                            format!("knee, estimated GRF, {}", side_name(side)),
+                            colour(side),
+                            frame_aligned(a, &m.knee),
+                            SeriesKind::Estimated,
+                        );
+                    }
                     if let Some((ml, mr)) = &a.moments_measured {
-                        add("knee, measured GRF, left", Foot::Left, &ml.knee, false);
-                        add("knee, measured GRF, right", Foot::Right, &mr.knee, false);
+                        for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
+                            push(
+                                format!("knee, measured GRF, {}", side_name(side)),
+                                colour(side),
+                                frame_aligned(a, &m.knee),
+                                SeriesKind::Measured,
+                            );
+                        }
+                    }
+                    if let Some(ad) = adapted {
+                        let (al, ar) = &ad.analysis.moments_estimated;
+                        for (side, m) in [(Foot::Left, al), (Foot::Right, ar)] {
+                            push(
+                                format!("knee, adapted, {}", side_name(side)),
+                                adapted_colour(side),
+                                frame_aligned(a, &m.knee),
+                                SeriesKind::Adapted,
+                            );
+                        }
                     }
                 }
             }
@@ -975,9 +1214,9 @@ impl App {
     fn export_csv(&mut self) {
         let series = self.plot_series();
         let mut text = String::from("series,time_s,value\n");
-        for (name, _, pts) in &series {
-            for p in pts {
-                text += &format!("{name},{},{}\n", p[0], p[1]);
+        for c in &series {
+            for p in &c.points {
+                text += &format!("{},{},{}\n", c.name, p[0], p[1]);
             }
         }
         if let Some(path) = rfd::FileDialog::new()
@@ -1016,15 +1255,16 @@ impl App {
             .x_axis_label("time (s)")
             .y_axis_label(y_label)
             .show(ui, |plot| {
-                for (name, colour, pts) in series {
-                    // Estimated: thick, in the foot's colour; measured: thin and lighter.
-                    let estimated = name.contains("estimated");
-                    let line = Line::new(name, PlotPoints::from(pts));
-                    plot.line(if estimated {
-                        line.color(colour).width(2.5)
-                    } else {
-                        line.color(colour.lerp_to_gamma(egui::Color32::WHITE, 0.55))
-                            .width(1.2)
+                for c in series {
+                    // Estimated: thick, in the foot's colour; measured: thin and lighter;
+                    // adapted: thick, in the ghost's colours.
+                    let line = Line::new(c.name, PlotPoints::from(c.points));
+                    plot.line(match c.kind {
+                        SeriesKind::Estimated => line.color(c.colour).width(2.5),
+                        SeriesKind::Adapted => line.color(c.colour).width(2.0),
+                        SeriesKind::Measured => line
+                            .color(c.colour.lerp_to_gamma(egui::Color32::WHITE, 0.55))
+                            .width(1.2),
                     });
                 }
                 // The hand labels in the feet's colours: solid for heel strikes, dashed for toe
@@ -1050,6 +1290,40 @@ impl eframe::App for App {
         let ctx = ui.ctx().clone();
         self.dropped_files(&ctx);
         self.keys(&ctx);
+        self.refresh_tools();
+        if let Some(st) = &mut self.frame_stats {
+            let now = std::time::Instant::now();
+            if let Some(last) = st.last {
+                st.intervals_ms.push((now - last).as_secs_f64() * 1e3);
+                // egui's CPU time of the previous frame's update.
+                if let Some(cpu) = frame.info().cpu_usage {
+                    st.cpu_ms.push(f64::from(cpu) * 1e3);
+                }
+            }
+            st.last = Some(now);
+            self.playing = true;
+            ctx.request_repaint();
+            if st.intervals_ms.len() >= st.target {
+                let size = ctx.content_rect().size() * ctx.pixels_per_point();
+                let adapter = frame
+                    .wgpu_render_state()
+                    .map(|rs| {
+                        let i = rs.adapter.get_info();
+                        format!("{} ({:?})", i.name, i.backend)
+                    })
+                    .unwrap_or_else(|| "no wgpu".into());
+                eprintln!(
+                    "{} at {:.0}x{:.0} px, MSAA {}x, {adapter}, panel {:?}",
+                    st.report(),
+                    size.x,
+                    size.y,
+                    self.msaa,
+                    self.tool
+                );
+                self.frame_stats = None;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
         if self.playing {
             let dt = ctx.input(|i| i.stable_dt) as f64;
             let (t0, t1) = self.duration();
@@ -1072,12 +1346,37 @@ impl eframe::App for App {
         }
         egui::Panel::bottom("timeline").show(ui, |ui| self.timeline_ui(ui));
         egui::Panel::left("summary")
-            .default_size(380.0)
+            .default_size(430.0)
             .show(ui, |ui| {
-                self.analysis_ui(ui);
+                ui.horizontal(|ui| {
+                    ui.selectable_value(&mut self.tool, Tool::Trial, "Trial");
+                    ui.selectable_value(&mut self.tool, Tool::Detectors, "Detectors");
+                    ui.selectable_value(&mut self.tool, Tool::Adaptation, "Adaptation");
+                });
                 ui.separator();
-                self.summary_ui(ui);
+                match self.tool {
+                    Tool::Trial => {
+                        self.analysis_ui(ui);
+                        ui.separator();
+                        self.summary_ui(ui);
+                    }
+                    Tool::Detectors => {
+                        egui::ScrollArea::vertical()
+                            .id_salt("detectors")
+                            .show(ui, |ui| self.detectors_ui(ui));
+                    }
+                    Tool::Adaptation => {
+                        egui::ScrollArea::vertical()
+                            .id_salt("adaptation")
+                            .show(ui, |ui| self.adaptation_ui(ui));
+                    }
+                }
             });
+        // What the side panel changed, before the plots and the 3D view use it (the timeline,
+        // drawn before, catches up at the next frame).
+        if self.refresh_tools() {
+            ctx.request_repaint();
+        }
         egui::Panel::bottom("plots")
             .resizable(true)
             .default_size(260.0)
@@ -1092,6 +1391,15 @@ impl eframe::App for App {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+}
+
+/// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the
+/// right (distinct from the feet's blue and orange).
+pub fn adapted_colour(side: Foot) -> egui::Color32 {
+    match side {
+        Foot::Left => egui::Color32::from_rgb(120, 235, 235),
+        Foot::Right => egui::Color32::from_rgb(245, 225, 110),
     }
 }
 
@@ -1136,7 +1444,7 @@ impl KeyAction {
 }
 
 /// Opens the window.
-pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -1150,11 +1458,11 @@ pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
         APP_ID,
         options,
         Box::new(move |cc| {
-            Ok(Box::new(App::from_storage(
-                cc.storage,
-                file,
-                eframe::storage_dir(APP_ID),
-            )))
+            let mut app = App::from_storage(cc.storage, file, eframe::storage_dir(APP_ID));
+            app.tool = window.panel;
+            app.msaa = window.msaa;
+            app.frame_stats = window.frame_stats.map(FrameStats::new);
+            Ok(Box::new(app))
         }),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))

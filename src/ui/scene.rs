@@ -204,3 +204,51 @@ pub fn add_model(scene: &mut Scene, a: &crate::dynamics::analysis::Analysis, fra
         });
     }
 }
+
+/// The adapted motion's skeleton and estimated ground reactions: translucent cyan.
+pub const GHOST: [f32; 4] = [0.55, 0.95, 1.0, 0.38];
+pub const GHOST_GRF: [f32; 4] = [0.70, 1.0, 0.95, 0.55];
+
+/// The adapted motion at a frame, drawn over the original as a ghost: every segment a
+/// translucent cylinder of its (adapted) mass radius, the joints, the estimated ground reactions.
+pub fn add_ghost(scene: &mut Scene, a: &crate::dynamics::analysis::Analysis, frame: usize) {
+    let c = &a.model.centres;
+    if frame >= c.frames {
+        return;
+    }
+    for s in &a.model.body.segments {
+        let (Some(p), Some(d)) = (c.get(frame, &s.proximal), c.get(frame, &s.distal)) else {
+            continue;
+        };
+        if !(p.is_finite() && d.is_finite()) {
+            continue;
+        }
+        scene.cylinders.push(Cylinder {
+            start: f(p),
+            end: f(d),
+            radius: s.radius_m as f32,
+            color: GHOST,
+        });
+        scene.spheres.push(Sphere {
+            center: f(p),
+            radius: (s.radius_m * 0.8).max(0.02) as f32,
+            color: GHOST,
+        });
+    }
+    for (force, cop) in [
+        (&a.estimate.left_n, &a.estimate.left_cop_m),
+        (&a.estimate.right_n, &a.estimate.right_cop_m),
+    ] {
+        let (Some(&fv), Some(&cv)) = (force.get(frame), cop.get(frame)) else {
+            continue;
+        };
+        if fv.length() > 1.0 && cv.is_finite() {
+            scene.arrows.push(Arrow {
+                origin: f(cv),
+                vector: f(fv * ARROW_M_PER_N),
+                radius: 0.014,
+                color: GHOST_GRF,
+            });
+        }
+    }
+}

@@ -14,7 +14,11 @@ use crate::session::{Foot, GaitEvent};
 
 const ROW_HEIGHT: f32 = 22.0;
 const AXIS_HEIGHT: f32 = 14.0;
-const GUTTER: f32 = 44.0;
+/// Room for the row names left of the time axis (shared by the label and detector tracks, so
+/// that their time axes line up).
+const GUTTER: f32 = 72.0;
+/// Height of one method's row on the detector track.
+const DETECTOR_ROW_HEIGHT: f32 = 16.0;
 const MARK_HALF_WIDTH: f32 = 6.0;
 
 pub fn foot_colour(side: Foot) -> Color32 {
@@ -253,4 +257,126 @@ fn draw_mark(
             ));
         }
     }
+}
+
+/// One method's row on the detector track.
+pub struct DetectorRow<'a> {
+    pub method: &'a str,
+    pub events: &'a crate::events::Events,
+}
+
+/// The detector track under the label track: one row per method, the left foot's events in the
+/// upper half and the right foot's in the lower half, in the feet's colours (a heel strike: a
+/// filled triangle pointing down, a toe off: a hollow one pointing up). Clicking a mark goes to
+/// its time; clicking elsewhere scrubs. Returns the time to go to.
+pub fn detector_track_ui(
+    ui: &mut egui::Ui,
+    rows: &[DetectorRow<'_>],
+    (t0, t1): (f64, f64),
+    now_s: f64,
+) -> Option<f64> {
+    if rows.is_empty() {
+        return None;
+    }
+    let width = ui.available_width().max(200.0);
+    let (rect, background) = ui.allocate_exact_size(
+        Vec2::new(width, rows.len() as f32 * DETECTOR_ROW_HEIGHT),
+        Sense::click_and_drag(),
+    );
+    let axis = Axis {
+        t0,
+        t1: t1.max(t0 + 1e-6),
+        x0: rect.left() + GUTTER,
+        x1: rect.right() - 8.0,
+    };
+    let visuals = ui.visuals().clone();
+    let painter = ui.painter_at(rect);
+    let mut seek = None;
+    let id = ui.make_persistent_id("detector_track");
+    for (k, row) in rows.iter().enumerate() {
+        let top = rect.top() + k as f32 * DETECTOR_ROW_HEIGHT;
+        let r = Rect::from_x_y_ranges(axis.x0..=axis.x1, top..=top + DETECTOR_ROW_HEIGHT)
+            .shrink2(Vec2::new(0.0, 0.5));
+        let fill = if k % 2 == 0 {
+            visuals.extreme_bg_color
+        } else {
+            visuals.faint_bg_color.gamma_multiply(1.6)
+        };
+        painter.rect_filled(r, 1.0, fill);
+        painter.text(
+            Pos2::new(rect.left() + 4.0, r.center().y),
+            egui::Align2::LEFT_CENTER,
+            row.method,
+            egui::FontId::monospace(10.5),
+            visuals.text_color(),
+        );
+        for (half, side, foot) in [
+            (0.0, Foot::Left, &row.events.left),
+            (1.0, Foot::Right, &row.events.right),
+        ] {
+            let y0 = r.top() + half * r.height() / 2.0;
+            let band = Rect::from_x_y_ranges(r.x_range(), y0..=y0 + r.height() / 2.0);
+            let colour = foot_colour(side);
+            for (event, times) in [
+                (GaitEvent::HeelStrike, &foot.heel_strike),
+                (GaitEvent::ToeOff, &foot.toe_off),
+            ] {
+                for (i, &t) in times.iter().enumerate() {
+                    if !(t0..=t1).contains(&t) {
+                        continue;
+                    }
+                    let x = axis.x(t);
+                    let hit = Rect::from_x_y_ranges(x - 4.0..=x + 4.0, band.y_range());
+                    let what = format!(
+                        "{} {} {} at {t:.3} s",
+                        row.method,
+                        side.name(),
+                        event.name()
+                    );
+                    let response = ui.interact(
+                        hit,
+                        id.with((k, side == Foot::Right, event == GaitEvent::ToeOff, i)),
+                        Sense::click(),
+                    );
+                    response
+                        .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, &what));
+                    let hovered = response.hovered();
+                    if response.on_hover_text(&what).clicked() {
+                        seek = Some(t);
+                    }
+                    let w = if hovered { 5.0 } else { 3.5 };
+                    let (a, b) = (band.top() + 1.0, band.bottom() - 1.0);
+                    let shape = match event {
+                        GaitEvent::HeelStrike => Shape::convex_polygon(
+                            vec![Pos2::new(x - w, a), Pos2::new(x + w, a), Pos2::new(x, b)],
+                            colour,
+                            Stroke::NONE,
+                        ),
+                        GaitEvent::ToeOff => Shape::convex_polygon(
+                            vec![Pos2::new(x - w, b), Pos2::new(x + w, b), Pos2::new(x, a)],
+                            Color32::TRANSPARENT,
+                            Stroke::new(1.2, colour),
+                        ),
+                    };
+                    painter.add(shape);
+                }
+            }
+        }
+    }
+    let x_now = axis.x(now_s);
+    painter.line_segment(
+        [
+            Pos2::new(x_now, rect.top()),
+            Pos2::new(x_now, rect.bottom()),
+        ],
+        Stroke::new(1.5, visuals.text_color()),
+    );
+    if seek.is_none() && (background.clicked() || background.dragged()) {
+        if let Some(p) = background.interact_pointer_pos() {
+            seek = Some(axis.t(p.x));
+        }
+    }
+    background
+        .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "detector track"));
+    seek
 }

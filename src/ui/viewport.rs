@@ -30,8 +30,21 @@ pub struct Viewport3d {
 
 impl Viewport3d {
     pub fn new(render_state: &egui_wgpu::RenderState, camera: OrbitCamera) -> Self {
+        Self::with_sample_count(render_state, camera, crate::render::DEFAULT_SAMPLE_COUNT)
+    }
+
+    /// [`Self::new`] with multisampling `sample_count` (1 or 4).
+    pub fn with_sample_count(
+        render_state: &egui_wgpu::RenderState,
+        camera: OrbitCamera,
+        sample_count: u32,
+    ) -> Self {
         Self {
-            renderer: ViewportRenderer::new(&render_state.device, EGUI_COLOR_FORMAT),
+            renderer: ViewportRenderer::with_sample_count(
+                &render_state.device,
+                EGUI_COLOR_FORMAT,
+                sample_count,
+            ),
             texture: None,
             camera,
             home_camera: camera,

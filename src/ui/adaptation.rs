@@ -1,0 +1,346 @@
+//! The adaptation panel: the six parameters of [`crate::adapt`] as sliders, applied together
+//! ([`adapt::adapt_all`], in [`adapt::CHAIN_ORDER`]) to the analysed trial, the adapted motion
+//! analysed again ([`analysis::analyze_model`], events detected again, no plates) and compared
+//! with the original ([`adapt::compare`]): RMS per GRF component, peak, GRF factor, limb-COG
+//! distance, and the adapted motion's own verdict. The window draws the adapted skeleton as a
+//! ghost over the original and its curves on the plots, frame by frame with the original.
+
+use std::time::Instant;
+
+use eframe::egui;
+
+use crate::adapt::{self, Param, SweepValue};
+use crate::dynamics::analysis::{self, Analysis, AnalysisOptions};
+use crate::trial::Trial;
+
+/// The slider range of each parameter (the paper's figures 5–11; `dof` is 38 or 26).
+pub fn range(p: Param) -> std::ops::RangeInclusive<f64> {
+    match p {
+        Param::Scale => 0.5..=2.0,
+        Param::FemurTibia => 0.6..=1.3,
+        Param::Dof => 26.0..=38.0,
+        Param::StepLength => 0.6..=1.3,
+        Param::Style => 0.8..=1.15,
+        Param::Speed => 0.67..=1.33,
+    }
+}
+
+/// What the slider of a parameter says.
+fn describe(p: Param) -> &'static str {
+    match p {
+        Param::Scale => "scale s",
+        Param::FemurTibia => "femur/tibia",
+        Param::Dof => "dof",
+        Param::StepLength => "step length α",
+        Param::Style => "style θ",
+        Param::Speed => "speed γ",
+    }
+}
+
+fn help(p: Param) -> &'static str {
+    match p {
+        Param::Scale => "every centre scaled about the floor under the pelvis; mass × s²",
+        Param::FemurTibia => {
+            "thigh/shank length ratio, leg length kept (the original's ratio: no change)"
+        }
+        Param::Dof => "the mechanical chain: 38 (spherical knees, ankles, elbows) or 26 (pins)",
+        Param::StepLength => "fore-aft excursions of the legs from the pelvis × α, same timing",
+        Param::Style => "erect percentile (pelvis height / leg length) × θ, feet kept",
+        Param::Speed => "the motion played γ times faster",
+    }
+}
+
+/// The adapted motion, analysed, and its comparison with the original.
+pub struct Adaptation {
+    /// The parameters applied, in order (none: the original run through the same path).
+    pub applied: Vec<(Param, f64)>,
+    pub analysis: Analysis,
+    pub comparison: SweepValue,
+    /// The original's peak vertical GRF (both feet, estimated), N.
+    pub original_peak_n: f64,
+    /// Wall time of the adaptation and its analysis, ms.
+    pub compute_ms: f64,
+}
+
+pub struct AdaptPanel {
+    /// The value of every parameter, in [`adapt::CHAIN_ORDER`].
+    pub values: [(Param, f64); 6],
+    /// The original's femur/tibia ratio (that value leaves the motion unchanged).
+    pub original_ratio: f64,
+    /// Draw the adapted skeleton over the original.
+    pub ghost: bool,
+    /// Draw the adapted curves on the plots.
+    pub curves: bool,
+    pub result: Option<Result<Adaptation, String>>,
+    computed_for: Option<u64>,
+    dirty: bool,
+}
+
+impl Default for AdaptPanel {
+    fn default() -> Self {
+        AdaptPanel {
+            values: adapt::CHAIN_ORDER.map(|p| (p, p.identity(1.0))),
+            original_ratio: 1.0,
+            ghost: true,
+            curves: true,
+            result: None,
+            computed_for: None,
+            dirty: true,
+        }
+    }
+}
+
+impl AdaptPanel {
+    pub fn value(&self, p: Param) -> f64 {
+        self.values
+            .iter()
+            .find(|(q, _)| *q == p)
+            .map_or(f64::NAN, |(_, v)| *v)
+    }
+
+    /// Sets one parameter (as its slider does); recomputed at the next [`Self::refresh`].
+    pub fn set(&mut self, p: Param, v: f64) {
+        if let Some(slot) = self.values.iter_mut().find(|(q, _)| *q == p) {
+            slot.1 = v;
+            self.dirty = true;
+        }
+    }
+
+    /// Every parameter back to the value that leaves the motion unchanged.
+    pub fn reset(&mut self) {
+        let ratio = self.original_ratio;
+        for (p, v) in &mut self.values {
+            *v = p.identity(ratio);
+        }
+        self.dirty = true;
+    }
+
+    /// The parameters that change the motion, in the order they are applied.
+    pub fn chain(&self) -> Vec<(Param, f64)> {
+        let ratio = self.original_ratio;
+        self.values
+            .iter()
+            .copied()
+            .filter(|&(p, v)| v != p.identity(ratio))
+            .collect()
+    }
+
+    pub fn adapted(&self) -> Option<&Adaptation> {
+        self.result.as_ref().and_then(|r| r.as_ref().ok())
+    }
+
+    /// Recomputes the adapted analysis when a value or the original analysis (`generation`)
+    /// changed. A new original resets the femur/tibia ratio to the original's. `true` when it
+    /// recomputed.
+    pub fn refresh(
+        &mut self,
+        trial: &Trial,
+        original: Option<&Analysis>,
+        opts: &AnalysisOptions,
+        generation: u64,
+    ) -> bool {
+        if self.computed_for != Some(generation) {
+            if let Some(a) = original {
+                let old = self.original_ratio;
+                self.original_ratio = adapt::femur_tibia_ratio(&a.model);
+                // A slider left at the old identity follows the new one.
+                if let Some(slot) = self
+                    .values
+                    .iter_mut()
+                    .find(|(p, _)| *p == Param::FemurTibia)
+                {
+                    if slot.1 == old || !slot.1.is_finite() {
+                        slot.1 = self.original_ratio;
+                    }
+                }
+            }
+            self.dirty = true;
+        }
+        if !self.dirty {
+            return false;
+        }
+        self.computed_for = Some(generation);
+        self.dirty = false;
+        let Some(original) = original else {
+            self.result = Some(Err("no analysis of the trial to adapt".into()));
+            return true;
+        };
+        let started = Instant::now();
+        let chain = self.chain();
+        let mut aopts = opts.clone();
+        // As in a sweep: the adapted motions keep the original's mass (scale changes it).
+        aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
+        let computed = adapt::adapt_all(
+            &original.model,
+            trial,
+            &chain,
+            &aopts,
+            original.up,
+            original.progression,
+        )
+        .map_err(|e| e.to_string())
+        .and_then(|a| {
+            let clamped = a.clamped_frames;
+            analysis::analyze_model(&a.trial, a.model, None, &aopts)
+                .map(|r| (r, clamped))
+                .map_err(|e| e.to_string())
+        });
+        self.result = Some(computed.map(|(r, clamped)| {
+            let value = chain.first().map_or(1.0, |c| c.1);
+            let comparison = adapt::compare(original, &r, value, clamped);
+            let original_peak_n = adapt::compare(original, original, 1.0, 0).peak_vertical_grf_n;
+            Adaptation {
+                applied: chain,
+                analysis: r,
+                comparison,
+                original_peak_n,
+                compute_ms: started.elapsed().as_secs_f64() * 1e3,
+            }
+        }));
+        true
+    }
+
+    /// The panel: the sliders, the overlay switches, the comparison with the original.
+    pub fn ui(&mut self, ui: &mut egui::Ui, original: Option<&Analysis>) {
+        ui.strong("Adaptation");
+        ui.label(
+            egui::RichText::new(
+                "All parameters apply together, in the order listed; the adapted motion is analysed again (events detected again, no plates).",
+            )
+            .small()
+            .weak(),
+        );
+        let ratio = self.original_ratio;
+        let mut changed = false;
+        ui.spacing_mut().slider_width = (ui.available_width() - 170.0).clamp(120.0, 240.0);
+        for (p, v) in &mut self.values {
+            if *p == Param::Dof {
+                ui.horizontal(|ui| {
+                    changed |= ui.radio_value(v, 38.0, "38 dof").changed();
+                    changed |= ui.radio_value(v, 26.0, "26 dof").changed();
+                })
+                .response
+                .on_hover_text(help(*p));
+            } else {
+                let slider = egui::Slider::new(v, range(*p))
+                    .fixed_decimals(if *p == Param::FemurTibia { 3 } else { 2 })
+                    .text(describe(*p));
+                changed |= ui.add(slider).on_hover_text(help(*p)).changed();
+            }
+        }
+        ui.label(
+            egui::RichText::new(format!(
+                "femur/tibia of the original: {ratio:.3} (that value changes nothing)"
+            ))
+            .small()
+            .weak(),
+        );
+        ui.horizontal(|ui| {
+            if ui.button("Reset (original motion)").clicked() {
+                self.reset();
+            }
+            ui.checkbox(&mut self.ghost, "ghost skeleton");
+            ui.checkbox(&mut self.curves, "adapted curves");
+        });
+        if changed {
+            self.dirty = true;
+        }
+        ui.separator();
+        match &self.result {
+            None => {}
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::LIGHT_RED, format!("adaptation failed: {e}"));
+            }
+            Some(Ok(a)) => result_ui(ui, a, original),
+        }
+    }
+}
+
+fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
+    let c = &a.comparison;
+    let applied = if a.applied.is_empty() {
+        "none (the original through the same path)".to_string()
+    } else {
+        a.applied
+            .iter()
+            .map(|(p, v)| format!("{} {v:.3}", p.name()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    ui.label(format!("applied: {applied}"));
+    ui.label(
+        egui::RichText::new(format!("adapted and analysed in {:.2} ms", a.compute_ms))
+            .small()
+            .weak(),
+    );
+    let colour = |verdict: &str| {
+        if verdict == "valid" {
+            egui::Color32::LIGHT_GREEN
+        } else {
+            egui::Color32::from_rgb(255, 170, 90)
+        }
+    };
+    if let Some(o) = original {
+        ui.colored_label(
+            colour(&o.validation.verdict),
+            format!("original verdict: {}", o.validation.verdict),
+        );
+    }
+    ui.colored_label(
+        colour(&c.verdict),
+        format!("adapted verdict: {}", c.verdict),
+    );
+    egui::Grid::new("adapt_comparison")
+        .num_columns(2)
+        .spacing([10.0, 2.0])
+        .striped(true)
+        .show(ui, |ui| {
+            let mut row = |k: &str, v: String| {
+                ui.label(k);
+                ui.monospace(v);
+                ui.end_row();
+            };
+            row(
+                "GRF RMS vs original (N)",
+                format!(
+                    "vert {:.1}  fore-aft {:.1}  lat {:.1}",
+                    c.rmse_n[0], c.rmse_n[1], c.rmse_n[2]
+                ),
+            );
+            row(
+                "peak vertical GRF (N)",
+                format!("{:.0} → {:.0}", a.original_peak_n, c.peak_vertical_grf_n),
+            );
+            row("GRF factor k (F ≈ k·F₀)", format!("{:.3}", c.grf_scale));
+            row("mass (kg)", format!("{:.1}", c.mass_kg));
+            row(
+                "limb-COG distance (m)",
+                if c.limb_cog_distance_m.is_finite() {
+                    format!("{:.4}", c.limb_cog_distance_m)
+                } else {
+                    "–".into()
+                },
+            );
+            row("clamped frames", c.clamped_frames.to_string());
+            row(
+                "events (adapted)",
+                format!(
+                    "{} by {}",
+                    a.analysis.events.count(),
+                    a.analysis.events_method
+                ),
+            );
+        });
+    ui.label(
+        egui::RichText::new(
+            "RMS over the normalised time, both feet; the 26-dof chain is compared with the measured centres.",
+        )
+        .small()
+        .weak(),
+    );
+    for check in &a.analysis.validation.checks {
+        let mark = if check.passed { "ok  " } else { "FAIL" };
+        ui.label(format!("{mark} {}", check.name))
+            .on_hover_text(&check.detail);
+    }
+}

@@ -1,0 +1,542 @@
+//! The detector comparison panel: the heel strikes and toe offs of every detector beside a
+//! reference (the hand labels, or the force plates), the paper's Table-1 scores on this trial
+//! ([`crate::events::score::Score`]), and each method's thresholds, editable with instant
+//! re-detection.
+//!
+//! The detectors run on the analysis's own model (its low-passed centres and angles), through
+//! [`events::detect_all`] and [`events::from_trial_forces`], as `locoproof events` does; the
+//! visual reference is [`events::visual_reference`] (hand labels, else the file's events).
+//! Changing a threshold does not change the analysis itself (it keeps the automatic choice).
+
+use std::time::Instant;
+
+use eframe::egui;
+
+use crate::events::{self, score::Score, Events, Input, SupportSet, Thresholds, Walk};
+use crate::session::Label;
+use crate::trial::Trial;
+
+/// The name of the force-plate contacts among the methods.
+pub const FORCEPLATE: &str = "forceplate";
+/// The name of the visual reference among the methods.
+pub const VISUAL: &str = "visual";
+
+/// What the detections are scored against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reference {
+    /// Hand labels (the session's), else the file's own events.
+    Visual,
+    /// Contacts on the force plates (vertical force above the plate threshold).
+    ForcePlates,
+}
+
+impl Reference {
+    pub fn method(self) -> &'static str {
+        match self {
+            Reference::Visual => VISUAL,
+            Reference::ForcePlates => FORCEPLATE,
+        }
+    }
+}
+
+/// One detector's events on the trial and their score.
+#[derive(Clone, Debug)]
+pub struct MethodResult {
+    pub method: &'static str,
+    pub events: Events,
+    /// Against the reference; `None` for the reference itself or without a reference.
+    pub score: Option<Score>,
+}
+
+/// The detectors' input, built once per analysis.
+struct Source {
+    input: Input,
+    walk: Walk,
+    rate_hz: f64,
+}
+
+pub struct DetectorPanel {
+    pub support: SupportSet,
+    pub reference: Reference,
+    /// Each method's thresholds (only the ones it reads matter): the kinematic methods, then
+    /// the force plates.
+    pub thresholds: Vec<(&'static str, Thresholds)>,
+    /// Methods drawn on the timeline's detector track.
+    pub shown: Vec<(&'static str, bool)>,
+    /// The last detection: every available method (the reference among them, unscored).
+    pub results: Vec<MethodResult>,
+    /// Why the scores are missing (no reference, no analysis…).
+    pub problem: Option<String>,
+    /// Wall time of the last re-detection and scoring, ms.
+    pub redetect_ms: f64,
+    source: Option<Source>,
+    /// The analysis generation and hand labels the results were computed for.
+    computed_for: Option<(u64, Vec<Label>)>,
+    dirty: bool,
+}
+
+impl Default for DetectorPanel {
+    fn default() -> Self {
+        let methods = events::METHODS.iter().copied().chain([FORCEPLATE, VISUAL]);
+        DetectorPanel {
+            support: SupportSet::HeelToe,
+            reference: Reference::Visual,
+            thresholds: events::METHODS
+                .iter()
+                .copied()
+                .chain([FORCEPLATE])
+                .map(|m| (m, Thresholds::default()))
+                .collect(),
+            // The hand labels are already on the label track.
+            shown: methods.map(|m| (m, m != VISUAL)).collect(),
+            results: Vec::new(),
+            problem: None,
+            redetect_ms: 0.0,
+            source: None,
+            computed_for: None,
+            dirty: true,
+        }
+    }
+}
+
+impl DetectorPanel {
+    pub fn thresholds_of(&self, method: &str) -> Thresholds {
+        self.thresholds
+            .iter()
+            .find(|(m, _)| *m == method)
+            .map_or_else(Thresholds::default, |(_, t)| *t)
+    }
+
+    pub fn thresholds_mut(&mut self, method: &str) -> Option<&mut Thresholds> {
+        self.dirty = true;
+        self.thresholds
+            .iter_mut()
+            .find(|(m, _)| *m == method)
+            .map(|(_, t)| t)
+    }
+
+    pub fn is_shown(&self, method: &str) -> bool {
+        self.shown.iter().any(|(m, s)| *m == method && *s)
+    }
+
+    pub fn result(&self, method: &str) -> Option<&MethodResult> {
+        self.results.iter().find(|r| r.method == method)
+    }
+
+    /// The reference's events, when there are any.
+    pub fn reference_events(&self) -> Option<&Events> {
+        self.result(self.reference.method()).map(|r| &r.events)
+    }
+
+    /// Asks for a re-detection at the next [`Self::refresh`].
+    pub fn invalidate(&mut self) {
+        self.dirty = true;
+    }
+
+    /// Brings the results up to date with the trial on screen: the detectors' input is rebuilt
+    /// when the analysis changed (`generation`), the events when a threshold, the support set,
+    /// the reference or the hand labels changed. `true` when it re-detected.
+    pub fn refresh(
+        &mut self,
+        trial: &Trial,
+        forces: Option<&Trial>,
+        analysis: Option<&crate::dynamics::analysis::Analysis>,
+        generation: u64,
+        hand: &[Label],
+    ) -> bool {
+        let up_to_date = self
+            .computed_for
+            .as_ref()
+            .is_some_and(|(g, h)| *g == generation && h.as_slice() == hand);
+        if up_to_date && !self.dirty {
+            return false;
+        }
+        if self
+            .computed_for
+            .as_ref()
+            .is_none_or(|(g, _)| *g != generation)
+        {
+            self.source = analysis.map(|a| {
+                let input = events::input_from_model(&a.model, trial);
+                Source {
+                    walk: input.walk(),
+                    input,
+                    rate_hz: trial.point_rate_hz,
+                }
+            });
+        }
+        self.computed_for = Some((generation, hand.to_vec()));
+        self.dirty = false;
+        self.detect(trial, forces, hand);
+        true
+    }
+
+    /// Runs every detector and scores it against the reference.
+    fn detect(&mut self, trial: &Trial, forces: Option<&Trial>, hand: &[Label]) {
+        let started = Instant::now();
+        self.results.clear();
+        self.problem = None;
+        let Some(src) = &self.source else {
+            self.problem = Some("no analysis of this trial: the detectors need its model".into());
+            return;
+        };
+        let thresholds = self.thresholds.clone();
+        let of = |m: &str| {
+            thresholds
+                .iter()
+                .find(|(n, _)| *n == m)
+                .map_or_else(Thresholds::default, |(_, t)| *t)
+        };
+        let mut all: Vec<(&'static str, Events)> =
+            events::detect_all(&src.input, &src.walk, self.support, of);
+        if let Some(e) =
+            events::from_trial_forces(trial, forces, of(FORCEPLATE).force_n, Some(&src.input))
+        {
+            all.push((FORCEPLATE, e));
+        }
+        if let Some(e) = events::visual_reference(hand, &trial.events) {
+            all.push((VISUAL, e));
+        }
+        let reference = self.reference.method();
+        let refe = all.iter().find(|(m, _)| *m == reference).map(|(_, e)| e);
+        if refe.is_none() {
+            self.problem = Some(match self.reference {
+                Reference::Visual => {
+                    "no hand labels and no events in the file: label with Q W O P, or score against the force plates".into()
+                }
+                Reference::ForcePlates => "this trial has no force plates".into(),
+            });
+        }
+        self.results = all
+            .iter()
+            .map(|(m, e)| MethodResult {
+                method: *m,
+                events: e.clone(),
+                score: refe.filter(|_| *m != reference).map(|r| {
+                    let mut s = Score::default();
+                    s.add(r, e, src.rate_hz);
+                    s
+                }),
+            })
+            .collect();
+        self.redetect_ms = started.elapsed().as_secs_f64() * 1e3;
+    }
+
+    /// Fits `method`'s heel-strike and toe-off thresholds to the reference on this trial
+    /// ([`events::score::fit_thresholds`]); `best` takes the heel-strike threshold of `speed`.
+    pub fn fit(&mut self, method: &str) -> Result<(), String> {
+        let src = self.source.as_ref().ok_or("no analysis")?;
+        let refe = self
+            .reference_events()
+            .ok_or("no reference to fit to")?
+            .clone();
+        let fitted = if method == "best" { "speed" } else { method };
+        let (hs, to) = events::score::fit_thresholds(&src.input, &refe, fitted, self.support)
+            .ok_or_else(|| format!("{method} has no thresholds to fit"))?;
+        let t = self
+            .thresholds_mut(method)
+            .ok_or_else(|| format!("unknown method {method}"))?;
+        match method {
+            "speed" => {
+                t.speed_heel_strike_m_s = hs;
+                t.speed_toe_off_m_s = to;
+            }
+            "best" => t.speed_heel_strike_m_s = hs,
+            _ => {
+                t.height_heel_strike = hs;
+                t.height_toe_off = to;
+            }
+        }
+        Ok(())
+    }
+
+    /// The panel: reference and support choice, the score table, the thresholds. Returns a
+    /// time to go to (a click on a method's name goes to its first event).
+    pub fn ui(&mut self, ui: &mut egui::Ui, has_plates: bool) -> Option<f64> {
+        let mut seek = None;
+        ui.strong("Detector comparison");
+        let before = (self.reference, self.support);
+        ui.horizontal(|ui| {
+            ui.label("reference");
+            ui.radio_value(&mut self.reference, Reference::Visual, "hand labels");
+            ui.add_enabled_ui(has_plates, |ui| {
+                ui.radio_value(&mut self.reference, Reference::ForcePlates, "force plates")
+                    .on_disabled_hover_text("this trial has no force plates");
+            });
+        });
+        ui.horizontal(|ui| {
+            let label = ui.label("support points");
+            egui::ComboBox::from_id_salt("support_set")
+                .selected_text(self.support.name())
+                .show_ui(ui, |ui| {
+                    for s in SupportSet::ALL {
+                        ui.selectable_value(&mut self.support, s, s.name());
+                    }
+                })
+                .response
+                .labelled_by(label.id);
+        });
+        if (self.reference, self.support) != before {
+            self.dirty = true;
+        }
+        if let Some(p) = &self.problem {
+            ui.colored_label(egui::Color32::from_rgb(255, 170, 90), p);
+        }
+        let reference_count = self.reference_events().map_or(0, Events::count);
+        ui.label(
+            egui::RichText::new(format!(
+                "{} reference events; re-detection and scoring of {} methods: {:.2} ms",
+                reference_count,
+                self.results.len(),
+                self.redetect_ms
+            ))
+            .small()
+            .weak(),
+        );
+        self.table_ui(ui, &mut seek);
+        ui.add_space(4.0);
+        self.thresholds_ui(ui);
+        seek
+    }
+
+    fn table_ui(&mut self, ui: &mut egui::Ui, seek: &mut Option<f64>) {
+        let dash = || "–".to_string();
+        let ms = |v: f64| {
+            if v.is_finite() {
+                format!("{v:.1}")
+            } else {
+                dash()
+            }
+        };
+        egui::Grid::new("detector_scores")
+            .striped(true)
+            .num_columns(8)
+            .spacing([10.0, 3.0])
+            .show(ui, |ui| {
+                for (head, tip) in [
+                    ("method", "click: go to its first event"),
+                    (
+                        "found",
+                        "reference events matched within 200 ms / reference events",
+                    ),
+                    (
+                        "fail",
+                        "failures: reference events missed + detections with no reference event",
+                    ),
+                    ("err fr", "mean absolute error, frames"),
+                    ("HS ms", "heel strikes: mean absolute error, ms"),
+                    ("TO ms", "toe offs: mean absolute error, ms"),
+                    (
+                        "S.D. fr",
+                        "standard deviation of the absolute errors, frames",
+                    ),
+                    ("track", "draw on the timeline"),
+                ] {
+                    ui.strong(head).on_hover_text(tip);
+                }
+                ui.end_row();
+                let best = self
+                    .results
+                    .iter()
+                    .filter_map(|r| r.score.as_ref().map(|s| (r.method, s)))
+                    .filter(|(_, s)| s.mean_abs_error_ms.is_finite())
+                    .min_by(|a, b| {
+                        (a.1.failures, a.1.mean_abs_error_ms)
+                            .partial_cmp(&(b.1.failures, b.1.mean_abs_error_ms))
+                            .unwrap_or(std::cmp::Ordering::Equal)
+                    })
+                    .map(|(m, _)| m);
+                for r in &self.results {
+                    let name = egui::RichText::new(r.method).monospace();
+                    let name = if Some(r.method) == best {
+                        name.color(egui::Color32::LIGHT_GREEN)
+                    } else {
+                        name
+                    };
+                    let first = [&r.events.left, &r.events.right]
+                        .iter()
+                        .flat_map(|f| f.heel_strike.iter().chain(&f.toe_off))
+                        .copied()
+                        .fold(f64::INFINITY, f64::min);
+                    if ui
+                        .add(egui::Button::new(name).frame(false))
+                        .on_hover_text(format!(
+                            "{}: left {} HS / {} TO, right {} HS / {} TO",
+                            r.method,
+                            r.events.left.heel_strike.len(),
+                            r.events.left.toe_off.len(),
+                            r.events.right.heel_strike.len(),
+                            r.events.right.toe_off.len()
+                        ))
+                        .clicked()
+                        && first.is_finite()
+                    {
+                        *seek = Some(first);
+                    }
+                    match &r.score {
+                        Some(s) => {
+                            ui.label(format!("{}/{}", s.errors_s.len(), s.contacts));
+                            let fail = ui.label(s.failures.to_string());
+                            fail.on_hover_text(format!(
+                                "{} missed, {} spurious",
+                                s.missing, s.spurious
+                            ));
+                            ui.label(ms(s.mean_abs_error_frames));
+                            ui.label(ms(s.heel_strike_mae_ms));
+                            ui.label(ms(s.toe_off_mae_ms));
+                            ui.label(if s.sd_frames.is_finite() {
+                                format!("{:.2}", s.sd_frames)
+                            } else {
+                                dash()
+                            });
+                        }
+                        None if r.method == self.reference.method() => {
+                            ui.label(format!("{} events", r.events.count()));
+                            ui.label("reference");
+                            for _ in 0..4 {
+                                ui.label("");
+                            }
+                        }
+                        None => {
+                            for _ in 0..6 {
+                                ui.label(dash());
+                            }
+                        }
+                    }
+                    if let Some((_, shown)) = self.shown.iter_mut().find(|(m, _)| *m == r.method) {
+                        let label = format!("show {} on the timeline", r.method);
+                        ui.checkbox(shown, "")
+                            .on_hover_text(&label)
+                            .widget_info(|| {
+                                egui::WidgetInfo::selected(
+                                    egui::Role::CheckBox,
+                                    true,
+                                    *shown,
+                                    &label,
+                                )
+                            });
+                    }
+                    ui.end_row();
+                }
+            });
+    }
+
+    fn thresholds_ui(&mut self, ui: &mut egui::Ui) {
+        ui.strong("Thresholds")
+            .on_hover_text("Table 2 defaults; every change re-detects at once");
+        let mut fit = None;
+        let mut changed = false;
+        egui::Grid::new("detector_thresholds")
+            .num_columns(6)
+            .spacing([6.0, 3.0])
+            .show(ui, |ui| {
+                for (method, t) in &mut self.thresholds {
+                    match *method {
+                        "speed" => {
+                            ui.monospace("speed");
+                            changed |=
+                                edit(ui, "speed HS <", &mut t.speed_heel_strike_m_s, SPEED_M_S);
+                            changed |= edit(ui, "speed TO >", &mut t.speed_toe_off_m_s, SPEED_M_S);
+                        }
+                        "height" => {
+                            ui.monospace("height");
+                            let mut hs = t.height_heel_strike * 100.0;
+                            let mut to = t.height_toe_off * 100.0;
+                            if edit(ui, "height HS <", &mut hs, HEIGHT_PERCENT) {
+                                t.height_heel_strike = hs / 100.0;
+                                changed = true;
+                            }
+                            if edit(ui, "height TO >", &mut to, HEIGHT_PERCENT) {
+                                t.height_toe_off = to / 100.0;
+                                changed = true;
+                            }
+                        }
+                        "best" => {
+                            ui.monospace("best");
+                            changed |=
+                                edit(ui, "best HS <", &mut t.speed_heel_strike_m_s, SPEED_M_S);
+                            ui.label(egui::RichText::new("TO by zeni").weak());
+                            ui.label("");
+                        }
+                        FORCEPLATE => {
+                            ui.monospace(FORCEPLATE);
+                            changed |= edit(ui, "plates >", &mut t.force_n, FORCE_N);
+                            ui.label("");
+                            ui.label("");
+                        }
+                        _ => continue,
+                    }
+                    if matches!(*method, "speed" | "height" | "best")
+                        && ui
+                            .button(format!("Fit {method}"))
+                            .on_hover_text(
+                                "the thresholds that best fit the reference on this trial",
+                            )
+                            .clicked()
+                    {
+                        fit = Some(*method);
+                    }
+                    ui.end_row();
+                }
+            });
+        ui.label(
+            egui::RichText::new(
+                "HS < : a heel strike when the value falls below; TO > : a toe off when it rises above. \
+config, zeni and oconnor have no threshold (extrema).",
+            )
+            .small()
+            .weak(),
+        );
+        if ui.button("Table 2 defaults").clicked() {
+            for (_, t) in &mut self.thresholds {
+                *t = Thresholds::default();
+            }
+            changed = true;
+        }
+        if changed {
+            self.dirty = true;
+        }
+        if let Some(m) = fit {
+            if let Err(e) = self.fit(m) {
+                self.problem = Some(format!("cannot fit {m}: {e}"));
+            }
+        }
+    }
+}
+
+/// A threshold editor's range, drag step and unit.
+struct Edit {
+    range: std::ops::RangeInclusive<f64>,
+    step: f64,
+    suffix: &'static str,
+}
+
+const SPEED_M_S: Edit = Edit {
+    range: 0.02..=4.0,
+    step: 0.01,
+    suffix: " m/s",
+};
+const HEIGHT_PERCENT: Edit = Edit {
+    range: 0.5..=80.0,
+    step: 0.1,
+    suffix: " %",
+};
+const FORCE_N: Edit = Edit {
+    range: 1.0..=400.0,
+    step: 0.5,
+    suffix: " N",
+};
+
+/// A label and its value editor (named by the label for accessibility); `true` when changed.
+fn edit(ui: &mut egui::Ui, name: &str, v: &mut f64, e: Edit) -> bool {
+    let label = ui.label(name);
+    ui.add(
+        egui::DragValue::new(v)
+            .range(e.range)
+            .speed(e.step)
+            .max_decimals(3)
+            .suffix(e.suffix),
+    )
+    .labelled_by(label.id)
+    .changed()
+}

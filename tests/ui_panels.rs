@@ -1,0 +1,306 @@
+#![cfg(feature = "gui")]
+//! The detector comparison and adaptation panels driven headless with egui_kittest, on the
+//! embedded sample (subject01_walk1 with its force plates), with the real core: a threshold
+//! edited in the panel re-detects and re-scores (checked against the core called directly), the
+//! scale slider changes the adapted GRF, the identity values give back the original.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use eframe::egui::{self, Key};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use locoproof::adapt::Param;
+use locoproof::events::{self, score::Score, SupportSet, Thresholds};
+use locoproof::ui::detectors::Reference;
+use locoproof::ui::{App, SeriesKind, Tool};
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static N: AtomicU64 = AtomicU64::new(0);
+        let p = std::env::temp_dir().join(format!(
+            "locoproof-panels-{tag}-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn harness_on(tool: Tool, dir: &TempDir) -> Harness<'static, App> {
+    let mut app = App::with_data_dir(None, Some(dir.path().to_path_buf()));
+    app.tool = tool;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(move |_cc| app);
+    h.run();
+    h
+}
+
+/// The speed method's events and score as the core gives them, with `thr`, against the plates.
+fn speed_by_the_core(app: &App, thr: &Thresholds) -> (events::Events, Score) {
+    let l = app.loaded.as_ref().unwrap();
+    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let input = events::input_from_model(&a.model, &l.trial);
+    let det = events::detect(&input, "speed", SupportSet::HeelToe, thr).unwrap();
+    let plates =
+        events::from_trial_forces(&l.trial, l.forces.as_ref(), thr.force_n, Some(&input)).unwrap();
+    let mut s = Score::default();
+    s.add(&plates, &det, l.trial.point_rate_hz);
+    (det, s)
+}
+
+/// Against the force plates: every method is scored; editing speed's heel-strike threshold in
+/// the panel re-detects at once, and the events and score are those of the core with that
+/// threshold; the table and the timeline's detector track show them.
+#[test]
+fn a_threshold_edit_redetects_and_rescores() {
+    let dir = TempDir::new("det");
+    let mut h = harness_on(Tool::Detectors, &dir);
+    // The sample has neither hand labels nor file events: the visual reference is missing.
+    assert_eq!(h.state().detectors.reference, Reference::Visual);
+    assert!(h.state().detectors.problem.is_some());
+    h.get_by_label("force plates").click();
+    h.run();
+    let st = h.state();
+    assert_eq!(st.detectors.reference, Reference::ForcePlates);
+    assert!(st.detectors.problem.is_none(), "{:?}", st.detectors.problem);
+    for m in events::METHODS {
+        let r = st.detectors.result(m).unwrap_or_else(|| panic!("{m} ran"));
+        assert!(r.score.as_ref().is_some_and(|s| s.contacts > 0), "{m}");
+    }
+    let before = st.detectors.result("speed").unwrap().clone();
+    let (core_events, core_score) = speed_by_the_core(st, &Thresholds::default());
+    assert_eq!(before.events, core_events);
+    let s0 = before.score.clone().unwrap();
+    assert_eq!(s0.mean_abs_error_ms, core_score.mean_abs_error_ms);
+    assert!(s0.contacts >= 4, "{s0:?}");
+    // The track draws the speed events; the table shows the score.
+    let hs = before.events.left.heel_strike[0];
+    h.get_by_label(&format!("speed left heel strike at {hs:.3} s"));
+
+    h.get_by_label("speed HS <").set_value_accesskit(0.30);
+    h.run();
+    let st = h.state();
+    let thr = st.detectors.thresholds_of("speed");
+    assert_eq!(thr.speed_heel_strike_m_s, 0.30);
+    let after = st.detectors.result("speed").unwrap().clone();
+    assert_ne!(
+        after.events.left.heel_strike,
+        before.events.left.heel_strike
+    );
+    // A lower speed threshold is crossed later in the heel's deceleration.
+    for (a, b) in after
+        .events
+        .left
+        .heel_strike
+        .iter()
+        .zip(&before.events.left.heel_strike)
+    {
+        assert!(a > b, "{a} after {b}");
+    }
+    let s1 = after.score.clone().unwrap();
+    assert_ne!(s1.heel_strike_mae_ms, s0.heel_strike_mae_ms);
+    assert_eq!(s1.toe_off_mae_ms, s0.toe_off_mae_ms, "toe offs unchanged");
+    let (core_events, core_score) = speed_by_the_core(st, &thr);
+    assert_eq!(after.events, core_events);
+    assert_eq!(s1.heel_strike_mae_ms, core_score.heel_strike_mae_ms);
+    assert_eq!(s1.failures, core_score.failures);
+    // The other methods kept their own thresholds (best's heel strikes are unchanged).
+    assert_eq!(
+        st.detectors.thresholds_of("best").speed_heel_strike_m_s,
+        Thresholds::default().speed_heel_strike_m_s
+    );
+    // The table row reads the new heel-strike error.
+    assert!(
+        h.query_all_by_label(&format!("{:.1}", s1.heel_strike_mae_ms))
+            .count()
+            >= 1
+    );
+    let hs = after.events.left.heel_strike[0];
+    h.get_by_label(&format!("speed left heel strike at {hs:.3} s"));
+
+    // Table 2 again: the first events come back.
+    h.get_by_label("Table 2 defaults").click();
+    h.run();
+    assert_eq!(
+        h.state().detectors.result("speed").unwrap().events,
+        before.events
+    );
+}
+
+/// Hand labels made with the keys become the visual reference: the plates' contacts are then
+/// scored against them, and a new label updates the score at once.
+#[test]
+fn hand_labels_are_the_visual_reference() {
+    let dir = TempDir::new("visual");
+    let mut h = harness_on(Tool::Detectors, &dir);
+    let plates = h.state().detectors.result("forceplate").unwrap().clone();
+    assert!(plates.score.is_none(), "no reference yet");
+    let first_hs = plates.events.right.heel_strike[0];
+    // Label the right heel strike at the plates' first contact.
+    let frame = {
+        let t = &h.state().loaded.as_ref().unwrap().trial;
+        (t.frame_at(first_hs).max(0)) as usize
+    };
+    for _ in 0..frame {
+        h.key_press(Key::ArrowRight);
+    }
+    h.key_press(Key::O);
+    h.run();
+    let st = h.state();
+    assert!(st.detectors.problem.is_none(), "{:?}", st.detectors.problem);
+    let visual = st.detectors.reference_events().unwrap();
+    assert_eq!(visual.count(), 1);
+    let s = st
+        .detectors
+        .result("forceplate")
+        .unwrap()
+        .score
+        .clone()
+        .unwrap();
+    assert_eq!(s.contacts, 1);
+    assert_eq!(s.errors_s.len(), 1);
+    let label_t = visual.right.heel_strike[0];
+    assert!((s.errors_s[0] - (first_hs - label_t)).abs() < 1e-12);
+    assert!(s.errors_s[0].abs() <= 1.0 / h.state().loaded.as_ref().unwrap().trial.point_rate_hz);
+}
+
+fn adapted_peak_on_plot(app: &App) -> f64 {
+    app.plot_series()
+        .iter()
+        .filter(|s| s.kind == SeriesKind::Adapted)
+        .flat_map(|s| s.points.iter().map(|p| p[1]))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The identity values give back the original (same GRF to 1e-6 N, same peak); the scale slider
+/// at 1.5 gives the mass × 2.25 and a GRF ≈ 2.25 × the original's, on the comparison, the plot and
+/// the ghost; Reset goes back to the original.
+#[test]
+fn the_scale_slider_changes_the_adapted_grf_and_reset_gives_the_original() {
+    let dir = TempDir::new("adapt");
+    let mut h = harness_on(Tool::Adaptation, &dir);
+    let identity = |h: &Harness<'_, App>| {
+        let ad = h.state().adaptation.adapted().expect("adapted");
+        assert!(ad.applied.is_empty(), "{:?}", ad.applied);
+        let c = &ad.comparison;
+        for k in 0..3 {
+            assert!(c.rmse_n[k] < 1e-6, "RMS {:?}", c.rmse_n);
+        }
+        assert!((c.peak_vertical_grf_n - ad.original_peak_n).abs() < 1e-6);
+        assert!((c.grf_scale - 1.0).abs() < 1e-9);
+        assert_eq!(c.mass_kg, 72.6);
+        ad.original_peak_n
+    };
+    let original_peak = identity(&h);
+    assert!(original_peak > 600.0, "{original_peak}");
+    assert!((adapted_peak_on_plot(h.state()) - original_peak).abs() < 1e-6);
+
+    h.get_by_label("scale s").set_value_accesskit(1.5);
+    h.run();
+    let st = h.state();
+    assert_eq!(st.adaptation.value(Param::Scale), 1.5);
+    let ad = st.adaptation.adapted().unwrap();
+    assert_eq!(ad.applied, vec![(Param::Scale, 1.5)]);
+    let c = &ad.comparison;
+    assert!((c.mass_kg - 72.6 * 2.25).abs() < 1e-9, "{}", c.mass_kg);
+    let ratio = c.peak_vertical_grf_n / original_peak;
+    assert!((1.9..2.6).contains(&ratio), "peak ratio {ratio}");
+    assert!(c.rmse_n[0] > 100.0, "{:?}", c.rmse_n);
+    assert!((adapted_peak_on_plot(st) - c.peak_vertical_grf_n).abs() < 1e-9);
+    h.get_by_label_contains("adapted verdict:");
+    // The ghost: the adapted segments, thicker than the original's (mass × 2.25, length × 1.5).
+    let original = st
+        .loaded
+        .as_ref()
+        .unwrap()
+        .analysis
+        .as_ref()
+        .unwrap()
+        .as_ref()
+        .unwrap();
+    let mut ghost = locoproof::render::Scene::default();
+    locoproof::ui::scene::add_ghost(&mut ghost, &ad.analysis, 40);
+    let mut model = locoproof::render::Scene::default();
+    locoproof::ui::scene::add_model(&mut model, original, 40);
+    assert_eq!(ghost.cylinders.len(), model.cylinders.len());
+    for (g, m) in ghost.cylinders.iter().zip(&model.cylinders) {
+        assert!((g.radius / m.radius - 1.5f32.sqrt()).abs() < 1e-3);
+        assert!(g.color[3] < 1.0, "translucent");
+    }
+
+    h.get_by_label("Reset (original motion)").click();
+    h.run();
+    assert_eq!(identity(&h), original_peak);
+}
+
+/// Several parameters at once apply in the chain's order, each changing the result.
+#[test]
+fn parameters_combine() {
+    let dir = TempDir::new("chain");
+    let mut h = harness_on(Tool::Adaptation, &dir);
+    h.get_by_label("style θ").set_value_accesskit(0.9);
+    h.run();
+    let style_only = h.state().adaptation.adapted().unwrap().comparison.clone();
+    h.get_by_label("scale s").set_value_accesskit(1.2);
+    h.run();
+    let ad = h.state().adaptation.adapted().unwrap();
+    assert_eq!(ad.applied, vec![(Param::Style, 0.9), (Param::Scale, 1.2)]);
+    assert!((ad.comparison.mass_kg - 72.6 * 1.44).abs() < 1e-9);
+    assert!(ad.comparison.peak_vertical_grf_n > 1.3 * style_only.peak_vertical_grf_n);
+    h.get_by_label("26 dof").click();
+    h.run();
+    let ad = h.state().adaptation.adapted().unwrap();
+    assert_eq!(ad.applied[0], (Param::Dof, 26.0));
+    assert_eq!(ad.applied.len(), 3);
+}
+
+/// Both panels render on wgpu (lavapipe) with the 3D view, the ghost and the detector track.
+#[test]
+fn the_panels_render_on_wgpu() {
+    if std::env::var_os("LOCOPROOF_SKIP_GPU").is_some_and(|v| v == "1") {
+        eprintln!("SKIPPED: LOCOPROOF_SKIP_GPU=1");
+        return;
+    }
+    let dir = TempDir::new("wgpu");
+    for tool in [Tool::Detectors, Tool::Adaptation] {
+        let d = dir.path().to_path_buf();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1280.0, 800.0))
+            .wgpu()
+            .build_eframe(move |_cc| {
+                let mut app = App::with_data_dir(None, Some(d));
+                app.tool = tool;
+                app.adaptation.set(Param::Scale, 1.3);
+                app
+            });
+        h.run();
+        assert!(h.state().viewport.is_some());
+        h.render().expect("render");
+        if tool == Tool::Adaptation {
+            assert!(h.state().adaptation.adapted().is_some());
+            assert!(
+                h.state()
+                    .scene
+                    .cylinders
+                    .iter()
+                    .any(|c| c.color == locoproof::ui::scene::GHOST),
+                "the ghost is in the scene"
+            );
+        }
+    }
+}
