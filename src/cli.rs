@@ -39,6 +39,33 @@ pub struct WindowArgs {
     /// Multisampling of the 3D view (1: none, cheapest on a software renderer).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4))]
     pub msaa: Option<u32>,
+    /// Adaptation values to start with, e.g. `scale=1.3,style=0.9` (scale, femur-tibia, dof,
+    /// step-length, style, speed).
+    #[arg(long, value_name = "PARAM=VALUE,...", value_parser = parse_adapt_values)]
+    pub adapt: Option<AdaptValues>,
+}
+
+/// `PARAM=VALUE,...` of `--adapt`.
+#[derive(Clone, Debug, Default)]
+pub struct AdaptValues(pub Vec<(crate::adapt::Param, f64)>);
+
+fn parse_adapt_values(s: &str) -> std::result::Result<AdaptValues, String> {
+    s.split(',')
+        .filter(|x| !x.trim().is_empty())
+        .map(|kv| {
+            let (k, v) = kv
+                .split_once('=')
+                .ok_or_else(|| format!("'{kv}': expected PARAM=VALUE"))?;
+            let p = crate::adapt::Param::parse(k.trim())
+                .ok_or_else(|| format!("'{k}': not an adaptation parameter"))?;
+            let v: f64 = v.trim().parse().map_err(|e| format!("'{v}': {e}"))?;
+            if !v.is_finite() || v <= 0.0 {
+                return Err(format!("{k} = {v}: must be a positive number"));
+            }
+            Ok((p, v))
+        })
+        .collect::<std::result::Result<Vec<_>, String>>()
+        .map(AdaptValues)
 }
 
 #[derive(Subcommand, Debug)]

@@ -46,6 +46,7 @@ fn launch_gui(file: Option<std::path::PathBuf>, window: &WindowArgs) -> std::pro
         msaa: window
             .msaa
             .unwrap_or(locoproof::render::DEFAULT_SAMPLE_COUNT),
+        adapt: window.adapt.clone().map(|a| a.0).unwrap_or_default(),
     };
     match locoproof::ui::run(file, options) {
         Ok(()) => std::process::ExitCode::SUCCESS,

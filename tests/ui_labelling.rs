@@ -604,8 +604,8 @@ fn the_sample_is_analysed_and_plotted() {
     assert!(!scene.arrows.is_empty(), "an estimated GRF arrow");
     let grf = app.plot_series();
     assert!(
-        grf.iter().any(|s| s.0.starts_with("measured"))
-            && grf.iter().any(|s| s.0.starts_with("estimated"))
+        grf.iter().any(|s| s.name.starts_with("measured"))
+            && grf.iter().any(|s| s.name.starts_with("estimated"))
     );
     app.plot = locoproof::ui::PlotChoice::Knee;
     let knee = app.plot_series();
@@ -613,7 +613,7 @@ fn the_sample_is_analysed_and_plotted() {
         knee.len(),
         4,
         "{:?}",
-        knee.iter().map(|s| &s.0).collect::<Vec<_>>()
+        knee.iter().map(|s| &s.name).collect::<Vec<_>>()
     );
     std::fs::remove_dir_all(dir).ok();
 }

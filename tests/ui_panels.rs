@@ -70,9 +70,15 @@ fn speed_by_the_core(app: &App, thr: &Thresholds) -> (events::Events, Score) {
 fn a_threshold_edit_redetects_and_rescores() {
     let dir = TempDir::new("det");
     let mut h = harness_on(Tool::Detectors, &dir);
-    // The sample has neither hand labels nor file events: the visual reference is missing.
+    // The sample has neither hand labels nor file events: the plates are the reference, and
+    // choosing the hand labels says that there are none.
+    assert_eq!(h.state().detectors.reference, Reference::ForcePlates);
+    assert!(h.state().detectors.problem.is_none());
+    h.get_by_label("hand labels").click();
+    h.run();
     assert_eq!(h.state().detectors.reference, Reference::Visual);
     assert!(h.state().detectors.problem.is_some());
+    assert!(h.state().detectors.reference_events().is_none());
     h.get_by_label("force plates").click();
     h.run();
     let st = h.state();
@@ -149,7 +155,7 @@ fn hand_labels_are_the_visual_reference() {
     let dir = TempDir::new("visual");
     let mut h = harness_on(Tool::Detectors, &dir);
     let plates = h.state().detectors.result("forceplate").unwrap().clone();
-    assert!(plates.score.is_none(), "no reference yet");
+    assert!(plates.score.is_none(), "the plates are the reference");
     let first_hs = plates.events.right.heel_strike[0];
     // Label the right heel strike at the plates' first contact.
     let frame = {
@@ -160,6 +166,8 @@ fn hand_labels_are_the_visual_reference() {
         h.key_press(Key::ArrowRight);
     }
     h.key_press(Key::O);
+    h.run();
+    h.get_by_label("hand labels").click();
     h.run();
     let st = h.state();
     assert!(st.detectors.problem.is_none(), "{:?}", st.detectors.problem);
@@ -210,7 +218,8 @@ fn the_scale_slider_changes_the_adapted_grf_and_reset_gives_the_original() {
     assert!(original_peak > 600.0, "{original_peak}");
     assert!((adapted_peak_on_plot(h.state()) - original_peak).abs() < 1e-6);
 
-    h.get_by_label("scale s").set_value_accesskit(1.5);
+    h.get_by_role_and_label(egui::Role::Slider, "scale s")
+        .set_value_accesskit(1.5);
     h.run();
     let st = h.state();
     assert_eq!(st.adaptation.value(Param::Scale), 1.5);
@@ -253,10 +262,12 @@ fn the_scale_slider_changes_the_adapted_grf_and_reset_gives_the_original() {
 fn parameters_combine() {
     let dir = TempDir::new("chain");
     let mut h = harness_on(Tool::Adaptation, &dir);
-    h.get_by_label("style θ").set_value_accesskit(0.9);
+    h.get_by_role_and_label(egui::Role::Slider, "style θ")
+        .set_value_accesskit(0.9);
     h.run();
     let style_only = h.state().adaptation.adapted().unwrap().comparison.clone();
-    h.get_by_label("scale s").set_value_accesskit(1.2);
+    h.get_by_role_and_label(egui::Role::Slider, "scale s")
+        .set_value_accesskit(1.2);
     h.run();
     let ad = h.state().adaptation.adapted().unwrap();
     assert_eq!(ad.applied, vec![(Param::Style, 0.9), (Param::Scale, 1.2)]);
@@ -267,6 +278,21 @@ fn parameters_combine() {
     let ad = h.state().adaptation.adapted().unwrap();
     assert_eq!(ad.applied[0], (Param::Dof, 26.0));
     assert_eq!(ad.applied.len(), 3);
+    // 26 dof is also compared with the same motion on the rebuilt 38-dof chain.
+    let v38 = ad
+        .versus_38_dof
+        .as_ref()
+        .expect("compared with the 38-dof rebuild");
+    assert!(v38.rmse_n[0] > 1.0 && v38.rmse_n[0] != ad.comparison.rmse_n[0]);
+    h.get_by_label("38 dof").click();
+    h.run();
+    assert!(h
+        .state()
+        .adaptation
+        .adapted()
+        .unwrap()
+        .versus_38_dof
+        .is_none());
 }
 
 /// Both panels render on wgpu (lavapipe) with the 3D view, the ghost and the detector track.

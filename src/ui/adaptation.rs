@@ -56,6 +56,10 @@ pub struct Adaptation {
     pub applied: Vec<(Param, f64)>,
     pub analysis: Analysis,
     pub comparison: SweepValue,
+    /// With the 26-dof chain: the same motion with the 38-dof chain rebuilt instead, against
+    /// which the paper compares the structures (figure 8); the rebuild alone already differs
+    /// from the measured centres.
+    pub versus_38_dof: Option<SweepValue>,
     /// The original's peak vertical GRF (both feet, estimated), N.
     pub original_peak_n: f64,
     /// Wall time of the adaptation and its analysis, ms.
@@ -170,22 +174,37 @@ impl AdaptPanel {
         let mut aopts = opts.clone();
         // As in a sweep: the adapted motions keep the original's mass (scale changes it).
         aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
-        let computed = adapt::adapt_all(
-            &original.model,
-            trial,
-            &chain,
-            &aopts,
-            original.up,
-            original.progression,
-        )
-        .map_err(|e| e.to_string())
-        .and_then(|a| {
-            let clamped = a.clamped_frames;
-            analysis::analyze_model(&a.trial, a.model, None, &aopts)
-                .map(|r| (r, clamped))
-                .map_err(|e| e.to_string())
+        let run = |steps: &[(Param, f64)]| {
+            adapt::adapt_all(
+                &original.model,
+                trial,
+                steps,
+                &aopts,
+                original.up,
+                original.progression,
+            )
+            .map_err(|e| e.to_string())
+            .and_then(|a| {
+                let clamped = a.clamped_frames;
+                analysis::analyze_model(&a.trial, a.model, None, &aopts)
+                    .map(|r| (r, clamped))
+                    .map_err(|e| e.to_string())
+            })
+        };
+        let computed = run(&chain).and_then(|(r, clamped)| {
+            let versus_38_dof = if chain.contains(&(Param::Dof, 26.0)) {
+                let with_38: Vec<(Param, f64)> = chain
+                    .iter()
+                    .map(|&(p, v)| if p == Param::Dof { (p, 38.0) } else { (p, v) })
+                    .collect();
+                let (r38, _) = run(&with_38)?;
+                Some(adapt::compare(&r38, &r, 26.0, clamped))
+            } else {
+                None
+            };
+            Ok((r, clamped, versus_38_dof))
         });
-        self.result = Some(computed.map(|(r, clamped)| {
+        self.result = Some(computed.map(|(r, clamped, versus_38_dof)| {
             let value = chain.first().map_or(1.0, |c| c.1);
             let comparison = adapt::compare(original, &r, value, clamped);
             let original_peak_n = adapt::compare(original, original, 1.0, 0).peak_vertical_grf_n;
@@ -193,6 +212,7 @@ impl AdaptPanel {
                 applied: chain,
                 analysis: r,
                 comparison,
+                versus_38_dof,
                 original_peak_n,
                 compute_ms: started.elapsed().as_secs_f64() * 1e3,
             }
@@ -222,8 +242,11 @@ impl AdaptPanel {
                 .response
                 .on_hover_text(help(*p));
             } else {
+                // Shown rounded, kept exact (a rounded value would move the femur/tibia
+                // identity off the original's ratio).
+                let decimals = if *p == Param::FemurTibia { 3 } else { 2 };
                 let slider = egui::Slider::new(v, range(*p))
-                    .fixed_decimals(if *p == Param::FemurTibia { 3 } else { 2 })
+                    .custom_formatter(move |x, _| format!("{x:.decimals$}"))
                     .text(describe(*p));
                 changed |= ui.add(slider).on_hover_text(help(*p)).changed();
             }
@@ -311,6 +334,15 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
                 "peak vertical GRF (N)",
                 format!("{:.0} → {:.0}", a.original_peak_n, c.peak_vertical_grf_n),
             );
+            if let Some(v) = &a.versus_38_dof {
+                row(
+                    "RMS vs the 38-dof rebuild (N)",
+                    format!(
+                        "vert {:.1}  fore-aft {:.1}  lat {:.1}",
+                        v.rmse_n[0], v.rmse_n[1], v.rmse_n[2]
+                    ),
+                );
+            }
             row("GRF factor k (F ≈ k·F₀)", format!("{:.3}", c.grf_scale));
             row("mass (kg)", format!("{:.1}", c.mass_kg));
             row(
@@ -333,7 +365,7 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
         });
     ui.label(
         egui::RichText::new(
-            "RMS over the normalised time, both feet; the 26-dof chain is compared with the measured centres.",
+            "RMS over the normalised time, both feet. With 26 dof, also against the same motion rebuilt on the 38-dof chain (the paper's figure 8): the rebuild alone differs from the measured centres.",
         )
         .small()
         .weak(),

@@ -139,6 +139,8 @@ pub struct WindowOptions {
     pub frame_stats: Option<usize>,
     /// Multisampling of the 3D view: 1 or 4.
     pub msaa: u32,
+    /// Adaptation values set at start (the adaptation panel's sliders).
+    pub adapt: Vec<(crate::adapt::Param, f64)>,
 }
 
 impl Default for WindowOptions {
@@ -147,6 +149,7 @@ impl Default for WindowOptions {
             panel: Tool::Trial,
             frame_stats: None,
             msaa: crate::render::DEFAULT_SAMPLE_COUNT,
+            adapt: Vec::new(),
         }
     }
 }
@@ -412,6 +415,21 @@ impl App {
         } else {
             format!("opened {}", loaded.name)
         });
+        // Score the detectors against the hand labels (or the file's events) when there are
+        // any, else against the plates.
+        let has_visual =
+            crate::events::visual_reference(loaded.labels.labels(), &loaded.trial.events).is_some();
+        let has_plates = !loaded.trial.ground_reactions.is_empty()
+            || loaded
+                .forces
+                .as_ref()
+                .is_some_and(|f| !f.ground_reactions.is_empty());
+        self.detectors.reference = if !has_visual && has_plates {
+            detectors::Reference::ForcePlates
+        } else {
+            detectors::Reference::Visual
+        };
+        self.detectors.invalidate();
         self.loaded = Some(loaded);
         self.analyse();
     }
@@ -939,7 +957,8 @@ impl App {
             scene::add_model(&mut self.scene, a, current);
         }
         if self.tool == Tool::Adaptation && self.adaptation.ghost {
-            if let Some(a) = self.adaptation.adapted() {
+            // Nothing changed: the ghost would coincide with the original.
+            if let Some(a) = self.adaptation.adapted().filter(|a| !a.applied.is_empty()) {
                 scene::add_ghost(&mut self.scene, &a.analysis, current);
             }
         }
@@ -1261,7 +1280,8 @@ impl App {
                     let line = Line::new(c.name, PlotPoints::from(c.points));
                     plot.line(match c.kind {
                         SeriesKind::Estimated => line.color(c.colour).width(2.5),
-                        SeriesKind::Adapted => line.color(c.colour).width(2.0),
+                        // Thinner than the estimate, so both show where they coincide.
+                        SeriesKind::Adapted => line.color(c.colour).width(1.5),
                         SeriesKind::Measured => line
                             .color(c.colour.lerp_to_gamma(egui::Color32::WHITE, 0.55))
                             .width(1.2),
@@ -1462,6 +1482,9 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             app.tool = window.panel;
             app.msaa = window.msaa;
             app.frame_stats = window.frame_stats.map(FrameStats::new);
+            for (p, v) in window.adapt {
+                app.adaptation.set(p, v);
+            }
             Ok(Box::new(app))
         }),
     )
