@@ -43,9 +43,7 @@ fn launch_gui(file: Option<std::path::PathBuf>, window: &WindowArgs) -> std::pro
             .and_then(Tool::parse)
             .unwrap_or(Tool::Trial),
         frame_stats: window.frame_stats,
-        msaa: window
-            .msaa
-            .unwrap_or(locoproof::render::DEFAULT_SAMPLE_COUNT),
+        msaa: window.msaa,
         adapt: window.adapt.clone().map(|a| a.0).unwrap_or_default(),
     };
     match locoproof::ui::run(file, options) {

@@ -210,7 +210,7 @@ impl DetectorPanel {
         self.results = all
             .iter()
             .map(|(m, e)| MethodResult {
-                method: *m,
+                method: m,
                 events: e.clone(),
                 score: refe.filter(|_| *m != reference).map(|r| {
                     let mut s = Score::default();

@@ -137,8 +137,8 @@ pub struct WindowOptions {
     pub panel: Tool,
     /// After this many frames, print the frame-time statistics and close the window.
     pub frame_stats: Option<usize>,
-    /// Multisampling of the 3D view: 1 or 4.
-    pub msaa: u32,
+    /// Multisampling of the 3D view: 1 or 4; `None`: 4, or 1 on a software renderer.
+    pub msaa: Option<u32>,
     /// Adaptation values set at start (the adaptation panel's sliders).
     pub adapt: Vec<(crate::adapt::Param, f64)>,
 }
@@ -148,7 +148,7 @@ impl Default for WindowOptions {
         WindowOptions {
             panel: Tool::Trial,
             frame_stats: None,
-            msaa: crate::render::DEFAULT_SAMPLE_COUNT,
+            msaa: None,
             adapt: Vec::new(),
         }
     }
@@ -167,6 +167,28 @@ pub struct FrameStats {
     pub viewport_ms: Vec<f64>,
     /// The scene building (instances, arrows), ms.
     pub scene_ms: Vec<f64>,
+    /// The 3D pass on the device (a wait after its submit), ms.
+    pub gpu_ms: Vec<f64>,
+    /// Wait for the 3D pass after its submit, to time it (`LOCOPROOF_WAIT_GPU=1`); this
+    /// serialises the frame, so the intervals are measured without it by default.
+    pub wait_for_gpu: bool,
+    /// The process's CPU time (all threads: ours, egui's, the software rasteriser's) at the
+    /// first measured frame, s.
+    cpu_start_s: Option<f64>,
+    /// The process's CPU time per frame over the measurement, ms (Linux only).
+    pub process_cpu_ms_per_frame: Option<f64>,
+}
+
+/// The CPU time (user + system, all threads) of this process so far, s: `/proc/self/stat`
+/// fields 14–15 in USER_HZ (100 per second on Linux). `None` elsewhere.
+pub fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) is in parentheses and may hold spaces.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k)?.parse::<f64>().ok();
+    // rest starts at field 3 (state): utime is field 14, stime 15.
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 impl FrameStats {
@@ -178,6 +200,10 @@ impl FrameStats {
             cpu_ms: Vec::new(),
             viewport_ms: Vec::new(),
             scene_ms: Vec::new(),
+            gpu_ms: Vec::new(),
+            wait_for_gpu: std::env::var_os("LOCOPROOF_WAIT_GPU").is_some_and(|v| v == "1"),
+            cpu_start_s: None,
+            process_cpu_ms_per_frame: None,
         }
     }
 
@@ -197,12 +223,15 @@ impl FrameStats {
             )
         };
         format!(
-            "frame stats over {} frames: interval {}; egui CPU {}; 3D prepare+submit {}; scene build {}",
+            "frame stats over {} frames: interval {}; process CPU (all threads) {} per frame; egui CPU {}; scene build {}; 3D prepare+submit {}; 3D pass on the device {}",
             self.intervals_ms.len(),
             stat(&self.intervals_ms),
+            self.process_cpu_ms_per_frame
+                .map_or("–".to_string(), |v| format!("{v:.1} ms")),
             stat(&self.cpu_ms),
+            stat(&self.scene_ms),
             stat(&self.viewport_ms),
-            stat(&self.scene_ms)
+            stat(&self.gpu_ms)
         )
     }
 }
@@ -238,8 +267,9 @@ pub struct App {
     /// Changes at every analysis (the panels recompute what depends on it).
     pub analysis_generation: u64,
     pub frame_stats: Option<FrameStats>,
-    /// Multisampling of the 3D view (1 or 4).
-    pub msaa: u32,
+    /// Multisampling of the 3D view (1 or 4); `None`: 4, or 1 on a software renderer (a CPU
+    /// adapter such as llvmpipe, where 4× costs about twice the 3D pass).
+    pub msaa: Option<u32>,
 }
 
 /// One curve of the plot.
@@ -302,7 +332,7 @@ impl App {
             adaptation: adaptation::AdaptPanel::default(),
             analysis_generation: 0,
             frame_stats: None,
-            msaa: crate::render::DEFAULT_SAMPLE_COUNT,
+            msaa: None,
         };
         match file {
             Some(p) => app.open(&p),
@@ -946,7 +976,13 @@ impl App {
         let vp = self.viewport.get_or_insert_with(|| {
             let mut cam = crate::render::OrbitCamera::new(up);
             cam.distance = 3.5;
-            viewport::Viewport3d::with_sample_count(rs, cam, self.msaa)
+            let software = rs.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu;
+            let samples = self.msaa.unwrap_or(if software {
+                1
+            } else {
+                crate::render::DEFAULT_SAMPLE_COUNT
+            });
+            viewport::Viewport3d::with_sample_count(rs, cam, samples)
         });
         if vp.camera.up != up {
             vp.camera = crate::render::OrbitCamera::new(up);
@@ -968,10 +1004,14 @@ impl App {
                 vp.camera.target = glam::Vec3::new(c.x as f32, c.y as f32, c.z as f32);
             }
         }
+        vp.wait_for_gpu = self.frame_stats.as_ref().is_some_and(|s| s.wait_for_gpu);
         vp.viewport_ui(ui, rs, &self.scene);
         if let Some(st) = &mut self.frame_stats {
             st.scene_ms.push(scene_ms);
             st.viewport_ms.push(vp.last_frame_cpu_secs * 1e3);
+            if vp.wait_for_gpu {
+                st.gpu_ms.push(vp.last_gpu_wait_secs * 1e3);
+            }
         }
     }
 
@@ -1321,9 +1361,16 @@ impl eframe::App for App {
                 }
             }
             st.last = Some(now);
+            if st.cpu_start_s.is_none() {
+                st.cpu_start_s = process_cpu_s();
+            }
             self.playing = true;
             ctx.request_repaint();
             if st.intervals_ms.len() >= st.target {
+                st.process_cpu_ms_per_frame = st
+                    .cpu_start_s
+                    .zip(process_cpu_s())
+                    .map(|(a, b)| (b - a) * 1e3 / st.intervals_ms.len() as f64);
                 let size = ctx.content_rect().size() * ctx.pixels_per_point();
                 let adapter = frame
                     .wgpu_render_state()
@@ -1332,12 +1379,15 @@ impl eframe::App for App {
                         format!("{} ({:?})", i.name, i.backend)
                     })
                     .unwrap_or_else(|| "no wgpu".into());
+                let msaa = self
+                    .viewport
+                    .as_ref()
+                    .map_or(0, |v| v.renderer().sample_count());
                 eprintln!(
-                    "{} at {:.0}x{:.0} px, MSAA {}x, {adapter}, panel {:?}",
+                    "{} at {:.0}x{:.0} px, 3D view MSAA {msaa}x, {adapter}, panel {:?}",
                     st.report(),
                     size.x,
                     size.y,
-                    self.msaa,
                     self.tool
                 );
                 self.frame_stats = None;
@@ -1353,19 +1403,26 @@ impl eframe::App for App {
             }
             ctx.request_repaint();
         }
-        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        egui::Panel::top("menu")
+            .frame(side_frame(&ctx))
+            .show(ui, |ui| self.menu_ui(ui));
         if let Some(e) = self.error.clone() {
-            egui::Panel::top("error").show(ui, |ui| {
-                ui.horizontal_wrapped(|ui| {
-                    if ui.small_button("Dismiss").clicked() {
-                        self.error = None;
-                    }
-                    ui.colored_label(egui::Color32::LIGHT_RED, format!("Error: {e}"));
+            egui::Panel::top("error")
+                .frame(side_frame(&ctx))
+                .show(ui, |ui| {
+                    ui.horizontal_wrapped(|ui| {
+                        if ui.small_button("Dismiss").clicked() {
+                            self.error = None;
+                        }
+                        ui.colored_label(egui::Color32::LIGHT_RED, format!("Error: {e}"));
+                    });
                 });
-            });
         }
-        egui::Panel::bottom("timeline").show(ui, |ui| self.timeline_ui(ui));
+        egui::Panel::bottom("timeline")
+            .frame(side_frame(&ctx))
+            .show(ui, |ui| self.timeline_ui(ui));
         egui::Panel::left("summary")
+            .frame(side_frame(&ctx))
             .default_size(430.0)
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
@@ -1398,20 +1455,40 @@ impl eframe::App for App {
             ctx.request_repaint();
         }
         egui::Panel::bottom("plots")
+            .frame(side_frame(&ctx))
             .resizable(true)
             .default_size(260.0)
             .show(ui, |ui| self.grf_plot_ui(ui));
-        egui::CentralPanel::default().show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut self.settings.follow, "follow the subject");
+        egui::CentralPanel::default()
+            .frame(central_frame(&ctx))
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut self.settings.follow, "follow the subject");
+                });
+                self.viewport_ui(ui, frame);
             });
-            self.viewport_ui(ui, frame);
-        });
+    }
+
+    /// The window clears to the panels' colour and the panels paint no fill of their own
+    /// ([`side_frame`], [`central_frame`]): every pixel is filled once less, which on a software
+    /// renderer (llvmpipe) is about a quarter of the frame.
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.settings);
     }
+}
+
+/// A side, top or bottom panel's frame without its fill (the window is cleared to that colour).
+fn side_frame(ctx: &egui::Context) -> egui::Frame {
+    egui::Frame::side_top_panel(&ctx.global_style()).fill(egui::Color32::TRANSPARENT)
+}
+
+/// The central panel's frame without its fill.
+fn central_frame(ctx: &egui::Context) -> egui::Frame {
+    egui::Frame::central_panel(&ctx.global_style()).fill(egui::Color32::TRANSPARENT)
 }
 
 /// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the

@@ -26,6 +26,11 @@ pub struct Viewport3d {
     home_camera: OrbitCamera,
     /// CPU time of the last `prepare` + `render` recording + submit (seconds).
     pub last_frame_cpu_secs: f64,
+    /// Measure: wait for the device after each submit and keep the wait in
+    /// [`Self::last_gpu_wait_secs`] (serialises the frame; for `--frame-stats` only).
+    pub wait_for_gpu: bool,
+    /// The last wait for the 3D pass to finish on the device (seconds), with `wait_for_gpu`.
+    pub last_gpu_wait_secs: f64,
 }
 
 impl Viewport3d {
@@ -49,6 +54,8 @@ impl Viewport3d {
             camera,
             home_camera: camera,
             last_frame_cpu_secs: 0.0,
+            wait_for_gpu: false,
+            last_gpu_wait_secs: 0.0,
         }
     }
 
@@ -82,6 +89,12 @@ impl Viewport3d {
         self.renderer.render(&mut encoder);
         render_state.queue.submit([encoder.finish()]);
         self.last_frame_cpu_secs = started.elapsed().as_secs_f64();
+        if self.wait_for_gpu {
+            let waited = std::time::Instant::now();
+            // A failed wait only leaves the figure at what was measured.
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
+            self.last_gpu_wait_secs = waited.elapsed().as_secs_f64();
+        }
 
         let generation = self.renderer.target_generation();
         let view = self.renderer.color_view();
