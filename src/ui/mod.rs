@@ -830,7 +830,8 @@ impl App {
                     events: &r.events,
                 })
                 .collect();
-            if let Some(t) = timeline::detector_track_ui(ui, &rows, (t0, t1), now) {
+            let reference = self.detectors.reference_events();
+            if let Some(t) = timeline::detector_track_ui(ui, &rows, reference, (t0, t1), now) {
                 self.time_s = t;
                 self.playing = false;
             }
@@ -992,19 +993,38 @@ impl App {
         if let Some(Ok(a)) = &l.analysis {
             scene::add_model(&mut self.scene, a, current);
         }
-        if self.tool == Tool::Adaptation && self.adaptation.ghost {
-            // Nothing changed: the ghost would coincide with the original.
-            if let Some(a) = self.adaptation.adapted().filter(|a| !a.applied.is_empty()) {
-                scene::add_ghost(&mut self.scene, &a.analysis, current);
-            }
+        // Nothing changed: the ghost would coincide with the original.
+        let ghost = self
+            .adaptation
+            .adapted()
+            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.ghost)
+            .filter(|a| !a.applied.is_empty());
+        if let Some(a) = ghost {
+            scene::add_ghost(&mut self.scene, &a.analysis, current);
         }
         let scene_ms = started.elapsed().as_secs_f64() * 1e3;
+        // Following with a ghost: aim at the box around both motions and stand back by as much
+        // as it is larger than the original's (the user's own zoom is kept apart).
+        let mut zoom_out = 1.0f32;
         if self.settings.follow {
-            if let Some(c) = scene::centroid(&l.trial, current) {
+            if let Some(mut c) = scene::centroid(&l.trial, current) {
+                let original = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+                if let (Some(g), Some(o)) = (ghost, original) {
+                    if let (Some((olo, ohi)), Some((glo, ghi))) = (
+                        scene::centres_bounds(&o.model.centres, current),
+                        scene::centres_bounds(&g.analysis.model.centres, current),
+                    ) {
+                        let (lo, hi) = (olo.min(glo), ohi.max(ghi));
+                        c += (lo + hi) / 2.0 - (olo + ohi) / 2.0;
+                        let ratio = (hi - lo).length() / (ohi - olo).length().max(1e-6);
+                        zoom_out = (ratio as f32).clamp(1.0, 4.0);
+                    }
+                }
                 vp.camera.target = glam::Vec3::new(c.x as f32, c.y as f32, c.z as f32);
             }
         }
         vp.wait_for_gpu = self.frame_stats.as_ref().is_some_and(|s| s.wait_for_gpu);
+        vp.zoom_out = zoom_out;
         vp.viewport_ui(ui, rs, &self.scene);
         if let Some(st) = &mut self.frame_stats {
             st.scene_ms.push(scene_ms);

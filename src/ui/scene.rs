@@ -252,3 +252,22 @@ pub fn add_ghost(scene: &mut Scene, a: &crate::dynamics::analysis::Analysis, fra
         }
     }
 }
+
+/// The box around a model's articular centres at a frame (min, max); the camera frames a
+/// ghost with it.
+pub fn centres_bounds(
+    c: &crate::model::markerset::Centres,
+    frame: usize,
+) -> Option<(DVec3, DVec3)> {
+    if frame >= c.frames {
+        return None;
+    }
+    let mut out: Option<(DVec3, DVec3)> = None;
+    for k in 0..c.names.len() {
+        let p = c.at(frame, k);
+        if p.is_finite() {
+            out = Some(out.map_or((p, p), |(lo, hi)| (lo.min(p), hi.max(p))));
+        }
+    }
+    out
+}

@@ -268,10 +268,12 @@ pub struct DetectorRow<'a> {
 /// The detector track under the label track: one row per method, the left foot's events in the
 /// upper half and the right foot's in the lower half, in the feet's colours (a heel strike: a
 /// filled triangle pointing down, a toe off: a hollow one pointing up). Clicking a mark goes to
-/// its time; clicking elsewhere scrubs. Returns the time to go to.
+/// its time; clicking elsewhere scrubs. The reference's events run as faint lines across all
+/// rows (in the feet's colours), so that each method's offset shows. Returns the time to go to.
 pub fn detector_track_ui(
     ui: &mut egui::Ui,
     rows: &[DetectorRow<'_>],
+    reference: Option<&crate::events::Events>,
     (t0, t1): (f64, f64),
     now_s: f64,
 ) -> Option<f64> {
@@ -359,6 +361,20 @@ pub fn detector_track_ui(
                         ),
                     };
                     painter.add(shape);
+                }
+            }
+        }
+    }
+    if let Some(r) = reference {
+        for (side, foot) in [(Foot::Left, &r.left), (Foot::Right, &r.right)] {
+            let stroke = Stroke::new(1.0, foot_colour(side).gamma_multiply(0.45));
+            for &t in foot.heel_strike.iter().chain(&foot.toe_off) {
+                if (t0..=t1).contains(&t) {
+                    let x = axis.x(t);
+                    painter.line_segment(
+                        [Pos2::new(x, rect.top()), Pos2::new(x, rect.bottom())],
+                        stroke,
+                    );
                 }
             }
         }

@@ -31,6 +31,9 @@ pub struct Viewport3d {
     pub wait_for_gpu: bool,
     /// The last wait for the 3D pass to finish on the device (seconds), with `wait_for_gpu`.
     pub last_gpu_wait_secs: f64,
+    /// The view stands back by this factor from the camera's distance (≥ 1), without changing
+    /// the camera the user moves.
+    pub zoom_out: f32,
 }
 
 impl Viewport3d {
@@ -56,6 +59,7 @@ impl Viewport3d {
             last_frame_cpu_secs: 0.0,
             wait_for_gpu: false,
             last_gpu_wait_secs: 0.0,
+            zoom_out: 1.0,
         }
     }
 
@@ -81,8 +85,10 @@ impl Viewport3d {
         ];
         let started = std::time::Instant::now();
         let device = &render_state.device;
+        let mut camera = self.camera;
+        camera.distance *= self.zoom_out;
         self.renderer
-            .prepare(device, &render_state.queue, scene, &self.camera, size_px);
+            .prepare(device, &render_state.queue, scene, &camera, size_px);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("viewport_3d"),
         });
