@@ -330,3 +330,27 @@ fn the_panels_render_on_wgpu() {
         }
     }
 }
+
+/// `--frame-stats N`: the window plays, counts N frames, then closes itself; the process CPU
+/// time is read from /proc on Linux.
+#[test]
+fn frame_stats_count_the_frames_and_close() {
+    let dir = TempDir::new("stats");
+    let mut app = App::with_data_dir(None, Some(dir.path().to_path_buf()));
+    app.frame_stats = Some(locoproof::ui::FrameStats::new(20));
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(move |_cc| app);
+    let counted =
+        |h: &Harness<'_, App>| h.state().frame_stats.as_ref().map(|s| s.intervals_ms.len());
+    let before = counted(&h).expect("still measuring");
+    assert!(before < 20);
+    for _ in before..20 {
+        h.step();
+    }
+    assert!(h.state().frame_stats.is_none(), "reported and stopped");
+    assert!(h.state().playing, "the trial plays while measuring");
+    if cfg!(target_os = "linux") {
+        assert!(locoproof::ui::process_cpu_s().is_some_and(|s| s > 0.0));
+    }
+}
