@@ -177,3 +177,48 @@ fn compare_files_with_themselves_and_with_a_reexport() {
     assert!(other["equivalent_mass_change_kg"].as_f64().unwrap() > 0.0);
     std::fs::remove_file(glb).ok();
 }
+
+/// Lowering the pelvis (style θ < 1) or shortening the steps (α < 1) bends the knees forward,
+/// frame after frame: the knee moves between frames no faster than the measured one (less than
+/// twice its largest step), where the old rule (the side of the old knee against the new
+/// hip–ankle line) bent it sideways and backward, jumping up to 0.4 m in a frame; the fore-aft
+/// GRF stays within 150 N RMS of the original's (it was about 900 N at θ = 0.9).
+#[test]
+fn re_placed_knees_stay_smooth() {
+    let (t, opts) = setup();
+    let original = analysis::analyze(&t, None, &opts).unwrap();
+    let max_step = |c: &locoproof::model::markerset::Centres| {
+        let mut m: f64 = 0.0;
+        for s in ["r_knee", "l_knee"] {
+            let k = c.trajectory(s).unwrap();
+            for w in k.windows(2) {
+                m = m.max((w[1] - w[0]).length());
+            }
+        }
+        m
+    };
+    let measured = max_step(&original.model.centres);
+    for (p, v) in [
+        (Param::Style, 0.9),
+        (Param::Style, 0.8),
+        (Param::StepLength, 0.7),
+    ] {
+        let (_, rows) = adapt::sweep(&t, p, &[v], &opts, |_| {}).unwrap();
+        let a = adapt::adapt(
+            &original.model,
+            &t,
+            p,
+            v,
+            &opts,
+            original.up,
+            original.progression,
+        )
+        .unwrap();
+        let step = max_step(&a.model.centres);
+        assert!(
+            step < 2.0 * measured,
+            "{p:?} {v}: knee step {step} m vs {measured} m"
+        );
+        assert!(rows[0].rmse_n[1] < 150.0, "{p:?} {v}: {:?}", rows[0].rmse_n);
+    }
+}

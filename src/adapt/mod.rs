@@ -110,25 +110,35 @@ fn set(c: &mut Centres, name: &str, t: Vec<DVec3>) {
     c.push(name, t);
 }
 
-/// The knee that makes a thigh of `lt` and a shank of `ls` between hip `h` and ankle `a`, on the
-/// side of `kn` in the plane (h, kn, a); `true` when the leg cannot reach and is clamped straight.
-fn knee_in_plane(h: DVec3, kn: DVec3, a: DVec3, lt: f64, ls: f64, forward: DVec3) -> (DVec3, bool) {
+/// The knee that makes a thigh of `lt` and a shank of `ls` between hip `h` and ankle `a`;
+/// `bend` is the measured knee's offset from its own hip–ankle line. The knee keeps that offset's
+/// direction, and any bend the new leg needs beyond the measured one goes `forward`; `true` when
+/// the leg cannot reach and is clamped straight.
+///
+/// The side is not taken from the old knee against the new hip–ankle line: a lowered or moved
+/// hip can put the old knee on the wrong side of that line, and near full extension the measured
+/// offset is mostly lateral noise, so the knee would bend sideways or backward and jump from
+/// frame to frame. Unchanged hips and ankles with the measured lengths give back the measured
+/// knee exactly.
+fn knee_in_plane(
+    h: DVec3,
+    bend: DVec3,
+    a: DVec3,
+    lt: f64,
+    ls: f64,
+    forward: DVec3,
+) -> (DVec3, bool) {
     let d_vec = a - h;
     let d = d_vec.length();
     let u = d_vec / d;
-    // With the leg nearly straight the measured knee gives no reliable side: knees bend forward.
-    let side = kn - h - u * (kn - h).dot(u);
-    let v = if side.length() > 1e-4 {
-        side.normalize()
-    } else {
-        (forward - u * forward.dot(u)).normalize_or_zero()
-    };
     let along = (lt * lt - ls * ls + d * d) / (2.0 * d);
     let h2 = lt * lt - along * along;
-    (
-        h + u * along.clamp(-lt, lt) + v * h2.max(0.0).sqrt(),
-        h2 < 0.0,
-    )
+    let r = h2.max(0.0).sqrt();
+    let ahead = (forward - u * forward.dot(u)).normalize_or_zero();
+    let measured = bend - u * bend.dot(u);
+    let extra = (r - bend.length()).max(0.0);
+    let v = (measured + ahead * extra).try_normalize().unwrap_or(ahead);
+    (h + u * along.clamp(-lt, lt) + v * r, h2 < 0.0)
 }
 
 /// Re-places the knee of each leg, keeping hip and ankle, in the plane of the current hip, knee
@@ -156,18 +166,16 @@ fn place_knees(
         ) else {
             continue;
         };
-        let (Some(h), Some(kn), Some(a)) = (
-            c.trajectory(&names[0]),
-            c.trajectory(&names[1]),
-            c.trajectory(&names[2]),
-        ) else {
+        let (Some(h), Some(a)) = (c.trajectory(&names[0]), c.trajectory(&names[2])) else {
             continue;
         };
         let (ft, fs) = factors[k];
         let new: Vec<DVec3> = (0..c.frames)
             .map(|f| {
                 let (lt, ls) = ((k0[f] - h0[f]).length() * ft, (a0[f] - k0[f]).length() * fs);
-                let (knee, straight) = knee_in_plane(h[f], kn[f], a[f], lt, ls, forward);
+                let u0 = (a0[f] - h0[f]).normalize_or_zero();
+                let bend = (k0[f] - h0[f]) - u0 * (k0[f] - h0[f]).dot(u0);
+                let (knee, straight) = knee_in_plane(h[f], bend, a[f], lt, ls, forward);
                 clamped += usize::from(straight);
                 knee
             })
