@@ -134,6 +134,17 @@ pub fn run(file: Option<&Path>, repeat: usize) -> Result<()> {
             println!(
                 "adaptation panel: scale and style applied, analysed and compared: median {med:.3} ms, min {min:.3} ms"
             );
+            adaptation.set(crate::adapt::Param::Dof, 26.0);
+            let (med, min) = time_ms(repeat.min(20), || {
+                scale += 1e-3;
+                adaptation.set(crate::adapt::Param::Scale, scale);
+                adaptation.refresh(&markers, Some(&a), &opts, 1)
+            });
+            println!(
+                "adaptation panel with 26 dof (and the same motion on the 38-dof chain to compare): median {med:.3} ms, min {min:.3} ms"
+            );
+            adaptation.set(crate::adapt::Param::Dof, 38.0);
+            adaptation.refresh(&markers, Some(&a), &opts, 1);
             if let Some(ad) = adaptation.adapted() {
                 let (med, min) = time_ms(repeat.max(100), || {
                     crate::ui::scene::build(&mut scene, &markers, Some(&grf), t);
