@@ -10,6 +10,8 @@
 //!
 //! Persisted through eframe's storage: the recent files and the view settings ([`Settings`]).
 
+pub mod adaptation;
+pub mod detectors;
 pub mod labels;
 pub mod scene;
 pub mod timeline;
@@ -107,6 +109,133 @@ impl Default for SubjectPanel {
     }
 }
 
+/// What the side panel shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// The subject, the verdict, the hand labels and the file summary.
+    Trial,
+    /// The detector comparison ([`detectors`]).
+    Detectors,
+    /// The adaptation sliders ([`adaptation`]).
+    Adaptation,
+}
+
+impl Tool {
+    pub fn parse(s: &str) -> Option<Tool> {
+        match s {
+            "trial" => Some(Tool::Trial),
+            "detectors" => Some(Tool::Detectors),
+            "adaptation" => Some(Tool::Adaptation),
+            _ => None,
+        }
+    }
+}
+
+/// How the window starts (`locoproof [--panel P] [--frame-stats N] [--msaa 1|4]`).
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    pub panel: Tool,
+    /// After this many frames, print the frame-time statistics and close the window.
+    pub frame_stats: Option<usize>,
+    /// Multisampling of the 3D view: 1 or 4; `None`: 4, or 1 on a software renderer.
+    pub msaa: Option<u32>,
+    /// Adaptation values set at start (the adaptation panel's sliders).
+    pub adapt: Vec<(crate::adapt::Param, f64)>,
+}
+
+impl Default for WindowOptions {
+    fn default() -> Self {
+        WindowOptions {
+            panel: Tool::Trial,
+            frame_stats: None,
+            msaa: None,
+            adapt: Vec::new(),
+        }
+    }
+}
+
+/// Frame-time measurement of the running window (`--frame-stats N`): the window repaints
+/// continuously while playing the trial; after `target` frames it prints the statistics.
+pub struct FrameStats {
+    pub target: usize,
+    last: Option<std::time::Instant>,
+    /// Wall time between consecutive frames, ms.
+    pub intervals_ms: Vec<f64>,
+    /// egui's CPU time of each frame's update (layout, our code, tessellation), ms.
+    pub cpu_ms: Vec<f64>,
+    /// The 3D view's prepare + record + submit, ms.
+    pub viewport_ms: Vec<f64>,
+    /// The scene building (instances, arrows), ms.
+    pub scene_ms: Vec<f64>,
+    /// The 3D pass on the device (a wait after its submit), ms.
+    pub gpu_ms: Vec<f64>,
+    /// Wait for the 3D pass after its submit, to time it (`LOCOPROOF_WAIT_GPU=1`); this
+    /// serialises the frame, so the intervals are measured without it by default.
+    pub wait_for_gpu: bool,
+    /// The process's CPU time (all threads: ours, egui's, the software rasteriser's) at the
+    /// first measured frame, s.
+    cpu_start_s: Option<f64>,
+    /// The process's CPU time per frame over the measurement, ms (Linux only).
+    pub process_cpu_ms_per_frame: Option<f64>,
+}
+
+/// The CPU time (user + system, all threads) of this process so far, s: `/proc/self/stat`
+/// fields 14–15 in USER_HZ (100 per second on Linux). `None` elsewhere.
+pub fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) is in parentheses and may hold spaces.
+    let rest = stat.get(stat.rfind(')')? + 1..)?;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k)?.parse::<f64>().ok();
+    // rest starts at field 3 (state): utime is field 14, stime 15.
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+impl FrameStats {
+    pub fn new(target: usize) -> FrameStats {
+        FrameStats {
+            target: target.max(2),
+            last: None,
+            intervals_ms: Vec::new(),
+            cpu_ms: Vec::new(),
+            viewport_ms: Vec::new(),
+            scene_ms: Vec::new(),
+            gpu_ms: Vec::new(),
+            wait_for_gpu: std::env::var_os("LOCOPROOF_WAIT_GPU").is_some_and(|v| v == "1"),
+            cpu_start_s: None,
+            process_cpu_ms_per_frame: None,
+        }
+    }
+
+    /// The summary line.
+    pub fn report(&self) -> String {
+        let stat = |v: &[f64]| {
+            let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+            if s.is_empty() {
+                return "–".to_string();
+            }
+            s.sort_by(f64::total_cmp);
+            let mean = s.iter().sum::<f64>() / s.len() as f64;
+            let p95 = s[((s.len() as f64 * 0.95) as usize).min(s.len() - 1)];
+            format!(
+                "mean {mean:.2} ms, median {:.2} ms, p95 {p95:.2} ms",
+                s[s.len() / 2]
+            )
+        };
+        format!(
+            "frame stats over {} frames: interval {}; process CPU (all threads) {} per frame; egui CPU {}; scene build {}; 3D prepare+submit {}; 3D pass on the device {}",
+            self.intervals_ms.len(),
+            stat(&self.intervals_ms),
+            self.process_cpu_ms_per_frame
+                .map_or("–".to_string(), |v| format!("{v:.1} ms")),
+            stat(&self.cpu_ms),
+            stat(&self.scene_ms),
+            stat(&self.viewport_ms),
+            stat(&self.gpu_ms)
+        )
+    }
+}
+
 /// Which curves the plot shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlotChoice {
@@ -131,6 +260,33 @@ pub struct App {
     pub data_dir: Option<PathBuf>,
     pub subject: SubjectPanel,
     pub plot: PlotChoice,
+    /// What the side panel shows.
+    pub tool: Tool,
+    pub detectors: detectors::DetectorPanel,
+    pub adaptation: adaptation::AdaptPanel,
+    /// Changes at every analysis (the panels recompute what depends on it).
+    pub analysis_generation: u64,
+    pub frame_stats: Option<FrameStats>,
+    /// Multisampling of the 3D view (1 or 4); `None`: 4, or 1 on a software renderer (a CPU
+    /// adapter such as llvmpipe, where 4× costs about twice the 3D pass).
+    pub msaa: Option<u32>,
+}
+
+/// One curve of the plot.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub name: String,
+    pub colour: egui::Color32,
+    pub points: Vec<[f64; 2]>,
+    pub kind: SeriesKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeriesKind {
+    Measured,
+    Estimated,
+    /// The adapted motion's estimate, frame by frame with the original.
+    Adapted,
 }
 
 impl App {
@@ -171,6 +327,12 @@ impl App {
             data_dir,
             subject: SubjectPanel::default(),
             plot: PlotChoice::Grf,
+            tool: Tool::Trial,
+            detectors: detectors::DetectorPanel::default(),
+            adaptation: adaptation::AdaptPanel::default(),
+            analysis_generation: 0,
+            frame_stats: None,
+            msaa: None,
         };
         match file {
             Some(p) => app.open(&p),
@@ -231,11 +393,8 @@ impl App {
         }
     }
 
-    /// Runs (again) the whole analysis of the trial on screen with the subject panel's values.
-    pub fn analyse(&mut self) {
-        let Some(l) = self.loaded.as_mut() else {
-            return;
-        };
+    /// The analysis options the subject panel sets.
+    pub fn analysis_options(&self) -> crate::dynamics::analysis::AnalysisOptions {
         let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
         opts.model.subject.mass_kg = (self.subject.mass_kg > 0.0).then_some(self.subject.mass_kg);
         opts.model.subject.sex = Some(if self.subject.female {
@@ -244,6 +403,16 @@ impl App {
             crate::trial::Sex::Male
         });
         opts.model.cutoff_hz = Some(self.subject.cutoff_hz);
+        opts
+    }
+
+    /// Runs (again) the whole analysis of the trial on screen with the subject panel's values.
+    pub fn analyse(&mut self) {
+        let opts = self.analysis_options();
+        let Some(l) = self.loaded.as_mut() else {
+            return;
+        };
+        self.analysis_generation += 1;
         l.analysis = Some(
             crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts)
                 .map_err(|e| e.to_string()),
@@ -276,6 +445,21 @@ impl App {
         } else {
             format!("opened {}", loaded.name)
         });
+        // Score the detectors against the hand labels (or the file's events) when there are
+        // any, else against the plates.
+        let has_visual =
+            crate::events::visual_reference(loaded.labels.labels(), &loaded.trial.events).is_some();
+        let has_plates = !loaded.trial.ground_reactions.is_empty()
+            || loaded
+                .forces
+                .as_ref()
+                .is_some_and(|f| !f.ground_reactions.is_empty());
+        self.detectors.reference = if !has_visual && has_plates {
+            detectors::Reference::ForcePlates
+        } else {
+            detectors::Reference::Visual
+        };
+        self.detectors.invalidate();
         self.loaded = Some(loaded);
         self.analyse();
     }
@@ -635,6 +819,23 @@ impl App {
                 self.after_edit();
             }
         }
+        if self.tool == Tool::Detectors {
+            let rows: Vec<timeline::DetectorRow<'_>> = self
+                .detectors
+                .results
+                .iter()
+                .filter(|r| self.detectors.is_shown(r.method))
+                .map(|r| timeline::DetectorRow {
+                    method: r.method,
+                    events: &r.events,
+                })
+                .collect();
+            let reference = self.detectors.reference_events();
+            if let Some(t) = timeline::detector_track_ui(ui, &rows, reference, (t0, t1), now) {
+                self.time_s = t;
+                self.playing = false;
+            }
+        }
         ui.horizontal_wrapped(|ui| {
             ui.label(
                 egui::RichText::new(format!("Labels at the current frame: {KEY_HELP}"))
@@ -776,21 +977,106 @@ impl App {
         let vp = self.viewport.get_or_insert_with(|| {
             let mut cam = crate::render::OrbitCamera::new(up);
             cam.distance = 3.5;
-            viewport::Viewport3d::new(rs, cam)
+            let software = rs.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu;
+            let samples = self.msaa.unwrap_or(if software {
+                1
+            } else {
+                crate::render::DEFAULT_SAMPLE_COUNT
+            });
+            viewport::Viewport3d::with_sample_count(rs, cam, samples)
         });
         if vp.camera.up != up {
             vp.camera = crate::render::OrbitCamera::new(up);
         }
+        let started = std::time::Instant::now();
         scene::build(&mut self.scene, &l.trial, l.forces.as_ref(), self.time_s);
         if let Some(Ok(a)) = &l.analysis {
             scene::add_model(&mut self.scene, a, current);
         }
+        // Nothing changed: the ghost would coincide with the original.
+        let ghost = self
+            .adaptation
+            .adapted()
+            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.ghost)
+            .filter(|a| !a.applied.is_empty());
+        if let Some(a) = ghost {
+            scene::add_ghost(&mut self.scene, &a.analysis, current);
+        }
+        let scene_ms = started.elapsed().as_secs_f64() * 1e3;
+        // Following with a ghost: aim at the box around both motions and stand back by as much
+        // as it is larger than the original's (the user's own zoom is kept apart).
+        let mut zoom_out = 1.0f32;
         if self.settings.follow {
-            if let Some(c) = scene::centroid(&l.trial, current) {
+            if let Some(mut c) = scene::centroid(&l.trial, current) {
+                let original = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+                if let (Some(g), Some(o)) = (ghost, original) {
+                    if let (Some((olo, ohi)), Some((glo, ghi))) = (
+                        scene::centres_bounds(&o.model.centres, current),
+                        scene::centres_bounds(&g.analysis.model.centres, current),
+                    ) {
+                        let (lo, hi) = (olo.min(glo), ohi.max(ghi));
+                        c += (lo + hi) / 2.0 - (olo + ohi) / 2.0;
+                        let ratio = (hi - lo).length() / (ohi - olo).length().max(1e-6);
+                        zoom_out = (ratio as f32).clamp(1.0, 4.0);
+                    }
+                }
                 vp.camera.target = glam::Vec3::new(c.x as f32, c.y as f32, c.z as f32);
             }
         }
+        vp.wait_for_gpu = self.frame_stats.as_ref().is_some_and(|s| s.wait_for_gpu);
+        vp.zoom_out = zoom_out;
         vp.viewport_ui(ui, rs, &self.scene);
+        if let Some(st) = &mut self.frame_stats {
+            st.scene_ms.push(scene_ms);
+            st.viewport_ms.push(vp.last_frame_cpu_secs * 1e3);
+            if vp.wait_for_gpu {
+                st.gpu_ms.push(vp.last_gpu_wait_secs * 1e3);
+            }
+        }
+    }
+
+    /// Brings the open panel's results up to date (the detections, the adapted analysis);
+    /// `true` when something was recomputed.
+    pub fn refresh_tools(&mut self) -> bool {
+        let opts = self.analysis_options();
+        let generation = self.analysis_generation;
+        let Some(l) = &self.loaded else { return false };
+        let analysis = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+        match self.tool {
+            Tool::Detectors => self.detectors.refresh(
+                &l.trial,
+                l.forces.as_ref(),
+                analysis,
+                generation,
+                l.labels.labels(),
+            ),
+            Tool::Adaptation => self
+                .adaptation
+                .refresh(&l.trial, analysis, &opts, generation),
+            Tool::Trial => false,
+        }
+    }
+
+    fn detectors_ui(&mut self, ui: &mut egui::Ui) {
+        let has_plates = self.loaded.as_ref().is_some_and(|l| {
+            !l.trial.ground_reactions.is_empty()
+                || l.forces
+                    .as_ref()
+                    .is_some_and(|f| !f.ground_reactions.is_empty())
+        });
+        if let Some(t) = self.detectors.ui(ui, has_plates) {
+            self.time_s = t;
+            self.playing = false;
+        }
+    }
+
+    fn adaptation_ui(&mut self, ui: &mut egui::Ui) {
+        let original = self
+            .loaded
+            .as_ref()
+            .and_then(|l| l.analysis.as_ref())
+            .and_then(|a| a.as_ref().ok());
+        self.adaptation.ui(ui, original);
     }
 
     /// The subject panel (mass, sex, filter cut-off) and the validation verdict.
@@ -863,12 +1149,30 @@ impl App {
         }
     }
 
-    /// The plotted curves: (name, colour, points).
-    pub fn plot_series(&self) -> Vec<(String, egui::Color32, Vec<[f64; 2]>)> {
+    /// The plotted curves: measured (plates), estimated, and the adapted motion's estimate when
+    /// the adaptation panel is open.
+    pub fn plot_series(&self) -> Vec<Series> {
         let mut out = Vec::new();
         let Some(l) = &self.loaded else { return out };
-        // Estimated and measured curves share the foot colours (see grf_plot_ui for the styles).
-        let colour = |side: Foot, _estimated: bool| timeline::foot_colour(side);
+        let mut push = |name: String, colour, points, kind| {
+            out.push(Series {
+                name,
+                colour,
+                points,
+                kind,
+            })
+        };
+        let colour = timeline::foot_colour;
+        let side_name = |side: Foot| side.name();
+        let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+        let adapted = self
+            .adaptation
+            .adapted()
+            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.curves);
+        // The adapted motion frame by frame with the original (its clock differs with speed).
+        let frame_aligned = |a: &crate::dynamics::analysis::Analysis, v: &[f64]| -> Vec<[f64; 2]> {
+            a.time_s.iter().zip(v).map(|(t, y)| [*t, *y]).collect()
+        };
         match self.plot {
             PlotChoice::Grf => {
                 let source = if l.trial.ground_reactions.is_empty() {
@@ -876,7 +1180,6 @@ impl App {
                 } else {
                     Some(&l.trial)
                 };
-                let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
                 let plates_without_feet =
                     source.is_some_and(|s| s.ground_reactions.iter().any(|g| g.side.is_none()));
                 if let (true, Some(a), Some(m)) = (
@@ -885,17 +1188,19 @@ impl App {
                     analysed.and_then(|a| a.measured.as_ref()),
                 ) {
                     // Plates: the reactions as the analysis assigned them to the feet.
-                    for (side, f, name) in [
-                        (Foot::Left, &m.left, "measured left (plates)"),
-                        (Foot::Right, &m.right, "measured right (plates)"),
-                    ] {
+                    for (side, f) in [(Foot::Left, &m.left), (Foot::Right, &m.right)] {
                         let pts = a
                             .time_s
                             .iter()
                             .zip(f.iter())
                             .map(|(t, v)| [*t, v.dot(a.up)])
                             .collect();
-                        out.push((name.to_string(), colour(side, false), pts));
+                        push(
+                            format!("measured {} (plates)", side_name(side)),
+                            colour(side),
+                            pts,
+                            SeriesKind::Measured,
+                        );
                     }
                 } else if let Some(src) = source {
                     let up = src.vertical_axis.unit();
@@ -906,65 +1211,78 @@ impl App {
                             .map(|i| [g.time_s(i), g.force_n[i].dot(up)])
                             .collect();
                         let (name, c) = match g.side {
-                            Some(crate::trial::Side::Left) => (
-                                format!("measured left ({})", g.name),
-                                colour(Foot::Left, false),
-                            ),
-                            Some(crate::trial::Side::Right) => (
-                                format!("measured right ({})", g.name),
-                                colour(Foot::Right, false),
-                            ),
+                            Some(crate::trial::Side::Left) => {
+                                (format!("measured left ({})", g.name), colour(Foot::Left))
+                            }
+                            Some(crate::trial::Side::Right) => {
+                                (format!("measured right ({})", g.name), colour(Foot::Right))
+                            }
                             _ => (format!("measured {}", g.name), egui::Color32::LIGHT_GRAY),
                         };
-                        out.push((name, c, pts));
+                        push(name, c, pts, SeriesKind::Measured);
                     }
                 }
-                if let Some(Ok(a)) = &l.analysis {
+                if let Some(a) = analysed {
                     for (side, f) in [
                         (Foot::Left, &a.estimate.left_n),
                         (Foot::Right, &a.estimate.right_n),
                     ] {
-                        let pts = a
-                            .time_s
-                            .iter()
-                            .zip(f.iter())
-                            .map(|(t, v)| [*t, v.dot(a.up)])
-                            .collect();
-                        out.push((
-                            format!(
-                                "estimated {}",
-                                if side == Foot::Left { "left" } else { "right" }
-                            ),
-                            colour(side, true),
-                            pts,
-                        ));
+                        let v: Vec<f64> = f.iter().map(|v| v.dot(a.up)).collect();
+                        push(
+                            format!("estimated {}", side_name(side)),
+                            colour(side),
+                            frame_aligned(a, &v),
+                            SeriesKind::Estimated,
+                        );
+                    }
+                    if let Some(ad) = adapted {
+                        let r = &ad.analysis;
+                        for (side, f) in [
+                            (Foot::Left, &r.estimate.left_n),
+                            (Foot::Right, &r.estimate.right_n),
+                        ] {
+                            let v: Vec<f64> = f.iter().map(|v| v.dot(r.up)).collect();
+                            push(
+                                format!("adapted {}", side_name(side)),
+                                adapted_colour(side),
+                                frame_aligned(a, &v),
+                                SeriesKind::Adapted,
+                            );
+                        }
                     }
                 }
             }
             PlotChoice::Knee => {
-                if let Some(Ok(a)) = &l.analysis {
-                    let mut add = |name: &str, side: Foot, v: &[f64], est: bool| {
-                        out.push((
-                            name.to_string(),
-                            colour(side, est),
-                            a.time_s.iter().zip(v).map(|(t, m)| [*t, *m]).collect(),
-                        ));
-                    };
-                    add(
-                        "knee, estimated GRF, left",
-                        Foot::Left,
-                        &a.moments_estimated.0.knee,
-                        true,
-                    );
-                    add(
-                        "knee, estimated GRF, right",
-                        Foot::Right,
-                        &a.moments_estimated.1.knee,
-                        true,
-                    );
+                if let Some(a) = analysed {
+                    let (el, er) = &a.moments_estimated;
+                    for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
+                        push(
+                            format!("knee, estimated GRF, {}", side_name(side)),
+                            colour(side),
+                            frame_aligned(a, &m.knee),
+                            SeriesKind::Estimated,
+                        );
+                    }
                     if let Some((ml, mr)) = &a.moments_measured {
-                        add("knee, measured GRF, left", Foot::Left, &ml.knee, false);
-                        add("knee, measured GRF, right", Foot::Right, &mr.knee, false);
+                        for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
+                            push(
+                                format!("knee, measured GRF, {}", side_name(side)),
+                                colour(side),
+                                frame_aligned(a, &m.knee),
+                                SeriesKind::Measured,
+                            );
+                        }
+                    }
+                    if let Some(ad) = adapted {
+                        let (al, ar) = &ad.analysis.moments_estimated;
+                        for (side, m) in [(Foot::Left, al), (Foot::Right, ar)] {
+                            push(
+                                format!("knee, adapted, {}", side_name(side)),
+                                adapted_colour(side),
+                                frame_aligned(a, &m.knee),
+                                SeriesKind::Adapted,
+                            );
+                        }
                     }
                 }
             }
@@ -975,9 +1293,9 @@ impl App {
     fn export_csv(&mut self) {
         let series = self.plot_series();
         let mut text = String::from("series,time_s,value\n");
-        for (name, _, pts) in &series {
-            for p in pts {
-                text += &format!("{name},{},{}\n", p[0], p[1]);
+        for c in &series {
+            for p in &c.points {
+                text += &format!("{},{},{}\n", c.name, p[0], p[1]);
             }
         }
         if let Some(path) = rfd::FileDialog::new()
@@ -1016,15 +1334,17 @@ impl App {
             .x_axis_label("time (s)")
             .y_axis_label(y_label)
             .show(ui, |plot| {
-                for (name, colour, pts) in series {
-                    // Estimated: thick, in the foot's colour; measured: thin and lighter.
-                    let estimated = name.contains("estimated");
-                    let line = Line::new(name, PlotPoints::from(pts));
-                    plot.line(if estimated {
-                        line.color(colour).width(2.5)
-                    } else {
-                        line.color(colour.lerp_to_gamma(egui::Color32::WHITE, 0.55))
-                            .width(1.2)
+                for c in series {
+                    // Estimated: thick, in the foot's colour; measured: thin and lighter;
+                    // adapted: thick, in the ghost's colours.
+                    let line = Line::new(c.name, PlotPoints::from(c.points));
+                    plot.line(match c.kind {
+                        SeriesKind::Estimated => line.color(c.colour).width(2.5),
+                        // Thinner than the estimate, so both show where they coincide.
+                        SeriesKind::Adapted => line.color(c.colour).width(1.5),
+                        SeriesKind::Measured => line
+                            .color(c.colour.lerp_to_gamma(egui::Color32::WHITE, 0.55))
+                            .width(1.2),
                     });
                 }
                 // The hand labels in the feet's colours: solid for heel strikes, dashed for toe
@@ -1050,6 +1370,50 @@ impl eframe::App for App {
         let ctx = ui.ctx().clone();
         self.dropped_files(&ctx);
         self.keys(&ctx);
+        self.refresh_tools();
+        if let Some(st) = &mut self.frame_stats {
+            let now = std::time::Instant::now();
+            if let Some(last) = st.last {
+                st.intervals_ms.push((now - last).as_secs_f64() * 1e3);
+                // egui's CPU time of the previous frame's update.
+                if let Some(cpu) = frame.info().cpu_usage {
+                    st.cpu_ms.push(f64::from(cpu) * 1e3);
+                }
+            }
+            st.last = Some(now);
+            if st.cpu_start_s.is_none() {
+                st.cpu_start_s = process_cpu_s();
+            }
+            self.playing = true;
+            ctx.request_repaint();
+            if st.intervals_ms.len() >= st.target {
+                st.process_cpu_ms_per_frame = st
+                    .cpu_start_s
+                    .zip(process_cpu_s())
+                    .map(|(a, b)| (b - a) * 1e3 / st.intervals_ms.len() as f64);
+                let size = ctx.content_rect().size() * ctx.pixels_per_point();
+                let adapter = frame
+                    .wgpu_render_state()
+                    .map(|rs| {
+                        let i = rs.adapter.get_info();
+                        format!("{} ({:?})", i.name, i.backend)
+                    })
+                    .unwrap_or_else(|| "no wgpu".into());
+                let msaa = self
+                    .viewport
+                    .as_ref()
+                    .map_or(0, |v| v.renderer().sample_count());
+                eprintln!(
+                    "{} at {:.0}x{:.0} px, 3D view MSAA {msaa}x, {adapter}, panel {:?}",
+                    st.report(),
+                    size.x,
+                    size.y,
+                    self.tool
+                );
+                self.frame_stats = None;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
         if self.playing {
             let dt = ctx.input(|i| i.stable_dt) as f64;
             let (t0, t1) = self.duration();
@@ -1059,39 +1423,100 @@ impl eframe::App for App {
             }
             ctx.request_repaint();
         }
-        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        egui::Panel::top("menu")
+            .frame(side_frame(&ctx))
+            .show(ui, |ui| self.menu_ui(ui));
         if let Some(e) = self.error.clone() {
-            egui::Panel::top("error").show(ui, |ui| {
-                ui.horizontal_wrapped(|ui| {
-                    if ui.small_button("Dismiss").clicked() {
-                        self.error = None;
-                    }
-                    ui.colored_label(egui::Color32::LIGHT_RED, format!("Error: {e}"));
+            egui::Panel::top("error")
+                .frame(side_frame(&ctx))
+                .show(ui, |ui| {
+                    ui.horizontal_wrapped(|ui| {
+                        if ui.small_button("Dismiss").clicked() {
+                            self.error = None;
+                        }
+                        ui.colored_label(egui::Color32::LIGHT_RED, format!("Error: {e}"));
+                    });
                 });
-            });
         }
-        egui::Panel::bottom("timeline").show(ui, |ui| self.timeline_ui(ui));
+        egui::Panel::bottom("timeline")
+            .frame(side_frame(&ctx))
+            .show(ui, |ui| self.timeline_ui(ui));
         egui::Panel::left("summary")
-            .default_size(380.0)
+            .frame(side_frame(&ctx))
+            .default_size(430.0)
             .show(ui, |ui| {
-                self.analysis_ui(ui);
+                ui.horizontal(|ui| {
+                    ui.selectable_value(&mut self.tool, Tool::Trial, "Trial");
+                    ui.selectable_value(&mut self.tool, Tool::Detectors, "Detectors");
+                    ui.selectable_value(&mut self.tool, Tool::Adaptation, "Adaptation");
+                });
                 ui.separator();
-                self.summary_ui(ui);
+                match self.tool {
+                    Tool::Trial => {
+                        self.analysis_ui(ui);
+                        ui.separator();
+                        self.summary_ui(ui);
+                    }
+                    Tool::Detectors => {
+                        egui::ScrollArea::vertical()
+                            .id_salt("detectors")
+                            .show(ui, |ui| self.detectors_ui(ui));
+                    }
+                    Tool::Adaptation => {
+                        egui::ScrollArea::vertical()
+                            .id_salt("adaptation")
+                            .show(ui, |ui| self.adaptation_ui(ui));
+                    }
+                }
             });
+        // What the side panel changed, before the plots and the 3D view use it (the timeline,
+        // drawn before, catches up at the next frame).
+        if self.refresh_tools() {
+            ctx.request_repaint();
+        }
         egui::Panel::bottom("plots")
+            .frame(side_frame(&ctx))
             .resizable(true)
             .default_size(260.0)
             .show(ui, |ui| self.grf_plot_ui(ui));
-        egui::CentralPanel::default().show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut self.settings.follow, "follow the subject");
+        egui::CentralPanel::default()
+            .frame(central_frame(&ctx))
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut self.settings.follow, "follow the subject");
+                });
+                self.viewport_ui(ui, frame);
             });
-            self.viewport_ui(ui, frame);
-        });
+    }
+
+    /// The window clears to the panels' colour and the panels paint no fill of their own
+    /// ([`side_frame`], [`central_frame`]): every pixel is filled once less, which on a software
+    /// renderer (llvmpipe) is about a quarter of the frame.
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+}
+
+/// A side, top or bottom panel's frame without its fill (the window is cleared to that colour).
+fn side_frame(ctx: &egui::Context) -> egui::Frame {
+    egui::Frame::side_top_panel(&ctx.global_style()).fill(egui::Color32::TRANSPARENT)
+}
+
+/// The central panel's frame without its fill.
+fn central_frame(ctx: &egui::Context) -> egui::Frame {
+    egui::Frame::central_panel(&ctx.global_style()).fill(egui::Color32::TRANSPARENT)
+}
+
+/// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the
+/// right (distinct from the feet's blue and orange).
+pub fn adapted_colour(side: Foot) -> egui::Color32 {
+    match side {
+        Foot::Left => egui::Color32::from_rgb(120, 235, 235),
+        Foot::Right => egui::Color32::from_rgb(245, 225, 110),
     }
 }
 
@@ -1136,7 +1561,7 @@ impl KeyAction {
 }
 
 /// Opens the window.
-pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -1150,11 +1575,14 @@ pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
         APP_ID,
         options,
         Box::new(move |cc| {
-            Ok(Box::new(App::from_storage(
-                cc.storage,
-                file,
-                eframe::storage_dir(APP_ID),
-            )))
+            let mut app = App::from_storage(cc.storage, file, eframe::storage_dir(APP_ID));
+            app.tool = window.panel;
+            app.msaa = window.msaa;
+            app.frame_stats = window.frame_stats.map(FrameStats::new);
+            for (p, v) in window.adapt {
+                app.adaptation.set(p, v);
+            }
+            Ok(Box::new(app))
         }),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))

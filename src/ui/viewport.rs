@@ -26,16 +26,40 @@ pub struct Viewport3d {
     home_camera: OrbitCamera,
     /// CPU time of the last `prepare` + `render` recording + submit (seconds).
     pub last_frame_cpu_secs: f64,
+    /// Measure: wait for the device after each submit and keep the wait in
+    /// [`Self::last_gpu_wait_secs`] (serialises the frame; for `--frame-stats` only).
+    pub wait_for_gpu: bool,
+    /// The last wait for the 3D pass to finish on the device (seconds), with `wait_for_gpu`.
+    pub last_gpu_wait_secs: f64,
+    /// The view stands back by this factor from the camera's distance (≥ 1), without changing
+    /// the camera the user moves.
+    pub zoom_out: f32,
 }
 
 impl Viewport3d {
     pub fn new(render_state: &egui_wgpu::RenderState, camera: OrbitCamera) -> Self {
+        Self::with_sample_count(render_state, camera, crate::render::DEFAULT_SAMPLE_COUNT)
+    }
+
+    /// [`Self::new`] with multisampling `sample_count` (1 or 4).
+    pub fn with_sample_count(
+        render_state: &egui_wgpu::RenderState,
+        camera: OrbitCamera,
+        sample_count: u32,
+    ) -> Self {
         Self {
-            renderer: ViewportRenderer::new(&render_state.device, EGUI_COLOR_FORMAT),
+            renderer: ViewportRenderer::with_sample_count(
+                &render_state.device,
+                EGUI_COLOR_FORMAT,
+                sample_count,
+            ),
             texture: None,
             camera,
             home_camera: camera,
             last_frame_cpu_secs: 0.0,
+            wait_for_gpu: false,
+            last_gpu_wait_secs: 0.0,
+            zoom_out: 1.0,
         }
     }
 
@@ -61,14 +85,22 @@ impl Viewport3d {
         ];
         let started = std::time::Instant::now();
         let device = &render_state.device;
+        let mut camera = self.camera;
+        camera.distance *= self.zoom_out;
         self.renderer
-            .prepare(device, &render_state.queue, scene, &self.camera, size_px);
+            .prepare(device, &render_state.queue, scene, &camera, size_px);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("viewport_3d"),
         });
         self.renderer.render(&mut encoder);
         render_state.queue.submit([encoder.finish()]);
         self.last_frame_cpu_secs = started.elapsed().as_secs_f64();
+        if self.wait_for_gpu {
+            let waited = std::time::Instant::now();
+            // A failed wait only leaves the figure at what was measured.
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
+            self.last_gpu_wait_secs = waited.elapsed().as_secs_f64();
+        }
 
         let generation = self.renderer.target_generation();
         let view = self.renderer.color_view();
