@@ -245,10 +245,10 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
         }
     };
     let mut offsets = Vec::with_capacity(joints.len());
-    for k in 0..joints.len() {
+    for (k, centre) in centre_t.iter().enumerate() {
         let (mut s, mut m) = (DVec3::ZERO, 0);
         for f in 0..n {
-            if let (Some((o, r)), Some(p)) = (carrier(k, f), finite(centre_t[k], f)) {
+            if let (Some((o, r)), Some(p)) = (carrier(k, f), finite(centre, f)) {
                 let l = r.transpose() * (p - o);
                 if l.is_finite() {
                     s += l;
