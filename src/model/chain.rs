@@ -163,7 +163,13 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
         .collect();
     let finite = |t: &[DVec3], f: usize| t.get(f).copied().filter(|p| p.is_finite());
     // Mean offset of each joint centre in its parent's segment frame, and mean bone lengths.
-    let mut frames_world: Vec<Vec<Option<DMat3>>> = vec![vec![None; n]; joints.len()];
+    // Segment orientations, stored as quaternions (NaN: unknown) to keep an hour of capture
+    // small; `world(k, f)` gives the matrix back.
+    let mut frames_world: Vec<Vec<DQuat>> = vec![vec![DQuat::NAN; n]; joints.len()];
+    fn world(fw: &[Vec<DQuat>], k: usize, f: usize) -> Option<DMat3> {
+        let q = fw[k][f];
+        q.is_finite().then(|| DMat3::from_quat(q))
+    }
     let lengths: Vec<f64> = joints
         .iter()
         .map(|j| {
@@ -182,7 +188,7 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
         for f in 0..n {
             let parent_rot = match parent_of[k] {
                 Some(None) => roots[f].map(|r| r.1),
-                Some(Some(p)) => frames_world[p][f],
+                Some(Some(p)) => world(&frames_world, p, f),
                 None => None,
             };
             let (Some(rp), Some(a), Some(b)) =
@@ -228,7 +234,7 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
                     }
                 }
             };
-            frames_world[k][f] = Some(rot);
+            frames_world[k][f] = DQuat::from_mat3(&rot);
             previous = Some(rot);
         }
     }
@@ -239,7 +245,7 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
         match parent_of[k]? {
             None => roots[f],
             Some(p) => {
-                let r = frames_world[p][f]?;
+                let r = world(&frames_world, p, f)?;
                 Some((finite(centre_t[p], f)?, r))
             }
         }
@@ -264,10 +270,10 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
         for k in 0..joints.len() {
             let base = match parent_of[k] {
                 Some(None) => roots[f].map(|(o, r)| o + r * offsets[k]),
-                Some(Some(p)) => frames_world[p][f].map(|r| pos[p][f] + r * offsets[k]),
+                Some(Some(p)) => world(&frames_world, p, f).map(|r| pos[p][f] + r * offsets[k]),
                 None => None,
             };
-            let (Some(p), Some(r)) = (base, frames_world[k][f]) else {
+            let (Some(p), Some(r)) = (base, world(&frames_world, k, f)) else {
                 continue;
             };
             pos[k][f] = p;
