@@ -183,6 +183,7 @@ fn subject01_angles_match_opensim_ik() {
                 .map(|&t| interp(t, &m.angles.time_s, series))
                 .collect();
             let (rms, corr) = rms_and_corr(&got, &reference);
+            eprintln!("angles {s} {name}: RMS {rms:.2}°, r {corr:.3}");
             assert!(rms <= 5.0, "{s} {name}: RMS {rms:.2}°");
             assert!(corr >= 0.95, "{s} {name}: correlation {corr:.3}");
         }
