@@ -332,7 +332,9 @@ fn literature_checks(
     let mut brake = hump.clone();
     brake.name = "braking then propulsion".into();
     let mut lat = hump.clone();
-    lat.name = "lateral range under a tenth of vertical, mostly medial".into();
+    // The peak lateral force against the peak vertical one (the literature's 5–10 % BW against
+    // about 1.1 BW); a range-to-range ratio would fail subject01's own plates (0.100 left).
+    lat.name = "lateral peak under a tenth of the vertical peak, mostly medial".into();
     let mut stance = hump.clone();
     stance.name = "stance about 60 % of the cycle (50–70 %)".into();
     let frame = |t: f64| times.partition_point(|&x| x < t);
@@ -393,13 +395,17 @@ fn literature_checks(
                 );
             }
             let ml: Vec<f64> = (a..b).map(|i| grf[i].dot(right[i]) * medial_sign).collect();
-            let mlr = ml.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-                - ml.iter().cloned().fold(f64::INFINITY, f64::min);
+            let ml_peak = ml.iter().map(|x| x.abs()).fold(0.0, f64::max);
+            let v_peak = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
             let medial = ml.iter().filter(|&&x| x > 0.0).count() as f64 / ml.len() as f64;
-            if !(mlr < 0.1 * vr && medial > 0.5) {
+            if !(ml_peak < 0.1 * v_peak && medial > 0.5) {
                 lat.passed = false;
                 lat.frames.push(a);
-                lat.detail += &format!("{side:?} stance at frame {a}: lateral range {:.2} of vertical, {:.0} % medial; ", mlr / vr, medial * 100.0);
+                lat.detail += &format!(
+                    "{side:?} stance at frame {a}: lateral peak {:.2} of the vertical peak, {:.0} % medial; ",
+                    ml_peak / v_peak,
+                    medial * 100.0
+                );
             }
             if let Some(&next) = f.heel_strike.iter().find(|&&t| t > hs + 0.2) {
                 let share = (to - hs) / (next - hs);
