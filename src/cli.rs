@@ -239,8 +239,8 @@ pub struct CentreArgs {
     /// A static trial to calibrate cluster-fixed centres (e.g. subject01_static.trc).
     #[arg(long = "static")]
     pub static_trial: Option<PathBuf>,
-    /// A scaled OpenSim model (.osim): its hip joint centres, placed among its pelvis markers,
-    /// replace the set's hip regression.
+    /// A scaled OpenSim model (.osim): its hip centres (among its pelvis markers) and knee
+    /// centres (the tibia's origin among its shank markers) replace the set's.
     #[arg(long)]
     pub osim: Option<PathBuf>,
     /// Longest gap of a needed landmark that is filled (cubic spline), s; longer interior gaps

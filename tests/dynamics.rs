@@ -468,7 +468,7 @@ fn subject01_moments_with_the_scaled_models_hips() {
     }
 }
 
-/// The adopted hip centres follow OpenSim's own hips along its IK (an independent reference
+/// The adopted hip (and knee) centres follow OpenSim's own along its IK (an independent reference
 /// made by OpenSim 4.6, `tests/data/make_osim_joint_centres.py`) within a centimetre; the
 /// Harrington regression sits 3 cm in front of them. The ankles (foot markers) within 1.5 cm.
 #[test]
@@ -504,7 +504,13 @@ fn adopted_hips_follow_opensims_hips() {
         .unwrap(),
     );
     let adopted = pipeline::build(&t, &opts).unwrap();
-    assert_eq!(adopted.calibrated.len(), 2, "{:?}", adopted.calibrated);
+    assert_eq!(adopted.calibrated.len(), 4, "{:?}", adopted.calibrated);
+    // The knees within 2 cm: IK leaves the model's shank markers up to 1.6 cm off the
+    // measured ones.
+    for (c, b) in [("r_knee", "tibia_r"), ("l_knee", "tibia_l")] {
+        let e = mean_error(&adopted, c, b);
+        assert!(e < 0.02, "{c}: {e} m from OpenSim's");
+    }
     for (c, b) in [("r_hip", "femur_r"), ("l_hip", "femur_l")] {
         let e = mean_error(&adopted, c, b);
         assert!(e < 0.010, "{c}: {e} m from OpenSim's");

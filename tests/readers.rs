@@ -341,7 +341,10 @@ fn osim_model_reads_bodies_joints_and_markers() {
     let want = glam::DVec3::new(-0.0724376, -0.0677245, 0.0855522);
     assert!((hip.centre_in_parent_m - want).length() < 1e-6);
     // The knee's translation follows its angle: no fixed centre.
-    assert!(!m.joint("knee_r").unwrap().fixed_centre);
+    let knee = m.joint("knee_r").unwrap();
+    assert!(!knee.fixed_centre);
+    assert_eq!(knee.child_body, "tibia_r");
+    assert_eq!(knee.centre_in_child_m, glam::DVec3::ZERO);
     let asis = m.markers.iter().find(|x| x.name == "R.ASIS").unwrap();
     assert_eq!(asis.body, "pelvis");
     assert!((asis.location_m - glam::DVec3::new(0.0228989, 0.0358624, 0.130116)).length() < 1e-9);

@@ -39,6 +39,9 @@ pub struct OsimJoint {
     pub child_body: String,
     /// The joint's origin in the parent body's frame.
     pub centre_in_parent_m: DVec3,
+    /// The joint's origin in the child body's frame (where the child hangs when the joint's
+    /// coordinates are zero).
+    pub centre_in_child_m: DVec3,
     /// False when a translation of the joint follows a coordinate (the centre moves).
     pub fixed_centre: bool,
 }
@@ -160,6 +163,8 @@ pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
             if let Some(parent) = text(jn, "parent_body") {
                 out.joints.push(OsimJoint {
                     centre_in_parent_m: vec3("joint", &jname, text(jn, "location_in_parent"))?,
+                    centre_in_child_m: vec3("joint", &jname, text(jn, "location"))
+                        .unwrap_or(DVec3::ZERO),
                     fixed_centre: !translates(jn),
                     name: jname,
                     parent_body: leaf(parent).to_string(),
@@ -201,13 +206,14 @@ pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
             }
         };
         let (parent_body, centre_in_parent_m) = resolve(parent_frame)?;
-        let (child_body, _) = resolve(child_frame)?;
+        let (child_body, centre_in_child_m) = resolve(child_frame)?;
         out.joints.push(OsimJoint {
             fixed_centre: !translates(j),
             name,
             parent_body,
             child_body,
             centre_in_parent_m,
+            centre_in_child_m,
         });
     }
     for m in set_objects("MarkerSet") {

@@ -461,12 +461,14 @@ pub fn calibrate_clusters(
     Ok(done)
 }
 
-/// Takes the hip centres from a scaled OpenSim model instead of the set's regression: the
-/// model's hip joint centre in its pelvis, expressed in the frame of three of the pelvis's
-/// placed markers that the trial has (the three spanning the largest triangle). A scaled and
-/// marker-placed model fixes where the centre sits among the markers, as a static calibration
-/// does; landmark-built centres (knees, ankles) are kept. Returns what was adopted, e.g.
-/// `r_hip from hip_r (R.ASIS L.ASIS V.Sacral)`.
+/// Takes hip and knee centres from a scaled, marker-placed OpenSim model: a hip is the model's
+/// hip joint centre in its pelvis, a knee the origin of the model's tibia (where OpenSim puts
+/// the knee when its translation follows the knee angle), each expressed in the frame of three
+/// of that body's placed markers that the trial has (the three spanning the largest triangle).
+/// The model fixes where the centre sits among the markers, as a static calibration does. The
+/// ankles stay on the malleoli (tracked by the foot markers): against OpenSim's own inverse
+/// dynamics they do better than the model's ankle among the shank markers. Returns what was
+/// adopted, e.g. `r_hip from hip_r (R.ASIS L.ASIS V.Sacral)`.
 pub fn adopt_model_centres(
     set: &mut MarkerSet,
     model: &crate::io::osim::OsimModel,
@@ -475,7 +477,8 @@ pub fn adopt_model_centres(
     let mut done = Vec::new();
     let set_name = set.name.clone();
     for (name, def) in set.centres.iter_mut() {
-        if !matches!(def, CentreDef::Hip { .. }) {
+        let (side, joint) = name.split_once('_').unwrap_or(("", name));
+        if joint != "hip" && joint != "knee" {
             continue;
         }
         let bad = |why: String| MarkerSetError::BadCentre {
@@ -483,7 +486,6 @@ pub fn adopt_model_centres(
             centre: name.clone(),
             why,
         };
-        let (side, joint) = name.split_once('_').unwrap_or(("", name));
         let j = [
             format!("{joint}_{side}"),
             format!("{side}_{joint}"),
@@ -492,14 +494,15 @@ pub fn adopt_model_centres(
         .iter()
         .find_map(|n| model.joint(n))
         .ok_or_else(|| bad(format!("the OpenSim model has no joint {joint}_{side}")))?;
-        if !j.fixed_centre {
-            return Err(bad(format!(
-                "joint {} of the OpenSim model moves its centre",
-                j.name
-            )));
-        }
+        // A fixed centre rides on the parent's markers; a moving one (a knee) is the child's
+        // origin on the child's markers.
+        let (body, centre) = if j.fixed_centre {
+            (&j.parent_body, j.centre_in_parent_m)
+        } else {
+            (&j.child_body, j.centre_in_child_m)
+        };
         let on: Vec<_> = model
-            .markers_on(&j.parent_body)
+            .markers_on(body)
             .filter(|m| markers.find(&m.name).is_some())
             .collect();
         let mut best: Option<(f64, [usize; 3])> = None;
@@ -516,12 +519,11 @@ pub fn adopt_model_centres(
         }
         let Some((_, [a, b, c])) = best.filter(|(s, _)| *s > 1e-4) else {
             return Err(bad(format!(
-                "the trial has fewer than three well-spread markers of the model's {}",
-                j.parent_body
+                "the trial has fewer than three well-spread markers of the model's {body}"
             )));
         };
         let (o, r) = cluster_frame(on[a].location_m, on[b].location_m, on[c].location_m);
-        let local = r.transpose() * (j.centre_in_parent_m - o);
+        let local = r.transpose() * (centre - o);
         let cluster: Vec<String> = [a, b, c].iter().map(|&i| on[i].name.clone()).collect();
         done.push(format!("{name} from {} ({})", j.name, cluster.join(" ")));
         *def = CentreDef::Cluster {

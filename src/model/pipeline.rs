@@ -41,7 +41,7 @@ pub struct ModelOptions {
     pub markerset: Option<MarkerSet>,
     /// A static trial to calibrate cluster-fixed centres on.
     pub static_trial: Option<Trial>,
-    /// A scaled OpenSim model whose hip centres replace the set's regression.
+    /// A scaled OpenSim model whose hip and knee centres replace the set's.
     pub osim: Option<crate::io::osim::OsimModel>,
     /// Zero-lag low-pass applied to the centres (None: no filtering).
     pub cutoff_hz: Option<f64>,
