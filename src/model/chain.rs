@@ -304,10 +304,11 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
             },
             length_m: lengths[k],
         });
-        for (name, t) in [(&j.centre, &pos[k]), (&j.child, &child_pos[k])] {
+        // Moved, not copied: an hour of capture carries 20 of these.
+        for (name, t) in [(&j.centre, &mut pos[k]), (&j.child, &mut child_pos[k])] {
             if !posture.names.contains(name) {
                 posture.names.push(name.clone());
-                posture.rebuilt.push(t.clone());
+                posture.rebuilt.push(std::mem::take(t));
             }
         }
     }
