@@ -1029,21 +1029,12 @@ pub fn compare_files(original: &Path, adapted: &Path, mass: Option<f64>) -> Resu
         "rmse_n": c.rmse_n,
         "components": ["vertical", "fore_aft", "lateral"],
         "grf_scale": c.grf_scale,
-        "peak_vertical_grf_n": {"original": a.estimate.left_n.iter().chain(&a.estimate.right_n).map(|f| f.dot(a.up)).fold(f64::NEG_INFINITY, f64::max), "adapted": c.peak_vertical_grf_n},
+        "peak_vertical_grf_n": {"original": a.peak_vertical_grf_n(), "adapted": c.peak_vertical_grf_n},
         "limb_cog_distance_m": c.limb_cog_distance_m,
         "largest_vertical_difference_n": max_diff,
         "equivalent_mass_change_kg": max_diff / crate::dynamics::GRAVITY_M_S2,
     });
     Ok(doc)
-}
-
-fn peak_vertical(a: &crate::dynamics::analysis::Analysis) -> f64 {
-    a.estimate
-        .left_n
-        .iter()
-        .chain(&a.estimate.right_n)
-        .map(|f| f.dot(a.up))
-        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Walking speed over the analysis: the pelvis's horizontal travel per second (0 on a
@@ -1111,7 +1102,7 @@ pub fn blend_files(
         .zip(&b.cycles)
         .map(|((f, x), c)| {
             json!({"file": f, "cycle_s": c[1] - c[0], "cycle_start_s": c[0], "speed_m_s": pelvis_speed(x),
-                   "peak_vertical_grf_n": peak_vertical(x), "verdict": x.validation.verdict, "mass_kg": x.model.body.mass_kg})
+                   "peak_vertical_grf_n": x.peak_vertical_grf_n(), "verdict": x.validation.verdict, "mass_kg": x.model.body.mass_kg})
         })
         .collect();
     Ok(json!({
@@ -1120,7 +1111,7 @@ pub fn blend_files(
         "cycle_s": b.cycle_s,
         "speed_m_s": pelvis_speed(&a),
         "mass_kg": a.model.body.mass_kg,
-        "peak_vertical_grf_n": peak_vertical(&a),
+        "peak_vertical_grf_n": a.peak_vertical_grf_n(),
         "verdict": a.validation.verdict,
         "reasons": a.validation.reasons,
         "trials": trials_doc,

@@ -252,15 +252,11 @@ fn blending_trials_over_the_gait_cycle() {
     assert!((t1 - t0 / 1.25).abs() < 0.05, "cycles {t0} and {t1}");
     assert!((mixed.cycle_s - 0.5 * (t0 + t1)).abs() < 1e-12);
     let b = blend::analyze_blend(&mixed, &opts).unwrap();
-    let peak = |x: &analysis::Analysis| {
-        x.estimate
-            .left_n
-            .iter()
-            .chain(&x.estimate.right_n)
-            .map(|f| f.dot(x.up))
-            .fold(f64::NEG_INFINITY, f64::max)
-    };
-    let (pb, p0, p1) = (peak(&b), peak(&a), peak(&af));
+    let (pb, p0, p1) = (
+        b.peak_vertical_grf_n(),
+        a.peak_vertical_grf_n(),
+        af.peak_vertical_grf_n(),
+    );
     assert!(
         pb > 0.95 * p0.min(p1) && pb < 1.05 * p0.max(p1),
         "blend peak {pb} N vs {p0} and {p1}"

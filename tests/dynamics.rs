@@ -313,15 +313,7 @@ fn bottom_up_equals_top_down_on_a_consistent_motion() {
 /// `subject01_moments_with_the_scaled_models_hips`).
 #[test]
 fn subject01_grf_and_moments() {
-    let (t, forces) = io::open_with_forces(
-        &data("subject01_walk1.trc"),
-        Some(&data("subject01_walk1_grf.mot")),
-        &OpenOptions::default(),
-    )
-    .unwrap();
-    let mut opts = analysis::AnalysisOptions::default();
-    opts.model.subject.mass_kg = Some(72.6);
-    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    let (t, a) = subject01(Some(72.6), false);
     let r = a.validation.rmse.clone().unwrap();
     for (foot, bw) in [("left", r.left_bw), ("right", r.right_bw)] {
         assert!(bw[0] <= 0.04, "{foot} vertical {:.2} % BW", bw[0] * 100.0);
@@ -427,7 +419,9 @@ fn moments_vs_opensim(
     out
 }
 
-fn subject01_with_model() -> (Trial, analysis::Analysis) {
+/// subject01_walk1 with its plates analysed end to end, with a given mass or none, and with or
+/// without the scaled OpenSim model's centres.
+fn subject01(mass_kg: Option<f64>, osim: bool) -> (Trial, analysis::Analysis) {
     let (t, forces) = io::open_with_forces(
         &data("subject01_walk1.trc"),
         Some(&data("subject01_walk1_grf.mot")),
@@ -435,13 +429,15 @@ fn subject01_with_model() -> (Trial, analysis::Analysis) {
     )
     .unwrap();
     let mut opts = analysis::AnalysisOptions::default();
-    opts.model.subject.mass_kg = Some(72.6);
-    opts.model.osim = Some(
-        locoproof::io::osim::parse(
-            &std::fs::read_to_string(data("subject01_simbody.osim")).unwrap(),
-        )
-        .unwrap(),
-    );
+    opts.model.subject.mass_kg = mass_kg;
+    if osim {
+        opts.model.osim = Some(
+            locoproof::io::osim::parse(
+                &std::fs::read_to_string(data("subject01_simbody.osim")).unwrap(),
+            )
+            .unwrap(),
+        );
+    }
     let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
     (t, a)
 }
@@ -451,7 +447,7 @@ fn subject01_with_model() -> (Trial, analysis::Analysis) {
 /// 19 mm in front of OpenSim's on average, 40 mm in late stance; see the closing note).
 #[test]
 fn subject01_moments_with_the_scaled_models_hips() {
-    let (t, a) = subject01_with_model();
+    let (t, a) = subject01(Some(72.6), true);
     for (s, joint, corr, rms) in moments_vs_opensim(&t, &a) {
         let max_rms = if (s, joint) == ("left", "knee") {
             0.18
@@ -527,13 +523,7 @@ fn adopted_hips_follow_opensims_hips() {
 /// that OpenSim's model was scaled to.
 #[test]
 fn subject01_weighed_by_the_plates() {
-    let (t, forces) = io::open_with_forces(
-        &data("subject01_walk1.trc"),
-        Some(&data("subject01_walk1_grf.mot")),
-        &OpenOptions::default(),
-    )
-    .unwrap();
-    let a = analysis::analyze(&t, forces.as_ref(), &analysis::AnalysisOptions::default()).unwrap();
+    let (_, a) = subject01(None, false);
     assert_eq!(
         a.model.body.mass_source,
         locoproof::model::body::Source::Plates
@@ -576,15 +566,7 @@ fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
 /// `analyze --sto`: the files are OpenSim storage files that read back with the same numbers.
 #[test]
 fn sto_output_reads_back() {
-    let (t, forces) = io::open_with_forces(
-        &data("subject01_walk1.trc"),
-        Some(&data("subject01_walk1_grf.mot")),
-        &OpenOptions::default(),
-    )
-    .unwrap();
-    let mut opts = analysis::AnalysisOptions::default();
-    opts.model.subject.mass_kg = Some(72.6);
-    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    let (_, a) = subject01(Some(72.6), false);
     let dir = std::env::temp_dir().join(format!("locoproof-sto-{}", std::process::id()));
     locoproof::cli::write_sto_files(&a, &dir).unwrap();
     let grf =

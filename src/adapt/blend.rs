@@ -47,11 +47,7 @@ pub struct Blend {
 const DERIVED: [&str; 3] = ["mid_hip", "r_hand_end", "l_hand_end"];
 
 fn bad(why: String) -> AdaptError {
-    AdaptError::BadValue {
-        param: "blend",
-        value: f64::NAN,
-        why,
-    }
+    AdaptError::Blend(why)
 }
 
 /// Linear interpolation of a trajectory at a time on the trial's clock.
@@ -193,22 +189,31 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
             DVec3::new(d.x, d.y, 0.0) * *w
         })
         .sum();
+    // Every trial's tracks of the blended centres, looked up once.
+    let tracks: Vec<Vec<&[DVec3]>> = inputs
+        .iter()
+        .map(|b| {
+            names
+                .iter()
+                .map(|n| b.model.centres.trajectory(n).unwrap_or(&[]))
+                .collect()
+        })
+        .collect();
     // Each trial's loop mismatch per centre: what its cycle's end misses of its start moved by
     // its stride; taken off linearly over the cycle so that the repeated cycles join.
     let mismatch: Vec<Vec<DVec3>> = inputs
         .iter()
         .zip(&cyc)
-        .map(|(b, c)| {
+        .zip(&tracks)
+        .map(|((b, c), tr)| {
             let mid = b.model.centres.trajectory("mid_hip").unwrap_or(&[]);
             let d =
                 c.local(sample(b.trial, mid, c.end_s)) - c.local(sample(b.trial, mid, c.start_s));
             let own = DVec3::new(d.x, d.y, 0.0);
-            names
-                .iter()
-                .map(|n| {
-                    let tr = b.model.centres.trajectory(n).unwrap_or(&[]);
-                    c.local(sample(b.trial, tr, c.end_s))
-                        - c.local(sample(b.trial, tr, c.start_s))
+            tr.iter()
+                .map(|t| {
+                    c.local(sample(b.trial, t, c.end_s))
+                        - c.local(sample(b.trial, t, c.start_s))
                         - own
                 })
                 .collect()
@@ -216,7 +221,7 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
         .collect();
     let frames = per_cycle * cycles + 1;
     let mut markers = Markers::new(names.clone(), frames);
-    for (ci, name) in names.iter().enumerate() {
+    for ci in 0..names.len() {
         for f in 0..frames {
             let (rep, k) = (f / per_cycle, f % per_cycle);
             let (rep, phase) = if rep == cycles {
@@ -228,11 +233,10 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
                 .iter()
                 .zip(&cyc)
                 .zip(&w)
-                .zip(&mismatch)
-                .map(|(((b, c), w), mm)| {
-                    let tr = b.model.centres.trajectory(name).unwrap_or(&[]);
+                .zip(tracks.iter().zip(&mismatch))
+                .map(|(((b, c), w), (tr, mm))| {
                     let t = c.start_s + phase * (c.end_s - c.start_s);
-                    (c.local(sample(b.trial, tr, t)) - mm[ci] * phase) * *w
+                    (c.local(sample(b.trial, tr[ci], t)) - mm[ci] * phase) * *w
                 })
                 .sum();
             markers.set(f, ci, cyc[0].lab(q + stride * rep as f64));

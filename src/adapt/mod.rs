@@ -94,6 +94,8 @@ pub enum AdaptError {
     Model(#[from] ModelError),
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
+    #[error("blend: {0}")]
+    Blend(String),
     #[error("{param} = {value}: {why}")]
     BadValue {
         param: &'static str,

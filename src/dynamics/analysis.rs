@@ -125,6 +125,18 @@ pub struct Analysis {
     pub validation: Validation,
 }
 
+impl Analysis {
+    /// The largest estimated vertical ground reaction of either foot, N.
+    pub fn peak_vertical_grf_n(&self) -> f64 {
+        self.estimate
+            .left_n
+            .iter()
+            .chain(&self.estimate.right_n)
+            .map(|f| f.dot(self.up))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
 /// Measured ground reactions per foot at the frame times: each series averaged over the frame's
 /// window; a series without a foot goes, sample window by window, to the foot nearest its COP.
 pub fn measured_per_foot(
@@ -445,11 +457,13 @@ pub fn analyze(
     let mut a = analyze_model(trial, model, forces, opts)?;
     if opts.model.subject.mass_kg.is_none() && trial.subject.mass_kg.is_none() {
         // Mass unknown to the user and the file: weigh the subject on the plates if they carry
-        // all of a whole or half gait cycle, and analyse again with that mass.
+        // all of a whole or half gait cycle, and analyse again with that mass (the centres and
+        // angles do not depend on it: only the body is made again).
         if let Some((kg, why)) = mass_from_plates(&a) {
-            let mut mopts = opts.model.clone();
-            mopts.subject.plates_mass_kg = Some(kg);
-            let model = pipeline::build(trial, &mopts)?;
+            let mut subject = opts.model.subject;
+            subject.plates_mass_kg = Some(kg);
+            let mut model = a.model;
+            model.body = crate::model::body::build(&model.centres, &trial.subject, subject);
             a = analyze_model(trial, model, forces, opts)?;
             a.model.body.notes.push(why);
         }

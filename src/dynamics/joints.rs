@@ -97,12 +97,7 @@ fn solve_chain(links: &[Link], end: Option<EndLoad>, up: DVec3) -> Vec<(Vec<DVec
             let c = m.com_m[i];
             let rp = l.proximal_m[i];
             let fp = (m.accel_m_s2[i] - g) * m.mass_kg - fd;
-            let arm_d = if fd == DVec3::ZERO {
-                DVec3::ZERO
-            } else {
-                rd - c
-            };
-            let mp = m.dh_nm[i] - md - arm_d.cross(fd) - (rp - c).cross(fp);
+            let mp = m.dh_nm[i] - md - (rd - c).cross(fd) - (rp - c).cross(fp);
             out[k].0.push(fp);
             out[k].1.push(mp);
             (fd, md, rd) = (-fp, -mp, rp);

@@ -463,12 +463,3 @@ pub fn sagittal_of(all: &[joints::JointLoad], side: Side, right: &[DVec3]) -> Sa
         ankle: p("ankle", -1.0),
     }
 }
-
-pub fn sagittal(j: &LegJoints, right: &[DVec3]) -> Sagittal {
-    let p = |v: &[DVec3], sign: f64| v.iter().zip(right).map(|(m, z)| sign * m.dot(*z)).collect();
-    Sagittal {
-        hip: p(&j.hip_moment_nm, -1.0),
-        knee: p(&j.knee_moment_nm, 1.0),
-        ankle: p(&j.ankle_moment_nm, -1.0),
-    }
-}
