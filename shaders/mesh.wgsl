@@ -32,6 +32,7 @@ struct VertexOut {
     @builtin(position) position: vec4<f32>,
     @location(0) normal_in_world: vec3<f32>,
     @location(1) point_in_world: vec3<f32>,
+    // Linear (decoded from the instance's sRGB colour in the vertex stage).
     @location(2) color: vec4<f32>,
 };
 
@@ -61,7 +62,8 @@ fn vs_main(in: VertexIn) -> VertexOut {
     out.position = frame.clip_from_world * vec4<f32>(point_in_world, 1.0);
     out.normal_in_world = normal_in_world;
     out.point_in_world = point_in_world;
-    out.color = in.color;
+    // Decoded once per vertex, not per fragment: the colour is constant over an instance.
+    out.color = vec4<f32>(linear_from_srgb(clamp(in.color.rgb, vec3<f32>(0.0), vec3<f32>(1.0))), in.color.a);
     return out;
 }
 
@@ -92,7 +94,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let diffuse = max(dot(n, light), 0.0);
     // A faint rim toward the eye keeps silhouettes of dark parts readable.
     let facing = max(dot(n, to_eye), 0.0);
-    let albedo = linear_from_srgb(clamp(in.color.rgb, vec3<f32>(0.0), vec3<f32>(1.0)));
+    let albedo = in.color.rgb;
     let lit = albedo * (ambient + (1.0 - ambient) * diffuse) + vec3<f32>(0.04) * pow(1.0 - facing, 3.0);
     var rgb = lit;
     if frame.params.x > 0.5 {

@@ -44,7 +44,10 @@ fn render(gpu: &Gpu, renderer: &mut ViewportRenderer, scene: &Scene) -> Vec<u8> 
         .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
     renderer.render(&mut encoder);
     gpu.queue.submit([encoder.finish()]);
-    read_texture_4x8(gpu, renderer.color_texture())
+    let texture = renderer
+        .color_texture()
+        .expect("a renderer with its own targets has a colour texture");
+    read_texture_4x8(gpu, texture)
 }
 
 fn pixel(texels: &[u8], x: u32, y: u32) -> [u8; 4] {
@@ -169,4 +172,110 @@ fn unchanged_scene_reuses_targets_and_buffers() {
     assert_eq!(renderer.instance_count(), capacity + 1);
     assert_ne!(renderer.target_generation(), generation);
     assert_eq!(renderer.size_px(), [SIZE[0] + 1, SIZE[1]]);
+}
+
+/// The window's path: the renderer draws into a pass it does not own (egui's, with a depth
+/// buffer), on what that pass cleared to. The image must be the one the renderer makes in its
+/// own single-sampled texture, pixel for pixel, and the depth test must still hold.
+#[test]
+fn drawing_into_a_host_pass_gives_the_same_image() {
+    let Some(gpu) = gpu_or_skip("drawing_into_a_host_pass_gives_the_same_image") else {
+        return;
+    };
+    let away_from_eye = -camera().target_to_eye_dir();
+    let scene = Scene {
+        cylinders: vec![red_cylinder()],
+        spheres: vec![Sphere {
+            center: (away_from_eye * 0.5).into(),
+            radius: 0.5,
+            color: [0.1, 0.2, 0.95, 1.0],
+        }],
+        ..Scene::default()
+    };
+    let mut own = ViewportRenderer::with_sample_count(&gpu.device, EGUI_COLOR_FORMAT, 1);
+    let expected = render(&gpu, &mut own, &scene);
+
+    let depth_format = wgpu::TextureFormat::Depth24Plus;
+    let mut host = ViewportRenderer::for_host_pass(&gpu.device, EGUI_COLOR_FORMAT, depth_format, 1);
+    assert!(host.color_texture().is_none());
+    host.prepare(&gpu.device, &gpu.queue, &scene, &camera(), SIZE);
+    let target = |label, format, usage| {
+        gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: SIZE[0],
+                height: SIZE[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let colour = target(
+        "host_colour",
+        EGUI_COLOR_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
+    let depth = target(
+        "host_depth",
+        depth_format,
+        wgpu::TextureUsages::RENDER_ATTACHMENT,
+    );
+    let (colour_view, depth_view) = (
+        colour.create_view(&wgpu::TextureViewDescriptor::default()),
+        depth.create_view(&wgpu::TextureViewDescriptor::default()),
+    );
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    {
+        let [r, g, b, a] = BACKGROUND.map(f64::from);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("host_pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &colour_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        host.draw(&mut pass);
+    }
+    gpu.queue.submit([encoder.finish()]);
+    let got = read_texture_4x8(&gpu, &colour);
+    let differing = expected
+        .chunks_exact(4)
+        .zip(got.chunks_exact(4))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 1))
+        .count();
+    assert_eq!(
+        differing,
+        0,
+        "{differing} of {} pixels differ between the host pass and the own texture",
+        SIZE[0] * SIZE[1]
+    );
+    let [r, g, b, _] = pixel(&got, SIZE[0] / 2, SIZE[1] / 2);
+    assert!(
+        r > 2 * b.max(g),
+        "host pass centre {:?}: no depth test",
+        [r, g, b]
+    );
 }

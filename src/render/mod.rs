@@ -8,7 +8,8 @@
 //! - **Primitives.** A [`Scene`] holds plain values in world metres: [`Cylinder`]s (segments),
 //!   [`Sphere`]s (joints), [`Arrow`]s (forces, already scaled to metres) and [`Line`]s (grid,
 //!   force-plate outlines, axes). Colours are sRGB-encoded `[r, g, b, a]` in 0..1, alpha straight.
-//! - **Three unit meshes, instanced.** One unit cylinder, one unit cone and one unit sphere are
+//! - **Four unit meshes, instanced.** One unit cylinder, one unit cone and two unit spheres (fine,
+//!   and coarse for spheres seen a few pixels across, such as markers) are
 //!   uploaded once. Each primitive becomes a 48-byte [`gpu_data::MeshInstance`]
 //!   `(start, radius, end, colour)`; `shaders/mesh.wgsl` builds the instance's transform on the
 //!   GPU (local `z` onto `end − start`, `x`, `y` scaled by the radius) and lights it
@@ -196,8 +197,12 @@ enum UnitMesh {
     Cylinder = 0,
     Cone = 1,
     Sphere = 2,
+    SmallSphere = 3,
 }
-const MESH_COUNT: usize = 3;
+const MESH_COUNT: usize = 4;
+/// A sphere whose radius is below this fraction of its distance from the eye (about 6 px
+/// across at the default view) is drawn with the coarse sphere mesh.
+const SMALL_SPHERE_ANGULAR_RADIUS: f32 = 0.01;
 
 /// Where one unit mesh sits in the shared vertex and index buffers.
 struct MeshRange {
@@ -355,8 +360,12 @@ pub struct ViewportRenderer {
     opaque_ranges: [Range<u32>; MESH_COUNT],
     translucent_ranges: [Range<u32>; MESH_COUNT],
     line_vertex_count: u32,
+    /// The viewport size of the last [`Self::prepare`], pixels.
+    size_px: [u32; 2],
 
-    targets: Targets,
+    /// The renderer's own targets; `None` when it draws into a host pass
+    /// ([`Self::for_host_pass`]).
+    targets: Option<Targets>,
     target_generation: u64,
 }
 
@@ -374,7 +383,32 @@ impl ViewportRenderer {
         sample_count: u32,
     ) -> Self {
         let sample_count = if sample_count >= 4 { 4 } else { 1 };
+        let mut renderer = Self::build(device, color_format, DEPTH_FORMAT, sample_count);
+        renderer.targets = Some(Targets::new(device, color_format, sample_count, [1, 1]));
+        renderer
+    }
 
+    /// A renderer that draws into a pass it does not own (egui's, through a paint callback),
+    /// with that pass's colour format, depth format and sample count: no texture of its own,
+    /// no copy of it into the window. [`Self::draw`] paints the scene over the viewport the
+    /// host has set, on what the host cleared to (its depth must be cleared to 1). This is the
+    /// cheap path on a software renderer, where showing a separate texture cost as much as
+    /// drawing the scene, and even a background fill of the viewport costs 2–3 ms a frame.
+    pub fn for_host_pass(
+        device: &wgpu::Device,
+        color_format: wgpu::TextureFormat,
+        depth_format: wgpu::TextureFormat,
+        sample_count: u32,
+    ) -> Self {
+        Self::build(device, color_format, depth_format, sample_count.max(1))
+    }
+
+    fn build(
+        device: &wgpu::Device,
+        color_format: wgpu::TextureFormat,
+        depth_format: wgpu::TextureFormat,
+        sample_count: u32,
+    ) -> Self {
         let frame_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("viewport_frame_uniforms"),
             size: std::mem::size_of::<FrameUniforms>() as u64,
@@ -446,7 +480,7 @@ impl ViewportRenderer {
                     conservative: false,
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
+                    format: depth_format,
                     depth_write_enabled: Some(depth_write),
                     depth_compare: Some(depth_compare),
                     stencil: wgpu::StencilState::default(),
@@ -500,13 +534,14 @@ impl ViewportRenderer {
             wgpu::CompareFunction::LessEqual,
         );
 
-        // The three unit meshes share one vertex and one index buffer.
+        // The four unit meshes share one vertex and one index buffer.
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
         let meshes = [
             unit_meshes::cylinder(),
             unit_meshes::cone(),
             unit_meshes::sphere(),
+            unit_meshes::small_sphere(),
         ]
         .map(|mesh| {
             let base_vertex = i32::try_from(vertices.len()).unwrap_or(i32::MAX);
@@ -563,7 +598,8 @@ impl ViewportRenderer {
             opaque_ranges: Default::default(),
             translucent_ranges: Default::default(),
             line_vertex_count: 0,
-            targets: Targets::new(device, color_format, sample_count, [1, 1]),
+            size_px: [1, 1],
+            targets: None,
             target_generation: 0,
         }
     }
@@ -585,10 +621,13 @@ impl ViewportRenderer {
     ) {
         let max_side = device.limits().max_texture_dimension_2d.max(1);
         let size_px = size_px.map(|side| side.clamp(1, max_side));
-        if size_px != self.targets.size_px {
-            self.targets = Targets::new(device, self.color_format, self.sample_count, size_px);
-            self.target_generation += 1;
+        if let Some(targets) = &mut self.targets {
+            if size_px != targets.size_px {
+                *targets = Targets::new(device, self.color_format, self.sample_count, size_px);
+                self.target_generation += 1;
+            }
         }
+        self.size_px = size_px;
 
         let aspect = size_px[0] as f32 / size_px[1] as f32;
         let eye = camera.eye_in_world();
@@ -657,13 +696,12 @@ impl ViewportRenderer {
         }
         for s in &scene.spheres {
             let centre = Vec3::from(s.center);
-            push(
-                UnitMesh::Sphere,
-                centre,
-                centre + Vec3::Z * s.radius,
-                s.radius,
-                s.color,
-            );
+            let mesh = if s.radius < SMALL_SPHERE_ANGULAR_RADIUS * centre.distance(eye) {
+                UnitMesh::SmallSphere
+            } else {
+                UnitMesh::Sphere
+            };
+            push(mesh, centre, centre + Vec3::Z * s.radius, s.radius, s.color);
         }
         for a in &scene.arrows {
             let origin = Vec3::from(a.origin);
@@ -707,8 +745,10 @@ impl ViewportRenderer {
     }
 
     /// Records one render pass into `encoder`: clears to the background, then draws what the
-    /// last [`Self::prepare`] uploaded into the renderer's own textures.
+    /// last [`Self::prepare`] uploaded into the renderer's own textures. Does nothing for a
+    /// renderer made [`Self::for_host_pass`] (use [`Self::draw`] in the host's pass).
     pub fn render(&self, encoder: &mut wgpu::CommandEncoder) {
+        let Some(targets) = &self.targets else { return };
         let [r, g, b, a] = self.background;
         let clear = if self.color_format.is_srgb() {
             // The clear value of an sRGB target is linear.
@@ -727,7 +767,6 @@ impl ViewportRenderer {
                 a: f64::from(a),
             }
         };
-        let targets = &self.targets;
         let (view, resolve_target, store) = match &targets.msaa_view {
             Some(msaa) => (msaa, Some(&targets.color_view), wgpu::StoreOp::Discard),
             None => (&targets.color_view, None, wgpu::StoreOp::Store),
@@ -755,6 +794,13 @@ impl ViewportRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        self.draw(&mut pass);
+    }
+
+    /// Draws what the last [`Self::prepare`] uploaded into `pass`, over its current viewport:
+    /// the opaque meshes, the lines, then the translucent meshes. Nothing clears: in a host
+    /// pass, the host's clear colour is the background.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(0, &self.frame_bind_group, &[]);
 
         let draw_meshes = |pass: &mut wgpu::RenderPass<'_>,
@@ -773,27 +819,29 @@ impl ViewportRenderer {
                 }
             }
         };
-        draw_meshes(&mut pass, &self.opaque_mesh_pipeline, &self.opaque_ranges);
+        draw_meshes(pass, &self.opaque_mesh_pipeline, &self.opaque_ranges);
         if self.line_vertex_count > 0 {
             pass.set_pipeline(&self.line_pipeline);
             pass.set_vertex_buffer(0, self.line_vertices.buffer.slice(..));
             pass.draw(0..self.line_vertex_count, 0..1);
         }
         draw_meshes(
-            &mut pass,
+            pass,
             &self.translucent_mesh_pipeline,
             &self.translucent_ranges,
         );
     }
 
-    /// The single-sampled colour texture's view, to show with egui.
-    pub fn color_view(&self) -> &wgpu::TextureView {
-        &self.targets.color_view
+    /// The single-sampled colour texture's view, to show with egui (`None` for a renderer
+    /// that draws into a host pass).
+    pub fn color_view(&self) -> Option<&wgpu::TextureView> {
+        self.targets.as_ref().map(|t| &t.color_view)
     }
 
-    /// The single-sampled colour texture (`COPY_SRC`, for read-back in tests and screenshots).
-    pub fn color_texture(&self) -> &wgpu::Texture {
-        &self.targets.color
+    /// The single-sampled colour texture (`COPY_SRC`, for read-back in tests and screenshots;
+    /// `None` for a renderer that draws into a host pass).
+    pub fn color_texture(&self) -> Option<&wgpu::Texture> {
+        self.targets.as_ref().map(|t| &t.color)
     }
 
     /// Format of the colour texture.
@@ -801,9 +849,9 @@ impl ViewportRenderer {
         self.color_format
     }
 
-    /// Size of the render targets (pixels), as set by the last [`Self::prepare`].
+    /// Size of the viewport (pixels), as set by the last [`Self::prepare`].
     pub fn size_px(&self) -> [u32; 2] {
-        self.targets.size_px
+        self.size_px
     }
 
     /// Changes whenever the colour texture is re-created (size change): the UI must then

@@ -1,19 +1,24 @@
-//! The three unit meshes every mesh instance is drawn from, in their local frame.
+//! The four unit meshes every mesh instance is drawn from, in their local frame.
 //!
 //! All are closed, wound counter-clockwise seen from outside, and aligned on the local `z` axis,
 //! which the shader maps onto an instance's `end - start`:
 //! - cylinder: radius 1, `z` from 0 to 1, with flat caps;
 //! - cone: base radius 1 at `z = 0`, apex at `z = 1`, with a flat base;
-//! - sphere: radius 1 centred at the origin (`z` from −1 to 1).
+//! - sphere and small (coarse) sphere: radius 1 centred at the origin (`z` from −1 to 1).
 
 use std::f32::consts::{PI, TAU};
 
 use super::gpu_data::MeshVertex;
 
-/// Segments around the axis of the cylinder and the cone, and meridians of the sphere.
+/// Segments around the axis of the cylinder and the cone.
 const SEGMENTS: u32 = 24;
-/// Parallels (stacks) of the sphere.
-const STACKS: u32 = 16;
+/// Meridians and parallels of the sphere (joints and centres of mass are 10–30 px across).
+const SPHERE_SEGMENTS: u32 = 16;
+const SPHERE_STACKS: u32 = 8;
+/// Meridians and parallels of the coarse sphere, for spheres a few pixels across (markers):
+/// on a software renderer the triangle count, not the pixels, is what a 3D frame costs.
+const SMALL_SPHERE_SEGMENTS: u32 = 10;
+const SMALL_SPHERE_STACKS: u32 = 5;
 
 /// Vertices and triangle-list indices of one mesh.
 #[derive(Default)]
@@ -89,18 +94,27 @@ pub fn cone() -> MeshData {
 }
 
 pub fn sphere() -> MeshData {
+    sphere_with(SPHERE_SEGMENTS, SPHERE_STACKS)
+}
+
+/// The coarse sphere (10 meridians, 5 parallels), for spheres seen small.
+pub fn small_sphere() -> MeshData {
+    sphere_with(SMALL_SPHERE_SEGMENTS, SMALL_SPHERE_STACKS)
+}
+
+fn sphere_with(segments: u32, stacks: u32) -> MeshData {
     let mut mesh = MeshData::default();
-    let row = SEGMENTS + 1;
-    for j in 0..=STACKS {
-        let (st, ct) = (PI * j as f32 / STACKS as f32).sin_cos();
-        for i in 0..=SEGMENTS {
-            let (sp, cp) = angle(i).sin_cos();
+    let row = segments + 1;
+    for j in 0..=stacks {
+        let (st, ct) = (PI * j as f32 / stacks as f32).sin_cos();
+        for i in 0..=segments {
+            let (sp, cp) = (TAU * i as f32 / segments as f32).sin_cos();
             let p = [st * cp, st * sp, ct];
             mesh.push(p, p);
         }
     }
-    for j in 0..STACKS {
-        for i in 0..SEGMENTS {
+    for j in 0..stacks {
+        for i in 0..segments {
             let v00 = j * row + i;
             let (v01, v10) = (v00 + 1, v00 + row);
             let v11 = v10 + 1;
@@ -123,6 +137,7 @@ mod tests {
             ("cylinder", cylinder(), Vec3::new(0.0, 0.0, 0.5)),
             ("cone", cone(), Vec3::new(0.0, 0.0, 0.3)),
             ("sphere", sphere(), Vec3::ZERO),
+            ("small sphere", small_sphere(), Vec3::ZERO),
         ] {
             assert_eq!(mesh.indices.len() % 3, 0);
             for tri in mesh.indices.chunks_exact(3) {

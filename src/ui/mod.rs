@@ -270,7 +270,14 @@ pub struct App {
     /// Multisampling of the 3D view (1 or 4); `None`: 4, or 1 on a software renderer (a CPU
     /// adapter such as llvmpipe, where 4× costs about twice the 3D pass).
     pub msaa: Option<u32>,
+    /// The depth format of egui's own pass when the window gave it one: a single-sampled 3D
+    /// view is then drawn straight into that pass. `None` (egui_kittest's pass has no depth):
+    /// the view draws into a texture of its own.
+    pub host_depth: Option<eframe::wgpu::TextureFormat>,
 }
+
+/// The depth format eframe gives egui's pass for `depth_buffer: 24`.
+const HOST_DEPTH_FORMAT: eframe::wgpu::TextureFormat = eframe::wgpu::TextureFormat::Depth24Plus;
 
 /// One curve of the plot.
 #[derive(Clone, Debug)]
@@ -333,6 +340,7 @@ impl App {
             analysis_generation: 0,
             frame_stats: None,
             msaa: None,
+            host_depth: None,
         };
         match file {
             Some(p) => app.open(&p),
@@ -950,13 +958,26 @@ impl App {
         self.labels_ui(ui);
         ui.separator();
         let Some(l) = &self.loaded else { return };
+        // The files' details (every marker label, plates, events) fold away by default: the
+        // headline says what was read, and a page of text redrawn at every frame of playback
+        // costs a few milliseconds on a software renderer.
         egui::ScrollArea::vertical()
             .id_salt("summary")
             .show(ui, |ui| {
-                ui.monospace(crate::cli::inspect_text(&l.trial));
-                if let Some(f) = &l.forces {
-                    ui.separator();
-                    ui.monospace(crate::cli::inspect_text(f));
+                for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
+                    let text = crate::cli::inspect_text(t);
+                    let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
+                    // "TRC trial: 151 frames at 60 Hz"; the span and axis are in the details.
+                    let (headline, more) = first.split_once(" (").unwrap_or((first, ""));
+                    let details = if more.is_empty() {
+                        rest.to_owned()
+                    } else {
+                        format!("({more}\n{rest}")
+                    };
+                    egui::CollapsingHeader::new(headline)
+                        .id_salt(("file details", i))
+                        .default_open(false)
+                        .show(ui, |ui| ui.monospace(details.trim_end()));
                 }
             });
     }
@@ -974,6 +995,7 @@ impl App {
             return;
         };
         let up = scene::up_axis(l.trial.vertical_axis);
+        let host_depth = self.host_depth;
         let vp = self.viewport.get_or_insert_with(|| {
             let mut cam = crate::render::OrbitCamera::new(up);
             cam.distance = 3.5;
@@ -983,7 +1005,10 @@ impl App {
             } else {
                 crate::render::DEFAULT_SAMPLE_COUNT
             });
-            viewport::Viewport3d::with_sample_count(rs, cam, samples)
+            match host_depth {
+                Some(depth) if samples == 1 => viewport::Viewport3d::in_host_pass(rs, cam, depth),
+                _ => viewport::Viewport3d::with_sample_count(rs, cam, samples),
+            }
         });
         if vp.camera.up != up {
             vp.camera = crate::render::OrbitCamera::new(up);
@@ -1331,6 +1356,9 @@ impl App {
         };
         Plot::new("grf")
             .legend(Legend::default())
+            // Grid lines at least 20 px apart (egui_plot's default is 8): less clutter, and
+            // the faint lines cost about 1 ms a frame on a software renderer.
+            .grid_spacing(20.0..=300.0)
             .x_axis_label("time (s)")
             .y_axis_label(y_label)
             .show(ui, |plot| {
@@ -1399,10 +1427,7 @@ impl eframe::App for App {
                         format!("{} ({:?})", i.name, i.backend)
                     })
                     .unwrap_or_else(|| "no wgpu".into());
-                let msaa = self
-                    .viewport
-                    .as_ref()
-                    .map_or(0, |v| v.renderer().sample_count());
+                let msaa = self.viewport.as_ref().map_or(0, |v| v.sample_count());
                 eprintln!(
                     "{} at {:.0}x{:.0} px, 3D view MSAA {msaa}x, {adapter}, panel {:?}",
                     st.report(),
@@ -1569,6 +1594,9 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             .with_app_id(APP_ID)
             .with_inner_size([1280.0, 800.0])
             .with_drag_and_drop(true),
+        // A depth buffer in egui's pass lets the 3D view draw straight into it (see
+        // `viewport`), single-sampled: on a software renderer that is the cheap path.
+        depth_buffer: 24,
         ..Default::default()
     };
     eframe::run_native(
@@ -1578,6 +1606,7 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             let mut app = App::from_storage(cc.storage, file, eframe::storage_dir(APP_ID));
             app.tool = window.panel;
             app.msaa = window.msaa;
+            app.host_depth = Some(HOST_DEPTH_FORMAT);
             app.frame_stats = window.frame_stats.map(FrameStats::new);
             for (p, v) in window.adapt {
                 app.adaptation.set(p, v);

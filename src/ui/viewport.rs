@@ -1,11 +1,20 @@
 //! The egui bridge of the 3D viewport: input → [`OrbitCamera`], [`ViewportRenderer`] → image.
 //!
-//! The renderer draws into its own colour + depth texture, submitted on the shared queue before
-//! egui's own submission of the frame; the texture is registered once with egui-wgpu's renderer
-//! (and re-registered when it is re-created at a new size) and shown as an `egui::Image`.
+//! Two ways to show the scene:
+//! - **In egui's pass** ([`Viewport3d::in_host_pass`], the application's default with one sample):
+//!   a paint callback draws the prepared scene straight into egui's render pass, which eframe
+//!   gives a depth buffer. No texture of its own, no copy: on a software renderer (llvmpipe)
+//!   showing a separate texture cost as much as drawing the scene (about 15 ms of a frame).
+//! - **Into its own texture** ([`Viewport3d::with_sample_count`], for 4× multisampling, and
+//!   where the host pass has no depth buffer, as in egui_kittest): colour + depth textures,
+//!   submitted on the shared queue before egui's own submission of the frame; the texture is
+//!   registered once with egui-wgpu's renderer (re-registered when it is re-created at a new
+//!   size) and shown as an `egui::Image`.
 //!
 //! Mouse: left-drag orbits, right- or middle-drag (or shift + left-drag) pans, the wheel (or a
 //! pinch) zooms, a double-click resets the camera.
+
+use std::sync::{Arc, Mutex};
 
 use eframe::egui;
 use eframe::egui_wgpu;
@@ -20,14 +29,18 @@ const ZOOM_PER_SCROLL_POINT: f32 = 0.0015;
 
 /// A 3D viewport widget: owns the renderer, its egui texture id and the camera.
 pub struct Viewport3d {
-    renderer: ViewportRenderer,
+    /// Shared with the paint callback when the scene is drawn into egui's pass.
+    renderer: Arc<Mutex<ViewportRenderer>>,
+    /// Drawn into egui's own pass (a paint callback) instead of a texture of its own.
+    in_host_pass: bool,
     texture: Option<(egui::TextureId, u64)>,
     pub camera: OrbitCamera,
     home_camera: OrbitCamera,
     /// CPU time of the last `prepare` + `render` recording + submit (seconds).
     pub last_frame_cpu_secs: f64,
     /// Measure: wait for the device after each submit and keep the wait in
-    /// [`Self::last_gpu_wait_secs`] (serialises the frame; for `--frame-stats` only).
+    /// [`Self::last_gpu_wait_secs`] (serialises the frame; for `--frame-stats` only; not
+    /// available when drawing into egui's pass, whose submission egui makes).
     pub wait_for_gpu: bool,
     /// The last wait for the 3D pass to finish on the device (seconds), with `wait_for_gpu`.
     pub last_gpu_wait_secs: f64,
@@ -36,23 +49,62 @@ pub struct Viewport3d {
     pub zoom_out: f32,
 }
 
+/// The paint callback that draws the prepared scene into egui's render pass.
+struct HostPassCallback(Arc<Mutex<ViewportRenderer>>);
+
+impl egui_wgpu::CallbackTrait for HostPassCallback {
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        render_pass: &mut wgpu::RenderPass<'static>,
+        _resources: &egui_wgpu::CallbackResources,
+    ) {
+        // A poisoned lock means a panic elsewhere already; draw nothing rather than panic.
+        if let Ok(renderer) = self.0.lock() {
+            renderer.draw(render_pass);
+        }
+    }
+}
+
 impl Viewport3d {
     pub fn new(render_state: &egui_wgpu::RenderState, camera: OrbitCamera) -> Self {
         Self::with_sample_count(render_state, camera, crate::render::DEFAULT_SAMPLE_COUNT)
     }
 
-    /// [`Self::new`] with multisampling `sample_count` (1 or 4).
+    /// [`Self::new`] with multisampling `sample_count` (1 or 4), into a texture of its own.
     pub fn with_sample_count(
         render_state: &egui_wgpu::RenderState,
         camera: OrbitCamera,
         sample_count: u32,
     ) -> Self {
+        let renderer = ViewportRenderer::with_sample_count(
+            &render_state.device,
+            EGUI_COLOR_FORMAT,
+            sample_count,
+        );
+        Self::with_renderer(renderer, false, camera)
+    }
+
+    /// A viewport drawn straight into egui's render pass, which must have a depth buffer of
+    /// `depth_format` and a single sample (eframe's `depth_buffer` and `multisampling`).
+    pub fn in_host_pass(
+        render_state: &egui_wgpu::RenderState,
+        camera: OrbitCamera,
+        depth_format: wgpu::TextureFormat,
+    ) -> Self {
+        let renderer = ViewportRenderer::for_host_pass(
+            &render_state.device,
+            render_state.target_format,
+            depth_format,
+            1,
+        );
+        Self::with_renderer(renderer, true, camera)
+    }
+
+    fn with_renderer(renderer: ViewportRenderer, in_host_pass: bool, camera: OrbitCamera) -> Self {
         Self {
-            renderer: ViewportRenderer::with_sample_count(
-                &render_state.device,
-                EGUI_COLOR_FORMAT,
-                sample_count,
-            ),
+            renderer: Arc::new(Mutex::new(renderer)),
+            in_host_pass,
             texture: None,
             camera,
             home_camera: camera,
@@ -63,8 +115,14 @@ impl Viewport3d {
         }
     }
 
-    pub fn renderer(&self) -> &ViewportRenderer {
-        &self.renderer
+    /// Multisampling of the view (1 or 4).
+    pub fn sample_count(&self) -> u32 {
+        self.renderer.lock().map_or(0, |r| r.sample_count())
+    }
+
+    /// Whether the view is drawn into egui's pass rather than shown as a texture.
+    pub fn in_host_pass_mode(&self) -> bool {
+        self.in_host_pass
     }
 
     /// Fills the available space with the rendered `scene` and handles the camera controls.
@@ -87,12 +145,27 @@ impl Viewport3d {
         let device = &render_state.device;
         let mut camera = self.camera;
         camera.distance *= self.zoom_out;
-        self.renderer
-            .prepare(device, &render_state.queue, scene, &camera, size_px);
+        let Ok(mut renderer) = self.renderer.lock() else {
+            return response;
+        };
+        // The window's own colour behind the scene on both paths: in egui's pass nothing else
+        // is affordable on a software renderer (a fill of the view costs 2–3 ms there).
+        renderer.set_background_color(ui.visuals().panel_fill.to_normalized_gamma_f32());
+        // The uploads land before egui's submission of this frame, which the callback joins.
+        renderer.prepare(device, &render_state.queue, scene, &camera, size_px);
+        if self.in_host_pass {
+            drop(renderer);
+            self.last_frame_cpu_secs = started.elapsed().as_secs_f64();
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                rect,
+                HostPassCallback(Arc::clone(&self.renderer)),
+            ));
+            return response;
+        }
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("viewport_3d"),
         });
-        self.renderer.render(&mut encoder);
+        renderer.render(&mut encoder);
         render_state.queue.submit([encoder.finish()]);
         self.last_frame_cpu_secs = started.elapsed().as_secs_f64();
         if self.wait_for_gpu {
@@ -102,8 +175,10 @@ impl Viewport3d {
             self.last_gpu_wait_secs = waited.elapsed().as_secs_f64();
         }
 
-        let generation = self.renderer.target_generation();
-        let view = self.renderer.color_view();
+        let generation = renderer.target_generation();
+        let Some(view) = renderer.color_view() else {
+            return response;
+        };
         let mut egui_renderer = render_state.renderer.write();
         let id = match self.texture {
             Some((id, registered)) if registered == generation => id,
@@ -119,6 +194,7 @@ impl Viewport3d {
             None => egui_renderer.register_native_texture(device, view, wgpu::FilterMode::Linear),
         };
         drop(egui_renderer);
+        drop(renderer);
         self.texture = Some((id, generation));
 
         egui::Image::from_texture(egui::load::SizedTexture::new(id, rect.size()))
