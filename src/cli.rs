@@ -228,6 +228,45 @@ pub struct SubjectArgs {
     pub height: Option<f64>,
     #[arg(long, value_parser = ["male", "female"])]
     pub sex: Option<String>,
+    /// Tables of the legs' masses and inertias: de Leva 1996, or Vaughan et al. 1999's
+    /// regressions on segment lengths and tape measurements (the rest stays de Leva).
+    #[arg(long, value_enum, default_value_t = TablesArg::DeLeva)]
+    pub tables: TablesArg,
+    /// Mid-thigh circumference for `--tables vaughan`, m (else estimated).
+    #[arg(long = "thigh-circumference", value_parser = parse_tape_m)]
+    pub thigh_circumference_m: Option<f64>,
+    /// Maximal calf circumference for `--tables vaughan`, m (else estimated).
+    #[arg(long = "calf-circumference", value_parser = parse_tape_m)]
+    pub calf_circumference_m: Option<f64>,
+    /// Malleolus height (floor → lateral malleolus, standing) for `--tables vaughan`, m.
+    #[arg(long = "malleolus-height", value_parser = parse_tape_m)]
+    pub malleolus_height_m: Option<f64>,
+    /// Malleolus width (across the malleoli) for `--tables vaughan`, m.
+    #[arg(long = "malleolus-width", value_parser = parse_tape_m)]
+    pub malleolus_width_m: Option<f64>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TablesArg {
+    DeLeva,
+    Vaughan,
+}
+
+/// A tape measurement in metres: finite, above 1 cm and below 2 m (a value in centimetres or
+/// millimetres is refused with a hint).
+fn parse_tape_m(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("'{s}' is not a length in metres"))?;
+    if !v.is_finite() || v <= 0.01 {
+        return Err(format!("{s} m is not a tape measurement (expected metres, e.g. 0.52)"));
+    }
+    if v >= 2.0 {
+        return Err(format!(
+            "{s} m is too long for a tape measurement: give metres, not cm or mm (e.g. 0.52)"
+        ));
+    }
+    Ok(v)
 }
 
 /// Where the articular centres come from.
@@ -291,6 +330,16 @@ impl SubjectArgs {
                 }
             }),
             plates_mass_kg: None,
+            tables: match self.tables {
+                TablesArg::DeLeva => crate::model::body::Tables::DeLeva,
+                TablesArg::Vaughan => crate::model::body::Tables::Vaughan,
+            },
+            tape: crate::model::body::LegTape {
+                thigh_circumference_m: self.thigh_circumference_m,
+                calf_circumference_m: self.calf_circumference_m,
+                malleolus_height_m: self.malleolus_height_m,
+                malleolus_width_m: self.malleolus_width_m,
+            },
         }
     }
 }
@@ -431,10 +480,12 @@ pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value
         "height_m": b.height_m,
         "mass_source": b.mass_source,
         "height_source": b.height_source,
+        "tables": b.tables,
         "segments": b.segments.iter().map(|s| json!({
             "name": s.name,
             "proximal": s.proximal,
             "distal": s.distal,
+            "table": s.table,
             "mass_kg": s.mass_kg,
             "length_m": s.length_m,
             "com_from_proximal": s.com_from_proximal,
@@ -1263,8 +1314,12 @@ pub fn run(cmd: &Command) -> Result<bool> {
                     m.markerset, b.sex, b.mass_kg, b.mass_source, b.height_m, b.height_source
                 );
                 for s in &b.segments {
+                    let table = match s.table {
+                        crate::model::body::SegmentTable::DeLeva1996 => "de Leva",
+                        crate::model::body::SegmentTable::Vaughan1999 => "Vaughan",
+                    };
                     println!(
-                        "  {:<12} {:>6.2} kg  {:>6.3} m  COM {:.3}  radius {:.3} m",
+                        "  {:<12} {:>6.2} kg  {:>6.3} m  COM {:.3}  radius {:.3} m  ({table})",
                         s.name, s.mass_kg, s.length_m, s.com_from_proximal, s.radius_m
                     );
                 }

@@ -124,6 +124,91 @@ fn subject01_masses_and_height() {
     }
 }
 
+/// `--tables vaughan`: thighs, shanks and feet are Vaughan's regressions evaluated on this
+/// trial's mean segment lengths and the given tape, the other segments share the rest of the
+/// body mass in de Leva's proportions, and what was estimated is said.
+#[test]
+fn vaughan_tables_for_the_legs() {
+    use locoproof::model::anthropometry as anthro;
+    use locoproof::model::body::{LegTape, SegmentTable, Tables};
+    let t = open("subject01_walk1.trc");
+    let mut opts = ModelOptions::default();
+    opts.subject.mass_kg = Some(72.6);
+    opts.subject.tables = Tables::Vaughan;
+    opts.subject.tape = LegTape {
+        thigh_circumference_m: Some(0.52),
+        calf_circumference_m: Some(0.37),
+        malleolus_height_m: Some(0.075),
+        malleolus_width_m: Some(0.07),
+    };
+    let m = pipeline::build(&t, &opts).unwrap();
+    let b = &m.body;
+    let seg = |n: &str| b.segments.iter().find(|s| s.name == n).unwrap();
+    for side in ["r", "l"] {
+        let (thigh, shank, foot) = (
+            seg(&format!("{side}_thigh")),
+            seg(&format!("{side}_shank")),
+            seg(&format!("{side}_foot")),
+        );
+        let leg = anthro::vaughan_leg(&anthro::LegMeasures {
+            total_mass_kg: 72.6,
+            thigh_length_m: thigh.length_m,
+            mid_thigh_circumference_m: 0.52,
+            calf_length_m: shank.length_m,
+            calf_circumference_m: 0.37,
+            foot_length_m: foot.length_m,
+            malleolus_height_m: 0.075,
+            malleolus_width_m: 0.07,
+            knee_diameter_m: None,
+            foot_breadth_m: None,
+        });
+        for (s, v) in [(thigh, leg.thigh), (shank, leg.calf), (foot, leg.foot)] {
+            assert_eq!(s.table, SegmentTable::Vaughan1999, "{}", s.name);
+            assert!((s.mass_kg - v.mass_kg).abs() < 1e-12, "{}", s.name);
+            assert_eq!(s.com_from_proximal, v.com_from_proximal);
+            // [antero-posterior (abduction), longitudinal (rotation), medio-lateral (flexion)].
+            assert_eq!(
+                s.inertia_kg_m2,
+                [
+                    v.inertia_abduction_kg_m2,
+                    v.inertia_rotation_kg_m2,
+                    v.inertia_flexion_kg_m2
+                ]
+            );
+        }
+    }
+    let sum: f64 = b.segments.iter().map(|s| s.mass_kg).sum();
+    assert!((sum - 72.6).abs() < 1e-9, "segment masses sum to {sum}");
+    // The rest keeps de Leva's proportions: head / trunk as in the table.
+    let fraction = |s| anthro::de_leva(anthro::Sex::Male, s).mass_fraction;
+    let ratio = seg("head").mass_kg / seg("trunk").mass_kg;
+    let expected = fraction(anthro::Segment::Head) / fraction(anthro::Segment::Trunk);
+    assert!((ratio - expected).abs() < 1e-12, "{ratio} vs {expected}");
+    assert_eq!(seg("head").table, SegmentTable::DeLeva1996);
+    assert!(!b.notes.iter().any(|n| n.contains("estimated (equal-volume")));
+
+    // No tape: circumferences estimated, feet de Leva, and the notes say both.
+    opts.subject.tape = LegTape::default();
+    let m = pipeline::build(&t, &opts).unwrap();
+    let b = &m.body;
+    let foot = b.segments.iter().find(|s| s.name == "r_foot").unwrap();
+    assert_eq!(foot.table, SegmentTable::DeLeva1996);
+    assert!(
+        b.notes.iter().any(|n| n.contains("r foot keeps de Leva")),
+        "{:?}",
+        b.notes
+    );
+    assert!(
+        b.notes
+            .iter()
+            .any(|n| n.contains("thigh circumference and calf circumference estimated")),
+        "{:?}",
+        b.notes
+    );
+    let sum: f64 = b.segments.iter().map(|s| s.mass_kg).sum();
+    assert!((sum - 72.6).abs() < 1e-9, "segment masses sum to {sum}");
+}
+
 fn rms_and_corr(a: &[f64], b: &[f64]) -> (f64, f64) {
     let n = a.len() as f64;
     let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);

@@ -7,8 +7,11 @@
 //! de Leva's sample body-mass index. The report says which (`*_source`). Segment masses are de
 //! Leva fractions renormalised so that they sum to the total mass exactly. When the trial has no
 //! arm landmarks, the arms' mass rides rigidly on the trunk (head-arms-trunk), and the report says
-//! so. Vaughan et al.'s regressions (eq. 1–2) need measured circumferences, which a marker file
-//! does not carry; they are in [`crate::model::anthropometry`] for when those are given.
+//! so. With [`Tables::Vaughan`], thighs, shanks and feet come from Vaughan et al.'s regressions
+//! (eq. 1–2) on the segment lengths and the tape measurements a marker file does not carry
+//! ([`LegTape`]; circumferences are estimated when not given, feet need both malleolus
+//! measurements), and the other segments share the rest of the body mass in de Leva's
+//! proportions.
 
 use glam::DVec3;
 use serde::Serialize;
@@ -28,6 +31,15 @@ pub enum Source {
     Estimated,
 }
 
+/// The source of one segment's inertial parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum SegmentTable {
+    #[serde(rename = "de Leva 1996")]
+    DeLeva1996,
+    #[serde(rename = "Vaughan 1999")]
+    Vaughan1999,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct BodySegment {
     pub name: String,
@@ -35,6 +47,8 @@ pub struct BodySegment {
     pub proximal: String,
     pub distal: String,
     pub de_leva: Segment,
+    /// The table that gave the mass, COM and inertia.
+    pub table: SegmentTable,
     pub mass_kg: f64,
     /// Mean distance between the two centres over the frames where both exist.
     pub length_m: f64,
@@ -54,6 +68,8 @@ pub struct Body {
     pub height_m: f64,
     pub mass_source: Source,
     pub height_source: Source,
+    /// The tables asked for (a segment's own `table` says what it got).
+    pub tables: Tables,
     pub segments: Vec<BodySegment>,
     /// What the model had to assume (arms riding on the trunk, estimated values …).
     pub notes: Vec<String>,
@@ -97,6 +113,32 @@ pub fn mean_distance(a: &[DVec3], b: &[DVec3]) -> Option<f64> {
     (n > 0).then(|| s / n as f64)
 }
 
+/// Which tables give the legs' inertial parameters. The rest of the body always follows
+/// de Leva 1996 (the paper's eq. 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tables {
+    /// de Leva 1996 for every segment.
+    #[default]
+    DeLeva,
+    /// Vaughan et al. 1999 regressions (the paper's eq. 1–2) for thighs, shanks and feet, from
+    /// the segment lengths and the tape measurements ([`LegTape`]); de Leva for the rest, which
+    /// shares what the legs leave of the body mass.
+    Vaughan,
+}
+
+/// Tape measurements for Vaughan's regressions, m, both legs alike. A missing circumference is
+/// estimated (the equal-volume cylinder of de Leva's segment mass, see
+/// [`anthro::estimate_circumferences`]); without both malleolus measurements the feet keep de
+/// Leva's parameters. The report says which.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct LegTape {
+    pub thigh_circumference_m: Option<f64>,
+    pub calf_circumference_m: Option<f64>,
+    pub malleolus_height_m: Option<f64>,
+    pub malleolus_width_m: Option<f64>,
+}
+
 /// What the user says about the subject (each overrides the file).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SubjectInput {
@@ -105,6 +147,109 @@ pub struct SubjectInput {
     pub sex: Option<Sex>,
     /// The mass the force plates measured, used when neither the user nor the file gives one.
     pub plates_mass_kg: Option<f64>,
+    pub tables: Tables,
+    pub tape: LegTape,
+}
+
+/// Inertial parameters fixed by a regression for one layout entry.
+#[derive(Clone, Copy, Debug)]
+struct Fixed {
+    mass_kg: f64,
+    com_from_proximal: f64,
+    /// Same axes as [`BodySegment::inertia_kg_m2`].
+    inertia_kg_m2: [f64; 3],
+}
+
+impl Fixed {
+    fn from_vaughan(s: &anthro::SegmentInertia) -> Fixed {
+        Fixed {
+            mass_kg: s.mass_kg,
+            com_from_proximal: s.com_from_proximal,
+            // [about the antero-posterior axis, longitudinal, medio-lateral].
+            inertia_kg_m2: [
+                s.inertia_abduction_kg_m2,
+                s.inertia_rotation_kg_m2,
+                s.inertia_flexion_kg_m2,
+            ],
+        }
+    }
+}
+
+/// Vaughan's thigh, shank and foot of both legs, by layout index, with what was estimated.
+fn vaughan_legs(
+    lengths: &[(usize, f64)],
+    mass_kg: f64,
+    sex: anthro::Sex,
+    tape: &LegTape,
+    notes: &mut Vec<String>,
+) -> Vec<(usize, Fixed)> {
+    let length = |name: &str| {
+        let i = LAYOUT.iter().position(|(n, ..)| *n == name)?;
+        lengths.iter().find(|(j, _)| *j == i).map(|&(_, l)| (i, l))
+    };
+    let mut fixed = Vec::new();
+    for side in ["r", "l"] {
+        let (Some((ti, thigh_m)), Some((si, shank_m))) = (
+            length(&format!("{side}_thigh")),
+            length(&format!("{side}_shank")),
+        ) else {
+            notes.push(format!(
+                "Vaughan: {side} thigh or shank centres missing; that leg keeps de Leva's tables"
+            ));
+            continue;
+        };
+        let (thigh_c, calf_c) = anthro::estimate_circumferences(mass_kg, sex, thigh_m, shank_m);
+        let foot = length(&format!("{side}_foot"));
+        let measures = anthro::LegMeasures {
+            total_mass_kg: mass_kg,
+            thigh_length_m: thigh_m,
+            mid_thigh_circumference_m: tape.thigh_circumference_m.unwrap_or(thigh_c),
+            calf_length_m: shank_m,
+            calf_circumference_m: tape.calf_circumference_m.unwrap_or(calf_c),
+            // Only the foot's own equations use these three; placeholders when absent.
+            foot_length_m: foot.map_or(1.0, |(_, l)| l),
+            malleolus_height_m: tape.malleolus_height_m.unwrap_or(1.0),
+            malleolus_width_m: tape.malleolus_width_m.unwrap_or(1.0),
+            knee_diameter_m: None,
+            foot_breadth_m: None,
+        };
+        match anthro::try_vaughan_leg(&measures) {
+            Ok(leg) => {
+                fixed.push((ti, Fixed::from_vaughan(&leg.thigh)));
+                fixed.push((si, Fixed::from_vaughan(&leg.calf)));
+                match (foot, tape.malleolus_height_m, tape.malleolus_width_m) {
+                    (Some((fi, _)), Some(_), Some(_)) => {
+                        fixed.push((fi, Fixed::from_vaughan(&leg.foot)))
+                    }
+                    (None, ..) => {}
+                    _ => notes.push(format!(
+                        "Vaughan: {side} foot keeps de Leva's tables (malleolus height and width \
+                         not given)"
+                    )),
+                }
+            }
+            Err(e) => notes.push(format!(
+                "Vaughan: {side} leg keeps de Leva's tables: the regression gives {e}"
+            )),
+        }
+    }
+    if !fixed.is_empty() {
+        let estimated: Vec<&str> = [
+            ("thigh circumference", tape.thigh_circumference_m),
+            ("calf circumference", tape.calf_circumference_m),
+        ]
+        .iter()
+        .filter(|(_, v)| v.is_none())
+        .map(|(n, _)| *n)
+        .collect();
+        if !estimated.is_empty() {
+            notes.push(format!(
+                "Vaughan: {} estimated (equal-volume cylinder of de Leva's segment mass)",
+                estimated.join(" and ")
+            ));
+        }
+    }
+    fixed
 }
 
 /// Adds the derived centres the layout needs: `mid_hip`, and `*_hand_end` along the forearm.
@@ -178,16 +323,35 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             ),
         },
     };
-    // Segments present; the mass of missing arm segments goes to the trunk.
+    let fixed = match input.tables {
+        Tables::DeLeva => Vec::new(),
+        Tables::Vaughan => vaughan_legs(&lengths, mass_kg, asex, &input.tape, &mut notes),
+    };
+    let fixed_of = |i: usize| fixed.iter().find(|(j, _)| *j == i).map(|(_, f)| *f);
+    // Segments present; the mass of missing arm segments goes to the trunk. The de Leva
+    // segments share what the regressions leave of the body mass, in de Leva's proportions.
     let mut segments = Vec::new();
     let mut trunk_extra = 0.0;
-    let total_fraction: f64 = LAYOUT
+    let free_mass_kg = mass_kg - fixed.iter().map(|(_, f)| f.mass_kg).sum::<f64>();
+    let free_fraction: f64 = LAYOUT
         .iter()
-        .map(|(_, _, _, s)| anthro::de_leva(asex, *s).mass_fraction)
+        .enumerate()
+        .filter(|(i, _)| fixed_of(*i).is_none())
+        .map(|(_, (_, _, _, s))| anthro::de_leva(asex, *s).mass_fraction)
         .sum();
+    if free_mass_kg <= 0.0 {
+        notes.push(format!(
+            "the regressions' leg masses exceed the body mass ({mass_kg:.1} kg): the rest of the \
+             body is given no mass"
+        ));
+    }
     for (i, (name, p, d, seg)) in LAYOUT.iter().enumerate() {
         let row = anthro::de_leva(asex, *seg);
-        let m = mass_kg * row.mass_fraction / total_fraction;
+        let fixed_here = fixed_of(i);
+        let m = match fixed_here {
+            Some(f) => f.mass_kg,
+            None => free_mass_kg.max(0.0) * row.mass_fraction / free_fraction,
+        };
         let Some(&(_, length_m)) = lengths.iter().find(|(j, _)| *j == i) else {
             if *seg == Segment::Head || *seg == Segment::Trunk {
                 notes.push(format!(
@@ -201,19 +365,27 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             trunk_extra += m;
             continue;
         };
-        let inertia = [
-            anthro::inertia_from_gyration(m, length_m, row.radius_gyration_sagittal),
-            anthro::inertia_from_gyration(m, length_m, row.radius_gyration_longitudinal),
-            anthro::inertia_from_gyration(m, length_m, row.radius_gyration_transverse),
-        ];
+        let (inertia, com_from_proximal, table) = match fixed_here {
+            Some(f) => (f.inertia_kg_m2, f.com_from_proximal, SegmentTable::Vaughan1999),
+            None => (
+                [
+                    anthro::inertia_from_gyration(m, length_m, row.radius_gyration_sagittal),
+                    anthro::inertia_from_gyration(m, length_m, row.radius_gyration_longitudinal),
+                    anthro::inertia_from_gyration(m, length_m, row.radius_gyration_transverse),
+                ],
+                row.com_from_proximal,
+                SegmentTable::DeLeva1996,
+            ),
+        };
         segments.push(BodySegment {
             name: (*name).into(),
             proximal: (*p).into(),
             distal: (*d).into(),
             de_leva: *seg,
+            table,
             mass_kg: m,
             length_m,
-            com_from_proximal: row.com_from_proximal,
+            com_from_proximal,
             inertia_kg_m2: inertia,
             radius_m: anthro::cylinder_radius_m(m, length_m, anthro::SEGMENT_DENSITY_KG_M3),
         });
@@ -251,6 +423,7 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
         height_m,
         mass_source,
         height_source,
+        tables: input.tables,
         segments,
         notes,
     }
