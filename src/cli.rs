@@ -259,7 +259,9 @@ fn parse_tape_m(s: &str) -> std::result::Result<f64, String> {
         .parse()
         .map_err(|_| format!("'{s}' is not a length in metres"))?;
     if !v.is_finite() || v <= 0.01 {
-        return Err(format!("{s} m is not a tape measurement (expected metres, e.g. 0.52)"));
+        return Err(format!(
+            "{s} m is not a tape measurement (expected metres, e.g. 0.52)"
+        ));
     }
     if v >= 2.0 {
         return Err(format!(
@@ -494,6 +496,7 @@ pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value
         })).collect::<Vec<_>>(),
         "dof": m.posture.dof,
         "joints": m.posture.reports,
+        "kk_table": m.posture.kk,
         "calibrated_centres": m.calibrated,
         "gaps": m.gaps,
         "notes": b.notes,

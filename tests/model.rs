@@ -185,7 +185,10 @@ fn vaughan_tables_for_the_legs() {
     let expected = fraction(anthro::Segment::Head) / fraction(anthro::Segment::Trunk);
     assert!((ratio - expected).abs() < 1e-12, "{ratio} vs {expected}");
     assert_eq!(seg("head").table, SegmentTable::DeLeva1996);
-    assert!(!b.notes.iter().any(|n| n.contains("estimated (equal-volume")));
+    assert!(!b
+        .notes
+        .iter()
+        .any(|n| n.contains("estimated (equal-volume")));
 
     // No tape: circumferences estimated, feet de Leva, and the notes say both.
     opts.subject.tape = LegTape::default();
@@ -298,6 +301,55 @@ fn cutoff_at_nyquist_is_a_clear_error() {
     };
     let e = pipeline::build(&t, &opts).unwrap_err().to_string();
     assert!(e.contains("Nyquist"), "{e}");
+}
+
+/// The Khalil–Kleinfinger table is the chain: its forward kinematics, from the root frame and
+/// the joint variables of every frame, puts every joint centre and chain end where the chain's
+/// own reconstruction does (1e-9 m), for 38 and 26 dof; pins and universal joints give rows
+/// with α = 0 or ±π/2 only, and the rows count the dof.
+#[test]
+fn kk_table_rebuilds_the_posture() {
+    use locoproof::model::chain::{self, Mechanics};
+    let m = subject01(Some(72.6));
+    for dof in [38, 26] {
+        let mech = Mechanics::preset(dof).unwrap();
+        let p = chain::reconstruct_keeping_orientations(&mech, &m.centres);
+        let revolute = p.kk.iter().filter(|r| r.sigma == 0).count();
+        assert_eq!(revolute + 6, dof, "{dof} dof: {revolute} revolute rows");
+        for r in &p.kk {
+            let a = r.alpha_rad.abs();
+            let right_angles = [0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI];
+            if r.sigma == 0 && r.antecedent.is_some_and(|i| p.kk[i].joint == r.joint) {
+                assert!(
+                    right_angles.iter().any(|x| (a - x).abs() < 1e-9),
+                    "{} {}: α {a}",
+                    r.joint,
+                    r.axis
+                );
+            }
+        }
+        let mut worst: f64 = 0.0;
+        let mut checked = 0;
+        for f in 0..m.centres.frames {
+            let (Some(root), Some(q)) = (
+                chain::root_frame(&m.centres, f),
+                chain::kk_variables(&p, &m.centres, f),
+            ) else {
+                continue;
+            };
+            let frames = chain::kk_forward(&p.kk, root, &q);
+            for (row, (origin, _)) in p.kk.iter().zip(&frames) {
+                let Some(name) = &row.origin else { continue };
+                let rebuilt = p.rebuilt(name).unwrap()[f];
+                if rebuilt.is_finite() {
+                    worst = worst.max((*origin - rebuilt).length());
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000, "{dof} dof: {checked} centres checked");
+        assert!(worst < 1e-9, "{dof} dof: worst distance {worst} m");
+    }
 }
 
 /// The chain rebuilds the centres: with 38 dof only the bone-length variation and the carried

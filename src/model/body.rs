@@ -366,7 +366,11 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             continue;
         };
         let (inertia, com_from_proximal, table) = match fixed_here {
-            Some(f) => (f.inertia_kg_m2, f.com_from_proximal, SegmentTable::Vaughan1999),
+            Some(f) => (
+                f.inertia_kg_m2,
+                f.com_from_proximal,
+                SegmentTable::Vaughan1999,
+            ),
             None => (
                 [
                     anthro::inertia_from_gyration(m, length_m, row.radius_gyration_sagittal),

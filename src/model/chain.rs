@@ -14,8 +14,19 @@
 //! axis is made normal to the plane of the two bones), else it is the minimal rotation from the
 //! previous frame. A pin joint takes the angle of the measured bone projected on its plane of
 //! motion (the arc-cosine of the dot product, signed), so whatever lies out of that plane is the
-//! reconstruction error — the cost of a 26-dof skeleton. A universal joint swings without twist.
-//! Forward kinematics from the angles rebuilds the centres with the mean lengths.
+//! reconstruction error — the cost of a 26-dof skeleton. A universal joint is a Cardan joint:
+//! about the parent's x, then about the new z. Forward kinematics from the angles rebuilds the
+//! centres with the mean lengths.
+//!
+//! The same chain in the modified Denavit–Hartenberg notation of Khalil & Kleinfinger (1986),
+//! for a tree: [`Posture::kk`] has one row per revolute axis (σ = 0: x then z then y of a
+//! spherical joint, x then z of a universal one, x of a pin) and one fixed frame (σ = 2) per
+//! chain end, each with its antecedent and (γ, b, α, d, θ, r): the frame is
+//! `Rz(γ)·Tz(b)·Rx(α)·Tx(d)·Rz(θ + q)·Tz(r)` from its antecedent's. The lengths are the
+//! motion's mean offsets and bone lengths; α, θ (and γ) follow from the axes the mechanics file
+//! gives each joint kind. [`kk_forward`] rebuilds the centres from the table and the joint
+//! variables ([`kk_variables`]) exactly as the chain does (test
+//! `kk_table_rebuilds_the_posture`).
 
 use glam::{DMat3, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -98,6 +109,169 @@ pub struct Posture {
     pub rebuilt: Vec<Vec<DVec3>>,
     pub reports: Vec<JointReport>,
     pub dof: usize,
+    /// The chain as a Khalil–Kleinfinger table (see the module documentation).
+    pub kk: Vec<KkRow>,
+    /// Each joint's segment orientation per frame (`[joint][frame]`, NaN: unknown), kept only
+    /// by [`reconstruct_keeping_orientations`] (an hour of capture would carry 20 of these).
+    pub orientations: Vec<Vec<DQuat>>,
+    /// The joints behind `orientations`, in the chain's order: (parent joint, kind); `None`
+    /// parent: the root.
+    pub joint_tree: Vec<(Option<usize>, JointKind)>,
+}
+
+/// One frame of the Khalil–Kleinfinger table.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct KkRow {
+    /// The joint, and the axis of the segment frame it turns about ("x", "z", "y"), or "end".
+    pub joint: String,
+    pub axis: &'static str,
+    /// The row this frame is placed from; `None`: the root (pelvis) frame.
+    pub antecedent: Option<usize>,
+    /// 0: revolute; 2: fixed (a chain end).
+    pub sigma: u8,
+    pub gamma_rad: f64,
+    pub b_m: f64,
+    pub alpha_rad: f64,
+    pub d_m: f64,
+    /// θ at zero joint variable.
+    pub theta_rad: f64,
+    pub r_m: f64,
+    /// The centre the frame's origin sits on, where it is the first of its joint or an end.
+    pub origin: Option<String>,
+}
+
+impl KkRow {
+    /// The frame from its antecedent's for joint variable `q` (rad; 0 for a fixed frame).
+    pub fn transform(&self, q: f64) -> (DMat3, DVec3) {
+        let (rz_g, rx_a, rz_t) = (
+            DMat3::from_rotation_z(self.gamma_rad),
+            DMat3::from_rotation_x(self.alpha_rad),
+            DMat3::from_rotation_z(self.theta_rad + q),
+        );
+        let rot = rz_g * rx_a * rz_t;
+        let t = DVec3::Z * self.b_m + rz_g * DVec3::X * self.d_m + rot * DVec3::Z * self.r_m;
+        (rot, t)
+    }
+}
+
+/// The Khalil–Kleinfinger parameters of a constant frame change (rotation `c`, translation `t`
+/// of the new frame in the old one): `c = Rz(γ)·Rx(α)·Rz(θ)`, `t = b·z + d·n + r·z'` with
+/// `n = Rz(γ)·x` the common normal of the two z axes.
+pub fn kk_parameters(c: DMat3, t: DVec3) -> [f64; 6] {
+    let zj = c * DVec3::Z;
+    let xj = c * DVec3::X;
+    let cross = DVec3::Z.cross(zj);
+    let (n, alpha) = if cross.length() > 1e-9 {
+        (cross.normalize(), cross.length().atan2(zj.z))
+    } else {
+        // Parallel z axes: the normal runs along the offset's part across them.
+        let across = DVec3::new(t.x, t.y, 0.0);
+        let n = if across.length() > 1e-12 {
+            across.normalize()
+        } else {
+            DVec3::X
+        };
+        (
+            n,
+            if zj.z > 0.0 {
+                0.0
+            } else {
+                std::f64::consts::PI
+            },
+        )
+    };
+    let gamma = n.y.atan2(n.x);
+    let theta = n.cross(xj).dot(zj).atan2(n.dot(xj));
+    let (b, d, r) = if cross.length() > 1e-9 {
+        let m = DMat3::from_cols(DVec3::Z, n, zj);
+        let x = m.inverse() * t;
+        (x.x, x.y, x.z)
+    } else {
+        (t.z, DVec3::new(t.x, t.y, 0.0).length(), 0.0)
+    };
+    [gamma, b, alpha, d, theta, r]
+}
+
+/// The axes a joint kind turns about, in order, in its segment's frame.
+fn joint_axes(kind: JointKind) -> &'static [&'static str] {
+    match kind {
+        JointKind::Pin => &["x"],
+        JointKind::Universal => &["x", "z"],
+        JointKind::Spherical => &["x", "z", "y"],
+    }
+}
+
+/// The Denavit–Hartenberg frame of an axis in the segment frame: z along the axis (a cyclic
+/// permutation, so right-handed).
+fn axis_frame(axis: &str) -> DMat3 {
+    match axis {
+        "x" => DMat3::from_cols(DVec3::Y, DVec3::Z, DVec3::X),
+        "y" => DMat3::from_cols(DVec3::Z, DVec3::X, DVec3::Y),
+        _ => DMat3::IDENTITY,
+    }
+}
+
+/// The joint variables of one joint (rad, one per axis of [`joint_axes`]) from its segment's
+/// rotation relative to its parent's.
+fn joint_variables(kind: JointKind, rel: DMat3) -> Vec<f64> {
+    // rel.col(c)[r] is the (row r, column c) element.
+    let e = |r: usize, c: usize| rel.col(c)[r];
+    match kind {
+        JointKind::Pin => vec![e(2, 1).atan2(e(1, 1))],
+        JointKind::Universal => vec![e(2, 1).atan2(e(1, 1)), (-e(0, 1)).clamp(-1.0, 1.0).asin()],
+        // Rx(a)·Rz(b)·Ry(c).
+        JointKind::Spherical => vec![
+            e(2, 1).atan2(e(1, 1)),
+            (-e(0, 1)).clamp(-1.0, 1.0).asin(),
+            e(0, 2).atan2(e(0, 0)),
+        ],
+    }
+}
+
+/// Every row's joint variable at frame `f` (rad; 0 for fixed frames), from the orientations
+/// kept by [`reconstruct_keeping_orientations`]; `None` where a frame's pose is unknown.
+pub fn kk_variables(p: &Posture, c: &Centres, f: usize) -> Option<Vec<f64>> {
+    let root = root_frame(c, f)?.1;
+    let rot = |k: usize| -> Option<DMat3> {
+        let q = *p.orientations.get(k)?.get(f)?;
+        q.is_finite().then(|| DMat3::from_quat(q))
+    };
+    let mut per_joint = Vec::with_capacity(p.joint_tree.len());
+    for (k, &(parent, kind)) in p.joint_tree.iter().enumerate() {
+        let rp = match parent {
+            None => root,
+            Some(j) => rot(j)?,
+        };
+        per_joint.push(joint_variables(kind, rp.transpose() * rot(k)?));
+    }
+    let mut next = vec![0usize; per_joint.len()];
+    let names: Vec<&String> = p.reports.iter().map(|r| &r.name).collect();
+    let mut q = Vec::with_capacity(p.kk.len());
+    for row in &p.kk {
+        if row.sigma == 2 {
+            q.push(0.0);
+            continue;
+        }
+        let k = names.iter().position(|n| **n == row.joint)?;
+        q.push(*per_joint[k].get(next[k])?);
+        next[k] += 1;
+    }
+    Some(q)
+}
+
+/// Forward kinematics of the Khalil–Kleinfinger table from the root frame (origin, axes) and
+/// the joint variables: every row's frame in the world (origin, axes).
+pub fn kk_forward(rows: &[KkRow], root: (DVec3, DMat3), q: &[f64]) -> Vec<(DVec3, DMat3)> {
+    let mut out: Vec<(DVec3, DMat3)> = Vec::with_capacity(rows.len());
+    for (i, row) in rows.iter().enumerate() {
+        let (o, r) = match row.antecedent {
+            None => root,
+            Some(a) => out[a],
+        };
+        let (c, t) = row.transform(q.get(i).copied().unwrap_or(0.0));
+        out.push((o + r * t, r * c));
+    }
+    out
 }
 
 impl Posture {
@@ -117,7 +291,9 @@ fn arc(a: DVec3, b: DVec3) -> DMat3 {
     ))
 }
 
-fn root_frame(c: &Centres, f: usize) -> Option<(DVec3, DMat3)> {
+/// The root (pelvis) frame at frame `f`: origin between the hips, x toward the right hip, y up
+/// toward the neck.
+pub fn root_frame(c: &Centres, f: usize) -> Option<(DVec3, DMat3)> {
     let (r, l) = (c.get(f, "r_hip")?, c.get(f, "l_hip")?);
     let o = (r + l) / 2.0;
     let up = c.get(f, "neck").map_or(DVec3::NAN, |n| n - o);
@@ -130,6 +306,15 @@ fn root_frame(c: &Centres, f: usize) -> Option<(DVec3, DMat3)> {
 
 /// Reconstructs the posture of every frame with the chain and reports the cost per joint.
 pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
+    reconstruct_with(mech, c, false)
+}
+
+/// [`reconstruct`], keeping every segment's orientation (for [`kk_variables`]).
+pub fn reconstruct_keeping_orientations(mech: &Mechanics, c: &Centres) -> Posture {
+    reconstruct_with(mech, c, true)
+}
+
+fn reconstruct_with(mech: &Mechanics, c: &Centres, keep_orientations: bool) -> Posture {
     let n = c.frames;
     // Joints whose centres exist.
     let joints: Vec<&JointDef> = mech
@@ -207,7 +392,14 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
                     let theta = (-local.z).atan2(local.y);
                     rp * DMat3::from_rotation_x(-theta)
                 }
-                JointKind::Universal => arc(rp.y_axis, bone) * rp,
+                JointKind::Universal => {
+                    // A Cardan joint: about the parent's x, then about the new z (the bone's
+                    // twist follows from the two axes, as in a mechanical universal joint).
+                    let l = rp.transpose() * bone;
+                    let c = (-l.x).clamp(-1.0, 1.0).asin();
+                    let a = l.z.atan2(l.y);
+                    rp * DMat3::from_rotation_x(a) * DMat3::from_rotation_z(c)
+                }
                 JointKind::Spherical => {
                     let base = match previous {
                         Some(prev) => arc(prev.y_axis, bone) * prev,
@@ -282,13 +474,87 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
     }
     let mut posture = Posture {
         dof: 6 + joints.iter().map(|j| j.kind.dof()).sum::<usize>(),
+        joint_tree: joints
+            .iter()
+            .zip(&parent_of)
+            .map(|(j, p)| (p.flatten(), j.kind))
+            .collect(),
         ..Default::default()
     };
+    // The Khalil–Kleinfinger table: rows per joint, parents first; a joint's last row is the
+    // frame its children are placed from.
+    let mut last_row: Vec<Option<(usize, DMat3)>> = vec![None; joints.len()];
+    for (k, j) in joints.iter().enumerate() {
+        let (mut ante, mut ante_frame) = match parent_of[k] {
+            Some(None) => (None, DMat3::IDENTITY),
+            Some(Some(p)) => match last_row[p] {
+                Some((row, frame)) => (Some(row), frame),
+                None => continue,
+            },
+            None => continue,
+        };
+        if !offsets[k].is_finite() {
+            continue;
+        }
+        for (i, axis) in joint_axes(j.kind).iter().enumerate() {
+            let frame = axis_frame(axis);
+            let t = if i == 0 {
+                ante_frame.transpose() * offsets[k]
+            } else {
+                DVec3::ZERO
+            };
+            let [gamma, b, alpha, d, theta, r] = kk_parameters(ante_frame.transpose() * frame, t);
+            posture.kk.push(KkRow {
+                joint: j.name.clone(),
+                axis,
+                antecedent: ante,
+                sigma: 0,
+                gamma_rad: gamma,
+                b_m: b,
+                alpha_rad: alpha,
+                d_m: d,
+                theta_rad: theta,
+                r_m: r,
+                origin: (i == 0).then(|| j.centre.clone()),
+            });
+            ante = Some(posture.kk.len() - 1);
+            ante_frame = frame;
+        }
+        last_row[k] = ante.map(|row| (row, ante_frame));
+        // A chain end: the child centre no joint sits on.
+        if !joints.iter().any(|x| x.centre == j.child) {
+            let t = ante_frame.transpose() * DVec3::Y * lengths[k];
+            let [gamma, b, alpha, d, theta, r] = kk_parameters(DMat3::IDENTITY, t);
+            posture.kk.push(KkRow {
+                joint: j.name.clone(),
+                axis: "end",
+                antecedent: ante,
+                sigma: 2,
+                gamma_rad: gamma,
+                b_m: b,
+                alpha_rad: alpha,
+                d_m: d,
+                theta_rad: theta,
+                r_m: r,
+                origin: Some(j.child.clone()),
+            });
+        }
+    }
+    // A child that is another joint's centre is where that joint's offset puts it (with a pin
+    // the mean offset keeps the out-of-plane part the bone direction loses).
+    let child_joint: Vec<Option<usize>> = joints
+        .iter()
+        .map(|j| joints.iter().position(|x| x.centre == j.child))
+        .collect();
     for (k, j) in joints.iter().enumerate() {
         let measured = c.trajectory(&j.child).unwrap_or(&[]);
+        let rebuilt_child = match child_joint[k] {
+            Some(m) => &pos[m],
+            None => &child_pos[k],
+        };
         let (mut s, mut m) = (0.0, 0);
         for f in 0..n {
-            let d = (child_pos[k][f] - measured[f]).length_squared();
+            let d = (rebuilt_child[f] - measured[f]).length_squared();
             if d.is_finite() {
                 s += d;
                 m += 1;
@@ -304,13 +570,23 @@ pub fn reconstruct(mech: &Mechanics, c: &Centres) -> Posture {
             },
             length_m: lengths[k],
         });
-        // Moved, not copied: an hour of capture carries 20 of these.
-        for (name, t) in [(&j.centre, &mut pos[k]), (&j.child, &mut child_pos[k])] {
-            if !posture.names.contains(name) {
-                posture.names.push(name.clone());
-                posture.rebuilt.push(std::mem::take(t));
-            }
+    }
+    // Moved, not copied: an hour of capture carries 20 of these. Joint centres first, then the
+    // chain ends.
+    for (k, j) in joints.iter().enumerate() {
+        if !posture.names.contains(&j.centre) {
+            posture.names.push(j.centre.clone());
+            posture.rebuilt.push(std::mem::take(&mut pos[k]));
         }
+    }
+    for (k, j) in joints.iter().enumerate() {
+        if child_joint[k].is_none() && !posture.names.contains(&j.child) {
+            posture.names.push(j.child.clone());
+            posture.rebuilt.push(std::mem::take(&mut child_pos[k]));
+        }
+    }
+    if keep_orientations {
+        posture.orientations = frames_world;
     }
     posture
 }
@@ -348,4 +624,66 @@ pub fn limb_cog_distance(body: &crate::model::body::Body, a: &Posture, b: &Postu
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Any frame change decomposes into (γ, b, α, d, θ, r) and recomposes to itself, including
+    /// parallel and opposite z axes.
+    #[test]
+    fn kk_parameters_recompose() {
+        let cases = [
+            (
+                DMat3::from_euler(glam::EulerRot::XYZ, 0.3, -0.7, 1.1),
+                DVec3::new(0.1, -0.2, 0.3),
+            ),
+            (DMat3::from_rotation_z(0.4), DVec3::new(0.0, 0.35, 0.02)),
+            (DMat3::IDENTITY, DVec3::ZERO),
+            (
+                DMat3::from_rotation_x(std::f64::consts::PI),
+                DVec3::new(0.2, 0.0, -0.1),
+            ),
+            (axis_frame("x").transpose() * axis_frame("y"), DVec3::ZERO),
+        ];
+        for (c, t) in cases {
+            let [gamma_rad, b_m, alpha_rad, d_m, theta_rad, r_m] = kk_parameters(c, t);
+            let row = KkRow {
+                joint: String::new(),
+                axis: "x",
+                antecedent: None,
+                sigma: 0,
+                gamma_rad,
+                b_m,
+                alpha_rad,
+                d_m,
+                theta_rad,
+                r_m,
+                origin: None,
+            };
+            let (c2, t2) = row.transform(0.0);
+            assert!(
+                (c2 - c).abs().to_cols_array().iter().all(|e| *e < 1e-12),
+                "{c} vs {c2}"
+            );
+            assert!((t2 - t).length() < 1e-12, "{t} vs {t2}");
+        }
+    }
+
+    /// The joint variables of a joint rebuild its relative rotation.
+    #[test]
+    fn joint_variables_rebuild_the_rotation() {
+        let rel = DMat3::from_rotation_x(0.5)
+            * DMat3::from_rotation_z(-0.3)
+            * DMat3::from_rotation_y(0.8);
+        let q = joint_variables(JointKind::Spherical, rel);
+        assert!((q[0] - 0.5).abs() < 1e-12 && (q[1] + 0.3).abs() < 1e-12);
+        assert!((q[2] - 0.8).abs() < 1e-12);
+        let q = joint_variables(JointKind::Pin, DMat3::from_rotation_x(-1.2));
+        assert!((q[0] + 1.2).abs() < 1e-12);
+        let rel = DMat3::from_rotation_x(0.2) * DMat3::from_rotation_z(0.1);
+        let q = joint_variables(JointKind::Universal, rel);
+        assert!((q[0] - 0.2).abs() < 1e-12 && (q[1] - 0.1).abs() < 1e-12);
+    }
 }
