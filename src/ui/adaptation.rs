@@ -316,7 +316,8 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
     egui::Grid::new("adapt_comparison")
         .num_columns(2)
         .spacing([10.0, 2.0])
-        .striped(true)
+        // No stripes: their fills under the text cost 4–6 ms a frame on a software renderer.
+        .striped(false)
         .show(ui, |ui| {
             let mut row = |k: &str, v: String| {
                 ui.label(k);

@@ -309,7 +309,8 @@ impl DetectorPanel {
             }
         };
         egui::Grid::new("detector_scores")
-            .striped(true)
+            // No stripes: their fills under the text cost 4–6 ms a frame on a software renderer.
+            .striped(false)
             .num_columns(8)
             .spacing([10.0, 3.0])
             .show(ui, |ui| {
