@@ -295,6 +295,42 @@ fn parameters_combine() {
         .is_none());
 }
 
+/// The subject panel's "Vaughan legs" analyses the trial again with Vaughan's thighs and shanks
+/// (the feet stay de Leva without malleolus measurements), and unticking it gives de Leva back.
+#[test]
+fn the_subject_panel_switches_the_leg_tables() {
+    use locoproof::model::body::SegmentTable;
+    let dir = TempDir::new("tables");
+    let mut h = harness_on(Tool::Trial, &dir);
+    let table = |h: &Harness<'static, App>, name: &str| {
+        let l = h.state().loaded.as_ref().unwrap();
+        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        let s = a
+            .model
+            .body
+            .segments
+            .iter()
+            .find(|s| s.name == name)
+            .unwrap();
+        (s.table, s.mass_kg)
+    };
+    let (t, de_leva_kg) = table(&h, "r_thigh");
+    assert_eq!(t, SegmentTable::DeLeva1996);
+    h.get_by_label("Vaughan legs").click();
+    h.run();
+    let (t, vaughan_kg) = table(&h, "r_thigh");
+    assert_eq!(t, SegmentTable::Vaughan1999);
+    assert!(
+        vaughan_kg < de_leva_kg - 1.0,
+        "{vaughan_kg} vs {de_leva_kg}"
+    );
+    assert_eq!(table(&h, "r_shank").0, SegmentTable::Vaughan1999);
+    assert_eq!(table(&h, "r_foot").0, SegmentTable::DeLeva1996);
+    h.get_by_label("Vaughan legs").click();
+    h.run();
+    assert_eq!(table(&h, "r_thigh"), (SegmentTable::DeLeva1996, de_leva_kg));
+}
+
 /// Both panels render on wgpu (lavapipe) with the 3D view, the ghost and the detector track.
 #[test]
 fn the_panels_render_on_wgpu() {

@@ -97,6 +97,9 @@ pub struct SubjectPanel {
     pub mass_kg: f64,
     pub female: bool,
     pub cutoff_hz: f64,
+    /// Vaughan et al. 1999 legs (circumferences estimated; feet de Leva without the malleolus
+    /// measurements, which only the command line takes).
+    pub vaughan_legs: bool,
 }
 
 impl Default for SubjectPanel {
@@ -105,6 +108,7 @@ impl Default for SubjectPanel {
             mass_kg: 0.0,
             female: false,
             cutoff_hz: 6.0,
+            vaughan_legs: false,
         }
     }
 }
@@ -411,6 +415,11 @@ impl App {
             crate::trial::Sex::Male
         });
         opts.model.cutoff_hz = Some(self.subject.cutoff_hz);
+        opts.model.subject.tables = if self.subject.vaughan_legs {
+            crate::model::body::Tables::Vaughan
+        } else {
+            crate::model::body::Tables::DeLeva
+        };
         opts
     }
 
@@ -1127,6 +1136,12 @@ impl App {
                     .suffix(" Hz"),
             )
             .labelled_by(label.id);
+            ui.checkbox(&mut self.subject.vaughan_legs, "Vaughan legs")
+                .on_hover_text(
+                    "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
+                     estimated; the feet need the malleolus measurements (command line: --tables \
+                     vaughan --malleolus-height --malleolus-width)",
+                );
         });
         if self.subject != before {
             self.analyse();
