@@ -1499,3 +1499,21 @@ pub fn run(cmd: &Command) -> Result<bool> {
     }
     Ok(true)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::parse_tape_m;
+
+    /// Tape measurements are metres; centimetres, millimetres, NaN and nonsense are refused
+    /// with a message that says what to give.
+    #[test]
+    fn tape_measurements_are_metres() {
+        assert_eq!(parse_tape_m("0.52"), Ok(0.52));
+        let cm = parse_tape_m("52").unwrap_err();
+        assert!(cm.contains("not cm or mm"), "{cm}");
+        for bad in ["0", "-0.3", "NaN", "inf", "abc", ""] {
+            let e = parse_tape_m(bad).unwrap_err();
+            assert!(e.contains("metres"), "{bad}: {e}");
+        }
+    }
+}

@@ -35,6 +35,21 @@ fn red_cylinder() -> Cylinder {
     }
 }
 
+/// The red cylinder at the target with a blue sphere behind it (seen from the camera), drawn
+/// after it: only the depth test keeps the cylinder in front.
+fn cylinder_before_sphere() -> Scene {
+    let away_from_eye = -camera().target_to_eye_dir();
+    Scene {
+        cylinders: vec![red_cylinder()],
+        spheres: vec![Sphere {
+            center: (away_from_eye * 0.5).into(),
+            radius: 0.5,
+            color: [0.1, 0.2, 0.95, 1.0],
+        }],
+        ..Scene::default()
+    }
+}
+
 /// Renders `scene` once and returns the texels (RGBA8, row-major, top row first).
 fn render(gpu: &Gpu, renderer: &mut ViewportRenderer, scene: &Scene) -> Vec<u8> {
     renderer.set_background_color(BACKGROUND);
@@ -111,16 +126,7 @@ fn nearer_cylinder_hides_sphere_drawn_after_it() {
         return;
     };
     let mut renderer = ViewportRenderer::new(&gpu.device, EGUI_COLOR_FORMAT);
-    let away_from_eye = -camera().target_to_eye_dir();
-    let scene = Scene {
-        cylinders: vec![red_cylinder()],
-        spheres: vec![Sphere {
-            center: (away_from_eye * 0.5).into(),
-            radius: 0.5,
-            color: [0.1, 0.2, 0.95, 1.0],
-        }],
-        ..Scene::default()
-    };
+    let scene = cylinder_before_sphere();
     let texels = render(&gpu, &mut renderer, &scene);
     let [r, g, b, _] = pixel(&texels, SIZE[0] / 2, SIZE[1] / 2);
     assert!(
@@ -182,16 +188,7 @@ fn drawing_into_a_host_pass_gives_the_same_image() {
     let Some(gpu) = gpu_or_skip("drawing_into_a_host_pass_gives_the_same_image") else {
         return;
     };
-    let away_from_eye = -camera().target_to_eye_dir();
-    let scene = Scene {
-        cylinders: vec![red_cylinder()],
-        spheres: vec![Sphere {
-            center: (away_from_eye * 0.5).into(),
-            radius: 0.5,
-            color: [0.1, 0.2, 0.95, 1.0],
-        }],
-        ..Scene::default()
-    };
+    let scene = cylinder_before_sphere();
     let mut own = ViewportRenderer::with_sample_count(&gpu.device, EGUI_COLOR_FORMAT, 1);
     let expected = render(&gpu, &mut own, &scene);
 

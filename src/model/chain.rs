@@ -138,9 +138,39 @@ pub struct KkRow {
     pub r_m: f64,
     /// The centre the frame's origin sits on, where it is the first of its joint or an end.
     pub origin: Option<String>,
+    /// The joint (index in [`Posture::joint_tree`]) and its axis whose variable turns this frame;
+    /// `None` for a fixed frame.
+    #[serde(skip)]
+    pub variable: Option<(usize, usize)>,
 }
 
 impl KkRow {
+    /// A row from the parameters [`kk_parameters`] gives.
+    /// `variable`: the joint's index and the axis's (a revolute row), or `None` (a fixed frame).
+    fn new(
+        joint: &JointDef,
+        axis: &'static str,
+        antecedent: Option<usize>,
+        variable: Option<(usize, usize)>,
+        [gamma_rad, b_m, alpha_rad, d_m, theta_rad, r_m]: [f64; 6],
+        origin: Option<String>,
+    ) -> KkRow {
+        KkRow {
+            joint: joint.name.clone(),
+            axis,
+            antecedent,
+            sigma: if variable.is_some() { 0 } else { 2 },
+            variable,
+            gamma_rad,
+            b_m,
+            alpha_rad,
+            d_m,
+            theta_rad,
+            r_m,
+            origin,
+        }
+    }
+
     /// The frame from its antecedent's for joint variable `q` (rad; 0 for a fixed frame).
     pub fn transform(&self, q: f64) -> (DMat3, DVec3) {
         let (rz_g, rx_a, rz_t) = (
@@ -244,19 +274,12 @@ pub fn kk_variables(p: &Posture, c: &Centres, f: usize) -> Option<Vec<f64>> {
         };
         per_joint.push(joint_variables(kind, rp.transpose() * rot(k)?));
     }
-    let mut next = vec![0usize; per_joint.len()];
-    let names: Vec<&String> = p.reports.iter().map(|r| &r.name).collect();
-    let mut q = Vec::with_capacity(p.kk.len());
-    for row in &p.kk {
-        if row.sigma == 2 {
-            q.push(0.0);
-            continue;
-        }
-        let k = names.iter().position(|n| **n == row.joint)?;
-        q.push(*per_joint[k].get(next[k])?);
-        next[k] += 1;
-    }
-    Some(q)
+    p.kk.iter()
+        .map(|row| match row.variable {
+            None => Some(0.0),
+            Some((k, i)) => per_joint.get(k)?.get(i).copied(),
+        })
+        .collect()
 }
 
 /// Forward kinematics of the Khalil–Kleinfinger table from the root frame (origin, axes) and
@@ -503,20 +526,14 @@ fn reconstruct_with(mech: &Mechanics, c: &Centres, keep_orientations: bool) -> P
             } else {
                 DVec3::ZERO
             };
-            let [gamma, b, alpha, d, theta, r] = kk_parameters(ante_frame.transpose() * frame, t);
-            posture.kk.push(KkRow {
-                joint: j.name.clone(),
+            posture.kk.push(KkRow::new(
+                j,
                 axis,
-                antecedent: ante,
-                sigma: 0,
-                gamma_rad: gamma,
-                b_m: b,
-                alpha_rad: alpha,
-                d_m: d,
-                theta_rad: theta,
-                r_m: r,
-                origin: (i == 0).then(|| j.centre.clone()),
-            });
+                ante,
+                Some((k, i)),
+                kk_parameters(ante_frame.transpose() * frame, t),
+                (i == 0).then(|| j.centre.clone()),
+            ));
             ante = Some(posture.kk.len() - 1);
             ante_frame = frame;
         }
@@ -524,20 +541,14 @@ fn reconstruct_with(mech: &Mechanics, c: &Centres, keep_orientations: bool) -> P
         // A chain end: the child centre no joint sits on.
         if !joints.iter().any(|x| x.centre == j.child) {
             let t = ante_frame.transpose() * DVec3::Y * lengths[k];
-            let [gamma, b, alpha, d, theta, r] = kk_parameters(DMat3::IDENTITY, t);
-            posture.kk.push(KkRow {
-                joint: j.name.clone(),
-                axis: "end",
-                antecedent: ante,
-                sigma: 2,
-                gamma_rad: gamma,
-                b_m: b,
-                alpha_rad: alpha,
-                d_m: d,
-                theta_rad: theta,
-                r_m: r,
-                origin: Some(j.child.clone()),
-            });
+            posture.kk.push(KkRow::new(
+                j,
+                "end",
+                ante,
+                None,
+                kk_parameters(DMat3::IDENTITY, t),
+                Some(j.child.clone()),
+            ));
         }
     }
     // A child that is another joint's centre is where that joint's offset puts it (with a pin
@@ -647,21 +658,15 @@ mod tests {
             ),
             (axis_frame("x").transpose() * axis_frame("y"), DVec3::ZERO),
         ];
+        let joint = JointDef {
+            name: "j".into(),
+            centre: "a".into(),
+            child: "b".into(),
+            parent: "root".into(),
+            kind: JointKind::Pin,
+        };
         for (c, t) in cases {
-            let [gamma_rad, b_m, alpha_rad, d_m, theta_rad, r_m] = kk_parameters(c, t);
-            let row = KkRow {
-                joint: String::new(),
-                axis: "x",
-                antecedent: None,
-                sigma: 0,
-                gamma_rad,
-                b_m,
-                alpha_rad,
-                d_m,
-                theta_rad,
-                r_m,
-                origin: None,
-            };
+            let row = KkRow::new(&joint, "x", None, Some((0, 0)), kk_parameters(c, t), None);
             let (c2, t2) = row.transform(0.0);
             assert!(
                 (c2 - c).abs().to_cols_array().iter().all(|e| *e < 1e-12),

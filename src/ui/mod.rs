@@ -280,8 +280,8 @@ pub struct App {
     pub host_depth: Option<eframe::wgpu::TextureFormat>,
 }
 
-/// The depth format eframe gives egui's pass for `depth_buffer: 24`.
-const HOST_DEPTH_FORMAT: eframe::wgpu::TextureFormat = eframe::wgpu::TextureFormat::Depth24Plus;
+/// Depth bits eframe gives egui's pass, so that the 3D view can draw into it.
+const HOST_DEPTH_BITS: u8 = 24;
 
 /// One curve of the plot.
 #[derive(Clone, Debug)]
@@ -1650,7 +1650,7 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             .with_drag_and_drop(true),
         // A depth buffer in egui's pass lets the 3D view draw straight into it (see
         // `viewport`), single-sampled: on a software renderer that is the cheap path.
-        depth_buffer: 24,
+        depth_buffer: HOST_DEPTH_BITS,
         ..Default::default()
     };
     eframe::run_native(
@@ -1660,7 +1660,7 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             let mut app = App::from_storage(cc.storage, file, eframe::storage_dir(APP_ID));
             app.tool = window.panel;
             app.msaa = window.msaa;
-            app.host_depth = Some(HOST_DEPTH_FORMAT);
+            app.host_depth = eframe::egui_wgpu::depth_format_from_bits(HOST_DEPTH_BITS, 0);
             app.frame_stats = window.frame_stats.map(FrameStats::new);
             for (p, v) in window.adapt {
                 app.adaptation.set(p, v);
