@@ -5,7 +5,6 @@
 //! The analysis core (everything but `render` and `ui`) has no GUI dependency.
 
 pub mod adapt;
-pub mod bench;
 pub mod cli;
 pub mod dynamics;
 pub mod events;
@@ -13,6 +12,7 @@ pub mod io;
 pub mod kinematics;
 pub mod model;
 pub mod plot;
+pub mod report;
 pub mod samples;
 pub mod session;
 pub mod trial;

@@ -11,6 +11,7 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok((true, _)) => std::process::ExitCode::SUCCESS,
         Ok((false, (file, window))) => launch_gui(file, &window),
+        Err(e) if cli::output::is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE

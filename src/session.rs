@@ -53,7 +53,6 @@
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -204,6 +203,11 @@ pub enum SessionError {
         what: String,
         source: io::Error,
     },
+    #[error("the session was not saved: {source}")]
+    Save {
+        path: PathBuf,
+        source: crate::io::write::WriteError,
+    },
 }
 
 /// The session of the trial at `trial_path`: `NAME.EXT` → `NAME.EXT.locoproof.json` beside it.
@@ -292,81 +296,51 @@ pub fn load(path: &Path) -> Result<Option<Session>, SessionError> {
     parse(path, text).map(Some)
 }
 
-/// Writes `session` to `path` atomically, keeping the previous file as [`backup_path`].
+/// Writes `session` to `path` atomically ([`crate::io::write`]), keeping the previous file as
+/// [`backup_path`].
 pub fn save(path: &Path, session: &Session) -> Result<(), SessionError> {
-    let tmp = temp_path(path).ok_or_else(|| SessionError::Write {
-        path: path.to_path_buf(),
-        what: "no file name".into(),
-        source: io::ErrorKind::InvalidInput.into(),
-    })?;
-    save_via(path, session, &tmp, |file, bytes| file.write_all(bytes))
+    save_via(path, session, |w, bytes| w.write_all(bytes))
 }
 
-/// A temporary name beside `path`, unique within this process: `.NAME.tmpPID-N`.
-fn temp_path(path: &Path) -> Option<PathBuf> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name()?;
-    Some(path.with_file_name(format!(
-        ".{}.tmp{}-{}",
-        name.to_string_lossy(),
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    )))
-}
-
-/// [`save`] through the temporary file `tmp`, with the step that writes the bytes into it
-/// given (tests make it fail half-way).
+/// [`save`] with the step that writes the bytes into the temporary file given (tests make it
+/// fail half-way).
 fn save_via(
     path: &Path,
     session: &Session,
-    tmp: &Path,
-    write: impl FnOnce(&mut fs::File, &[u8]) -> io::Result<()>,
+    write: impl FnOnce(&mut dyn Write, &[u8]) -> io::Result<()>,
 ) -> Result<(), SessionError> {
-    let err = |what: &str, source: io::Error| SessionError::Write {
-        path: path.to_path_buf(),
-        what: what.to_string(),
-        source,
-    };
     if let Some(bad) = session.labels.iter().find(|l| !l.time_s.is_finite()) {
         return Err(SessionError::Invalid {
             path: path.to_path_buf(),
             why: format!("label time {} is not a finite number", bad.time_s),
         });
     }
-    let text = session
-        .to_json()
-        .map_err(|e| err("cannot encode JSON", io::Error::other(e)))?;
-    let result = (|| {
-        let mut file = fs::File::create(tmp)
-            .map_err(|e| err(&format!("cannot create {}", tmp.display()), e))?;
-        write(&mut file, text.as_bytes())
-            .map_err(|e| err(&format!("cannot write {}", tmp.display()), e))?;
-        file.sync_all()
-            .map_err(|e| err(&format!("cannot flush {}", tmp.display()), e))?;
-        drop(file);
-        if path.exists() {
-            keep_backup(path).map_err(|e| {
-                err(
-                    &format!("cannot keep the backup {}", backup_path(path).display()),
-                    e,
-                )
-            })?;
-        }
-        fs::rename(tmp, path).map_err(|e| err("cannot replace it", e))?;
-        Ok(())
-    })();
-    if result.is_err() {
-        if tmp.is_file() {
-            let _ = fs::remove_file(tmp);
-        }
-    } else if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        // Make the rename itself durable; not every platform can open a directory, so this is
-        // best effort.
-        if let Ok(d) = fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    result
+    let text = session.to_json().map_err(|e| SessionError::Invalid {
+        path: path.to_path_buf(),
+        why: format!("cannot encode JSON: {e}"),
+    })?;
+    crate::io::write::write_atomic_with(
+        path,
+        |w| write(w, text.as_bytes()),
+        |dest| {
+            if dest.exists() {
+                keep_backup(dest).map_err(|e| {
+                    io::Error::new(
+                        e.kind(),
+                        format!(
+                            "cannot keep the backup {}: {e}",
+                            backup_path(dest).display()
+                        ),
+                    )
+                })?;
+            }
+            Ok(())
+        },
+    )
+    .map_err(|source| SessionError::Save {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// `path` → `path.bak`: a hard link to the current file (so the rename that follows leaves the
@@ -477,6 +451,7 @@ pub fn labels_from_events(events: &[Event]) -> (Vec<Label>, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::sync::atomic::{AtomicU64, Ordering};
 
     /// A fresh, empty directory under the system temp dir, removed on drop.
     struct TempDir(PathBuf);
@@ -607,8 +582,7 @@ mod tests {
         let before = fs::read(&path).unwrap();
         let mut changed = sample();
         changed.labels.clear();
-        let tmp = temp_path(&path).unwrap();
-        let r = save_via(&path, &changed, &tmp, |f, bytes| {
+        let r = save_via(&path, &changed, |f, bytes| {
             f.write_all(&bytes[..bytes.len() / 2])?;
             Err(io::Error::other("simulated: no space left on device"))
         });
@@ -616,24 +590,6 @@ mod tests {
         assert!(e.to_string().contains("no space left"), "{e}");
         assert_eq!(fs::read(&path).unwrap(), before);
         assert_eq!(leftovers(&dir.0), vec!["t.c3d.locoproof.json"]);
-    }
-
-    /// A temporary file that cannot be created (its name is taken by a directory: this fails
-    /// even for root, unlike a read-only directory) leaves the old session intact.
-    #[test]
-    fn an_uncreatable_temp_file_keeps_the_old_session() {
-        let dir = TempDir::new("failcreate");
-        let path = dir.0.join("t.c3d.locoproof.json");
-        save(&path, &sample()).unwrap();
-        let before = fs::read(&path).unwrap();
-        let tmp = temp_path(&path).unwrap();
-        fs::create_dir(&tmp).unwrap();
-        let mut changed = sample();
-        changed.labels.clear();
-        let e = save_via(&path, &changed, &tmp, |f, b| f.write_all(b)).unwrap_err();
-        assert!(matches!(e, SessionError::Write { .. }), "{e}");
-        assert_eq!(fs::read(&path).unwrap(), before);
-        assert!(tmp.is_dir(), "a directory in the way is not removed");
     }
 
     /// When the backup cannot be kept (its name is taken by a non-empty directory), the save

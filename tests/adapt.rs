@@ -31,7 +31,7 @@ fn identities_reproduce_the_original() {
         Param::Dof,
     ] {
         let v = p.identity(ratio);
-        let (_, rows) = adapt::sweep(&t, p, &[v], &opts, |_| {}).unwrap();
+        let (_, rows) = adapt::sweep(&t, None, p, &[v], &opts, |_| {}).unwrap();
         let r = &rows[0];
         for k in 0..3 {
             assert!(r.rmse_n[k] < 1e-6, "{p:?} = {v}: RMS {:?}", r.rmse_n);
@@ -51,7 +51,7 @@ fn identities_reproduce_the_original() {
 fn scale_sweep_follows_the_mass_law_and_dof_moves_the_cogs() {
     let (t, opts) = setup();
     let values = Param::Scale.default_values();
-    let (_, rows) = adapt::sweep(&t, Param::Scale, &values, &opts, |_| {}).unwrap();
+    let (_, rows) = adapt::sweep(&t, None, Param::Scale, &values, &opts, |_| {}).unwrap();
     for r in &rows {
         assert!((r.mass_kg - 72.6 * r.value * r.value).abs() < 1e-6);
         assert!(
@@ -65,7 +65,7 @@ fn scale_sweep_follows_the_mass_law_and_dof_moves_the_cogs() {
     let y: Vec<f64> = rows.iter().map(|r| r.grf_scale).collect();
     let (slope, _, r2) = adapt::line_fit(&x, &y);
     assert!(slope > 2.0 && r2 > 0.95, "slope {slope}, R² {r2}");
-    let (_, dof) = adapt::sweep(&t, Param::Dof, &[26.0], &opts, |_| {}).unwrap();
+    let (_, dof) = adapt::sweep(&t, None, Param::Dof, &[26.0], &opts, |_| {}).unwrap();
     assert!(
         dof[0].limb_cog_distance_m > 0.001,
         "{}",
@@ -78,8 +78,9 @@ fn scale_sweep_follows_the_mass_law_and_dof_moves_the_cogs() {
 fn sweep_writes_json_csv_and_plots() {
     let (t, opts) = setup();
     let dir = std::env::temp_dir().join(format!("locoproof-sweep-{}", std::process::id()));
-    let (original, rows) = adapt::sweep(&t, Param::Speed, &[0.8, 1.0, 1.2], &opts, |_| {}).unwrap();
-    locoproof::cli::write_sweep(&dir, Param::Speed, &original, &rows).unwrap();
+    let (original, rows) =
+        adapt::sweep(&t, None, Param::Speed, &[0.8, 1.0, 1.2], &opts, |_| {}).unwrap();
+    locoproof::report::sweep::write_sweep(&dir, Param::Speed, &original, &rows).unwrap();
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
     assert_eq!(j["param"], "speed");
@@ -98,8 +99,8 @@ fn sweep_writes_json_csv_and_plots() {
 #[test]
 fn bad_values_are_errors() {
     let (t, opts) = setup();
-    assert!(adapt::sweep(&t, Param::Scale, &[-1.0], &opts, |_| {}).is_err());
-    assert!(adapt::sweep(&t, Param::Dof, &[30.0], &opts, |_| {}).is_err());
+    assert!(adapt::sweep(&t, None, Param::Scale, &[-1.0], &opts, |_| {}).is_err());
+    assert!(adapt::sweep(&t, None, Param::Dof, &[30.0], &opts, |_| {}).is_err());
 }
 
 /// A .glb written by locoproof opens again as a skinned motion with the same joint positions
@@ -110,7 +111,7 @@ fn glb_round_trip_and_skinned_motion() {
         let (t, forces) = io::open_with_forces(&data(name), None, &OpenOptions::default()).unwrap();
         let _ = grf;
         let a = analysis::analyze(&t, forces.as_ref(), &AnalysisOptions::default()).unwrap();
-        let scene = locoproof::io::gltf::write_glb(&locoproof::io::gltf::scene_of(
+        let scene = locoproof::io::gltf::write_glb(&locoproof::report::glb::scene_of(
             &a,
             t.vertical_axis,
             t.first_frame_time_s,
@@ -153,7 +154,7 @@ fn glb_round_trip_and_skinned_motion() {
 #[test]
 fn compare_files_with_themselves_and_with_a_reexport() {
     let trc = data("subject01_walk1.trc");
-    let same = locoproof::cli::compare_files(&trc, &trc, Some(72.6)).unwrap();
+    let same = locoproof::adapt::compare_files(&trc, &trc, &opts726()).unwrap();
     for k in 0..3 {
         assert!(same["rmse_n"][k].as_f64().unwrap() < 1e-9, "{same}");
     }
@@ -165,14 +166,14 @@ fn compare_files_with_themselves_and_with_a_reexport() {
     let glb = std::env::temp_dir().join(format!("locoproof-compare-{}.glb", std::process::id()));
     std::fs::write(
         &glb,
-        locoproof::io::gltf::write_glb(&locoproof::io::gltf::scene_of(
+        locoproof::io::gltf::write_glb(&locoproof::report::glb::scene_of(
             &a,
             t.vertical_axis,
             t.first_frame_time_s,
         )),
     )
     .unwrap();
-    let other = locoproof::cli::compare_files(&trc, &glb, Some(72.6)).unwrap();
+    let other = locoproof::adapt::compare_files(&trc, &glb, &opts726()).unwrap();
     assert!(other["rmse_n"][0].as_f64().unwrap() > 1.0);
     assert!(other["equivalent_mass_change_kg"].as_f64().unwrap() > 0.0);
     std::fs::remove_file(glb).ok();
@@ -334,7 +335,7 @@ fn re_placed_knees_stay_smooth() {
         (Param::Style, 0.8),
         (Param::StepLength, 0.7),
     ] {
-        let (_, rows) = adapt::sweep(&t, p, &[v], &opts, |_| {}).unwrap();
+        let (_, rows) = adapt::sweep(&t, None, p, &[v], &opts, |_| {}).unwrap();
         let a = adapt::adapt(
             &original.model,
             &t,
@@ -352,4 +353,11 @@ fn re_placed_knees_stay_smooth() {
         );
         assert!(rows[0].rmse_n[1] < 150.0, "{p:?} {v}: {:?}", rows[0].rmse_n);
     }
+}
+
+/// Analysis options with the subject's mass given (72.6 kg, subject01's scale setup).
+fn opts726() -> locoproof::dynamics::analysis::AnalysisOptions {
+    let mut o = locoproof::dynamics::analysis::AnalysisOptions::default();
+    o.model.subject.mass_kg = Some(72.6);
+    o
 }

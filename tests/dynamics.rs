@@ -568,7 +568,7 @@ fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
 fn sto_output_reads_back() {
     let (_, a) = subject01(Some(72.6), false);
     let dir = std::env::temp_dir().join(format!("locoproof-sto-{}", std::process::id()));
-    locoproof::cli::write_sto_files(&a, &dir).unwrap();
+    locoproof::report::sto::write_sto_files(&a, &dir).unwrap();
     let grf =
         mot::read_table(&std::fs::read_to_string(dir.join("grf_estimated.sto")).unwrap()).unwrap();
     let vy = grf.column("1_ground_force_vy").unwrap();
@@ -708,7 +708,7 @@ fn plates_can_be_assigned_by_hand() {
     let opts = analysis::AnalysisOptions::default();
     let auto = analysis::analyze(&t, None, &opts).unwrap();
     let mut swapped = t.clone();
-    locoproof::cli::assign_plates(
+    locoproof::trial::assign_plates(
         Some(&mut swapped),
         &["fp1=right".to_string(), "fp2=left".to_string()],
     )
@@ -721,7 +721,7 @@ fn plates_can_be_assigned_by_hand() {
         "{ra:?} {rs:?}"
     );
     let mut t2 = t.clone();
-    let e = locoproof::cli::assign_plates(Some(&mut t2), &["fp9=left".to_string()])
+    let e = locoproof::trial::assign_plates(Some(&mut t2), &["fp9=left".to_string()])
         .unwrap_err()
         .to_string();
     assert!(e.contains("fp9") && e.contains("fp1, fp2"), "{e}");

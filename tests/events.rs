@@ -91,7 +91,7 @@ fn real_trials_against_force_plates() {
     let treadmill: Vec<bool> = files
         .iter()
         .map(|f| {
-            locoproof::cli::event_sources(f, None)
+            locoproof::events::sources::event_sources(f, None, &Default::default())
                 .unwrap()
                 .input
                 .walk()
@@ -99,8 +99,15 @@ fn real_trials_against_force_plates() {
         })
         .collect();
     assert_eq!(treadmill, vec![true, false]);
-    let table = locoproof::cli::score_table(&files, SupportSet::HeelToe, "forceplate").unwrap();
-    let src = locoproof::cli::event_sources(&files[0], None).unwrap();
+    let table = locoproof::events::score::score_table(
+        &files,
+        SupportSet::HeelToe,
+        "forceplate",
+        &Default::default(),
+    )
+    .unwrap();
+    let src =
+        locoproof::events::sources::event_sources(&files[0], None, &Default::default()).unwrap();
     let (chosen, _) = events::choose(&src.input);
     let row = table["methods"]
         .as_array()
@@ -142,8 +149,8 @@ fn visual_reference_from_the_session_file() {
         {"event": "heel_strike", "side": "left", "time_s": 1.25},
         {"event": "toe_off", "side": "right", "time_s": 1.4167}]}"#;
     std::fs::write(dir.join("subject01_walk1.trc.locoproof.json"), session).unwrap();
-    let src = locoproof::cli::event_sources(&trc, None).unwrap();
-    let all = locoproof::cli::all_events(&src, &trc, SupportSet::HeelToe);
+    let src = locoproof::events::sources::event_sources(&trc, None, &Default::default()).unwrap();
+    let all = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe);
     let visual = &all
         .iter()
         .find(|(n, _)| n == "visual")
@@ -151,9 +158,13 @@ fn visual_reference_from_the_session_file() {
         .1;
     assert_eq!(visual.right.heel_strike, vec![0.6167]);
     assert_eq!(visual.left.toe_off, vec![0.7833]);
-    let table =
-        locoproof::cli::score_table(std::slice::from_ref(&trc), SupportSet::HeelToe, "visual")
-            .unwrap();
+    let table = locoproof::events::score::score_table(
+        std::slice::from_ref(&trc),
+        SupportSet::HeelToe,
+        "visual",
+        &Default::default(),
+    )
+    .unwrap();
     let best = table["methods"]
         .as_array()
         .unwrap()

@@ -236,7 +236,7 @@ fn bvh_counts_and_forward_kinematics_by_hand() {
 #[test]
 fn inspect_json_has_the_documented_keys() {
     let t = open("walking2.c3d");
-    let j = locoproof::cli::inspect_json(&t);
+    let j = locoproof::trial::summary::json(&t);
     for key in [
         "format",
         "frames",
@@ -267,7 +267,7 @@ fn inspect_json_has_the_documented_keys() {
 fn forces_csv_layout() {
     let t = open("walking2.c3d");
     let mut buf = Vec::new();
-    locoproof::cli::write_forces_csv(&t, &mut buf).unwrap();
+    locoproof::io::csv::write_forces(&t, &mut buf).unwrap();
     let text = String::from_utf8(buf).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();

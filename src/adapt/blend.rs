@@ -24,6 +24,8 @@ use crate::events::Events;
 use crate::model::markerset::{CentreDef, MarkerSet};
 use crate::model::pipeline::Model;
 use crate::trial::{Markers, Trial};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
 
 /// One trial to blend: its clock and axes, its model (the centres) and its events.
 pub struct BlendInput<'a> {
@@ -285,4 +287,90 @@ pub fn analyze_blend(
     o.model.static_trial = None;
     o.model.osim = None;
     Ok(crate::dynamics::analysis::analyze(&b.trial, None, &o)?)
+}
+/// Walking speed over the analysis: the pelvis's horizontal travel per second (0 on a
+/// treadmill).
+fn pelvis_speed(a: &crate::dynamics::analysis::Analysis) -> f64 {
+    let Some(m) = a.model.centres.trajectory("mid_hip") else {
+        return f64::NAN;
+    };
+    let ok: Vec<(usize, glam::DVec3)> = m
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, p)| p.is_finite())
+        .collect();
+    match (ok.first(), ok.last()) {
+        (Some((i, p)), Some((j, q))) if j > i => {
+            let d = *q - *p;
+            (d - a.up * d.dot(a.up)).length() / ((j - i) as f64 / a.rate_hz)
+        }
+        _ => f64::NAN,
+    }
+}
+
+/// The `blend` command: analyse each trial, blend them, analyse the blend.
+pub fn blend_files(
+    files: &[PathBuf],
+    weights: Option<&[f64]>,
+    cycles: usize,
+    out: Option<&Path>,
+    opts: &crate::dynamics::analysis::AnalysisOptions,
+) -> anyhow::Result<Value> {
+    use crate::io::{self, OpenOptions};
+    use anyhow::Context;
+    anyhow::ensure!(!files.is_empty(), "blend needs at least one trial");
+    let mut trials = Vec::new();
+    let mut analyses = Vec::new();
+    for f in files {
+        let (t, forces) = io::open_with_forces(f, None, &OpenOptions::default())?;
+        let a = crate::dynamics::analysis::analyze(&t, forces.as_ref(), opts)
+            .with_context(|| format!("{}", f.display()))?;
+        trials.push(t);
+        analyses.push(a);
+    }
+    let inputs: Vec<crate::adapt::blend::BlendInput> = trials
+        .iter()
+        .zip(&analyses)
+        .map(|(t, a)| crate::adapt::blend::BlendInput {
+            trial: t,
+            model: &a.model,
+            events: &a.events,
+        })
+        .collect();
+    let equal = vec![1.0; files.len()];
+    let b = crate::adapt::blend::blend(&inputs, weights.unwrap_or(&equal), cycles)?;
+    // The same subject: the first trial's mass unless one is given.
+    let mut bopts = opts.clone();
+    bopts.model.subject.mass_kg = Some(
+        opts.model
+            .subject
+            .mass_kg
+            .unwrap_or(analyses[0].model.body.mass_kg),
+    );
+    let a = crate::adapt::blend::analyze_blend(&b, &bopts)?;
+    if let Some(p) = out {
+        io::write_atomic(p, crate::io::trc::write(&b.trial).as_bytes())?;
+    }
+    let trials_doc: Vec<Value> = files
+        .iter()
+        .zip(&analyses)
+        .zip(&b.cycles)
+        .map(|((f, x), c)| {
+            json!({"file": f, "cycle_s": c[1] - c[0], "cycle_start_s": c[0], "speed_m_s": pelvis_speed(x),
+                   "peak_vertical_grf_n": x.peak_vertical_grf_n(), "verdict": x.validation.verdict, "mass_kg": x.model.body.mass_kg})
+        })
+        .collect();
+    Ok(json!({
+        "weights": b.weights,
+        "cycles": cycles,
+        "cycle_s": b.cycle_s,
+        "speed_m_s": pelvis_speed(&a),
+        "mass_kg": a.model.body.mass_kg,
+        "peak_vertical_grf_n": a.peak_vertical_grf_n(),
+        "verdict": a.validation.verdict,
+        "reasons": a.validation.reasons,
+        "trials": trials_doc,
+        "out": out,
+    }))
 }

@@ -33,6 +33,7 @@ use crate::dynamics::analysis::{self, Analysis, AnalysisError, AnalysisOptions};
 use crate::model::markerset::Centres;
 use crate::model::pipeline::{self, Model, ModelError};
 use crate::trial::Trial;
+use std::path::Path;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -539,12 +540,15 @@ pub fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
 /// Runs a whole sweep: the original analysed once, then every value adapted and analysed.
 pub fn sweep(
     trial: &Trial,
+    forces: Option<&Trial>,
     param: Param,
     values: &[f64],
     opts: &AnalysisOptions,
     mut progress: impl FnMut(usize),
 ) -> Result<(Analysis, Vec<SweepValue>), AdaptError> {
-    let mut original = analysis::analyze(trial, None, opts)?;
+    // The original is analysed as `analyze` does (with its plates, which may weigh the subject),
+    // so that the sweep's value 1 gives the same numbers.
+    let mut original = analysis::analyze(trial, forces, opts)?;
     let mut out = Vec::with_capacity(values.len());
     let mut aopts = opts.clone();
     // Every adapted motion keeps the original's mass (scaled for `scale`); support phases are
@@ -579,4 +583,46 @@ pub fn sweep(
         progress(k + 1);
     }
     Ok((original, out))
+}
+
+/// `compare ORIGINAL ADAPTED`: both analysed, the adapted one's GRF against the original's
+/// over the normalised time (figures 6b–11b), the GRF scale factor, the limb-COG distance and
+/// the body-mass change equivalent to the largest vertical difference (§6.2.3).
+pub fn compare_files(
+    original: &Path,
+    adapted: &Path,
+    opts: &AnalysisOptions,
+) -> anyhow::Result<serde_json::Value> {
+    use crate::io::{self, OpenOptions};
+    let (to, fo) = io::open_with_forces(original, None, &OpenOptions::default())?;
+    let (ta, fa) = io::open_with_forces(adapted, None, &OpenOptions::default())?;
+    let a = analysis::analyze(&to, fo.as_ref(), opts)?;
+    let b = analysis::analyze(&ta, fa.as_ref(), opts)?;
+    let c = crate::adapt::compare(&a, &b, f64::NAN, 0);
+    // The body-mass change equivalent to the largest vertical GRF difference (§6.2.3).
+    let max_diff = c
+        .vertical_left_n
+        .iter()
+        .chain(&c.vertical_right_n)
+        .zip(
+            a.estimate
+                .left_n
+                .iter()
+                .chain(&a.estimate.right_n)
+                .map(|f| f.dot(a.up)),
+        )
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let doc = serde_json::json!({
+        "original": {"file": original, "mass_kg": a.model.body.mass_kg, "verdict": a.validation.verdict},
+        "adapted": {"file": adapted, "mass_kg": b.model.body.mass_kg, "verdict": b.validation.verdict, "reasons": b.validation.reasons},
+        "rmse_n": c.rmse_n,
+        "components": ["vertical", "fore_aft", "lateral"],
+        "grf_scale": c.grf_scale,
+        "peak_vertical_grf_n": {"original": a.peak_vertical_grf_n(), "adapted": c.peak_vertical_grf_n},
+        "limb_cog_distance_m": c.limb_cog_distance_m,
+        "largest_vertical_difference_n": max_diff,
+        "equivalent_mass_change_kg": max_diff / crate::dynamics::GRAVITY_M_S2,
+    });
+    Ok(doc)
 }

@@ -209,7 +209,7 @@ pub fn measured_per_foot(
             });
             let Some(side) = side else { continue };
             let w = f.dot(up).max(0.0);
-            if g.side.is_some() || w > 20.0 {
+            if g.side.is_some() || w > crate::io::forceplate::COP_THRESHOLD_N {
                 if side == Side::Left {
                     out.left_covered[i] = true;
                 } else {
@@ -569,7 +569,7 @@ pub fn analyze_model(
         events::from_force(
             &g.ground_reactions,
             g.vertical_axis.unit(),
-            20.0,
+            crate::io::forceplate::COP_THRESHOLD_N,
             Some(&input),
         )
     } else {

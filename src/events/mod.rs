@@ -21,6 +21,7 @@
 //! toe, heel alone, ankle alone. The paper's choice for heel-and-toe skeletons is `speed`.
 
 pub mod score;
+pub mod sources;
 
 use glam::DVec3;
 use serde::Serialize;
@@ -81,7 +82,7 @@ impl Default for Thresholds {
             height_toe_off: 0.1337,
             speed_heel_strike_m_s: 0.73,
             speed_toe_off_m_s: 0.39,
-            force_n: 20.0,
+            force_n: crate::io::forceplate::COP_THRESHOLD_N,
         }
     }
 }
@@ -673,7 +674,7 @@ pub fn input_from_model(
         c.trajectory(n)
             .map_or_else(|| vec![DVec3::NAN; c.frames], <[DVec3]>::to_vec)
     };
-    let foot = |s: &str, a: &crate::kinematics::angles::SideAngles| Foot {
+    let foot = |s: &str, a: &crate::model::angles::SideAngles| Foot {
         heel: traj(&format!("{s}_heel")),
         toe: traj(&format!("{s}_toe")),
         ankle: traj(&format!("{s}_ankle")),

@@ -3,7 +3,10 @@
 //! reference's time span), mean absolute error in frames and ms, its standard deviation, and the
 //! normalised standard deviation of thresholds fitted per trial (Table 2 was made that way).
 
+use std::path::PathBuf;
+
 use serde::Serialize;
+use serde_json::{json, Value};
 
 use super::{Events, FootEvents};
 
@@ -176,4 +179,77 @@ pub fn fit_thresholds(
         .min_by(|a, b| a.1.total_cmp(&b.1))?
         .0;
     Some((best_hs, best_to))
+}
+
+/// Table 1 over files: per method, the score against the reference.
+pub fn score_table(
+    files: &[PathBuf],
+    support: crate::events::SupportSet,
+    reference: &str,
+    opts: &crate::model::pipeline::ModelOptions,
+) -> anyhow::Result<Value> {
+    let mut scores: Vec<(String, Score)> = crate::events::METHODS
+        .iter()
+        .map(|m| (m.to_string(), Score::default()))
+        .collect();
+    let mut fitted: Vec<(&str, Vec<f64>, Vec<f64>)> =
+        vec![("speed", vec![], vec![]), ("height", vec![], vec![])];
+    for f in files {
+        let src = super::sources::event_sources(f, None, opts)?;
+        let all = super::sources::all_events(&src, f, support);
+        let Some((_, refe)) = all.iter().find(|(n, _)| n == reference) else {
+            anyhow::bail!("{}: no {reference} reference events", f.display());
+        };
+        for (name, s) in scores.iter_mut() {
+            if let Some((_, det)) = all.iter().find(|(n, _)| n == name) {
+                s.add(refe, det, src.trial.point_rate_hz);
+            }
+        }
+        for (m, hs, to) in fitted.iter_mut() {
+            if let Some((a, b)) = fit_thresholds(&src.input, refe, m, support) {
+                hs.push(a);
+                to.push(b);
+            }
+        }
+    }
+    let rows: Vec<Value> = scores
+        .iter()
+        .map(|(n, s)| {
+            let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
+            v["method"] = json!(n);
+            if let Some((_, hs, to)) = fitted.iter().find(|(m, _, _)| m == n) {
+                v["fitted_thresholds"] = json!({"heel_strike": hs, "toe_off": to});
+                v["sd_norm"] = json!(normalised_sd(&[hs.clone(), to.clone()]));
+            }
+            v
+        })
+        .collect();
+    Ok(
+        json!({"reference": reference, "support": support.name(), "trials": files.len(), "methods": rows}),
+    )
+}
+
+pub fn score_text(t: &Value) -> String {
+    let mut s = format!(
+        "reference {}, support {}, {} trial(s)\n{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+        t["reference"], t["support"], t["trials"], "method", "contacts", "failures", "error(fr)", "err(ms)", "S.D.", "HS(ms)", "TO(ms)", "S.D.norm"
+    );
+    for r in t["methods"].as_array().into_iter().flatten() {
+        let f = |k: &str| r[k].as_f64().map_or("-".to_string(), |v| format!("{v:.1}"));
+        s += &format!(
+            "{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+            r["method"].as_str().unwrap_or(""),
+            r["contacts"],
+            r["failures"],
+            f("mean_abs_error_frames"),
+            f("mean_abs_error_ms"),
+            f("sd_frames"),
+            f("heel_strike_mae_ms"),
+            f("toe_off_mae_ms"),
+            r["sd_norm"]
+                .as_f64()
+                .map_or("-".to_string(), |v| format!("{v:.2}"))
+        );
+    }
+    s
 }

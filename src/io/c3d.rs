@@ -467,24 +467,8 @@ fn parse_parameters(r: &Bytes, start: usize, end: usize) -> Result<Parameters, C
     Ok(params)
 }
 
-/// Options for reading.
-#[derive(Clone, Copy, Debug)]
-pub struct ReadOptions {
-    /// Vertical force below which the COP is undefined (NaN), newtons.
-    pub cop_threshold_n: f64,
-    /// Subtract each plate channel's mean over FORCE_PLATFORM:ZERO (off by default so that
-    /// values match other readers).
-    pub baseline_correction: bool,
-}
-
-impl Default for ReadOptions {
-    fn default() -> Self {
-        ReadOptions {
-            cop_threshold_n: 20.0,
-            baseline_correction: false,
-        }
-    }
-}
+/// Options for reading: the force plates' (see [`crate::io::forceplate`]).
+pub use crate::io::forceplate::PlateOptions as ReadOptions;
 
 fn length_scale(units: &str) -> f64 {
     match units.trim().to_ascii_lowercase().as_str() {

@@ -15,8 +15,33 @@
 
 use glam::{DMat3, DVec3};
 
-use crate::io::c3d::ReadOptions;
 use crate::trial::{Analog, ForcePlate, GroundReaction, Trial};
+
+/// Vertical force at or below which a plate carries no foot: its COP is undefined (NaN) and a
+/// contact neither starts nor lasts, N. The one threshold of the program (readers, contacts,
+/// coverage), changeable with `--cop-threshold-n` on `forces`.
+pub const COP_THRESHOLD_N: f64 = 20.0;
+
+/// How plate channels become ground reactions.
+#[derive(Clone, Copy, Debug)]
+pub struct PlateOptions {
+    /// Vertical force below which the COP is undefined (NaN), newtons.
+    pub cop_threshold_n: f64,
+    /// Subtract each plate channel's mean over FORCE_PLATFORM:ZERO (off by default so that
+    /// values match other readers).
+    pub baseline_correction: bool,
+}
+
+impl Default for PlateOptions {
+    fn default() -> Self {
+        PlateOptions {
+            cop_threshold_n: COP_THRESHOLD_N,
+            baseline_correction: false,
+        }
+    }
+}
+
+type ReadOptions = PlateOptions;
 
 impl ForcePlate {
     /// Lab-from-plate rotation (columns are the plate axes in the lab).

@@ -3,11 +3,15 @@
 
 pub mod bvh;
 pub mod c3d;
+pub mod csv;
 pub mod forceplate;
 pub mod gltf;
 pub mod mot;
 pub mod osim;
 pub mod trc;
+pub mod write;
+
+pub use write::{write_atomic, WriteError};
 
 use std::path::{Path, PathBuf};
 
@@ -180,18 +184,20 @@ pub fn open_with_forces(
     let trial = open(path, opts)?;
     let forces = match grf {
         Some(g) => Some(open(g, opts)?),
-        None if trial.ground_reactions.is_empty() => {
-            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-            let beside = path.with_file_name(format!("{stem}_grf.mot"));
-            if beside.exists() {
-                Some(open(&beside, opts)?)
-            } else {
-                None
-            }
-        }
+        None if trial.ground_reactions.is_empty() => match grf_beside(path) {
+            Some(beside) => Some(open(&beside, opts)?),
+            None => None,
+        },
         None => None,
     };
     Ok((trial, forces))
+}
+
+/// The ground reactions OpenSim keeps beside a marker file (`NAME_grf.mot`), if that file exists.
+pub fn grf_beside(path: &Path) -> Option<PathBuf> {
+    let stem = path.file_stem().and_then(|s| s.to_str())?;
+    let beside = path.with_file_name(format!("{stem}_grf.mot"));
+    beside.is_file().then_some(beside)
 }
 
 /// Foot sides from an OpenSim ExternalLoads XML next to a .mot (`NAME.xml`), if any.

@@ -1,4 +1,4 @@
-//! Kinematics: filtering, gap filling and derivatives of trajectories, and joint angles.
+//! Kinematics: filtering, gap filling and derivatives of trajectories (joint angles are in
+//! [`crate::model::angles`], where the centres they are made of are).
 
-pub mod angles;
 pub mod signal;

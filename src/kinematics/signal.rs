@@ -123,6 +123,7 @@
 
 use std::f64::consts::{PI, SQRT_2};
 
+use glam::DVec3;
 use thiserror::Error;
 
 /// Largest zero-lag order accepted by [`LowPass::new`] (a single-pass order
@@ -776,6 +777,40 @@ pub fn second_derivative_into(x: &[f64], dt_s: f64, out: &mut [f64]) -> Result<(
     }
     out[0] = (2.0 * x[0] - 5.0 * x[1] + 4.0 * x[2] - x[3]) * inv;
     out[n - 1] = (2.0 * x[n - 1] - 5.0 * x[n - 2] + 4.0 * x[n - 3] - x[n - 4]) * inv;
+    Ok(())
+}
+
+/// Low-pass filters each coordinate of a trajectory over every run of finite samples long
+/// enough for the filter; shorter runs and gaps are left as they are.
+pub fn filter_trajectory(t: &mut [DVec3], lp: &LowPass) -> Result<(), SignalError> {
+    let n = t.len();
+    let mut i = 0;
+    let mut buf = Vec::new();
+    let mut out = Vec::new();
+    let mut scratch = Vec::new();
+    while i < n {
+        if !t[i].is_finite() {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && t[i].is_finite() {
+            i += 1;
+        }
+        let run = &mut t[start..i];
+        if run.len() < lp.min_len() {
+            continue;
+        }
+        for k in 0..3 {
+            buf.clear();
+            buf.extend(run.iter().map(|p| p[k]));
+            out.resize(buf.len(), 0.0);
+            lp.filtfilt_into(&buf, &mut out, &mut scratch)?;
+            for (p, v) in run.iter_mut().zip(&out) {
+                p[k] = *v;
+            }
+        }
+    }
     Ok(())
 }
 

@@ -1,6 +1,7 @@
 //! The biomechanical model: marker sets → articular centres, the body's segments with their
 //! masses and inertias (de Leva 1996; Vaughan et al. 1999 tables in `anthropometry`).
 
+pub mod angles;
 pub mod anthropometry;
 pub mod body;
 pub mod chain;

@@ -4,8 +4,8 @@
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::kinematics::angles::{self, Angles, PelvisTrack};
-use crate::kinematics::signal::{LowPass, SignalError};
+use crate::kinematics::signal::{filter_trajectory, LowPass, SignalError};
+use crate::model::angles::{self, Angles, PelvisTrack};
 use crate::model::body::{self, Body, SubjectInput};
 use crate::model::markerset::{self, Centres, MarkerSet, MarkerSetError};
 use crate::trial::Trial;
@@ -141,12 +141,12 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     if let Some(fc) = opts.cutoff_hz {
         let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
         for c in 0..centres.names.len() {
-            angles::filter_trajectory(centres.track_mut(c), &lp)?;
+            filter_trajectory(centres.track_mut(c), &lp)?;
         }
         if let Some(p) = pelvis.as_mut() {
             for k in 0..3 {
                 let mut t: Vec<_> = p.iter().map(|x| [x.0, x.1, x.2][k]).collect();
-                angles::filter_trajectory(&mut t, &lp)?;
+                filter_trajectory(&mut t, &lp)?;
                 for (x, v) in p.iter_mut().zip(t) {
                     match k {
                         0 => x.0 = v,

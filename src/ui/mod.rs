@@ -974,7 +974,7 @@ impl App {
             .id_salt("summary")
             .show(ui, |ui| {
                 for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
-                    let text = crate::cli::inspect_text(t);
+                    let text = crate::trial::summary::text(t);
                     let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
                     // "TRC trial: 151 frames at 60 Hz"; the span and axis are in the details.
                     let (headline, more) = first.split_once(" (").unwrap_or((first, ""));
@@ -1342,7 +1342,7 @@ impl App {
             .set_file_name("locoproof-plot.csv")
             .save_file()
         {
-            match crate::cli::write_atomic(&path, text.as_bytes()) {
+            match crate::io::write_atomic(&path, text.as_bytes()) {
                 Ok(()) => self.notice = Some(format!("wrote {}", path.display())),
                 Err(e) => self.error = Some(format!("cannot write {}: {e:#}", path.display())),
             }

@@ -5,6 +5,8 @@
 //! negative C3D residual and an exact (0, 0, 0) into NaN). Force plates keep their geometry and
 //! raw channels; [`crate::io::forceplate`] turns them into lab-frame reactions.
 
+pub mod summary;
+
 use glam::DVec3;
 use serde::Serialize;
 
@@ -318,4 +320,35 @@ impl Trial {
     pub fn frame_at(&self, time_s: f64) -> i64 {
         ((time_s - self.first_frame_time_s) * self.point_rate_hz).round() as i64
     }
+}
+
+/// Applies `NAME=left|right` plate assignments to the trial that holds the ground reactions.
+pub fn assign_plates(trial: Option<&mut Trial>, specs: &[String]) -> Result<(), String> {
+    if specs.is_empty() {
+        return Ok(());
+    }
+    let t = trial.ok_or("--plate: this trial has no force plates or ground reactions")?;
+    for spec in specs {
+        let (name, side) = spec
+            .split_once('=')
+            .ok_or_else(|| format!("--plate {spec}: expected NAME=left or NAME=right"))?;
+        let side = match side.trim() {
+            "left" | "l" => Side::Left,
+            "right" | "r" => Side::Right,
+            other => return Err(format!("--plate {spec}: '{other}' is not left or right")),
+        };
+        let names: Vec<String> = t.ground_reactions.iter().map(|g| g.name.clone()).collect();
+        let g = t
+            .ground_reactions
+            .iter_mut()
+            .find(|g| g.name == name.trim())
+            .ok_or_else(|| {
+                format!(
+                    "--plate {spec}: no series '{name}' (this trial has {})",
+                    names.join(", ")
+                )
+            })?;
+        g.side = Some(side);
+    }
+    Ok(())
 }

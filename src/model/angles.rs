@@ -9,7 +9,6 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::kinematics::signal::{LowPass, SignalError};
 use crate::model::markerset::{pelvis_frame, Centres};
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -24,40 +23,6 @@ pub struct Angles {
     pub time_s: Vec<f64>,
     pub left: SideAngles,
     pub right: SideAngles,
-}
-
-/// Low-pass filters each coordinate of a trajectory over every run of finite samples long
-/// enough for the filter; shorter runs and gaps are left as they are.
-pub fn filter_trajectory(t: &mut [DVec3], lp: &LowPass) -> Result<(), SignalError> {
-    let n = t.len();
-    let mut i = 0;
-    let mut buf = Vec::new();
-    let mut out = Vec::new();
-    let mut scratch = Vec::new();
-    while i < n {
-        if !t[i].is_finite() {
-            i += 1;
-            continue;
-        }
-        let start = i;
-        while i < n && t[i].is_finite() {
-            i += 1;
-        }
-        let run = &mut t[start..i];
-        if run.len() < lp.min_len() {
-            continue;
-        }
-        for k in 0..3 {
-            buf.clear();
-            buf.extend(run.iter().map(|p| p[k]));
-            out.resize(buf.len(), 0.0);
-            lp.filtfilt_into(&buf, &mut out, &mut scratch)?;
-            for (p, v) in run.iter_mut().zip(&out) {
-                p[k] = *v;
-            }
-        }
-    }
-    Ok(())
 }
 
 fn angle_deg(a: DVec3, b: DVec3) -> f64 {

@@ -1,0 +1,227 @@
+//! `locoproof bench`: wall-clock timings of the core steps, median of repeated runs.
+//! Benchmarks hold the speed figures (tests do not time anything).
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use crate::io::{self, OpenOptions};
+
+/// Median and minimum of `repeat` runs of `f`, in milliseconds.
+pub fn time_ms<T>(repeat: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
+    let mut v: Vec<f64> = (0..repeat.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            std::hint::black_box(f());
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[0])
+}
+
+pub fn run(file: Option<&Path>, repeat: usize) -> Result<()> {
+    let (name, bytes) = match file {
+        Some(p) => (p.display().to_string(), std::fs::read(p)?),
+        None => (
+            crate::samples::SAMPLE_TRC_NAME.to_string(),
+            crate::samples::SAMPLE_TRC.to_vec(),
+        ),
+    };
+    let path = Path::new(&name);
+    let opts = OpenOptions::default();
+    let trial = io::read_bytes(path, &bytes, &opts)?;
+    let (med, min) = time_ms(repeat, || {
+        io::read_bytes(path, &bytes, &opts).map(|t| t.frames())
+    });
+    println!(
+        "read {name}: {} frames, {} markers, {} ground-reaction series: median {med:.3} ms, min {min:.3} ms over {repeat} runs",
+        trial.frames(),
+        trial.markers.count(),
+        trial.ground_reactions.len()
+    );
+    detectors_and_model(&trial, &name, repeat);
+    // The whole analysis of the embedded sample (markers + its GRF), then an hour of capture.
+    if let Ok((markers, grf)) = crate::samples::sample() {
+        let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
+        opts.model.subject.mass_kg = Some(crate::samples::SAMPLE_MASS_KG);
+        sample(&markers, &grf, &opts, repeat);
+        #[cfg(feature = "gui")]
+        window(&markers, &grf, &opts, repeat);
+        hour(&markers, &opts);
+    }
+    Ok(())
+}
+
+/// Detection on a scripted walk, and the model of the file.
+fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
+    let (walk, _) = crate::events::scripted_walk(600.0, 100.0);
+    let thr = crate::events::Thresholds::default();
+    let (med, min) = time_ms(repeat.min(50), || {
+        crate::events::detect(&walk, "best", crate::events::SupportSet::HeelToe, &thr)
+    });
+    println!("events (best = speed + zeni) on a scripted 10-minute walk at 100 Hz: median {med:.3} ms, min {min:.3} ms");
+    if let Ok(set) = crate::model::markerset::MarkerSet::choose(&trial.markers) {
+        let opts = crate::model::pipeline::ModelOptions {
+            markerset: Some(set),
+            ..Default::default()
+        };
+        let (med, min) = time_ms(repeat, || {
+            crate::model::pipeline::build(trial, &opts)
+                .map(|m| m.body.mass_kg)
+                .ok()
+        });
+        println!(
+            "model + angles of {name}: median {med:.3} ms, min {min:.3} ms over {repeat} runs"
+        );
+    }
+}
+
+/// The analysis and the sweeps of the embedded sample.
+fn sample(
+    markers: &crate::trial::Trial,
+    grf: &crate::trial::Trial,
+    opts: &crate::dynamics::analysis::AnalysisOptions,
+    repeat: usize,
+) {
+    let (med, min) = time_ms(repeat.min(100), || {
+        crate::dynamics::analysis::analyze(markers, Some(grf), opts)
+            .map(|a| a.body_weight_n)
+            .ok()
+    });
+    println!(
+        "analyze of the sample ({} frames): median {med:.3} ms, min {min:.3} ms",
+        markers.frames()
+    );
+    for p in [
+        crate::adapt::Param::Scale,
+        crate::adapt::Param::Style,
+        crate::adapt::Param::Speed,
+    ] {
+        let values = p.default_values();
+        let (med, min) = time_ms(repeat.min(10), || {
+            crate::adapt::sweep(markers, Some(grf), p, &values, opts, |_| {})
+                .map(|r| r.1.len())
+                .ok()
+        });
+        println!(
+            "sweep of {} ({} values) on the sample: median {med:.1} ms, min {min:.1} ms",
+            p.name(),
+            values.len()
+        );
+    }
+}
+
+/// The window's CPU work: the scene of a frame, the detector and adaptation panels.
+#[cfg(feature = "gui")]
+fn window(
+    markers: &crate::trial::Trial,
+    grf: &crate::trial::Trial,
+    opts: &crate::dynamics::analysis::AnalysisOptions,
+    repeat: usize,
+) {
+    if let Ok(a) = crate::dynamics::analysis::analyze(markers, Some(grf), opts) {
+        let mut scene = crate::render::Scene::default();
+        let mid = markers.frames() / 2;
+        let t = markers.frame_time_s(mid);
+        let (med, min) = time_ms(repeat.max(100), || {
+            crate::ui::scene::build(&mut scene, markers, Some(grf), t);
+            crate::ui::scene::add_model(&mut scene, &a, mid);
+            scene.cylinders.len()
+        });
+        println!(
+            "viewport scene of one frame ({} cylinders, {} spheres, {} arrows, {} lines): median {:.1} µs, min {:.1} µs",
+            scene.cylinders.len(),
+            scene.spheres.len(),
+            scene.arrows.len(),
+            scene.lines.len(),
+            med * 1000.0,
+            min * 1000.0
+        );
+        // The window's panels: re-detection with scoring, the adapted analysis, its ghost.
+        let mut detectors = crate::ui::detectors::DetectorPanel::default();
+        detectors.reference = crate::ui::detectors::Reference::ForcePlates;
+        let (med, min) = time_ms(repeat.max(100), || {
+            detectors.invalidate();
+            detectors.refresh(markers, Some(grf), Some(&a), 1, &[]);
+            detectors.results.len()
+        });
+        println!(
+            "detector panel: re-detection of {} methods and their scores against the plates: median {med:.3} ms, min {min:.3} ms",
+            detectors.results.len()
+        );
+        let mut adaptation = crate::ui::adaptation::AdaptPanel::default();
+        adaptation.set(crate::adapt::Param::Style, 0.9);
+        let mut scale = 1.2;
+        let (med, min) = time_ms(repeat.min(50), || {
+            // A new value each time, as a dragged slider gives.
+            scale += 1e-3;
+            adaptation.set(crate::adapt::Param::Scale, scale);
+            adaptation.refresh(markers, Some(&a), opts, 1)
+        });
+        println!(
+            "adaptation panel: scale and style applied, analysed and compared: median {med:.3} ms, min {min:.3} ms"
+        );
+        adaptation.set(crate::adapt::Param::Dof, 26.0);
+        let (med, min) = time_ms(repeat.min(20), || {
+            scale += 1e-3;
+            adaptation.set(crate::adapt::Param::Scale, scale);
+            adaptation.refresh(markers, Some(&a), opts, 1)
+        });
+        println!(
+            "adaptation panel with 26 dof (and the same motion on the 38-dof chain to compare): median {med:.3} ms, min {min:.3} ms"
+        );
+        adaptation.set(crate::adapt::Param::Dof, 38.0);
+        adaptation.refresh(markers, Some(&a), opts, 1);
+        if let Some(ad) = adaptation.adapted() {
+            let (med, min) = time_ms(repeat.max(100), || {
+                crate::ui::scene::build(&mut scene, markers, Some(grf), t);
+                crate::ui::scene::add_model(&mut scene, &a, mid);
+                crate::ui::scene::add_ghost(&mut scene, &ad.analysis, mid);
+                scene.cylinders.len()
+            });
+            println!(
+                "viewport scene with the adapted ghost ({} cylinders, {} spheres, {} arrows): median {:.1} µs, min {:.1} µs",
+                scene.cylinders.len(),
+                scene.spheres.len(),
+                scene.arrows.len(),
+                med * 1000.0,
+                min * 1000.0
+            );
+        }
+    }
+}
+
+/// An hour of capture at 100 Hz.
+fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::AnalysisOptions) {
+    // An hour at 100 Hz: the sample's frames repeated to 360 000 and played at 100 Hz
+    // (the cost is per frame; the speeds are not the walk's).
+    let mut hour = repeat_trial(markers, 360_000);
+    hour.point_rate_hz = 100.0;
+    let t = Instant::now();
+    let a = crate::dynamics::analysis::analyze(&hour, None, opts);
+    println!(
+        "analyze of an hour at {} Hz ({} frames, the sample repeated, no plates): {:.2} s ({})",
+        hour.point_rate_hz,
+        hour.frames(),
+        t.elapsed().as_secs_f64(),
+        if a.is_ok() { "ok" } else { "failed" }
+    );
+}
+
+/// A trial made of `trial` repeated (each copy shifted to continue the last) up to `frames`.
+pub fn repeat_trial(trial: &crate::trial::Trial, frames: usize) -> crate::trial::Trial {
+    let mut out = trial.clone();
+    let n = trial.frames();
+    let m = trial.markers.count();
+    let mut pos = Vec::with_capacity(frames * m);
+    for f in 0..frames {
+        let k = f % n;
+        pos.extend_from_slice(&trial.markers.positions_m[k * m..(k + 1) * m]);
+    }
+    out.markers.positions_m = pos;
+    out.markers.frames = frames;
+    out.ground_reactions.clear();
+    out
+}

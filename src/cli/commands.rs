@@ -1,0 +1,312 @@
+//! One function per command: read the inputs, call the core, print or write. No command ever
+//! writes onto one of its inputs ([`crate::io::write::refuse_inputs`]).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use super::output::{print, print_json};
+use super::{Command, JsonOut, JsonTarget, ModelArgs};
+use crate::io::{self, write::refuse_inputs, write_atomic, OpenOptions};
+
+/// Runs a non-GUI command. Returns `Ok(false)` when the command is the GUI (left to main).
+pub fn run(cmd: &Command) -> Result<bool> {
+    match cmd {
+        Command::Inspect { file, json } => inspect(file, json)?,
+        Command::Forces {
+            file,
+            csv,
+            baseline,
+            cop_threshold_n,
+        } => forces(file, csv, *baseline, *cop_threshold_n)?,
+        Command::Model {
+            file,
+            model: margs,
+            cutoff_hz,
+            angles,
+            dof,
+            save_markerset,
+            json,
+        } => model(
+            file,
+            margs,
+            *cutoff_hz,
+            *angles,
+            *dof,
+            save_markerset.as_deref(),
+            json,
+        )?,
+        Command::Events {
+            files,
+            method,
+            support,
+            grf,
+            score,
+            reference,
+            model,
+            json,
+        } => events(
+            files,
+            method,
+            support,
+            grf.as_deref(),
+            score.then_some(reference.as_str()),
+            model,
+            json,
+        )?,
+        Command::Analyze { .. } => analyze(cmd)?,
+        Command::Sweep {
+            file,
+            param,
+            values,
+            out,
+            model,
+        } => sweep(file, param, values.as_deref(), out, model)?,
+        Command::Blend {
+            files,
+            weights,
+            cycles,
+            out,
+            model,
+            json,
+        } => blend(
+            files,
+            weights.as_deref(),
+            *cycles as usize,
+            out.as_deref(),
+            model,
+            json,
+        )?,
+        Command::Compare {
+            original,
+            adapted,
+            model,
+            json,
+        } => compare(original, adapted, model, json)?,
+        Command::Bench { file, repeat } => super::bench::run(file.as_deref(), *repeat)?,
+        #[cfg(feature = "gui")]
+        Command::Gui { .. } => return Ok(false),
+    }
+    Ok(true)
+}
+
+/// The JSON document where `--json`/`--json-out` ask, else the text report on stdout.
+fn emit(json: &JsonOut, doc: &impl Serialize, text: impl FnOnce() -> String) -> Result<()> {
+    match json.target() {
+        JsonTarget::Stdout => print_json(doc),
+        JsonTarget::File(p) => {
+            write_atomic(&p, serde_json::to_string_pretty(doc)?.as_bytes())?;
+            print(&text())
+        }
+        JsonTarget::None => print(&text()),
+    }
+}
+
+fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
+    refuse_inputs(json.file().as_deref(), &[file])?;
+    let t = io::open(file, &OpenOptions::default())?;
+    emit(json, &crate::trial::summary::json(&t), || {
+        crate::trial::summary::text(&t)
+    })
+}
+
+fn forces(file: &Path, csv: &Path, baseline: bool, cop_threshold_n: f64) -> Result<()> {
+    anyhow::ensure!(
+        cop_threshold_n.is_finite() && cop_threshold_n >= 0.0,
+        "--cop-threshold-n must be a force in newtons, not {cop_threshold_n}"
+    );
+    refuse_inputs([csv], &[file])?;
+    let mut opts = OpenOptions::default();
+    opts.c3d.baseline_correction = baseline;
+    opts.c3d.cop_threshold_n = cop_threshold_n;
+    let t = io::open(file, &opts)?;
+    let mut buf = Vec::new();
+    io::csv::write_forces(&t, &mut buf)?;
+    write_atomic(csv, &buf)?;
+    let samples = t.ground_reactions.iter().map(|g| g.len()).max();
+    eprintln!(
+        "wrote {} ({} series, {} samples)",
+        csv.display(),
+        t.ground_reactions.len(),
+        samples.unwrap_or(0)
+    );
+    Ok(())
+}
+
+fn model(
+    file: &Path,
+    margs: &ModelArgs,
+    cutoff_hz: f64,
+    angles: bool,
+    dof: usize,
+    save_markerset: Option<&Path>,
+    json: &JsonOut,
+) -> Result<()> {
+    let mut inputs = margs.inputs();
+    inputs.push(file);
+    refuse_inputs(
+        save_markerset.into_iter().chain(json.file().as_deref()),
+        &inputs,
+    )?;
+    let t = io::open(file, &OpenOptions::default())?;
+    let mut opts = margs.options()?;
+    opts.dof = dof;
+    opts.cutoff_hz = Some(cutoff_hz);
+    let m = crate::model::pipeline::build(&t, &opts)?;
+    if let Some(p) = save_markerset {
+        write_atomic(p, serde_json::to_string_pretty(&m.set)?.as_bytes())?;
+    }
+    emit(json, &crate::report::model_json(&m, angles), || {
+        crate::report::model_text(&m)
+    })
+}
+
+fn events(
+    files: &[PathBuf],
+    method: &str,
+    support: &str,
+    grf: Option<&Path>,
+    score_reference: Option<&str>,
+    margs: &ModelArgs,
+    json: &JsonOut,
+) -> Result<()> {
+    anyhow::ensure!(!files.is_empty(), "give at least one trial file");
+    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    inputs.extend(margs.inputs());
+    inputs.extend(grf);
+    refuse_inputs(json.file().as_deref(), &inputs)?;
+    let support = crate::events::SupportSet::parse(support).context("unknown support set")?;
+    let opts = margs.options()?;
+    if let Some(reference) = score_reference {
+        let table = crate::events::score::score_table(files, support, reference, &opts)?;
+        return emit(json, &table, || crate::events::score::score_text(&table));
+    }
+    anyhow::ensure!(files.len() == 1, "without --score, give one file");
+    let doc = crate::events::sources::events_json(&files[0], grf, method, support, &opts)?;
+    emit(json, &doc, || crate::report::events_text(&doc))
+}
+
+fn analyze(cmd: &Command) -> Result<()> {
+    let Command::Analyze {
+        file,
+        grf,
+        model: margs,
+        events,
+        plates,
+        double_support,
+        json,
+        sto,
+        glb,
+    } = cmd
+    else {
+        unreachable!("analyze() is given an Analyze command");
+    };
+    let grf_file = grf.clone().or_else(|| io::grf_beside(file));
+    let mut inputs = margs.inputs();
+    inputs.push(file);
+    inputs.extend(grf_file.as_deref());
+    let sto_files: Vec<PathBuf> = sto
+        .iter()
+        .flat_map(|d| crate::report::sto::FILES.iter().map(|f| d.join(f)))
+        .collect();
+    let json_file = json.file();
+    let outputs = json_file.iter().chain(glb).chain(&sto_files);
+    refuse_inputs(outputs.map(PathBuf::as_path), &inputs)?;
+    let (mut t, mut forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+    let target = if t.ground_reactions.is_empty() {
+        forces.as_mut()
+    } else {
+        Some(&mut t)
+    };
+    crate::trial::assign_plates(target, plates).map_err(anyhow::Error::msg)?;
+    let mut opts = crate::dynamics::analysis::AnalysisOptions {
+        model: margs.options()?,
+        events: events.clone(),
+        ..Default::default()
+    };
+    opts.double_support = crate::dynamics::DoubleSupport::parse(double_support)
+        .context("unknown double-support method")?;
+    let a = crate::dynamics::analysis::analyze(&t, forces.as_ref(), &opts)?;
+    if let Some(dir) = sto {
+        crate::report::sto::write_sto_files(&a, dir)?;
+    }
+    if let Some(p) = glb {
+        let scene = crate::report::glb::scene_of(&a, t.vertical_axis, t.first_frame_time_s);
+        write_atomic(p, &crate::io::gltf::write_glb(&scene))?;
+    }
+    emit(json, &crate::report::analysis_json(&a), || {
+        crate::report::analysis_text(&a)
+    })
+}
+
+fn sweep(
+    file: &Path,
+    param: &str,
+    values: Option<&[f64]>,
+    out: &Path,
+    margs: &ModelArgs,
+) -> Result<()> {
+    let p = crate::adapt::Param::parse(param).context("unknown parameter")?;
+    let values = values.map_or_else(|| p.default_values(), <[f64]>::to_vec);
+    let mut inputs = margs.inputs();
+    inputs.push(file);
+    let outputs: Vec<PathBuf> = crate::report::sweep::FILES
+        .iter()
+        .map(|f| out.join(f))
+        .collect();
+    refuse_inputs(outputs.iter().map(PathBuf::as_path), &inputs)?;
+    let (t, forces) = io::open_with_forces(file, None, &OpenOptions::default())?;
+    let opts = crate::dynamics::analysis::AnalysisOptions {
+        model: margs.options()?,
+        ..Default::default()
+    };
+    let bar = indicatif::ProgressBar::new(values.len() as u64);
+    bar.set_message(format!("sweep {param}"));
+    let (original, rows) = crate::adapt::sweep(&t, forces.as_ref(), p, &values, &opts, |k| {
+        bar.set_position(k as u64)
+    })?;
+    bar.finish_and_clear();
+    crate::report::sweep::write_sweep(out, p, &original, &rows)?;
+    let mut text = String::new();
+    for r in &rows {
+        text += &format!(
+            "{param} {:>5}: {:<9} RMS vs original (vertical, fore-aft, lateral) {:>6.1} {:>6.1} {:>6.1} N, peak vertical {:>6.0} N, mass {:.1} kg\n",
+            r.value, r.verdict, r.rmse_n[0], r.rmse_n[1], r.rmse_n[2], r.peak_vertical_grf_n, r.mass_kg
+        );
+    }
+    text += &format!("wrote {}\n", out.display());
+    print(&text)
+}
+
+fn blend(
+    files: &[PathBuf],
+    weights: Option<&[f64]>,
+    cycles: usize,
+    out: Option<&Path>,
+    margs: &ModelArgs,
+    json: &JsonOut,
+) -> Result<()> {
+    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    inputs.extend(margs.inputs());
+    let json_file = json.file();
+    refuse_inputs(out.into_iter().chain(json_file.as_deref()), &inputs)?;
+    let opts = crate::dynamics::analysis::AnalysisOptions {
+        model: margs.options()?,
+        ..Default::default()
+    };
+    let doc = crate::adapt::blend::blend_files(files, weights, cycles, out, &opts)?;
+    emit(json, &doc, || crate::report::blend_text(&doc))
+}
+
+fn compare(original: &Path, adapted: &Path, margs: &ModelArgs, json: &JsonOut) -> Result<()> {
+    let mut inputs = margs.inputs();
+    inputs.extend([original, adapted]);
+    refuse_inputs(json.file().as_deref(), &inputs)?;
+    let opts = crate::dynamics::analysis::AnalysisOptions {
+        model: margs.options()?,
+        ..Default::default()
+    };
+    let doc = crate::adapt::compare_files(original, adapted, &opts)?;
+    emit(json, &doc, || crate::report::compare_text(&doc))
+}

@@ -1,0 +1,560 @@
+//! The command line: argument parsing, and one small function per command in [`commands`].
+//! Every analysis lives in the core module it belongs to, which the window calls too; nothing
+//! here is imported by the core or by the window.
+
+pub mod bench;
+mod commands;
+pub mod output;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+pub use commands::run;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "locoproof",
+    version,
+    about = "Is this locomotion physically valid? Dynamics-based validation of captured, retargeted and interpolated walks."
+)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// A trial to open in the window (no argument: the embedded sample trial).
+    pub file: Option<PathBuf>,
+    #[command(flatten)]
+    pub window: WindowArgs,
+}
+
+/// How the window starts.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct WindowArgs {
+    /// The side panel shown first.
+    #[arg(long, value_parser = ["trial", "detectors", "adaptation"])]
+    pub panel: Option<String>,
+    /// Measure the window: play the trial, repaint continuously, print the frame-time
+    /// statistics (stderr) after N frames and close.
+    #[arg(long, value_name = "N")]
+    pub frame_stats: Option<usize>,
+    /// Multisampling of the 3D view (1: none, cheapest on a software renderer).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub msaa: Option<u32>,
+    /// Adaptation values to start with, e.g. `scale=1.3,style=0.9` (scale, femur-tibia, dof,
+    /// step-length, style, speed).
+    #[arg(long, value_name = "PARAM=VALUE,...", value_parser = parse_adapt_values)]
+    pub adapt: Option<AdaptValues>,
+}
+
+/// `PARAM=VALUE,...` of `--adapt`.
+#[derive(Clone, Debug, Default)]
+pub struct AdaptValues(pub Vec<(crate::adapt::Param, f64)>);
+
+fn parse_adapt_values(s: &str) -> std::result::Result<AdaptValues, String> {
+    s.split(',')
+        .filter(|x| !x.trim().is_empty())
+        .map(|kv| {
+            let (k, v) = kv
+                .split_once('=')
+                .ok_or_else(|| format!("'{kv}': expected PARAM=VALUE"))?;
+            let p = crate::adapt::Param::parse(k.trim())
+                .ok_or_else(|| format!("'{k}': not an adaptation parameter"))?;
+            let v: f64 = v.trim().parse().map_err(|e| format!("'{v}': {e}"))?;
+            if !v.is_finite() || v <= 0.0 {
+                return Err(format!("{k} = {v}: must be a positive number"));
+            }
+            Ok((p, v))
+        })
+        .collect::<std::result::Result<Vec<_>, String>>()
+        .map(AdaptValues)
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Summarise a trial file (C3D, TRC, MOT/STO, BVH, glTF).
+    Inspect {
+        file: PathBuf,
+        #[command(flatten)]
+        json: JsonOut,
+    },
+    /// Write each force plate's lab-frame ground reaction, per analog sample, as CSV.
+    Forces {
+        file: PathBuf,
+        /// Output CSV path.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Subtract each channel's baseline (FORCE_PLATFORM:ZERO, else the first 10 %).
+        #[arg(long)]
+        baseline: bool,
+        /// Vertical force below which the COP is left empty, N.
+        #[arg(long, default_value_t = crate::io::forceplate::COP_THRESHOLD_N)]
+        cop_threshold_n: f64,
+    },
+    /// Build the biomechanical model: segments with masses and inertias, and joint angles.
+    Model {
+        file: PathBuf,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Low-pass cut-off of the centres, Hz (4th-order zero-lag Butterworth).
+        #[arg(long, default_value_t = 6.0)]
+        cutoff_hz: f64,
+        /// Include the joint angles per frame.
+        #[arg(long)]
+        angles: bool,
+        /// The mechanical chain: 38 (spherical knees, ankles, elbows) or 26 (pin).
+        #[arg(long, default_value_t = 38)]
+        dof: usize,
+        /// Save the marker set used (with its static calibration) as JSON, for reuse.
+        #[arg(long)]
+        save_markerset: Option<PathBuf>,
+        #[command(flatten)]
+        json: JsonOut,
+    },
+    /// Heel strikes and toe offs by each detector; or, with --score, Table 1 over many trials.
+    Events {
+        files: Vec<PathBuf>,
+        /// A method name (speed, height, config, zeni, oconnor, best, forceplate, visual) or `all`.
+        #[arg(long, default_value = "all")]
+        method: String,
+        #[arg(long, default_value = "heel-toe", value_parser = ["heel-toe", "ankle-toe", "heel", "ankle"])]
+        support: String,
+        /// Ground reactions for a marker file (default: NAME_grf.mot beside it, if any).
+        #[arg(long)]
+        grf: Option<PathBuf>,
+        /// Score the detectors against a reference over all the files.
+        #[arg(long)]
+        score: bool,
+        #[arg(long, default_value = "forceplate", value_parser = ["visual", "forceplate"])]
+        reference: String,
+        #[command(flatten)]
+        model: ModelArgs,
+        #[command(flatten)]
+        json: JsonOut,
+    },
+    /// Inverse dynamics: GRF from kinematics, joint moments, residuals, validation verdict.
+    Analyze {
+        file: PathBuf,
+        /// Measured ground reactions (.mot); default NAME_grf.mot beside a marker file.
+        #[arg(long)]
+        grf: Option<PathBuf>,
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Event method (best, speed, height, config, zeni, oconnor, forceplate, visual).
+        #[arg(long)]
+        events: Option<String>,
+        /// Put a force plate (or .mot series) under a foot instead of the automatic assignment
+        /// (the foot nearest each COP), e.g. `--plate fp1=left --plate fp2=right`.
+        #[arg(long = "plate", value_name = "NAME=left|right")]
+        plates: Vec<String>,
+        /// Double-support distribution: smooth (default), hybrid or paper.
+        #[arg(long, default_value = "smooth", value_parser = ["smooth", "hybrid", "paper"])]
+        double_support: String,
+        #[command(flatten)]
+        json: JsonOut,
+        /// Write OpenSim-readable .sto files of the results into this folder.
+        #[arg(long)]
+        sto: Option<PathBuf>,
+        /// Write the analysed skeleton (mass-sized cylinders, GRF arrows) as an animated .glb.
+        #[arg(long)]
+        glb: Option<PathBuf>,
+    },
+    /// Adapt the motion over a range of one parameter and analyse every adapted motion.
+    Sweep {
+        file: PathBuf,
+        #[arg(long, value_parser = ["scale", "femur-tibia", "dof", "step-length", "style", "speed"])]
+        param: String,
+        /// Comma-separated values (default: the paper's eight).
+        #[arg(long, value_delimiter = ',')]
+        values: Option<Vec<f64>>,
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        model: ModelArgs,
+    },
+    /// Blend several trials of one subject over the normalised gait cycle and analyse the blend.
+    Blend {
+        files: Vec<PathBuf>,
+        /// One weight per file (normalised; default equal).
+        #[arg(long, value_delimiter = ',')]
+        weights: Option<Vec<f64>>,
+        /// Gait cycles in the blended motion.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1000))]
+        cycles: u64,
+        /// Write the blended centres as a TRC file (Y up, mm).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        model: ModelArgs,
+        #[command(flatten)]
+        json: JsonOut,
+    },
+    /// Compare the dynamics of a motion adapted elsewhere with its original.
+    Compare {
+        original: PathBuf,
+        adapted: PathBuf,
+        #[command(flatten)]
+        model: ModelArgs,
+        #[command(flatten)]
+        json: JsonOut,
+    },
+    /// Time the core steps on a file (or the embedded sample).
+    Bench {
+        file: Option<PathBuf>,
+        /// Repetitions.
+        #[arg(long, default_value_t = 200)]
+        repeat: usize,
+    },
+    /// Open the desktop application (optionally on a file).
+    #[cfg(feature = "gui")]
+    Gui {
+        file: Option<PathBuf>,
+        #[command(flatten)]
+        window: WindowArgs,
+    },
+}
+
+/// `--json`: the command's JSON document on stdout; `--json-out FILE`: into a file (written
+/// atomically, never onto an input). The old `analyze --json FILE` still works, with a notice.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct JsonOut {
+    /// Print the JSON document (instead of the text report) on stdout.
+    #[arg(long, num_args = 0..=1, value_name = "FILE")]
+    json: Option<Option<PathBuf>>,
+    /// Write the JSON document into FILE (the text report still goes to stdout).
+    #[arg(long, value_name = "FILE")]
+    json_out: Option<PathBuf>,
+}
+
+/// Where a command's JSON goes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JsonTarget {
+    None,
+    Stdout,
+    File(PathBuf),
+}
+
+impl JsonOut {
+    pub fn target(&self) -> JsonTarget {
+        match (&self.json_out, &self.json) {
+            (Some(p), _) => JsonTarget::File(p.clone()),
+            (None, Some(Some(p))) => {
+                eprintln!(
+                    "notice: `--json FILE` is now `--json-out FILE` (`--json` alone prints the \
+                     JSON on stdout)"
+                );
+                JsonTarget::File(p.clone())
+            }
+            (None, Some(None)) => JsonTarget::Stdout,
+            (None, None) => JsonTarget::None,
+        }
+    }
+    /// The file the JSON goes to, if any.
+    pub fn file(&self) -> Option<PathBuf> {
+        match self.target() {
+            JsonTarget::File(p) => Some(p),
+            _ => None,
+        }
+    }
+}
+
+/// The subject and the model: the same options for every command that builds a model.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ModelArgs {
+    #[command(flatten)]
+    pub subject: SubjectArgs,
+    #[command(flatten)]
+    pub centres: CentreArgs,
+}
+
+impl ModelArgs {
+    /// The model options these arguments ask for (reading the files they name).
+    pub fn options(&self) -> Result<crate::model::pipeline::ModelOptions> {
+        let mut opts = crate::model::pipeline::ModelOptions {
+            subject: self.subject.input(),
+            ..Default::default()
+        };
+        self.centres.apply(&mut opts)?;
+        Ok(opts)
+    }
+    /// The files these options read (a command never writes onto them).
+    pub fn inputs(&self) -> Vec<&Path> {
+        [
+            &self.centres.markerset,
+            &self.centres.static_trial,
+            &self.centres.osim,
+        ]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect()
+    }
+}
+
+/// What the user says about the subject; each value overrides the file's.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct SubjectArgs {
+    /// Body mass, kg, 20–300 (else the file's, else from the plates, else estimated).
+    #[arg(long, value_parser = parse_mass_kg)]
+    pub mass: Option<f64>,
+    /// Height, m, 0.5–2.5 (else the file's, else estimated from segment lengths).
+    #[arg(long, value_parser = parse_height_m)]
+    pub height: Option<f64>,
+    #[arg(long, value_parser = ["male", "female"])]
+    pub sex: Option<String>,
+    /// Tables of the legs' masses and inertias: de Leva 1996, or Vaughan et al. 1999's
+    /// regressions on segment lengths and tape measurements (the rest stays de Leva).
+    #[arg(long, value_enum, default_value_t = TablesArg::DeLeva)]
+    pub tables: TablesArg,
+    /// Mid-thigh circumference for `--tables vaughan`, m (else estimated).
+    #[arg(long = "thigh-circumference", value_parser = parse_tape_m)]
+    pub thigh_circumference_m: Option<f64>,
+    /// Maximal calf circumference for `--tables vaughan`, m (else estimated).
+    #[arg(long = "calf-circumference", value_parser = parse_tape_m)]
+    pub calf_circumference_m: Option<f64>,
+    /// Malleolus height (floor → lateral malleolus, standing) for `--tables vaughan`, m.
+    #[arg(long = "malleolus-height", value_parser = parse_tape_m)]
+    pub malleolus_height_m: Option<f64>,
+    /// Malleolus width (across the malleoli) for `--tables vaughan`, m.
+    #[arg(long = "malleolus-width", value_parser = parse_tape_m)]
+    pub malleolus_width_m: Option<f64>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TablesArg {
+    #[default]
+    DeLeva,
+    Vaughan,
+}
+
+/// A finite number within `[lo, hi]`, with the unit in the message.
+fn parse_within(s: &str, lo: f64, hi: f64, what: &str, hint: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number ({what})"))?;
+    if !v.is_finite() || v < lo || v > hi {
+        return Err(format!("{s}: {what} must be between {lo} and {hi}{hint}"));
+    }
+    Ok(v)
+}
+
+/// A body mass in kg, 20–300.
+fn parse_mass_kg(s: &str) -> Result<f64, String> {
+    parse_within(s, 20.0, 300.0, "a body mass in kg", "")
+}
+
+/// A height in metres, 0.5–2.5 (a value in cm is refused with a hint).
+fn parse_height_m(s: &str) -> Result<f64, String> {
+    parse_within(
+        s,
+        0.5,
+        2.5,
+        "a height in metres",
+        " (give metres, e.g. 1.80, not cm)",
+    )
+}
+
+/// A tape measurement in metres: finite, above 1 cm and below 2 m (a value in centimetres or
+/// millimetres is refused with a hint).
+fn parse_tape_m(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("'{s}' is not a length in metres"))?;
+    if !v.is_finite() || v <= 0.01 {
+        return Err(format!(
+            "{s} m is not a tape measurement (expected metres, e.g. 0.52)"
+        ));
+    }
+    if v >= 2.0 {
+        return Err(format!(
+            "{s} m is too long for a tape measurement: give metres, not cm or mm (e.g. 0.52)"
+        ));
+    }
+    Ok(v)
+}
+
+/// Where the articular centres come from.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CentreArgs {
+    /// A marker-set JSON (default: the landmarks found by anatomy in the labels).
+    #[arg(long)]
+    pub markerset: Option<PathBuf>,
+    /// A static trial to calibrate cluster-fixed centres (e.g. subject01_static.trc).
+    #[arg(long = "static")]
+    pub static_trial: Option<PathBuf>,
+    /// A scaled OpenSim model (.osim): its hip centres (among its pelvis markers) and knee
+    /// centres (the tibia's origin among its shank markers) replace the set's.
+    #[arg(long)]
+    pub osim: Option<PathBuf>,
+    /// Longest gap of a needed landmark that is filled (cubic spline), s; longer gaps stay
+    /// missing (and are reported).
+    #[arg(long = "max-gap", default_value_t = 0.1, value_parser = parse_gap_s)]
+    pub max_gap_s: f64,
+}
+
+impl Default for CentreArgs {
+    fn default() -> Self {
+        CentreArgs {
+            markerset: None,
+            static_trial: None,
+            osim: None,
+            max_gap_s: 0.1,
+        }
+    }
+}
+
+fn parse_gap_s(s: &str) -> Result<f64, String> {
+    parse_within(s, 0.0, 10.0, "a gap length in seconds", "")
+}
+
+impl CentreArgs {
+    pub fn apply(&self, opts: &mut crate::model::pipeline::ModelOptions) -> Result<()> {
+        opts.max_gap_s = self.max_gap_s;
+        let read = |p: &Path| {
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
+        };
+        if let Some(p) = &self.markerset {
+            opts.markerset = Some(crate::model::markerset::MarkerSet::parse(
+                &read(p)?,
+                &p.display().to_string(),
+            )?);
+        }
+        if let Some(p) = &self.static_trial {
+            opts.static_trial = Some(crate::io::open(p, &Default::default())?);
+        }
+        if let Some(p) = &self.osim {
+            opts.osim = Some(
+                crate::io::osim::parse(&read(p)?).with_context(|| format!("{}", p.display()))?,
+            );
+        }
+        Ok(())
+    }
+}
+
+impl SubjectArgs {
+    pub fn input(&self) -> crate::model::body::SubjectInput {
+        crate::model::body::SubjectInput {
+            mass_kg: self.mass,
+            height_m: self.height,
+            sex: self.sex.as_deref().map(|s| {
+                if s == "female" {
+                    crate::trial::Sex::Female
+                } else {
+                    crate::trial::Sex::Male
+                }
+            }),
+            plates_mass_kg: None,
+            tables: match self.tables {
+                TablesArg::DeLeva => crate::model::body::Tables::DeLeva,
+                TablesArg::Vaughan => crate::model::body::Tables::Vaughan,
+            },
+            tape: crate::model::body::LegTape {
+                thigh_circumference_m: self.thigh_circumference_m,
+                calf_circumference_m: self.calf_circumference_m,
+                malleolus_height_m: self.malleolus_height_m,
+                malleolus_width_m: self.malleolus_width_m,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Tape measurements are metres; centimetres, millimetres, NaN and nonsense are refused
+    /// with a message that says what to give.
+    #[test]
+    fn tape_measurements_are_metres() {
+        assert_eq!(parse_tape_m("0.52"), Ok(0.52));
+        let cm = parse_tape_m("52").unwrap_err();
+        assert!(cm.contains("not cm or mm"), "{cm}");
+        for bad in ["0", "-0.3", "NaN", "inf", "abc", ""] {
+            let e = parse_tape_m(bad).unwrap_err();
+            assert!(e.contains("metres"), "{bad}: {e}");
+        }
+    }
+
+    /// Mass and height are checked where the user gives them: nonsense never reaches a model.
+    #[test]
+    fn mass_and_height_are_checked_at_the_edge() {
+        assert_eq!(parse_mass_kg("72.6"), Ok(72.6));
+        for bad in ["0", "-70", "NaN", "inf", "1e9", "abc", "19.9", "300.1"] {
+            let e = parse_mass_kg(bad).unwrap_err();
+            assert!(e.contains("body mass in kg"), "{bad}: {e}");
+        }
+        assert_eq!(parse_height_m("1.8"), Ok(1.8));
+        for bad in ["-1.8", "0", "NaN", "180", "inf"] {
+            let e = parse_height_m(bad).unwrap_err();
+            assert!(e.contains("height in metres"), "{bad}: {e}");
+        }
+        assert!(parse_height_m("180").unwrap_err().contains("not cm"));
+    }
+
+    /// `--json` prints, `--json-out FILE` writes, and the old `--json FILE` still writes.
+    #[test]
+    fn json_means_the_same_everywhere() {
+        for (args, want) in [
+            (vec!["inspect", "t.c3d"], JsonTarget::None),
+            (vec!["inspect", "t.c3d", "--json"], JsonTarget::Stdout),
+            (
+                vec!["analyze", "t.c3d", "--json-out", "a.json"],
+                JsonTarget::File("a.json".into()),
+            ),
+            (
+                vec!["analyze", "t.c3d", "--json", "a.json"],
+                JsonTarget::File("a.json".into()),
+            ),
+            (
+                vec!["compare", "a.trc", "b.trc", "--json"],
+                JsonTarget::Stdout,
+            ),
+        ] {
+            let cli = Cli::try_parse_from(std::iter::once("locoproof").chain(args.clone()))
+                .unwrap_or_else(|e| panic!("{args:?}: {e}"));
+            let json = match cli.command.unwrap() {
+                Command::Inspect { json, .. }
+                | Command::Analyze { json, .. }
+                | Command::Compare { json, .. } => json,
+                _ => unreachable!(),
+            };
+            assert_eq!(json.target(), want, "{args:?}");
+        }
+    }
+
+    /// Every command that builds a model takes the same subject and model options.
+    #[test]
+    fn every_model_command_takes_the_model_options() {
+        let common = [
+            "--mass",
+            "70",
+            "--height",
+            "1.7",
+            "--sex",
+            "female",
+            "--tables",
+            "vaughan",
+            "--markerset",
+            "m.json",
+            "--static",
+            "s.trc",
+            "--osim",
+            "m.osim",
+        ];
+        for cmd in [
+            vec!["model", "t.trc"],
+            vec!["events", "t.trc"],
+            vec!["analyze", "t.trc"],
+            vec!["sweep", "t.trc", "--param", "scale", "--out", "d"],
+            vec!["blend", "t.trc", "u.trc"],
+            vec!["compare", "t.trc", "u.trc"],
+        ] {
+            let args = std::iter::once("locoproof")
+                .chain(cmd.iter().copied())
+                .chain(common);
+            Cli::try_parse_from(args).unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! Every detector's events for one trial file: the kinematic methods on its model, the force
+//! plates' contacts, and the visual reference (hand labels beside the file, else the file's own
+//! events). Shared by `events`, `events --score` and the tests.
+
+use std::path::Path;
+
+use anyhow::Result;
+use serde_json::{json, Value};
+
+use crate::io::{self, OpenOptions};
+use crate::trial::Trial;
+
+/// Everything the detectors need from one trial file.
+pub struct EventSources {
+    pub trial: Trial,
+    pub forces: Option<Trial>,
+    pub input: crate::events::Input,
+}
+
+pub fn event_sources(
+    file: &Path,
+    grf: Option<&Path>,
+    opts: &crate::model::pipeline::ModelOptions,
+) -> Result<EventSources> {
+    let (trial, forces) = io::open_with_forces(file, grf, &OpenOptions::default())?;
+    let model = crate::model::pipeline::build(&trial, opts)?;
+    let input = crate::events::input_from_model(&model, &trial);
+    Ok(EventSources {
+        trial,
+        forces,
+        input,
+    })
+}
+
+/// Hand labels of a session file beside the trial (`NAME.EXT.locoproof.json`), if any and
+/// readable.
+pub fn session_labels(file: &Path) -> Option<Vec<crate::session::Label>> {
+    let path = crate::session::path_beside(file)?;
+    let session = crate::session::load(&path).ok()??;
+    Some(session.labels)
+}
+
+/// All methods' events for one file.
+pub fn all_events(
+    src: &EventSources,
+    file: &Path,
+    support: crate::events::SupportSet,
+) -> Vec<(String, crate::events::Events)> {
+    use crate::events;
+    let thr = events::Thresholds::default();
+    let walk = src.input.walk();
+    let mut out: Vec<(String, events::Events)> =
+        events::detect_all(&src.input, &walk, support, |_| thr)
+            .into_iter()
+            .map(|(m, e)| (m.to_string(), e))
+            .collect();
+    if let Some(e) = events::from_trial_forces(
+        &src.trial,
+        src.forces.as_ref(),
+        thr.force_n,
+        Some(&src.input),
+    ) {
+        out.push(("forceplate".into(), e));
+    }
+    let visual =
+        events::visual_reference(&session_labels(file).unwrap_or_default(), &src.trial.events);
+    if let Some(v) = visual {
+        out.push(("visual".into(), v));
+    }
+    out
+}
+
+/// The `events --json` document.
+pub fn events_json(
+    file: &Path,
+    grf: Option<&Path>,
+    method: &str,
+    support: crate::events::SupportSet,
+    opts: &crate::model::pipeline::ModelOptions,
+) -> Result<Value> {
+    let src = event_sources(file, grf, opts)?;
+    let all = all_events(&src, file, support);
+    let mut methods = serde_json::Map::new();
+    for (name, e) in &all {
+        if method == "all" || method == name {
+            methods.insert(name.clone(), serde_json::to_value(e)?);
+        }
+    }
+    anyhow::ensure!(
+        !methods.is_empty(),
+        "method '{method}' gave nothing for this file (is there GRF / labels for it?)"
+    );
+    let (chosen, _) = crate::events::choose(&src.input);
+    Ok(json!({
+        "methods": methods,
+        "support": support.name(),
+        "chosen": chosen,
+        "walk": src.input.walk(),
+    }))
+}

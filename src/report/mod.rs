@@ -1,0 +1,267 @@
+//! What the commands and the window print and write about results: the `model` and `analyze`
+//! JSON documents and text reports, OpenSim storage files of an analysis, the sweep's files and
+//! plots, and the analysed skeleton as a glTF scene. It sits above the analysis (it reads
+//! [`crate::dynamics::analysis::Analysis`] and [`crate::model`]) and below the command line and
+//! the window, which both call it.
+
+pub mod glb;
+pub mod sto;
+pub mod sweep;
+
+use serde_json::{json, Value};
+
+/// The `model --json` document.
+pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value {
+    let b = &m.body;
+    let mut doc = json!({
+        "markerset": m.markerset,
+        "sex": b.sex,
+        "mass_kg": b.mass_kg,
+        "height_m": b.height_m,
+        "mass_source": b.mass_source,
+        "height_source": b.height_source,
+        "tables": b.tables,
+        "segments": b.segments.iter().map(|s| json!({
+            "name": s.name,
+            "proximal": s.proximal,
+            "distal": s.distal,
+            "table": s.table,
+            "mass_kg": s.mass_kg,
+            "length_m": s.length_m,
+            "com_from_proximal": s.com_from_proximal,
+            "inertia_kg_m2": s.inertia_kg_m2,
+            "radius_m": s.radius_m,
+        })).collect::<Vec<_>>(),
+        "dof": m.posture.dof,
+        "joints": m.posture.reports,
+        "kk_table": m.posture.kk,
+        "calibrated_centres": m.calibrated,
+        "gaps": m.gaps,
+        "notes": b.notes,
+    });
+    if with_angles {
+        doc["angles"] = serde_json::to_value(&m.angles).unwrap_or(Value::Null);
+    }
+    doc
+}
+
+pub(crate) fn v3(v: &[glam::DVec3]) -> Vec<[f64; 3]> {
+    v.iter().map(|p| [p.x, p.y, p.z]).collect()
+}
+
+/// Joint loads by name: force and moment in the lab and in the joint frame.
+fn joints_json(
+    joints: &[crate::dynamics::joints::JointLoad],
+    frames: &crate::dynamics::joints::SegmentFrames,
+) -> Value {
+    let mut out = serde_json::Map::new();
+    for j in joints {
+        let (fj, mj) = j.in_joint_frame(frames);
+        out.insert(
+            j.name.clone(),
+            json!({"proximal": j.proximal, "distal": j.distal,
+                   "force_n": v3(&j.force_n), "moment_nm": v3(&j.moment_nm),
+                   "force_joint_n": v3(&fj), "moment_joint_nm": v3(&mj)}),
+        );
+    }
+    Value::Object(out)
+}
+
+/// The `analyze --json` document.
+pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
+    let sag =
+        |s: &crate::dynamics::Sagittal| json!({"hip": s.hip, "knee": s.knee, "ankle": s.ankle});
+    let mut doc = json!({
+        "rate_hz": a.rate_hz,
+        "time_s": a.time_s,
+        "body_weight_n": a.body_weight_n,
+        "mass_kg": a.model.body.mass_kg,
+        "mass_source": a.model.body.mass_source,
+        "events": {"method": a.events_method, "left": a.events.left, "right": a.events.right},
+        "grf": {"estimated": {"left": v3(&a.estimate.left_n), "right": v3(&a.estimate.right_n),
+                               "double_support": a.estimate.double_support,
+                               "unbalanced_moment_nm": a.estimate.unbalanced_moment_nm}},
+        "moments": {"estimated": {"left": sag(&a.moments_estimated.0), "right": sag(&a.moments_estimated.1)}},
+        "validation": {
+            "rmse_n": a.validation.rmse.as_ref().map(|r| json!({"left": r.left_n, "right": r.right_n, "double_support": r.double_support_n})),
+            "rmse_bw": a.validation.rmse.as_ref().map(|r| json!({"left": r.left_bw, "right": r.right_bw})),
+            "components": ["vertical", "fore_aft", "lateral"],
+            "checks": a.validation.checks,
+            "verdict": a.validation.verdict,
+            "reasons": a.validation.reasons,
+        },
+    });
+    if let Some(m) = &a.measured {
+        doc["grf"]["measured"] = json!({"left": v3(&m.left), "right": v3(&m.right)});
+    }
+    let frames = crate::dynamics::joints::SegmentFrames::new(&a.model, a.up);
+    doc["joints"] = json!({"frame": "lab; *_joint: the proximal segment's x anterior, y proximal, z right",
+                           "estimated": joints_json(&a.joints_estimated, &frames)});
+    if let Some(j) = &a.joints_measured {
+        doc["joints"]["measured"] = joints_json(j, &frames);
+    }
+    if let Some((l, r)) = &a.moments_measured {
+        doc["moments"]["measured"] = json!({"left": sag(l), "right": sag(r)});
+        doc["residuals"] =
+            json!({"force_n": v3(&a.residual_force_n), "moment_nm": v3(&a.residual_moment_nm)});
+    }
+    doc
+}
+
+pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
+    let b = &a.model.body;
+    let mut s = format!(
+        "mass {:.1} kg ({:?}), body weight {:.0} N, events by {}, {} frames at {} Hz\n",
+        b.mass_kg,
+        b.mass_source,
+        a.body_weight_n,
+        a.events_method,
+        a.time_s.len(),
+        a.rate_hz
+    );
+    if let Some(r) = &a.validation.rmse {
+        s += &format!(
+            "GRF RMS error vs plates (vertical, fore-aft, lateral), % BW: left {:.1} {:.1} {:.1}, right {:.1} {:.1} {:.1} ({} frames)\n",
+            r.left_bw[0] * 100.0,
+            r.left_bw[1] * 100.0,
+            r.left_bw[2] * 100.0,
+            r.right_bw[0] * 100.0,
+            r.right_bw[1] * 100.0,
+            r.right_bw[2] * 100.0,
+            r.frames
+        );
+    }
+    if let Some(m) = &a.measured {
+        // Every double-support method side by side, and their double-support frames alone.
+        let trim = (0.2 * a.rate_hz).round() as usize;
+        let n = a.time_s.len();
+        let range = trim.min(n)..n.saturating_sub(trim).max(trim.min(n));
+        s += "double-support methods, RMS % BW (vertical, fore-aft, lateral) left | right | double-support frames:\n";
+        for (method, e) in &a.methods {
+            let r = crate::dynamics::analysis::rmse(
+                e,
+                m,
+                range.clone(),
+                a.up,
+                a.progression,
+                &a.right,
+                a.body_weight_n,
+            );
+            let pc = |v: [f64; 3]| {
+                format!(
+                    "{:.1} {:.1} {:.1}",
+                    v[0] * 100.0,
+                    v[1] * 100.0,
+                    v[2] * 100.0
+                )
+            };
+            let ds = r.double_support_n.map(|v| v / a.body_weight_n);
+            s += &format!(
+                "  {:<7}{} {} | {} | {}\n",
+                format!("{method:?}").to_lowercase(),
+                if *method == a.double_support {
+                    "*"
+                } else {
+                    " "
+                },
+                pc(r.left_bw),
+                pc(r.right_bw),
+                pc(ds)
+            );
+        }
+    }
+    for note in &b.notes {
+        s += &format!("note: {note}\n");
+    }
+    for c in &a.validation.checks {
+        s += &format!(
+            "  [{}] {}: {}\n",
+            if c.passed { "ok" } else { "FAIL" },
+            c.name,
+            c.detail
+        );
+    }
+    s += &format!("verdict: {}\n", a.validation.verdict);
+    s
+}
+
+/// The `model` text report.
+pub fn model_text(m: &crate::model::pipeline::Model) -> String {
+    let b = &m.body;
+    let mut s = format!(
+        "marker set {}; {:?}, mass {:.1} kg ({:?}), height {:.3} m ({:?})\n",
+        m.markerset, b.sex, b.mass_kg, b.mass_source, b.height_m, b.height_source
+    );
+    for seg in &b.segments {
+        let table = match seg.table {
+            crate::model::body::SegmentTable::DeLeva1996 => "de Leva",
+            crate::model::body::SegmentTable::Vaughan1999 => "Vaughan",
+        };
+        s += &format!(
+            "  {:<12} {:>6.2} kg  {:>6.3} m  COM {:.3}  radius {:.3} m  ({table})\n",
+            seg.name, seg.mass_kg, seg.length_m, seg.com_from_proximal, seg.radius_m
+        );
+    }
+    for n in &b.notes {
+        s += &format!("note: {n}\n");
+    }
+    s
+}
+
+/// The `events` text report from its JSON document.
+pub fn events_text(doc: &Value) -> String {
+    let mut s = String::new();
+    for (name, ev) in doc["methods"].as_object().into_iter().flatten() {
+        s += &format!("{name}:\n");
+        for side in ["left", "right"] {
+            let f = |k: &str| {
+                ev[side][k].as_array().map_or(String::new(), |a| {
+                    a.iter()
+                        .filter_map(Value::as_f64)
+                        .map(|t| format!("{t:.3}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                })
+            };
+            s += &format!(
+                "  {side:<5} heel strike {}\n        toe off     {}\n",
+                f("heel_strike"),
+                f("toe_off")
+            );
+        }
+    }
+    s += &format!("support {}, chosen {}\n", doc["support"], doc["chosen"]);
+    s
+}
+
+/// The `blend` text report from its JSON document.
+pub fn blend_text(doc: &Value) -> String {
+    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let mut s = format!(
+        "blend of {} trials, weights {}: cycle {:.3} s, speed {:.2} m/s, peak vertical GRF {:.0} N, verdict: {}\n",
+        doc["trials"].as_array().map_or(0, Vec::len),
+        doc["weights"],
+        num(&doc["cycle_s"]),
+        num(&doc["speed_m_s"]),
+        num(&doc["peak_vertical_grf_n"]),
+        doc["verdict"]
+    );
+    for t in doc["trials"].as_array().into_iter().flatten() {
+        s += &format!(
+            "  {}: cycle {} s, speed {:.2} m/s, peak vertical GRF {:.0} N\n",
+            t["file"],
+            t["cycle_s"],
+            num(&t["speed_m_s"]),
+            num(&t["peak_vertical_grf_n"])
+        );
+    }
+    s
+}
+
+/// The `compare` text report from its JSON document.
+pub fn compare_text(doc: &Value) -> String {
+    format!(
+        "RMS difference (vertical, fore-aft, lateral): {} N; GRF scale {}; largest vertical difference {} N = {} kg of body mass; adapted: {}\n",
+        doc["rmse_n"], doc["grf_scale"], doc["largest_vertical_difference_n"], doc["equivalent_mass_change_kg"], doc["adapted"]["verdict"]
+    )
+}

@@ -1,0 +1,153 @@
+//! The module layers: each module imports only modules below it, so that the file tree shows
+//! the data flow (ARCHITECTURE.md). The core never imports the command line, the window or the
+//! renderer; the window never imports the command line.
+//!
+//! From the bottom: `trial`, `plot` → `io`, `session`, `samples`, `kinematics` → `model` →
+//! `events` → `dynamics` → `adapt` → `report` → `cli`, `ui`, `render`.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+fn rank(module: &str) -> Option<u32> {
+    Some(match module {
+        "trial" | "plot" => 0,
+        "io" | "session" | "samples" | "kinematics" => 1,
+        "model" => 2,
+        "events" => 3,
+        "dynamics" => 4,
+        "adapt" => 5,
+        "report" => 6,
+        "render" => 7,
+        "ui" => 8,
+        "cli" => 9,
+        _ => return None,
+    })
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The top-level modules a source file names through `crate::…` paths (including
+/// `use crate::{a, b::c}` lists).
+fn imports(text: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("crate::") {
+        rest = &rest[i + "crate::".len()..];
+        if let Some(list) = rest.strip_prefix('{') {
+            let end = list.find('}').unwrap_or(list.len());
+            for item in list[..end].split(',') {
+                let name: String = item
+                    .trim()
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect();
+                if !name.is_empty() {
+                    out.insert(name);
+                }
+            }
+        } else {
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            out.insert(name);
+        }
+    }
+    out
+}
+
+#[test]
+fn every_module_imports_only_what_is_below_it() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    assert!(files.len() > 30, "{} source files", files.len());
+    let mut wrong = Vec::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let top = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy()
+            .trim_end_matches(".rs")
+            .to_string();
+        if top == "lib" || top == "main" {
+            continue;
+        }
+        let mine =
+            rank(&top).unwrap_or_else(|| panic!("{}: module {top} has no layer", rel.display()));
+        // Code only: doc and line comments may name any module.
+        let text: String = std::fs::read_to_string(f)
+            .unwrap()
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join("\n");
+        for m in imports(&text) {
+            let Some(theirs) = rank(&m) else { continue };
+            let allowed = if top == "cli" {
+                true
+            } else if top == "ui" {
+                m != "cli"
+            } else {
+                theirs <= mine
+            };
+            if !allowed {
+                wrong.push(format!("{} ({top}) imports {m}", rel.display()));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "back-edges:\n{}", wrong.join("\n"));
+}
+
+/// The check itself catches an import from above.
+#[test]
+fn the_check_sees_an_import_from_above() {
+    let found = imports("use crate::{trial::Trial, dynamics};\nlet x = crate::ui::scene::build;");
+    assert!(found.contains("trial") && found.contains("dynamics") && found.contains("ui"));
+    assert!(rank("io") < rank("dynamics"));
+}
+
+/// The command line stays thin: no function in `src/cli/` is longer than 80 lines.
+#[test]
+fn command_functions_are_short() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/cli");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    let mut long = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, l) in lines.iter().enumerate() {
+            let t = l.trim_start();
+            if !(t.starts_with("fn ") || t.starts_with("pub fn ")) || l.ends_with(';') {
+                continue;
+            }
+            let indent = l.len() - t.len();
+            let close = format!("{}}}", " ".repeat(indent));
+            let end = lines[i + 1..]
+                .iter()
+                .position(|x| x.trim_end() == close)
+                .map_or(lines.len(), |k| i + 1 + k);
+            if end - i + 1 > 80 {
+                long.push(format!("{}:{} {} lines", f.display(), i + 1, end - i + 1));
+            }
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "functions over 80 lines:\n{}",
+        long.join("\n")
+    );
+}
