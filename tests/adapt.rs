@@ -266,7 +266,7 @@ fn blending_trials_over_the_gait_cycle() {
     // TRC round trip: the written blend reads back to the same centres (0.01 mm).
     let text = locoproof::io::trc::write(&mixed.trial);
     let back = locoproof::io::trc::read(&text).unwrap();
-    let set = locoproof::model::markerset::MarkerSet::choose(&back.markers).unwrap();
+    let set = locoproof::model::markerset::MarkerSet::choose_preset(&back.markers).unwrap();
     assert_eq!(set.name, "locoproof-centres");
     for name in ["r_knee", "l_wrist", "head_top"] {
         let (k0, k1) = (

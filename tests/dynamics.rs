@@ -420,8 +420,18 @@ fn moments_vs_opensim(
 }
 
 /// subject01_walk1 with its plates analysed end to end, with a given mass or none, and with or
-/// without the scaled OpenSim model's centres.
+/// without the scaled OpenSim model's centres; its clusters calibrated on subject01_static.trc
+/// (`--static`). These figures are in-sample: the preset and the thresholds were developed on
+/// this trial (`subject01_out_of_sample` has them with the generic offsets).
 fn subject01(mass_kg: Option<f64>, osim: bool) -> (Trial, analysis::Analysis) {
+    subject01_with(mass_kg, osim, true)
+}
+
+fn subject01_with(
+    mass_kg: Option<f64>,
+    osim: bool,
+    calibrated: bool,
+) -> (Trial, analysis::Analysis) {
     let (t, forces) = io::open_with_forces(
         &data("subject01_walk1.trc"),
         Some(&data("subject01_walk1_grf.mot")),
@@ -430,6 +440,10 @@ fn subject01(mass_kg: Option<f64>, osim: bool) -> (Trial, analysis::Analysis) {
     .unwrap();
     let mut opts = analysis::AnalysisOptions::default();
     opts.model.subject.mass_kg = mass_kg;
+    if calibrated {
+        opts.model.static_trial =
+            Some(io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap());
+    }
     if osim {
         opts.model.osim = Some(
             locoproof::io::osim::parse(
@@ -491,7 +505,12 @@ fn adopted_hips_follow_opensims_hips() {
         }
         (sum / rows.len() as f64).length()
     };
-    let mut opts = ModelOptions::default();
+    let mut opts = ModelOptions {
+        static_trial: Some(
+            io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap(),
+        ),
+        ..ModelOptions::default()
+    };
     let plain = pipeline::build(&t, &opts).unwrap();
     opts.osim = Some(
         locoproof::io::osim::parse(
@@ -500,7 +519,12 @@ fn adopted_hips_follow_opensims_hips() {
         .unwrap(),
     );
     let adopted = pipeline::build(&t, &opts).unwrap();
-    assert_eq!(adopted.calibrated.len(), 4, "{:?}", adopted.calibrated);
+    let from_model = adopted
+        .calibrated
+        .iter()
+        .filter(|c| c.contains(" from "))
+        .count();
+    assert_eq!(from_model, 4, "{:?}", adopted.calibrated);
     // The knees within 2 cm: IK leaves the model's shank markers up to 1.6 cm off the
     // measured ones.
     for (c, b) in [("r_knee", "tibia_r"), ("l_knee", "tibia_l")] {

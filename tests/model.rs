@@ -15,75 +15,98 @@ fn open(name: &str) -> Trial {
     io::open(&data(name), &OpenOptions::default()).unwrap()
 }
 
+/// subject01 with its clusters calibrated on its own static trial (in-sample: the preset was
+/// made on this subject).
 fn subject01(mass: Option<f64>) -> pipeline::Model {
+    subject01_with(mass, true)
+}
+
+fn subject01_with(mass: Option<f64>, calibrated: bool) -> pipeline::Model {
     let t = open("subject01_walk1.trc");
     let mut opts = ModelOptions::default();
     opts.subject.mass_kg = mass;
+    if calibrated {
+        opts.static_trial = Some(open("subject01_static.trc"));
+    }
     pipeline::build(&t, &opts).unwrap()
 }
 
+/// The set comes from the trial's anatomy when its landmarks are enough (walking2's epicondyles
+/// and malleoli), else from the preset that fits its labels (subject01's clusters, the BVH's
+/// joints).
 #[test]
-fn presets_parse_and_are_chosen_from_labels() {
+fn sets_from_anatomy_or_from_a_fitting_preset() {
     assert_eq!(MarkerSet::presets().len(), markerset::PRESETS.len());
-    assert_eq!(
-        MarkerSet::choose(&open("walking2.c3d").markers)
-            .unwrap()
-            .name,
-        "walking2"
-    );
-    assert_eq!(
-        MarkerSet::choose(&open("subject01_walk1.trc").markers)
-            .unwrap()
-            .name,
-        "opensim-gait2354"
-    );
-    assert_eq!(
-        MarkerSet::choose(&open("131_01.bvh").markers).unwrap().name,
-        "cmu-bvh"
-    );
+    let name = |f: &str| pipeline::choose_set(&open(f), None).unwrap().0.name;
+    assert_eq!(name("walking2.c3d"), "anatomy");
+    assert_eq!(name("subject01_walk1.trc"), "opensim-gait2354");
+    assert_eq!(name("131_01.bvh"), "cmu-bvh");
 }
 
 #[test]
-fn unknown_marker_set_lists_what_is_missing() {
+fn a_refusal_names_the_missing_anatomy() {
     let mut t = open("subject01_walk1.trc");
     t.markers.labels = (0..t.markers.count()).map(|i| format!("M{i}")).collect();
     let e = pipeline::build(&t, &ModelOptions::default())
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("opensim-gait2354 lacks") && e.contains("R.ASIS"),
+        e.contains("no model") && e.contains("both ASIS") && e.contains("labels tried: none"),
         "{e}"
     );
 }
 
-/// The preset's cluster-fixed knee and ankle centres are those our own calibration computes on
-/// subject01_static.trc (mean of the epicondyle / malleolus markers in the cluster frame).
+/// The preset's knee and ankle points calibrated on subject01_static.trc (mean of the
+/// epicondyle / malleolus markers in the cluster frame) are those the first version carried in
+/// the preset (session 3), so `--static subject01_static.trc` reproduces its figures; without
+/// the static trial the generic offsets (another subject's calibration, Hamner's subject02) put
+/// the knees and ankles within a few centimetres of the calibrated ones.
 #[test]
-fn preset_cluster_offsets_match_a_fresh_static_calibration() {
+fn static_calibration_reproduces_the_calibrated_offsets() {
     let st = open("subject01_static.trc");
-    let preset = MarkerSet::choose(&open("subject01_walk1.trc").markers).unwrap();
+    let walk = open("subject01_walk1.trc");
+    let preset = pipeline::choose_set(&walk, None).unwrap().0;
     let mut fresh = preset.clone();
     let done = markerset::calibrate_clusters(&mut fresh, &st.markers).unwrap();
     assert_eq!(done.len(), 4);
-    for name in done {
-        let (CentreDef::Cluster { local_m: a, .. }, CentreDef::Cluster { local_m: b, .. }) =
-            (&preset.centres[&name], &fresh.centres[&name])
+    for (name, before) in [
+        ("l_ankle", [0.08072, 0.01824, 0.02738]),
+        ("l_knee", [0.00086, -0.09137, -0.05896]),
+        ("r_ankle", [0.07233, 0.01909, -0.02846]),
+        ("r_knee", [0.03197, -0.10369, 0.01911]),
+    ] {
+        let CentreDef::Cluster {
+            local_m: Some(b), ..
+        } = &fresh.centres[name]
         else {
-            panic!("{name} is not a cluster centre");
+            panic!("{name} is not a calibrated cluster centre");
         };
         for k in 0..3 {
             assert!(
-                (a[k] - b[k]).abs() < 1e-4,
-                "{name}: preset {a:?} vs calibrated {b:?}"
+                (before[k] - b[k]).abs() < 1e-4,
+                "{name}: session 3 {before:?} vs calibrated {b:?}"
             );
         }
     }
-    // And the calibrated knee centre lies between the epicondyles in the static trial.
-    let c = markerset::centres(&fresh, &st.markers).unwrap();
+    // The calibrated knee centre lies between the epicondyles in the static trial.
+    let c = markerset::centres(&fresh, &st.markers, glam::DVec3::Y).unwrap();
     let f = 10;
     let lat = st.markers.at(f, st.markers.find("R.Knee.Lat").unwrap());
     let med = st.markers.at(f, st.markers.find("R.Knee.Med").unwrap());
     assert!((c.get(f, "r_knee").unwrap() - (lat + med) / 2.0).length() < 0.01);
+    // Generic against calibrated, over the walk.
+    let generic = markerset::centres(&preset, &walk.markers, glam::DVec3::Y).unwrap();
+    let calibrated = markerset::centres(&fresh, &walk.markers, glam::DVec3::Y).unwrap();
+    for name in ["r_knee", "l_knee", "r_ankle", "l_ankle"] {
+        let d = (0..walk.frames())
+            .map(|f| (generic.get(f, name).unwrap() - calibrated.get(f, name).unwrap()).length())
+            .fold(0.0, f64::max);
+        println!(
+            "{name}: generic offsets within {:.1} mm of the calibrated centre",
+            d * 1000.0
+        );
+        assert!(d < 0.07, "{name}: generic {d} m from calibrated");
+    }
 }
 
 #[test]
@@ -232,7 +255,32 @@ fn rms_and_corr(a: &[f64], b: &[f64]) -> (f64, f64) {
 /// OpenSim's knee_angle is negative in flexion; ours is positive.
 #[test]
 fn subject01_angles_match_opensim_ik() {
-    let m = subject01(Some(72.6));
+    for (s, name, rms, corr) in angles_vs_ik(&subject01(Some(72.6))) {
+        assert!(rms <= 5.0, "{s} {name}: RMS {rms:.2}°");
+        assert!(corr >= 0.95, "{s} {name}: correlation {corr:.3}");
+    }
+}
+
+/// The same without subject01's static trial (out of sample: the generic offsets are another
+/// subject's): RMS ≤ 3° and r ≥ 0.94, but the right knee, 12° RMS and r 0.84, because the
+/// generic right knee point sits 58 mm from subject01's calibrated one: generic cluster offsets
+/// are a poor substitute for a static trial.
+#[test]
+fn subject01_angles_out_of_sample() {
+    for (s, name, rms, corr) in angles_vs_ik(&subject01_with(Some(72.6), false)) {
+        let (max_rms, min_r) = if (s, name) == ("right", "knee flexion") {
+            (13.0, 0.80)
+        } else {
+            (3.0, 0.94)
+        };
+        assert!(rms <= max_rms, "{s} {name}: RMS {rms:.2}°");
+        assert!(corr >= min_r, "{s} {name}: correlation {corr:.3}");
+    }
+}
+
+/// Each sagittal angle against OpenSim's IK: (side, angle, RMS after removing the means, r).
+fn angles_vs_ik(m: &pipeline::Model) -> Vec<(&'static str, &'static str, f64, f64)> {
+    let mut out = Vec::new();
     let ik =
         mot::read_table(&std::fs::read_to_string(data("subject01_walk1_ik.mot")).unwrap()).unwrap();
     let ti = ik.time().unwrap();
@@ -272,10 +320,10 @@ fn subject01_angles_match_opensim_ik() {
                 .collect();
             let (rms, corr) = rms_and_corr(&got, &reference);
             eprintln!("angles {s} {name}: RMS {rms:.2}°, r {corr:.3}");
-            assert!(rms <= 5.0, "{s} {name}: RMS {rms:.2}°");
-            assert!(corr >= 0.95, "{s} {name}: correlation {corr:.3}");
+            out.push((s, name, rms, corr));
         }
     }
+    out
 }
 
 #[test]
@@ -399,11 +447,11 @@ fn chain_38_and_26_dof_reconstruction() {
 }
 
 /// A short gap in a needed landmark is filled by the spline (and reported) and rebuilds the
-/// centres within millimetres of the measured ones; a long interior gap is refused with the
-/// landmark, the frames and the duration.
+/// centres within millimetres of the measured ones; a long interior gap stays missing and is
+/// said, with the landmark, the frames and the duration.
 #[test]
-fn landmark_gaps_are_filled_or_refused() {
-    use locoproof::model::pipeline::{self, ModelError, ModelOptions};
+fn landmark_gaps_are_filled_or_reported() {
+    use locoproof::model::pipeline::{self, ModelOptions};
     let t = io::open(&data("subject01_walk1.trc"), &OpenOptions::default()).unwrap();
     let opts = ModelOptions::default();
     let whole = pipeline::build(&t, &opts).unwrap();
@@ -429,16 +477,15 @@ fn landmark_gaps_are_filled_or_refused() {
     for f in 60..80 {
         long.markers.set(f, k, glam::DVec3::NAN);
     }
-    match pipeline::build(&long, &opts) {
-        Err(e @ ModelError::Gap { .. }) => {
-            let msg = e.to_string();
-            assert!(
-                msg.contains("R.Shank.Front") && msg.contains("60–79") && msg.contains("0.33 s"),
-                "{msg}"
-            );
-        }
-        other => panic!("expected a gap error, got {:?}", other.map(|m| m.gaps)),
-    }
+    let m = pipeline::build(&long, &opts).unwrap();
+    assert_eq!(m.gaps[0].unfilled, vec![[60, 79]]);
+    let note = m
+        .notes
+        .iter()
+        .find(|n| n.contains("R.Shank.Front"))
+        .unwrap();
+    assert!(note.contains("60–79") && note.contains("0.33 s"), "{note}");
+    assert!(!m.centres.get(70, "r_knee").unwrap().is_finite());
     // Allowing longer gaps fills it.
     let lenient = ModelOptions {
         max_gap_s: 0.5,

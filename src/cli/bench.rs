@@ -62,7 +62,7 @@ fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
         crate::events::detect(&walk, "best", crate::events::SupportSet::HeelToe, &thr)
     });
     println!("events (best = speed + zeni) on a scripted 10-minute walk at 100 Hz: median {med:.3} ms, min {min:.3} ms");
-    if let Ok(set) = crate::model::markerset::MarkerSet::choose(&trial.markers) {
+    if let Ok((set, _, _)) = crate::model::pipeline::choose_set(trial, None) {
         let opts = crate::model::pipeline::ModelOptions {
             markerset: Some(set),
             ..Default::default()

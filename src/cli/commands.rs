@@ -20,41 +20,8 @@ pub fn run(cmd: &Command) -> Result<bool> {
             baseline,
             cop_threshold_n,
         } => forces(file, csv, *baseline, *cop_threshold_n)?,
-        Command::Model {
-            file,
-            model: margs,
-            cutoff_hz,
-            angles,
-            dof,
-            save_markerset,
-            json,
-        } => model(
-            file,
-            margs,
-            *cutoff_hz,
-            *angles,
-            *dof,
-            save_markerset.as_deref(),
-            json,
-        )?,
-        Command::Events {
-            files,
-            method,
-            support,
-            grf,
-            score,
-            reference,
-            model,
-            json,
-        } => events(
-            files,
-            method,
-            support,
-            grf.as_deref(),
-            score.then_some(reference.as_str()),
-            model,
-            json,
-        )?,
+        Command::Model { .. } => model(cmd)?,
+        Command::Events { .. } => events(cmd)?,
         Command::Analyze { .. } => analyze(cmd)?,
         Command::Sweep {
             file,
@@ -63,27 +30,14 @@ pub fn run(cmd: &Command) -> Result<bool> {
             out,
             model,
         } => sweep(file, param, values.as_deref(), out, model)?,
-        Command::Blend {
-            files,
-            weights,
-            cycles,
-            out,
-            model,
-            json,
-        } => blend(
-            files,
-            weights.as_deref(),
-            *cycles as usize,
-            out.as_deref(),
-            model,
-            json,
-        )?,
+        Command::Blend { .. } => blend(cmd)?,
         Command::Compare {
             original,
             adapted,
             model,
             json,
         } => compare(original, adapted, model, json)?,
+        Command::Survey { .. } => survey(cmd)?,
         Command::Bench { file, repeat } => super::bench::run(file.as_deref(), *repeat)?,
         #[cfg(feature = "gui")]
         Command::Gui { .. } => return Ok(false),
@@ -134,15 +88,20 @@ fn forces(file: &Path, csv: &Path, baseline: bool, cop_threshold_n: f64) -> Resu
     Ok(())
 }
 
-fn model(
-    file: &Path,
-    margs: &ModelArgs,
-    cutoff_hz: f64,
-    angles: bool,
-    dof: usize,
-    save_markerset: Option<&Path>,
-    json: &JsonOut,
-) -> Result<()> {
+fn model(cmd: &Command) -> Result<()> {
+    let Command::Model {
+        file,
+        model: margs,
+        cutoff_hz,
+        angles,
+        dof,
+        save_markerset,
+        json,
+    } = cmd
+    else {
+        unreachable!("model() is given a Model command");
+    };
+    let save_markerset = save_markerset.as_deref();
     let mut inputs = margs.inputs();
     inputs.push(file);
     refuse_inputs(
@@ -151,26 +110,33 @@ fn model(
     )?;
     let t = io::open(file, &OpenOptions::default())?;
     let mut opts = margs.options()?;
-    opts.dof = dof;
-    opts.cutoff_hz = Some(cutoff_hz);
+    opts.dof = *dof;
+    opts.cutoff_hz = Some(*cutoff_hz);
     let m = crate::model::pipeline::build(&t, &opts)?;
     if let Some(p) = save_markerset {
         write_atomic(p, serde_json::to_string_pretty(&m.set)?.as_bytes())?;
     }
-    emit(json, &crate::report::model_json(&m, angles), || {
+    emit(json, &crate::report::model_json(&m, *angles), || {
         crate::report::model_text(&m)
     })
 }
 
-fn events(
-    files: &[PathBuf],
-    method: &str,
-    support: &str,
-    grf: Option<&Path>,
-    score_reference: Option<&str>,
-    margs: &ModelArgs,
-    json: &JsonOut,
-) -> Result<()> {
+fn events(cmd: &Command) -> Result<()> {
+    let Command::Events {
+        files,
+        method,
+        support,
+        grf,
+        score,
+        reference,
+        model: margs,
+        json,
+    } = cmd
+    else {
+        unreachable!("events() is given an Events command");
+    };
+    let grf = grf.as_deref();
+    let score_reference = score.then_some(reference.as_str());
     anyhow::ensure!(!files.is_empty(), "give at least one trial file");
     let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
     inputs.extend(margs.inputs());
@@ -279,14 +245,19 @@ fn sweep(
     print(&text)
 }
 
-fn blend(
-    files: &[PathBuf],
-    weights: Option<&[f64]>,
-    cycles: usize,
-    out: Option<&Path>,
-    margs: &ModelArgs,
-    json: &JsonOut,
-) -> Result<()> {
+fn blend(cmd: &Command) -> Result<()> {
+    let Command::Blend {
+        files,
+        weights,
+        cycles,
+        out,
+        model: margs,
+        json,
+    } = cmd
+    else {
+        unreachable!("blend() is given a Blend command");
+    };
+    let (weights, cycles, out) = (weights.as_deref(), *cycles as usize, out.as_deref());
     let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
     inputs.extend(margs.inputs());
     let json_file = json.file();
@@ -309,4 +280,68 @@ fn compare(original: &Path, adapted: &Path, margs: &ModelArgs, json: &JsonOut) -
     };
     let doc = crate::adapt::compare_files(original, adapted, &opts)?;
     emit(json, &doc, || crate::report::compare_text(&doc))
+}
+
+fn survey(cmd: &Command) -> Result<()> {
+    let Command::Survey {
+        paths,
+        jobs,
+        jsonl,
+        csv,
+        model: margs,
+    } = cmd
+    else {
+        unreachable!("survey() is given a Survey command");
+    };
+    let (jsonl, csv) = (jsonl.as_deref(), csv.as_deref());
+    use crate::report::survey;
+    use rayon::prelude::*;
+    anyhow::ensure!(!paths.is_empty(), "give folders or files to survey");
+    let t0 = std::time::Instant::now();
+    let (files, other) = survey::files(paths);
+    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    inputs.extend(margs.inputs());
+    refuse_inputs(jsonl.into_iter().chain(csv), &inputs)?;
+    let opts = crate::dynamics::analysis::AnalysisOptions {
+        model: margs.options()?,
+        ..Default::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()?;
+    let bar = indicatif::ProgressBar::new(files.len() as u64);
+    let rows: Vec<survey::Row> = pool.install(|| {
+        files
+            .par_iter()
+            .map(|f| {
+                let r = survey::survey_file(f, &opts);
+                bar.inc(1);
+                r
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    if let Some(p) = jsonl {
+        let mut text = String::new();
+        for r in &rows {
+            text += &serde_json::to_string(r)?;
+            text += "\n";
+        }
+        write_atomic(p, text.as_bytes())?;
+    }
+    if let Some(p) = csv {
+        write_atomic(p, survey::csv(&rows).as_bytes())?;
+    }
+    let mut text = survey::summary(&rows, t0.elapsed().as_secs_f64());
+    let ignored = other
+        .iter()
+        .filter(|(_, why)| *why == "not a motion file")
+        .count();
+    for (p, why) in other.iter().filter(|(_, why)| *why != "not a motion file") {
+        text += &format!("not surveyed: {} ({why})\n", p.display());
+    }
+    if ignored > 0 {
+        text += &format!("{ignored} other file(s) are not motion files\n");
+    }
+    print(&text)
 }

@@ -199,6 +199,22 @@ pub enum Command {
         #[command(flatten)]
         json: JsonOut,
     },
+    /// Every trial of folders or files through read → model → events → analysis, in parallel:
+    /// one JSON line per file, a summary table at the end.
+    Survey {
+        paths: Vec<PathBuf>,
+        /// Threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write one JSON object per line per file (DuckDB, pandas read it as is).
+        #[arg(long)]
+        jsonl: Option<PathBuf>,
+        /// Write one CSV line per file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        #[command(flatten)]
+        model: ModelArgs,
+    },
     /// Time the core steps on a file (or the embedded sample).
     Bench {
         file: Option<PathBuf>,

@@ -855,10 +855,25 @@ fn subject(ps: &Parameters) -> Subject {
             .and_then(Param::first_float)
             .filter(|v| v.is_finite() && *v > 0.0)
     };
-    let mass_kg = num("PROCESSING", "Bodymass").or_else(|| num("SUBJECTS", "MASS"));
+    let mass_kg = num("PROCESSING", "Bodymass")
+        .or_else(|| num("PROCESSING", "$bodymass"))
+        .or_else(|| num("SUBJECTS", "MASS"))
+        .or_else(|| num("SUBJECT", "WEIGHT"))
+        .or_else(|| num("SUBJECT", "MASS"));
     let height_m = num("PROCESSING", "Height")
         .or_else(|| num("SUBJECTS", "HEIGHT"))
+        .or_else(|| num("SUBJECT", "HEIGHT"))
         .map(|h| if h > 3.0 { h / 1000.0 } else { h });
+    // Plug-in Gait's subject measurements, in mm.
+    let mm = |n: &str| num("PROCESSING", n).map(|v| v / 1000.0);
+    let mean2 = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => Some((a + b) / 2.0),
+        (a, b) => a.or(b),
+    };
+    let knee_width_m = mean2(mm("RKneeWidth"), mm("LKneeWidth"));
+    let ankle_width_m = mean2(mm("RAnkleWidth"), mm("LAnkleWidth"));
+    let marker_diameter_m =
+        mm("MarkerDiameter").or_else(|| num("SEG", "MARKER_DIAMETER").map(|v| v / 1000.0));
     let sex = ps
         .get("PROCESSING", "Gender")
         .or_else(|| ps.get("PROCESSING", "Sex"))
@@ -873,6 +888,9 @@ fn subject(ps: &Parameters) -> Subject {
         mass_kg,
         height_m,
         sex,
+        knee_width_m,
+        ankle_width_m,
+        marker_diameter_m,
     }
 }
 

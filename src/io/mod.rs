@@ -171,7 +171,9 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<Trial, ReadError> {
         path: path.to_path_buf(),
         source,
     })?;
-    read_bytes(path, &bytes, opts)
+    let mut trial = read_bytes(path, &bytes, opts)?;
+    trial.path = Some(path.to_path_buf());
+    Ok(trial)
 }
 
 /// Opens a trial and, for a marker file without force data, the ground reactions of a

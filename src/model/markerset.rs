@@ -45,7 +45,10 @@ pub enum CentreDef {
     },
     Cluster {
         cluster: Vec<String>,
-        local_m: [f64; 3],
+        /// The point in the cluster frame: generic until a static trial calibrates it; `None`:
+        /// only a static trial can place it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        local_m: Option<[f64; 3]>,
         #[serde(default)]
         calibrate: Vec<String>,
     },
@@ -55,6 +58,9 @@ pub enum CentreDef {
 pub struct PelvisDef {
     pub rasi: String,
     pub lasi: String,
+    /// The posterior landmarks (both PSIS, the sacrum, or one PSIS), averaged; empty: the
+    /// pelvis frame takes the lab vertical.
+    #[serde(default)]
     pub sacrum: Vec<String>,
 }
 
@@ -95,19 +101,13 @@ pub enum MarkerSetError {
     },
 }
 
-/// The embedded presets, in the order they are tried.
-pub const PRESETS: [(&str, &str); 5] = [
-    (
-        "walking2",
-        include_str!("../../assets/markersets/walking2.json"),
-    ),
+/// The embedded presets, in the order they are tried when the trial's anatomy is not enough
+/// (see [`crate::model::landmarks`]): sets whose knowledge the role table cannot hold (generic
+/// cluster offsets, a skeleton's joint names, locoproof's own centre files).
+pub const PRESETS: [(&str, &str); 3] = [
     (
         "opensim-gait2354",
         include_str!("../../assets/markersets/opensim-gait2354.json"),
-    ),
-    (
-        "plug-in-gait",
-        include_str!("../../assets/markersets/plug-in-gait.json"),
     ),
     (
         "cmu-bvh",
@@ -155,22 +155,11 @@ impl MarkerSet {
             .filter_map(|(name, json)| MarkerSet::parse(json, name).ok())
             .collect()
     }
-    /// The first preset whose required labels are all present.
-    pub fn choose(markers: &Markers) -> Result<MarkerSet, MarkerSetError> {
-        let mut report = Vec::new();
-        for set in MarkerSet::presets() {
-            let missing: Vec<&str> = set
-                .requires
-                .iter()
-                .filter(|l| markers.find(l).is_none())
-                .map(String::as_str)
-                .collect();
-            if missing.is_empty() {
-                return Ok(set);
-            }
-            report.push(format!("{} lacks {}", set.name, missing.join(" ")));
-        }
-        Err(MarkerSetError::Unknown(report.join("; ")))
+    /// The first preset whose required labels are all present (with data).
+    pub fn choose_preset(markers: &Markers) -> Option<MarkerSet> {
+        MarkerSet::presets()
+            .into_iter()
+            .find(|set| set.requires.iter().all(|l| markers.find(l).is_some()))
     }
 }
 
@@ -252,30 +241,36 @@ pub fn cluster_frame(a: DVec3, b: DVec3, c: DVec3) -> (DVec3, DMat3) {
     (a, DMat3::from_cols(x, y, z))
 }
 
-/// Builds every centre of the set at every frame. NaN where a landmark is missing.
-pub fn centres(set: &MarkerSet, markers: &Markers) -> Result<Centres, MarkerSetError> {
-    let frames = markers.frames;
+/// Whether the trial has what a definition reads (for the set's `optional` centres).
+fn available(def: &CentreDef, markers: &Markers) -> bool {
     let has = |l: &String| markers.find(l).is_some();
+    match def {
+        CentreDef::Mean { mean: l } => l.iter().all(has),
+        CentreDef::Cluster { cluster, .. } => cluster.iter().all(has),
+        CentreDef::First { first } => first.iter().any(has),
+        CentreDef::Lateral { lateral, .. } => has(lateral),
+        CentreDef::Hip { .. } => true,
+    }
+}
+
+/// The pelvis at one frame: its frame (origin mid-ASIS, x anterior, y superior, z right), the
+/// inter-ASIS width PW and the ASIS–posterior depth PD (NaN without posterior landmarks).
+type PelvisAt = (DVec3, DMat3, f64, f64);
+
+/// Builds every centre of the set at every frame. NaN where a landmark is missing. `up` is the
+/// lab vertical, used by a pelvis without posterior landmarks.
+pub fn centres(set: &MarkerSet, markers: &Markers, up: DVec3) -> Result<Centres, MarkerSetError> {
+    let frames = markers.frames;
     let names: Vec<String> = set
         .centres
         .iter()
-        .filter(|(name, def)| {
-            !set.optional.contains(name)
-                || match def {
-                    CentreDef::Mean { mean: l } | CentreDef::Cluster { cluster: l, .. } => {
-                        l.iter().all(has)
-                    }
-                    CentreDef::First { first } => first.iter().any(has),
-                    CentreDef::Lateral { lateral, .. } => has(lateral),
-                    CentreDef::Hip { .. } => true,
-                }
-        })
+        .filter(|(name, def)| !set.optional.contains(name) || available(def, markers))
         .map(|(name, _)| name.clone())
         .collect();
     let mut out = Centres {
         names: names.clone(),
         frames,
-        positions_m: vec![DVec3::NAN; frames * names.len()],
+        positions_m: Vec::with_capacity(frames * names.len()),
     };
     let pelvis = match &set.pelvis {
         Some(p) => {
@@ -290,117 +285,147 @@ pub fn centres(set: &MarkerSet, markers: &Markers) -> Result<Centres, MarkerSetE
         }
         None => None,
     };
-    let pelvis_at = |f: usize| {
-        pelvis.as_ref().map(|(r, l, s)| {
-            let sac = s.iter().map(|&i| markers.at(f, i)).sum::<DVec3>() / s.len() as f64;
-            let (rp, lp) = (markers.at(f, *r), markers.at(f, *l));
-            (
-                pelvis_frame(rp, lp, sac),
-                (rp - lp).length(),
-                ((rp + lp) / 2.0 - sac).length(),
-            )
-        })
+    let pelvis_at = |f: usize| -> Option<PelvisAt> {
+        let (r, l, s) = pelvis.as_ref()?;
+        let (rp, lp) = (markers.at(f, *r), markers.at(f, *l));
+        if s.is_empty() {
+            let (o, m) = pelvis_frame_upright(rp, lp, up);
+            return Some((o, m, (rp - lp).length(), f64::NAN));
+        }
+        let sac = s.iter().map(|&i| markers.at(f, i)).sum::<DVec3>() / s.len() as f64;
+        let (o, m) = pelvis_frame(rp, lp, sac);
+        Some((o, m, (rp - lp).length(), ((rp + lp) / 2.0 - sac).length()))
     };
-    for (ci, name) in names.iter().enumerate() {
-        let def = &set.centres[name];
-        let bad = |why: String| MarkerSetError::BadCentre {
-            set: set.name.clone(),
-            centre: name.clone(),
-            why,
-        };
-        match def {
-            CentreDef::Mean { mean } => {
-                let idx: Vec<usize> = mean
-                    .iter()
-                    .map(|l| need(set, name, markers, l))
-                    .collect::<Result<_, _>>()?;
-                if idx.is_empty() {
-                    return Err(bad("empty landmark list".into()));
-                }
-                for f in 0..frames {
-                    let p = idx.iter().map(|&i| markers.at(f, i)).sum::<DVec3>() / idx.len() as f64;
-                    out.positions_m[ci * frames + f] = p;
-                }
+    for name in &names {
+        let t = trajectory(set, name, &set.centres[name], markers, &pelvis_at)?;
+        out.positions_m.extend(t);
+    }
+    Ok(out)
+}
+
+/// One centre's trajectory from its definition.
+fn trajectory(
+    set: &MarkerSet,
+    name: &str,
+    def: &CentreDef,
+    markers: &Markers,
+    pelvis_at: &dyn Fn(usize) -> Option<PelvisAt>,
+) -> Result<Vec<DVec3>, MarkerSetError> {
+    let frames = markers.frames;
+    let bad = |why: String| MarkerSetError::BadCentre {
+        set: set.name.clone(),
+        centre: name.to_string(),
+        why,
+    };
+    let no_pelvis = |what: &str| {
+        if set.pelvis.is_none() {
+            Err(bad(format!("{what} needs the set's pelvis landmarks")))
+        } else {
+            Ok(())
+        }
+    };
+    Ok(match def {
+        CentreDef::Mean { mean } => {
+            let idx: Vec<usize> = mean
+                .iter()
+                .map(|l| need(set, name, markers, l))
+                .collect::<Result<_, _>>()?;
+            if idx.is_empty() {
+                return Err(bad("empty landmark list".into()));
             }
-            CentreDef::First { first } => {
-                let i = first.iter().find_map(|l| markers.find(l)).ok_or_else(|| {
-                    MarkerSetError::MissingLandmark {
-                        set: set.name.clone(),
-                        centre: name.clone(),
-                        label: first.join(" or "),
-                    }
-                })?;
-                for f in 0..frames {
-                    out.positions_m[ci * frames + f] = markers.at(f, i);
+            (0..frames)
+                .map(|f| idx.iter().map(|&i| markers.at(f, i)).sum::<DVec3>() / idx.len() as f64)
+                .collect()
+        }
+        CentreDef::First { first } => {
+            let i = first.iter().find_map(|l| markers.find(l)).ok_or_else(|| {
+                MarkerSetError::MissingLandmark {
+                    set: set.name.clone(),
+                    centre: name.to_string(),
+                    label: first.join(" or "),
                 }
-            }
-            CentreDef::Hip { hip, side } => {
-                if hip != "harrington2007" {
-                    return Err(bad(format!(
-                        "unknown hip regression '{hip}' (harrington2007)"
-                    )));
-                }
-                let sign = if side.starts_with('r') { 1.0 } else { -1.0 };
-                if pelvis.is_none() {
-                    return Err(bad(
-                        "a hip regression needs the set's pelvis landmarks".into()
-                    ));
-                }
-                for f in 0..frames {
-                    let Some(((o, r), pw, pd)) = pelvis_at(f) else {
-                        continue;
-                    };
-                    let (pw_mm, pd_mm) = (pw * 1000.0, pd * 1000.0);
-                    let local = DVec3::new(
+            })?;
+            (0..frames).map(|f| markers.at(f, i)).collect()
+        }
+        CentreDef::Hip { hip, side } => {
+            let sign = if side.starts_with('r') { 1.0 } else { -1.0 };
+            no_pelvis("a hip regression")?;
+            let local = |pw_mm: f64, pd_mm: f64| -> DVec3 {
+                match hip.as_str() {
+                    // Harrington et al. 2007, J Biomech 40:595–602 (mm, from mid-ASIS).
+                    "harrington2007" => DVec3::new(
                         -0.24 * pd_mm - 9.9,
                         -0.30 * pw_mm - 10.9,
                         sign * (0.33 * pw_mm + 7.3),
-                    ) / 1000.0;
-                    out.positions_m[ci * frames + f] = o + r * local;
+                    ),
+                    // Bell, Pedersen & Brand 1990, J Biomech 23:617–621: 19 % PW posterior,
+                    // 30 % distal, 14 % medial of the ASIS (36 % lateral of mid-ASIS).
+                    _ => DVec3::new(-0.19 * pw_mm, -0.30 * pw_mm, sign * 0.36 * pw_mm),
                 }
+            };
+            if hip != "harrington2007" && hip != "bell1990" {
+                return Err(bad(format!(
+                    "unknown hip regression '{hip}' (harrington2007, bell1990)"
+                )));
             }
-            CentreDef::Lateral { lateral, offset_m } => {
-                let i = need(set, name, markers, lateral)?;
-                let sign = if name.starts_with('r') { -1.0 } else { 1.0 };
-                if pelvis.is_none() {
-                    return Err(bad(
-                        "a lateral-marker centre needs the set's pelvis landmarks".into(),
-                    ));
-                }
-                for f in 0..frames {
-                    let Some(((_, r), _, _)) = pelvis_at(f) else {
-                        continue;
-                    };
-                    out.positions_m[ci * frames + f] =
-                        markers.at(f, i) + r.z_axis * (sign * offset_m);
-                }
+            (0..frames)
+                .map(|f| match pelvis_at(f) {
+                    Some((o, r, pw, pd)) => o + r * (local(pw * 1000.0, pd * 1000.0) / 1000.0),
+                    None => DVec3::NAN,
+                })
+                .collect()
+        }
+        CentreDef::Lateral { lateral, offset_m } => {
+            let i = need(set, name, markers, lateral)?;
+            let sign = if name.starts_with('r') { -1.0 } else { 1.0 };
+            no_pelvis("a lateral-marker centre")?;
+            (0..frames)
+                .map(|f| match pelvis_at(f) {
+                    Some((_, r, _, _)) => markers.at(f, i) + r.z_axis * (sign * offset_m),
+                    None => DVec3::NAN,
+                })
+                .collect()
+        }
+        CentreDef::Cluster {
+            cluster, local_m, ..
+        } => {
+            let Some(local) = local_m else {
+                return Err(bad(
+                    "a cluster point that no static trial has calibrated (give --static)".into(),
+                ));
+            };
+            if cluster.len() != 3 {
+                return Err(bad(format!(
+                    "a cluster needs 3 landmarks, {} given",
+                    cluster.len()
+                )));
             }
-            CentreDef::Cluster {
-                cluster, local_m, ..
-            } => {
-                if cluster.len() != 3 {
-                    return Err(bad(format!(
-                        "a cluster needs 3 landmarks, {} given",
-                        cluster.len()
-                    )));
-                }
-                let idx: Vec<usize> = cluster
-                    .iter()
-                    .map(|l| need(set, name, markers, l))
-                    .collect::<Result<_, _>>()?;
-                let local = DVec3::from_array(*local_m);
-                for f in 0..frames {
+            let idx: Vec<usize> = cluster
+                .iter()
+                .map(|l| need(set, name, markers, l))
+                .collect::<Result<_, _>>()?;
+            let local = DVec3::from_array(*local);
+            (0..frames)
+                .map(|f| {
                     let (o, r) = cluster_frame(
                         markers.at(f, idx[0]),
                         markers.at(f, idx[1]),
                         markers.at(f, idx[2]),
                     );
-                    out.positions_m[ci * frames + f] = o + r * local;
-                }
-            }
+                    o + r * local
+                })
+                .collect()
         }
-    }
-    Ok(out)
+    })
+}
+
+/// Pelvis frame without posterior landmarks: origin mid-ASIS, z toward the right ASIS, y the lab
+/// vertical made perpendicular to z, x = y × z (anterior when z points right).
+pub fn pelvis_frame_upright(rasi: DVec3, lasi: DVec3, up: DVec3) -> (DVec3, DMat3) {
+    let origin = (rasi + lasi) / 2.0;
+    let z = (rasi - lasi).normalize_or(DVec3::NAN);
+    let y = (up - z * up.dot(z)).normalize_or(DVec3::NAN);
+    (origin, DMat3::from_cols(y.cross(z), y, z))
 }
 
 /// Calibrates every cluster centre on a static trial: `local_m` becomes the mean, over the
@@ -416,12 +441,20 @@ pub fn calibrate_clusters(
             cluster,
             local_m,
             calibrate,
+            ..
         } = def
         else {
             continue;
         };
         if calibrate.is_empty() {
             continue;
+        }
+        if cluster.len() != 3 {
+            return Err(MarkerSetError::BadCentre {
+                set: set_name.clone(),
+                centre: name.clone(),
+                why: format!("a cluster needs 3 landmarks, {} given", cluster.len()),
+            });
         }
         let find = |l: &String| {
             static_markers
@@ -455,7 +488,7 @@ pub fn calibrate_clusters(
                 why: "no static frame has all the calibration landmarks".into(),
             });
         }
-        *local_m = (sum / n as f64).to_array();
+        *local_m = Some((sum / n as f64).to_array());
         done.push(name.clone());
     }
     Ok(done)
@@ -528,7 +561,7 @@ pub fn adopt_model_centres(
         done.push(format!("{name} from {} ({})", j.name, cluster.join(" ")));
         *def = CentreDef::Cluster {
             cluster,
-            local_m: local.to_array(),
+            local_m: Some(local.to_array()),
             calibrate: Vec::new(),
         };
     }

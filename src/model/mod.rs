@@ -5,5 +5,6 @@ pub mod angles;
 pub mod anthropometry;
 pub mod body;
 pub mod chain;
+pub mod landmarks;
 pub mod markerset;
 pub mod pipeline;

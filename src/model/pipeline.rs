@@ -14,24 +14,22 @@ use crate::trial::Trial;
 pub enum ModelError {
     #[error(transparent)]
     MarkerSet(#[from] MarkerSetError),
+    /// The trial's anatomy is not enough for a model (and no preset fits its labels).
+    #[error(transparent)]
+    Anatomy(#[from] crate::model::landmarks::Refusal),
+    #[error("{0}")]
+    Nothing(String),
+    #[error("static trial {path}: {source}")]
+    Static {
+        path: std::path::PathBuf,
+        source: crate::io::ReadError,
+    },
     #[error("filter: {0}")]
     Filter(#[from] SignalError),
     #[error("the trial has no frames")]
     Empty,
     #[error("no mechanical model with {0} dof (38 or 26)")]
     Dof(usize),
-    #[error(
-        "landmark {label} is missing for {duration_s:.2} s (frames {first}–{last}); gaps up to \
-         {max_gap_s:.2} s are filled: fill it in the capture software, or allow longer gaps \
-         (--max-gap)"
-    )]
-    Gap {
-        label: String,
-        first: usize,
-        last: usize,
-        duration_s: f64,
-        max_gap_s: f64,
-    },
 }
 
 #[derive(Clone, Debug)]
@@ -41,6 +39,9 @@ pub struct ModelOptions {
     pub markerset: Option<MarkerSet>,
     /// A static trial to calibrate cluster-fixed centres on.
     pub static_trial: Option<Trial>,
+    /// Look for a static trial beside the trial's file (a name containing "static") when the
+    /// set has cluster points to calibrate and none was given.
+    pub static_beside: bool,
     /// A scaled OpenSim model whose hip and knee centres replace the set's.
     pub osim: Option<crate::io::osim::OsimModel>,
     /// Zero-lag low-pass applied to the centres (None: no filtering).
@@ -59,6 +60,7 @@ impl Default for ModelOptions {
             subject: SubjectInput::default(),
             markerset: None,
             static_trial: None,
+            static_beside: true,
             osim: None,
             cutoff_hz: Some(6.0),
             filter_order: 4,
@@ -85,6 +87,11 @@ pub struct Model {
     pub calibrated: Vec<String>,
     /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
     pub gaps: Vec<GapReport>,
+    /// How the centres were made: the landmarks used in place of others, the static trial found
+    /// beside the file, the trunk riding on the pelvis … one line each.
+    pub notes: Vec<String>,
+    /// The anatomical roles of the trial's labels (when the set was made from them).
+    pub found: Option<crate::model::landmarks::Found>,
 }
 
 /// The gaps of one needed landmark.
@@ -96,20 +103,120 @@ pub struct GapReport {
     /// Missing runs at the start or end of the trial, `[first, last]` frames: the centres built
     /// on this landmark, and the dynamics, have no value there.
     pub missing_at_ends: Vec<[usize; 2]>,
+    /// Interior gaps longer than the longest one filled, `[first, last]` frames: left missing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unfilled: Vec<[usize; 2]>,
+}
+
+/// The marker set of a trial: the one given, else made from its anatomical landmarks
+/// ([`crate::model::landmarks::resolve`]), else the first embedded preset whose labels the trial
+/// has (generic cluster offsets, skeletons' joint names, locoproof's own centre files); the
+/// anatomy's refusal when none fits.
+pub fn choose_set(
+    trial: &Trial,
+    given: Option<&MarkerSet>,
+) -> Result<
+    (
+        MarkerSet,
+        Vec<String>,
+        Option<crate::model::landmarks::Found>,
+    ),
+    ModelError,
+> {
+    if let Some(s) = given {
+        return Ok((s.clone(), Vec::new(), None));
+    }
+    match crate::model::landmarks::resolve(&trial.markers, &trial.subject) {
+        Ok(r) => Ok((r.set, r.notes, Some(r.found))),
+        Err(refusal) => {
+            match MarkerSet::choose_preset(&trial.markers) {
+                Some(set) => {
+                    let note = format!(
+                    "marker set {}: a preset that fits the labels (their landmarks alone lack: {})",
+                    set.name,
+                    refusal.missing.iter().map(|m| m.split(':').next().unwrap_or(m)).collect::<Vec<_>>().join(", ")
+                );
+                    Ok((set, vec![note], None))
+                }
+                None => Err(ModelError::Anatomy(refusal)),
+            }
+        }
+    }
+}
+
+/// A static trial beside `path` (same folder, a name containing "static", a trial's extension),
+/// the one whose name shares the longest start with the trial's.
+pub fn static_beside(path: &std::path::Path) -> Option<std::path::PathBuf> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path.file_name()?.to_string_lossy().to_lowercase();
+    let mut best: Option<(usize, std::path::PathBuf)> = None;
+    for e in std::fs::read_dir(dir).ok()?.flatten() {
+        let p = e.path();
+        let n = e.file_name().to_string_lossy().to_lowercase();
+        let ext_ok = [".trc", ".c3d"].iter().any(|x| n.ends_with(x));
+        if !ext_ok || !n.contains("static") || n == name || !p.is_file() {
+            continue;
+        }
+        let common = n
+            .chars()
+            .zip(name.chars())
+            .take_while(|(a, b)| a == b)
+            .count();
+        if best.as_ref().is_none_or(|(c, _)| common > *c) {
+            best = Some((common, p));
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+/// Whether a set has cluster points that a static trial would calibrate.
+fn wants_static(set: &MarkerSet) -> bool {
+    set.centres.values().any(|d| {
+        matches!(d, crate::model::markerset::CentreDef::Cluster { calibrate, .. } if !calibrate.is_empty())
+    })
 }
 
 pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     if trial.frames() == 0 {
         return Err(ModelError::Empty);
     }
-    let mut set = match &opts.markerset {
-        Some(s) => s.clone(),
-        None => MarkerSet::choose(&trial.markers)?,
+    let (mut set, mut notes, found) = choose_set(trial, opts.markerset.as_ref())?;
+    let found_static;
+    let beside = trial.path.as_ref().filter(|_| opts.static_beside);
+    let static_trial = match (&opts.static_trial, beside) {
+        (Some(st), _) => Some(st),
+        (None, Some(path)) if wants_static(&set) => match static_beside(path) {
+            Some(p) => {
+                found_static = crate::io::open(&p, &Default::default()).map_err(|source| {
+                    ModelError::Static {
+                        path: p.clone(),
+                        source,
+                    }
+                })?;
+                notes.push(format!(
+                    "static trial found beside the file: {}",
+                    p.display()
+                ));
+                Some(&found_static)
+            }
+            None => None,
+        },
+        _ => None,
     };
-    let mut calibrated = match &opts.static_trial {
+    let mut calibrated = match static_trial {
         Some(st) => markerset::calibrate_clusters(&mut set, &st.markers)?,
         None => Vec::new(),
     };
+    if static_trial.is_none() && wants_static(&set) {
+        notes.push(format!(
+            "marker set {}: no static trial: its cluster points use the set's generic offsets, \
+             another subject's (give --static to calibrate them on this one)",
+            set.name
+        ));
+    }
     if let Some(osim) = &opts.osim {
         calibrated.extend(markerset::adopt_model_centres(
             &mut set,
@@ -119,13 +226,14 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     }
     let (markers, filled) = fill_landmark_gaps(trial, &set, opts.max_gap_s)?;
     let markers = markers.as_ref().unwrap_or(&trial.markers);
-    let mut centres = markerset::centres(&set, markers)?;
+    let up = trial.vertical_axis.unit();
+    let mut centres = markerset::centres(&set, markers, up)?;
     let mut pelvis: Option<PelvisTrack> = None;
     if let Some(p) = &set.pelvis {
         let r = markers.find(&p.rasi);
         let l = markers.find(&p.lasi);
         let s: Vec<Option<usize>> = p.sacrum.iter().map(|x| markers.find(x)).collect();
-        if let (Some(r), Some(l), true) = (r, l, s.iter().all(Option::is_some)) {
+        if let (Some(r), Some(l), true) = (r, l, !s.is_empty() && s.iter().all(Option::is_some)) {
             let s: Vec<usize> = s.into_iter().flatten().collect();
             pelvis = Some(
                 (0..trial.frames())
@@ -138,8 +246,18 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
             );
         }
     }
+    check_usable(&centres, &set, markers, trial)?;
     if let Some(fc) = opts.cutoff_hz {
         let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
+        if trial.frames() < lp.min_len() {
+            return Err(ModelError::Nothing(format!(
+                "{} frames: the {fc} Hz low-pass needs at least {} (about {:.2} s at {} Hz); nothing to analyse",
+                trial.frames(),
+                lp.min_len(),
+                lp.min_len() as f64 / trial.point_rate_hz,
+                trial.point_rate_hz
+            )));
+        }
         for c in 0..centres.names.len() {
             filter_trajectory(centres.track_mut(c), &lp)?;
         }
@@ -157,14 +275,196 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
             }
         }
     }
+    substitute_missing(
+        &mut centres,
+        &set,
+        pelvis.as_ref(),
+        up,
+        trial,
+        opts,
+        &mut notes,
+    );
+    for g in &filled {
+        for [a, b] in &g.unfilled {
+            notes.push(format!(
+                "landmark {} is missing for {:.2} s (frames {a}–{b}), longer than the {:.2} s filled: those frames have no centres",
+                g.label,
+                (b + 1 - a) as f64 / trial.point_rate_hz,
+                opts.max_gap_s
+            ));
+        }
+    }
     let mut m = finish(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
     m.gaps = filled;
+    m.body.notes.splice(0..0, notes.iter().cloned());
+    m.notes = notes;
+    m.found = found;
     Ok(m)
 }
 
+/// Refuses a trial whose centres hold nothing to analyse (every landmark missing or at one
+/// point), or whose leg segments are implausible as human (a unit mistake).
+fn check_usable(
+    centres: &Centres,
+    set: &MarkerSet,
+    markers: &crate::trial::Markers,
+    trial: &Trial,
+) -> Result<(), ModelError> {
+    // The legs carry the dynamics: at least a few frames must have all of them.
+    let legs: Vec<usize> = centres
+        .names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| {
+            ["hip", "knee", "ankle", "toe"]
+                .iter()
+                .any(|j| n.ends_with(j) && (n.starts_with("r_") || n.starts_with("l_")))
+        })
+        .map(|(i, _)| i)
+        .collect();
+    let finite_frames = (0..centres.frames)
+        .filter(|&f| legs.iter().all(|&c| centres.at(f, c).is_finite()))
+        .count();
+    if finite_frames < 3 {
+        // Say which landmarks are the bottleneck: those present in the fewest frames.
+        let mut sparse: Vec<(usize, String)> = set
+            .landmarks()
+            .into_iter()
+            .filter_map(|l| {
+                let k = markers.find(&l)?;
+                let n = (0..markers.frames)
+                    .filter(|&f| markers.at(f, k).is_finite())
+                    .count();
+                (n * 2 < markers.frames).then_some((n, l))
+            })
+            .collect();
+        sparse.sort();
+        let list: Vec<String> = sparse
+            .iter()
+            .take(8)
+            .map(|(n, l)| format!("{l} ({n} frame{})", if *n == 1 { "" } else { "s" }))
+            .collect();
+        return Err(ModelError::Nothing(format!(
+            "no frame (of {}) has every leg landmark the model needs: nothing to analyse{}",
+            trial.frames(),
+            if list.is_empty() {
+                String::new()
+            } else {
+                format!("; present in few frames: {}", list.join(", "))
+            }
+        )));
+    }
+    for side in ["r", "l"] {
+        for (seg, a, b) in [("thigh", "hip", "knee"), ("shank", "knee", "ankle")] {
+            let (Some(p), Some(q)) = (
+                centres.trajectory(&format!("{side}_{a}")),
+                centres.trajectory(&format!("{side}_{b}")),
+            ) else {
+                continue;
+            };
+            let Some(len) = body::mean_distance(p, q) else {
+                continue;
+            };
+            if !(0.15..=0.8).contains(&len) {
+                return Err(ModelError::Nothing(format!(
+                    "the {side} {seg} is {:.3} m long on average, not a human's (0.15–0.8 m): are the file's units right?",
+                    len
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Centres the landmarks could not give, stood in for (one note each): a heel by the ankle
+/// (the foot runs ankle → toe), and a neck riding on the pelvis for a lower-body set, upright on
+/// average, as high above the hips as de Leva's trunk is long relative to the legs.
+fn substitute_missing(
+    centres: &mut Centres,
+    set: &MarkerSet,
+    pelvis: Option<&PelvisTrack>,
+    up: glam::DVec3,
+    trial: &Trial,
+    opts: &ModelOptions,
+    notes: &mut Vec<String>,
+) {
+    let rigid = pelvis.is_some();
+    use glam::DVec3;
+    for side in ["r", "l"] {
+        let heel = format!("{side}_heel");
+        if centres.index(&heel).is_none() {
+            if let Some(a) = centres.trajectory(&format!("{side}_ankle")) {
+                let a = a.to_vec();
+                centres.push(&heel, a);
+            }
+        }
+    }
+    if centres.index("neck").is_some() || set.pelvis.is_none() {
+        return;
+    }
+    let (Some(r), Some(l)) = (centres.trajectory("r_hip"), centres.trajectory("l_hip")) else {
+        return;
+    };
+    let mid: Vec<DVec3> = r.iter().zip(l).map(|(a, b)| (*a + *b) / 2.0).collect();
+    let leg_m = ["r", "l"]
+        .iter()
+        .filter_map(|s| {
+            let h = centres.trajectory(&format!("{s}_hip"))?;
+            let k = centres.trajectory(&format!("{s}_knee"))?;
+            let a = centres.trajectory(&format!("{s}_ankle"))?;
+            Some(body::mean_distance(h, k)? + body::mean_distance(k, a)?)
+        })
+        .sum::<f64>()
+        / 2.0;
+    let sex = opts
+        .subject
+        .sex
+        .or(trial.subject.sex)
+        .unwrap_or(crate::trial::Sex::Male);
+    let asex = match sex {
+        crate::trial::Sex::Male => crate::model::anthropometry::Sex::Male,
+        crate::trial::Sex::Female => crate::model::anthropometry::Sex::Female,
+    };
+    use crate::model::anthropometry::{de_leva, Segment};
+    let ratio = de_leva(asex, Segment::Trunk).mean_length_m
+        / (de_leva(asex, Segment::Thigh).mean_length_m
+            + de_leva(asex, Segment::Shank).mean_length_m);
+    let trunk_m = ratio * leg_m;
+    // With a pelvis frame, the trunk rides rigidly on it along the lab vertical's mean
+    // direction in that frame; without posterior landmarks, it follows the hips upright.
+    let frames: Vec<Option<glam::DMat3>> = match pelvis {
+        Some(p) => p
+            .iter()
+            .map(|x| Some(markerset::pelvis_frame(x.0, x.1, x.2).1).filter(|m| m.is_finite()))
+            .collect(),
+        None => vec![Some(glam::DMat3::IDENTITY); centres.frames],
+    };
+    let mut sum = DVec3::ZERO;
+    for m in frames.iter().flatten() {
+        sum += m.transpose() * up;
+    }
+    let Some(local_up) = sum.try_normalize() else {
+        return;
+    };
+    let neck: Vec<DVec3> = frames
+        .iter()
+        .zip(&mid)
+        .map(|(m, o)| match m {
+            Some(m) => *o + (*m * local_up) * trunk_m,
+            None => DVec3::NAN,
+        })
+        .collect();
+    centres.push("neck", neck);
+    notes.push(format!(
+        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk {}, its top {trunk_m:.2} m above the hips (de Leva's trunk to leg length)",
+        if rigid { "rides rigidly on the pelvis" } else { "follows the hips, upright" }
+    ));
+}
+
 /// Fills the short interior gaps of the landmarks the set reads (in a copy of the markers, made
-/// only when one has a gap) and refuses a longer interior gap. Runs missing at the start or end
-/// (a subject walking in or out of the volume) stay missing and are reported.
+/// only when one has a gap). Longer interior gaps, and runs missing at the start or end (a
+/// subject walking in or out of the volume), stay missing and are reported: the centres built
+/// on that landmark, and the dynamics, have no value there.
 fn fill_landmark_gaps(
     trial: &Trial,
     set: &MarkerSet,
@@ -199,6 +499,7 @@ fn fill_landmark_gaps(
             count = flags.iter().filter(|x| **x).count();
         }
         let mut missing_at_ends = Vec::new();
+        let mut unfilled = Vec::new();
         let mut f = 0;
         while f < m.frames {
             if !axes[0][f].is_nan() {
@@ -213,13 +514,7 @@ fn fill_landmark_gaps(
                 missing_at_ends.push([start, f - 1]);
                 continue;
             }
-            return Err(ModelError::Gap {
-                label,
-                first: start,
-                last: f - 1,
-                duration_s: (f - start) as f64 / rate,
-                max_gap_s,
-            });
+            unfilled.push([start, f - 1]);
         }
         let [x, y, z] = &axes;
         for (f, ((x, y), z)) in x.iter().zip(y).zip(z).enumerate() {
@@ -229,6 +524,7 @@ fn fill_landmark_gaps(
             label,
             filled_samples: count,
             missing_at_ends,
+            unfilled,
         });
     }
     Ok((copy, filled))
@@ -259,5 +555,7 @@ pub fn finish(
         posture,
         calibrated,
         gaps: Vec::new(),
+        notes: Vec::new(),
+        found: None,
     })
 }

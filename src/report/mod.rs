@@ -6,6 +6,7 @@
 
 pub mod glb;
 pub mod sto;
+pub mod survey;
 pub mod sweep;
 
 use serde_json::{json, Value};

@@ -109,17 +109,38 @@ impl Markers {
     pub fn count(&self) -> usize {
         self.labels.len()
     }
-    /// Index of the first marker whose label matches exactly (then ignoring case and any
-    /// `SUBJECT:` prefix that Vicon adds).
+    /// Index of the marker with this label: an exact match first, then one ignoring case and
+    /// any `SUBJECT:` prefix that Vicon adds. Only a marker with at least one valid sample
+    /// counts (a label that holds nothing is absent); among repeated labels, the first that
+    /// holds data.
     pub fn find(&self, label: &str) -> Option<usize> {
-        if let Some(i) = self.labels.iter().position(|l| l == label) {
+        let has_data = |i: &usize| self.has_data(*i);
+        if let Some(i) = (0..self.labels.len())
+            .filter(|&i| self.labels[i] == label)
+            .find(has_data)
+        {
             return Some(i);
         }
-        let want = label.to_ascii_lowercase();
-        self.labels.iter().position(|l| {
-            let bare = l.rsplit(':').next().unwrap_or(l).trim();
-            bare.eq_ignore_ascii_case(&want)
-        })
+        let want = label.rsplit(':').next().unwrap_or(label).trim();
+        (0..self.labels.len())
+            .filter(|&i| {
+                let l = &self.labels[i];
+                l.rsplit(':')
+                    .next()
+                    .unwrap_or(l)
+                    .trim()
+                    .eq_ignore_ascii_case(want)
+            })
+            .find(has_data)
+    }
+    /// Whether a marker has at least one valid (finite) sample.
+    pub fn has_data(&self, marker: usize) -> bool {
+        let n = self.labels.len();
+        marker < n
+            && self.positions_m[marker..]
+                .iter()
+                .step_by(n)
+                .any(|p| p.is_finite())
     }
     pub fn at(&self, frame: usize, marker: usize) -> DVec3 {
         self.positions_m[frame * self.labels.len() + marker]
@@ -235,6 +256,13 @@ pub struct Subject {
     pub mass_kg: Option<f64>,
     pub height_m: Option<f64>,
     pub sex: Option<Sex>,
+    /// Knee width (across the femoral epicondyles), m, as a lab measures it for Plug-in Gait
+    /// (`PROCESSING:RKneeWidth`/`LKneeWidth`, averaged).
+    pub knee_width_m: Option<f64>,
+    /// Ankle width (across the malleoli), m (`PROCESSING:RAnkleWidth`/`LAnkleWidth`).
+    pub ankle_width_m: Option<f64>,
+    /// Marker diameter, m (`PROCESSING:MarkerDiameter`, `SEG:MARKER_DIAMETER`).
+    pub marker_diameter_m: Option<f64>,
 }
 
 /// A joint of a skeletal animation (BVH, glTF).
@@ -291,6 +319,8 @@ pub struct Trial {
     pub skeleton: Option<Skeleton>,
     /// Things the reader accepted but the user should know (skipped plates, repaired counts).
     pub warnings: Vec<String>,
+    /// The file the trial was read from (`None` for the embedded sample and made-up trials).
+    pub path: Option<std::path::PathBuf>,
 }
 
 impl Trial {
@@ -308,6 +338,7 @@ impl Trial {
             subject: Subject::default(),
             skeleton: None,
             warnings: Vec::new(),
+            path: None,
         }
     }
     pub fn frames(&self) -> usize {

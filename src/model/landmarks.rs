@@ -1,0 +1,805 @@
+//! Landmarks by anatomy, not by preset: every label of a trial is read as an anatomical role
+//! (ASIS, PSIS, sacrum, epicondyles, malleoli, heel, toe, C7 …) from a table of the spellings
+//! of the major systems (`assets/landmarks.json`), and the articular centres are built from
+//! whatever landmarks are there, with alternatives in a fixed order ([`resolve`]).
+//!
+//! Matching: a label is normalised (subject prefix up to the last `:` removed, lower case,
+//! spaces `.` `_` `-` removed); a sided role matches a side (`r`, `right`, `l`, `left`) before
+//! or after one of its spellings (`RASI`, `R.ASIS`, `r asis`, `ASIS_R`, `R_IAS`, `RightASIS`).
+//! A label with no valid sample is absent. Labels that are a model's outputs stored as points
+//! (Plug-in Gait angles, moments, powers, segment axes) are recognised as such
+//! ([`LabelClass::Output`]) and never used.
+//!
+//! The order of the alternatives, per centre (the first that the trial has is used; each choice
+//! is one line of [`Resolution::notes`]):
+//! - pelvis frame: both ASIS, with both PSIS, else the sacrum, else one PSIS; with ASIS alone
+//!   the frame takes the lab vertical (pelvic tilt ignored, said in the notes);
+//! - hip: Harrington et al. 2007 (needs a posterior marker), else a hip joint centre point of
+//!   the file (HJC), else Bell et al. 1990 from the ASIS alone;
+//! - knee: mean of the lateral and medial epicondyles, else a knee joint centre point (KJC),
+//!   else the lateral marker moved medially by half the knee width plus the marker's radius
+//!   (the file's `RKneeWidth`/`LKneeWidth` or 100 mm; marker diameter from the file or 14 mm);
+//! - ankle: likewise with the malleoli, an AJC point, or the lateral marker and half the ankle
+//!   width (file, or 70 mm);
+//! - heel: the calcaneus markers; without one the foot runs ankle → toe (the heel centre is the
+//!   ankle's);
+//! - toe: the toe markers, else the 2nd metatarsal head, else the mean of the 1st and 5th, else
+//!   either;
+//! - neck: C7 with the clavicle/jugular marker, else C7, else the clavicle, else the mid-point
+//!   of the shoulders; without any, the trunk rides on the pelvis (see
+//!   [`crate::model::pipeline`]);
+//! - head, shoulders, elbows, wrists: used when present (their mass rides on the trunk
+//!   otherwise, see [`crate::model::body`]).
+//!
+//! A trial without a pelvis (both ASIS), or without a knee, an ankle or a toe landmark on
+//! either leg, is refused with the missing roles and the labels that were tried ([`Refusal`]).
+
+use std::collections::BTreeMap;
+use std::sync::OnceLock;
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::markerset::{CentreDef, MarkerSet, PelvisDef};
+use crate::trial::{Markers, Side, Subject};
+
+const TABLE_JSON: &str = include_str!("../../assets/landmarks.json");
+
+/// Typical adult knee width (across the epicondyles) when the file does not give the subject's.
+pub const DEFAULT_KNEE_WIDTH_M: f64 = 0.100;
+/// Typical adult ankle width (across the malleoli).
+pub const DEFAULT_ANKLE_WIDTH_M: f64 = 0.070;
+/// The most common marker diameter in gait labs.
+pub const DEFAULT_MARKER_DIAMETER_M: f64 = 0.014;
+
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+#[serde(untagged)]
+enum SidedJson {
+    Bool(bool),
+    Word(String),
+}
+
+/// Whether a role belongs to one side of the body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sidedness {
+    /// Left or right (`RASI`).
+    Sided,
+    /// One, on the mid-line (`SACR`, `C7`).
+    Midline,
+    /// On the mid-line or a pair (`CLAV` or `RCLA`/`LCLA`; head markers).
+    Either,
+}
+
+/// How the labels found for one role become one point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Combine {
+    /// The earliest spelling of the list that the trial has.
+    First,
+    /// The mean of every label found.
+    Mean,
+    /// Markers of a cluster (used only to calibrate a segment on a static trial).
+    Cluster,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+struct RoleJson {
+    role: String,
+    sided: serde_json::Value,
+    combine: Combine,
+    what: String,
+    spellings: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+struct OutputsJson {
+    suffixes: Vec<String>,
+    prefixes: Vec<String>,
+    exact: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+struct TableJson {
+    roles: Vec<RoleJson>,
+    outputs: OutputsJson,
+}
+
+/// One anatomical role and its spellings.
+#[derive(Clone, Debug)]
+pub struct RoleDef {
+    pub role: String,
+    pub sided: Sidedness,
+    pub combine: Combine,
+    /// What the landmark is, in words.
+    pub what: String,
+    /// Normalised spellings, in order of preference.
+    pub spellings: Vec<String>,
+}
+
+/// The role table (`assets/landmarks.json`).
+#[derive(Clone, Debug)]
+pub struct RoleTable {
+    pub roles: Vec<RoleDef>,
+    output_suffixes: Vec<String>,
+    output_prefixes: Vec<String>,
+    output_exact: Vec<String>,
+}
+
+impl RoleTable {
+    /// Parses a role table (the embedded one, or a user's with the same layout).
+    pub fn parse(json: &str) -> Result<RoleTable, String> {
+        let t: TableJson = serde_json::from_str(json).map_err(|e| e.to_string())?;
+        let roles = t
+            .roles
+            .into_iter()
+            .map(|r| {
+                let sided = match serde_json::from_value::<SidedJson>(r.sided.clone()) {
+                    Ok(SidedJson::Bool(true)) => Sidedness::Sided,
+                    Ok(SidedJson::Bool(false)) => Sidedness::Midline,
+                    Ok(SidedJson::Word(w)) if w == "either" => Sidedness::Either,
+                    _ => {
+                        return Err(format!(
+                            "role {}: 'sided' is true, false or \"either\"",
+                            r.role
+                        ))
+                    }
+                };
+                Ok(RoleDef {
+                    role: r.role,
+                    sided,
+                    combine: r.combine,
+                    what: r.what,
+                    spellings: r.spellings.iter().map(|s| normalise(s)).collect(),
+                })
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        Ok(RoleTable {
+            roles,
+            output_suffixes: t.outputs.suffixes,
+            output_prefixes: t.outputs.prefixes,
+            output_exact: t.outputs.exact,
+        })
+    }
+    pub fn role(&self, role: &str) -> Option<&RoleDef> {
+        self.roles.iter().find(|r| r.role == role)
+    }
+}
+
+/// The embedded role table.
+pub fn table() -> &'static RoleTable {
+    static TABLE: OnceLock<RoleTable> = OnceLock::new();
+    // The embedded table is checked by a test (`the_table_parses`); a broken build of it is a
+    // programming error, not user input.
+    TABLE.get_or_init(|| RoleTable::parse(TABLE_JSON).expect("assets/landmarks.json is valid"))
+}
+
+/// A label normalised for matching: no subject prefix, lower case, no spaces, dots,
+/// underscores or hyphens.
+pub fn normalise(label: &str) -> String {
+    let bare = label.rsplit(':').next().unwrap_or(label);
+    bare.chars()
+        .filter(|c| !matches!(c, ' ' | '.' | '_' | '-' | '\t'))
+        .flat_map(char::to_lowercase)
+        .collect()
+}
+
+/// What one label of a trial is.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "class", rename_all = "snake_case")]
+pub enum LabelClass {
+    /// An anatomical landmark (or a joint-centre point) playing `role` on `side`
+    /// (`General` for the mid-line); `rank` is the spelling's place in the role's list.
+    Landmark {
+        role: String,
+        side: Side,
+        #[serde(skip)]
+        rank: usize,
+    },
+    /// A model's output stored as a point (angles, moments, powers, axes): not a marker.
+    Output,
+    /// Not in the table (a cluster marker of a custom set, an unlabelled `*12` …).
+    Unknown,
+}
+
+/// The ways a label reads as a side and a rest (normalised): a side word or letter first
+/// (`RASI`, `R.ASIS`, `r asis`, `RightASIS`), or last after a separator or as a word
+/// (`ASIS_R`, `asis r`, `ASISRight`). A bare trailing letter is not a side: `LFEL` is Plug-in
+/// Gait's left femur axis, not an `LFE` on the left.
+fn side_splits(label: &str) -> Vec<(Side, String)> {
+    let bare = label.rsplit(':').next().unwrap_or(label).trim();
+    let lower = bare.to_lowercase();
+    let mut out = Vec::new();
+    for (side, word, letter) in [(Side::Right, "right", 'r'), (Side::Left, "left", 'l')] {
+        if let Some(rest) = lower.strip_prefix(word) {
+            out.push((side, normalise(rest)));
+        }
+        if let Some(rest) = lower.strip_prefix(letter) {
+            out.push((side, normalise(rest)));
+        }
+        if let Some(rest) = lower.strip_suffix(word) {
+            out.push((side, normalise(rest)));
+        }
+        if let Some(rest) = lower.strip_suffix(letter) {
+            if rest.ends_with([' ', '.', '_', '-']) {
+                out.push((side, normalise(rest)));
+            }
+        }
+    }
+    out.retain(|(_, r)| !r.is_empty());
+    out
+}
+
+/// Classifies one label against a role table.
+pub fn classify_with(table: &RoleTable, label: &str) -> LabelClass {
+    let n = normalise(label);
+    if n.is_empty() {
+        return LabelClass::Unknown;
+    }
+    let splits = side_splits(label);
+    // A sided reading first (`lmal` is the left malleolus, not a lateral one without a side).
+    for (side, rest) in &splits {
+        for r in &table.roles {
+            if r.sided == Sidedness::Midline {
+                continue;
+            }
+            if let Some(rank) = r.spellings.iter().position(|s| s == rest) {
+                return LabelClass::Landmark {
+                    role: r.role.clone(),
+                    side: *side,
+                    rank,
+                };
+            }
+        }
+    }
+    for r in &table.roles {
+        if r.sided == Sidedness::Sided {
+            continue;
+        }
+        if let Some(rank) = r.spellings.iter().position(|s| *s == n) {
+            return LabelClass::Landmark {
+                role: r.role.clone(),
+                side: Side::General,
+                rank,
+            };
+        }
+    }
+    let is_output = |x: &str| {
+        table.output_exact.iter().any(|e| e == x)
+            || table
+                .output_suffixes
+                .iter()
+                .any(|s| x.ends_with(s.as_str()))
+            || table
+                .output_prefixes
+                .iter()
+                .any(|p| x.starts_with(p.as_str()))
+    };
+    if is_output(&n) || splits.iter().any(|(_, rest)| is_output(rest)) {
+        return LabelClass::Output;
+    }
+    LabelClass::Unknown
+}
+
+/// Classifies one label against the embedded table.
+pub fn classify(label: &str) -> LabelClass {
+    classify_with(table(), label)
+}
+
+/// One label of the trial that plays a role.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FoundLabel {
+    pub label: String,
+    pub role: String,
+    pub side: Side,
+    #[serde(skip)]
+    pub rank: usize,
+    /// The marker's index in the trial.
+    #[serde(skip)]
+    pub marker: usize,
+}
+
+/// The roles a trial's labels play (only labels with valid samples; repeated labels once).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Found {
+    pub labels: Vec<FoundLabel>,
+    /// Labels that hold no valid sample.
+    pub empty: Vec<String>,
+    /// Labels recognised as model outputs.
+    pub outputs: Vec<String>,
+    /// Labels that play no known role.
+    pub unknown: Vec<String>,
+}
+
+impl Found {
+    /// Reads every label of a trial.
+    pub fn of(markers: &Markers) -> Found {
+        Found::with_table(table(), markers)
+    }
+    pub fn with_table(table: &RoleTable, markers: &Markers) -> Found {
+        let mut out = Found::default();
+        for (i, label) in markers.labels.iter().enumerate() {
+            let class = classify_with(table, label);
+            if class == LabelClass::Output {
+                out.outputs.push(label.clone());
+                continue;
+            }
+            if !markers.has_data(i) {
+                if !out.labels.iter().any(|f| &f.label == label) && !out.empty.contains(label) {
+                    out.empty.push(label.clone());
+                }
+                continue;
+            }
+            if out.labels.iter().any(|f| &f.label == label) {
+                continue;
+            }
+            out.empty.retain(|l| l != label);
+            match class {
+                LabelClass::Landmark { role, side, rank } => out.labels.push(FoundLabel {
+                    label: label.clone(),
+                    role,
+                    side,
+                    rank,
+                    marker: i,
+                }),
+                _ => out.unknown.push(label.clone()),
+            }
+        }
+        out
+    }
+    /// The labels of a role on a side (`General`: the mid-line ones), best spelling first.
+    pub fn get(&self, role: &str, side: Side) -> Vec<&FoundLabel> {
+        let mut v: Vec<&FoundLabel> = self
+            .labels
+            .iter()
+            .filter(|f| f.role == role && f.side == side)
+            .collect();
+        v.sort_by_key(|f| f.rank);
+        v
+    }
+    /// The role's label names on a side as the role combines them (`first`: one).
+    fn names(&self, role: &str, side: Side) -> Vec<String> {
+        let v = self.get(role, side);
+        let combine = table().role(role).map_or(Combine::First, |r| r.combine);
+        match combine {
+            Combine::First => v.first().map(|f| vec![f.label.clone()]).unwrap_or_default(),
+            Combine::Mean | Combine::Cluster => v.iter().map(|f| f.label.clone()).collect(),
+        }
+    }
+    /// Every label of a role, whatever the side (mid-line and pairs).
+    fn names_any_side(&self, role: &str) -> Vec<String> {
+        let mut v: Vec<&FoundLabel> = self.labels.iter().filter(|f| f.role == role).collect();
+        v.sort_by_key(|f| f.rank);
+        v.iter().map(|f| f.label.clone()).collect()
+    }
+}
+
+/// A marker set made from the trial's landmarks, with one note per choice or substitution.
+#[derive(Clone, Debug, Serialize)]
+pub struct Resolution {
+    pub set: MarkerSet,
+    pub notes: Vec<String>,
+    pub found: Found,
+}
+
+/// Why no model can be built from these labels.
+#[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
+#[error("no model: the trial lacks {}; labels tried: {}", missing.join("; "), if tried.is_empty() { "none".to_string() } else { tried.join(" ") })]
+pub struct Refusal {
+    /// What anatomy is missing, in words (one entry per segment).
+    pub missing: Vec<String>,
+    /// The labels that play a role (what the trial has).
+    pub tried: Vec<String>,
+}
+
+fn side_word(side: Side) -> &'static str {
+    match side {
+        Side::Left => "left",
+        Side::Right => "right",
+        Side::General => "mid-line",
+    }
+}
+
+fn prefix(side: Side) -> &'static str {
+    if side == Side::Left {
+        "l"
+    } else {
+        "r"
+    }
+}
+
+/// Builds a marker set from the landmarks the trial has (see the module documentation for the
+/// order of the alternatives).
+pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refusal> {
+    let found = Found::of(markers);
+    let mut notes = Vec::new();
+    let mut missing = Vec::new();
+    let mut centres: BTreeMap<String, CentreDef> = BTreeMap::new();
+    let one = |role: &str, side: Side| found.names(role, side).into_iter().next();
+    // Pelvis.
+    let (rasi, lasi) = (one("asis", Side::Right), one("asis", Side::Left));
+    let posterior: Vec<String> = match (one("psis", Side::Right), one("psis", Side::Left)) {
+        (Some(r), Some(l)) => vec![r, l],
+        (r, l) => match one("sacrum", Side::General) {
+            Some(s) => {
+                notes.push(format!(
+                    "pelvis: sacrum marker {s} in place of the two PSIS"
+                ));
+                vec![s]
+            }
+            None => match r.or(l) {
+                Some(p) => {
+                    notes.push(format!("pelvis: one PSIS ({p}) as the posterior landmark"));
+                    vec![p]
+                }
+                None => Vec::new(),
+            },
+        },
+    };
+    let pelvis = match (&rasi, &lasi) {
+        (Some(r), Some(l)) => Some(PelvisDef {
+            rasi: r.clone(),
+            lasi: l.clone(),
+            sacrum: posterior.clone(),
+        }),
+        _ => {
+            missing.push("pelvis: both ASIS (anterior superior iliac spines)".to_string());
+            None
+        }
+    };
+    if pelvis.is_some() && posterior.is_empty() {
+        notes.push(
+            "pelvis: no PSIS or sacrum marker: the pelvis frame takes the lab vertical (its tilt \
+             is ignored) and the hips are placed by Bell et al. 1990"
+                .into(),
+        );
+    }
+    let knee_offset_m = subject.knee_width_m.unwrap_or(DEFAULT_KNEE_WIDTH_M) / 2.0
+        + subject
+            .marker_diameter_m
+            .unwrap_or(DEFAULT_MARKER_DIAMETER_M)
+            / 2.0;
+    let ankle_offset_m = subject.ankle_width_m.unwrap_or(DEFAULT_ANKLE_WIDTH_M) / 2.0
+        + subject
+            .marker_diameter_m
+            .unwrap_or(DEFAULT_MARKER_DIAMETER_M)
+            / 2.0;
+    let mut legs_missing = Vec::new();
+    for side in [Side::Right, Side::Left] {
+        let p = prefix(side);
+        let word = side_word(side);
+        let mut lacks = Vec::new();
+        // Hip.
+        let hip = if pelvis.is_none() {
+            None
+        } else if !posterior.is_empty() {
+            Some(CentreDef::Hip {
+                hip: "harrington2007".into(),
+                side: word.into(),
+            })
+        } else if let Some(h) = one("hjc", side) {
+            notes.push(format!("{p}_hip: the file's hip joint centre {h}"));
+            Some(CentreDef::Mean { mean: vec![h] })
+        } else {
+            Some(CentreDef::Hip {
+                hip: "bell1990".into(),
+                side: word.into(),
+            })
+        };
+        if let Some(h) = hip {
+            centres.insert(format!("{p}_hip"), h);
+        }
+        // Knee and ankle: both condyles, a joint-centre point, or a lateral marker.
+        for (joint, lat, med, jc, offset, width_note) in [
+            (
+                "knee",
+                "knee_lat",
+                "knee_med",
+                "kjc",
+                knee_offset_m,
+                subject.knee_width_m.is_none(),
+            ),
+            (
+                "ankle",
+                "ankle_lat",
+                "ankle_med",
+                "ajc",
+                ankle_offset_m,
+                subject.ankle_width_m.is_none(),
+            ),
+        ] {
+            let name = format!("{p}_{joint}");
+            let def = match (one(lat, side), one(med, side), one(jc, side)) {
+                (Some(l), Some(m), _) => Some(CentreDef::Mean { mean: vec![l, m] }),
+                (_, _, Some(c)) => {
+                    notes.push(format!("{name}: the file's joint centre {c}"));
+                    Some(CentreDef::Mean { mean: vec![c] })
+                }
+                (Some(l), None, None) if pelvis.is_some() => {
+                    notes.push(format!(
+                        "{name}: lateral marker {l} moved medially by {:.0} mm (half the {joint} width{} plus the marker's radius)",
+                        offset * 1000.0,
+                        if width_note { ", typical adult value" } else { " from the file" }
+                    ));
+                    Some(CentreDef::Lateral {
+                        lateral: l,
+                        offset_m: offset,
+                    })
+                }
+                _ => None,
+            };
+            match def {
+                Some(d) => {
+                    centres.insert(name, d);
+                }
+                None => lacks.push(format!(
+                    "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker)"
+                )),
+            }
+        }
+        // Heel and toe.
+        let heel = found.names("heel", side);
+        let toe = {
+            let t = found.names("toe", side);
+            if !t.is_empty() {
+                t
+            } else if let Some(m2) = one("mt2", side) {
+                vec![m2]
+            } else {
+                match (one("mt1", side), one("mt5", side)) {
+                    (Some(a), Some(b)) => vec![a, b],
+                    (a, b) => a.or(b).into_iter().collect(),
+                }
+            }
+        };
+        if toe.is_empty() {
+            lacks.push("toe (a toe or metatarsal-head marker)".into());
+        } else {
+            centres.insert(format!("{p}_toe"), CentreDef::Mean { mean: toe });
+        }
+        if heel.is_empty() {
+            if centres.contains_key(&format!("{p}_ankle")) {
+                notes.push(format!(
+                    "{p}_heel: no heel marker: the foot runs ankle → toe (the heel centre is the ankle's)"
+                ));
+            }
+        } else {
+            centres.insert(format!("{p}_heel"), CentreDef::Mean { mean: heel });
+        }
+        if !lacks.is_empty() {
+            legs_missing.push((side, lacks));
+        }
+        // Arms, when they are there.
+        if let Some(s) = one("shoulder", side) {
+            centres.insert(format!("{p}_shoulder"), CentreDef::Mean { mean: vec![s] });
+            let elbow: Vec<String> = [one("elbow_lat", side), one("elbow_med", side)]
+                .into_iter()
+                .flatten()
+                .collect();
+            let wrist = found.names("wrist", side);
+            if !elbow.is_empty() {
+                centres.insert(format!("{p}_elbow"), CentreDef::Mean { mean: elbow });
+                if !wrist.is_empty() {
+                    centres.insert(format!("{p}_wrist"), CentreDef::Mean { mean: wrist });
+                }
+            }
+        }
+    }
+    // Both legs or nothing: one leg cannot carry whole-body dynamics.
+    if legs_missing.len() == 2 && legs_missing[0].1.len() == 3 && legs_missing[1].1.len() == 3 {
+        missing.push("legs: no knee, ankle or toe landmark on either leg".into());
+    } else {
+        for (side, lacks) in &legs_missing {
+            missing.push(format!("{} leg: {}", side_word(*side), lacks.join(", ")));
+        }
+    }
+    // Trunk and head.
+    let c7 = one("c7", Side::General);
+    let clav = found.names_any_side("clavicle");
+    let neck = match (c7, clav.is_empty()) {
+        (Some(c), false) => Some(std::iter::once(c).chain(clav).collect()),
+        (Some(c), true) => Some(vec![c]),
+        (None, false) => Some(clav),
+        (None, true) => match (one("shoulder", Side::Right), one("shoulder", Side::Left)) {
+            (Some(r), Some(l)) => {
+                notes.push("neck: no C7 or clavicle marker: the mid-point of the shoulders".into());
+                Some(vec![r, l])
+            }
+            _ => None,
+        },
+    };
+    if let Some(n) = neck {
+        centres.insert("neck".into(), CentreDef::Mean { mean: n });
+        let head = found.names_any_side("head");
+        if !head.is_empty() {
+            centres.insert("head_top".into(), CentreDef::Mean { mean: head });
+        }
+    }
+    if !missing.is_empty() {
+        return Err(Refusal {
+            missing,
+            tried: found.labels.iter().map(|f| f.label.clone()).collect(),
+        });
+    }
+    let requires: Vec<String> = centres
+        .values()
+        .flat_map(|d| match d {
+            CentreDef::Mean { mean } => mean.clone(),
+            CentreDef::Lateral { lateral, .. } => vec![lateral.clone()],
+            _ => Vec::new(),
+        })
+        .collect();
+    Ok(Resolution {
+        set: MarkerSet {
+            name: "anatomy".into(),
+            description: "made from the trial's anatomical landmarks (assets/landmarks.json)"
+                .into(),
+            requires,
+            pelvis,
+            centres,
+            optional: Vec::new(),
+        },
+        notes,
+        found,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_parses() {
+        let t = RoleTable::parse(TABLE_JSON).unwrap();
+        assert!(t.roles.len() > 20);
+        // Every spelling belongs to one role only (per sidedness), or matching would depend
+        // on the table's order.
+        for a in &t.roles {
+            for b in &t.roles {
+                if a.role >= b.role {
+                    continue;
+                }
+                for s in &a.spellings {
+                    assert!(
+                        !b.spellings.contains(s),
+                        "{s} is a spelling of both {} and {}",
+                        a.role,
+                        b.role
+                    );
+                }
+            }
+        }
+    }
+
+    fn role(label: &str) -> Option<(String, Side)> {
+        match classify(label) {
+            LabelClass::Landmark { role, side, .. } => Some((role, side)),
+            _ => None,
+        }
+    }
+
+    /// The systems' spellings of the same landmark land on one role.
+    #[test]
+    fn spellings_of_the_systems() {
+        let r = |s: &str| Some((s.to_string(), Side::Right));
+        let l = |s: &str| Some((s.to_string(), Side::Left));
+        for label in [
+            "RASI",
+            "R.ASIS",
+            "r asis",
+            "R_IAS",
+            "ASIS_R",
+            "RightASIS",
+            "Matt:RASI",
+        ] {
+            assert_eq!(role(label), r("asis"), "{label}");
+        }
+        assert_eq!(role("LPSI"), l("psis"));
+        assert_eq!(role("SACR"), Some(("sacrum".to_string(), Side::General)));
+        assert_eq!(
+            role("V.Sacral"),
+            Some(("sacrum".to_string(), Side::General))
+        );
+        assert_eq!(role("RLFC"), r("knee_lat"));
+        assert_eq!(role("R_FLE"), r("knee_lat"));
+        assert_eq!(role("RKneL"), r("knee_lat"));
+        assert_eq!(role("RMFC"), r("knee_med"));
+        assert_eq!(role("R_FME"), r("knee_med"));
+        assert_eq!(role("R.Knee"), r("knee_lat"));
+        assert_eq!(role("LLMAL"), l("ankle_lat"));
+        assert_eq!(role("L_FAL"), l("ankle_lat"));
+        assert_eq!(role("LMMAL"), l("ankle_med"));
+        assert_eq!(role("L_TAM"), l("ankle_med"));
+        assert_eq!(role("RANK"), r("ankle_lat"));
+        assert_eq!(role("r mall"), r("ankle_lat"));
+        assert_eq!(role("RHEE"), r("heel"));
+        assert_eq!(role("R_FCC"), r("heel"));
+        assert_eq!(role("LCAL"), l("heel"));
+        assert_eq!(role("R_FM1"), r("mt1"));
+        assert_eq!(role("r met"), r("mt2"));
+        assert_eq!(role("R.Toe.Tip"), r("toe"));
+        assert_eq!(role("RHJC"), r("hjc"));
+        assert_eq!(role("IS070607:LKNE"), l("knee_lat"));
+        assert_eq!(role("C7"), Some(("c7".to_string(), Side::General)));
+        assert_eq!(role("RCLA"), r("clavicle"));
+        assert_eq!(role("CLAV"), Some(("clavicle".to_string(), Side::General)));
+        assert_eq!(role("Top.Head"), Some(("head".to_string(), Side::General)));
+    }
+
+    /// Plug-in Gait's outputs stored as points are not markers.
+    #[test]
+    fn model_outputs_are_not_landmarks() {
+        for label in [
+            "LHipAngles",
+            "Matt:RKneeMoment",
+            "LAnklePower",
+            "RGroundReactionForce",
+            "PELO",
+            "LFEP",
+            "RTIA",
+            "AXISXPelvis",
+            "ORIGINLCal",
+            "LFEL",
+        ] {
+            assert_eq!(classify(label), LabelClass::Output, "{label}");
+        }
+        assert_eq!(classify("*12"), LabelClass::Unknown);
+    }
+
+    fn markers(labels: &[&str]) -> Markers {
+        let mut m = Markers::new(labels.iter().map(|s| s.to_string()).collect(), 2);
+        for f in 0..2 {
+            for k in 0..labels.len() {
+                m.set(f, k, glam::DVec3::new(k as f64, f as f64, 1.0));
+            }
+        }
+        m
+    }
+
+    /// A lower-body Plug-in Gait set with a sacrum and no heels resolves, and each
+    /// substitution is said.
+    #[test]
+    fn a_lower_body_set_with_a_sacrum_and_no_heels() {
+        let m = markers(&[
+            "RASI", "LASI", "SACR", "RKNE", "LKNE", "RANK", "LANK", "RTOE", "LTOE", "RTHI",
+        ]);
+        let r = resolve(&m, &Subject::default()).unwrap();
+        assert_eq!(r.set.pelvis.as_ref().unwrap().sacrum, vec!["SACR"]);
+        assert!(r.notes.iter().any(|n| n.contains("sacrum marker SACR")));
+        assert!(r.notes.iter().any(|n| n.contains("r_heel: no heel marker")));
+        assert!(matches!(r.set.centres["r_knee"], CentreDef::Lateral { .. }));
+        assert!(!r.set.centres.contains_key("neck"));
+    }
+
+    /// No pelvis, or one leg: refused with what is missing and what was tried.
+    #[test]
+    fn refusals_name_the_missing_anatomy() {
+        let e = resolve(
+            &markers(&["RKNE", "LKNE", "RANK", "LANK"]),
+            &Subject::default(),
+        )
+        .unwrap_err();
+        assert!(e.missing[0].contains("both ASIS"), "{e}");
+        assert!(e.tried.contains(&"RKNE".to_string()));
+        let e = resolve(
+            &markers(&["RASI", "LASI", "SACR", "RKNE", "RANK", "RTOE"]),
+            &Subject::default(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("left leg"), "{e}");
+    }
+
+    /// A label that holds no sample is absent; a repeated label is read once, where it holds
+    /// data.
+    #[test]
+    fn empty_and_repeated_labels() {
+        let mut m = markers(&["RHEE", "RANK", "RANK"]);
+        for f in 0..2 {
+            m.set(f, 0, glam::DVec3::NAN);
+            m.set(f, 1, glam::DVec3::NAN);
+        }
+        let found = Found::of(&m);
+        assert_eq!(found.empty, vec!["RHEE"]);
+        assert_eq!(found.get("ankle_lat", Side::Right)[0].marker, 2);
+        assert_eq!(m.find("RANK"), Some(2));
+        assert_eq!(m.find("RHEE"), None);
+    }
+}

@@ -1,0 +1,305 @@
+//! `survey`: a whole database through read → model → events → analysis, one row per file
+//! (how a lab validates its files, and how locoproof measures itself on other labs' trials).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::dynamics::analysis::{analyze, AnalysisError, AnalysisOptions};
+use crate::io::{self, OpenOptions};
+
+/// The stages a file goes through, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Read,
+    Model,
+    Events,
+    Analysis,
+}
+
+/// Where a file stopped, and why.
+#[derive(Clone, Debug, Serialize)]
+pub struct Failure {
+    pub stage: Stage,
+    pub message: String,
+}
+
+/// One file's row.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Row {
+    pub file: PathBuf,
+    pub format: Option<String>,
+    pub frames: Option<usize>,
+    pub rate_hz: Option<f64>,
+    /// The stages completed.
+    pub stages: Vec<Stage>,
+    pub error: Option<Failure>,
+    pub markerset: Option<String>,
+    /// Landmark roles found, as `role side: label`.
+    pub roles: Vec<String>,
+    /// Substitutions and choices of the model, one line each.
+    pub notes: Vec<String>,
+    pub mass_kg: Option<f64>,
+    pub mass_source: Option<String>,
+    pub events_method: Option<String>,
+    /// Heel strikes and toe offs found, left then right.
+    pub events: Option<[usize; 4]>,
+    pub plates: usize,
+    /// RMS of the estimated GRF against the measured one, % BW, [vertical, fore-aft, lateral],
+    /// left then right.
+    pub grf_rms_bw_percent: Option<[[f64; 3]; 2]>,
+    /// Median ratio estimated / measured vertical force over frames where a plate carries a
+    /// foot (and the frames it counts).
+    pub vertical_ratio_median: Option<f64>,
+    pub vertical_ratio_frames: usize,
+    pub verdict: Option<String>,
+    pub reasons: Vec<String>,
+    pub wall_ms: f64,
+}
+
+/// Runs one file through every stage it can reach.
+pub fn survey_file(path: &Path, opts: &AnalysisOptions) -> Row {
+    let t0 = Instant::now();
+    let mut row = Row {
+        file: path.to_path_buf(),
+        ..Default::default()
+    };
+    run(path, opts, &mut row);
+    row.wall_ms = t0.elapsed().as_secs_f64() * 1e3;
+    row
+}
+
+fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
+    let fail = |row: &mut Row, stage, message: String| row.error = Some(Failure { stage, message });
+    let (trial, forces) = match io::open_with_forces(path, None, &OpenOptions::default()) {
+        Ok(x) => x,
+        Err(e) => return fail(row, Stage::Read, e.to_string()),
+    };
+    row.stages.push(Stage::Read);
+    row.format = Some(trial.format.name().to_string());
+    row.frames = Some(trial.frames());
+    row.rate_hz = Some(trial.point_rate_hz);
+    row.plates = trial.force_plates.len().max(
+        forces
+            .as_ref()
+            .map_or(trial.ground_reactions.len(), |f| f.ground_reactions.len()),
+    );
+    if trial.frames() == 0 || trial.markers.count() == 0 {
+        return fail(
+            row,
+            Stage::Model,
+            "no markers: a force or storage file, not a marker trial".into(),
+        );
+    }
+    let a = match analyze(&trial, forces.as_ref(), opts) {
+        Ok(a) => a,
+        Err(AnalysisError::Model(e)) => return fail(row, Stage::Model, e.to_string()),
+        Err(AnalysisError::Events(e)) => {
+            row.stages.push(Stage::Model);
+            return fail(row, Stage::Events, e);
+        }
+    };
+    row.stages
+        .extend([Stage::Model, Stage::Events, Stage::Analysis]);
+    let m = &a.model;
+    row.markerset = Some(m.markerset.clone());
+    if let Some(found) = &m.found {
+        row.roles = found
+            .labels
+            .iter()
+            .map(|f| {
+                format!(
+                    "{} {}: {}",
+                    f.role,
+                    format!("{:?}", f.side).to_lowercase(),
+                    f.label
+                )
+            })
+            .collect();
+    }
+    row.notes = m.body.notes.clone();
+    row.mass_kg = Some(m.body.mass_kg);
+    row.mass_source = Some(format!("{:?}", m.body.mass_source).to_lowercase());
+    row.events_method = Some(a.events_method.clone());
+    let e = &a.events;
+    row.events = Some([
+        e.left.heel_strike.len(),
+        e.left.toe_off.len(),
+        e.right.heel_strike.len(),
+        e.right.toe_off.len(),
+    ]);
+    if let Some(r) = &a.validation.rmse {
+        let pc = |v: [f64; 3]| v.map(|x| x * 100.0);
+        row.grf_rms_bw_percent = Some([pc(r.left_bw), pc(r.right_bw)]);
+    }
+    if let Some(meas) = &a.measured {
+        let mut ratios = Vec::new();
+        for (est, me, cov) in [
+            (&a.estimate.left_n, &meas.left, &meas.left_covered),
+            (&a.estimate.right_n, &meas.right, &meas.right_covered),
+        ] {
+            for i in 0..a.time_s.len() {
+                let mv = me[i].dot(a.up);
+                if cov[i] && mv > 0.2 * a.body_weight_n && est[i].is_finite() {
+                    ratios.push(est[i].dot(a.up) / mv);
+                }
+            }
+        }
+        row.vertical_ratio_frames = ratios.len();
+        if !ratios.is_empty() {
+            ratios.sort_by(f64::total_cmp);
+            row.vertical_ratio_median = Some(ratios[ratios.len() / 2]);
+        }
+    }
+    row.verdict = Some(a.validation.verdict.to_string());
+    row.reasons = a.validation.reasons.clone();
+}
+
+/// The motion files under `roots` (folders are walked, sorted), and the files that were not
+/// taken (with why): force files beside a trial (`NAME_grf.mot`) are read with their trial.
+pub fn files(roots: &[PathBuf]) -> (Vec<PathBuf>, Vec<(PathBuf, &'static str)>) {
+    let mut out = Vec::new();
+    let mut other = Vec::new();
+    let mut stack: Vec<PathBuf> = roots.iter().rev().cloned().collect();
+    while let Some(p) = stack.pop() {
+        if p.is_dir() {
+            let mut entries: Vec<PathBuf> = match std::fs::read_dir(&p) {
+                Ok(rd) => rd.flatten().map(|e| e.path()).collect(),
+                Err(_) => {
+                    other.push((p, "a folder that cannot be read"));
+                    continue;
+                }
+            };
+            entries.sort();
+            stack.extend(entries.into_iter().rev());
+            continue;
+        }
+        let ext = p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .unwrap_or_default();
+        match ext.as_str() {
+            "c3d" | "trc" | "bvh" | "glb" | "gltf" => out.push(p),
+            "mot" | "sto" => {
+                let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+                let beside_trial = stem
+                    .strip_suffix("_grf")
+                    .is_some_and(|t| p.with_file_name(format!("{t}.trc")).is_file());
+                if beside_trial {
+                    other.push((p, "ground reactions read with the trial beside it"));
+                } else {
+                    out.push(p);
+                }
+            }
+            _ => other.push((p, "not a motion file")),
+        }
+    }
+    (out, other)
+}
+
+/// The summary table printed at the end of a survey.
+pub fn summary(rows: &[Row], wall_s: f64) -> String {
+    let mut s = format!(
+        "{:<58} {:>6} {:<9} {:>6} {:>5} {:>14} {:>6} verdict\n",
+        "file", "frames", "reached", "mass", "plts", "GRF RMS %BW v", "ratio"
+    );
+    for r in rows {
+        let name = r.file.file_name().map_or_else(
+            || r.file.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let reached = r
+            .stages
+            .last()
+            .map_or("nothing".into(), |s| format!("{s:?}").to_lowercase());
+        let grf = r.grf_rms_bw_percent.map_or("-".into(), |g| {
+            let f = |v: f64| {
+                if v.is_finite() {
+                    format!("{v:.1}")
+                } else {
+                    "-".into()
+                }
+            };
+            format!("{}/{}", f(g[0][0]), f(g[1][0]))
+        });
+        let tail = match (&r.verdict, &r.error) {
+            (Some(v), _) => v.clone(),
+            (None, Some(e)) => {
+                format!("{}: {}", format!("{:?}", e.stage).to_lowercase(), e.message)
+            }
+            _ => String::new(),
+        };
+        s += &format!(
+            "{:<58} {:>6} {:<9} {:>6} {:>5} {:>14} {:>6} {}\n",
+            name.chars().take(58).collect::<String>(),
+            r.frames.map_or("-".into(), |f| f.to_string()),
+            reached,
+            r.mass_kg.map_or("-".into(), |m| format!("{m:.1}")),
+            r.plates,
+            grf,
+            r.vertical_ratio_median
+                .map_or("-".into(), |v| format!("{v:.2}")),
+            tail.chars().take(120).collect::<String>()
+        );
+    }
+    let analysed = rows
+        .iter()
+        .filter(|r| r.stages.contains(&Stage::Analysis))
+        .count();
+    s += &format!(
+        "{} files: {} analysed, {} stopped at the model, {} unreadable; {:.2} s\n",
+        rows.len(),
+        analysed,
+        rows.iter()
+            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == Stage::Model))
+            .count(),
+        rows.iter()
+            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == Stage::Read))
+            .count(),
+        wall_s
+    );
+    s
+}
+
+/// The CSV of a survey: one line per file, the scalar columns.
+pub fn csv(rows: &[Row]) -> String {
+    let q = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+    let num = |v: Option<f64>| {
+        v.filter(|x| x.is_finite())
+            .map_or(String::new(), |x| format!("{x}"))
+    };
+    let mut s = String::from("file,format,frames,rate_hz,reached,error_stage,error,markerset,mass_kg,mass_source,events_method,plates,vertical_rms_left_bw_pct,vertical_rms_right_bw_pct,vertical_ratio_median,vertical_ratio_frames,verdict,wall_ms\n");
+    for r in rows {
+        let g = r.grf_rms_bw_percent;
+        s += &[
+            q(&r.file.display().to_string()),
+            r.format.clone().unwrap_or_default(),
+            r.frames.map_or(String::new(), |f| f.to_string()),
+            num(r.rate_hz),
+            r.stages
+                .last()
+                .map_or(String::new(), |s| format!("{s:?}").to_lowercase()),
+            r.error
+                .as_ref()
+                .map_or(String::new(), |e| format!("{:?}", e.stage).to_lowercase()),
+            q(r.error.as_ref().map_or("", |e| e.message.as_str())),
+            r.markerset.clone().unwrap_or_default(),
+            num(r.mass_kg),
+            r.mass_source.clone().unwrap_or_default(),
+            r.events_method.clone().unwrap_or_default(),
+            r.plates.to_string(),
+            num(g.map(|g| g[0][0])),
+            num(g.map(|g| g[1][0])),
+            num(r.vertical_ratio_median),
+            r.vertical_ratio_frames.to_string(),
+            r.verdict.clone().unwrap_or_default(),
+            format!("{:.1}", r.wall_ms),
+        ]
+        .join(",");
+        s += "\n";
+    }
+    s
+}
