@@ -8,10 +8,13 @@ use locoproof::adapt::{self, Param};
 use locoproof::dynamics::analysis::{self, AnalysisOptions};
 use locoproof::io::{self, OpenOptions};
 
+/// subject01 with 72.6 kg, its clusters calibrated on its static trial.
 fn setup() -> (locoproof::trial::Trial, AnalysisOptions) {
     let t = io::open(&data("subject01_walk1.trc"), &OpenOptions::default()).unwrap();
     let mut opts = AnalysisOptions::default();
     opts.model.subject.mass_kg = Some(72.6);
+    opts.model.static_trial =
+        Some(io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap());
     (t, opts)
 }
 
