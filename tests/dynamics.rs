@@ -328,15 +328,7 @@ fn subject01_grf_and_moments() {
         .find(|(k, _)| *k == DoubleSupport::Paper)
         .unwrap()
         .1;
-    let rp = analysis::rmse(
-        paper,
-        m,
-        trim,
-        a.up,
-        a.progression,
-        &a.right,
-        a.body_weight_n,
-    );
+    let rp = dynamics::validate::rmse(paper, m, a.up, a.progression, &a.right, a.body_weight_n);
     assert!(
         rp.left_bw[0] > r.left_bw[0] && rp.right_bw[0] > r.right_bw[0],
         "paper {rp:?} vs default {r:?}"

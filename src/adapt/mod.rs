@@ -412,7 +412,7 @@ pub fn adapt_all(
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepValue {
     pub value: f64,
-    pub verdict: String,
+    pub verdict: crate::dynamics::validate::Verdict,
     /// RMS difference of the adapted estimated GRF from the original's over the normalised
     /// time, per component [vertical, fore-aft, lateral], both feet, N.
     pub rmse_n: [f64; 3],
@@ -508,7 +508,7 @@ pub fn compare(original: &Analysis, adapted: &Analysis, value: f64, clamped: usi
     };
     SweepValue {
         value,
-        verdict: adapted.validation.verdict.clone(),
+        verdict: adapted.validation.verdict,
         rmse_n: rmse,
         peak_vertical_grf_n: peak,
         mass_kg: adapted.model.body.mass_kg,

@@ -47,7 +47,7 @@ pub fn run(cmd: &Command) -> Result<bool> {
 
 /// The JSON document where `--json`/`--json-out` ask, else the text report on stdout.
 fn emit(json: &JsonOut, doc: &impl Serialize, text: impl FnOnce() -> String) -> Result<()> {
-    match json.target() {
+    match json.target_quiet() {
         JsonTarget::Stdout => print_json(doc),
         JsonTarget::File(p) => {
             write_atomic(&p, serde_json::to_string_pretty(doc)?.as_bytes())?;

@@ -266,7 +266,15 @@ impl JsonOut {
             (None, None) => JsonTarget::None,
         }
     }
-    /// The file the JSON goes to, if any.
+    /// [`JsonOut::target`] without the notice (said once, by `file`).
+    pub fn target_quiet(&self) -> JsonTarget {
+        match (&self.json_out, &self.json) {
+            (Some(p), _) | (None, Some(Some(p))) => JsonTarget::File(p.clone()),
+            (None, Some(None)) => JsonTarget::Stdout,
+            (None, None) => JsonTarget::None,
+        }
+    }
+    /// The file the JSON goes to, if any (saying the old spelling's notice).
     pub fn file(&self) -> Option<PathBuf> {
         match self.target() {
             JsonTarget::File(p) => Some(p),

@@ -1,19 +1,29 @@
-//! One trial, end to end: model → events → segment dynamics → estimated ground reactions (every
-//! double-support method) → joint moments top-down (estimated GRF) and bottom-up (measured GRF)
-//! → residuals → validation against the plates and the literature (§6.1).
+//! One trial, end to end: model → gait and events → the plates' contacts per foot → the subject's
+//! mass (given, the file's, weighed on fully measured half cycles, or estimated: decided once,
+//! before the dynamics) → segment dynamics → estimated ground reactions (every double-support
+//! method) → joint loads top-down (estimated GRF) and bottom-up (measured GRF) → residuals →
+//! the checks and the verdict ([`super::validate`]).
 
 use glam::DVec3;
-use serde::Serialize;
 use thiserror::Error;
 
+use super::contacts::measured_per_foot;
+use super::gait::{self, Gait, GaitKind};
 use super::joints::{all_joints, EndLoad, JointLoad};
+use super::validate::{self, mass_from_plates};
 use super::{
-    contacts, estimate_grf, right_axis, sagittal_of, segment_motions, whole_body, DoubleSupport,
-    Estimate, Sagittal, GRAVITY_M_S2,
+    contacts, estimate_grf, floor_height, right_axis, sagittal_of, segment_motions, whole_body,
+    DoubleSupport, Estimate, Sagittal, GRAVITY_M_S2,
 };
 use crate::events::{self, Events, Thresholds};
 use crate::model::pipeline::{self, Model, ModelError, ModelOptions};
-use crate::trial::{GroundReaction, Side, Trial};
+use crate::trial::{Side, Trial};
+
+pub use super::contacts::FeetGrf;
+pub use super::validate::{Check, Rmse, Status, Validation, Verdict};
+
+/// Trim at each end of a trial for the window's GRF statistics, s (the low-pass's edges).
+pub const TRIM_S: f64 = 0.2;
 
 #[derive(Debug, Error)]
 pub enum AnalysisError {
@@ -26,11 +36,10 @@ pub enum AnalysisError {
 #[derive(Clone, Debug)]
 pub struct AnalysisOptions {
     pub model: ModelOptions,
-    /// Event method (`best`, `speed`, …, `forceplate`); None: the automatic choice.
+    /// Event method (`best`, `speed`, …, `forceplate`, `file`); None: the automatic choice for
+    /// the gait.
     pub events: Option<String>,
     pub double_support: DoubleSupport,
-    /// Trim at each end for the RMS figures, s.
-    pub trim_s: f64,
 }
 
 impl Default for AnalysisOptions {
@@ -39,61 +48,8 @@ impl Default for AnalysisOptions {
             model: ModelOptions::default(),
             events: None,
             double_support: DoubleSupport::Smooth,
-            trim_s: 0.2,
         }
     }
-}
-
-/// Ground reactions per foot at the frames.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct FeetGrf {
-    pub left: Vec<DVec3>,
-    pub right: Vec<DVec3>,
-    #[serde(skip)]
-    pub left_cop: Vec<DVec3>,
-    #[serde(skip)]
-    pub right_cop: Vec<DVec3>,
-    #[serde(skip)]
-    pub left_free: Vec<f64>,
-    #[serde(skip)]
-    pub right_free: Vec<f64>,
-    /// Frames where the measurement covers the foot: always for a per-foot record (.mot), and
-    /// around the contacts for force plates (a foot off the plates is not measured).
-    #[serde(skip)]
-    pub left_covered: Vec<bool>,
-    #[serde(skip)]
-    pub right_covered: Vec<bool>,
-}
-
-/// RMS errors of one estimate against the measurement, per foot and component.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Rmse {
-    /// [vertical, fore-aft, lateral], N.
-    pub left_n: [f64; 3],
-    pub right_n: [f64; 3],
-    /// The same in body weights.
-    pub left_bw: [f64; 3],
-    pub right_bw: [f64; 3],
-    /// Over double-support frames only, both feet, N.
-    pub double_support_n: [f64; 3],
-    pub frames: usize,
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct Check {
-    pub name: String,
-    pub passed: bool,
-    pub detail: String,
-    /// Frames where the check fails.
-    pub frames: Vec<usize>,
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct Validation {
-    pub rmse: Option<Rmse>,
-    pub checks: Vec<Check>,
-    pub verdict: String,
-    pub reasons: Vec<String>,
 }
 
 pub struct Analysis {
@@ -122,6 +78,10 @@ pub struct Analysis {
     pub up: DVec3,
     pub progression: DVec3,
     pub right: Vec<DVec3>,
+    /// The kinematic contacts (from the events) per frame.
+    pub contacts: super::Contacts,
+    /// What the plates weigh over fully measured half cycles, and the windows.
+    pub plates_mass: Option<(f64, Vec<[f64; 2]>)>,
     pub validation: Validation,
 }
 
@@ -137,414 +97,102 @@ impl Analysis {
     }
 }
 
-/// Measured ground reactions per foot at the frame times: each series averaged over the frame's
-/// window; a series without a foot goes, sample window by window, to the foot nearest its COP.
-pub fn measured_per_foot(
-    series: &[GroundReaction],
-    times: &[f64],
-    rate_hz: f64,
-    model: &Model,
-    up: DVec3,
-) -> FeetGrf {
-    let n = times.len();
-    let mut out = FeetGrf {
-        left: vec![DVec3::ZERO; n],
-        right: vec![DVec3::ZERO; n],
-        left_cop: vec![DVec3::NAN; n],
-        right_cop: vec![DVec3::NAN; n],
-        left_free: vec![0.0; n],
-        right_free: vec![0.0; n],
-        left_covered: vec![false; n],
-        right_covered: vec![false; n],
-    };
-    let c = &model.centres;
-    let mid = |s: &str, i: usize| -> DVec3 {
-        match (
-            c.get(i, &format!("{s}_heel")),
-            c.get(i, &format!("{s}_toe")),
-        ) {
-            (Some(h), Some(t)) => (h + t) / 2.0,
-            _ => DVec3::NAN,
-        }
-    };
-    let mut wsum_l = vec![0.0; n];
-    let mut wsum_r = vec![0.0; n];
-    let mut cop_l = vec![DVec3::ZERO; n];
-    let mut cop_r = vec![DVec3::ZERO; n];
-    for g in series {
-        for (i, &t) in times.iter().enumerate() {
-            let a = ((t - 0.5 / rate_hz - g.first_time_s) * g.rate_hz)
-                .ceil()
-                .max(0.0) as usize;
-            let b = (((t + 0.5 / rate_hz - g.first_time_s) * g.rate_hz)
-                .floor()
-                .max(-1.0)
-                + 1.0) as usize;
-            let b = b.min(g.len());
-            if a >= b {
-                continue;
-            }
-            let k = (b - a) as f64;
-            let f: DVec3 = g.force_n[a..b].iter().sum::<DVec3>() / k;
-            let cops: Vec<DVec3> = g.cop_m[a..b]
-                .iter()
-                .copied()
-                .filter(|p| p.is_finite())
-                .collect();
-            let cop = if cops.is_empty() {
-                DVec3::NAN
-            } else {
-                cops.iter().sum::<DVec3>() / cops.len() as f64
-            };
-            let free: f64 = g.free_moment_nm[a..b]
-                .iter()
-                .filter(|v| v.is_finite())
-                .sum::<f64>()
-                / k;
-            let side = g.side.or_else(|| {
-                if !cop.is_finite() {
-                    return None;
-                }
-                events::nearest_foot(cop, mid("l", i), mid("r", i), up)
-            });
-            let Some(side) = side else { continue };
-            let w = f.dot(up).max(0.0);
-            if g.side.is_some() || w > crate::io::forceplate::COP_THRESHOLD_N {
-                if side == Side::Left {
-                    out.left_covered[i] = true;
-                } else {
-                    out.right_covered[i] = true;
-                }
-            }
-            if side == Side::Left {
-                out.left[i] += f;
-                out.left_free[i] += free;
-                if cop.is_finite() && w > 0.0 {
-                    cop_l[i] += cop * w;
-                    wsum_l[i] += w;
-                }
-            } else {
-                out.right[i] += f;
-                out.right_free[i] += free;
-                if cop.is_finite() && w > 0.0 {
-                    cop_r[i] += cop * w;
-                    wsum_r[i] += w;
-                }
-            }
-        }
-    }
-    // Plate contacts cover 0.1 s either side (detection errors at heel strike and toe off count).
-    let pad = (0.1 * rate_hz).round() as usize;
-    for cov in [&mut out.left_covered, &mut out.right_covered] {
-        let src = cov.clone();
-        for (i, &c) in src.iter().enumerate() {
-            if c {
-                for v in cov
-                    .iter_mut()
-                    .take((i + pad + 1).min(n))
-                    .skip(i.saturating_sub(pad))
-                {
-                    *v = true;
-                }
-            }
-        }
-    }
-    for i in 0..n {
-        if wsum_l[i] > 0.0 {
-            out.left_cop[i] = cop_l[i] / wsum_l[i];
-        }
-        if wsum_r[i] > 0.0 {
-            out.right_cop[i] = cop_r[i] / wsum_r[i];
-        }
-    }
-    out
-}
-
-fn components(f: DVec3, up: DVec3, prog: DVec3, right: DVec3) -> [f64; 3] {
-    [f.dot(up), f.dot(prog), f.dot(right)]
-}
-
-/// RMS of estimate − measurement over frames `range` where both are finite.
-pub fn rmse(
-    est: &Estimate,
-    meas: &FeetGrf,
-    range: std::ops::Range<usize>,
-    up: DVec3,
-    prog: DVec3,
-    right: &[DVec3],
-    bw: f64,
-) -> Rmse {
-    let mut r = Rmse::default();
-    let mut acc = [[0.0; 3]; 2];
-    let mut dacc = [0.0; 3];
-    let (mut counts, mut nd) = ([0usize; 2], 0usize);
-    for i in range {
-        let z = right[i];
-        if !z.is_finite() {
-            continue;
-        }
-        let pairs = [
-            (est.left_n[i], meas.left[i], meas.left_covered[i]),
-            (est.right_n[i], meas.right[i], meas.right_covered[i]),
-        ];
-        for (k, (a, b, covered)) in pairs.iter().enumerate() {
-            if !(*covered && a.is_finite() && b.is_finite()) {
-                continue;
-            }
-            let d = components(*a - *b, up, prog, z);
-            for c in 0..3 {
-                acc[k][c] += d[c] * d[c];
-                if est.double_support[i] {
-                    dacc[c] += d[c] * d[c];
-                }
-            }
-            counts[k] += 1;
-            if est.double_support[i] {
-                nd += 1;
-            }
-        }
-    }
-    let n = counts[0].max(counts[1]);
-    let f = |s: f64, n: usize| {
-        if n > 0 {
-            (s / n as f64).sqrt()
-        } else {
-            f64::NAN
-        }
-    };
-    for c in 0..3 {
-        r.left_n[c] = f(acc[0][c], counts[0]);
-        r.right_n[c] = f(acc[1][c], counts[1]);
-        r.left_bw[c] = r.left_n[c] / bw;
-        r.right_bw[c] = r.right_n[c] / bw;
-        r.double_support_n[c] = f(dacc[c], nd);
-    }
-    r.frames = n;
-    r
-}
-
-/// Literature checks of walking GRF on each complete stance of the estimate (§6.1).
-fn literature_checks(
-    est: &Estimate,
-    events: &Events,
-    times: &[f64],
-    up: DVec3,
-    prog: DVec3,
-    right: &[DVec3],
-    bw: f64,
-) -> Vec<Check> {
-    let mut hump = Check {
-        name: "vertical double hump above body weight".into(),
-        passed: true,
-        detail: String::new(),
-        frames: vec![],
-    };
-    let mut fore = hump.clone();
-    fore.name = "fore-aft range about a third of vertical (0.15–0.5)".into();
-    let mut brake = hump.clone();
-    brake.name = "braking then propulsion".into();
-    let mut lat = hump.clone();
-    // The peak lateral force against the peak vertical one (the literature's 5–10 % BW against
-    // about 1.1 BW); a range-to-range ratio would fail subject01's own plates (0.100 left).
-    lat.name = "lateral peak under a tenth of the vertical peak, mostly medial".into();
-    let mut stance = hump.clone();
-    stance.name = "stance about 60 % of the cycle (50–70 %)".into();
-    let frame = |t: f64| times.partition_point(|&x| x < t);
-    let mut stances = 0;
-    for side in [Side::Left, Side::Right] {
-        let f = events.foot(side);
-        let grf = if side == Side::Left {
-            &est.left_n
-        } else {
-            &est.right_n
-        };
-        let medial_sign = if side == Side::Left { 1.0 } else { -1.0 };
-        for &hs in &f.heel_strike {
-            let Some(&to) = f.toe_off.iter().find(|&&t| t > hs) else {
-                continue;
-            };
-            let (a, b) = (frame(hs), frame(to).min(grf.len()));
-            if b <= a + 4 {
-                continue;
-            }
-            stances += 1;
-            let v: Vec<f64> = (a..b).map(|i| grf[i].dot(up)).collect();
-            let half = v.len() / 2;
-            let p1 = v[..half].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let p2 = v[half..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let valley = v[v.len() / 4..3 * v.len() / 4]
-                .iter()
-                .cloned()
-                .fold(f64::INFINITY, f64::min);
-            if !(p1 > bw && p2 > bw && valley < p1.min(p2)) {
-                hump.passed = false;
-                hump.frames.push(a);
-                hump.detail += &format!(
-                    "{side:?} stance at frame {a}: peaks {:.2} and {:.2} BW, valley {:.2} BW; ",
-                    p1 / bw,
-                    p2 / bw,
-                    valley / bw
-                );
-            }
-            let ap: Vec<f64> = (a..b).map(|i| grf[i].dot(prog)).collect();
-            let vr = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-                - v.iter().cloned().fold(f64::INFINITY, f64::min);
-            let apr = ap.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-                - ap.iter().cloned().fold(f64::INFINITY, f64::min);
-            let ratio = apr / vr;
-            if !(0.15..=0.5).contains(&ratio) {
-                fore.passed = false;
-                fore.frames.push(a);
-                fore.detail += &format!("{side:?} stance at frame {a}: ratio {ratio:.2}; ");
-            }
-            let m1 = ap[..half].iter().sum::<f64>() / half.max(1) as f64;
-            let m2 = ap[half..].iter().sum::<f64>() / (ap.len() - half).max(1) as f64;
-            if !(m1 < 0.0 && m2 > 0.0) {
-                brake.passed = false;
-                brake.frames.push(a);
-                brake.detail += &format!(
-                    "{side:?} stance at frame {a}: mean fore-aft {m1:.0} N then {m2:.0} N; "
-                );
-            }
-            let ml: Vec<f64> = (a..b).map(|i| grf[i].dot(right[i]) * medial_sign).collect();
-            let ml_peak = ml.iter().map(|x| x.abs()).fold(0.0, f64::max);
-            let v_peak = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let medial = ml.iter().filter(|&&x| x > 0.0).count() as f64 / ml.len() as f64;
-            if !(ml_peak < 0.1 * v_peak && medial > 0.5) {
-                lat.passed = false;
-                lat.frames.push(a);
-                lat.detail += &format!(
-                    "{side:?} stance at frame {a}: lateral peak {:.2} of the vertical peak, {:.0} % medial; ",
-                    ml_peak / v_peak,
-                    medial * 100.0
-                );
-            }
-            if let Some(&next) = f.heel_strike.iter().find(|&&t| t > hs + 0.2) {
-                let share = (to - hs) / (next - hs);
-                if !(0.5..=0.7).contains(&share) {
-                    stance.passed = false;
-                    stance.frames.push(a);
-                    stance.detail += &format!(
-                        "{side:?} stance at frame {a}: {:.0} % of the cycle; ",
-                        share * 100.0
-                    );
-                }
-            }
-        }
-    }
-    let mut checks = vec![hump, fore, brake, lat, stance];
-    for c in &mut checks {
-        if c.detail.is_empty() {
-            c.detail = if stances == 0 {
-                "no complete stance".into()
-            } else {
-                format!("{stances} stance(s) checked")
-            };
-            if stances == 0 {
-                c.passed = false;
-            }
-        }
-    }
-    checks
-}
-
 pub fn analyze(
     trial: &Trial,
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
     let model = pipeline::build(trial, &opts.model)?;
-    let mut a = analyze_model(trial, model, forces, opts)?;
-    if opts.model.subject.mass_kg.is_none() && trial.subject.mass_kg.is_none() {
-        // Mass unknown to the user and the file: weigh the subject on the plates if they carry
-        // all of a whole or half gait cycle, and analyse again with that mass (the centres and
-        // angles do not depend on it: only the body is made again).
-        if let Some((kg, why)) = mass_from_plates(&a) {
-            let mut subject = opts.model.subject;
-            subject.plates_mass_kg = Some(kg);
-            let mut model = a.model;
-            model.body = crate::model::body::build(&model.centres, &trial.subject, subject);
-            a = analyze_model(trial, model, forces, opts)?;
-            a.model.body.notes.push(why);
-        }
-    }
-    Ok(a)
+    analyze_model(trial, model, forces, opts)
 }
 
-/// Body mass from the measured ground reactions: the mean total vertical force over windows
-/// that the plates cover entirely, divided by g. A window runs between successive events of the
-/// same kind on opposite feet (a half cycle; over it the vertical momentum of a steady, symmetric
-/// walk returns to its start) or on the same foot (a cycle); it qualifies when, at 90 % of its
-/// frames or more, every foot on the ground (by the kinematic events) stands on a plate. A
-/// treadmill's plates cover every window. The mean over the qualifying windows is returned with
-/// a note saying which.
-pub fn mass_from_plates(a: &Analysis) -> Option<(f64, String)> {
-    let m = a.measured.as_ref()?;
-    let n = a.time_s.len();
-    let cts = contacts(&a.events, &a.time_s);
-    let t0 = *a.time_s.first()?;
-    let frame = |t: f64| -> Option<usize> {
-        let f = ((t - t0) * a.rate_hz).round();
-        (f.is_finite() && f >= 0.0).then(|| (f as usize).min(n - 1))
+/// The events of a motion: the method asked for, else the automatic choice for its gait
+/// (falling back, per foot, to the next method when one finds nothing on that foot).
+fn detect_events(
+    trial: &Trial,
+    gr_src: Option<&Trial>,
+    input: &events::Input,
+    gait: &Gait,
+    asked: Option<&str>,
+) -> Result<(String, Events), AnalysisError> {
+    let (auto, support) = events::choose(input);
+    let plates = || {
+        gr_src
+            .map(|g| {
+                events::from_force(
+                    &g.ground_reactions,
+                    g.vertical_axis.unit(),
+                    Thresholds::default().force_n,
+                    Some(input),
+                )
+            })
+            .ok_or_else(|| AnalysisError::Events("forceplate events need ground reactions".into()))
     };
-    let mut events: Vec<(f64, bool, bool)> = Vec::new(); // (time, left foot, heel strike)
-    for (foot, left) in [(&a.events.left, true), (&a.events.right, false)] {
-        events.extend(foot.heel_strike.iter().map(|&t| (t, left, true)));
-        events.extend(foot.toe_off.iter().map(|&t| (t, left, false)));
+    match asked {
+        Some("forceplate") => Ok(("forceplate".into(), plates()?)),
+        Some("file") | Some("visual") => {
+            let e = events::from_labels(&trial.events);
+            if e.is_empty() {
+                return Err(AnalysisError::Events(
+                    "the file has no heel-strike or toe-off events".into(),
+                ));
+            }
+            Ok(("file".into(), e))
+        }
+        Some(m) => events::detect(input, m, support, &Thresholds::default())
+            .map(|e| (m.to_string(), e))
+            .ok_or_else(|| AnalysisError::Events(format!("unknown or unusable method '{m}'"))),
+        None => {
+            let order: &[&str] = if gait.kind == GaitKind::Running {
+                events::RUNNING_ORDER
+            } else {
+                &[auto, "zeni", "oconnor", "height"]
+            };
+            Ok(events::detect_with_fallback(
+                input,
+                order,
+                support,
+                &Thresholds::default(),
+            ))
+        }
     }
-    events.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let ok = |k: usize| {
-        (cts.left[k].is_none() || m.left_covered[k])
-            && (cts.right[k].is_none() || m.right_covered[k])
-    };
-    let mut windows: Vec<(usize, usize, f64)> = Vec::new();
-    for (i, &(t0, left0, hs0)) in events.iter().enumerate() {
-        // The next event of the same kind (on the other foot, else on the same foot).
-        let Some(&(t1, _, _)) = events[i + 1..].iter().find(|e| e.2 == hs0 && e.1 != left0) else {
+}
+
+/// The vertical velocity of the body's centre of mass per frame (central differences of the
+/// mass-weighted segment centres; the mass fractions alone fix it).
+fn com_vertical_velocity(model: &Model, rate_hz: f64, up: DVec3) -> Vec<f64> {
+    let c = &model.centres;
+    let n = c.frames;
+    let mut z = vec![0.0; n];
+    let total: f64 = model.body.segments.iter().map(|s| s.mass_kg).sum();
+    for s in &model.body.segments {
+        let (Some(p), Some(d)) = (c.trajectory(&s.proximal), c.trajectory(&s.distal)) else {
             continue;
         };
-        let (Some(f0), Some(f1)) = (frame(t0), frame(t1)) else {
-            continue;
-        };
-        if f1 <= f0 + 2 {
-            continue;
+        for i in 0..n {
+            z[i] += (p[i] + (d[i] - p[i]) * s.com_from_proximal).dot(up) * s.mass_kg / total;
         }
-        let good = (f0..f1).filter(|&k| ok(k)).count();
-        if (good as f64) < 0.9 * (f1 - f0) as f64 {
-            continue;
-        }
-        let mean = (f0..f1)
-            .map(|k| (m.left[k] + m.right[k]).dot(a.up))
-            .sum::<f64>()
-            / (f1 - f0) as f64;
-        windows.push((f0, f1, mean));
     }
-    if windows.is_empty() {
-        return None;
-    }
-    let w = windows.iter().map(|x| x.2).sum::<f64>() / windows.len() as f64;
-    let kg = w / GRAVITY_M_S2;
-    (kg.is_finite() && kg > 5.0).then(|| {
-        let list: Vec<String> = windows
-            .iter()
-            .map(|(f0, f1, _)| format!("{:.2}–{:.2} s", a.time_s[*f0], a.time_s[*f1]))
-            .collect();
-        (
-            kg,
-            format!(
-                "mass {kg:.1} kg from the plates: mean vertical force over {} half cycle(s) on the plates ({})",
-                windows.len(),
-                list.join(", ")
-            ),
-        )
-    })
+    (0..n)
+        .map(|i| {
+            if n < 3 {
+                f64::NAN
+            } else if i == 0 {
+                (z[1] - z[0]) * rate_hz
+            } else if i == n - 1 {
+                (z[n - 1] - z[n - 2]) * rate_hz
+            } else {
+                (z[i + 1] - z[i - 1]) * rate_hz / 2.0
+            }
+        })
+        .collect()
 }
 
 /// The analysis of an already built (possibly adapted) model; `trial` gives the clock, the
 /// rate and the axes (its markers are not read again).
 pub fn analyze_model(
     trial: &Trial,
-    model: Model,
+    mut model: Model,
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
@@ -555,34 +203,58 @@ pub fn analyze_model(
     let input = events::input_from_model(&model, trial);
     let walk = input.walk();
     let prog = DVec3::from_array(walk.progression);
+    let speed = if walk.treadmill {
+        DVec3::from_array(walk.belt_velocity_m_s).length()
+    } else {
+        walk.pelvis_speed_m_s
+    };
+    let gait = gait::recognise(&model, up, speed);
     let gr_src: Option<&Trial> = if trial.ground_reactions.is_empty() {
         forces
     } else {
         Some(trial)
     };
-    let (chosen, support) = events::choose(&input);
-    let method = opts.events.clone().unwrap_or_else(|| chosen.to_string());
-    let ev = if method == "forceplate" {
-        let g = gr_src.ok_or_else(|| {
-            AnalysisError::Events("forceplate events need ground reactions".into())
-        })?;
-        events::from_force(
+    let (method, ev) = detect_events(trial, gr_src, &input, &gait, opts.events.as_deref())?;
+    let cts = contacts(&ev, &times);
+    let measured = gr_src.map(|g| {
+        // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
+        measured_per_foot(
             &g.ground_reactions,
-            g.vertical_axis.unit(),
-            crate::io::forceplate::COP_THRESHOLD_N,
-            Some(&input),
+            &g.force_plates,
+            &times,
+            rate,
+            &model,
+            up,
+            &cts,
         )
-    } else {
-        events::detect(&input, &method, support, &Thresholds::default()).ok_or_else(|| {
-            AnalysisError::Events(format!("unknown or unusable method '{method}'"))
-        })?
-    };
+    });
+    // The subject's mass, decided once before the dynamics: given, the file's, else what the
+    // plates weigh over fully measured half cycles, else the estimate the model made.
+    let com_vz = com_vertical_velocity(&model, rate, up);
+    let plates_mass = measured
+        .as_ref()
+        .and_then(|m| mass_from_plates(m, &cts, &times, rate, up, &com_vz));
+    if opts.model.subject.mass_kg.is_none() && trial.subject.mass_kg.is_none() {
+        if let Some((kg, windows)) = &plates_mass {
+            let mut subject = opts.model.subject;
+            subject.plates_mass_kg = Some(*kg);
+            model.body = crate::model::body::build(&model.centres, &trial.subject, subject);
+            let list: Vec<String> = windows
+                .iter()
+                .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))
+                .collect();
+            model.body.notes.push(format!(
+                "mass {kg:.1} kg from the plates: their impulse over {} run(s) of frames whose every contact is on a plate ({}), less the centre of mass's change of momentum",
+                windows.len(),
+                list.join(", ")
+            ));
+        }
+    }
     let motions = segment_motions(&model, rate);
     let (total_f, total_m) = whole_body(&motions, up, n);
-    let cts = contacts(&ev, &times);
     // Every double-support method when there is a measurement to rank them against.
     let estimate = estimate_grf(&model, &total_f, &total_m, &cts, up, opts.double_support);
-    let methods: Vec<(DoubleSupport, Estimate)> = if gr_src.is_some() {
+    let methods: Vec<(DoubleSupport, Estimate)> = if measured.is_some() {
         [
             DoubleSupport::Paper,
             DoubleSupport::Smooth,
@@ -623,10 +295,6 @@ pub fn analyze_model(
         sagittal_of(&joints_estimated, Side::Left, &right),
         sagittal_of(&joints_estimated, Side::Right, &right),
     );
-    let measured = gr_src.map(|g| {
-        // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
-        measured_per_foot(&g.ground_reactions, &times, rate, &model, up)
-    });
     let mut residual_force_n = Vec::new();
     let mut residual_moment_nm = Vec::new();
     let mut joints_measured = None;
@@ -667,37 +335,55 @@ pub fn analyze_model(
         }
         sag
     });
-    let trim = (opts.trim_s * rate).round() as usize;
-    let range = trim.min(n)..n.saturating_sub(trim).max(trim.min(n));
     let rm = measured
         .as_ref()
-        .map(|m| rmse(&estimate, m, range.clone(), up, prog, &right, bw));
-    let checks = literature_checks(&estimate, &ev, &times, up, prog, &right, bw);
-    let mut reasons: Vec<String> = checks
-        .iter()
-        .filter(|c| !c.passed)
-        .map(|c| format!("{}: {}", c.name, c.detail))
-        .collect();
-    if let Some(r) = &rm {
-        let worst = r
-            .left_bw
-            .iter()
-            .chain(&r.right_bw)
-            .cloned()
-            .fold(0.0, f64::max);
-        if worst > 0.10 {
-            reasons.push(format!(
-                "estimated GRF differs from the plates by up to {:.1} % of body weight (RMS)",
-                worst * 100.0
-            ));
-        }
-    }
-    let verdict = if reasons.is_empty() {
-        "valid"
-    } else {
-        "not valid"
-    }
-    .to_string();
+        .map(|m| validate::rmse(&estimate, m, up, prog, &right, bw));
+    let foot = |s: &str| -> (Vec<f64>, Vec<DVec3>) {
+        let nan = vec![DVec3::NAN; n];
+        let h = model
+            .centres
+            .trajectory(&format!("{s}_heel"))
+            .unwrap_or(&nan);
+        let t = model
+            .centres
+            .trajectory(&format!("{s}_toe"))
+            .unwrap_or(&nan);
+        (
+            h.iter()
+                .zip(t)
+                .map(|(h, t)| h.dot(up).min(t.dot(up)))
+                .collect(),
+            h.iter().zip(t).map(|(h, t)| (*h + *t) / 2.0).collect(),
+        )
+    };
+    let (ll, lc) = foot("l");
+    let (rl, rc) = foot("r");
+    let validation = validate::validate(&validate::Input {
+        estimate: &estimate,
+        events: &ev,
+        contacts: &cts,
+        times: &times,
+        rate_hz: rate,
+        up,
+        progression: prog,
+        right: &right,
+        body_weight_n: bw,
+        total_force_n: &total_f,
+        gait: &gait,
+        measured: measured.as_ref(),
+        rmse: rm.as_ref(),
+        // Against itself when the plates gave the mass: compared only with a mass from elsewhere.
+        plates_mass_kg: plates_mass
+            .as_ref()
+            .map(|p| p.0)
+            .filter(|_| model.body.mass_source != crate::model::body::Source::Plates),
+        model_mass_kg: model.body.mass_kg,
+        foot_low_m: [&ll, &rl],
+        foot_centre_m: [&lc, &rc],
+        floor_m: floor_height(&model, up),
+        belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
+        leg_m: gait::leg_length_m(&model),
+    });
     Ok(Analysis {
         rate_hz: rate,
         time_s: times,
@@ -717,12 +403,9 @@ pub fn analyze_model(
         up,
         progression: prog,
         right,
-        validation: Validation {
-            rmse: rm,
-            checks,
-            verdict,
-            reasons,
-        },
+        contacts: cts,
+        plates_mass,
+        validation,
         model,
     })
 }

@@ -25,7 +25,10 @@
 //!   with signs hip extension +, knee extension +, ankle plantar-flexion +.
 
 pub mod analysis;
+pub mod contacts;
+pub mod gait;
 pub mod joints;
+pub mod validate;
 
 use glam::DVec3;
 use serde::Serialize;

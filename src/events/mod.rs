@@ -518,6 +518,45 @@ fn detect_parts(
     Some(out)
 }
 
+/// The methods tried, in order, for a run (see [`detect_with_fallback`]).
+pub const RUNNING_ORDER: &[&str] = &["height", "oconnor", "zeni", "speed"];
+
+/// Per foot, the events of the first method in `order` that finds both heel strikes and toe
+/// offs on that foot (the methods fail differently: `speed` finds no heel strike in running).
+/// The name says which method gave each foot's events.
+pub fn detect_with_fallback(
+    input: &Input,
+    order: &[&str],
+    support: SupportSet,
+    thr: &Thresholds,
+) -> (String, Events) {
+    let walk = input.walk();
+    let runs: Vec<(&str, Events)> = order
+        .iter()
+        .filter_map(|&m| detect_with(input, &walk, m, support, thr).map(|e| (m, e)))
+        .collect();
+    let mut out = Events::default();
+    let mut names = [None, None];
+    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+        if let Some((m, e)) = runs.iter().find(|(_, e)| {
+            let f = e.foot(side);
+            !f.heel_strike.is_empty() && !f.toe_off.is_empty()
+        }) {
+            *out.foot_mut(side) = e.foot(side).clone();
+            names[k] = Some(*m);
+        }
+    }
+    let name = match names {
+        [Some(a), Some(b)] if a == b => a.to_string(),
+        [a, b] => format!(
+            "{} (left), {} (right)",
+            a.unwrap_or("none"),
+            b.unwrap_or("none")
+        ),
+    };
+    (name, out)
+}
+
 /// Every kinematic method of [`METHODS`], in that order, each with its own thresholds
 /// (`thresholds(method)`); a method that gives nothing for this input is left out. The
 /// command line's `events` and the window's detector panel both list the detectors this way.

@@ -296,7 +296,6 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     }
     let mut m = finish(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
     m.gaps = filled;
-    m.body.notes.splice(0..0, notes.iter().cloned());
     m.notes = notes;
     m.found = found;
     Ok(m)

@@ -110,7 +110,9 @@ pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
 }
 
 pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
+    use crate::dynamics::analysis::Status;
     let b = &a.model.body;
+    let g = &a.validation.gait;
     let mut s = format!(
         "mass {:.1} kg ({:?}), body weight {:.0} N, events by {}, {} frames at {} Hz\n",
         b.mass_kg,
@@ -120,43 +122,71 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
         a.time_s.len(),
         a.rate_hz
     );
+    s += &format!("gait: {} ({})\n", g.kind.name(), g.why);
+    let pc = |v: [f64; 3]| {
+        format!(
+            "{:.1} {:.1} {:.1}",
+            v[0] * 100.0,
+            v[1] * 100.0,
+            v[2] * 100.0
+        )
+    };
     if let Some(r) = &a.validation.rmse {
-        s += &format!(
-            "GRF RMS error vs plates (vertical, fore-aft, lateral), % BW: left {:.1} {:.1} {:.1}, right {:.1} {:.1} {:.1} ({} frames)\n",
-            r.left_bw[0] * 100.0,
-            r.left_bw[1] * 100.0,
-            r.left_bw[2] * 100.0,
-            r.right_bw[0] * 100.0,
-            r.right_bw[1] * 100.0,
-            r.right_bw[2] * 100.0,
-            r.frames
-        );
+        s += "GRF RMS error vs plates over the stance frames they measure completely, % BW (vertical, fore-aft, lateral):\n";
+        for (side, bw, frames) in [
+            ("left", r.left_bw, r.left_frames),
+            ("right", r.right_bw, r.right_frames),
+        ] {
+            if frames == 0 {
+                s += &format!(
+                    "  {side:<5} no stance of this foot is measured completely by the plates\n"
+                );
+            } else {
+                s += &format!("  {side:<5} {} ({frames} frames)\n", pc(bw));
+            }
+        }
     }
     if let Some(m) = &a.measured {
+        for c in &m.contacts {
+            s += &format!(
+                "plate contact {} {:.3}–{:.3} s, peak {:.0} N: {} ({})\n",
+                c.series,
+                c.start_s,
+                c.end_s,
+                c.peak_vertical_n,
+                c.side
+                    .map_or("no foot".to_string(), |x| format!("{x:?} foot")
+                        .to_lowercase()),
+                c.why
+            );
+        }
+        for st in &m.stances {
+            if let Some(why) = &st.why {
+                s += &format!(
+                    "{:?} stance frames {}–{}: not measured ({why})\n",
+                    st.side, st.frames[0], st.frames[1]
+                );
+            }
+        }
         // Every double-support method side by side, and their double-support frames alone.
-        let trim = (0.2 * a.rate_hz).round() as usize;
-        let n = a.time_s.len();
-        let range = trim.min(n)..n.saturating_sub(trim).max(trim.min(n));
         s += "double-support methods, RMS % BW (vertical, fore-aft, lateral) left | right | double-support frames:\n";
         for (method, e) in &a.methods {
-            let r = crate::dynamics::analysis::rmse(
+            let r = crate::dynamics::validate::rmse(
                 e,
                 m,
-                range.clone(),
                 a.up,
                 a.progression,
                 &a.right,
                 a.body_weight_n,
             );
-            let pc = |v: [f64; 3]| {
-                format!(
-                    "{:.1} {:.1} {:.1}",
-                    v[0] * 100.0,
-                    v[1] * 100.0,
-                    v[2] * 100.0
-                )
-            };
             let ds = r.double_support_n.map(|v| v / a.body_weight_n);
+            let shown = |v: [f64; 3]| {
+                if v.iter().all(|x| x.is_finite()) {
+                    pc(v)
+                } else {
+                    "-".into()
+                }
+            };
             s += &format!(
                 "  {:<7}{} {} | {} | {}\n",
                 format!("{method:?}").to_lowercase(),
@@ -165,24 +195,30 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
                 } else {
                     " "
                 },
-                pc(r.left_bw),
-                pc(r.right_bw),
-                pc(ds)
+                shown(r.left_bw),
+                shown(r.right_bw),
+                shown(ds)
             );
         }
     }
-    for note in &b.notes {
+    for note in a.model.notes.iter().chain(&b.notes) {
         s += &format!("note: {note}\n");
     }
     for c in &a.validation.checks {
-        s += &format!(
-            "  [{}] {}: {}\n",
-            if c.passed { "ok" } else { "FAIL" },
-            c.name,
-            c.detail
-        );
+        let mark = match c.status {
+            Status::Pass => "ok",
+            Status::Fail => "FAIL",
+            Status::CannotJudge => "cannot judge",
+        };
+        let value = c
+            .value
+            .map_or(String::new(), |v| format!(" {v:.2} ({})", c.bound));
+        s += &format!("  [{mark}] {}:{value} {}\n", c.name, c.detail);
     }
     s += &format!("verdict: {}\n", a.validation.verdict);
+    for r in &a.validation.reasons {
+        s += &format!("  because {r}\n");
+    }
     s
 }
 
@@ -203,7 +239,7 @@ pub fn model_text(m: &crate::model::pipeline::Model) -> String {
             seg.name, seg.mass_kg, seg.length_m, seg.com_from_proximal, seg.radius_m
         );
     }
-    for n in &b.notes {
+    for n in m.notes.iter().chain(&b.notes) {
         s += &format!("note: {n}\n");
     }
     s

@@ -119,7 +119,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
             })
             .collect();
     }
-    row.notes = m.body.notes.clone();
+    row.notes = m.notes.iter().chain(&m.body.notes).cloned().collect();
     row.mass_kg = Some(m.body.mass_kg);
     row.mass_source = Some(format!("{:?}", m.body.mass_source).to_lowercase());
     row.events_method = Some(a.events_method.clone());

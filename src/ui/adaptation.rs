@@ -305,12 +305,12 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
     };
     if let Some(o) = original {
         ui.colored_label(
-            colour(&o.validation.verdict),
+            colour(o.validation.verdict.name()),
             format!("original verdict: {}", o.validation.verdict),
         );
     }
     ui.colored_label(
-        colour(&c.verdict),
+        colour(c.verdict.name()),
         format!("adapted verdict: {}", c.verdict),
     );
     egui::Grid::new("adapt_comparison")
@@ -372,7 +372,7 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
         .weak(),
     );
     for check in &a.analysis.validation.checks {
-        let mark = if check.passed { "ok  " } else { "FAIL" };
+        let mark = if check.passed() { "ok  " } else { "FAIL" };
         ui.label(format!("{mark} {}", check.name))
             .on_hover_text(&check.detail);
     }

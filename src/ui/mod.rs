@@ -1181,7 +1181,7 @@ impl App {
                     ));
                 }
                 for c in &a.validation.checks {
-                    let mark = if c.passed { "ok  " } else { "FAIL" };
+                    let mark = if c.passed() { "ok  " } else { "FAIL" };
                     ui.label(format!("{mark} {}", c.name))
                         .on_hover_text(&c.detail);
                 }

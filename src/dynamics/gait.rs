@@ -1,0 +1,167 @@
+//! What kind of motion a trial is, from the motion alone (so that adapted motions, which have no
+//! plates, are recognised the same way): walking, running, standing, or something else.
+//!
+//! How: each foot's lowest point (the lower of its heel and toe centres) is measured above that
+//! foot's own floor level (a low percentile of its heights over the trial). A foot is *up* when
+//! that height exceeds [`UP_LEG`] of the leg's length (hip to ankle; 2.2 cm for a 0.9 m leg, so
+//! that a scaled motion is recognised as its original). Walking has double support and never
+//! both feet up; running has flight phases (both feet up) and no double support. A trial whose
+//! pelvis and feet hardly move is standing.
+//!
+//! The two thresholds (2.5 % of the leg, 5 % of the frames) were read off subject01's treadmill
+//! walk and Hamner's treadmill run (in-sample for those two); the corpus walks from other labs
+//! are out-of-sample for it (the survey reports the gait of each).
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::model::pipeline::Model;
+
+/// Height above its floor level at which a foot is up, as a share of the leg's length.
+pub const UP_LEG: f64 = 0.025;
+/// The share of frames with both feet up (or both down) that tells running from walking.
+pub const PHASE_SHARE: f64 = 0.05;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GaitKind {
+    Walking,
+    Running,
+    Standing,
+    /// Not a gait the checks know (a jump, a trial too short, feet not tracked).
+    Other,
+}
+
+impl GaitKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            GaitKind::Walking => "walking",
+            GaitKind::Running => "running",
+            GaitKind::Standing => "standing",
+            GaitKind::Other => "other",
+        }
+    }
+}
+
+/// The recognised gait and the evidence.
+#[derive(Clone, Debug, Serialize)]
+pub struct Gait {
+    pub kind: GaitKind,
+    /// Share of frames with both feet up (flight).
+    pub flight_share: f64,
+    /// Share of frames with both feet down (double support).
+    pub double_support_share: f64,
+    /// Horizontal speed of the pelvis over the ground (relative to a treadmill's belt), m/s.
+    pub speed_m_s: f64,
+    pub why: String,
+}
+
+/// The mean leg length (hip to knee to ankle, both sides), m; 0.9 m when the legs are unknown.
+pub fn leg_length_m(model: &Model) -> f64 {
+    let c = &model.centres;
+    let legs: Vec<f64> = ["r", "l"]
+        .iter()
+        .filter_map(|s| {
+            let h = c.trajectory(&format!("{s}_hip"))?;
+            let k = c.trajectory(&format!("{s}_knee"))?;
+            let a = c.trajectory(&format!("{s}_ankle"))?;
+            Some(
+                crate::model::body::mean_distance(h, k)?
+                    + crate::model::body::mean_distance(k, a)?,
+            )
+        })
+        .collect();
+    if legs.is_empty() {
+        0.9
+    } else {
+        legs.iter().sum::<f64>() / legs.len() as f64
+    }
+}
+
+fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// Recognises the gait of a model's motion. `speed_m_s` is the walking speed (pelvis over the
+/// ground, or the belt's on a treadmill).
+pub fn recognise(model: &Model, up: DVec3, speed_m_s: f64) -> Gait {
+    let c = &model.centres;
+    let low = |s: &str| -> Option<Vec<f64>> {
+        let h = c.trajectory(&format!("{s}_heel"))?;
+        let t = c.trajectory(&format!("{s}_toe"))?;
+        Some(
+            h.iter()
+                .zip(t)
+                .map(|(h, t)| h.dot(up).min(t.dot(up)))
+                .collect(),
+        )
+    };
+    let (Some(l), Some(r)) = (low("l"), low("r")) else {
+        return Gait {
+            kind: GaitKind::Other,
+            flight_share: f64::NAN,
+            double_support_share: f64::NAN,
+            speed_m_s,
+            why: "the feet are not tracked".into(),
+        };
+    };
+    let (fl, fr) = (percentile(l.clone(), 0.05), percentile(r.clone(), 0.05));
+    let up_m = UP_LEG * leg_length_m(model);
+    let (mut up_both, mut down_both, mut n) = (0usize, 0usize, 0usize);
+    let mut moving = 0.0f64;
+    for (a, b) in l.iter().zip(&r) {
+        let (a, b) = (a - fl, b - fr);
+        if !(a.is_finite() && b.is_finite()) {
+            continue;
+        }
+        n += 1;
+        moving = moving.max(a).max(b);
+        match (a > up_m, b > up_m) {
+            (true, true) => up_both += 1,
+            (false, false) => down_both += 1,
+            _ => {}
+        }
+    }
+    let (flight, double) = if n > 0 {
+        (up_both as f64 / n as f64, down_both as f64 / n as f64)
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    let why_shares = format!(
+        "both feet up {:.0} % of the frames, both down {:.0} %",
+        flight * 100.0,
+        double * 100.0
+    );
+    let kind = if n < 10 {
+        GaitKind::Other
+    } else if speed_m_s < 0.15 && moving < 2.5 * up_m {
+        GaitKind::Standing
+    } else if flight > PHASE_SHARE && double < PHASE_SHARE {
+        GaitKind::Running
+    } else if double > PHASE_SHARE && flight < PHASE_SHARE {
+        GaitKind::Walking
+    } else {
+        GaitKind::Other
+    };
+    let why = match kind {
+        GaitKind::Other if n < 10 => "fewer than 10 frames with both feet tracked".into(),
+        GaitKind::Standing => format!(
+            "speed {speed_m_s:.2} m/s and the feet rise at most {:.0} mm",
+            moving * 1000.0
+        ),
+        GaitKind::Other => format!("neither walking nor running: {why_shares}"),
+        _ => why_shares,
+    };
+    Gait {
+        kind,
+        flight_share: flight,
+        double_support_share: double,
+        speed_m_s,
+        why,
+    }
+}

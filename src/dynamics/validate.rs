@@ -1,0 +1,856 @@
+//! Is the motion physically valid? Checks of the estimated ground reactions and of the motion
+//! against physics, the literature and the plates, and the verdict they give (Pronost & Dumont
+//! §6.1).
+//!
+//! Every check carries the value it measured, its bound, the bound's source and the frames it
+//! looked at. A check that cannot be computed (no complete stance, a value that is not a number)
+//! says "cannot judge" and why; it never passes by default. The verdict is `not valid` when a
+//! check fails, `cannot judge` when no check failed but one that the gait needs could not be
+//! made, and `valid` otherwise.
+//!
+//! Which checks: physics for every motion (the ground only pushes; no support without a foot
+//! down; a stance foot stays on the floor and does not slide; a flight is a free fall); the
+//! walking literature for a walk (the paper's double hump, vertical three times fore-aft,
+//! braking then propulsion, lateral force small and mostly medial, stance about 60 % of the
+//! cycle, vertical peaks and cadence of walking); the running literature for a run (one main
+//! vertical peak of 2–3 body weights, stance 25–45 % of the cycle, flight); the plates when
+//! there are any (RMS over the frames they measure, the body weight they weigh).
+
+use glam::DVec3;
+use serde::Serialize;
+
+use super::contacts::FeetGrf;
+use super::gait::{Gait, GaitKind};
+use super::{Contacts, Estimate, GRAVITY_M_S2};
+use crate::events::Events;
+use crate::trial::Side;
+
+/// A check's outcome.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Pass,
+    Fail,
+    CannotJudge,
+}
+
+/// The verdict on a motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Valid,
+    NotValid,
+    CannotJudge,
+}
+
+impl Verdict {
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Valid => "valid",
+            Verdict::NotValid => "not valid",
+            Verdict::CannotJudge => "cannot judge",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<&str> for Verdict {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+/// One check.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    /// Short identifier (`vertical_double_hump` …).
+    pub id: &'static str,
+    /// The rule, in words.
+    pub name: String,
+    pub status: Status,
+    /// The measured value that decides (the worst over the stances), when there is one.
+    pub value: Option<f64>,
+    /// The bound, in words with its unit (`≤ 1.6 BW`).
+    pub bound: String,
+    /// Where the bound comes from.
+    pub source: &'static str,
+    /// The frames looked at, `[first, last]` runs, and how many.
+    pub frames: Vec<[usize; 2]>,
+    pub frame_count: usize,
+    /// The runs where it fails.
+    pub failing: Vec<[usize; 2]>,
+    pub detail: String,
+}
+
+impl Check {
+    pub fn passed(&self) -> bool {
+        self.status == Status::Pass
+    }
+}
+
+/// RMS errors of one estimate against the measurement, per foot and component, over the frames
+/// the plates measure completely ([`FeetGrf::left_covered`]).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Rmse {
+    /// [vertical, fore-aft, lateral], N.
+    pub left_n: [f64; 3],
+    pub right_n: [f64; 3],
+    /// The same in body weights.
+    pub left_bw: [f64; 3],
+    pub right_bw: [f64; 3],
+    /// Over double-support frames only, both feet, N.
+    pub double_support_n: [f64; 3],
+    /// The frames counted per foot (stance frames measured completely; swing never counts).
+    pub left_frames: usize,
+    pub right_frames: usize,
+    /// The larger of the two.
+    pub frames: usize,
+}
+
+/// The outcome of the checks.
+#[derive(Clone, Debug, Serialize)]
+pub struct Validation {
+    pub gait: Gait,
+    pub rmse: Option<Rmse>,
+    pub checks: Vec<Check>,
+    pub verdict: Verdict,
+    /// One line per failing or undecidable check.
+    pub reasons: Vec<String>,
+}
+
+/// Everything the checks read.
+pub struct Input<'a> {
+    pub estimate: &'a Estimate,
+    pub events: &'a Events,
+    pub contacts: &'a Contacts,
+    pub times: &'a [f64],
+    pub rate_hz: f64,
+    pub up: DVec3,
+    pub progression: DVec3,
+    pub right: &'a [DVec3],
+    pub body_weight_n: f64,
+    /// Whole-body force needed by the motion, Σ m (a − g), per frame.
+    pub total_force_n: &'a [DVec3],
+    pub gait: &'a Gait,
+    pub measured: Option<&'a FeetGrf>,
+    pub rmse: Option<&'a Rmse>,
+    /// The mass the plates weigh over fully measured windows, kg, and the model's.
+    pub plates_mass_kg: Option<f64>,
+    pub model_mass_kg: f64,
+    /// Each foot's lowest point (heel or toe) and centre per frame, for floor and sliding.
+    pub foot_low_m: [&'a [f64]; 2],
+    pub foot_centre_m: [&'a [DVec3]; 2],
+    pub floor_m: f64,
+    /// A treadmill's belt velocity (zero overground).
+    pub belt_m_s: DVec3,
+    /// The leg's length (hip to ankle), m: the floor and sliding bounds scale with it.
+    pub leg_m: f64,
+}
+
+/// One complete stance of one foot: frames `[a, b)`, and the next heel strike's time.
+struct StanceSpan {
+    side: Side,
+    a: usize,
+    b: usize,
+    hs_s: f64,
+    to_s: f64,
+    next_hs_s: Option<f64>,
+}
+
+fn stances(inp: &Input) -> Vec<StanceSpan> {
+    let frame = |t: f64| inp.times.partition_point(|&x| x < t);
+    let mut out = Vec::new();
+    for side in [Side::Left, Side::Right] {
+        let f = inp.events.foot(side);
+        for &hs in &f.heel_strike {
+            let Some(&to) = f.toe_off.iter().find(|&&t| t > hs) else {
+                continue;
+            };
+            let (a, b) = (frame(hs), frame(to).min(inp.times.len()));
+            if b <= a + 4 {
+                continue;
+            }
+            out.push(StanceSpan {
+                side,
+                a,
+                b,
+                hs_s: hs,
+                to_s: to,
+                next_hs_s: f.heel_strike.iter().copied().find(|&t| t > hs + 0.2),
+            });
+        }
+    }
+    out
+}
+
+/// A check being built: the worst value over the items it looks at.
+struct Builder {
+    check: Check,
+    worst: Option<f64>,
+    higher_is_worse: bool,
+}
+
+impl Builder {
+    fn new(
+        id: &'static str,
+        name: &str,
+        bound: &str,
+        source: &'static str,
+        higher_is_worse: bool,
+    ) -> Builder {
+        Builder {
+            check: Check {
+                id,
+                name: name.to_string(),
+                status: Status::Pass,
+                value: None,
+                bound: bound.to_string(),
+                source,
+                frames: Vec::new(),
+                frame_count: 0,
+                failing: Vec::new(),
+                detail: String::new(),
+            },
+            worst: None,
+            higher_is_worse,
+        }
+    }
+    /// One item looked at: its frames, its value and whether it is within the bound.
+    fn item(&mut self, frames: [usize; 2], value: f64, ok: bool, what: impl FnOnce() -> String) {
+        self.check.frames.push(frames);
+        self.check.frame_count += frames[1] + 1 - frames[0].min(frames[1] + 1);
+        if !value.is_finite() {
+            self.check.detail += &format!("frames {}–{}: no value; ", frames[0], frames[1]);
+            return;
+        }
+        let worse = match self.worst {
+            None => true,
+            Some(w) => (value > w) == self.higher_is_worse,
+        };
+        if worse {
+            self.worst = Some(value);
+        }
+        if !ok {
+            self.check.failing.push(frames);
+            self.check.detail += &format!("{}; ", what());
+        }
+    }
+    fn done(mut self, none_why: &str) -> Check {
+        self.check.value = self.worst;
+        self.check.status = if !self.check.failing.is_empty() {
+            Status::Fail
+        } else if self.worst.is_none() {
+            Status::CannotJudge
+        } else {
+            Status::Pass
+        };
+        if self.check.status == Status::CannotJudge && self.check.detail.is_empty() {
+            self.check.detail = none_why.to_string();
+        }
+        if self.check.status == Status::Pass {
+            self.check.detail = format!("{} item(s) checked", self.check.frames.len());
+        }
+        self.check.detail = self.check.detail.trim_end_matches("; ").to_string();
+        self.check
+    }
+}
+
+fn max(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(f64::NAN, |a, b| if a.is_nan() || b > a { b } else { a })
+}
+fn min(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(f64::NAN, |a, b| if a.is_nan() || b < a { b } else { a })
+}
+
+const PAPER: &str = "Pronost & Dumont §6.1 (after Vaughan et al. 1999, Dynamics of Human Gait)";
+const NILSSON: &str =
+    "Nilsson & Thorstensson 1989, Acta Physiol Scand 136:217–227 (walking 1.0–1.5 BW, running 2.0–2.9 BW)";
+const PERRY: &str = "Perry & Burnfield 2010, Gait Analysis (stance 60–62 % of the cycle)";
+const NOVACHECK: &str = "Novacheck 1998, Gait & Posture 7:77–95 (running stance about 40 % of the cycle, less with speed)";
+const PHYSICS: &str = "physics: the ground only pushes, and a body in flight falls freely";
+
+/// The checks of a walk's estimated ground reactions, per complete stance.
+fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+    let bw = inp.body_weight_n;
+    let grf = |s: Side| {
+        if s == Side::Left {
+            &inp.estimate.left_n
+        } else {
+            &inp.estimate.right_n
+        }
+    };
+    let mut hump = Builder::new(
+        "vertical_double_hump",
+        "vertical force: two peaks above body weight with a valley between",
+        "lower peak > 1.0 BW",
+        PAPER,
+        false,
+    );
+    let mut peak = Builder::new(
+        "vertical_peak_walking",
+        "vertical force within walking's range",
+        "peak ≤ 1.6 BW",
+        NILSSON,
+        true,
+    );
+    let mut fore = Builder::new(
+        "fore_aft_range",
+        "fore-aft range about a third of the vertical range",
+        "0.15–0.5 of the vertical range",
+        PAPER,
+        true,
+    );
+    let mut brake = Builder::new(
+        "braking_then_propulsion",
+        "braking in the first half of stance, propulsion in the second",
+        "mean fore-aft < 0 then > 0",
+        PAPER,
+        true,
+    );
+    let mut lat = Builder::new(
+        "lateral_small_medial",
+        "lateral force small and mostly medial",
+        "lateral range < 0.2 of the vertical range, medial > 50 % of stance",
+        PAPER,
+        true,
+    );
+    let mut stance = Builder::new(
+        "stance_share_walking",
+        "stance about 60 % of the gait cycle",
+        "50–70 %",
+        PERRY,
+        true,
+    );
+    for s in st {
+        let g = grf(s.side);
+        let fr = [s.a, s.b - 1];
+        let v: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.up)).collect();
+        let half = v.len() / 2;
+        let p1 = max(v[..half].iter().copied());
+        let p2 = max(v[half..].iter().copied());
+        let valley = min(v[v.len() / 4..3 * v.len() / 4].iter().copied());
+        let low = p1.min(p2) / bw;
+        hump.item(fr, low, p1 > bw && p2 > bw && valley < p1.min(p2), || {
+            format!(
+                "{:?} stance at frame {}: peaks {:.2} and {:.2} BW, valley {:.2} BW",
+                s.side,
+                s.a,
+                p1 / bw,
+                p2 / bw,
+                valley / bw
+            )
+        });
+        let top = p1.max(p2) / bw;
+        peak.item(fr, top, top <= 1.6, || {
+            format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a)
+        });
+        let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.progression)).collect();
+        let vr = max(v.iter().copied()) - min(v.iter().copied());
+        let apr = max(ap.iter().copied()) - min(ap.iter().copied());
+        let ratio = apr / vr;
+        fore.item(fr, ratio, (0.15..=0.5).contains(&ratio), || {
+            format!("{:?} stance at frame {}: ratio {ratio:.2}", s.side, s.a)
+        });
+        let m1 = ap[..half].iter().sum::<f64>() / half.max(1) as f64;
+        let m2 = ap[half..].iter().sum::<f64>() / (ap.len() - half).max(1) as f64;
+        brake.item(fr, m1 / bw, m1 < 0.0 && m2 > 0.0, || {
+            format!(
+                "{:?} stance at frame {}: mean fore-aft {m1:.0} N then {m2:.0} N",
+                s.side, s.a
+            )
+        });
+        let sign = if s.side == Side::Left { 1.0 } else { -1.0 };
+        let ml: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.right[i]) * sign).collect();
+        let mlr = (max(ml.iter().copied()) - min(ml.iter().copied())) / vr;
+        let medial = ml.iter().filter(|&&x| x > 0.0).count() as f64 / ml.len() as f64;
+        lat.item(fr, mlr, mlr < 0.2 && medial > 0.5, || {
+            format!(
+                "{:?} stance at frame {}: lateral range {mlr:.2} of the vertical, {:.0} % medial",
+                s.side,
+                s.a,
+                medial * 100.0
+            )
+        });
+        if let Some(next) = s.next_hs_s {
+            let share = (s.to_s - s.hs_s) / (next - s.hs_s);
+            stance.item(fr, share * 100.0, (0.5..=0.7).contains(&share), || {
+                format!(
+                    "{:?} stance at frame {}: {:.0} % of the cycle",
+                    s.side,
+                    s.a,
+                    share * 100.0
+                )
+            });
+        }
+    }
+    let none = "no complete stance (heel strike then toe off) was detected";
+    let mut out = vec![
+        hump.done(none),
+        peak.done(none),
+        fore.done(none),
+        brake.done(none),
+        lat.done(none),
+        stance.done("no complete gait cycle"),
+    ];
+    out.push(cadence_check(st, 60.0, 140.0, "walking"));
+    out
+}
+
+/// Steps per minute from the heel strikes of both feet.
+fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str) -> Check {
+    let mut b = Builder::new(
+        "cadence",
+        &format!("cadence of {gait}"),
+        &format!("{lo:.0}–{hi:.0} steps/min"),
+        "Perry & Burnfield 2010 (adult free walking about 110 steps/min; the walk–run transition near 140)",
+        true,
+    );
+    let mut hs: Vec<f64> = st.iter().map(|s| s.hs_s).collect();
+    hs.sort_by(f64::total_cmp);
+    if hs.len() >= 2 && hs[hs.len() - 1] > hs[0] {
+        let span = hs[hs.len() - 1] - hs[0];
+        let cadence = 60.0 * (hs.len() - 1) as f64 / span;
+        let fr = [
+            st.iter().map(|s| s.a).min().unwrap_or(0),
+            st.iter().map(|s| s.b).max().unwrap_or(1) - 1,
+        ];
+        b.item(fr, cadence, (lo..=hi).contains(&cadence), || {
+            format!("{cadence:.0} steps/min")
+        });
+    }
+    if gait == "running" {
+        b.check.bound = format!("{lo:.0}–{hi:.0} steps/min");
+        b.check.source =
+            "Cavanagh & Kram 1989, Med Sci Sports Exerc 21:467 (running about 150–200 steps/min)";
+    }
+    b.done("fewer than two heel strikes")
+}
+
+/// The checks of a run's estimated ground reactions.
+fn running_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+    let bw = inp.body_weight_n;
+    let mut peak = Builder::new(
+        "vertical_peak_running",
+        "one main vertical peak of running",
+        "1.8–3.2 BW",
+        NILSSON,
+        true,
+    );
+    let mut stance = Builder::new(
+        "stance_share_running",
+        "stance share of the running cycle",
+        "25–45 %",
+        NOVACHECK,
+        true,
+    );
+    for s in st {
+        let g = if s.side == Side::Left {
+            &inp.estimate.left_n
+        } else {
+            &inp.estimate.right_n
+        };
+        let fr = [s.a, s.b - 1];
+        let top = max((s.a..s.b).map(|i| g[i].dot(inp.up))) / bw;
+        peak.item(fr, top, (1.8..=3.2).contains(&top), || {
+            format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a)
+        });
+        if let Some(next) = s.next_hs_s {
+            let share = (s.to_s - s.hs_s) / (next - s.hs_s);
+            stance.item(fr, share * 100.0, (0.25..=0.45).contains(&share), || {
+                format!(
+                    "{:?} stance at frame {}: {:.0} % of the cycle",
+                    s.side,
+                    s.a,
+                    share * 100.0
+                )
+            });
+        }
+    }
+    let none = "no complete stance was detected";
+    vec![
+        peak.done(none),
+        stance.done("no complete gait cycle"),
+        cadence_check(st, 140.0, 220.0, "running"),
+    ]
+}
+
+/// Physics: the ground only pushes, no support without a foot down, flights fall freely, stance
+/// feet stay on the floor and do not slide.
+fn physics_checks(inp: &Input) -> Vec<Check> {
+    let bw = inp.body_weight_n;
+    let n = inp.times.len();
+    let mut pull = Builder::new(
+        "ground_only_pushes",
+        "the ground only pushes: the vertical force the motion needs is never negative",
+        "≥ −0.1 BW",
+        PHYSICS,
+        false,
+    );
+    let mut support = Builder::new(
+        "support_needs_a_foot",
+        "no support without a foot on the ground",
+        "≤ 0.2 BW with no foot down",
+        PHYSICS,
+        true,
+    );
+    // Runs of frames, to report them compactly.
+    let runs = |mask: &dyn Fn(usize) -> bool| -> Vec<[usize; 2]> {
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < n {
+            if mask(i) {
+                let a = i;
+                while i < n && mask(i) {
+                    i += 1;
+                }
+                out.push([a, i - 1]);
+            } else {
+                i += 1;
+            }
+        }
+        out
+    };
+    let vert = |i: usize| inp.total_force_n[i].dot(inp.up);
+    let finite = |i: usize| vert(i).is_finite();
+    for r in runs(&finite) {
+        let m = min((r[0]..=r[1]).map(vert)) / bw;
+        pull.item(r, m, m >= -0.1, || {
+            format!("frames {}–{}: down to {m:.2} BW", r[0], r[1])
+        });
+    }
+    let airborne =
+        |i: usize| inp.contacts.left[i].is_none() && inp.contacts.right[i].is_none() && finite(i);
+    let flights = runs(&airborne);
+    for r in &flights {
+        let m = max((r[0]..=r[1]).map(|i| inp.total_force_n[i].length())) / bw;
+        support.item(*r, m, m <= 0.2, || {
+            format!(
+                "frames {}–{}: {m:.2} BW needed with no foot down",
+                r[0], r[1]
+            )
+        });
+    }
+    let mut checks = vec![pull.done("no frame has the whole body"), support.done("")];
+    // With no flight at all (walking), the support check has nothing to look at and passes.
+    if flights.is_empty() {
+        let c = checks.last_mut().unwrap_or_else(|| unreachable!());
+        c.status = Status::Pass;
+        c.detail = "a foot is on the ground at every frame".into();
+    }
+    // Stance feet on the floor and still (relative to the belt).
+    // Both bounds scale with the leg (40 mm and 0.2 m/s for a 0.9 m leg).
+    let size = inp.leg_m / 0.9;
+    let (float_m, slide_m_s) = (0.04 * size, 0.2 * size);
+    let mut float = Builder::new(
+        "stance_foot_on_floor",
+        "a foot in stance is on the floor",
+        &format!("lowest point ≤ {:.0} mm above the floor at mid-stance (4.4 % of the leg)", float_m * 1000.0),
+        "the motion's own floor (the feet's lowest points); the margin covers markers on the shoe",
+        true,
+    );
+    let mut slide = Builder::new(
+        "stance_foot_still",
+        "a foot in stance does not slide",
+        &format!("≤ {slide_m_s:.2} m/s at mid-stance, relative to the floor or belt"),
+        "footskate, Kovar, Schreiner & Gleicher 2002 (SCA); a tenth of a walking swing's speed",
+        true,
+    );
+    let dt = 1.0 / inp.rate_hz;
+    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+        let c = if k == 0 {
+            &inp.contacts.left
+        } else {
+            &inp.contacts.right
+        };
+        for r in runs(&|i| c[i].is_some_and(|s| (0.3..=0.6).contains(&s))) {
+            if r[1] < r[0] + 2 {
+                continue;
+            }
+            let h = min((r[0]..=r[1]).map(|i| inp.foot_low_m[k][i])) - inp.floor_m;
+            float.item(r, h * 1000.0, h <= float_m, || {
+                format!(
+                    "{side:?} stance at frames {}–{}: {:.0} mm above the floor",
+                    r[0],
+                    r[1],
+                    h * 1000.0
+                )
+            });
+            let p = inp.foot_centre_m[k];
+            let speed = max((r[0]..r[1]).map(|i| {
+                let v = (p[i + 1] - p[i]) / dt - inp.belt_m_s;
+                (v - inp.up * v.dot(inp.up)).length()
+            }));
+            slide.item(r, speed, speed <= slide_m_s, || {
+                format!(
+                    "{side:?} stance at frames {}–{}: the foot slides at {speed:.2} m/s",
+                    r[0], r[1]
+                )
+            });
+        }
+    }
+    checks.push(float.done("no mid-stance frames"));
+    checks.push(slide.done("no mid-stance frames"));
+    // A flight is a free fall: with no foot down, the body needs no force.
+    checks
+}
+
+/// The plates: RMS over the frames they measure, and the body weight they weigh.
+fn plate_checks(inp: &Input) -> Vec<Check> {
+    let mut out = Vec::new();
+    if let Some(r) = inp.rmse {
+        let mut b = Builder::new(
+            "grf_vs_plates",
+            "estimated ground reactions against the plates, over the stance frames they measure completely",
+            "RMS ≤ 10 % BW per foot and component",
+            "locoproof's tolerance (session 1), before the corpus was measured; Ren et al. 2008 report 5–15 % BW for kinematic estimates",
+            true,
+        );
+        for (side, bw, frames) in [
+            ("left", r.left_bw, r.left_frames),
+            ("right", r.right_bw, r.right_frames),
+        ] {
+            if frames == 0 {
+                continue;
+            }
+            let worst = bw.iter().copied().fold(f64::NAN, f64::max);
+            b.item([0, frames - 1], worst * 100.0, worst <= 0.10, || {
+                format!(
+                    "{side}: {:.1} / {:.1} / {:.1} % BW (vertical, fore-aft, lateral) over {frames} frames",
+                    bw[0] * 100.0,
+                    bw[1] * 100.0,
+                    bw[2] * 100.0
+                )
+            });
+        }
+        let mut c = b.done("the plates measure no complete stance of either foot");
+        c.frames.clear();
+        c.frame_count = r.left_frames + r.right_frames;
+        out.push(c);
+    }
+    if let Some(kg) = inp.plates_mass_kg {
+        let mut b = Builder::new(
+            "body_weight_vs_plates",
+            "the body's mass against the weight the plates measure over fully measured half cycles",
+            "within ±10 %",
+            "physics: over a whole or half gait cycle the mean vertical force is the body weight",
+            true,
+        );
+        let rel = (inp.model_mass_kg - kg) / kg * 100.0;
+        b.item(
+            [0, inp.times.len().saturating_sub(1)],
+            rel.abs(),
+            rel.abs() <= 10.0,
+            || {
+                format!(
+                    "the model's {:.1} kg is {rel:+.0} % of the plates' {kg:.1} kg",
+                    inp.model_mass_kg
+                )
+            },
+        );
+        out.push(b.done(""));
+    }
+    out
+}
+
+/// The free fall of a run's flights: with no foot down, the whole-body force stays near zero.
+fn flight_check(inp: &Input) -> Check {
+    let mut b = Builder::new(
+        "flight_is_free_fall",
+        "in flight the body falls freely",
+        "whole-body force ≤ 0.25 BW with both feet off the ground",
+        PHYSICS,
+        true,
+    );
+    let n = inp.times.len();
+    let mut i = 0;
+    while i < n {
+        let off = |i: usize| inp.contacts.left[i].is_none() && inp.contacts.right[i].is_none();
+        if off(i) {
+            let a = i;
+            while i < n && off(i) {
+                i += 1;
+            }
+            let r = [a, i - 1];
+            let m = max((r[0]..=r[1]).map(|k| inp.total_force_n[k].length())) / inp.body_weight_n;
+            b.item(r, m, m <= 0.25, || {
+                format!("flight at frames {}–{}: {m:.2} BW", r[0], r[1])
+            });
+        } else {
+            i += 1;
+        }
+    }
+    b.done("no flight phase was detected")
+}
+
+/// All the checks for the gait, and the verdict.
+pub fn validate(inp: &Input) -> Validation {
+    let st = stances(inp);
+    let mut checks = physics_checks(inp);
+    let mut needed: Vec<&'static str> = vec!["ground_only_pushes"];
+    match inp.gait.kind {
+        GaitKind::Walking => {
+            let w = walking_checks(inp, &st);
+            needed.extend(["vertical_double_hump", "stance_share_walking"]);
+            checks.extend(w);
+        }
+        GaitKind::Running => {
+            checks.extend(running_checks(inp, &st));
+            // A run's flights are free falls; the generic support check says the same.
+            checks.retain(|c| c.id != "support_needs_a_foot");
+            checks.push(flight_check(inp));
+            needed.extend(["vertical_peak_running", "flight_is_free_fall"]);
+        }
+        GaitKind::Standing | GaitKind::Other => {}
+    }
+    checks.extend(plate_checks(inp));
+    let mut reasons: Vec<String> = checks
+        .iter()
+        .filter(|c| c.status == Status::Fail)
+        .map(|c| format!("{}: {}", c.name, c.detail))
+        .collect();
+    let verdict = if !reasons.is_empty() {
+        Verdict::NotValid
+    } else if matches!(inp.gait.kind, GaitKind::Standing | GaitKind::Other) {
+        reasons.push(format!(
+            "a {} trial ({}): the gait checks are for walking and running",
+            inp.gait.kind.name(),
+            inp.gait.why
+        ));
+        Verdict::CannotJudge
+    } else {
+        let missing: Vec<String> = checks
+            .iter()
+            .filter(|c| c.status == Status::CannotJudge && needed.contains(&c.id))
+            .map(|c| format!("{}: {}", c.name, c.detail))
+            .collect();
+        if missing.is_empty() {
+            Verdict::Valid
+        } else {
+            reasons.extend(missing);
+            Verdict::CannotJudge
+        }
+    };
+    Validation {
+        gait: inp.gait.clone(),
+        rmse: inp.rmse.cloned(),
+        checks,
+        verdict,
+        reasons,
+    }
+}
+
+/// RMS of estimate − measurement over the frames each foot's measurement covers completely.
+pub fn rmse(
+    est: &Estimate,
+    meas: &FeetGrf,
+    up: DVec3,
+    prog: DVec3,
+    right: &[DVec3],
+    bw: f64,
+) -> Rmse {
+    let mut r = Rmse::default();
+    let mut acc = [[0.0; 3]; 2];
+    let mut dacc = [0.0; 3];
+    let (mut counts, mut nd) = ([0usize; 2], 0usize);
+    for i in 0..est.left_n.len().min(right.len()) {
+        let z = right[i];
+        if !z.is_finite() {
+            continue;
+        }
+        let pairs = [
+            (est.left_n[i], meas.left[i], meas.left_covered[i]),
+            (est.right_n[i], meas.right[i], meas.right_covered[i]),
+        ];
+        for (k, (a, b, covered)) in pairs.iter().enumerate() {
+            if !(*covered && a.is_finite() && b.is_finite()) {
+                continue;
+            }
+            let d = *a - *b;
+            let d = [d.dot(up), d.dot(prog), d.dot(z)];
+            for c in 0..3 {
+                acc[k][c] += d[c] * d[c];
+                if est.double_support[i] && meas.left_covered[i] && meas.right_covered[i] {
+                    dacc[c] += d[c] * d[c];
+                }
+            }
+            counts[k] += 1;
+            if est.double_support[i] && meas.left_covered[i] && meas.right_covered[i] {
+                nd += 1;
+            }
+        }
+    }
+    let f = |s: f64, n: usize| {
+        if n > 0 {
+            (s / n as f64).sqrt()
+        } else {
+            f64::NAN
+        }
+    };
+    for c in 0..3 {
+        r.left_n[c] = f(acc[0][c], counts[0]);
+        r.right_n[c] = f(acc[1][c], counts[1]);
+        r.left_bw[c] = r.left_n[c] / bw;
+        r.right_bw[c] = r.right_n[c] / bw;
+        r.double_support_n[c] = f(dacc[c], nd);
+    }
+    r.left_frames = counts[0];
+    r.right_frames = counts[1];
+    r.frames = counts[0].max(counts[1]);
+    r
+}
+
+/// Body mass from the plates, over the runs of frames at which every foot on the ground is
+/// measured completely (at least 0.2 s long): the impulse of the total vertical force is
+/// m·(g·T + Δv), with Δv the change of the centre of mass's vertical velocity over the run
+/// (`com_vz`, from the kinematics: it needs only the mass fractions, not the mass), so
+/// m = ΣF·dt / Σ(g·T + Δv). Over a steady half cycle Δv is about zero; over a shorter run (the
+/// plates carry one stance of an overground walk) it corrects the phase of the gait the run
+/// covers. Returns the mass and the runs.
+pub fn mass_from_plates(
+    meas: &FeetGrf,
+    contacts: &Contacts,
+    times: &[f64],
+    rate_hz: f64,
+    up: DVec3,
+    com_vz: &[f64],
+) -> Option<(f64, Vec<[f64; 2]>)> {
+    let n = times.len().min(com_vz.len());
+    let min_len = (0.2 * rate_hz).round() as usize;
+    let ok = |k: usize| {
+        (contacts.left[k].is_some() || contacts.right[k].is_some())
+            && meas.all_measured(contacts, k)
+            && (meas.left_covered[k] || meas.right_covered[k])
+            && com_vz[k].is_finite()
+    };
+    let (mut impulse, mut denominator) = (0.0, 0.0);
+    let mut windows = Vec::new();
+    let dt = 1.0 / rate_hz;
+    let mut i = 0;
+    while i < n {
+        if !ok(i) {
+            i += 1;
+            continue;
+        }
+        let a = i;
+        while i < n && ok(i) {
+            i += 1;
+        }
+        let b = i - 1;
+        if b - a < min_len {
+            continue;
+        }
+        impulse += (a..b)
+            .map(|k| (meas.left[k] + meas.right[k]).dot(up))
+            .sum::<f64>()
+            * dt;
+        denominator += GRAVITY_M_S2 * (b - a) as f64 * dt + (com_vz[b] - com_vz[a]);
+        windows.push([times[a], times[b]]);
+    }
+    let kg = impulse / denominator;
+    (!windows.is_empty() && kg.is_finite() && kg > 5.0).then_some((kg, windows))
+}
