@@ -305,9 +305,10 @@ fn bottom_up_equals_top_down_on_a_consistent_motion() {
     }
 }
 
-/// The treadmill walk with 72.6 kg against its plates (ends trimmed 0.2 s): the default
-/// double-support method is within 4 % BW vertical, 4 % fore-aft, 3 % lateral on both feet and
-/// better than the paper's formulation; and the bottom-up moments against OpenSim with the
+/// The treadmill walk with 72.6 kg against its plates, over the stance frames they measure
+/// completely (83 left, 76 right; ends trimmed 0.2 s; in-sample: the preset's calibration and the
+/// defaults were made on this trial): the default double-support method is within 3.1 % BW
+/// vertical, 4.1 % fore-aft, 2.2 % lateral on both feet and better than the paper's formulation; and the bottom-up moments against OpenSim with the
 /// marker set's own centres (Harrington hips: r ≈ 0.85, 0.21 N·m/kg, because the regression puts
 /// the hips 3 cm in front of the scaled model's; the bounds with the model's hips are in
 /// `subject01_moments_with_the_scaled_models_hips`).
@@ -315,11 +316,18 @@ fn bottom_up_equals_top_down_on_a_consistent_motion() {
 fn subject01_grf_and_moments() {
     let (t, a) = subject01(Some(72.6), false);
     let r = a.validation.rmse.clone().unwrap();
+    assert!(r.left_frames >= 80 && r.right_frames >= 70, "{r:?}");
     for (foot, bw) in [("left", r.left_bw), ("right", r.right_bw)] {
-        assert!(bw[0] <= 0.04, "{foot} vertical {:.2} % BW", bw[0] * 100.0);
-        assert!(bw[1] <= 0.04, "{foot} fore-aft {:.2} % BW", bw[1] * 100.0);
-        assert!(bw[2] <= 0.03, "{foot} lateral {:.2} % BW", bw[2] * 100.0);
+        assert!(bw[0] < 0.0315, "{foot} vertical {:.2} % BW", bw[0] * 100.0);
+        assert!(bw[1] < 0.0415, "{foot} fore-aft {:.2} % BW", bw[1] * 100.0);
+        assert!(bw[2] < 0.0225, "{foot} lateral {:.2} % BW", bw[2] * 100.0);
     }
+    assert_eq!(
+        a.validation.verdict,
+        analysis::Verdict::Valid,
+        "{:?}",
+        a.validation.reasons
+    );
     let m = a.measured.as_ref().unwrap();
     let trim = 12..t.frames() - 12;
     let paper = &a
@@ -463,10 +471,10 @@ fn subject01_moments_with_the_scaled_models_hips() {
         assert!(corr >= 0.9, "{s} {joint}: correlation {corr:.3}");
         assert!(rms <= max_rms, "{s} {joint}: RMS {rms:.3} N·m/kg");
     }
-    // The GRF bounds hold with these centres too.
+    // The GRF figures with these centres: 3.2 / 4.4 / 2.2 % BW at most.
     let r = a.validation.rmse.clone().unwrap();
     for bw in [r.left_bw, r.right_bw] {
-        assert!(bw[0] <= 0.04 && bw[1] <= 0.04 && bw[2] <= 0.03, "{bw:?}");
+        assert!(bw[0] < 0.0325 && bw[1] < 0.0445 && bw[2] < 0.0225, "{bw:?}");
     }
 }
 
@@ -715,27 +723,52 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
     assert!((trunk[i].x_axis - DVec3::X).length() < 1e-9, "x anterior");
 }
 
-/// The manual plate override: swapping walking2's plates (each under the wrong foot) is obeyed
-/// and makes the comparison much worse than the automatic assignment; a wrong name is refused
-/// with the names the trial has.
+/// The manual plate override is obeyed: walking2's plates put under the wrong feet make the
+/// verdict "not valid", by the check that each plate contact lies within a stance of its foot;
+/// a wrong name is refused with the names the trial has.
 #[test]
 fn plates_can_be_assigned_by_hand() {
     let t = io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap();
     let opts = analysis::AnalysisOptions::default();
     let auto = analysis::analyze(&t, None, &opts).unwrap();
+    let sides = |a: &analysis::Analysis| -> Vec<(String, Option<Side>)> {
+        a.measured
+            .as_ref()
+            .unwrap()
+            .contacts
+            .iter()
+            .map(|c| (c.series.clone(), c.side))
+            .collect()
+    };
+    assert_eq!(
+        sides(&auto),
+        vec![
+            ("fp1".to_string(), Some(Side::Right)),
+            ("fp2".to_string(), Some(Side::Left))
+        ]
+    );
     let mut swapped = t.clone();
     locoproof::trial::assign_plates(
         Some(&mut swapped),
-        &["fp1=right".to_string(), "fp2=left".to_string()],
+        &["fp1=left".to_string(), "fp2=right".to_string()],
     )
     .unwrap();
-    assert_eq!(swapped.ground_reactions[0].side, Some(Side::Right));
     let s = analysis::analyze(&swapped, None, &opts).unwrap();
-    let (ra, rs) = (auto.validation.rmse.unwrap(), s.validation.rmse.unwrap());
-    assert!(
-        rs.left_bw[0] > ra.left_bw[0] && rs.right_bw[0] > ra.right_bw[0],
-        "{ra:?} {rs:?}"
+    assert_eq!(
+        sides(&s),
+        vec![
+            ("fp1".to_string(), Some(Side::Left)),
+            ("fp2".to_string(), Some(Side::Right))
+        ]
     );
+    assert_eq!(s.validation.verdict, analysis::Verdict::NotValid);
+    let c = s
+        .validation
+        .checks
+        .iter()
+        .find(|c| c.id == "plates_match_the_feet")
+        .unwrap();
+    assert_eq!(c.status, analysis::Status::Fail, "{}", c.detail);
     let mut t2 = t.clone();
     let e = locoproof::trial::assign_plates(Some(&mut t2), &["fp9=left".to_string()])
         .unwrap_err()

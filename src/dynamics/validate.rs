@@ -549,7 +549,10 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
     let mut float = Builder::new(
         "stance_foot_on_floor",
         "a foot in stance is on the floor",
-        &format!("lowest point ≤ {:.0} mm above the floor at mid-stance (4.4 % of the leg)", float_m * 1000.0),
+        &format!(
+            "lowest point ≤ {:.0} mm above the floor at mid-stance (4.4 % of the leg)",
+            float_m * 1000.0
+        ),
         "the motion's own floor (the feet's lowest points); the margin covers markers on the shoe",
         true,
     );
@@ -599,9 +602,47 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
     checks
 }
 
-/// The plates: RMS over the frames they measure, and the body weight they weigh.
+/// The plates: each contact within a stance of its foot, the RMS over the frames they measure,
+/// and the body weight they weigh.
 fn plate_checks(inp: &Input) -> Vec<Check> {
     let mut out = Vec::new();
+    if let Some(m) = inp.measured {
+        let mut b = Builder::new(
+            "plates_match_the_feet",
+            "each plate contact falls within a stance of the foot it is under",
+            "≥ 50 % of the contact in that foot's stance",
+            "physics: a foot in the air carries nothing",
+            false,
+        );
+        let frame = |t: f64| {
+            inp.times
+                .partition_point(|&x| x < t)
+                .min(inp.times.len().saturating_sub(1))
+        };
+        for c in &m.contacts {
+            let Some(side) = c.side else { continue };
+            let down = if side == Side::Left {
+                &inp.contacts.left
+            } else {
+                &inp.contacts.right
+            };
+            let (a, z) = (frame(c.start_s), frame(c.end_s));
+            if z < a + 2 {
+                continue;
+            }
+            let share = (a..=z).filter(|&k| down[k].is_some()).count() as f64 / (z + 1 - a) as f64;
+            b.item([a, z], share * 100.0, share >= 0.5, || {
+                format!(
+                    "{} {:.2}–{:.2} s under the {side:?} foot: {:.0} % of it in that foot's stance",
+                    c.series,
+                    c.start_s,
+                    c.end_s,
+                    share * 100.0
+                )
+            });
+        }
+        out.push(b.done("no plate contact"));
+    }
     if let Some(r) = inp.rmse {
         let mut b = Builder::new(
             "grf_vs_plates",
