@@ -31,6 +31,15 @@ fn read(bytes: &[u8]) -> Result<locoproof::trial::Trial, C3dError> {
     c3d::read(bytes, &ReadOptions::default())
 }
 
+/// The plates' values as the file gives them (no checks): the plate-type decoding alone.
+fn read_unchecked(bytes: &[u8]) -> Result<locoproof::trial::Trial, C3dError> {
+    let opts = ReadOptions {
+        check: false,
+        ..ReadOptions::default()
+    };
+    c3d::read(bytes, &opts)
+}
+
 #[test]
 fn events_from_the_event_group_with_contexts_and_frame_offset() {
     let mut s = spec(50);
@@ -218,7 +227,7 @@ fn plate_spec(
 
 fn check_reaction(bytes: &[u8]) {
     let case = plate_case();
-    let t = read(bytes).unwrap();
+    let t = read_unchecked(bytes).unwrap();
     assert_eq!(t.ground_reactions.len(), 1, "{:?}", t.warnings);
     let g = &t.ground_reactions[0];
     assert_eq!(g.rate_hz, 200.0);
@@ -354,7 +363,7 @@ fn plate_type_3_kistler_sensors_by_the_lever_rule() {
         [(a * 1000.0) as f32, (b * 1000.0) as f32, 0.0],
         vec![],
     );
-    let t = read(&write(&s)).unwrap();
+    let t = read_unchecked(&write(&s)).unwrap();
     let g = &t.ground_reactions[0];
     let want_cop = c.centre + DVec3::new(x, -y, 0.0);
     assert!((g.force_n[2] - DVec3::new(20.0, 30.0, 700.0)).length() < 1e-3);
@@ -623,4 +632,83 @@ fn text_in_a_binary_file_is_an_error() {
     if let Ok(t) = read(&b) {
         assert_eq!(t.markers.positions_m.len(), t.frames() * t.markers.count());
     }
+}
+
+/// A type-2 plate whose channels carry `offset` (N on Fz) when unloaded and the point load in
+/// the second half; its moments stored `moment_factor` times the labelled N·mm.
+fn checked_plate(offset_fz: f64, moment_factor: f64) -> locoproof::trial::Trial {
+    let origin = DVec3::new(0.0, 0.0, -0.04);
+    let ch = type2_channels(origin);
+    let mut s = plate_spec(
+        2,
+        ch.iter().map(|&v| vec![v as f32]).collect(),
+        [0.0, 0.0, 40.0],
+        vec![],
+    );
+    // 10 analog samples: 4 unloaded (the offset alone), 6 loaded (with a sway of the load).
+    s.analog = (0..6)
+        .map(|j| {
+            (0..10)
+                .map(|i| {
+                    let base = if j == 2 { offset_fz } else { 0.0 };
+                    if i < 4 {
+                        base as f32
+                    } else {
+                        let sway = 1.0 + 0.01 * i as f64;
+                        let v = ch[j] * sway * if j >= 3 { moment_factor } else { 1.0 };
+                        (v + base) as f32
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    read(&write(&s)).unwrap()
+}
+
+/// Plates are checked before use: an unzeroed plate gets its unloaded level subtracted, moments
+/// a thousand times their label are scaled back so that the COP lies on the plate, and a plate
+/// whose COP stays off it is refused (its values not numbers); each is said in the warnings.
+#[test]
+fn plates_are_checked_before_use() {
+    let want_cop = {
+        let c = plate_case();
+        c.centre + DVec3::new(c.cop_plate.x, -c.cop_plate.y, 0.0)
+    };
+    // The plate frame's z points down: an unloaded level of −25 N on Fz is +25 N in the lab.
+    let t = checked_plate(-25.0, 1.0);
+    let g = &t.ground_reactions[0];
+    assert!(g.force_n[1].z.abs() < 1e-3, "unloaded {}", g.force_n[1]);
+    assert!(
+        (g.force_n[6].z - 700.0 * 1.06).abs() < 1e-2,
+        "{}",
+        g.force_n[6]
+    );
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.contains("unloaded level of 25 N")),
+        "{:?}",
+        t.warnings
+    );
+    let t = checked_plate(0.0, 1000.0);
+    let g = &t.ground_reactions[0];
+    assert!(
+        (g.cop_m[6] - want_cop).length() < 1e-6,
+        "COP {}",
+        g.cop_m[6]
+    );
+    assert!(
+        t.warnings.iter().any(|w| w.contains("scaled by 0.001")),
+        "{:?}",
+        t.warnings
+    );
+    // Moments a million times off: no factor of 1000 puts the COP on the plate.
+    let t = checked_plate(0.0, 1e6);
+    let g = &t.ground_reactions[0];
+    assert!(g.force_n.iter().all(|f| f.is_nan()));
+    assert!(
+        t.warnings.iter().any(|w| w.contains("refused")),
+        "{:?}",
+        t.warnings
+    );
 }

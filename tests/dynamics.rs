@@ -329,7 +329,6 @@ fn subject01_grf_and_moments() {
         a.validation.reasons
     );
     let m = a.measured.as_ref().unwrap();
-    let trim = 12..t.frames() - 12;
     let paper = &a
         .methods
         .iter()
@@ -559,32 +558,52 @@ fn subject01_weighed_by_the_plates() {
     );
 }
 
+/// walking2 (overground, two plates; out of sample): the left foot lands with its heel on the
+/// floor behind plate 2, so that stance is not measured and not scored; the right stance on
+/// plate 1 is, within 8 % BW vertical; the plates weigh the subject over the run where every
+/// contact is on a plate (2.77–3.14 s) at 65.6 kg, within 3 % of the 65.8 kg a fully measured
+/// half cycle gives (issue 13's measurement); the verdict is valid.
 #[test]
 fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
     let t = io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap();
     let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
-    // The file has no mass: the plates weigh the subject over the half cycles they carry
-    // entirely (the model's estimate from segment lengths would be 73 kg).
     assert_eq!(
         a.model.body.mass_source,
         locoproof::model::body::Source::Plates
     );
-    assert!(
-        (50.0..65.0).contains(&a.model.body.mass_kg),
-        "{}",
-        a.model.body.mass_kg
-    );
-    assert!(a
-        .model
-        .body
-        .notes
-        .iter()
-        .any(|n| n.contains("from the plates")));
+    let kg = a.model.body.mass_kg;
+    assert!((kg - 65.8).abs() < 0.03 * 65.8, "{kg} kg");
     let m = a.measured.as_ref().unwrap();
     // Plate 2 (2.25–2.75 s) is under the left foot, plate 1 (2.67–3.24 s) under the right.
+    let sides: Vec<(String, Option<Side>)> = m
+        .contacts
+        .iter()
+        .map(|c| (c.series.clone(), c.side))
+        .collect();
+    assert_eq!(
+        sides,
+        vec![
+            ("fp1".to_string(), Some(Side::Right)),
+            ("fp2".to_string(), Some(Side::Left))
+        ]
+    );
+    assert!(
+        m.contacts[1].why.contains("partly on the floor"),
+        "{}",
+        m.contacts[1].why
+    );
     let at = |s: f64| t.frame_at(s) as usize;
     assert!(m.left[at(2.45)].z > 300.0 && m.right[at(2.45)].z.abs() < 1.0);
     assert!(m.right[at(3.0)].z > 300.0 && m.left[at(3.0)].z.abs() < 1.0);
+    let r = a.validation.rmse.as_ref().unwrap();
+    assert_eq!(r.left_frames, 0);
+    assert!(r.right_frames > 100 && r.right_bw[0] < 0.08, "{r:?}");
+    assert_eq!(
+        a.validation.verdict,
+        analysis::Verdict::Valid,
+        "{:?}",
+        a.validation.reasons
+    );
 }
 
 /// `analyze --sto`: the files are OpenSim storage files that read back with the same numbers.

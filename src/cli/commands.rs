@@ -19,7 +19,8 @@ pub fn run(cmd: &Command) -> Result<bool> {
             csv,
             baseline,
             cop_threshold_n,
-        } => forces(file, csv, *baseline, *cop_threshold_n)?,
+            unchecked,
+        } => forces(file, csv, *baseline, *cop_threshold_n, *unchecked)?,
         Command::Model { .. } => model(cmd)?,
         Command::Events { .. } => events(cmd)?,
         Command::Analyze { .. } => analyze(cmd)?,
@@ -65,7 +66,13 @@ fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
     })
 }
 
-fn forces(file: &Path, csv: &Path, baseline: bool, cop_threshold_n: f64) -> Result<()> {
+fn forces(
+    file: &Path,
+    csv: &Path,
+    baseline: bool,
+    cop_threshold_n: f64,
+    unchecked: bool,
+) -> Result<()> {
     anyhow::ensure!(
         cop_threshold_n.is_finite() && cop_threshold_n >= 0.0,
         "--cop-threshold-n must be a force in newtons, not {cop_threshold_n}"
@@ -74,7 +81,11 @@ fn forces(file: &Path, csv: &Path, baseline: bool, cop_threshold_n: f64) -> Resu
     let mut opts = OpenOptions::default();
     opts.c3d.baseline_correction = baseline;
     opts.c3d.cop_threshold_n = cop_threshold_n;
+    opts.c3d.check = !unchecked;
     let t = io::open(file, &opts)?;
+    for w in &t.warnings {
+        eprintln!("warning: {w}");
+    }
     let mut buf = Vec::new();
     io::csv::write_forces(&t, &mut buf)?;
     write_atomic(csv, &buf)?;

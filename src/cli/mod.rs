@@ -91,6 +91,10 @@ pub enum Command {
         /// Vertical force below which the COP is left empty, N.
         #[arg(long, default_value_t = crate::io::forceplate::COP_THRESHOLD_N)]
         cop_threshold_n: f64,
+        /// The file's values as other readers give them: no plate checks (unzeroed plates,
+        /// moment units, the COP on the plate).
+        #[arg(long)]
+        unchecked: bool,
     },
     /// Build the biomechanical model: segments with masses and inertias, and joint angles.
     Model {

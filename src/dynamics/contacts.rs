@@ -228,10 +228,10 @@ pub fn measured_per_foot(
             let peak = v[a..b].iter().copied().fold(0.0, f64::max);
             // The contact's mean COP, weighted by the vertical force.
             let (mut sum, mut w) = (DVec3::ZERO, 0.0);
-            for i in a..b {
-                if g.cop_m[i].is_finite() {
-                    sum += g.cop_m[i] * v[i];
-                    w += v[i];
+            for (c, f) in g.cop_m[a..b].iter().zip(&v[a..b]) {
+                if c.is_finite() {
+                    sum += *c * *f;
+                    w += f;
                 }
             }
             let cop = if w > 0.0 { sum / w } else { DVec3::NAN };

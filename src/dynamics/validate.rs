@@ -798,8 +798,7 @@ pub fn rmse(
     let mut acc = [[0.0; 3]; 2];
     let mut dacc = [0.0; 3];
     let (mut counts, mut nd) = ([0usize; 2], 0usize);
-    for i in 0..est.left_n.len().min(right.len()) {
-        let z = right[i];
+    for (i, &z) in right.iter().enumerate().take(est.left_n.len()) {
         if !z.is_finite() {
             continue;
         }

@@ -781,7 +781,9 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Trial, C3dError> {
     trial.events = events(&file, rate, first_frame);
     trial.subject = subject(ps);
     trial.force_plates = force_plates(ps, unit, trial.analog.as_ref(), &mut trial.warnings);
-    trial.ground_reactions = crate::io::forceplate::reactions(&trial, opts);
+    let (reactions, notes) = crate::io::forceplate::checked_reactions(&trial, opts);
+    trial.ground_reactions = reactions;
+    trial.warnings.extend(notes);
     Ok(trial)
 }
 

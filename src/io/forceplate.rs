@@ -30,6 +30,9 @@ pub struct PlateOptions {
     /// Subtract each plate channel's mean over FORCE_PLATFORM:ZERO (off by default so that
     /// values match other readers).
     pub baseline_correction: bool,
+    /// Check each plate before use (unzeroed plates, moment units, the COP on the plate; see
+    /// [`checked_reactions`]). Off: the file's values as other readers give them.
+    pub check: bool,
 }
 
 impl Default for PlateOptions {
@@ -37,6 +40,7 @@ impl Default for PlateOptions {
         PlateOptions {
             cop_threshold_n: COP_THRESHOLD_N,
             baseline_correction: false,
+            check: true,
         }
     }
 }
@@ -62,7 +66,202 @@ impl ForcePlate {
     }
 }
 
-/// Lab-frame ground reactions of every plate of a trial, at the analog rate.
+/// Every plate's lab-frame reaction, checked before use ([`check_plate`]), with what the checks
+/// corrected or refused, one line per plate.
+pub fn checked_reactions(trial: &Trial, opts: &ReadOptions) -> (Vec<GroundReaction>, Vec<String>) {
+    let Some(analog) = trial.analog.as_ref() else {
+        return (Vec::new(), Vec::new());
+    };
+    let up = trial.vertical_axis.unit();
+    let spf = (analog.rate_hz / trial.point_rate_hz).round().max(1.0) as usize;
+    let mut notes = Vec::new();
+    let out = trial
+        .force_plates
+        .iter()
+        .enumerate()
+        .map(|(k, plate)| {
+            let name = format!("fp{}", k + 1);
+            let (mut gr, note) = if opts.check {
+                check_plate(plate, analog, spf, up, opts)
+            } else {
+                (plate_reaction(plate, analog, spf, up, opts), None)
+            };
+            if let Some(n) = note {
+                notes.push(format!("{name}: {n}"));
+            }
+            gr.name = name;
+            gr.first_time_s = trial.first_frame_time_s;
+            gr
+        })
+        .collect();
+    (out, notes)
+}
+
+/// The share of loaded samples (vertical force over 50 N and a tenth of the peak) whose COP lies
+/// over the plate (its corners, with 5 cm of margin); `None` when the plate is never loaded.
+pub fn cop_on_plate_share(plate: &ForcePlate, gr: &GroundReaction, up: DVec3) -> Option<f64> {
+    let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
+    let peak = v
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0, f64::max);
+    let thr = (0.1 * peak).max(50.0);
+    let c = &plate.corners_m;
+    let centre = plate.centre_m();
+    let flat = |x: DVec3| x - up * x.dot(up);
+    let (ax, ay) = (flat(c[0] - c[1]), flat(c[0] - c[3]));
+    let (ux, uy) = (ax.try_normalize()?, ay.try_normalize()?);
+    let (hx, hy) = (ax.length() / 2.0 + 0.05, ay.length() / 2.0 + 0.05);
+    let (mut on, mut n) = (0usize, 0usize);
+    for (f, p) in v.iter().zip(&gr.cop_m) {
+        if *f > thr && p.is_finite() {
+            n += 1;
+            let d = flat(*p - centre);
+            if d.dot(ux).abs() <= hx && d.dot(uy).abs() <= hy {
+                on += 1;
+            }
+        }
+    }
+    (n > 0).then(|| on as f64 / n as f64)
+}
+
+/// One plate checked before use:
+/// - an unzeroed plate (its unloaded level away from zero, or a constant load without the sway
+///   a standing person has) gets the mean of its channels over its unloaded samples subtracted,
+///   when the file gives no baseline (`FORCE_PLATFORM:ZERO` with `--baseline`);
+/// - a centre of pressure off the plate while it is loaded (a moment unit inconsistent with the
+///   scales and the corners: N·mm labelled N·m, or the reverse) is corrected when one factor of
+///   1000 puts the COP on the plate;
+/// - otherwise a plate whose COP stays off it is refused: its values are not numbers, and the
+///   note says why.
+fn check_plate(
+    plate: &ForcePlate,
+    analog: &Analog,
+    spf: usize,
+    up: DVec3,
+    opts: &ReadOptions,
+) -> (GroundReaction, Option<String>) {
+    let mut base = baseline(plate, analog, spf, opts);
+    let mut gr = reaction_with(plate, analog, &base, up, opts);
+    let mut notes = Vec::new();
+    if !(opts.baseline_correction && plate.zero_frames.is_some()) {
+        if let Some((unloaded, level)) = unloaded_samples(&gr, up) {
+            if level.abs() > 5.0 {
+                for (j, b) in base.iter_mut().enumerate() {
+                    let ch = &analog.samples[plate.channels[j]];
+                    *b = unloaded.iter().map(|&i| ch[i]).sum::<f64>() / unloaded.len() as f64;
+                }
+                gr = reaction_with(plate, analog, &base, up, opts);
+                notes.push(format!(
+                    "unloaded level of {level:.0} N subtracted (its channels' mean over the {:.0} % of the trial where it carries nothing)",
+                    100.0 * unloaded.len() as f64 / gr.len().max(1) as f64
+                ));
+            }
+        }
+    }
+    match cop_on_plate_share(plate, &gr, up) {
+        Some(share) if share < 0.8 && plate.plate_type != 3 => {
+            let fixed = [1e-3, 1e3].into_iter().find_map(|k| {
+                let mut p = plate.clone();
+                if plate.plate_type == 1 {
+                    p.length_to_m *= k;
+                } else {
+                    p.moment_to_nm *= k;
+                }
+                let g = reaction_with(&p, analog, &base, up, opts);
+                cop_on_plate_share(&p, &g, up)
+                    .filter(|s| *s >= 0.9)
+                    .map(|s| (g, k, s))
+            });
+            match fixed {
+                Some((g, k, s)) => {
+                    gr = g;
+                    let what = if plate.plate_type == 1 {
+                        "COP channels"
+                    } else {
+                        "moments"
+                    };
+                    notes.push(format!(
+                        "its {what} read {} the unit they are labelled: scaled by {k} (the COP was on the plate at {:.0} % of the loaded samples, now {:.0} %)",
+                        if k < 1.0 { "1000 times" } else { "a thousandth of" },
+                        share * 100.0,
+                        s * 100.0
+                    ));
+                }
+                None => {
+                    for f in &mut gr.force_n {
+                        *f = DVec3::NAN;
+                    }
+                    gr.cop_m.fill(DVec3::NAN);
+                    gr.free_moment_nm.fill(f64::NAN);
+                    notes.push(format!(
+                        "refused: its centre of pressure is off the plate at {:.0} % of the loaded samples, whatever the moment unit",
+                        (1.0 - share) * 100.0
+                    ));
+                }
+            }
+        }
+        _ => {}
+    }
+    (gr, (!notes.is_empty()).then(|| notes.join("; ")))
+}
+
+/// The samples where a plate carries nothing, and their vertical level: those within 5 N (or 3
+/// noise deviations) of the plate's low level (its 5th percentile), when they are at least a
+/// fifth of the trial and that level is under 100 N (no one weighs so little); or every sample,
+/// when the plate shows a constant load without sway (under 2 N of standard deviation and a COP
+/// that moves less than 1 cm over the trial: an offset, not a standing person, whose centre of
+/// pressure sways by centimetres). `None` when the plate's unloaded level cannot be told.
+fn unloaded_samples(gr: &GroundReaction, up: DVec3) -> Option<(Vec<usize>, f64)> {
+    let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
+    let mut sorted: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if sorted.len() < 10 {
+        return None;
+    }
+    sorted.sort_by(f64::total_cmp);
+    let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+    let low = q(0.05);
+    let mean_all = sorted.iter().sum::<f64>() / sorted.len() as f64;
+    let sd_all =
+        (sorted.iter().map(|x| (x - mean_all).powi(2)).sum::<f64>() / sorted.len() as f64).sqrt();
+    let cops: Vec<DVec3> = gr.cop_m.iter().copied().filter(|p| p.is_finite()).collect();
+    let cop_still = cops.len() * 2 > v.len() && {
+        let (lo, hi) = cops
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| {
+                (a.min(*p), b.max(*p))
+            });
+        (hi - lo).length() < 0.01
+    };
+    if sd_all < 2.0 && cop_still {
+        let all: Vec<usize> = (0..v.len()).filter(|&i| v[i].is_finite()).collect();
+        let level = all.iter().map(|&i| v[i]).sum::<f64>() / all.len() as f64;
+        return Some((all, level));
+    }
+    if low.abs() >= 100.0 {
+        return None;
+    }
+    let near: Vec<f64> = sorted
+        .iter()
+        .copied()
+        .filter(|x| (x - low).abs() < 5.0)
+        .collect();
+    let mean = near.iter().sum::<f64>() / near.len().max(1) as f64;
+    let sd =
+        (near.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / near.len().max(1) as f64).sqrt();
+    let band = (3.0 * sd).max(5.0);
+    let unloaded: Vec<usize> = (0..v.len())
+        .filter(|&i| (v[i] - low).abs() < band)
+        .collect();
+    (unloaded.len() * 5 >= v.len()).then(|| {
+        let level = unloaded.iter().map(|&i| v[i]).sum::<f64>() / unloaded.len() as f64;
+        (unloaded, level)
+    })
+}
+
+/// Lab-frame ground reactions of every plate of a trial, at the analog rate, as the file gives
+/// them (no checks: see [`checked_reactions`]).
 pub fn reactions(trial: &Trial, opts: &ReadOptions) -> Vec<GroundReaction> {
     let Some(analog) = trial.analog.as_ref() else {
         return Vec::new();
@@ -117,10 +316,21 @@ pub fn plate_reaction(
     up: DVec3,
     opts: &ReadOptions,
 ) -> GroundReaction {
+    let base = baseline(plate, analog, spf, opts);
+    reaction_with(plate, analog, &base, up, opts)
+}
+
+/// [`plate_reaction`] with the channels' baseline given.
+fn reaction_with(
+    plate: &ForcePlate,
+    analog: &Analog,
+    base: &[f64],
+    up: DVec3,
+    opts: &ReadOptions,
+) -> GroundReaction {
     let r = plate.lab_from_plate();
     let centre = plate.centre_m();
     let len = analog.len();
-    let base = baseline(plate, analog, spf, opts);
     let mut origin = plate.origin_m;
     if plate.plate_type != 3 && origin.z > 0.0 {
         origin = -origin;
