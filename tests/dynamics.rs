@@ -743,7 +743,8 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
 }
 
 /// The manual plate override is obeyed: walking2's plates put under the wrong feet make the
-/// verdict "not valid", by the check that each plate contact lies within a stance of its foot;
+/// verdict "not valid", by the check that each plate contact lies within a stance of its foot
+/// (here: within the other foot's);
 /// a wrong name is refused with the names the trial has.
 #[test]
 fn plates_can_be_assigned_by_hand() {
@@ -785,7 +786,7 @@ fn plates_can_be_assigned_by_hand() {
         .validation
         .checks
         .iter()
-        .find(|c| c.id == "plates_match_the_feet")
+        .find(|c| c.id == "plates_under_their_foot")
         .unwrap();
     assert_eq!(c.status, analysis::Status::Fail, "{}", c.detail);
     let mut t2 = t.clone();

@@ -214,8 +214,22 @@ pub fn analyze_model(
     } else {
         Some(trial)
     };
-    let (method, ev) = detect_events(trial, gr_src, &input, &gait, opts.events.as_deref())?;
-    let cts = contacts(&ev, &times);
+    let (method, ev, cts) = if gait.kind == GaitKind::Standing && opts.events.is_none() {
+        // Standing: no events, both feet down throughout.
+        let down = vec![Some(0.5); n];
+        (
+            "none (standing: both feet down)".to_string(),
+            Events::default(),
+            super::Contacts {
+                left: down.clone(),
+                right: down,
+            },
+        )
+    } else {
+        let (m, e) = detect_events(trial, gr_src, &input, &gait, opts.events.as_deref())?;
+        let c = contacts(&e, &times);
+        (m, e, c)
+    };
     let measured = gr_src.map(|g| {
         // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
         measured_per_foot(

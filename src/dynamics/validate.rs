@@ -65,11 +65,25 @@ impl PartialEq<&str> for Verdict {
     }
 }
 
+/// What a check's failure means for the verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// The motion breaks physics or the literature: a failure makes it not valid.
+    Decides,
+    /// The analysis checks itself against the plates: a failure means it cannot be trusted on
+    /// this trial, so the verdict cannot be given.
+    Trust,
+    /// Reported, never changes the verdict (the estimate is known to err there).
+    Informs,
+}
+
 /// One check.
 #[derive(Clone, Debug, Serialize)]
 pub struct Check {
     /// Short identifier (`vertical_double_hump` …).
     pub id: &'static str,
+    pub role: Role,
     /// The rule, in words.
     pub name: String,
     pub status: Status,
@@ -152,6 +166,32 @@ pub struct Input<'a> {
     pub leg_m: f64,
 }
 
+impl Input<'_> {
+    /// The frames the checks look at: away from the trial's ends (the low-pass's and the
+    /// derivatives' edges), and, for what depends on the feet's state, between the first and
+    /// last event (before and after them the state is inferred, not detected).
+    fn span(&self, by_events: bool) -> std::ops::Range<usize> {
+        let n = self.times.len();
+        let trim = (super::analysis::TRIM_S * self.rate_hz).round() as usize;
+        let (mut a, mut b) = (trim.min(n), n.saturating_sub(trim));
+        if by_events {
+            let all: Vec<f64> = [&self.events.left, &self.events.right]
+                .iter()
+                .flat_map(|f| f.heel_strike.iter().chain(&f.toe_off).copied())
+                .collect();
+            let frame = |t: f64| self.times.partition_point(|&x| x < t);
+            match (min(all.iter().copied()), max(all.iter().copied())) {
+                (lo, hi) if lo.is_finite() && hi.is_finite() => {
+                    a = a.max(frame(lo));
+                    b = b.min(frame(hi) + 1);
+                }
+                _ => b = a,
+            }
+        }
+        a..b.max(a)
+    }
+}
+
 /// One complete stance of one foot: frames `[a, b)`, and the next heel strike's time.
 struct StanceSpan {
     side: Side,
@@ -172,7 +212,8 @@ fn stances(inp: &Input) -> Vec<StanceSpan> {
                 continue;
             };
             let (a, b) = (frame(hs), frame(to).min(inp.times.len()));
-            if b <= a + 4 {
+            let inside = inp.span(false);
+            if b <= a + 4 || a < inside.start || b > inside.end {
                 continue;
             }
             out.push(StanceSpan {
@@ -206,6 +247,7 @@ impl Builder {
         Builder {
             check: Check {
                 id,
+                role: Role::Decides,
                 name: name.to_string(),
                 status: Status::Pass,
                 value: None,
@@ -239,6 +281,10 @@ impl Builder {
             self.check.failing.push(frames);
             self.check.detail += &format!("{}; ", what());
         }
+    }
+    fn role(mut self, role: Role) -> Builder {
+        self.check.role = role;
+        self
     }
     fn done(mut self, none_why: &str) -> Check {
         self.check.value = self.worst;
@@ -274,9 +320,94 @@ const PERRY: &str = "Perry & Burnfield 2010, Gait Analysis (stance 60–62 % of 
 const NOVACHECK: &str = "Novacheck 1998, Gait & Posture 7:77–95 (running stance about 40 % of the cycle, less with speed)";
 const PHYSICS: &str = "physics: the ground only pushes, and a body in flight falls freely";
 
+/// What the walking checks measure on one stance of one ground-reaction series.
+#[derive(Clone, Copy, Debug)]
+struct StanceShape {
+    /// The two halves' vertical peaks and the middle half's valley, BW.
+    peaks_bw: [f64; 2],
+    valley_bw: f64,
+    /// Fore-aft range over vertical range.
+    fore_ratio: f64,
+    /// Mean fore-aft force of the first and second halves, BW.
+    fore_means_bw: [f64; 2],
+    /// Lateral range over vertical range, and the share of stance pushing medially.
+    lateral_ratio: f64,
+    medial_share: f64,
+}
+
+fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
+    let bw = inp.body_weight_n;
+    let v: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.up)).collect();
+    let half = v.len() / 2;
+    let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.progression)).collect();
+    let vr = max(v.iter().copied()) - min(v.iter().copied());
+    let sign = if s.side == Side::Left { 1.0 } else { -1.0 };
+    let ml: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.right[i]) * sign).collect();
+    StanceShape {
+        peaks_bw: [
+            max(v[..half].iter().copied()) / bw,
+            max(v[half..].iter().copied()) / bw,
+        ],
+        valley_bw: min(v[v.len() / 4..3 * v.len() / 4].iter().copied()) / bw,
+        fore_ratio: (max(ap.iter().copied()) - min(ap.iter().copied())) / vr,
+        fore_means_bw: [
+            ap[..half].iter().sum::<f64>() / half.max(1) as f64 / bw,
+            ap[half..].iter().sum::<f64>() / (ap.len() - half).max(1) as f64 / bw,
+        ],
+        lateral_ratio: (max(ml.iter().copied()) - min(ml.iter().copied())) / vr,
+        medial_share: ml.iter().filter(|&&x| x > 0.0).count() as f64 / ml.len().max(1) as f64,
+    }
+}
+
+/// How far the estimate may stray from a bound before a literature check fails: the estimate's
+/// own error against the plates (vertical, in BW; ratios, absolute). Read off the corpus trials
+/// of other labs (see `locoproof survey` and the README): out of sample for subject01, walking2
+/// and Hamner's run.
+pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
+pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
+/// The bound on the whole-body ground reaction's RMS error against the plates, BW.
+pub const TOTAL_RMS_BW: f64 = 0.10;
+
+/// A literature bound widened by the estimate's tolerance and, when the plates measure stances
+/// of this trial, by what they show (the captured motion is the reference: a subject whose own
+/// plates fall outside a norm is not faulted for it).
+#[derive(Clone, Copy, Debug)]
+struct Range {
+    lo: f64,
+    hi: f64,
+}
+
+impl Range {
+    fn widened(mut self, tol: f64, measured: impl Iterator<Item = f64>) -> Range {
+        self.lo -= tol;
+        self.hi += tol;
+        for m in measured.filter(|m| m.is_finite()) {
+            self.lo = self.lo.min(m - tol);
+            self.hi = self.hi.max(m + tol);
+        }
+        self
+    }
+    fn holds(&self, v: f64) -> bool {
+        (self.lo..=self.hi).contains(&v)
+    }
+    fn text(&self, unit: &str) -> String {
+        let f = |x: f64| {
+            if x.is_infinite() {
+                if x > 0.0 {
+                    "∞".to_string()
+                } else {
+                    "−∞".to_string()
+                }
+            } else {
+                format!("{x:.2}")
+            }
+        };
+        format!("{}–{}{unit}", f(self.lo), f(self.hi))
+    }
+}
+
 /// The checks of a walk's estimated ground reactions, per complete stance.
 fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
-    let bw = inp.body_weight_n;
     let grf = |s: Side| {
         if s == Side::Left {
             &inp.estimate.left_n
@@ -284,101 +415,158 @@ fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
             &inp.estimate.right_n
         }
     };
+    let est: Vec<StanceShape> = st
+        .iter()
+        .map(|s| stance_shape(inp, grf(s.side), s))
+        .collect();
+    // The same shapes on the plates, for the stances they measure completely.
+    let measured: Vec<StanceShape> = match inp.measured {
+        Some(m) => st
+            .iter()
+            .filter(|s| (s.a..s.b).all(|i| m.covered(s.side)[i]))
+            .map(|s| {
+                let g = if s.side == Side::Left {
+                    &m.left
+                } else {
+                    &m.right
+                };
+                stance_shape(inp, g, s)
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    let (tb, tr) = (ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO);
+    let plates = if measured.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " (widened to what the plates show on {} measured stance(s))",
+            measured.len()
+        )
+    };
+    let lower = Range {
+        lo: 1.0,
+        hi: f64::INFINITY,
+    }
+    .widened(
+        tb,
+        measured.iter().map(|m| m.peaks_bw[0].min(m.peaks_bw[1])),
+    );
+    let top = Range {
+        lo: f64::NEG_INFINITY,
+        hi: 1.6,
+    }
+    .widened(
+        tb,
+        measured.iter().map(|m| m.peaks_bw[0].max(m.peaks_bw[1])),
+    );
+    let fore = Range { lo: 0.15, hi: 0.5 }.widened(tr, measured.iter().map(|m| m.fore_ratio));
+    let lat = Range {
+        lo: f64::NEG_INFINITY,
+        hi: 0.1,
+    }
+    .widened(tr, measured.iter().map(|m| m.lateral_ratio));
+    // Braking then propulsion, unless the plates show otherwise for this subject.
+    let plates_brake = measured
+        .iter()
+        .all(|m| m.fore_means_bw[0] < 0.0 && m.fore_means_bw[1] > 0.0);
     let mut hump = Builder::new(
         "vertical_double_hump",
         "vertical force: two peaks above body weight with a valley between",
-        "lower peak > 1.0 BW",
+        &format!(
+            "lower peak {} (1.0 BW less the estimate's tolerance{plates})",
+            lower.text(" BW")
+        ),
         PAPER,
         false,
     );
     let mut peak = Builder::new(
         "vertical_peak_walking",
         "vertical force within walking's range",
-        "peak ≤ 1.6 BW",
+        &format!(
+            "peak {} (1.6 BW plus the estimate's tolerance{plates})",
+            top.text(" BW")
+        ),
         NILSSON,
         true,
     );
-    let mut fore = Builder::new(
+    let mut fore_c = Builder::new(
         "fore_aft_range",
         "fore-aft range about a third of the vertical range",
-        "0.15–0.5 of the vertical range",
+        &format!(
+            "{} of the vertical range (0.15–0.5 widened by {tr}{plates})",
+            fore.text("")
+        ),
         PAPER,
         true,
     );
     let mut brake = Builder::new(
         "braking_then_propulsion",
         "braking in the first half of stance, propulsion in the second",
-        "mean fore-aft < 0 then > 0",
+        if plates_brake {
+            "mean fore-aft < 0 then > 0"
+        } else {
+            "not required: the plates show another pattern for this subject"
+        },
         PAPER,
         true,
     );
-    let mut lat = Builder::new(
-        "lateral_small_medial",
-        "lateral force small and mostly medial",
-        "lateral range < 0.2 of the vertical range, medial > 50 % of stance",
+    // Reported only: on real captures of other labs the estimate's lateral range reaches 0.3 of
+    // the vertical where their plates show less (the corpus; see the README).
+    let mut lat_c = Builder::new(
+        "lateral_small",
+        "lateral force less than a tenth of the vertical, as the paper says (reported, not judged: the estimate's lateral force errs)",
+        &format!("lateral range {} of the vertical range (0.1 widened by {tr}{plates})", lat.text("")),
         PAPER,
         true,
-    );
+    )
+    .role(Role::Informs);
     let mut stance = Builder::new(
         "stance_share_walking",
         "stance about 60 % of the gait cycle",
-        "50–70 %",
+        "45–75 % (Perry's 60 % with the events' timing error)",
         PERRY,
         true,
     );
-    for s in st {
-        let g = grf(s.side);
+    for (s, e) in st.iter().zip(&est) {
         let fr = [s.a, s.b - 1];
-        let v: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.up)).collect();
-        let half = v.len() / 2;
-        let p1 = max(v[..half].iter().copied());
-        let p2 = max(v[half..].iter().copied());
-        let valley = min(v[v.len() / 4..3 * v.len() / 4].iter().copied());
-        let low = p1.min(p2) / bw;
-        hump.item(fr, low, p1 > bw && p2 > bw && valley < p1.min(p2), || {
+        let lo = e.peaks_bw[0].min(e.peaks_bw[1]);
+        let dip = e.valley_bw < lo;
+        hump.item(fr, lo, lower.holds(lo) && dip, || {
             format!(
                 "{:?} stance at frame {}: peaks {:.2} and {:.2} BW, valley {:.2} BW",
-                s.side,
-                s.a,
-                p1 / bw,
-                p2 / bw,
-                valley / bw
+                s.side, s.a, e.peaks_bw[0], e.peaks_bw[1], e.valley_bw
             )
         });
-        let top = p1.max(p2) / bw;
-        peak.item(fr, top, top <= 1.6, || {
-            format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a)
+        let hi = e.peaks_bw[0].max(e.peaks_bw[1]);
+        peak.item(fr, hi, top.holds(hi), || {
+            format!("{:?} stance at frame {}: peak {hi:.2} BW", s.side, s.a)
         });
-        let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.progression)).collect();
-        let vr = max(v.iter().copied()) - min(v.iter().copied());
-        let apr = max(ap.iter().copied()) - min(ap.iter().copied());
-        let ratio = apr / vr;
-        fore.item(fr, ratio, (0.15..=0.5).contains(&ratio), || {
-            format!("{:?} stance at frame {}: ratio {ratio:.2}", s.side, s.a)
-        });
-        let m1 = ap[..half].iter().sum::<f64>() / half.max(1) as f64;
-        let m2 = ap[half..].iter().sum::<f64>() / (ap.len() - half).max(1) as f64;
-        brake.item(fr, m1 / bw, m1 < 0.0 && m2 > 0.0, || {
+        fore_c.item(fr, e.fore_ratio, fore.holds(e.fore_ratio), || {
             format!(
-                "{:?} stance at frame {}: mean fore-aft {m1:.0} N then {m2:.0} N",
+                "{:?} stance at frame {}: ratio {:.2}",
+                s.side, s.a, e.fore_ratio
+            )
+        });
+        let [m1, m2] = e.fore_means_bw;
+        brake.item(fr, m1, !plates_brake || (m1 < 0.0 && m2 > 0.0), || {
+            format!(
+                "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
                 s.side, s.a
             )
         });
-        let sign = if s.side == Side::Left { 1.0 } else { -1.0 };
-        let ml: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.right[i]) * sign).collect();
-        let mlr = (max(ml.iter().copied()) - min(ml.iter().copied())) / vr;
-        let medial = ml.iter().filter(|&&x| x > 0.0).count() as f64 / ml.len() as f64;
-        lat.item(fr, mlr, mlr < 0.2 && medial > 0.5, || {
+        lat_c.item(fr, e.lateral_ratio, lat.holds(e.lateral_ratio), || {
             format!(
-                "{:?} stance at frame {}: lateral range {mlr:.2} of the vertical, {:.0} % medial",
+                "{:?} stance at frame {}: lateral range {:.2} of the vertical ({:.0} % medial)",
                 s.side,
                 s.a,
-                medial * 100.0
+                e.lateral_ratio,
+                e.medial_share * 100.0
             )
         });
         if let Some(next) = s.next_hs_s {
             let share = (s.to_s - s.hs_s) / (next - s.hs_s);
-            stance.item(fr, share * 100.0, (0.5..=0.7).contains(&share), || {
+            stance.item(fr, share * 100.0, (0.45..=0.75).contains(&share), || {
                 format!(
                     "{:?} stance at frame {}: {:.0} % of the cycle",
                     s.side,
@@ -388,17 +576,16 @@ fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
             });
         }
     }
-    let none = "no complete stance (heel strike then toe off) was detected";
-    let mut out = vec![
+    let none = "no complete stance (heel strike then toe off) inside the trial's trimmed ends";
+    vec![
         hump.done(none),
         peak.done(none),
-        fore.done(none),
+        fore_c.done(none),
         brake.done(none),
-        lat.done(none),
+        lat_c.done(none),
         stance.done("no complete gait cycle"),
-    ];
-    out.push(cadence_check(st, 60.0, 140.0, "walking"));
-    out
+        cadence_check(st, 60.0, 140.0, "walking"),
+    ]
 }
 
 /// Steps per minute from the heel strikes of both feet.
@@ -498,14 +685,14 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
         PHYSICS,
         true,
     );
-    // Runs of frames, to report them compactly.
-    let runs = |mask: &dyn Fn(usize) -> bool| -> Vec<[usize; 2]> {
+    // Runs of frames within a span, to report them compactly.
+    let runs = |span: std::ops::Range<usize>, mask: &dyn Fn(usize) -> bool| -> Vec<[usize; 2]> {
         let mut out = Vec::new();
-        let mut i = 0;
-        while i < n {
+        let mut i = span.start;
+        while i < span.end.min(n) {
             if mask(i) {
                 let a = i;
-                while i < n && mask(i) {
+                while i < span.end.min(n) && mask(i) {
                     i += 1;
                 }
                 out.push([a, i - 1]);
@@ -517,7 +704,8 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
     };
     let vert = |i: usize| inp.total_force_n[i].dot(inp.up);
     let finite = |i: usize| vert(i).is_finite();
-    for r in runs(&finite) {
+    let (whole, known) = (inp.span(false), inp.span(true));
+    for r in runs(whole, &finite) {
         let m = min((r[0]..=r[1]).map(vert)) / bw;
         pull.item(r, m, m >= -0.1, || {
             format!("frames {}–{}: down to {m:.2} BW", r[0], r[1])
@@ -525,7 +713,7 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
     }
     let airborne =
         |i: usize| inp.contacts.left[i].is_none() && inp.contacts.right[i].is_none() && finite(i);
-    let flights = runs(&airborne);
+    let flights = runs(known.clone(), &airborne);
     for r in &flights {
         let m = max((r[0]..=r[1]).map(|i| inp.total_force_n[i].length())) / bw;
         support.item(*r, m, m <= 0.2, || {
@@ -535,17 +723,21 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
             )
         });
     }
-    let mut checks = vec![pull.done("no frame has the whole body"), support.done("")];
-    // With no flight at all (walking), the support check has nothing to look at and passes.
-    if flights.is_empty() {
+    let mut checks = vec![
+        pull.done("no frame has the whole body"),
+        support.done("no event was detected: the feet's state is unknown"),
+    ];
+    // With events but no flight at all (walking), the support check passes.
+    if flights.is_empty() && !known.is_empty() {
         let c = checks.last_mut().unwrap_or_else(|| unreachable!());
         c.status = Status::Pass;
         c.detail = "a foot is on the ground at every frame".into();
     }
     // Stance feet on the floor and still (relative to the belt).
-    // Both bounds scale with the leg (40 mm and 0.2 m/s for a 0.9 m leg).
+    // Both bounds scale with the leg: 40 mm for a 0.9 m leg, and 0.2 m/s, in proportion to the
+    // square root of the leg (speeds of dynamically similar gaits, Froude).
     let size = inp.leg_m / 0.9;
-    let (float_m, slide_m_s) = (0.04 * size, 0.2 * size);
+    let (float_m, slide_m_s) = (0.04 * size, 0.2 * size.sqrt());
     let mut float = Builder::new(
         "stance_foot_on_floor",
         "a foot in stance is on the floor",
@@ -570,7 +762,9 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
         } else {
             &inp.contacts.right
         };
-        for r in runs(&|i| c[i].is_some_and(|s| (0.3..=0.6).contains(&s))) {
+        for r in runs(known.clone(), &|i| {
+            c[i].is_some_and(|s| (0.3..=0.6).contains(&s))
+        }) {
             if r[1] < r[0] + 2 {
                 continue;
             }
@@ -607,13 +801,26 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
 fn plate_checks(inp: &Input) -> Vec<Check> {
     let mut out = Vec::new();
     if let Some(m) = inp.measured {
-        let mut b = Builder::new(
-            "plates_match_the_feet",
-            "each plate contact falls within a stance of the foot it is under",
-            "≥ 50 % of the contact in that foot's stance",
+        // Each plate contact (of at least 0.1 s, within the frames whose feet's state the events
+        // tell) against the stances: under the other foot's stance instead of its own, the plate
+        // is under the wrong foot (the motion and the plates contradict each other); under
+        // neither, the events and the plates disagree (the analysis cannot be trusted).
+        let mut wrong = Builder::new(
+            "plates_under_their_foot",
+            "each plate contact falls within a stance of the foot it is under, not the other's",
+            "≥ 50 % of the contact in its foot's stance, unless it fits the other foot's",
             "physics: a foot in the air carries nothing",
             false,
         );
+        let mut timing = Builder::new(
+            "plates_match_the_events",
+            "the plates' contacts agree with the events' stances",
+            "≥ 50 % of each contact in its foot's stance",
+            "the events are detected from the kinematics; a plate contact outside every stance means they missed it",
+            false,
+        )
+        .role(Role::Trust);
+        let known = inp.span(true);
         let frame = |t: f64| {
             inp.times
                 .partition_point(|&x| x < t)
@@ -621,56 +828,100 @@ fn plate_checks(inp: &Input) -> Vec<Check> {
         };
         for c in &m.contacts {
             let Some(side) = c.side else { continue };
-            let down = if side == Side::Left {
-                &inp.contacts.left
+            let (own, other) = if side == Side::Left {
+                (&inp.contacts.left, &inp.contacts.right)
             } else {
-                &inp.contacts.right
+                (&inp.contacts.right, &inp.contacts.left)
             };
-            let (a, z) = (frame(c.start_s), frame(c.end_s));
-            if z < a + 2 {
+            let (a, z) = (
+                frame(c.start_s).max(known.start),
+                frame(c.end_s).min(known.end.saturating_sub(1)),
+            );
+            if c.end_s - c.start_s < 0.1 || z < a + 2 {
                 continue;
             }
-            let share = (a..=z).filter(|&k| down[k].is_some()).count() as f64 / (z + 1 - a) as f64;
-            b.item([a, z], share * 100.0, share >= 0.5, || {
+            let share = |d: &Vec<Option<f64>>| {
+                (a..=z).filter(|&k| d[k].is_some()).count() as f64 / (z + 1 - a) as f64
+            };
+            let (mine, theirs) = (share(own), share(other));
+            let what = |mine: f64, theirs: f64| {
                 format!(
-                    "{} {:.2}–{:.2} s under the {side:?} foot: {:.0} % of it in that foot's stance",
+                    "{} {:.2}–{:.2} s under the {side:?} foot: {:.0} % of it in that foot's stance, {:.0} % in the other's",
                     c.series,
                     c.start_s,
                     c.end_s,
-                    share * 100.0
+                    mine * 100.0,
+                    theirs * 100.0
                 )
+            };
+            let swapped = mine < 0.5 && theirs >= 0.8;
+            wrong.item([a, z], mine * 100.0, !swapped, || what(mine, theirs));
+            timing.item([a, z], mine * 100.0, mine >= 0.5 || swapped, || {
+                what(mine, theirs)
             });
         }
-        out.push(b.done("no plate contact"));
-    }
-    if let Some(r) = inp.rmse {
-        let mut b = Builder::new(
-            "grf_vs_plates",
-            "estimated ground reactions against the plates, over the stance frames they measure completely",
-            "RMS ≤ 10 % BW per foot and component",
-            "locoproof's tolerance (session 1), before the corpus was measured; Ren et al. 2008 report 5–15 % BW for kinematic estimates",
-            true,
+        out.push(
+            wrong.done("no plate contact of 0.1 s or more where the events tell the feet's state"),
         );
-        for (side, bw, frames) in [
-            ("left", r.left_bw, r.left_frames),
-            ("right", r.right_bw, r.right_frames),
-        ] {
-            if frames == 0 {
+        out.push(
+            timing.done("no plate contact of 0.1 s or more where the events tell the feet's state"),
+        );
+    }
+    if let Some(m) = inp.measured {
+        // The whole body's ground reaction, which the kinematics fix without any choice (how it
+        // is shared between the feet in double support is the method's guess, so the per-foot
+        // figures inform but do not decide), over frames where a foot is down and every foot
+        // down is measured.
+        let mut b = Builder::new(
+            "total_grf_vs_plates",
+            "the ground reaction the motion needs, against the plates, where they measure every contact",
+            &format!("RMS ≤ {:.0} % BW per component", TOTAL_RMS_BW * 100.0),
+            "physics (Newton: Σ m (a − g) is the ground reaction); the bound is the estimate's error on real captures (the corpus), out of sample for subject01, walking2 and Hamner",
+            true,
+        )
+        .role(Role::Trust);
+        let frames: Vec<usize> = (0..inp.times.len().min(inp.right.len()))
+            .filter(|&i| {
+                (m.left_covered[i] || m.right_covered[i])
+                    && m.all_measured(inp.contacts, i)
+                    && inp.right[i].is_finite()
+            })
+            .collect();
+        let mut acc = [0.0; 3];
+        let mut count = 0;
+        for &i in &frames {
+            let d = inp.total_force_n[i] - (m.left[i] + m.right[i]);
+            if !d.is_finite() {
                 continue;
             }
-            let worst = bw.iter().copied().fold(f64::NAN, f64::max);
-            b.item([0, frames - 1], worst * 100.0, worst <= 0.10, || {
-                format!(
-                    "{side}: {:.1} / {:.1} / {:.1} % BW (vertical, fore-aft, lateral) over {frames} frames",
-                    bw[0] * 100.0,
-                    bw[1] * 100.0,
-                    bw[2] * 100.0
-                )
-            });
+            for (a, c) in
+                acc.iter_mut()
+                    .zip([d.dot(inp.up), d.dot(inp.progression), d.dot(inp.right[i])])
+            {
+                *a += c * c;
+            }
+            count += 1;
         }
-        let mut c = b.done("the plates measure no complete stance of either foot");
+        if count > 0 {
+            let rms = acc.map(|a| (a / count as f64).sqrt() / inp.body_weight_n);
+            let worst = rms.iter().copied().fold(f64::NAN, f64::max);
+            b.item(
+                [frames[0], frames[frames.len() - 1]],
+                worst * 100.0,
+                worst <= TOTAL_RMS_BW,
+                || {
+                    format!(
+                    "{:.1} / {:.1} / {:.1} % BW (vertical, fore-aft, lateral) over {count} frames",
+                    rms[0] * 100.0,
+                    rms[1] * 100.0,
+                    rms[2] * 100.0
+                )
+                },
+            );
+        }
+        let mut c = b.done("the plates measure no frame at which every foot down is on a plate");
         c.frames.clear();
-        c.frame_count = r.left_frames + r.right_frames;
+        c.frame_count = count;
         out.push(c);
     }
     if let Some(kg) = inp.plates_mass_kg {
@@ -707,8 +958,9 @@ fn flight_check(inp: &Input) -> Check {
         PHYSICS,
         true,
     );
-    let n = inp.times.len();
-    let mut i = 0;
+    let known = inp.span(true);
+    let n = known.end;
+    let mut i = known.start;
     while i < n {
         let off = |i: usize| inp.contacts.left[i].is_none() && inp.contacts.right[i].is_none();
         if off(i) {
@@ -749,13 +1001,23 @@ pub fn validate(inp: &Input) -> Validation {
         GaitKind::Standing | GaitKind::Other => {}
     }
     checks.extend(plate_checks(inp));
-    let mut reasons: Vec<String> = checks
-        .iter()
-        .filter(|c| c.status == Status::Fail)
-        .map(|c| format!("{}: {}", c.name, c.detail))
-        .collect();
+    let failing = |role: Role| -> Vec<String> {
+        checks
+            .iter()
+            .filter(|c| c.status == Status::Fail && c.role == role)
+            .map(|c| format!("{}: {}", c.name, c.detail))
+            .collect()
+    };
+    let mut reasons = failing(Role::Decides);
+    let distrust = failing(Role::Trust);
     let verdict = if !reasons.is_empty() {
         Verdict::NotValid
+    } else if !distrust.is_empty() {
+        reasons = distrust
+            .into_iter()
+            .map(|r| format!("the analysis disagrees with the plates, so it cannot be trusted on this trial: {r}"))
+            .collect();
+        Verdict::CannotJudge
     } else if matches!(inp.gait.kind, GaitKind::Standing | GaitKind::Other) {
         reasons.push(format!(
             "a {} trial ({}): the gait checks are for walking and running",

@@ -127,9 +127,9 @@ pub fn cop_on_plate_share(plate: &ForcePlate, gr: &GroundReaction, up: DVec3) ->
 }
 
 /// One plate checked before use:
-/// - an unzeroed plate (its unloaded level away from zero, or a constant load without the sway
-///   a standing person has) gets the mean of its channels over its unloaded samples subtracted,
-///   when the file gives no baseline (`FORCE_PLATFORM:ZERO` with `--baseline`);
+/// - an unzeroed plate (its unloaded level away from zero) gets the mean of its channels over its
+///   unloaded samples subtracted, when the file gives no baseline (`FORCE_PLATFORM:ZERO` with
+///   `--baseline`);
 /// - a centre of pressure off the plate while it is loaded (a moment unit inconsistent with the
 ///   scales and the corners: N·mm labelled N·m, or the reverse) is corrected when one factor of
 ///   1000 puts the COP on the plate;
@@ -209,10 +209,9 @@ fn check_plate(
 
 /// The samples where a plate carries nothing, and their vertical level: those within 5 N (or 3
 /// noise deviations) of the plate's low level (its 5th percentile), when they are at least a
-/// fifth of the trial and that level is under 100 N (no one weighs so little); or every sample,
-/// when the plate shows a constant load without sway (under 2 N of standard deviation and a COP
-/// that moves less than 1 cm over the trial: an offset, not a standing person, whose centre of
-/// pressure sways by centimetres). `None` when the plate's unloaded level cannot be told.
+/// fifth of the trial and that level is under 100 N (no one weighs so little: a plate loaded at
+/// a constant 600 N is a person standing still, as in a static trial). `None` when the plate's
+/// unloaded level cannot be told.
 fn unloaded_samples(gr: &GroundReaction, up: DVec3) -> Option<(Vec<usize>, f64)> {
     let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
     let mut sorted: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
@@ -222,23 +221,6 @@ fn unloaded_samples(gr: &GroundReaction, up: DVec3) -> Option<(Vec<usize>, f64)>
     sorted.sort_by(f64::total_cmp);
     let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
     let low = q(0.05);
-    let mean_all = sorted.iter().sum::<f64>() / sorted.len() as f64;
-    let sd_all =
-        (sorted.iter().map(|x| (x - mean_all).powi(2)).sum::<f64>() / sorted.len() as f64).sqrt();
-    let cops: Vec<DVec3> = gr.cop_m.iter().copied().filter(|p| p.is_finite()).collect();
-    let cop_still = cops.len() * 2 > v.len() && {
-        let (lo, hi) = cops
-            .iter()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| {
-                (a.min(*p), b.max(*p))
-            });
-        (hi - lo).length() < 0.01
-    };
-    if sd_all < 2.0 && cop_still {
-        let all: Vec<usize> = (0..v.len()).filter(|&i| v[i].is_finite()).collect();
-        let level = all.iter().map(|&i| v[i]).sum::<f64>() / all.len() as f64;
-        return Some((all, level));
-    }
     if low.abs() >= 100.0 {
         return None;
     }

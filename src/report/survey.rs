@@ -7,6 +7,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::dynamics::analysis::{analyze, AnalysisError, AnalysisOptions};
+use crate::events;
 use crate::io::{self, OpenOptions};
 
 /// The stages a file goes through, in order.
@@ -54,9 +55,23 @@ pub struct Row {
     /// foot (and the frames it counts).
     pub vertical_ratio_median: Option<f64>,
     pub vertical_ratio_frames: usize,
+    /// The gait recognised, and the walking speed (over the ground or the belt), m/s.
+    pub gait: Option<String>,
+    pub speed_m_s: Option<f64>,
+    pub treadmill: Option<bool>,
+    /// Every check: identifier, outcome and the value it measured.
+    pub checks: Vec<CheckRow>,
     pub verdict: Option<String>,
     pub reasons: Vec<String>,
     pub wall_ms: f64,
+}
+
+/// One check of a surveyed file.
+#[derive(Clone, Debug, Serialize)]
+pub struct CheckRow {
+    pub id: &'static str,
+    pub status: crate::dynamics::validate::Status,
+    pub value: Option<f64>,
 }
 
 /// Runs one file through every stage it can reach.
@@ -153,6 +168,20 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
             row.vertical_ratio_median = Some(ratios[ratios.len() / 2]);
         }
     }
+    let g = &a.validation.gait;
+    row.gait = Some(format!("{} ({})", g.kind.name(), g.why));
+    row.speed_m_s = Some(g.speed_m_s);
+    row.treadmill = Some(events::Input::walk(&events::input_from_model(m, &trial)).treadmill);
+    row.checks = a
+        .validation
+        .checks
+        .iter()
+        .map(|c| CheckRow {
+            id: c.id,
+            status: c.status,
+            value: c.value,
+        })
+        .collect();
     row.verdict = Some(a.validation.verdict.to_string());
     row.reasons = a.validation.reasons.clone();
 }
