@@ -1,9 +1,9 @@
 //! What kind of motion a trial is, from the motion alone (so that adapted motions, which have no
 //! plates, are recognised the same way): walking, running, standing, or something else.
 //!
-//! How: each foot's lowest point (the lower of its heel and toe centres) is measured above that
-//! foot's own floor level (a low percentile of its heights over the trial). A foot is *up* when
-//! that height exceeds [`UP_LEG`] of the leg's length (hip to ankle; 2.2 cm for a 0.9 m leg, so
+//! How: a foot is *up* when both its heel and its toe centres are above their own floor levels
+//! (a low percentile of each point's height over the trial: markers sit at different heights on
+//! the shoe) by more than [`UP_LEG`] of the leg's length (hip to ankle; 2.2 cm for a 0.9 m leg, so
 //! that a scaled motion is recognised as its original). Walking has double support and never
 //! both feet up; running has flight phases (both feet up) and no double support. A trial whose
 //! pelvis and feet hardly move is standing.
@@ -90,15 +90,12 @@ fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
 /// ground, or the belt's on a treadmill).
 pub fn recognise(model: &Model, up: DVec3, speed_m_s: f64) -> Gait {
     let c = &model.centres;
+    // Each foot's clearance: the lower of its heel's and toe's heights above their own floors.
     let low = |s: &str| -> Option<Vec<f64>> {
-        let h = c.trajectory(&format!("{s}_heel"))?;
-        let t = c.trajectory(&format!("{s}_toe"))?;
-        Some(
-            h.iter()
-                .zip(t)
-                .map(|(h, t)| h.dot(up).min(t.dot(up)))
-                .collect(),
-        )
+        let h: Vec<f64> = c.trajectory(&format!("{s}_heel"))?.iter().map(|p| p.dot(up)).collect();
+        let t: Vec<f64> = c.trajectory(&format!("{s}_toe"))?.iter().map(|p| p.dot(up)).collect();
+        let (hf, tf) = (percentile(h.clone(), 0.05), percentile(t.clone(), 0.05));
+        Some(h.iter().zip(&t).map(|(h, t)| (h - hf).min(t - tf)).collect())
     };
     let (Some(l), Some(r)) = (low("l"), low("r")) else {
         return Gait {
@@ -109,12 +106,10 @@ pub fn recognise(model: &Model, up: DVec3, speed_m_s: f64) -> Gait {
             why: "the feet are not tracked".into(),
         };
     };
-    let (fl, fr) = (percentile(l.clone(), 0.05), percentile(r.clone(), 0.05));
     let up_m = UP_LEG * leg_length_m(model);
     let (mut up_both, mut down_both, mut n) = (0usize, 0usize, 0usize);
     let mut moving = 0.0f64;
-    for (a, b) in l.iter().zip(&r) {
-        let (a, b) = (a - fl, b - fr);
+    for (&a, &b) in l.iter().zip(&r) {
         if !(a.is_finite() && b.is_finite()) {
             continue;
         }

@@ -84,6 +84,9 @@ pub struct Check {
     /// Short identifier (`vertical_double_hump` …).
     pub id: &'static str,
     pub role: Role,
+    /// Whether it reads the estimated ground reactions (so it cannot be trusted when the
+    /// estimate disagrees with the plates), or the motion and the plates alone.
+    pub on_estimate: bool,
     /// The rule, in words.
     pub name: String,
     pub status: Status,
@@ -248,6 +251,17 @@ impl Builder {
             check: Check {
                 id,
                 role: Role::Decides,
+                on_estimate: !matches!(
+                    id,
+                    "stance_foot_on_floor"
+                        | "stance_foot_still"
+                        | "stance_share_walking"
+                        | "stance_share_running"
+                        | "cadence"
+                        | "plates_under_their_foot"
+                        | "plates_match_the_events"
+                        | "body_weight_vs_plates"
+                ),
                 name: name.to_string(),
                 status: Status::Pass,
                 value: None,
@@ -504,7 +518,7 @@ fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         "braking_then_propulsion",
         "braking in the first half of stance, propulsion in the second",
         if plates_brake {
-            "mean fore-aft < 0 then > 0"
+            "the mean fore-aft force rises from the first half of stance to the second"
         } else {
             "not required: the plates show another pattern for this subject"
         },
@@ -549,7 +563,7 @@ fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
             )
         });
         let [m1, m2] = e.fore_means_bw;
-        brake.item(fr, m1, !plates_brake || (m1 < 0.0 && m2 > 0.0), || {
+        brake.item(fr, m2 - m1, !plates_brake || m2 > m1, || {
             format!(
                 "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
                 s.side, s.a
@@ -584,16 +598,20 @@ fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         brake.done(none),
         lat_c.done(none),
         stance.done("no complete gait cycle"),
-        cadence_check(st, 60.0, 140.0, "walking"),
+        cadence_check(st, 60.0, 140.0, "walking", inp.leg_m),
     ]
 }
 
 /// Steps per minute from the heel strikes of both feet.
-fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str) -> Check {
+fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str, leg_m: f64) -> Check {
+    // Dynamically similar gaits (Froude, Alexander 1984): cadence ∝ √(g / leg); the bounds are
+    // for a 0.9 m leg (a child's are higher).
+    let k = (0.9 / leg_m).sqrt();
+    let (lo, hi) = (lo * k, hi * k);
     let mut b = Builder::new(
         "cadence",
         &format!("cadence of {gait}"),
-        &format!("{lo:.0}–{hi:.0} steps/min"),
+        &format!("{lo:.0}–{hi:.0} steps/min (scaled to the leg's length by √(0.9 m / leg))"),
         "Perry & Burnfield 2010 (adult free walking about 110 steps/min; the walk–run transition near 140)",
         true,
     );
@@ -611,7 +629,6 @@ fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str) -> Check {
         });
     }
     if gait == "running" {
-        b.check.bound = format!("{lo:.0}–{hi:.0} steps/min");
         b.check.source =
             "Cavanagh & Kram 1989, Med Sci Sports Exerc 21:467 (running about 150–200 steps/min)";
     }
@@ -662,7 +679,7 @@ fn running_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
     vec![
         peak.done(none),
         stance.done("no complete gait cycle"),
-        cadence_check(st, 140.0, 220.0, "running"),
+        cadence_check(st, 140.0, 220.0, "running", inp.leg_m),
     ]
 }
 
@@ -724,7 +741,11 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
         });
     }
     let mut checks = vec![
-        pull.done("no frame has the whole body"),
+        pull.done(&format!(
+            "the trial ({:.2} s) is no longer than its two trimmed ends ({:.1} s each)",
+            n as f64 / inp.rate_hz,
+            super::analysis::TRIM_S
+        )),
         support.done("no event was detected: the feet's state is unknown"),
     ];
     // With events but no flight at all (walking), the support check passes.
@@ -984,6 +1005,11 @@ fn flight_check(inp: &Input) -> Check {
 pub fn validate(inp: &Input) -> Validation {
     let st = stances(inp);
     let mut checks = physics_checks(inp);
+    if matches!(inp.gait.kind, GaitKind::Standing | GaitKind::Other) {
+        // The events come from gait detectors: for what is not a gait, the feet's state they
+        // give is not known, so the checks built on it are not made.
+        checks.retain(|c| c.id == "ground_only_pushes");
+    }
     let mut needed: Vec<&'static str> = vec!["ground_only_pushes"];
     match inp.gait.kind {
         GaitKind::Walking => {
@@ -1008,8 +1034,18 @@ pub fn validate(inp: &Input) -> Validation {
             .map(|c| format!("{}: {}", c.name, c.detail))
             .collect()
     };
-    let mut reasons = failing(Role::Decides);
     let distrust = failing(Role::Trust);
+    // When the analysis disagrees with the plates, what it says from its estimate is void: only
+    // the motion's and the plates' own failures still decide.
+    let mut reasons: Vec<String> = checks
+        .iter()
+        .filter(|c| {
+            c.status == Status::Fail
+                && c.role == Role::Decides
+                && (distrust.is_empty() || !c.on_estimate)
+        })
+        .map(|c| format!("{}: {}", c.name, c.detail))
+        .collect();
     let verdict = if !reasons.is_empty() {
         Verdict::NotValid
     } else if !distrust.is_empty() {
@@ -1019,11 +1055,16 @@ pub fn validate(inp: &Input) -> Validation {
             .collect();
         Verdict::CannotJudge
     } else if matches!(inp.gait.kind, GaitKind::Standing | GaitKind::Other) {
-        reasons.push(format!(
-            "a {} trial ({}): the gait checks are for walking and running",
-            inp.gait.kind.name(),
-            inp.gait.why
-        ));
+        reasons.push(match inp.gait.kind {
+            GaitKind::Standing => format!(
+                "a standing trial ({}): the gait checks are for walking and running",
+                inp.gait.why
+            ),
+            _ => format!(
+                "not a gait the checks know ({}): they are for walking and running",
+                inp.gait.why
+            ),
+        });
         Verdict::CannotJudge
     } else {
         let missing: Vec<String> = checks
