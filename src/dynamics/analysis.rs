@@ -40,6 +40,10 @@ pub struct AnalysisOptions {
     /// the gait.
     pub events: Option<String>,
     pub double_support: DoubleSupport,
+    /// The low-pass cut-off for a run (the model's default suits walking): running's impacts
+    /// and flights need more bandwidth (Winter 2009 suggests 10–12 Hz for running). `None`:
+    /// the model's cut-off for every gait.
+    pub running_cutoff_hz: Option<f64>,
 }
 
 impl Default for AnalysisOptions {
@@ -48,6 +52,7 @@ impl Default for AnalysisOptions {
             model: ModelOptions::default(),
             events: None,
             double_support: DoubleSupport::Smooth,
+            running_cutoff_hz: Some(12.0),
         }
     }
 }
@@ -103,6 +108,27 @@ pub fn analyze(
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
     let model = pipeline::build(trial, &opts.model)?;
+    // A run is filtered with a running cut-off: recognised on the walking one, built again.
+    if let (Some(fc), Some(current)) = (opts.running_cutoff_hz, opts.model.cutoff_hz) {
+        let input = events::input_from_model(&model, trial);
+        let walk = input.walk();
+        let speed = if walk.treadmill {
+            DVec3::from_array(walk.belt_velocity_m_s).length()
+        } else {
+            walk.pelvis_speed_m_s
+        };
+        if fc > current
+            && gait::recognise(&model, trial.vertical_axis.unit(), speed).kind == GaitKind::Running
+        {
+            let mut m = opts.model.clone();
+            m.cutoff_hz = Some(fc);
+            let mut model = pipeline::build(trial, &m)?;
+            model.notes.push(format!(
+                "a run: the centres are low-passed at {fc} Hz (running's impacts and flights), not {current} Hz"
+            ));
+            return analyze_model(trial, model, forces, opts);
+        }
+    }
     analyze_model(trial, model, forces, opts)
 }
 

@@ -63,7 +63,9 @@ impl SupportSet {
     ];
 }
 
-pub const METHODS: [&str; 6] = ["speed", "height", "config", "zeni", "oconnor", "best"];
+pub const METHODS: [&str; 7] = [
+    "speed", "height", "config", "zeni", "oconnor", "running", "best",
+];
 
 /// Thresholds (Table 2 defaults).
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -200,33 +202,70 @@ impl Input {
     }
 
     /// Progression and belt: the belt moves with the stance foot, i.e. the median horizontal
-    /// velocity of whichever heel is lower at each frame (≈ 0 overground).
+    /// velocity of the feet's bearing points (the lower of heel and toe) while they are on the
+    /// ground (within 1 cm of the foot's own floor level; ≈ 0 overground). In running, where at many frames no
+    /// foot is down, the lower heel would often be a swinging one.
     pub fn walk(&self) -> Walk {
         let n = self.left.heel.len();
-        let vl = velocity(&self.left.heel, self.rate_hz);
-        let vr = velocity(&self.right.heel, self.rate_hz);
         let mut stance = Vec::with_capacity(n);
-        for i in 0..n {
-            let (hl, hr) = (
-                self.left.heel[i].dot(self.up),
-                self.right.heel[i].dot(self.up),
+        for f in [&self.left, &self.right] {
+            let low: Vec<f64> = f
+                .heel
+                .iter()
+                .zip(&f.toe)
+                .map(|(h, t)| h.dot(self.up).min(t.dot(self.up)))
+                .collect();
+            let mut sorted: Vec<f64> = low.iter().copied().filter(|x| x.is_finite()).collect();
+            if sorted.is_empty() {
+                continue;
+            }
+            sorted.sort_by(f64::total_cmp);
+            let floor = sorted[sorted.len() / 20];
+            // The point that bears: the lower of heel and toe (the heel lifts and turns first).
+            let (vh, vt) = (
+                velocity(&f.heel, self.rate_hz),
+                velocity(&f.toe, self.rate_hz),
             );
-            let v = if hl < hr { vl[i] } else { vr[i] };
-            stance.push(self.horizontal(v));
+            for i in 0..n.min(low.len()) {
+                let v = if f.heel[i].dot(self.up) <= f.toe[i].dot(self.up) {
+                    vh[i]
+                } else {
+                    vt[i]
+                };
+                if low[i] < floor + 0.01 && v.is_finite() {
+                    stance.push(self.horizontal(v));
+                }
+            }
+        }
+        if stance.is_empty() {
+            let vl = velocity(&self.left.heel, self.rate_hz);
+            let vr = velocity(&self.right.heel, self.rate_hz);
+            for i in 0..n {
+                let (hl, hr) = (
+                    self.left.heel[i].dot(self.up),
+                    self.right.heel[i].dot(self.up),
+                );
+                let v = if hl < hr { vl[i] } else { vr[i] };
+                stance.push(self.horizontal(v));
+            }
         }
         let belt = DVec3::new(
             median(stance.iter().map(|v| v.x).collect()),
             median(stance.iter().map(|v| v.y).collect()),
             median(stance.iter().map(|v| v.z).collect()),
         );
-        let finite: Vec<DVec3> = self
+        // Over the time between the first and last frame that has a pelvis.
+        let finite: Vec<(usize, DVec3)> = self
             .pelvis
             .iter()
             .copied()
-            .filter(|p| p.is_finite())
+            .enumerate()
+            .filter(|(_, p)| p.is_finite())
             .collect();
         let (pelvis_disp, duration) = match (finite.first(), finite.last()) {
-            (Some(a), Some(b)) => (self.horizontal(*b - *a), finite.len() as f64 / self.rate_hz),
+            (Some((i, a)), Some((j, b))) if j > i => {
+                (self.horizontal(*b - *a), (j - i) as f64 / self.rate_hz)
+            }
             _ => (DVec3::ZERO, 1.0),
         };
         let pelvis_speed = pelvis_disp.length() / duration.max(1e-9);
@@ -506,6 +545,30 @@ fn detect_parts(
                     extrema(&vz, true, sep, 0.3 * (hi - lo)),
                 )
             }
+            "running" => {
+                // Fellin et al. 2010 (J Sci Med Sport 13:646): in running the footstrike is
+                // the heel's lowest point after the swing; De Witt 2010 (J Biomech 43:3067):
+                // the toe off from the toe's vertical position (here the height method's
+                // crossing of its Table-2 fraction of the toe's range).
+                let heel: Vec<f64> = hs_p.iter().map(|q| q.dot(input.up)).collect();
+                let (lo, hi) = range(&heel);
+                let toe: Vec<f64> = {
+                    let h: Vec<f64> = to_p.iter().map(|q| q.dot(input.up)).collect();
+                    let (a, b) = range(&h);
+                    h.iter().map(|v| (v - a) / (b - a).max(1e-9)).collect()
+                };
+                let hs = if want.0 {
+                    extrema(&heel, false, sep, 0.3 * (hi - lo))
+                } else {
+                    Vec::new()
+                };
+                let to = if want.1 {
+                    crossings(&toe, thr.height_toe_off, false, hold)
+                } else {
+                    Vec::new()
+                };
+                (hs, to)
+            }
             _ => return None,
         };
         let f = out.foot_mut(side);
@@ -519,7 +582,7 @@ fn detect_parts(
 }
 
 /// The methods tried, in order, for a run (see [`detect_with_fallback`]).
-pub const RUNNING_ORDER: &[&str] = &["height", "oconnor", "zeni", "speed"];
+pub const RUNNING_ORDER: &[&str] = &["running", "height", "zeni", "oconnor"];
 
 /// Per foot, the events of the first method in `order` that finds both heel strikes and toe
 /// offs on that foot (the methods fail differently: `speed` finds no heel strike in running).

@@ -104,7 +104,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
     if trial.frames() == 0 || trial.markers.count() == 0 {
         return fail(
             row,
-            Stage::Model,
+            Stage::Read,
             "no markers: a force or storage file, not a marker trial".into(),
         );
     }
@@ -278,16 +278,22 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
         .iter()
         .filter(|r| r.stages.contains(&Stage::Analysis))
         .count();
+    let stopped = |stage: Stage| {
+        rows.iter()
+            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == stage))
+            .count()
+    };
+    let verdicts = |v: &str| rows.iter().filter(|r| r.verdict.as_deref() == Some(v)).count();
     s += &format!(
-        "{} files: {} analysed, {} stopped at the model, {} unreadable; {:.2} s\n",
+        "{} files: {} analysed ({} valid, {} not valid, {} cannot judge), {} stopped at the model, {} at the events, {} not read as marker trials; {:.2} s\n",
         rows.len(),
         analysed,
-        rows.iter()
-            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == Stage::Model))
-            .count(),
-        rows.iter()
-            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == Stage::Read))
-            .count(),
+        verdicts("valid"),
+        verdicts("not valid"),
+        verdicts("cannot judge"),
+        stopped(Stage::Model),
+        stopped(Stage::Events),
+        stopped(Stage::Read),
         wall_s
     );
     s
