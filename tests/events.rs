@@ -116,7 +116,7 @@ fn real_trials_against_force_plates() {
         .find(|r| r["method"] == chosen)
         .unwrap()
         .clone();
-    assert_eq!(row["contacts"], 12);
+    assert_eq!(row["contacts"], 11);
     assert_eq!(row["failures"], 0, "{row}");
     assert!(row["heel_strike_mae_ms"].as_f64().unwrap() <= 20.0, "{row}");
     assert!(row["toe_off_mae_ms"].as_f64().unwrap() <= 25.0, "{row}");

@@ -339,7 +339,9 @@ pub fn adapt(
             t.first_frame_time_s = trial.first_frame_time_s / value;
         }
     }
-    let model = pipeline::finish(
+    // The adapted centres are used as they are (no low-pass): their jumps are the motion's.
+    let jumps = pipeline::length_jumps(&c);
+    let mut model = pipeline::finish(
         &t,
         original.set.clone(),
         c,
@@ -347,6 +349,7 @@ pub fn adapt(
         original.calibrated.clone(),
         &mopts,
     )?;
+    model.length_jumps = jumps;
     Ok(Adapted {
         model,
         trial: t,

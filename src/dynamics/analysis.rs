@@ -399,6 +399,7 @@ pub fn analyze_model(
     let (ll, lc) = foot("l");
     let (rl, rc) = foot("r");
     let validation = validate::validate(&validate::Input {
+        length_jumps: &model.length_jumps,
         estimate: &estimate,
         events: &ev,
         contacts: &cts,

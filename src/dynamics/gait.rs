@@ -92,16 +92,11 @@ pub fn recognise(model: &Model, up: DVec3, speed_m_s: f64) -> Gait {
     let c = &model.centres;
     // Each foot's clearance: the lower of its heel's and toe's heights above their own floors.
     let low = |s: &str| -> Option<Vec<f64>> {
-        let h: Vec<f64> = c
-            .trajectory(&format!("{s}_heel"))?
-            .iter()
-            .map(|p| p.dot(up))
-            .collect();
-        let t: Vec<f64> = c
-            .trajectory(&format!("{s}_toe"))?
-            .iter()
-            .map(|p| p.dot(up))
-            .collect();
+        let level = |n: &str| -> Option<Vec<f64>> {
+            Some(c.trajectory(n)?.iter().map(|p| p.dot(up)).collect())
+        };
+        let h = level(&format!("{s}_heel"))?;
+        let t = level(&format!("{s}_toe"))?;
         let (hf, tf) = (percentile(h.clone(), 0.05), percentile(t.clone(), 0.05));
         Some(
             h.iter()

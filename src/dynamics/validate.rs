@@ -142,6 +142,9 @@ pub struct Validation {
 
 /// Everything the checks read.
 pub struct Input<'a> {
+    /// Each rigid segment's largest frame-to-frame length change (segment, m, frame), before
+    /// any low-pass ([`crate::model::pipeline::Model::length_jumps`]).
+    pub length_jumps: &'a [(String, f64, usize)],
     pub estimate: &'a Estimate,
     pub events: &'a Events,
     pub contacts: &'a Contacts,
@@ -256,6 +259,8 @@ impl Builder {
                     id,
                     "stance_foot_on_floor"
                         | "stance_foot_still"
+                        | "bones_keep_their_length"
+                        | "floor_is_level"
                         | "stance_share_walking"
                         | "stance_share_running"
                         | "cadence"
@@ -382,6 +387,10 @@ pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
 pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
 /// The bound on the whole-body ground reaction's RMS error against the plates, BW.
 pub const TOTAL_RMS_BW: f64 = 0.10;
+/// The largest change of a segment's length from one frame to the next, as a share of the leg.
+pub const BONE_JUMP_LEG: f64 = 0.02;
+/// How far the feet's lowest point may move over the trial, as a share of the leg.
+pub const FLOOR_DRIFT_LEG: f64 = 0.04;
 
 /// A literature bound widened by the estimate's tolerance and, when the plates measure stances
 /// of this trial, by what they show (the captured motion is the reference: a subject whose own
@@ -827,8 +836,88 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
     }
     checks.push(float.done("no mid-stance frames"));
     checks.push(slide.done("no mid-stance frames"));
-    // A flight is a free fall: with no foot down, the body needs no force.
+    checks.push(bone_check(inp));
+    checks.push(floor_check(inp));
     checks
+}
+
+/// The ground does not move: the feet's lowest point over each second of the trial stays at one
+/// level. A body floating up or sinking moves it; so would a slope or stairs, which the checks
+/// are not made for.
+fn floor_check(inp: &Input) -> Check {
+    let bound = FLOOR_DRIFT_LEG * inp.leg_m;
+    let mut b = Builder::new(
+        "floor_is_level",
+        "the ground does not move: the feet's lowest point stays at one level",
+        &format!(
+            "the lowest point of each second within {:.0} mm of the others ({:.0} % of the leg)",
+            bound * 1000.0,
+            FLOOR_DRIFT_LEG * 100.0
+        ),
+        "physics: a level floor (a body floating up lifts its lowest point with it)",
+        true,
+    );
+    let span = inp.span(false);
+    let window = (inp.rate_hz.round() as usize).max(1);
+    let mut lows: Vec<(usize, f64)> = Vec::new();
+    let mut a = span.start;
+    while a + window <= span.end {
+        // Only a second that holds both feet at (nearly) every frame: at the edges of the
+        // markers' visibility a second may hold just a swing.
+        let tracked = (a..a + window)
+            .filter(|&i| inp.foot_low_m[0][i].is_finite() && inp.foot_low_m[1][i].is_finite())
+            .count();
+        if tracked * 10 >= window * 9 {
+            let m = min((a..a + window).flat_map(|i| [inp.foot_low_m[0][i], inp.foot_low_m[1][i]]));
+            if m.is_finite() {
+                lows.push((a, m));
+            }
+        }
+        a += window;
+    }
+    if lows.len() >= 2 {
+        let lo = min(lows.iter().map(|x| x.1));
+        let hi = max(lows.iter().map(|x| x.1));
+        let range = hi - lo;
+        let at = |v: f64| lows.iter().find(|x| x.1 == v).map_or(0, |x| x.0);
+        b.item(
+            [span.start, span.end - 1],
+            range * 1000.0,
+            range <= bound,
+            || {
+                format!(
+                    "the feet's lowest point moves by {:.0} mm (frame {} to frame {})",
+                    range * 1000.0,
+                    at(lo),
+                    at(hi)
+                )
+            },
+        );
+    }
+    b.done("fewer than two seconds with both feet tracked between the trimmed ends")
+}
+
+/// Bones keep their length: a segment between two centres changes length only by what the skin
+/// and the markers on it move (soft-tissue artefact: centimetres over a gait cycle, millimetres
+/// from one frame to the next), never suddenly. A landmark that jumps (a teleported pelvis, a
+/// swapped label) changes it by centimetres in one frame.
+fn bone_check(inp: &Input) -> Check {
+    let bound = BONE_JUMP_LEG * inp.leg_m;
+    let mut b = Builder::new(
+        "bones_keep_their_length",
+        "bones keep their length: no segment stretches or shrinks suddenly",
+        &format!("≤ {:.0} mm from one frame to the next ({:.1} % of the leg)", bound * 1000.0, BONE_JUMP_LEG * 100.0),
+        "rigid bones; soft-tissue artefact moves markers by centimetres over a cycle (Leardini et al. 2005, Gait & Posture 21:212)",
+        true,
+    );
+    let n = inp.times.len();
+    for (name, jump, at) in inp.length_jumps {
+        b.item([*at, *at], jump * 1000.0, *jump <= bound, || {
+            format!("{name}: {:.0} mm at frame {at}", jump * 1000.0)
+        });
+    }
+    let _ = n;
+    b.done("no rigid segment")
 }
 
 /// The plates: each contact within a stance of its foot, the RMS over the frames they measure,
@@ -1031,7 +1120,12 @@ pub fn validate(inp: &Input) -> Validation {
     if matches!(inp.gait.kind, GaitKind::Standing | GaitKind::Other) {
         // The events come from gait detectors: for what is not a gait, the feet's state they
         // give is not known, so the checks built on it are not made.
-        checks.retain(|c| c.id == "ground_only_pushes");
+        checks.retain(|c| {
+            matches!(
+                c.id,
+                "ground_only_pushes" | "bones_keep_their_length" | "floor_is_level"
+            )
+        });
     }
     let mut needed: Vec<&'static str> = vec!["ground_only_pushes"];
     match inp.gait.kind {

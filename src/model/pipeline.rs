@@ -92,6 +92,39 @@ pub struct Model {
     pub notes: Vec<String>,
     /// The anatomical roles of the trial's labels (when the set was made from them).
     pub found: Option<crate::model::landmarks::Found>,
+    /// The largest change of each leg bone's and the trunk's length from one frame to the next,
+    /// on the centres before the low-pass (a landmark that jumps shows here, not after the
+    /// filter spreads it): (segment, metres, frame).
+    pub length_jumps: Vec<(String, f64, usize)>,
+}
+
+/// The segments whose length [`Model::length_jumps`] follows: (name, proximal, distal).
+const RIGID: [(&str, &str, &str); 5] = [
+    ("r_thigh", "r_hip", "r_knee"),
+    ("l_thigh", "l_hip", "l_knee"),
+    ("r_shank", "r_knee", "r_ankle"),
+    ("l_shank", "l_knee", "l_ankle"),
+    ("trunk_to_hips", "r_hip", "l_hip"),
+];
+
+/// The largest frame-to-frame change of each rigid segment's length in `centres`.
+pub fn length_jumps(centres: &Centres) -> Vec<(String, f64, usize)> {
+    RIGID
+        .iter()
+        .filter_map(|(name, a, b)| {
+            let (p, d) = (centres.trajectory(a)?, centres.trajectory(b)?);
+            let len: Vec<f64> = p.iter().zip(d).map(|(p, d)| (*d - *p).length()).collect();
+            let (mut worst, mut at) = (0.0f64, 0);
+            for i in 1..len.len() {
+                let j = (len[i] - len[i - 1]).abs();
+                if j.is_finite() && j > worst {
+                    worst = j;
+                    at = i;
+                }
+            }
+            Some((name.to_string(), worst, at))
+        })
+        .collect()
 }
 
 /// The gaps of one needed landmark.
@@ -247,6 +280,7 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
         }
     }
     check_usable(&centres, &set, markers, trial)?;
+    let jumps = length_jumps(&centres);
     if let Some(fc) = opts.cutoff_hz {
         let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
         if trial.frames() < lp.min_len() {
@@ -298,6 +332,7 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     m.gaps = filled;
     m.notes = notes;
     m.found = found;
+    m.length_jumps = jumps;
     Ok(m)
 }
 
@@ -556,5 +591,6 @@ pub fn finish(
         gaps: Vec::new(),
         notes: Vec::new(),
         found: None,
+        length_jumps: Vec::new(),
     })
 }
