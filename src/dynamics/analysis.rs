@@ -156,7 +156,7 @@ fn detect_events(
     };
     match asked {
         Some("forceplate") => Ok(("forceplate".into(), plates()?)),
-        Some("file") | Some("visual") => {
+        Some("file") => {
             let e = events::from_labels(&trial.events);
             if e.is_empty() {
                 return Err(AnalysisError::Events(
@@ -164,6 +164,23 @@ fn detect_events(
                 ));
             }
             Ok(("file".into(), e))
+        }
+        Some("visual") => {
+            // The hand labels of the session beside the trial, else the file's own events.
+            let hand = trial
+                .path
+                .as_deref()
+                .and_then(crate::session::path_beside)
+                .and_then(|p| crate::session::load(&p).ok().flatten())
+                .map(|s| s.labels)
+                .unwrap_or_default();
+            events::visual_reference(&hand, &trial.events)
+                .map(|e| ("visual".to_string(), e))
+                .ok_or_else(|| {
+                    AnalysisError::Events(
+                        "no visual reference: no hand labels beside the file and no heel-strike or toe-off events in it".into(),
+                    )
+                })
         }
         Some(m) => events::detect(input, m, support, &Thresholds::default())
             .map(|e| (m.to_string(), e))
