@@ -501,8 +501,8 @@ pub fn compare(original: &Analysis, adapted: &Analysis, value: f64, clamped: usi
     let d = if original.model.body.segments.len() == adapted.model.body.segments.len() {
         let cog = crate::model::chain::limb_cog_distance(
             &original.model.body,
-            &original.model.posture,
-            &adapted.model.posture,
+            &original.model.posture(),
+            &adapted.model.posture(),
         );
         let cog = resample(&cog, n);
         cog.iter().sum::<f64>() / n.max(1) as f64

@@ -81,9 +81,9 @@ pub struct Model {
     pub body: Body,
     #[serde(skip)]
     pub angles: Angles,
-    /// The chain's reconstruction of the posture (and its cost per joint).
-    #[serde(skip)]
-    pub posture: crate::model::chain::Posture,
+    /// The mechanical chain's degrees of freedom (38 or 26); its reconstruction of the posture
+    /// is made where it is used ([`Model::posture`]): the dynamics do not need it.
+    pub dof: usize,
     pub calibrated: Vec<String>,
     /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
     pub gaps: Vec<GapReport>,
@@ -96,6 +96,16 @@ pub struct Model {
     /// on the centres before the low-pass (a landmark that jumps shows here, not after the
     /// filter spreads it): (segment, metres, frame).
     pub length_jumps: Vec<(String, f64, usize)>,
+}
+
+impl Model {
+    /// The chain's reconstruction of the posture (and its cost per joint), made now.
+    pub fn posture(&self) -> crate::model::chain::Posture {
+        match crate::model::chain::Mechanics::preset(self.dof) {
+            Some(mech) => crate::model::chain::reconstruct(&mech, &self.centres),
+            None => crate::model::chain::Posture::default(),
+        }
+    }
 }
 
 /// The segments whose length [`Model::length_jumps`] follows: (name, proximal, distal).
@@ -577,8 +587,7 @@ pub fn finish(
     body::add_derived_centres(&mut centres);
     let body = body::build(&centres, &trial.subject, opts.subject);
     let time_s = (0..trial.frames()).map(|f| trial.frame_time_s(f)).collect();
-    let mech = crate::model::chain::Mechanics::preset(opts.dof).ok_or(ModelError::Dof(opts.dof))?;
-    let posture = crate::model::chain::reconstruct(&mech, &centres);
+    crate::model::chain::Mechanics::preset(opts.dof).ok_or(ModelError::Dof(opts.dof))?;
     let angles = angles::sagittal(&centres, pelvis, trial.vertical_axis.unit(), time_s);
     Ok(Model {
         markerset: set.name.clone(),
@@ -586,7 +595,7 @@ pub fn finish(
         centres,
         body,
         angles,
-        posture,
+        dof: opts.dof,
         calibrated,
         gaps: Vec::new(),
         notes: Vec::new(),

@@ -13,11 +13,11 @@ pub fn scene_of<'a>(
     first_time_s: f64,
 ) -> GlbScene<'a> {
     let c = &a.model.centres;
-    let joints: Vec<(&str, &[DVec3])> = a
-        .model
-        .posture
+    let chain = a.model.posture().names;
+    let joints: Vec<(&str, &[DVec3])> = c
         .names
         .iter()
+        .filter(|n| chain.contains(n))
         .filter_map(|n| c.trajectory(n).map(|t| (n.as_str(), t)))
         .collect();
     let segments = a

@@ -14,6 +14,7 @@ use serde_json::{json, Value};
 /// The `model --json` document.
 pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value {
     let b = &m.body;
+    let posture = m.posture();
     let mut doc = json!({
         "markerset": m.markerset,
         "sex": b.sex,
@@ -33,9 +34,9 @@ pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value
             "inertia_kg_m2": s.inertia_kg_m2,
             "radius_m": s.radius_m,
         })).collect::<Vec<_>>(),
-        "dof": m.posture.dof,
-        "joints": m.posture.reports,
-        "kk_table": m.posture.kk,
+        "dof": posture.dof,
+        "joints": posture.reports,
+        "kk_table": posture.kk,
         "calibrated_centres": m.calibrated,
         "gaps": m.gaps,
         "notes": b.notes,
