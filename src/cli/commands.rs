@@ -48,10 +48,32 @@ pub fn run(cmd: &Command) -> Result<bool> {
 
 /// The JSON document where `--json`/`--json-out` ask, else the text report on stdout.
 fn emit(json: &JsonOut, doc: &impl Serialize, text: impl FnOnce() -> String) -> Result<()> {
+    emit_with(json, doc, text, true)
+}
+
+/// [`emit`], pretty or compact (a long trial's series are large): the document is streamed to
+/// its file, never held as text.
+fn emit_with(
+    json: &JsonOut,
+    doc: &impl Serialize,
+    text: impl FnOnce() -> String,
+    pretty: bool,
+) -> Result<()> {
     match json.target_quiet() {
         JsonTarget::Stdout => print_json(doc),
         JsonTarget::File(p) => {
-            write_atomic(&p, serde_json::to_string_pretty(doc)?.as_bytes())?;
+            io::write::write_atomic_with(
+                &p,
+                |w| {
+                    if pretty {
+                        serde_json::to_writer_pretty(w, doc)
+                    } else {
+                        serde_json::to_writer(w, doc)
+                    }
+                    .map_err(std::io::Error::other)
+                },
+                |_| Ok(()),
+            )?;
             print(&text())
         }
         JsonTarget::None => print(&text()),
@@ -173,6 +195,8 @@ fn analyze(cmd: &Command) -> Result<()> {
         plates,
         double_support,
         json,
+        every,
+        summary,
         sto,
         glb,
     } = cmd
@@ -204,7 +228,7 @@ fn analyze(cmd: &Command) -> Result<()> {
     };
     opts.double_support = crate::dynamics::DoubleSupport::parse(double_support)
         .context("unknown double-support method")?;
-    let a = crate::dynamics::analysis::analyze(&t, forces.as_ref(), &opts)?;
+    let (t, a) = crate::dynamics::analysis::analyze_consuming(t, forces.as_ref(), &opts)?;
     if let Some(dir) = sto {
         crate::report::sto::write_sto_files(&a, dir)?;
     }
@@ -212,9 +236,15 @@ fn analyze(cmd: &Command) -> Result<()> {
         let scene = crate::report::glb::scene_of(&a, t.vertical_axis, t.first_frame_time_s);
         write_atomic(p, &crate::io::gltf::write_glb(&scene))?;
     }
-    emit(json, &crate::report::analysis_json(&a), || {
-        crate::report::analysis_text(&a)
-    })
+    let doc = crate::report::analysis_doc::AnalysisDoc {
+        a: &a,
+        opts: crate::report::analysis_doc::DocOptions {
+            every: *every as usize,
+            summary: *summary,
+        },
+    };
+    let long = a.time_s.len() / (*every as usize).max(1) > 20_000;
+    emit_with(json, &doc, || crate::report::analysis_text(&a), !long)
 }
 
 fn sweep(

@@ -157,6 +157,12 @@ pub enum Command {
         double_support: String,
         #[command(flatten)]
         json: JsonOut,
+        /// In the JSON, one frame in N for the per-frame series (an hour of capture is large).
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        every: u64,
+        /// In the JSON, no per-frame series: the scalars, events, plates, checks and verdict.
+        #[arg(long)]
+        summary: bool,
         /// Write OpenSim-readable .sto files of the results into this folder.
         #[arg(long)]
         sto: Option<PathBuf>,

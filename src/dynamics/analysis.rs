@@ -107,6 +107,27 @@ pub fn analyze(
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
+    let model = build_model(trial, opts)?;
+    analyze_model(trial, model, forces, opts)
+}
+
+/// [`analyze`], freeing the trial's marker samples once the model is built (the dynamics read
+/// only its clock, axes and plates): an hour of capture does not hold its markers and its centres
+/// at once. Returns the trial without its marker samples.
+pub fn analyze_consuming(
+    mut trial: Trial,
+    forces: Option<&Trial>,
+    opts: &AnalysisOptions,
+) -> Result<(Trial, Analysis), AnalysisError> {
+    let model = build_model(&trial, opts)?;
+    trial.markers.positions_m = Vec::new();
+    let a = analyze_model(&trial, model, forces, opts)?;
+    Ok((trial, a))
+}
+
+/// The model of a trial for the analysis: built with the model's cut-off, and again with the
+/// running cut-off when the motion is a run.
+fn build_model(trial: &Trial, opts: &AnalysisOptions) -> Result<Model, AnalysisError> {
     let model = pipeline::build(trial, &opts.model)?;
     // A run is filtered with a running cut-off: recognised on the walking one, built again.
     if let (Some(fc), Some(current)) = (opts.running_cutoff_hz, opts.model.cutoff_hz) {
@@ -126,10 +147,10 @@ pub fn analyze(
             model.notes.push(format!(
                 "a run: the centres are low-passed at {fc} Hz (running's impacts and flights), not {current} Hz"
             ));
-            return analyze_model(trial, model, forces, opts);
+            return Ok(model);
         }
     }
-    analyze_model(trial, model, forces, opts)
+    Ok(model)
 }
 
 /// The events of a motion: the method asked for, else the automatic choice for its gait

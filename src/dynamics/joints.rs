@@ -181,6 +181,57 @@ impl SegmentFrames {
     }
 }
 
+/// The frames of [`SegmentFrames`], made one frame at a time when asked (a writer that goes
+/// through an hour of capture frame by frame needs no table of them).
+pub struct LazyFrames<'a> {
+    up: DVec3,
+    /// The trunk's centres: right hip, left hip, mid-hip, neck.
+    trunk: [Option<&'a [DVec3]>; 4],
+    /// Each limb segment: its parent and its proximal and distal centres.
+    limbs: std::collections::HashMap<String, (String, &'a [DVec3], &'a [DVec3])>,
+}
+
+impl<'a> LazyFrames<'a> {
+    pub fn new(model: &'a Model, up: DVec3) -> LazyFrames<'a> {
+        let c = &model.centres;
+        let trunk = ["r_hip", "l_hip", "mid_hip", "neck"].map(|n| c.trajectory(n));
+        let mut limbs = std::collections::HashMap::new();
+        for side in ["l", "r"] {
+            for (seg, parent, a, b) in [
+                ("thigh", "trunk".to_string(), "hip", "knee"),
+                ("shank", format!("{side}_thigh"), "knee", "ankle"),
+                ("upper_arm", "trunk".to_string(), "shoulder", "elbow"),
+                ("forearm", format!("{side}_upper_arm"), "elbow", "wrist"),
+            ] {
+                if let (Some(p), Some(d)) = (
+                    c.trajectory(&format!("{side}_{a}")),
+                    c.trajectory(&format!("{side}_{b}")),
+                ) {
+                    limbs.insert(format!("{side}_{seg}"), (parent, p, d));
+                }
+            }
+        }
+        LazyFrames { up, trunk, limbs }
+    }
+    /// The frame of `segment` at frame `i`; `None` for a segment without a frame.
+    pub fn frame(&self, segment: &str, i: usize) -> Option<DMat3> {
+        let at = |t: Option<&[DVec3]>| t.and_then(|t| t.get(i)).copied().unwrap_or(DVec3::NAN);
+        if segment == "trunk" {
+            let [r, l, base, neck] = self.trunk.map(at);
+            let z = (r - l).normalize_or(DVec3::NAN);
+            let long = if neck.is_finite() && base.is_finite() {
+                neck - base
+            } else {
+                self.up
+            };
+            return Some(frame_from(long, z));
+        }
+        let (parent, a, b) = self.limbs.get(segment)?;
+        let p = self.frame(parent, i)?;
+        Some(frame_from(at(Some(a)) - at(Some(b)), p.z_axis))
+    }
+}
+
 /// Every joint of the model: ankles, knees, hips (legs loaded by `left`/`right`), wrists,
 /// elbows, shoulders and the neck. Joints whose segments the model lacks are left out.
 pub fn all_joints(

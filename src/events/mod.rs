@@ -594,19 +594,25 @@ pub fn detect_with_fallback(
     thr: &Thresholds,
 ) -> (String, Events) {
     let walk = input.walk();
-    let runs: Vec<(&str, Events)> = order
-        .iter()
-        .filter_map(|&m| detect_with(input, &walk, m, support, thr).map(|e| (m, e)))
-        .collect();
+    let found = |e: &Events, side: Side| {
+        let f = e.foot(side);
+        !f.heel_strike.is_empty() && !f.toe_off.is_empty()
+    };
+    // Each method only when the ones before it left a foot without events.
     let mut out = Events::default();
-    let mut names = [None, None];
-    for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
-        if let Some((m, e)) = runs.iter().find(|(_, e)| {
-            let f = e.foot(side);
-            !f.heel_strike.is_empty() && !f.toe_off.is_empty()
-        }) {
-            *out.foot_mut(side) = e.foot(side).clone();
-            names[k] = Some(*m);
+    let mut names: [Option<&str>; 2] = [None, None];
+    for &m in order {
+        if names.iter().all(Option::is_some) {
+            break;
+        }
+        let Some(e) = detect_with(input, &walk, m, support, thr) else {
+            continue;
+        };
+        for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+            if names[k].is_none() && found(&e, side) {
+                *out.foot_mut(side) = e.foot(side).clone();
+                names[k] = Some(m);
+            }
         }
     }
     let name = match names {

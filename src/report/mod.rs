@@ -4,6 +4,7 @@
 //! [`crate::dynamics::analysis::Analysis`] and [`crate::model`]) and below the command line and
 //! the window, which both call it.
 
+pub mod analysis_doc;
 pub mod glb;
 pub mod sto;
 pub mod survey;
@@ -47,73 +48,14 @@ pub fn model_json(m: &crate::model::pipeline::Model, with_angles: bool) -> Value
     doc
 }
 
-pub(crate) fn v3(v: &[glam::DVec3]) -> Vec<[f64; 3]> {
-    v.iter().map(|p| [p.x, p.y, p.z]).collect()
-}
-
-/// Joint loads by name: force and moment in the lab and in the joint frame.
-fn joints_json(
-    joints: &[crate::dynamics::joints::JointLoad],
-    frames: &crate::dynamics::joints::SegmentFrames,
-) -> Value {
-    let mut out = serde_json::Map::new();
-    for j in joints {
-        let (fj, mj) = j.in_joint_frame(frames);
-        out.insert(
-            j.name.clone(),
-            json!({"proximal": j.proximal, "distal": j.distal,
-                   "force_n": v3(&j.force_n), "moment_nm": v3(&j.moment_nm),
-                   "force_joint_n": v3(&fj), "moment_joint_nm": v3(&mj)}),
-        );
-    }
-    Value::Object(out)
-}
-
-/// The `analyze --json` document.
+/// The `analyze --json` document as a JSON tree (small trials, tests; the command line streams
+/// [`analysis_doc::AnalysisDoc`] instead).
 pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
-    let sag =
-        |s: &crate::dynamics::Sagittal| json!({"hip": s.hip, "knee": s.knee, "ankle": s.ankle});
-    let mut doc = json!({
-        "rate_hz": a.rate_hz,
-        "time_s": a.time_s,
-        "body_weight_n": a.body_weight_n,
-        "mass_kg": a.model.body.mass_kg,
-        "mass_source": a.model.body.mass_source,
-        "gait": a.validation.gait,
-        "progression": [a.progression.x, a.progression.y, a.progression.z],
-        "up": [a.up.x, a.up.y, a.up.z],
-        "notes": a.model.notes.iter().chain(&a.model.body.notes).collect::<Vec<_>>(),
-        "plates": a.measured.as_ref().map(|m| json!({"contacts": m.contacts, "stances": m.stances})),
-        "plates_mass": a.plates_mass.as_ref().map(|(kg, w)| json!({"mass_kg": kg, "windows_s": w})),
-        "events": {"method": a.events_method, "left": a.events.left, "right": a.events.right},
-        "grf": {"estimated": {"left": v3(&a.estimate.left_n), "right": v3(&a.estimate.right_n),
-                               "double_support": a.estimate.double_support,
-                               "unbalanced_moment_nm": a.estimate.unbalanced_moment_nm}},
-        "moments": {"estimated": {"left": sag(&a.moments_estimated.0), "right": sag(&a.moments_estimated.1)}},
-        "validation": {
-            "rmse_n": a.validation.rmse.as_ref().map(|r| json!({"left": r.left_n, "right": r.right_n, "double_support": r.double_support_n})),
-            "rmse_bw": a.validation.rmse.as_ref().map(|r| json!({"left": r.left_bw, "right": r.right_bw})),
-            "components": ["vertical", "fore_aft", "lateral"],
-            "checks": a.validation.checks,
-            "verdict": a.validation.verdict,
-            "reasons": a.validation.reasons,
-        },
-    });
-    if let Some(m) = &a.measured {
-        doc["grf"]["measured"] = json!({"left": v3(&m.left), "right": v3(&m.right)});
-    }
-    let frames = crate::dynamics::joints::SegmentFrames::new(&a.model, a.up);
-    doc["joints"] = json!({"frame": "lab; *_joint: the proximal segment's x anterior, y proximal, z right",
-                           "estimated": joints_json(&a.joints_estimated, &frames)});
-    if let Some(j) = &a.joints_measured {
-        doc["joints"]["measured"] = joints_json(j, &frames);
-    }
-    if let Some((l, r)) = &a.moments_measured {
-        doc["moments"]["measured"] = json!({"left": sag(l), "right": sag(r)});
-        doc["residuals"] =
-            json!({"force_n": v3(&a.residual_force_n), "moment_nm": v3(&a.residual_moment_nm)});
-    }
-    doc
+    serde_json::to_value(analysis_doc::AnalysisDoc {
+        a,
+        opts: Default::default(),
+    })
+    .unwrap_or(Value::Null)
 }
 
 pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
