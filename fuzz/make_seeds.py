@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the fuzz seed corpora into fuzz/seeds/{c3d,text} from the test data.
+"""Writes the fuzz seed corpora into fuzz/seeds/{c3d,text,gltf,osim,markerset,session,analyze}
+from the test data.
 
 C3D seeds: walking2 (Intel, DEC, MIPS) cut to a few frames by editing the header's last-frame
 word (byte 8), POINT:FRAMES and TRIAL:ACTUAL_END_FIELD, plus tiny synthetic files (integer and
@@ -7,8 +8,17 @@ float storage, analog, force plates of types 1-4, header and EVENT-group events)
 Text seeds: the first byte picks the extension in fuzz_targets/text.rs (0 .trc, 1 .mot, 2 .bvh),
 the rest is the head of a real file.
 
+glTF seeds: small skinned animations (JSON with a data: URI, and GLB with a binary chunk) that
+use every path of the reader: translation, rotation (float, normalized short and byte) and scale
+channels, LINEAR, STEP and CUBICSPLINE samplers, a matrix node, an interleaved bufferView.
+.osim seeds: Gait2354 (subject01_simbody.osim) cut to its pelvis and right leg, in the 4.x layout,
+and a 3.x-layout model. Marker sets: the presets of assets/markersets. Sessions: two documents.
+analyze seeds: inputs of fuzz_targets/analyze.rs (frame count, first frame, options, edits).
+
 Run from anywhere: python3 fuzz/make_seeds.py
 """
+import base64
+import json
 import os
 import struct
 
@@ -297,8 +307,164 @@ def text_seeds():
     return out
 
 
+def gltf_doc(frames, joints, extras=True):
+    """A chain of `joints` nodes, `frames` keyframes; returns (json dict, binary buffer)."""
+    bin_ = bytearray()
+    views, accessors = [], []
+
+    def add(data, count, kind, comp=5126, normalized=False, stride=None):
+        while len(bin_) % 4:
+            bin_.append(0)
+        view = {"buffer": 0, "byteOffset": len(bin_), "byteLength": len(data)}
+        if stride:
+            view["byteStride"] = stride
+        bin_.extend(data)
+        views.append(view)
+        acc = {"bufferView": len(views) - 1, "componentType": comp, "count": count, "type": kind}
+        if normalized:
+            acc["normalized"] = True
+        accessors.append(acc)
+        return len(accessors) - 1
+
+    times = add(b"".join(struct.pack("<f", f / 30.0) for f in range(frames)), frames, "SCALAR")
+    nodes = [{"name": f"j{k}", "translation": [0.0, 0.4, 0.0]} for k in range(joints)]
+    for k in range(joints - 1):
+        nodes[k]["children"] = [k + 1]
+    samplers, channels = [], []
+    tr = add(b"".join(struct.pack("<3f", 0.01 * f, 1.0, 0.0) for f in range(frames)), frames, "VEC3")
+    samplers.append({"input": times, "output": tr})
+    channels.append({"sampler": 0, "target": {"node": 0, "path": "translation"}})
+    rot = add(b"".join(struct.pack("<4f", 0, 0, 0.1 * f, 1) for f in range(frames)), frames, "VEC4")
+    samplers.append({"input": times, "output": rot, "interpolation": "STEP"})
+    channels.append({"sampler": 1, "target": {"node": 1 % joints, "path": "rotation"}})
+    if extras and joints > 2:
+        short = add(b"".join(struct.pack("<4h", 0, 3000 * f, 0, 32767) for f in range(frames)),
+                    frames, "VEC4", 5122, True)
+        samplers.append({"input": times, "output": short})
+        channels.append({"sampler": 2, "target": {"node": 2, "path": "rotation"}})
+        cubic = add(b"".join(struct.pack("<4b", 0, 0, 0, 127) * 3 for f in range(frames)),
+                    3 * frames, "VEC4", 5120, True)
+        samplers.append({"input": times, "output": cubic, "interpolation": "CUBICSPLINE"})
+        channels.append({"sampler": 3, "target": {"node": joints - 1, "path": "rotation"}})
+        # Interleaved: scale and an unused vector in one view of stride 24.
+        inter = b"".join(struct.pack("<3f3f", 1, 1 + 0.1 * f, 1, 9, 9, 9) for f in range(frames))
+        sc = add(inter, frames, "VEC3", stride=24)
+        samplers.append({"input": times, "output": sc})
+        channels.append({"sampler": 4, "target": {"node": 1, "path": "scale"}})
+        channels.append({"sampler": 0, "target": {"node": 0, "path": "weights"}})
+        nodes[0]["matrix"] = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0.9, 0, 1]
+        del nodes[0]["translation"]
+    doc = {
+        "asset": {"version": "2.0", "generator": "make_seeds.py"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": nodes,
+        "skins": [{"joints": list(range(joints))}],
+        "animations": [{"samplers": samplers, "channels": channels}],
+        "buffers": [{"byteLength": len(bin_)}],
+        "bufferViews": views,
+        "accessors": accessors,
+    }
+    return doc, bytes(bin_)
+
+
+def glb(doc, bin_):
+    js = json.dumps(doc, separators=(",", ":")).encode()
+    js += b" " * (-len(js) % 4)
+    b = bytes(bin_) + b"\0" * (-len(bin_) % 4)
+    total = 12 + 8 + len(js) + 8 + len(b)
+    return (b"glTF" + struct.pack("<II", 2, total) + struct.pack("<I", len(js)) + b"JSON" + js
+            + struct.pack("<I", len(b)) + b"BIN\0" + b)
+
+
+def gltf_seeds():
+    out = {}
+    for name, frames, joints, extras in (("tiny", 2, 2, False), ("paths", 4, 4, True)):
+        doc, bin_ = gltf_doc(frames, joints, extras)
+        out[name + ".glb"] = glb(doc, bin_)
+        doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(
+            bin_).decode()
+        out[name + ".gltf"] = json.dumps(doc, indent=1).encode()
+    return out
+
+
+def osim_seeds():
+    import xml.etree.ElementTree as ET
+    tree = ET.parse(os.path.join(DATA, "subject01_simbody.osim"))
+    model = tree.getroot().find("Model")
+    keep = {
+        "BodySet": ("pelvis", "femur_r", "tibia_r"),
+        "JointSet": ("ground_pelvis", "hip_r", "knee_r"),
+        "MarkerSet": ("R.ASIS", "L.ASIS", "V.Sacral", "R.Thigh.Upper", "R.Shank.Upper"),
+    }
+    for child in list(model):
+        if child.tag in keep:
+            objects = child.find("objects")
+            for o in list(objects):
+                if o.get("name") not in keep[child.tag]:
+                    objects.remove(o)
+        elif child.tag.endswith("Set") or child.tag in ("Ground",):
+            model.remove(child)
+    for parent in model.iter():
+        for g in list(parent):
+            if g.tag in ("attached_geometry", "WrapObjectSet", "frame_geometry", "FrameGeometry"):
+                parent.remove(g)
+    out = {"gait2354_leg.osim": ET.tostring(tree.getroot(), encoding="utf-8")}
+    out["v3_two_bodies.osim"] = b"""<?xml version="1.0" encoding="UTF-8"?>
+<OpenSimDocument Version="30000">
+<Model name="v3">
+<BodySet><objects>
+<Body name="ground"><mass>0</mass><mass_center>0 0 0</mass_center></Body>
+<Body name="pelvis"><mass>11.7</mass><mass_center>-0.07 0 0</mass_center>
+<Joint><FreeJoint name="ground_pelvis"><parent_body>ground</parent_body>
+<location_in_parent>0 0.9 0</location_in_parent><location>0 0 0</location></FreeJoint></Joint></Body>
+<Body name="femur_r"><mass>9.3</mass><mass_center>0 -0.17 0</mass_center>
+<Joint><CustomJoint name="hip_r"><parent_body>pelvis</parent_body>
+<location_in_parent>-0.07 -0.066 0.083</location_in_parent><location>0 0 0</location>
+<SpatialTransform><TransformAxis name="translation1"><coordinates></coordinates>
+<function><Constant><value>0</value></Constant></function></TransformAxis></SpatialTransform>
+</CustomJoint></Joint></Body>
+</objects></BodySet>
+<MarkerSet><objects>
+<Marker name="R.ASIS"><body>pelvis</body><location>0.01 0.01 0.12</location></Marker>
+</objects></MarkerSet>
+</Model>
+</OpenSimDocument>
+"""
+    return out
+
+
+def markerset_seeds():
+    d = os.path.join(ROOT, "assets", "markersets")
+    return {n: open(os.path.join(d, n), "rb").read() for n in sorted(os.listdir(d))
+            if n.endswith(".json")}
+
+
+def session_seeds():
+    one = {"version": 1, "trial": "walking2.c3d", "labels": [
+        {"event": "heel_strike", "side": "left", "time_s": 0.512},
+        {"event": "toe_off", "side": "right", "time_s": 0.644}], "settings": {}}
+    two = {"version": 1, "trial": "walk.trc", "labels": [
+        {"event": "toe_off", "side": "left", "time_s": 1.25}], "settings": {"zoom": 2, "x": [1]}}
+    return {"labels.json": json.dumps(one, indent=2).encode(),
+            "settings.json": json.dumps(two).encode()}
+
+
+def analyze_seeds():
+    # [frames, first frame, options] then edits [op, marker, frame, value].
+    return {
+        "plain_34.bin": bytes([31, 10, 0]),
+        "mass_hybrid.bin": bytes([20, 0, 0x11 | (2 << 1)]),
+        "no_grf_edits.bin": bytes([31, 40, 0x40, 0, 3, 4, 0, 1, 5, 0, 0, 3, 7, 2, 20]),
+        "lost_marker.bin": bytes([25, 60, 0x05, 1, 0, 0, 0, 7, 1, 0, 0]),
+        "events.bin": bytes([31, 5, 0x80 | 3, 5, 2, 0, 3]),
+    }
+
+
 def main():
-    for sub, seeds in (("c3d", c3d_seeds()), ("text", text_seeds())):
+    for sub, seeds in (("c3d", c3d_seeds()), ("text", text_seeds()), ("gltf", gltf_seeds()),
+                       ("osim", osim_seeds()), ("markerset", markerset_seeds()),
+                       ("session", session_seeds()), ("analyze", analyze_seeds())):
         d = os.path.join(OUT, sub)
         os.makedirs(d, exist_ok=True)
         for name, data in seeds.items():

@@ -28,10 +28,10 @@ pub fn sample() -> Result<(Trial, Trial), ReadError> {
         opts.c3d.cop_threshold_n,
         crate::trial::Format::Mot,
     )
-    .map_err(|source| ReadError::Text {
+    .map_err(|cause| ReadError::Text {
         path: SAMPLE_GRF_NAME.into(),
         format: "MOT",
-        source,
+        cause,
     })?;
     Ok((markers, grf))
 }

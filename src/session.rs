@@ -61,6 +61,8 @@ use crate::trial::{Event, Side};
 
 /// The format version this module reads and writes.
 pub const VERSION: u32 = 1;
+/// Largest session file read: 16 MiB (a session of ten thousand labels is under 1 MB).
+pub const MAX_SESSION_BYTES: u64 = 16 << 20;
 /// Appended to the trial's file name to name its session.
 pub const SUFFIX: &str = ".locoproof.json";
 
@@ -182,8 +184,8 @@ pub fn sort_labels(labels: &mut [Label]) {
 /// What went wrong reading or writing a session, and where.
 #[derive(Debug, Error)]
 pub enum SessionError {
-    #[error("cannot read the session {path}: {source}")]
-    Read { path: PathBuf, source: io::Error },
+    #[error("cannot read the session: {why}")]
+    Read { path: PathBuf, why: String },
     #[error(
         "the session {path} is not a valid session file (line {line}, column {column}): {why}"
     )]
@@ -197,16 +199,16 @@ pub enum SessionError {
     Version { path: PathBuf, found: u32 },
     #[error("the session {path} is invalid: {why}")]
     Invalid { path: PathBuf, why: String },
-    #[error("cannot write the session {path}: {what}: {source}")]
+    #[error("cannot write the session {path}: {what}: {cause}")]
     Write {
         path: PathBuf,
         what: String,
-        source: io::Error,
+        cause: io::Error,
     },
-    #[error("the session was not saved: {source}")]
+    #[error("the session was not saved: {cause}")]
     Save {
         path: PathBuf,
-        source: crate::io::write::WriteError,
+        cause: crate::io::write::WriteError,
     },
 }
 
@@ -244,6 +246,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Session, SessionError> {
         column: e.column(),
         why: e.to_string(),
     };
+    // A byte-order mark (some editors write one) is not part of the JSON.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let head: Head = serde_json::from_str(text).map_err(parse_error)?;
     match head.version {
         Some(VERSION) => {}
@@ -273,13 +277,15 @@ pub fn parse(path: &Path, text: &str) -> Result<Session, SessionError> {
 /// Reads the session at `path`: `Ok(None)` when there is no such file, an error when the file
 /// exists but cannot be read or is not a valid session (the caller must then leave it alone).
 pub fn load(path: &Path) -> Result<Option<Session>, SessionError> {
-    let bytes = match fs::read(path) {
+    let bytes = match crate::io::read_limited(path, MAX_SESSION_BYTES) {
         Ok(b) => b,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
-        Err(source) => {
+        Err(crate::io::ReadError::Io { cause, .. }) if cause.kind() == io::ErrorKind::NotFound => {
+            return Ok(None)
+        }
+        Err(e) => {
             return Err(SessionError::Read {
                 path: path.to_path_buf(),
-                source,
+                why: e.to_string(),
             })
         }
     };
@@ -337,9 +343,9 @@ fn save_via(
             Ok(())
         },
     )
-    .map_err(|source| SessionError::Save {
+    .map_err(|cause| SessionError::Save {
         path: path.to_path_buf(),
-        source,
+        cause,
     })
 }
 
@@ -368,10 +374,10 @@ pub fn set_aside(path: &Path) -> Result<PathBuf, SessionError> {
     let mut name = path.as_os_str().to_os_string();
     name.push(format!(".unreadable-{secs}"));
     let to = PathBuf::from(name);
-    fs::rename(path, &to).map_err(|source| SessionError::Write {
+    fs::rename(path, &to).map_err(|cause| SessionError::Write {
         path: path.to_path_buf(),
         what: format!("cannot rename it to {}", to.display()),
-        source,
+        cause,
     })?;
     Ok(to)
 }

@@ -264,7 +264,7 @@ fn huge_zero_range_with_baseline_correction_does_not_overflow() {
 
 fn text_why(e: ReadError) -> String {
     match e {
-        ReadError::Text { source, .. } => source.why,
+        ReadError::Text { cause, .. } => cause.why,
         other => panic!("{other:?}"),
     }
 }

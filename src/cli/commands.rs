@@ -96,7 +96,12 @@ fn emit(json: &JsonOut, doc: &impl Serialize, text: impl FnOnce() -> String) -> 
     match json.target() {
         JsonTarget::Stdout => print_json(doc),
         JsonTarget::File(p) => {
-            write_atomic(&p, serde_json::to_string_pretty(doc)?.as_bytes())?;
+            // Streamed into the temporary file: the document is never a string in memory.
+            io::write::write_atomic_with(
+                &p,
+                |w| serde_json::to_writer_pretty(&mut *w, doc).map_err(std::io::Error::from),
+                |_| Ok(()),
+            )?;
             print(&text())
         }
         JsonTarget::None => print(&text()),

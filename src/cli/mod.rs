@@ -296,10 +296,10 @@ impl ModelArgs {
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct SubjectArgs {
     /// Body mass, kg, 20–300 (else the file's, else from the plates, else estimated).
-    #[arg(long, value_parser = parse_mass_kg)]
+    #[arg(long, value_parser = parse_mass_kg, allow_negative_numbers = true)]
     pub mass: Option<f64>,
     /// Height, m, 0.5–2.5 (else the file's, else estimated from segment lengths).
-    #[arg(long, value_parser = parse_height_m)]
+    #[arg(long, value_parser = parse_height_m, allow_negative_numbers = true)]
     pub height: Option<f64>,
     #[arg(long, value_parser = ["male", "female"])]
     pub sex: Option<String>,
@@ -375,6 +375,9 @@ fn parse_tape_m(s: &str) -> std::result::Result<f64, String> {
     Ok(v)
 }
 
+/// Largest marker-set JSON or OpenSim model read: 64 MiB (a full-body model is about 1 MB).
+pub const MAX_SETTINGS_FILE_BYTES: u64 = 64 << 20;
+
 /// Where the articular centres come from.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CentreArgs {
@@ -412,8 +415,10 @@ fn parse_gap_s(s: &str) -> Result<f64, String> {
 impl CentreArgs {
     pub fn apply(&self, opts: &mut crate::model::pipeline::ModelOptions) -> Result<()> {
         opts.max_gap_s = self.max_gap_s;
-        let read = |p: &Path| {
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
+        // Marker sets and models are small; a device or a huge file is refused, not read.
+        let read = |p: &Path| -> Result<String> {
+            let bytes = crate::io::read_limited(p, MAX_SETTINGS_FILE_BYTES)?;
+            String::from_utf8(bytes).with_context(|| format!("{}: not UTF-8 text", p.display()))
         };
         if let Some(p) = &self.markerset {
             opts.markerset = Some(crate::model::markerset::MarkerSet::parse(
@@ -425,9 +430,10 @@ impl CentreArgs {
             opts.static_trial = Some(crate::io::open(p, &Default::default())?);
         }
         if let Some(p) = &self.osim {
-            opts.osim = Some(
-                crate::io::osim::parse(&read(p)?).with_context(|| format!("{}", p.display()))?,
-            );
+            let xml = read(p)?;
+            let xml = xml.strip_prefix('\u{feff}').unwrap_or(&xml);
+            opts.osim =
+                Some(crate::io::osim::parse(xml).with_context(|| format!("{}", p.display()))?);
         }
         Ok(())
     }

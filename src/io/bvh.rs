@@ -39,7 +39,16 @@ const UNITS: [(&str, f64); 5] = [
 /// channel-less joints and one channel of motion could ask for hundreds of gigabytes.
 pub const MAX_JOINT_FRAMES: usize = 50_000_000;
 
+/// Joint poses allowed per byte of the file, beyond [`POSE_SLACK`]: a real motion stores at
+/// least one channel value (two bytes or more: a digit and a space) per joint and frame, and
+/// end sites add at most one pose per joint, so real files ask for well under one pose per
+/// byte (131_01.bvh: 0.03).
+pub const POSES_PER_BYTE: usize = 1;
+/// Poses always allowed whatever the size (about 120 MB).
+pub const POSE_SLACK: usize = 1 << 20;
+
 pub fn read(text: &str) -> Result<Trial, TextError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut tokens = Tokens::new(text);
     let err = |line: usize, why: String| TextError { line, why };
     let (l, t) = tokens.next().ok_or_else(|| err(1, "empty file".into()))?;
@@ -184,12 +193,21 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
             format!("Frames: {frames} with {n_channels} channels is more values than can exist"),
         )
     })?;
-    if joints.len().saturating_mul(frames) > MAX_JOINT_FRAMES {
+    let poses = joints.len().saturating_mul(frames);
+    let allowed = text
+        .len()
+        .saturating_mul(POSES_PER_BYTE)
+        .saturating_add(POSE_SLACK)
+        .min(MAX_JOINT_FRAMES);
+    if poses > allowed {
         return Err(err(
             l,
             format!(
-                "{} joints × {frames} frames is more than {MAX_JOINT_FRAMES} joint poses",
-                joints.len()
+                "{} joints × {frames} frames is {poses} joint poses ({} MB), more than the {} \
+                 bytes of the file can describe (at most {allowed} joint poses)",
+                joints.len(),
+                poses.saturating_mul(120) / 1_000_000,
+                text.len()
             ),
         ));
     }

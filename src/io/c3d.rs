@@ -45,6 +45,12 @@ pub enum C3dError {
         offset: usize,
         param_end: usize,
     },
+    #[error("cannot read {len} bytes at byte {offset}: {why}")]
+    Io {
+        offset: u64,
+        len: usize,
+        why: String,
+    },
     #[error("file is truncated: {frames} frames of {frame_bytes} bytes from byte {data_offset} need {needed} bytes, but the file has {len} (only {complete} complete frames)")]
     Truncated {
         frames: usize,
@@ -255,15 +261,100 @@ impl Bytes<'_> {
     }
 }
 
+/// Where the bytes of a C3D file come from: memory, or a file read piece by piece (so that a
+/// long trial is never held whole beside what is read from it).
+pub trait Source {
+    /// The file's length in bytes.
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Fills `buf` with the bytes from `offset` (the caller stays within `len`).
+    fn read_at(&mut self, offset: usize, buf: &mut [u8]) -> std::io::Result<()>;
+}
+
+impl Source for &[u8] {
+    fn len(&self) -> usize {
+        <[u8]>::len(self)
+    }
+    fn read_at(&mut self, offset: usize, buf: &mut [u8]) -> std::io::Result<()> {
+        let s = self
+            .get(offset..offset + buf.len())
+            .ok_or(std::io::ErrorKind::UnexpectedEof)?;
+        buf.copy_from_slice(s);
+        Ok(())
+    }
+}
+
+/// A file and its length (taken once, when the reading starts).
+pub struct FileSource<'a> {
+    file: &'a std::fs::File,
+    len: usize,
+}
+
+impl<'a> FileSource<'a> {
+    pub fn new(file: &'a std::fs::File) -> std::io::Result<FileSource<'a>> {
+        let len = usize::try_from(file.metadata()?.len()).unwrap_or(usize::MAX);
+        Ok(FileSource { file, len })
+    }
+}
+
+impl Source for FileSource<'_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    fn read_at(&mut self, offset: usize, buf: &mut [u8]) -> std::io::Result<()> {
+        use std::io::{Read, Seek, SeekFrom};
+        let mut f = self.file;
+        f.seek(SeekFrom::Start(offset as u64))?;
+        f.read_exact(buf)
+    }
+}
+
+fn read_range(src: &mut dyn Source, offset: usize, buf: &mut [u8]) -> Result<(), C3dError> {
+    src.read_at(offset, buf).map_err(|e| C3dError::Io {
+        offset: offset as u64,
+        len: buf.len(),
+        why: e.to_string(),
+    })
+}
+
 /// Parses the header and the parameter section.
 pub fn parse_structure(bytes: &[u8]) -> Result<C3dFile, C3dError> {
-    if bytes.len() < 1024 {
-        return Err(C3dError::TooShort { len: bytes.len() });
+    parse_structure_in(bytes, bytes.len())
+}
+
+/// The header and parameter section read from a source: the first blocks (header and the
+/// parameter section's first block wherever byte 0 puts it), then up to the section's end.
+fn parse_structure_from(src: &mut dyn Source) -> Result<(C3dFile, Vec<u8>), C3dError> {
+    let len = src.len();
+    if len < 1024 {
+        return Err(C3dError::TooShort { len });
+    }
+    // Byte 0 is a block number (at most 255): the first parameter block is within 256 blocks.
+    let mut prefix = vec![0u8; len.min(256 * 512)];
+    read_range(src, 0, &mut prefix)?;
+    let (_, end) = parameter_section_end(&prefix, len)?;
+    if end > prefix.len() {
+        let have = prefix.len();
+        prefix.resize(end, 0);
+        read_range(src, have, &mut prefix[have..])?;
+    }
+    let file = parse_structure_in(&prefix, len)?;
+    Ok((file, prefix))
+}
+
+/// Checks the header's key and the parameter block's place and processor, and returns the
+/// processor and where the parameter section ends. `bytes` holds at least the first 256 blocks
+/// (or the whole file) of a file of `len` bytes.
+fn parameter_section_end(bytes: &[u8], len: usize) -> Result<(Processor, usize), C3dError> {
+    if len < 1024 || bytes.len() < 1024 {
+        return Err(C3dError::TooShort { len });
     }
     if bytes[1] != 0x50 {
         return Err(C3dError::NotC3d { found: bytes[1] });
     }
-    let blocks = bytes.len() / 512;
+    let blocks = len / 512;
     let parameter_block = bytes[0] as usize;
     if parameter_block < 2 || parameter_block > blocks {
         return Err(C3dError::ParameterBlockOutOfRange {
@@ -273,17 +364,39 @@ pub fn parse_structure(bytes: &[u8]) -> Result<C3dFile, C3dError> {
     }
     let pstart = (parameter_block - 1) * 512;
     let proc_offset = pstart + 3;
-    let processor = match bytes[proc_offset] {
-        84 => Processor::Intel,
-        85 => Processor::Dec,
-        86 => Processor::Mips,
+    let processor = match bytes.get(proc_offset) {
+        Some(84) => Processor::Intel,
+        Some(85) => Processor::Dec,
+        Some(86) => Processor::Mips,
         code => {
             return Err(C3dError::UnknownProcessor {
-                code,
+                code: code.copied().unwrap_or(0),
                 offset: proc_offset,
             })
         }
     };
+    let r = Bytes {
+        b: bytes,
+        p: processor,
+    };
+    let n_blocks = bytes[pstart + 2] as usize;
+    // The section ends at the data section if that follows it, else after its stated blocks,
+    // never past the file.
+    let data_offset = (r.u16(16).unwrap_or(0) as usize).saturating_sub(1) * 512;
+    let mut pend = pstart + n_blocks.max(1) * 512;
+    if data_offset > pstart {
+        pend = pend.max(data_offset.min(len));
+    }
+    Ok((processor, pend.min(len)))
+}
+
+/// [`parse_structure`] on the first bytes of a file of `len` bytes (they reach the end of the
+/// parameter section).
+fn parse_structure_in(bytes: &[u8], len: usize) -> Result<C3dFile, C3dError> {
+    let (processor, pend) = parameter_section_end(bytes, len)?;
+    let pend = pend.min(bytes.len());
+    let parameter_block = bytes[0] as usize;
+    let pstart = (parameter_block - 1) * 512;
     let r = Bytes {
         b: bytes,
         p: processor,
@@ -310,16 +423,6 @@ pub fn parse_structure(bytes: &[u8]) -> Result<C3dFile, C3dError> {
             header.events.push((label, t));
         }
     }
-
-    let n_blocks = bytes[pstart + 2] as usize;
-    // The section ends at the data section if that follows it, else after its stated blocks,
-    // never past the file.
-    let data_offset = header.data_block.saturating_sub(1) * 512;
-    let mut pend = pstart + n_blocks.max(1) * 512;
-    if data_offset > pstart {
-        pend = pend.max(data_offset.min(bytes.len()));
-    }
-    let pend = pend.min(bytes.len());
     let parameters = parse_parameters(&r, pstart + 4, pend)?;
     Ok(C3dFile {
         processor,
@@ -480,15 +583,33 @@ fn length_scale(units: &str) -> f64 {
     }
 }
 
-/// Reads a whole C3D file into a [`Trial`].
+/// Reads a whole C3D file, in memory, into a [`Trial`].
 pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Trial, C3dError> {
-    let file = parse_structure(bytes)?;
+    let mut src = bytes;
+    read_from(&mut src, opts)
+}
+
+/// Reads a C3D file from the disk into a [`Trial`]: the header and parameter section, then
+/// the frames in batches of about [`BATCH_BYTES`], so that only the trial and one batch are in
+/// memory, never the file.
+pub fn read_file(file: &std::fs::File, opts: &ReadOptions) -> Result<Trial, C3dError> {
+    let mut src = FileSource::new(file).map_err(|e| C3dError::Io {
+        offset: 0,
+        len: 0,
+        why: e.to_string(),
+    })?;
+    read_from(&mut src, opts)
+}
+
+/// Bytes of frames decoded at once.
+pub const BATCH_BYTES: usize = 4 << 20;
+
+/// Reads a C3D file from a [`Source`].
+pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dError> {
+    let len = src.len();
+    let (file, _) = parse_structure_from(src)?;
     let ps = &file.parameters;
     let h = &file.header;
-    let r = Bytes {
-        b: bytes,
-        p: file.processor,
-    };
     let mut trial = Trial::empty(Format::C3d);
 
     let bad_value = |param: &str, why: String| C3dError::BadValue {
@@ -654,17 +775,17 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Trial, C3dError> {
     let needed = frame_bytes
         .checked_mul(frames)
         .and_then(|n| n.checked_add(data_offset));
-    let available = bytes.len().saturating_sub(data_offset);
+    let available = len.saturating_sub(data_offset);
     let complete = available.checked_div(frame_bytes).unwrap_or(frames);
     match needed {
-        Some(n) if n <= bytes.len() => {}
+        Some(n) if n <= len => {}
         _ => {
             return Err(C3dError::Truncated {
                 frames,
                 frame_bytes,
                 data_offset,
                 needed: needed.unwrap_or(usize::MAX),
-                len: bytes.len(),
+                len,
                 complete,
             })
         }
@@ -684,46 +805,59 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Trial, C3dError> {
     }
     let mut markers = Markers::new(labels, frames);
     let point_scale = scale.abs();
-    let read_value = |at: usize| -> f64 {
-        if float_storage {
-            f64::from(r.f32(at).unwrap_or(f32::NAN))
-        } else {
-            f64::from(r.i16(at).unwrap_or(0))
-        }
-    };
     let mut analog_raw: Vec<Vec<f64>> = vec![Vec::with_capacity(frames * spf); n_analog];
     // A frame of no bytes (no points, no analog samples) has nothing to read.
     let frames_to_read = if frame_bytes == 0 { 0 } else { frames };
-    for f in 0..frames_to_read {
-        let base = data_offset + f * frame_bytes;
-        for m in 0..n_points {
-            let at = base + m * 4 * word;
-            let (x, y, z) = (
-                read_value(at),
-                read_value(at + word),
-                read_value(at + 2 * word),
-            );
-            let residual = if float_storage {
-                f64::from(r.f32(at + 3 * word).unwrap_or(-1.0))
+    let batch = (BATCH_BYTES / frame_bytes.max(1)).clamp(1, frames_to_read.max(1));
+    let mut buf = vec![0u8; batch.min(frames_to_read) * frame_bytes];
+    let mut f0 = 0;
+    while f0 < frames_to_read {
+        let k = batch.min(frames_to_read - f0);
+        let chunk = &mut buf[..k * frame_bytes];
+        read_range(src, data_offset + f0 * frame_bytes, chunk)?;
+        let r = Bytes {
+            b: chunk,
+            p: file.processor,
+        };
+        let read_value = |at: usize| -> f64 {
+            if float_storage {
+                f64::from(r.f32(at).unwrap_or(f32::NAN))
             } else {
-                f64::from(r.i16(at + 3 * word).unwrap_or(-1))
-            };
-            let valid = residual >= 0.0 && !(x == 0.0 && y == 0.0 && z == 0.0);
-            let p = if valid {
-                let s = if float_storage { 1.0 } else { point_scale };
-                DVec3::new(x, y, z) * (s * unit)
-            } else {
-                DVec3::NAN
-            };
-            markers.set(f, m, if p.is_finite() { p } else { DVec3::NAN });
-        }
-        let abase = base + n_points * 4 * word;
-        for s in 0..spf {
-            for (c, ch) in analog_raw.iter_mut().enumerate() {
-                let at = abase + (s * n_analog + c) * word;
-                ch.push(read_value(at));
+                f64::from(r.i16(at).unwrap_or(0))
+            }
+        };
+        for i in 0..k {
+            let base = i * frame_bytes;
+            for m in 0..n_points {
+                let at = base + m * 4 * word;
+                let (x, y, z) = (
+                    read_value(at),
+                    read_value(at + word),
+                    read_value(at + 2 * word),
+                );
+                let residual = if float_storage {
+                    f64::from(r.f32(at + 3 * word).unwrap_or(-1.0))
+                } else {
+                    f64::from(r.i16(at + 3 * word).unwrap_or(-1))
+                };
+                let valid = residual >= 0.0 && !(x == 0.0 && y == 0.0 && z == 0.0);
+                let p = if valid {
+                    let s = if float_storage { 1.0 } else { point_scale };
+                    DVec3::new(x, y, z) * (s * unit)
+                } else {
+                    DVec3::NAN
+                };
+                markers.set(f0 + i, m, if p.is_finite() { p } else { DVec3::NAN });
+            }
+            let abase = base + n_points * 4 * word;
+            for s in 0..spf {
+                for (c, ch) in analog_raw.iter_mut().enumerate() {
+                    let at = abase + (s * n_analog + c) * word;
+                    ch.push(read_value(at));
+                }
             }
         }
+        f0 += k;
     }
 
     // Analog scaling: (raw − OFFSET) × SCALE × GEN_SCALE.
@@ -1057,4 +1191,144 @@ fn moment_unit_scale(units: &str, point_unit: f64) -> f64 {
     } else {
         point_unit
     }
+}
+
+/// Writes the markers of a trial as a C3D file (Intel, float storage, millimetres; no analog,
+/// no plates): the header, the POINT group (labels in `LABELS`, `LABELS2`, … of at most 255),
+/// `TRIAL:ACTUAL_START_FIELD`/`ACTUAL_END_FIELD` for more than 65535 frames, then the frames.
+/// Missing samples are written with a residual of −1. Streams the frames into `out`.
+pub fn write_points(trial: &Trial, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let m = &trial.markers;
+    let n_points = m.count();
+    let frames = m.frames;
+    let too_many = |what: &str| std::io::Error::other(format!("C3D cannot store {what}"));
+    if n_points > 0x7fff {
+        return Err(too_many("more than 32767 markers"));
+    }
+    if frames == 0 || frames > u32::MAX as usize {
+        return Err(too_many("0 frames or more than 2^32 frames"));
+    }
+    let rate = trial.point_rate_hz as f32;
+    let first_frame = (trial.first_frame_time_s * trial.point_rate_hz)
+        .round()
+        .max(0.0) as u64
+        + 1;
+    // A parameter's type, dimensions and data; the parameters as (group, name, value).
+    type Value = (i8, Vec<u8>, Vec<u8>);
+    let chars = |strings: &[&str]| -> Value {
+        let w = strings
+            .iter()
+            .map(|s| s.len())
+            .max()
+            .unwrap_or(1)
+            .clamp(1, 255);
+        let mut data = Vec::new();
+        for s in strings {
+            let mut b: Vec<u8> = s.bytes().take(w).collect();
+            b.resize(w, b' ');
+            data.extend(b);
+        }
+        let dims = if strings.len() == 1 {
+            vec![w as u8]
+        } else {
+            vec![w as u8, strings.len() as u8]
+        };
+        (-1, dims, data)
+    };
+    let int = |v: &[u16]| -> Value {
+        let dims = if v.len() == 1 {
+            vec![]
+        } else {
+            vec![v.len() as u8]
+        };
+        (2, dims, v.iter().flat_map(|x| x.to_le_bytes()).collect())
+    };
+    let float = |v: f32| -> Value { (4, vec![], v.to_le_bytes().to_vec()) };
+    let up = match trial.vertical_axis {
+        Axis::X => "+X",
+        Axis::Y => "+Y",
+        Axis::Z => "+Z",
+    };
+    let mut params: Vec<(u8, String, Value)> = vec![
+        (1, "USED".into(), int(&[n_points as u16])),
+        (1, "RATE".into(), float(rate)),
+        (1, "SCALE".into(), float(-0.1)),
+        (1, "FRAMES".into(), int(&[frames.min(0xffff) as u16])),
+        (1, "UNITS".into(), chars(&["mm"])),
+        (1, "Y_SCREEN".into(), chars(&[up])),
+        (2, "USED".into(), int(&[0])),
+    ];
+    let labels: Vec<&str> = m.labels.iter().map(String::as_str).collect();
+    for (k, chunk) in labels.chunks(255).enumerate() {
+        let name = if k == 0 {
+            "LABELS".to_string()
+        } else {
+            format!("LABELS{}", k + 1)
+        };
+        params.push((1, name, chars(chunk)));
+    }
+    let last_frame = first_frame + frames as u64 - 1;
+    if last_frame > 0xffff {
+        let words = |f: u64| [(f & 0xffff) as u16, (f >> 16) as u16];
+        params.push((3, "ACTUAL_START_FIELD".into(), int(&words(first_frame))));
+        params.push((3, "ACTUAL_END_FIELD".into(), int(&words(last_frame))));
+    }
+    let mut ps = vec![0u8, 0x50, 0, 84];
+    for (id, g) in ["POINT", "ANALOG", "TRIAL"].iter().enumerate() {
+        ps.extend([g.len() as u8, (-(id as i8 + 1)) as u8]);
+        ps.extend(g.as_bytes());
+        ps.extend(3i16.to_le_bytes());
+        ps.push(0);
+    }
+    for (gid, name, (t, dims, data)) in &params {
+        ps.extend([name.len() as u8, *gid]);
+        ps.extend(name.as_bytes());
+        let next = (2 + 2 + dims.len() + data.len() + 1) as i16;
+        ps.extend(next.to_le_bytes());
+        ps.extend([*t as u8, dims.len() as u8]);
+        ps.extend(dims);
+        ps.extend(data);
+        ps.push(0);
+    }
+    ps.extend([0, 0, 0, 0]);
+    let blocks = ps.len().div_ceil(512);
+    if blocks > 255 {
+        return Err(too_many(
+            "a parameter section of more than 255 blocks (too many labels)",
+        ));
+    }
+    ps[2] = blocks as u8;
+    ps.resize(blocks * 512, 0);
+    let data_block = 2 + blocks;
+    let mut header = vec![0u8; 512];
+    header[0] = 2;
+    header[1] = 0x50;
+    let mut word = |at: usize, v: u16| header[at..at + 2].copy_from_slice(&v.to_le_bytes());
+    word(2, n_points as u16);
+    word(6, first_frame.min(0xffff) as u16);
+    word(8, last_frame.min(0xffff) as u16);
+    word(10, 10);
+    word(16, data_block as u16);
+    header[12..16].copy_from_slice(&(-0.1f32).to_le_bytes());
+    header[20..24].copy_from_slice(&rate.to_le_bytes());
+    out.write_all(&header)?;
+    out.write_all(&ps)?;
+    let to_mm = length_scale("mm");
+    let mut frame = Vec::with_capacity(n_points * 16);
+    let mut written = 0usize;
+    for f in 0..frames {
+        frame.clear();
+        for k in 0..n_points {
+            let p = m.at(f, k) / to_mm;
+            let valid = p.is_finite() && p != DVec3::ZERO;
+            let xyz = if valid { p.to_array() } else { [0.0; 3] };
+            for v in xyz {
+                frame.extend((v as f32).to_le_bytes());
+            }
+            frame.extend((if valid { 0.0f32 } else { -1.0 }).to_le_bytes());
+        }
+        out.write_all(&frame)?;
+        written += frame.len();
+    }
+    out.write_all(&vec![0u8; written.next_multiple_of(512) - written])
 }

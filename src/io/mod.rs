@@ -6,6 +6,7 @@ pub mod c3d;
 pub mod csv;
 pub mod forceplate;
 pub mod gltf;
+pub mod lines;
 pub mod mot;
 pub mod osim;
 pub mod trc;
@@ -13,6 +14,8 @@ pub mod write;
 
 pub use write::{write_atomic, WriteError};
 
+use std::fs;
+use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
@@ -27,27 +30,38 @@ pub struct TextError {
     pub why: String,
 }
 
+/// Why a trial could not be read. Each message names the file and says its cause once (the
+/// cause is part of the message, not a separate `source`, so that `{e}` and `{e:#}` agree).
 #[derive(Debug, Error)]
 pub enum ReadError {
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        cause: std::io::Error,
     },
-    #[error("{path}: C3D: {source}")]
-    C3d {
-        path: PathBuf,
-        source: c3d::C3dError,
-    },
-    #[error("{path}: {format}: {source}")]
+    #[error("{path}: C3D: {cause}")]
+    C3d { path: PathBuf, cause: c3d::C3dError },
+    #[error("{path}: {format}: {cause}")]
     Text {
         path: PathBuf,
         format: &'static str,
-        source: TextError,
+        cause: TextError,
+    },
+    #[error("{path}: not a regular file ({kind}); locoproof reads files")]
+    NotRegular { path: PathBuf, kind: &'static str },
+    #[error("{path}: more than {limit} bytes read from a {kind}: refused")]
+    TooLong {
+        path: PathBuf,
+        kind: &'static str,
+        limit: u64,
     },
     #[error("{path}: unknown format (by content and extension): locoproof reads .c3d, .trc, .mot, .sto, .bvh and .glb/.gltf")]
     UnknownFormat { path: PathBuf },
 }
+
+/// Most bytes read from a stream that is not a regular file (a pipe) by a reader that needs the
+/// whole file in memory (C3D, BVH, glTF): 1 GiB.
+pub const MAX_STREAM_BYTES: u64 = 1 << 30;
 
 /// A rate computed from a rounded period (BVH `Frame Time: .0083333`, a .mot time column)
 /// snapped to the nearest whole hertz when it is within 0.01 % of it.
@@ -120,58 +134,170 @@ pub fn sniff(path: &Path, bytes: &[u8]) -> Option<Format> {
     }
 }
 
-/// Reads a trial from bytes already in memory (`path` names it in errors and picks the reader).
+/// Reads a trial from bytes already in memory (`path` names it in errors and picks the reader;
+/// the files a glTF names are looked for beside `path`).
 pub fn read_bytes(path: &Path, bytes: &[u8], opts: &OpenOptions) -> Result<Trial, ReadError> {
     let format = sniff(path, bytes).ok_or_else(|| ReadError::UnknownFormat {
         path: path.to_path_buf(),
     })?;
-    let text = |name: &'static str| {
-        std::str::from_utf8(bytes).map_err(|e| ReadError::Text {
-            path: path.to_path_buf(),
-            format: name,
-            source: TextError {
-                line: bytes[..e.valid_up_to()]
-                    .iter()
-                    .filter(|&&b| b == b'\n')
-                    .count()
-                    + 1,
-                why: "not UTF-8 text".into(),
-            },
-        })
-    };
-    let wrap = |name: &'static str| {
-        move |source: TextError| ReadError::Text {
-            path: path.to_path_buf(),
-            format: name,
-            source,
-        }
-    };
     match format {
-        Format::C3d => c3d::read(bytes, &opts.c3d).map_err(|source| ReadError::C3d {
+        Format::C3d => c3d::read(bytes, &opts.c3d).map_err(|cause| ReadError::C3d {
             path: path.to_path_buf(),
-            source,
+            cause,
         }),
-        Format::Trc => trc::read(text("TRC")?).map_err(wrap("TRC")),
-        Format::Bvh => bvh::read(text("BVH")?).map_err(wrap("BVH")),
+        Format::Trc => {
+            trc::read_from(bytes, Some(bytes.len() as u64)).map_err(text_error(path, "TRC"))
+        }
+        Format::Bvh => bvh::read(text(path, bytes, "BVH")?).map_err(text_error(path, "BVH")),
         Format::Mot | Format::Sto => {
             let sides = external_loads_beside(path);
-            mot::read(text("MOT")?, &sides, opts.c3d.cop_threshold_n, format).map_err(wrap("MOT"))
+            mot::read_from(bytes, &sides, opts.c3d.cop_threshold_n, format)
+                .map_err(text_error(path, "MOT"))
         }
         Format::Gltf => {
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            let external = move |uri: &str| std::fs::read(dir.join(uri)).ok();
-            gltf::read(bytes, &external).map_err(wrap("glTF"))
+            let external = move |uri: &str, max_bytes: u64| gltf::read_beside(&dir, uri, max_bytes);
+            gltf::read(bytes, &external).map_err(text_error(path, "glTF"))
         }
     }
 }
 
-/// Opens a trial file.
-pub fn open(path: &Path, opts: &OpenOptions) -> Result<Trial, ReadError> {
-    let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+fn text_error<'a>(path: &'a Path, format: &'static str) -> impl Fn(TextError) -> ReadError + 'a {
+    move |cause| ReadError::Text {
         path: path.to_path_buf(),
-        source,
+        format,
+        cause,
+    }
+}
+
+fn text<'a>(path: &Path, bytes: &'a [u8], format: &'static str) -> Result<&'a str, ReadError> {
+    lines::utf8(bytes, 1).map_err(text_error(path, format))
+}
+
+/// What a file that is not a regular file is, or `None` for a regular file or a pipe (which
+/// are read).
+fn refused_kind(meta: &fs::Metadata) -> Option<&'static str> {
+    if meta.is_file() {
+        return None;
+    }
+    if meta.is_dir() {
+        return Some("a directory");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_fifo() {
+            return None;
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return Some("a device");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("not a file")
+}
+
+/// Reads a whole file that a reader needs in memory: at most `max_bytes` from a regular file
+/// (its size is checked first), at most [`MAX_STREAM_BYTES`] from a pipe; devices and
+/// directories are refused.
+pub fn read_limited(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
+    let io = |cause| ReadError::Io {
+        path: path.to_path_buf(),
+        cause,
+    };
+    let meta = fs::metadata(path).map_err(io)?;
+    if let Some(kind) = refused_kind(&meta) {
+        return Err(ReadError::NotRegular {
+            path: path.to_path_buf(),
+            kind,
+        });
+    }
+    let (limit, kind) = if meta.is_file() {
+        (max_bytes, "file")
+    } else {
+        (max_bytes.min(MAX_STREAM_BYTES), "pipe")
+    };
+    if meta.is_file() && meta.len() > limit {
+        return Err(ReadError::TooLong {
+            path: path.to_path_buf(),
+            kind,
+            limit,
+        });
+    }
+    let file = fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::with_capacity(if meta.is_file() {
+        meta.len() as usize
+    } else {
+        0
+    });
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(ReadError::TooLong {
+            path: path.to_path_buf(),
+            kind,
+            limit,
+        });
+    }
+    Ok(bytes)
+}
+
+/// Opens a trial file. TRC and MOT/STO text is streamed (never held whole), a C3D file is read
+/// piece by piece (header and parameters, then the frames in batches); BVH and glTF files are
+/// read whole. Devices and directories are refused; a pipe is read like a file.
+pub fn open(path: &Path, opts: &OpenOptions) -> Result<Trial, ReadError> {
+    let io = |cause| ReadError::Io {
+        path: path.to_path_buf(),
+        cause,
+    };
+    let meta = fs::metadata(path).map_err(io)?;
+    if let Some(kind) = refused_kind(&meta) {
+        return Err(ReadError::NotRegular {
+            path: path.to_path_buf(),
+            kind,
+        });
+    }
+    let mut file = fs::File::open(path).map_err(io)?;
+    // The head picks the reader, as for bytes in memory.
+    let mut head = Vec::with_capacity(4096);
+    (&mut file).take(4096).read_to_end(&mut head).map_err(io)?;
+    let format = sniff(path, &head).ok_or_else(|| ReadError::UnknownFormat {
+        path: path.to_path_buf(),
     })?;
-    read_bytes(path, &bytes, opts)
+    let size = meta.is_file().then_some(meta.len());
+    let stream = || BufReader::with_capacity(1 << 16, head.as_slice().chain(&file));
+    match format {
+        Format::Trc => trc::read_from(stream(), size).map_err(text_error(path, "TRC")),
+        Format::Mot | Format::Sto => {
+            let sides = external_loads_beside(path);
+            mot::read_from(stream(), &sides, opts.c3d.cop_threshold_n, format)
+                .map_err(text_error(path, "MOT"))
+        }
+        Format::C3d if meta.is_file() => {
+            c3d::read_file(&file, &opts.c3d).map_err(|cause| ReadError::C3d {
+                path: path.to_path_buf(),
+                cause,
+            })
+        }
+        _ => {
+            let limit = size.unwrap_or(MAX_STREAM_BYTES);
+            let mut bytes = head.clone();
+            (&file)
+                .take(limit.saturating_sub(bytes.len() as u64) + 1)
+                .read_to_end(&mut bytes)
+                .map_err(io)?;
+            if size.is_none() && bytes.len() as u64 > limit {
+                return Err(ReadError::TooLong {
+                    path: path.to_path_buf(),
+                    kind: "pipe",
+                    limit,
+                });
+            }
+            read_bytes(path, &bytes, opts)
+        }
+    }
 }
 
 /// Opens a trial and, for a marker file without force data, the ground reactions of a
@@ -200,10 +326,20 @@ pub fn grf_beside(path: &Path) -> Option<PathBuf> {
     beside.is_file().then_some(beside)
 }
 
-/// Foot sides from an OpenSim ExternalLoads XML next to a .mot (`NAME.xml`), if any.
+/// Largest ExternalLoads XML read beside a .mot: 16 MiB (real ones are a few kilobytes).
+pub const MAX_EXTERNAL_LOADS_BYTES: u64 = 16 << 20;
+
+/// Foot sides from an OpenSim ExternalLoads XML next to a .mot (`NAME.xml`), if any (a regular
+/// file of at most [`MAX_EXTERNAL_LOADS_BYTES`]; only its `ExternalForce` elements are read,
+/// never the data files it names).
 fn external_loads_beside(path: &Path) -> Vec<(String, crate::trial::Side)> {
     let xml = path.with_extension("xml");
-    std::fs::read_to_string(xml)
-        .map(|x| mot::external_loads_sides(&x))
+    if !xml.is_file() {
+        return Vec::new();
+    }
+    read_limited(&xml, MAX_EXTERNAL_LOADS_BYTES)
+        .ok()
+        .and_then(|b| String::from_utf8(b).ok())
+        .map(|x| mot::external_loads_sides(x.trim_start_matches('\u{feff}')))
         .unwrap_or_default()
 }

@@ -8,8 +8,12 @@
 //! ExternalLoads XML beside the file when there is one (`applied_to_body` `calcn_r`/`calcn_l`),
 //! else from the names, else it is left to the dynamics stage (which assigns by proximity).
 
+use std::collections::HashMap;
+use std::io::BufRead;
+
 use glam::DVec3;
 
+use crate::io::lines::LineReader;
 use crate::io::TextError;
 use crate::trial::{Axis, Format, GroundReaction, Markers, Side, Trial};
 
@@ -21,6 +25,8 @@ pub struct Table {
     /// `columns[c][row]`.
     pub columns: Vec<Vec<f64>>,
     pub in_degrees: Option<bool>,
+    /// Column of each label (the first one when a label repeats).
+    index: HashMap<String, usize>,
 }
 
 impl Table {
@@ -28,24 +34,35 @@ impl Table {
         self.columns.first().map_or(0, Vec::len)
     }
     pub fn column(&self, label: &str) -> Option<&[f64]> {
-        self.labels
-            .iter()
-            .position(|l| l == label)
-            .map(|i| self.columns[i].as_slice())
+        let i = match self.index.get(label) {
+            Some(&i) => i,
+            // A table whose labels were set by hand (no index yet).
+            None if self.index.len() != self.labels.len() => {
+                self.labels.iter().position(|l| l == label)?
+            }
+            None => return None,
+        };
+        self.columns.get(i).map(Vec::as_slice)
     }
     pub fn time(&self) -> Option<&[f64]> {
         self.column("time").or_else(|| self.column("Time"))
     }
 }
 
+/// Parses a storage file from its text.
 pub fn read_table(text: &str) -> Result<Table, TextError> {
+    read_table_from(text.as_bytes())
+}
+
+/// Parses a storage file from a stream, one line at a time.
+pub fn read_table_from(r: impl BufRead) -> Result<Table, TextError> {
     let err = |line: usize, why: String| TextError { line, why };
-    let mut lines = text.lines().enumerate();
+    let mut lines = LineReader::new(r);
     let mut table = Table::default();
     let mut found_end = false;
-    for (i, l) in lines.by_ref() {
+    while let Some((line, l)) = lines.next_line()? {
         let t = l.trim();
-        if i == 0 {
+        if line == 1 {
             table.name = t.trim_start_matches("name").trim().to_string();
         }
         if t.eq_ignore_ascii_case("endheader") {
@@ -63,14 +80,11 @@ pub fn read_table(text: &str) -> Result<Table, TextError> {
         ));
     }
     let (label_line, labels) = loop {
-        match lines.next() {
-            Some((i, l)) if l.trim().is_empty() => {
-                let _ = i;
-                continue;
-            }
-            Some((i, l)) => {
+        match lines.next_line()? {
+            Some((_, l)) if l.trim().is_empty() => continue,
+            Some((line, l)) => {
                 break (
-                    i + 1,
+                    line,
                     l.split('\t')
                         .map(|s| s.trim().to_string())
                         .filter(|s| !s.is_empty())
@@ -84,30 +98,29 @@ pub fn read_table(text: &str) -> Result<Table, TextError> {
         return Err(err(label_line, "empty column label line".into()));
     }
     table.columns = vec![Vec::new(); labels.len()];
-    for (i, l) in lines {
+    while let Some((line, l)) = lines.next_line()? {
         if l.trim().is_empty() {
             continue;
         }
-        let fields: Vec<&str> = l.split_whitespace().collect();
-        if fields.len() != labels.len() {
+        let mut n = 0;
+        for s in l.split_whitespace() {
+            if let Some(col) = table.columns.get_mut(n) {
+                let v: f64 = s.parse().map_err(|_| {
+                    err(line, format!("column {}: '{s}' is not a number", labels[n]))
+                })?;
+                col.push(v);
+            }
+            n += 1;
+        }
+        if n != labels.len() {
             return Err(err(
-                i + 1,
-                format!(
-                    "{} values, but there are {} columns",
-                    fields.len(),
-                    labels.len()
-                ),
+                line,
+                format!("{n} values, but there are {} columns", labels.len()),
             ));
         }
-        for (c, s) in fields.iter().enumerate() {
-            let v: f64 = s.parse().map_err(|_| {
-                err(
-                    i + 1,
-                    format!("column {}: '{s}' is not a number", labels[c]),
-                )
-            })?;
-            table.columns[c].push(v);
-        }
+    }
+    for (i, l) in labels.iter().enumerate() {
+        table.index.entry(l.clone()).or_insert(i);
     }
     table.labels = labels;
     if table.rows() == 0 {
@@ -185,12 +198,18 @@ pub fn ground_reactions(
 ) -> Result<Vec<GroundReaction>, TextError> {
     let rate = rate_hz(table)?;
     let t0 = table.time().map_or(0.0, |t| t[0]);
+    let mut side_of: HashMap<&str, Side> = HashMap::new();
+    for (id, side) in sides {
+        side_of.entry(id.as_str()).or_insert(*side);
+    }
     let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for label in &table.labels {
         let Some(id) = label.strip_suffix('x') else {
             continue;
         };
-        if !id.ends_with("force_v") {
+        // A repeated label names the same series (its first column).
+        if !id.ends_with("force_v") || !seen.insert(id) {
             continue;
         }
         let col = |name: String| table.column(&name);
@@ -232,11 +251,7 @@ pub fn ground_reactions(
             };
             free_moment_nm.push(tz);
         }
-        let side = sides
-            .iter()
-            .find(|(s, _)| s == id)
-            .map(|(_, side)| *side)
-            .or_else(|| side_from_name(id));
+        let side = side_of.get(id).copied().or_else(|| side_from_name(id));
         out.push(GroundReaction {
             name: id
                 .trim_end_matches("_force_v")
@@ -260,7 +275,17 @@ pub fn read(
     cop_threshold_n: f64,
     format: Format,
 ) -> Result<Trial, TextError> {
-    let table = read_table(text)?;
+    read_from(text.as_bytes(), sides, cop_threshold_n, format)
+}
+
+/// [`read`] from a stream.
+pub fn read_from(
+    r: impl BufRead,
+    sides: &[(String, Side)],
+    cop_threshold_n: f64,
+    format: Format,
+) -> Result<Trial, TextError> {
+    let table = read_table_from(r)?;
     let mut trial = Trial::empty(format);
     trial.vertical_axis = Axis::Y;
     trial.point_rate_hz = rate_hz(&table)?;

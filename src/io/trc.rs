@@ -4,11 +4,33 @@
 //! `NumFrames`, `NumMarkers`, `Units`, …), the marker labels (`Frame#`, `Time`, then one label
 //! per three columns), the `X1 Y1 Z1 …` line, then one row per frame. Empty fields are missing
 //! samples. TRC carries no axis information: OpenSim's convention (Y up) is assumed.
+//!
+//! The rows are streamed ([`read_from`]): blocks of whole lines (about 8 MiB) are parsed in
+//! parallel (rayon) and appended to the markers, so that reading an hour of capture holds the
+//! markers and one block, never the text. The markers a file asks for (labels × rows) are
+//! bounded by the bytes that hold them ([`SAMPLES_PER_BYTE`]).
+
+use std::io::BufRead;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
+use crate::io::lines::{count_lines, utf8, LineReader};
 use crate::io::TextError;
 use crate::trial::{Axis, Format, Markers, Trial};
+
+/// Marker samples (labels × rows) allowed per byte of text read, beyond [`SAMPLE_SLACK`]. A
+/// sample takes at least a tab in a real row ("\t\t\t" for a missing marker: three bytes for
+/// one sample); a row that omits the fields of its markers (`1\t0.01\n` for 100,000 labels)
+/// would otherwise make a few bytes ask for megabytes.
+pub const SAMPLES_PER_BYTE: u64 = 2;
+/// Samples always allowed whatever the size (24 MiB of markers).
+pub const SAMPLE_SLACK: u64 = 1 << 20;
+
+/// Bytes of rows parsed at once.
+const BLOCK_BYTES: usize = 8 << 20;
+/// Below this a block is parsed on the calling thread.
+const PARALLEL_BYTES: usize = 256 << 10;
 
 fn length_scale(units: &str) -> Option<f64> {
     match units.trim().to_ascii_lowercase().as_str() {
@@ -19,17 +41,49 @@ fn length_scale(units: &str) -> Option<f64> {
     }
 }
 
+fn err(line: usize, why: impl Into<String>) -> TextError {
+    TextError {
+        line,
+        why: why.into(),
+    }
+}
+
+/// Reads a TRC file from its text.
 pub fn read(text: &str) -> Result<Trial, TextError> {
-    let lines: Vec<&str> = text.lines().collect();
-    let err = |line: usize, why: String| TextError { line, why };
-    if lines.len() < 5 || !lines[0].starts_with("PathFileType") {
+    read_from(text.as_bytes(), Some(text.len() as u64))
+}
+
+/// Reads a TRC file from a stream (`size_hint`: the file's length when known, used only to
+/// reserve the markers at once).
+pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextError> {
+    let mut lines = LineReader::new(r);
+    let mut header: Vec<String> = Vec::with_capacity(5);
+    while header.len() < 5 {
+        match lines.next_line()? {
+            Some((_, l)) => header.push(l.to_string()),
+            None => break,
+        }
+    }
+    if !header
+        .first()
+        .is_some_and(|l| l.starts_with("PathFileType"))
+    {
         return Err(err(
             1,
-            "not a TRC file: the first line does not start with PathFileType".into(),
+            "not a TRC file: the first line does not start with PathFileType",
         ));
     }
-    let keys: Vec<&str> = lines[1].split('\t').map(str::trim).collect();
-    let values: Vec<&str> = lines[2].split('\t').map(str::trim).collect();
+    if header.len() < 5 {
+        return Err(err(
+            header.len(),
+            format!(
+                "the file ends at line {} inside the header (PathFileType, keys, values, labels, X1 Y1 Z1)",
+                header.len()
+            ),
+        ));
+    }
+    let keys: Vec<&str> = header[1].split('\t').map(str::trim).collect();
+    let values: Vec<&str> = header[2].split('\t').map(str::trim).collect();
     let get = |k: &str| {
         keys.iter()
             .position(|x| x.eq_ignore_ascii_case(k))
@@ -38,21 +92,18 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
     let rate: f64 = get("DataRate")
         .and_then(|v| v.parse().ok())
         .filter(|r: &f64| r.is_finite() && *r > 0.0)
-        .ok_or_else(|| err(3, "DataRate is missing or not a positive number".into()))?;
+        .ok_or_else(|| err(3, "DataRate is missing or not a positive number"))?;
     let n_markers: usize = get("NumMarkers")
         .and_then(|v| v.parse().ok())
-        .ok_or_else(|| err(3, "NumMarkers is missing or not a number".into()))?;
+        .ok_or_else(|| err(3, "NumMarkers is missing or not a number"))?;
     let declared_frames: Option<usize> = get("NumFrames").and_then(|v| v.parse().ok());
     let units = get("Units").unwrap_or("mm");
     let scale = length_scale(units)
         .ok_or_else(|| err(3, format!("unknown Units '{units}' (mm, cm or m)")))?;
 
-    let label_fields: Vec<&str> = lines[3].split('\t').collect();
+    let label_fields: Vec<&str> = header[3].split('\t').collect();
     if label_fields.len() < 2 || !label_fields[0].trim().starts_with("Frame") {
-        return Err(err(
-            4,
-            "the marker label line does not start with Frame#".into(),
-        ));
+        return Err(err(4, "the marker label line does not start with Frame#"));
     }
     let mut labels: Vec<String> = label_fields[2..]
         .iter()
@@ -70,44 +121,158 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
         ));
     }
     labels.truncate(n_markers);
+    drop(header);
 
-    let mut rows: Vec<(usize, &str)> = Vec::new();
-    for (i, l) in lines.iter().enumerate().skip(5) {
-        if !l.trim().is_empty() {
-            rows.push((i + 1, l));
+    let ctx = RowContext {
+        n_markers,
+        scale,
+        labels: &labels,
+    };
+    let mut positions: Vec<DVec3> = Vec::new();
+    if let (Some(d), Some(size)) = (declared_frames, size_hint) {
+        let want = (d as u64).saturating_mul(n_markers as u64);
+        if want
+            <= size
+                .saturating_mul(SAMPLES_PER_BYTE)
+                .saturating_add(SAMPLE_SLACK)
+        {
+            positions.reserve_exact(want as usize);
         }
     }
-    let frames = rows.len();
-    if frames == 0 {
-        return Err(err(6, "no data rows".into()));
+    let mut rows = 0usize;
+    let mut first_time = None;
+    let mut block = Vec::new();
+    while let Some(first_line) = lines.next_block(BLOCK_BYTES, &mut block)? {
+        // Check what these rows can ask for before parsing them: at most one row per line.
+        let most_rows = rows as u64 + count_lines(&block) as u64 + 1;
+        let samples = most_rows.saturating_mul(n_markers as u64);
+        let allowed = lines
+            .bytes()
+            .saturating_mul(SAMPLES_PER_BYTE)
+            .saturating_add(SAMPLE_SLACK);
+        if samples > allowed {
+            return Err(err(
+                first_line,
+                format!(
+                    "NumMarkers {n_markers} × up to {most_rows} rows is {samples} marker samples \
+                     ({} MB) from {} bytes of text: more than {SAMPLES_PER_BYTE} per byte \
+                     (+{SAMPLE_SLACK}); the rows lack their markers' fields",
+                    samples.saturating_mul(24) / 1_000_000,
+                    lines.bytes()
+                ),
+            ));
+        }
+        let pieces = split_lines(&block, first_line);
+        let parsed: Vec<Result<Parsed, TextError>> = if block.len() < PARALLEL_BYTES {
+            pieces.iter().map(|p| parse_rows(p.0, p.1, &ctx)).collect()
+        } else {
+            pieces
+                .par_iter()
+                .map(|p| parse_rows(p.0, p.1, &ctx))
+                .collect()
+        };
+        for p in parsed {
+            let p = p?;
+            if first_time.is_none() {
+                first_time = p.first_time.transpose()?;
+            }
+            rows += p.rows;
+            positions.extend_from_slice(&p.positions);
+        }
+        block.clear();
     }
+    if rows == 0 {
+        return Err(err(6, "no data rows"));
+    }
+    positions.shrink_to_fit();
     let mut trial = Trial::empty(Format::Trc);
     if let Some(d) = declared_frames {
-        if d != frames {
+        if d != rows {
             trial
                 .warnings
-                .push(format!("NumFrames says {d}, the file holds {frames} rows"));
+                .push(format!("NumFrames says {d}, the file holds {rows} rows"));
         }
     }
-    let mut markers = Markers::new(labels, frames);
-    let mut first_time = None;
-    for (f, (line_no, row)) in rows.iter().enumerate() {
-        let fields: Vec<&str> = row.split('\t').collect();
-        if fields.len() < 2 {
-            return Err(err(*line_no, "a data row needs Frame# and Time".into()));
+    trial.point_rate_hz = rate;
+    // The time column is often rounded: snap the first time to the frame grid.
+    trial.first_frame_time_s = (first_time.unwrap_or(0.0) * rate).round() / rate;
+    trial.vertical_axis = Axis::Y;
+    trial.markers = Markers {
+        labels,
+        frames: rows,
+        positions_m: positions,
+    };
+    Ok(trial)
+}
+
+struct RowContext<'a> {
+    n_markers: usize,
+    scale: f64,
+    labels: &'a [String],
+}
+
+/// Rows parsed from a piece of a block.
+struct Parsed {
+    positions: Vec<DVec3>,
+    rows: usize,
+    /// The time of the piece's first row.
+    first_time: Option<Result<f64, TextError>>,
+}
+
+/// A block cut into pieces of whole lines (one per thread and a few more), each with the number
+/// of its first line.
+fn split_lines(block: &[u8], first_line: usize) -> Vec<(&[u8], usize)> {
+    if block.len() < PARALLEL_BYTES {
+        return vec![(block, first_line)];
+    }
+    let n = rayon::current_num_threads().max(1) * 4;
+    let step = block.len().div_ceil(n);
+    let mut out = Vec::with_capacity(n);
+    let (mut at, mut line) = (0, first_line);
+    while at < block.len() {
+        let end = (at + step).min(block.len());
+        let end = match block[end..].iter().position(|&b| b == b'\n') {
+            Some(i) if end < block.len() => end + i + 1,
+            _ => block.len(),
+        };
+        out.push((&block[at..end], line));
+        line += count_lines(&block[at..end]);
+        at = end;
+    }
+    out
+}
+
+fn parse_rows(piece: &[u8], first_line: usize, ctx: &RowContext) -> Result<Parsed, TextError> {
+    let text = utf8(piece, first_line)?;
+    let n = ctx.n_markers;
+    let mut out = Parsed {
+        positions: Vec::with_capacity(count_lines(piece).saturating_add(1).saturating_mul(n)),
+        rows: 0,
+        first_time: None,
+    };
+    for (k, row) in text.split('\n').enumerate() {
+        let row = row.strip_suffix('\r').unwrap_or(row);
+        if row.trim().is_empty() {
+            continue;
         }
-        if first_time.is_none() {
-            first_time = Some(fields[1].trim().parse::<f64>().map_err(|_| {
-                err(
-                    *line_no,
-                    format!("time '{}' is not a number", fields[1].trim()),
-                )
-            })?);
+        let line_no = first_line + k;
+        let mut fields = row.split('\t');
+        fields.next(); // Frame#
+        let time = fields
+            .next()
+            .ok_or_else(|| err(line_no, "a data row needs Frame# and Time"))?
+            .trim();
+        if out.rows == 0 {
+            // Only the trial's first row's time is used (and must be a number).
+            out.first_time = Some(
+                time.parse::<f64>()
+                    .map_err(|_| err(line_no, format!("time '{time}' is not a number"))),
+            );
         }
-        for m in 0..n_markers {
+        for m in 0..n {
             let mut xyz = [f64::NAN; 3];
-            for (k, v) in xyz.iter_mut().enumerate() {
-                let Some(s) = fields.get(2 + 3 * m + k).map(|s| s.trim()) else {
+            for (axis, v) in xyz.iter_mut().enumerate() {
+                let Some(s) = fields.next().map(str::trim) else {
                     continue;
                 };
                 if s.is_empty() {
@@ -115,26 +280,23 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
                 }
                 *v = s.parse::<f64>().map_err(|_| {
                     err(
-                        *line_no,
+                        line_no,
                         format!(
                             "marker {} {}: '{s}' is not a number",
-                            markers.labels[m],
-                            ["X", "Y", "Z"][k]
+                            ctx.labels[m],
+                            ["X", "Y", "Z"][axis]
                         ),
                     )
                 })?;
             }
             let p = DVec3::from_array(xyz);
             let missing = !p.is_finite() || p == DVec3::ZERO;
-            markers.set(f, m, if missing { DVec3::NAN } else { p * scale });
+            out.positions
+                .push(if missing { DVec3::NAN } else { p * ctx.scale });
         }
+        out.rows += 1;
     }
-    trial.point_rate_hz = rate;
-    // The time column is often rounded: snap the first time to the frame grid.
-    trial.first_frame_time_s = (first_time.unwrap_or(0.0) * rate).round() / rate;
-    trial.vertical_axis = Axis::Y;
-    trial.markers = markers;
-    Ok(trial)
+    Ok(out)
 }
 
 /// Writes markers as a TRC file in millimetres with Y up (OpenSim's convention, which `read`

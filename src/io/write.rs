@@ -24,11 +24,11 @@ use thiserror::Error;
 /// Why a file could not be written. The destination is untouched in every case.
 #[derive(Debug, Error)]
 pub enum WriteError {
-    #[error("{path}: {what}: {source}")]
+    #[error("{path}: {what}: {cause}")]
     Io {
         path: PathBuf,
         what: &'static str,
-        source: io::Error,
+        cause: io::Error,
     },
     #[error("{path}: not a regular file ({kind}); locoproof writes only regular files")]
     NotRegular { path: PathBuf, kind: &'static str },
@@ -72,10 +72,10 @@ pub fn write_atomic_with(
     ));
     let err = |what: &'static str| {
         let p = path.to_path_buf();
-        move |source| WriteError::Io {
+        move |cause| WriteError::Io {
             path: p,
             what,
-            source,
+            cause,
         }
     };
     let result = (|| {
@@ -118,10 +118,10 @@ fn destination(path: &Path) -> Result<PathBuf, WriteError> {
             Ok(target) => target,
             // A dangling link: write where it points, as other tools do.
             Err(_) => {
-                let target = fs::read_link(path).map_err(|source| WriteError::Io {
+                let target = fs::read_link(path).map_err(|cause| WriteError::Io {
                     path: path.to_path_buf(),
                     what: "cannot read the symlink",
-                    source,
+                    cause,
                 })?;
                 path.parent().unwrap_or(Path::new(".")).join(target)
             }
@@ -135,10 +135,10 @@ fn destination(path: &Path) -> Result<PathBuf, WriteError> {
             kind: kind_of(&m),
         }),
         Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(dest),
-        Err(source) => Err(WriteError::Io {
+        Err(cause) => Err(WriteError::Io {
             path: path.to_path_buf(),
             what: "cannot look at it",
-            source,
+            cause,
         }),
     }
 }

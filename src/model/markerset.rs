@@ -144,6 +144,8 @@ impl MarkerSet {
     }
 
     pub fn parse(json: &str, path: &str) -> Result<MarkerSet, MarkerSetError> {
+        // A byte-order mark (some editors write one) is not part of the JSON.
+        let json = json.strip_prefix('\u{feff}').unwrap_or(json);
         serde_json::from_str(json).map_err(|e| MarkerSetError::BadFile {
             path: path.to_string(),
             why: e.to_string(),
