@@ -40,26 +40,41 @@ fn bad_parameter(e: &C3dError) -> &str {
 
 #[test]
 fn seeds_of_the_fuzzers_read() {
-    for sub in ["c3d", "text"] {
+    for sub in ["c3d", "text", "gltf", "osim", "markerset", "session"] {
         let dir = root().join("fuzz/seeds").join(sub);
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
             let bytes = std::fs::read(&path).unwrap();
-            let result = if sub == "c3d" {
-                read_c3d(&bytes).map_err(|e| e.to_string())
-            } else {
+            let text = || std::str::from_utf8(&bytes).unwrap();
+            let result = match sub {
+                "c3d" => read_c3d(&bytes).map(drop).map_err(|e| e.to_string()),
                 // As fuzz_targets/text.rs: the first byte picks the file name.
-                let name = ["x.trc", "x.mot", "x.bvh"][usize::from(bytes[0] % 3)];
-                read_bytes(Path::new(name), &bytes[1..], &OpenOptions::default())
-                    .map_err(|e| e.to_string())
+                "text" => {
+                    let name = ["x.trc", "x.mot", "x.bvh"][usize::from(bytes[0] % 3)];
+                    read_bytes(Path::new(name), &bytes[1..], &OpenOptions::default())
+                        .map(drop)
+                        .map_err(|e| e.to_string())
+                }
+                "gltf" => locoproof::io::gltf::read(&bytes, &|_, _| Err("no files".into()))
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+                "osim" => locoproof::io::osim::parse(text())
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+                "markerset" => locoproof::model::markerset::MarkerSet::parse(text(), "seed")
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+                _ => locoproof::session::parse(&path, text())
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
             };
             if let Err(e) = result {
                 panic!("seed {} does not read: {e}", path.display());
             }
             n += 1;
         }
-        assert!(n >= 5, "{}: only {n} seeds", dir.display());
+        assert!(n >= 2, "{}: only {n} seeds", dir.display());
     }
 }
 

@@ -706,3 +706,68 @@ fn devices_and_directories_are_not_inputs() {
     std::os::unix::fs::symlink("/dev/zero", &trc).unwrap();
     fails_with(&os(&[&"inspect", &trc]), "a device");
 }
+
+// ---- 7. Long captures: the reader side ----
+
+/// Peak resident memory (kB) and wall time (s) of a run, from `/usr/bin/time -v`.
+fn peak_rss_and_wall(args: &[std::ffi::OsString]) -> (u64, f64, Output) {
+    let o = Command::new("/usr/bin/time")
+        .arg("-v")
+        .arg(bin())
+        .args(args)
+        .output()
+        .expect("/usr/bin/time (apt-get install time)");
+    let e = stderr(&o);
+    let field = |name: &str| {
+        e.lines()
+            .find_map(|l| l.trim().strip_prefix(name))
+            .map(str::trim)
+            .unwrap_or_default()
+            .to_string()
+    };
+    let rss: u64 = field("Maximum resident set size (kbytes):")
+        .parse()
+        .unwrap_or(0);
+    let wall = field("Elapsed (wall clock) time (h:mm:ss or m:ss):");
+    let secs = wall
+        .split(':')
+        .fold(0.0, |acc, x| acc * 60.0 + x.parse::<f64>().unwrap_or(0.0));
+    (rss, secs, o)
+}
+
+/// Case 7 (the reader's part): an hour at 100 Hz (360,000 frames, 41 markers) read from a TRC
+/// (about 450 MB of text) and from a C3D holds the markers (354 MB) and a bounded buffer, not
+/// the file: under 1 GB peak for `inspect`. Ignored (it writes 700 MB of files); its figures
+/// are printed (`--nocapture`) and recorded in fuzz/README.md. Run it on a release build.
+#[test]
+#[ignore = "writes an hour of capture (700 MB); run with --release --ignored --nocapture"]
+fn an_hour_at_100_hz_is_read_in_bounded_memory() {
+    let s = Scratch::new("hour");
+    let (walk, _) = locoproof::samples::sample().unwrap();
+    let mut hour = locoproof::cli::bench::repeat_trial(&walk, 360_000);
+    hour.point_rate_hz = 100.0;
+    let markers_mb = hour.markers.positions_m.len() * 24 / 1_000_000;
+    type Writer = fn(&locoproof::trial::Trial, &mut dyn std::io::Write) -> std::io::Result<()>;
+    let writers: [(&str, Writer); 2] = [
+        ("hour.trc", locoproof::io::trc::write_to),
+        ("hour.c3d", locoproof::io::c3d::write_points),
+    ];
+    for (name, write) in writers {
+        let p = s.path(name);
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        write(&hour, &mut w).unwrap();
+        std::io::Write::flush(&mut w).unwrap();
+        drop(w);
+        let size_mb = std::fs::metadata(&p).unwrap().len() / 1_000_000;
+        let (rss_kb, wall_s, o) = peak_rss_and_wall(&os(&[&"inspect", &p, &"--json"]));
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["frames"], 360_000, "{name}");
+        println!(
+            "inspect {name} ({size_mb} MB, markers {markers_mb} MB): peak RSS {} MB, {wall_s:.2} s",
+            rss_kb / 1000
+        );
+        assert!(rss_kb < 1_000_000, "{name}: peak {rss_kb} kB");
+        std::fs::remove_file(&p).unwrap();
+    }
+}

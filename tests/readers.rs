@@ -368,3 +368,123 @@ fn osim_errors_say_what_is_wrong() {
     let e = osim::parse(&cut).unwrap_err().to_string();
     assert!(e.contains("marker 'R.ASIS'"), "{e}");
 }
+
+/// Same values, NaN where the other is NaN.
+fn same_markers(a: &Trial, b: &Trial, tol_m: f64, what: &str) {
+    assert_eq!(a.markers.labels, b.markers.labels, "{what}");
+    assert_eq!(a.frames(), b.frames(), "{what}");
+    for (i, (p, q)) in a
+        .markers
+        .positions_m
+        .iter()
+        .zip(&b.markers.positions_m)
+        .enumerate()
+    {
+        let ok = (p.is_nan() && q.is_nan()) || (*p - *q).length() <= tol_m;
+        assert!(ok, "{what}: sample {i}: {p} vs {q}");
+    }
+}
+
+/// A C3D read from the disk in batches of frames (`io::open`) gives exactly what the whole
+/// file read in memory gives: markers, analog, plates, events.
+#[test]
+fn c3d_from_the_disk_equals_c3d_in_memory() {
+    for name in ["walking2.c3d", "walking2_decreal.c3d", "walking2_mips.c3d"] {
+        let path = data(name);
+        let disk = open(name);
+        let bytes = std::fs::read(&path).unwrap();
+        let mem = c3d::read(&bytes, &c3d::ReadOptions::default()).unwrap();
+        same_markers(&disk, &mem, 0.0, name);
+        let (a, b) = (disk.analog.unwrap(), mem.analog.unwrap());
+        assert_eq!(a.samples, b.samples, "{name}");
+        assert_eq!(disk.ground_reactions.len(), mem.ground_reactions.len());
+        for (g, h) in disk.ground_reactions.iter().zip(&mem.ground_reactions) {
+            assert_eq!(g.force_n, h.force_n, "{name}");
+        }
+        assert_eq!(disk.events, mem.events, "{name}");
+    }
+}
+
+/// `c3d::write_points` writes what `c3d::read` reads back (within f32 precision), labels and
+/// rate included; a trial of more than 65535 frames keeps its length through
+/// TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD.
+#[test]
+fn c3d_points_round_trip_and_long_trials() {
+    let t = open("walking2.c3d");
+    let mut b = Vec::new();
+    c3d::write_points(&t, &mut b).unwrap();
+    let back = c3d::read(&b, &c3d::ReadOptions::default()).unwrap();
+    same_markers(&back, &t, 1e-4, "walking2 round trip");
+    assert_eq!(back.point_rate_hz, t.point_rate_hz);
+    assert_eq!(back.vertical_axis, t.vertical_axis);
+    assert!((back.first_frame_time_s - t.first_frame_time_s).abs() < 1e-9);
+    let mut long = Trial::empty(Format::C3d);
+    long.point_rate_hz = 100.0;
+    long.markers = locoproof::trial::Markers::new(vec!["A".into(), "B".into()], 70_000);
+    for f in 0..70_000 {
+        long.markers
+            .set(f, 0, DVec3::new(f as f64 * 1e-3, 1.0, 2.0));
+        if f % 3 != 0 {
+            long.markers
+                .set(f, 1, DVec3::new(0.5, 0.5, f as f64 * 1e-4));
+        }
+    }
+    let mut b = Vec::new();
+    c3d::write_points(&long, &mut b).unwrap();
+    let back = c3d::read(&b, &c3d::ReadOptions::default()).unwrap();
+    same_markers(&back, &long, 1e-4, "70,000 frames");
+}
+
+/// The TRC reader parses blocks of rows in parallel pieces: a file of many blocks and pieces
+/// (the sample repeated to 20,000 frames, 24 MB) reads back what was written, with `\n` and
+/// `\r\n` line ends alike.
+#[test]
+fn trc_parallel_blocks_read_back_what_was_written() {
+    let walk = open("subject01_walk1.trc");
+    let long = locoproof::cli::bench::repeat_trial(&walk, 20_000);
+    let text = locoproof::io::trc::write(&long);
+    assert!(
+        text.len() > 16 << 20,
+        "{} bytes: more than two blocks",
+        text.len()
+    );
+    let back = locoproof::io::trc::read(&text).unwrap();
+    same_markers(&back, &long, 1e-8, "TRC 20,000 frames");
+    let crlf = text.replace('\n', "\r\n");
+    let back = locoproof::io::trc::read(&crlf).unwrap();
+    same_markers(&back, &long, 1e-8, "TRC with CRLF");
+}
+
+/// A glTF and the same document as a GLB read alike; a `.gltf` whose buffer is a `.bin` beside
+/// it (the URI percent-encoded) opens from the disk.
+#[test]
+fn gltf_text_glb_and_bin_beside_read_alike() {
+    let seeds = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/gltf");
+    let read = |name: &str| {
+        let p = seeds.join(name);
+        io::read_bytes(&p, &std::fs::read(&p).unwrap(), &OpenOptions::default()).unwrap()
+    };
+    let glb = read("paths.glb");
+    let text = read("paths.gltf");
+    same_markers(&glb, &text, 0.0, "glb vs gltf");
+    assert_eq!(glb.frames(), 4);
+    assert_eq!(glb.markers.count(), 4);
+    // The root's matrix puts it 0.9 m up at rest; its animated translation (y = 1) replaces
+    // the matrix's.
+    let root_y = glb.markers.at(0, 0).y;
+    assert!((root_y - 1.0).abs() < 1e-6, "{root_y}");
+    // The same document with the binary chunk as a file beside it.
+    let dir = std::env::temp_dir().join(format!("locoproof-gltf-bin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bytes = std::fs::read(seeds.join("paths.glb")).unwrap();
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let mut doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    let bin = &bytes[20 + json_len + 8..];
+    std::fs::write(dir.join("the motion.bin"), bin).unwrap();
+    doc["buffers"][0]["uri"] = "the%20motion.bin".into();
+    let p = dir.join("paths.gltf");
+    std::fs::write(&p, doc.to_string()).unwrap();
+    let beside = io::open(&p, &OpenOptions::default()).unwrap();
+    same_markers(&beside, &glb, 0.0, "gltf with a .bin beside");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -208,6 +208,42 @@ fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::Analysi
         t.elapsed().as_secs_f64(),
         if a.is_ok() { "ok" } else { "failed" }
     );
+    drop(a);
+    read_hour_files(&hour);
+}
+
+/// Reading an hour of capture from the disk as a user's file is read (`io::open`: the TRC
+/// streamed in blocks of rows parsed in parallel, the C3D read in batches of frames): the hour
+/// written as TRC (about 450 MB of text) and as C3D (float) into the temporary folder, timed,
+/// then removed.
+fn read_hour_files(hour: &crate::trial::Trial) {
+    type Writer = fn(&crate::trial::Trial, &mut dyn std::io::Write) -> std::io::Result<()>;
+    let dir = std::env::temp_dir();
+    let writers: [(&str, Writer); 2] = [("trc", io::trc::write_to), ("c3d", io::c3d::write_points)];
+    for (ext, write) in writers {
+        let p = dir.join(format!("locoproof-bench-hour-{}.{ext}", std::process::id()));
+        let written = std::fs::File::create(&p).and_then(|f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            write(hour, &mut w)?;
+            std::io::Write::flush(&mut w)
+        });
+        let size_mb = std::fs::metadata(&p).map_or(0, |m| m.len()) / 1_000_000;
+        let t = Instant::now();
+        let read = written
+            .map_err(anyhow::Error::from)
+            .and_then(|()| Ok(io::open(&p, &OpenOptions::default())?));
+        println!(
+            "read an hour at {} Hz from {ext} ({size_mb} MB, {} markers): {:.2} s ({})",
+            hour.point_rate_hz,
+            hour.markers.count(),
+            t.elapsed().as_secs_f64(),
+            match &read {
+                Ok(t) => format!("{} frames", t.frames()),
+                Err(e) => format!("failed: {e}"),
+            }
+        );
+        let _ = std::fs::remove_file(&p);
+    }
 }
 
 /// A trial made of `trial` repeated (each copy shifted to continue the last) up to `frames`.

@@ -375,8 +375,8 @@ fn parse_tape_m(s: &str) -> std::result::Result<f64, String> {
     Ok(v)
 }
 
-/// Largest marker-set JSON or OpenSim model read: 64 MiB (a full-body model is about 1 MB).
-pub const MAX_SETTINGS_FILE_BYTES: u64 = 64 << 20;
+/// Largest marker-set JSON or OpenSim model read: 16 MiB (a full-body model is about 1 MB).
+pub const MAX_SETTINGS_FILE_BYTES: u64 = 16 << 20;
 
 /// Where the articular centres come from.
 #[derive(clap::Args, Debug, Clone)]
@@ -430,10 +430,9 @@ impl CentreArgs {
             opts.static_trial = Some(crate::io::open(p, &Default::default())?);
         }
         if let Some(p) = &self.osim {
-            let xml = read(p)?;
-            let xml = xml.strip_prefix('\u{feff}').unwrap_or(&xml);
-            opts.osim =
-                Some(crate::io::osim::parse(xml).with_context(|| format!("{}", p.display()))?);
+            opts.osim = Some(
+                crate::io::osim::parse(&read(p)?).with_context(|| format!("{}", p.display()))?,
+            );
         }
         Ok(())
     }

@@ -28,7 +28,79 @@ pub struct LineReader<R> {
 
 /// The number of line ends in `bytes`.
 pub fn count_lines(bytes: &[u8]) -> usize {
-    bytes.iter().filter(|&&b| b == b'\n').count()
+    memchr::memchr_iter(b'\n', bytes).count()
+}
+
+/// Powers of ten that an f64 holds exactly.
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A number as `str::parse::<f64>` reads it, with a fast path for the plain decimals that
+/// marker files are made of (`-1234.56789`): when the digits form an integer of at most 2^53
+/// and there are at most 22 of them after the point, one division by an exact power of ten is
+/// the correctly rounded value (Clinger 1990), the same as the standard parser's. Anything else
+/// (exponents, `NaN`, `inf`, long mantissas) goes to the standard parser.
+pub fn parse_f64(s: &str) -> Option<f64> {
+    let b = s.as_bytes();
+    let body = match b.first() {
+        Some(b'-' | b'+') => &b[1..],
+        _ => b,
+    };
+    let (int, frac, point) = match body.iter().position(|&c| c == b'.') {
+        Some(i) => (&body[..i], &body[i + 1..], true),
+        None => (body, &body[body.len()..], false),
+    };
+    if int.is_empty() || (point && frac.is_empty()) || int.len() + frac.len() > 19 {
+        return s.parse().ok();
+    }
+    let mut mantissa: u64 = 0;
+    for part in [int, frac] {
+        for &c in part {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                return s.parse().ok();
+            }
+            mantissa = mantissa * 10 + u64::from(d);
+        }
+    }
+    if mantissa > 1 << 53 {
+        return s.parse().ok();
+    }
+    // At most 19 digits in all, so at most 19 after the point: an exact power of ten.
+    let v = mantissa as f64 / EXACT_POW10[frac.len()];
+    Some(if b[0] == b'-' { -v } else { v })
+}
+
+/// The fields of a line between tabs (`a\t\tb` has three), each without the white space
+/// around it.
+pub fn tab_fields(line: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(line);
+    std::iter::from_fn(move || {
+        let r = rest?;
+        let field = match memchr::memchr(b'\t', r.as_bytes()) {
+            Some(i) => {
+                rest = Some(&r[i + 1..]);
+                &r[..i]
+            }
+            None => {
+                rest = None;
+                r
+            }
+        };
+        let t = field.trim_ascii();
+        // Other white space (a no-break space) as `str::trim` removes it.
+        Some(
+            if t.bytes().next().is_some_and(|c| c >= 0x80)
+                || t.bytes().last().is_some_and(|c| c >= 0x80)
+            {
+                t.trim()
+            } else {
+                t
+            },
+        )
+    })
 }
 
 /// `bytes` as UTF-8, or an error naming the line (`first_line` is the number of its first line).
@@ -198,6 +270,63 @@ mod tests {
         let zeros = std::io::BufReader::new(zeros);
         let e = LineReader::new(zeros).next_line().unwrap_err();
         assert!(e.why.contains("line longer than"), "{e}");
+    }
+
+    /// The fast path gives the standard parser's value, bit for bit, and defers to it for
+    /// everything it does not handle.
+    #[test]
+    fn parse_f64_is_the_standard_parser() {
+        for s in [
+            "0",
+            "-0",
+            "1",
+            "-1234.56789",
+            "+3.25",
+            "0.1",
+            "123456789012345678",
+            "9007199254740993",
+            "0.30000000000000004",
+            "1e5",
+            "1E-3",
+            "NaN",
+            "nan",
+            "inf",
+            "-inf",
+            "Infinity",
+            "1.",
+            ".5",
+            "-.5",
+            "",
+            "-",
+            "1.2.3",
+            "12a",
+            "1e308",
+            "1e309",
+            "4.9e-324",
+            "0.000000000000000000000001",
+            "99999999999999999999",
+            "1234.5678901234567890123",
+        ] {
+            let ours = parse_f64(s);
+            let std = s.parse::<f64>().ok();
+            assert_eq!(
+                ours.map(f64::to_bits),
+                std.map(f64::to_bits),
+                "{s:?}: {ours:?} vs {std:?}"
+            );
+        }
+        let mut x: u64 = 1;
+        for _ in 0..100_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let s = format!("{}.{:05}", (x >> 40) as i64 - (1 << 23), x % 100_000);
+            assert_eq!(
+                parse_f64(&s).map(f64::to_bits),
+                s.parse::<f64>().ok().map(f64::to_bits),
+                "{s}"
+            );
+        }
     }
 
     #[test]

@@ -200,10 +200,8 @@ fn refused_kind(meta: &fs::Metadata) -> Option<&'static str> {
     Some("not a file")
 }
 
-/// Reads a whole file that a reader needs in memory: at most `max_bytes` from a regular file
-/// (its size is checked first), at most [`MAX_STREAM_BYTES`] from a pipe; devices and
-/// directories are refused.
-pub fn read_limited(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
+/// Opens a file to read: a regular file or a pipe (devices and directories are refused).
+fn open_input(path: &Path) -> Result<(fs::File, fs::Metadata), ReadError> {
     let io = |cause| ReadError::Io {
         path: path.to_path_buf(),
         cause,
@@ -215,6 +213,39 @@ pub fn read_limited(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
             kind,
         });
     }
+    Ok((fs::File::open(path).map_err(io)?, meta))
+}
+
+/// Appends what is left of `file` to `bytes`, refusing more than `limit` bytes in all.
+fn read_rest(
+    path: &Path,
+    file: &fs::File,
+    bytes: &mut Vec<u8>,
+    limit: u64,
+    kind: &'static str,
+) -> Result<(), ReadError> {
+    let left = limit.saturating_sub(bytes.len() as u64);
+    file.take(left + 1)
+        .read_to_end(bytes)
+        .map_err(|cause| ReadError::Io {
+            path: path.to_path_buf(),
+            cause,
+        })?;
+    if bytes.len() as u64 > limit {
+        return Err(ReadError::TooLong {
+            path: path.to_path_buf(),
+            kind,
+            limit,
+        });
+    }
+    Ok(())
+}
+
+/// Reads a whole file that a reader needs in memory: at most `max_bytes` from a regular file
+/// (its size is checked first), at most [`MAX_STREAM_BYTES`] from a pipe; devices and
+/// directories are refused.
+pub fn read_limited(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
+    let (file, meta) = open_input(path)?;
     let (limit, kind) = if meta.is_file() {
         (max_bytes, "file")
     } else {
@@ -227,20 +258,12 @@ pub fn read_limited(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
             limit,
         });
     }
-    let file = fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::with_capacity(if meta.is_file() {
         meta.len() as usize
     } else {
         0
     });
-    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
-    if bytes.len() as u64 > limit {
-        return Err(ReadError::TooLong {
-            path: path.to_path_buf(),
-            kind,
-            limit,
-        });
-    }
+    read_rest(path, &file, &mut bytes, limit, kind)?;
     Ok(bytes)
 }
 
@@ -252,14 +275,7 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<Trial, ReadError> {
         path: path.to_path_buf(),
         cause,
     };
-    let meta = fs::metadata(path).map_err(io)?;
-    if let Some(kind) = refused_kind(&meta) {
-        return Err(ReadError::NotRegular {
-            path: path.to_path_buf(),
-            kind,
-        });
-    }
-    let mut file = fs::File::open(path).map_err(io)?;
+    let (mut file, meta) = open_input(path)?;
     // The head picks the reader, as for bytes in memory.
     let mut head = Vec::with_capacity(4096);
     (&mut file).take(4096).read_to_end(&mut head).map_err(io)?;
@@ -282,19 +298,9 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<Trial, ReadError> {
             })
         }
         _ => {
-            let limit = size.unwrap_or(MAX_STREAM_BYTES);
             let mut bytes = head.clone();
-            (&file)
-                .take(limit.saturating_sub(bytes.len() as u64) + 1)
-                .read_to_end(&mut bytes)
-                .map_err(io)?;
-            if size.is_none() && bytes.len() as u64 > limit {
-                return Err(ReadError::TooLong {
-                    path: path.to_path_buf(),
-                    kind: "pipe",
-                    limit,
-                });
-            }
+            let (limit, kind) = size.map_or((MAX_STREAM_BYTES, "pipe"), |n| (n, "file"));
+            read_rest(path, &file, &mut bytes, limit, kind)?;
             read_bytes(path, &bytes, opts)
         }
     }

@@ -130,8 +130,18 @@ fn translates(joint: Node) -> bool {
         })
 }
 
+/// Most XML nodes (elements, text, comments) a model may have: 4 million, about 200 MB of
+/// parsed tree. Full-body models have tens of thousands (Rajagopal 2016: about 40,000).
+pub const MAX_XML_NODES: u32 = 1 << 22;
+
 pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
-    let doc = roxmltree::Document::parse(xml).map_err(|e| OsimError::Xml(e.to_string()))?;
+    let xml = xml.strip_prefix('\u{feff}').unwrap_or(xml);
+    let options = roxmltree::ParsingOptions {
+        nodes_limit: MAX_XML_NODES,
+        ..roxmltree::ParsingOptions::default()
+    };
+    let doc = roxmltree::Document::parse_with_options(xml, options)
+        .map_err(|e| OsimError::Xml(e.to_string()))?;
     let model = doc
         .descendants()
         .find(|n| n.has_tag_name("Model"))

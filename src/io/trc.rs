@@ -15,7 +15,7 @@ use std::io::BufRead;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::io::lines::{count_lines, utf8, LineReader};
+use crate::io::lines::{count_lines, parse_f64, tab_fields, utf8, LineReader};
 use crate::io::TextError;
 use crate::trial::{Axis, Format, Markers, Trial};
 
@@ -144,7 +144,9 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
     let mut block = Vec::new();
     while let Some(first_line) = lines.next_block(BLOCK_BYTES, &mut block)? {
         // Check what these rows can ask for before parsing them: at most one row per line.
-        let most_rows = rows as u64 + count_lines(&block) as u64 + 1;
+        let pieces = split_lines(&block, first_line);
+        let lines_in_block: usize = pieces.iter().map(|p| p.2).sum();
+        let most_rows = rows as u64 + lines_in_block as u64 + 1;
         let samples = most_rows.saturating_mul(n_markers as u64);
         let allowed = lines
             .bytes()
@@ -162,13 +164,15 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
                 ),
             ));
         }
-        let pieces = split_lines(&block, first_line);
         let parsed: Vec<Result<Parsed, TextError>> = if block.len() < PARALLEL_BYTES {
-            pieces.iter().map(|p| parse_rows(p.0, p.1, &ctx)).collect()
+            pieces
+                .iter()
+                .map(|p| parse_rows(p.0, p.1, p.2, &ctx))
+                .collect()
         } else {
             pieces
                 .par_iter()
-                .map(|p| parse_rows(p.0, p.1, &ctx))
+                .map(|p| parse_rows(p.0, p.1, p.2, &ctx))
                 .collect()
         };
         for p in parsed {
@@ -219,11 +223,11 @@ struct Parsed {
     first_time: Option<Result<f64, TextError>>,
 }
 
-/// A block cut into pieces of whole lines (one per thread and a few more), each with the number
-/// of its first line.
-fn split_lines(block: &[u8], first_line: usize) -> Vec<(&[u8], usize)> {
+/// A block cut into pieces of whole lines (four per thread), each with the number of its first
+/// line and its count of line ends.
+fn split_lines(block: &[u8], first_line: usize) -> Vec<(&[u8], usize, usize)> {
     if block.len() < PARALLEL_BYTES {
-        return vec![(block, first_line)];
+        return vec![(block, first_line, count_lines(block))];
     }
     let n = rayon::current_num_threads().max(1) * 4;
     let step = block.len().div_ceil(n);
@@ -231,22 +235,29 @@ fn split_lines(block: &[u8], first_line: usize) -> Vec<(&[u8], usize)> {
     let (mut at, mut line) = (0, first_line);
     while at < block.len() {
         let end = (at + step).min(block.len());
-        let end = match block[end..].iter().position(|&b| b == b'\n') {
+        let end = match memchr::memchr(b'\n', &block[end..]) {
             Some(i) if end < block.len() => end + i + 1,
             _ => block.len(),
         };
-        out.push((&block[at..end], line));
-        line += count_lines(&block[at..end]);
+        let lines = count_lines(&block[at..end]);
+        out.push((&block[at..end], line, lines));
+        line += lines;
         at = end;
     }
     out
 }
 
-fn parse_rows(piece: &[u8], first_line: usize, ctx: &RowContext) -> Result<Parsed, TextError> {
+/// The rows of a piece of `lines` line ends whose first line is `first_line`.
+fn parse_rows(
+    piece: &[u8],
+    first_line: usize,
+    lines: usize,
+    ctx: &RowContext,
+) -> Result<Parsed, TextError> {
     let text = utf8(piece, first_line)?;
     let n = ctx.n_markers;
     let mut out = Parsed {
-        positions: Vec::with_capacity(count_lines(piece).saturating_add(1).saturating_mul(n)),
+        positions: Vec::with_capacity(lines.saturating_add(1).saturating_mul(n)),
         rows: 0,
         first_time: None,
     };
@@ -256,29 +267,28 @@ fn parse_rows(piece: &[u8], first_line: usize, ctx: &RowContext) -> Result<Parse
             continue;
         }
         let line_no = first_line + k;
-        let mut fields = row.split('\t');
+        let mut fields = tab_fields(row);
         fields.next(); // Frame#
         let time = fields
             .next()
-            .ok_or_else(|| err(line_no, "a data row needs Frame# and Time"))?
-            .trim();
+            .ok_or_else(|| err(line_no, "a data row needs Frame# and Time"))?;
         if out.rows == 0 {
             // Only the trial's first row's time is used (and must be a number).
             out.first_time = Some(
-                time.parse::<f64>()
-                    .map_err(|_| err(line_no, format!("time '{time}' is not a number"))),
+                parse_f64(time)
+                    .ok_or_else(|| err(line_no, format!("time '{time}' is not a number"))),
             );
         }
         for m in 0..n {
             let mut xyz = [f64::NAN; 3];
             for (axis, v) in xyz.iter_mut().enumerate() {
-                let Some(s) = fields.next().map(str::trim) else {
+                let Some(s) = fields.next() else {
                     continue;
                 };
                 if s.is_empty() {
                     continue;
                 }
-                *v = s.parse::<f64>().map_err(|_| {
+                *v = parse_f64(s).ok_or_else(|| {
                     err(
                         line_no,
                         format!(
@@ -303,6 +313,14 @@ fn parse_rows(piece: &[u8], first_line: usize, ctx: &RowContext) -> Result<Parse
 /// assumes): a Z-up trial is turned −90° about x ((x, y, z) → (x, z, −y)), an X-up one about z.
 /// Missing samples are written as empty fields.
 pub fn write(trial: &Trial) -> String {
+    let mut out = Vec::new();
+    // Writing into memory cannot fail, and the text is ASCII and labels (UTF-8).
+    let _ = write_to(trial, &mut out);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// [`write`] streamed into `out`, a frame at a time.
+pub fn write_to(trial: &Trial, out: &mut dyn std::io::Write) -> std::io::Result<()> {
     let m = &trial.markers;
     let to_y_up = |p: DVec3| match trial.vertical_axis {
         Axis::Y => p,
@@ -327,17 +345,22 @@ pub fn write(trial: &Trial) -> String {
         s += &format!("\tX{i}\tY{i}\tZ{i}");
     }
     s += "\n\n";
+    out.write_all(s.as_bytes())?;
+    let mut row = String::new();
     for f in 0..m.frames {
-        s += &format!("{}\t{:.6}", f + 1, trial.frame_time_s(f));
+        use std::fmt::Write as _;
+        row.clear();
+        let _ = write!(row, "{}\t{:.6}", f + 1, trial.frame_time_s(f));
         for k in 0..m.count() {
             let p = to_y_up(m.at(f, k)) * 1000.0;
             if p.is_finite() {
-                s += &format!("\t{:.5}\t{:.5}\t{:.5}", p.x, p.y, p.z);
+                let _ = write!(row, "\t{:.5}\t{:.5}\t{:.5}", p.x, p.y, p.z);
             } else {
-                s += "\t\t\t";
+                row += "\t\t\t";
             }
         }
-        s += "\n";
+        row += "\n";
+        out.write_all(row.as_bytes())?;
     }
-    s
+    Ok(())
 }
