@@ -13,7 +13,7 @@ fn main() -> std::process::ExitCode {
         Ok((false, (file, window))) => launch_gui(file, &window),
         Err(e) if cli::output::is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            cli::output::note(&format!("error: {e:#}"));
             std::process::ExitCode::FAILURE
         }
     }

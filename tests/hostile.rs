@@ -117,8 +117,9 @@ fn walk(s: &Scratch) -> PathBuf {
 // ---- 1. An output path equal to an input ----
 
 /// Case 1: `analyze T --json T`, `analyze C --glb C`, `forces C --csv C`, `blend B --out B`,
-/// `model S --save-markerset S`, `--json` onto the GRF read automatically, and the same through
-/// a symlink and a hard link: each is refused before anything is written, the input intact.
+/// `model S --save-markerset S`, `--json` onto the GRF read automatically (and onto its
+/// ExternalLoads XML and the trial's session, also read), and the same through a symlink and a
+/// hard link: each is refused before anything is written, the input intact.
 #[test]
 fn outputs_onto_inputs_are_refused_and_the_input_is_kept() {
     let s = Scratch::new("inputs");
@@ -133,6 +134,11 @@ fn outputs_onto_inputs_are_refused_and_the_input_is_kept() {
         std::fs::copy(m, &p).unwrap();
         p
     };
+    let session = s.write(
+        "walk.trc.locoproof.json",
+        r#"{"version": 1, "trial": "walk.trc", "labels": []}"#,
+    );
+    let loads = s.path("walk_grf.xml");
     let link = s.path("link.json");
     std::os::unix::fs::symlink(&t, &link).unwrap();
     let hard = s.path("hard.json");
@@ -158,6 +164,11 @@ fn outputs_onto_inputs_are_refused_and_the_input_is_kept() {
         (os(&[&"inspect", &c, &"--json-out", &c]), &c),
         (os(&[&"events", &t, &"--json-out", &t]), &t),
         (os(&[&"compare", &t, &t2, &"--json-out", &t2]), &t2),
+        // Files read along with the trial: its GRF, their ExternalLoads, its hand labels.
+        (os(&[&"events", &t, &"--json-out", &grf]), &grf),
+        (os(&[&"analyze", &t, &"--json-out", &loads]), &loads),
+        (os(&[&"events", &t, &"--json-out", &session]), &session),
+        (os(&[&"blend", &t, &t2, &"--out", &session]), &session),
     ];
     for (args, kept) in cases {
         let before = std::fs::read(kept).unwrap();

@@ -91,6 +91,18 @@ pub fn run(cmd: &Command) -> Result<bool> {
     Ok(true)
 }
 
+/// The files a command reads along with a trial, which it must never write onto: the trial,
+/// the `NAME_grf.mot` beside it, the ExternalLoads XML of either, and the trial's session file.
+fn read_with(file: &Path) -> Vec<PathBuf> {
+    let mut out = vec![file.to_path_buf(), file.with_extension("xml")];
+    if let Some(g) = io::grf_beside(file) {
+        out.push(g.with_extension("xml"));
+        out.push(g);
+    }
+    out.extend(crate::session::path_beside(file));
+    out
+}
+
 /// The JSON document where `--json`/`--json-out` ask, else the text report on stdout.
 fn emit(json: &JsonOut, doc: &impl Serialize, text: impl FnOnce() -> String) -> Result<()> {
     match json.target() {
@@ -109,7 +121,9 @@ fn emit(json: &JsonOut, doc: &impl Serialize, text: impl FnOnce() -> String) -> 
 }
 
 fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
-    refuse_inputs(json.file().as_deref(), &[file])?;
+    let read = read_with(file);
+    let inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
+    refuse_inputs(json.file().as_deref(), &inputs)?;
     let t = io::open(file, &OpenOptions::default())?;
     emit(json, &crate::trial::summary::json(&t), || {
         crate::trial::summary::text(&t)
@@ -121,21 +135,31 @@ fn forces(file: &Path, csv: &Path, baseline: bool, cop_threshold_n: f64) -> Resu
         cop_threshold_n.is_finite() && cop_threshold_n >= 0.0,
         "--cop-threshold-n must be a force in newtons, not {cop_threshold_n}"
     );
-    refuse_inputs([csv], &[file])?;
+    let read = read_with(file);
+    let inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
+    refuse_inputs([csv], &inputs)?;
     let mut opts = OpenOptions::default();
     opts.c3d.baseline_correction = baseline;
     opts.c3d.cop_threshold_n = cop_threshold_n;
     let t = io::open(file, &opts)?;
-    let mut buf = Vec::new();
-    io::csv::write_forces(&t, &mut buf)?;
-    write_atomic(csv, &buf)?;
+    anyhow::ensure!(
+        !t.ground_reactions.is_empty(),
+        "{}: the file has no force plates or ground reaction columns",
+        file.display()
+    );
+    // Streamed into the temporary file (an hour of plates at 1 kHz is hundreds of MB of text).
+    io::write::write_atomic_with(
+        csv,
+        |w| io::csv::write_forces(&t, w).map_err(std::io::Error::other),
+        |_| Ok(()),
+    )?;
     let samples = t.ground_reactions.iter().map(|g| g.len()).max();
-    eprintln!(
+    super::output::note(&format!(
         "wrote {} ({} series, {} samples)",
         csv.display(),
         t.ground_reactions.len(),
         samples.unwrap_or(0)
-    );
+    ));
     Ok(())
 }
 
@@ -148,8 +172,9 @@ fn model(
     save_markerset: Option<&Path>,
     json: &JsonOut,
 ) -> Result<()> {
+    let read = read_with(file);
     let mut inputs = margs.inputs();
-    inputs.push(file);
+    inputs.extend(read.iter().map(PathBuf::as_path));
     refuse_inputs(
         save_markerset.into_iter().chain(json.file().as_deref()),
         &inputs,
@@ -177,7 +202,8 @@ fn events(
     json: &JsonOut,
 ) -> Result<()> {
     anyhow::ensure!(!files.is_empty(), "give at least one trial file");
-    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    let read: Vec<PathBuf> = files.iter().flat_map(|f| read_with(f)).collect();
+    let mut inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
     inputs.extend(margs.inputs());
     inputs.extend(grf);
     refuse_inputs(json.file().as_deref(), &inputs)?;
@@ -208,8 +234,9 @@ fn analyze(cmd: &Command) -> Result<()> {
         unreachable!("analyze() is given an Analyze command");
     };
     let grf_file = grf.clone().or_else(|| io::grf_beside(file));
+    let read = read_with(file);
     let mut inputs = margs.inputs();
-    inputs.push(file);
+    inputs.extend(read.iter().map(PathBuf::as_path));
     inputs.extend(grf_file.as_deref());
     let sto_files: Vec<PathBuf> = sto
         .iter()
@@ -254,8 +281,9 @@ fn sweep(
 ) -> Result<()> {
     let p = crate::adapt::Param::parse(param).context("unknown parameter")?;
     let values = values.map_or_else(|| p.default_values(), <[f64]>::to_vec);
+    let read = read_with(file);
     let mut inputs = margs.inputs();
-    inputs.push(file);
+    inputs.extend(read.iter().map(PathBuf::as_path));
     let outputs: Vec<PathBuf> = crate::report::sweep::FILES
         .iter()
         .map(|f| out.join(f))
@@ -292,7 +320,8 @@ fn blend(
     margs: &ModelArgs,
     json: &JsonOut,
 ) -> Result<()> {
-    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    let read: Vec<PathBuf> = files.iter().flat_map(|f| read_with(f)).collect();
+    let mut inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
     inputs.extend(margs.inputs());
     let json_file = json.file();
     refuse_inputs(out.into_iter().chain(json_file.as_deref()), &inputs)?;
@@ -305,8 +334,12 @@ fn blend(
 }
 
 fn compare(original: &Path, adapted: &Path, margs: &ModelArgs, json: &JsonOut) -> Result<()> {
+    let read: Vec<PathBuf> = [original, adapted]
+        .into_iter()
+        .flat_map(read_with)
+        .collect();
     let mut inputs = margs.inputs();
-    inputs.extend([original, adapted]);
+    inputs.extend(read.iter().map(PathBuf::as_path));
     refuse_inputs(json.file().as_deref(), &inputs)?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,

@@ -240,9 +240,9 @@ impl JsonOut {
         match (&self.json_out, &self.json) {
             (Some(p), _) => JsonTarget::File(p.clone()),
             (None, Some(Some(p))) => {
-                eprintln!(
+                output::note(
                     "notice: `--json FILE` is now `--json-out FILE` (`--json` alone prints the \
-                     JSON on stdout)"
+                     JSON on stdout)",
                 );
                 JsonTarget::File(p.clone())
             }

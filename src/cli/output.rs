@@ -36,6 +36,13 @@ pub fn print_json(doc: &impl Serialize) -> Result<()> {
     out.flush().map_err(map)
 }
 
+/// Writes a line to stderr; a closed stderr (`2>&1 | head`) is not an error and never a panic,
+/// as `eprintln!` would make it.
+pub fn note(text: &str) {
+    let mut err = io::stderr().lock();
+    let _ = writeln!(err, "{text}");
+}
+
 /// Whether an error is a closed stdout (to be ended quietly).
 pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {

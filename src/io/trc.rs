@@ -129,13 +129,11 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
         labels: &labels,
     };
     let mut positions: Vec<DVec3> = Vec::new();
+    // Reserved at once when NumFrames is plausible for the file's size (a sample written takes
+    // 20 bytes or more: three numbers); otherwise the markers grow with the rows read.
     if let (Some(d), Some(size)) = (declared_frames, size_hint) {
         let want = (d as u64).saturating_mul(n_markers as u64);
-        if want
-            <= size
-                .saturating_mul(SAMPLES_PER_BYTE)
-                .saturating_add(SAMPLE_SLACK)
-        {
+        if want.saturating_mul(8) <= size {
             positions.reserve_exact(want as usize);
         }
     }
