@@ -4,7 +4,9 @@
 //! folder). Each test names the numbered case of the issue it reproduces.
 //!
 //! Where memory is the point, the binary runs under a 2 GiB address-space cap (`prlimit`), so
-//! that a file asking for gigabytes fails the test instead of the machine.
+//! that a file asking for gigabytes fails the test instead of the machine. Linux only (`prlimit`,
+//! `/dev/full`, symlinks, FIFOs).
+#![cfg(target_os = "linux")]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -7,7 +7,8 @@
 //! - `mutants_read_without_panic` (CI): a small sample per format read in the test process; a
 //!   panic fails the test and saves the mutant under `target/mutants/` for replay.
 //! - `replay_mutants_through_the_binary` (ignored; `LOCOPROOF_MUTANTS`, default 1000 per
-//!   format): each mutant read by the real binary in a child process under a 2 GiB
+//!   format; `LOCOPROOF_MUTANT_FORMATS=c3d,trc` for some; `LOCOPROOF_MUTANT_JOBS`, default 2
+//!   processes at a time): each mutant read by the real binary in a child process under a 2 GiB
 //!   address-space cap (`prlimit --as`) and a 20 s timeout; the figures are printed and must
 //!   show no panic, no abort (a signal: an allocation failure, a stack overflow) and no
 //!   timeout. Run it with `cargo test --release --test hostile_mutants -- --ignored
@@ -434,6 +435,10 @@ fn replay_mutants_through_the_binary() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1000);
     let only = std::env::var("LOCOPROOF_MUTANT_FORMATS").ok();
+    let jobs: usize = std::env::var("LOCOPROOF_MUTANT_JOBS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2);
     let work = std::env::temp_dir().join(format!("locoproof-mutants-{}", std::process::id()));
     std::fs::create_dir_all(&work).unwrap();
     let trial = work.join("walk.trc");
@@ -451,7 +456,7 @@ fn replay_mutants_through_the_binary() {
         let tally = std::sync::Mutex::new(Tally::default());
         let next = std::sync::atomic::AtomicU64::new(0);
         std::thread::scope(|s| {
-            for worker in 0..2 {
+            for worker in 0..jobs {
                 let (f, tally, next, work, trial, keep) = (&f, &tally, &next, &work, &trial, &keep);
                 s.spawn(move || {
                     let dir = work.join(format!("{}-{worker}", f.name));
