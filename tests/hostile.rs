@@ -270,7 +270,9 @@ fn gltf_unknown_channel_path_and_integer_rotations_are_errors() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["frames"], 2, "{v}");
     let bogus = s.write("bogus.gltf", gltf_doc("bogus", 5126, None).0);
-    fails_with(&os(&[&"inspect", &bogus]), "unknown target path 'bogus'");
+    let e = fails_with(&os(&[&"inspect", &bogus]), "unknown target path 'bogus'");
+    // Where: the file and the channel (a JSON document has no line to name).
+    assert!(e.contains("bogus.gltf: glTF: animation channel 0"), "{e}");
     let u32_rot = s.write("u32.gltf", gltf_doc("translation", 5125, None).0);
     fails_with(&os(&[&"inspect", &u32_rot]), "component type 5125");
 }

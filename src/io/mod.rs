@@ -22,13 +22,24 @@ use thiserror::Error;
 
 use crate::trial::{Format, Trial};
 
-/// An error in a text format, with its 1-based line (0 when not tied to a line).
-#[derive(Debug, Error, PartialEq)]
-#[error("line {line}: {why}")]
+/// An error in a text format, with its 1-based line (0 when not tied to a line: then the
+/// message does not name one).
+#[derive(Debug, PartialEq)]
 pub struct TextError {
     pub line: usize,
     pub why: String,
 }
+
+impl std::fmt::Display for TextError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            0 => f.write_str(&self.why),
+            n => write!(f, "line {n}: {}", self.why),
+        }
+    }
+}
+
+impl std::error::Error for TextError {}
 
 /// Why a trial could not be read. Each message names the file and says its cause once (the
 /// cause is part of the message, not a separate `source`, so that `{e}` and `{e:#}` agree).
