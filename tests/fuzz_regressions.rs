@@ -319,3 +319,45 @@ fn bvh_joint_poses_are_bounded() {
     let why = text_why(read_text("x.bvh", &t).unwrap_err());
     assert!(why.contains("joint poses"), "{why}");
 }
+
+// ---- Found by the markerset fuzz target ----
+
+/// A marker set whose calibrated point was `7.777777777777776e54` m (the fuzzer's input had a
+/// 56-digit number, which serialises to that): serde_json's default float parser is not
+/// correctly rounded, so the set written by `--save-markerset` read back one ulp away
+/// (…776e54 → …777e54). JSON numbers are now parsed correctly rounded (serde_json
+/// `float_roundtrip`): a number reads as `str::parse` reads it, and a written set or session
+/// reads back bit for bit.
+#[test]
+fn json_numbers_round_trip_bit_for_bit() {
+    use locoproof::model::markerset::MarkerSet;
+    for x in [
+        "7.777777777777776e54",
+        "77777777777777777777777777777777777707777777777777777770.00086",
+        "0.30000000000000004",
+        "1.2345678901234567e-300",
+    ] {
+        let text = format!(
+            r#"{{"name": "x", "description": "", "requires": [],
+            "pelvis": {{"rasi": "A", "lasi": "B", "sacrum": ["C"]}},
+            "centres": {{"l_ankle": {{"cluster": ["A", "B", "C"], "local_m": [{x}, -0.09137, 0.1]}}}}}}"#
+        );
+        let set = MarkerSet::parse(&text, "fuzz.json").unwrap();
+        let v = serde_json::to_value(&set).unwrap();
+        let read = v["centres"]["l_ankle"]["local_m"][0].as_f64().unwrap();
+        assert_eq!(read.to_bits(), x.parse::<f64>().unwrap().to_bits(), "{x}");
+        let once = serde_json::to_string(&set).unwrap();
+        let again = serde_json::to_string(&MarkerSet::parse(&once, "again.json").unwrap()).unwrap();
+        assert_eq!(once, again, "{x}");
+    }
+    let mut s = locoproof::session::Session::new("t.trc");
+    for t in [0.1 + 0.2, 1.0 / 3.0, 123456.789e-7, 7.777777777777776e54] {
+        s.labels.push(locoproof::session::Label {
+            event: locoproof::session::GaitEvent::HeelStrike,
+            side: locoproof::session::Foot::Left,
+            time_s: t,
+        });
+    }
+    let back = locoproof::session::parse(Path::new("t.json"), &s.to_json().unwrap()).unwrap();
+    assert_eq!(back.sorted_labels(), s.sorted_labels());
+}
