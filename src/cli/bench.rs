@@ -199,6 +199,7 @@ fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::Analysi
     // (the cost is per frame; the speeds are not the walk's).
     let mut hour = repeat_trial(markers, 360_000);
     hour.point_rate_hz = 100.0;
+    read_hour_files(&hour);
     let t = Instant::now();
     let a = crate::dynamics::analysis::analyze(&hour, None, opts);
     println!(
@@ -208,8 +209,6 @@ fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::Analysi
         t.elapsed().as_secs_f64(),
         if a.is_ok() { "ok" } else { "failed" }
     );
-    drop(a);
-    read_hour_files(&hour);
 }
 
 /// Reading an hour of capture from the disk as a user's file is read (`io::open`: the TRC
