@@ -40,26 +40,41 @@ fn bad_parameter(e: &C3dError) -> &str {
 
 #[test]
 fn seeds_of_the_fuzzers_read() {
-    for sub in ["c3d", "text"] {
+    for sub in ["c3d", "text", "gltf", "osim", "markerset", "session"] {
         let dir = root().join("fuzz/seeds").join(sub);
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
             let bytes = std::fs::read(&path).unwrap();
-            let result = if sub == "c3d" {
-                read_c3d(&bytes).map_err(|e| e.to_string())
-            } else {
+            let text = || std::str::from_utf8(&bytes).unwrap();
+            let result = match sub {
+                "c3d" => read_c3d(&bytes).map(drop).map_err(|e| e.to_string()),
                 // As fuzz_targets/text.rs: the first byte picks the file name.
-                let name = ["x.trc", "x.mot", "x.bvh"][usize::from(bytes[0] % 3)];
-                read_bytes(Path::new(name), &bytes[1..], &OpenOptions::default())
-                    .map_err(|e| e.to_string())
+                "text" => {
+                    let name = ["x.trc", "x.mot", "x.bvh"][usize::from(bytes[0] % 3)];
+                    read_bytes(Path::new(name), &bytes[1..], &OpenOptions::default())
+                        .map(drop)
+                        .map_err(|e| e.to_string())
+                }
+                "gltf" => locoproof::io::gltf::read(&bytes, &|_, _| Err("no files".into()))
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+                "osim" => locoproof::io::osim::parse(text())
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+                "markerset" => locoproof::model::markerset::MarkerSet::parse(text(), "seed")
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+                _ => locoproof::session::parse(&path, text())
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
             };
             if let Err(e) = result {
                 panic!("seed {} does not read: {e}", path.display());
             }
             n += 1;
         }
-        assert!(n >= 5, "{}: only {n} seeds", dir.display());
+        assert!(n >= 2, "{}: only {n} seeds", dir.display());
     }
 }
 
@@ -264,7 +279,7 @@ fn huge_zero_range_with_baseline_correction_does_not_overflow() {
 
 fn text_why(e: ReadError) -> String {
     match e {
-        ReadError::Text { source, .. } => source.why,
+        ReadError::Text { cause, .. } => cause.why,
         other => panic!("{other:?}"),
     }
 }
@@ -303,4 +318,46 @@ fn bvh_joint_poses_are_bounded() {
     t.push_str(&"0\n".repeat(50_000));
     let why = text_why(read_text("x.bvh", &t).unwrap_err());
     assert!(why.contains("joint poses"), "{why}");
+}
+
+// ---- Found by the markerset fuzz target ----
+
+/// A marker set whose calibrated point was `7.777777777777776e54` m (the fuzzer's input had a
+/// 56-digit number, which serialises to that): serde_json's default float parser is not
+/// correctly rounded, so the set written by `--save-markerset` read back one ulp away
+/// (…776e54 → …777e54). JSON numbers are now parsed correctly rounded (serde_json
+/// `float_roundtrip`): a number reads as `str::parse` reads it, and a written set or session
+/// reads back bit for bit.
+#[test]
+fn json_numbers_round_trip_bit_for_bit() {
+    use locoproof::model::markerset::MarkerSet;
+    for x in [
+        "7.777777777777776e54",
+        "77777777777777777777777777777777777707777777777777777770.00086",
+        "0.30000000000000004",
+        "1.2345678901234567e-300",
+    ] {
+        let text = format!(
+            r#"{{"name": "x", "description": "", "requires": [],
+            "pelvis": {{"rasi": "A", "lasi": "B", "sacrum": ["C"]}},
+            "centres": {{"l_ankle": {{"cluster": ["A", "B", "C"], "local_m": [{x}, -0.09137, 0.1]}}}}}}"#
+        );
+        let set = MarkerSet::parse(&text, "fuzz.json").unwrap();
+        let v = serde_json::to_value(&set).unwrap();
+        let read = v["centres"]["l_ankle"]["local_m"][0].as_f64().unwrap();
+        assert_eq!(read.to_bits(), x.parse::<f64>().unwrap().to_bits(), "{x}");
+        let once = serde_json::to_string(&set).unwrap();
+        let again = serde_json::to_string(&MarkerSet::parse(&once, "again.json").unwrap()).unwrap();
+        assert_eq!(once, again, "{x}");
+    }
+    let mut s = locoproof::session::Session::new("t.trc");
+    for t in [0.1 + 0.2, 1.0 / 3.0, 123456.789e-7, 7.777777777777776e54] {
+        s.labels.push(locoproof::session::Label {
+            event: locoproof::session::GaitEvent::HeelStrike,
+            side: locoproof::session::Foot::Left,
+            time_s: t,
+        });
+    }
+    let back = locoproof::session::parse(Path::new("t.json"), &s.to_json().unwrap()).unwrap();
+    assert_eq!(back.sorted_labels(), s.sorted_labels());
 }
