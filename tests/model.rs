@@ -504,3 +504,78 @@ fn landmark_gaps_are_filled_or_reported() {
     assert_eq!(m.gaps[0].missing_at_ends, vec![[140, t.frames() - 1]]);
     assert!(m.centres.get(145, "r_knee").is_none_or(|p| !p.is_finite()));
 }
+
+/// A marker set that leaves out one of the legs' centres is refused by name, before any
+/// analysis (it used to reach the verdict with an empty right axis and panic there).
+#[test]
+fn a_set_without_a_leg_centre_is_refused_by_name() {
+    let t = open("walking2.c3d");
+    let (set, _, _) = pipeline::choose_set(&t, None).unwrap();
+    for (gone, said) in [
+        (vec!["l_hip"], "makes no l_hip centre"),
+        (vec!["r_knee", "r_toe"], "makes no r_knee, r_toe centre"),
+    ] {
+        let mut s = set.clone();
+        for g in &gone {
+            s.centres.remove(*g);
+        }
+        let opts = ModelOptions {
+            markerset: Some(s),
+            ..Default::default()
+        };
+        let e = pipeline::build(&t, &opts).err().unwrap().to_string();
+        assert!(e.contains(said), "{gone:?}: {e}");
+    }
+}
+
+/// A marker-set file whose centres cannot be made says which and why when it is read: a
+/// cluster of two landmarks (it used to panic in the static calibration), a mean of none, a
+/// hip of no side.
+#[test]
+fn a_malformed_set_file_is_refused_when_read() {
+    let t = open("walking2.c3d");
+    let json = serde_json::to_string(&pipeline::choose_set(&t, None).unwrap().0).unwrap();
+    assert!(MarkerSet::parse(&json, "ok.json").is_ok());
+    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for (centre, def, said) in [
+        (
+            "r_knee",
+            serde_json::json!({"cluster": ["RLFC", "RMFC"], "calibrate": ["RLFC"]}),
+            "centre r_knee: a cluster needs 3 landmarks, 2 given",
+        ),
+        (
+            "r_toe",
+            serde_json::json!({"mean": []}),
+            "centre r_toe: names no landmark",
+        ),
+        (
+            "r_hip",
+            serde_json::json!({"hip": "bell1990", "side": "up"}),
+            "centre r_hip: hip side \"up\"",
+        ),
+    ] {
+        let mut bad = v.clone();
+        bad["centres"][centre] = def;
+        let e = MarkerSet::parse(&bad.to_string(), "bad.json")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("marker set file bad.json: "), "{e}");
+        assert!(e.contains(said), "{e}");
+    }
+    v["centres"]["r_knee"] = serde_json::json!({"mean": ["RLFC"]});
+    assert!(MarkerSet::parse(&v.to_string(), "ok.json").is_ok());
+}
+
+/// Too few frames for the low-pass is an error that says how many it needs, said once.
+#[test]
+fn a_trial_too_short_to_filter_is_an_error() {
+    let mut t = open("subject01_walk1.trc");
+    let n = t.markers.labels.len();
+    t.markers.frames = 2;
+    t.markers.positions_m.truncate(2 * n);
+    let e = pipeline::build(&t, &ModelOptions::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("nothing to analyse"), "{e}");
+}

@@ -176,23 +176,23 @@ pub struct Input<'a> {
 impl Input<'_> {
     /// The frames the checks look at: away from the trial's ends (the low-pass's and the
     /// derivatives' edges), and, for what depends on the feet's state, between the first and
-    /// last event (before and after them the state is inferred, not detected).
+    /// last event of each foot (before and after them the state is inferred, not detected).
     fn span(&self, by_events: bool) -> std::ops::Range<usize> {
         let n = self.times.len();
         let trim = (super::analysis::TRIM_S * self.rate_hz).round() as usize;
         let (mut a, mut b) = (trim.min(n), n.saturating_sub(trim));
         if by_events {
-            let all: Vec<f64> = [&self.events.left, &self.events.right]
-                .iter()
-                .flat_map(|f| f.heel_strike.iter().chain(&f.toe_off).copied())
-                .collect();
+            // Both feet's states: each foot's from its first to its last event.
             let frame = |t: f64| self.times.partition_point(|&x| x < t);
-            match (min(all.iter().copied()), max(all.iter().copied())) {
-                (lo, hi) if lo.is_finite() && hi.is_finite() => {
-                    a = a.max(frame(lo));
-                    b = b.min(frame(hi) + 1);
+            for f in [&self.events.left, &self.events.right] {
+                let all = || f.heel_strike.iter().chain(&f.toe_off).copied();
+                match (min(all()), max(all())) {
+                    (lo, hi) if lo.is_finite() && hi.is_finite() => {
+                        a = a.max(frame(lo));
+                        b = b.min(frame(hi) + 1);
+                    }
+                    _ => b = a,
                 }
-                _ => b = a,
             }
         }
         a..b.max(a)
@@ -764,7 +764,7 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
             n as f64 / inp.rate_hz,
             super::analysis::TRIM_S
         )),
-        support.done("no event was detected: the feet's state is unknown"),
+        support.done("a foot has no detected event: the feet's state is unknown"),
     ];
     // With events but no flight at all (walking), the support check passes.
     if flights.is_empty() && !known.is_empty() {

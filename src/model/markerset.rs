@@ -146,10 +146,49 @@ impl MarkerSet {
     pub fn parse(json: &str, path: &str) -> Result<MarkerSet, MarkerSetError> {
         // A byte-order mark (some editors write one) is not part of the JSON.
         let json = json.strip_prefix('\u{feff}').unwrap_or(json);
-        serde_json::from_str(json).map_err(|e| MarkerSetError::BadFile {
+        let set: MarkerSet = serde_json::from_str(json).map_err(|e| MarkerSetError::BadFile {
             path: path.to_string(),
             why: e.to_string(),
-        })
+        })?;
+        set.check().map_err(|why| MarkerSetError::BadFile {
+            path: path.to_string(),
+            why,
+        })?;
+        Ok(set)
+    }
+
+    /// What a well-formed set holds beyond its JSON shape: clusters of three landmarks, means
+    /// of at least one, finite offsets, hips of a side.
+    fn check(&self) -> Result<(), String> {
+        for (name, def) in &self.centres {
+            let bad = match def {
+                CentreDef::Mean { mean: l } | CentreDef::First { first: l } if l.is_empty() => {
+                    Some("names no landmark".to_string())
+                }
+                CentreDef::Cluster { cluster, .. } if cluster.len() != 3 => Some(format!(
+                    "a cluster needs 3 landmarks, {} given",
+                    cluster.len()
+                )),
+                CentreDef::Cluster {
+                    local_m: Some(p), ..
+                } if !p.iter().all(|x| x.is_finite()) => Some("local_m is not finite".into()),
+                CentreDef::Lateral { offset_m, .. } if !offset_m.is_finite() => {
+                    Some("offset_m is not finite".into())
+                }
+                CentreDef::Hip { side, .. }
+                    if !["left", "right", "l", "r"].contains(&side.as_str()) =>
+                {
+                    Some(format!(
+                        "hip side {side:?} is neither \"left\" nor \"right\""
+                    ))
+                }
+                _ => None,
+            };
+            if let Some(why) = bad {
+                return Err(format!("centre {name}: {why}"));
+            }
+        }
+        Ok(())
     }
     pub fn presets() -> Vec<MarkerSet> {
         PRESETS

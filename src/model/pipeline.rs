@@ -24,7 +24,7 @@ pub enum ModelError {
         path: std::path::PathBuf,
         source: crate::io::ReadError,
     },
-    #[error("filter: {0}")]
+    #[error(transparent)]
     Filter(#[from] SignalError),
     #[error("the trial has no frames")]
     Empty,
@@ -188,14 +188,14 @@ pub fn choose_set(
 }
 
 /// A static trial beside `path` (same folder, a name containing "static", a trial's extension),
-/// the one whose name shares the longest start with the trial's.
+/// the one whose name shares the longest start with the trial's; none when two share it.
 pub fn static_beside(path: &std::path::Path) -> Option<std::path::PathBuf> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(std::path::Path::new("."));
     let name = path.file_name()?.to_string_lossy().to_lowercase();
-    let mut best: Option<(usize, std::path::PathBuf)> = None;
+    let mut best: Option<(usize, std::path::PathBuf, usize)> = None;
     for e in std::fs::read_dir(dir).ok()?.flatten() {
         let p = e.path();
         let n = e.file_name().to_string_lossy().to_lowercase();
@@ -208,11 +208,14 @@ pub fn static_beside(path: &std::path::Path) -> Option<std::path::PathBuf> {
             .zip(name.chars())
             .take_while(|(a, b)| a == b)
             .count();
-        if best.as_ref().is_none_or(|(c, _)| common > *c) {
-            best = Some((common, p));
+        match &best {
+            Some((c, _, _)) if common < *c => {}
+            Some((c, _, tied)) if common == *c => best = Some((common, p, tied + 1)),
+            _ => best = Some((common, p, 1)),
         }
     }
-    best.map(|(_, p)| p)
+    // Two statics as close to the trial's name: which is its subject's is not known.
+    best.filter(|(_, _, tied)| *tied == 1).map(|(_, p, _)| p)
 }
 
 /// Whether a set has cluster points that a static trial would calibrate.
@@ -229,7 +232,7 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     let (mut set, mut notes, found) = choose_set(trial, opts.markerset.as_ref())?;
     let found_static;
     let beside = trial.path.as_ref().filter(|_| opts.static_beside);
-    let static_trial = match (&opts.static_trial, beside) {
+    let mut static_trial = match (&opts.static_trial, beside) {
         (Some(st), _) => Some(st),
         (None, Some(path)) if wants_static(&set) => match static_beside(path) {
             Some(p) => {
@@ -249,9 +252,25 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
         },
         _ => None,
     };
-    let mut calibrated = match static_trial {
-        Some(st) => markerset::calibrate_clusters(&mut set, &st.markers)?,
-        None => Vec::new(),
+    let mut calibrated = match (static_trial, &opts.static_trial) {
+        (Some(st), Some(_)) => markerset::calibrate_clusters(&mut set, &st.markers)?,
+        // A static found beside the file that cannot calibrate the set is not the user's
+        // error: the generic offsets stay, and the note says why.
+        (Some(st), None) => {
+            let mut tried = set.clone();
+            match markerset::calibrate_clusters(&mut tried, &st.markers) {
+                Ok(c) => {
+                    set = tried;
+                    c
+                }
+                Err(e) => {
+                    notes.push(format!("the static trial beside the file is not used: {e}"));
+                    static_trial = None;
+                    Vec::new()
+                }
+            }
+        }
+        _ => Vec::new(),
     };
     if static_trial.is_none() && wants_static(&set) {
         notes.push(format!(
@@ -348,13 +367,31 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
 
 /// Refuses a trial whose centres hold nothing to analyse (every landmark missing or at one
 /// point), or whose leg segments are implausible as human (a unit mistake).
+/// The centres without which there are no legs to analyse.
+const LEG_CENTRES: [&str; 8] = [
+    "r_hip", "l_hip", "r_knee", "l_knee", "r_ankle", "l_ankle", "r_toe", "l_toe",
+];
+
 fn check_usable(
     centres: &Centres,
     set: &MarkerSet,
     markers: &crate::trial::Markers,
     trial: &Trial,
 ) -> Result<(), ModelError> {
-    // The legs carry the dynamics: at least a few frames must have all of them.
+    // The legs carry the dynamics: the set must make every one of their centres…
+    let missing: Vec<&str> = LEG_CENTRES
+        .iter()
+        .copied()
+        .filter(|n| centres.index(n).is_none())
+        .collect();
+    if !missing.is_empty() {
+        return Err(ModelError::Nothing(format!(
+            "marker set {} makes no {} centre: the legs carry the dynamics; nothing to analyse",
+            set.name,
+            missing.join(", ")
+        )));
+    }
+    // …and at least a few frames must have all of them.
     let legs: Vec<usize> = centres
         .names
         .iter()
