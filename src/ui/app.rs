@@ -1,0 +1,350 @@
+//! The app state: what is on screen ([`Loaded`]: the trial, its forces, its hand labels and its
+//! analysis), what the user set (the subject panel, the side panel's tool, the time), what is
+//! remembered between runs ([`Settings`]), and the operations that change them (open a trial,
+//! analyse it again, move in time). The window's frame ([`super::window`]) reads and edits this.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::labels::LabelBook;
+use super::plots::PlotChoice;
+use super::{adaptation, detectors, viewport, FrameStats, APP_ID};
+use crate::trial::Trial;
+
+/// What the window remembers between runs (eframe storage).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// Most recent first.
+    pub recent: Vec<PathBuf>,
+    /// The camera follows the subject's marker centroid.
+    pub follow: bool,
+    /// Playback speed (1 = real time).
+    pub speed: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            recent: Vec::new(),
+            follow: true,
+            speed: 1.0,
+        }
+    }
+}
+
+/// What is on screen: the trial and, for a marker file with a separate GRF file, its forces.
+pub struct Loaded {
+    pub name: String,
+    /// The trial's file; `None` for the embedded sample.
+    pub path: Option<PathBuf>,
+    pub trial: Trial,
+    pub forces: Option<Trial>,
+    /// The hand labels of this trial and their session file.
+    pub labels: LabelBook,
+    /// The dynamics of the trial (model, events, GRF, moments, verdict), or why it failed.
+    pub analysis: Option<Result<crate::dynamics::analysis::Analysis, String>>,
+}
+
+/// What the subject panel sets for the analysis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SubjectPanel {
+    /// 0: unknown (from the file, the plates, or estimated).
+    pub mass_kg: f64,
+    pub female: bool,
+    pub cutoff_hz: f64,
+    /// Vaughan et al. 1999 legs (circumferences estimated; feet de Leva without the malleolus
+    /// measurements, which only the command line takes).
+    pub vaughan_legs: bool,
+}
+
+impl Default for SubjectPanel {
+    fn default() -> Self {
+        SubjectPanel {
+            mass_kg: 0.0,
+            female: false,
+            cutoff_hz: 6.0,
+            vaughan_legs: false,
+        }
+    }
+}
+
+/// What the side panel shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// The subject, the verdict, the hand labels and the file summary.
+    Trial,
+    /// The detector comparison ([`detectors`]).
+    Detectors,
+    /// The adaptation sliders ([`adaptation`]).
+    Adaptation,
+}
+
+impl Tool {
+    pub fn parse(s: &str) -> Option<Tool> {
+        match s {
+            "trial" => Some(Tool::Trial),
+            "detectors" => Some(Tool::Detectors),
+            "adaptation" => Some(Tool::Adaptation),
+            _ => None,
+        }
+    }
+}
+
+/// How the window starts (`locoproof [--panel P] [--frame-stats N] [--msaa 1|4]`).
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    pub panel: Tool,
+    /// After this many frames, print the frame-time statistics and close the window.
+    pub frame_stats: Option<usize>,
+    /// Multisampling of the 3D view: 1 or 4; `None`: 4, or 1 on a software renderer.
+    pub msaa: Option<u32>,
+    /// Adaptation values set at start (the adaptation panel's sliders).
+    pub adapt: Vec<(crate::adapt::Param, f64)>,
+}
+
+impl Default for WindowOptions {
+    fn default() -> Self {
+        WindowOptions {
+            panel: Tool::Trial,
+            frame_stats: None,
+            msaa: None,
+            adapt: Vec::new(),
+        }
+    }
+}
+
+pub struct App {
+    pub loaded: Option<Loaded>,
+    pub viewport: Option<viewport::Viewport3d>,
+    pub scene: crate::render::Scene,
+    pub settings: Settings,
+    /// The last error (a file that did not open, a session that cannot be read or written).
+    pub error: Option<String>,
+    /// The last thing done (label added, undone, file opened…).
+    pub notice: Option<String>,
+    pub time_s: f64,
+    pub playing: bool,
+    /// Where the embedded sample's session is kept (eframe's storage directory by default);
+    /// `None`: the sample's labels are not saved. Trials from files keep their session beside
+    /// the file.
+    pub data_dir: Option<PathBuf>,
+    pub subject: SubjectPanel,
+    pub plot: PlotChoice,
+    /// What the side panel shows.
+    pub tool: Tool,
+    pub detectors: detectors::DetectorPanel,
+    pub adaptation: adaptation::AdaptPanel,
+    /// Changes at every analysis (the panels recompute what depends on it).
+    pub analysis_generation: u64,
+    pub frame_stats: Option<FrameStats>,
+    /// Multisampling of the 3D view (1 or 4); `None`: 4, or 1 on a software renderer (a CPU
+    /// adapter such as llvmpipe, where 4× costs about twice the 3D pass).
+    pub msaa: Option<u32>,
+    /// The depth format of egui's own pass when the window gave it one: a single-sampled 3D
+    /// view is then drawn straight into that pass. `None` (egui_kittest's pass has no depth):
+    /// the view draws into a texture of its own.
+    pub host_depth: Option<eframe::wgpu::TextureFormat>,
+}
+
+impl App {
+    /// The window on `file`, or on the embedded sample; the sample's session goes to the
+    /// default data directory.
+    pub fn new(file: Option<PathBuf>) -> App {
+        App::with_data_dir(file, eframe::storage_dir(APP_ID))
+    }
+
+    /// [`App::new`] with the embedded sample's session kept in `data_dir` (tests use a
+    /// temporary directory).
+    pub fn with_data_dir(file: Option<PathBuf>, data_dir: Option<PathBuf>) -> App {
+        App::with_settings(file, data_dir, Settings::default())
+    }
+
+    /// The app with remembered settings, as the window starts it.
+    pub fn from_storage(
+        storage: Option<&dyn eframe::Storage>,
+        file: Option<PathBuf>,
+        data_dir: Option<PathBuf>,
+    ) -> App {
+        let settings = storage
+            .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+            .unwrap_or_default();
+        App::with_settings(file, data_dir, settings)
+    }
+
+    fn with_settings(file: Option<PathBuf>, data_dir: Option<PathBuf>, settings: Settings) -> App {
+        let mut app = App {
+            loaded: None,
+            viewport: None,
+            scene: crate::render::Scene::default(),
+            settings,
+            error: None,
+            notice: None,
+            time_s: 0.0,
+            playing: false,
+            data_dir,
+            subject: SubjectPanel::default(),
+            plot: PlotChoice::Grf,
+            tool: Tool::Trial,
+            detectors: detectors::DetectorPanel::default(),
+            adaptation: adaptation::AdaptPanel::default(),
+            analysis_generation: 0,
+            frame_stats: None,
+            msaa: None,
+            host_depth: None,
+        };
+        match file {
+            Some(p) => app.open(&p),
+            None => app.open_sample(),
+        }
+        app
+    }
+
+    /// The analysis options the subject panel sets.
+    pub fn analysis_options(&self) -> crate::dynamics::analysis::AnalysisOptions {
+        let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
+        opts.model.subject.mass_kg = (self.subject.mass_kg > 0.0).then_some(self.subject.mass_kg);
+        opts.model.subject.sex = Some(if self.subject.female {
+            crate::trial::Sex::Female
+        } else {
+            crate::trial::Sex::Male
+        });
+        opts.model.cutoff_hz = Some(self.subject.cutoff_hz);
+        opts.model.subject.tables = if self.subject.vaughan_legs {
+            crate::model::body::Tables::Vaughan
+        } else {
+            crate::model::body::Tables::DeLeva
+        };
+        opts
+    }
+
+    /// Runs (again) the whole analysis of the trial on screen with the subject panel's values.
+    pub fn analyse(&mut self) {
+        let opts = self.analysis_options();
+        let Some(l) = self.loaded.as_mut() else {
+            return;
+        };
+        self.analysis_generation += 1;
+        l.analysis = Some(
+            crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts)
+                .map_err(|e| e.to_string()),
+        );
+    }
+
+    pub(super) fn show(&mut self, loaded: Loaded) {
+        self.time_s = loaded.trial.first_frame_time_s;
+        self.playing = false;
+        self.error = loaded.labels.unreadable.clone();
+        // Labels of the previous trial that only lived in memory are written aside.
+        if let Some(rescued) = self.loaded.as_ref().and_then(|old| old.labels.rescue()) {
+            let msg = match rescued {
+                Ok(p) => format!(
+                    "the unsaved labels of the previous trial are in {}",
+                    p.display()
+                ),
+                Err(e) => format!("the unsaved labels of the previous trial are lost: {e}"),
+            };
+            self.error = Some(match self.error.take() {
+                Some(e) => format!("{e}. Also: {msg}"),
+                None => msg,
+            });
+        }
+        let n = loaded.labels.labels().len();
+        self.notice = Some(if loaded.labels.unreadable.is_some() {
+            format!("opened {}; its session file is unreadable", loaded.name)
+        } else if n > 0 {
+            format!("opened {} with {n} labels from its session", loaded.name)
+        } else {
+            format!("opened {}", loaded.name)
+        });
+        // Score the detectors against the hand labels (or the file's events) when there are
+        // any, else against the plates.
+        let has_visual =
+            crate::events::visual_reference(loaded.labels.labels(), &loaded.trial.events).is_some();
+        let has_plates = !loaded.trial.ground_reactions.is_empty()
+            || loaded
+                .forces
+                .as_ref()
+                .is_some_and(|f| !f.ground_reactions.is_empty());
+        self.detectors.reference = if !has_visual && has_plates {
+            detectors::Reference::ForcePlates
+        } else {
+            detectors::Reference::Visual
+        };
+        self.detectors.invalidate();
+        self.loaded = Some(loaded);
+        self.analyse();
+    }
+
+    pub(super) fn duration(&self) -> (f64, f64) {
+        match &self.loaded {
+            Some(l) => {
+                let t0 = l.trial.first_frame_time_s;
+                (
+                    t0,
+                    t0 + l.trial.frames().saturating_sub(1) as f64
+                        / l.trial.point_rate_hz.max(1e-9),
+                )
+            }
+            None => (0.0, 0.0),
+        }
+    }
+
+    pub fn frame(&self) -> usize {
+        match &self.loaded {
+            Some(l) => (l.trial.frame_at(self.time_s).max(0) as usize)
+                .min(l.trial.frames().saturating_sub(1)),
+            None => 0,
+        }
+    }
+
+    /// The time of the current frame on the file's clock (where a key puts a label).
+    pub fn frame_time_s(&self) -> f64 {
+        match &self.loaded {
+            Some(l) if l.trial.point_rate_hz > 0.0 => l.trial.frame_time_s(self.frame()),
+            _ => self.time_s,
+        }
+    }
+
+    /// Half a frame: labels closer than this are the same label.
+    pub(super) fn same_label_s(&self) -> f64 {
+        match &self.loaded {
+            Some(l) if l.trial.point_rate_hz > 0.0 => 0.5 / l.trial.point_rate_hz,
+            _ => 1e-3,
+        }
+    }
+
+    /// Moves the current time by `delta` frames (and pauses).
+    pub fn step_frames(&mut self, delta: i64) {
+        let Some(l) = &self.loaded else { return };
+        let last = l.trial.frames().saturating_sub(1) as i64;
+        let frame = (self.frame() as i64 + delta).clamp(0, last.max(0));
+        if l.trial.point_rate_hz > 0.0 {
+            self.time_s = l.trial.frame_time_s(frame as usize);
+        }
+        self.playing = false;
+    }
+
+    /// Brings the open panel's results up to date (the detections, the adapted analysis);
+    /// `true` when something was recomputed.
+    pub fn refresh_tools(&mut self) -> bool {
+        let opts = self.analysis_options();
+        let generation = self.analysis_generation;
+        let Some(l) = &self.loaded else { return false };
+        let analysis = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+        match self.tool {
+            Tool::Detectors => self.detectors.refresh(
+                &l.trial,
+                l.forces.as_ref(),
+                analysis,
+                generation,
+                l.labels.labels(),
+            ),
+            Tool::Adaptation => self
+                .adaptation
+                .refresh(&l.trial, analysis, &opts, generation),
+            Tool::Trial => false,
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! The keyboard: the labelling keys ([`LABEL_KEYS`]), undo and redo, frame steps, play/pause
+//! and quit, taken out of the frame's input before any widget sees them.
+
+use eframe::egui;
+use egui::{Key, Modifiers};
+
+use super::app::App;
+use crate::session::{Foot, GaitEvent};
+
+/// The labelling keys, as the window shows them.
+pub const KEY_HELP: &str = "Q left heel strike · W left toe off · O right heel strike · P right toe off · \
+Del remove nearest · Ctrl+Z undo · Ctrl+Shift+Z / Ctrl+Y redo · Left/Right arrow step a frame (Shift: 10) · Space play/pause · Ctrl+Q quit · \
+drag a mark to move it (solid mark: heel strike, dashed: toe off)";
+
+/// The labelling keys: key → (event, foot).
+pub const LABEL_KEYS: [(Key, GaitEvent, Foot); 4] = [
+    (Key::Q, GaitEvent::HeelStrike, Foot::Left),
+    (Key::W, GaitEvent::ToeOff, Foot::Left),
+    (Key::O, GaitEvent::HeelStrike, Foot::Right),
+    (Key::P, GaitEvent::ToeOff, Foot::Right),
+];
+
+impl App {
+    /// The window's keyboard: labelling, undo/redo, frame steps, play/pause, in the order the
+    /// keys were pressed (a slow frame can carry several). The keys are taken out of the
+    /// frame's input before any widget sees them (so a focused slider does not also move).
+    pub(super) fn keys(&mut self, ctx: &egui::Context) {
+        if ctx.text_edit_focused() {
+            return;
+        }
+        let actions = ctx.input_mut(|i| {
+            let mut actions = Vec::new();
+            i.events.retain(|e| match e {
+                egui::Event::Key {
+                    key,
+                    pressed: true,
+                    modifiers,
+                    ..
+                } => match KeyAction::of(*key, *modifiers) {
+                    Some(a) => {
+                        actions.push(a);
+                        false
+                    }
+                    None => true,
+                },
+                _ => true,
+            });
+            actions
+        });
+        for a in actions {
+            match a {
+                KeyAction::Label(event, side) => self.add_label(event, side),
+                KeyAction::RemoveNearest => self.remove_nearest_label(),
+                KeyAction::Undo => self.undo(),
+                KeyAction::Redo => self.redo(),
+                KeyAction::Step(frames) => self.step_frames(frames),
+                KeyAction::PlayPause => self.playing = !self.playing,
+                KeyAction::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            }
+        }
+    }
+}
+
+/// What a key press does in the window.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum KeyAction {
+    Label(GaitEvent, Foot),
+    RemoveNearest,
+    Undo,
+    Redo,
+    Step(i64),
+    PlayPause,
+    Quit,
+}
+
+impl KeyAction {
+    fn of(key: Key, m: Modifiers) -> Option<KeyAction> {
+        if m.command || m.ctrl {
+            return match key {
+                Key::Z if m.shift => Some(KeyAction::Redo),
+                Key::Y => Some(KeyAction::Redo),
+                Key::Z => Some(KeyAction::Undo),
+                Key::Q => Some(KeyAction::Quit),
+                _ => None,
+            };
+        }
+        if m.alt || m.mac_cmd {
+            return None;
+        }
+        let step = if m.shift { 10 } else { 1 };
+        match key {
+            Key::ArrowLeft => Some(KeyAction::Step(-step)),
+            Key::ArrowRight => Some(KeyAction::Step(step)),
+            Key::Delete | Key::Backspace => Some(KeyAction::RemoveNearest),
+            Key::Space => Some(KeyAction::PlayPause),
+            _ => LABEL_KEYS
+                .iter()
+                .find(|(k, _, _)| *k == key)
+                .map(|&(_, e, s)| KeyAction::Label(e, s)),
+        }
+    }
+}
