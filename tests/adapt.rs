@@ -8,10 +8,13 @@ use locoproof::adapt::{self, Param};
 use locoproof::dynamics::analysis::{self, AnalysisOptions};
 use locoproof::io::{self, OpenOptions};
 
+/// subject01 with 72.6 kg, its clusters calibrated on its static trial.
 fn setup() -> (locoproof::trial::Trial, AnalysisOptions) {
     let t = io::open(&data("subject01_walk1.trc"), &OpenOptions::default()).unwrap();
     let mut opts = AnalysisOptions::default();
     opts.model.subject.mass_kg = Some(72.6);
+    opts.model.static_trial =
+        Some(io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap());
     (t, opts)
 }
 
@@ -266,7 +269,7 @@ fn blending_trials_over_the_gait_cycle() {
     // TRC round trip: the written blend reads back to the same centres (0.01 mm).
     let text = locoproof::io::trc::write(&mixed.trial);
     let back = locoproof::io::trc::read(&text).unwrap();
-    let set = locoproof::model::markerset::MarkerSet::choose(&back.markers).unwrap();
+    let set = locoproof::model::markerset::MarkerSet::choose_preset(&back.markers).unwrap();
     assert_eq!(set.name, "locoproof-centres");
     for name in ["r_knee", "l_wrist", "head_top"] {
         let (k0, k1) = (

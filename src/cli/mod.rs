@@ -199,6 +199,22 @@ pub enum Command {
         #[command(flatten)]
         json: JsonOut,
     },
+    /// Every trial of folders or files through read → model → events → analysis, in parallel:
+    /// one JSON line per file, a summary table at the end.
+    Survey {
+        paths: Vec<PathBuf>,
+        /// Threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write one JSON object per line per file (DuckDB, pandas read it as is).
+        #[arg(long)]
+        jsonl: Option<PathBuf>,
+        /// Write one CSV line per file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        #[command(flatten)]
+        model: ModelArgs,
+    },
     /// Time the core steps on a file (or the embedded sample).
     Bench {
         file: Option<PathBuf>,
@@ -250,7 +266,15 @@ impl JsonOut {
             (None, None) => JsonTarget::None,
         }
     }
-    /// The file the JSON goes to, if any.
+    /// [`JsonOut::target`] without the notice (said once, by `file`).
+    pub fn target_quiet(&self) -> JsonTarget {
+        match (&self.json_out, &self.json) {
+            (Some(p), _) | (None, Some(Some(p))) => JsonTarget::File(p.clone()),
+            (None, Some(None)) => JsonTarget::Stdout,
+            (None, None) => JsonTarget::None,
+        }
+    }
+    /// The file the JSON goes to, if any (saying the old spelling's notice).
     pub fn file(&self) -> Option<PathBuf> {
         match self.target() {
             JsonTarget::File(p) => Some(p),
