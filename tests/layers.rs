@@ -2,7 +2,8 @@
 //! the data flow (ARCHITECTURE.md). The core never imports the command line, the window or the
 //! renderer; the window never imports the command line.
 //!
-//! From the bottom: `trial`, `plot` → `io`, `session`, `samples`, `kinematics` → `model` →
+//! From the bottom: `trial` → `io`, `session`, `samples`, `kinematics`, `plot` (which writes
+//! through `io`'s atomic writer) → `model` →
 //! `events` → `dynamics` → `adapt` → `report` → `cli`, `ui`, `render`.
 
 use std::collections::BTreeSet;
@@ -10,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 fn rank(module: &str) -> Option<u32> {
     Some(match module {
-        "trial" | "plot" => 0,
-        "io" | "session" | "samples" | "kinematics" => 1,
+        "trial" => 0,
+        "io" | "session" | "samples" | "kinematics" | "plot" => 1,
         "model" => 2,
         "events" => 3,
         "dynamics" => 4,

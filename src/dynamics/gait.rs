@@ -66,8 +66,7 @@ pub fn leg_length_m(model: &Model) -> f64 {
             let k = c.trajectory(&format!("{s}_knee"))?;
             let a = c.trajectory(&format!("{s}_ankle"))?;
             Some(
-                crate::model::body::mean_distance(h, k)?
-                    + crate::model::body::mean_distance(k, a)?,
+                crate::model::body::mean_distance(h, k)? + crate::model::body::mean_distance(k, a)?,
             )
         })
         .collect();

@@ -549,7 +549,10 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
     let mut float = Builder::new(
         "stance_foot_on_floor",
         "a foot in stance is on the floor",
-        &format!("lowest point ≤ {:.0} mm above the floor at mid-stance (4.4 % of the leg)", float_m * 1000.0),
+        &format!(
+            "lowest point ≤ {:.0} mm above the floor at mid-stance (4.4 % of the leg)",
+            float_m * 1000.0
+        ),
         "the motion's own floor (the feet's lowest points); the margin covers markers on the shoe",
         true,
     );

@@ -104,6 +104,25 @@ impl OrbitCamera {
         (right, up)
     }
 
+    /// Puts the eye in the direction `dir` from the target (the distance kept): a view preset.
+    /// A direction along the up axis keeps the yaw (and is clamped just short of straight
+    /// down); a zero or non-finite direction changes nothing.
+    pub fn look_from(&mut self, dir: Vec3) {
+        let Some(d) = dir.try_normalize() else {
+            return;
+        };
+        let (h1, h2) = self.up.horizontal_basis();
+        let (x, y) = (d.dot(h1), d.dot(h2));
+        if x.abs() + y.abs() > 1e-4 {
+            self.yaw_rad = y.atan2(x).rem_euclid(std::f32::consts::TAU);
+        }
+        self.pitch_rad = d
+            .dot(self.up.vector())
+            .clamp(-1.0, 1.0)
+            .asin()
+            .clamp(-MAX_PITCH_RAD, MAX_PITCH_RAD);
+    }
+
     /// Rotates the eye around the target: `delta_yaw_rad` around the up axis,
     /// `delta_pitch_rad` in elevation (clamped just short of ±90°). The distance is kept.
     pub fn orbit(&mut self, delta_yaw_rad: f32, delta_pitch_rad: f32) {
@@ -176,6 +195,32 @@ impl OrbitCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A view preset puts the eye where it was asked, for both up axes; straight above keeps the
+    /// yaw and stays just short of the pole.
+    #[test]
+    fn look_from_puts_the_eye_in_the_direction() {
+        for up in [UpAxis::Z, UpAxis::Y] {
+            let mut c = OrbitCamera::new(up);
+            for d in [Vec3::X, Vec3::NEG_Y, Vec3::new(0.3, -0.8, 0.5), Vec3::NEG_Z] {
+                let want = d.normalize();
+                if want.dot(up.vector()).abs() > 0.99 {
+                    continue;
+                }
+                c.look_from(d);
+                assert!(
+                    (c.target_to_eye_dir() - want).length() < 1e-4,
+                    "{up:?} {d:?}"
+                );
+            }
+            let yaw = c.yaw_rad;
+            c.look_from(up.vector());
+            assert_eq!(c.yaw_rad, yaw);
+            assert!(c.pitch_rad < std::f32::consts::FRAC_PI_2 && c.pitch_rad > 1.5);
+            c.look_from(Vec3::ZERO);
+            assert_eq!(c.yaw_rad, yaw);
+        }
+    }
 
     const ASPECT: f32 = 16.0 / 9.0;
 

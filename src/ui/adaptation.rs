@@ -245,10 +245,26 @@ impl AdaptPanel {
                 // Shown rounded, kept exact (a rounded value would move the femur/tibia
                 // identity off the original's ratio).
                 let decimals = if *p == Param::FemurTibia { 3 } else { 2 };
-                let slider = egui::Slider::new(v, range(*p))
+                // The range always holds the value applied (`--adapt speed=1.5` beyond the
+                // paper's 0.67–1.33), and the slider never moves a value to its ends.
+                let r = range(*p);
+                let shown = r.start().min(*v)..=r.end().max(*v);
+                let slider = egui::Slider::new(v, shown)
+                    .clamping(egui::SliderClamping::Never)
                     .custom_formatter(move |x, _| format!("{x:.decimals$}"))
                     .text(describe(*p));
                 changed |= ui.add(slider).on_hover_text(help(*p)).changed();
+                if *p == Param::Scale {
+                    let rule = match original.map(|a| a.model.body.mass_kg) {
+                        Some(m) if m.is_finite() => format!(
+                            "mass scales as s² (height as s at a constant body-mass index): {m:.1} kg × {:.2}² = {:.1} kg",
+                            *v,
+                            m * *v * *v
+                        ),
+                        _ => "mass scales as s² (height as s at a constant body-mass index)".to_string(),
+                    };
+                    ui.label(egui::RichText::new(rule).small().weak());
+                }
             }
         }
         ui.label(
@@ -272,7 +288,10 @@ impl AdaptPanel {
         match &self.result {
             None => {}
             Some(Err(e)) => {
-                ui.colored_label(egui::Color32::LIGHT_RED, format!("adaptation failed: {e}"));
+                ui.colored_label(
+                    egui::Color32::LIGHT_RED,
+                    super::plain(&format!("adaptation failed: {e}")),
+                );
             }
             Some(Ok(a)) => result_ui(ui, a, original),
         }
@@ -354,7 +373,20 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
                     "–".into()
                 },
             );
-            row("clamped frames", c.clamped_frames.to_string());
+            let frames = a.analysis.time_s.len();
+            row(
+                "legs clamped straight",
+                format!(
+                    "{} leg-frames of {} (2 legs × {frames} frames{})",
+                    c.clamped_frames,
+                    2 * frames * a.applied.len().max(1),
+                    if a.applied.len() > 1 {
+                        format!(", summed over the {} steps", a.applied.len())
+                    } else {
+                        String::new()
+                    }
+                ),
+            );
             row(
                 "events (adapted)",
                 format!(
@@ -373,7 +405,7 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
     );
     for check in &a.analysis.validation.checks {
         let mark = if check.passed() { "ok  " } else { "FAIL" };
-        ui.label(format!("{mark} {}", check.name))
-            .on_hover_text(&check.detail);
+        ui.label(super::plain(&format!("{mark} {}", check.name)))
+            .on_hover_text(super::plain(&check.detail));
     }
 }

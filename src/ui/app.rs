@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use super::labels::LabelBook;
-use super::plots::PlotChoice;
+use super::plots::{PlotChoice, PlotView};
 use super::{adaptation, detectors, viewport, FrameStats, APP_ID};
 use crate::trial::Trial;
 
@@ -45,6 +45,32 @@ pub struct Loaded {
     pub labels: LabelBook,
     /// The dynamics of the trial (model, events, GRF, moments, verdict), or why it failed.
     pub analysis: Option<Result<crate::dynamics::analysis::Analysis, String>>,
+    /// Why the model could not be built, when the anatomy is what is missing.
+    pub refusal: Option<crate::model::landmarks::Refusal>,
+    /// What can be said without a model (markers per frame, model outputs, plate contacts).
+    pub facts: super::facts::TrialFacts,
+}
+
+impl Loaded {
+    pub fn new(
+        name: String,
+        path: Option<PathBuf>,
+        trial: Trial,
+        forces: Option<Trial>,
+        labels: LabelBook,
+    ) -> Loaded {
+        let facts = super::facts::TrialFacts::of(&trial, forces.as_ref(), path.as_deref());
+        Loaded {
+            name,
+            path,
+            trial,
+            forces,
+            labels,
+            analysis: None,
+            refusal: None,
+            facts,
+        }
+    }
 }
 
 /// What the subject panel sets for the analysis.
@@ -73,6 +99,8 @@ impl Default for SubjectPanel {
 /// What the side panel shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tool {
+    /// Which label plays which anatomical role ([`super::markerset_panel`]).
+    MarkerSet,
     /// The subject, the verdict, the hand labels and the file summary.
     Trial,
     /// The detector comparison ([`detectors`]).
@@ -87,6 +115,7 @@ impl Tool {
             "trial" => Some(Tool::Trial),
             "detectors" => Some(Tool::Detectors),
             "adaptation" => Some(Tool::Adaptation),
+            "markerset" | "marker-set" => Some(Tool::MarkerSet),
             _ => None,
         }
     }
@@ -146,6 +175,32 @@ pub struct App {
     /// view is then drawn straight into that pass. `None` (egui_kittest's pass has no depth):
     /// the view draws into a texture of its own.
     pub host_depth: Option<eframe::wgpu::TextureFormat>,
+    /// How the plot shows its curves (units, time or gait cycle).
+    pub plot_view: PlotView,
+    /// Reset the plot's zoom at the next frame.
+    pub plot_reset: bool,
+    /// The file dialogs (system or built-in).
+    pub dialogs: super::dialog::Dialogs,
+    /// The file name proposed by the open save dialog.
+    pub dialog_file_name: String,
+    /// The last "system dialog unavailable" notice shown (said once).
+    pub dialog_note_shown: Option<String>,
+    /// Where the labels were last saved with Save labels as… (they are not lost on quitting).
+    pub labels_copied_to: Option<PathBuf>,
+    /// The quit question is open (labels not saved).
+    pub asking_to_quit: bool,
+    /// The user chose to quit: the next close is not stopped.
+    pub quit_confirmed: bool,
+    /// The keyboard help is open (F1 or ?).
+    pub help_open: bool,
+    /// A view preset to put the camera in at the next frame.
+    pub view_request: Option<super::window::ViewPreset>,
+    /// The persisted panel sizes were checked at the first frame.
+    pub layout_checked: bool,
+    /// A marker set to use instead of the one built from the landmarks (the marker-set panel's
+    /// or a file's).
+    pub markerset: Option<crate::model::markerset::MarkerSet>,
+    pub markerset_panel: super::markerset_panel::MarkerSetPanel,
 }
 
 impl App {
@@ -185,7 +240,7 @@ impl App {
             playing: false,
             data_dir,
             subject: SubjectPanel::default(),
-            plot: PlotChoice::Grf,
+            plot: PlotChoice::Vertical,
             tool: Tool::Trial,
             detectors: detectors::DetectorPanel::default(),
             adaptation: adaptation::AdaptPanel::default(),
@@ -193,6 +248,19 @@ impl App {
             frame_stats: None,
             msaa: None,
             host_depth: None,
+            plot_view: PlotView::default(),
+            plot_reset: false,
+            dialogs: super::dialog::Dialogs::default(),
+            dialog_file_name: String::new(),
+            dialog_note_shown: None,
+            labels_copied_to: None,
+            asking_to_quit: false,
+            quit_confirmed: false,
+            help_open: false,
+            view_request: None,
+            layout_checked: false,
+            markerset: None,
+            markerset_panel: super::markerset_panel::MarkerSetPanel::default(),
         };
         match file {
             Some(p) => app.open(&p),
@@ -216,6 +284,7 @@ impl App {
         } else {
             crate::model::body::Tables::DeLeva
         };
+        opts.model.markerset = self.markerset.clone();
         opts
     }
 
@@ -226,10 +295,14 @@ impl App {
             return;
         };
         self.analysis_generation += 1;
-        l.analysis = Some(
-            crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts)
-                .map_err(|e| e.to_string()),
-        );
+        let result = crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts);
+        l.refusal = match &result {
+            Err(crate::dynamics::analysis::AnalysisError::Model(
+                crate::model::pipeline::ModelError::Anatomy(r),
+            )) => Some(r.clone()),
+            _ => None,
+        };
+        l.analysis = Some(result.map_err(|e| e.to_string()));
     }
 
     pub(super) fn show(&mut self, loaded: Loaded) {
@@ -273,6 +346,9 @@ impl App {
             detectors::Reference::Visual
         };
         self.detectors.invalidate();
+        self.markerset = None;
+        self.markerset_panel = super::markerset_panel::MarkerSetPanel::of(&loaded.trial);
+        self.labels_copied_to = None;
         self.loaded = Some(loaded);
         self.analyse();
     }
@@ -344,7 +420,7 @@ impl App {
             Tool::Adaptation => self
                 .adaptation
                 .refresh(&l.trial, analysis, &opts, generation),
-            Tool::Trial => false,
+            Tool::Trial | Tool::MarkerSet => false,
         }
     }
 }

@@ -177,7 +177,32 @@ impl DetectorPanel {
         self.results.clear();
         self.problem = None;
         let Some(src) = &self.source else {
-            self.problem = Some("no analysis of this trial: the detectors need its model".into());
+            // No model: the kinematic detectors cannot run, but the plates' contacts (where a
+            // record names its foot) and the file's or hand's events are still shown.
+            self.problem = Some(
+                "no model of this trial: the kinematic detectors need one; the plates' contacts are on the track's plates row".into(),
+            );
+            let force_n = self
+                .thresholds
+                .iter()
+                .find(|(m, _)| *m == FORCEPLATE)
+                .map_or_else(Thresholds::default, |(_, t)| *t)
+                .force_n;
+            if let Some(e) = events::from_trial_forces(trial, forces, force_n, None) {
+                self.results.push(MethodResult {
+                    method: FORCEPLATE,
+                    events: e,
+                    score: None,
+                });
+            }
+            if let Some(e) = events::visual_reference(hand, &trial.events) {
+                self.results.push(MethodResult {
+                    method: VISUAL,
+                    events: e,
+                    score: None,
+                });
+            }
+            self.redetect_ms = started.elapsed().as_secs_f64() * 1e3;
             return;
         };
         let thresholds = self.thresholds.clone();

@@ -1,12 +1,14 @@
 //! Files: opening a trial (by path, from the recent list, by drag and drop, or the embedded
-//! sample), the file dialogs, and the recent-files list.
+//! sample), the file dialogs ([`super::dialog`]) and what their answers do (open, export the
+//! plot, save or export the labels, save or use a marker set), and the recent-files list.
 
 use std::path::{Path, PathBuf};
 
 use eframe::egui;
 
 use super::app::{App, Loaded, Settings};
-use super::labels::LabelBook;
+use super::dialog::{Outcome, Request};
+use super::labels::{self, LabelBook};
 use super::MAX_RECENT;
 use crate::io::{self, OpenOptions};
 use crate::session;
@@ -29,14 +31,13 @@ impl App {
                 let path = self.data_dir.as_deref().map(|d| session::path_in(d, name));
                 let labels = LabelBook::open(path, name);
                 self.subject.mass_kg = crate::samples::SAMPLE_MASS_KG;
-                self.show(Loaded {
-                    name: format!("{name} (embedded sample)"),
-                    path: None,
+                self.show(Loaded::new(
+                    format!("{name} (embedded sample)"),
+                    None,
                     trial,
-                    forces: Some(forces),
+                    Some(forces),
                     labels,
-                    analysis: None,
-                });
+                ));
             }
             Err(e) => self.error = Some(format!("cannot read the embedded sample: {e}")),
         }
@@ -51,17 +52,23 @@ impl App {
                     || path.display().to_string(),
                     |n| n.to_string_lossy().into(),
                 );
-                let labels = LabelBook::open(session::path_beside(path), &file_name);
+                // Where the trial's folder cannot be written, the session goes to the user
+                // data folder.
+                let fallback = self
+                    .data_dir
+                    .as_deref()
+                    .map(|d| labels::fallback_path(d, path));
+                let labels =
+                    LabelBook::with_fallback(session::path_beside(path), fallback, &file_name);
                 self.settings.remember(path);
                 self.subject.mass_kg = trial.subject.mass_kg.unwrap_or(0.0);
-                self.show(Loaded {
-                    name: path.display().to_string(),
-                    path: Some(path.to_path_buf()),
+                self.show(Loaded::new(
+                    path.display().to_string(),
+                    Some(path.to_path_buf()),
                     trial,
                     forces,
                     labels,
-                    analysis: None,
-                });
+                ));
             }
             Err(e) => {
                 let mut msg = format!("cannot open {e}");
@@ -110,23 +117,143 @@ impl App {
         }
     }
 
-    /// File ▸ Open…: a trial chosen in the file dialog.
-    pub(super) fn open_dialog(&mut self) {
-        if let Some(p) = rfd::FileDialog::new()
-            .add_filter("motion", &["c3d", "trc", "mot", "sto", "bvh"])
-            .pick_file()
-        {
-            self.open(&p);
-        }
+    /// The folder a file dialog starts in: the trial's, else the home folder.
+    pub(super) fn dialog_dir(&self) -> PathBuf {
+        self.loaded
+            .as_ref()
+            .and_then(|l| l.path.as_deref())
+            .and_then(Path::parent)
+            .filter(|p| !p.as_os_str().is_empty())
+            .map(Path::to_path_buf)
+            .or_else(|| std::env::var_os("HOME").map(PathBuf::from))
+            .unwrap_or_else(|| PathBuf::from("."))
     }
 
-    /// Writes `bytes` to a file chosen in the save dialog (proposed name `file_name`).
-    pub(super) fn save_dialog(&mut self, file_name: &str, bytes: &[u8]) {
-        if let Some(path) = rfd::FileDialog::new().set_file_name(file_name).save_file() {
-            match crate::io::write_atomic(&path, bytes) {
-                Ok(()) => self.notice = Some(format!("wrote {}", path.display())),
-                Err(e) => self.error = Some(format!("cannot write {}: {e:#}", path.display())),
+    /// Opens a file dialog for `request` (the system's, else the window's own); its answer is
+    /// handled when it comes ([`Self::dialogs_ui`]).
+    pub fn ask_file(&mut self, ctx: &egui::Context, request: Request, file_name: &str) {
+        let dir = self.dialog_dir();
+        self.dialog_file_name = file_name.to_string();
+        self.dialogs.ask(ctx, request, &dir, file_name);
+    }
+
+    /// The dialogs' frame: waits for the system dialog, draws the built-in one, and does what
+    /// a chosen path is for.
+    pub(super) fn dialogs_ui(&mut self, ctx: &egui::Context) {
+        let dir = self.dialog_dir();
+        let name = self.dialog_file_name.clone();
+        let polled = self.dialogs.poll(&dir, &name);
+        if polled.is_none() && self.dialogs.browser.is_some() {
+            if let Some(why) = self.dialogs.system_unavailable.clone() {
+                if self.dialog_note_shown.as_deref() != Some(why.as_str()) {
+                    self.notice = Some(why.clone());
+                    self.dialog_note_shown = Some(why);
+                }
+            }
+        }
+        let drawn = self.dialogs.dialogs_ui(ctx, &dir, &name);
+        for outcome in [polled, drawn].into_iter().flatten() {
+            match outcome {
+                Outcome::Chosen(r, p) => self.dialog_done(&r, &p),
+                Outcome::Cancelled(r) => self.notice = Some(format!("{}: cancelled", r.title())),
             }
         }
     }
+
+    /// Does what the path chosen for `request` is for; a failure is the window's error.
+    pub fn dialog_done(&mut self, request: &Request, path: &Path) {
+        let result: Result<String, String> = match request {
+            Request::OpenTrial => {
+                self.open(path);
+                return;
+            }
+            Request::ExportPlotCsv | Request::ExportPlotImage { .. } => self
+                .plot_export(request)
+                .and_then(|b| write(path, &b))
+                .map(|()| format!("wrote the plot to {}", path.display())),
+            Request::SaveLabelsAs => match &self.loaded {
+                Some(l) => l.labels.save_copy(path).map(|()| {
+                    self.labels_copied_to = Some(path.to_path_buf());
+                    format!(
+                        "saved {} labels in {}",
+                        l.labels.labels().len(),
+                        path.display()
+                    )
+                }),
+                None => Err("no trial".into()),
+            },
+            Request::ImportLabels => {
+                self.import_labels_from(path);
+                return;
+            }
+            Request::ExportLabelsCsv => match &self.loaded {
+                Some(l) => write(path, l.labels.csv().as_bytes())
+                    .map(|()| format!("wrote the labels to {}", path.display())),
+                None => Err("no trial".into()),
+            },
+            Request::ExportLabelsC3d => self.export_labels_c3d(path),
+            Request::SaveMarkerSet => self.save_marker_set(path),
+            Request::OpenMarkerSet => {
+                self.use_marker_set_file(path);
+                return;
+            }
+        };
+        match result {
+            Ok(n) => self.notice = Some(n),
+            Err(e) => self.error = Some(format!("{}: {e}", request.title())),
+        }
+    }
+
+    /// A copy of the trial's C3D file with the hand labels as its EVENT group.
+    fn export_labels_c3d(&mut self, to: &Path) -> Result<String, String> {
+        let l = self.loaded.as_ref().ok_or("no trial")?;
+        let from = l
+            .path
+            .as_deref()
+            .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")))
+            .ok_or("the trial is not a C3D file: export the labels as CSV")?;
+        if crate::io::write::same_file(from, to) {
+            return Err("choose another file than the trial itself".into());
+        }
+        let bytes =
+            std::fs::read(from).map_err(|e| format!("cannot read {}: {e}", from.display()))?;
+        let (events, replaced) =
+            super::c3d_events::events_for_export(l.labels.labels(), &l.trial.events);
+        let out = super::c3d_events::with_events(&bytes, &events)?;
+        write(to, &out)?;
+        let mut msg = format!(
+            "wrote {} with {} events ({} hand labels)",
+            to.display(),
+            events.len(),
+            l.labels.labels().len()
+        );
+        if replaced > 0 {
+            msg += &format!("; the file's {replaced} foot strike/off events were replaced by them");
+        }
+        Ok(msg)
+    }
+
+    /// Adds the labels of a session file to the trial's.
+    pub fn import_labels_from(&mut self, path: &Path) {
+        let tolerance = self.same_label_s();
+        let Some(l) = &mut self.loaded else { return };
+        match labels::load_accepting_bom(path) {
+            Ok(Some(s)) => {
+                let added = l.labels.import(&s.labels, tolerance);
+                self.notice = Some(format!(
+                    "imported {added} of the {} labels of {}",
+                    s.labels.len(),
+                    path.display()
+                ));
+                self.after_edit();
+            }
+            Ok(None) => self.error = Some(format!("{}: no such file", path.display())),
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+}
+
+/// [`crate::io::write_atomic`] with its error as text.
+fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    crate::io::write_atomic(path, bytes).map_err(|e| e.to_string())
 }

@@ -12,6 +12,42 @@ pub const KEY_HELP: &str = "Q left heel strike · W left toe off · O right heel
 Del remove nearest · Ctrl+Z undo · Ctrl+Shift+Z / Ctrl+Y redo · Left/Right arrow step a frame (Shift: 10) · Space play/pause · Ctrl+Q quit · \
 drag a mark to move it (solid mark: heel strike, dashed: toe off)";
 
+/// The keyboard help (F1 or ?): key, what it does.
+pub const HELP_ROWS: &[(&str, &str)] = &[
+    (
+        "Q / W",
+        "left heel strike / left toe off at the current frame",
+    ),
+    (
+        "O / P",
+        "right heel strike / right toe off at the current frame",
+    ),
+    (
+        "Del, Backspace",
+        "remove the label nearest to the current time",
+    ),
+    ("Ctrl+Z", "undo"),
+    ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
+    ("Left / Right", "one frame back / forward (with Shift: 10)"),
+    ("Space", "play / pause"),
+    ("F1, ?", "this help (Esc closes it)"),
+    ("Ctrl+Q", "quit (asks first when labels are not saved)"),
+    (
+        "drag a mark",
+        "move a label on the track (solid: heel strike, dashed: toe off)",
+    ),
+    ("click, drag the track", "move in time"),
+    ("click the plot", "move in time to the clicked instant"),
+    (
+        "3D view: left drag",
+        "orbit; right or middle drag, or Shift + left drag: pan",
+    ),
+    (
+        "3D view: wheel",
+        "zoom; double-click: the first view (also \"reset view\")",
+    ),
+];
+
 /// The labelling keys: key → (event, foot).
 pub const LABEL_KEYS: [(Key, GaitEvent, Foot); 4] = [
     (Key::Q, GaitEvent::HeelStrike, Foot::Left),
@@ -26,6 +62,10 @@ impl App {
     /// frame's input before any widget sees them (so a focused slider does not also move).
     pub(super) fn keys(&mut self, ctx: &egui::Context) {
         if ctx.text_edit_focused() {
+            return;
+        }
+        // A dialog or the quit question is open: the keys are theirs.
+        if self.dialogs.is_open() || self.asking_to_quit {
             return;
         }
         let actions = ctx.input_mut(|i| {
@@ -56,6 +96,7 @@ impl App {
                 KeyAction::Step(frames) => self.step_frames(frames),
                 KeyAction::PlayPause => self.playing = !self.playing,
                 KeyAction::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+                KeyAction::Help => self.help_open = !self.help_open,
             }
         }
     }
@@ -71,6 +112,7 @@ enum KeyAction {
     Step(i64),
     PlayPause,
     Quit,
+    Help,
 }
 
 impl KeyAction {
@@ -87,8 +129,13 @@ impl KeyAction {
         if m.alt || m.mac_cmd {
             return None;
         }
+        // "?" is Shift + "/" on most layouts.
+        if key == Key::Slash && m.shift {
+            return Some(KeyAction::Help);
+        }
         let step = if m.shift { 10 } else { 1 };
         match key {
+            Key::F1 | Key::Questionmark => Some(KeyAction::Help),
             Key::ArrowLeft => Some(KeyAction::Step(-step)),
             Key::ArrowRight => Some(KeyAction::Step(step)),
             Key::Delete | Key::Backspace => Some(KeyAction::RemoveNearest),

@@ -141,11 +141,14 @@ impl App {
         }
         let mut seek = None;
         if !l.labels.labels().is_empty() {
+            let sorted = l.labels.session.sorted_labels();
+            let row_height = ui.text_style_height(&egui::TextStyle::Monospace) + 2.0;
             egui::ScrollArea::vertical()
                 .id_salt("labels_list")
                 .max_height(150.0)
-                .show(ui, |ui| {
-                    for label in l.labels.session.sorted_labels() {
+                // Only the rows in view are laid out (a session may hold many labels).
+                .show_rows(ui, row_height, sorted.len(), |ui, rows| {
+                    for label in &sorted[rows] {
                         let text = egui::RichText::new(format!(
                             "{:>8.3} s  {} {}",
                             label.time_s,

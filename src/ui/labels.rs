@@ -5,6 +5,12 @@
 //! read is never written over: labels made meanwhile stay in memory (and are shown as unsaved)
 //! until the user sets the unreadable file aside or it reads again.
 //!
+//! Where the trial's folder cannot be written (a read-only share, a removed stick), the session
+//! goes to the user data folder instead ([`fallback_path`]: `DATA/sessions/NAME-HASH.locoproof.json`,
+//! the hash of the trial's full path), and the book says so ([`LabelBook::moved`]); a trial with
+//! no session beside it reads the one there. A session file that starts with a UTF-8 byte-order
+//! mark reads as well as one without.
+//!
 //! No egui here: the window calls these methods, and tests call them directly.
 
 use std::path::{Path, PathBuf};
@@ -25,6 +31,10 @@ pub struct LabelBook {
     pub save_error: Option<String>,
     /// The labels in memory differ from the file.
     pub unsaved: bool,
+    /// Where the session goes when [`Self::path`] cannot be written (the user data folder).
+    pub fallback: Option<PathBuf>,
+    /// Why the session is kept in the fallback rather than beside the trial.
+    pub moved: Option<String>,
     undo: Vec<Vec<Label>>,
     redo: Vec<Vec<Label>>,
     /// A drag in progress: the labels before it started.
@@ -34,16 +44,44 @@ pub struct LabelBook {
 impl LabelBook {
     /// The labels of `trial_name`, read from `path` if the file is there.
     pub fn open(path: Option<PathBuf>, trial_name: &str) -> LabelBook {
+        LabelBook::with_fallback(path, None, trial_name)
+    }
+
+    /// The labels of `trial_name` from `path`, or, when there is no session there, from
+    /// `fallback` (where they went when `path` could not be written); saves go to `fallback`
+    /// when `path` cannot be written.
+    pub fn with_fallback(
+        path: Option<PathBuf>,
+        fallback: Option<PathBuf>,
+        trial_name: &str,
+    ) -> LabelBook {
         let mut book = LabelBook {
             session: Session::new(trial_name),
             path,
             unreadable: None,
             save_error: None,
             unsaved: false,
+            fallback,
+            moved: None,
             undo: Vec::new(),
             redo: Vec::new(),
             moving: None,
         };
+        let beside_exists = book
+            .path
+            .as_deref()
+            .is_some_and(|p| std::fs::symlink_metadata(p).is_ok());
+        if let Some(f) = book
+            .fallback
+            .clone()
+            .filter(|f| f.exists() && !beside_exists)
+        {
+            book.path = Some(f);
+            book.moved = Some(
+                "found in the user data folder, where it went because the trial's folder could not be written"
+                    .into(),
+            );
+        }
         book.read();
         book
     }
@@ -51,7 +89,7 @@ impl LabelBook {
     /// (Re)reads the file; on success replaces the labels in memory (undoably if there were any).
     fn read(&mut self) {
         let Some(path) = &self.path else { return };
-        match session::load(path) {
+        match load_accepting_bom(path) {
             Ok(Some(s)) => {
                 self.session = s;
                 self.unreadable = None;
@@ -238,8 +276,57 @@ impl LabelBook {
                 self.unsaved = false;
                 self.save_error = None;
             }
-            Err(e) => self.save_error = Some(e.to_string()),
+            Err(e) => {
+                let why = e.to_string();
+                match self
+                    .fallback
+                    .clone()
+                    .filter(|f| Some(f) != self.path.as_ref())
+                {
+                    Some(f) => self.save_to_fallback(f, why),
+                    None => self.save_error = Some(why),
+                }
+            }
         }
+    }
+
+    /// The trial's folder cannot be written (`why`): the session goes to the user data folder,
+    /// and stays there.
+    fn save_to_fallback(&mut self, f: PathBuf, why: String) {
+        if let Some(dir) = f.parent() {
+            if let Err(e) = std::fs::create_dir_all(dir) {
+                self.save_error = Some(format!("{why}; and cannot create {}: {e}", dir.display()));
+                return;
+            }
+        }
+        match session::save(&f, &self.session) {
+            Ok(()) => {
+                self.moved = Some(format!("the trial's folder cannot be written ({why})"));
+                self.path = Some(f);
+                self.unsaved = false;
+                self.save_error = None;
+            }
+            Err(e) => {
+                self.save_error = Some(format!("{why}; and in the user data folder: {e}"));
+            }
+        }
+    }
+
+    /// Writes a copy of the session to `to` (Save labels as…); the book keeps saving where it
+    /// did.
+    pub fn save_copy(&self, to: &Path) -> Result<(), String> {
+        let mut s = self.session.clone();
+        session::sort_labels(&mut s.labels);
+        session::save(to, &s).map_err(|e| e.to_string())
+    }
+
+    /// The labels as CSV: `time_s,foot,event` in time order.
+    pub fn csv(&self) -> String {
+        let mut out = String::from("time_s,foot,event\n");
+        for l in self.session.sorted_labels() {
+            out += &format!("{},{},{}\n", l.time_s, l.side.name(), l.event.name());
+        }
+        out
     }
 
     /// Labels that are only in memory (their session file was unreadable, or a save failed),
@@ -277,6 +364,9 @@ impl LabelBook {
         );
         if self.unreadable.is_some() {
             format!("NOT SAVED: the session {where_} is unreadable")
+        } else if let (Some(why), None) = (&self.moved, &self.save_error) {
+            let state = if self.unsaved { "not saved" } else { "saved" };
+            format!("{state} in the user data folder: {where_} ({why})")
         } else if let Some(e) = &self.save_error {
             format!("NOT SAVED: {e}")
         } else if self.unsaved {
@@ -287,6 +377,38 @@ impl LabelBook {
             format!("session: {where_} (written at the first label)")
         }
     }
+}
+
+/// [`session::load`], accepting a UTF-8 byte-order mark at the start of the file (as some
+/// editors on Windows write it).
+pub fn load_accepting_bom(path: &Path) -> Result<Option<Session>, session::SessionError> {
+    const BOM: &[u8] = b"\xEF\xBB\xBF";
+    match std::fs::read(path) {
+        Ok(bytes) if bytes.starts_with(BOM) => match std::str::from_utf8(&bytes[BOM.len()..]) {
+            Ok(text) => session::parse(path, text).map(Some),
+            // Not UTF-8 after the mark: the reader's own message.
+            Err(_) => session::load(path),
+        },
+        _ => session::load(path),
+    }
+}
+
+/// Where the session of the trial at `trial_path` goes in the user data folder `data_dir` when
+/// the trial's folder cannot be written: `DATA/sessions/NAME-HASH.locoproof.json`, HASH the
+/// FNV-1a hash of the trial's full path (so that two trials of the same name do not meet).
+pub fn fallback_path(data_dir: &Path, trial_path: &Path) -> PathBuf {
+    let full = std::fs::canonicalize(trial_path).unwrap_or_else(|_| trial_path.to_path_buf());
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in full.as_os_str().as_encoded_bytes() {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    let name = trial_path
+        .file_name()
+        .map_or_else(|| "trial".into(), |n| n.to_string_lossy().into_owned());
+    data_dir
+        .join("sessions")
+        .join(format!("{name}-{h:016x}{}", session::SUFFIX))
 }
 
 #[cfg(test)]

@@ -23,12 +23,16 @@
 
 pub mod adaptation;
 pub mod app;
+pub mod c3d_events;
 pub mod detectors;
+pub mod dialog;
+pub mod facts;
 pub mod files;
 pub mod frame_stats;
 pub mod keys;
 pub mod labelling;
 pub mod labels;
+pub mod markerset_panel;
 pub mod plots;
 pub mod scene;
 pub mod timeline;
@@ -83,4 +87,49 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
         }),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+}
+
+/// Text from the core (checks' bounds, refusals, notes) with the characters the window's
+/// proportional font cannot draw written in ones it can (`→` as `->`, `∝` as `~` …), so that
+/// nothing shows as a box.
+pub fn plain(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '→' => out.push_str("->"),
+            '←' => out.push_str("<-"),
+            '∝' => out.push('~'),
+            '′' => out.push('\''),
+            '″' => out.push('"'),
+            '✓' => out.push_str("ok"),
+            '✗' => out.push('x'),
+            '─' => out.push('-'),
+            '▸' => out.push('>'),
+            '⁻' => out.push('-'),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every character the window writes in its proportional font is one the font has (a
+    /// missing one is a box on screen, and a panic under egui_kittest); `plain` replaces the
+    /// ones it lacks.
+    #[test]
+    fn the_proportional_font_draws_what_the_window_writes() {
+        let ctx = eframe::egui::Context::default();
+        ctx.run_ui(Default::default(), |_ui| {})
+            .drop_without_applying_deltas();
+        let id = eframe::egui::FontId::proportional(12.0);
+        let used = "–—≤≥…·×²³γαθ°±≈µ%•";
+        for c in used.chars() {
+            assert!(ctx.fonts_mut(|f| f.has_glyph(&id, c)), "{c}");
+        }
+        let replaced = super::plain("a → b ∝ c ′ ″ ✓ ✗ ─ ▸ ⁻ ←");
+        for c in replaced.chars() {
+            assert!(ctx.fonts_mut(|f| f.has_glyph(&id, c)), "{c} in {replaced}");
+        }
+    }
 }

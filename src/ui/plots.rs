@@ -1,18 +1,117 @@
-//! The plots under the 3D view: the curves of the trial's analysis (measured, estimated, the
-//! adapted motion's), the hand labels and the current time as lines, the CSV export of the data.
+//! The plots under the 3D view: ground reactions (vertical, fore-aft, lateral) and the sagittal
+//! hip, knee and ankle moments, in N or % body weight and N·m or N·m/kg, over time or over the
+//! gait cycle (heel strike to heel strike of the same foot, 0–100 %).
+//!
+//! One colour per foot (the left foot's blue, the right's orange; plates that no foot was given
+//! to in colours of their own); measured and estimated told apart by the line's style: measured
+//! solid, estimated dashed, the adapted motion dotted in the ghost's colours. The hand labels
+//! are vertical lines (solid at a heel strike, dashed at a toe off, in the foot's colour), the
+//! file's own events thin grey lines, the current time a line in the text colour. Hovering
+//! reads the value; a click sets the time.
+//!
+//! Curves from the model (estimates, moments) are drawn where the model has every articular
+//! centre, less the 0.2 s at each end that the analysis also leaves out of its figures
+//! ([`crate::dynamics::analysis::TRIM_S`]): there the low-pass filter and the
+//! derivatives run off the data's end (walking2's knee moment reaches −600 N·m in the last
+//! 50 ms of its markers). A value that is not physical is drawn as computed and said: an
+//! estimated vertical force below zero (the ground cannot pull).
+//!
+//! Tick labels take the decimals of the tick step ([`crate::plot::tick_label`]), and time ticks
+//! stop at the data's end.
+
+use std::cell::Cell;
+use std::rc::Rc;
 
 use eframe::egui;
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use glam::DVec3;
 
-use super::app::{App, Tool};
+use super::app::{App, Loaded, Tool};
 use super::timeline;
+use crate::dynamics::analysis::Analysis;
 use crate::session::{Foot, GaitEvent};
 
 /// Which curves the plot shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PlotChoice {
-    Grf,
+    Vertical,
+    ForeAft,
+    Lateral,
+    Hip,
     Knee,
+    Ankle,
+}
+
+impl PlotChoice {
+    pub const ALL: [PlotChoice; 6] = [
+        PlotChoice::Vertical,
+        PlotChoice::ForeAft,
+        PlotChoice::Lateral,
+        PlotChoice::Hip,
+        PlotChoice::Knee,
+        PlotChoice::Ankle,
+    ];
+
+    /// The button's text.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlotChoice::Vertical => "vertical GRF",
+            PlotChoice::ForeAft => "fore-aft GRF",
+            PlotChoice::Lateral => "lateral GRF",
+            PlotChoice::Hip => "hip moment",
+            PlotChoice::Knee => "knee moment",
+            PlotChoice::Ankle => "ankle moment",
+        }
+    }
+
+    pub fn is_grf(self) -> bool {
+        matches!(
+            self,
+            PlotChoice::Vertical | PlotChoice::ForeAft | PlotChoice::Lateral
+        )
+    }
+
+    /// What the positive direction means.
+    pub fn sign(self) -> &'static str {
+        match self {
+            PlotChoice::Vertical => "up +",
+            PlotChoice::ForeAft => "forward +",
+            PlotChoice::Lateral => "to the right +",
+            PlotChoice::Hip => "extension +",
+            PlotChoice::Knee => "extension +",
+            PlotChoice::Ankle => "plantar flexion +",
+        }
+    }
+
+    /// The y axis' name with its unit.
+    pub fn y_label(self, normalised: bool) -> String {
+        let unit = match (self.is_grf(), normalised) {
+            (true, false) => "N",
+            (true, true) => "% BW",
+            (false, false) => "N·m",
+            (false, true) => "N·m/kg",
+        };
+        format!("{}, {} ({unit})", self.name(), self.sign())
+    }
+
+    /// The component of a force along this choice's axis.
+    fn component(self, v: DVec3, axes: (DVec3, DVec3, DVec3)) -> f64 {
+        let (up, forward, right) = axes;
+        match self {
+            PlotChoice::ForeAft => v.dot(forward),
+            PlotChoice::Lateral => v.dot(right),
+            _ => v.dot(up),
+        }
+    }
+}
+
+/// How the plot shows its curves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlotView {
+    /// % body weight and N·m/kg instead of N and N·m.
+    pub normalised: bool,
+    /// Over the gait cycle (0–100 %) instead of time.
+    pub gait_cycle: bool,
 }
 
 /// One curve of the plot.
@@ -20,8 +119,10 @@ pub enum PlotChoice {
 pub struct Series {
     pub name: String,
     pub colour: egui::Color32,
+    /// (time s or % cycle, value); NaN where there is no value (the line breaks there).
     pub points: Vec<[f64; 2]>,
     pub kind: SeriesKind,
+    pub side: Option<Foot>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,256 +133,47 @@ pub enum SeriesKind {
     Adapted,
 }
 
-impl App {
-    /// The plotted curves: measured (plates), estimated, and the adapted motion's estimate when
-    /// the adaptation panel is open.
-    pub fn plot_series(&self) -> Vec<Series> {
-        let mut out = Vec::new();
-        let Some(l) = &self.loaded else { return out };
-        let mut push = |name: String, colour, points, kind| {
-            out.push(Series {
-                name,
-                colour,
-                points,
-                kind,
-            })
-        };
-        let colour = timeline::foot_colour;
-        let side_name = |side: Foot| side.name();
-        let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
-        let adapted = self
-            .adaptation
-            .adapted()
-            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.curves);
-        // The adapted motion frame by frame with the original (its clock differs with speed).
-        let frame_aligned = |a: &crate::dynamics::analysis::Analysis, v: &[f64]| -> Vec<[f64; 2]> {
-            a.time_s.iter().zip(v).map(|(t, y)| [*t, *y]).collect()
-        };
-        match self.plot {
-            PlotChoice::Grf => {
-                let source = if l.trial.ground_reactions.is_empty() {
-                    l.forces.as_ref()
-                } else {
-                    Some(&l.trial)
-                };
-                let plates_without_feet =
-                    source.is_some_and(|s| s.ground_reactions.iter().any(|g| g.side.is_none()));
-                if let (true, Some(a), Some(m)) = (
-                    plates_without_feet,
-                    analysed,
-                    analysed.and_then(|a| a.measured.as_ref()),
-                ) {
-                    // Plates: the reactions as the analysis assigned them to the feet.
-                    for (side, f) in [(Foot::Left, &m.left), (Foot::Right, &m.right)] {
-                        let pts = a
-                            .time_s
-                            .iter()
-                            .zip(f.iter())
-                            .map(|(t, v)| [*t, v.dot(a.up)])
-                            .collect();
-                        push(
-                            format!("measured {} (plates)", side_name(side)),
-                            colour(side),
-                            pts,
-                            SeriesKind::Measured,
-                        );
-                    }
-                } else if let Some(src) = source {
-                    let up = src.vertical_axis.unit();
-                    for g in &src.ground_reactions {
-                        let step = (g.rate_hz / 200.0).max(1.0) as usize;
-                        let pts = (0..g.len())
-                            .step_by(step)
-                            .map(|i| [g.time_s(i), g.force_n[i].dot(up)])
-                            .collect();
-                        let (name, c) = match g.side {
-                            Some(crate::trial::Side::Left) => {
-                                (format!("measured left ({})", g.name), colour(Foot::Left))
-                            }
-                            Some(crate::trial::Side::Right) => {
-                                (format!("measured right ({})", g.name), colour(Foot::Right))
-                            }
-                            _ => (format!("measured {}", g.name), egui::Color32::LIGHT_GRAY),
-                        };
-                        push(name, c, pts, SeriesKind::Measured);
-                    }
-                }
-                if let Some(a) = analysed {
-                    for (side, f) in [
-                        (Foot::Left, &a.estimate.left_n),
-                        (Foot::Right, &a.estimate.right_n),
-                    ] {
-                        let v: Vec<f64> = f.iter().map(|v| v.dot(a.up)).collect();
-                        push(
-                            format!("estimated {}", side_name(side)),
-                            colour(side),
-                            frame_aligned(a, &v),
-                            SeriesKind::Estimated,
-                        );
-                    }
-                    if let Some(ad) = adapted {
-                        let r = &ad.analysis;
-                        for (side, f) in [
-                            (Foot::Left, &r.estimate.left_n),
-                            (Foot::Right, &r.estimate.right_n),
-                        ] {
-                            let v: Vec<f64> = f.iter().map(|v| v.dot(r.up)).collect();
-                            push(
-                                format!("adapted {}", side_name(side)),
-                                adapted_colour(side),
-                                frame_aligned(a, &v),
-                                SeriesKind::Adapted,
-                            );
-                        }
-                    }
-                }
-            }
-            PlotChoice::Knee => {
-                if let Some(a) = analysed {
-                    let (el, er) = &a.moments_estimated;
-                    for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
-                        push(
-                            format!("knee, estimated GRF, {}", side_name(side)),
-                            colour(side),
-                            frame_aligned(a, &m.knee),
-                            SeriesKind::Estimated,
-                        );
-                    }
-                    if let Some((ml, mr)) = &a.moments_measured {
-                        for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
-                            push(
-                                format!("knee, measured GRF, {}", side_name(side)),
-                                colour(side),
-                                frame_aligned(a, &m.knee),
-                                SeriesKind::Measured,
-                            );
-                        }
-                    }
-                    if let Some(ad) = adapted {
-                        let (al, ar) = &ad.analysis.moments_estimated;
-                        for (side, m) in [(Foot::Left, al), (Foot::Right, ar)] {
-                            push(
-                                format!("knee, adapted, {}", side_name(side)),
-                                adapted_colour(side),
-                                frame_aligned(a, &m.knee),
-                                SeriesKind::Adapted,
-                            );
-                        }
-                    }
-                }
-            }
+impl SeriesKind {
+    /// The line's style: measured solid, estimated dashed, adapted dotted.
+    pub fn style(self) -> LineStyle {
+        match self {
+            SeriesKind::Measured => LineStyle::Solid,
+            SeriesKind::Estimated => LineStyle::Dashed { length: 7.0 },
+            SeriesKind::Adapted => LineStyle::Dotted { spacing: 4.0 },
         }
-        out
     }
-
-    pub(super) fn export_csv(&mut self) {
-        let series = self.plot_series();
-        let mut text = String::from("series,time_s,value\n");
-        for c in &series {
-            for p in &c.points {
-                text += &format!("{},{},{}\n", c.name, p[0], p[1]);
-            }
+    pub fn width(self) -> f32 {
+        match self {
+            SeriesKind::Measured => 1.6,
+            SeriesKind::Estimated => 2.0,
+            SeriesKind::Adapted => 2.0,
         }
-        self.save_dialog("locoproof-plot.csv", text.as_bytes());
-    }
-
-    pub(super) fn grf_plot_ui(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
-            ui.selectable_value(&mut self.plot, PlotChoice::Grf, "vertical GRF");
-            ui.selectable_value(
-                &mut self.plot,
-                PlotChoice::Knee,
-                "knee moment (extension +)",
-            );
-            if ui.button("Export CSV…").clicked() {
-                self.export_csv();
-            }
-        });
-        let series = self.plot_series();
-        let Some(l) = &self.loaded else { return };
-        let ui_text_colour = ui.visuals().strong_text_color();
-        let y_label = if self.plot == PlotChoice::Grf {
-            "vertical GRF (N)"
-        } else {
-            "knee moment (N·m)"
-        };
-        // On a software renderer the plot is the costliest part of the frame, and what it costs is
-        // layers drawn over each other: its background, the grid lines and the legend's
-        // translucent box over the curves. Measured on llvmpipe at 1280×800: no background −9 ms,
-        // a 1-2-5 grid 40 px apart instead of egui_plot's decades 20 px apart −5 ms, an opaque
-        // legend −2 ms.
-        Plot::new("grf")
-            .legend(Legend::default().background_alpha(1.0))
-            .show_background(false)
-            .grid_spacing(40.0..=300.0)
-            .x_grid_spacer(nice_grid)
-            .y_grid_spacer(nice_grid)
-            .x_axis_label("time (s)")
-            .y_axis_label(y_label)
-            .show(ui, |plot| {
-                for c in series {
-                    // Estimated: thick, in the foot's colour; measured: thin and lighter;
-                    // adapted: thick, in the ghost's colours.
-                    let line = Line::new(c.name, PlotPoints::from(c.points));
-                    plot.line(match c.kind {
-                        SeriesKind::Estimated => line.color(c.colour).width(2.5),
-                        // Thinner than the estimate, so both show where they coincide.
-                        SeriesKind::Adapted => line.color(c.colour).width(1.5),
-                        SeriesKind::Measured => line
-                            .color(c.colour.lerp_to_gamma(egui::Color32::WHITE, 0.55))
-                            .width(1.2),
-                    });
-                }
-                // The hand labels in the feet's colours: solid for heel strikes, dashed for toe
-                // offs (unnamed, so that they stay out of the legend).
-                for label in l.labels.labels() {
-                    let style = match label.event {
-                        GaitEvent::HeelStrike => LineStyle::Solid,
-                        GaitEvent::ToeOff => LineStyle::dashed_loose(),
-                    };
-                    plot.vline(
-                        VLine::new("", label.time_s)
-                            .color(timeline::foot_colour(label.side))
-                            .style(style),
-                    );
-                }
-                plot.vline(VLine::new("", self.time_s).color(ui_text_colour));
-            });
     }
 }
 
-/// Grid marks at the smallest 1-2-5 step (…, 0.2, 0.5, 1, 2, 5, …) at least the plot's minimum
-/// spacing apart, with thicker lines on the next power of ten.
-fn nice_grid(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
-    let base = input.base_step_size;
-    if !(base.is_finite() && base > 0.0) {
-        return Vec::new();
-    }
-    let decade = 10f64.powf(base.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * decade)
-        .find(|s| *s >= base)
-        .unwrap_or(10.0 * decade);
-    // Thick lines on the next power of ten (every 10, 5 or 2 steps).
-    let major = decade * 10.0;
-    let (lo, hi) = input.bounds;
-    let first = (lo / step).ceil() as i64;
-    let last = (hi / step).floor() as i64;
-    if last < first || last - first > 10_000 {
-        return Vec::new();
-    }
-    (first..=last)
-        .map(|i| {
-            let value = i as f64 * step;
-            let on_major = (value / major - (value / major).round()).abs() < 1e-9;
-            egui_plot::GridMark {
-                value,
-                step_size: if on_major { major } else { step },
-            }
-        })
-        .collect()
+/// Everything the plot draws, and what it says under the curves.
+#[derive(Clone, Debug, Default)]
+pub struct PlotData {
+    pub series: Vec<Series>,
+    pub x_label: String,
+    pub y_label: String,
+    /// The x range of the data (time, or 0–100 %).
+    pub x_range: (f64, f64),
+    /// Lines of explanation (what is drawn where, what is missing and why).
+    pub notes: Vec<String>,
+    /// Values drawn that are not physical, said.
+    pub warnings: Vec<String>,
+    /// The estimated vertical force goes below zero: a line at 0 says the ground cannot pull.
+    pub zero_line: bool,
 }
+
+/// Colours of plates that no foot was given to (distinct from the feet's blue and orange).
+const PLATE_COLOURS: [egui::Color32; 4] = [
+    egui::Color32::from_rgb(90, 200, 120),
+    egui::Color32::from_rgb(190, 140, 235),
+    egui::Color32::from_rgb(230, 200, 90),
+    egui::Color32::from_rgb(120, 210, 220),
+];
 
 /// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the
 /// right (distinct from the feet's blue and orange).
@@ -292,33 +184,796 @@ pub fn adapted_colour(side: Foot) -> egui::Color32 {
     }
 }
 
+/// Frames where the analysis's curves are drawn: where the model has every centre, less the
+/// analysis's trim at each end of that run. `None` when there is no such frame.
+pub fn drawn_frames(a: &Analysis) -> Option<(usize, usize)> {
+    let c = &a.model.centres;
+    let valid = |f: usize| (0..c.names.len()).all(|k| c.at(f, k).is_finite());
+    let first = (0..c.frames).find(|&f| valid(f))?;
+    let last = (0..c.frames).rev().find(|&f| valid(f))?;
+    let trim = (crate::dynamics::analysis::TRIM_S * a.rate_hz).round() as usize;
+    let (a0, a1) = (first + trim, last.saturating_sub(trim));
+    (a1 > a0).then_some((a0, a1))
+}
+
+/// Splits a curve at its NaN values into runs of finite points.
+pub fn finite_runs(points: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
+    let mut out: Vec<Vec<[f64; 2]>> = Vec::new();
+    let mut run = Vec::new();
+    for p in points {
+        if p[0].is_finite() && p[1].is_finite() {
+            run.push(*p);
+        } else if !run.is_empty() {
+            out.push(std::mem::take(&mut run));
+        }
+    }
+    if !run.is_empty() {
+        out.push(run);
+    }
+    out
+}
+
+/// The value of a curve (sorted by x) at `x`, linearly interpolated; NaN outside it or next to a
+/// NaN.
+fn value_at(points: &[[f64; 2]], x: f64) -> f64 {
+    let i = points.partition_point(|p| p[0] < x);
+    if i == 0 {
+        return if points.first().is_some_and(|p| p[0] == x) {
+            points[0][1]
+        } else {
+            f64::NAN
+        };
+    }
+    let Some(b) = points.get(i) else {
+        return f64::NAN;
+    };
+    let a = points[i - 1];
+    let span = b[0] - a[0];
+    if span <= 0.0 {
+        return a[1];
+    }
+    a[1] + (b[1] - a[1]) * (x - a[0]) / span
+}
+
+/// A curve over time cut into gait cycles (heel strike to the next heel strike of the same
+/// foot), each resampled at 0, 1, …, 100 %; cycles separated by a NaN point.
+pub fn over_cycles(points: &[[f64; 2]], heel_strikes: &[f64]) -> Vec<[f64; 2]> {
+    let mut out = Vec::new();
+    for w in heel_strikes.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        if t1 <= t0 {
+            continue;
+        }
+        for p in 0..=100 {
+            let t = t0 + (t1 - t0) * f64::from(p) / 100.0;
+            out.push([f64::from(p), value_at(points, t)]);
+        }
+        out.push([f64::NAN, f64::NAN]);
+    }
+    out
+}
+
+/// The heel strikes of one foot that the gait cycles run between, and where they come from:
+/// the hand labels when there are two of that foot, else the analysis's events, else the
+/// contacts on plates of that foot.
+pub fn cycle_strikes(l: &Loaded, side: Foot) -> (Vec<f64>, &'static str) {
+    let mut hand: Vec<f64> = l
+        .labels
+        .labels()
+        .iter()
+        .filter(|x| x.side == side && x.event == GaitEvent::HeelStrike)
+        .map(|x| x.time_s)
+        .collect();
+    hand.sort_by(f64::total_cmp);
+    if hand.len() >= 2 {
+        return (hand, "the hand labels");
+    }
+    if let Some(Ok(a)) = &l.analysis {
+        let e = match side {
+            Foot::Left => &a.events.left.heel_strike,
+            Foot::Right => &a.events.right.heel_strike,
+        };
+        if e.len() >= 2 {
+            return (e.clone(), "the detected events");
+        }
+    }
+    let plates: Vec<f64> = l
+        .facts
+        .plate_contacts
+        .iter()
+        .filter(|c| c.side == Some(side))
+        .map(|c| c.on_s)
+        .collect();
+    (plates, "the plate contacts")
+}
+
+/// The plot's data for the trial on screen (see the module documentation).
+pub fn plot_data(
+    l: &Loaded,
+    choice: PlotChoice,
+    view: PlotView,
+    adapted: Option<&Analysis>,
+) -> PlotData {
+    let colour = timeline::foot_colour;
+    let mut data = PlotData::default();
+    let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+    let mass_kg = analysed
+        .map(|a| a.model.body.mass_kg)
+        .or(l.trial.subject.mass_kg)
+        .filter(|m| m.is_finite() && *m > 0.0);
+    let normalised = view.normalised && mass_kg.is_some();
+    if view.normalised && !normalised {
+        data.notes
+            .push("% BW and N·m/kg need the body mass: set it in the subject panel".into());
+    }
+    let scale = match (normalised, choice.is_grf(), mass_kg) {
+        (true, true, Some(m)) => 100.0 / (m * crate::dynamics::GRAVITY_M_S2),
+        (true, false, Some(m)) => 1.0 / m,
+        _ => 1.0,
+    };
+    data.y_label = choice.y_label(normalised);
+    let mut push = |name: String, colour, points: Vec<[f64; 2]>, kind, side| {
+        data.series.push(Series {
+            name,
+            colour,
+            points,
+            kind,
+            side,
+        });
+    };
+    let span = analysed.and_then(drawn_frames);
+    // A curve of the analysis at its frames (NaN outside the drawn span).
+    let frame_curve = |a: &Analysis, v: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
+        a.time_s
+            .iter()
+            .enumerate()
+            .map(|(f, t)| {
+                let inside = span.is_some_and(|(a0, a1)| (a0..=a1).contains(&f));
+                [*t, if inside { v(f) * scale } else { f64::NAN }]
+            })
+            .collect()
+    };
+    if choice.is_grf() {
+        let src = super::facts::force_source(&l.trial, l.forces.as_ref());
+        let unassigned = src.is_some_and(|s| s.ground_reactions.iter().any(|g| g.side.is_none()));
+        let measured = analysed.and_then(|a| a.measured.as_ref().map(|m| (a, m)));
+        match (unassigned, measured) {
+            (true, Some((a, m))) => {
+                // The plates' reactions as the analysis gave them to the feet, at its frames.
+                for (side, f, covered) in [
+                    (Foot::Left, &m.left, &m.left_covered),
+                    (Foot::Right, &m.right, &m.right_covered),
+                ] {
+                    let pts = a
+                        .time_s
+                        .iter()
+                        .enumerate()
+                        .map(|(i, t)| {
+                            let axes = (a.up, a.progression, a.right[i]);
+                            let v = if covered.get(i).copied().unwrap_or(true) {
+                                choice.component(f[i], axes) * scale
+                            } else {
+                                f64::NAN
+                            };
+                            [*t, v]
+                        })
+                        .collect();
+                    push(
+                        format!("measured {} (plates)", side.name()),
+                        colour(side),
+                        pts,
+                        SeriesKind::Measured,
+                        Some(side),
+                    );
+                }
+            }
+            _ => {
+                if let Some(s) = src {
+                    let ax = &l.facts.axes;
+                    let axes = (ax.up, ax.forward, ax.right);
+                    if choice != PlotChoice::Vertical {
+                        data.notes
+                            .push(format!("plates in the lab: forward is {}", ax.source));
+                    }
+                    let mut k = 0;
+                    for g in &s.ground_reactions {
+                        let step = (g.rate_hz / 200.0).max(1.0) as usize;
+                        let pts = (0..g.len())
+                            .step_by(step)
+                            .map(|i| [g.time_s(i), choice.component(g.force_n[i], axes) * scale])
+                            .collect();
+                        let side = match g.side {
+                            Some(crate::trial::Side::Left) => Some(Foot::Left),
+                            Some(crate::trial::Side::Right) => Some(Foot::Right),
+                            _ => None,
+                        };
+                        let (name, c) = match side {
+                            Some(f) => (format!("measured {} ({})", f.name(), g.name), colour(f)),
+                            None => {
+                                k += 1;
+                                (
+                                    format!("measured {}", g.name),
+                                    PLATE_COLOURS[(k - 1) % PLATE_COLOURS.len()],
+                                )
+                            }
+                        };
+                        push(name, c, pts, SeriesKind::Measured, side);
+                    }
+                }
+            }
+        }
+        if let Some(a) = analysed {
+            for (side, f) in [
+                (Foot::Left, &a.estimate.left_n),
+                (Foot::Right, &a.estimate.right_n),
+            ] {
+                let pts = frame_curve(a, &|i| {
+                    choice.component(f[i], (a.up, a.progression, a.right[i]))
+                });
+                push(
+                    format!("estimated {}", side.name()),
+                    colour(side),
+                    pts,
+                    SeriesKind::Estimated,
+                    Some(side),
+                );
+            }
+            if let Some(r) = adapted {
+                for (side, f) in [
+                    (Foot::Left, &r.estimate.left_n),
+                    (Foot::Right, &r.estimate.right_n),
+                ] {
+                    let pts = frame_curve(a, &|i| {
+                        f.get(i).map_or(f64::NAN, |v| {
+                            choice.component(
+                                *v,
+                                (
+                                    r.up,
+                                    r.progression,
+                                    r.right.get(i).copied().unwrap_or(a.right[i]),
+                                ),
+                            )
+                        })
+                    });
+                    push(
+                        format!("adapted {}", side.name()),
+                        adapted_colour(side),
+                        pts,
+                        SeriesKind::Adapted,
+                        Some(side),
+                    );
+                }
+            }
+        }
+    } else if let Some(a) = analysed {
+        let joint = |m: &crate::dynamics::Sagittal| -> Vec<f64> {
+            match choice {
+                PlotChoice::Hip => m.hip.clone(),
+                PlotChoice::Ankle => m.ankle.clone(),
+                _ => m.knee.clone(),
+            }
+        };
+        let j = choice.name().split(' ').next().unwrap_or("");
+        if let Some((ml, mr)) = &a.moments_measured {
+            for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
+                let v = joint(m);
+                push(
+                    format!("{j}, measured GRF, {}", side.name()),
+                    colour(side),
+                    frame_curve(a, &|i| v[i]),
+                    SeriesKind::Measured,
+                    Some(side),
+                );
+            }
+        }
+        let (el, er) = &a.moments_estimated;
+        for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
+            let v = joint(m);
+            push(
+                format!("{j}, estimated GRF, {}", side.name()),
+                colour(side),
+                frame_curve(a, &|i| v[i]),
+                SeriesKind::Estimated,
+                Some(side),
+            );
+        }
+        if let Some(r) = adapted {
+            let (al, ar) = &r.moments_estimated;
+            for (side, m) in [(Foot::Left, al), (Foot::Right, ar)] {
+                let v = joint(m);
+                push(
+                    format!("{j}, adapted, {}", side.name()),
+                    adapted_colour(side),
+                    frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN)),
+                    SeriesKind::Adapted,
+                    Some(side),
+                );
+            }
+        }
+    }
+    match (analysed, &l.analysis) {
+        (Some(a), _) => {
+            if let Some((a0, a1)) = span {
+                data.notes.push(format!(
+                    "curves from the model: {:.2}–{:.2} s (where it has every centre, less 0.2 s at each end, as in the analysis's figures)",
+                    a.time_s[a0], a.time_s[a1]
+                ));
+            }
+        }
+        (None, Some(Err(e))) => {
+            let what = if choice.is_grf() {
+                "no estimate"
+            } else {
+                "no moments"
+            };
+            data.notes.push(format!("{what}: no model ({e})"));
+        }
+        _ => {}
+    }
+    // Values that are not physical: an estimated vertical force below zero.
+    if choice == PlotChoice::Vertical {
+        for s in data
+            .series
+            .iter()
+            .filter(|s| s.kind != SeriesKind::Measured)
+        {
+            let below: Vec<f64> = s
+                .points
+                .iter()
+                .map(|p| p[1])
+                .filter(|v| *v < -scale.min(1.0))
+                .collect();
+            if !below.is_empty() {
+                let min = below.iter().copied().fold(f64::INFINITY, f64::min);
+                let unit = if normalised { "% BW" } else { "N" };
+                data.warnings.push(format!(
+                    "{} below zero at {} frames (min {min:.0} {unit}): the ground cannot pull; drawn as computed",
+                    s.name,
+                    below.len()
+                ));
+                data.zero_line = true;
+            }
+        }
+    }
+    if view.gait_cycle {
+        let strikes = [Foot::Left, Foot::Right].map(|f| cycle_strikes(l, f));
+        let mut said = Vec::new();
+        let mut cycled = Vec::new();
+        for mut s in std::mem::take(&mut data.series) {
+            let Some(side) = s.side else {
+                said.push(format!("{}: no foot, not on the cycle", s.name));
+                continue;
+            };
+            let (hs, _) = &strikes[usize::from(side == Foot::Right)];
+            s.points = over_cycles(&s.points, hs);
+            cycled.push(s);
+        }
+        data.series = cycled;
+        for (side, (hs, from)) in [Foot::Left, Foot::Right].iter().zip(&strikes) {
+            data.notes.push(format!(
+                "{}: {} cycles from {from}",
+                side.name(),
+                hs.len().saturating_sub(1)
+            ));
+        }
+        data.notes.extend(said);
+        data.notes
+            .push("no normative band: none with a source for this lab's data".into());
+        data.x_label = "gait cycle (%), heel strike to heel strike".into();
+        data.x_range = (0.0, 100.0);
+    } else {
+        data.x_label = "time (s)".into();
+        let t0 = l.trial.first_frame_time_s;
+        let mut t1 =
+            t0 + l.trial.frames().saturating_sub(1) as f64 / l.trial.point_rate_hz.max(1e-9);
+        for s in &data.series {
+            if let Some(p) = s.points.iter().rev().find(|p| p[1].is_finite()) {
+                t1 = t1.max(p[0]);
+            }
+        }
+        data.x_range = (t0, t1.max(t0 + 1e-3));
+    }
+    if data
+        .series
+        .iter()
+        .all(|s| finite_runs(&s.points).is_empty())
+    {
+        data.notes.insert(
+            0,
+            format!(
+                "nothing to plot for the {}: {}",
+                choice.name(),
+                if choice.is_grf() {
+                    "no plates and no model"
+                } else {
+                    "the moments need a model"
+                }
+            ),
+        );
+    }
+    data
+}
+
+/// The chart of the plot's data for a file (SVG or PNG), with the hand labels as marks.
+pub fn chart_of(data: &PlotData, l: &Loaded, title: &str) -> crate::plot::Chart {
+    let rgb = |c: egui::Color32| [c.r(), c.g(), c.b()];
+    // Light colours drawn on the window's dark background are darkened on the file's white.
+    let on_white = |c: egui::Color32| rgb(c.lerp_to_gamma(egui::Color32::BLACK, 0.25));
+    crate::plot::Chart {
+        title: title.to_string(),
+        x_label: data.x_label.clone(),
+        y_label: data.y_label.clone(),
+        curves: data
+            .series
+            .iter()
+            .map(|s| crate::plot::Curve {
+                name: s.name.clone(),
+                points: s.points.iter().map(|p| (p[0], p[1])).collect(),
+                rgb: on_white(s.colour),
+                dashed: s.kind != SeriesKind::Measured,
+                width: 2,
+            })
+            .collect(),
+        marks: if data.x_label.starts_with("time") {
+            l.labels
+                .labels()
+                .iter()
+                .take(MAX_EVENT_LINES)
+                .map(|x| crate::plot::Mark {
+                    x: x.time_s,
+                    rgb: on_white(timeline::foot_colour(x.side)),
+                    dashed: x.event == GaitEvent::ToeOff,
+                })
+                .collect()
+        } else {
+            Vec::new()
+        },
+        markers: false,
+    }
+}
+
+/// The plot's data as CSV: `series,x,value` (x in s or % cycle), NaN rows left out.
+pub fn csv_of(data: &PlotData) -> String {
+    let x = if data.x_label.starts_with("time") {
+        "time_s"
+    } else {
+        "cycle_percent"
+    };
+    let mut text = format!("series,{x},value\n");
+    for c in &data.series {
+        for p in c
+            .points
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            text += &format!("\"{}\",{},{}\n", c.name.replace('"', "'"), p[0], p[1]);
+        }
+    }
+    text
+}
+
+/// More event lines than this are not drawn on the plot (they would hide the curves, and
+/// hundreds of thousands overflow the renderer's buffers); the track still shows them.
+pub const MAX_EVENT_LINES: usize = 400;
+
+/// Grid marks at the smallest 1-2-5 step (…, 0.2, 0.5, 1, 2, 5, …) at least the plot's minimum
+/// spacing apart, with thicker lines on the next power of ten, none beyond `limit`. Returns the
+/// marks and the step.
+fn nice_grid(input: egui_plot::GridInput, limit: (f64, f64)) -> (Vec<egui_plot::GridMark>, f64) {
+    let Some(step) = crate::plot::nice_step(input.base_step_size) else {
+        return (Vec::new(), 1.0);
+    };
+    let decade = 10f64.powf(step.log10().floor());
+    // Thick lines on the next power of ten (every 10, 5 or 2 steps).
+    let major = decade * 10.0;
+    let lo = input.bounds.0.max(limit.0);
+    let hi = input.bounds.1.min(limit.1);
+    let ticks = crate::plot::Ticks::with_step(lo, hi, step);
+    let marks = ticks
+        .values
+        .iter()
+        .map(|&value| {
+            let on_major = (value / major - (value / major).round()).abs() < 1e-9;
+            egui_plot::GridMark {
+                value,
+                step_size: if on_major { major } else { step },
+            }
+        })
+        .collect();
+    (marks, step)
+}
+
+impl App {
+    /// The plotted curves (see [`plot_data`]).
+    pub fn plot_series(&self) -> Vec<Series> {
+        self.plot_data().series
+    }
+
+    /// The plot's data for the trial on screen and the current choice.
+    pub fn plot_data(&self) -> PlotData {
+        let Some(l) = &self.loaded else {
+            return PlotData::default();
+        };
+        let adapted = self
+            .adaptation
+            .adapted()
+            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.curves)
+            .map(|a| &a.analysis);
+        plot_data(l, self.plot, self.plot_view, adapted)
+    }
+
+    /// A proposed file name for an export of the plot.
+    pub(super) fn plot_file_name(&self, ext: &str) -> String {
+        let trial = self.loaded.as_ref().map_or("locoproof".to_string(), |l| {
+            let n = l.name.rsplit('/').next().unwrap_or(&l.name);
+            n.split(' ').next().unwrap_or(n).to_string()
+        });
+        format!("{trial}-{}.{ext}", self.plot.name().replace(' ', "-"))
+    }
+
+    /// The bytes of an export of the plot (CSV, PNG or SVG).
+    pub fn plot_export(&self, what: &super::dialog::Request) -> Result<Vec<u8>, String> {
+        let Some(l) = &self.loaded else {
+            return Err("no trial".into());
+        };
+        let data = self.plot_data();
+        let title = format!("{}: {}", l.name, data.y_label);
+        match what {
+            super::dialog::Request::ExportPlotImage { png: true } => {
+                crate::plot::chart_png(&chart_of(&data, l, &title)).map_err(|e| e.to_string())
+            }
+            super::dialog::Request::ExportPlotImage { png: false } => {
+                crate::plot::chart_svg(&chart_of(&data, l, &title))
+                    .map(String::into_bytes)
+                    .map_err(|e| e.to_string())
+            }
+            _ => Ok(csv_of(&data).into_bytes()),
+        }
+    }
+
+    pub(super) fn grf_plot_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            for c in PlotChoice::ALL {
+                ui.selectable_value(&mut self.plot, c, c.name());
+            }
+            ui.separator();
+            let unit = if self.plot.is_grf() {
+                "% BW"
+            } else {
+                "N·m/kg"
+            };
+            ui.checkbox(&mut self.plot_view.normalised, unit)
+                .on_hover_text("divided by the body weight (GRF) or the body mass (moments)");
+            ui.checkbox(&mut self.plot_view.gait_cycle, "% gait cycle")
+                .on_hover_text(
+                    "each cycle from a heel strike to the next of the same foot, 0–100 %",
+                );
+            if ui.button("Reset view").clicked() {
+                self.plot_reset = true;
+            }
+            ui.menu_button("Export", |ui| {
+                use super::dialog::Request;
+                for (text, r) in [
+                    ("PNG image…", Request::ExportPlotImage { png: true }),
+                    ("SVG image…", Request::ExportPlotImage { png: false }),
+                    ("data as CSV…", Request::ExportPlotCsv),
+                ] {
+                    if ui.button(text).clicked() {
+                        ui.close();
+                        let ext = match r {
+                            Request::ExportPlotImage { png: true } => "png",
+                            Request::ExportPlotImage { png: false } => "svg",
+                            _ => "csv",
+                        };
+                        let name = self.plot_file_name(ext);
+                        self.ask_file(ui.ctx(), r, &name);
+                    }
+                }
+            });
+        });
+        let data = self.plot_data();
+        let Some(l) = &self.loaded else { return };
+        let ui_text_colour = ui.visuals().strong_text_color();
+        let weak = ui.visuals().weak_text_color();
+        let (x0, x1) = data.x_range;
+        let x_step = Rc::new(Cell::new(1.0f64));
+        let y_step = Rc::new(Cell::new(1.0f64));
+        let (xs, ys) = (Rc::clone(&x_step), Rc::clone(&y_step));
+        let (xf, yf) = (Rc::clone(&x_step), Rc::clone(&y_step));
+        let cycle = self.plot_view.gait_cycle;
+        let unit = data
+            .y_label
+            .rsplit('(')
+            .next()
+            .unwrap_or("")
+            .trim_end_matches(')')
+            .to_string();
+        let notes_height = 14.0 * (data.notes.len() + data.warnings.len()).min(4) as f32;
+        let mut plot = Plot::new(("plot", &l.name, self.plot, cycle, self.plot_view.normalised))
+            .legend(Legend::default().background_alpha(1.0))
+            .show_background(false)
+            .height((ui.available_height() - notes_height - 4.0).max(60.0))
+            .grid_spacing(40.0..=300.0)
+            .x_grid_spacer(move |i| {
+                let (m, s) = nice_grid(i, (x0, x1));
+                xs.set(s);
+                m
+            })
+            .y_grid_spacer(move |i| {
+                let (m, s) = nice_grid(i, (f64::NEG_INFINITY, f64::INFINITY));
+                ys.set(s);
+                m
+            })
+            .x_axis_formatter(move |m, _| crate::plot::tick_label(m.value, xf.get()))
+            .y_axis_formatter(move |m, _| crate::plot::tick_label(m.value, yf.get()))
+            .label_formatter(move |pos| {
+                let (name, p) = match pos {
+                    egui_plot::HoverPosition::NearDataPoint {
+                        plot_name,
+                        position,
+                        ..
+                    } => (*plot_name, *position),
+                    egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
+                };
+                let x = if cycle {
+                    format!("{:.0} %", p.x)
+                } else {
+                    format!("{:.3} s", p.x)
+                };
+                Some(if name.is_empty() {
+                    format!("{x}\n{:.1} {unit}", p.y)
+                } else {
+                    format!("{name}\n{x}: {:.1} {unit}", p.y)
+                })
+            })
+            .x_axis_label(data.x_label.clone())
+            .y_axis_label(data.y_label.clone())
+            .default_x_bounds(x0, x1)
+            .auto_bounds([false, true]);
+        if std::mem::take(&mut self.plot_reset) {
+            plot = plot.reset();
+        }
+        let mut pointer = None;
+        let response = plot.show(ui, |plot| {
+            for c in &data.series {
+                for run in finite_runs(&c.points) {
+                    plot.line(
+                        Line::new(c.name.clone(), PlotPoints::from(run))
+                            .color(c.colour)
+                            .width(c.kind.width())
+                            .style(c.kind.style()),
+                    );
+                }
+            }
+            if data.zero_line {
+                plot.hline(
+                    HLine::new("0: the ground cannot pull", 0.0)
+                        .color(egui::Color32::from_rgb(230, 90, 90))
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+            if !cycle {
+                // The hand labels in the feet's colours: solid at heel strikes, dashed at toe
+                // offs; the file's events thin and grey (unnamed: out of the legend).
+                let labels = l.labels.labels();
+                if labels.len() <= MAX_EVENT_LINES {
+                    for label in labels {
+                        let style = match label.event {
+                            GaitEvent::HeelStrike => LineStyle::Solid,
+                            GaitEvent::ToeOff => LineStyle::dashed_loose(),
+                        };
+                        plot.vline(
+                            VLine::new("", label.time_s)
+                                .color(timeline::foot_colour(label.side))
+                                .style(style),
+                        );
+                    }
+                }
+                if l.trial.events.len() <= MAX_EVENT_LINES {
+                    for e in &l.trial.events {
+                        plot.vline(
+                            VLine::new("", e.time_s)
+                                .color(weak)
+                                .width(0.8)
+                                .style(LineStyle::dotted_dense()),
+                        );
+                    }
+                }
+                plot.vline(VLine::new("", self.time_s).color(ui_text_colour));
+            }
+            pointer = plot.pointer_coordinate();
+        });
+        if !cycle && response.response.clicked() {
+            if let Some(p) = pointer {
+                self.time_s = p.x.clamp(x0, x1);
+                self.playing = false;
+            }
+        }
+        let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
+        for w in &data.warnings {
+            ui.label(
+                egui::RichText::new(w)
+                    .small()
+                    .color(egui::Color32::from_rgb(255, 170, 90)),
+            );
+        }
+        let mut notes = data.notes.clone();
+        if too_many && !cycle {
+            notes.push(format!(
+                "{} hand labels: too many to draw as lines here (see the track)",
+                l.labels.labels().len()
+            ));
+        }
+        if !notes.is_empty() {
+            ui.label(
+                egui::RichText::new(super::plain(&notes.join(" · ")))
+                    .small()
+                    .weak(),
+            );
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::nice_grid;
+    use super::*;
 
-    /// 1-2-5 steps from the minimum spacing, thick lines on round values, nothing for a
-    /// degenerate axis.
+    /// 1-2-5 steps from the minimum spacing, thick lines on round values, none beyond the limit,
+    /// nothing for a degenerate axis.
     #[test]
     fn nice_grid_steps() {
-        let marks = nice_grid(egui_plot::GridInput {
-            bounds: (-30.0, 830.0),
-            base_step_size: 175.0,
-        });
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        let (marks, step) = nice_grid(
+            egui_plot::GridInput {
+                bounds: (-30.0, 830.0),
+                base_step_size: 175.0,
+            },
+            all,
+        );
+        assert_eq!(step, 200.0);
         let values: Vec<f64> = marks.iter().map(|m| m.value).collect();
         assert_eq!(values, [0.0, 200.0, 400.0, 600.0, 800.0]);
         assert_eq!(marks[0].step_size, 1000.0);
         assert_eq!(marks[1].step_size, 200.0);
-        let marks = nice_grid(egui_plot::GridInput {
-            bounds: (0.0, 2.6),
-            base_step_size: 0.3,
-        });
-        assert_eq!(marks.len(), 6, "{marks:?}");
-        assert!((marks[1].value - 0.5).abs() < 1e-12 && marks[1].step_size == 0.5);
-        assert_eq!(marks[2].step_size, 1.0);
-        assert!(nice_grid(egui_plot::GridInput {
-            bounds: (0.0, 1.0),
-            base_step_size: 0.0,
-        })
+        let (marks, step) = nice_grid(
+            egui_plot::GridInput {
+                bounds: (0.0, 2.6),
+                base_step_size: 0.3,
+            },
+            (0.0, 2.2),
+        );
+        assert_eq!(step, 0.5);
+        let values: Vec<f64> = marks.iter().map(|m| m.value).collect();
+        assert_eq!(
+            values,
+            [0.0, 0.5, 1.0, 1.5, 2.0],
+            "none after the data's end"
+        );
+        assert!(nice_grid(
+            egui_plot::GridInput {
+                bounds: (0.0, 1.0),
+                base_step_size: 0.0,
+            },
+            all
+        )
+        .0
         .is_empty());
+    }
+
+    /// Gait cycles: each from one heel strike to the next, 101 points, NaN between cycles;
+    /// NaN runs split a curve.
+    #[test]
+    fn cycles_and_runs() {
+        let pts: Vec<[f64; 2]> = (0..=300).map(|i| [i as f64 / 100.0, i as f64]).collect();
+        let c = over_cycles(&pts, &[0.5, 1.5, 2.5]);
+        assert_eq!(c.len(), 2 * 102);
+        assert_eq!(c[0], [0.0, 50.0]);
+        assert_eq!(c[100], [100.0, 150.0]);
+        assert!(c[101][0].is_nan());
+        assert!((c[102 + 50][1] - 200.0).abs() < 1e-9);
+        let runs = finite_runs(&[[0.0, 1.0], [1.0, f64::NAN], [2.0, 2.0], [3.0, 3.0]]);
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs[1].len(), 2);
+        assert!(value_at(&pts, 5.0).is_nan());
     }
 }

@@ -11,6 +11,8 @@ pub const RIGHT: [f32; 4] = [0.93, 0.55, 0.25, 1.0];
 pub const CENTRE: [f32; 4] = [0.85, 0.85, 0.82, 1.0];
 pub const GRF_MEASURED: [f32; 4] = [0.30, 0.90, 0.35, 1.0];
 pub const PLATE: [f32; 4] = [0.95, 0.78, 0.30, 1.0];
+/// The centre of pressure's path on a plate.
+pub const COP_PATH: [f32; 4] = [0.55, 0.95, 0.55, 1.0];
 /// Arrow length per newton: 1 m for 1000 N.
 pub const ARROW_M_PER_N: f64 = 0.001;
 
@@ -54,6 +56,19 @@ pub fn centroid(trial: &Trial, frame: usize) -> Option<DVec3> {
 /// Everything drawn at time `time_s`: the trial's markers (and bones, for skeletal animation)
 /// at the nearest frame, and ground reactions from `forces` (the trial itself or a GRF file).
 pub fn build(scene: &mut Scene, trial: &Trial, forces: Option<&Trial>, time_s: f64) {
+    build_with(scene, trial, forces, time_s, &[]);
+}
+
+/// [`build`] leaving out the points that are not markers (`not_marker[i]` set: a model's
+/// outputs stored as points, computed joint centres; see [`super::facts`]). Each plate with a
+/// contact at this time also draws its centre of pressure's path over the contact so far.
+pub fn build_with(
+    scene: &mut Scene,
+    trial: &Trial,
+    forces: Option<&Trial>,
+    time_s: f64,
+    not_marker: &[Option<super::facts::NotAMarker>],
+) {
     scene.clear();
     let up = up_axis(trial.vertical_axis);
     let frame = (trial.frame_at(time_s).max(0) as usize).min(trial.frames().saturating_sub(1));
@@ -82,6 +97,9 @@ pub fn build(scene: &mut Scene, trial: &Trial, forces: Option<&Trial>, time_s: f
             }
             None => {
                 for (m, label) in trial.markers.labels.iter().enumerate() {
+                    if not_marker.get(m).copied().flatten().is_some() {
+                        continue;
+                    }
                     let p = trial.markers.at(frame, m);
                     if p.is_finite() {
                         scene.spheres.push(Sphere {
@@ -121,11 +139,30 @@ pub fn build(scene: &mut Scene, trial: &Trial, forces: Option<&Trial>, time_s: f
                         _ => GRF_MEASURED,
                     },
                 });
+                // The centre of pressure's path over this contact so far (10 ms steps, at most
+                // 1.5 s back).
+                let step = ((g.rate_hz / 100.0).round() as usize).max(1);
+                let mut prev = cop;
+                let mut k = i;
+                for _ in 0..150 {
+                    let Some(j) = k.checked_sub(step) else { break };
+                    let p = g.cop_m[j];
+                    if !p.is_finite() {
+                        break;
+                    }
+                    scene.lines.push(crate::render::Line {
+                        a: f(prev),
+                        b: f(p),
+                        color: COP_PATH,
+                    });
+                    prev = p;
+                    k = j;
+                }
             }
         }
     }
     let mut grid = floor_grid(up, 3.0, 0.5);
-    if let Some(c) = centroid(trial, frame) {
+    if let Some(c) = super::facts::marker_centroid(trial, not_marker, frame) {
         // Keep the grid under the subject: shift it by whole cells along the floor.
         let mut shift = c - c.dot(trial.vertical_axis.unit()) * trial.vertical_axis.unit();
         shift = (shift / 0.5).round() * 0.5;

@@ -5,6 +5,12 @@
 //! Clicking or dragging on the track moves the current time; dragging a mark moves its label
 //! (snapped to a point frame) and the current time with it, so the 3D view shows the pose at
 //! the label while it moves.
+//!
+//! Under the feet's rows, when the trial has them: the file's own events (a diamond in the
+//! foot's colour, grey for a general event; distinct from the hand labels' triangles) and the
+//! force plates' contacts (a bar from contact to lift-off, named by its plate). More labels
+//! than [`MAX_MARKS`] are drawn as one hairline per pixel column, without dragging (200,000
+//! labels would otherwise be 200,000 widgets and overflow the renderer's buffers).
 
 use eframe::egui::{self, Color32, Pos2, Rect, Sense, Shape, Stroke, Vec2};
 
@@ -20,6 +26,10 @@ const GUTTER: f32 = 72.0;
 /// Height of one method's row on the detector track.
 const DETECTOR_ROW_HEIGHT: f32 = 16.0;
 const MARK_HALF_WIDTH: f32 = 6.0;
+/// Height of the file-events and plates rows.
+const EXTRA_ROW_HEIGHT: f32 = 14.0;
+/// More labels than this are drawn as a density of hairlines, without dragging.
+pub const MAX_MARKS: usize = 2000;
 
 pub fn foot_colour(side: Foot) -> Color32 {
     let c = match side {
@@ -82,10 +92,16 @@ pub fn label_track_ui(
     (t0, t1): (f64, f64),
     now_s: f64,
     snap: &dyn Fn(f64) -> f64,
+    file_events: &[crate::trial::Event],
+    contacts: &[super::facts::PlateContact],
 ) -> TrackOutput {
     let width = ui.available_width().max(200.0);
+    let extra_rows = usize::from(!file_events.is_empty()) + usize::from(!contacts.is_empty());
     let (rect, background) = ui.allocate_exact_size(
-        Vec2::new(width, 2.0 * ROW_HEIGHT + AXIS_HEIGHT),
+        Vec2::new(
+            width,
+            2.0 * ROW_HEIGHT + extra_rows as f32 * EXTRA_ROW_HEIGHT + AXIS_HEIGHT,
+        ),
         Sense::click_and_drag(),
     );
     let axis = Axis {
@@ -129,7 +145,25 @@ pub fn label_track_ui(
             foot_colour(*side),
         );
     }
-    let axis_y = rect.top() + 2.0 * ROW_HEIGHT;
+    let mut extra_top = rect.top() + 2.0 * ROW_HEIGHT;
+    let id = ui.make_persistent_id("label_track");
+    if !file_events.is_empty() {
+        let row = Rect::from_min_size(
+            Pos2::new(rect.left(), extra_top),
+            Vec2::new(width, EXTRA_ROW_HEIGHT),
+        );
+        file_events_row_ui(ui, &painter, row, &axis, file_events, id.with("file"));
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
+    if !contacts.is_empty() {
+        let row = Rect::from_min_size(
+            Pos2::new(rect.left(), extra_top),
+            Vec2::new(width, EXTRA_ROW_HEIGHT),
+        );
+        contacts_row(&painter, row, &axis, contacts, weak);
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
+    let axis_y = extra_top;
     let step = tick_step(t1 - t0, axis.x1 - axis.x0, 64.0);
     let mut t = (t0 / step).ceil() * step;
     while t <= t1 + 1e-9 {
@@ -141,7 +175,7 @@ pub fn label_track_ui(
         painter.text(
             Pos2::new(x, axis_y + 3.0),
             egui::Align2::CENTER_TOP,
-            format!("{t:.2}"),
+            crate::plot::tick_label(t, step),
             egui::FontId::proportional(10.0),
             weak,
         );
@@ -157,8 +191,11 @@ pub fn label_track_ui(
 
     // Marks: interactive areas registered after the background, so they win the hover.
     let mut out = TrackOutput::default();
-    let id = ui.make_persistent_id("label_track");
-    for i in 0..book.labels().len() {
+    let dense = book.labels().len() > MAX_MARKS;
+    if dense {
+        density_marks(&painter, &rows, &axis, book.labels());
+    }
+    for i in 0..if dense { 0 } else { book.labels().len() } {
         let label = book.labels()[i];
         let row = rows[usize::from(label.side == Foot::Right)].1;
         let x = axis.x(label.time_s);
@@ -197,6 +234,18 @@ pub fn label_track_ui(
 
     // Current time.
     let x_now = axis.x(now_s);
+    if dense {
+        painter.text(
+            Pos2::new(axis.x1, rect.top() + 2.0),
+            egui::Align2::RIGHT_TOP,
+            format!(
+                "{} labels: drawn as density, drag disabled",
+                book.labels().len()
+            ),
+            egui::FontId::proportional(10.0),
+            weak,
+        );
+    }
     painter.line_segment(
         [Pos2::new(x_now, rect.top()), Pos2::new(x_now, axis_y)],
         Stroke::new(1.5, text_colour),
@@ -211,6 +260,138 @@ pub fn label_track_ui(
     background.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "label track"));
     out
 }
+
+/// Many labels: one hairline per pixel column that holds any, per foot row.
+fn density_marks(
+    painter: &egui::Painter,
+    rows: &[(Foot, Rect); 2],
+    axis: &Axis,
+    labels: &[crate::session::Label],
+) {
+    let columns = (axis.x1 - axis.x0).max(1.0) as usize + 1;
+    for (side, row) in rows {
+        let mut used = vec![false; columns];
+        for l in labels.iter().filter(|l| l.side == *side) {
+            let x = axis.x(l.time_s);
+            if x.is_finite() && x >= axis.x0 && x <= axis.x1 {
+                used[((x - axis.x0) as usize).min(columns - 1)] = true;
+            }
+        }
+        let stroke = Stroke::new(1.0, foot_colour(*side));
+        for (c, _) in used.iter().enumerate().filter(|(_, u)| **u) {
+            let x = axis.x0 + c as f32;
+            painter.line_segment(
+                [
+                    Pos2::new(x, row.top() + 3.0),
+                    Pos2::new(x, row.bottom() - 3.0),
+                ],
+                stroke,
+            );
+        }
+    }
+}
+
+/// The file's own events: a diamond each (foot colour, grey for a general event), with its
+/// label on hover; a click goes to it.
+fn file_events_row_ui(
+    ui: &egui::Ui,
+    painter: &egui::Painter,
+    row: Rect,
+    axis: &Axis,
+    events: &[crate::trial::Event],
+    id: egui::Id,
+) {
+    let weak = ui.visuals().weak_text_color();
+    painter.text(
+        Pos2::new(row.left() + 4.0, row.center().y),
+        egui::Align2::LEFT_CENTER,
+        "file events",
+        egui::FontId::proportional(10.0),
+        weak,
+    );
+    let interactive = events.len() <= MAX_MARKS;
+    for (i, e) in events.iter().enumerate() {
+        if !(axis.t0..=axis.t1).contains(&e.time_s) {
+            continue;
+        }
+        let x = axis.x(e.time_s);
+        let colour = match crate::session::classify_event(&e.label, e.context) {
+            Some((_, foot)) => foot_colour(foot),
+            None => Color32::from_gray(170),
+        };
+        let c = Pos2::new(x, row.center().y);
+        let r = 4.0;
+        painter.add(Shape::convex_polygon(
+            vec![
+                c + Vec2::new(0.0, -r),
+                c + Vec2::new(r, 0.0),
+                c + Vec2::new(0.0, r),
+                c + Vec2::new(-r, 0.0),
+            ],
+            Color32::TRANSPARENT,
+            Stroke::new(1.2, colour),
+        ));
+        if interactive {
+            let what = format!(
+                "file event {} ({:?}) at {:.3} s",
+                e.label, e.context, e.time_s
+            );
+            let hit = Rect::from_center_size(c, Vec2::splat(2.0 * r + 2.0));
+            let resp = ui.interact(hit, id.with(i), Sense::hover());
+            resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, &what));
+            resp.on_hover_text(what);
+        }
+    }
+}
+
+/// The plates' contacts: a bar from contact to lift-off, with the plate's name at its start.
+fn contacts_row(
+    painter: &egui::Painter,
+    row: Rect,
+    axis: &Axis,
+    contacts: &[super::facts::PlateContact],
+    weak: Color32,
+) {
+    painter.text(
+        Pos2::new(row.left() + 4.0, row.center().y),
+        egui::Align2::LEFT_CENTER,
+        "plates",
+        egui::FontId::proportional(10.0),
+        weak,
+    );
+    let mut names: Vec<&str> = Vec::new();
+    for c in contacts {
+        if !names.contains(&c.plate.as_str()) {
+            names.push(&c.plate);
+        }
+        let k = names.iter().position(|n| *n == c.plate).unwrap_or(0);
+        let colour = match c.side {
+            Some(f) => foot_colour(f),
+            None => PLATE_ROW_COLOURS[k % PLATE_ROW_COLOURS.len()],
+        };
+        let (a, b) = (
+            axis.x(c.on_s.max(axis.t0)),
+            axis.x(c.off_s.unwrap_or(axis.t1).min(axis.t1)),
+        );
+        let y = row.center().y;
+        painter.line_segment([Pos2::new(a, y), Pos2::new(b, y)], Stroke::new(3.0, colour));
+        painter.text(
+            Pos2::new(a, y - 1.0),
+            egui::Align2::LEFT_BOTTOM,
+            &c.plate,
+            egui::FontId::proportional(9.0),
+            colour,
+        );
+    }
+}
+
+/// Plates that no foot was given to, in colours of their own (as on the plots).
+const PLATE_ROW_COLOURS: [Color32; 4] = [
+    Color32::from_rgb(90, 200, 120),
+    Color32::from_rgb(190, 140, 235),
+    Color32::from_rgb(230, 200, 90),
+    Color32::from_rgb(120, 210, 220),
+];
 
 fn draw_mark(
     painter: &egui::Painter,

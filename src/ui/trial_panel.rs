@@ -43,7 +43,38 @@ impl App {
         match &l.analysis {
             None => {}
             Some(Err(e)) => {
-                ui.colored_label(egui::Color32::LIGHT_RED, format!("analysis failed: {e}"));
+                let warn = egui::Color32::from_rgb(255, 170, 90);
+                match &l.refusal {
+                    Some(r) => {
+                        ui.colored_label(warn, "No model can be built from these labels.");
+                        ui.label("Missing anatomy:");
+                        for m in &r.missing {
+                            ui.label(format!("  • {}", super::plain(m)));
+                        }
+                        ui.label(
+                            egui::RichText::new(format!(
+                                "labels that play a role: {}",
+                                if r.tried.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    r.tried.join(" ")
+                                }
+                            ))
+                            .small()
+                            .weak(),
+                        );
+                        ui.label(
+                            egui::RichText::new(
+                                "Map the labels to their roles in the Marker set panel, or use a marker-set file.",
+                            )
+                            .small(),
+                        );
+                    }
+                    None => {
+                        ui.colored_label(warn, super::plain(&format!("No analysis: {e}")));
+                    }
+                }
+                facts_ui(ui, l);
             }
             Some(Ok(a)) => {
                 let b = &a.model.body;
@@ -56,28 +87,19 @@ impl App {
                     b.height_source,
                     a.events_method
                 ));
-                let colour = if a.validation.verdict == "valid" {
-                    egui::Color32::LIGHT_GREEN
-                } else {
-                    egui::Color32::from_rgb(255, 170, 90)
-                };
-                ui.colored_label(colour, format!("verdict: {}", a.validation.verdict));
+                ui.colored_label(
+                    verdict_colour(a.validation.verdict),
+                    format!(
+                        "verdict: {} ({} gait)",
+                        a.validation.verdict,
+                        a.validation.gait.kind.name()
+                    ),
+                );
                 if let Some(r) = &a.validation.rmse {
-                    ui.label(format!(
-                        "GRF RMS vs plates (% BW, vertical / fore-aft / lateral): left {:.1} / {:.1} / {:.1}, right {:.1} / {:.1} / {:.1}",
-                        r.left_bw[0] * 100.0,
-                        r.left_bw[1] * 100.0,
-                        r.left_bw[2] * 100.0,
-                        r.right_bw[0] * 100.0,
-                        r.right_bw[1] * 100.0,
-                        r.right_bw[2] * 100.0
-                    ));
+                    ui.label(rmse_line(r));
                 }
-                for c in &a.validation.checks {
-                    let mark = if c.passed() { "ok  " } else { "FAIL" };
-                    ui.label(format!("{mark} {}", c.name))
-                        .on_hover_text(&c.detail);
-                }
+                checks_ui(ui, &a.validation.checks, &a.time_s);
+                facts_ui(ui, l);
             }
         }
     }
@@ -114,5 +136,127 @@ impl App {
                         .show(ui, |ui| ui.monospace(details.trim_end()));
                 }
             });
+    }
+}
+
+/// The verdict's colour: green valid, orange not valid, grey cannot judge.
+pub fn verdict_colour(v: crate::dynamics::analysis::Verdict) -> egui::Color32 {
+    use crate::dynamics::analysis::Verdict;
+    match v {
+        Verdict::Valid => egui::Color32::LIGHT_GREEN,
+        Verdict::NotValid => egui::Color32::from_rgb(255, 170, 90),
+        Verdict::CannotJudge => egui::Color32::from_rgb(190, 190, 200),
+    }
+}
+
+/// A number with its unit, or what stands for a value that is not a number.
+pub fn num(v: f64, decimals: usize, unit: &str, otherwise: &str) -> String {
+    if v.is_finite() {
+        format!("{v:.decimals$}{unit}")
+    } else {
+        otherwise.to_string()
+    }
+}
+
+/// The GRF RMS line, per foot: "no plate under the right foot" where a foot has none.
+pub fn rmse_line(r: &crate::dynamics::analysis::Rmse) -> String {
+    let foot = |name: &str, bw: &[f64; 3], frames: usize| {
+        if frames == 0 || bw.iter().all(|v| !v.is_finite()) {
+            format!("no plate under the {name} foot")
+        } else {
+            format!(
+                "{name} {} / {} / {} ({frames} frames)",
+                num(bw[0] * 100.0, 1, "", "–"),
+                num(bw[1] * 100.0, 1, "", "–"),
+                num(bw[2] * 100.0, 1, "", "–")
+            )
+        }
+    };
+    format!(
+        "GRF RMS vs plates (% BW, vertical / fore-aft / lateral): {}; {}",
+        foot("left", &r.left_bw, r.left_frames),
+        foot("right", &r.right_bw, r.right_frames)
+    )
+}
+
+/// The verdict's checks: status, rule, the value against its bound, the bound's source and
+/// the frames looked at (on hover).
+pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check], times: &[f64]) {
+    use crate::dynamics::analysis::Status;
+    let time = |f: usize| times.get(f).copied().unwrap_or(f64::NAN);
+    for c in checks {
+        let (mark, colour) = match c.status {
+            Status::Pass => ("ok  ", egui::Color32::LIGHT_GREEN),
+            Status::Fail => ("FAIL", egui::Color32::from_rgb(255, 170, 90)),
+            Status::CannotJudge => ("n/a ", egui::Color32::from_rgb(190, 190, 200)),
+        };
+        let value = c
+            .value
+            .filter(|v| v.is_finite())
+            .map_or_else(|| "no value".to_string(), |v| format!("{v:.3}"));
+        let runs: Vec<String> = c
+            .frames
+            .iter()
+            .take(4)
+            .map(|[a, b]| format!("{:.2}–{:.2} s", time(*a), time(*b)))
+            .collect();
+        let failing: Vec<String> = c
+            .failing
+            .iter()
+            .take(4)
+            .map(|[a, b]| format!("{:.2}–{:.2} s", time(*a), time(*b)))
+            .collect();
+        let mut hover = format!(
+            "{}\nvalue {value}, bound {} ({})\nlooked at {} frames: {}",
+            c.detail,
+            c.bound,
+            c.source,
+            c.frame_count,
+            if runs.is_empty() {
+                "none".into()
+            } else {
+                runs.join(", ")
+            }
+        );
+        if !failing.is_empty() {
+            hover += &format!("\nfails at {}", failing.join(", "));
+        }
+        ui.horizontal(|ui| {
+            ui.colored_label(colour, egui::RichText::new(mark).monospace());
+            ui.label(super::plain(&format!(
+                "{}: {value} (bound {})",
+                c.name, c.bound
+            )))
+            .on_hover_text(super::plain(&hover));
+        });
+    }
+}
+
+/// What the trial holds without a model: points not drawn as markers, plate contacts.
+fn facts_ui(ui: &mut egui::Ui, l: &super::app::Loaded) {
+    let f = &l.facts;
+    let hidden = f.hidden(&l.trial);
+    if !hidden.is_empty() {
+        let names: Vec<&str> = hidden.iter().map(|(n, _)| n.as_str()).collect();
+        ui.label(
+            egui::RichText::new(format!(
+                "{} points not drawn as markers (model outputs, computed centres): {}",
+                hidden.len(),
+                names.join(" ")
+            ))
+            .small()
+            .weak(),
+        );
+    }
+    if !f.plate_contacts.is_empty() {
+        let list: Vec<String> = f
+            .plate_contacts
+            .iter()
+            .map(|c| match c.off_s {
+                Some(off) => format!("{} {:.3}–{:.3} s", c.plate, c.on_s, off),
+                None => format!("{} from {:.3} s", c.plate, c.on_s),
+            })
+            .collect();
+        ui.label(egui::RichText::new(format!("plate contacts: {}", list.join(", "))).small());
     }
 }

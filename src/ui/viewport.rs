@@ -115,6 +115,11 @@ impl Viewport3d {
         }
     }
 
+    /// Back to the camera the view opened with.
+    pub fn reset_camera(&mut self) {
+        self.camera = self.home_camera;
+    }
+
     /// Multisampling of the view (1 or 4).
     pub fn sample_count(&self) -> u32 {
         self.renderer.lock().map_or(0, |r| r.sample_count())

@@ -1,0 +1,410 @@
+//! What can be said about a trial before (and without) any model: which points are markers and
+//! which are a model's outputs stored as points, how many markers are there at each frame and
+//! the first frame where all of them are, the walking direction, and the force plates'
+//! contacts. Computed once when a trial opens; the scene, the timeline, the plots and the
+//! panels read it, so that a trial whose model cannot be built still shows all of this.
+//!
+//! Model outputs stored as points (Vicon Plug-in Gait and others): the labels a C3D file lists in
+//! `POINT:ANGLES`, `POINT:FORCES`, `POINT:MOMENTS`, `POINT:POWERS` and `POINT:REACTIONS`, names
+//! ending in Angle(s), Force(s), Moment(s), Power(s), the Plug-in Gait segment axes (`PELO`,
+//! `LFEA`, `RTIP`, …), the centre of mass (`CentreOfMass`, `COM`…) and computed joint centres
+//! (`LHJC`, `RKJC`…, names ending in `JC`): none of these is a marker on the skin, so none is
+//! drawn as one.
+
+use glam::DVec3;
+
+use crate::session::Foot;
+use crate::trial::{Side, Trial};
+
+/// Why a point is not drawn as a marker.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NotAMarker {
+    /// Listed by the file as a model output (`POINT:ANGLES` …), or named like one.
+    ModelOutput,
+    /// A computed joint centre or centre of mass.
+    ComputedCentre,
+    /// A segment axis point of Plug-in Gait (origin, anterior, lateral, proximal).
+    SegmentAxis,
+}
+
+impl NotAMarker {
+    pub fn describe(self) -> &'static str {
+        match self {
+            NotAMarker::ModelOutput => "model output (angle, force, moment or power)",
+            NotAMarker::ComputedCentre => "computed joint centre or centre of mass",
+            NotAMarker::SegmentAxis => "segment axis point of a model",
+        }
+    }
+}
+
+/// A contact on one force plate: vertical force above the threshold for at least 50 ms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlateContact {
+    pub plate: String,
+    pub on_s: f64,
+    /// `None` when the contact lasts to the end of the recording.
+    pub off_s: Option<f64>,
+    /// The foot, when the reaction names it (a per-foot GRF file).
+    pub side: Option<Foot>,
+}
+
+/// The walking direction and the body's axes in the lab.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkAxes {
+    pub up: DVec3,
+    pub forward: DVec3,
+    pub right: DVec3,
+    /// Where `forward` comes from ("the markers' displacement", "lab X").
+    pub source: &'static str,
+}
+
+/// What a trial holds, said without a model.
+#[derive(Clone, Debug)]
+pub struct TrialFacts {
+    /// Per point of `trial.markers`: `None` for a marker, else why it is not drawn as one.
+    pub not_marker: Vec<Option<NotAMarker>>,
+    /// Markers (points that are not model outputs) present at each frame.
+    pub present: Vec<u32>,
+    /// How many points are markers.
+    pub markers: usize,
+    /// The first frame where every marker is present; `None` when no frame has them all.
+    pub first_full_frame: Option<usize>,
+    /// The frame with the most markers present (the first of them).
+    pub fullest_frame: Option<usize>,
+    pub axes: WalkAxes,
+    pub plate_contacts: Vec<PlateContact>,
+}
+
+/// The label without a subject prefix (`Subject:LASI` → `LASI`).
+pub fn bare_label(label: &str) -> &str {
+    label.rsplit(':').next().unwrap_or(label).trim()
+}
+
+/// Whether (and why) a point of this name is not a marker, by its name alone: the landmark
+/// table's model outputs ([`crate::model::landmarks::classify`]), its computed joint-centre
+/// roles (HJC, KJC, AJC), and the centre of mass.
+pub fn classify_by_name(label: &str) -> Option<NotAMarker> {
+    use crate::model::landmarks::{classify, normalise, LabelClass};
+    match classify(label) {
+        LabelClass::Output => {
+            let n = normalise(bare_label(label));
+            let axis = n.len() <= 5 && !n.ends_with("angles") && !n.ends_with("moment");
+            Some(
+                if n.starts_with("centreofmass") || n.starts_with("centerofmass") || n == "com" {
+                    NotAMarker::ComputedCentre
+                } else if axis {
+                    NotAMarker::SegmentAxis
+                } else {
+                    NotAMarker::ModelOutput
+                },
+            )
+        }
+        LabelClass::Landmark { role, .. } if matches!(role.as_str(), "hjc" | "kjc" | "ajc") => {
+            Some(NotAMarker::ComputedCentre)
+        }
+        _ => {
+            let n = normalise(bare_label(label));
+            (n.starts_with("centreofmass") || n.starts_with("centerofmass"))
+                .then_some(NotAMarker::ComputedCentre)
+        }
+    }
+}
+
+/// The labels a C3D file lists as model outputs (`POINT:ANGLES`, …), bare and upper-case; empty
+/// for other files or when the file cannot be read.
+pub fn c3d_model_outputs(path: Option<&std::path::Path>) -> Vec<String> {
+    let Some(path) = path else {
+        return Vec::new();
+    };
+    let is_c3d = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
+    if !is_c3d {
+        return Vec::new();
+    }
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    let Ok(file) = crate::io::c3d::parse_structure(&bytes) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for name in [
+        "ANGLES",
+        "FORCES",
+        "MOMENTS",
+        "POWERS",
+        "REACTIONS",
+        "SCALARS",
+    ] {
+        if let Some(p) = file.parameters.get("POINT", name) {
+            out.extend(
+                p.strings()
+                    .iter()
+                    .map(|s| bare_label(s).to_ascii_uppercase())
+                    .filter(|s| !s.is_empty()),
+            );
+        }
+    }
+    out
+}
+
+/// The centroid of the markers (not model outputs) present at a frame.
+pub fn marker_centroid(
+    trial: &Trial,
+    not_marker: &[Option<NotAMarker>],
+    frame: usize,
+) -> Option<DVec3> {
+    let (mut sum, mut n) = (DVec3::ZERO, 0);
+    for m in 0..trial.markers.count() {
+        if not_marker.get(m).copied().flatten().is_some() {
+            continue;
+        }
+        let p = trial.markers.at(frame, m);
+        if p.is_finite() {
+            sum += p;
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// The trial's ground reactions: its own, else those of its separate force file.
+pub fn force_source<'a>(trial: &'a Trial, forces: Option<&'a Trial>) -> Option<&'a Trial> {
+    if trial.ground_reactions.is_empty() {
+        forces.filter(|f| !f.ground_reactions.is_empty())
+    } else {
+        Some(trial)
+    }
+}
+
+/// Contacts on each plate (the core's force-plate detector, one plate at a time, so that a
+/// contact is found even when no foot can be told).
+pub fn plate_contacts(
+    trial: &Trial,
+    forces: Option<&Trial>,
+    threshold_n: f64,
+) -> Vec<PlateContact> {
+    let Some(src) = force_source(trial, forces) else {
+        return Vec::new();
+    };
+    let up = src.vertical_axis.unit();
+    let mut out = Vec::new();
+    for g in &src.ground_reactions {
+        let mut one = g.clone();
+        let side = g.side.and_then(|s| match s {
+            Side::Left => Some(Foot::Left),
+            Side::Right => Some(Foot::Right),
+            Side::General => None,
+        });
+        one.side = Some(Side::Left);
+        let e = crate::events::from_force(std::slice::from_ref(&one), up, threshold_n, None);
+        let (on, off) = (&e.left.heel_strike, &e.left.toe_off);
+        for &t in on {
+            out.push(PlateContact {
+                plate: g.name.clone(),
+                on_s: t,
+                off_s: off.iter().copied().find(|&o| o > t),
+                side,
+            });
+        }
+        // A contact already on at the start.
+        if let Some(&o) = off.first() {
+            if on.first().is_none_or(|&t| t > o) {
+                out.push(PlateContact {
+                    plate: g.name.clone(),
+                    on_s: g.time_s(0),
+                    off_s: Some(o),
+                    side,
+                });
+            }
+        }
+    }
+    out.sort_by(|a, b| a.on_s.total_cmp(&b.on_s));
+    out
+}
+
+impl TrialFacts {
+    pub fn of(trial: &Trial, forces: Option<&Trial>, path: Option<&std::path::Path>) -> TrialFacts {
+        let listed = c3d_model_outputs(path);
+        let not_marker: Vec<Option<NotAMarker>> = trial
+            .markers
+            .labels
+            .iter()
+            .map(|l| {
+                if listed
+                    .iter()
+                    .any(|x| *x == bare_label(l).to_ascii_uppercase())
+                {
+                    Some(NotAMarker::ModelOutput)
+                } else {
+                    classify_by_name(l)
+                }
+            })
+            .collect();
+        // A BVH skeleton's joints are all there is: none is a model output.
+        let not_marker = if trial.skeleton.is_some() {
+            vec![None; not_marker.len()]
+        } else {
+            not_marker
+        };
+        let markers = not_marker.iter().filter(|x| x.is_none()).count();
+        let frames = trial.frames();
+        let present: Vec<u32> = (0..frames)
+            .map(|f| {
+                (0..trial.markers.count())
+                    .filter(|&m| not_marker[m].is_none() && trial.markers.at(f, m).is_finite())
+                    .count() as u32
+            })
+            .collect();
+        let first_full_frame = present
+            .iter()
+            .position(|&n| n as usize == markers && markers > 0);
+        let most = present.iter().copied().max().unwrap_or(0);
+        let fullest_frame = (most > 0)
+            .then(|| present.iter().position(|&n| n == most))
+            .flatten();
+        let up = trial.vertical_axis.unit();
+        let horizontal = |v: DVec3| v - up * v.dot(up);
+        let first = present.iter().position(|&n| n > 0);
+        let last = present.iter().rposition(|&n| n > 0);
+        let moved = match (first, last) {
+            (Some(a), Some(b)) => marker_centroid(trial, &not_marker, a)
+                .zip(marker_centroid(trial, &not_marker, b))
+                .map(|(p, q)| horizontal(q - p)),
+            _ => None,
+        };
+        let axes = match moved.filter(|d| d.length() > 0.3) {
+            Some(d) => {
+                let forward = d.normalize();
+                WalkAxes {
+                    up,
+                    forward,
+                    right: forward.cross(up),
+                    source: "the markers' displacement",
+                }
+            }
+            None => {
+                let forward = if up.x.abs() > 0.5 { DVec3::Y } else { DVec3::X };
+                WalkAxes {
+                    up,
+                    forward,
+                    right: forward.cross(up),
+                    source: if forward == DVec3::X {
+                        "lab X"
+                    } else {
+                        "lab Y"
+                    },
+                }
+            }
+        };
+        TrialFacts {
+            not_marker,
+            present,
+            markers,
+            first_full_frame,
+            fullest_frame,
+            axes,
+            plate_contacts: plate_contacts(
+                trial,
+                forces,
+                crate::events::Thresholds::default().force_n,
+            ),
+        }
+    }
+
+    /// The labels not drawn as markers, with why.
+    pub fn hidden(&self, trial: &Trial) -> Vec<(String, NotAMarker)> {
+        trial
+            .markers
+            .labels
+            .iter()
+            .zip(&self.not_marker)
+            .filter_map(|(l, w)| w.map(|w| (l.clone(), w)))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Plug-in Gait outputs, segment axes, joint centres and the centre of mass are not
+    /// markers; skin markers (also with a subject prefix) are.
+    #[test]
+    fn model_outputs_are_told_from_markers() {
+        for l in [
+            "LHipAngles",
+            "Subject:RKneeMoment",
+            "LAnklePower",
+            "RGroundReactionForce",
+            "LHJC",
+            "RKJC",
+            "CentreOfMass",
+            "CentreOfMassFloor",
+            "PELO",
+            "LFEA",
+            "RTIP",
+            "HEDO",
+            "TRXL",
+        ] {
+            assert!(classify_by_name(l).is_some(), "{l}");
+        }
+        for l in [
+            "LASI",
+            "RPSI",
+            "LKNE",
+            "RANK",
+            "LHEE",
+            "RTOE",
+            "LTHI",
+            "RTIB",
+            "C7",
+            "T10",
+            "STRN",
+            "CLAV",
+            "R.ASIS",
+            "L.Heel",
+            "LFHD",
+            "RBHD",
+            "LMT1",
+            "RCAL",
+            "LLFC",
+            "RMMAL",
+            "LFIN",
+            "Subject:LASI",
+            "RTH1",
+            "LTB2",
+            "LFOA1",
+        ] {
+            assert_eq!(classify_by_name(l), None, "{l}");
+        }
+    }
+
+    /// walking2: its joint centres are not markers; all its markers are there from 1.692 s;
+    /// the walk goes along +X; its two plates have one contact each.
+    #[test]
+    fn walking2_facts() {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d");
+        let (t, f) = crate::io::open_with_forces(&p, None, &Default::default()).unwrap();
+        let facts = TrialFacts::of(&t, f.as_ref(), Some(&p));
+        let hidden = facts.hidden(&t);
+        assert_eq!(hidden.len(), 6, "{hidden:?}");
+        assert_eq!(facts.markers, t.markers.count() - 6);
+        let first = facts.first_full_frame.unwrap();
+        assert!(
+            (t.frame_time_s(first) - 1.692).abs() < 0.005,
+            "{}",
+            t.frame_time_s(first)
+        );
+        assert_eq!(facts.present[0], 0);
+        assert!(facts.axes.forward.x > 0.99, "{:?}", facts.axes);
+        assert!(facts.axes.right.y < -0.99);
+        assert_eq!(facts.plate_contacts.len(), 2, "{:?}", facts.plate_contacts);
+        let c = &facts.plate_contacts[0];
+        assert!(
+            (c.on_s - 2.25).abs() < 0.02 && (c.off_s.unwrap() - 2.75).abs() < 0.02,
+            "{c:?}"
+        );
+    }
+}
