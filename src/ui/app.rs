@@ -185,8 +185,9 @@ pub struct App {
     pub dialog_file_name: String,
     /// The last "system dialog unavailable" notice shown (said once).
     pub dialog_note_shown: Option<String>,
-    /// Where the labels were last saved with Save labels as… (they are not lost on quitting).
-    pub labels_copied_to: Option<PathBuf>,
+    /// Where the labels were last saved with Save labels as…, and which they were (those are
+    /// not lost on quitting; a later edit is).
+    pub labels_copied_to: Option<(PathBuf, Vec<crate::session::Label>)>,
     /// The quit question is open (labels not saved).
     pub asking_to_quit: bool,
     /// The user chose to quit: the next close is not stopped.
@@ -201,6 +202,9 @@ pub struct App {
     /// or a file's).
     pub markerset: Option<crate::model::markerset::MarkerSet>,
     pub markerset_panel: super::markerset_panel::MarkerSetPanel,
+    /// The plot's data area on screen and the x range it shows, as last drawn (a click there
+    /// sets the time; tests read it).
+    pub plot_area: Option<(eframe::egui::Rect, (f64, f64))>,
 }
 
 impl App {
@@ -261,6 +265,7 @@ impl App {
             layout_checked: false,
             markerset: None,
             markerset_panel: super::markerset_panel::MarkerSetPanel::default(),
+            plot_area: None,
         };
         match file {
             Some(p) => app.open(&p),

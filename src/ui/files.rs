@@ -173,7 +173,7 @@ impl App {
                 .map(|()| format!("wrote the plot to {}", path.display())),
             Request::SaveLabelsAs => match &self.loaded {
                 Some(l) => l.labels.save_copy(path).map(|()| {
-                    self.labels_copied_to = Some(path.to_path_buf());
+                    self.labels_copied_to = Some((path.to_path_buf(), l.labels.labels().to_vec()));
                     format!(
                         "saved {} labels in {}",
                         l.labels.labels().len(),

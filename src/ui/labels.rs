@@ -67,10 +67,8 @@ impl LabelBook {
             redo: Vec::new(),
             moving: None,
         };
-        let beside_exists = book
-            .path
-            .as_deref()
-            .is_some_and(|p| std::fs::symlink_metadata(p).is_ok());
+        // A session beside the trial (a link to a file counts; a dangling link does not).
+        let beside_exists = book.path.as_deref().is_some_and(Path::exists);
         if let Some(f) = book
             .fallback
             .clone()

@@ -286,7 +286,7 @@ impl MarkerSetPanel {
         let choices = self.choices.clone();
         let mut changes: Vec<(String, Side, Vec<String>)> = Vec::new();
         egui::Grid::new("markerset_roles")
-            .num_columns(3)
+            .num_columns(2)
             .spacing([8.0, 2.0])
             .striped(false)
             .show(ui, |ui| {
@@ -320,7 +320,6 @@ impl MarkerSetPanel {
                     if let Some(v) = chosen {
                         changes.push((c.role.clone(), c.side, v));
                     }
-                    ui.label(egui::RichText::new(what).small().weak());
                     ui.end_row();
                 }
             });

@@ -334,72 +334,54 @@ pub fn plot_data(
             .collect()
     };
     if choice.is_grf() {
-        let src = super::facts::force_source(&l.trial, l.forces.as_ref());
-        let unassigned = src.is_some_and(|s| s.ground_reactions.iter().any(|g| g.side.is_none()));
-        let measured = analysed.and_then(|a| a.measured.as_ref().map(|m| (a, m)));
-        match (unassigned, measured) {
-            (true, Some((a, m))) => {
-                // The plates' reactions as the analysis gave them to the feet, at its frames.
-                for (side, f, covered) in [
-                    (Foot::Left, &m.left, &m.left_covered),
-                    (Foot::Right, &m.right, &m.right_covered),
-                ] {
-                    let pts = a
-                        .time_s
-                        .iter()
-                        .enumerate()
-                        .map(|(i, t)| {
-                            let axes = (a.up, a.progression, a.right[i]);
-                            let v = if covered.get(i).copied().unwrap_or(true) {
-                                choice.component(f[i], axes) * scale
-                            } else {
-                                f64::NAN
-                            };
-                            [*t, v]
-                        })
-                        .collect();
-                    push(
-                        format!("measured {} (plates)", side.name()),
-                        colour(side),
-                        pts,
-                        SeriesKind::Measured,
-                        Some(side),
-                    );
-                }
+        // What the plates (or a per-foot GRF file) measured, each series as recorded; a plate
+        // takes its foot's colour when the analysis gave all its contacts to one foot.
+        if let Some(src) = super::facts::force_source(&l.trial, l.forces.as_ref()) {
+            let ax = &l.facts.axes;
+            let axes = match analysed {
+                Some(a) => (a.up, a.progression, a.progression.cross(a.up)),
+                None => (ax.up, ax.forward, ax.right),
+            };
+            if choice != PlotChoice::Vertical && analysed.is_none() {
+                data.notes
+                    .push(format!("plates in the lab: forward is {}", ax.source));
             }
-            _ => {
-                if let Some(s) = src {
-                    let ax = &l.facts.axes;
-                    let axes = (ax.up, ax.forward, ax.right);
-                    if choice != PlotChoice::Vertical {
-                        data.notes
-                            .push(format!("plates in the lab: forward is {}", ax.source));
+            let contact_side = |name: &str| -> Option<crate::trial::Side> {
+                let m = analysed?.measured.as_ref()?;
+                let mut sides = m
+                    .contacts
+                    .iter()
+                    .filter(|c| c.series == name)
+                    .map(|c| c.side);
+                let first = sides.next()??;
+                sides.all(|s| s == Some(first)).then_some(first)
+            };
+            let mut k = 0;
+            for g in &src.ground_reactions {
+                let step = (g.rate_hz / 200.0).max(1.0) as usize;
+                let pts = (0..g.len())
+                    .step_by(step)
+                    .map(|i| [g.time_s(i), choice.component(g.force_n[i], axes) * scale])
+                    .collect();
+                let side = g
+                    .side
+                    .or_else(|| contact_side(&g.name))
+                    .and_then(|s| match s {
+                        crate::trial::Side::Left => Some(Foot::Left),
+                        crate::trial::Side::Right => Some(Foot::Right),
+                        crate::trial::Side::General => None,
+                    });
+                let (name, c) = match side {
+                    Some(f) => (format!("measured {} ({})", f.name(), g.name), colour(f)),
+                    None => {
+                        k += 1;
+                        (
+                            format!("measured {}", g.name),
+                            PLATE_COLOURS[(k - 1) % PLATE_COLOURS.len()],
+                        )
                     }
-                    let mut k = 0;
-                    for g in &s.ground_reactions {
-                        let step = (g.rate_hz / 200.0).max(1.0) as usize;
-                        let pts = (0..g.len())
-                            .step_by(step)
-                            .map(|i| [g.time_s(i), choice.component(g.force_n[i], axes) * scale])
-                            .collect();
-                        let side = match g.side {
-                            Some(crate::trial::Side::Left) => Some(Foot::Left),
-                            Some(crate::trial::Side::Right) => Some(Foot::Right),
-                            _ => None,
-                        };
-                        let (name, c) = match side {
-                            Some(f) => (format!("measured {} ({})", f.name(), g.name), colour(f)),
-                            None => {
-                                k += 1;
-                                (
-                                    format!("measured {}", g.name),
-                                    PLATE_COLOURS[(k - 1) % PLATE_COLOURS.len()],
-                                )
-                            }
-                        };
-                        push(name, c, pts, SeriesKind::Measured, side);
-                    }
-                }
+                };
+                push(name, c, pts, SeriesKind::Measured, side);
             }
         }
         if let Some(a) = analysed {
@@ -517,11 +499,14 @@ pub fn plot_data(
             .iter()
             .filter(|s| s.kind != SeriesKind::Measured)
         {
+            // Below −2 % of the body weight (a numerical wobble around zero is not said).
+            let bound =
+                -0.02 * mass_kg.map_or(700.0, |m| m * crate::dynamics::GRAVITY_M_S2) * scale;
             let below: Vec<f64> = s
                 .points
                 .iter()
                 .map(|p| p[1])
-                .filter(|v| *v < -scale.min(1.0))
+                .filter(|v| *v < bound)
                 .collect();
             if !below.is_empty() {
                 let min = below.iter().copied().fold(f64::INFINITY, f64::min);
@@ -883,6 +868,8 @@ impl App {
             }
             pointer = plot.pointer_coordinate();
         });
+        let t = &response.transform;
+        self.plot_area = Some((*t.frame(), (t.bounds().min()[0], t.bounds().max()[0])));
         if !cycle && response.response.clicked() {
             if let Some(p) = pointer {
                 self.time_s = p.x.clamp(x0, x1);

@@ -221,7 +221,7 @@ pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check],
         if !failing.is_empty() {
             hover += &format!("\nfails at {}", failing.join(", "));
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.colored_label(colour, egui::RichText::new(mark).monospace());
             ui.label(super::plain(&format!(
                 "{}: {value} (bound {})",

@@ -592,8 +592,16 @@ impl App {
     /// was saved with Save labels as… since the last change).
     pub fn unsaved_labels(&self) -> usize {
         match &self.loaded {
-            Some(l) if l.labels.unsaved && self.labels_copied_to.is_none() => {
-                l.labels.labels().len()
+            Some(l) if l.labels.unsaved => {
+                let copied = self
+                    .labels_copied_to
+                    .as_ref()
+                    .is_some_and(|(_, kept)| kept.as_slice() == l.labels.labels());
+                if copied {
+                    0
+                } else {
+                    l.labels.labels().len()
+                }
             }
             _ => 0,
         }
