@@ -593,3 +593,25 @@ fn two_hundred_thousand_labels_do_not_crash_the_renderer() {
     h.render().expect("render");
     h.get_by_label_contains("too many to draw as lines");
 }
+
+/// The plot exports: PNG bytes, an SVG with the plot's axis names, a CSV of every curve.
+#[test]
+fn the_plot_exports_as_png_svg_and_csv() {
+    let dir = TempDir::new("export");
+    let app = App::with_data_dir(None, Some(dir.path().to_path_buf()));
+    let png = app
+        .plot_export(&Request::ExportPlotImage { png: true })
+        .unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    let svg = String::from_utf8(
+        app.plot_export(&Request::ExportPlotImage { png: false })
+            .unwrap(),
+    )
+    .unwrap();
+    assert!(svg.contains("vertical GRF (N)"), "the y axis' name");
+    assert!(svg.contains("estimated left"));
+    let csv = String::from_utf8(app.plot_export(&Request::ExportPlotCsv).unwrap()).unwrap();
+    assert!(csv.starts_with("series,time_s,value\n"));
+    assert!(csv.lines().count() > 100);
+    assert!(!csv.contains("NaN"));
+}

@@ -41,6 +41,8 @@ impl NotAMarker {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlateContact {
     pub plate: String,
+    /// The plate's place among the trial's ground-reaction series (its colour).
+    pub series: usize,
     pub on_s: f64,
     /// `None` when the contact lasts to the end of the recording.
     pub off_s: Option<f64>,
@@ -65,7 +67,7 @@ pub struct TrialFacts {
     pub not_marker: Vec<Option<NotAMarker>>,
     /// Markers (points that are not model outputs) present at each frame.
     pub present: Vec<u32>,
-    /// How many points are markers.
+    /// How many points are markers holding data somewhere in the trial.
     pub markers: usize,
     /// The first frame where every marker is present; `None` when no frame has them all.
     pub first_full_frame: Option<usize>,
@@ -190,7 +192,7 @@ pub fn plate_contacts(
     };
     let up = src.vertical_axis.unit();
     let mut out = Vec::new();
-    for g in &src.ground_reactions {
+    for (series, g) in src.ground_reactions.iter().enumerate() {
         let mut one = g.clone();
         let side = g.side.and_then(|s| match s {
             Side::Left => Some(Foot::Left),
@@ -203,6 +205,7 @@ pub fn plate_contacts(
         for &t in on {
             out.push(PlateContact {
                 plate: g.name.clone(),
+                series,
                 on_s: t,
                 off_s: off.iter().copied().find(|&o| o > t),
                 side,
@@ -213,6 +216,7 @@ pub fn plate_contacts(
             if on.first().is_none_or(|&t| t > o) {
                 out.push(PlateContact {
                     plate: g.name.clone(),
+                    series,
                     on_s: g.time_s(0),
                     off_s: Some(o),
                     side,
@@ -248,12 +252,17 @@ impl TrialFacts {
         } else {
             not_marker
         };
-        let markers = not_marker.iter().filter(|x| x.is_none()).count();
+        // A marker counts where it holds data somewhere: a label with no sample at all is
+        // absent from the trial, not missing at a frame.
+        let counted: Vec<bool> = (0..trial.markers.count())
+            .map(|m| not_marker[m].is_none() && trial.markers.has_data(m))
+            .collect();
+        let markers = counted.iter().filter(|c| **c).count();
         let frames = trial.frames();
         let present: Vec<u32> = (0..frames)
             .map(|f| {
                 (0..trial.markers.count())
-                    .filter(|&m| not_marker[m].is_none() && trial.markers.at(f, m).is_finite())
+                    .filter(|&m| counted[m] && trial.markers.at(f, m).is_finite())
                     .count() as u32
             })
             .collect();

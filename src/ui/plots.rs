@@ -83,7 +83,8 @@ impl PlotChoice {
         }
     }
 
-    /// The y axis' name with its unit.
+    /// The y axis' name with its unit (short: the plot is a few lines high; the sign is said
+    /// under the plot).
     pub fn y_label(self, normalised: bool) -> String {
         let unit = match (self.is_grf(), normalised) {
             (true, false) => "N",
@@ -91,7 +92,7 @@ impl PlotChoice {
             (false, false) => "N·m",
             (false, true) => "N·m/kg",
         };
-        format!("{}, {} ({unit})", self.name(), self.sign())
+        format!("{} ({unit})", self.name())
     }
 
     /// The component of a force along this choice's axis.
@@ -174,6 +175,12 @@ const PLATE_COLOURS: [egui::Color32; 4] = [
     egui::Color32::from_rgb(230, 200, 90),
     egui::Color32::from_rgb(120, 210, 220),
 ];
+
+/// The colour of a plate that no foot was given to, by its place among the trial's series (the
+/// same on the plot and the track).
+pub fn plate_colour(series: usize) -> egui::Color32 {
+    PLATE_COLOURS[series % PLATE_COLOURS.len()]
+}
 
 /// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the
 /// right (distinct from the feet's blue and orange).
@@ -312,6 +319,8 @@ pub fn plot_data(
         _ => 1.0,
     };
     data.y_label = choice.y_label(normalised);
+    data.notes
+        .push(format!("{}: {}", choice.name(), choice.sign()));
     let mut push = |name: String, colour, points: Vec<[f64; 2]>, kind, side| {
         data.series.push(Series {
             name,
@@ -356,8 +365,7 @@ pub fn plot_data(
                 let first = sides.next()??;
                 sides.all(|s| s == Some(first)).then_some(first)
             };
-            let mut k = 0;
-            for g in &src.ground_reactions {
+            for (gi, g) in src.ground_reactions.iter().enumerate() {
                 let step = (g.rate_hz / 200.0).max(1.0) as usize;
                 let pts = (0..g.len())
                     .step_by(step)
@@ -373,13 +381,7 @@ pub fn plot_data(
                     });
                 let (name, c) = match side {
                     Some(f) => (format!("measured {} ({})", f.name(), g.name), colour(f)),
-                    None => {
-                        k += 1;
-                        (
-                            format!("measured {}", g.name),
-                            PLATE_COLOURS[(k - 1) % PLATE_COLOURS.len()],
-                        )
-                    }
+                    None => (format!("measured {}", g.name), plate_colour(gi)),
                 };
                 push(name, c, pts, SeriesKind::Measured, side);
             }
@@ -488,7 +490,11 @@ pub fn plot_data(
             } else {
                 "no moments"
             };
-            data.notes.push(format!("{what}: no model ({e})"));
+            let why = match &l.refusal {
+                Some(r) => format!("the trial lacks {}", r.missing.join("; ")),
+                None => e.clone(),
+            };
+            data.notes.push(format!("{what}: no model ({why})"));
         }
         _ => {}
     }
@@ -702,7 +708,7 @@ impl App {
             return Err("no trial".into());
         };
         let data = self.plot_data();
-        let title = format!("{}: {}", l.name, data.y_label);
+        let title = format!("{}: {}, {}", l.name, data.y_label, self.plot.sign());
         match what {
             super::dialog::Request::ExportPlotImage { png: true } => {
                 crate::plot::chart_png(&chart_of(&data, l, &title)).map_err(|e| e.to_string())
@@ -717,10 +723,17 @@ impl App {
     }
 
     pub(super) fn grf_plot_ui(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            for c in PlotChoice::ALL {
-                ui.selectable_value(&mut self.plot, c, c.name());
-            }
+        ui.horizontal(|ui| {
+            let label = ui.label("plot");
+            egui::ComboBox::from_id_salt("plot_choice")
+                .selected_text(self.plot.name())
+                .show_ui(ui, |ui| {
+                    for c in PlotChoice::ALL {
+                        ui.selectable_value(&mut self.plot, c, c.name());
+                    }
+                })
+                .response
+                .labelled_by(label.id);
             ui.separator();
             let unit = if self.plot.is_grf() {
                 "% BW"
@@ -773,7 +786,8 @@ impl App {
             .unwrap_or("")
             .trim_end_matches(')')
             .to_string();
-        let notes_height = 14.0 * (data.notes.len() + data.warnings.len()).min(4) as f32;
+        // One line of notes, and one of warnings when there are any.
+        let notes_height = 16.0 * (1.0 + f32::from(u8::from(!data.warnings.is_empty())));
         let mut plot = Plot::new(("plot", &l.name, self.plot, cycle, self.plot_view.normalised))
             .legend(Legend::default().background_alpha(1.0))
             .show_background(false)
@@ -813,7 +827,9 @@ impl App {
             })
             .x_axis_label(data.x_label.clone())
             .y_axis_label(data.y_label.clone())
-            .default_x_bounds(x0, x1)
+            // A little room at each end so that the first and last tick labels are not cut (the
+            // ticks themselves stop at the data's ends).
+            .default_x_bounds(x0 - 0.015 * (x1 - x0), x1 + 0.015 * (x1 - x0))
             .auto_bounds([false, true]);
         if std::mem::take(&mut self.plot_reset) {
             plot = plot.reset();
@@ -877,12 +893,17 @@ impl App {
             }
         }
         let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
-        for w in &data.warnings {
-            ui.label(
-                egui::RichText::new(w)
-                    .small()
-                    .color(egui::Color32::from_rgb(255, 170, 90)),
-            );
+        if !data.warnings.is_empty() {
+            let text = super::plain(&data.warnings.join(" · "));
+            ui.add(
+                egui::Label::new(
+                    egui::RichText::new(&text)
+                        .small()
+                        .color(egui::Color32::from_rgb(255, 170, 90)),
+                )
+                .truncate(),
+            )
+            .on_hover_text(text);
         }
         let mut notes = data.notes.clone();
         if too_many && !cycle {
@@ -892,11 +913,9 @@ impl App {
             ));
         }
         if !notes.is_empty() {
-            ui.label(
-                egui::RichText::new(super::plain(&notes.join(" · ")))
-                    .small()
-                    .weak(),
-            );
+            let text = super::plain(&notes.join(" · "));
+            ui.add(egui::Label::new(egui::RichText::new(&text).small().weak()).truncate())
+                .on_hover_text(text);
         }
     }
 }

@@ -359,15 +359,10 @@ fn contacts_row(
         egui::FontId::proportional(10.0),
         weak,
     );
-    let mut names: Vec<&str> = Vec::new();
     for c in contacts {
-        if !names.contains(&c.plate.as_str()) {
-            names.push(&c.plate);
-        }
-        let k = names.iter().position(|n| *n == c.plate).unwrap_or(0);
         let colour = match c.side {
             Some(f) => foot_colour(f),
-            None => PLATE_ROW_COLOURS[k % PLATE_ROW_COLOURS.len()],
+            None => super::plots::plate_colour(c.series),
         };
         let (a, b) = (
             axis.x(c.on_s.max(axis.t0)),
@@ -384,14 +379,6 @@ fn contacts_row(
         );
     }
 }
-
-/// Plates that no foot was given to, in colours of their own (as on the plots).
-const PLATE_ROW_COLOURS: [Color32; 4] = [
-    Color32::from_rgb(90, 200, 120),
-    Color32::from_rgb(190, 140, 235),
-    Color32::from_rgb(230, 200, 90),
-    Color32::from_rgb(120, 210, 220),
-];
 
 fn draw_mark(
     painter: &egui::Painter,
