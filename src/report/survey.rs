@@ -7,6 +7,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::dynamics::analysis::{analyze, AnalysisError, AnalysisOptions};
+use crate::events;
 use crate::io::{self, OpenOptions};
 
 /// The stages a file goes through, in order.
@@ -54,9 +55,23 @@ pub struct Row {
     /// foot (and the frames it counts).
     pub vertical_ratio_median: Option<f64>,
     pub vertical_ratio_frames: usize,
+    /// The gait recognised, and the walking speed (over the ground or the belt), m/s.
+    pub gait: Option<String>,
+    pub speed_m_s: Option<f64>,
+    pub treadmill: Option<bool>,
+    /// Every check: identifier, outcome and the value it measured.
+    pub checks: Vec<CheckRow>,
     pub verdict: Option<String>,
     pub reasons: Vec<String>,
     pub wall_ms: f64,
+}
+
+/// One check of a surveyed file.
+#[derive(Clone, Debug, Serialize)]
+pub struct CheckRow {
+    pub id: &'static str,
+    pub status: crate::dynamics::validate::Status,
+    pub value: Option<f64>,
 }
 
 /// Runs one file through every stage it can reach.
@@ -89,7 +104,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
     if trial.frames() == 0 || trial.markers.count() == 0 {
         return fail(
             row,
-            Stage::Model,
+            Stage::Read,
             "no markers: a force or storage file, not a marker trial".into(),
         );
     }
@@ -153,6 +168,20 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
             row.vertical_ratio_median = Some(ratios[ratios.len() / 2]);
         }
     }
+    let g = &a.validation.gait;
+    row.gait = Some(format!("{} ({})", g.kind.name(), g.why));
+    row.speed_m_s = Some(g.speed_m_s);
+    row.treadmill = Some(events::Input::walk(&events::input_from_model(m, &trial)).treadmill);
+    row.checks = a
+        .validation
+        .checks
+        .iter()
+        .map(|c| CheckRow {
+            id: c.id,
+            status: c.status,
+            value: c.value,
+        })
+        .collect();
     row.verdict = Some(a.validation.verdict.to_string());
     row.reasons = a.validation.reasons.clone();
 }
@@ -249,16 +278,22 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
         .iter()
         .filter(|r| r.stages.contains(&Stage::Analysis))
         .count();
+    let stopped = |stage: Stage| {
+        rows.iter()
+            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == stage))
+            .count()
+    };
+    let verdicts = |v: &str| rows.iter().filter(|r| r.verdict.as_deref() == Some(v)).count();
     s += &format!(
-        "{} files: {} analysed, {} stopped at the model, {} unreadable; {:.2} s\n",
+        "{} files: {} analysed ({} valid, {} not valid, {} cannot judge), {} stopped at the model, {} at the events, {} not read as marker trials; {:.2} s\n",
         rows.len(),
         analysed,
-        rows.iter()
-            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == Stage::Model))
-            .count(),
-        rows.iter()
-            .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == Stage::Read))
-            .count(),
+        verdicts("valid"),
+        verdicts("not valid"),
+        verdicts("cannot judge"),
+        stopped(Stage::Model),
+        stopped(Stage::Events),
+        stopped(Stage::Read),
         wall_s
     );
     s
