@@ -8,7 +8,6 @@
 //! the real frame on a software adapter (lavapipe), unless `LOCOPROOF_SKIP_GPU=1`.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use eframe::egui::{self, Key, Modifiers};
 use egui_kittest::kittest::Queryable;
@@ -17,31 +16,8 @@ use locoproof::session::{self, Foot, GaitEvent, Label};
 use locoproof::trial::{Event, Side};
 use locoproof::ui::App;
 
-/// A fresh directory under the system temp dir, removed on drop.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        static N: AtomicU64 = AtomicU64::new(0);
-        let p = std::env::temp_dir().join(format!(
-            "locoproof-ui-{tag}-{}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod ui_common;
+use ui_common::TempDir;
 
 fn harness(app: App) -> Harness<'static, App> {
     Harness::builder()

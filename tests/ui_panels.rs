@@ -5,7 +5,6 @@
 //! scale slider changes the adapted GRF, the identity values give back the original.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use eframe::egui::{self, Key};
 use egui_kittest::kittest::Queryable;
@@ -15,30 +14,8 @@ use locoproof::events::{self, score::Score, SupportSet, Thresholds};
 use locoproof::ui::detectors::Reference;
 use locoproof::ui::{App, SeriesKind, Tool};
 
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> TempDir {
-        static N: AtomicU64 = AtomicU64::new(0);
-        let p = std::env::temp_dir().join(format!(
-            "locoproof-panels-{tag}-{}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod ui_common;
+use ui_common::TempDir;
 
 fn harness_on(tool: Tool, dir: &TempDir) -> Harness<'static, App> {
     let mut app = App::with_data_dir(None, Some(dir.path().to_path_buf()));

@@ -283,7 +283,11 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
             .filter(|r| r.error.as_ref().is_some_and(|e| e.stage == stage))
             .count()
     };
-    let verdicts = |v: &str| rows.iter().filter(|r| r.verdict.as_deref() == Some(v)).count();
+    let verdicts = |v: &str| {
+        rows.iter()
+            .filter(|r| r.verdict.as_deref() == Some(v))
+            .count()
+    };
     s += &format!(
         "{} files: {} analysed ({} valid, {} not valid, {} cannot judge), {} stopped at the model, {} at the events, {} not read as marker trials; {:.2} s\n",
         rows.len(),

@@ -327,27 +327,17 @@ impl MarkerSetPanel {
             self.assign(&role, side, labels);
             self.built = Some(self.build(trial));
         }
-        if !self.outputs.is_empty() {
-            ui.label(
-                egui::RichText::new(format!(
-                    "model outputs, not markers ({}): {}",
-                    self.outputs.len(),
-                    self.outputs.join(" ")
-                ))
-                .small()
-                .weak(),
-            );
-        }
-        if !self.unknown.is_empty() {
-            ui.label(
-                egui::RichText::new(format!(
-                    "labels that play no known role ({}): {}",
-                    self.unknown.len(),
-                    self.unknown.join(" ")
-                ))
-                .small()
-                .weak(),
-            );
+        for (what, labels) in [
+            ("model outputs, not markers", &self.outputs),
+            ("labels that play no known role", &self.unknown),
+        ] {
+            if !labels.is_empty() {
+                ui.label(
+                    egui::RichText::new(format!("{what} ({}): {}", labels.len(), labels.join(" ")))
+                        .small()
+                        .weak(),
+                );
+            }
         }
         action
     }

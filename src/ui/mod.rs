@@ -71,6 +71,16 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
         depth_buffer: HOST_DEPTH_BITS,
         ..Default::default()
     };
+    // For screenshots of a given instant and plot (README, "Without a display").
+    let start_s = std::env::var("LOCOPROOF_START_S")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|t| t.is_finite());
+    let plot = std::env::var("LOCOPROOF_PLOT").ok().and_then(|v| {
+        PlotChoice::ALL
+            .into_iter()
+            .find(|c| c.name().replace(' ', "-") == v || c.name() == v)
+    });
     eframe::run_native(
         APP_ID,
         options,
@@ -82,6 +92,12 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             app.frame_stats = window.frame_stats.map(FrameStats::new);
             for (p, v) in window.adapt {
                 app.adaptation.set(p, v);
+            }
+            if let Some(t) = start_s {
+                app.time_s = t;
+            }
+            if let Some(p) = plot {
+                app.plot = p;
             }
             Ok(Box::new(app))
         }),

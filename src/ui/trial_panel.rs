@@ -74,7 +74,6 @@ impl App {
                         ui.colored_label(warn, super::plain(&format!("No analysis: {e}")));
                     }
                 }
-                facts_ui(ui, l);
             }
             Some(Ok(a)) => {
                 let b = &a.model.body;
@@ -98,8 +97,6 @@ impl App {
                 if let Some(r) = &a.validation.rmse {
                     ui.label(rmse_line(r));
                 }
-                checks_ui(ui, &a.validation.checks, &a.time_s);
-                facts_ui(ui, l);
             }
         }
     }
@@ -120,6 +117,10 @@ impl App {
         egui::ScrollArea::vertical()
             .id_salt("summary")
             .show(ui, |ui| {
+                if let Some(Ok(a)) = &l.analysis {
+                    verdict_checks_ui(ui, a);
+                }
+                facts_ui(ui, l);
                 for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
                     let text = crate::trial::summary::text(t);
                     let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
@@ -194,20 +195,22 @@ pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check],
             .value
             .filter(|v| v.is_finite())
             .map_or_else(|| "no value".to_string(), |v| format!("{v:.3}"));
-        let runs: Vec<String> = c
-            .frames
-            .iter()
-            .take(4)
-            .map(|[a, b]| format!("{:.2}–{:.2} s", time(*a), time(*b)))
-            .collect();
-        let failing: Vec<String> = c
-            .failing
-            .iter()
-            .take(4)
-            .map(|[a, b]| format!("{:.2}–{:.2} s", time(*a), time(*b)))
-            .collect();
+        let spans = |runs: &[[usize; 2]]| -> Vec<String> {
+            runs.iter()
+                .take(4)
+                .map(|[a, b]| format!("{:.2}–{:.2} s", time(*a), time(*b)))
+                .collect()
+        };
+        let (runs, failing) = (spans(&c.frames), spans(&c.failing));
+        let role = match c.role {
+            crate::dynamics::validate::Role::Decides => "decides the verdict",
+            crate::dynamics::validate::Role::Trust => {
+                "the analysis's self-check: a failure means cannot judge"
+            }
+            crate::dynamics::validate::Role::Informs => "reported, does not change the verdict",
+        };
         let mut hover = format!(
-            "{}\nvalue {value}, bound {} ({})\nlooked at {} frames: {}",
+            "{}\n{role}\nvalue {value}, bound {} ({})\nlooked at {} frames: {}",
             c.detail,
             c.bound,
             c.source,
@@ -259,4 +262,28 @@ fn facts_ui(ui: &mut egui::Ui, l: &super::app::Loaded) {
             .collect();
         ui.label(egui::RichText::new(format!("plate contacts: {}", list.join(", "))).small());
     }
+}
+
+/// The verdict's checks: those that fail or cannot judge listed at once, every check under a
+/// header that counts them (folded by default: a page of text redrawn at every frame costs a
+/// few milliseconds on a software renderer).
+fn verdict_checks_ui(ui: &mut egui::Ui, a: &crate::dynamics::analysis::Analysis) {
+    use crate::dynamics::analysis::Status;
+    let checks = &a.validation.checks;
+    let count = |s: Status| checks.iter().filter(|c| c.status == s).count();
+    let open: Vec<crate::dynamics::analysis::Check> = checks
+        .iter()
+        .filter(|c| c.status != Status::Pass)
+        .cloned()
+        .collect();
+    checks_ui(ui, &open, &a.time_s);
+    egui::CollapsingHeader::new(format!(
+        "Checks: {} pass, {} fail, {} cannot judge",
+        count(Status::Pass),
+        count(Status::Fail),
+        count(Status::CannotJudge)
+    ))
+    .id_salt("verdict checks")
+    .default_open(false)
+    .show(ui, |ui| checks_ui(ui, checks, &a.time_s));
 }
