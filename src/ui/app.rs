@@ -307,6 +307,16 @@ impl App {
             )) => Some(r.clone()),
             _ => None,
         };
+        // The plates' contacts as the analysis decided them (their feet, an unzeroed plate's
+        // offset taken away) replace the window's own reading of the plates.
+        if let Ok(a) = &result {
+            if let Some(m) = &a.measured {
+                let series: Vec<String> = super::facts::force_source(&l.trial, l.forces.as_ref())
+                    .map(|s| s.ground_reactions.iter().map(|g| g.name.clone()).collect())
+                    .unwrap_or_default();
+                l.facts.plate_contacts = super::facts::from_analysis(&m.contacts, &series);
+            }
+        }
         l.analysis = Some(result.map_err(|e| e.to_string()));
     }
 

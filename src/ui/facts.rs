@@ -180,8 +180,9 @@ pub fn force_source<'a>(trial: &'a Trial, forces: Option<&'a Trial>) -> Option<&
     }
 }
 
-/// Contacts on each plate (the core's force-plate detector, one plate at a time, so that a
-/// contact is found even when no foot can be told).
+/// Contacts on each plate where there is no analysis to decide them: runs where the vertical
+/// force is above `threshold_n`, runs less than 50 ms apart joined (a bouncing unload is one
+/// lift-off), runs shorter than 50 ms dropped.
 pub fn plate_contacts(
     trial: &Trial,
     forces: Option<&Trial>,
@@ -193,37 +194,62 @@ pub fn plate_contacts(
     let up = src.vertical_axis.unit();
     let mut out = Vec::new();
     for (series, g) in src.ground_reactions.iter().enumerate() {
-        let mut one = g.clone();
         let side = g.side.and_then(|s| match s {
             Side::Left => Some(Foot::Left),
             Side::Right => Some(Foot::Right),
             Side::General => None,
         });
-        one.side = Some(Side::Left);
-        let e = crate::events::from_force(std::slice::from_ref(&one), up, threshold_n, None);
-        let (on, off) = (&e.left.heel_strike, &e.left.toe_off);
-        for &t in on {
+        let hold = ((0.05 * g.rate_hz).round() as usize).max(1);
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        let mut start = None;
+        for i in 0..=g.len() {
+            let on = i < g.len() && g.force_n[i].dot(up) > threshold_n;
+            match (on, start) {
+                (true, None) => start = Some(i),
+                (false, Some(a)) => {
+                    match runs.last_mut() {
+                        Some(last) if a - last.1 < hold => last.1 = i,
+                        _ => runs.push((a, i)),
+                    }
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        for (a, b) in runs.into_iter().filter(|(a, b)| b - a >= hold) {
             out.push(PlateContact {
                 plate: g.name.clone(),
                 series,
-                on_s: t,
-                off_s: off.iter().copied().find(|&o| o > t),
+                on_s: g.time_s(a),
+                off_s: (b < g.len()).then(|| g.time_s(b)),
                 side,
             });
         }
-        // A contact already on at the start.
-        if let Some(&o) = off.first() {
-            if on.first().is_none_or(|&t| t > o) {
-                out.push(PlateContact {
-                    plate: g.name.clone(),
-                    series,
-                    on_s: g.time_s(0),
-                    off_s: Some(o),
-                    side,
-                });
-            }
-        }
     }
+    out.sort_by(|a, b| a.on_s.total_cmp(&b.on_s));
+    out
+}
+
+/// The analysis's plate contacts (see [`crate::dynamics::contacts`]) in the window's form;
+/// `series` names the trial's ground-reaction series in order (for the plates' colours).
+pub fn from_analysis(
+    contacts: &[crate::dynamics::contacts::PlateContact],
+    series: &[String],
+) -> Vec<PlateContact> {
+    let mut out: Vec<PlateContact> = contacts
+        .iter()
+        .map(|c| PlateContact {
+            plate: c.series.clone(),
+            series: series.iter().position(|s| *s == c.series).unwrap_or(0),
+            on_s: c.start_s,
+            off_s: Some(c.end_s),
+            side: match c.side {
+                Some(Side::Left) => Some(Foot::Left),
+                Some(Side::Right) => Some(Foot::Right),
+                _ => None,
+            },
+        })
+        .collect();
     out.sort_by(|a, b| a.on_s.total_cmp(&b.on_s));
     out
 }

@@ -57,7 +57,10 @@ pub const MAX_RECENT: usize = 10;
 /// Depth bits eframe gives egui's pass, so that the 3D view can draw into it.
 const HOST_DEPTH_BITS: u8 = 24;
 
-/// Opens the window.
+/// Opens the window. For screenshots and demonstrations, three environment variables set what it
+/// opens on: `LOCOPROOF_START_S` (the time, s, on the file's clock), `LOCOPROOF_PLOT` (a plot's
+/// name with `-` for spaces: `knee-moment`) and `LOCOPROOF_PANEL` (`trial`, `markerset`,
+/// `detectors`, `adaptation`).
 pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
@@ -76,6 +79,10 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
         .ok()
         .and_then(|v| v.parse::<f64>().ok())
         .filter(|t| t.is_finite());
+    // The command line offers the panels it knows; the marker-set panel also opens this way.
+    let panel = std::env::var("LOCOPROOF_PANEL")
+        .ok()
+        .and_then(|v| Tool::parse(&v));
     let plot = std::env::var("LOCOPROOF_PLOT").ok().and_then(|v| {
         PlotChoice::ALL
             .into_iter()
@@ -92,6 +99,9 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             app.frame_stats = window.frame_stats.map(FrameStats::new);
             for (p, v) in window.adapt {
                 app.adaptation.set(p, v);
+            }
+            if let Some(p) = panel {
+                app.tool = p;
             }
             if let Some(t) = start_s {
                 app.time_s = t;
