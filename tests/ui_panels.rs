@@ -4,7 +4,6 @@
 //! edited in the panel re-detects and re-scores (checked against the core called directly), the
 //! scale slider changes the adapted GRF, the identity values give back the original.
 
-
 use eframe::egui::{self, Key};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
