@@ -1,0 +1,289 @@
+//! The Trial side panel: the subject and analysis settings with the verdict, the hand labels,
+//! and what each file holds.
+
+use eframe::egui;
+
+use super::app::App;
+
+impl App {
+    /// The subject panel (mass, sex, filter cut-off) and the validation verdict.
+    pub(super) fn analysis_ui(&mut self, ui: &mut egui::Ui) {
+        ui.strong("Subject and analysis");
+        let before = self.subject.clone();
+        ui.horizontal(|ui| {
+            let label = ui.label("mass (kg, 0 = unknown)");
+            ui.add(
+                egui::DragValue::new(&mut self.subject.mass_kg)
+                    .range(0.0..=400.0)
+                    .speed(0.5),
+            )
+            .labelled_by(label.id);
+        });
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.subject.female, "female tables");
+            let label = ui.label("low-pass");
+            ui.add(
+                egui::DragValue::new(&mut self.subject.cutoff_hz)
+                    .range(1.0..=20.0)
+                    .speed(0.1)
+                    .suffix(" Hz"),
+            )
+            .labelled_by(label.id);
+            ui.checkbox(&mut self.subject.vaughan_legs, "Vaughan legs")
+                .on_hover_text(
+                    "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
+                     estimated; the feet need the malleolus measurements (command line: --tables \
+                     vaughan --malleolus-height --malleolus-width)",
+                );
+        });
+        if self.subject != before {
+            self.analyse();
+        }
+        let Some(l) = &self.loaded else { return };
+        match &l.analysis {
+            None => {}
+            Some(Err(e)) => {
+                let warn = egui::Color32::from_rgb(255, 170, 90);
+                match &l.refusal {
+                    Some(r) => {
+                        ui.colored_label(warn, "No model can be built from these labels.");
+                        ui.label("Missing anatomy:");
+                        for m in &r.missing {
+                            ui.label(format!("  • {}", super::plain(m)));
+                        }
+                        ui.label(
+                            egui::RichText::new(format!(
+                                "labels that play a role: {}",
+                                if r.tried.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    r.tried.join(" ")
+                                }
+                            ))
+                            .small()
+                            .weak(),
+                        );
+                        ui.label(
+                            egui::RichText::new(
+                                "Map the labels to their roles in the Marker set panel, or use a marker-set file.",
+                            )
+                            .small(),
+                        );
+                    }
+                    None => {
+                        ui.colored_label(warn, super::plain(&format!("No analysis: {e}")));
+                    }
+                }
+            }
+            Some(Ok(a)) => {
+                let b = &a.model.body;
+                ui.label(format!(
+                    "{} marker set, {:.1} kg ({:?}), {:.3} m ({:?}), events by {}",
+                    a.model.markerset,
+                    b.mass_kg,
+                    b.mass_source,
+                    b.height_m,
+                    b.height_source,
+                    a.events_method
+                ));
+                ui.colored_label(
+                    verdict_colour(a.validation.verdict),
+                    format!(
+                        "verdict: {} ({} gait)",
+                        a.validation.verdict,
+                        a.validation.gait.kind.name()
+                    ),
+                );
+                if let Some(r) = &a.validation.rmse {
+                    ui.label(rmse_line(r));
+                }
+            }
+        }
+    }
+
+    pub(super) fn summary_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(l) = &self.loaded else {
+            ui.label("No trial. File > Open…, or drop a file on the window.");
+            return;
+        };
+        ui.heading(&l.name);
+        ui.separator();
+        self.labels_ui(ui);
+        ui.separator();
+        let Some(l) = &self.loaded else { return };
+        // The files' details (every marker label, plates, events) fold away by default: the
+        // headline says what was read, and a page of text redrawn at every frame of playback
+        // costs a few milliseconds on a software renderer.
+        egui::ScrollArea::vertical()
+            .id_salt("summary")
+            .show(ui, |ui| {
+                if let Some(Ok(a)) = &l.analysis {
+                    verdict_checks_ui(ui, a);
+                }
+                facts_ui(ui, l);
+                for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
+                    let text = crate::trial::summary::text(t);
+                    let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
+                    // "TRC trial: 151 frames at 60 Hz"; the span and axis are in the details.
+                    let (headline, more) = first.split_once(" (").unwrap_or((first, ""));
+                    let details = if more.is_empty() {
+                        rest.to_owned()
+                    } else {
+                        format!("({more}\n{rest}")
+                    };
+                    egui::CollapsingHeader::new(headline)
+                        .id_salt(("file details", i))
+                        .default_open(false)
+                        .show(ui, |ui| ui.monospace(details.trim_end()));
+                }
+            });
+    }
+}
+
+/// The verdict's colour: green valid, orange not valid, grey cannot judge.
+pub fn verdict_colour(v: crate::dynamics::analysis::Verdict) -> egui::Color32 {
+    use crate::dynamics::analysis::Verdict;
+    match v {
+        Verdict::Valid => egui::Color32::LIGHT_GREEN,
+        Verdict::NotValid => egui::Color32::from_rgb(255, 170, 90),
+        Verdict::CannotJudge => egui::Color32::from_rgb(190, 190, 200),
+    }
+}
+
+/// A number with its unit, or what stands for a value that is not a number.
+pub fn num(v: f64, decimals: usize, unit: &str, otherwise: &str) -> String {
+    if v.is_finite() {
+        format!("{v:.decimals$}{unit}")
+    } else {
+        otherwise.to_string()
+    }
+}
+
+/// The GRF RMS line, per foot: "no plate under the right foot" where a foot has none.
+pub fn rmse_line(r: &crate::dynamics::analysis::Rmse) -> String {
+    let foot = |name: &str, bw: &[f64; 3], frames: usize| {
+        if frames == 0 || bw.iter().all(|v| !v.is_finite()) {
+            format!("no plate under the {name} foot")
+        } else {
+            format!(
+                "{name} {} / {} / {} ({frames} frames)",
+                num(bw[0] * 100.0, 1, "", "–"),
+                num(bw[1] * 100.0, 1, "", "–"),
+                num(bw[2] * 100.0, 1, "", "–")
+            )
+        }
+    };
+    format!(
+        "GRF RMS vs plates (% BW, vertical / fore-aft / lateral): {}; {}",
+        foot("left", &r.left_bw, r.left_frames),
+        foot("right", &r.right_bw, r.right_frames)
+    )
+}
+
+/// The verdict's checks: status, rule, the value against its bound, the bound's source and
+/// the frames looked at (on hover).
+pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check], times: &[f64]) {
+    use crate::dynamics::analysis::Status;
+    let time = |f: usize| times.get(f).copied().unwrap_or(f64::NAN);
+    for c in checks {
+        let (mark, colour) = match c.status {
+            Status::Pass => ("ok  ", egui::Color32::LIGHT_GREEN),
+            Status::Fail => ("FAIL", egui::Color32::from_rgb(255, 170, 90)),
+            Status::CannotJudge => ("n/a ", egui::Color32::from_rgb(190, 190, 200)),
+        };
+        let value = c
+            .value
+            .filter(|v| v.is_finite())
+            .map_or_else(|| "no value".to_string(), |v| format!("{v:.3}"));
+        let spans = |runs: &[[usize; 2]]| -> Vec<String> {
+            runs.iter()
+                .take(4)
+                .map(|[a, b]| format!("{:.2}–{:.2} s", time(*a), time(*b)))
+                .collect()
+        };
+        let (runs, failing) = (spans(&c.frames), spans(&c.failing));
+        let role = match c.role {
+            crate::dynamics::validate::Role::Decides => "decides the verdict",
+            crate::dynamics::validate::Role::Trust => {
+                "the analysis's self-check: a failure means cannot judge"
+            }
+            crate::dynamics::validate::Role::Informs => "reported, does not change the verdict",
+        };
+        let mut hover = format!(
+            "{}\n{role}\nvalue {value}, bound {} ({})\nlooked at {} frames: {}",
+            c.detail,
+            c.bound,
+            c.source,
+            c.frame_count,
+            if runs.is_empty() {
+                "none".into()
+            } else {
+                runs.join(", ")
+            }
+        );
+        if !failing.is_empty() {
+            hover += &format!("\nfails at {}", failing.join(", "));
+        }
+        ui.horizontal_wrapped(|ui| {
+            ui.colored_label(colour, egui::RichText::new(mark).monospace());
+            ui.label(super::plain(&format!(
+                "{}: {value} (bound {})",
+                c.name, c.bound
+            )))
+            .on_hover_text(super::plain(&hover));
+        });
+    }
+}
+
+/// What the trial holds without a model: points not drawn as markers, plate contacts.
+fn facts_ui(ui: &mut egui::Ui, l: &super::app::Loaded) {
+    let f = &l.facts;
+    let hidden = f.hidden(&l.trial);
+    if !hidden.is_empty() {
+        let names: Vec<&str> = hidden.iter().map(|(n, _)| n.as_str()).collect();
+        ui.label(
+            egui::RichText::new(format!(
+                "{} points not drawn as markers (model outputs, computed centres): {}",
+                hidden.len(),
+                names.join(" ")
+            ))
+            .small()
+            .weak(),
+        );
+    }
+    if !f.plate_contacts.is_empty() {
+        let list: Vec<String> = f
+            .plate_contacts
+            .iter()
+            .map(|c| match c.off_s {
+                Some(off) => format!("{} {:.3}–{:.3} s", c.plate, c.on_s, off),
+                None => format!("{} from {:.3} s", c.plate, c.on_s),
+            })
+            .collect();
+        ui.label(egui::RichText::new(format!("plate contacts: {}", list.join(", "))).small());
+    }
+}
+
+/// The verdict's checks: those that fail or cannot judge listed at once, every check under a
+/// header that counts them (folded by default: a page of text redrawn at every frame costs a
+/// few milliseconds on a software renderer).
+fn verdict_checks_ui(ui: &mut egui::Ui, a: &crate::dynamics::analysis::Analysis) {
+    use crate::dynamics::analysis::Status;
+    let checks = &a.validation.checks;
+    let count = |s: Status| checks.iter().filter(|c| c.status == s).count();
+    let open: Vec<crate::dynamics::analysis::Check> = checks
+        .iter()
+        .filter(|c| c.status != Status::Pass)
+        .cloned()
+        .collect();
+    checks_ui(ui, &open, &a.time_s);
+    egui::CollapsingHeader::new(format!(
+        "Checks: {} pass, {} fail, {} cannot judge",
+        count(Status::Pass),
+        count(Status::Fail),
+        count(Status::CannotJudge)
+    ))
+    .id_salt("verdict checks")
+    .default_open(false)
+    .show(ui, |ui| checks_ui(ui, checks, &a.time_s));
+}
