@@ -21,10 +21,10 @@ pub fn sample() -> Result<(Trial, Trial), ReadError> {
     let opts = OpenOptions::default();
     let markers = io::read_bytes(Path::new(SAMPLE_TRC_NAME), SAMPLE_TRC, &opts)?;
     let text = std::str::from_utf8(SAMPLE_GRF).unwrap_or_default();
-    let sides = io::mot::external_loads_sides(SAMPLE_GRF_XML);
+    let loads = io::mot::external_loads(SAMPLE_GRF_XML);
     let grf = io::mot::read(
         text,
-        &sides,
+        &loads,
         opts.c3d.cop_threshold_n,
         crate::trial::Format::Mot,
     )

@@ -118,7 +118,7 @@ fn walk(s: &Scratch) -> PathBuf {
 
 // ---- 1. An output path equal to an input ----
 
-/// Case 1: `analyze T --json T`, `analyze C --glb C`, `forces C --csv C`, `blend B --out B`,
+/// Case 1: `analyze T --json=T`, `analyze C --glb C`, `forces C --csv C`, `blend B --out B`,
 /// `model S --save-markerset S`, `--json` onto the GRF read automatically (and onto its
 /// ExternalLoads XML and the trial's session, also read), and the same through a symlink and a
 /// hard link: each is refused before anything is written, the input intact.
@@ -146,7 +146,10 @@ fn outputs_onto_inputs_are_refused_and_the_input_is_kept() {
     let hard = s.path("hard.json");
     std::fs::hard_link(&t, &hard).unwrap();
     let cases: Vec<(Vec<std::ffi::OsString>, &Path)> = vec![
-        (os(&[&"analyze", &t, &"--json", &t]), &t),
+        (
+            os(&[&"analyze", &t, &format!("--json={}", t.display())]),
+            &t,
+        ),
         (os(&[&"analyze", &t, &"--json-out", &t]), &t),
         (os(&[&"analyze", &c, &"--glb", &c]), &c),
         (os(&[&"forces", &c, &"--csv", &c]), &c),

@@ -42,7 +42,11 @@ fn every_real_trial_opens() {
 /// (rows every 0.05 s, at the analog sample with the same time) where |Fz| > 50 N.
 #[test]
 fn walking2_plates_match_opensim() {
-    let t = open("walking2.c3d");
+    // The file's values, as OpenSim reads them (the check would subtract the plates' unloaded
+    // level, which OpenSim keeps).
+    let mut opts = OpenOptions::default();
+    opts.c3d.check = false;
+    let t = io::open(&data("walking2.c3d"), &opts).unwrap();
     assert_eq!(t.force_plates.len(), 2);
     assert!(t.force_plates.iter().all(|p| p.plate_type == 2));
     let reference =
@@ -281,8 +285,9 @@ fn forces_csv_layout() {
 
 #[test]
 fn baseline_correction_is_optional_and_removes_the_offset() {
-    let raw = open("walking2.c3d");
     let mut opts = OpenOptions::default();
+    opts.c3d.check = false;
+    let raw = io::open(&data("walking2.c3d"), &opts).unwrap();
     opts.c3d.baseline_correction = true;
     let fixed = io::open(&data("walking2.c3d"), &opts).unwrap();
     // At the start nobody stands on the plates: raw Fz is about −14 N, corrected close to 0.
@@ -487,4 +492,223 @@ fn gltf_text_glb_and_bin_beside_read_alike() {
     let beside = io::open(&p, &OpenOptions::default()).unwrap();
     same_markers(&beside, &glb, 0.0, "gltf with a .bin beside");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The sample's reactions under each naming OpenSim's examples use (`ground_force_vx`,
+/// `ground_force_r_vx`, `r_ground_force_vx`) and under an ExternalLoads XML's own identifiers
+/// read the same, each on its foot; force-like columns that fit no naming are an error.
+#[test]
+fn mot_reactions_by_any_opensim_naming() {
+    let text = std::fs::read_to_string(data("subject01_walk1_grf.mot")).unwrap();
+    let xml = std::fs::read_to_string(data("subject01_walk1_grf.xml")).unwrap();
+    let thr = OpenOptions::default().c3d.cop_threshold_n;
+    let read = |t: &str, loads: &[mot::ExternalForce]| mot::read(t, loads, thr, Format::Mot);
+    let reference = read(&text, &mot::external_loads(&xml))
+        .unwrap()
+        .ground_reactions;
+    assert_eq!(reference.len(), 2);
+    // The sample's own columns: right `ground_…`, left `1_ground_…`.
+    let rename = |right: [&str; 3], left: [&str; 3]| {
+        let (header, rows) = text.split_at(text.find("\ntime").unwrap() + 1);
+        let (labels, rest) = rows.split_at(rows.find('\n').unwrap());
+        let labels = labels
+            .split('\t')
+            .map(|l| {
+                for (i, from) in ["1_ground_force_v", "1_ground_force_p", "1_ground_torque_"]
+                    .iter()
+                    .enumerate()
+                {
+                    if let Some(axis) = l.strip_prefix(from) {
+                        return format!("{}{axis}", left[i]);
+                    }
+                }
+                for (i, from) in ["ground_force_v", "ground_force_p", "ground_torque_"]
+                    .iter()
+                    .enumerate()
+                {
+                    if let Some(axis) = l.strip_prefix(from) {
+                        return format!("{}{axis}", right[i]);
+                    }
+                }
+                l.to_string()
+            })
+            .collect::<Vec<_>>()
+            .join("\t");
+        format!("{header}{labels}{rest}")
+    };
+    let same = |got: &[locoproof::trial::GroundReaction], what: &str| {
+        assert_eq!(got.len(), 2, "{what}");
+        for side in [Side::Right, Side::Left] {
+            let g = got.iter().find(|g| g.side == Some(side)).expect(what);
+            let r = reference.iter().find(|g| g.side == Some(side)).unwrap();
+            assert_eq!(g.force_n, r.force_n, "{what} {side:?}");
+            let eq = |a: &[DVec3], b: &[DVec3]| {
+                a.iter()
+                    .zip(b)
+                    .all(|(a, b)| a == b || (a.is_nan() && b.is_nan()))
+            };
+            assert!(eq(&g.cop_m, &r.cop_m), "{what} {side:?} COP");
+            let m = g.free_moment_nm.iter().zip(&r.free_moment_nm);
+            assert!(
+                m.clone().all(|(a, b)| a == b || (a.is_nan() && b.is_nan())),
+                "{what}"
+            );
+            assert!(
+                m.filter(|(a, _)| a.is_finite()).count() > 100,
+                "{what}: torques read"
+            );
+        }
+    };
+    let newer = rename(
+        ["ground_force_r_v", "ground_force_r_p", "ground_torque_r_"],
+        ["ground_force_l_v", "ground_force_l_p", "ground_torque_l_"],
+    );
+    same(
+        &read(&newer, &[]).unwrap().ground_reactions,
+        "ground_force_r_vx",
+    );
+    let prefixed = rename(
+        ["r_ground_force_v", "r_ground_force_p", "r_ground_torque_"],
+        ["l_ground_force_v", "l_ground_force_p", "l_ground_torque_"],
+    );
+    same(
+        &read(&prefixed, &[]).unwrap().ground_reactions,
+        "r_ground_force_vx",
+    );
+    // Identifiers no naming rule knows, given by the XML.
+    let custom = rename(["FP1_F", "FP1_COP", "FP1_M"], ["FP2_F", "FP2_COP", "FP2_M"]);
+    let custom_xml = xml
+        .replace("1_ground_force_v", "FP2_F")
+        .replace("1_ground_force_p", "FP2_COP")
+        .replace("1_ground_torque_", "FP2_M")
+        .replace("ground_force_v", "FP1_F")
+        .replace("ground_force_p", "FP1_COP")
+        .replace("ground_torque_", "FP1_M");
+    same(
+        &read(&custom, &mot::external_loads(&custom_xml))
+            .unwrap()
+            .ground_reactions,
+        "XML identifiers",
+    );
+    // Without the XML those columns are force-like by nothing in their names: no reactions,
+    // and no error (a marker-less table of other data). Named as forces, they are an error.
+    assert!(read(&custom, &[]).unwrap().ground_reactions.is_empty());
+    let unknown = rename(["R_GRF_", "R_COP_", "R_Tz_"], ["L_GRF_", "L_COP_", "L_Tz_"]);
+    let e = read(&unknown, &[]).unwrap_err().to_string();
+    assert!(
+        e.contains("force-like columns that make no ground reaction"),
+        "{e}"
+    );
+    assert!(e.contains("R_GRF_x"), "{e}");
+}
+
+/// OpenSim's TRC reader test files read as OpenSim reads them (TimeSeriesTableVec3, summarised
+/// per marker in `tests/data/opensim-trc/opensim_reference.json`): frames, rate, labels, missing
+/// frames per marker, and each marker's sums, first and last positions to 1e-9 relative; first
+/// and last times to the microsecond. Five files are in the repository; the corpus's other two are checked when
+/// `../shared/data/gait-corpus/trc` (or `LOCOPROOF_CORPUS`/trc) is there.
+#[test]
+fn trc_dialects_read_as_opensim_reads_them() {
+    let dir = data("opensim-trc");
+    let reference: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("opensim_reference.json")).unwrap())
+            .unwrap();
+    let corpus = std::env::var_os("LOCOPROOF_CORPUS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus"))
+        .join("trc");
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+    let mut checked = 0;
+    for (file, r) in reference.as_object().unwrap() {
+        let path = [dir.join(file), corpus.join(file)]
+            .into_iter()
+            .find(|p| p.is_file());
+        let Some(path) = path else {
+            assert!(!dir.join(file).exists());
+            continue;
+        };
+        let t = io::open(&path, &OpenOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let scale = match r["units"].as_str() {
+            Some("mm") => 0.001,
+            _ => 1.0,
+        };
+        assert_eq!(t.frames() as u64, r["frames"].as_u64().unwrap(), "{file}");
+        // OpenSim keeps DataRate as metadata and reads the Time column: the rate is DataRate's
+        // unless the column steps at another (said).
+        if !t
+            .warnings
+            .iter()
+            .any(|w| w.contains("the column's rate is used"))
+        {
+            assert!(
+                close(t.point_rate_hz, r["rate_hz"].as_f64().unwrap()),
+                "{file}"
+            );
+        }
+        // Times are the frame grid (the first time snapped to it): within the time column's
+        // printed precision (a microsecond) of OpenSim's, which takes the column as written.
+        let last_s = t.first_frame_time_s + (t.frames() - 1) as f64 / t.point_rate_hz;
+        // A row off the grid (std_walking5's last) is said, and the frames stay even.
+        let off_grid = t.warnings.iter().any(|w| w.contains("off the"));
+        for (ours, theirs) in [
+            (t.first_frame_time_s, "first_time_s"),
+            (last_s, "last_time_s"),
+        ] {
+            let d = ours - r[theirs].as_f64().unwrap();
+            assert!(
+                d.abs() <= 1e-6 || (off_grid && theirs == "last_time_s"),
+                "{file} {theirs}: {d}"
+            );
+        }
+        if file == "std_walking5_markers.trc" {
+            // DataRate says 250 Hz; the Time column, which OpenSim reads, steps by 0.04 s.
+            assert_eq!(t.point_rate_hz, 25.0);
+            assert!(off_grid, "{:?}", t.warnings);
+        }
+        let markers = r["markers"].as_array().unwrap();
+        let labels: Vec<&str> = markers
+            .iter()
+            .map(|m| m["label"].as_str().unwrap())
+            .collect();
+        assert_eq!(t.markers.labels, labels, "{file}");
+        for (k, m) in markers.iter().enumerate() {
+            let track: Vec<DVec3> = (0..t.frames())
+                .map(|f| t.markers.at(f, k) / scale)
+                .collect();
+            let missing = track.iter().filter(|p| !p.is_finite()).count();
+            let what = format!("{file} {}", labels[k]);
+            assert_eq!(
+                missing as u64,
+                m["missing_frames"].as_u64().unwrap(),
+                "{what}"
+            );
+            let sum = track.iter().filter(|p| p.is_finite()).sum::<DVec3>();
+            let sq: f64 = track
+                .iter()
+                .filter(|p| p.is_finite())
+                .map(|p| p.length_squared())
+                .sum();
+            for i in 0..3 {
+                assert!(close(sum[i], m["sum"][i].as_f64().unwrap()), "{what} sum");
+            }
+            assert!(
+                close(sq, m["sum_sq"].as_f64().unwrap()),
+                "{what} sum of squares"
+            );
+            for (end, p) in [("first", track[0]), ("last", track[track.len() - 1])] {
+                for i in 0..3 {
+                    match m[end][i].as_f64() {
+                        Some(v) => assert!(close(p[i], v), "{what} {end}"),
+                        None => assert!(p[i].is_nan(), "{what} {end}: NaN in OpenSim"),
+                    }
+                }
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked >= 5, "{checked} files checked");
+    eprintln!(
+        "{checked} of {} TRC dialect files checked",
+        reference.as_object().unwrap().len()
+    );
 }

@@ -242,11 +242,13 @@ pub enum Command {
 }
 
 /// `--json`: the command's JSON document on stdout; `--json-out FILE`: into a file (written
-/// atomically, never onto an input). The old `analyze --json FILE` still works, with a notice.
+/// atomically, never onto an input). The old form still writes, spelt `--json=FILE` (with a
+/// notice): `--json` never takes the next word, so `inspect --json FILE` reads FILE.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct JsonOut {
-    /// Print the JSON document (instead of the text report) on stdout.
-    #[arg(long, num_args = 0..=1, value_name = "FILE")]
+    /// Print the JSON document (instead of the text report) on stdout (`--json=FILE`, the old
+    /// spelling of `--json-out FILE`, still writes FILE).
+    #[arg(long, num_args = 0..=1, require_equals = true, value_name = "FILE")]
     json: Option<Option<PathBuf>>,
     /// Write the JSON document into FILE (the text report still goes to stdout).
     #[arg(long, value_name = "FILE")]
@@ -267,7 +269,7 @@ impl JsonOut {
             (Some(p), _) => JsonTarget::File(p.clone()),
             (None, Some(Some(p))) => {
                 output::note(
-                    "notice: `--json FILE` is now `--json-out FILE` (`--json` alone prints the \
+                    "notice: `--json=FILE` is now `--json-out FILE` (`--json` alone prints the \
                      JSON on stdout)",
                 );
                 JsonTarget::File(p.clone())
@@ -532,7 +534,8 @@ mod tests {
         assert!(parse_height_m("180").unwrap_err().contains("not cm"));
     }
 
-    /// `--json` prints, `--json-out FILE` writes, and the old `--json FILE` still writes.
+    /// `--json` prints, `--json-out FILE` writes, the old `--json=FILE` still writes, and `--json`
+    /// never swallows the trial's name.
     #[test]
     fn json_means_the_same_everywhere() {
         for (args, want) in [
@@ -543,9 +546,10 @@ mod tests {
                 JsonTarget::File("a.json".into()),
             ),
             (
-                vec!["analyze", "t.c3d", "--json", "a.json"],
+                vec!["analyze", "t.c3d", "--json=a.json"],
                 JsonTarget::File("a.json".into()),
             ),
+            (vec!["inspect", "--json", "t.c3d"], JsonTarget::Stdout),
             (
                 vec!["compare", "a.trc", "b.trc", "--json"],
                 JsonTarget::Stdout,

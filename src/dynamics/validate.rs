@@ -800,6 +800,9 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
         true,
     );
     let dt = 1.0 / inp.rate_hz;
+    // The stance feet's mean vertical speed at mid-stance: a body floating up lifts them, stairs
+    // and slopes do not (each stance stands on its step).
+    let (mut rise_sum, mut rise_n) = (0.0, 0usize);
     for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
         let c = if k == 0 {
             &inp.contacts.left
@@ -822,6 +825,13 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
                 )
             });
             let p = inp.foot_centre_m[k];
+            for i in r[0]..r[1] {
+                let v = (p[i + 1] - p[i]).dot(inp.up) / dt;
+                if v.is_finite() {
+                    rise_sum += v;
+                    rise_n += 1;
+                }
+            }
             let speed = max((r[0]..r[1]).map(|i| {
                 let v = (p[i + 1] - p[i]) / dt - inp.belt_m_s;
                 (v - inp.up * v.dot(inp.up)).length()
@@ -834,12 +844,34 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
             });
         }
     }
-    checks.push(float.done("no mid-stance frames"));
+    let mut float = float.done("no mid-stance frames");
     checks.push(slide.done("no mid-stance frames"));
     checks.push(bone_check(inp));
-    checks.push(floor_check(inp));
+    let mut floor = floor_check(inp);
+    let rise_m_s = (rise_n > 0).then(|| rise_sum / rise_n as f64);
+    if floor.status == Status::Fail && rise_m_s.is_some_and(|v| v.abs() <= STANCE_RISE_M_S) {
+        // The lowest point moves but each stance stands still: the ground is not level.
+        floor.status = Status::CannotJudge;
+        floor.detail = format!(
+            "{}, while the stance feet stay at their level (mean vertical speed at mid-stance \
+             {:.3} m/s, ≤ {STANCE_RISE_M_S}): {UNEVEN}",
+            floor.detail,
+            rise_m_s.unwrap_or(f64::NAN)
+        );
+        float.status = Status::CannotJudge;
+        float.detail = format!("{UNEVEN} (the floor is the lowest of the trial)");
+    }
+    checks.insert(checks.len() - 2, float);
+    checks.push(floor);
     checks
 }
+
+/// What is said when the ground is not level.
+pub const UNEVEN: &str =
+    "the ground is not level (stairs or a slope): the checks are made for level ground";
+/// The stance feet's mean vertical speed at mid-stance that still means standing on the
+/// ground (a body floating up at a tenth of a metre per second lifts them by that).
+pub const STANCE_RISE_M_S: f64 = 0.03;
 
 /// The ground does not move: the feet's lowest point over each second of the trial stays at one
 /// level. A body floating up or sinking moves it; so would a slope or stairs, which the checks
@@ -1165,6 +1197,11 @@ pub fn validate(inp: &Input) -> Validation {
         .collect();
     let verdict = if !reasons.is_empty() {
         Verdict::NotValid
+    } else if checks.iter().any(|c| {
+        c.id == "floor_is_level" && c.status == Status::CannotJudge && c.detail.ends_with(UNEVEN)
+    }) {
+        reasons.push(UNEVEN.to_string());
+        Verdict::CannotJudge
     } else if !distrust.is_empty() {
         reasons = distrust
             .into_iter()

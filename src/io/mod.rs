@@ -348,10 +348,10 @@ pub fn grf_beside(path: &Path) -> Option<PathBuf> {
 /// Largest ExternalLoads XML read beside a .mot: 16 MiB (real ones are a few kilobytes).
 pub const MAX_EXTERNAL_LOADS_BYTES: u64 = 16 << 20;
 
-/// Foot sides from an OpenSim ExternalLoads XML next to a .mot (`NAME.xml`), if any (a regular
+/// The forces of an OpenSim ExternalLoads XML next to a .mot (`NAME.xml`), if any (a regular
 /// file of at most [`MAX_EXTERNAL_LOADS_BYTES`]; only its `ExternalForce` elements are read,
 /// never the data files it names).
-fn external_loads_beside(path: &Path) -> Vec<(String, crate::trial::Side)> {
+fn external_loads_beside(path: &Path) -> Vec<mot::ExternalForce> {
     let xml = path.with_extension("xml");
     if !xml.is_file() {
         return Vec::new();
@@ -359,6 +359,6 @@ fn external_loads_beside(path: &Path) -> Vec<(String, crate::trial::Side)> {
     read_limited(&xml, MAX_EXTERNAL_LOADS_BYTES)
         .ok()
         .and_then(|b| String::from_utf8(b).ok())
-        .map(|x| mot::external_loads_sides(x.trim_start_matches('\u{feff}')))
+        .map(|x| mot::external_loads(x.trim_start_matches('\u{feff}')))
         .unwrap_or_default()
 }

@@ -3,10 +3,13 @@
 //! older one (`datacolumns`, `datarows`, `range`) are read.
 //!
 //! Ground reactions are found by column names, as OpenSim's ExternalLoads does: a force
-//! identifier `ID` has columns `IDx IDy IDz` (e.g. `ground_force_v`, `1_ground_force_v`), its
-//! point `…_p{x,y,z}` and its torque `…torque_{x,y,z}`. The foot of each series comes from an
-//! ExternalLoads XML beside the file when there is one (`applied_to_body` `calcn_r`/`calcn_l`),
-//! else from the names, else it is left to the dynamics stage (which assigns by proximity).
+//! identifier `ID` has columns `IDx IDy IDz`. The identifiers of an ExternalLoads XML beside
+//! the file come first (with their point and torque identifiers and the foot of
+//! `applied_to_body`, `calcn_r`/`calcn_l`); then the names OpenSim's examples use
+//! (`ground_force_v`, `1_ground_force_v`, `ground_force_r_v`, `r_ground_force_v`: point
+//! `…p{x,y,z}`, torque `…torque…_{x,y,z}`), their foot from an `r`/`l`/`right`/`left` in the
+//! name, else left to the dynamics stage (which assigns contacts by proximity). Force-like
+//! columns that make no reaction are an error, not a trial without reactions.
 
 use std::collections::HashMap;
 use std::io::BufRead;
@@ -151,8 +154,20 @@ pub fn rate_hz(table: &Table) -> Result<f64, TextError> {
     Ok(crate::io::snap_rate_hz(1.0 / dt))
 }
 
-/// A force identifier → foot mapping read from an OpenSim ExternalLoads XML.
-pub fn external_loads_sides(xml: &str) -> Vec<(String, Side)> {
+/// One `ExternalForce` of an OpenSim ExternalLoads XML: the column stems of its force, point
+/// and torque (`force_identifier` `ID` names columns `IDx IDy IDz`) and the foot it is
+/// applied to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExternalForce {
+    pub force_id: String,
+    pub point_id: Option<String>,
+    pub torque_id: Option<String>,
+    pub side: Option<Side>,
+}
+
+/// The `ExternalForce` elements of an OpenSim ExternalLoads XML (those with a
+/// `force_identifier`).
+pub fn external_loads(xml: &str) -> Vec<ExternalForce> {
     let mut out = Vec::new();
     for block in xml.split("<ExternalForce").skip(1) {
         let tag = |name: &str| {
@@ -160,104 +175,151 @@ pub fn external_loads_sides(xml: &str) -> Vec<(String, Side)> {
             let close = format!("</{name}>");
             let a = block.find(&open)? + open.len();
             let b = block[a..].find(&close)? + a;
-            Some(block[a..b].trim().to_string())
+            Some(block[a..b].trim().to_string()).filter(|t| !t.is_empty())
         };
-        let (Some(id), Some(body)) = (tag("force_identifier"), tag("applied_to_body")) else {
+        let Some(force_id) = tag("force_identifier") else {
             continue;
         };
-        let side = if body.ends_with("_r") || body.contains("right") {
-            Side::Right
-        } else if body.ends_with("_l") || body.contains("left") {
-            Side::Left
-        } else {
-            continue;
-        };
-        out.push((id, side));
+        let side = tag("applied_to_body").and_then(|body| {
+            let b = body.to_ascii_lowercase();
+            if b.ends_with("_r") || b.contains("right") {
+                Some(Side::Right)
+            } else if b.ends_with("_l") || b.contains("left") {
+                Some(Side::Left)
+            } else {
+                None
+            }
+        });
+        out.push(ExternalForce {
+            force_id,
+            point_id: tag("point_identifier"),
+            torque_id: tag("torque_identifier"),
+            side,
+        });
     }
     out
 }
 
 fn side_from_name(id: &str) -> Option<Side> {
     let t = id.to_ascii_lowercase();
-    if t.contains("right") || t.starts_with("r_") || t.contains("_r_") {
+    let has = |s: &str| t.starts_with(&format!("{s}_")) || t.contains(&format!("_{s}_"));
+    if t.contains("right") || has("r") {
         Some(Side::Right)
-    } else if t.contains("left") || t.starts_with("l_") || t.contains("_l_") {
+    } else if t.contains("left") || has("l") {
         Some(Side::Left)
     } else {
         None
     }
 }
 
-/// Ground reactions in a table, by column names. COP is NaN where the vertical force
-/// (along `up`) is at or below `cop_threshold_n`.
+/// The series OpenSim's naming gives a force stem found in the labels: `…force…v` (as in
+/// `ground_force_v`, `1_ground_force_v`, `ground_force_r_v`, `r_ground_force_v`), its point
+/// `…force…p` and its torque with `force` → `torque` and the final `v` dropped
+/// (`ground_torque_r_`).
+fn by_name(force_id: &str) -> Option<ExternalForce> {
+    let lower = force_id.to_ascii_lowercase();
+    let stem = force_id.strip_suffix(['v', 'V'])?;
+    let at = lower.rfind("force")?;
+    if at + 5 > stem.len() {
+        return None;
+    }
+    let torque = format!("{}torque{}", &stem[..at], &stem[at + 5..]);
+    Some(ExternalForce {
+        force_id: force_id.to_string(),
+        point_id: Some(format!("{stem}p")),
+        torque_id: Some(torque),
+        side: side_from_name(force_id),
+    })
+}
+
+/// Ground reactions in a table: the ExternalLoads' forces first (their identifiers), then the
+/// other force series OpenSim's naming gives. COP is NaN where the vertical force (along `up`)
+/// is at or below `cop_threshold_n`. A table whose only force-like columns fit no series is an
+/// error that lists them (never a trial of no reactions).
 pub fn ground_reactions(
     table: &Table,
     up: DVec3,
-    sides: &[(String, Side)],
+    loads: &[ExternalForce],
     cop_threshold_n: f64,
 ) -> Result<Vec<GroundReaction>, TextError> {
     let rate = rate_hz(table)?;
     let t0 = table.time().map_or(0.0, |t| t[0]);
-    let mut side_of: HashMap<&str, Side> = HashMap::new();
-    for (id, side) in sides {
-        side_of.entry(id.as_str()).or_insert(*side);
+    let mut used = std::collections::HashSet::new();
+    let mut specs: Vec<ExternalForce> = Vec::new();
+    let has3 = |id: &str| {
+        ["x", "y", "z"]
+            .iter()
+            .all(|a| table.column(&format!("{id}{a}")).is_some())
+    };
+    for l in loads {
+        if has3(&l.force_id) && !specs.iter().any(|s| s.force_id == l.force_id) {
+            specs.push(l.clone());
+        }
     }
-    let mut out = Vec::new();
-    let mut seen = std::collections::HashSet::new();
     for label in &table.labels {
-        let Some(id) = label.strip_suffix('x') else {
+        let Some(id) = label.strip_suffix(['x', 'X']) else {
             continue;
         };
-        // A repeated label names the same series (its first column).
-        if !id.ends_with("force_v") || !seen.insert(id) {
+        if specs.iter().any(|s| s.force_id == id) || !has3(id) {
             continue;
         }
-        let col = |name: String| table.column(&name);
-        let (Some(fx), Some(fy), Some(fz)) = (
-            col(format!("{id}x")),
-            col(format!("{id}y")),
-            col(format!("{id}z")),
-        ) else {
+        if let Some(spec) = by_name(id) {
+            specs.push(spec);
+        }
+    }
+    let mut out = Vec::new();
+    for spec in &specs {
+        let col = |id: &Option<String>, a: &str| {
+            let name = format!("{}{a}", id.as_deref()?);
+            let c = table.column(&name)?;
+            Some((name, c))
+        };
+        let three = |id: &Option<String>| {
+            let v = [col(id, "x"), col(id, "y"), col(id, "z")];
+            match v {
+                [Some(x), Some(y), Some(z)] => Some([x, y, z]),
+                _ => None,
+            }
+        };
+        let Some(f) = three(&Some(spec.force_id.clone())) else {
             continue;
         };
-        let pid = format!("{}p", &id[..id.len() - 1]);
-        let tid = id.replace("force_v", "torque_");
-        let p = [
-            col(format!("{pid}x")),
-            col(format!("{pid}y")),
-            col(format!("{pid}z")),
-        ];
-        let tq = [
-            col(format!("{tid}x")),
-            col(format!("{tid}y")),
-            col(format!("{tid}z")),
-        ];
-        let n = fx.len();
+        let p = three(&spec.point_id);
+        let tq = three(&spec.torque_id);
+        for (name, _) in f
+            .iter()
+            .chain(p.iter().flatten())
+            .chain(tq.iter().flatten())
+        {
+            used.insert(name.clone());
+        }
+        let n = f[0].1.len();
         let mut force_n = Vec::with_capacity(n);
         let mut cop_m = Vec::with_capacity(n);
         let mut free_moment_nm = Vec::with_capacity(n);
         for i in 0..n {
-            let f = DVec3::new(fx[i], fy[i], fz[i]);
-            force_n.push(f);
-            let loaded = f.dot(up) > cop_threshold_n;
-            let cop = match p {
-                [Some(x), Some(y), Some(z)] if loaded => DVec3::new(x[i], y[i], z[i]),
+            let v = |c: &[(String, &[f64]); 3]| DVec3::new(c[0].1[i], c[1].1[i], c[2].1[i]);
+            let force = v(&f);
+            force_n.push(force);
+            let loaded = force.dot(up) > cop_threshold_n;
+            cop_m.push(match &p {
+                Some(p) if loaded => v(p),
                 _ => DVec3::NAN,
-            };
-            cop_m.push(cop);
-            let tz = match tq {
-                [Some(x), Some(y), Some(z)] if loaded => DVec3::new(x[i], y[i], z[i]).dot(up),
+            });
+            free_moment_nm.push(match &tq {
+                Some(t) if loaded => v(t).dot(up),
                 _ => f64::NAN,
-            };
-            free_moment_nm.push(tz);
+            });
         }
-        let side = side_of.get(id).copied().or_else(|| side_from_name(id));
+        let id = spec.force_id.as_str();
+        let name = id
+            .strip_suffix("_force_v")
+            .or_else(|| id.strip_suffix("force_v"))
+            .unwrap_or_else(|| id.trim_end_matches(['v', 'V']))
+            .trim_end_matches('_');
         out.push(GroundReaction {
-            name: id
-                .trim_end_matches("_force_v")
-                .trim_end_matches("force_v")
-                .to_string(),
-            side,
+            name: if name.is_empty() { id } else { name }.to_string(),
+            side: spec.side,
             rate_hz: rate,
             first_time_s: t0,
             force_n,
@@ -265,23 +327,50 @@ pub fn ground_reactions(
             free_moment_nm,
         });
     }
+    if out.is_empty() {
+        let forceish: Vec<&str> = table
+            .labels
+            .iter()
+            .filter(|l| {
+                let l = l.to_ascii_lowercase();
+                // Ground reactions, not the joint loads of an inverse-dynamics output
+                // (`pelvis_tx_force`) or muscle forces.
+                (l.contains("grf") || (l.contains("ground") && l.contains("force")))
+                    && !used.contains(l.as_str())
+            })
+            .map(String::as_str)
+            .take(8)
+            .collect();
+        if !forceish.is_empty() {
+            return Err(TextError {
+                line: 0,
+                why: format!(
+                    "force-like columns that make no ground reaction ({}): a reaction needs \
+                     columns IDx IDy IDz for a force identifier ID (as OpenSim's ExternalLoads \
+                     names it, e.g. ground_force_vx or ground_force_r_vx), its point IDp…, \
+                     its torque …torque_…",
+                    forceish.join(", ")
+                ),
+            });
+        }
+    }
     Ok(out)
 }
 
 /// Reads a .mot/.sto as a trial: its ground reactions (if any), Y up as in OpenSim.
 pub fn read(
     text: &str,
-    sides: &[(String, Side)],
+    loads: &[ExternalForce],
     cop_threshold_n: f64,
     format: Format,
 ) -> Result<Trial, TextError> {
-    read_from(text.as_bytes(), sides, cop_threshold_n, format)
+    read_from(text.as_bytes(), loads, cop_threshold_n, format)
 }
 
 /// [`read`] from a stream.
 pub fn read_from(
     r: impl BufRead,
-    sides: &[(String, Side)],
+    loads: &[ExternalForce],
     cop_threshold_n: f64,
     format: Format,
 ) -> Result<Trial, TextError> {
@@ -291,6 +380,6 @@ pub fn read_from(
     trial.point_rate_hz = rate_hz(&table)?;
     trial.first_frame_time_s = table.time().map_or(0.0, |t| t[0]);
     trial.markers = Markers::new(Vec::new(), table.rows());
-    trial.ground_reactions = ground_reactions(&table, Axis::Y.unit(), sides, cop_threshold_n)?;
+    trial.ground_reactions = ground_reactions(&table, Axis::Y.unit(), loads, cop_threshold_n)?;
     Ok(trial)
 }

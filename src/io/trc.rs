@@ -139,6 +139,7 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
     }
     let mut rows = 0usize;
     let mut first_time = None;
+    let mut times: Vec<f64> = Vec::new();
     let mut block = Vec::new();
     while let Some(first_line) = lines.next_block(BLOCK_BYTES, &mut block)? {
         // Check what these rows can ask for before parsing them: at most one row per line.
@@ -180,6 +181,7 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
             }
             rows += p.rows;
             positions.extend_from_slice(&p.positions);
+            times.extend_from_slice(&p.times);
         }
         block.clear();
     }
@@ -195,6 +197,7 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
                 .push(format!("NumFrames says {d}, the file holds {rows} rows"));
         }
     }
+    let rate = rate_from_times(rate, &times, &mut trial.warnings);
     trial.point_rate_hz = rate;
     // The time column is often rounded: snap the first time to the frame grid.
     trial.first_frame_time_s = (first_time.unwrap_or(0.0) * rate).round() / rate;
@@ -219,6 +222,76 @@ struct Parsed {
     rows: usize,
     /// The time of the piece's first row.
     first_time: Option<Result<f64, TextError>>,
+    /// Each row's time (NaN where it is not a number, past the trial's first row).
+    times: Vec<f64>,
+}
+
+/// The rate the rows are at: DataRate, unless the Time column follows another (a file
+/// resampled without its header: OpenSim's `std_walking5_markers.trc` says 250 Hz and steps
+/// by 0.04 s); then the column's, as OpenSim (which reads the column) has it. A row's time
+/// follows a rate when it is within half a frame of the first row's time plus its frames; a
+/// rate is followed when nine rows in ten do (the column's rounding to the millisecond is
+/// not another rate). Rows off the rate are said.
+fn rate_from_times(declared_hz: f64, times: &[f64], warnings: &mut Vec<String>) -> f64 {
+    let t0 = times.first().copied().unwrap_or(f64::NAN);
+    let off = |rate: f64| -> Vec<usize> {
+        let half = 0.5 / rate;
+        (0..times.len())
+            .filter(|&i| {
+                let d = (times[i] - t0 - i as f64 / rate).abs();
+                d.is_nan() || d >= half
+            })
+            .collect()
+    };
+    let follows = |off: &[usize]| off.len() * 10 <= times.len();
+    let say_off = |off: &[usize], rate: f64, warnings: &mut Vec<String>| {
+        if let Some(&row) = off.first() {
+            warnings.push(format!(
+                "{} of {} rows' times are off the {rate} Hz frame grid (first at data row {}): \
+                 frames are taken as evenly spaced",
+                off.len(),
+                times.len(),
+                row + 1
+            ));
+        }
+    };
+    if times.len() < 3 || !t0.is_finite() {
+        return declared_hz;
+    }
+    let declared_off = off(declared_hz);
+    if follows(&declared_off) {
+        say_off(&declared_off, declared_hz, warnings);
+        return declared_hz;
+    }
+    let mut dt: Vec<f64> = times
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| d.is_finite())
+        .collect();
+    let mid = dt.len() / 2;
+    let median = if dt.is_empty() {
+        f64::NAN
+    } else {
+        *dt.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let from_times = crate::io::snap_rate_hz(1.0 / median);
+    if median > 0.0 && from_times.is_finite() {
+        let column_off = off(from_times);
+        if follows(&column_off) {
+            warnings.push(format!(
+                "DataRate says {declared_hz} Hz but the Time column steps by {} s \
+                 ({from_times} Hz): the column's rate is used",
+                (median * 1e6).round() / 1e6
+            ));
+            say_off(&column_off, from_times, warnings);
+            return from_times;
+        }
+    }
+    warnings.push(format!(
+        "the Time column follows neither DataRate ({declared_hz} Hz) nor a regular step: \
+         DataRate is used"
+    ));
+    declared_hz
 }
 
 /// A block cut into pieces of whole lines (four per thread), each with the number of its first
@@ -258,6 +331,7 @@ fn parse_rows(
         positions: Vec::with_capacity(lines.saturating_add(1).saturating_mul(n)),
         rows: 0,
         first_time: None,
+        times: Vec::with_capacity(lines.saturating_add(1)),
     };
     for (k, row) in text.split('\n').enumerate() {
         let row = row.strip_suffix('\r').unwrap_or(row);
@@ -270,13 +344,13 @@ fn parse_rows(
         let time = fields
             .next()
             .ok_or_else(|| err(line_no, "a data row needs Frame# and Time"))?;
+        let t = parse_f64(time);
         if out.rows == 0 {
-            // Only the trial's first row's time is used (and must be a number).
-            out.first_time = Some(
-                parse_f64(time)
-                    .ok_or_else(|| err(line_no, format!("time '{time}' is not a number"))),
-            );
+            // The trial's first row's time must be a number.
+            out.first_time =
+                Some(t.ok_or_else(|| err(line_no, format!("time '{time}' is not a number"))));
         }
+        out.times.push(t.unwrap_or(f64::NAN));
         for m in 0..n {
             let mut xyz = [f64::NAN; 3];
             for (axis, v) in xyz.iter_mut().enumerate() {
