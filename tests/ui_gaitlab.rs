@@ -4,7 +4,7 @@
 //! no desktop portal, labels that survive a folder that cannot be written and a quit, a trial
 //! whose model is refused still showing its plates and their contacts, the marker-set panel's
 //! file accepted by `locoproof model --markerset`, the adaptation slider holding the value
-//! applied, and 200,000 labels rendered without a crash.
+//! applied, and 100,000 labels rendered without a crash.
 
 use std::path::{Path, PathBuf};
 
@@ -524,17 +524,18 @@ fn the_plot_seeks_and_the_help_opens() {
     assert!(h.state().view_request.is_some() || h.state().viewport.is_none());
 }
 
-/// 200,000 labels (far beyond the trial's 151 frames) render on wgpu without a crash: the track
-/// draws them as a density, the plot leaves their lines out and says so.
+/// 100,000 labels (far beyond the trial's 151 frames; a session file near its 16 MiB limit)
+/// render on wgpu without a crash: the track draws them as a density, the plot leaves their
+/// lines out and says so.
 #[test]
-fn two_hundred_thousand_labels_do_not_crash_the_renderer() {
+fn a_hundred_thousand_labels_do_not_crash_the_renderer() {
     if std::env::var_os("LOCOPROOF_SKIP_GPU").is_some_and(|v| v == "1") {
         eprintln!("SKIPPED: LOCOPROOF_SKIP_GPU=1");
         return;
     }
     let dir = TempDir::new("many");
     let mut s = session::Session::new(locoproof::samples::SAMPLE_TRC_NAME);
-    s.labels = (0..200_000)
+    s.labels = (0..100_000)
         .map(|i| Label {
             event: if i % 2 == 0 {
                 GaitEvent::HeelStrike
@@ -542,7 +543,7 @@ fn two_hundred_thousand_labels_do_not_crash_the_renderer() {
                 GaitEvent::ToeOff
             },
             side: if i % 3 == 0 { Foot::Left } else { Foot::Right },
-            time_s: i as f64 * 2.5 / 200_000.0,
+            time_s: i as f64 * 2.5 / 100_000.0,
         })
         .collect();
     session::save(
@@ -558,7 +559,7 @@ fn two_hundred_thousand_labels_do_not_crash_the_renderer() {
     h.run();
     assert_eq!(
         h.state().loaded.as_ref().unwrap().labels.labels().len(),
-        200_000
+        100_000
     );
     h.render().expect("render");
     h.get_by_label_contains("too many to draw as lines");

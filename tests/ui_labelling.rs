@@ -569,7 +569,12 @@ fn the_sample_is_analysed_and_plotted() {
     let mut app = locoproof::ui::App::with_data_dir(None, Some(dir.clone()));
     let loaded = app.loaded.as_ref().unwrap();
     let a = loaded.analysis.as_ref().unwrap().as_ref().unwrap();
-    assert_eq!(a.model.body.mass_kg, 72.6);
+    // Weighed by its plates, as `analyze` weighs the file (72.6 kg in OpenSim's scale setup).
+    assert_eq!(
+        a.model.body.mass_source,
+        locoproof::model::body::Source::Plates
+    );
+    assert!((a.model.body.mass_kg - 72.6).abs() < 0.005 * 72.6);
     let mut scene = locoproof::render::Scene::default();
     locoproof::ui::scene::add_model(&mut scene, a, 40);
     let radii: Vec<f32> = scene.cylinders.iter().map(|c| c.radius).collect();

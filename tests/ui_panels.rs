@@ -162,6 +162,18 @@ fn hand_labels_are_the_visual_reference() {
     assert!(s.errors_s[0].abs() <= 1.0 / h.state().loaded.as_ref().unwrap().trial.point_rate_hz);
 }
 
+/// The original's mass: the sample's plates weigh the subject, as `analyze` does from the file.
+fn original_mass_kg(app: &App) -> f64 {
+    let l = app.loaded.as_ref().expect("a trial");
+    let a = l
+        .analysis
+        .as_ref()
+        .expect("analysed")
+        .as_ref()
+        .expect("an analysis");
+    a.model.body.mass_kg
+}
+
 fn adapted_peak_on_plot(app: &App) -> f64 {
     app.plot_series()
         .iter()
@@ -186,7 +198,7 @@ fn the_scale_slider_changes_the_adapted_grf_and_reset_gives_the_original() {
         }
         assert!((c.peak_vertical_grf_n - ad.original_peak_n).abs() < 1e-6);
         assert!((c.grf_scale - 1.0).abs() < 1e-9);
-        assert_eq!(c.mass_kg, 72.6);
+        assert_eq!(c.mass_kg, original_mass_kg(h.state()));
         ad.original_peak_n
     };
     let original_peak = identity(&h);
@@ -201,7 +213,8 @@ fn the_scale_slider_changes_the_adapted_grf_and_reset_gives_the_original() {
     let ad = st.adaptation.adapted().unwrap();
     assert_eq!(ad.applied, vec![(Param::Scale, 1.5)]);
     let c = &ad.comparison;
-    assert!((c.mass_kg - 72.6 * 2.25).abs() < 1e-9, "{}", c.mass_kg);
+    let m0 = original_mass_kg(st);
+    assert!((c.mass_kg - m0 * 2.25).abs() < 1e-9, "{}", c.mass_kg);
     let ratio = c.peak_vertical_grf_n / original_peak;
     assert!((1.9..2.6).contains(&ratio), "peak ratio {ratio}");
     assert!(c.rmse_n[0] > 100.0, "{:?}", c.rmse_n);
@@ -246,7 +259,8 @@ fn parameters_combine() {
     h.run();
     let ad = h.state().adaptation.adapted().unwrap();
     assert_eq!(ad.applied, vec![(Param::Style, 0.9), (Param::Scale, 1.2)]);
-    assert!((ad.comparison.mass_kg - 72.6 * 1.44).abs() < 1e-9);
+    let m0 = original_mass_kg(h.state());
+    assert!((ad.comparison.mass_kg - m0 * 1.44).abs() < 1e-9);
     assert!(ad.comparison.peak_vertical_grf_n > 1.3 * style_only.peak_vertical_grf_n);
     h.get_by_label("26 dof").click();
     h.run();

@@ -229,6 +229,8 @@ fn a_sliding_foot_is_not_valid() {
     );
     let _ = f;
     let a = analyse(&slid, None, &opts);
+    // On a treadmill the belt's speed is the stance feet's median: a foot that slides drags
+    // it, so the slide shows against the belt on one foot or the other.
     not_valid_by(&a, "stance_foot_still");
 }
 

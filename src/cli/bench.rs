@@ -245,7 +245,7 @@ fn read_hour_files(hour: &crate::trial::Trial) {
     }
 }
 
-/// A trial made of `trial` repeated (each copy shifted to continue the last) up to `frames`.
+/// A trial made of `trial`'s frames repeated (each copy starts where the first did) up to `frames`.
 pub fn repeat_trial(trial: &crate::trial::Trial, frames: usize) -> crate::trial::Trial {
     let mut out = trial.clone();
     let n = trial.frames();

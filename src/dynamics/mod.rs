@@ -16,8 +16,8 @@
 //!   d = O1 − O2, the moment equation is d × D = B, solvable only for B ⟂ d: the component of B
 //!   along d is the unbalanced moment (reported), and D = B × d / |d|² + λ d with λ free.
 //!   `paper` takes λ = 0 (the minimum-norm solution of the equations as stated);
-//!   `smooth` shares every component by a smooth transition (cubic smoothstep from the trailing
-//!   foot to the leading one, Ren et al. 2008); `hybrid` (the default) keeps what the moment
+//!   `smooth` (the default) shares every component by a smooth transition (cubic smoothstep from
+//!   the trailing foot to the leading one, Ren et al. 2008); `hybrid` keeps what the moment
 //!   equation determines (the vertical and cross-line parts, with O moving from heel to toe over
 //!   each stance) and takes λ so that the along-line force follows the smooth transition.
 //! - Joints (eq. 7), from the foot up: the force and moment that the proximal segment exerts on

@@ -178,21 +178,29 @@ impl Input<'_> {
     /// derivatives' edges), and, for what depends on the feet's state, between the first and
     /// last event of each foot (before and after them the state is inferred, not detected).
     fn span(&self, by_events: bool) -> std::ops::Range<usize> {
+        let feet: &[&crate::events::FootEvents] = if by_events {
+            &[&self.events.left, &self.events.right]
+        } else {
+            &[]
+        };
+        self.span_of(feet)
+    }
+
+    /// The frames away from the trial's ends where each of `feet` has its state detected
+    /// (from its first to its last event).
+    fn span_of(&self, feet: &[&crate::events::FootEvents]) -> std::ops::Range<usize> {
         let n = self.times.len();
         let trim = (super::analysis::TRIM_S * self.rate_hz).round() as usize;
         let (mut a, mut b) = (trim.min(n), n.saturating_sub(trim));
-        if by_events {
-            // Both feet's states: each foot's from its first to its last event.
-            let frame = |t: f64| self.times.partition_point(|&x| x < t);
-            for f in [&self.events.left, &self.events.right] {
-                let all = || f.heel_strike.iter().chain(&f.toe_off).copied();
-                match (min(all()), max(all())) {
-                    (lo, hi) if lo.is_finite() && hi.is_finite() => {
-                        a = a.max(frame(lo));
-                        b = b.min(frame(hi) + 1);
-                    }
-                    _ => b = a,
+        let frame = |t: f64| self.times.partition_point(|&x| x < t);
+        for f in feet {
+            let all = || f.heel_strike.iter().chain(&f.toe_off).copied();
+            match (min(all()), max(all())) {
+                (lo, hi) if lo.is_finite() && hi.is_finite() => {
+                    a = a.max(frame(lo));
+                    b = b.min(frame(hi) + 1);
                 }
+                _ => b = a,
             }
         }
         a..b.max(a)
@@ -809,9 +817,15 @@ fn physics_checks(inp: &Input) -> Vec<Check> {
         } else {
             &inp.contacts.right
         };
-        for r in runs(known.clone(), &|i| {
-            c[i].is_some_and(|s| (0.3..=0.6).contains(&s))
-        }) {
+        // Each foot's own stances, where that foot's state is detected (the other foot's
+        // events do not bound them: a foot whose stances the detectors miss leaves the other
+        // foot's still judged).
+        let own = inp.span_of(&[if k == 0 {
+            &inp.events.left
+        } else {
+            &inp.events.right
+        }]);
+        for r in runs(own, &|i| c[i].is_some_and(|s| (0.3..=0.6).contains(&s))) {
             if r[1] < r[0] + 2 {
                 continue;
             }

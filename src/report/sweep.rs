@@ -28,7 +28,14 @@ pub fn write_sweep(
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut doc = json!({
         "param": p.name(),
-        "original": {"mass_kg": original.model.body.mass_kg, "verdict": original.validation.verdict},
+        // The original as `analyze` judges it: the same mass, events and plate figures.
+        "original": {
+            "mass_kg": original.model.body.mass_kg,
+            "mass_source": original.model.body.mass_source,
+            "events": {"method": original.events_method, "left": original.events.left, "right": original.events.right},
+            "rmse_bw": original.validation.rmse.as_ref().map(|r| json!({"left": r.left_bw, "right": r.right_bw})),
+            "verdict": original.validation.verdict,
+        },
         "values": rows,
     });
     if p == crate::adapt::Param::Scale && rows.len() >= 2 {

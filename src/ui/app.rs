@@ -278,11 +278,14 @@ impl App {
     pub fn analysis_options(&self) -> crate::dynamics::analysis::AnalysisOptions {
         let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
         opts.model.subject.mass_kg = (self.subject.mass_kg > 0.0).then_some(self.subject.mass_kg);
-        opts.model.subject.sex = Some(if self.subject.female {
-            crate::trial::Sex::Female
-        } else {
-            crate::trial::Sex::Male
-        });
+        // As the command line: a sex the trial does not give and the panel leaves at male is
+        // unknown (male tables, with the note that says so).
+        let file_sex = self.loaded.as_ref().and_then(|l| l.trial.subject.sex);
+        opts.model.subject.sex = match (self.subject.female, file_sex) {
+            (true, _) => Some(crate::trial::Sex::Female),
+            (false, None) => None,
+            (false, Some(_)) => Some(crate::trial::Sex::Male),
+        };
         opts.model.cutoff_hz = Some(self.subject.cutoff_hz);
         opts.model.subject.tables = if self.subject.vaughan_legs {
             crate::model::body::Tables::Vaughan

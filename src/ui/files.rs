@@ -30,7 +30,10 @@ impl App {
                 let name = crate::samples::SAMPLE_TRC_NAME;
                 let path = self.data_dir.as_deref().map(|d| session::path_in(d, name));
                 let labels = LabelBook::open(path, name);
-                self.subject.mass_kg = crate::samples::SAMPLE_MASS_KG;
+                // As `analyze` from the file on disk: the mass is not in the file, so the
+                // plates weigh the subject (the same numbers everywhere; the panel takes 72.6).
+                self.subject.mass_kg = 0.0;
+                self.subject.female = trial.subject.sex == Some(crate::trial::Sex::Female);
                 self.show(Loaded::new(
                     format!("{name} (embedded sample)"),
                     None,
@@ -62,6 +65,7 @@ impl App {
                     LabelBook::with_fallback(session::path_beside(path), fallback, &file_name);
                 self.settings.remember(path);
                 self.subject.mass_kg = trial.subject.mass_kg.unwrap_or(0.0);
+                self.subject.female = trial.subject.sex == Some(crate::trial::Sex::Female);
                 self.show(Loaded::new(
                     path.display().to_string(),
                     Some(path.to_path_buf()),
