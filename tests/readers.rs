@@ -356,6 +356,47 @@ fn osim_model_reads_bodies_joints_and_markers() {
     assert_eq!(m.markers_on("pelvis").count(), 3);
 }
 
+/// Models other than Gait2354 name their joints otherwise (Rajagopal 2016's knee is
+/// `walker_knee_r`, beside a `patellofemoral_r` from the same thigh): the legs' hips and knees are
+/// found by name, else by the chain of bodies, and the same joints come out when every leg joint
+/// is renamed.
+#[test]
+fn other_models_legs_are_found_by_their_chain() {
+    use locoproof::io::osim;
+    let read = |f: &str| std::fs::read_to_string(data(&format!("opensim-models/{f}"))).unwrap();
+    let rajagopal = read("Rajagopal2016_no_forces.osim");
+    let hamner = read("FullBodyModel_Hamner2010_v2_0_no_forces.osim");
+    let mut renamed = rajagopal.clone();
+    for j in ["hip_r", "hip_l", "walker_knee_r", "walker_knee_l"] {
+        renamed = renamed.replace(
+            &format!("Joint name=\"{j}\""),
+            &format!("Joint name=\"j_{j}\""),
+        );
+    }
+    for (text, prefix, knee) in [
+        (&rajagopal, "", "walker_knee"),
+        (&renamed, "j_", "walker_knee"),
+        (&hamner, "", "knee"),
+    ] {
+        let m = osim::parse(text).unwrap();
+        for side in ["r", "l"] {
+            let hip = m.leg_joint("hip", side).unwrap();
+            assert_eq!(hip.name, format!("{prefix}hip_{side}"));
+            assert_eq!(
+                (hip.parent_body.as_str(), hip.child_body.clone()),
+                ("pelvis", format!("femur_{side}"))
+            );
+            let k = m.leg_joint("knee", side).unwrap();
+            assert_eq!(k.name, format!("{prefix}{knee}_{side}"));
+            assert_eq!(k.child_body, format!("tibia_{side}"));
+        }
+    }
+    assert!(osim::parse(&rajagopal)
+        .unwrap()
+        .joint("patellofemoral_r")
+        .is_some());
+}
+
 #[test]
 fn osim_errors_say_what_is_wrong() {
     use locoproof::io::osim;
@@ -711,4 +752,73 @@ fn trc_dialects_read_as_opensim_reads_them() {
         "{checked} of {} TRC dialect files checked",
         reference.as_object().unwrap().len()
     );
+}
+
+/// Every plate of every C3D of the corpus (when `../shared/data/gait-corpus/c3d` is here; our
+/// own copies otherwise), its plates checked as every command checks them (a moment unit off by
+/// 1000 corrected, a plate whose COP stays off refused): while a plate carries 150 N or more its
+/// centre of pressure lies on it (its corners with 5 cm of margin), and over all the samples
+/// where it carries a tenth of its peak and 50 N, 98 % do. (What strays: the first samples of a
+/// contact, 61–139 N, up to 13 cm off in TYPE-2a/newwalk/TYPE-4a plate 1 and TYPE-3 plate 4:
+/// the centre of pressure of a lightly loaded plate is imprecise.)
+#[test]
+fn every_corpus_cop_lies_on_its_plate() {
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
+    let dir = if corpus.is_dir() {
+        corpus
+    } else {
+        data("corpus")
+    };
+    let mut loaded = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let Ok(t) = io::open(&path, &OpenOptions::default()) else {
+            continue;
+        };
+        let up = t.vertical_axis.unit();
+        for (k, (plate, gr)) in t.force_plates.iter().zip(&t.ground_reactions).enumerate() {
+            let what = format!("{} plate {}", path.display(), k + 1);
+            if let Some(share) = locoproof::io::forceplate::cop_on_plate_share(plate, gr, up) {
+                loaded += 1;
+                assert!(
+                    share >= 0.98,
+                    "{what}: {share} of the loaded COP on the plate"
+                );
+                let (off_m, n) = beyond_plate_m(plate, gr, up, 150.0);
+                assert!(
+                    n > 0 && off_m <= 0.05,
+                    "{what}: {off_m} m off over {n} samples"
+                );
+            }
+        }
+    }
+    assert!(loaded >= 2, "{loaded} loaded plates");
+}
+
+/// Over the samples where a plate carries more than `min_n`: how far its COP goes beyond the
+/// plate's edge at most, m (0 when it stays on it), and how many samples that counts.
+fn beyond_plate_m(
+    plate: &locoproof::trial::ForcePlate,
+    gr: &locoproof::trial::GroundReaction,
+    up: DVec3,
+    min_n: f64,
+) -> (f64, usize) {
+    let c = &plate.corners_m;
+    let centre = (c[0] + c[1] + c[2] + c[3]) / 4.0;
+    let flat = |x: DVec3| x - up * x.dot(up);
+    let (ax, ay) = (flat(c[0] - c[1]), flat(c[0] - c[3]));
+    let (ux, uy) = (ax.normalize(), ay.normalize());
+    let (hx, hy) = (ax.length() / 2.0, ay.length() / 2.0);
+    let (mut worst, mut n) = (0.0f64, 0);
+    for (f, p) in gr.force_n.iter().zip(&gr.cop_m) {
+        if f.dot(up) > min_n && p.is_finite() {
+            n += 1;
+            let d = flat(*p - centre);
+            let out = (d.dot(ux).abs() - hx)
+                .max(0.0)
+                .hypot((d.dot(uy).abs() - hy).max(0.0));
+            worst = worst.max(out);
+        }
+    }
+    (worst, n)
 }

@@ -249,7 +249,13 @@ struct Builder {
     check: Check,
     worst: Option<f64>,
     higher_is_worse: bool,
+    /// Items described in the detail, and those left out (an hour has thousands of stances).
+    shown: usize,
+    more: usize,
 }
+
+/// The most items one check's detail describes; the rest are counted.
+const DETAIL_ITEMS: usize = 5;
 
 impl Builder {
     fn new(
@@ -288,6 +294,16 @@ impl Builder {
             },
             worst: None,
             higher_is_worse,
+            shown: 0,
+            more: 0,
+        }
+    }
+    fn describe(&mut self, what: impl FnOnce() -> String) {
+        if self.shown < DETAIL_ITEMS {
+            self.check.detail += &format!("{}; ", what());
+            self.shown += 1;
+        } else {
+            self.more += 1;
         }
     }
     /// One item looked at: its frames, its value and whether it is within the bound.
@@ -295,7 +311,7 @@ impl Builder {
         self.check.frames.push(frames);
         self.check.frame_count += frames[1] + 1 - frames[0].min(frames[1] + 1);
         if !value.is_finite() {
-            self.check.detail += &format!("frames {}–{}: no value; ", frames[0], frames[1]);
+            self.describe(|| format!("frames {}–{}: no value", frames[0], frames[1]));
             return;
         }
         let worse = match self.worst {
@@ -307,7 +323,7 @@ impl Builder {
         }
         if !ok {
             self.check.failing.push(frames);
-            self.check.detail += &format!("{}; ", what());
+            self.describe(what);
         }
     }
     fn role(mut self, role: Role) -> Builder {
@@ -330,6 +346,9 @@ impl Builder {
             self.check.detail = format!("{} item(s) checked", self.check.frames.len());
         }
         self.check.detail = self.check.detail.trim_end_matches("; ").to_string();
+        if self.more > 0 && self.check.status != Status::Pass {
+            self.check.detail += &format!("; and {} more", self.more);
+        }
         self.check
     }
 }
@@ -1364,4 +1383,26 @@ pub fn mass_from_plates(
     }
     let kg = impulse / denominator;
     (!windows.is_empty() && kg.is_finite() && kg > 5.0).then_some((kg, windows))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A check that fails on thousands of stances (an hour of capture) describes the first few
+    /// and counts the rest, so that its reason stays one readable line.
+    #[test]
+    fn a_long_list_of_failures_is_cut_and_counted() {
+        let mut b = Builder::new("cadence", "cadence", "≤ 1", PAPER, true);
+        for k in 0..2_400 {
+            b.item([k * 10, k * 10 + 5], 2.0, false, || format!("stance {k}"));
+        }
+        let c = b.done("none");
+        assert_eq!(c.status, Status::Fail);
+        assert_eq!(c.failing.len(), 2_400);
+        assert_eq!(
+            c.detail,
+            "stance 0; stance 1; stance 2; stance 3; stance 4; and 2395 more"
+        );
+    }
 }

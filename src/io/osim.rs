@@ -65,6 +65,52 @@ impl OsimModel {
     pub fn joint(&self, name: &str) -> Option<&OsimJoint> {
         self.joints.iter().find(|j| j.name == name)
     }
+    /// A leg's joint, `hip` (pelvis → thigh) or `knee` (thigh → shank), on side `r` or `l`: by the
+    /// usual names (`hip_r`, `r_hip`, `knee_R`), else by the chain, whatever the names
+    /// (Rajagopal 2016's knee is `walker_knee_r`): the hip is the joint from the pelvis (the body
+    /// the ground joint carries) to a body of that side that carries another, the knee the one
+    /// joint from the hip's child to a body that carries another (a patella carries nothing).
+    pub fn leg_joint(&self, joint: &str, side: &str) -> Option<&OsimJoint> {
+        let named = [
+            format!("{joint}_{side}"),
+            format!("{side}_{joint}"),
+            format!("{joint}_{}", side.to_uppercase()),
+        ];
+        if let Some(j) = named.iter().find_map(|n| self.joint(n)) {
+            return Some(j);
+        }
+        let side = side.to_ascii_lowercase();
+        let sided = |body: &str| {
+            let b = body.to_ascii_lowercase();
+            b.ends_with(&format!("_{side}")) || b.starts_with(&format!("{side}_"))
+        };
+        let carries = |body: &str| self.joints.iter().any(|j| j.parent_body == body);
+        fn only<'a>(mut it: impl Iterator<Item = &'a OsimJoint>) -> Option<&'a OsimJoint> {
+            let first = it.next()?;
+            it.next().is_none().then_some(first)
+        }
+        match joint {
+            "hip" => {
+                let pelvis = &self
+                    .joints
+                    .iter()
+                    .find(|j| j.parent_body == "ground")?
+                    .child_body;
+                only(self.joints.iter().filter(|j| {
+                    &j.parent_body == pelvis && sided(&j.child_body) && carries(&j.child_body)
+                }))
+            }
+            "knee" => {
+                let thigh = &self.leg_joint("hip", &side)?.child_body;
+                only(
+                    self.joints
+                        .iter()
+                        .filter(|j| &j.parent_body == thigh && carries(&j.child_body)),
+                )
+            }
+            _ => None,
+        }
+    }
     /// The model's markers on a body.
     pub fn markers_on<'a>(&'a self, body: &'a str) -> impl Iterator<Item = &'a OsimMarker> {
         self.markers.iter().filter(move |m| m.body == body)

@@ -560,14 +560,11 @@ pub fn adopt_model_centres(
             centre: name.clone(),
             why,
         };
-        let j = [
-            format!("{joint}_{side}"),
-            format!("{side}_{joint}"),
-            format!("{joint}_{}", side.to_uppercase()),
-        ]
-        .iter()
-        .find_map(|n| model.joint(n))
-        .ok_or_else(|| bad(format!("the OpenSim model has no joint {joint}_{side}")))?;
+        let j = model.leg_joint(joint, side).ok_or_else(|| {
+            bad(format!(
+                "the OpenSim model has no {joint} joint on side {side} (by name, {joint}_{side}, or by its bodies)"
+            ))
+        })?;
         // A fixed centre rides on the parent's markers; a moving one (a knee) is the child's
         // origin on the child's markers.
         let (body, centre) = if j.fixed_centre {

@@ -1,0 +1,282 @@
+//! `survey` (issue 12): the repository's own trials through read → model → events → analysis as
+//! a lab would run it, one row per file in the JSON lines and the CSV, a summary at the end.
+//! Every trial here is a real recording (tests/data/README.md); what each must come out as:
+//! walks and the run valid, standing trials and a too-short trial "cannot judge", the BVH on
+//! uneven ground "cannot judge", fuzzed C3D files stopped at the reader with a reason, force and
+//! storage files read but "not marker trials", ground reactions beside their trial not surveyed.
+//! If ../shared/data/gait-corpus is present, the same is run over it: every file gets a row with
+//! a verdict or the stage and reason it stopped at.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+struct Survey {
+    rows: Vec<Value>,
+    csv: String,
+    text: String,
+}
+
+fn survey(paths: &[PathBuf], tag: &str) -> Survey {
+    let dir = std::env::temp_dir().join(format!("locoproof-survey-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (jsonl, csv) = (dir.join("rows.jsonl"), dir.join("rows.csv"));
+    let out = Command::new(env!("CARGO_BIN_EXE_locoproof"))
+        .arg("survey")
+        .args(paths)
+        .args(["--jobs", "2", "--jsonl"])
+        .arg(&jsonl)
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .expect("run locoproof survey");
+    assert!(
+        out.status.success(),
+        "survey failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = std::fs::read_to_string(&jsonl)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each line is one JSON object"))
+        .collect();
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    Survey {
+        rows,
+        csv,
+        text: String::from_utf8(out.stdout).unwrap(),
+    }
+}
+
+fn row<'a>(s: &'a Survey, ends_with: &str) -> &'a Value {
+    let found: Vec<&Value> = s
+        .rows
+        .iter()
+        .filter(|r| r["file"].as_str().unwrap().ends_with(ends_with))
+        .collect();
+    assert_eq!(found.len(), 1, "one row for {ends_with}");
+    found[0]
+}
+
+fn verdict(r: &Value) -> &str {
+    r["verdict"].as_str().unwrap_or("(none)")
+}
+
+/// The reasons of a row, joined, for messages and matches.
+fn reasons(r: &Value) -> String {
+    r["reasons"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(Value::as_str)
+                .collect::<Vec<_>>()
+                .join(" | ")
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn the_repositorys_trials_come_out_as_they_should() {
+    let s = survey(
+        &[root().join("tests/data"), root().join("assets/samples")],
+        "repo",
+    );
+    // Every row either reached a verdict or says where it stopped and why; the files are the
+    // rows of the JSON lines and of the CSV, in the same order.
+    for r in &s.rows {
+        let has_verdict = r["verdict"].is_string();
+        let has_error = r["error"]["message"]
+            .as_str()
+            .is_some_and(|m| !m.is_empty());
+        assert!(has_verdict != has_error, "verdict xor error: {r}");
+    }
+    let csv_lines: Vec<&str> = s.csv.lines().collect();
+    assert!(csv_lines[0].starts_with("file,format,frames,"));
+    assert_eq!(
+        csv_lines.len(),
+        s.rows.len() + 1,
+        "a CSV header and one line per row"
+    );
+    for (line, r) in csv_lines[1..].iter().zip(&s.rows) {
+        let file = r["file"].as_str().unwrap();
+        assert!(
+            line.starts_with(&format!("\"{file}\"")),
+            "{line} is {file}'s"
+        );
+    }
+
+    // Walks and the run: valid, on the body weight the file or the plates give.
+    for name in [
+        "assets/samples/subject01_walk1.trc",
+        "tests/data/walking2.c3d",
+        "tests/data/corpus/sample_03__gait-pig-nz.c3d",
+        "tests/data/corpus/sample_10__TYPE-2a.c3d",
+        "tests/data/hamner/subject02_running.trc",
+    ] {
+        let r = row(&s, name);
+        assert_eq!(verdict(r), "valid", "{name}: {}", reasons(r));
+        assert!(r["plates"].as_u64().unwrap() >= 1, "{name} has plates");
+        let vertical: Vec<f64> = r["grf_rms_bw_percent"]
+            .as_array()
+            .expect("GRF compared")
+            .iter()
+            .filter_map(|f| f[0].as_f64())
+            .collect();
+        let total = r["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == "total_grf_vs_plates")
+            .expect("the GRF checked against the plates");
+        if name.contains("gait-pig-nz") {
+            // Its plates measure no stance completely (each foot is partly on the floor, or
+            // shares its plate with the other): nothing compared, and said so.
+            assert!(vertical.is_empty(), "{name}: {vertical:?}");
+            assert_eq!(total["status"], "cannot_judge", "{name}");
+        } else {
+            assert!(!vertical.is_empty(), "{name}: a foot compared to a plate");
+            assert_eq!(total["status"], "pass", "{name}");
+        }
+    }
+    assert!(
+        row(&s, "hamner/subject02_running.trc")["gait"]
+            .as_str()
+            .unwrap()
+            .starts_with("running"),
+        "the run is recognised"
+    );
+    // The same capture in three encodings: the same row but for the file name.
+    let intel = row(&s, "tests/data/walking2.c3d");
+    for other in ["walking2_decreal.c3d", "walking2_mips.c3d"] {
+        let r = row(&s, other);
+        for key in [
+            "frames",
+            "mass_kg",
+            "events",
+            "grf_rms_bw_percent",
+            "verdict",
+        ] {
+            assert_eq!(r[key], intel[key], "{other}: {key}");
+        }
+    }
+
+    // Standing, too short, uneven ground: the checks cannot judge, and say why.
+    for (name, why) in [
+        ("tests/data/subject01_static.trc", "standing"),
+        ("hamner/subject02_static.trc", "standing"),
+        (
+            "gait10dof18musc_walk_CRLF_line_ending.trc",
+            "no longer than its two trimmed ends",
+        ),
+        ("tests/data/131_01.bvh", "the ground is not level"),
+    ] {
+        let r = row(&s, name);
+        assert_eq!(verdict(r), "cannot judge", "{name}: {}", reasons(r));
+        assert!(
+            reasons(r).contains(why),
+            "{name}: the reason says {why:?}: {}",
+            reasons(r)
+        );
+    }
+
+    // Fuzzed files stop at the reader with a message.
+    for name in ["fuzz/group_id_neg128.c3d", "fuzz/param_size_overflow.c3d"] {
+        let r = row(&s, name);
+        assert_eq!(r["error"]["stage"], "read", "{name}: {r}");
+    }
+    // Force and storage files are read and said not to be marker trials.
+    for name in [
+        "tests/data/inverse_dynamics.sto",
+        "tests/data/std_walking2_grfs.sto",
+    ] {
+        let r = row(&s, name);
+        assert_eq!(r["error"]["stage"], "read", "{name}");
+        assert!(
+            r["error"]["message"]
+                .as_str()
+                .unwrap()
+                .contains("not a marker trial"),
+            "{name}: {r}"
+        );
+    }
+    // Ground reactions beside their trial are read with it, not surveyed on their own.
+    assert!(!s
+        .rows
+        .iter()
+        .any(|r| r["file"].as_str().unwrap().ends_with("_grf.mot")));
+    assert!(s
+        .text
+        .contains("subject01_walk1_grf.mot (ground reactions read with the trial"));
+    assert!(s
+        .text
+        .contains("hamner/subject02_running_grf.mot (ground reactions read with the trial"));
+
+    // The summary's count line matches the rows.
+    let valid = s.rows.iter().filter(|r| verdict(r) == "valid").count();
+    assert!(
+        s.text.contains(&format!("{} files: ", s.rows.len())),
+        "{}",
+        s.text
+    );
+    assert!(s.text.contains(&format!("({valid} valid,")), "{}", s.text);
+}
+
+/// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
+/// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
+/// the anatomy it lacks. 16 are analysed: 7 valid, 8 cannot judge (each with its reason), and one
+/// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
+/// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
+/// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole.
+#[test]
+fn every_corpus_file_gets_a_row_and_a_reason() {
+    let corpus = root().join("../shared/data/gait-corpus");
+    if !corpus.is_dir() {
+        eprintln!("skipped: {} is not on this machine", corpus.display());
+        return;
+    }
+    let s = survey(std::slice::from_ref(&corpus), "corpus");
+    assert_eq!(s.rows.len(), 24);
+    assert_eq!(locoproof::report::survey::files(&[corpus]).0.len(), 24);
+    let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
+    assert_eq!(
+        (count("valid"), count("cannot judge"), count("not valid")),
+        (7, 8, 1),
+        "{}",
+        s.text
+    );
+    for r in &s.rows {
+        let name = r["file"].as_str().unwrap();
+        match r["verdict"].as_str() {
+            Some("not valid") => {
+                assert!(name.ends_with("std_walking5_markers.trc"), "{name}");
+                assert_eq!(r["plates"], 0);
+                assert!(reasons(r).contains("bones keep their length"), "{r}");
+            }
+            Some(_) => assert!(
+                verdict(r) == "valid" || !reasons(r).is_empty(),
+                "{name}: cannot judge says why"
+            ),
+            None => {
+                assert_eq!(r["error"]["stage"], "model", "{name}: {r}");
+                let m = r["error"]["message"].as_str().unwrap();
+                assert!(
+                    m.contains("the trial lacks") || m.contains("no frame (of"),
+                    "{name}: {m}"
+                );
+            }
+        }
+    }
+    assert!(
+        s.text.contains(
+            "24 files: 16 analysed (7 valid, 1 not valid, 8 cannot judge), 8 stopped at the model"
+        ),
+        "{}",
+        s.text
+    );
+}
