@@ -579,3 +579,33 @@ fn a_trial_too_short_to_filter_is_an_error() {
         .to_string();
     assert!(e.contains("nothing to analyse"), "{e}");
 }
+
+/// `--osim` with a model of another family: Hamner 2010's generic model on Hamner's run (the
+/// trial's labels are its markers) gives hips and knees among the trial's markers; Rajagopal
+/// 2016's (its hips and `walker_knee` found by the chain) is refused on that trial, naming the
+/// model's pelvis markers the trial lacks.
+#[test]
+fn osim_models_of_other_families() {
+    let t = io::open(&data("hamner/subject02_running.trc"), &OpenOptions::default()).unwrap();
+    let model = |f: &str| {
+        let text = std::fs::read_to_string(data(&format!("opensim-models/{f}"))).unwrap();
+        locoproof::io::osim::parse(&text).unwrap()
+    };
+    let mut opts = ModelOptions {
+        osim: Some(model("FullBodyModel_Hamner2010_v2_0_no_forces.osim")),
+        ..Default::default()
+    };
+    let m = pipeline::build(&t, &opts).unwrap();
+    for want in [
+        "r_hip from hip_r (R.ASIS L.ASIS V.Sacral)",
+        "l_knee from knee_l (L.Shank.Upper L.Shank.Rear L.Shank.Front)",
+    ] {
+        assert!(m.calibrated.iter().any(|c| c == want), "{:?}", m.calibrated);
+    }
+    opts.osim = Some(model("Rajagopal2016_no_forces.osim"));
+    let e = pipeline::build(&t, &opts).unwrap_err().to_string();
+    assert!(
+        e.contains("markers of the model's pelvis (the model places RASI LASI RPSI LPSI"),
+        "{e}"
+    );
+}

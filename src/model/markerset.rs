@@ -589,8 +589,15 @@ pub fn adopt_model_centres(
             }
         }
         let Some((_, [a, b, c])) = best.filter(|(s, _)| *s > 1e-4) else {
+            let theirs: Vec<&str> = model.markers_on(body).map(|m| m.name.as_str()).collect();
             return Err(bad(format!(
-                "the trial has fewer than three well-spread markers of the model's {body}"
+                "the trial has fewer than three well-spread markers of the model's {body} (the model places {} there; the trial has {})",
+                theirs.join(" "),
+                if on.is_empty() {
+                    "none of them".to_string()
+                } else {
+                    on.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(" ")
+                }
             )));
         };
         let (o, r) = cluster_frame(on[a].location_m, on[b].location_m, on[c].location_m);
