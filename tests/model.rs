@@ -586,7 +586,11 @@ fn a_trial_too_short_to_filter_is_an_error() {
 /// model's pelvis markers the trial lacks.
 #[test]
 fn osim_models_of_other_families() {
-    let t = io::open(&data("hamner/subject02_running.trc"), &OpenOptions::default()).unwrap();
+    let t = io::open(
+        &data("hamner/subject02_running.trc"),
+        &OpenOptions::default(),
+    )
+    .unwrap();
     let model = |f: &str| {
         let text = std::fs::read_to_string(data(&format!("opensim-models/{f}"))).unwrap();
         locoproof::io::osim::parse(&text).unwrap()
