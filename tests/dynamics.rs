@@ -477,6 +477,78 @@ fn subject01_moments_with_the_scaled_models_hips() {
     }
 }
 
+/// `--inertia osim` (the scaled model's leg masses, thigh and shank COM and inertias), with the
+/// model's hips and knees and no mass given: the mass is the model's (72.6 kg, its source said),
+/// each thigh and shank weighs what its OpenSim body weighs, each foot its talus + calcaneus +
+/// toes, the segments sum to the body mass; the moments against OpenSim's ID (which used those
+/// same bodies) within those of `subject01_moments_with_the_scaled_models_hips`, the hips within
+/// 0.08 N·m/kg and closer than with de Leva's legs (in-sample: the clusters are calibrated on
+/// subject01's static trial).
+#[test]
+fn subject01_with_the_models_own_legs() {
+    use locoproof::model::body::{SegmentTable, Source, Tables};
+    let (t, forces) = io::open_with_forces(
+        &data("subject01_walk1.trc"),
+        Some(&data("subject01_walk1_grf.mot")),
+        &OpenOptions::default(),
+    )
+    .unwrap();
+    let osim = locoproof::io::osim::parse(
+        &std::fs::read_to_string(data("subject01_simbody.osim")).unwrap(),
+    )
+    .unwrap();
+    let mass = |b: &str| osim.bodies.iter().find(|x| x.name == b).unwrap().mass_kg;
+    let mut opts = analysis::AnalysisOptions::default();
+    opts.model.static_trial =
+        Some(io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap());
+    opts.model.subject.tables = Tables::Osim;
+    opts.model.osim = Some(osim.clone());
+    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    let b = &a.model.body;
+    assert_eq!(b.mass_source, Source::Model);
+    assert!((b.mass_kg - 72.6).abs() < 0.01, "{}", b.mass_kg);
+    let seg = |n: &str| b.segments.iter().find(|s| s.name == n).unwrap();
+    for side in ["r", "l"] {
+        for (ours, theirs) in [("thigh", "femur"), ("shank", "tibia")] {
+            let s = seg(&format!("{side}_{ours}"));
+            assert_eq!(s.table, SegmentTable::OpenSimModel);
+            assert!((s.mass_kg - mass(&format!("{theirs}_{side}"))).abs() < 1e-9 * 72.6);
+        }
+        let foot = seg(&format!("{side}_foot")).mass_kg;
+        let want = ["talus", "calcn", "toes"]
+            .iter()
+            .map(|b| mass(&format!("{b}_{side}")))
+            .sum::<f64>();
+        assert!((foot - want).abs() < 1e-9 * 72.6, "{foot} vs {want}");
+    }
+    let total: f64 = b.segments.iter().map(|s| s.mass_kg).sum();
+    assert!((total - b.mass_kg).abs() < 1e-6, "segments {total} kg");
+    // The same analysis with de Leva's legs (the model's mass given): the model's own legs bring
+    // the hip moments closer to OpenSim's (measured: 0.074 / 0.060 N·m/kg against 0.091 / 0.088).
+    let mut de_leva = opts.clone();
+    de_leva.model.subject.tables = Tables::DeLeva;
+    de_leva.model.subject.mass_kg = Some(b.mass_kg);
+    let d = analysis::analyze(&t, forces.as_ref(), &de_leva).unwrap();
+    let theirs = moments_vs_opensim(&t, &d);
+    for ((s, joint, corr, rms), (.., rms_de_leva)) in
+        moments_vs_opensim(&t, &a).into_iter().zip(theirs)
+    {
+        let max_rms = match (s, joint) {
+            (_, "hip") => 0.08,
+            ("left", "knee") => 0.18,
+            _ => 0.15,
+        };
+        assert!(corr >= 0.9, "{s} {joint}: correlation {corr:.3}");
+        assert!(rms <= max_rms, "{s} {joint}: RMS {rms:.3} N·m/kg");
+        if joint == "hip" {
+            assert!(
+                rms < rms_de_leva,
+                "{s} hip: {rms:.3} vs de Leva's {rms_de_leva:.3}"
+            );
+        }
+    }
+}
+
 /// The adopted hip (and knee) centres follow OpenSim's own along its IK (an independent reference
 /// made by OpenSim 4.6, `tests/data/make_osim_joint_centres.py`) within a centimetre; the
 /// Harrington regression sits 3 cm in front of them. The ankles (foot markers) within 1.5 cm.

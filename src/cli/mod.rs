@@ -312,6 +312,10 @@ impl ModelArgs {
             ..Default::default()
         };
         self.centres.apply(&mut opts)?;
+        anyhow::ensure!(
+            opts.subject.tables != crate::model::body::Tables::Osim || opts.osim.is_some(),
+            "--tables osim (--inertia osim) takes the legs from a scaled OpenSim model: give it with --osim MODEL.osim"
+        );
         Ok(opts)
     }
     /// The files these options read (a command never writes onto them).
@@ -331,7 +335,8 @@ impl ModelArgs {
 /// What the user says about the subject; each value overrides the file's.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct SubjectArgs {
-    /// Body mass, kg, 20–300 (else the file's, else from the plates, else estimated).
+    /// Body mass, kg, 20–300 (else the file's, else the `--osim` model's, else from the
+    /// plates, else estimated).
     #[arg(long, value_parser = parse_mass_kg, allow_negative_numbers = true)]
     pub mass: Option<f64>,
     /// Height, m, 0.5–2.5 (else the file's, else estimated from segment lengths).
@@ -339,9 +344,10 @@ pub struct SubjectArgs {
     pub height: Option<f64>,
     #[arg(long, value_parser = ["male", "female"])]
     pub sex: Option<String>,
-    /// Tables of the legs' masses and inertias: de Leva 1996, or Vaughan et al. 1999's
-    /// regressions on segment lengths and tape measurements (the rest stays de Leva).
-    #[arg(long, value_enum, default_value_t = TablesArg::DeLeva)]
+    /// Tables of the legs' masses and inertias: de Leva 1996, Vaughan et al. 1999's
+    /// regressions on segment lengths and tape measurements, or the scaled `--osim` model's own
+    /// (the rest stays de Leva). `--inertia osim` says the same.
+    #[arg(long, alias = "inertia", value_enum, default_value_t = TablesArg::DeLeva)]
     pub tables: TablesArg,
     /// Mid-thigh circumference for `--tables vaughan`, m (else estimated).
     #[arg(long = "thigh-circumference", value_parser = parse_tape_m)]
@@ -362,6 +368,8 @@ pub enum TablesArg {
     #[default]
     DeLeva,
     Vaughan,
+    /// The `--osim` model's thighs, shanks and feet.
+    Osim,
 }
 
 /// A finite number within `[lo, hi]`, with the unit in the message.
@@ -490,6 +498,7 @@ impl SubjectArgs {
             tables: match self.tables {
                 TablesArg::DeLeva => crate::model::body::Tables::DeLeva,
                 TablesArg::Vaughan => crate::model::body::Tables::Vaughan,
+                TablesArg::Osim => crate::model::body::Tables::Osim,
             },
             tape: crate::model::body::LegTape {
                 thigh_circumference_m: self.thigh_circumference_m,

@@ -306,17 +306,25 @@ pub fn analyze_model(
             &cts,
         )
     });
-    // The subject's mass, decided once before the dynamics: given, the file's, else what the
-    // plates weigh over fully measured half cycles, else the estimate the model made.
+    // The subject's mass, decided once before the dynamics: given, the file's, the scaled
+    // model's (`--osim`), else what the plates weigh over fully measured half cycles, else the estimate the model made.
     let com_vz = com_vertical_velocity(&model, rate, up);
     let plates_mass = measured
         .as_ref()
         .and_then(|m| mass_from_plates(m, &cts, &times, rate, up, &com_vz));
-    if opts.model.subject.mass_kg.is_none() && trial.subject.mass_kg.is_none() {
+    if opts.model.subject.mass_kg.is_none()
+        && trial.subject.mass_kg.is_none()
+        && opts.model.osim.is_none()
+    {
         if let Some((kg, windows)) = &plates_mass {
             let mut subject = opts.model.subject;
             subject.plates_mass_kg = Some(*kg);
-            model.body = crate::model::body::build(&model.centres, &trial.subject, subject);
+            model.body = crate::model::body::build(
+                &model.centres,
+                &trial.subject,
+                subject,
+                opts.model.osim.as_ref(),
+            );
             let list: Vec<String> = windows
                 .iter()
                 .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))

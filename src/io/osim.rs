@@ -30,6 +30,9 @@ pub struct OsimBody {
     pub name: String,
     pub mass_kg: f64,
     pub mass_center_m: DVec3,
+    /// Principal moments about the centre of mass in the body's frame, [Ixx, Iyy, Izz] (the
+    /// products of inertia are not kept: OpenSim's leg bodies have none).
+    pub inertia_kg_m2: [f64; 3],
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -213,6 +216,19 @@ pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
                 why: "no valid <mass>".into(),
             })?;
         let mass_center_m = vec3("body", &name, text(b, "mass_center")).unwrap_or(DVec3::ZERO);
+        // 4.x: `<inertia>Ixx Iyy Izz Ixy Ixz Iyz</inertia>`; 3.x: `<inertia_xx>` and so on.
+        let inertia_kg_m2 = match text(b, "inertia") {
+            Some(v) => {
+                let v: Vec<f64> = v
+                    .split_whitespace()
+                    .filter_map(|x| x.parse().ok())
+                    .collect();
+                [0, 1, 2].map(|k| v.get(k).copied().unwrap_or(0.0))
+            }
+            None => ["inertia_xx", "inertia_yy", "inertia_zz"]
+                .map(|t| text(b, t).and_then(|x| x.parse().ok()).unwrap_or(0.0)),
+        }
+        .map(|x: f64| if x.is_finite() && x >= 0.0 { x } else { 0.0 });
         // 3.x: the joint is nested in its child body.
         if let Some(jn) = child(b, "Joint").and_then(|j| j.children().find(|c| c.is_element())) {
             let jname = jn.attribute("name").unwrap_or("").to_string();
@@ -232,6 +248,7 @@ pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
             name,
             mass_kg,
             mass_center_m,
+            inertia_kg_m2,
         });
     }
     for j in set_objects("JointSet") {

@@ -16,6 +16,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
+use crate::io::osim::OsimModel;
 use crate::model::anthropometry::{self as anthro, Segment};
 use crate::model::markerset::Centres;
 use crate::trial::{Sex, Subject};
@@ -28,6 +29,8 @@ pub enum Source {
     File,
     /// Body weight measured by the force plates (see `dynamics::analysis::mass_from_plates`).
     Plates,
+    /// The bodies of the scaled OpenSim model given with `--osim` (the mass its lab scaled it to).
+    Model,
     Estimated,
 }
 
@@ -38,6 +41,9 @@ pub enum SegmentTable {
     DeLeva1996,
     #[serde(rename = "Vaughan 1999")]
     Vaughan1999,
+    /// The scaled OpenSim model given with `--osim`.
+    #[serde(rename = "OpenSim model")]
+    OpenSimModel,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -125,6 +131,12 @@ pub enum Tables {
     /// the segment lengths and the tape measurements ([`LegTape`]); de Leva for the rest, which
     /// shares what the legs leave of the body mass.
     Vaughan,
+    /// The scaled OpenSim model's (`--osim`) thighs, shanks and feet: each leg body's mass (the
+    /// foot is talus + calcaneus + toes), the thigh's and shank's centre of mass along the
+    /// segment and principal moments (the model's x, y, z: antero-posterior, longitudinal,
+    /// medio-lateral); the feet's centre of mass and radii of gyration stay de Leva's. The rest
+    /// shares what the legs leave of the body mass, in de Leva's proportions.
+    Osim,
 }
 
 /// Tape measurements for Vaughan's regressions, m, both legs alike. A missing circumference is
@@ -154,6 +166,7 @@ pub struct SubjectInput {
 /// Inertial parameters fixed by a regression for one layout entry.
 #[derive(Clone, Copy, Debug)]
 struct Fixed {
+    table: SegmentTable,
     mass_kg: f64,
     com_from_proximal: f64,
     /// Same axes as [`BodySegment::inertia_kg_m2`].
@@ -163,6 +176,7 @@ struct Fixed {
 impl Fixed {
     fn from_vaughan(s: &anthro::SegmentInertia) -> Fixed {
         Fixed {
+            table: SegmentTable::Vaughan1999,
             mass_kg: s.mass_kg,
             com_from_proximal: s.com_from_proximal,
             // [about the antero-posterior axis, longitudinal, medio-lateral].
@@ -282,7 +296,127 @@ pub fn add_derived_centres(c: &mut Centres) {
 }
 
 /// Builds the body from the centres (with `add_derived_centres` applied).
-pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> Body {
+/// The legs of a scaled OpenSim model ([`Tables::Osim`]), by layout index, with what was
+/// assumed. The model's masses are scaled to the body mass when the two differ.
+fn osim_legs(
+    lengths: &[(usize, f64)],
+    mass_kg: f64,
+    sex: anthro::Sex,
+    model: &OsimModel,
+    notes: &mut Vec<String>,
+) -> Vec<(usize, Fixed)> {
+    let total: f64 = model.bodies.iter().map(|b| b.mass_kg).sum();
+    let scale = if total > 0.0 { mass_kg / total } else { 1.0 };
+    if (scale - 1.0).abs() > 0.005 {
+        notes.push(format!(
+            "OpenSim model {}: its bodies weigh {total:.1} kg; its leg masses and inertias are scaled by {scale:.3} to {mass_kg:.1} kg",
+            model.name
+        ));
+    }
+    let body = |name: &str| model.bodies.iter().find(|b| b.name == name);
+    let mut fixed = Vec::new();
+    for side in ["r", "l"] {
+        let (Some(hip), Some(knee)) = (model.leg_joint("hip", side), model.leg_joint("knee", side))
+        else {
+            notes.push(format!(
+                "OpenSim model {}: no hip or knee on side {side}; that leg keeps de Leva's tables",
+                model.name
+            ));
+            continue;
+        };
+        let ankle = model
+            .joints
+            .iter()
+            .find(|j| j.parent_body == knee.child_body);
+        // Thigh and shank: the body's COM below its proximal joint's centre along the body's y
+        // axis (OpenSim's long axis, pointing up), as a fraction of this trial's segment length.
+        for (segment, b, proximal_in_body) in [
+            ("thigh", &hip.child_body, hip.centre_in_child_m),
+            ("shank", &knee.child_body, knee.centre_in_child_m),
+        ] {
+            let name = format!("{side}_{segment}");
+            let (Some(i), Some(b)) = (LAYOUT.iter().position(|(n, ..)| *n == name), body(b)) else {
+                continue;
+            };
+            let Some(&(_, length_m)) = lengths.iter().find(|(j, _)| *j == i) else {
+                continue;
+            };
+            let below_m = proximal_in_body.y - b.mass_center_m.y;
+            fixed.push((
+                i,
+                Fixed {
+                    table: SegmentTable::OpenSimModel,
+                    mass_kg: b.mass_kg * scale,
+                    com_from_proximal: (below_m / length_m).clamp(0.0, 1.0),
+                    inertia_kg_m2: b.inertia_kg_m2.map(|x| x * scale),
+                },
+            ));
+        }
+        // Foot: every body below the ankle (talus, calcaneus, toes); COM and gyration de Leva's.
+        let name = format!("{side}_foot");
+        if let (Some(i), Some(a)) = (LAYOUT.iter().position(|(n, ..)| *n == name), ankle) {
+            let mut below = vec![a.child_body.clone()];
+            let mut k = 0;
+            while k < below.len() {
+                let parent = below[k].clone();
+                below.extend(
+                    model
+                        .joints
+                        .iter()
+                        .filter(|j| j.parent_body == parent)
+                        .map(|j| j.child_body.clone()),
+                );
+                k += 1;
+            }
+            let m: f64 = below
+                .iter()
+                .filter_map(|n| body(n))
+                .map(|b| b.mass_kg)
+                .sum();
+            if let Some(&(_, length_m)) = lengths.iter().find(|(j, _)| *j == i) {
+                let row = anthro::de_leva(sex, Segment::Foot);
+                let m = m * scale;
+                fixed.push((
+                    i,
+                    Fixed {
+                        table: SegmentTable::OpenSimModel,
+                        mass_kg: m,
+                        com_from_proximal: row.com_from_proximal,
+                        inertia_kg_m2: [
+                            anthro::inertia_from_gyration(
+                                m,
+                                length_m,
+                                row.radius_gyration_sagittal,
+                            ),
+                            anthro::inertia_from_gyration(
+                                m,
+                                length_m,
+                                row.radius_gyration_longitudinal,
+                            ),
+                            anthro::inertia_from_gyration(
+                                m,
+                                length_m,
+                                row.radius_gyration_transverse,
+                            ),
+                        ],
+                    },
+                ));
+                notes.push(format!(
+                    "{name}: mass of the model's {} ({m:.2} kg); its centre of mass and radii of gyration de Leva's",
+                    below.join(" + ")
+                ));
+            }
+        }
+    }
+    fixed
+}
+
+pub fn build(
+    centres: &Centres,
+    subject_file: &Subject,
+    input: SubjectInput,
+    osim: Option<&OsimModel>,
+) -> Body {
     let sex = input.sex.or(subject_file.sex).unwrap_or(Sex::Male);
     let asex = anthro_sex(sex);
     let mut notes = Vec::new();
@@ -312,12 +446,16 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             (h, Source::Estimated)
         }
     };
+    let osim_mass_kg = osim
+        .map(|m| m.bodies.iter().map(|b| b.mass_kg).sum::<f64>())
+        .filter(|kg| (5.0..=500.0).contains(kg));
     let (mass_kg, mass_source) = match (input.mass_kg, subject_file.mass_kg) {
         (Some(m), _) => (m, Source::Given),
         (None, Some(m)) => (m, Source::File),
-        (None, None) => match input.plates_mass_kg {
-            Some(m) => (m, Source::Plates),
-            None => (
+        (None, None) => match (osim_mass_kg, input.plates_mass_kg) {
+            (Some(m), _) => (m, Source::Model),
+            (None, Some(m)) => (m, Source::Plates),
+            (None, None) => (
                 anthro::estimate_mass_from_height(height_m, asex),
                 Source::Estimated,
             ),
@@ -326,6 +464,15 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
     let fixed = match input.tables {
         Tables::DeLeva => Vec::new(),
         Tables::Vaughan => vaughan_legs(&lengths, mass_kg, asex, &input.tape, &mut notes),
+        Tables::Osim => match osim {
+            Some(model) => osim_legs(&lengths, mass_kg, asex, model, &mut notes),
+            None => {
+                notes.push(
+                    "the OpenSim model's legs need --osim MODEL: de Leva's tables used".into(),
+                );
+                Vec::new()
+            }
+        },
     };
     let fixed_of = |i: usize| fixed.iter().find(|(j, _)| *j == i).map(|(_, f)| *f);
     // Segments present; the mass of missing arm segments goes to the trunk. The de Leva
@@ -366,11 +513,7 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             continue;
         };
         let (inertia, com_from_proximal, table) = match fixed_here {
-            Some(f) => (
-                f.inertia_kg_m2,
-                f.com_from_proximal,
-                SegmentTable::Vaughan1999,
-            ),
+            Some(f) => (f.inertia_kg_m2, f.com_from_proximal, f.table),
             None => (
                 [
                     anthro::inertia_from_gyration(m, length_m, row.radius_gyration_sagittal),
@@ -414,7 +557,12 @@ pub fn build(centres: &Centres, subject_file: &Subject, input: SubjectInput) -> 
             "height estimated from leg segment lengths: {height_m:.3} m"
         )),
         Source::File => notes.push("height from the file".into()),
-        Source::Given | Source::Plates => {}
+        Source::Given | Source::Plates | Source::Model => {}
+    }
+    if mass_source == Source::Model {
+        notes.push(format!(
+            "mass {mass_kg:.1} kg: the scaled OpenSim model's bodies"
+        ));
     }
     if mass_source == Source::Estimated {
         notes.push(format!(

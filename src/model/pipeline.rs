@@ -622,7 +622,7 @@ pub fn finish(
     opts: &ModelOptions,
 ) -> Result<Model, ModelError> {
     body::add_derived_centres(&mut centres);
-    let body = body::build(&centres, &trial.subject, opts.subject);
+    let body = body::build(&centres, &trial.subject, opts.subject, opts.osim.as_ref());
     let time_s = (0..trial.frames()).map(|f| trial.frame_time_s(f)).collect();
     crate::model::chain::Mechanics::preset(opts.dof).ok_or(ModelError::Dof(opts.dof))?;
     let angles = angles::sagittal(&centres, pelvis, trial.vertical_axis.unit(), time_s);

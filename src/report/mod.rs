@@ -182,6 +182,7 @@ pub fn model_text(m: &crate::model::pipeline::Model) -> String {
         let table = match seg.table {
             crate::model::body::SegmentTable::DeLeva1996 => "de Leva",
             crate::model::body::SegmentTable::Vaughan1999 => "Vaughan",
+            crate::model::body::SegmentTable::OpenSimModel => "OpenSim model",
         };
         s += &format!(
             "  {:<12} {:>6.2} kg  {:>6.3} m  COM {:.3}  radius {:.3} m  ({table})\n",
