@@ -1,0 +1,143 @@
+//! The `analyze --json` document's per-frame series are the analysis's own numbers: every float
+//! written by its shortest round-trip form reads back to the same bits; loads in the joint frames
+//! are the lab loads resolved in the proximal segment's frame; `--every N` keeps frames 0, N,
+//! 2N…; `--summary` leaves the series out and keeps the rest.
+
+use std::path::Path;
+use std::process::Command;
+
+use glam::DVec3;
+use locoproof::dynamics::analysis::{self, AnalysisOptions};
+use locoproof::dynamics::joints::SegmentFrames;
+use locoproof::io::{self, OpenOptions};
+use serde_json::Value;
+
+fn sample() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/subject01_walk1.trc")
+}
+
+fn analyze_json(extra: &[&str]) -> Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_locoproof"))
+        .arg("analyze")
+        .arg(sample())
+        .arg("--json")
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn vec3(v: &Value) -> DVec3 {
+    let f = |k: usize| v[k].as_f64().unwrap_or(f64::NAN);
+    DVec3::new(f(0), f(1), f(2))
+}
+
+/// Equal to the bit, NaN (written null) where the other is NaN.
+fn same(a: DVec3, b: DVec3, what: &str) {
+    for (x, y) in a.to_array().into_iter().zip(b.to_array()) {
+        assert!(
+            x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+            "{what}: {a} vs {b}"
+        );
+    }
+}
+
+#[test]
+fn the_series_are_the_analysis_numbers() {
+    let doc = analyze_json(&[]);
+    let (t, f) = io::open_with_forces(&sample(), None, &OpenOptions::default()).unwrap();
+    let a = analysis::analyze(&t, f.as_ref(), &AnalysisOptions::default()).unwrap();
+    let n = a.time_s.len();
+    assert_eq!(doc["frames"], n);
+    let times = doc["time_s"].as_array().unwrap();
+    assert_eq!(times.len(), n);
+    for (i, v) in times.iter().enumerate() {
+        assert_eq!(v.as_f64().unwrap().to_bits(), a.time_s[i].to_bits());
+    }
+    let grf = &doc["grf"];
+    for i in 0..n {
+        same(
+            vec3(&grf["estimated"]["left"][i]),
+            a.estimate.left_n[i],
+            "left GRF",
+        );
+        same(
+            vec3(&grf["estimated"]["right"][i]),
+            a.estimate.right_n[i],
+            "right GRF",
+        );
+        let m = a.measured.as_ref().unwrap();
+        same(
+            vec3(&grf["measured"]["left"][i]),
+            m.left[i],
+            "measured left",
+        );
+    }
+    for (side, sg) in [
+        ("left", &a.moments_estimated.0),
+        ("right", &a.moments_estimated.1),
+    ] {
+        let knee = doc["moments"]["estimated"][side]["knee"]
+            .as_array()
+            .unwrap();
+        for i in 0..n {
+            let x = knee[i].as_f64().unwrap_or(f64::NAN);
+            assert!(x.to_bits() == sg.knee[i].to_bits() || (x.is_nan() && sg.knee[i].is_nan()));
+        }
+    }
+    // Joint loads: in the lab as computed, and in the proximal segment's frame.
+    let frames = SegmentFrames::new(&a.model, a.up);
+    let joints = &doc["joints"]["estimated"];
+    assert_eq!(joints.as_object().unwrap().len(), a.joints_estimated.len());
+    for j in &a.joints_estimated {
+        let d = &joints[&j.name];
+        let (force_joint, moment_joint) = j.in_joint_frame(&frames);
+        for i in 0..n {
+            same(vec3(&d["force_n"][i]), j.force_n[i], &j.name);
+            let (want_f, want_m) = (force_joint[i], moment_joint[i]);
+            let (got_f, got_m) = (vec3(&d["force_joint_n"][i]), vec3(&d["moment_joint_nm"][i]));
+            for (got, want) in [(got_f, want_f), (got_m, want_m)] {
+                assert!(
+                    (got - want).length() <= 1e-9 * (1.0 + want.length())
+                        || (got.is_nan() && want.is_nan()),
+                    "{} frame {i}: {got} vs {want}",
+                    j.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_and_summary_thin_the_document() {
+    let full = analyze_json(&[]);
+    let thin = analyze_json(&["--every", "10"]);
+    let n = full["frames"].as_u64().unwrap() as usize;
+    assert_eq!(thin["every"], 10);
+    assert!(full["joints"]["estimated"]["r_knee"]["moment_joint_nm"].is_array());
+    let t = thin["time_s"].as_array().unwrap();
+    assert_eq!(t.len(), n.div_ceil(10));
+    for (j, v) in t.iter().enumerate() {
+        assert_eq!(v, &full["time_s"][j * 10]);
+        assert_eq!(
+            thin["grf"]["estimated"]["right"][j],
+            full["grf"]["estimated"]["right"][j * 10]
+        );
+        assert_eq!(
+            thin["joints"]["estimated"]["r_knee"]["moment_joint_nm"][j],
+            full["joints"]["estimated"]["r_knee"]["moment_joint_nm"][j * 10]
+        );
+    }
+    let summary = analyze_json(&["--summary"]);
+    for key in ["time_s", "grf", "moments", "joints", "residuals"] {
+        assert!(summary.get(key).is_none(), "{key} in the summary");
+    }
+    for key in ["mass_kg", "events", "validation", "plates", "gait", "notes"] {
+        assert_eq!(summary[key], full[key], "{key}");
+    }
+}
