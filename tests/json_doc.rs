@@ -85,9 +85,10 @@ fn the_series_are_the_analysis_numbers() {
         let knee = doc["moments"]["estimated"][side]["knee"]
             .as_array()
             .unwrap();
-        for i in 0..n {
-            let x = knee[i].as_f64().unwrap_or(f64::NAN);
-            assert!(x.to_bits() == sg.knee[i].to_bits() || (x.is_nan() && sg.knee[i].is_nan()));
+        assert_eq!(knee.len(), n);
+        for (v, want) in knee.iter().zip(&sg.knee) {
+            let x = v.as_f64().unwrap_or(f64::NAN);
+            assert!(x.to_bits() == want.to_bits() || (x.is_nan() && want.is_nan()));
         }
     }
     // Joint loads: in the lab as computed, and in the proximal segment's frame.

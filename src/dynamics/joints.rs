@@ -215,20 +215,54 @@ impl<'a> LazyFrames<'a> {
     }
     /// The frame of `segment` at frame `i`; `None` for a segment without a frame.
     pub fn frame(&self, segment: &str, i: usize) -> Option<DMat3> {
-        let at = |t: Option<&[DVec3]>| t.and_then(|t| t.get(i)).copied().unwrap_or(DVec3::NAN);
-        if segment == "trunk" {
-            let [r, l, base, neck] = self.trunk.map(at);
-            let z = (r - l).normalize_or(DVec3::NAN);
-            let long = if neck.is_finite() && base.is_finite() {
-                neck - base
-            } else {
-                self.up
-            };
-            return Some(frame_from(long, z));
+        self.resolve(segment).map(|r| r.frame(i))
+    }
+    /// The chain of centres that gives `segment`'s frame, looked up once for a whole series:
+    /// the trunk, then each limb segment from the trunk down to `segment`.
+    pub fn resolve(&self, segment: &str) -> Option<ResolvedFrame<'_>> {
+        let mut limbs = Vec::new();
+        let mut at = segment;
+        while at != "trunk" {
+            let (parent, a, b) = self.limbs.get(at)?;
+            limbs.push((*a, *b));
+            at = parent;
+            if limbs.len() > self.limbs.len() {
+                return None;
+            }
         }
-        let (parent, a, b) = self.limbs.get(segment)?;
-        let p = self.frame(parent, i)?;
-        Some(frame_from(at(Some(a)) - at(Some(b)), p.z_axis))
+        limbs.reverse();
+        Some(ResolvedFrame {
+            up: self.up,
+            trunk: self.trunk,
+            limbs,
+        })
+    }
+}
+
+/// A segment's frame source, resolved by [`LazyFrames::resolve`].
+pub struct ResolvedFrame<'a> {
+    up: DVec3,
+    trunk: [Option<&'a [DVec3]>; 4],
+    /// Proximal and distal centres of each limb segment, from the trunk down.
+    limbs: Vec<(&'a [DVec3], &'a [DVec3])>,
+}
+
+impl ResolvedFrame<'_> {
+    /// The frame at frame `i`.
+    pub fn frame(&self, i: usize) -> DMat3 {
+        let at = |t: &[DVec3]| t.get(i).copied().unwrap_or(DVec3::NAN);
+        let [r, l, base, neck] = self.trunk.map(|t| t.map_or(DVec3::NAN, at));
+        let z = (r - l).normalize_or(DVec3::NAN);
+        let long = if neck.is_finite() && base.is_finite() {
+            neck - base
+        } else {
+            self.up
+        };
+        let mut f = frame_from(long, z);
+        for (a, b) in &self.limbs {
+            f = frame_from(at(a) - at(b), f.z_axis);
+        }
+        f
     }
 }
 
