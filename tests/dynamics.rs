@@ -483,7 +483,7 @@ fn subject01_moments_with_the_scaled_models_hips() {
 /// toes, the segments sum to the body mass; the moments against OpenSim's ID (which used those
 /// same bodies) within those of `subject01_moments_with_the_scaled_models_hips`, the hips within
 /// 0.08 N·m/kg and closer than with de Leva's legs (in-sample: the clusters are calibrated on
-/// subject01's static trial).
+/// subject01's static trial, and the 0.08 was set after measuring 0.074 / 0.060 here).
 #[test]
 fn subject01_with_the_models_own_legs() {
     use locoproof::model::body::{SegmentTable, Source, Tables};

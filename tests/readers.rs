@@ -760,7 +760,8 @@ fn trc_dialects_read_as_opensim_reads_them() {
 /// centre of pressure lies on it (its corners with 5 cm of margin), and over all the samples
 /// where it carries a tenth of its peak and 50 N, 98 % do. (What strays: the first samples of a
 /// contact, 61–139 N, up to 13 cm off in TYPE-2a/newwalk/TYPE-4a plate 1 and TYPE-3 plate 4:
-/// the centre of pressure of a lightly loaded plate is imprecise.)
+/// the centre of pressure of a lightly loaded plate is imprecise.) In-sample: the 150 N and the
+/// 98 % were chosen after seeing those strays on these very files.
 #[test]
 fn every_corpus_cop_lies_on_its_plate() {
     let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
@@ -772,9 +773,8 @@ fn every_corpus_cop_lies_on_its_plate() {
     let mut loaded = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        let Ok(t) = io::open(&path, &OpenOptions::default()) else {
-            continue;
-        };
+        let t = io::open(&path, &OpenOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let up = t.vertical_axis.unit();
         for (k, (plate, gr)) in t.force_plates.iter().zip(&t.ground_reactions).enumerate() {
             let what = format!("{} plate {}", path.display(), k + 1);
@@ -804,7 +804,7 @@ fn beyond_plate_m(
     min_n: f64,
 ) -> (f64, usize) {
     let c = &plate.corners_m;
-    let centre = (c[0] + c[1] + c[2] + c[3]) / 4.0;
+    let centre = plate.centre_m();
     let flat = |x: DVec3| x - up * x.dot(up);
     let (ax, ay) = (flat(c[0] - c[1]), flat(c[0] - c[3]));
     let (ux, uy) = (ax.normalize(), ay.normalize());

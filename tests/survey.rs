@@ -232,7 +232,8 @@ fn the_repositorys_trials_come_out_as_they_should() {
 /// the anatomy it lacks. 16 are analysed: 7 valid, 8 cannot judge (each with its reason), and one
 /// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
 /// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
-/// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole.
+/// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole. The counts are today's
+/// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
 #[test]
 fn every_corpus_file_gets_a_row_and_a_reason() {
     let corpus = root().join("../shared/data/gait-corpus");

@@ -307,14 +307,19 @@ pub fn analyze_model(
         )
     });
     // The subject's mass, decided once before the dynamics: given, the file's, the scaled
-    // model's (`--osim`), else what the plates weigh over fully measured half cycles, else the estimate the model made.
+    // model's (`--osim`), else what the plates weigh over fully measured half cycles, else the
+    // estimate the model made.
     let com_vz = com_vertical_velocity(&model, rate, up);
     let plates_mass = measured
         .as_ref()
         .and_then(|m| mass_from_plates(m, &cts, &times, rate, up, &com_vz));
+    // The plates weigh the subject only when nothing better gave the mass (the body's own
+    // order: given, file, model, plates, estimated).
     if opts.model.subject.mass_kg.is_none()
-        && trial.subject.mass_kg.is_none()
-        && opts.model.osim.is_none()
+        && matches!(
+            model.body.mass_source,
+            crate::model::body::Source::Estimated | crate::model::body::Source::Plates
+        )
     {
         if let Some((kg, windows)) = &plates_mass {
             let mut subject = opts.model.subject;

@@ -65,6 +65,10 @@ pub struct OsimModel {
 }
 
 impl OsimModel {
+    /// The sum of the bodies' masses (a scaled model's: the subject's mass).
+    pub fn mass_kg(&self) -> f64 {
+        self.bodies.iter().map(|b| b.mass_kg).sum()
+    }
     pub fn joint(&self, name: &str) -> Option<&OsimJoint> {
         self.joints.iter().find(|j| j.name == name)
     }

@@ -656,6 +656,20 @@ impl DeLevaRow {
     }
 }
 
+impl DeLevaRow {
+    /// The principal moments `m·(l·r)²` of a segment of `mass_kg` and `length_m` with this row's
+    /// radii of gyration, in the body model's order: [about the antero-posterior axis ("sagittal"),
+    /// about the longitudinal axis, about the medio-lateral axis ("transverse")].
+    pub fn principal_inertia_kg_m2(&self, mass_kg: f64, length_m: f64) -> [f64; 3] {
+        [
+            self.radius_gyration_sagittal,
+            self.radius_gyration_longitudinal,
+            self.radius_gyration_transverse,
+        ]
+        .map(|r| inertia_from_gyration(mass_kg, length_m, r))
+    }
+}
+
 /// de Leva (1996) Table 4 row (recommended endpoints) for a sex and segment.
 pub fn de_leva(sex: Sex, segment: Segment) -> DeLevaRow {
     // The table is stored in `Segment::ALL` order (checked by a test).

@@ -305,7 +305,7 @@ fn osim_legs(
     model: &OsimModel,
     notes: &mut Vec<String>,
 ) -> Vec<(usize, Fixed)> {
-    let total: f64 = model.bodies.iter().map(|b| b.mass_kg).sum();
+    let total = model.mass_kg();
     let scale = if total > 0.0 { mass_kg / total } else { 1.0 };
     if (scale - 1.0).abs() > 0.005 {
         notes.push(format!(
@@ -382,23 +382,7 @@ fn osim_legs(
                         table: SegmentTable::OpenSimModel,
                         mass_kg: m,
                         com_from_proximal: row.com_from_proximal,
-                        inertia_kg_m2: [
-                            anthro::inertia_from_gyration(
-                                m,
-                                length_m,
-                                row.radius_gyration_sagittal,
-                            ),
-                            anthro::inertia_from_gyration(
-                                m,
-                                length_m,
-                                row.radius_gyration_longitudinal,
-                            ),
-                            anthro::inertia_from_gyration(
-                                m,
-                                length_m,
-                                row.radius_gyration_transverse,
-                            ),
-                        ],
+                        inertia_kg_m2: row.principal_inertia_kg_m2(m, length_m),
                     },
                 ));
                 notes.push(format!(
@@ -447,7 +431,7 @@ pub fn build(
         }
     };
     let osim_mass_kg = osim
-        .map(|m| m.bodies.iter().map(|b| b.mass_kg).sum::<f64>())
+        .map(OsimModel::mass_kg)
         .filter(|kg| (5.0..=500.0).contains(kg));
     let (mass_kg, mass_source) = match (input.mass_kg, subject_file.mass_kg) {
         (Some(m), _) => (m, Source::Given),
@@ -515,11 +499,7 @@ pub fn build(
         let (inertia, com_from_proximal, table) = match fixed_here {
             Some(f) => (f.inertia_kg_m2, f.com_from_proximal, f.table),
             None => (
-                [
-                    anthro::inertia_from_gyration(m, length_m, row.radius_gyration_sagittal),
-                    anthro::inertia_from_gyration(m, length_m, row.radius_gyration_longitudinal),
-                    anthro::inertia_from_gyration(m, length_m, row.radius_gyration_transverse),
-                ],
+                row.principal_inertia_kg_m2(m, length_m),
                 row.com_from_proximal,
                 SegmentTable::DeLeva1996,
             ),
