@@ -1,5 +1,6 @@
-//! The `analyze --json` document's per-frame series are the analysis's own numbers: every float
-//! written by its shortest round-trip form reads back to the same bits; loads in the joint frames
+//! The `analyze --json` document's per-frame series are the analysis's own numbers: the time
+//! column reads back to the same bits, every load and moment to the same bits once rounded to
+//! single precision (what the document promises, `analysis_doc::as_written`); loads in the joint frames
 //! are the lab loads resolved in the proximal segment's frame; `--every N` keeps frames 0, N,
 //! 2N…; `--summary` leaves the series out and keeps the rest.
 
@@ -10,6 +11,7 @@ use glam::DVec3;
 use locoproof::dynamics::analysis::{self, AnalysisOptions};
 use locoproof::dynamics::joints::SegmentFrames;
 use locoproof::io::{self, OpenOptions};
+use locoproof::report::analysis_doc::as_written;
 use serde_json::Value;
 
 fn sample() -> std::path::PathBuf {
@@ -37,11 +39,12 @@ fn vec3(v: &Value) -> DVec3 {
     DVec3::new(f(0), f(1), f(2))
 }
 
-/// Equal to the bit, NaN (written null) where the other is NaN.
+/// `a`, read from the document, is `b` rounded to single precision, to the bit; NaN (written
+/// null) where `b` is NaN.
 fn same(a: DVec3, b: DVec3, what: &str) {
     for (x, y) in a.to_array().into_iter().zip(b.to_array()) {
         assert!(
-            x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+            x.to_bits() == as_written(y).to_bits() || (x.is_nan() && y.is_nan()),
             "{what}: {a} vs {b}"
         );
     }
@@ -88,7 +91,7 @@ fn the_series_are_the_analysis_numbers() {
         assert_eq!(knee.len(), n);
         for (v, want) in knee.iter().zip(&sg.knee) {
             let x = v.as_f64().unwrap_or(f64::NAN);
-            assert!(x.to_bits() == want.to_bits() || (x.is_nan() && want.is_nan()));
+            assert!(x.to_bits() == as_written(*want).to_bits() || (x.is_nan() && want.is_nan()));
         }
     }
     // Joint loads: in the lab as computed, and in the proximal segment's frame.
@@ -104,7 +107,8 @@ fn the_series_are_the_analysis_numbers() {
             let (got_f, got_m) = (vec3(&d["force_joint_n"][i]), vec3(&d["moment_joint_nm"][i]));
             for (got, want) in [(got_f, want_f), (got_m, want_m)] {
                 assert!(
-                    (got - want).length() <= 1e-9 * (1.0 + want.length())
+                    // Resolved, then rounded to single precision: 2^-24 of each component.
+                    (got - want).length() <= 2e-7 * (1.0 + want.length())
                         || (got.is_nan() && want.is_nan()),
                     "{} frame {i}: {got} vs {want}",
                     j.name
@@ -140,5 +144,33 @@ fn every_and_summary_thin_the_document() {
     }
     for key in ["mass_kg", "events", "validation", "plates", "gait", "notes"] {
         assert_eq!(summary[key], full[key], "{key}");
+    }
+}
+
+/// The streamed compact writer (what `analyze --json-out` uses for long trials) writes the same
+/// bytes as serde's compact writer, whole and thinned, with and without plates.
+#[test]
+fn the_streamed_document_is_the_serialized_one() {
+    use locoproof::report::analysis_doc::{AnalysisDoc, DocOptions};
+    let (t, f) = io::open_with_forces(&sample(), None, &OpenOptions::default()).unwrap();
+    for forces in [f.as_ref(), None] {
+        let a = analysis::analyze(&t, forces, &AnalysisOptions::default()).unwrap();
+        assert_eq!(a.measured.is_some(), forces.is_some());
+        for (every, summary) in [(1, false), (7, false), (1, true)] {
+            let doc = AnalysisDoc {
+                a: &a,
+                opts: DocOptions { every, summary },
+            };
+            let mut streamed = Vec::new();
+            doc.write_compact(&mut streamed).unwrap();
+            let serialized = serde_json::to_vec(&doc).unwrap();
+            assert!(
+                streamed == serialized,
+                "every {every}, summary {summary}, plates {}: {} vs {} bytes",
+                forces.is_some(),
+                streamed.len(),
+                serialized.len()
+            );
+        }
     }
 }

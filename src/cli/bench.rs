@@ -193,12 +193,41 @@ fn window(
     }
 }
 
-/// An hour of capture at 100 Hz.
-fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::AnalysisOptions) {
-    // An hour at 100 Hz: the sample's frames repeated to 360 000 and played at 100 Hz
-    // (the cost is per frame; the speeds are not the walk's).
+/// The benchmark's hour at 100 Hz: the sample's frames repeated to 360 000 and played at 100 Hz
+/// (the cost is per frame; the speeds are not the walk's).
+fn the_hour(markers: &crate::trial::Trial) -> crate::trial::Trial {
     let mut hour = repeat_trial(markers, 360_000);
     hour.point_rate_hz = 100.0;
+    hour
+}
+
+type Writer = fn(&crate::trial::Trial, &mut dyn std::io::Write) -> std::io::Result<()>;
+const HOUR_WRITERS: [(&str, Writer); 2] =
+    [("trc", io::trc::write_to), ("c3d", io::c3d::write_points)];
+
+/// `bench --hour-files DIR`: the hour written as `DIR/hour.trc` and `DIR/hour.c3d` (atomically).
+pub fn write_hour_files(dir: &Path) -> Result<()> {
+    let (markers, _) = crate::samples::sample()?;
+    let hour = the_hour(&markers);
+    std::fs::create_dir_all(dir)?;
+    for (ext, write) in HOUR_WRITERS {
+        let p = dir.join(format!("hour.{ext}"));
+        io::write::write_atomic_with(&p, |w| write(&hour, w), |_| Ok(()))?;
+        println!(
+            "{}: {} frames at {} Hz, {} markers, {} MB",
+            p.display(),
+            hour.frames(),
+            hour.point_rate_hz,
+            hour.markers.count(),
+            std::fs::metadata(&p).map_or(0, |m| m.len()) / 1_000_000
+        );
+    }
+    Ok(())
+}
+
+/// An hour of capture at 100 Hz.
+fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::AnalysisOptions) {
+    let hour = the_hour(markers);
     read_hour_files(&hour);
     let t = Instant::now();
     let a = crate::dynamics::analysis::analyze(&hour, None, opts);
@@ -216,10 +245,8 @@ fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::Analysi
 /// written as TRC (about 450 MB of text) and as C3D (float) into the temporary folder, timed,
 /// then removed.
 fn read_hour_files(hour: &crate::trial::Trial) {
-    type Writer = fn(&crate::trial::Trial, &mut dyn std::io::Write) -> std::io::Result<()>;
     let dir = std::env::temp_dir();
-    let writers: [(&str, Writer); 2] = [("trc", io::trc::write_to), ("c3d", io::c3d::write_points)];
-    for (ext, write) in writers {
+    for (ext, write) in HOUR_WRITERS {
         let p = dir.join(format!("locoproof-bench-hour-{}.{ext}", std::process::id()));
         let written = std::fs::File::create(&p).and_then(|f| {
             let mut w = std::io::BufWriter::with_capacity(1 << 20, f);

@@ -39,7 +39,11 @@ pub fn run(cmd: &Command) -> Result<bool> {
             json,
         } => compare(original, adapted, model, json)?,
         Command::Survey { .. } => survey(cmd)?,
-        Command::Bench { file, repeat } => super::bench::run(file.as_deref(), *repeat)?,
+        Command::Bench {
+            hour_files: Some(dir),
+            ..
+        } => super::bench::write_hour_files(dir)?,
+        Command::Bench { file, repeat, .. } => super::bench::run(file.as_deref(), *repeat)?,
         #[cfg(feature = "gui")]
         Command::Gui { .. } => return Ok(false),
     }
@@ -272,6 +276,11 @@ fn analyze(cmd: &Command) -> Result<()> {
         },
     };
     let long = a.time_s.len() / (*every as usize).max(1) > 20_000;
+    if let (true, JsonTarget::File(p)) = (long, json.target_quiet()) {
+        // Compact and streamed: the same bytes as serde's compact writer, in bounded memory.
+        io::write::write_atomic_with(&p, |w| doc.write_compact(w), |_| Ok(()))?;
+        return print(&crate::report::analysis_text(&a));
+    }
     emit_with(json, &doc, || crate::report::analysis_text(&a), !long)
 }
 

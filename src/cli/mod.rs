@@ -231,6 +231,11 @@ pub enum Command {
         /// Repetitions.
         #[arg(long, default_value_t = 200)]
         repeat: usize,
+        /// Only write the benchmark's hour of capture (the embedded sample's frames repeated to
+        /// 360,000 at 100 Hz) into this folder as `hour.trc` and `hour.c3d`, to time the
+        /// commands on it (`/usr/bin/time -v locoproof analyze DIR/hour.c3d --json-out …`).
+        #[arg(long, value_name = "DIR")]
+        hour_files: Option<PathBuf>,
     },
     /// Open the desktop application (optionally on a file).
     #[cfg(feature = "gui")]

@@ -294,6 +294,8 @@ pub fn analyze_model(
         let c = contacts(&e, &times);
         (m, e, c)
     };
+    // The detectors' copies of the feet and pelvis are not needed past the events.
+    drop(input);
     let measured = gr_src.map(|g| {
         // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
         measured_per_foot(

@@ -82,8 +82,8 @@ fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
+    let k = ((v.len() - 1) as f64 * p).round() as usize;
+    *v.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
 /// Recognises the gait of a model's motion. `speed_m_s` is the walking speed (pelvis over the

@@ -90,11 +90,13 @@ fn diff(x: &[DVec3], rate: f64) -> Vec<DVec3> {
 
 /// Segment kinematics for every segment of the model.
 pub fn segment_motions(model: &Model, rate_hz: f64) -> Vec<SegmentMotion> {
+    use rayon::prelude::*;
     let c = &model.centres;
+    // Each segment on its own, in parallel (the order of the result is the body's).
     model
         .body
         .segments
-        .iter()
+        .par_iter()
         .map(|s| {
             let p = c.trajectory(&s.proximal).unwrap_or(&[]);
             let d = c.trajectory(&s.distal).unwrap_or(&[]);
@@ -233,8 +235,9 @@ pub fn floor_height(model: &Model, up: DVec3) -> f64 {
     if h.is_empty() {
         return 0.0;
     }
-    h.sort_by(f64::total_cmp);
-    h[h.len() / 100]
+    // The 1st percentile: selected, not sorted (an hour has 1.4 million heights).
+    let k = h.len() / 100;
+    *h.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
 /// Ground reactions from kinematics alone.

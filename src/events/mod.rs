@@ -219,8 +219,8 @@ impl Input {
             if sorted.is_empty() {
                 continue;
             }
-            sorted.sort_by(f64::total_cmp);
-            let floor = sorted[sorted.len() / 20];
+            let k = sorted.len() / 20;
+            let floor = *sorted.select_nth_unstable_by(k, f64::total_cmp).1;
             // The point that bears: the lower of heel and toe (the heel lifts and turns first).
             let (vh, vt) = (
                 velocity(&f.heel, self.rate_hz),

@@ -241,6 +241,9 @@ impl Centres {
             Some(c) => self.track_mut(c).copy_from_slice(&trajectory),
             None => {
                 self.names.push(name.to_string());
+                // Exactly one more trajectory: an hour's centres are hundreds of MB, and
+                // doubling the capacity would ask for as much again.
+                self.positions_m.reserve_exact(trajectory.len());
                 self.positions_m.extend(trajectory);
             }
         }
@@ -337,10 +340,19 @@ pub fn centres(set: &MarkerSet, markers: &Markers, up: DVec3) -> Result<Centres,
         let (o, m) = pelvis_frame(rp, lp, sac);
         Some((o, m, (rp - lp).length(), ((rp + lp) / 2.0 - sac).length()))
     };
-    for name in &names {
-        let t = trajectory(set, name, &set.centres[name], markers, &pelvis_at)?;
-        out.positions_m.extend(t);
-    }
+    // The centres in parallel, each into its own part of the output.
+    use rayon::prelude::*;
+    out.positions_m.resize(frames * names.len(), DVec3::NAN);
+    out.positions_m
+        .par_chunks_mut(frames.max(1))
+        .zip(names.par_iter())
+        .try_for_each(|(dst, name)| {
+            let t = trajectory(set, name, &set.centres[name], markers, &pelvis_at)?;
+            for (d, p) in dst.iter_mut().zip(t) {
+                *d = p;
+            }
+            Ok::<(), MarkerSetError>(())
+        })?;
     Ok(out)
 }
 
@@ -350,7 +362,7 @@ fn trajectory(
     name: &str,
     def: &CentreDef,
     markers: &Markers,
-    pelvis_at: &dyn Fn(usize) -> Option<PelvisAt>,
+    pelvis_at: &(dyn Fn(usize) -> Option<PelvisAt> + Sync),
 ) -> Result<Vec<DVec3>, MarkerSetError> {
     let frames = markers.frames;
     let bad = |why: String| MarkerSetError::BadCentre {

@@ -321,9 +321,14 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
                 trial.point_rate_hz
             )));
         }
-        for c in 0..centres.names.len() {
-            filter_trajectory(centres.track_mut(c), &lp)?;
-        }
+        // Each centre's trajectory on its own (in parallel: an hour has tens of millions of
+        // samples; the result does not depend on the order).
+        use rayon::prelude::*;
+        let frames = centres.frames.max(1);
+        centres
+            .positions_m
+            .par_chunks_mut(frames)
+            .try_for_each(|t| filter_trajectory(t, &lp))?;
         if let Some(p) = pelvis.as_mut() {
             for k in 0..3 {
                 let mut t: Vec<_> = p.iter().map(|x| [x.0, x.1, x.2][k]).collect();

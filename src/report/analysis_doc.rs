@@ -4,6 +4,11 @@
 //!
 //! `every` keeps one frame in `every` for the series (the time column says which); `summary`
 //! leaves the series out (the scalars, events, plates, checks and verdict stay).
+//!
+//! The per-frame loads and moments are written rounded to single precision, in the shortest form
+//! that reads back to that `f32` (7 significant digits, a relative error below 6e-8: finer than
+//! any capture measures, and half the bytes of an hour's document); the time column and the
+//! scalars keep double precision.
 
 use glam::DVec3;
 use serde::ser::{SerializeMap, SerializeSeq};
@@ -72,18 +77,33 @@ fn raw_array<S: Serializer>(
     // Only digits, signs, dots, 'e', commas, brackets and "null": valid UTF-8 and JSON.
     let text = String::from_utf8(text).map_err(serde::ser::Error::custom)?;
     // SAFETY: `text` is one JSON array with no surrounding whitespace, written above from
-    // `number`, `vector` and the element writers, which emit only finite shortest-form floats,
+    // `number`, `vector`, `Times` and the element writers, which emit only finite shortest-form floats,
     // `null`, `[`, `]` and `,`. (`from_string` would parse it again to check it: a quarter of the
     // time of an hour's document; debug builds still check it.)
     let raw = unsafe { serde_json::value::RawValue::from_string_unchecked(text) };
     raw.serialize(s)
 }
 
+/// A per-frame value rounded to single precision (see the module's note); a finite value beyond
+/// `f32`'s range keeps its double form, NaN and infinities are `null`.
 fn number(v: f64, out: &mut Vec<u8>) {
-    if v.is_finite() {
+    let single = v as f32;
+    if single.is_finite() {
+        out.extend_from_slice(zmij::Buffer::new().format_finite(single).as_bytes());
+    } else if v.is_finite() {
         out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
     } else {
         out.extend_from_slice(b"null");
+    }
+}
+
+/// The value a per-frame series holds in the document for `v` (what [`number`] writes, read back).
+pub fn as_written(v: f64) -> f64 {
+    let single = v as f32;
+    if single.is_finite() || !v.is_finite() {
+        f64::from(single)
+    } else {
+        v
     }
 }
 
@@ -92,6 +112,23 @@ impl Serialize for Thin<'_, f64> {
         let k = self.1.max(1);
         raw_array(s, self.0.len().div_ceil(k), |i, out| {
             number(self.0[i * k], out)
+        })
+    }
+}
+
+/// The time column, in double precision (an hour at a high rate needs more than 7 digits).
+struct Times<'a>(&'a [f64], usize);
+
+impl Serialize for Times<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let k = self.1.max(1);
+        raw_array(s, self.0.len().div_ceil(k), |i, out| {
+            let v = self.0[i * k];
+            if v.is_finite() {
+                out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
+            } else {
+                out.extend_from_slice(b"null");
+            }
         })
     }
 }
@@ -203,11 +240,11 @@ impl Serialize for JointDoc<'_> {
     }
 }
 
-impl Serialize for AnalysisDoc<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+impl AnalysisDoc<'_> {
+    /// The document's scalars, events, plates, checks and verdict (everything but the series).
+    fn head_entries<M: SerializeMap>(&self, m: &mut M) -> Result<(), M::Error> {
         let a = self.a;
         let k = self.opts.every.max(1);
-        let mut m = s.serialize_map(None)?;
         m.serialize_entry("rate_hz", &a.rate_hz)?;
         m.serialize_entry("frames", &a.time_s.len())?;
         m.serialize_entry("every", &k)?;
@@ -251,10 +288,31 @@ impl Serialize for AnalysisDoc<'_> {
                 "reasons": v.reasons,
             }),
         )?;
+        Ok(())
+    }
+}
+
+/// The head alone, as a JSON object.
+struct Head<'a>(&'a AnalysisDoc<'a>);
+
+impl Serialize for Head<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        self.0.head_entries(&mut m)?;
+        m.end()
+    }
+}
+
+impl Serialize for AnalysisDoc<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let a = self.a;
+        let k = self.opts.every.max(1);
+        let mut m = s.serialize_map(None)?;
+        self.head_entries(&mut m)?;
         if self.opts.summary {
             return m.end();
         }
-        m.serialize_entry("time_s", &Thin(&a.time_s, k))?;
+        m.serialize_entry("time_s", &Times(&a.time_s, k))?;
         let e = &a.estimate;
         struct Grf<'a>(&'a Analysis, usize);
         impl Serialize for Grf<'_> {
@@ -362,5 +420,241 @@ impl Serialize for AnalysisDoc<'_> {
             m.serialize_entry("residuals", &Residuals(a, k))?;
         }
         m.end()
+    }
+}
+
+/// A compact JSON writer for the series: keys and small values through `serde_json`, arrays
+/// formatted in parallel blocks into buffers that are reused, and written in order.
+struct Stream<'w> {
+    w: &'w mut dyn std::io::Write,
+    pool: Vec<Vec<u8>>,
+    /// Per open object: whether no key was written in it yet.
+    first: Vec<bool>,
+}
+
+impl Stream<'_> {
+    fn open(&mut self) -> std::io::Result<()> {
+        self.first.push(true);
+        self.w.write_all(b"{")
+    }
+    fn close(&mut self) -> std::io::Result<()> {
+        self.first.pop();
+        self.w.write_all(b"}")
+    }
+    fn key(&mut self, k: &str) -> std::io::Result<()> {
+        if let Some(f) = self.first.last_mut() {
+            if !*f {
+                self.w.write_all(b",")?;
+            }
+            *f = false;
+        }
+        serde_json::to_writer(&mut *self.w, k)?;
+        self.w.write_all(b":")
+    }
+    fn value<T: Serialize + ?Sized>(&mut self, v: &T) -> std::io::Result<()> {
+        Ok(serde_json::to_writer(&mut *self.w, v)?)
+    }
+    /// The same bytes as [`raw_array`].
+    fn array(
+        &mut self,
+        n: usize,
+        elem: impl Fn(usize, &mut Vec<u8>) + Sync,
+    ) -> std::io::Result<()> {
+        use rayon::prelude::*;
+        const BLOCK: usize = 16_384;
+        const GROUP: usize = 8;
+        self.w.write_all(b"[")?;
+        // Two groups of buffers: one is written while the next is formatted.
+        self.pool.resize_with(2 * GROUP, Vec::new);
+        let blocks = n.div_ceil(BLOCK);
+        let format = |g: usize, bufs: &mut [Vec<u8>]| {
+            let m = GROUP.min(blocks.saturating_sub(g));
+            bufs[..m].par_iter_mut().enumerate().for_each(|(j, out)| {
+                out.clear();
+                let b = g + j;
+                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    if i > 0 {
+                        out.push(b',');
+                    }
+                    elem(i, out);
+                }
+            });
+            m
+        };
+        let (mut ready, mut next) = self.pool.split_at_mut(GROUP);
+        let mut m = format(0, ready);
+        let mut g = 0;
+        while m > 0 {
+            let w = &mut *self.w;
+            let m_next = GROUP.min(blocks.saturating_sub(g + GROUP));
+            // The writer stays on this thread (it need not be `Send`); the pool formats.
+            let written = rayon::in_place_scope(|s| {
+                let next = &mut *next;
+                let format = &format;
+                s.spawn(move |_| {
+                    format(g + GROUP, next);
+                });
+                ready[..m].iter().try_for_each(|out| w.write_all(out))
+            });
+            written?;
+            std::mem::swap(&mut ready, &mut next);
+            (m, g) = (m_next, g + GROUP);
+        }
+        self.w.write_all(b"]")
+    }
+    fn numbers(&mut self, v: &[f64], k: usize) -> std::io::Result<()> {
+        self.array(v.len().div_ceil(k), |i, out| number(v[i * k], out))
+    }
+    fn vectors(&mut self, v: &[DVec3], k: usize) -> std::io::Result<()> {
+        self.array(v.len().div_ceil(k), |i, out| vector(v[i * k], out))
+    }
+    fn sagittal(&mut self, sg: &Sagittal, k: usize) -> std::io::Result<()> {
+        self.open()?;
+        for (name, v) in [("hip", &sg.hip), ("knee", &sg.knee), ("ankle", &sg.ankle)] {
+            self.key(name)?;
+            self.numbers(v, k)?;
+        }
+        self.close()
+    }
+    fn joints(
+        &mut self,
+        joints: &[JointLoad],
+        frames: &LazyFrames,
+        k: usize,
+    ) -> std::io::Result<()> {
+        use rayon::prelude::*;
+        self.open()?;
+        let mut rotations = Vec::new();
+        for j in joints {
+            self.key(&j.name)?;
+            self.open()?;
+            self.key("proximal")?;
+            self.value(&j.proximal)?;
+            self.key("distal")?;
+            self.value(&j.distal)?;
+            self.key("force_n")?;
+            self.vectors(&j.force_n, k)?;
+            self.key("moment_nm")?;
+            self.vectors(&j.moment_nm, k)?;
+            // The proximal frame once for both loads (what `InJointFrame` computes per value).
+            let frame = frames.resolve(&j.proximal);
+            let n = j.force_n.len().div_ceil(k);
+            rotations.clear();
+            rotations.par_extend(
+                (0..n)
+                    .into_par_iter()
+                    .map(|jj| frame.as_ref().map(|f| f.frame(jj * k))),
+            );
+            for (key, values) in [
+                ("force_joint_n", &j.force_n),
+                ("moment_joint_nm", &j.moment_nm),
+            ] {
+                self.key(key)?;
+                self.array(n, |jj, out| {
+                    let r = rotations[jj];
+                    vector(
+                        r.map_or(DVec3::NAN, |r| r.transpose() * values[jj * k]),
+                        out,
+                    )
+                })?;
+            }
+            self.close()?;
+        }
+        self.close()
+    }
+}
+
+impl AnalysisDoc<'_> {
+    /// Streams the document into `w` in compact form: the same bytes as
+    /// `serde_json::to_writer(w, self)` (`tests/json_doc.rs` compares them), with no series ever
+    /// held in memory as text.
+    pub fn write_compact(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let head = serde_json::to_vec(&Head(self))?;
+        // The head is an object: written without its closing brace, the series follow.
+        let Some((b'}', head)) = head.split_last() else {
+            return Err(std::io::Error::other(
+                "the document's head is not an object",
+            ));
+        };
+        w.write_all(head)?;
+        let mut s = Stream {
+            w,
+            pool: Vec::new(),
+            first: vec![head.len() <= 1],
+        };
+        let (a, k) = (self.a, self.opts.every.max(1));
+        if !self.opts.summary {
+            s.key("time_s")?;
+            s.array(a.time_s.len().div_ceil(k), |i, out| {
+                let v = a.time_s[i * k];
+                if v.is_finite() {
+                    out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
+                } else {
+                    out.extend_from_slice(b"null");
+                }
+            })?;
+            s.key("grf")?;
+            s.open()?;
+            s.key("estimated")?;
+            s.open()?;
+            let e = &a.estimate;
+            s.key("left")?;
+            s.vectors(&e.left_n, k)?;
+            s.key("right")?;
+            s.vectors(&e.right_n, k)?;
+            s.key("double_support")?;
+            s.value(&Thin(&e.double_support, k))?;
+            s.key("unbalanced_moment_nm")?;
+            s.numbers(&e.unbalanced_moment_nm, k)?;
+            s.close()?;
+            if let Some(p) = &a.measured {
+                s.key("measured")?;
+                s.open()?;
+                s.key("left")?;
+                s.vectors(&p.left, k)?;
+                s.key("right")?;
+                s.vectors(&p.right, k)?;
+                s.close()?;
+            }
+            s.close()?;
+            s.key("moments")?;
+            s.open()?;
+            for (name, pair) in [
+                ("estimated", Some(&a.moments_estimated)),
+                ("measured", a.moments_measured.as_ref()),
+            ] {
+                let Some(pair) = pair else { continue };
+                s.key(name)?;
+                s.open()?;
+                s.key("left")?;
+                s.sagittal(&pair.0, k)?;
+                s.key("right")?;
+                s.sagittal(&pair.1, k)?;
+                s.close()?;
+            }
+            s.close()?;
+            let frames = LazyFrames::new(&a.model, a.up);
+            s.key("joints")?;
+            s.open()?;
+            s.key("frame")?;
+            s.value("lab; *_joint: the proximal segment's x anterior, y proximal, z right")?;
+            s.key("estimated")?;
+            s.joints(&a.joints_estimated, &frames, k)?;
+            if let Some(j) = &a.joints_measured {
+                s.key("measured")?;
+                s.joints(j, &frames, k)?;
+            }
+            s.close()?;
+            if a.moments_measured.is_some() {
+                s.key("residuals")?;
+                s.open()?;
+                s.key("force_n")?;
+                s.vectors(&a.residual_force_n, k)?;
+                s.key("moment_nm")?;
+                s.vectors(&a.residual_moment_nm, k)?;
+                s.close()?;
+            }
+        }
+        s.w.write_all(b"}")
     }
 }
