@@ -229,6 +229,60 @@ pub fn refuse_inputs<'a>(
     Ok(())
 }
 
+/// A file that asks the kernel to start writing each 32 MiB back to the disk as soon as it is
+/// written (Linux's `sync_file_range`, advisory), so that the fsync that ends a large file (an
+/// hour's JSON is hundreds of MB) waits for its last part only, not for all of it.
+struct EarlyWriteback {
+    file: fs::File,
+    /// Where the part not yet handed to the kernel's writeback starts, and its length.
+    start: u64,
+    pending: u64,
+}
+
+impl EarlyWriteback {
+    const CHUNK: u64 = 32 << 20;
+    fn new(file: fs::File) -> EarlyWriteback {
+        EarlyWriteback {
+            file,
+            start: 0,
+            pending: 0,
+        }
+    }
+}
+
+impl Write for EarlyWriteback {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.pending += n as u64;
+        if self.pending >= Self::CHUNK {
+            start_writeback(&self.file, self.start, self.pending);
+            self.start += self.pending;
+            self.pending = 0;
+        }
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+#[cfg(target_os = "linux")]
+fn start_writeback(file: &fs::File, offset: u64, len: u64) {
+    use std::os::fd::AsRawFd;
+    let (Ok(offset), Ok(len)) = (i64::try_from(offset), i64::try_from(len)) else {
+        return;
+    };
+    // SAFETY: `file` is open for writing and the range lies within what was written to it; the
+    // call only schedules writeback (no memory is passed). Its result is advisory: the final
+    // fsync still makes the file durable.
+    unsafe {
+        libc::sync_file_range(file.as_raw_fd(), offset, len, libc::SYNC_FILE_RANGE_WRITE);
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn start_writeback(_: &fs::File, _: u64, _: u64) {}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -332,57 +386,3 @@ mod tests {
         fs::remove_dir_all(&d).unwrap();
     }
 }
-
-/// A file that asks the kernel to start writing each 32 MiB back to the disk as soon as it is
-/// written (Linux's `sync_file_range`, advisory), so that the fsync that ends a large file (an
-/// hour's JSON is hundreds of MB) waits for its last part only, not for all of it.
-struct EarlyWriteback {
-    file: fs::File,
-    /// Where the part not yet handed to the kernel's writeback starts, and its length.
-    start: u64,
-    pending: u64,
-}
-
-impl EarlyWriteback {
-    const CHUNK: u64 = 32 << 20;
-    fn new(file: fs::File) -> EarlyWriteback {
-        EarlyWriteback {
-            file,
-            start: 0,
-            pending: 0,
-        }
-    }
-}
-
-impl Write for EarlyWriteback {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let n = self.file.write(buf)?;
-        self.pending += n as u64;
-        if self.pending >= Self::CHUNK {
-            start_writeback(&self.file, self.start, self.pending);
-            self.start += self.pending;
-            self.pending = 0;
-        }
-        Ok(n)
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        self.file.flush()
-    }
-}
-
-#[cfg(target_os = "linux")]
-fn start_writeback(file: &fs::File, offset: u64, len: u64) {
-    use std::os::fd::AsRawFd;
-    let (Ok(offset), Ok(len)) = (i64::try_from(offset), i64::try_from(len)) else {
-        return;
-    };
-    // SAFETY: `file` is open for writing and the range lies within what was written to it; the
-    // call only schedules writeback (no memory is passed). Its result is advisory: the final
-    // fsync still makes the file durable.
-    unsafe {
-        libc::sync_file_range(file.as_raw_fd(), offset, len, libc::SYNC_FILE_RANGE_WRITE);
-    }
-}
-
-#[cfg(not(target_os = "linux"))]
-fn start_writeback(_: &fs::File, _: u64, _: u64) {}
