@@ -291,7 +291,7 @@ fn bottom_up_equals_top_down_on_a_consistent_motion() {
         let mut need = DVec3::ZERO;
         let mut need_f = DVec3::ZERO;
         for s in rest {
-            let d = s.com_m[i] - hip;
+            let d = s.com_m(i) - hip;
             need += s.dh_nm[i] + d.cross((s.accel_m_s2[i] - g) * s.mass_kg);
             need_f += (s.accel_m_s2[i] - g) * s.mass_kg;
         }

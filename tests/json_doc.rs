@@ -1,6 +1,6 @@
 //! The `analyze --json` document's per-frame series are the analysis's own numbers: the time
-//! column reads back to the same bits, every load and moment to the same bits once rounded to
-//! single precision (what the document promises, `analysis_doc::as_written`); loads in the joint frames
+//! column reads back to the same bits, every load and moment to the bits of its single-precision
+//! text read back (what the document promises, `analysis_doc::as_written`); loads in the joint frames
 //! are the lab loads resolved in the proximal segment's frame; `--every N` keeps frames 0, N,
 //! 2N…; `--summary` leaves the series out and keeps the rest.
 
@@ -39,8 +39,8 @@ fn vec3(v: &Value) -> DVec3 {
     DVec3::new(f(0), f(1), f(2))
 }
 
-/// `a`, read from the document, is `b` rounded to single precision, to the bit; NaN (written
-/// null) where `b` is NaN.
+/// `a`, read from the document, is `b` written in single precision and read back, to the bit;
+/// NaN (written null) where `b` is NaN.
 fn same(a: DVec3, b: DVec3, what: &str) {
     for (x, y) in a.to_array().into_iter().zip(b.to_array()) {
         assert!(

@@ -428,6 +428,8 @@ pub fn analyze_model(
         }
         sag
     });
+    // The segments' accelerations and momenta are not needed past the joint loads.
+    drop(motions);
     let rm = measured
         .as_ref()
         .map(|m| validate::rmse(&estimate, m, up, prog, &right, bw));

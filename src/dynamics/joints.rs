@@ -67,14 +67,14 @@ impl JointLoad {
 
 /// One link of a chain: a segment and the centre where it hangs from its parent.
 struct Link<'a> {
-    motion: &'a SegmentMotion,
+    motion: &'a SegmentMotion<'a>,
     proximal_m: &'a [DVec3],
 }
 
 /// Proximal loads of every link of a chain, from its free end.
 fn solve_chain(links: &[Link], end: Option<EndLoad>, up: DVec3) -> Vec<(Vec<DVec3>, Vec<DVec3>)> {
     let g = -up * GRAVITY_M_S2;
-    let n = links.first().map_or(0, |l| l.motion.com_m.len());
+    let n = links.first().map_or(0, |l| l.motion.frames());
     let mut out: Vec<(Vec<DVec3>, Vec<DVec3>)> = links
         .iter()
         .map(|_| (Vec::with_capacity(n), Vec::with_capacity(n)))
@@ -94,7 +94,7 @@ fn solve_chain(links: &[Link], end: Option<EndLoad>, up: DVec3) -> Vec<(Vec<DVec
         }
         for (k, l) in links.iter().enumerate() {
             let m = l.motion;
-            let c = m.com_m[i];
+            let c = m.com_m(i);
             let rp = l.proximal_m[i];
             let fp = (m.accel_m_s2[i] - g) * m.mass_kg - fd;
             let mp = m.dh_nm[i] - md - (rd - c).cross(fd) - (rp - c).cross(fp);
@@ -286,6 +286,8 @@ pub fn all_joints(
         ("forearm", "elbow"),
         ("upper_arm", "shoulder"),
     ];
+    // The four limbs' chains, each solved on its own (in parallel), gathered in this order.
+    let mut chains = Vec::new();
     for side in ["l", "r"] {
         let end = if side == "l" { left } else { right };
         for (chain, end) in [(&leg, end), (&arm, None)] {
@@ -299,21 +301,33 @@ pub fn all_joints(
                     })
                 })
                 .collect();
-            let Some(links) = links else { continue };
-            for (k, (f, m)) in solve_chain(&links, end, up).into_iter().enumerate() {
-                // Link k hangs from link k + 1, the last from the trunk.
-                let proximal = match chain.get(k + 1) {
-                    Some((s, _)) => name(s),
-                    None => "trunk".to_string(),
-                };
-                out.push(JointLoad {
-                    name: name(chain[k].1),
-                    proximal,
-                    distal: name(chain[k].0),
-                    force_n: f,
-                    moment_nm: m,
-                });
+            if let Some(links) = links {
+                chains.push((side, chain, end, links));
             }
+        }
+    }
+    let solved: Vec<_> = {
+        use rayon::prelude::*;
+        chains
+            .par_iter()
+            .map(|(_, _, end, links)| solve_chain(links, *end, up))
+            .collect()
+    };
+    for ((side, chain, _, _), loads) in chains.iter().zip(solved) {
+        let name = |s: &str| format!("{side}_{s}");
+        for (k, (f, m)) in loads.into_iter().enumerate() {
+            // Link k hangs from link k + 1, the last from the trunk.
+            let proximal = match chain.get(k + 1) {
+                Some((s, _)) => name(s),
+                None => "trunk".to_string(),
+            };
+            out.push(JointLoad {
+                name: name(chain[k].1),
+                proximal,
+                distal: name(chain[k].0),
+                force_n: f,
+                moment_nm: m,
+            });
         }
     }
     if let (Some(head), Some(neck)) = (seg("head"), c.trajectory("neck")) {

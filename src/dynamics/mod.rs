@@ -59,15 +59,30 @@ impl DoubleSupport {
     }
 }
 
-/// Per-frame kinematics of one segment.
+/// Per-frame kinematics of one segment. Its centre of mass is read from the model's centres
+/// when asked (`com_m`), not stored: an hour's copy would be 120 MB.
 #[derive(Clone, Debug, Default)]
-pub struct SegmentMotion {
+pub struct SegmentMotion<'a> {
     pub name: String,
     pub mass_kg: f64,
-    pub com_m: Vec<DVec3>,
+    proximal_m: &'a [DVec3],
+    distal_m: &'a [DVec3],
+    com_from_proximal: f64,
     pub accel_m_s2: Vec<DVec3>,
     /// dH/dt about the COM, N·m.
     pub dh_nm: Vec<DVec3>,
+}
+
+impl SegmentMotion<'_> {
+    /// The centre of mass at frame `i`, m.
+    pub fn com_m(&self, i: usize) -> DVec3 {
+        let (p, d) = (self.proximal_m[i], self.distal_m[i]);
+        p + (d - p) * self.com_from_proximal
+    }
+    /// Frames with a centre of mass (0 when the segment's centres are missing).
+    pub fn frames(&self) -> usize {
+        self.proximal_m.len().min(self.distal_m.len())
+    }
 }
 
 fn diff(x: &[DVec3], rate: f64) -> Vec<DVec3> {
@@ -89,7 +104,7 @@ fn diff(x: &[DVec3], rate: f64) -> Vec<DVec3> {
 }
 
 /// Segment kinematics for every segment of the model.
-pub fn segment_motions(model: &Model, rate_hz: f64) -> Vec<SegmentMotion> {
+pub fn segment_motions(model: &Model, rate_hz: f64) -> Vec<SegmentMotion<'_>> {
     use rayon::prelude::*;
     let c = &model.centres;
     // Each segment on its own, in parallel (the order of the result is the body's).
@@ -126,7 +141,9 @@ pub fn segment_motions(model: &Model, rate_hz: f64) -> Vec<SegmentMotion> {
             SegmentMotion {
                 name: s.name.clone(),
                 mass_kg: s.mass_kg,
-                com_m: com,
+                proximal_m: p,
+                distal_m: d,
+                com_from_proximal: s.com_from_proximal,
                 accel_m_s2: accel,
                 dh_nm: diff(&h, rate_hz),
             }
@@ -143,7 +160,7 @@ pub fn whole_body(motions: &[SegmentMotion], up: DVec3, frames: usize) -> (Vec<D
         for i in 0..frames {
             let fi = (s.accel_m_s2[i] - g) * s.mass_kg;
             f[i] += fi;
-            m[i] += s.com_m[i].cross(fi) + s.dh_nm[i];
+            m[i] += s.com_m(i).cross(fi) + s.dh_nm[i];
         }
     }
     (f, m)

@@ -43,7 +43,13 @@ const EXACT_POW10: [f64; 23] = [
 /// the correctly rounded value (Clinger 1990), the same as the standard parser's. Anything else
 /// (exponents, `NaN`, `inf`, long mantissas) goes to the standard parser.
 pub fn parse_f64(s: &str) -> Option<f64> {
-    let b = s.as_bytes();
+    plain_decimal(s.as_bytes()).or_else(|| s.parse().ok())
+}
+
+/// The fast path of [`parse_f64`] alone: the value of a plain decimal (`-1234.56789`, at most
+/// 19 digits forming an integer of at most 2^53), `None` for anything else (which
+/// [`parse_f64`] hands to the standard parser).
+pub fn plain_decimal(b: &[u8]) -> Option<f64> {
     let body = match b.first() {
         Some(b'-' | b'+') => &b[1..],
         _ => b,
@@ -53,20 +59,20 @@ pub fn parse_f64(s: &str) -> Option<f64> {
         None => (body, &body[body.len()..], false),
     };
     if int.is_empty() || (point && frac.is_empty()) || int.len() + frac.len() > 19 {
-        return s.parse().ok();
+        return None;
     }
     let mut mantissa: u64 = 0;
     for part in [int, frac] {
         for &c in part {
             let d = c.wrapping_sub(b'0');
             if d > 9 {
-                return s.parse().ok();
+                return None;
             }
             mantissa = mantissa * 10 + u64::from(d);
         }
     }
     if mantissa > 1 << 53 {
-        return s.parse().ok();
+        return None;
     }
     // At most 19 digits in all, so at most 19 after the point: an exact power of ten.
     let v = mantissa as f64 / EXACT_POW10[frac.len()];

@@ -15,7 +15,7 @@ use std::io::BufRead;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::io::lines::{count_lines, parse_f64, tab_fields, utf8, LineReader};
+use crate::io::lines::{count_lines, parse_f64, plain_decimal, tab_fields, utf8, LineReader};
 use crate::io::TextError;
 use crate::trial::{Axis, Format, Markers, Trial};
 
@@ -338,47 +338,108 @@ fn parse_rows(
         if row.trim().is_empty() {
             continue;
         }
-        let line_no = first_line + k;
-        let mut fields = tab_fields(row);
-        fields.next(); // Frame#
-        let time = fields
-            .next()
-            .ok_or_else(|| err(line_no, "a data row needs Frame# and Time"))?;
-        let t = parse_f64(time);
-        if out.rows == 0 {
-            // The trial's first row's time must be a number.
-            out.first_time =
-                Some(t.ok_or_else(|| err(line_no, format!("time '{time}' is not a number"))));
-        }
-        out.times.push(t.unwrap_or(f64::NAN));
-        for m in 0..n {
-            let mut xyz = [f64::NAN; 3];
-            for (axis, v) in xyz.iter_mut().enumerate() {
-                let Some(s) = fields.next() else {
-                    continue;
-                };
-                if s.is_empty() {
-                    continue;
-                }
-                *v = parse_f64(s).ok_or_else(|| {
-                    err(
-                        line_no,
-                        format!(
-                            "marker {} {}: '{s}' is not a number",
-                            ctx.labels[m],
-                            ["X", "Y", "Z"][axis]
-                        ),
-                    )
-                })?;
-            }
-            let p = DVec3::from_array(xyz);
-            let missing = !p.is_finite() || p == DVec3::ZERO;
-            out.positions
-                .push(if missing { DVec3::NAN } else { p * ctx.scale });
+        if !fast_row(row.as_bytes(), ctx, &mut out) {
+            slow_row(row, first_line + k, ctx, &mut out)?;
         }
         out.rows += 1;
     }
     Ok(out)
+}
+
+/// A field's value when the fast path can read it: `Some(None)` when it is empty or spaces,
+/// `Some(Some(v))` for a plain decimal with spaces around it, `None` for anything else.
+fn plain_field(f: &[u8]) -> Option<Option<f64>> {
+    let start = f.iter().position(|&c| c != b' ').unwrap_or(f.len());
+    let end = f.iter().rposition(|&c| c != b' ').map_or(start, |i| i + 1);
+    let f = &f[start..end.max(start)];
+    if f.is_empty() {
+        return Some(None);
+    }
+    plain_decimal(f).map(Some)
+}
+
+/// A data row read in one pass over its bytes, when its time and every coordinate are plain
+/// decimals, empty, or padded with spaces (what marker files are made of): the values
+/// [`slow_row`] gives, bit for bit, as both read numbers by [`plain_decimal`]. `false`, with
+/// nothing pushed, for any other row (the slow path then reads it and says what is wrong).
+fn fast_row(row: &[u8], ctx: &RowContext, out: &mut Parsed) -> bool {
+    let mut fields = row.split(|&c| c == b'\t');
+    fields.next(); // Frame#
+    let Some(Some(Some(t))) = fields.next().map(plain_field) else {
+        return false;
+    };
+    let start = out.positions.len();
+    for _ in 0..ctx.n_markers {
+        let mut xyz = [f64::NAN; 3];
+        for v in &mut xyz {
+            match fields.next().map(plain_field) {
+                None | Some(Some(None)) => {}
+                Some(Some(Some(x))) => *v = x,
+                Some(None) => {
+                    out.positions.truncate(start);
+                    return false;
+                }
+            }
+        }
+        let p = DVec3::from_array(xyz);
+        let missing = !p.is_finite() || p == DVec3::ZERO;
+        out.positions
+            .push(if missing { DVec3::NAN } else { p * ctx.scale });
+    }
+    if out.rows == 0 {
+        out.first_time = Some(Ok(t));
+    }
+    out.times.push(t);
+    true
+}
+
+/// A data row by fields between tabs, each trimmed and read by [`parse_f64`]: every dialect,
+/// with the line and the marker of a value that is not a number.
+fn slow_row(
+    row: &str,
+    line_no: usize,
+    ctx: &RowContext,
+    out: &mut Parsed,
+) -> Result<(), TextError> {
+    let n = ctx.n_markers;
+    let mut fields = tab_fields(row);
+    fields.next(); // Frame#
+    let time = fields
+        .next()
+        .ok_or_else(|| err(line_no, "a data row needs Frame# and Time"))?;
+    let t = parse_f64(time);
+    if out.rows == 0 {
+        // The trial's first row's time must be a number.
+        out.first_time =
+            Some(t.ok_or_else(|| err(line_no, format!("time '{time}' is not a number"))));
+    }
+    out.times.push(t.unwrap_or(f64::NAN));
+    for m in 0..n {
+        let mut xyz = [f64::NAN; 3];
+        for (axis, v) in xyz.iter_mut().enumerate() {
+            let Some(s) = fields.next() else {
+                continue;
+            };
+            if s.is_empty() {
+                continue;
+            }
+            *v = parse_f64(s).ok_or_else(|| {
+                err(
+                    line_no,
+                    format!(
+                        "marker {} {}: '{s}' is not a number",
+                        ctx.labels[m],
+                        ["X", "Y", "Z"][axis]
+                    ),
+                )
+            })?;
+        }
+        let p = DVec3::from_array(xyz);
+        let missing = !p.is_finite() || p == DVec3::ZERO;
+        out.positions
+            .push(if missing { DVec3::NAN } else { p * ctx.scale });
+    }
+    Ok(())
 }
 
 /// Writes markers as a TRC file in millimetres with Y up (OpenSim's convention, which `read`
@@ -435,4 +496,78 @@ pub fn write_to(trial: &Trial, out: &mut dyn std::io::Write) -> std::io::Result<
         out.write_all(row.as_bytes())?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parsed() -> Parsed {
+        Parsed {
+            positions: Vec::new(),
+            rows: 0,
+            first_time: None,
+            times: Vec::new(),
+        }
+    }
+
+    /// The one-pass reading of a row gives the general path's values to the bit, and leaves
+    /// to it (having pushed nothing) every row it does not read.
+    #[test]
+    fn the_fast_row_is_the_slow_row() {
+        let labels = vec!["A".to_string(), "B".to_string()];
+        let ctx = RowContext {
+            n_markers: 2,
+            scale: 1e-3,
+            labels: &labels,
+        };
+        let rows = [
+            (
+                "1\t0.000000\t617.247620\t1055.275020\t-170.781980\t1\t2\t3",
+                true,
+            ),
+            ("2\t0.01\t 617.2 \t  \t+3.25\t\t\t", true),
+            ("3\t0.02\t0\t0\t0\t-0\t4.5\t6", true),
+            ("4\t0.03\t1.5", true),
+            ("5\t0.04\t1\t2\t3\t4\t5\t6\textra\tfields", true),
+            ("x\t0.05\t1\t2\t3\t4\t5\t6", true),
+            ("6\t0.06\tNaN\t2\t3\t4\t5\t6", false),
+            ("7\t0.07\t1e3\t2\t3\t4\t5\t6", false),
+            ("8\t0.08\t1.\t2\t3\t4\t5\t6", false),
+            ("9\t0.09\t.5\t2\t3\t4\t5\t6", false),
+            ("10\t\t1\t2\t3\t4\t5\t6", false),
+            ("11\t0.11\t1\t2\t3\t4\t5\t12345678901234567890", false),
+            ("12\t0.12\t1\u{a0}\t2\t3\t4\t5\t6", false),
+            ("13\t0.13\t1\t2\x0c\t3\t4\t5\t6", false),
+        ];
+        for (row, fast) in rows {
+            for first in [true, false] {
+                let (mut a, mut b) = (parsed(), parsed());
+                if !first {
+                    a.rows = 1;
+                    b.rows = 1;
+                }
+                let took = fast_row(row.as_bytes(), &ctx, &mut a);
+                assert_eq!(took, fast, "{row:?}");
+                if !took {
+                    assert!(a.positions.is_empty() && a.times.is_empty(), "{row:?}");
+                    continue;
+                }
+                slow_row(row, 1, &ctx, &mut b).unwrap();
+                let bits = |p: &Parsed| -> Vec<u64> {
+                    p.times
+                        .iter()
+                        .chain(p.positions.iter().flat_map(|v| v.as_ref()))
+                        .map(|x| x.to_bits())
+                        .collect()
+                };
+                assert_eq!(bits(&a), bits(&b), "{row:?}");
+                assert_eq!(
+                    a.first_time.map(|r| r.map(f64::to_bits).ok()),
+                    b.first_time.map(|r| r.map(f64::to_bits).ok()),
+                    "{row:?}"
+                );
+            }
+        }
+    }
 }

@@ -97,14 +97,15 @@ fn number(v: f64, out: &mut Vec<u8>) {
     }
 }
 
-/// The value a per-frame series holds in the document for `v` (what [`number`] writes, read back).
+/// What a JSON reader gets back, in double precision, for a per-frame value `v` (the text
+/// [`number`] writes, parsed; NaN for `null`).
 pub fn as_written(v: f64) -> f64 {
-    let single = v as f32;
-    if single.is_finite() || !v.is_finite() {
-        f64::from(single)
-    } else {
-        v
-    }
+    let mut text = Vec::new();
+    number(v, &mut text);
+    std::str::from_utf8(&text)
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(f64::NAN)
 }
 
 impl Serialize for Thin<'_, f64> {
