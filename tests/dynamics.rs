@@ -105,7 +105,7 @@ fn static_pose_weight_under_the_com_and_gravity_torques() {
     let (f, mm) = dynamics::whole_body(&mo, up, t.frames());
     let total_mass: f64 = mo.iter().map(|s| s.mass_kg).sum();
     assert!((total_mass - 70.0).abs() < 1e-9);
-    let com = mo.iter().map(|s| s.com_m[50] * s.mass_kg).sum::<DVec3>() / total_mass;
+    let com = mo.iter().map(|s| s.com_m(50) * s.mass_kg).sum::<DVec3>() / total_mass;
     let e = dynamics::estimate_grf(
         &m,
         &f,
@@ -135,7 +135,7 @@ fn static_pose_weight_under_the_com_and_gravity_torques() {
     let rest: DVec3 = mo
         .iter()
         .filter(|s| !["l_thigh", "l_shank", "l_foot"].contains(&s.name.as_str()))
-        .map(|s| (s.com_m[i] - hip).cross(g * s.mass_kg))
+        .map(|s| (s.com_m(i) - hip).cross(g * s.mass_kg))
         .sum();
     assert!(
         (j.hip_moment_nm[i] - rest).length() < 1e-6,
@@ -235,7 +235,7 @@ fn swinging_leg_matches_the_pendulum_closed_form() {
         let mut grav = DVec3::ZERO;
         for s in &leg {
             let mo_s = mo.iter().find(|x| x.name == s.name).unwrap();
-            let c = mo_s.com_m[i];
+            let c = mo_s.com_m(i);
             let d = c - hip;
             i_hip += 0.5 * (s.inertia_kg_m2[0] + s.inertia_kg_m2[2])
                 + s.mass_kg * (d.x * d.x + d.z * d.z);
@@ -779,7 +779,7 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
         let weight: DVec3 = below.iter().map(|s| -g * seg(s).mass_kg).sum();
         let moment: DVec3 = below
             .iter()
-            .map(|s| -(seg(s).com_m[i] - centre).cross(g * seg(s).mass_kg))
+            .map(|s| -(seg(s).com_m(i) - centre).cross(g * seg(s).mass_kg))
             .sum();
         assert!(
             (j.force_n[i] - weight).length() < 1e-9,
