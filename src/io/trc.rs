@@ -346,6 +346,14 @@ fn parse_rows(
     Ok(out)
 }
 
+/// A marker's sample, scaled to metres; missing (NaN) when a coordinate is not a number or all are 0.
+fn push_position(out: &mut Parsed, xyz: [f64; 3], scale: f64) {
+    let p = DVec3::from_array(xyz);
+    let missing = !p.is_finite() || p == DVec3::ZERO;
+    out.positions
+        .push(if missing { DVec3::NAN } else { p * scale });
+}
+
 /// A field's value when the fast path can read it: `Some(None)` when it is empty or spaces,
 /// `Some(Some(v))` for a plain decimal with spaces around it, `None` for anything else.
 fn plain_field(f: &[u8]) -> Option<Option<f64>> {
@@ -381,10 +389,7 @@ fn fast_row(row: &[u8], ctx: &RowContext, out: &mut Parsed) -> bool {
                 }
             }
         }
-        let p = DVec3::from_array(xyz);
-        let missing = !p.is_finite() || p == DVec3::ZERO;
-        out.positions
-            .push(if missing { DVec3::NAN } else { p * ctx.scale });
+        push_position(out, xyz, ctx.scale);
     }
     if out.rows == 0 {
         out.first_time = Some(Ok(t));
@@ -434,10 +439,7 @@ fn slow_row(
                 )
             })?;
         }
-        let p = DVec3::from_array(xyz);
-        let missing = !p.is_finite() || p == DVec3::ZERO;
-        out.positions
-            .push(if missing { DVec3::NAN } else { p * ctx.scale });
+        push_position(out, xyz, ctx.scale);
     }
     Ok(())
 }

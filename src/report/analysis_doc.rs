@@ -43,46 +43,8 @@ pub struct AnalysisDoc<'a> {
     pub opts: DocOptions,
 }
 
-/// Every `k`-th value of a series (NaN becomes null).
+/// Every `k`-th value of a boolean series.
 struct Thin<'a, T>(&'a [T], usize);
-
-/// A JSON array of `n` elements, each written by `elem(i, out)`, formatted in parallel blocks
-/// (an hour of capture has millions of numbers) and handed to the serializer as raw JSON.
-fn raw_array<S: Serializer>(
-    s: S,
-    n: usize,
-    elem: impl Fn(usize, &mut Vec<u8>) + Sync,
-) -> Result<S::Ok, S::Error> {
-    use rayon::prelude::*;
-    const BLOCK: usize = 16_384;
-    let blocks: Vec<Vec<u8>> = (0..n.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let mut out = Vec::with_capacity(BLOCK * 24);
-            for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                if i > 0 {
-                    out.push(b',');
-                }
-                elem(i, &mut out);
-            }
-            out
-        })
-        .collect();
-    let mut text = Vec::with_capacity(blocks.iter().map(Vec::len).sum::<usize>() + 2);
-    text.push(b'[');
-    for b in blocks {
-        text.extend(b);
-    }
-    text.push(b']');
-    // Only digits, signs, dots, 'e', commas, brackets and "null": valid UTF-8 and JSON.
-    let text = String::from_utf8(text).map_err(serde::ser::Error::custom)?;
-    // SAFETY: `text` is one JSON array with no surrounding whitespace, written above from
-    // `number`, `vector`, `Times` and the element writers, which emit only finite shortest-form floats,
-    // `null`, `[`, `]` and `,`. (`from_string` would parse it again to check it: a quarter of the
-    // time of an hour's document; debug builds still check it.)
-    let raw = unsafe { serde_json::value::RawValue::from_string_unchecked(text) };
-    raw.serialize(s)
-}
 
 /// A per-frame value rounded to single precision (see the module's note); a finite value beyond
 /// `f32`'s range keeps its double form, NaN and infinities are `null`.
@@ -108,32 +70,6 @@ pub fn as_written(v: f64) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-impl Serialize for Thin<'_, f64> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let k = self.1.max(1);
-        raw_array(s, self.0.len().div_ceil(k), |i, out| {
-            number(self.0[i * k], out)
-        })
-    }
-}
-
-/// The time column, in double precision (an hour at a high rate needs more than 7 digits).
-struct Times<'a>(&'a [f64], usize);
-
-impl Serialize for Times<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let k = self.1.max(1);
-        raw_array(s, self.0.len().div_ceil(k), |i, out| {
-            let v = self.0[i * k];
-            if v.is_finite() {
-                out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
-            } else {
-                out.extend_from_slice(b"null");
-            }
-        })
-    }
-}
-
 impl Serialize for Thin<'_, bool> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut seq = s.serialize_seq(None)?;
@@ -154,90 +90,12 @@ fn vector(v: DVec3, out: &mut Vec<u8>) {
     out.push(b']');
 }
 
-impl Serialize for Thin<'_, DVec3> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let k = self.1.max(1);
-        raw_array(s, self.0.len().div_ceil(k), |i, out| {
-            vector(self.0[i * k], out)
-        })
-    }
-}
-
-/// The sagittal moments of one side.
-struct Sag<'a>(&'a Sagittal, usize);
-
-impl Serialize for Sag<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut m = s.serialize_map(Some(3))?;
-        m.serialize_entry("hip", &Thin(&self.0.hip, self.1))?;
-        m.serialize_entry("knee", &Thin(&self.0.knee, self.1))?;
-        m.serialize_entry("ankle", &Thin(&self.0.ankle, self.1))?;
-        m.end()
-    }
-}
-
-/// A load resolved in its joint's frame, frame by frame as it is written.
-struct InJointFrame<'a> {
-    values: &'a [DVec3],
-    proximal: &'a str,
-    frames: &'a LazyFrames<'a>,
-    every: usize,
-}
-
-impl Serialize for InJointFrame<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let k = self.every.max(1);
-        let frame = self.frames.resolve(self.proximal);
-        raw_array(s, self.values.len().div_ceil(k), |j, out| {
-            let i = j * k;
-            let r = frame.as_ref().map(|f| f.frame(i));
-            vector(
-                r.map_or(DVec3::NAN, |r| r.transpose() * self.values[i]),
-                out,
-            )
-        })
-    }
-}
-
-/// Every joint's load, by name.
-struct Joints<'a> {
-    joints: &'a [JointLoad],
-    frames: &'a LazyFrames<'a>,
-    every: usize,
-}
-
-impl Serialize for Joints<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut m = s.serialize_map(Some(self.joints.len()))?;
-        for j in self.joints {
-            m.serialize_entry(&j.name, &JointDoc { j, parent: self })?;
-        }
-        m.end()
-    }
-}
-
-struct JointDoc<'a> {
-    j: &'a JointLoad,
-    parent: &'a Joints<'a>,
-}
-
-impl Serialize for JointDoc<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let (j, every, frames) = (self.j, self.parent.every, self.parent.frames);
-        let joint = |values| InJointFrame {
-            values,
-            proximal: &j.proximal,
-            frames,
-            every,
-        };
-        let mut m = s.serialize_map(Some(6))?;
-        m.serialize_entry("proximal", &j.proximal)?;
-        m.serialize_entry("distal", &j.distal)?;
-        m.serialize_entry("force_n", &Thin(&j.force_n, every))?;
-        m.serialize_entry("moment_nm", &Thin(&j.moment_nm, every))?;
-        m.serialize_entry("force_joint_n", &joint(&j.force_n))?;
-        m.serialize_entry("moment_joint_nm", &joint(&j.moment_nm))?;
-        m.end()
+/// A time, in double precision (an hour at a high rate needs more than 7 digits).
+fn time(v: f64, out: &mut Vec<u8>) {
+    if v.is_finite() {
+        out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
+    } else {
+        out.extend_from_slice(b"null");
     }
 }
 
@@ -304,126 +162,6 @@ impl Serialize for Head<'_> {
     }
 }
 
-impl Serialize for AnalysisDoc<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let a = self.a;
-        let k = self.opts.every.max(1);
-        let mut m = s.serialize_map(None)?;
-        self.head_entries(&mut m)?;
-        if self.opts.summary {
-            return m.end();
-        }
-        m.serialize_entry("time_s", &Times(&a.time_s, k))?;
-        let e = &a.estimate;
-        struct Grf<'a>(&'a Analysis, usize);
-        impl Serialize for Grf<'_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                let (a, k) = (self.0, self.1);
-                let e = &a.estimate;
-                let mut m = s.serialize_map(None)?;
-                struct Est<'a>(&'a crate::dynamics::Estimate, usize);
-                impl Serialize for Est<'_> {
-                    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                        let (e, k) = (self.0, self.1);
-                        let mut m = s.serialize_map(Some(4))?;
-                        m.serialize_entry("left", &Thin(&e.left_n, k))?;
-                        m.serialize_entry("right", &Thin(&e.right_n, k))?;
-                        m.serialize_entry("double_support", &Thin(&e.double_support, k))?;
-                        m.serialize_entry(
-                            "unbalanced_moment_nm",
-                            &Thin(&e.unbalanced_moment_nm, k),
-                        )?;
-                        m.end()
-                    }
-                }
-                m.serialize_entry("estimated", &Est(e, k))?;
-                if let Some(p) = &a.measured {
-                    struct Meas<'a>(&'a crate::dynamics::contacts::FeetGrf, usize);
-                    impl Serialize for Meas<'_> {
-                        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                            let mut m = s.serialize_map(Some(2))?;
-                            m.serialize_entry("left", &Thin(&self.0.left, self.1))?;
-                            m.serialize_entry("right", &Thin(&self.0.right, self.1))?;
-                            m.end()
-                        }
-                    }
-                    m.serialize_entry("measured", &Meas(p, k))?;
-                }
-                m.end()
-            }
-        }
-        let _ = e;
-        m.serialize_entry("grf", &Grf(a, k))?;
-        struct Moments<'a>(&'a Analysis, usize);
-        impl Serialize for Moments<'_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                let (a, k) = (self.0, self.1);
-                let mut m = s.serialize_map(None)?;
-                struct Pair<'a>(&'a (Sagittal, Sagittal), usize);
-                impl Serialize for Pair<'_> {
-                    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                        let mut m = s.serialize_map(Some(2))?;
-                        m.serialize_entry("left", &Sag(&self.0 .0, self.1))?;
-                        m.serialize_entry("right", &Sag(&self.0 .1, self.1))?;
-                        m.end()
-                    }
-                }
-                m.serialize_entry("estimated", &Pair(&a.moments_estimated, k))?;
-                if let Some(p) = &a.moments_measured {
-                    m.serialize_entry("measured", &Pair(p, k))?;
-                }
-                m.end()
-            }
-        }
-        m.serialize_entry("moments", &Moments(a, k))?;
-        let frames = LazyFrames::new(&a.model, a.up);
-        struct JointsDoc<'a>(&'a Analysis, &'a LazyFrames<'a>, usize);
-        impl Serialize for JointsDoc<'_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                let (a, frames, every) = (self.0, self.1, self.2);
-                let mut m = s.serialize_map(None)?;
-                m.serialize_entry(
-                    "frame",
-                    "lab; *_joint: the proximal segment's x anterior, y proximal, z right",
-                )?;
-                m.serialize_entry(
-                    "estimated",
-                    &Joints {
-                        joints: &a.joints_estimated,
-                        frames,
-                        every,
-                    },
-                )?;
-                if let Some(j) = &a.joints_measured {
-                    m.serialize_entry(
-                        "measured",
-                        &Joints {
-                            joints: j,
-                            frames,
-                            every,
-                        },
-                    )?;
-                }
-                m.end()
-            }
-        }
-        m.serialize_entry("joints", &JointsDoc(a, &frames, k))?;
-        if a.moments_measured.is_some() {
-            struct Residuals<'a>(&'a Analysis, usize);
-            impl Serialize for Residuals<'_> {
-                fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                    let mut m = s.serialize_map(Some(2))?;
-                    m.serialize_entry("force_n", &Thin(&self.0.residual_force_n, self.1))?;
-                    m.serialize_entry("moment_nm", &Thin(&self.0.residual_moment_nm, self.1))?;
-                    m.end()
-                }
-            }
-            m.serialize_entry("residuals", &Residuals(a, k))?;
-        }
-        m.end()
-    }
-}
-
 /// A compact JSON writer for the series: keys and small values through `serde_json`, arrays
 /// formatted in parallel blocks into buffers that are reused, and written in order.
 struct Stream<'w> {
@@ -433,7 +171,15 @@ struct Stream<'w> {
     first: Vec<bool>,
 }
 
-impl Stream<'_> {
+impl<'w> Stream<'w> {
+    /// A writer into `w`; `first`: nothing was written yet in the object it continues.
+    fn new(w: &'w mut dyn std::io::Write, first: bool) -> Stream<'w> {
+        Stream {
+            w,
+            pool: Vec::new(),
+            first: vec![first],
+        }
+    }
     fn open(&mut self) -> std::io::Result<()> {
         self.first.push(true);
         self.w.write_all(b"{")
@@ -455,7 +201,7 @@ impl Stream<'_> {
     fn value<T: Serialize + ?Sized>(&mut self, v: &T) -> std::io::Result<()> {
         Ok(serde_json::to_writer(&mut *self.w, v)?)
     }
-    /// The same bytes as [`raw_array`].
+    /// A JSON array of `n` elements, each written by `elem(i, out)`.
     fn array(
         &mut self,
         n: usize,
@@ -565,7 +311,112 @@ impl Stream<'_> {
     }
 }
 
+/// One per-frame entry of the document: its key and the writer of its value.
+type Entry<'s> = (
+    &'static str,
+    Box<dyn Fn(&mut Stream<'_>) -> std::io::Result<()> + 's>,
+);
+
 impl AnalysisDoc<'_> {
+    /// The per-frame entries in the document's order (none in a summary): the one description
+    /// of the series that both the streamed file and the serde value write.
+    fn series(&self) -> Vec<Entry<'_>> {
+        if self.opts.summary {
+            return Vec::new();
+        }
+        let (a, k) = (self.a, self.opts.every.max(1));
+        let mut out: Vec<Entry<'_>> = vec![
+            (
+                "time_s",
+                Box::new(move |s| {
+                    s.array(a.time_s.len().div_ceil(k), |i, out| {
+                        time(a.time_s[i * k], out)
+                    })
+                }),
+            ),
+            (
+                "grf",
+                Box::new(move |s| {
+                    s.open()?;
+                    s.key("estimated")?;
+                    s.open()?;
+                    let e = &a.estimate;
+                    s.key("left")?;
+                    s.vectors(&e.left_n, k)?;
+                    s.key("right")?;
+                    s.vectors(&e.right_n, k)?;
+                    s.key("double_support")?;
+                    s.value(&Thin(&e.double_support, k))?;
+                    s.key("unbalanced_moment_nm")?;
+                    s.numbers(&e.unbalanced_moment_nm, k)?;
+                    s.close()?;
+                    if let Some(p) = &a.measured {
+                        s.key("measured")?;
+                        s.open()?;
+                        s.key("left")?;
+                        s.vectors(&p.left, k)?;
+                        s.key("right")?;
+                        s.vectors(&p.right, k)?;
+                        s.close()?;
+                    }
+                    s.close()
+                }),
+            ),
+            (
+                "moments",
+                Box::new(move |s| {
+                    s.open()?;
+                    for (name, pair) in [
+                        ("estimated", Some(&a.moments_estimated)),
+                        ("measured", a.moments_measured.as_ref()),
+                    ] {
+                        let Some(pair) = pair else { continue };
+                        s.key(name)?;
+                        s.open()?;
+                        s.key("left")?;
+                        s.sagittal(&pair.0, k)?;
+                        s.key("right")?;
+                        s.sagittal(&pair.1, k)?;
+                        s.close()?;
+                    }
+                    s.close()
+                }),
+            ),
+            (
+                "joints",
+                Box::new(move |s| {
+                    let frames = LazyFrames::new(&a.model, a.up);
+                    s.open()?;
+                    s.key("frame")?;
+                    s.value(
+                        "lab; *_joint: the proximal segment's x anterior, y proximal, z right",
+                    )?;
+                    s.key("estimated")?;
+                    s.joints(&a.joints_estimated, &frames, k)?;
+                    if let Some(j) = &a.joints_measured {
+                        s.key("measured")?;
+                        s.joints(j, &frames, k)?;
+                    }
+                    s.close()
+                }),
+            ),
+        ];
+        if a.moments_measured.is_some() {
+            out.push((
+                "residuals",
+                Box::new(move |s| {
+                    s.open()?;
+                    s.key("force_n")?;
+                    s.vectors(&a.residual_force_n, k)?;
+                    s.key("moment_nm")?;
+                    s.vectors(&a.residual_moment_nm, k)?;
+                    s.close()
+                }),
+            ));
+        }
+        out
+    }
+
     /// Streams the document into `w` in compact form: the same bytes as
     /// `serde_json::to_writer(w, self)` (`tests/json_doc.rs` compares them), with no series ever
     /// held in memory as text.
@@ -578,84 +429,34 @@ impl AnalysisDoc<'_> {
             ));
         };
         w.write_all(head)?;
-        let mut s = Stream {
-            w,
-            pool: Vec::new(),
-            first: vec![head.len() <= 1],
-        };
-        let (a, k) = (self.a, self.opts.every.max(1));
-        if !self.opts.summary {
-            s.key("time_s")?;
-            s.array(a.time_s.len().div_ceil(k), |i, out| {
-                let v = a.time_s[i * k];
-                if v.is_finite() {
-                    out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
-                } else {
-                    out.extend_from_slice(b"null");
-                }
-            })?;
-            s.key("grf")?;
-            s.open()?;
-            s.key("estimated")?;
-            s.open()?;
-            let e = &a.estimate;
-            s.key("left")?;
-            s.vectors(&e.left_n, k)?;
-            s.key("right")?;
-            s.vectors(&e.right_n, k)?;
-            s.key("double_support")?;
-            s.value(&Thin(&e.double_support, k))?;
-            s.key("unbalanced_moment_nm")?;
-            s.numbers(&e.unbalanced_moment_nm, k)?;
-            s.close()?;
-            if let Some(p) = &a.measured {
-                s.key("measured")?;
-                s.open()?;
-                s.key("left")?;
-                s.vectors(&p.left, k)?;
-                s.key("right")?;
-                s.vectors(&p.right, k)?;
-                s.close()?;
-            }
-            s.close()?;
-            s.key("moments")?;
-            s.open()?;
-            for (name, pair) in [
-                ("estimated", Some(&a.moments_estimated)),
-                ("measured", a.moments_measured.as_ref()),
-            ] {
-                let Some(pair) = pair else { continue };
-                s.key(name)?;
-                s.open()?;
-                s.key("left")?;
-                s.sagittal(&pair.0, k)?;
-                s.key("right")?;
-                s.sagittal(&pair.1, k)?;
-                s.close()?;
-            }
-            s.close()?;
-            let frames = LazyFrames::new(&a.model, a.up);
-            s.key("joints")?;
-            s.open()?;
-            s.key("frame")?;
-            s.value("lab; *_joint: the proximal segment's x anterior, y proximal, z right")?;
-            s.key("estimated")?;
-            s.joints(&a.joints_estimated, &frames, k)?;
-            if let Some(j) = &a.joints_measured {
-                s.key("measured")?;
-                s.joints(j, &frames, k)?;
-            }
-            s.close()?;
-            if a.moments_measured.is_some() {
-                s.key("residuals")?;
-                s.open()?;
-                s.key("force_n")?;
-                s.vectors(&a.residual_force_n, k)?;
-                s.key("moment_nm")?;
-                s.vectors(&a.residual_moment_nm, k)?;
-                s.close()?;
-            }
+        let mut s = Stream::new(w, head.len() <= 1);
+        for (key, write) in self.series() {
+            s.key(key)?;
+            write(&mut s)?;
         }
         s.w.write_all(b"}")
+    }
+}
+
+/// The document as a serde value (a JSON tree for tests and small trials, pretty on stdout):
+/// the head through serde, each series entry written by [`Stream`] and handed over as raw JSON.
+impl Serialize for AnalysisDoc<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error;
+        let mut m = s.serialize_map(None)?;
+        self.head_entries(&mut m)?;
+        for (key, write) in self.series() {
+            let mut text = Vec::new();
+            write(&mut Stream::new(&mut text, true)).map_err(S::Error::custom)?;
+            let text = String::from_utf8(text).map_err(S::Error::custom)?;
+            // SAFETY: `text` is one JSON value with no surrounding whitespace: `Stream` writes
+            // only objects of serde-written keys and values, and arrays of `number`, `vector`
+            // and `time` output (finite shortest-form floats and `null`). `from_string` would
+            // parse it again, a quarter of the time of an hour's document; debug builds still
+            // check it (`from_string_unchecked`'s `debug_assert!`).
+            let raw = unsafe { serde_json::value::RawValue::from_string_unchecked(text) };
+            m.serialize_entry(key, &raw)?;
+        }
+        m.end()
     }
 }
