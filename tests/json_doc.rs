@@ -1,7 +1,7 @@
 //! The `analyze --json` document's per-frame series are the analysis's own numbers: the time
-//! column reads back to the same bits, every load and moment to the bits of its single-precision
-//! text read back (what the document promises, `analysis_doc::as_written`); loads in the joint frames
-//! are the lab loads resolved in the proximal segment's frame; `--every N` keeps frames 0, N,
+//! column reads back to the same bits, every load and moment to the bits of its text read back
+//! (0.0001 N or N·m steps: what the document promises, `analysis_doc::as_written`); loads in the
+//! joint frames are the lab loads resolved in the proximal segment's frame, to half a step; `--every N` keeps frames 0, N,
 //! 2N…; `--summary` leaves the series out and keeps the rest.
 
 use std::path::Path;
@@ -11,7 +11,7 @@ use glam::DVec3;
 use locoproof::dynamics::analysis::{self, AnalysisOptions};
 use locoproof::dynamics::joints::SegmentFrames;
 use locoproof::io::{self, OpenOptions};
-use locoproof::report::analysis_doc::as_written;
+use locoproof::report::analysis_doc::{as_written, LOAD_STEP};
 use serde_json::Value;
 
 fn sample() -> std::path::PathBuf {
@@ -39,7 +39,7 @@ fn vec3(v: &Value) -> DVec3 {
     DVec3::new(f(0), f(1), f(2))
 }
 
-/// `a`, read from the document, is `b` written in single precision and read back, to the bit;
+/// `a`, read from the document, is `b` written to its 0.0001 step and read back, to the bit;
 /// NaN (written null) where `b` is NaN.
 fn same(a: DVec3, b: DVec3, what: &str) {
     for (x, y) in a.to_array().into_iter().zip(b.to_array()) {
@@ -107,8 +107,8 @@ fn the_series_are_the_analysis_numbers() {
             let (got_f, got_m) = (vec3(&d["force_joint_n"][i]), vec3(&d["moment_joint_nm"][i]));
             for (got, want) in [(got_f, want_f), (got_m, want_m)] {
                 assert!(
-                    // Resolved, then rounded to single precision: 2^-24 of each component.
-                    (got - want).length() <= 2e-7 * (1.0 + want.length())
+                    // Resolved, then written to the step: half a step in each component.
+                    (got - want).abs().max_element() <= 0.5 * LOAD_STEP + 1e-12 * want.length()
                         || (got.is_nan() && want.is_nan()),
                     "{} frame {i}: {got} vs {want}",
                     j.name

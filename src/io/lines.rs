@@ -79,6 +79,61 @@ pub fn plain_decimal(b: &[u8]) -> Option<f64> {
     Some(if b[0] == b'-' { -v } else { v })
 }
 
+/// The field of `row` that starts at `*at` (up to its tab or the row's end; `*at` moves past
+/// the tab), read in one pass over its bytes when it is spaces or a plain decimal with spaces
+/// around it: `Some(Some(v))`, `v` the value [`plain_decimal`] gives for the decimal, to the bit;
+/// `Some(None)` when the field is empty, spaces, or past the row's end; `None` for anything else
+/// (which the caller reads by the general path).
+pub fn next_plain_field(row: &[u8], at: &mut usize) -> Option<Option<f64>> {
+    let n = row.len();
+    let mut i = *at;
+    if i > n {
+        return Some(None);
+    }
+    while i < n && row[i] == b' ' {
+        i += 1;
+    }
+    let first = i;
+    let neg = i < n && row[i] == b'-';
+    if i < n && (row[i] == b'-' || row[i] == b'+') {
+        i += 1;
+    }
+    let mut mantissa: u64 = 0;
+    let int_start = i;
+    while let Some(d) = row.get(i).map(|c| c.wrapping_sub(b'0')).filter(|&d| d <= 9) {
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let int_len = i - int_start;
+    let point = row.get(i) == Some(&b'.');
+    let mut frac_len = 0;
+    if point {
+        i += 1;
+        let frac_start = i;
+        while let Some(d) = row.get(i).map(|c| c.wrapping_sub(b'0')).filter(|&d| d <= 9) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        frac_len = i - frac_start;
+    }
+    let last = i;
+    while i < n && row[i] == b' ' {
+        i += 1;
+    }
+    if i < n && row[i] != b'\t' {
+        return None;
+    }
+    *at = i + 1;
+    if last == first {
+        return Some(None);
+    }
+    if int_len == 0 || (point && frac_len == 0) || int_len + frac_len > 19 || mantissa > 1 << 53 {
+        return None;
+    }
+    let v = mantissa as f64 / EXACT_POW10[frac_len];
+    Some(Some(if neg { -v } else { v }))
+}
+
 /// The fields of a line between tabs (`a\t\tb` has three), each without the white space
 /// around it.
 pub fn tab_fields(line: &str) -> impl Iterator<Item = &str> {

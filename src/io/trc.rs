@@ -15,7 +15,7 @@ use std::io::BufRead;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::io::lines::{count_lines, parse_f64, plain_decimal, tab_fields, utf8, LineReader};
+use crate::io::lines::{count_lines, next_plain_field, parse_f64, tab_fields, utf8, LineReader};
 use crate::io::TextError;
 use crate::trial::{Axis, Format, Markers, Trial};
 
@@ -55,7 +55,7 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
 
 /// Reads a TRC file from a stream (`size_hint`: the file's length when known, used only to
 /// reserve the markers at once).
-pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextError> {
+pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial, TextError> {
     let mut lines = LineReader::new(r);
     let mut header: Vec<String> = Vec::with_capacity(5);
     while header.len() < 5 {
@@ -140,8 +140,12 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
     let mut rows = 0usize;
     let mut first_time = None;
     let mut times: Vec<f64> = Vec::new();
-    let mut block = Vec::new();
-    while let Some(first_line) = lines.next_block(BLOCK_BYTES, &mut block)? {
+    // This block is parsed while the next is read; each piece's rows go into a buffer kept
+    // from block to block (fresh ones cost a page fault per 4 KiB).
+    let (mut block, mut read_ahead) = (Vec::new(), Vec::new());
+    let mut pieces_out: Vec<Parsed> = Vec::new();
+    let mut next = lines.next_block(BLOCK_BYTES, &mut block)?;
+    while let Some(first_line) = next {
         // Check what these rows can ask for before parsing them: at most one row per line.
         let pieces = split_lines(&block, first_line);
         let lines_in_block: usize = pieces.iter().map(|p| p.2).sum();
@@ -163,27 +167,33 @@ pub fn read_from(r: impl BufRead, size_hint: Option<u64>) -> Result<Trial, TextE
                 ),
             ));
         }
-        let parsed: Vec<Result<Parsed, TextError>> = if block.len() < PARALLEL_BYTES {
-            pieces
-                .iter()
-                .map(|p| parse_rows(p.0, p.1, p.2, &ctx))
-                .collect()
+        pieces_out.resize_with(pieces.len(), Parsed::default);
+        let parse =
+            |(p, out): (&(&[u8], usize, usize), &mut Parsed)| parse_rows(p.0, p.1, p.2, &ctx, out);
+        let (parsed, read): (Vec<Result<(), TextError>>, _) = if block.len() < PARALLEL_BYTES {
+            (
+                pieces.iter().zip(&mut pieces_out).map(parse).collect(),
+                lines.next_block(BLOCK_BYTES, &mut read_ahead),
+            )
         } else {
-            pieces
-                .par_iter()
-                .map(|p| parse_rows(p.0, p.1, p.2, &ctx))
-                .collect()
+            rayon::join(
+                || pieces.par_iter().zip(&mut pieces_out).map(parse).collect(),
+                || lines.next_block(BLOCK_BYTES, &mut read_ahead),
+            )
         };
-        for p in parsed {
-            let p = p?;
+        for (result, p) in parsed.into_iter().zip(&mut pieces_out) {
+            result?;
             if first_time.is_none() {
-                first_time = p.first_time.transpose()?;
+                first_time = p.first_time.take().transpose()?;
             }
             rows += p.rows;
             positions.extend_from_slice(&p.positions);
             times.extend_from_slice(&p.times);
         }
+        next = read?;
+        drop(pieces);
         block.clear();
+        std::mem::swap(&mut block, &mut read_ahead);
     }
     if rows == 0 {
         return Err(err(6, "no data rows"));
@@ -217,6 +227,7 @@ struct RowContext<'a> {
 }
 
 /// Rows parsed from a piece of a block.
+#[derive(Default)]
 struct Parsed {
     positions: Vec<DVec3>,
     rows: usize,
@@ -318,32 +329,35 @@ fn split_lines(block: &[u8], first_line: usize) -> Vec<(&[u8], usize, usize)> {
     out
 }
 
-/// The rows of a piece of `lines` line ends whose first line is `first_line`.
+/// The rows of a piece of `lines` line ends whose first line is `first_line`, into `out`
+/// (emptied first, its memory kept).
 fn parse_rows(
     piece: &[u8],
     first_line: usize,
     lines: usize,
     ctx: &RowContext,
-) -> Result<Parsed, TextError> {
+    out: &mut Parsed,
+) -> Result<(), TextError> {
     let text = utf8(piece, first_line)?;
     let n = ctx.n_markers;
-    let mut out = Parsed {
-        positions: Vec::with_capacity(lines.saturating_add(1).saturating_mul(n)),
-        rows: 0,
-        first_time: None,
-        times: Vec::with_capacity(lines.saturating_add(1)),
-    };
+    out.positions.clear();
+    out.times.clear();
+    out.rows = 0;
+    out.first_time = None;
+    out.positions
+        .reserve(lines.saturating_add(1).saturating_mul(n));
+    out.times.reserve(lines.saturating_add(1));
     for (k, row) in text.split('\n').enumerate() {
         let row = row.strip_suffix('\r').unwrap_or(row);
         if row.trim().is_empty() {
             continue;
         }
-        if !fast_row(row.as_bytes(), ctx, &mut out) {
-            slow_row(row, first_line + k, ctx, &mut out)?;
+        if !fast_row(row.as_bytes(), ctx, out) {
+            slow_row(row, first_line + k, ctx, out)?;
         }
         out.rows += 1;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// A marker's sample, scaled to metres; missing (NaN) when a coordinate is not a number or all are 0.
@@ -354,36 +368,27 @@ fn push_position(out: &mut Parsed, xyz: [f64; 3], scale: f64) {
         .push(if missing { DVec3::NAN } else { p * scale });
 }
 
-/// A field's value when the fast path can read it: `Some(None)` when it is empty or spaces,
-/// `Some(Some(v))` for a plain decimal with spaces around it, `None` for anything else.
-fn plain_field(f: &[u8]) -> Option<Option<f64>> {
-    let start = f.iter().position(|&c| c != b' ').unwrap_or(f.len());
-    let end = f.iter().rposition(|&c| c != b' ').map_or(start, |i| i + 1);
-    let f = &f[start..end.max(start)];
-    if f.is_empty() {
-        return Some(None);
-    }
-    plain_decimal(f).map(Some)
-}
-
 /// A data row read in one pass over its bytes, when its time and every coordinate are plain
 /// decimals, empty, or padded with spaces (what marker files are made of): the values
-/// [`slow_row`] gives, bit for bit, as both read numbers by [`plain_decimal`]. `false`, with
-/// nothing pushed, for any other row (the slow path then reads it and says what is wrong).
+/// [`slow_row`] gives, bit for bit, as both read a number as
+/// [`crate::io::lines::plain_decimal`] does. `false`, with nothing pushed, for any other row
+/// (the slow path then reads it and says what is wrong).
 fn fast_row(row: &[u8], ctx: &RowContext, out: &mut Parsed) -> bool {
-    let mut fields = row.split(|&c| c == b'\t');
-    fields.next(); // Frame#
-    let Some(Some(Some(t))) = fields.next().map(plain_field) else {
+    // Past Frame#.
+    let Some(mut at) = memchr::memchr(b'\t', row).map(|i| i + 1) else {
+        return false;
+    };
+    let Some(Some(t)) = next_plain_field(row, &mut at) else {
         return false;
     };
     let start = out.positions.len();
     for _ in 0..ctx.n_markers {
         let mut xyz = [f64::NAN; 3];
         for v in &mut xyz {
-            match fields.next().map(plain_field) {
-                None | Some(Some(None)) => {}
-                Some(Some(Some(x))) => *v = x,
-                Some(None) => {
+            match next_plain_field(row, &mut at) {
+                Some(None) => {}
+                Some(Some(x)) => *v = x,
+                None => {
                     out.positions.truncate(start);
                     return false;
                 }
@@ -541,6 +546,18 @@ mod tests {
             ("11\t0.11\t1\t2\t3\t4\t5\t12345678901234567890", false),
             ("12\t0.12\t1\u{a0}\t2\t3\t4\t5\t6", false),
             ("13\t0.13\t1\t2\x0c\t3\t4\t5\t6", false),
+            ("14\t0.14\t+5\t  -0.5  \t-0\t123456.123456789\t \t", true),
+            ("15\t 0.15\t-\t2\t3\t4\t5\t6", false),
+            ("16\t0.16\t1 2\t2\t3\t4\t5\t6", false),
+            ("17\t0.17\t-.5\t2\t3\t4\t5\t6", false),
+            ("18\t0.18\t9007199254740993\t2\t3\t4\t5\t6", false),
+            ("19\t0.19\t1\t2\t3\t4\t5\t6\t", true),
+            ("20\t", false),
+            ("21", false),
+            ("22\t0.22\t1E-3\t-2.5e+2\tinf\t4\t5\t6", false),
+            ("23\t0.23\t1e\t2\t3\t4\t5\t6", false),
+            ("24\t0.24\t0x10\t2\t3\t4\t5\t6", false),
+            ("25\tNaN\t1\t2\t3\t4\t5\t6", false),
         ];
         for (row, fast) in rows {
             for first in [true, false] {

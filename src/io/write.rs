@@ -84,13 +84,14 @@ pub fn write_atomic_with(
             .create_new(true)
             .open(&tmp)
             .map_err(err("cannot create a temporary file beside it"))?;
-        let mut w = io::BufWriter::with_capacity(1 << 16, EarlyWriteback::new(file));
-        fill(&mut w).map_err(err("cannot write"))?;
-        let file = w
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .map_err(err("cannot write"))?
-            .file;
+        let flusher = Flusher::default();
+        std::thread::scope(|scope| {
+            let mut w =
+                io::BufWriter::with_capacity(1 << 16, FlushingFile::new(&file, scope, &flusher));
+            fill(&mut w)?;
+            w.into_inner().map_err(|e| e.into_error()).map(drop)
+        })
+        .map_err(err("cannot write"))?;
         if let Ok(meta) = fs::metadata(&dest) {
             file.set_permissions(meta.permissions())
                 .map_err(err("cannot keep its permissions"))?;
@@ -229,59 +230,104 @@ pub fn refuse_inputs<'a>(
     Ok(())
 }
 
-/// A file that asks the kernel to start writing each 32 MiB back to the disk as soon as it is
-/// written (Linux's `sync_file_range`, advisory), so that the fsync that ends a large file (an
-/// hour's JSON is hundreds of MB) waits for its last part only, not for all of it.
-struct EarlyWriteback {
-    file: fs::File,
-    /// Where the part not yet handed to the kernel's writeback starts, and its length.
-    start: u64,
-    pending: u64,
+/// A file whose data goes to the disk while it is written: past each 32 MiB, a thread of its
+/// own flushes what was written so far (`fdatasync`), so that the fsync that ends a large file
+/// (an hour's JSON is hundreds of MB) waits for its last part only. A disk behind a virtual
+/// machine writes to stable storage only when asked (asking the kernel to start writeback early
+/// left 1.1–1.4 s of an hour's 600 MB for the final fsync); the flusher mostly waits on the
+/// disk, so it takes little from the threads that make the bytes. Small files never start it.
+struct FlushingFile<'scope, 'env> {
+    file: &'env fs::File,
+    scope: &'scope std::thread::Scope<'scope, 'env>,
+    flusher: &'env Flusher,
+    started: bool,
+    written: u64,
+    told: u64,
 }
 
-impl EarlyWriteback {
+/// What the flushing thread is told: the bytes written so far, and whether the file is done.
+#[derive(Default)]
+struct Flusher {
+    state: std::sync::Mutex<(u64, bool)>,
+    wake: std::sync::Condvar,
+}
+
+impl Flusher {
     const CHUNK: u64 = 32 << 20;
-    fn new(file: fs::File) -> EarlyWriteback {
-        EarlyWriteback {
-            file,
-            start: 0,
-            pending: 0,
+
+    fn tell(&self, written: u64, done: bool) {
+        let mut st = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        *st = (written, done || st.1);
+        self.wake.notify_one();
+    }
+
+    /// Flushes the file each time more has been written than was flushed, until it is done.
+    /// Errors are left to the final `fsync`, which reports them.
+    fn run(&self, file: &fs::File) {
+        let mut flushed = 0;
+        loop {
+            let mut st = self.state.lock().unwrap_or_else(|e| e.into_inner());
+            while !st.1 && st.0 == flushed {
+                st = self.wake.wait(st).unwrap_or_else(|e| e.into_inner());
+            }
+            let (written, done) = *st;
+            drop(st);
+            if done {
+                return;
+            }
+            let _ = file.sync_data();
+            flushed = written;
         }
     }
 }
 
-impl Write for EarlyWriteback {
+impl<'scope, 'env> FlushingFile<'scope, 'env> {
+    fn new(
+        file: &'env fs::File,
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        flusher: &'env Flusher,
+    ) -> Self {
+        FlushingFile {
+            file,
+            scope,
+            flusher,
+            started: false,
+            written: 0,
+            told: 0,
+        }
+    }
+}
+
+impl Write for FlushingFile<'_, '_> {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        let n = self.file.write(buf)?;
-        self.pending += n as u64;
-        if self.pending >= Self::CHUNK {
-            start_writeback(&self.file, self.start, self.pending);
-            self.start += self.pending;
-            self.pending = 0;
+        let n = (&mut &*self.file).write(buf)?;
+        self.written += n as u64;
+        if self.written - self.told >= Flusher::CHUNK {
+            if !self.started {
+                let (file, flusher) = (self.file, self.flusher);
+                // A file is written by one thread at a time: if the flusher cannot start, the
+                // final fsync does all the flushing, as it would have anyway.
+                self.started = std::thread::Builder::new()
+                    .name("locoproof-flush".into())
+                    .spawn_scoped(self.scope, move || flusher.run(file))
+                    .is_ok();
+            }
+            self.flusher.tell(self.written, false);
+            self.told = self.written;
         }
         Ok(n)
     }
     fn flush(&mut self) -> io::Result<()> {
-        self.file.flush()
+        Ok(())
     }
 }
 
-#[cfg(target_os = "linux")]
-fn start_writeback(file: &fs::File, offset: u64, len: u64) {
-    use std::os::fd::AsRawFd;
-    let (Ok(offset), Ok(len)) = (i64::try_from(offset), i64::try_from(len)) else {
-        return;
-    };
-    // SAFETY: `file` is open for writing and the range lies within what was written to it; the
-    // call only schedules writeback (no memory is passed). Its result is advisory: the final
-    // fsync still makes the file durable.
-    unsafe {
-        libc::sync_file_range(file.as_raw_fd(), offset, len, libc::SYNC_FILE_RANGE_WRITE);
+impl Drop for FlushingFile<'_, '_> {
+    fn drop(&mut self) {
+        // Done (written whole, or failed): the flusher stops, and the scope joins it.
+        self.flusher.tell(self.written, true);
     }
 }
-
-#[cfg(not(target_os = "linux"))]
-fn start_writeback(_: &fs::File, _: u64, _: u64) {}
 
 #[cfg(test)]
 mod tests {
@@ -315,6 +361,37 @@ mod tests {
         );
         assert!(r.is_err());
         assert_eq!(fs::read_to_string(&p).unwrap(), "old");
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    /// A file long enough to start the flushing thread is written whole, and one that fails
+    /// past that point leaves the old file and no temporary (the thread stops either way).
+    #[test]
+    fn a_large_file_is_flushed_while_written() {
+        let d = scratch("large");
+        let p = d.join("out.bin");
+        let block: Vec<u8> = (0..1 << 20).map(|i| (i % 251) as u8).collect();
+        let blocks = (Flusher::CHUNK as usize >> 20) * 2 + 3;
+        write_atomic_with(
+            &p,
+            |w| (0..blocks).try_for_each(|_| w.write_all(&block)),
+            |_| Ok(()),
+        )
+        .unwrap();
+        let back = fs::read(&p).unwrap();
+        assert_eq!(back.len(), blocks << 20);
+        assert!(back.chunks(1 << 20).all(|c| c == block.as_slice()));
+        let r = write_atomic_with(
+            &p,
+            |w| {
+                (0..blocks).try_for_each(|_| w.write_all(&block))?;
+                Err(io::Error::other("disk full"))
+            },
+            |_| Ok(()),
+        );
+        assert!(r.is_err());
+        assert_eq!(fs::metadata(&p).unwrap().len(), (blocks << 20) as u64);
         assert_eq!(fs::read_dir(&d).unwrap().count(), 1);
         fs::remove_dir_all(&d).unwrap();
     }

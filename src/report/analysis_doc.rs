@@ -5,10 +5,10 @@
 //! `every` keeps one frame in `every` for the series (the time column says which); `summary`
 //! leaves the series out (the scalars, events, plates, checks and verdict stay).
 //!
-//! The per-frame loads and moments are written rounded to single precision, in the shortest form
-//! that reads back to that `f32` (7 significant digits, a relative error below 6e-8: finer than
-//! any capture measures, and half the bytes of an hour's document); the time column and the
-//! scalars keep double precision.
+//! The per-frame loads and moments are written to a fixed step of 0.0001 (N or N·m: a tenth of a
+//! millinewton, a thousand times finer than a force plate resolves), trailing zeros dropped: an
+//! integer formatted straight into the output, five times faster than the shortest form of a
+//! float and shorter text. The time column and the scalars keep double precision.
 
 use glam::DVec3;
 use serde::ser::{SerializeMap, SerializeSeq};
@@ -46,17 +46,72 @@ pub struct AnalysisDoc<'a> {
 /// Every `k`-th value of a boolean series.
 struct Thin<'a, T>(&'a [T], usize);
 
-/// A per-frame value rounded to single precision (see the module's note); a finite value beyond
-/// `f32`'s range keeps its double form, NaN and infinities are `null`.
+/// The step the per-frame loads and moments are written to (N or N·m; see the module's note).
+pub const LOAD_STEP: f64 = 1e-4;
+
+/// A per-frame value to the nearest [`LOAD_STEP`], trailing zeros dropped (`-12.3456`, `0.5`,
+/// `0`); a value too large for that (beyond 9e11) keeps its shortest double form; NaN and
+/// infinities are `null`.
 fn number(v: f64, out: &mut Vec<u8>) {
-    let single = v as f32;
-    if single.is_finite() {
-        out.extend_from_slice(zmij::Buffer::new().format_finite(single).as_bytes());
+    let x = v * 1e4;
+    if x.abs() < 9e15 {
+        // Rounded half away from zero, as `f64::round` (a library call on baseline x86-64);
+        // `x - trunc(x)` is exact.
+        let t = x as i64;
+        let r = x - t as f64;
+        fixed(t + i64::from(r >= 0.5) - i64::from(r <= -0.5), out);
     } else if v.is_finite() {
         out.extend_from_slice(zmij::Buffer::new().format_finite(v).as_bytes());
     } else {
         out.extend_from_slice(b"null");
     }
+}
+
+/// "00", "01" … "99".
+const PAIRS: &[u8; 200] = b"\
+    0001020304050607080910111213141516171819\
+    2021222324252627282930313233343536373839\
+    4041424344454647484950515253545556575859\
+    6061626364656667686970717273747576777879\
+    8081828384858687888990919293949596979899";
+
+/// `steps` ten-thousandths (|steps| < 9e15) written as a decimal, two digits at a time, into a
+/// buffer appended whole and cut to its length (a copy of each number's own length went through
+/// `memcpy`, an eighth of an hour's writing).
+fn fixed(steps: i64, out: &mut Vec<u8>) {
+    let abs = steps.unsigned_abs();
+    let (mut int, frac) = (abs / 10_000, (abs % 10_000) as usize);
+    // Sign, at most 12 integer digits, the point and 4 fraction digits.
+    let mut buf = [b'-'; 24];
+    let sign = usize::from(steps < 0);
+    let mut end = sign + int.checked_ilog10().map_or(1, |d| d as usize + 1);
+    let mut at = end;
+    while int >= 100 {
+        let p = (int % 100) as usize * 2;
+        int /= 100;
+        at -= 2;
+        buf[at..at + 2].copy_from_slice(&PAIRS[p..p + 2]);
+    }
+    if int >= 10 {
+        let p = int as usize * 2;
+        buf[at - 2..at].copy_from_slice(&PAIRS[p..p + 2]);
+    } else {
+        buf[at - 1] = b'0' + int as u8;
+    }
+    if frac != 0 {
+        let (hi, lo) = (frac / 100 * 2, frac % 100 * 2);
+        buf[end] = b'.';
+        buf[end + 1..end + 3].copy_from_slice(&PAIRS[hi..hi + 2]);
+        buf[end + 3..end + 5].copy_from_slice(&PAIRS[lo..lo + 2]);
+        // Trailing zeros dropped.
+        end += 5
+            - usize::from(frac % 10 == 0)
+            - usize::from(frac % 100 == 0)
+            - usize::from(frac % 1000 == 0);
+    }
+    let start = out.len();
+    out.extend_from_slice(&buf);
+    out.truncate(start + end);
 }
 
 /// What a JSON reader gets back, in double precision, for a per-frame value `v` (the text
@@ -458,5 +513,51 @@ impl Serialize for AnalysisDoc<'_> {
             m.serialize_entry(key, &raw)?;
         }
         m.end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn text(v: f64) -> String {
+        let mut out = Vec::new();
+        number(v, &mut out);
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn a_load_is_written_to_its_step() {
+        for (v, want) in [
+            (0.0, "0"),
+            (-0.0, "0"),
+            (-0.00004, "0"),
+            (0.00005, "0.0001"),
+            (12.0, "12"),
+            (-12.3456, "-12.3456"),
+            (0.5, "0.5"),
+            (0.005, "0.005"),
+            (1234.56789, "1234.5679"),
+            (-9.99999, "-10"),
+            (8.9e11, "890000000000"),
+            (1e13, "10000000000000.0"),
+            (f64::NAN, "null"),
+            (f64::NEG_INFINITY, "null"),
+        ] {
+            assert_eq!(text(v), want, "{v}");
+        }
+        // Against the standard formatter over many magnitudes: the same value to the step.
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let mag = 10f64.powi((x % 14) as i32 - 4);
+            let v = ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * mag;
+            let got: f64 = text(v).parse().unwrap();
+            let want: f64 = format!("{:.4}", (v * 1e4).round() / 1e4).parse().unwrap();
+            assert_eq!(got, want, "{v}");
+            assert!((got - v).abs() <= 0.5 * LOAD_STEP + 1e-12 * v.abs(), "{v}");
+        }
     }
 }
