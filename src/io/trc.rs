@@ -140,10 +140,17 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
     let mut rows = 0usize;
     let mut first_time = None;
     let mut times: Vec<f64> = Vec::new();
-    // This block is parsed while the next is read; each piece's rows go into a buffer kept
-    // from block to block (fresh ones cost a page fault per 4 KiB).
+    // This block is parsed while the next is read and the rows of the one before are appended
+    // to the markers; each piece's rows go into a buffer kept from block to block (fresh ones
+    // cost a page fault per 4 KiB).
     let (mut block, mut read_ahead) = (Vec::new(), Vec::new());
-    let mut pieces_out: Vec<Parsed> = Vec::new();
+    let (mut parsed_now, mut parsed_before): (Vec<Parsed>, Vec<Parsed>) = Default::default();
+    let append = |done: &[Parsed], positions: &mut Vec<DVec3>, times: &mut Vec<f64>| {
+        for p in done {
+            positions.extend_from_slice(&p.positions);
+            times.extend_from_slice(&p.times);
+        }
+    };
     let mut next = lines.next_block(BLOCK_BYTES, &mut block)?;
     while let Some(first_line) = next {
         // Check what these rows can ask for before parsing them: at most one row per line.
@@ -167,34 +174,38 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
                 ),
             ));
         }
-        pieces_out.resize_with(pieces.len(), Parsed::default);
+        parsed_now.resize_with(pieces.len(), Parsed::default);
         let parse =
             |(p, out): (&(&[u8], usize, usize), &mut Parsed)| parse_rows(p.0, p.1, p.2, &ctx, out);
+        let mut read_next = || {
+            append(&parsed_before, &mut positions, &mut times);
+            lines.next_block(BLOCK_BYTES, &mut read_ahead)
+        };
         let (parsed, read): (Vec<Result<(), TextError>>, _) = if block.len() < PARALLEL_BYTES {
             (
-                pieces.iter().zip(&mut pieces_out).map(parse).collect(),
-                lines.next_block(BLOCK_BYTES, &mut read_ahead),
+                pieces.iter().zip(&mut parsed_now).map(parse).collect(),
+                read_next(),
             )
         } else {
             rayon::join(
-                || pieces.par_iter().zip(&mut pieces_out).map(parse).collect(),
-                || lines.next_block(BLOCK_BYTES, &mut read_ahead),
+                || pieces.par_iter().zip(&mut parsed_now).map(parse).collect(),
+                read_next,
             )
         };
-        for (result, p) in parsed.into_iter().zip(&mut pieces_out) {
+        for (result, p) in parsed.into_iter().zip(&mut parsed_now) {
             result?;
             if first_time.is_none() {
                 first_time = p.first_time.take().transpose()?;
             }
             rows += p.rows;
-            positions.extend_from_slice(&p.positions);
-            times.extend_from_slice(&p.times);
         }
         next = read?;
         drop(pieces);
         block.clear();
         std::mem::swap(&mut block, &mut read_ahead);
+        std::mem::swap(&mut parsed_now, &mut parsed_before);
     }
+    append(&parsed_before, &mut positions, &mut times);
     if rows == 0 {
         return Err(err(6, "no data rows"));
     }

@@ -561,9 +561,34 @@ fn fill_landmark_gaps(
     let max_gap = (max_gap_s * rate).floor().max(0.0) as usize;
     let mut copy: Option<crate::trial::Markers> = None;
     let mut filled = Vec::new();
-    for label in set.landmarks() {
-        let Some(k) = m.find(&label) else { continue };
-        if (0..m.frames).all(|f| m.at(f, k).is_finite()) {
+    // Which landmarks miss a sample: one pass over the frames, in parallel (the markers are
+    // stored frame by frame; a pass per landmark reads a cache line per sample).
+    use rayon::prelude::*;
+    let landmarks: Vec<(String, usize)> = set
+        .landmarks()
+        .into_iter()
+        .filter_map(|l| m.find(&l).map(|k| (l, k)))
+        .collect();
+    let none_missing = || vec![false; landmarks.len()];
+    let width = m.labels.len().max(1);
+    let gappy = m
+        .positions_m
+        .par_chunks(width * 4096)
+        .map(|chunk| {
+            let mut g = none_missing();
+            for row in chunk.chunks_exact(width) {
+                for (g, (_, k)) in g.iter_mut().zip(&landmarks) {
+                    *g |= !row[*k].is_finite();
+                }
+            }
+            g
+        })
+        .reduce(none_missing, |mut a, b| {
+            a.iter_mut().zip(b).for_each(|(x, y)| *x |= y);
+            a
+        });
+    for ((label, k), gap) in landmarks.into_iter().zip(gappy) {
+        if !gap {
             continue;
         }
         let c = copy.get_or_insert_with(|| m.clone());
