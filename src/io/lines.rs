@@ -50,33 +50,47 @@ pub fn parse_f64(s: &str) -> Option<f64> {
 /// 19 digits forming an integer of at most 2^53), `None` for anything else (which
 /// [`parse_f64`] hands to the standard parser).
 pub fn plain_decimal(b: &[u8]) -> Option<f64> {
-    let body = match b.first() {
-        Some(b'-' | b'+') => &b[1..],
-        _ => b,
-    };
-    let (int, frac, point) = match body.iter().position(|&c| c == b'.') {
-        Some(i) => (&body[..i], &body[i + 1..], true),
-        None => (body, &body[body.len()..], false),
-    };
-    if int.is_empty() || (point && frac.is_empty()) || int.len() + frac.len() > 19 {
-        return None;
+    match decimal_at(b, 0) {
+        Some((v, end)) if end == b.len() => v,
+        _ => None,
+    }
+}
+
+/// The plain decimal that starts at `b[i]` (sign, digits, optional point and digits) and where
+/// it ends: `Some((Some(v), end))` for a number [`plain_decimal`] accepts, `Some((None, i))`
+/// when no sign, digit or point starts there, `None` for a malformed or too long one.
+fn decimal_at(b: &[u8], mut i: usize) -> Option<(Option<f64>, usize)> {
+    let first = i;
+    let neg = b.get(i) == Some(&b'-');
+    if matches!(b.get(i), Some(b'-' | b'+')) {
+        i += 1;
     }
     let mut mantissa: u64 = 0;
-    for part in [int, frac] {
-        for &c in part {
-            let d = c.wrapping_sub(b'0');
-            if d > 9 {
-                return None;
-            }
-            mantissa = mantissa * 10 + u64::from(d);
+    let mut digits = |i: &mut usize| {
+        let start = *i;
+        while let Some(d) = b.get(*i).map(|c| c.wrapping_sub(b'0')).filter(|&d| d <= 9) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            *i += 1;
         }
+        *i - start
+    };
+    let int_len = digits(&mut i);
+    let point = b.get(i) == Some(&b'.');
+    let frac_len = if point {
+        i += 1;
+        digits(&mut i)
+    } else {
+        0
+    };
+    if i == first {
+        return Some((None, i));
     }
-    if mantissa > 1 << 53 {
+    if int_len == 0 || (point && frac_len == 0) || int_len + frac_len > 19 || mantissa > 1 << 53 {
         return None;
     }
     // At most 19 digits in all, so at most 19 after the point: an exact power of ten.
-    let v = mantissa as f64 / EXACT_POW10[frac.len()];
-    Some(if b[0] == b'-' { -v } else { v })
+    let v = mantissa as f64 / EXACT_POW10[frac_len];
+    Some((Some(if neg { -v } else { v }), i))
 }
 
 /// The field of `row` that starts at `*at` (up to its tab or the row's end; `*at` moves past
@@ -93,30 +107,7 @@ pub fn next_plain_field(row: &[u8], at: &mut usize) -> Option<Option<f64>> {
     while i < n && row[i] == b' ' {
         i += 1;
     }
-    let first = i;
-    let neg = i < n && row[i] == b'-';
-    if i < n && (row[i] == b'-' || row[i] == b'+') {
-        i += 1;
-    }
-    let mut mantissa: u64 = 0;
-    let int_start = i;
-    while let Some(d) = row.get(i).map(|c| c.wrapping_sub(b'0')).filter(|&d| d <= 9) {
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-        i += 1;
-    }
-    let int_len = i - int_start;
-    let point = row.get(i) == Some(&b'.');
-    let mut frac_len = 0;
-    if point {
-        i += 1;
-        let frac_start = i;
-        while let Some(d) = row.get(i).map(|c| c.wrapping_sub(b'0')).filter(|&d| d <= 9) {
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-            i += 1;
-        }
-        frac_len = i - frac_start;
-    }
-    let last = i;
+    let (value, mut i) = decimal_at(row, i)?;
     while i < n && row[i] == b' ' {
         i += 1;
     }
@@ -124,14 +115,7 @@ pub fn next_plain_field(row: &[u8], at: &mut usize) -> Option<Option<f64>> {
         return None;
     }
     *at = i + 1;
-    if last == first {
-        return Some(None);
-    }
-    if int_len == 0 || (point && frac_len == 0) || int_len + frac_len > 19 || mantissa > 1 << 53 {
-        return None;
-    }
-    let v = mantissa as f64 / EXACT_POW10[frac_len];
-    Some(Some(if neg { -v } else { v }))
+    Some(value)
 }
 
 /// The fields of a line between tabs (`a\t\tb` has three), each without the white space

@@ -520,15 +520,6 @@ pub fn write_to(trial: &Trial, out: &mut dyn std::io::Write) -> std::io::Result<
 mod tests {
     use super::*;
 
-    fn parsed() -> Parsed {
-        Parsed {
-            positions: Vec::new(),
-            rows: 0,
-            first_time: None,
-            times: Vec::new(),
-        }
-    }
-
     /// The one-pass reading of a row gives the general path's values to the bit, and leaves
     /// to it (having pushed nothing) every row it does not read.
     #[test]
@@ -572,7 +563,7 @@ mod tests {
         ];
         for (row, fast) in rows {
             for first in [true, false] {
-                let (mut a, mut b) = (parsed(), parsed());
+                let (mut a, mut b) = (Parsed::default(), Parsed::default());
                 if !first {
                     a.rows = 1;
                     b.rows = 1;

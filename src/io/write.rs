@@ -234,7 +234,7 @@ pub fn refuse_inputs<'a>(
 /// own flushes what was written so far (`fdatasync`), so that the fsync that ends a large file
 /// (an hour's JSON is hundreds of MB) waits for its last part only. A disk behind a virtual
 /// machine writes to stable storage only when asked (asking the kernel to start writeback early
-/// left 1.1–1.4 s of an hour's 600 MB for the final fsync); the flusher mostly waits on the
+/// left 1.1–1.4 s of the hour's 673 MB JSON for the final fsync); the flusher mostly waits on the
 /// disk, so it takes little from the threads that make the bytes. Small files never start it.
 struct FlushingFile<'scope, 'env> {
     file: &'env fs::File,
@@ -305,8 +305,7 @@ impl Write for FlushingFile<'_, '_> {
         if self.written - self.told >= Flusher::CHUNK {
             if !self.started {
                 let (file, flusher) = (self.file, self.flusher);
-                // A file is written by one thread at a time: if the flusher cannot start, the
-                // final fsync does all the flushing, as it would have anyway.
+                // If the flusher cannot start, the final fsync does all the flushing.
                 self.started = std::thread::Builder::new()
                     .name("locoproof-flush".into())
                     .spawn_scoped(self.scope, move || flusher.run(file))
