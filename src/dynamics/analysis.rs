@@ -107,8 +107,8 @@ pub fn analyze(
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
-    let model = build_model(trial, opts)?;
-    analyze_model(trial, model, forces, opts)
+    let (model, prepared) = build_model(trial, opts)?;
+    analyze_prepared(trial, model, prepared, forces, opts)
 }
 
 /// [`analyze`], freeing the trial's marker samples once the model is built (the dynamics read
@@ -119,38 +119,57 @@ pub fn analyze_consuming(
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<(Trial, Analysis), AnalysisError> {
-    let model = build_model(&trial, opts)?;
+    let (model, prepared) = build_model(&trial, opts)?;
     trial.markers.positions_m = Vec::new();
-    let a = analyze_model(&trial, model, forces, opts)?;
+    let a = analyze_prepared(&trial, model, prepared, forces, opts)?;
     Ok((trial, a))
 }
 
-/// The model of a trial for the analysis: built with the model's cut-off, and again with the
-/// running cut-off when the motion is a run.
-fn build_model(trial: &Trial, opts: &AnalysisOptions) -> Result<Model, AnalysisError> {
-    let model = pipeline::build(trial, &opts.model)?;
-    // A run is filtered with a running cut-off: recognised on the walking one, built again.
-    if let (Some(fc), Some(current)) = (opts.running_cutoff_hz, opts.model.cutoff_hz) {
-        let input = events::input_from_model(&model, trial);
+/// A model's input to the event detectors, its walk and its gait, computed once per model
+/// (each is a pass over every frame: tens of milliseconds for an hour).
+struct Prepared {
+    input: events::Input,
+    walk: events::Walk,
+    gait: Gait,
+}
+
+impl Prepared {
+    fn of(model: &Model, trial: &Trial) -> Prepared {
+        let input = events::input_from_model(model, trial);
         let walk = input.walk();
         let speed = if walk.treadmill {
             DVec3::from_array(walk.belt_velocity_m_s).length()
         } else {
             walk.pelvis_speed_m_s
         };
-        if fc > current
-            && gait::recognise(&model, trial.vertical_axis.unit(), speed).kind == GaitKind::Running
-        {
+        let gait = gait::recognise(model, trial.vertical_axis.unit(), speed);
+        Prepared { input, walk, gait }
+    }
+}
+
+/// The model of a trial for the analysis: built with the model's cut-off, and again with the
+/// running cut-off when the motion is a run. With the model, its [`Prepared`] when it was
+/// computed for the model returned.
+fn build_model(
+    trial: &Trial,
+    opts: &AnalysisOptions,
+) -> Result<(Model, Option<Prepared>), AnalysisError> {
+    let model = pipeline::build(trial, &opts.model)?;
+    // A run is filtered with a running cut-off: recognised on the walking one, built again.
+    if let (Some(fc), Some(current)) = (opts.running_cutoff_hz, opts.model.cutoff_hz) {
+        let prepared = Prepared::of(&model, trial);
+        if fc > current && prepared.gait.kind == GaitKind::Running {
             let mut m = opts.model.clone();
             m.cutoff_hz = Some(fc);
             let mut model = pipeline::build(trial, &m)?;
             model.notes.push(format!(
                 "a run: the centres are low-passed at {fc} Hz (running's impacts and flights), not {current} Hz"
             ));
-            return Ok(model);
+            return Ok((model, None));
         }
+        return Ok((model, Some(prepared)));
     }
-    Ok(model)
+    Ok((model, None))
 }
 
 /// The events of a motion: the method asked for, else the automatic choice for its gait
@@ -159,6 +178,7 @@ fn detect_events(
     trial: &Trial,
     gr_src: Option<&Trial>,
     input: &events::Input,
+    walk: &events::Walk,
     gait: &Gait,
     asked: Option<&str>,
 ) -> Result<(String, Events), AnalysisError> {
@@ -203,7 +223,7 @@ fn detect_events(
                     )
                 })
         }
-        Some(m) => events::detect(input, m, support, &Thresholds::default())
+        Some(m) => events::detect_with(input, walk, m, support, &Thresholds::default())
             .map(|e| (m.to_string(), e))
             .ok_or_else(|| AnalysisError::Events(format!("unknown or unusable method '{m}'"))),
         None => {
@@ -214,6 +234,7 @@ fn detect_events(
             };
             Ok(events::detect_with_fallback(
                 input,
+                walk,
                 order,
                 support,
                 &Thresholds::default(),
@@ -256,7 +277,19 @@ fn com_vertical_velocity(model: &Model, rate_hz: f64, up: DVec3) -> Vec<f64> {
 /// rate and the axes (its markers are not read again).
 pub fn analyze_model(
     trial: &Trial,
+    model: Model,
+    forces: Option<&Trial>,
+    opts: &AnalysisOptions,
+) -> Result<Analysis, AnalysisError> {
+    let prepared = Prepared::of(&model, trial);
+    analyze_prepared(trial, model, Some(prepared), forces, opts)
+}
+
+/// [`analyze_model`] with the model's [`Prepared`], when already computed.
+fn analyze_prepared(
+    trial: &Trial,
     mut model: Model,
+    prepared: Option<Prepared>,
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
@@ -264,15 +297,8 @@ pub fn analyze_model(
     let n = trial.frames();
     let up = trial.vertical_axis.unit();
     let times: Vec<f64> = (0..n).map(|f| trial.frame_time_s(f)).collect();
-    let input = events::input_from_model(&model, trial);
-    let walk = input.walk();
+    let Prepared { input, walk, gait } = prepared.unwrap_or_else(|| Prepared::of(&model, trial));
     let prog = DVec3::from_array(walk.progression);
-    let speed = if walk.treadmill {
-        DVec3::from_array(walk.belt_velocity_m_s).length()
-    } else {
-        walk.pelvis_speed_m_s
-    };
-    let gait = gait::recognise(&model, up, speed);
     let gr_src: Option<&Trial> = if trial.ground_reactions.is_empty() {
         forces
     } else {
@@ -290,7 +316,7 @@ pub fn analyze_model(
             },
         )
     } else {
-        let (m, e) = detect_events(trial, gr_src, &input, &gait, opts.events.as_deref())?;
+        let (m, e) = detect_events(trial, gr_src, &input, &walk, &gait, opts.events.as_deref())?;
         let c = contacts(&e, &times);
         (m, e, c)
     };

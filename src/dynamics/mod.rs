@@ -153,17 +153,21 @@ pub fn segment_motions(model: &Model, rate_hz: f64) -> Vec<SegmentMotion<'_>> {
 
 /// Total ground reaction and its moment about the lab origin, from the body's motion.
 pub fn whole_body(motions: &[SegmentMotion], up: DVec3, frames: usize) -> (Vec<DVec3>, Vec<DVec3>) {
+    use rayon::prelude::*;
     let g = -up * GRAVITY_M_S2;
-    let mut f = vec![DVec3::ZERO; frames];
-    let mut m = vec![DVec3::ZERO; frames];
-    for s in motions {
-        for i in 0..frames {
-            let fi = (s.accel_m_s2[i] - g) * s.mass_kg;
-            f[i] += fi;
-            m[i] += s.com_m(i).cross(fi) + s.dh_nm[i];
-        }
-    }
-    (f, m)
+    // Frames in parallel; within a frame the segments in order (the same sums to the bit).
+    (0..frames)
+        .into_par_iter()
+        .map(|i| {
+            let (mut f, mut m) = (DVec3::ZERO, DVec3::ZERO);
+            for s in motions {
+                let fi = (s.accel_m_s2[i] - g) * s.mass_kg;
+                f += fi;
+                m += s.com_m(i).cross(fi) + s.dh_nm[i];
+            }
+            (f, m)
+        })
+        .unzip()
 }
 
 /// Which feet are on the ground at each frame, and each foot's stance fraction (0 at heel

@@ -255,17 +255,13 @@ impl Input {
             median(stance.iter().map(|v| v.z).collect()),
         );
         // Over the time between the first and last frame that has a pelvis.
-        let finite: Vec<(usize, DVec3)> = self
-            .pelvis
-            .iter()
-            .copied()
-            .enumerate()
-            .filter(|(_, p)| p.is_finite())
-            .collect();
-        let (pelvis_disp, duration) = match (finite.first(), finite.last()) {
-            (Some((i, a)), Some((j, b))) if j > i => {
-                (self.horizontal(*b - *a), (j - i) as f64 / self.rate_hz)
-            }
+        let first = self.pelvis.iter().position(|p| p.is_finite());
+        let last = self.pelvis.iter().rposition(|p| p.is_finite());
+        let (pelvis_disp, duration) = match (first, last) {
+            (Some(i), Some(j)) if j > i => (
+                self.horizontal(self.pelvis[j] - self.pelvis[i]),
+                (j - i) as f64 / self.rate_hz,
+            ),
             _ => (DVec3::ZERO, 1.0),
         };
         let pelvis_speed = pelvis_disp.length() / duration.max(1e-9);
@@ -589,11 +585,11 @@ pub const RUNNING_ORDER: &[&str] = &["running", "height", "zeni", "oconnor"];
 /// The name says which method gave each foot's events.
 pub fn detect_with_fallback(
     input: &Input,
+    walk: &Walk,
     order: &[&str],
     support: SupportSet,
     thr: &Thresholds,
 ) -> (String, Events) {
-    let walk = input.walk();
     let found = |e: &Events, side: Side| {
         let f = e.foot(side);
         !f.heel_strike.is_empty() && !f.toe_off.is_empty()
@@ -605,7 +601,7 @@ pub fn detect_with_fallback(
         if names.iter().all(Option::is_some) {
             break;
         }
-        let Some(e) = detect_with(input, &walk, m, support, thr) else {
+        let Some(e) = detect_with(input, walk, m, support, thr) else {
             continue;
         };
         for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {

@@ -56,7 +56,9 @@ pub fn sagittal(c: &Centres, pelvis: Option<&PelvisTrack>, up: DVec3, time_s: Ve
     };
     let (ri, li) = (names("r"), names("l"));
     let (rhi, lhi) = (idx("r_hip"), idx("l_hip"));
-    for f in 0..c.frames {
+    // Each frame on its own, in parallel (an hour is a third of a second of arc-cosines):
+    // right hip, knee, ankle, then left.
+    let per_frame = |f: usize| -> [f64; 6] {
         let (rh, lh) = (get(f, rhi), get(f, lhi));
         let axes = match pelvis {
             Some(p) => pelvis_frame(p[f].0, p[f].1, p[f].2).1,
@@ -66,22 +68,29 @@ pub fn sagittal(c: &Centres, pelvis: Option<&PelvisTrack>, up: DVec3, time_s: Ve
                 glam::DMat3::from_cols(y.cross(z), y, z)
             }
         };
-        for (ids, hip, sa) in [(&ri, rh, &mut out.right), (&li, lh, &mut out.left)] {
+        let mut v = [0.0; 6];
+        for (k, (ids, hip)) in [(&ri, rh), (&li, lh)].into_iter().enumerate() {
             let knee = get(f, ids[0]);
             let ankle = get(f, ids[1]);
             let heel = get(f, ids[2]);
             let toe = get(f, ids[3]);
             let thigh = knee - hip;
             let shank = ankle - knee;
-            let hip_flex = thigh
+            v[3 * k] = thigh
                 .dot(axes.x_axis)
                 .atan2(-thigh.dot(axes.y_axis))
                 .to_degrees();
-            sa.hip_flexion_deg.push(hip_flex);
-            sa.knee_flexion_deg.push(angle_deg(thigh, shank));
-            sa.ankle_dorsiflexion_deg
-                .push(angle_deg(shank, toe - heel) - 90.0);
+            v[3 * k + 1] = angle_deg(thigh, shank);
+            v[3 * k + 2] = angle_deg(shank, toe - heel) - 90.0;
         }
+        v
+    };
+    use rayon::prelude::*;
+    let all: Vec<[f64; 6]> = (0..c.frames).into_par_iter().map(per_frame).collect();
+    for (k, sa) in [&mut out.right, &mut out.left].into_iter().enumerate() {
+        sa.hip_flexion_deg = all.iter().map(|v| v[3 * k]).collect();
+        sa.knee_flexion_deg = all.iter().map(|v| v[3 * k + 1]).collect();
+        sa.ankle_dorsiflexion_deg = all.iter().map(|v| v[3 * k + 2]).collect();
     }
     out
 }

@@ -323,25 +323,36 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
         }
         // Each centre's trajectory on its own (in parallel: an hour has tens of millions of
         // samples; the result does not depend on the order).
+        // The pelvis landmarks' three tracks likewise, beside the centres.
         use rayon::prelude::*;
         let frames = centres.frames.max(1);
-        centres
-            .positions_m
-            .par_chunks_mut(frames)
-            .try_for_each(|t| filter_trajectory(t, &lp))?;
-        if let Some(p) = pelvis.as_mut() {
-            for k in 0..3 {
-                let mut t: Vec<_> = p.iter().map(|x| [x.0, x.1, x.2][k]).collect();
-                filter_trajectory(&mut t, &lp)?;
-                for (x, v) in p.iter_mut().zip(t) {
-                    match k {
-                        0 => x.0 = v,
-                        1 => x.1 = v,
-                        _ => x.2 = v,
-                    }
+        let positions = &mut centres.positions_m;
+        let (filtered, pelvis_filtered) = rayon::join(
+            || {
+                positions
+                    .par_chunks_mut(frames)
+                    .try_for_each(|t| filter_trajectory(t, &lp))
+            },
+            || -> Result<(), SignalError> {
+                let Some(p) = pelvis.as_mut() else {
+                    return Ok(());
+                };
+                let mut tracks: [Vec<glam::DVec3>; 3] = [
+                    p.iter().map(|x| x.0).collect(),
+                    p.iter().map(|x| x.1).collect(),
+                    p.iter().map(|x| x.2).collect(),
+                ];
+                tracks
+                    .par_iter_mut()
+                    .try_for_each(|t| filter_trajectory(t, &lp))?;
+                for (i, x) in p.iter_mut().enumerate() {
+                    *x = (tracks[0][i], tracks[1][i], tracks[2][i]);
                 }
-            }
-        }
+                Ok(())
+            },
+        );
+        filtered?;
+        pelvis_filtered?;
     }
     substitute_missing(
         &mut centres,
