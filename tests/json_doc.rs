@@ -174,3 +174,37 @@ fn the_streamed_document_is_the_serialized_one() {
         }
     }
 }
+
+/// The frames the document resolves joint loads in, made once per segment and shared down a
+/// chain (`LazyFrames::series`), are those made one frame at a time from the trunk down
+/// (`ResolvedFrame::frame`), to the bit, with every frame and every third; a segment made
+/// for the joint below it is reused, not made again.
+#[test]
+fn shared_segment_frames_are_the_frames_made_one_by_one() {
+    use locoproof::dynamics::joints::{LazyFrames, MadeFrames};
+    let (t, f) = io::open_with_forces(&sample(), None, &OpenOptions::default()).unwrap();
+    let a = analysis::analyze(&t, f.as_ref(), &AnalysisOptions::default()).unwrap();
+    let frames = LazyFrames::new(&a.model, a.up);
+    let n_all = a.time_s.len();
+    let bits = |m: glam::DMat3| m.to_cols_array().map(f64::to_bits);
+    for every in [1, 3] {
+        let n = n_all.div_ceil(every);
+        let mut made = MadeFrames::new();
+        // The shank first: its chain (trunk, thigh, shank) is made and kept.
+        for segment in ["l_shank", "l_thigh", "trunk", "r_forearm", "r_upper_arm"] {
+            let before = made.len();
+            let got = frames.series(segment, every, n, &mut made).unwrap();
+            if segment != "l_shank" && segment != "r_forearm" {
+                assert_eq!(made.len(), before, "{segment}: made again");
+            }
+            let one = frames.resolve(segment).unwrap();
+            assert_eq!(got.len(), n);
+            for (j, m) in got.iter().enumerate() {
+                assert_eq!(bits(*m), bits(one.frame(j * every)), "{segment} frame {j}");
+            }
+        }
+        assert!(frames
+            .series("no_such_segment", every, n, &mut made)
+            .is_none());
+    }
+}

@@ -251,19 +251,87 @@ impl ResolvedFrame<'_> {
     /// The frame at frame `i`.
     pub fn frame(&self, i: usize) -> DMat3 {
         let at = |t: &[DVec3]| t.get(i).copied().unwrap_or(DVec3::NAN);
-        let [r, l, base, neck] = self.trunk.map(|t| t.map_or(DVec3::NAN, at));
-        let z = (r - l).normalize_or(DVec3::NAN);
-        let long = if neck.is_finite() && base.is_finite() {
-            neck - base
-        } else {
-            self.up
-        };
-        let mut f = frame_from(long, z);
+        let mut f = trunk_frame_at(self.up, &self.trunk, i);
         for (a, b) in &self.limbs {
             f = frame_from(at(a) - at(b), f.z_axis);
         }
         f
     }
+}
+
+/// Frames of segments made by [`LazyFrames::series`], by segment, kept by the caller for the
+/// segments below them.
+pub type MadeFrames = Vec<(String, Arc<Vec<DMat3>>)>;
+
+impl LazyFrames<'_> {
+    /// `segment` and the segments above it, from the trunk down (as [`Self::resolve`] walks
+    /// them); `None` for a segment without a frame.
+    pub fn chain(&self, segment: &str) -> Option<Vec<String>> {
+        let mut out = vec![segment.to_string()];
+        let mut at = segment;
+        while at != "trunk" {
+            let (parent, _, _) = self.limbs.get(at)?;
+            out.push(parent.clone());
+            at = parent;
+            if out.len() > self.limbs.len() + 1 {
+                return None;
+            }
+        }
+        out.reverse();
+        Some(out)
+    }
+
+    /// The frames of `segment` at frames 0, `every`, 2·`every`, … (`n` of them), the values
+    /// [`ResolvedFrame::frame`] gives, to the bit. A limb's frame is its parent's turned: each
+    /// segment of the chain is taken from `made` when there, else made (in parallel over the
+    /// frames) and put there, so that the joints below a segment make its frames once, not
+    /// once per joint (an hour's ankle, knee and hip made the trunk's three times and the
+    /// thigh's twice). `made` must hold only frames made with this `every` and `n`.
+    pub fn series(
+        &self,
+        segment: &str,
+        every: usize,
+        n: usize,
+        made: &mut MadeFrames,
+    ) -> Option<Arc<Vec<DMat3>>> {
+        use rayon::prelude::*;
+        let at = |t: &[DVec3], i: usize| t.get(i).copied().unwrap_or(DVec3::NAN);
+        let mut parent: Option<Arc<Vec<DMat3>>> = None;
+        for s in self.chain(segment)? {
+            if let Some((_, f)) = made.iter().find(|(m, _)| *m == s) {
+                parent = Some(f.clone());
+                continue;
+            }
+            let frames: Vec<DMat3> = match (&parent, self.limbs.get(&s)) {
+                (Some(p), Some((_, a, b))) => (0..n)
+                    .into_par_iter()
+                    .map(|j| frame_from(at(a, j * every) - at(b, j * every), p[j].z_axis))
+                    .collect(),
+                _ => (0..n)
+                    .into_par_iter()
+                    .map(|j| trunk_frame_at(self.up, &self.trunk, j * every))
+                    .collect(),
+            };
+            let frames = Arc::new(frames);
+            made.push((s, frames.clone()));
+            parent = Some(frames);
+        }
+        parent
+    }
+}
+
+/// The trunk's frame at frame `i` from its centres (right hip, left hip, mid-hip, neck): z
+/// from the left hip to the right, y along mid-hip → neck (the lab's `up` without them).
+fn trunk_frame_at(up: DVec3, trunk: &[Option<&[DVec3]>; 4], i: usize) -> DMat3 {
+    let at = |t: &[DVec3]| t.get(i).copied().unwrap_or(DVec3::NAN);
+    let [r, l, base, neck] = trunk.map(|t| t.map_or(DVec3::NAN, at));
+    let z = (r - l).normalize_or(DVec3::NAN);
+    let long = if neck.is_finite() && base.is_finite() {
+        neck - base
+    } else {
+        up
+    };
+    frame_from(long, z)
 }
 
 /// Every joint of the model: ankles, knees, hips (legs loaded by `left`/`right`), wrists,

@@ -16,7 +16,7 @@ use serde::{Serialize, Serializer};
 use serde_json::json;
 
 use crate::dynamics::analysis::Analysis;
-use crate::dynamics::joints::{JointLoad, LazyFrames};
+use crate::dynamics::joints::{JointLoad, LazyFrames, MadeFrames};
 use crate::dynamics::Sagittal;
 
 /// What of the analysis the document holds.
@@ -324,10 +324,14 @@ impl<'w> Stream<'w> {
         frames: &LazyFrames,
         k: usize,
     ) -> std::io::Result<()> {
-        use rayon::prelude::*;
         self.open()?;
-        let mut rotations = Vec::new();
-        for j in joints {
+        // Each segment's frames once, kept while a joint still to be written is below it.
+        let chains: Vec<Vec<String>> = joints
+            .iter()
+            .map(|j| frames.chain(&j.proximal).unwrap_or_default())
+            .collect();
+        let mut made = MadeFrames::new();
+        for (jx, j) in joints.iter().enumerate() {
             self.key(&j.name)?;
             self.open()?;
             self.key("proximal")?;
@@ -339,25 +343,20 @@ impl<'w> Stream<'w> {
             self.key("moment_nm")?;
             self.vectors(&j.moment_nm, k)?;
             // The proximal frame once for both loads (what `InJointFrame` computes per value).
-            let frame = frames.resolve(&j.proximal);
             let n = j.force_n.len().div_ceil(k);
-            rotations.clear();
-            rotations.par_extend(
-                (0..n)
-                    .into_par_iter()
-                    .map(|jj| frame.as_ref().map(|f| f.frame(jj * k))),
-            );
+            let rotations = frames.series(&j.proximal, k, n, &mut made);
+            made.retain(|(s, _)| chains[jx + 1..].iter().any(|c| c.contains(s)));
             for (key, values) in [
                 ("force_joint_n", &j.force_n),
                 ("moment_joint_nm", &j.moment_nm),
             ] {
                 self.key(key)?;
                 self.array(n, |jj, out| {
-                    let r = rotations[jj];
-                    vector(
-                        r.map_or(DVec3::NAN, |r| r.transpose() * values[jj * k]),
-                        out,
-                    )
+                    let v = match &rotations {
+                        Some(r) => r[jj].transpose() * values[jj * k],
+                        None => DVec3::NAN,
+                    };
+                    vector(v, out)
                 })?;
             }
             self.close()?;
