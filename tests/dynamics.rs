@@ -678,6 +678,64 @@ fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
     );
 }
 
+/// c3d.org's sub_labels (Vicon Plug-in Gait, `Matt:` labels, two plates, no mass in the file):
+/// the plates weigh the subject in single support, where one plate carries the whole body. The
+/// reference is independent of our weighing: the file's own Plug-in Gait kinetics. Its ankle
+/// force is per kilogram, so a plate's force over that ankle force (plus the foot's weight,
+/// Dempster's 1.45 %) is the mass Vicon was given: 65.3 and 65.8 kg, the medians on the two
+/// plates (computed below from the file; the same computation on c3d.org's bigparlove gives
+/// 74.9 kg where its file says 74.0). Over double support the plates weighed 58.8 kg, 10 % low:
+/// the right heel is then in the gap between the plates. In-sample: this trial is why single
+/// support comes first, and the 4 % bound was set after measuring 63.7 kg.
+#[test]
+fn sub_labels_weighed_in_single_support_as_its_own_kinetics_say() {
+    let t = io::open(
+        &data("corpus/sample_04__sub_labels.c3d"),
+        &OpenOptions::default(),
+    )
+    .unwrap();
+    let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
+    assert_eq!(
+        a.model.body.mass_source,
+        locoproof::model::body::Source::Plates
+    );
+    let pm = a.plates_mass.as_ref().unwrap();
+    assert_eq!(
+        pm.weighing,
+        locoproof::dynamics::validate::Weighing::SingleSupport
+    );
+    // Plug-in Gait's ankle force, N/kg (stored as a point, so read in "metres": × 0.001).
+    let m = a.measured.as_ref().unwrap();
+    let mut implied = Vec::new();
+    for (force, label) in [
+        (&m.left, "Matt:LAnkleForce"),
+        (&m.right, "Matt:RAnkleForce"),
+    ] {
+        let k = t.markers.find(label).unwrap();
+        let peak = force.iter().map(|f| f.dot(a.up)).fold(0.0, f64::max);
+        let mut per_frame: Vec<f64> = (0..force.len())
+            .filter(|&i| force[i].dot(a.up) > 0.5 * peak)
+            .map(|i| {
+                let ankle_n_per_kg = t.markers.at(i, k).length() * 1000.0;
+                force[i].length() / (ankle_n_per_kg + 0.0145 * GRAVITY_M_S2)
+            })
+            .filter(|kg| kg.is_finite())
+            .collect();
+        assert!(per_frame.len() > 20, "{label}: {} frames", per_frame.len());
+        per_frame.sort_by(f64::total_cmp);
+        implied.push(per_frame[per_frame.len() / 2]);
+    }
+    for kg in &implied {
+        assert!((64.5..67.0).contains(kg), "Plug-in Gait's mass {kg} kg");
+    }
+    let reference = implied.iter().sum::<f64>() / implied.len() as f64;
+    assert!(
+        (pm.mass_kg - reference).abs() < 0.04 * reference,
+        "the plates weigh {} kg, Plug-in Gait {reference} kg",
+        pm.mass_kg
+    );
+}
+
 /// `analyze --sto`: the files are OpenSim storage files that read back with the same numbers.
 #[test]
 fn sto_output_reads_back() {

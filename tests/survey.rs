@@ -2,7 +2,7 @@
 //! a lab would run it, one row per file in the JSON lines and the CSV, a summary at the end.
 //! Every trial here is a real recording (tests/data/README.md); what each must come out as:
 //! walks and the run valid, standing trials and a too-short trial "cannot judge", the BVH on
-//! uneven ground "cannot judge", fuzzed C3D files stopped at the reader with a reason, force and
+//! uneven ground and sub_labels (its markers and plates disagree) "cannot judge", fuzzed C3D files stopped at the reader with a reason, force and
 //! storage files read but "not marker trials", ground reactions beside their trial not surveyed.
 //! If ../shared/data/gait-corpus is present, the same is run over it: every file gets a row with
 //! a verdict or the stage and reason it stopped at.
@@ -166,7 +166,8 @@ fn the_repositorys_trials_come_out_as_they_should() {
         }
     }
 
-    // Standing, too short, uneven ground: the checks cannot judge, and say why.
+    // Standing, too short, uneven ground, markers and plates that disagree: the checks cannot
+    // judge, and say why.
     for (name, why) in [
         ("tests/data/subject01_static.trc", "standing"),
         ("hamner/subject02_static.trc", "standing"),
@@ -175,6 +176,10 @@ fn the_repositorys_trials_come_out_as_they_should() {
             "no longer than its two trimmed ends",
         ),
         ("tests/data/131_01.bvh", "the ground is not level"),
+        (
+            "corpus/sample_04__sub_labels.c3d",
+            "the analysis disagrees with the plates",
+        ),
     ] {
         let r = row(&s, name);
         assert_eq!(verdict(r), "cannot judge", "{name}: {}", reasons(r));

@@ -1,5 +1,5 @@
 //! One trial, end to end: model → gait and events → the plates' contacts per foot → the subject's
-//! mass (given, the file's, weighed on fully measured half cycles, or estimated: decided once,
+//! mass (given, the file's, weighed by the plates in single support, or estimated: decided once,
 //! before the dynamics) → segment dynamics → estimated ground reactions (every double-support
 //! method) → joint loads top-down (estimated GRF) and bottom-up (measured GRF) → residuals →
 //! the checks and the verdict ([`super::validate`]).
@@ -85,8 +85,8 @@ pub struct Analysis {
     pub right: Vec<DVec3>,
     /// The kinematic contacts (from the events) per frame.
     pub contacts: super::Contacts,
-    /// What the plates weigh over fully measured half cycles, and the windows.
-    pub plates_mass: Option<(f64, Vec<[f64; 2]>)>,
+    /// What the plates weigh, over which frames.
+    pub plates_mass: Option<validate::PlatesMass>,
     pub validation: Validation,
 }
 
@@ -335,8 +335,8 @@ fn analyze_prepared(
         )
     });
     // The subject's mass, decided once before the dynamics: given, the file's, the scaled
-    // model's (`--osim`), else what the plates weigh over fully measured half cycles, else the
-    // estimate the model made.
+    // model's (`--osim`), else what the plates weigh (in single support on a plate, else over
+    // frames whose every contact is on a plate), else the estimate the model made.
     let com_vz = com_vertical_velocity(&model, rate, up);
     let plates_mass = measured
         .as_ref()
@@ -349,9 +349,10 @@ fn analyze_prepared(
             crate::model::body::Source::Estimated | crate::model::body::Source::Plates
         )
     {
-        if let Some((kg, windows)) = &plates_mass {
+        if let Some(pm) = &plates_mass {
+            let (kg, windows) = (pm.mass_kg, &pm.windows_s);
             let mut subject = opts.model.subject;
-            subject.plates_mass_kg = Some(*kg);
+            subject.plates_mass_kg = Some(kg);
             model.body = crate::model::body::build(
                 &model.centres,
                 &trial.subject,
@@ -362,8 +363,12 @@ fn analyze_prepared(
                 .iter()
                 .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))
                 .collect();
+            let frames = match pm.weighing {
+                validate::Weighing::SingleSupport => "single support on a plate",
+                validate::Weighing::AllOnPlates => "frames whose every contact is on a plate",
+            };
             model.body.notes.push(format!(
-                "mass {kg:.1} kg from the plates: their impulse over {} run(s) of frames whose every contact is on a plate ({}), less the centre of mass's change of momentum",
+                "mass {kg:.1} kg from the plates: their impulse over {} run(s) of {frames} ({}), less the centre of mass's change of momentum",
                 windows.len(),
                 list.join(", ")
             ));
@@ -497,7 +502,7 @@ fn analyze_prepared(
         // Against itself when the plates gave the mass: compared only with a mass from elsewhere.
         plates_mass_kg: plates_mass
             .as_ref()
-            .map(|p| p.0)
+            .map(|p| p.mass_kg)
             .filter(|_| model.body.mass_source != crate::model::body::Source::Plates),
         model_mass_kg: model.body.mass_kg,
         foot_low_m: [&ll, &rl],

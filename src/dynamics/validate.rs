@@ -159,7 +159,7 @@ pub struct Input<'a> {
     pub gait: &'a Gait,
     pub measured: Option<&'a FeetGrf>,
     pub rmse: Option<&'a Rmse>,
-    /// The mass the plates weigh over fully measured windows, kg, and the model's.
+    /// The mass the plates weigh ([`mass_from_plates`]), kg, and the model's.
     pub plates_mass_kg: Option<f64>,
     pub model_mass_kg: f64,
     /// Each foot's lowest height (heel or toe), and the point that bears (the lower of heel and
@@ -1116,9 +1116,9 @@ fn plate_checks(inp: &Input) -> Vec<Check> {
     if let Some(kg) = inp.plates_mass_kg {
         let mut b = Builder::new(
             "body_weight_vs_plates",
-            "the body's mass against the weight the plates measure over fully measured half cycles",
+            "the body's mass against the weight the plates measure (single support on a plate, else every contact on a plate)",
             "within ±10 %",
-            "physics: over a whole or half gait cycle the mean vertical force is the body weight",
+            "physics: the vertical impulse is the body's weight over the time plus its change of momentum",
             true,
         );
         let rel = (inp.model_mass_kg - kg) / kg * 100.0;
@@ -1334,13 +1334,34 @@ pub fn rmse(
     r
 }
 
-/// Body mass from the plates, over the runs of frames at which every foot on the ground is
-/// measured completely (at least 0.2 s long): the impulse of the total vertical force is
-/// m·(g·T + Δv), with Δv the change of the centre of mass's vertical velocity over the run
-/// (`com_vz`, from the kinematics: it needs only the mass fractions, not the mass), so
-/// m = ΣF·dt / Σ(g·T + Δv). Over a steady half cycle Δv is about zero; over a shorter run (the
-/// plates carry one stance of an overground walk) it corrects the phase of the gait the run
-/// covers. Returns the mass and the runs.
+/// How the plates weighed the subject: which frames [`mass_from_plates`] summed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Weighing {
+    /// Single support on a plate: one foot down, its contact measured completely.
+    SingleSupport,
+    /// Every foot on the ground measured completely (double support included): used when the
+    /// trial has no single support long enough on a plate (standing on two plates).
+    AllOnPlates,
+}
+
+/// What the plates weigh ([`mass_from_plates`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlatesMass {
+    pub mass_kg: f64,
+    /// The runs of frames summed, start and end, s.
+    pub windows_s: Vec<[f64; 2]>,
+    pub weighing: Weighing,
+}
+
+/// Body mass from the plates, over runs of frames (each at least 0.2 s long) of single support
+/// on a plate, where one plate carries the whole body; when the trial has none (standing on
+/// two plates), over the runs at which every foot on the ground is measured completely. The
+/// impulse of the total vertical force over a run is m·(g·T + Δv), with Δv the change of the
+/// centre of mass's vertical velocity over the run (`com_vz`, from the kinematics: it needs only
+/// the mass fractions, not the mass), so m = ΣF·dt / Σ(g·T + Δv); Δv corrects the phase of the
+/// gait a run covers. Double support comes second because a foot partly off its plate there (a
+/// heel in the gap between two plates) lowers the total without the coverage test seeing it.
 pub fn mass_from_plates(
     meas: &FeetGrf,
     contacts: &Contacts,
@@ -1348,15 +1369,39 @@ pub fn mass_from_plates(
     rate_hz: f64,
     up: DVec3,
     com_vz: &[f64],
-) -> Option<(f64, Vec<[f64; 2]>)> {
+) -> Option<PlatesMass> {
     let n = times.len().min(com_vz.len());
-    let min_len = (0.2 * rate_hz).round() as usize;
-    let ok = |k: usize| {
+    let all_on_plates = |k: usize| {
         (contacts.left[k].is_some() || contacts.right[k].is_some())
             && meas.all_measured(contacts, k)
             && (meas.left_covered[k] || meas.right_covered[k])
             && com_vz[k].is_finite()
     };
+    let single =
+        |k: usize| all_on_plates(k) && (contacts.left[k].is_some() != contacts.right[k].is_some());
+    let weigh = |how: Weighing, ok: &dyn Fn(usize) -> bool| {
+        let (mass_kg, windows_s) = weigh_over_runs(meas, times, rate_hz, up, com_vz, n, ok)?;
+        Some(PlatesMass {
+            mass_kg,
+            windows_s,
+            weighing: how,
+        })
+    };
+    weigh(Weighing::SingleSupport, &single).or_else(|| weigh(Weighing::AllOnPlates, &all_on_plates))
+}
+
+/// The mass the plates' impulse gives over the runs of frames where `ok` holds (see
+/// [`mass_from_plates`]), with the runs' times; `None` without a run of 0.2 s.
+fn weigh_over_runs(
+    meas: &FeetGrf,
+    times: &[f64],
+    rate_hz: f64,
+    up: DVec3,
+    com_vz: &[f64],
+    n: usize,
+    ok: &dyn Fn(usize) -> bool,
+) -> Option<(f64, Vec<[f64; 2]>)> {
+    let min_len = (0.2 * rate_hz).round() as usize;
     let (mut impulse, mut denominator) = (0.0, 0.0);
     let mut windows = Vec::new();
     let dt = 1.0 / rate_hz;

@@ -181,9 +181,9 @@ impl AnalysisDoc<'_> {
         )?;
         m.serialize_entry(
             "plates_mass",
-            &a.plates_mass
-                .as_ref()
-                .map(|(kg, w)| json!({"mass_kg": kg, "windows_s": w})),
+            &a.plates_mass.as_ref().map(
+                |p| json!({"mass_kg": p.mass_kg, "windows_s": p.windows_s, "weighing": p.weighing}),
+            ),
         )?;
         m.serialize_entry(
             "events",
