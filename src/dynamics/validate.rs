@@ -1434,6 +1434,74 @@ fn weigh_over_runs(
 mod tests {
     use super::*;
 
+    /// The plates' weighing on synthetic frames at 100 Hz (COM velocity constant, so the impulse
+    /// is the weight): a walk whose double supports read 30 % short (a heel in the gap between
+    /// two plates) is weighed in single support, at the true 70 kg; standing on two plates (no
+    /// single support) is weighed over every frame.
+    #[test]
+    fn the_plates_weigh_in_single_support_else_over_every_contact() {
+        let (rate, kg) = (100.0, 70.0);
+        let n = 300;
+        let times: Vec<f64> = (0..n).map(|i| i as f64 / rate).collect();
+        let up = DVec3::Z;
+        let com_vz = vec![0.0; n];
+        let weight = kg * GRAVITY_M_S2;
+        // Walk: 0.4 s single support on the left, 0.1 s double, 0.4 s right, 0.1 s double, …
+        let phase = |i: usize| (i % 100) as f64 / 100.0;
+        let mut contacts = Contacts {
+            left: vec![None; n],
+            right: vec![None; n],
+        };
+        let mut meas = FeetGrf {
+            left: vec![DVec3::ZERO; n],
+            right: vec![DVec3::ZERO; n],
+            left_covered: vec![true; n],
+            right_covered: vec![true; n],
+            ..Default::default()
+        };
+        for i in 0..n {
+            let p = phase(i);
+            let (l, r) = match p {
+                p if p < 0.4 => (1.0, 0.0),
+                p if p < 0.5 => (0.35, 0.35),
+                p if p < 0.9 => (0.0, 1.0),
+                _ => (0.35, 0.35),
+            };
+            if l > 0.0 {
+                contacts.left[i] = Some(0.5);
+            }
+            if r > 0.0 {
+                contacts.right[i] = Some(0.5);
+            }
+            meas.left[i] = up * l * weight;
+            meas.right[i] = up * r * weight;
+        }
+        let pm = mass_from_plates(&meas, &contacts, &times, rate, up, &com_vz).unwrap();
+        assert_eq!(pm.weighing, Weighing::SingleSupport);
+        assert!((pm.mass_kg - kg).abs() < 1e-9, "{}", pm.mass_kg);
+        assert_eq!(pm.windows_s.len(), 6);
+        // Over every frame, the double supports' deficit would have shown.
+        let all = weigh_over_runs(&meas, &times, rate, up, &com_vz, n, &|k| {
+            contacts.left[k].is_some() || contacts.right[k].is_some()
+        })
+        .unwrap();
+        assert!(all.0 < 0.95 * kg, "{}", all.0);
+
+        // Standing on two plates: no single support, weighed over every frame.
+        let standing = Contacts {
+            left: vec![Some(0.5); n],
+            right: vec![Some(0.5); n],
+        };
+        for i in 0..n {
+            meas.left[i] = up * 0.5 * weight;
+            meas.right[i] = up * 0.5 * weight;
+        }
+        let pm = mass_from_plates(&meas, &standing, &times, rate, up, &com_vz).unwrap();
+        assert_eq!(pm.weighing, Weighing::AllOnPlates);
+        assert!((pm.mass_kg - kg).abs() < 1e-9, "{}", pm.mass_kg);
+        assert_eq!(pm.windows_s, vec![[0.0, times[n - 1]]]);
+    }
+
     /// A check that fails on thousands of stances (an hour of capture) describes the first few
     /// and counts the rest, so that its reason stays one readable line.
     #[test]
