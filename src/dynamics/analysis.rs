@@ -363,13 +363,10 @@ fn analyze_prepared(
                 .iter()
                 .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))
                 .collect();
-            let frames = match pm.weighing {
-                validate::Weighing::SingleSupport => "single support on a plate",
-                validate::Weighing::AllOnPlates => "frames whose every contact is on a plate",
-            };
             model.body.notes.push(format!(
-                "mass {kg:.1} kg from the plates: their impulse over {} run(s) of {frames} ({}), less the centre of mass's change of momentum",
+                "mass {kg:.1} kg from the plates: their impulse over {} run(s) of {} ({}), less the centre of mass's change of momentum",
                 windows.len(),
+                pm.weighing.frames(),
                 list.join(", ")
             ));
         }

@@ -1345,6 +1345,16 @@ pub enum Weighing {
     AllOnPlates,
 }
 
+impl Weighing {
+    /// The frames summed, as the notes say it.
+    pub fn frames(self) -> &'static str {
+        match self {
+            Weighing::SingleSupport => "single support on a plate",
+            Weighing::AllOnPlates => "frames whose every contact is on a plate",
+        }
+    }
+}
+
 /// What the plates weigh ([`mass_from_plates`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlatesMass {
@@ -1370,7 +1380,6 @@ pub fn mass_from_plates(
     up: DVec3,
     com_vz: &[f64],
 ) -> Option<PlatesMass> {
-    let n = times.len().min(com_vz.len());
     let all_on_plates = |k: usize| {
         (contacts.left[k].is_some() || contacts.right[k].is_some())
             && meas.all_measured(contacts, k)
@@ -1380,7 +1389,7 @@ pub fn mass_from_plates(
     let single =
         |k: usize| all_on_plates(k) && (contacts.left[k].is_some() != contacts.right[k].is_some());
     let weigh = |how: Weighing, ok: &dyn Fn(usize) -> bool| {
-        let (mass_kg, windows_s) = weigh_over_runs(meas, times, rate_hz, up, com_vz, n, ok)?;
+        let (mass_kg, windows_s) = weigh_over_runs(meas, times, rate_hz, up, com_vz, ok)?;
         Some(PlatesMass {
             mass_kg,
             windows_s,
@@ -1398,9 +1407,9 @@ fn weigh_over_runs(
     rate_hz: f64,
     up: DVec3,
     com_vz: &[f64],
-    n: usize,
     ok: &dyn Fn(usize) -> bool,
 ) -> Option<(f64, Vec<[f64; 2]>)> {
+    let n = times.len().min(com_vz.len());
     let min_len = (0.2 * rate_hz).round() as usize;
     let (mut impulse, mut denominator) = (0.0, 0.0);
     let mut windows = Vec::new();
@@ -1481,7 +1490,7 @@ mod tests {
         assert!((pm.mass_kg - kg).abs() < 1e-9, "{}", pm.mass_kg);
         assert_eq!(pm.windows_s.len(), 6);
         // Over every frame, the double supports' deficit would have shown.
-        let all = weigh_over_runs(&meas, &times, rate, up, &com_vz, n, &|k| {
+        let all = weigh_over_runs(&meas, &times, rate, up, &com_vz, &|k| {
             contacts.left[k].is_some() || contacts.right[k].is_some()
         })
         .unwrap();

@@ -31,7 +31,7 @@ impl App {
                 let path = self.data_dir.as_deref().map(|d| session::path_in(d, name));
                 let labels = LabelBook::open(path, name);
                 // As `analyze` from the file on disk: the mass is not in the file, so the
-                // plates weigh the subject (the same numbers everywhere; the panel takes 72.6).
+                // plates weigh the subject (the same numbers everywhere; the panel takes 72.5).
                 self.subject.mass_kg = 0.0;
                 self.subject.female = trial.subject.sex == Some(crate::trial::Sex::Female);
                 self.show(Loaded::new(
