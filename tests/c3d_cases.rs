@@ -712,3 +712,96 @@ fn plates_are_checked_before_use() {
         t.warnings
     );
 }
+
+/// A plate whose vertical force steps by more than half its largest value from one sample to the
+/// next and stays there is refused: no foot loads or unloads a plate that fast (a fault of the
+/// signal). c3d.org's sample14 (800 Hz): each of its three plates drops from 190–330 N to nothing
+/// within one sample and comes back 40–80 ms later; gait-pig-nz's first plate, unloaded, jumps
+/// to −100 N. The other plates of the repository's C3D trials have no such step, and walking2's
+/// loaded plate is refused with 80 ms of its Fz cut to zero, not for a one-sample spike.
+#[test]
+fn plates_whose_force_steps_faster_than_a_foot_are_refused() {
+    use locoproof::io::forceplate::{checked_reactions, signal_faults};
+    let open = |name: &str| {
+        let bytes = std::fs::read(common::data(name)).unwrap();
+        read(&bytes).unwrap()
+    };
+    let refused = |t: &locoproof::trial::Trial, fp: &str| {
+        let said = t.warnings.iter().any(|w| {
+            w.starts_with(&format!("{fp}: ")) && w.contains("refused: its vertical force steps by")
+        });
+        let g = t.ground_reactions.iter().find(|g| g.name == fp).unwrap();
+        assert_eq!(
+            said,
+            g.force_n.iter().all(|f| f.is_nan()),
+            "{fp}: said and done agree: {:?}",
+            t.warnings
+        );
+        said
+    };
+    let t = open("corpus/sample_14__sample14.c3d");
+    for fp in ["fp1", "fp2", "fp3"] {
+        assert!(refused(&t, fp), "sample14 {fp}: {:?}", t.warnings);
+    }
+    // The step's time is the trial's (its first frame is 25, at 50 Hz): fp1 falls at 0.959 s.
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.starts_with("fp1: ") && w.contains("at 0.959 s")),
+        "{:?}",
+        t.warnings
+    );
+    let t = open("corpus/sample_03__gait-pig-nz.c3d");
+    assert!(refused(&t, "fp1"), "{:?}", t.warnings);
+    assert!(
+        !refused(&t, "fp2") && !refused(&t, "fp3"),
+        "{:?}",
+        t.warnings
+    );
+    for name in [
+        "walking2.c3d",
+        "corpus/sample_04__sub_labels.c3d",
+        "corpus/sample_10__TYPE-2a.c3d",
+    ] {
+        let t = open(name);
+        for g in &t.ground_reactions {
+            assert!(!refused(&t, &g.name), "{name} {}: {:?}", g.name, t.warnings);
+            assert!(
+                signal_faults(g, t.vertical_axis.unit()).is_empty(),
+                "{name}"
+            );
+        }
+    }
+
+    // walking2's fp1, its Fz channel cut to zero for 80 ms at its peak, then a one-sample spike.
+    let plain = read_unchecked(&std::fs::read(common::data("walking2.c3d")).unwrap()).unwrap();
+    let up = plain.vertical_axis.unit();
+    let fz = plain.ground_reactions[0]
+        .force_n
+        .iter()
+        .map(|f| f.dot(up))
+        .collect::<Vec<_>>();
+    let peak = (0..fz.len())
+        .max_by(|&a, &b| fz[a].total_cmp(&fz[b]))
+        .unwrap();
+    let channel = plain.force_plates[0].channels[2];
+    let opts = ReadOptions::default();
+    let mut cut = plain.clone();
+    let samples = &mut cut.analog.as_mut().unwrap().samples[channel];
+    let rest = samples[0];
+    samples[peak..peak + 160].fill(rest);
+    let (g, notes) = checked_reactions(&cut, &opts);
+    assert!(g[0].force_n.iter().all(|f| f.is_nan()), "{notes:?}");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.starts_with("fp1: ") && n.contains("refused: its vertical force steps by")),
+        "{notes:?}"
+    );
+    assert!(g[1].force_n.iter().all(|f| f.is_finite()), "fp2 untouched");
+    let mut spike = plain.clone();
+    spike.analog.as_mut().unwrap().samples[channel][peak] = rest;
+    let (g, notes) = checked_reactions(&spike, &opts);
+    assert!(g[0].force_n.iter().all(|f| f.is_finite()), "{notes:?}");
+    assert!(!notes.iter().any(|n| n.contains("steps by")), "{notes:?}");
+}

@@ -678,46 +678,46 @@ fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
     );
 }
 
-/// c3d.org's sub_labels (Vicon Plug-in Gait, `Matt:` labels, two plates, no mass in the file):
-/// the plates weigh the subject in single support, where one plate carries the whole body. The
-/// reference is independent of our weighing: the file's own Plug-in Gait kinetics. Its ankle
-/// force is per kilogram, so a plate's force over that ankle force (plus the foot's weight,
-/// Dempster's 1.45 %) is the mass Vicon was given: 65.3 and 65.8 kg, the medians on the two
-/// plates (computed below from the file; the same computation on c3d.org's bigparlove gives
-/// 74.9 kg where its file says 74.0). Over double support the plates weighed 58.8 kg, 10 % low:
-/// the right heel is then in the gap between the plates. In-sample: this trial is why single
-/// support comes first, and the 4 % bound was set after measuring 63.7 kg.
-#[test]
-fn sub_labels_weighed_in_single_support_as_its_own_kinetics_say() {
-    let t = io::open(
-        &data("corpus/sample_04__sub_labels.c3d"),
-        &OpenOptions::default(),
-    )
-    .unwrap();
-    let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
-    assert_eq!(
-        a.model.body.mass_source,
-        locoproof::model::body::Source::Plates
-    );
-    let pm = a.plates_mass.as_ref().unwrap();
-    assert_eq!(
-        pm.weighing,
-        locoproof::dynamics::validate::Weighing::SingleSupport
-    );
-    // Plug-in Gait's ankle force, N/kg (stored as a point, so read in "metres": × 0.001).
+/// The mass a Plug-in Gait trial's own kinetics imply: its ankle force is per kilogram, so a
+/// plate's force over that ankle force (plus the foot's weight, Dempster's 1.45 %) is the mass
+/// Vicon was given; the median over the frames where the plate carries more than half its peak,
+/// one per plate that carries a foot (over 300 N), with the ankle of the foot its contact is
+/// given to (one plate per foot, as Plug-in Gait takes them).
+fn plug_in_gait_mass_kg(t: &Trial, a: &analysis::Analysis, prefix: &str) -> Vec<f64> {
     let m = a.measured.as_ref().unwrap();
     let mut implied = Vec::new();
-    for (force, label) in [
-        (&m.left, "Matt:LAnkleForce"),
-        (&m.right, "Matt:RAnkleForce"),
-    ] {
-        let k = t.markers.find(label).unwrap();
-        let peak = force.iter().map(|f| f.dot(a.up)).fold(0.0, f64::max);
-        let mut per_frame: Vec<f64> = (0..force.len())
-            .filter(|&i| force[i].dot(a.up) > 0.5 * peak)
-            .map(|i| {
+    for g in &t.ground_reactions {
+        let v: Vec<f64> = g.force_n.iter().map(|f| f.dot(a.up)).collect();
+        let peak = v
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max);
+        if peak < 300.0 {
+            continue;
+        }
+        let side = m
+            .contacts
+            .iter()
+            .filter(|c| c.series == g.name)
+            .max_by(|x, y| x.peak_vertical_n.total_cmp(&y.peak_vertical_n))
+            .and_then(|c| c.side)
+            .unwrap();
+        let label = format!(
+            "{prefix}{}AnkleForce",
+            if side == Side::Left { "L" } else { "R" }
+        );
+        let k = t.markers.find(&label).unwrap();
+        let spf = g.rate_hz / t.point_rate_hz;
+        let mut per_frame: Vec<f64> = (0..t.frames())
+            .filter_map(|i| {
+                let j = (i as f64 * spf).round() as usize;
+                (j < v.len() && v[j] > 0.5 * peak).then_some((i, j))
+            })
+            .map(|(i, j)| {
+                // Stored as a point, so read in "metres": × 1000 gives N/kg.
                 let ankle_n_per_kg = t.markers.at(i, k).length() * 1000.0;
-                force[i].length() / (ankle_n_per_kg + 0.0145 * GRAVITY_M_S2)
+                g.force_n[j].length() / (ankle_n_per_kg + 0.0145 * GRAVITY_M_S2)
             })
             .filter(|kg| kg.is_finite())
             .collect();
@@ -725,15 +725,51 @@ fn sub_labels_weighed_in_single_support_as_its_own_kinetics_say() {
         per_frame.sort_by(f64::total_cmp);
         implied.push(per_frame[per_frame.len() / 2]);
     }
-    for kg in &implied {
-        assert!((64.5..67.0).contains(kg), "Plug-in Gait's mass {kg} kg");
+    implied
+}
+
+/// Two Plug-in Gait trials of c3d.org with no mass in the file, weighed by the plates in single
+/// support, where one plate carries the whole body. The reference is independent of our
+/// weighing: each file's own Plug-in Gait kinetics ([`plug_in_gait_mass_kg`]; the same
+/// computation on c3d.org's bigparlove gives 74.9 kg where its file says 74.0).
+/// - sub_labels (`Matt:` labels, two plates): 65.5 and 65.4 kg on the two plates. Over double
+///   support the plates weighed 58.8 kg, 10 % low: the right heel is then in the gap between
+///   the plates. In-sample: this trial is why single support comes first, and the 4 % bound was
+///   set after measuring 63.7 kg.
+/// - gait-pig-nz (lower body, three plates, one of them refused for a step of its signal):
+///   65.6 kg on the one plate that carries a foot. Out of sample for the weighing (chosen on
+///   sub_labels), the bound carried over from it; weighed 67.4 kg.
+#[test]
+fn plug_in_gait_trials_weighed_in_single_support_as_their_own_kinetics_say() {
+    for (name, prefix, feet, range) in [
+        ("corpus/sample_04__sub_labels.c3d", "Matt:", 2, 64.5..67.0),
+        ("corpus/sample_03__gait-pig-nz.c3d", "", 1, 64.5..67.0),
+    ] {
+        let t = io::open(&data(name), &OpenOptions::default()).unwrap();
+        let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
+        assert_eq!(
+            a.model.body.mass_source,
+            locoproof::model::body::Source::Plates,
+            "{name}"
+        );
+        let pm = a.plates_mass.as_ref().unwrap();
+        assert_eq!(
+            pm.weighing,
+            locoproof::dynamics::validate::Weighing::SingleSupport,
+            "{name}"
+        );
+        let implied = plug_in_gait_mass_kg(&t, &a, prefix);
+        assert_eq!(implied.len(), feet, "{name}: {implied:?}");
+        for kg in &implied {
+            assert!(range.contains(kg), "{name}: Plug-in Gait's mass {kg} kg");
+        }
+        let reference = implied.iter().sum::<f64>() / implied.len() as f64;
+        assert!(
+            (pm.mass_kg - reference).abs() < 0.04 * reference,
+            "{name}: the plates weigh {} kg, Plug-in Gait {reference} kg",
+            pm.mass_kg
+        );
     }
-    let reference = implied.iter().sum::<f64>() / implied.len() as f64;
-    assert!(
-        (pm.mass_kg - reference).abs() < 0.04 * reference,
-        "the plates weigh {} kg, Plug-in Gait {reference} kg",
-        pm.mass_kg
-    );
 }
 
 /// `analyze --sto`: the files are OpenSim storage files that read back with the same numbers.

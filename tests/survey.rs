@@ -134,14 +134,37 @@ fn the_repositorys_trials_come_out_as_they_should() {
             .iter()
             .find(|c| c["id"] == "total_grf_vs_plates")
             .expect("the GRF checked against the plates");
-        if name.contains("gait-pig-nz") {
-            // Its plates measure no stance completely (each foot is partly on the floor, or
-            // shares its plate with the other): nothing compared, and said so.
-            assert!(vertical.is_empty(), "{name}: {vertical:?}");
-            assert_eq!(total["status"], "cannot_judge", "{name}");
-        } else {
-            assert!(!vertical.is_empty(), "{name}: a foot compared to a plate");
-            assert_eq!(total["status"], "pass", "{name}");
+        assert!(!vertical.is_empty(), "{name}: a foot compared to a plate");
+        assert_eq!(total["status"], "pass", "{name}");
+    }
+    // gait-pig-nz's first plate, unloaded, jumps to −100 N within a sample: refused, and with
+    // it gone the right foot's stance on the second plate is measured (the jump's "contact" had
+    // put that plate's foot under two plates).
+    let pig = row(&s, "corpus/sample_03__gait-pig-nz.c3d");
+    assert_eq!(pig["plates_refused"], 1, "{pig}");
+    // sample14's three plates fall to nothing within a sample mid-contact: refused, each said;
+    // the trial is judged on its kinematics alone (no GRF compared), and valid.
+    let child = row(&s, "corpus/sample_14__sample14.c3d");
+    assert_eq!(child["plates_refused"], 3, "{child}");
+    let steps = child["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| {
+            w.as_str()
+                .unwrap()
+                .contains("refused: its vertical force steps by")
+        })
+        .count();
+    assert_eq!(steps, 3, "{child}");
+    assert!(child["vertical_ratio_median"].is_null(), "{child}");
+    assert_eq!(verdict(child), "valid", "{}", reasons(child));
+    assert!(s.text.contains("plates refused by the reader's checks"));
+    // Where a plate carries a foot, the estimated vertical force is the measured one within 10 %
+    // (median ratio over the frames counted).
+    for r in &s.rows {
+        if let Some(q) = r["vertical_ratio_median"].as_f64() {
+            assert!((0.9..=1.1).contains(&q), "{}: ratio {q}", r["file"]);
         }
     }
     assert!(
@@ -234,10 +257,12 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 16 are analysed: 7 valid, 8 cannot judge (each with its reason), and one
+/// the anatomy it lacks. 16 are analysed: 8 valid, 7 cannot judge (each with its reason), and one
 /// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
 /// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
-/// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole. The counts are today's
+/// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole. Where the plates
+/// measure a stance (7 trials), the median estimated/measured vertical force is within 0.9–1.1
+/// (issue 12's bound, set ahead); the plates the reader refuses are named. The counts are today's
 /// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
 #[test]
 fn every_corpus_file_gets_a_row_and_a_reason() {
@@ -252,7 +277,48 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (7, 8, 1),
+        (8, 7, 1),
+        "{}",
+        s.text
+    );
+    // Where a plate carries a foot, the estimated vertical force is the measured one within 10 %
+    // (median ratio over the frames counted): on the 7 trials whose plates measure a stance
+    // (Codamotion, Innovative Sports, gait-pig-nz, sub_labels, newwalk, TYPE-2a, TYPE-4a).
+    let ratios: Vec<(String, f64)> = s
+        .rows
+        .iter()
+        .filter_map(|r| Some((r["file"].to_string(), r["vertical_ratio_median"].as_f64()?)))
+        .collect();
+    assert_eq!(ratios.len(), 7, "{ratios:?}");
+    for (name, q) in &ratios {
+        assert!((0.9..=1.1).contains(q), "{name}: ratio {q}");
+    }
+    // Plates refused by the reader, each with its warning: sample14's three and sample21's two
+    // (their force steps within a sample), gait-pig-nz's first.
+    let refused: Vec<(String, u64)> = s
+        .rows
+        .iter()
+        .filter(|r| r["plates_refused"].as_u64() > Some(0))
+        .map(|r| {
+            (
+                r["file"]
+                    .as_str()
+                    .unwrap()
+                    .rsplit('/')
+                    .next()
+                    .unwrap()
+                    .to_string(),
+                r["plates_refused"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        refused,
+        [
+            ("sample_03__gait-pig-nz.c3d".to_string(), 1),
+            ("sample_14__sample14.c3d".to_string(), 3),
+            ("sample_21__sample21.c3d".to_string(), 2)
+        ],
         "{}",
         s.text
     );
@@ -280,7 +346,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 16 analysed (7 valid, 1 not valid, 8 cannot judge), 8 stopped at the model"
+            "24 files: 16 analysed (8 valid, 1 not valid, 7 cannot judge), 8 stopped at the model"
         ),
         "{}",
         s.text

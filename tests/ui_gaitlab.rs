@@ -414,6 +414,29 @@ fn a_refused_trial_still_shows_plates_and_force_plate_events() {
     );
 }
 
+/// Plates the reader refused are said in the Trial panel, under the verdict, with why: c3d.org's
+/// sample14, whose three plates step to nothing within a sample mid-contact (issue 12).
+#[test]
+fn refused_plates_are_said_under_the_verdict() {
+    let dir = TempDir::new("refused-plates");
+    let file = copy_into(
+        dir.path(),
+        &data("tests/data/corpus/sample_14__sample14.c3d"),
+    );
+    let h = harness(App::with_data_dir(
+        Some(file),
+        Some(dir.path().to_path_buf()),
+    ));
+    h.get_by_label_contains("verdict: valid");
+    h.get_by_label("3 of 3 plates refused by the reader's checks: fp1, fp2, fp3");
+    assert_eq!(
+        h.query_all_by_label_contains("refused: its vertical force steps by")
+            .count(),
+        3
+    );
+    h.get_by_label_contains("no stance of the left foot measured by the plates");
+}
+
 /// The marker-set panel's file, saved through the window's own dialog, is accepted by
 /// `locoproof model --markerset`; an edit (the left ASIS taken away) is refused in the panel.
 #[test]

@@ -82,7 +82,7 @@ pub fn checked_reactions(trial: &Trial, opts: &ReadOptions) -> (Vec<GroundReacti
         .map(|(k, plate)| {
             let name = format!("fp{}", k + 1);
             let (mut gr, note) = if opts.check {
-                check_plate(plate, analog, spf, up, opts)
+                check_plate(plate, analog, spf, up, trial.first_frame_time_s, opts)
             } else {
                 (plate_reaction(plate, analog, spf, up, opts), None)
             };
@@ -130,6 +130,8 @@ pub fn cop_on_plate_share(plate: &ForcePlate, gr: &GroundReaction, up: DVec3) ->
 /// - an unzeroed plate (its unloaded level away from zero) gets the mean of its channels over its
 ///   unloaded samples subtracted, when the file gives no baseline (`FORCE_PLATFORM:ZERO` with
 ///   `--baseline`);
+/// - a plate whose vertical force steps by more than half its peak within one sample and stays
+///   there ([`signal_faults`]: no foot loads a plate that fast) is refused;
 /// - a centre of pressure off the plate while it is loaded (a moment unit inconsistent with the
 ///   scales and the corners: N·mm labelled N·m, or the reverse) is corrected when one factor of
 ///   1000 puts the COP on the plate;
@@ -140,10 +142,12 @@ fn check_plate(
     analog: &Analog,
     spf: usize,
     up: DVec3,
+    first_time_s: f64,
     opts: &ReadOptions,
 ) -> (GroundReaction, Option<String>) {
     let mut base = baseline(plate, analog, spf, opts);
     let mut gr = reaction_with(plate, analog, &base, up, opts);
+    gr.first_time_s = first_time_s;
     let mut notes = Vec::new();
     if !(opts.baseline_correction && plate.zero_frames.is_some()) {
         if let Some((unloaded, level)) = unloaded_samples(&gr, up) {
@@ -153,12 +157,26 @@ fn check_plate(
                     *b = unloaded.iter().map(|&i| ch[i]).sum::<f64>() / unloaded.len() as f64;
                 }
                 gr = reaction_with(plate, analog, &base, up, opts);
+                gr.first_time_s = first_time_s;
                 notes.push(format!(
                     "unloaded level of {level:.0} N subtracted (its channels' mean over the {:.0} % of the trial where it carries nothing)",
                     100.0 * unloaded.len() as f64 / gr.len().max(1) as f64
                 ));
             }
         }
+    }
+    let faults = signal_faults(&gr, up);
+    if let Some(first) = faults.first() {
+        refuse(&mut gr);
+        notes.push(format!(
+            "refused: its vertical force steps by {:.0} N ({:.0} % of its largest) from one sample to the next ({:.2} ms) at {:.3} s and stays there ({} such step(s)): no foot loads or unloads a plate that fast, a fault of the signal (an amplifier reset, a saturation, lost samples)",
+            first.step_n.abs(),
+            first.share_of_peak * 100.0,
+            1e3 / gr.rate_hz,
+            gr.first_time_s + first.sample as f64 / gr.rate_hz,
+            faults.len()
+        ));
+        return (gr, Some(notes.join("; ")));
     }
     match cop_on_plate_share(plate, &gr, up) {
         Some(share) if share < 0.8 && plate.plate_type != 3 => {
@@ -190,11 +208,7 @@ fn check_plate(
                     ));
                 }
                 None => {
-                    for f in &mut gr.force_n {
-                        *f = DVec3::NAN;
-                    }
-                    gr.cop_m.fill(DVec3::NAN);
-                    gr.free_moment_nm.fill(f64::NAN);
+                    refuse(&mut gr);
                     notes.push(format!(
                         "refused: its centre of pressure is off the plate at {:.0} % of the loaded samples, whatever the moment unit",
                         (1.0 - share) * 100.0
@@ -205,6 +219,75 @@ fn check_plate(
         _ => {}
     }
     (gr, (!notes.is_empty()).then(|| notes.join("; ")))
+}
+
+/// A refused plate: its values are not numbers.
+fn refuse(gr: &mut GroundReaction) {
+    gr.force_n.fill(DVec3::NAN);
+    gr.cop_m.fill(DVec3::NAN);
+    gr.free_moment_nm.fill(f64::NAN);
+}
+
+/// The shortest analog sample over which [`signal_faults`] can tell a fault from a foot, s: at
+/// 400 Hz and above.
+pub const FAULT_SAMPLE_MAX_S: f64 = 0.0025;
+
+/// One step of a plate's vertical force no foot can make ([`signal_faults`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SignalFault {
+    /// The sample before the step.
+    pub sample: usize,
+    /// The step, N (positive: loading).
+    pub step_n: f64,
+    /// |step| over the plate's peak vertical force.
+    pub share_of_peak: f64,
+}
+
+/// The steps of a plate's vertical force that no foot makes: from one sample to the next, more
+/// than half the plate's peak (and at least 50 N), with the old level held over the 2.5 ms
+/// before and the new one over the 2.5 ms after (within a quarter of the peak: a one-sample spike
+/// that comes back is noise, not a step). Only at
+/// analog rates of 400 Hz and more (a sample of 2.5 ms or less); below, a sample is long enough
+/// for a heel strike and nothing is found.
+///
+/// Why half the peak: a foot loads a plate over tens of milliseconds. A runner's heel strike,
+/// the fastest loading of gait, rises at up to about 150 body weights per second, 6 % of a
+/// 2.5 BW peak per millisecond (15 % over a 2.5 ms sample); on the loaded plates this check
+/// leaves alone (10 trials of the gait corpus and walking2, 960–2000 Hz), the largest step from
+/// one sample to the next is 10 % of the plate's peak. A plate whose force falls from its peak
+/// to nothing within a sample and stays there (an amplifier reset, a saturated converter, lost
+/// samples) measures no foot: its levels between the steps are unknowable. The rule was written
+/// after seeing c3d.org's sample14, whose three plates do so mid-contact.
+pub fn signal_faults(gr: &GroundReaction, up: DVec3) -> Vec<SignalFault> {
+    if !(gr.rate_hz.is_finite() && gr.rate_hz * FAULT_SAMPLE_MAX_S >= 1.0 - 1e-9) {
+        return Vec::new();
+    }
+    let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
+    let peak = v
+        .iter()
+        .filter(|x| x.is_finite())
+        .fold(0.0_f64, |m, x| m.max(x.abs()));
+    let min_step = (0.5 * peak).max(50.0);
+    let hold = (FAULT_SAMPLE_MAX_S * gr.rate_hz).floor().max(1.0) as usize;
+    let mut out = Vec::new();
+    let held = |level: f64, around: &[f64]| around.iter().all(|x| (x - level).abs() < 0.25 * peak);
+    let mut i = hold;
+    while i + 1 + hold < v.len() {
+        let step = v[i + 1] - v[i];
+        if step.abs() > min_step
+            && held(v[i], &v[i - hold..i])
+            && held(v[i + 1], &v[i + 2..=i + 1 + hold])
+        {
+            out.push(SignalFault {
+                sample: i,
+                step_n: step,
+                share_of_peak: step.abs() / peak,
+            });
+            i += hold;
+        }
+        i += 1;
+    }
+    out
 }
 
 /// The samples where a plate carries nothing, and their vertical level: those within 5 N (or 3

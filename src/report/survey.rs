@@ -48,6 +48,11 @@ pub struct Row {
     /// Heel strikes and toe offs found, left then right.
     pub events: Option<[usize; 4]>,
     pub plates: usize,
+    /// Plates the reader's checks refused (a fault of the signal, a COP off the plate): their
+    /// values are not numbers, and `warnings` says why.
+    pub plates_refused: usize,
+    /// What the reader corrected or refused (plates checked, repaired counts), one line each.
+    pub warnings: Vec<String>,
     /// RMS of the estimated GRF against the measured one, % BW, [vertical, fore-aft, lateral],
     /// left then right.
     pub grf_rms_bw_percent: Option<[[f64; 3]; 2]>,
@@ -101,6 +106,17 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
             .as_ref()
             .map_or(trial.ground_reactions.len(), |f| f.ground_reactions.len()),
     );
+    row.plates_refused = trial
+        .ground_reactions
+        .iter()
+        .filter(|g| !g.is_empty() && g.force_n.iter().all(|f| f.is_nan()))
+        .count();
+    row.warnings = trial
+        .warnings
+        .iter()
+        .chain(forces.iter().flat_map(|f| &f.warnings))
+        .cloned()
+        .collect();
     if trial.frames() == 0 || trial.markers.count() == 0 {
         return fail(
             row,
@@ -288,6 +304,23 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
             .filter(|r| r.verdict.as_deref() == Some(v))
             .count()
     };
+    let refused: Vec<String> = rows
+        .iter()
+        .filter(|r| r.plates_refused > 0)
+        .map(|r| {
+            let name = r.file.file_name().map_or_else(
+                || r.file.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+            format!("{name} ({} of {})", r.plates_refused, r.plates)
+        })
+        .collect();
+    if !refused.is_empty() {
+        s += &format!(
+            "plates refused by the reader's checks (their warnings say why): {}\n",
+            refused.join(", ")
+        );
+    }
     s += &format!(
         "{} files: {} analysed ({} valid, {} not valid, {} cannot judge), {} stopped at the model, {} at the events, {} not read as marker trials; {:.2} s\n",
         rows.len(),
@@ -310,7 +343,7 @@ pub fn csv(rows: &[Row]) -> String {
         v.filter(|x| x.is_finite())
             .map_or(String::new(), |x| format!("{x}"))
     };
-    let mut s = String::from("file,format,frames,rate_hz,reached,error_stage,error,markerset,mass_kg,mass_source,events_method,plates,vertical_rms_left_bw_pct,vertical_rms_right_bw_pct,vertical_ratio_median,vertical_ratio_frames,verdict,wall_ms\n");
+    let mut s = String::from("file,format,frames,rate_hz,reached,error_stage,error,markerset,mass_kg,mass_source,events_method,plates,plates_refused,vertical_rms_left_bw_pct,vertical_rms_right_bw_pct,vertical_ratio_median,vertical_ratio_frames,verdict,wall_ms\n");
     for r in rows {
         let g = r.grf_rms_bw_percent;
         s += &[
@@ -330,6 +363,7 @@ pub fn csv(rows: &[Row]) -> String {
             r.mass_source.clone().unwrap_or_default(),
             r.events_method.clone().unwrap_or_default(),
             r.plates.to_string(),
+            r.plates_refused.to_string(),
             num(g.map(|g| g[0][0])),
             num(g.map(|g| g[1][0])),
             num(r.vertical_ratio_median),

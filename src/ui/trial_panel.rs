@@ -99,6 +99,30 @@ impl App {
                 }
             }
         }
+        // Plates the reader refused (a fault of the signal, a COP off the plate): said here, not
+        // only in the file's details, since without them the analysis has nothing to compare.
+        let refused = refused_plates(&l.trial);
+        if !refused.is_empty() {
+            let warn = egui::Color32::from_rgb(255, 170, 90);
+            ui.colored_label(
+                warn,
+                format!(
+                    "{} of {} plates refused by the reader's checks: {}",
+                    refused.len(),
+                    l.trial.ground_reactions.len(),
+                    refused
+                        .iter()
+                        .map(|(name, _)| name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+            for (_, why) in refused.iter().take(3) {
+                if let Some(why) = why {
+                    ui.label(egui::RichText::new(super::plain(why)).small());
+                }
+            }
+        }
     }
 
     pub(super) fn summary_ui(&mut self, ui: &mut egui::Ui) {
@@ -159,11 +183,31 @@ pub fn num(v: f64, decimals: usize, unit: &str, otherwise: &str) -> String {
     }
 }
 
-/// The GRF RMS line, per foot: "no plate under the right foot" where a foot has none.
+/// The plates whose values the reader refused (not numbers), each with the warning that says
+/// why.
+pub fn refused_plates(trial: &crate::trial::Trial) -> Vec<(String, Option<String>)> {
+    trial
+        .ground_reactions
+        .iter()
+        .filter(|g| !g.is_empty() && g.force_n.iter().all(|f| f.is_nan()))
+        .map(|g| {
+            let prefix = format!("{}: ", g.name);
+            let why = trial
+                .warnings
+                .iter()
+                .find(|w| w.starts_with(&prefix))
+                .cloned();
+            (g.name.clone(), why)
+        })
+        .collect()
+}
+
+/// The GRF RMS line, per foot: "no stance of the right foot measured by the plates" where the
+/// plates measure none of its stances.
 pub fn rmse_line(r: &crate::dynamics::analysis::Rmse) -> String {
     let foot = |name: &str, bw: &[f64; 3], frames: usize| {
         if frames == 0 || bw.iter().all(|v| !v.is_finite()) {
-            format!("no plate under the {name} foot")
+            format!("no stance of the {name} foot measured by the plates")
         } else {
             format!(
                 "{name} {} / {} / {} ({frames} frames)",
