@@ -268,7 +268,13 @@ pub fn signal_faults(gr: &GroundReaction, up: DVec3) -> Vec<SignalFault> {
         .filter(|x| x.is_finite())
         .fold(0.0_f64, |m, x| m.max(x.abs()));
     let min_step = (0.5 * peak).max(50.0);
-    let hold = (FAULT_SAMPLE_MAX_S * gr.rate_hz).floor().max(1.0) as usize;
+    // Samples in 2.5 ms (at least one); a rate so high that they outnumber the trial's finds
+    // nothing (and cannot overflow the indices).
+    let hold = (FAULT_SAMPLE_MAX_S * gr.rate_hz).floor().max(1.0);
+    if hold >= v.len() as f64 {
+        return Vec::new();
+    }
+    let hold = hold as usize;
     let mut out = Vec::new();
     let held = |level: f64, around: &[f64]| around.iter().all(|x| (x - level).abs() < 0.25 * peak);
     let mut i = hold;
@@ -470,4 +476,45 @@ fn cop_and_free_moment(f: DVec3, m_c: DVec3) -> (DVec3, DVec3, f64) {
     let cop = DVec3::new(-m_c.y / f.z, m_c.x / f.z, 0.0);
     let tz = m_c.z + f.x * cop.y - f.y * cop.x;
     (f, cop, tz)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn series(rate_hz: f64, vertical_n: &[f64]) -> GroundReaction {
+        GroundReaction {
+            name: "fp1".into(),
+            side: None,
+            rate_hz,
+            first_time_s: 0.0,
+            force_n: vertical_n
+                .iter()
+                .map(|&z| DVec3::new(0.0, 0.0, z))
+                .collect(),
+            cop_m: vec![DVec3::NAN; vertical_n.len()],
+            free_moment_nm: vec![f64::NAN; vertical_n.len()],
+        }
+    }
+
+    /// A step held on both sides is a fault at 400 Hz and more, not below; a one-sample spike is
+    /// not; rates that are not numbers, or so high that 2.5 ms outnumbers the samples, find
+    /// nothing (and do not overflow).
+    #[test]
+    fn steps_are_faults_spikes_and_slow_rates_are_not() {
+        let mut step = vec![600.0; 20];
+        step[10..].fill(0.0);
+        let up = DVec3::Z;
+        let found = signal_faults(&series(1000.0, &step), up);
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].sample, 9);
+        assert!((found[0].step_n + 600.0).abs() < 1e-9);
+        assert!(signal_faults(&series(200.0, &step), up).is_empty());
+        let mut spike = vec![600.0; 20];
+        spike[10] = 0.0;
+        assert!(signal_faults(&series(1000.0, &spike), up).is_empty());
+        for rate in [f64::NAN, f64::INFINITY, 1e300, 1e7] {
+            assert!(signal_faults(&series(rate, &step), up).is_empty(), "{rate}");
+        }
+    }
 }
