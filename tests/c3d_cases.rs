@@ -805,3 +805,31 @@ fn plates_whose_force_steps_faster_than_a_foot_are_refused() {
     assert!(g[0].force_n.iter().all(|f| f.is_finite()), "{notes:?}");
     assert!(!notes.iter().any(|n| n.contains("steps by")), "{notes:?}");
 }
+
+/// A file without POINT:Y_SCREEN takes the vertical axis from its force plates' normal (plates
+/// lie on the floor), and says so: c3d.org's type1, whose plate lies in the x–z plane (read as
+/// Z up, its 730 N landed on the lab's Y and the walk was "neither walking nor running"). A file
+/// with Y_SCREEN keeps it, silently.
+#[test]
+fn without_y_screen_the_plates_normal_is_vertical() {
+    let open = |name: &str| read(&std::fs::read(common::data(name)).unwrap()).unwrap();
+    let t = open("corpus/sample_28__type1.C3D");
+    assert_eq!(t.vertical_axis, locoproof::trial::Axis::Y);
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w == "no POINT:Y_SCREEN: the vertical axis is Y, the force plates' normal"),
+        "{:?}",
+        t.warnings
+    );
+    let up = t.vertical_axis.unit();
+    let peak = t.ground_reactions[0]
+        .force_n
+        .iter()
+        .map(|f| f.dot(up))
+        .fold(0.0, f64::max);
+    assert!((700.0..760.0).contains(&peak), "vertical peak {peak} N");
+    let t = open("walking2.c3d");
+    assert_eq!(t.vertical_axis, locoproof::trial::Axis::Z);
+    assert!(!t.warnings.iter().any(|w| w.contains("Y_SCREEN")));
+}

@@ -2,8 +2,10 @@
 //! a lab would run it, one row per file in the JSON lines and the CSV, a summary at the end.
 //! Every trial here is a real recording (tests/data/README.md); what each must come out as:
 //! walks and the run valid, standing trials and a too-short trial "cannot judge", the BVH on
-//! uneven ground and sub_labels (its markers and plates disagree) "cannot judge", fuzzed C3D files stopped at the reader with a reason, force and
-//! storage files read but "not marker trials", ground reactions beside their trial not surveyed.
+//! uneven ground, sub_labels and type1 (their markers and plates disagree) "cannot judge", sample14
+//! valid on its kinematics with its three plates refused, fuzzed C3D files stopped at the reader
+//! with a reason, force and storage files read but "not marker trials", ground reactions beside
+//! their trial not surveyed.
 //! If ../shared/data/gait-corpus is present, the same is run over it: every file gets a row with
 //! a verdict or the stage and reason it stopped at.
 
@@ -203,6 +205,10 @@ fn the_repositorys_trials_come_out_as_they_should() {
             "corpus/sample_04__sub_labels.c3d",
             "the analysis disagrees with the plates",
         ),
+        (
+            "corpus/sample_28__type1.C3D",
+            "the analysis disagrees with the plates",
+        ),
     ] {
         let r = row(&s, name);
         assert_eq!(verdict(r), "cannot judge", "{name}: {}", reasons(r));
@@ -261,7 +267,7 @@ fn the_repositorys_trials_come_out_as_they_should() {
 /// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
 /// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
 /// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole. Where the plates
-/// measure a stance (7 trials), the median estimated/measured vertical force is within 0.9–1.1
+/// measure a stance (8 trials), the median estimated/measured vertical force is within 0.9–1.1
 /// (issue 12's bound, set ahead); the plates the reader refuses are named. The counts are today's
 /// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
 #[test]
@@ -282,14 +288,14 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
         s.text
     );
     // Where a plate carries a foot, the estimated vertical force is the measured one within 10 %
-    // (median ratio over the frames counted): on the 7 trials whose plates measure a stance
-    // (Codamotion, Innovative Sports, gait-pig-nz, sub_labels, newwalk, TYPE-2a, TYPE-4a).
+    // (median ratio over the frames counted): on the 8 trials whose plates measure a stance
+    // (Codamotion, Innovative Sports, gait-pig-nz, sub_labels, newwalk, TYPE-2a, TYPE-4a, type1).
     let ratios: Vec<(String, f64)> = s
         .rows
         .iter()
         .filter_map(|r| Some((r["file"].to_string(), r["vertical_ratio_median"].as_f64()?)))
         .collect();
-    assert_eq!(ratios.len(), 7, "{ratios:?}");
+    assert_eq!(ratios.len(), 8, "{ratios:?}");
     for (name, q) in &ratios {
         assert!((0.9..=1.1).contains(q), "{name}: ratio {q}");
     }

@@ -911,18 +911,22 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
     trial.first_frame_time_s = (first_frame - 1) as f64 / rate;
     trial.markers = markers;
     trial.analog = analog;
-    trial.vertical_axis = vertical_axis(ps);
     trial.events = events(&file, rate, first_frame);
     trial.subject = subject(ps);
     trial.force_plates = force_plates(ps, unit, trial.analog.as_ref(), &mut trial.warnings);
+    let (vertical, why) = vertical_axis(ps, &trial.force_plates);
+    trial.vertical_axis = vertical;
+    trial.warnings.extend(why);
     let (reactions, notes) = crate::io::forceplate::checked_reactions(&trial, opts);
     trial.ground_reactions = reactions;
     trial.warnings.extend(notes);
     Ok(trial)
 }
 
-/// The vertical axis from POINT:Y_SCREEN ("+Z", "+Y" …), else Z.
-fn vertical_axis(ps: &Parameters) -> Axis {
+/// The vertical axis from POINT:Y_SCREEN ("+Z", "+Y" …). Without it, the lab axis the force
+/// plates' normals lie along (within 18°; plates lie on the floor), said in a warning when it
+/// is not Z; else Z.
+fn vertical_axis(ps: &Parameters, plates: &[ForcePlate]) -> (Axis, Option<String>) {
     let y = ps
         .strings("POINT", "Y_SCREEN")
         .first()
@@ -934,9 +938,26 @@ fn vertical_axis(ps: &Parameters) -> Axis {
         .to_ascii_uppercase()
         .as_str()
     {
-        "X" => Axis::X,
-        "Y" => Axis::Y,
-        _ => Axis::Z,
+        "X" => return (Axis::X, None),
+        "Y" => return (Axis::Y, None),
+        "Z" => return (Axis::Z, None),
+        _ => {}
+    }
+    let along = |p: &ForcePlate| {
+        let n = p.lab_from_plate().z_axis;
+        [Axis::X, Axis::Y, Axis::Z]
+            .into_iter()
+            .find(|a| n[a.index()].abs() > 0.95)
+    };
+    let axes: Vec<Option<Axis>> = plates.iter().map(along).collect();
+    match axes.first() {
+        Some(Some(a)) if *a != Axis::Z && axes.iter().all(|x| x == &Some(*a)) => (
+            *a,
+            Some(format!(
+                "no POINT:Y_SCREEN: the vertical axis is {a:?}, the force plates' normal"
+            )),
+        ),
+        _ => (Axis::Z, None),
     }
 }
 
