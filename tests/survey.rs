@@ -160,6 +160,16 @@ fn the_repositorys_trials_come_out_as_they_should() {
         .count();
     assert_eq!(steps, 3, "{child}");
     assert!(child["vertical_ratio_median"].is_null(), "{child}");
+    // Its mass then comes from its height, 1.29 m, at an adult BMI: said to be likely too high.
+    assert_eq!(child["mass_source"], "estimated");
+    assert!(
+        child["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("most likely a child's")),
+        "{child}"
+    );
     assert_eq!(verdict(child), "valid", "{}", reasons(child));
     assert!(s.text.contains("plates refused by the reader's checks"));
     // Where a plate carries a foot, the estimated vertical force is the measured one within 10 %

@@ -395,6 +395,10 @@ fn osim_legs(
     fixed
 }
 
+/// Below this height a subject is most likely a child (said in the notes when the mass is
+/// estimated from it), m.
+pub const CHILD_HEIGHT_M: f64 = 1.5;
+
 pub fn build(
     centres: &Centres,
     subject_file: &Subject,
@@ -548,6 +552,13 @@ pub fn build(
         notes.push(format!(
             "mass estimated from height at de Leva's sample BMI: {mass_kg:.1} kg"
         ));
+        // De Leva's sample is young adults; below 1.5 m the subject is most likely a child,
+        // whose BMI is lower (about 16 kg/m² at 1.3 m): the estimate is then too high.
+        if height_m < CHILD_HEIGHT_M {
+            notes.push(format!(
+                "a height of {height_m:.2} m is most likely a child's: de Leva's tables and BMI are for adults, so the estimated mass is likely too high (give --mass)"
+            ));
+        }
     }
     Body {
         sex,
