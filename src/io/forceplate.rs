@@ -245,10 +245,10 @@ pub struct SignalFault {
 
 /// The steps of a plate's vertical force that no foot makes: from one sample to the next, more
 /// than half the plate's peak (and at least 50 N), with the old level held over the 2.5 ms
-/// before and the new one over the 2.5 ms after (within a quarter of the peak: a one-sample spike
-/// that comes back is noise, not a step). Only at
-/// analog rates of 400 Hz and more (a sample of 2.5 ms or less); below, a sample is long enough
-/// for a heel strike and nothing is found.
+/// before and the new one over the 2.5 ms after (within a quarter of the peak: a one-sample
+/// spike that comes back is noise, not a step). Only at analog rates of 400 Hz and more (a
+/// sample of 2.5 ms or less); below, a sample is long enough for a heel strike and nothing is
+/// found.
 ///
 /// Why half the peak: a foot loads a plate over tens of milliseconds. A runner's heel strike,
 /// the fastest loading of gait, rises at up to about 150 body weights per second, 6 % of a

@@ -109,7 +109,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
     row.plates_refused = trial
         .ground_reactions
         .iter()
-        .filter(|g| !g.is_empty() && g.force_n.iter().all(|f| f.is_nan()))
+        .filter(|g| g.refused())
         .count();
     row.warnings = trial
         .warnings

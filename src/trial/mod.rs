@@ -231,6 +231,10 @@ impl GroundReaction {
     pub fn time_s(&self, i: usize) -> f64 {
         self.first_time_s + i as f64 / self.rate_hz
     }
+    /// Refused by the reader's checks (`io::forceplate`): every value is not a number.
+    pub fn refused(&self) -> bool {
+        !self.is_empty() && self.force_n.iter().all(|f| f.is_nan())
+    }
 }
 
 /// A labelled event (C3D EVENT group, or a session's hand labels).

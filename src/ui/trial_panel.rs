@@ -189,7 +189,7 @@ pub fn refused_plates(trial: &crate::trial::Trial) -> Vec<(String, Option<String
     trial
         .ground_reactions
         .iter()
-        .filter(|g| !g.is_empty() && g.force_n.iter().all(|f| f.is_nan()))
+        .filter(|g| g.refused())
         .map(|g| {
             let prefix = format!("{}: ", g.name);
             let why = trial
