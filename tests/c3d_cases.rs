@@ -733,7 +733,7 @@ fn plates_whose_force_steps_faster_than_a_foot_are_refused() {
         let g = t.ground_reactions.iter().find(|g| g.name == fp).unwrap();
         assert_eq!(
             said,
-            g.force_n.iter().all(|f| f.is_nan()),
+            g.refused(),
             "{fp}: said and done agree: {:?}",
             t.warnings
         );
@@ -832,4 +832,64 @@ fn without_y_screen_the_plates_normal_is_vertical() {
     let t = open("walking2.c3d");
     assert_eq!(t.vertical_axis, locoproof::trial::Axis::Z);
     assert!(!t.warnings.iter().any(|w| w.contains("Y_SCREEN")));
+}
+
+/// The margin of the plate fault check, measured: on every plate it keeps that carries a foot
+/// (over 100 N) at 400 Hz or more, the largest change of the vertical force from one sample to
+/// the next is at most a tenth of the plate's peak (the check refuses at half). The repository's
+/// walking2, sub_labels, TYPE-2a and gait-pig-nz, and, when the corpus is on this machine, its
+/// other C3D trials (today 10 trials besides walking2; Codamotion fp3 8.9 %, gait-pig-nz fp3
+/// 9.6 %, the largest). Also there: Codamotion and Innovative Sports have no POINT:Y_SCREEN and plates in the x–y
+/// plane: read Z up, without a warning (the plates' normal is Z).
+#[test]
+fn kept_plates_step_at_most_a_tenth_of_their_peak_per_sample() {
+    let mut files: Vec<std::path::PathBuf> = [
+        "walking2.c3d",
+        "corpus/sample_04__sub_labels.c3d",
+        "corpus/sample_10__TYPE-2a.c3d",
+        "corpus/sample_03__gait-pig-nz.c3d",
+    ]
+    .iter()
+    .map(|n| common::data(n))
+    .collect();
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
+    if let Ok(dir) = std::fs::read_dir(&corpus) {
+        let mut more: Vec<_> = dir.flatten().map(|e| e.path()).collect();
+        more.sort();
+        files.extend(more);
+    }
+    let mut checked = 0;
+    for f in &files {
+        let t = read(&std::fs::read(f).unwrap()).unwrap();
+        let up = t.vertical_axis.unit();
+        for g in t
+            .ground_reactions
+            .iter()
+            .filter(|g| !g.refused() && g.rate_hz >= 400.0)
+        {
+            let v: Vec<f64> = g.force_n.iter().map(|x| x.dot(up)).collect();
+            let peak = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            if peak < 100.0 {
+                continue;
+            }
+            let step = v
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                step <= 0.1 * peak,
+                "{} {}: a step of {step:.0} N, {:.1} % of its peak",
+                f.display(),
+                g.name,
+                100.0 * step / peak
+            );
+            checked += 1;
+        }
+        let name = f.file_name().unwrap().to_string_lossy();
+        if name.contains("Codamotion") || name.contains("Innovative") {
+            assert_eq!(t.vertical_axis, locoproof::trial::Axis::Z, "{name}");
+            assert!(!t.warnings.iter().any(|w| w.contains("Y_SCREEN")), "{name}");
+        }
+    }
+    assert!(checked >= 8, "{checked} plates checked");
 }

@@ -147,7 +147,6 @@ fn check_plate(
 ) -> (GroundReaction, Option<String>) {
     let mut base = baseline(plate, analog, spf, opts);
     let mut gr = reaction_with(plate, analog, &base, up, opts);
-    gr.first_time_s = first_time_s;
     let mut notes = Vec::new();
     if !(opts.baseline_correction && plate.zero_frames.is_some()) {
         if let Some((unloaded, level)) = unloaded_samples(&gr, up) {
@@ -157,7 +156,6 @@ fn check_plate(
                     *b = unloaded.iter().map(|&i| ch[i]).sum::<f64>() / unloaded.len() as f64;
                 }
                 gr = reaction_with(plate, analog, &base, up, opts);
-                gr.first_time_s = first_time_s;
                 notes.push(format!(
                     "unloaded level of {level:.0} N subtracted (its channels' mean over the {:.0} % of the trial where it carries nothing)",
                     100.0 * unloaded.len() as f64 / gr.len().max(1) as f64
@@ -173,7 +171,7 @@ fn check_plate(
             first.step_n.abs(),
             first.share_of_peak * 100.0,
             1e3 / gr.rate_hz,
-            gr.first_time_s + first.sample as f64 / gr.rate_hz,
+            first_time_s + first.sample as f64 / gr.rate_hz,
             faults.len()
         ));
         return (gr, Some(notes.join("; ")));
@@ -251,10 +249,12 @@ pub struct SignalFault {
 /// found.
 ///
 /// Why half the peak: a foot loads a plate over tens of milliseconds. A runner's heel strike,
-/// the fastest loading of gait, rises at up to about 150 body weights per second, 6 % of a
-/// 2.5 BW peak per millisecond (15 % over a 2.5 ms sample); on the loaded plates this check
-/// leaves alone (10 trials of the gait corpus and walking2, 960–2000 Hz), the largest step from
-/// one sample to the next is 10 % of the plate's peak. A plate whose force falls from its peak
+/// the fastest loading of gait, rises at about 100 body weights per second by the literature
+/// (not measured here: the repository's run has its ground reactions at 60 Hz), 4 % of a
+/// 2.5 BW peak per millisecond (10 % over a 2.5 ms sample); on the walks' loaded plates this
+/// check keeps (10 trials of the gait corpus and walking2, 960–2000 Hz), the largest step from
+/// one sample to the next is 10 % of the plate's peak
+/// (`tests/c3d_cases.rs::kept_plates_step_at_most_a_tenth_of_their_peak_per_sample`). A plate whose force falls from its peak
 /// to nothing within a sample and stays there (an amplifier reset, a saturated converter, lost
 /// samples) measures no foot: its levels between the steps are unknowable. The rule was written
 /// after seeing c3d.org's sample14, whose three plates do so mid-contact.

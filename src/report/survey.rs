@@ -245,6 +245,14 @@ pub fn files(roots: &[PathBuf]) -> (Vec<PathBuf>, Vec<(PathBuf, &'static str)>) 
     (out, other)
 }
 
+/// A file's name for the summary (the whole path when it has none).
+fn file_name(p: &Path) -> String {
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
 /// The summary table printed at the end of a survey.
 pub fn summary(rows: &[Row], wall_s: f64) -> String {
     let mut s = format!(
@@ -252,10 +260,7 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
         "file", "frames", "reached", "mass", "plts", "GRF RMS %BW v", "ratio"
     );
     for r in rows {
-        let name = r.file.file_name().map_or_else(
-            || r.file.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        let name = file_name(&r.file);
         let reached = r
             .stages
             .last()
@@ -308,11 +313,12 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
         .iter()
         .filter(|r| r.plates_refused > 0)
         .map(|r| {
-            let name = r.file.file_name().map_or_else(
-                || r.file.display().to_string(),
-                |n| n.to_string_lossy().into_owned(),
-            );
-            format!("{name} ({} of {})", r.plates_refused, r.plates)
+            format!(
+                "{} ({} of {})",
+                file_name(&r.file),
+                r.plates_refused,
+                r.plates
+            )
         })
         .collect();
     if !refused.is_empty() {
