@@ -893,3 +893,24 @@ fn kept_plates_step_at_most_a_tenth_of_their_peak_per_sample() {
     }
     assert!(checked >= 8, "{checked} plates checked");
 }
+
+/// `analyze` says the plates the reader refused (on stderr, as `forces` does): without that line
+/// sample14's report would only show feet that no plate measures.
+#[test]
+fn analyze_says_the_refused_plates() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_locoproof"))
+        .arg("analyze")
+        .arg(common::data("corpus/sample_14__sample14.c3d"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    for fp in ["fp1", "fp2", "fp3"] {
+        assert!(
+            err.lines()
+                .any(|l| l.starts_with(&format!("warning: {fp}: "))
+                    && l.contains("refused: its vertical force steps by")),
+            "{err}"
+        );
+    }
+}

@@ -247,6 +247,15 @@ fn analyze(cmd: &Command) -> Result<()> {
     let outputs = json_file.iter().chain(glb).chain(&sto_files);
     refuse_inputs(outputs.map(PathBuf::as_path), &inputs)?;
     let (mut t, mut forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+    // What the readers corrected or refused (a plate refused leaves its foot unmeasured: said,
+    // not only seen as a missing comparison).
+    for w in t
+        .warnings
+        .iter()
+        .chain(forces.iter().flat_map(|f| &f.warnings))
+    {
+        super::output::note(&format!("warning: {w}"));
+    }
     let target = if t.ground_reactions.is_empty() {
         forces.as_mut()
     } else {
