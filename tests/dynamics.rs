@@ -335,7 +335,7 @@ fn subject01_grf_and_moments() {
         .find(|(k, _)| *k == DoubleSupport::Paper)
         .unwrap()
         .1;
-    let rp = dynamics::validate::rmse(paper, m, a.up, a.progression, &a.right, a.body_weight_n);
+    let rp = dynamics::verdict::rmse(paper, m, a.up, a.progression, &a.right, a.body_weight_n);
     assert!(
         rp.left_bw[0] > r.left_bw[0] && rp.right_bw[0] > r.right_bw[0],
         "paper {rp:?} vs default {r:?}"
@@ -755,7 +755,7 @@ fn plug_in_gait_trials_weighed_in_single_support_as_their_own_kinetics_say() {
         let pm = a.plates_mass.as_ref().unwrap();
         assert_eq!(
             pm.weighing,
-            locoproof::dynamics::validate::Weighing::SingleSupport,
+            locoproof::dynamics::verdict::Weighing::SingleSupport,
             "{name}"
         );
         let implied = plug_in_gait_mass_kg(&t, &a, prefix);

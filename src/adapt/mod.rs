@@ -415,7 +415,7 @@ pub fn adapt_all(
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepValue {
     pub value: f64,
-    pub verdict: crate::dynamics::validate::Verdict,
+    pub verdict: crate::dynamics::verdict::Verdict,
     /// RMS difference of the adapted estimated GRF from the original's over the normalised
     /// time, per component [vertical, fore-aft, lateral], both feet, N.
     pub rmse_n: [f64; 3],

@@ -2,7 +2,7 @@
 //! mass (given, the file's, weighed by the plates in single support, or estimated: decided once,
 //! before the dynamics) → segment dynamics → estimated ground reactions (every double-support
 //! method) → joint loads top-down (estimated GRF) and bottom-up (measured GRF) → residuals →
-//! the checks and the verdict ([`super::validate`]).
+//! the checks and the verdict ([`super::verdict`]).
 
 use glam::DVec3;
 use thiserror::Error;
@@ -10,7 +10,7 @@ use thiserror::Error;
 use super::contacts::measured_per_foot;
 use super::gait::{self, Gait, GaitKind};
 use super::joints::{all_joints, EndLoad, JointLoad};
-use super::validate::{self, mass_from_plates};
+use super::verdict::{self, mass_from_plates};
 use super::{
     contacts, estimate_grf, floor_height, right_axis, sagittal_of, segment_motions, whole_body,
     DoubleSupport, Estimate, Sagittal, GRAVITY_M_S2,
@@ -20,10 +20,23 @@ use crate::model::pipeline::{self, Model, ModelError, ModelOptions};
 use crate::trial::{Side, Trial};
 
 pub use super::contacts::FeetGrf;
-pub use super::validate::{Check, Rmse, Status, Validation, Verdict};
+pub use super::verdict::{Check, CheckId, Rmse, Status, Validation, Verdict};
 
-/// Trim at each end of a trial for the window's GRF statistics, s (the low-pass's edges).
-pub const TRIM_S: f64 = 0.2;
+pub use super::TRIM_S;
+
+/// The frames at which every marker the model reads is tracked: after the last run missing at
+/// the start, before the first missing at the end.
+pub fn observed_frames(model: &Model, n: usize) -> std::ops::Range<usize> {
+    let (mut a, mut b) = (0, n);
+    for r in model.gaps.iter().flat_map(|g| &g.missing_at_ends) {
+        if r[0] == 0 {
+            a = a.max(r[1] + 1);
+        } else {
+            b = b.min(r[0]);
+        }
+    }
+    a.min(n)..b.max(a.min(n))
+}
 
 #[derive(Debug, Error)]
 pub enum AnalysisError {
@@ -86,7 +99,7 @@ pub struct Analysis {
     /// The kinematic contacts (from the events) per frame.
     pub contacts: super::Contacts,
     /// What the plates weigh, over which frames.
-    pub plates_mass: Option<validate::PlatesMass>,
+    pub plates_mass: Option<verdict::PlatesMass>,
     pub validation: Validation,
 }
 
@@ -460,7 +473,7 @@ fn analyze_prepared(
     drop(motions);
     let rm = measured
         .as_ref()
-        .map(|m| validate::rmse(&estimate, m, up, prog, &right, bw));
+        .map(|m| verdict::rmse(&estimate, m, up, prog, &right, bw));
     let foot = |s: &str| -> (Vec<f64>, Vec<DVec3>) {
         let nan = vec![DVec3::NAN; n];
         let h = model
@@ -481,7 +494,9 @@ fn analyze_prepared(
     };
     let (ll, lc) = foot("l");
     let (rl, rc) = foot("r");
-    let validation = validate::validate(&validate::Input {
+    let nan_track = vec![DVec3::NAN; n];
+    let point = |name: &str| model.centres.trajectory(name).unwrap_or(&nan_track);
+    let validation = verdict::validate(&verdict::Input {
         length_jumps: &model.length_jumps,
         estimate: &estimate,
         events: &ev,
@@ -504,6 +519,12 @@ fn analyze_prepared(
         model_mass_kg: model.body.mass_kg,
         foot_low_m: [&ll, &rl],
         foot_centre_m: [&lc, &rc],
+        foot_points_m: [
+            [point("l_heel"), point("l_toe")],
+            [point("r_heel"), point("r_toe")],
+        ],
+        marker_jump_m: &model.centre_jump_m,
+        observed: observed_frames(&model, n),
         floor_m: floor_height(&model, up),
         belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
         leg_m: gait::leg_length_m(&model),

@@ -355,7 +355,7 @@ pub fn measured_per_foot(
     // Stances and their coverage. Frames within TRIM_S of the trial's ends never count (the
     // low-pass's and the derivatives' edges).
     let edge = (STANCE_EDGE_S * rate_hz).round() as usize;
-    let trim = (super::analysis::TRIM_S * rate_hz).round() as usize;
+    let trim = (super::TRIM_S * rate_hz).round() as usize;
     let inside = |k: usize| k >= trim && k + trim < n;
     for side in [Side::Left, Side::Right] {
         let s = side_index(side);

@@ -28,7 +28,7 @@ pub mod analysis;
 pub mod contacts;
 pub mod gait;
 pub mod joints;
-pub mod validate;
+pub mod verdict;
 
 use glam::DVec3;
 use serde::Serialize;
@@ -38,6 +38,10 @@ use crate::model::pipeline::Model;
 use crate::trial::Side;
 
 pub const GRAVITY_M_S2: f64 = 9.81;
+
+/// Trim at each end of a trial, s: the low-pass filter's and the derivatives' edges, where the
+/// checks and the window's GRF statistics do not look.
+pub const TRIM_S: f64 = 0.2;
 
 /// How double support is shared between the feet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

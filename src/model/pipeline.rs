@@ -96,6 +96,10 @@ pub struct Model {
     /// on the centres before the low-pass (a landmark that jumps shows here, not after the
     /// filter spreads it): (segment, metres, frame).
     pub length_jumps: Vec<(String, f64, usize)>,
+    /// Per frame, the median over the centres of |x(i+1) − 2 x(i) + x(i−1)| before the
+    /// low-pass, m (NaN at the ends and where fewer than three centres are tracked): a body
+    /// that moves by accelerations changes it smoothly, a teleport is a step ([`centre_jumps`]).
+    pub centre_jump_m: Vec<f64>,
 }
 
 impl Model {
@@ -135,6 +139,29 @@ pub fn length_jumps(centres: &Centres) -> Vec<(String, f64, usize)> {
             Some((name.to_string(), worst, at))
         })
         .collect()
+}
+
+/// Per frame, the median over the centres of the second difference of position (see
+/// [`Model::centre_jump_m`]).
+pub fn centre_jumps(centres: &Centres) -> Vec<f64> {
+    let n = centres.frames;
+    let mut out = vec![f64::NAN; n];
+    let mut d = Vec::with_capacity(centres.names.len());
+    for (i, o) in out.iter_mut().enumerate().take(n.saturating_sub(1)).skip(1) {
+        d.clear();
+        for c in 0..centres.names.len() {
+            let t = centres.track(c);
+            let j = (t[i + 1] - 2.0 * t[i] + t[i - 1]).length();
+            if j.is_finite() {
+                d.push(j);
+            }
+        }
+        if d.len() >= 3 {
+            let k = d.len() / 2;
+            *o = *d.select_nth_unstable_by(k, f64::total_cmp).1;
+        }
+    }
+    out
 }
 
 /// The gaps of one needed landmark.
@@ -310,6 +337,7 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     }
     check_usable(&centres, &set, markers, trial)?;
     let jumps = length_jumps(&centres);
+    let centre_jump = centre_jumps(&centres);
     if let Some(fc) = opts.cutoff_hz {
         let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
         if trial.frames() < lp.min_len() {
@@ -378,6 +406,7 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     m.notes = notes;
     m.found = found;
     m.length_jumps = jumps;
+    m.centre_jump_m = centre_jump;
     Ok(m)
 }
 
@@ -679,5 +708,6 @@ pub fn finish(
         notes: Vec::new(),
         found: None,
         length_jumps: Vec::new(),
+        centre_jump_m: Vec::new(),
     })
 }

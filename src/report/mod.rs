@@ -120,7 +120,7 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
         // Every double-support method side by side, and their double-support frames alone.
         s += "double-support methods, RMS % BW (vertical, fore-aft, lateral) left | right | double-support frames:\n";
         for (method, e) in &a.methods {
-            let r = crate::dynamics::validate::rmse(
+            let r = crate::dynamics::verdict::rmse(
                 e,
                 m,
                 a.up,

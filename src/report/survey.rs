@@ -74,8 +74,8 @@ pub struct Row {
 /// One check of a surveyed file.
 #[derive(Clone, Debug, Serialize)]
 pub struct CheckRow {
-    pub id: &'static str,
-    pub status: crate::dynamics::validate::Status,
+    pub id: crate::dynamics::verdict::CheckId,
+    pub status: crate::dynamics::verdict::Status,
     pub value: Option<f64>,
 }
 

@@ -247,11 +247,11 @@ pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check],
         };
         let (runs, failing) = (spans(&c.frames), spans(&c.failing));
         let role = match c.role {
-            crate::dynamics::validate::Role::Decides => "decides the verdict",
-            crate::dynamics::validate::Role::Trust => {
+            crate::dynamics::verdict::Role::Decides => "decides the verdict",
+            crate::dynamics::verdict::Role::Trust => {
                 "the analysis's self-check: a failure means cannot judge"
             }
-            crate::dynamics::validate::Role::Informs => "reported, does not change the verdict",
+            crate::dynamics::verdict::Role::Informs => "reported, does not change the verdict",
         };
         let mut hover = format!(
             "{}\n{role}\nvalue {value}, bound {} ({})\nlooked at {} frames: {}",

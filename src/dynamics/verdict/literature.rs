@@ -1,0 +1,359 @@
+//! The literature's shapes of a walk and a run (Pronost & Dumont §6.1): checks of the estimated
+//! ground reactions per complete stance.
+
+use glam::DVec3;
+
+use super::{max, min, Builder, Check, CheckId, Input, Role, StanceSpan};
+use crate::trial::Side;
+
+const PAPER: &str = "Pronost & Dumont §6.1 (after Vaughan et al. 1999, Dynamics of Human Gait)";
+const NILSSON: &str =
+    "Nilsson & Thorstensson 1989, Acta Physiol Scand 136:217–227 (walking 1.0–1.5 BW, running 2.0–2.9 BW)";
+const PERRY: &str = "Perry & Burnfield 2010, Gait Analysis (stance 60–62 % of the cycle)";
+const NOVACHECK: &str = "Novacheck 1998, Gait & Posture 7:77–95 (running stance about 40 % of the cycle, less with speed)";
+
+/// What the walking checks measure on one stance of one ground-reaction series.
+#[derive(Clone, Copy, Debug)]
+struct StanceShape {
+    /// The two halves' vertical peaks and the middle half's valley, BW.
+    peaks_bw: [f64; 2],
+    valley_bw: f64,
+    /// Fore-aft range over vertical range.
+    fore_ratio: f64,
+    /// Mean fore-aft force of the first and second halves, BW.
+    fore_means_bw: [f64; 2],
+    /// Lateral range over vertical range, and the share of stance pushing medially.
+    lateral_ratio: f64,
+    medial_share: f64,
+}
+
+fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
+    let bw = inp.body_weight_n;
+    let v: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.up)).collect();
+    let half = v.len() / 2;
+    let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.progression)).collect();
+    let vr = max(v.iter().copied()) - min(v.iter().copied());
+    let sign = if s.side == Side::Left { 1.0 } else { -1.0 };
+    let ml: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.right[i]) * sign).collect();
+    StanceShape {
+        peaks_bw: [
+            max(v[..half].iter().copied()) / bw,
+            max(v[half..].iter().copied()) / bw,
+        ],
+        valley_bw: min(v[v.len() / 4..3 * v.len() / 4].iter().copied()) / bw,
+        fore_ratio: (max(ap.iter().copied()) - min(ap.iter().copied())) / vr,
+        fore_means_bw: [
+            ap[..half].iter().sum::<f64>() / half.max(1) as f64 / bw,
+            ap[half..].iter().sum::<f64>() / (ap.len() - half).max(1) as f64 / bw,
+        ],
+        lateral_ratio: (max(ml.iter().copied()) - min(ml.iter().copied())) / vr,
+        medial_share: ml.iter().filter(|&&x| x > 0.0).count() as f64 / ml.len().max(1) as f64,
+    }
+}
+
+/// How far the estimate may stray from a bound before a literature check fails: the estimate's
+/// own error against the plates (vertical, in BW; ratios, absolute). Read off the corpus trials
+/// of other labs (see `locoproof survey` and the README): out of sample for subject01, walking2
+/// and Hamner's run.
+pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
+pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
+/// A literature bound widened by the estimate's tolerance and, when the plates measure stances
+/// of this trial, by what they show (the captured motion is the reference: a subject whose own
+/// plates fall outside a norm is not faulted for it).
+#[derive(Clone, Copy, Debug)]
+struct Range {
+    lo: f64,
+    hi: f64,
+}
+
+impl Range {
+    fn widened(mut self, tol: f64, measured: impl Iterator<Item = f64>) -> Range {
+        self.lo -= tol;
+        self.hi += tol;
+        for m in measured.filter(|m| m.is_finite()) {
+            self.lo = self.lo.min(m - tol);
+            self.hi = self.hi.max(m + tol);
+        }
+        self
+    }
+    fn holds(&self, v: f64) -> bool {
+        (self.lo..=self.hi).contains(&v)
+    }
+    fn text(&self, unit: &str) -> String {
+        let f = |x: f64| {
+            if x.is_infinite() {
+                if x > 0.0 {
+                    "∞".to_string()
+                } else {
+                    "−∞".to_string()
+                }
+            } else {
+                format!("{x:.2}")
+            }
+        };
+        format!("{}–{}{unit}", f(self.lo), f(self.hi))
+    }
+}
+
+/// The checks of a walk's estimated ground reactions, per complete stance.
+pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+    let grf = |s: Side| {
+        if s == Side::Left {
+            &inp.estimate.left_n
+        } else {
+            &inp.estimate.right_n
+        }
+    };
+    let est: Vec<StanceShape> = st
+        .iter()
+        .map(|s| stance_shape(inp, grf(s.side), s))
+        .collect();
+    // The same shapes on the plates, for the stances they measure completely.
+    let measured: Vec<StanceShape> = match inp.measured {
+        Some(m) => st
+            .iter()
+            .filter(|s| (s.a..s.b).all(|i| m.covered(s.side)[i]))
+            .map(|s| {
+                let g = if s.side == Side::Left {
+                    &m.left
+                } else {
+                    &m.right
+                };
+                stance_shape(inp, g, s)
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    let (tb, tr) = (ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO);
+    let plates = if measured.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " (widened to what the plates show on {} measured stance(s))",
+            measured.len()
+        )
+    };
+    let lower = Range {
+        lo: 1.0,
+        hi: f64::INFINITY,
+    }
+    .widened(
+        tb,
+        measured.iter().map(|m| m.peaks_bw[0].min(m.peaks_bw[1])),
+    );
+    let top = Range {
+        lo: f64::NEG_INFINITY,
+        hi: 1.6,
+    }
+    .widened(
+        tb,
+        measured.iter().map(|m| m.peaks_bw[0].max(m.peaks_bw[1])),
+    );
+    let fore = Range { lo: 0.15, hi: 0.5 }.widened(tr, measured.iter().map(|m| m.fore_ratio));
+    let lat = Range {
+        lo: f64::NEG_INFINITY,
+        hi: 0.1,
+    }
+    .widened(tr, measured.iter().map(|m| m.lateral_ratio));
+    // Braking then propulsion, unless the plates show otherwise for this subject.
+    let plates_brake = measured
+        .iter()
+        .all(|m| m.fore_means_bw[0] < 0.0 && m.fore_means_bw[1] > 0.0);
+    let mut hump = Builder::new(
+        CheckId::VerticalDoubleHump,
+        "vertical force: two peaks above body weight with a valley between",
+        &format!(
+            "lower peak {} (1.0 BW less the estimate's tolerance{plates})",
+            lower.text(" BW")
+        ),
+        PAPER,
+        false,
+    );
+    let mut peak = Builder::new(
+        CheckId::VerticalPeakWalking,
+        "vertical force within walking's range",
+        &format!(
+            "peak {} (1.6 BW plus the estimate's tolerance{plates})",
+            top.text(" BW")
+        ),
+        NILSSON,
+        true,
+    );
+    let mut fore_c = Builder::new(
+        CheckId::ForeAftRange,
+        "fore-aft range about a third of the vertical range",
+        &format!(
+            "{} of the vertical range (0.15–0.5 widened by {tr}{plates})",
+            fore.text("")
+        ),
+        PAPER,
+        true,
+    );
+    let mut brake = Builder::new(
+        CheckId::BrakingThenPropulsion,
+        "braking in the first half of stance, propulsion in the second",
+        if plates_brake {
+            "the mean fore-aft force rises from the first half of stance to the second"
+        } else {
+            "not required: the plates show another pattern for this subject"
+        },
+        PAPER,
+        true,
+    );
+    // Reported only: on real captures of other labs the estimate's lateral range reaches 0.3 of
+    // the vertical where their plates show less (the corpus; see the README).
+    let mut lat_c = Builder::new(
+        CheckId::LateralSmall,
+        "lateral force less than a tenth of the vertical, as the paper says (reported, not judged: the estimate's lateral force errs)",
+        &format!("lateral range {} of the vertical range (0.1 widened by {tr}{plates})", lat.text("")),
+        PAPER,
+        true,
+    )
+    .role(Role::Informs);
+    let mut stance = Builder::new(
+        CheckId::StanceShareWalking,
+        "stance about 60 % of the gait cycle",
+        "45–75 % (Perry's 60 % with the events' timing error)",
+        PERRY,
+        true,
+    );
+    for (s, e) in st.iter().zip(&est) {
+        let fr = [s.a, s.b - 1];
+        let lo = e.peaks_bw[0].min(e.peaks_bw[1]);
+        let dip = e.valley_bw < lo;
+        hump.item(fr, lo, lower.holds(lo) && dip, || {
+            format!(
+                "{:?} stance at frame {}: peaks {:.2} and {:.2} BW, valley {:.2} BW",
+                s.side, s.a, e.peaks_bw[0], e.peaks_bw[1], e.valley_bw
+            )
+        });
+        let hi = e.peaks_bw[0].max(e.peaks_bw[1]);
+        peak.item(fr, hi, top.holds(hi), || {
+            format!("{:?} stance at frame {}: peak {hi:.2} BW", s.side, s.a)
+        });
+        fore_c.item(fr, e.fore_ratio, fore.holds(e.fore_ratio), || {
+            format!(
+                "{:?} stance at frame {}: ratio {:.2}",
+                s.side, s.a, e.fore_ratio
+            )
+        });
+        let [m1, m2] = e.fore_means_bw;
+        brake.item(fr, m2 - m1, !plates_brake || m2 > m1, || {
+            format!(
+                "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
+                s.side, s.a
+            )
+        });
+        lat_c.item(fr, e.lateral_ratio, lat.holds(e.lateral_ratio), || {
+            format!(
+                "{:?} stance at frame {}: lateral range {:.2} of the vertical ({:.0} % medial)",
+                s.side,
+                s.a,
+                e.lateral_ratio,
+                e.medial_share * 100.0
+            )
+        });
+        if let Some(next) = s.next_hs_s {
+            let share = (s.to_s - s.hs_s) / (next - s.hs_s);
+            stance.item(fr, share * 100.0, (0.45..=0.75).contains(&share), || {
+                format!(
+                    "{:?} stance at frame {}: {:.0} % of the cycle",
+                    s.side,
+                    s.a,
+                    share * 100.0
+                )
+            });
+        }
+    }
+    let none = "no complete stance (heel strike then toe off) inside the trial's trimmed ends";
+    vec![
+        hump.done(none),
+        peak.done(none),
+        fore_c.done(none),
+        brake.done(none),
+        lat_c.done(none),
+        stance.done("no complete gait cycle"),
+        cadence_check(st, 60.0, 140.0, "walking", inp.leg_m),
+    ]
+}
+
+/// Steps per minute from the heel strikes of both feet.
+fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str, leg_m: f64) -> Check {
+    // Dynamically similar gaits (Froude, Alexander 1984): cadence ∝ √(g / leg); the bounds are
+    // for a 0.9 m leg (a child's are higher).
+    let k = (0.9 / leg_m).sqrt();
+    let (lo, hi) = (lo * k, hi * k);
+    let mut b = Builder::new(
+        CheckId::Cadence,
+        &format!("cadence of {gait}"),
+        &format!("{lo:.0}–{hi:.0} steps/min (scaled to the leg's length by √(0.9 m / leg))"),
+        "Perry & Burnfield 2010 (adult free walking about 110 steps/min; the walk–run transition near 140)",
+        true,
+    );
+    let mut hs: Vec<f64> = st.iter().map(|s| s.hs_s).collect();
+    hs.sort_by(f64::total_cmp);
+    if hs.len() >= 2 && hs[hs.len() - 1] > hs[0] {
+        let span = hs[hs.len() - 1] - hs[0];
+        let cadence = 60.0 * (hs.len() - 1) as f64 / span;
+        let fr = [
+            st.iter().map(|s| s.a).min().unwrap_or(0),
+            st.iter().map(|s| s.b).max().unwrap_or(1) - 1,
+        ];
+        b.item(fr, cadence, (lo..=hi).contains(&cadence), || {
+            format!("{cadence:.0} steps/min")
+        });
+    }
+    if gait == "running" {
+        b.check.source =
+            "Cavanagh & Kram 1989, Med Sci Sports Exerc 21:467 (running about 150–200 steps/min)";
+    }
+    b.done("fewer than two heel strikes")
+}
+
+/// The checks of a run's estimated ground reactions.
+pub(super) fn running_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+    let bw = inp.body_weight_n;
+    let mut peak = Builder::new(
+        CheckId::VerticalPeakRunning,
+        "one main vertical peak of running",
+        "1.8–3.2 BW",
+        NILSSON,
+        true,
+    );
+    let mut stance = Builder::new(
+        CheckId::StanceShareRunning,
+        "stance share of the running cycle",
+        "25–45 %",
+        NOVACHECK,
+        true,
+    );
+    for s in st {
+        let g = if s.side == Side::Left {
+            &inp.estimate.left_n
+        } else {
+            &inp.estimate.right_n
+        };
+        let fr = [s.a, s.b - 1];
+        let top = max((s.a..s.b).map(|i| g[i].dot(inp.up))) / bw;
+        peak.item(fr, top, (1.8..=3.2).contains(&top), || {
+            format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a)
+        });
+        if let Some(next) = s.next_hs_s {
+            let share = (s.to_s - s.hs_s) / (next - s.hs_s);
+            stance.item(fr, share * 100.0, (0.25..=0.45).contains(&share), || {
+                format!(
+                    "{:?} stance at frame {}: {:.0} % of the cycle",
+                    s.side,
+                    s.a,
+                    share * 100.0
+                )
+            });
+        }
+    }
+    let none = "no complete stance was detected";
+    vec![
+        peak.done(none),
+        stance.done("no complete gait cycle"),
+        cadence_check(st, 140.0, 220.0, "running", inp.leg_m),
+    ]
+}

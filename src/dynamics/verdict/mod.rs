@@ -1,0 +1,551 @@
+//! Is the motion physically valid? Checks of the estimated ground reactions and of the motion
+//! against physics, the literature and the plates, and the verdict they give (Pronost & Dumont
+//! §6.1).
+//!
+//! Every check carries the value it measured, its bound, the bound's source and the frames it
+//! looked at. A check that cannot be computed (no complete stance, a value that is not a number)
+//! says "cannot judge" and why; it never passes by default. The verdict is `not valid` when a
+//! check fails, `cannot judge` when no check failed but one that the gait needs could not be
+//! made, and `valid` otherwise.
+//!
+//! Which checks: physics for every motion (the ground only pushes; no support without a foot
+//! down; a stance foot stays on the floor and does not slide; a flight is a free fall); the
+//! walking literature for a walk (the paper's double hump, vertical three times fore-aft,
+//! braking then propulsion, lateral force small and mostly medial, stance about 60 % of the
+//! cycle, vertical peaks and cadence of walking); the running literature for a run (one main
+//! vertical peak of 2–3 body weights, stance 25–45 % of the cycle, flight); the plates when
+//! there are any (RMS over the frames they measure, the body weight they weigh).
+
+mod id;
+mod literature;
+mod physics;
+mod planted;
+mod plates;
+
+use literature::{running_checks, walking_checks};
+use physics::physics_checks;
+use planted::{flight_check, foot_contact, mean_rise_m_s, planted_checks};
+use plates::plate_checks;
+
+use glam::DVec3;
+use serde::Serialize;
+
+use super::contacts::FeetGrf;
+use super::gait::{Gait, GaitKind};
+use super::{Contacts, Estimate};
+use crate::events::Events;
+use crate::trial::Side;
+
+pub use id::{CheckId, Family};
+pub use literature::{ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO};
+pub use physics::{BONE_JUMP_LEG, FLOOR_DRIFT_LEG, STANCE_RISE_M_S, UNEVEN};
+pub use planted::{
+    FootContact, FRICTION_MU, JUMP_ACCEL_M_S2, JUMP_M, LIFT_M_S, PLANT_DETECT_M_S, SKATE_M_S,
+};
+pub use plates::{mass_from_plates, rmse, PlatesMass, Weighing, TOTAL_RMS_BW};
+
+/// A check's outcome.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Pass,
+    Fail,
+    CannotJudge,
+}
+
+/// The verdict on a motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Valid,
+    NotValid,
+    CannotJudge,
+}
+
+impl Verdict {
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Valid => "valid",
+            Verdict::NotValid => "not valid",
+            Verdict::CannotJudge => "cannot judge",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<&str> for Verdict {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+/// What a check's failure means for the verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// The motion breaks physics or the literature: a failure makes it not valid.
+    Decides,
+    /// The analysis checks itself against the plates: a failure means it cannot be trusted on
+    /// this trial, so the verdict cannot be given.
+    Trust,
+    /// Reported, never changes the verdict (the estimate is known to err there).
+    Informs,
+}
+
+/// One check.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    /// Which check (serialised as its identifier, `vertical_double_hump` …).
+    pub id: CheckId,
+    pub role: Role,
+    /// Whether it reads the estimated ground reactions (so it cannot be trusted when the
+    /// estimate disagrees with the plates), or the motion and the plates alone.
+    pub on_estimate: bool,
+    /// The rule, in words.
+    pub name: String,
+    pub status: Status,
+    /// The measured value that decides (the worst over the stances), when there is one.
+    pub value: Option<f64>,
+    /// The bound, in words with its unit (`≤ 1.6 BW`).
+    pub bound: String,
+    /// Where the bound comes from.
+    pub source: &'static str,
+    /// The frames looked at, `[first, last]` runs, and how many.
+    pub frames: Vec<[usize; 2]>,
+    pub frame_count: usize,
+    /// The runs where it fails.
+    pub failing: Vec<[usize; 2]>,
+    /// The runs where it passes within a fifth of its bound (the timeline shows them amber).
+    pub borderline: Vec<[usize; 2]>,
+    pub detail: String,
+}
+
+impl Check {
+    pub fn passed(&self) -> bool {
+        self.status == Status::Pass
+    }
+    pub fn family(&self) -> Family {
+        self.id.family()
+    }
+}
+
+/// RMS errors of one estimate against the measurement, per foot and component, over the frames
+/// the plates measure completely ([`FeetGrf::left_covered`]).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Rmse {
+    /// [vertical, fore-aft, lateral], N.
+    pub left_n: [f64; 3],
+    pub right_n: [f64; 3],
+    /// The same in body weights.
+    pub left_bw: [f64; 3],
+    pub right_bw: [f64; 3],
+    /// Over double-support frames only, both feet, N.
+    pub double_support_n: [f64; 3],
+    /// The frames counted per foot (stance frames measured completely; swing never counts).
+    pub left_frames: usize,
+    pub right_frames: usize,
+    /// The larger of the two.
+    pub frames: usize,
+}
+
+/// The outcome of the checks.
+#[derive(Clone, Debug, Serialize)]
+pub struct Validation {
+    pub gait: Gait,
+    pub rmse: Option<Rmse>,
+    pub checks: Vec<Check>,
+    pub verdict: Verdict,
+    /// One line per failing or undecidable check.
+    pub reasons: Vec<String>,
+    /// What the verdict rests on when it is not the whole set of checks (a motion that is no
+    /// gait the literature knows, uneven ground), one line each.
+    pub notes: Vec<String>,
+}
+
+/// Everything the checks read.
+pub struct Input<'a> {
+    /// Each rigid segment's largest frame-to-frame length change (segment, m, frame), before
+    /// any low-pass ([`crate::model::pipeline::Model::length_jumps`]).
+    pub length_jumps: &'a [(String, f64, usize)],
+    pub estimate: &'a Estimate,
+    pub events: &'a Events,
+    pub contacts: &'a Contacts,
+    pub times: &'a [f64],
+    pub rate_hz: f64,
+    pub up: DVec3,
+    pub progression: DVec3,
+    pub right: &'a [DVec3],
+    pub body_weight_n: f64,
+    /// Whole-body force needed by the motion, Σ m (a − g), per frame.
+    pub total_force_n: &'a [DVec3],
+    pub gait: &'a Gait,
+    pub measured: Option<&'a FeetGrf>,
+    pub rmse: Option<&'a Rmse>,
+    /// The mass the plates weigh ([`mass_from_plates`]), kg, and the model's.
+    pub plates_mass_kg: Option<f64>,
+    pub model_mass_kg: f64,
+    /// Each foot's lowest height (heel or toe), and the point that bears (the lower of heel and
+    /// toe), per frame: for floor and sliding.
+    pub foot_low_m: [&'a [f64]; 2],
+    pub foot_centre_m: [&'a [DVec3]; 2],
+    /// Each foot's contact points, [heel, toe] (or the skeleton's foot joints), per frame.
+    pub foot_points_m: [[&'a [DVec3]; 2]; 2],
+    /// Per frame, the median over the raw markers of |x(i+1) − 2 x(i) + x(i−1)|, m (NaN where
+    /// no marker is tracked over the three frames).
+    pub marker_jump_m: &'a [f64],
+    /// The frames at which every marker the model reads is tracked (markers missing at the
+    /// trial's ends are not; the centres built on them switch to other landmarks there).
+    pub observed: std::ops::Range<usize>,
+    pub floor_m: f64,
+    /// A treadmill's belt velocity (zero overground).
+    pub belt_m_s: DVec3,
+    /// The leg's length (hip to ankle), m: the floor and sliding bounds scale with it.
+    pub leg_m: f64,
+}
+
+impl Input<'_> {
+    /// The frames the checks look at: away from the trial's ends (the low-pass's and the
+    /// derivatives' edges), and, for what depends on the feet's state, between the first and
+    /// last event of each foot (before and after them the state is inferred, not detected).
+    fn span(&self, by_events: bool) -> std::ops::Range<usize> {
+        let feet: &[&crate::events::FootEvents] = if by_events {
+            &[&self.events.left, &self.events.right]
+        } else {
+            &[]
+        };
+        self.span_of(feet)
+    }
+
+    /// The frames the laws of physics are checked on: away from the trial's ends and inside the
+    /// fully observed frames, [`OBSERVED_MARGIN_S`] away from where a marker appears or
+    /// disappears (the low-pass spreads the step of a centre that changes landmarks).
+    fn physics_span(&self) -> std::ops::Range<usize> {
+        let s = self.span(false);
+        let margin = (OBSERVED_MARGIN_S * self.rate_hz).round() as usize;
+        let a = if self.observed.start > 0 {
+            self.observed.start + margin
+        } else {
+            0
+        };
+        let b = if self.observed.end < self.times.len() {
+            self.observed.end.saturating_sub(margin)
+        } else {
+            self.times.len()
+        };
+        let (a, b) = (s.start.max(a), s.end.min(b));
+        a..b.max(a)
+    }
+
+    /// The frames away from the trial's ends where each of `feet` has its state detected
+    /// (from its first to its last event).
+    fn span_of(&self, feet: &[&crate::events::FootEvents]) -> std::ops::Range<usize> {
+        let n = self.times.len();
+        let trim = (super::TRIM_S * self.rate_hz).round() as usize;
+        let (mut a, mut b) = (trim.min(n), n.saturating_sub(trim));
+        let frame = |t: f64| self.times.partition_point(|&x| x < t);
+        for f in feet {
+            let all = || f.heel_strike.iter().chain(&f.toe_off).copied();
+            match (min(all()), max(all())) {
+                (lo, hi) if lo.is_finite() && hi.is_finite() => {
+                    a = a.max(frame(lo));
+                    b = b.min(frame(hi) + 1);
+                }
+                _ => b = a,
+            }
+        }
+        a..b.max(a)
+    }
+}
+
+/// How far inside the fully observed frames the laws of physics are checked, s.
+pub const OBSERVED_MARGIN_S: f64 = 0.1;
+
+/// One complete stance of one foot: frames `[a, b)`, and the next heel strike's time.
+struct StanceSpan {
+    side: Side,
+    a: usize,
+    b: usize,
+    hs_s: f64,
+    to_s: f64,
+    next_hs_s: Option<f64>,
+}
+
+fn stances(inp: &Input) -> Vec<StanceSpan> {
+    let frame = |t: f64| inp.times.partition_point(|&x| x < t);
+    let mut out = Vec::new();
+    for side in [Side::Left, Side::Right] {
+        let f = inp.events.foot(side);
+        for &hs in &f.heel_strike {
+            let Some(&to) = f.toe_off.iter().find(|&&t| t > hs) else {
+                continue;
+            };
+            let (a, b) = (frame(hs), frame(to).min(inp.times.len()));
+            let inside = inp.span(false);
+            if b <= a + 4 || a < inside.start || b > inside.end {
+                continue;
+            }
+            out.push(StanceSpan {
+                side,
+                a,
+                b,
+                hs_s: hs,
+                to_s: to,
+                next_hs_s: f.heel_strike.iter().copied().find(|&t| t > hs + 0.2),
+            });
+        }
+    }
+    out
+}
+
+/// A check being built: the worst value over the items it looks at.
+struct Builder {
+    check: Check,
+    worst: Option<f64>,
+    higher_is_worse: bool,
+    /// Items described in the detail, and those left out (an hour has thousands of stances).
+    shown: usize,
+    more: usize,
+}
+
+/// The most items one check's detail describes; the rest are counted.
+const DETAIL_ITEMS: usize = 5;
+
+impl Builder {
+    fn new(
+        id: CheckId,
+        name: &str,
+        bound: &str,
+        source: &'static str,
+        higher_is_worse: bool,
+    ) -> Builder {
+        Builder {
+            check: Check {
+                id,
+                role: Role::Decides,
+                on_estimate: id.on_estimate(),
+                name: name.to_string(),
+                status: Status::Pass,
+                value: None,
+                bound: bound.to_string(),
+                source,
+                frames: Vec::new(),
+                frame_count: 0,
+                failing: Vec::new(),
+                borderline: Vec::new(),
+                detail: String::new(),
+            },
+            worst: None,
+            higher_is_worse,
+            shown: 0,
+            more: 0,
+        }
+    }
+    fn describe(&mut self, what: impl FnOnce() -> String) {
+        if self.shown < DETAIL_ITEMS {
+            self.check.detail += &format!("{}; ", what());
+            self.shown += 1;
+        } else {
+            self.more += 1;
+        }
+    }
+    /// One item looked at: its frames, its value and whether it is within the bound.
+    fn item(&mut self, frames: [usize; 2], value: f64, ok: bool, what: impl FnOnce() -> String) {
+        self.check.frames.push(frames);
+        self.check.frame_count += frames[1] + 1 - frames[0].min(frames[1] + 1);
+        if !value.is_finite() {
+            self.describe(|| format!("frames {}–{}: no value", frames[0], frames[1]));
+            return;
+        }
+        let worse = match self.worst {
+            None => true,
+            Some(w) => (value > w) == self.higher_is_worse,
+        };
+        if worse {
+            self.worst = Some(value);
+        }
+        if !ok {
+            self.check.failing.push(frames);
+            self.describe(what);
+        }
+    }
+    /// Narrows the failing run the last [`Builder::item`] added to the frames where the value
+    /// is out of bounds (a planted run whose one window glides, a trial whose one frame jumps).
+    fn narrow_failing(&mut self, runs: Vec<[usize; 2]>) {
+        if runs.is_empty() {
+            return;
+        }
+        self.check.failing.pop();
+        self.check.failing.extend(runs);
+    }
+    /// Frames of the last item near the bound but within it (the timeline's amber).
+    fn borderline(&mut self, frames: [usize; 2]) {
+        self.check.borderline.push(frames);
+    }
+    fn role(mut self, role: Role) -> Builder {
+        self.check.role = role;
+        self
+    }
+    fn done(mut self, none_why: &str) -> Check {
+        self.check.value = self.worst;
+        self.check.status = if !self.check.failing.is_empty() {
+            Status::Fail
+        } else if self.worst.is_none() {
+            Status::CannotJudge
+        } else {
+            Status::Pass
+        };
+        if self.check.status == Status::CannotJudge && self.check.detail.is_empty() {
+            self.check.detail = none_why.to_string();
+        }
+        if self.check.status == Status::Pass {
+            self.check.detail = format!("{} item(s) checked", self.check.frames.len());
+        }
+        self.check.detail = self.check.detail.trim_end_matches("; ").to_string();
+        if self.more > 0 && self.check.status != Status::Pass {
+            self.check.detail += &format!("; and {} more", self.more);
+        }
+        self.check
+    }
+}
+
+fn max(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(f64::NAN, |a, b| if a.is_nan() || b > a { b } else { a })
+}
+fn min(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(f64::NAN, |a, b| if a.is_nan() || b < a { b } else { a })
+}
+
+/// All the checks for the gait, and the verdict.
+pub fn validate(inp: &Input) -> Validation {
+    let st = stances(inp);
+    let feet = [foot_contact(inp, 0), foot_contact(inp, 1)];
+    let physics = physics_checks(inp, mean_rise_m_s(inp, &feet));
+    let mut checks = physics.checks;
+    let gait = inp.gait.kind;
+    let a_gait = matches!(gait, GaitKind::Walking | GaitKind::Running);
+    if !a_gait {
+        // The events come from gait detectors: for what is not a gait, the feet's state they
+        // give is not known, so only the checks that need no events are made.
+        checks.retain(|c| c.id.any_gait());
+    }
+    checks.extend(planted_checks(inp, &feet));
+    // Every motion, whatever its gait, is judged by the laws of physics.
+    let mut needed: Vec<CheckId> = vec![
+        CheckId::GroundOnlyPushes,
+        CheckId::StanceFootStill,
+        CheckId::PlantedFootLevel,
+    ];
+    match gait {
+        GaitKind::Walking => {
+            checks.extend(walking_checks(inp, &st));
+            needed.extend([CheckId::VerticalDoubleHump, CheckId::StanceShareWalking]);
+        }
+        GaitKind::Running => {
+            checks.extend(running_checks(inp, &st));
+            // A run's flights are free falls; the generic support check says the same.
+            checks.retain(|c| c.id != CheckId::SupportNeedsAFoot);
+            needed.extend([CheckId::VerticalPeakRunning, CheckId::FlightIsFreeFall]);
+        }
+        GaitKind::Standing | GaitKind::Other => {}
+    }
+    checks.push(flight_check(inp, &feet, gait == GaitKind::Running));
+    let mut notes = Vec::new();
+    if physics.uneven_ground {
+        // The literature's shapes are for level ground: on a step or a slope they inform.
+        for c in checks.iter_mut().filter(|c| c.family() == Family::Literature) {
+            c.role = Role::Informs;
+        }
+        notes.push(format!(
+            "{UNEVEN}; the literature's shapes are reported, the laws of physics judge"
+        ));
+    }
+    match gait {
+        GaitKind::Standing => notes.push(format!(
+            "a standing trial ({}): judged by the laws of physics; the literature's gait checks are for walking and running",
+            inp.gait.why
+        )),
+        GaitKind::Other => notes.push(format!(
+            "not a gait the literature's checks know ({}): judged by the laws of physics alone",
+            inp.gait.why
+        )),
+        _ => {}
+    }
+    checks.extend(plate_checks(inp));
+    let failing = |role: Role| -> Vec<String> {
+        checks
+            .iter()
+            .filter(|c| c.status == Status::Fail && c.role == role)
+            .map(|c| format!("{}: {}", c.name, c.detail))
+            .collect()
+    };
+    let distrust = failing(Role::Trust);
+    // When the analysis disagrees with the plates, what it says from its estimate is void: only
+    // the motion's and the plates' own failures still decide.
+    let mut reasons: Vec<String> = checks
+        .iter()
+        .filter(|c| {
+            c.status == Status::Fail
+                && c.role == Role::Decides
+                && (distrust.is_empty() || !c.on_estimate)
+        })
+        .map(|c| format!("{}: {}", c.name, c.detail))
+        .collect();
+    let verdict = if !reasons.is_empty() {
+        Verdict::NotValid
+    } else if !distrust.is_empty() {
+        reasons = distrust
+            .into_iter()
+            .map(|r| format!("the analysis disagrees with the plates, so it cannot be trusted on this trial: {r}"))
+            .collect();
+        Verdict::CannotJudge
+    } else {
+        let missing: Vec<String> = checks
+            .iter()
+            .filter(|c| {
+                c.status == Status::CannotJudge && c.role != Role::Informs && needed.contains(&c.id)
+            })
+            .map(|c| format!("{}: {}", c.name, c.detail))
+            .collect();
+        if missing.is_empty() {
+            Verdict::Valid
+        } else {
+            reasons.extend(missing);
+            Verdict::CannotJudge
+        }
+    };
+    Validation {
+        gait: inp.gait.clone(),
+        rmse: inp.rmse.cloned(),
+        checks,
+        verdict,
+        reasons,
+        notes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A check that fails on thousands of stances (an hour of capture) describes the first few
+    /// and counts the rest, so that its reason stays one readable line.
+    #[test]
+    fn a_long_list_of_failures_is_cut_and_counted() {
+        let mut b = Builder::new(CheckId::Cadence, "cadence", "≤ 1", "test", true);
+        for k in 0..2_400 {
+            b.item([k * 10, k * 10 + 5], 2.0, false, || format!("stance {k}"));
+        }
+        let c = b.done("none");
+        assert_eq!(c.status, Status::Fail);
+        assert_eq!(c.failing.len(), 2_400);
+        assert_eq!(
+            c.detail,
+            "stance 0; stance 1; stance 2; stance 3; stance 4; and 2395 more"
+        );
+    }
+}

@@ -1,0 +1,236 @@
+//! Plausibility without plates, tested both ways on real captures of several labs: each real walk
+//! and run, judged with its plates withheld, is valid; variants of them that each break one
+//! physical law — a body gliding 6 cm within 0.25 s while a foot is planted (skating), floating
+//! or sinking 3 cm within 0.1 s, teleported 45 mm in one frame, a run whose flights ignore
+//! gravity — are judged not valid by the check meant for that law, at several moments of each
+//! trial.
+//!
+//! The bounds were set on subject01, walking2 and Hamner's run (in-sample for those); the
+//! corpus trials of other labs are out of sample (sub_labels was looked at before the skate bound
+//! was rounded up to twice the development trials' worst: in-sample for that bound).
+
+mod common;
+
+use common::data;
+use glam::DVec3;
+use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions, CheckId, Status, Verdict};
+use locoproof::dynamics::gait::GaitKind;
+use locoproof::io::{self, OpenOptions};
+use locoproof::trial::Trial;
+
+/// The real trials: development (subject01's treadmill walk, walking2, Hamner's treadmill run)
+/// and out of sample (Plug-in Gait and Helen Hayes walks of three other labs).
+const WALKS: [&str; 5] = [
+    "subject01_walk1.trc",
+    "walking2.c3d",
+    "corpus/sample_03__gait-pig-nz.c3d",
+    "corpus/sample_10__TYPE-2a.c3d",
+    "corpus/sample_14__sample14.c3d",
+];
+const RUN: &str = "hamner/subject02_running.trc";
+
+/// The trial with its plates withheld (a C3D's own plates too).
+fn open(name: &str) -> Trial {
+    let mut t = io::open_with_forces(&data(name), None, &OpenOptions::default())
+        .unwrap()
+        .0;
+    t.ground_reactions.clear();
+    t.force_plates.clear();
+    t
+}
+
+/// Analysed with no plates, as an adapted or animated motion is.
+fn judge(t: &Trial) -> Analysis {
+    analysis::analyze(t, None, &AnalysisOptions::default()).unwrap()
+}
+
+fn failing(a: &Analysis) -> Vec<CheckId> {
+    a.validation
+        .checks
+        .iter()
+        .filter(|c| c.status == Status::Fail)
+        .map(|c| c.id)
+        .collect()
+}
+
+/// Every marker moved by `offset(time)`.
+fn moved(t: &Trial, offset: impl Fn(f64) -> DVec3) -> Trial {
+    let mut t = t.clone();
+    for f in 0..t.frames() {
+        let d = offset(t.frame_time_s(f));
+        for k in 0..t.markers.count() {
+            let p = t.markers.at(f, k);
+            t.markers.set(f, k, p + d);
+        }
+    }
+    t
+}
+
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// Moments to break a law at: a third into planted stretches that the original is judged on
+/// (the frames its skate check looked at), `count` of them spread over the trial.
+fn moments(a: &Analysis, count: usize) -> Vec<f64> {
+    let c = a
+        .validation
+        .checks
+        .iter()
+        .find(|c| c.id == CheckId::StanceFootStill)
+        .unwrap();
+    let t = &a.time_s;
+    let mut out: Vec<f64> = c
+        .frames
+        .iter()
+        .filter(|r| t[r[1]] - t[r[0]] >= 0.15)
+        .map(|r| t[r[0] + (r[1] - r[0]) / 3])
+        .collect();
+    out.sort_by(f64::total_cmp);
+    let step = out.len().div_ceil(count).max(1);
+    out.into_iter().step_by(step).take(count).collect()
+}
+
+/// The real captures, plates withheld: valid, each judged by the laws of physics.
+#[test]
+fn real_captures_without_plates_are_valid() {
+    for name in WALKS.iter().chain([&RUN]) {
+        let a = judge(&open(name));
+        let v = &a.validation;
+        for c in &v.checks {
+            if matches!(
+                c.id,
+                CheckId::StanceFootStill | CheckId::PlantedFootLevel | CheckId::FrictionCone
+            ) {
+                eprintln!("{name}: {} {:?} {:?}", c.id, c.status, c.value);
+            }
+        }
+        assert_eq!(v.verdict, Verdict::Valid, "{name}: {:?}", v.reasons);
+        for id in [
+            CheckId::StanceFootStill,
+            CheckId::PlantedFootLevel,
+            CheckId::MotionIsContinuous,
+            CheckId::FrictionCone,
+        ] {
+            let c = v.checks.iter().find(|c| c.id == id).unwrap();
+            assert_eq!(c.status, Status::Pass, "{name}: {id}: {}", c.detail);
+        }
+        let kind = if *name == RUN {
+            GaitKind::Running
+        } else {
+            GaitKind::Walking
+        };
+        assert_eq!(v.gait.kind, kind, "{name}");
+    }
+}
+
+/// Each law broken at several moments of each real walk: the intended check fails and the
+/// motion is not valid, in at least 95 % of the cases (every case is printed).
+#[test]
+fn variants_that_break_one_law_are_not_valid_by_its_check() {
+    let mut cases = 0;
+    let mut caught = 0;
+    let mut missed = Vec::new();
+    for name in WALKS {
+        let t = open(name);
+        let original = judge(&t);
+        let (up, prog) = (original.up, original.progression);
+        for t0 in moments(&original, 3) {
+            let variants: [(&str, CheckId, Trial); 4] = [
+                (
+                    "skating 6 cm in 0.25 s",
+                    CheckId::StanceFootStill,
+                    moved(&t, |s| prog * 0.06 * smoothstep((s - t0) / 0.25)),
+                ),
+                (
+                    "floating 3 cm in 0.1 s",
+                    CheckId::PlantedFootLevel,
+                    moved(&t, |s| up * 0.03 * smoothstep((s - t0) / 0.1)),
+                ),
+                (
+                    "sinking 3 cm in 0.1 s",
+                    CheckId::PlantedFootLevel,
+                    moved(&t, |s| -up * 0.03 * smoothstep((s - t0) / 0.1)),
+                ),
+                (
+                    "teleported 45 mm",
+                    CheckId::MotionIsContinuous,
+                    moved(&t, |s| if s >= t0 { prog * 0.045 } else { DVec3::ZERO }),
+                ),
+            ];
+            for (what, id, v) in variants {
+                let a = judge(&v);
+                cases += 1;
+                let fails = failing(&a);
+                let ok = a.validation.verdict == Verdict::NotValid && fails.contains(&id);
+                eprintln!(
+                    "{name} at {t0:.2} s, {what}: {} ({:?})",
+                    a.validation.verdict, fails
+                );
+                if ok {
+                    caught += 1;
+                } else {
+                    missed.push(format!("{name} at {t0:.2} s, {what}: {fails:?}"));
+                }
+            }
+        }
+    }
+    assert!(cases >= 40, "{cases} cases");
+    assert!(
+        caught as f64 >= 0.95 * cases as f64,
+        "{caught} of {cases} caught; missed:\n{}",
+        missed.join("\n")
+    );
+}
+
+/// A run whose flights ignore gravity: in every flight of Hamner's run the markers' height is
+/// held on the straight line between the flight's first and last frames (no free fall). The
+/// flight check fails.
+#[test]
+fn a_run_whose_flights_ignore_gravity_is_not_valid() {
+    let t = open(RUN);
+    let original = judge(&t);
+    let up = original.up;
+    let mut v = t.clone();
+    let (l, r) = (&original.contacts.left, &original.contacts.right);
+    let n = t.frames();
+    let mut i = 0;
+    let mut flights = 0;
+    while i < n {
+        if l[i].is_none() && r[i].is_none() {
+            let a = i;
+            while i < n && l[i].is_none() && r[i].is_none() {
+                i += 1;
+            }
+            let b = i.min(n - 1);
+            if b > a + 2 && a > 0 {
+                flights += 1;
+                for k in 0..t.markers.count() {
+                    let (pa, pb) = (t.markers.at(a - 1, k), t.markers.at(b, k));
+                    for f in a..b {
+                        let s = (f + 1 - a) as f64 / (b + 1 - a) as f64;
+                        let line = pa.dot(up) + (pb.dot(up) - pa.dot(up)) * s;
+                        let p = t.markers.at(f, k);
+                        v.markers.set(f, k, p + up * (line - p.dot(up)));
+                    }
+                }
+            }
+        } else {
+            i += 1;
+        }
+    }
+    assert!(flights >= 10, "{flights} flights");
+    let a = judge(&v);
+    assert_eq!(
+        a.validation.verdict,
+        Verdict::NotValid,
+        "{:?}",
+        a.validation.reasons
+    );
+    assert!(
+        failing(&a).contains(&CheckId::FlightIsFreeFall),
+        "{:?}",
+        failing(&a)
+    );
+}
