@@ -79,6 +79,49 @@ impl Param {
             Param::Speed => vec![0.67, 0.75, 0.83, 0.92, 1.0, 1.1, 1.22, 1.33],
         }
     }
+    /// The values that make sense, inclusive (a value outside is refused before anything is
+    /// computed, with [`Param::check`]'s message). Not fitted to any trial: each is a few times
+    /// wider than the paper's range (figures 5–11) and stops where the adapted motion stops being
+    /// a body that walks: `scale` a body a fifth to five times the subject's; `femur-tibia` a
+    /// thigh from a quarter to four times the shank; `step-length` fore-aft excursions a tenth to
+    /// three times the measured ones; `style` an erect percentile from half to one and a half
+    /// times the subject's (beyond, every frame's legs are clamped straight); `speed` a tenth to
+    /// ten times the measured pace; `dof` only 38 or 26.
+    pub fn range(self) -> (f64, f64) {
+        match self {
+            Param::Scale => (0.2, 5.0),
+            Param::FemurTibia => (0.25, 4.0),
+            Param::Dof => (26.0, 38.0),
+            Param::StepLength => (0.1, 3.0),
+            Param::Style => (0.5, 1.5),
+            Param::Speed => (0.1, 10.0),
+        }
+    }
+
+    /// Whether `value` is one this parameter takes ([`Param::range`]); the message names the
+    /// parameter, the value (with a sensible precision) and the range.
+    pub fn check(self, value: f64) -> Result<(), String> {
+        let (lo, hi) = self.range();
+        let shown = number(value);
+        if self == Param::Dof {
+            if value == 38.0 || value == 26.0 {
+                return Ok(());
+            }
+            return Err(format!(
+                "dof = {shown}: the chain has 38 or 26 degrees of freedom"
+            ));
+        }
+        if !value.is_finite() || value < lo || value > hi {
+            return Err(format!(
+                "{} = {shown}: must be between {} and {} (1 leaves the motion unchanged)",
+                self.name(),
+                number(lo),
+                number(hi)
+            ));
+        }
+        Ok(())
+    }
+
     /// The value that leaves the motion unchanged.
     pub fn identity(self, original_ratio: f64) -> f64 {
         match self {
@@ -86,6 +129,17 @@ impl Param {
             Param::FemurTibia => original_ratio,
             _ => 1.0,
         }
+    }
+}
+
+/// A number for a message: as written when it is short (`1.25`, `38`), else in scientific
+/// notation with four significant digits (`1.000e300`, not three hundred digits).
+pub fn number(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() <= 12 {
+        plain
+    } else {
+        format!("{v:.3e}")
     }
 }
 
@@ -97,7 +151,10 @@ pub enum AdaptError {
     Analysis(#[from] AnalysisError),
     #[error("blend: {0}")]
     Blend(String),
-    #[error("{param} = {value}: {why}")]
+    /// A value out of the parameter's range ([`Param::check`]'s message).
+    #[error("{0}")]
+    Refused(String),
+    #[error("{param} = {}: {why}", number(*value))]
     BadValue {
         param: &'static str,
         value: f64,
@@ -237,8 +294,8 @@ pub fn adapt(
         value,
         why: why.to_string(),
     };
-    if !value.is_finite() || value <= 0.0 {
-        return Err(bad("must be a positive number"));
+    if let Err(why) = param.check(value) {
+        return Err(AdaptError::Refused(why));
     }
     let mut c = original.centres.clone();
     let mut t = trial.clone();

@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::output::{print, print_json};
 use super::{Command, JsonOut, JsonTarget, ModelArgs};
 use crate::io::{self, write::refuse_inputs, write_atomic, OpenOptions};
+use crate::model::pipeline::files_read_with;
 
 /// Runs a non-GUI command. Returns `Ok(false)` when the command is the GUI (left to main).
 pub fn run(cmd: &Command) -> Result<bool> {
@@ -50,15 +51,16 @@ pub fn run(cmd: &Command) -> Result<bool> {
     Ok(true)
 }
 
-/// The files a command reads along with a trial, which it must never write onto: the trial,
-/// the `NAME_grf.mot` beside it, the ExternalLoads XML of either, and the trial's session file.
-fn read_with(file: &Path) -> Vec<PathBuf> {
-    let mut out = vec![file.to_path_buf(), file.with_extension("xml")];
-    if let Some(g) = io::grf_beside(file) {
-        out.push(g.with_extension("xml"));
-        out.push(g);
-    }
-    out.extend(crate::session::path_beside(file));
+/// Every file a command reads: for each trial, what [`files_read_with`] lists (the trial, the
+/// ground reactions given by `grf` or beside it, their ExternalLoads XML, a glTF's buffers, the
+/// session, the static trial beside it), and the files the model options name.
+fn inputs_of(trials: &[&Path], grf: Option<&Path>, margs: Option<&ModelArgs>) -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = trials
+        .iter()
+        .enumerate()
+        .flat_map(|(i, f)| files_read_with(f, grf.filter(|_| i == 0)))
+        .collect();
+    out.extend(margs.map(ModelArgs::inputs).unwrap_or_default());
     out
 }
 
@@ -98,9 +100,7 @@ fn emit_with(
 }
 
 fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
-    let read = read_with(file);
-    let inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
-    refuse_inputs(json.file().as_deref(), &inputs)?;
+    refuse_inputs(json.file().as_deref(), &inputs_of(&[file], None, None))?;
     let t = io::open(file, &OpenOptions::default())?;
     emit(json, &crate::trial::summary::json(&t), || {
         crate::trial::summary::text(&t)
@@ -116,11 +116,10 @@ fn forces(
 ) -> Result<()> {
     anyhow::ensure!(
         cop_threshold_n.is_finite() && cop_threshold_n >= 0.0,
-        "--cop-threshold-n must be a force in newtons, not {cop_threshold_n}"
+        "--cop-threshold-n must be a force in newtons, not {}",
+        crate::adapt::number(cop_threshold_n)
     );
-    let read = read_with(file);
-    let inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
-    refuse_inputs([csv], &inputs)?;
+    refuse_inputs([csv], &inputs_of(&[file], None, None))?;
     let mut opts = OpenOptions::default();
     opts.c3d.baseline_correction = baseline;
     opts.c3d.cop_threshold_n = cop_threshold_n;
@@ -164,12 +163,9 @@ fn model(cmd: &Command) -> Result<()> {
         unreachable!("model() is given a Model command");
     };
     let save_markerset = save_markerset.as_deref();
-    let read = read_with(file);
-    let mut inputs = margs.inputs();
-    inputs.extend(read.iter().map(PathBuf::as_path));
     refuse_inputs(
         save_markerset.into_iter().chain(json.file().as_deref()),
-        &inputs,
+        &inputs_of(&[file], None, Some(margs)),
     )?;
     let t = io::open(file, &OpenOptions::default())?;
     let mut opts = margs.options()?;
@@ -201,11 +197,11 @@ fn events(cmd: &Command) -> Result<()> {
     let grf = grf.as_deref();
     let score_reference = score.then_some(reference.as_str());
     anyhow::ensure!(!files.is_empty(), "give at least one trial file");
-    let read: Vec<PathBuf> = files.iter().flat_map(|f| read_with(f)).collect();
-    let mut inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
-    inputs.extend(margs.inputs());
-    inputs.extend(grf);
-    refuse_inputs(json.file().as_deref(), &inputs)?;
+    let trials: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    refuse_inputs(
+        json.file().as_deref(),
+        &inputs_of(&trials, grf, Some(margs)),
+    )?;
     let support = crate::events::SupportSet::parse(support).context("unknown support set")?;
     let opts = margs.options()?;
     if let Some(reference) = score_reference {
@@ -234,11 +230,7 @@ fn analyze(cmd: &Command) -> Result<()> {
     else {
         unreachable!("analyze() is given an Analyze command");
     };
-    let grf_file = grf.clone().or_else(|| io::grf_beside(file));
-    let read = read_with(file);
-    let mut inputs = margs.inputs();
-    inputs.extend(read.iter().map(PathBuf::as_path));
-    inputs.extend(grf_file.as_deref());
+    let inputs = inputs_of(&[file], grf.as_deref(), Some(margs));
     let sto_files: Vec<PathBuf> = sto
         .iter()
         .flat_map(|d| crate::report::sto::FILES.iter().map(|f| d.join(f)))
@@ -302,13 +294,15 @@ fn sweep(
 ) -> Result<()> {
     let p = crate::adapt::Param::parse(param).context("unknown parameter")?;
     let values = values.map_or_else(|| p.default_values(), <[f64]>::to_vec);
-    let read = read_with(file);
-    let mut inputs = margs.inputs();
-    inputs.extend(read.iter().map(PathBuf::as_path));
+    for &v in &values {
+        p.check(v)
+            .map_err(|why| anyhow::anyhow!("--values: {why}"))?;
+    }
     let outputs: Vec<PathBuf> = crate::report::sweep::FILES
         .iter()
         .map(|f| out.join(f))
         .collect();
+    let inputs = inputs_of(&[file], None, Some(margs));
     refuse_inputs(outputs.iter().map(PathBuf::as_path), &inputs)?;
     let (t, forces) = io::open_with_forces(file, None, &OpenOptions::default())?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
@@ -326,7 +320,7 @@ fn sweep(
     for r in &rows {
         text += &format!(
             "{param} {:>5}: {:<9} RMS vs original (vertical, fore-aft, lateral) {:>6.1} {:>6.1} {:>6.1} N, peak vertical {:>6.0} N, mass {:.1} kg\n",
-            r.value, r.verdict, r.rmse_n[0], r.rmse_n[1], r.rmse_n[2], r.peak_vertical_grf_n, r.mass_kg
+            crate::adapt::number(r.value), r.verdict, r.rmse_n[0], r.rmse_n[1], r.rmse_n[2], r.peak_vertical_grf_n, r.mass_kg
         );
     }
     text += &format!("wrote {}\n", out.display());
@@ -346,9 +340,8 @@ fn blend(cmd: &Command) -> Result<()> {
         unreachable!("blend() is given a Blend command");
     };
     let (weights, cycles, out) = (weights.as_deref(), *cycles as usize, out.as_deref());
-    let read: Vec<PathBuf> = files.iter().flat_map(|f| read_with(f)).collect();
-    let mut inputs: Vec<&Path> = read.iter().map(PathBuf::as_path).collect();
-    inputs.extend(margs.inputs());
+    let trials: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    let inputs = inputs_of(&trials, None, Some(margs));
     let json_file = json.file();
     refuse_inputs(out.into_iter().chain(json_file.as_deref()), &inputs)?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
@@ -360,12 +353,7 @@ fn blend(cmd: &Command) -> Result<()> {
 }
 
 fn compare(original: &Path, adapted: &Path, margs: &ModelArgs, json: &JsonOut) -> Result<()> {
-    let read: Vec<PathBuf> = [original, adapted]
-        .into_iter()
-        .flat_map(read_with)
-        .collect();
-    let mut inputs = margs.inputs();
-    inputs.extend(read.iter().map(PathBuf::as_path));
+    let inputs = inputs_of(&[original, adapted], None, Some(margs));
     refuse_inputs(json.file().as_deref(), &inputs)?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,
@@ -386,55 +374,76 @@ fn survey(cmd: &Command) -> Result<()> {
     else {
         unreachable!("survey() is given a Survey command");
     };
-    let (jsonl, csv) = (jsonl.as_deref(), csv.as_deref());
     use crate::report::survey;
-    use rayon::prelude::*;
     anyhow::ensure!(!paths.is_empty(), "give folders or files to survey");
     let t0 = std::time::Instant::now();
     let (files, other) = survey::files(paths);
-    let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
-    inputs.extend(margs.inputs());
-    refuse_inputs(jsonl.into_iter().chain(csv), &inputs)?;
+    // Every file a trial's survey may open, for every trial, is protected from the outputs and
+    // from the partial files they are written to.
+    let trials: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    let inputs = inputs_of(&trials, None, Some(margs));
+    let outputs: Vec<PathBuf> = jsonl
+        .iter()
+        .chain(csv)
+        .flat_map(|p| [p.clone(), io::write::partial_path(p)])
+        .collect();
+    refuse_inputs(outputs.iter().map(PathBuf::as_path), &inputs)?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,
         ..Default::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()?;
+    let threads = survey_threads(*jobs);
+    let mut jsonl = jsonl
+        .as_deref()
+        .map(io::write::StreamFile::create)
+        .transpose()?;
+    let mut csv = csv
+        .as_deref()
+        .map(io::write::StreamFile::create)
+        .transpose()?;
+    if let Some(c) = &mut csv {
+        c.append(survey::CSV_HEADER.as_bytes())?;
+    }
+    for s in jsonl.iter().chain(&csv) {
+        super::output::note(&format!(
+            "rows are written to {} as they finish (an interrupted survey keeps them there)",
+            s.partial().display()
+        ));
+    }
     let bar = indicatif::ProgressBar::new(files.len() as u64);
-    let rows: Vec<survey::Row> = pool.install(|| {
-        files
-            .par_iter()
-            .map(|f| {
-                let r = survey::survey_file(f, &opts);
-                bar.inc(1);
-                r
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    if let Some(p) = jsonl {
-        let mut text = String::new();
-        for r in &rows {
-            text += &serde_json::to_string(r)?;
-            text += "\n";
+    let rows = survey::survey_all(&files, &opts, threads, |r| {
+        bar.inc(1);
+        if let Some(j) = &mut jsonl {
+            let line = serde_json::to_string(r)? + "\n";
+            j.append(line.as_bytes()).map_err(std::io::Error::other)?;
         }
-        write_atomic(p, text.as_bytes())?;
+        if let Some(c) = &mut csv {
+            c.append(survey::csv_line(r).as_bytes())
+                .map_err(std::io::Error::other)?;
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    for s in jsonl.into_iter().chain(csv) {
+        s.finish()?;
     }
-    if let Some(p) = csv {
-        write_atomic(p, survey::csv(&rows).as_bytes())?;
-    }
-    let mut text = survey::summary(&rows, t0.elapsed().as_secs_f64());
-    let ignored = other
-        .iter()
-        .filter(|(_, why)| *why == "not a motion file")
-        .count();
-    for (p, why) in other.iter().filter(|(_, why)| *why != "not a motion file") {
-        text += &format!("not surveyed: {} ({why})\n", p.display());
-    }
-    if ignored > 0 {
-        text += &format!("{ignored} other file(s) are not motion files\n");
-    }
+    let text = survey::summary(&rows, t0.elapsed().as_secs_f64()) + &survey::skipped_text(&other);
     print(&text)
+}
+
+/// Threads for `survey --jobs`: none or 0 is every core; more than the cores is capped to them,
+/// with a note (each thread holds a trial in memory and more do not go faster).
+fn survey_threads(jobs: Option<usize>) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    match jobs {
+        None | Some(0) => cores,
+        Some(j) if j > cores => {
+            super::output::note(&format!(
+                "--jobs {j}: capped at {cores}, the cores this machine has (more threads only \
+                 hold more trials in memory)"
+            ));
+            cores
+        }
+        Some(j) => j,
+    }
 }

@@ -62,9 +62,7 @@ fn parse_adapt_values(s: &str) -> std::result::Result<AdaptValues, String> {
             let p = crate::adapt::Param::parse(k.trim())
                 .ok_or_else(|| format!("'{k}': not an adaptation parameter"))?;
             let v: f64 = v.trim().parse().map_err(|e| format!("'{v}': {e}"))?;
-            if !v.is_finite() || v <= 0.0 {
-                return Err(format!("{k} = {v}: must be a positive number"));
-            }
+            p.check(v)?;
             Ok((p, v))
         })
         .collect::<std::result::Result<Vec<_>, String>>()
@@ -323,17 +321,19 @@ impl ModelArgs {
         );
         Ok(opts)
     }
-    /// The files these options read (a command never writes onto them).
-    pub fn inputs(&self) -> Vec<&Path> {
-        [
-            &self.centres.markerset,
-            &self.centres.static_trial,
-            &self.centres.osim,
-        ]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect()
+    /// The files these options read (a command never writes onto them): the marker set, the
+    /// model, and the static trial with what its reader opens beside it.
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let c = &self.centres;
+        let mut out: Vec<PathBuf> = [&c.markerset, &c.osim]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect();
+        if let Some(st) = &c.static_trial {
+            out.extend(crate::io::opened_with(st, None));
+        }
+        out
     }
 }
 

@@ -262,12 +262,8 @@ fn percent_decode(s: &str) -> Option<String> {
     String::from_utf8(out).ok()
 }
 
-/// Reads the buffer a glTF names by `uri` from `dir`, the folder of the glTF: only a relative
-/// path without `..` to a regular file that is inside `dir` once symlinks are followed; at most
-/// `max_bytes` are read. Absolute paths, other folders, schemes (`file:`, `http:`) and devices
-/// are refused, so that a file opened from a download folder makes the tool read nothing else.
-pub fn read_beside(dir: &Path, uri: &str, max_bytes: u64) -> Result<Vec<u8>, String> {
-    use std::io::Read;
+/// The file that the buffer `uri` of a glTF in `dir` names, checked as [`read_beside`] says.
+fn resolve_beside(dir: &Path, uri: &str) -> Result<std::path::PathBuf, String> {
     let refuse = |why: &str| {
         Err(format!(
             "buffer '{uri}': {why}; only files beside the glTF are read"
@@ -315,6 +311,42 @@ pub fn read_beside(dir: &Path, uri: &str, max_bytes: u64) -> Result<Vec<u8>, Str
         Ok(_) => return refuse("not a regular file"),
         Err(e) => return Err(format!("buffer '{uri}': {e}")),
     }
+    Ok(real)
+}
+
+/// The files beside a glTF in `dir` that its buffers name and [`read_beside`] would read (what
+/// a command must never write onto); `data:` URIs, refused URIs and missing files are none.
+pub fn buffer_files(dir: &Path, bytes: &[u8]) -> Vec<std::path::PathBuf> {
+    #[derive(Deserialize)]
+    struct Uris {
+        #[serde(default)]
+        buffers: Vec<UriJ>,
+    }
+    #[derive(Deserialize)]
+    struct UriJ {
+        uri: Option<String>,
+    }
+    let Ok((json, _)) = container(bytes) else {
+        return Vec::new();
+    };
+    let Ok(doc) = serde_json::from_slice::<Uris>(json) else {
+        return Vec::new();
+    };
+    doc.buffers
+        .iter()
+        .filter_map(|b| b.uri.as_deref())
+        .filter(|u| !u.starts_with("data:"))
+        .filter_map(|u| resolve_beside(dir, u).ok())
+        .collect()
+}
+
+/// Reads the buffer a glTF names by `uri` from `dir`, the folder of the glTF: only a relative
+/// path without `..` to a regular file that is inside `dir` once symlinks are followed; at most
+/// `max_bytes` are read. Absolute paths, other folders, schemes (`file:`, `http:`) and devices
+/// are refused, so that a file opened from a download folder makes the tool read nothing else.
+pub fn read_beside(dir: &Path, uri: &str, max_bytes: u64) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let real = resolve_beside(dir, uri)?;
     let file = std::fs::File::open(&real).map_err(|e| format!("buffer '{uri}': {e}"))?;
     let mut out = Vec::new();
     file.take(max_bytes.min(MAX_BUFFER_BYTES))

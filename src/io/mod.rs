@@ -338,11 +338,44 @@ pub fn open_with_forces(
     Ok((trial, forces))
 }
 
-/// The ground reactions OpenSim keeps beside a marker file (`NAME_grf.mot`), if that file exists.
+/// The ground reactions OpenSim keeps beside a marker file (`NAME_grf.mot`), if that file exists
+/// (a regular file, or a link to one: a pipe or a device of that name is not opened).
 pub fn grf_beside(path: &Path) -> Option<PathBuf> {
-    let stem = path.file_stem().and_then(|s| s.to_str())?;
-    let beside = path.with_file_name(format!("{stem}_grf.mot"));
+    let mut name = path.file_stem()?.to_os_string();
+    name.push("_grf.mot");
+    let beside = path.with_file_name(name);
     beside.is_file().then_some(beside)
+}
+
+/// Largest glTF read to list the buffers it names beside it ([`opened_with`]): 256 MiB.
+const MAX_GLTF_LISTED_BYTES: u64 = 256 << 20;
+
+/// Every file [`open_with_forces`] may read for the trial at `path` (with `grf`, or the
+/// `NAME_grf.mot` found beside it): the trial, the ExternalLoads XML beside it, the ground
+/// reactions and their XML, and the buffers a glTF names beside it. Only regular files are
+/// looked into (a pipe is never read twice). A command checks its outputs against this list and
+/// what `model::pipeline::files_read_with` adds.
+pub fn opened_with(path: &Path, grf: Option<&Path>) -> Vec<PathBuf> {
+    let mut out = vec![path.to_path_buf(), path.with_extension("xml")];
+    if let Some(g) = grf.map(Path::to_path_buf).or_else(|| grf_beside(path)) {
+        out.push(g.with_extension("xml"));
+        out.push(g);
+    }
+    if fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        let head = fs::File::open(path).and_then(|f| {
+            let mut head = Vec::with_capacity(4096);
+            f.take(4096).read_to_end(&mut head).map(|_| head)
+        });
+        if let Ok(head) = head {
+            if sniff(path, &head) == Some(Format::Gltf) {
+                if let Ok(bytes) = read_limited(path, MAX_GLTF_LISTED_BYTES) {
+                    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+                    out.extend(gltf::buffer_files(&dir, &bytes));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Largest ExternalLoads XML read beside a .mot: 16 MiB (real ones are a few kilobytes).

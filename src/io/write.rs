@@ -11,8 +11,13 @@
 //! - Temporary files of this tool left beside the destination by a process that no longer runs
 //!   (a `kill -9`) are removed first.
 //!
+//! [`StreamFile`] writes a file record by record (a survey's rows) to `NAME.locoproof-partial`,
+//! renamed over the destination at the end: an interrupted command keeps what it had done.
+//!
 //! [`refuse_inputs`] checks, before anything is written, that no output of a command is one of
-//! its inputs (same canonical path, or the same file by device and inode).
+//! its inputs (same canonical path, or the same file by device and inode). The list of inputs is
+//! made in one place, `model::pipeline::files_read_with` (what reading, modelling and analysing a
+//! trial may open beside it), to which each command adds the files its options name.
 
 use std::fs;
 use std::io::{self, Write};
@@ -92,23 +97,145 @@ pub fn write_atomic_with(
             w.into_inner().map_err(|e| e.into_error()).map(drop)
         })
         .map_err(err("cannot write"))?;
-        if let Ok(meta) = fs::metadata(&dest) {
-            file.set_permissions(meta.permissions())
-                .map_err(err("cannot keep its permissions"))?;
-        }
-        file.sync_all().map_err(err("cannot flush to the disk"))?;
-        drop(file);
-        before_rename(&dest).map_err(err("cannot prepare the replacement"))?;
-        fs::rename(&tmp, &dest).map_err(err("cannot replace it"))?;
-        Ok(())
+        replace(file, &tmp, &dest, path, before_rename)
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
-    } else if let Ok(d) = fs::File::open(&dir) {
+    }
+    result
+}
+
+/// The end of every write: `file` (complete at `tmp`) takes the destination's permissions, is
+/// flushed to the disk and renamed over `dest`; the directory is flushed so that the rename
+/// survives a crash. `path` is the name the user gave, for the messages.
+fn replace(
+    file: fs::File,
+    tmp: &Path,
+    dest: &Path,
+    path: &Path,
+    before_rename: impl FnOnce(&Path) -> io::Result<()>,
+) -> Result<(), WriteError> {
+    let err = |what: &'static str| {
+        let p = path.to_path_buf();
+        move |cause| WriteError::Io {
+            path: p,
+            what,
+            cause,
+        }
+    };
+    if let Ok(meta) = fs::metadata(dest) {
+        file.set_permissions(meta.permissions())
+            .map_err(err("cannot keep its permissions"))?;
+    }
+    file.sync_all().map_err(err("cannot flush to the disk"))?;
+    drop(file);
+    before_rename(dest).map_err(err("cannot prepare the replacement"))?;
+    fs::rename(tmp, dest).map_err(err("cannot replace it"))?;
+    let dir = dest
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if let Ok(d) = fs::File::open(dir) {
         // Make the rename durable; not every platform can open a directory (best effort).
         let _ = d.sync_all();
     }
-    result
+    Ok(())
+}
+
+/// Where [`StreamFile`] writes `path` while it is made: `NAME.locoproof-partial` beside the
+/// file that will be replaced (the target of a symlink). Commands check it against their inputs
+/// as they check `path`.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let dest = destination(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut name = dest.file_name().unwrap_or_default().to_os_string();
+    name.push(PARTIAL_TAG);
+    dest.with_file_name(name)
+}
+
+const PARTIAL_TAG: &str = ".locoproof-partial";
+
+/// A file written as it is made, record by record (the rows of a survey): each record goes to
+/// [`partial_path`] and is handed to the system at once, so that an interrupted command (Ctrl-C,
+/// a kill, a crash) leaves every finished record there; [`StreamFile::finish`] flushes it to the
+/// disk and renames it over the destination, which stays as it was until then. A partial file
+/// left by an interrupted run is replaced by the next; anything else of that name (a link, a
+/// pipe, a directory) is refused. Nothing is removed on failure: what was done is kept.
+pub struct StreamFile {
+    path: PathBuf,
+    dest: PathBuf,
+    partial: PathBuf,
+    out: io::BufWriter<fs::File>,
+}
+
+impl StreamFile {
+    /// Starts writing `path` (its destination checked as [`write_atomic_with`] checks it).
+    pub fn create(path: &Path) -> Result<StreamFile, WriteError> {
+        let dest = destination(path)?;
+        if dest.file_name().is_none() {
+            return Err(WriteError::NoFileName {
+                path: path.to_path_buf(),
+            });
+        }
+        let partial = partial_path(&dest);
+        let io_err = |what: &'static str| {
+            let p = partial.clone();
+            move |cause| WriteError::Io {
+                path: p,
+                what,
+                cause,
+            }
+        };
+        match fs::symlink_metadata(&partial) {
+            Ok(m) if m.file_type().is_file() => fs::remove_file(&partial)
+                .map_err(io_err("cannot replace an earlier partial file"))?,
+            Ok(m) => {
+                return Err(WriteError::NotRegular {
+                    path: partial.clone(),
+                    kind: kind_of(&m),
+                })
+            }
+            Err(_) => {}
+        }
+        // `create_new` never follows a link put there since.
+        let file = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&partial)
+            .map_err(io_err("cannot create the partial file"))?;
+        Ok(StreamFile {
+            path: path.to_path_buf(),
+            dest,
+            partial,
+            out: io::BufWriter::with_capacity(1 << 16, file),
+        })
+    }
+
+    /// Where the records are until [`StreamFile::finish`].
+    pub fn partial(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Appends one record and hands it to the system (it survives the process, not a power cut).
+    pub fn append(&mut self, bytes: &[u8]) -> Result<(), WriteError> {
+        self.out
+            .write_all(bytes)
+            .and_then(|()| self.out.flush())
+            .map_err(|cause| WriteError::Io {
+                path: self.partial.clone(),
+                what: "cannot write",
+                cause,
+            })
+    }
+
+    /// Flushes the records to the disk and puts the file in place of the destination.
+    pub fn finish(self) -> Result<(), WriteError> {
+        let file = self.out.into_inner().map_err(|e| WriteError::Io {
+            path: self.partial.clone(),
+            what: "cannot write",
+            cause: e.into_error(),
+        })?;
+        replace(file, &self.partial, &self.dest, &self.path, |_| Ok(()))
+    }
 }
 
 /// The file that will be replaced: `path`, or the target of a symlink, which must be a regular
@@ -148,6 +275,9 @@ fn destination(path: &Path) -> Result<PathBuf, WriteError> {
 fn kind_of(m: &fs::Metadata) -> &'static str {
     if m.is_dir() {
         return "a directory";
+    }
+    if m.file_type().is_symlink() {
+        return "a symlink";
     }
     #[cfg(unix)]
     {
@@ -215,10 +345,10 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 /// Refuses a command whose output would overwrite one of its inputs.
 pub fn refuse_inputs<'a>(
     outputs: impl IntoIterator<Item = &'a Path>,
-    inputs: &[&Path],
+    inputs: &[impl AsRef<Path>],
 ) -> Result<(), WriteError> {
     for out in outputs {
-        for &input in inputs {
+        for input in inputs.iter().map(AsRef::as_ref) {
             if same_file(out, input) {
                 return Err(WriteError::IsInput {
                     output: out.to_path_buf(),

@@ -187,7 +187,24 @@ pub fn choose_set(
     }
 }
 
-/// A static trial beside `path` (same folder, a name containing "static", a trial's extension),
+/// Every file that reading, modelling and analysing the trial at `path` may open without being
+/// asked (the one list every command checks its outputs against): what the reader opens
+/// ([`crate::io::opened_with`]: the trial, its ExternalLoads XML, `grf` or the `NAME_grf.mot`
+/// beside it and its XML, a glTF's buffers), the trial's hand-label session, and the static trial
+/// found beside it. The files a command's options name (`--markerset`, `--static`, `--osim`) are
+/// the command's to add.
+pub fn files_read_with(
+    path: &std::path::Path,
+    grf: Option<&std::path::Path>,
+) -> Vec<std::path::PathBuf> {
+    let mut out = crate::io::opened_with(path, grf);
+    out.extend(crate::session::path_beside(path));
+    out.extend(static_beside(path));
+    out
+}
+
+/// A static trial beside `path` (same folder, a name containing "static", a trial's extension, a
+/// regular file that is in that folder once links are followed, as a glTF's buffers must be),
 /// the one whose name shares the longest start with the trial's; none when two share it.
 pub fn static_beside(path: &std::path::Path) -> Option<std::path::PathBuf> {
     let dir = path
@@ -195,12 +212,15 @@ pub fn static_beside(path: &std::path::Path) -> Option<std::path::PathBuf> {
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(std::path::Path::new("."));
     let name = path.file_name()?.to_string_lossy().to_lowercase();
+    let real_dir = std::fs::canonicalize(dir).ok()?;
+    let inside =
+        |p: &std::path::Path| std::fs::canonicalize(p).is_ok_and(|r| r.starts_with(&real_dir));
     let mut best: Option<(usize, std::path::PathBuf, usize)> = None;
     for e in std::fs::read_dir(dir).ok()?.flatten() {
         let p = e.path();
         let n = e.file_name().to_string_lossy().to_lowercase();
         let ext_ok = [".trc", ".c3d"].iter().any(|x| n.ends_with(x));
-        if !ext_ok || !n.contains("static") || n == name || !p.is_file() {
+        if !ext_ok || !n.contains("static") || n == name || !p.is_file() || !inside(&p) {
             continue;
         }
         let common = n

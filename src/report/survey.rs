@@ -30,6 +30,9 @@ pub struct Failure {
 /// One file's row.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Row {
+    /// The file, as given or found; a name that is not UTF-8 is written with U+FFFD for the bytes
+    /// that are not (and `warnings` says so).
+    #[serde(serialize_with = "lossy_path")]
     pub file: PathBuf,
     pub format: Option<String>,
     pub frames: Option<usize>,
@@ -79,6 +82,10 @@ pub struct CheckRow {
     pub value: Option<f64>,
 }
 
+fn lossy_path<S: serde::Serializer>(p: &Path, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&p.to_string_lossy())
+}
+
 /// Runs one file through every stage it can reach.
 pub fn survey_file(path: &Path, opts: &AnalysisOptions) -> Row {
     let t0 = Instant::now();
@@ -87,12 +94,28 @@ pub fn survey_file(path: &Path, opts: &AnalysisOptions) -> Row {
         ..Default::default()
     };
     run(path, opts, &mut row);
+    if path.to_str().is_none() {
+        row.warnings.insert(
+            0,
+            format!(
+                "the file's name is not UTF-8: shown as {}",
+                path.to_string_lossy()
+            ),
+        );
+    }
     row.wall_ms = t0.elapsed().as_secs_f64() * 1e3;
     row
 }
 
 fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
     let fail = |row: &mut Row, stage, message: String| row.error = Some(Failure { stage, message });
+    // Looked at again just before it is opened: a file replaced by a pipe since the walk is not
+    // opened (opening a pipe waits for a writer that may never come).
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => {}
+        Ok(m) => return fail(row, Stage::Read, kind(&m).to_string()),
+        Err(e) => return fail(row, Stage::Read, format!("{}: {e}", path.display())),
+    }
     let (trial, forces) = match io::open_with_forces(path, None, &OpenOptions::default()) {
         Ok(x) => x,
         Err(e) => return fail(row, Stage::Read, e.to_string()),
@@ -202,14 +225,83 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
     row.reasons = a.validation.reasons.clone();
 }
 
+/// Why a file that is not a regular one is not surveyed: it is never opened (a pipe would wait
+/// for a writer for ever, a device never ends).
+fn kind(m: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = m.file_type();
+        if t.is_fifo() {
+            return "a FIFO (named pipe), never opened";
+        }
+        if t.is_socket() {
+            return "a socket, never opened";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device, never opened";
+        }
+    }
+    if m.is_dir() {
+        "a folder"
+    } else {
+        "not a regular file, never opened"
+    }
+}
+
+/// What identifies a file or folder however it is reached (links, `..`): its device and inode,
+/// else (without them) its canonical path.
+fn identity(p: &Path, m: &std::fs::Metadata) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let _ = p;
+        format!("{}:{}", m.dev(), m.ino())
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = m;
+        std::fs::canonicalize(p)
+            .map_or_else(|_| p.display().to_string(), |c| c.display().to_string())
+    }
+}
+
 /// The motion files under `roots` (folders are walked, sorted), and the files that were not
 /// taken (with why): force files beside a trial (`NAME_grf.mot`) are read with their trial.
+///
+/// Nothing is opened here, and only regular files are taken: the type of each entry is looked at
+/// first (pipes, sockets and devices are listed with their kind, never opened). A folder or a
+/// file reached again (a link to `.`, two links to one folder, a hard link) is taken once, by
+/// device and inode, so that links make no loop and no file is surveyed twice.
 pub fn files(roots: &[PathBuf]) -> (Vec<PathBuf>, Vec<(PathBuf, &'static str)>) {
     let mut out = Vec::new();
     let mut other = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     let mut stack: Vec<PathBuf> = roots.iter().rev().cloned().collect();
     while let Some(p) = stack.pop() {
-        if p.is_dir() {
+        let meta = match std::fs::symlink_metadata(&p) {
+            Ok(l) if l.file_type().is_symlink() => match std::fs::metadata(&p) {
+                Ok(m) => m,
+                Err(_) => {
+                    other.push((p, "a link to nothing (or a loop of links)"));
+                    continue;
+                }
+            },
+            Ok(m) => m,
+            Err(_) => {
+                other.push((p, "cannot be looked at"));
+                continue;
+            }
+        };
+        if !meta.is_dir() && !meta.is_file() {
+            other.push((p, kind(&meta)));
+            continue;
+        }
+        if !seen.insert(identity(&p, &meta)) {
+            other.push((p, "already surveyed, reached again through a link"));
+            continue;
+        }
+        if meta.is_dir() {
             let mut entries: Vec<PathBuf> = match std::fs::read_dir(&p) {
                 Ok(rd) => rd.flatten().map(|e| e.path()).collect(),
                 Err(_) => {
@@ -244,6 +336,76 @@ pub fn files(roots: &[PathBuf]) -> (Vec<PathBuf>, Vec<(PathBuf, &'static str)>) 
     }
     (out, other)
 }
+
+/// Surveys `files` on `threads` threads (0: every core), handing each row to `done` as soon as
+/// it is finished (in the order they finish), on the calling thread; the rows come back in the
+/// order of `files`. An error of `done` (an output that cannot be written) stops the survey:
+/// the files not yet begun are not surveyed, and the error is returned.
+pub fn survey_all(
+    files: &[PathBuf],
+    opts: &AnalysisOptions,
+    threads: usize,
+    mut done: impl FnMut(&Row) -> std::io::Result<()>,
+) -> std::io::Result<Vec<Row>> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| std::io::Error::other(format!("cannot start {threads} threads: {e}")))?;
+    let stop = AtomicBool::new(false);
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, Row)>();
+    let mut rows: Vec<Option<Row>> = vec![None; files.len()];
+    let mut failed = None;
+    std::thread::scope(|scope| {
+        let stop = &stop;
+        scope.spawn(move || {
+            pool.install(|| {
+                files
+                    .par_iter()
+                    .enumerate()
+                    .for_each_with(tx, |tx, (i, f)| {
+                        if !stop.load(Ordering::Relaxed) {
+                            let _ = tx.send((i, survey_file(f, opts)));
+                        }
+                    });
+            });
+        });
+        for (i, row) in rx {
+            if failed.is_none() {
+                if let Err(e) = done(&row) {
+                    failed = Some(e);
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+            rows[i] = Some(row);
+        }
+    });
+    match failed {
+        Some(e) => Err(e),
+        None => Ok(rows.into_iter().flatten().collect()),
+    }
+}
+
+/// The lines of the summary about the files not surveyed: each one that is not simply another
+/// kind of file, with why, then how many other files there were.
+pub fn skipped_text(other: &[(PathBuf, &'static str)]) -> String {
+    let mut text = String::new();
+    let ignored = other
+        .iter()
+        .filter(|(_, why)| *why == "not a motion file")
+        .count();
+    for (p, why) in other.iter().filter(|(_, why)| *why != "not a motion file") {
+        text += &format!("not surveyed: {} ({why})\n", p.display());
+    }
+    if ignored > 0 {
+        text += &format!("{ignored} other file(s) are not motion files\n");
+    }
+    text
+}
+
+/// The CSV header of [`csv_line`].
+pub const CSV_HEADER: &str = "file,format,frames,rate_hz,reached,error_stage,error,markerset,mass_kg,mass_source,events_method,plates,plates_refused,vertical_rms_left_bw_pct,vertical_rms_right_bw_pct,vertical_ratio_median,vertical_ratio_frames,verdict,wall_ms\n";
 
 /// A file's name for the summary (the whole path when it has none).
 fn file_name(p: &Path) -> String {
@@ -344,41 +506,47 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
 
 /// The CSV of a survey: one line per file, the scalar columns.
 pub fn csv(rows: &[Row]) -> String {
+    let mut s = String::from(CSV_HEADER);
+    for r in rows {
+        s += &csv_line(r);
+    }
+    s
+}
+
+/// One row's CSV line (ending with a newline).
+pub fn csv_line(r: &Row) -> String {
     let q = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
     let num = |v: Option<f64>| {
         v.filter(|x| x.is_finite())
             .map_or(String::new(), |x| format!("{x}"))
     };
-    let mut s = String::from("file,format,frames,rate_hz,reached,error_stage,error,markerset,mass_kg,mass_source,events_method,plates,plates_refused,vertical_rms_left_bw_pct,vertical_rms_right_bw_pct,vertical_ratio_median,vertical_ratio_frames,verdict,wall_ms\n");
-    for r in rows {
-        let g = r.grf_rms_bw_percent;
-        s += &[
-            q(&r.file.display().to_string()),
-            r.format.clone().unwrap_or_default(),
-            r.frames.map_or(String::new(), |f| f.to_string()),
-            num(r.rate_hz),
-            r.stages
-                .last()
-                .map_or(String::new(), |s| format!("{s:?}").to_lowercase()),
-            r.error
-                .as_ref()
-                .map_or(String::new(), |e| format!("{:?}", e.stage).to_lowercase()),
-            q(r.error.as_ref().map_or("", |e| e.message.as_str())),
-            r.markerset.clone().unwrap_or_default(),
-            num(r.mass_kg),
-            r.mass_source.clone().unwrap_or_default(),
-            r.events_method.clone().unwrap_or_default(),
-            r.plates.to_string(),
-            r.plates_refused.to_string(),
-            num(g.map(|g| g[0][0])),
-            num(g.map(|g| g[1][0])),
-            num(r.vertical_ratio_median),
-            r.vertical_ratio_frames.to_string(),
-            r.verdict.clone().unwrap_or_default(),
-            format!("{:.1}", r.wall_ms),
-        ]
-        .join(",");
-        s += "\n";
-    }
+    let g = r.grf_rms_bw_percent;
+    let mut s = [
+        q(&r.file.display().to_string()),
+        r.format.clone().unwrap_or_default(),
+        r.frames.map_or(String::new(), |f| f.to_string()),
+        num(r.rate_hz),
+        r.stages
+            .last()
+            .map_or(String::new(), |s| format!("{s:?}").to_lowercase()),
+        r.error
+            .as_ref()
+            .map_or(String::new(), |e| format!("{:?}", e.stage).to_lowercase()),
+        q(r.error.as_ref().map_or("", |e| e.message.as_str())),
+        r.markerset.clone().unwrap_or_default(),
+        num(r.mass_kg),
+        r.mass_source.clone().unwrap_or_default(),
+        r.events_method.clone().unwrap_or_default(),
+        r.plates.to_string(),
+        r.plates_refused.to_string(),
+        num(g.map(|g| g[0][0])),
+        num(g.map(|g| g[1][0])),
+        num(r.vertical_ratio_median),
+        r.vertical_ratio_frames.to_string(),
+        r.verdict.clone().unwrap_or_default(),
+        format!("{:.1}", r.wall_ms),
+    ]
+    .join(",");
+    s += "\n";
     s
 }

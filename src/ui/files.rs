@@ -166,6 +166,14 @@ impl App {
 
     /// Does what the path chosen for `request` is for; a failure is the window's error.
     pub fn dialog_done(&mut self, request: &Request, path: &Path) {
+        // An export never replaces a file the trial on screen was read with (the trial, its
+        // plates and their XML, its session, the static beside it, a glTF's buffers).
+        if !request.opens() {
+            if let Err(e) = self.refuse_trial_inputs(path) {
+                self.error = Some(format!("{}: {e}", request.title()));
+                return;
+            }
+        }
         let result: Result<String, String> = match request {
             Request::OpenTrial => {
                 self.open(path);
@@ -206,6 +214,16 @@ impl App {
             Ok(n) => self.notice = Some(n),
             Err(e) => self.error = Some(format!("{}: {e}", request.title())),
         }
+    }
+
+    /// Refuses `to` when it is one of the files the trial on screen was read with (the list
+    /// every command checks its outputs against, `model::pipeline::files_read_with`).
+    fn refuse_trial_inputs(&self, to: &Path) -> Result<(), String> {
+        let Some(from) = self.loaded.as_ref().and_then(|l| l.path.as_deref()) else {
+            return Ok(());
+        };
+        let inputs = crate::model::pipeline::files_read_with(from, None);
+        crate::io::write::refuse_inputs([to], &inputs).map_err(|e| e.to_string())
     }
 
     /// A copy of the trial's C3D file with the hand labels as its EVENT group.
