@@ -234,7 +234,7 @@ fn a_gltf_buffer_is_an_input() {
         &os(&[&"sweep", &g2, &"--param", &"scale", &"--out", &sub]),
         &sub.join("grf.csv"),
     );
-    // The same glTF with its buffer inlined reads, so the refusal is the buffer's, not the file's.
+    // The glTF itself reads (its buffer beside it): the refusals are the outputs', not the file's.
     assert!(succeeds(&os(&[&"inspect", &g])).status.success());
 }
 
@@ -388,9 +388,12 @@ fn a_trial_whose_name_is_not_utf8_is_analysed_into_json() {
 /// replaces the partial file and ends with every row in `NAME`.
 #[test]
 fn a_killed_survey_keeps_the_rows_it_finished() {
+    // A hundred trials on one thread: about a second of work, so that the kill comes while
+    // most rows are still to do.
     let s = Scratch::new("kill");
-    for n in ["a", "b", "c", "d", "e"] {
-        s.copy("subject01_walk1.trc", format!("{n}.trc"));
+    let n = 100;
+    for k in 0..n {
+        s.copy("subject01_walk1.trc", format!("t{k:03}.trc"));
     }
     let out = Scratch::new("kill-out");
     let jsonl = out.write("rows.jsonl", "old\n");
@@ -416,16 +419,16 @@ fn a_killed_survey_keeps_the_rows_it_finished() {
             t0.elapsed() < Duration::from_secs(180),
             "no row after 180 s"
         );
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(1));
     }
     child.kill().unwrap();
     child.wait().unwrap();
     assert_eq!(std::fs::read_to_string(&jsonl).unwrap(), "old\n");
     let kept = rows(&partial);
-    assert!(!kept.is_empty() && kept.len() < 5, "{} rows", kept.len());
+    assert!(!kept.is_empty() && kept.len() < n, "{} rows", kept.len());
     assert!(kept.iter().all(|r| r["file"].is_string()));
     succeeds(&args);
-    assert_eq!(rows(&jsonl).len(), 5);
+    assert_eq!(rows(&jsonl).len(), n);
     assert!(!partial.exists());
 }
 
