@@ -311,7 +311,8 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     // Plates refused by the reader, each with its warning: sample14's three and sample21's two
     // (their force steps within a sample), gait-pig-nz's first.
-    let refused: Vec<(String, u64)> = s
+    // (The rows come in the order the files finish: sorted here.)
+    let mut refused: Vec<(String, u64)> = s
         .rows
         .iter()
         .filter(|r| r["plates_refused"].as_u64() > Some(0))
@@ -328,6 +329,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
             )
         })
         .collect();
+    refused.sort();
     assert_eq!(
         refused,
         [

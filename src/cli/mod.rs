@@ -211,13 +211,15 @@ pub enum Command {
     /// one JSON line per file, a summary table at the end.
     Survey {
         paths: Vec<PathBuf>,
-        /// Threads (default: every core).
+        /// Threads (default and 0: every core; more than the cores are capped to them).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Write one JSON object per line per file (DuckDB, pandas read it as is).
+        /// Write one JSON object per line per file (DuckDB, pandas read it as is), in the order
+        /// the files finish; the rows go to FILE.locoproof-partial as they finish, renamed to
+        /// FILE at the end (an interrupted survey keeps them there).
         #[arg(long)]
         jsonl: Option<PathBuf>,
-        /// Write one CSV line per file.
+        /// Write one CSV line per file (in the same order, written the same way).
         #[arg(long)]
         csv: Option<PathBuf>,
         #[command(flatten)]
