@@ -598,3 +598,54 @@ fn the_sample_is_analysed_and_plotted() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Issue 29 item 1: the window's exports use the program's writer, and they too never replace a
+/// file the trial on screen was read with: the labels' CSV or a plot onto the trial, the
+/// ExternalLoads XML and `NAME_grf.mot` beside a marker file, or the static trial beside it, is
+/// refused with a message, the file intact; the same export to a new file is written.
+#[test]
+fn window_exports_never_replace_the_trials_inputs() {
+    use locoproof::ui::dialog::Request;
+    let dir = TempDir::new("exports");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let copy = |from: &str, to: &str| {
+        let p = dir.path().join(to);
+        let src = [
+            data.join("tests/data").join(from),
+            data.join("assets/samples").join(from),
+        ]
+        .into_iter()
+        .find(|p| p.exists())
+        .unwrap();
+        std::fs::copy(src, &p).unwrap();
+        p
+    };
+    let trial = copy("subject01_walk1.trc", "walk.trc");
+    let grf = copy("subject01_walk1_grf.mot", "walk_grf.mot");
+    let xml = copy("subject01_walk1_grf.xml", "walk_grf.xml");
+    let st = copy("subject01_static.trc", "walk_static.trc");
+    let mut app = App::with_data_dir(Some(trial.clone()), None);
+    assert!(app.error.is_none(), "{:?}", app.error);
+    for (request, onto) in [
+        (Request::ExportLabelsCsv, &trial),
+        (Request::ExportPlotCsv, &grf),
+        (Request::ExportLabelsCsv, &xml),
+        (Request::SaveMarkerSet, &st),
+    ] {
+        let before = std::fs::read(onto).unwrap();
+        app.error = None;
+        app.dialog_done(&request, onto);
+        let e = app.error.clone().unwrap_or_default();
+        assert!(
+            e.contains("also an input"),
+            "{request:?} onto {}: {e}",
+            onto.display()
+        );
+        assert_eq!(std::fs::read(onto).unwrap(), before, "{}", onto.display());
+    }
+    app.error = None;
+    let fresh = dir.path().join("labels.csv");
+    app.dialog_done(&Request::ExportLabelsCsv, &fresh);
+    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(fresh.is_file());
+}

@@ -99,8 +99,9 @@ pub enum Command {
         file: PathBuf,
         #[command(flatten)]
         model: ModelArgs,
-        /// Low-pass cut-off of the centres, Hz (4th-order zero-lag Butterworth).
-        #[arg(long, default_value_t = 6.0)]
+        /// Low-pass cut-off of the centres, Hz, 0.01–1000 (4th-order zero-lag Butterworth; below
+        /// the trial's Nyquist frequency).
+        #[arg(long, default_value_t = 6.0, value_parser = parse_cutoff_hz, allow_negative_numbers = true)]
         cutoff_hz: f64,
         /// Include the joint angles per frame.
         #[arg(long)]
@@ -389,6 +390,12 @@ fn parse_within(s: &str, lo: f64, hi: f64, what: &str, hint: &str) -> Result<f64
         return Err(format!("{s}: {what} must be between {lo} and {hi}{hint}"));
     }
     Ok(v)
+}
+
+/// A low-pass cut-off in Hz, 0.01–1000 (the trial's rate bounds it further, checked by the
+/// filter).
+fn parse_cutoff_hz(s: &str) -> Result<f64, String> {
+    parse_within(s, 0.01, 1000.0, "a low-pass cut-off in Hz", "")
 }
 
 /// A body mass in kg, 20–300.
