@@ -579,6 +579,45 @@ mod tests {
         fs::remove_dir_all(&d).unwrap();
     }
 
+    /// Records are in the partial file as soon as they are appended, and stay there when the
+    /// writer is dropped unfinished (an interruption); the destination is untouched until
+    /// `finish`, the next run replaces the partial file, and a link at its name is refused.
+    #[cfg(unix)]
+    #[test]
+    fn a_streamed_file_keeps_its_records_until_it_is_finished() {
+        let d = scratch("stream");
+        let p = d.join("rows.jsonl");
+        fs::write(&p, "old\n").unwrap();
+        let mut w = StreamFile::create(&p).unwrap();
+        assert_eq!(w.partial(), d.join("rows.jsonl.locoproof-partial"));
+        w.append(b"{\"a\":1}\n").unwrap();
+        w.append(b"{\"b\":2}\n").unwrap();
+        let partial = w.partial().to_path_buf();
+        assert_eq!(
+            fs::read_to_string(&partial).unwrap(),
+            "{\"a\":1}\n{\"b\":2}\n"
+        );
+        drop(w);
+        assert_eq!(
+            fs::read_to_string(&partial).unwrap(),
+            "{\"a\":1}\n{\"b\":2}\n"
+        );
+        assert_eq!(fs::read_to_string(&p).unwrap(), "old\n");
+        let mut w = StreamFile::create(&p).unwrap();
+        assert_eq!(fs::read_to_string(&partial).unwrap(), "");
+        w.append(b"new\n").unwrap();
+        w.finish().unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "new\n");
+        assert!(!partial.exists());
+        std::os::unix::fs::symlink(d.join("elsewhere"), &partial).unwrap();
+        let e = StreamFile::create(&p)
+            .err()
+            .expect("a link at the partial name");
+        assert!(matches!(e, WriteError::NotRegular { .. }), "{e}");
+        assert!(!d.join("elsewhere").exists());
+        fs::remove_dir_all(&d).unwrap();
+    }
+
     #[test]
     fn an_output_that_is_an_input_is_refused() {
         let d = scratch("input");
