@@ -277,6 +277,18 @@ pub fn parse(path: &Path, text: &str) -> Result<Session, SessionError> {
 /// Reads the session at `path`: `Ok(None)` when there is no such file, an error when the file
 /// exists but cannot be read or is not a valid session (the caller must then leave it alone).
 pub fn load(path: &Path) -> Result<Option<Session>, SessionError> {
+    // Only a regular file (or a link to one) is a session: a pipe of that name beside a trial
+    // would make whoever reads it (a survey, an analysis) wait for ever.
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => {
+            return Err(SessionError::Read {
+                path: path.to_path_buf(),
+                why: "not a regular file (a pipe, a device or a folder): not read".into(),
+            })
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        _ => {}
+    }
     let bytes = match crate::io::read_limited(path, MAX_SESSION_BYTES) {
         Ok(b) => b,
         Err(crate::io::ReadError::Io { cause, .. }) if cause.kind() == io::ErrorKind::NotFound => {

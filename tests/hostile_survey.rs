@@ -483,3 +483,24 @@ fn survey_jobs_are_capped_to_the_cores() {
     assert_eq!(e.matches("capped at").count(), 1, "{e}");
     assert!(stdout(&o).contains("1 files: 1 analysed"), "{}", stdout(&o));
 }
+
+/// A FIFO where a trial's hand-label session would be (`NAME.EXT.locoproof.json`) made the
+/// visual reference wait for ever for a writer: a session that is not a regular file is not
+/// read, and the commands end (here without labels: the trial has no events either).
+#[test]
+fn a_session_that_is_a_fifo_is_never_opened() {
+    let s = Scratch::new("session-fifo");
+    let t = walk(&s);
+    assert!(Command::new("mkfifo")
+        .arg(s.path("walk.trc.locoproof.json"))
+        .status()
+        .unwrap()
+        .success());
+    for args in [
+        os(&[&"analyze", &t, &"--events", &"visual"]),
+        os(&[&"events", &t, &"--method", &"visual"]),
+    ] {
+        let o = run_within(&args, 60);
+        assert!(o.status.code().is_some(), "{args:?} ended");
+    }
+}
