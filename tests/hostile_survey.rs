@@ -3,8 +3,8 @@
 //! an explicit `--grf`, the static trial found beside the trial, a glTF's external buffer, and
 //! for `survey` the `NAME_grf.mot`, its XML and the sessions read with each trial); `survey` on a
 //! folder of pipes, sockets, devices, loops of links and a name that is not UTF-8 ends, each
-//! trial once, its rows on the disk as they finish; `sweep --values` and `survey --jobs` within
-//! sense. Linux only (FIFOs, sockets, /dev).
+//! trial once, its rows on the disk as they finish; a FIFO where a session would be is not
+//! opened; `sweep --values` and `survey --jobs` within sense. Linux only (FIFOs, sockets, /dev).
 #![cfg(target_os = "linux")]
 
 use std::ffi::{OsStr, OsString};
