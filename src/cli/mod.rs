@@ -62,9 +62,7 @@ fn parse_adapt_values(s: &str) -> std::result::Result<AdaptValues, String> {
             let p = crate::adapt::Param::parse(k.trim())
                 .ok_or_else(|| format!("'{k}': not an adaptation parameter"))?;
             let v: f64 = v.trim().parse().map_err(|e| format!("'{v}': {e}"))?;
-            if !v.is_finite() || v <= 0.0 {
-                return Err(format!("{k} = {v}: must be a positive number"));
-            }
+            p.check(v)?;
             Ok((p, v))
         })
         .collect::<std::result::Result<Vec<_>, String>>()
@@ -101,8 +99,9 @@ pub enum Command {
         file: PathBuf,
         #[command(flatten)]
         model: ModelArgs,
-        /// Low-pass cut-off of the centres, Hz (4th-order zero-lag Butterworth).
-        #[arg(long, default_value_t = 6.0)]
+        /// Low-pass cut-off of the centres, Hz, 0.01–1000 (4th-order zero-lag Butterworth; below
+        /// the trial's Nyquist frequency).
+        #[arg(long, default_value_t = 6.0, value_parser = parse_cutoff_hz, allow_negative_numbers = true)]
         cutoff_hz: f64,
         /// Include the joint angles per frame.
         #[arg(long)]
@@ -213,13 +212,15 @@ pub enum Command {
     /// one JSON line per file, a summary table at the end.
     Survey {
         paths: Vec<PathBuf>,
-        /// Threads (default: every core).
+        /// Threads (default and 0: every core; more than the cores are capped to them).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Write one JSON object per line per file (DuckDB, pandas read it as is).
+        /// Write one JSON object per line per file (DuckDB, pandas read it as is), in the order
+        /// the files finish; the rows go to FILE.locoproof-partial as they finish, renamed to
+        /// FILE at the end (an interrupted survey keeps them there).
         #[arg(long)]
         jsonl: Option<PathBuf>,
-        /// Write one CSV line per file.
+        /// Write one CSV line per file (in the same order, written the same way).
         #[arg(long)]
         csv: Option<PathBuf>,
         #[command(flatten)]
@@ -323,17 +324,19 @@ impl ModelArgs {
         );
         Ok(opts)
     }
-    /// The files these options read (a command never writes onto them).
-    pub fn inputs(&self) -> Vec<&Path> {
-        [
-            &self.centres.markerset,
-            &self.centres.static_trial,
-            &self.centres.osim,
-        ]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect()
+    /// The files these options read (a command never writes onto them): the marker set, the
+    /// model, and the static trial with what its reader opens beside it.
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let c = &self.centres;
+        let mut out: Vec<PathBuf> = [&c.markerset, &c.osim]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect();
+        if let Some(st) = &c.static_trial {
+            out.extend(crate::io::opened_with(st, None));
+        }
+        out
     }
 }
 
@@ -387,6 +390,12 @@ fn parse_within(s: &str, lo: f64, hi: f64, what: &str, hint: &str) -> Result<f64
         return Err(format!("{s}: {what} must be between {lo} and {hi}{hint}"));
     }
     Ok(v)
+}
+
+/// A low-pass cut-off in Hz, 0.01–1000 (the trial's rate bounds it further, checked by the
+/// filter).
+fn parse_cutoff_hz(s: &str) -> Result<f64, String> {
+    parse_within(s, 0.01, 1000.0, "a low-pass cut-off in Hz", "")
 }
 
 /// A body mass in kg, 20–300.
