@@ -220,6 +220,7 @@ fn analyze(cmd: &Command) -> Result<()> {
         model: margs,
         events,
         plates,
+        plates_mode,
         double_support,
         json,
         every,
@@ -239,6 +240,9 @@ fn analyze(cmd: &Command) -> Result<()> {
     let outputs = json_file.iter().chain(glb).chain(&sto_files);
     refuse_inputs(outputs.map(PathBuf::as_path), &inputs)?;
     let (mut t, mut forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+    if plates_mode == "ignore" {
+        (t, forces) = (t.without_plates(), None);
+    }
     // What the readers corrected or refused (a plate refused leaves its foot unmeasured: said,
     // not only seen as a missing comparison).
     for w in t

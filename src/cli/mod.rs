@@ -151,6 +151,9 @@ pub enum Command {
         /// (the foot nearest each COP), e.g. `--plate fp1=left --plate fp2=right`.
         #[arg(long = "plate", value_name = "NAME=left|right")]
         plates: Vec<String>,
+        /// `ignore`: judge as if the trial had no force plates (what the physics alone says).
+        #[arg(long = "plates", value_name = "use|ignore", default_value = "use", value_parser = ["use", "ignore"])]
+        plates_mode: String,
         /// Double-support distribution: smooth (default), hybrid or paper.
         #[arg(long, default_value = "smooth", value_parser = ["smooth", "hybrid", "paper"])]
         double_support: String,

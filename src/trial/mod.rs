@@ -328,6 +328,13 @@ pub struct Trial {
 }
 
 impl Trial {
+    /// The same motion with no force plates and no ground reactions: judged by what the
+    /// motion alone says (`analyze --plates ignore`, the window's "ignore the plates").
+    pub fn without_plates(mut self) -> Trial {
+        self.force_plates.clear();
+        self.ground_reactions.clear();
+        self
+    }
     pub fn empty(format: Format) -> Trial {
         Trial {
             format,
