@@ -32,15 +32,15 @@ fn subject01_with(mass: Option<f64>, calibrated: bool) -> pipeline::Model {
 }
 
 /// The set comes from the trial's anatomy when its landmarks are enough (walking2's epicondyles
-/// and malleoli), else from the preset that fits its labels (subject01's clusters, the BVH's
-/// joints).
+/// and malleoli), else from the preset that fits its labels (subject01's clusters); a BVH's
+/// from its skeleton's joints (`model::rig`).
 #[test]
 fn sets_from_anatomy_or_from_a_fitting_preset() {
     assert_eq!(MarkerSet::presets().len(), markerset::PRESETS.len());
     let name = |f: &str| pipeline::choose_set(&open(f), None).unwrap().0.name;
     assert_eq!(name("walking2.c3d"), "anatomy");
     assert_eq!(name("subject01_walk1.trc"), "opensim-gait2354");
-    assert_eq!(name("131_01.bvh"), "cmu-bvh");
+    assert_eq!(name("131_01.bvh"), "skeleton");
 }
 
 #[test]

@@ -6,6 +6,20 @@
 //! unit field: the length unit is chosen so that the rest-pose stature is closest to 1.7 m among
 //! metres, centimetres, millimetres, inches and the CMU unit (0.056444 m), and the choice is
 //! reported as a warning. Y is up.
+//!
+//! A leading pose of its own is dropped: CMU's conversions begin with a T-pose frame, from
+//! which the whole body jumps into the first captured pose (0.6–1 m); frame 0 is dropped when
+//! its joints jump into frame 1 by more than [`LEADING_POSE_RATIO`] times the largest move
+//! between any two later frames (and by [`LEADING_POSE_MIN_JUMP_M`] or more), said in a
+//! warning; the trial then starts at the file's time of frame 1.
+//!
+//! The joints become virtual markers named after them (end sites `PARENT_End`); which joint is
+//! the hip, knee, ankle or toe is read by [`crate::model::rig`] (names and topology). A rig has
+//! no heel joint: the heel centre is the point straight below the ankle joint in the rest pose,
+//! at the height of the toe tip (the sole), carried rigidly by the ankle joint's frame (BVH's
+//! rest pose has every joint frame along the world's, so the point is fixed in that frame).
+//! The toe centre is the toe joint's end site (its tip); for a rig with no toe joint
+//! (OptiTrack's `LeftAnkle` with an end site) it is the foot's end site.
 
 use glam::{DAffine3, DMat3, DVec3};
 
@@ -297,6 +311,20 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
     for w in &mut world {
         w.translation *= unit;
     }
+    let mut frames = frames;
+    let mut first_frame_time_s = 0.0;
+    if let Some(jump) = leading_pose(&world, nj, frames) {
+        trial.warnings.push(format!(
+            "frame 0 is a pose of its own (a T-pose or calibration pose, as CMU conversions begin \
+             with): its joints jump up to {:.2} m into frame 1, {:.0} times the largest move \
+             between any two later frames; frame 0 is dropped, the motion starts at frame 1 \
+             (t = {dt} s)",
+            jump.jump_m, jump.ratio
+        ));
+        world.drain(..nj);
+        frames -= 1;
+        first_frame_time_s = dt;
+    }
     let labels: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
     let mut markers = Markers::new(labels, frames);
     for f in 0..frames {
@@ -305,7 +333,7 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
         }
     }
     trial.point_rate_hz = crate::io::snap_rate_hz(1.0 / dt);
-    trial.first_frame_time_s = 0.0;
+    trial.first_frame_time_s = first_frame_time_s;
     trial.vertical_axis = Axis::Y;
     trial.markers = markers;
     trial.skeleton = Some(Skeleton {
@@ -321,6 +349,42 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
         end_sites,
     });
     Ok(trial)
+}
+
+/// A leading pose jumps into frame 1 by more than this many times the largest frame-to-frame
+/// move of any joint over the rest of the clip. Chosen from the mechanics, not fitted: a
+/// motion's largest move between two frames is its fastest joint's, and a captured first frame
+/// continues the motion (a ratio near 1); CMU's T-pose frame turns the whole body into the
+/// first pose of the take at once (0.6–1 m at 120 Hz).
+pub const LEADING_POSE_RATIO: f64 = 3.0;
+/// ... and by at least this much (a still clip's tiny moves make any ratio large).
+pub const LEADING_POSE_MIN_JUMP_M: f64 = 0.1;
+
+/// How far frame 0's joints jump into frame 1.
+struct LeadingPose {
+    jump_m: f64,
+    ratio: f64,
+}
+
+/// Frame 0 when it is a pose of its own, not the start of the motion: see
+/// [`LEADING_POSE_RATIO`]. Needs three frames or more.
+fn leading_pose(world: &[DAffine3], joints: usize, frames: usize) -> Option<LeadingPose> {
+    if frames < 3 || joints == 0 {
+        return None;
+    }
+    let step = |f: usize| {
+        (0..joints)
+            .map(|j| {
+                (world[(f + 1) * joints + j].translation - world[f * joints + j].translation)
+                    .length()
+            })
+            .fold(0.0, f64::max)
+    };
+    let jump_m = step(0);
+    let later = (1..frames - 1).map(step).fold(0.0, f64::max);
+    let ratio = jump_m / later.max(1e-12);
+    (jump_m > LEADING_POSE_MIN_JUMP_M && ratio > LEADING_POSE_RATIO)
+        .then_some(LeadingPose { jump_m, ratio })
 }
 
 /// Whitespace tokens with their 1-based line numbers.

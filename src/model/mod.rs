@@ -8,3 +8,4 @@ pub mod chain;
 pub mod landmarks;
 pub mod markerset;
 pub mod pipeline;
+pub mod rig;

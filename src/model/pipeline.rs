@@ -169,6 +169,23 @@ pub fn choose_set(
     if let Some(s) = given {
         return Ok((s.clone(), Vec::new(), None));
     }
+    // A skeleton's joints by name grammar and topology; its refusal is the one said when
+    // neither the landmarks nor a preset fit either.
+    let rig_refusal = match &trial.skeleton {
+        Some(sk) => match crate::model::rig::resolve(
+            sk,
+            &trial.markers,
+            trial.vertical_axis,
+            trial.format == crate::trial::Format::Bvh,
+        ) {
+            Ok(r) => {
+                let r = r.resolution;
+                return Ok((r.set, r.notes, Some(r.found)));
+            }
+            Err(refusal) => Some(refusal),
+        },
+        None => None,
+    };
     match crate::model::landmarks::resolve(&trial.markers, &trial.subject) {
         Ok(r) => Ok((r.set, r.notes, Some(r.found))),
         Err(refusal) => {
@@ -181,7 +198,7 @@ pub fn choose_set(
                 );
                     Ok((set, vec![note], None))
                 }
-                None => Err(ModelError::Anatomy(refusal)),
+                None => Err(ModelError::Anatomy(rig_refusal.unwrap_or(refusal))),
             }
         }
     }
@@ -290,6 +307,19 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
     let markers = markers.as_ref().unwrap_or(&trial.markers);
     let up = trial.vertical_axis.unit();
     let mut centres = markerset::centres(&set, markers, up)?;
+    // A skeleton's heels: points fixed in the ankle joints' frames (`model::rig`).
+    if let (Some(sk), None) = (&trial.skeleton, &opts.markerset) {
+        if set.name == crate::model::rig::SET_NAME && trial.format == crate::trial::Format::Bvh {
+            if let Ok(r) = crate::model::rig::resolve(sk, &trial.markers, trial.vertical_axis, true)
+            {
+                for h in &r.heels {
+                    if sk.frames() == centres.frames {
+                        centres.push(&h.centre, h.track(sk));
+                    }
+                }
+            }
+        }
+    }
     let mut pelvis: Option<PelvisTrack> = None;
     if let Some(p) = &set.pelvis {
         let r = markers.find(&p.rasi);
