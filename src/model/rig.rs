@@ -710,18 +710,18 @@ mod tests {
             ("j6", Some(5), [-0.01, -0.03, 0.12]), // right toe
             ("j6_End", Some(6), [0.0, 0.0, 0.06]),
             ("j7", Some(1), [0.0, 0.0, 0.0]), // left hip offset joint
-            ("j8", Some(7), [0.09, -0.10, 0.03]),
-            ("j9", Some(8), [0.14, -0.39, 0.0]),
-            ("j10", Some(9), [0.13, -0.37, 0.0]),
-            ("j11", Some(10), [0.01, -0.03, 0.12]),
-            ("j11_End", Some(11), [0.0, 0.0, 0.06]),
+            ("j8", Some(8), [0.09, -0.10, 0.03]),
+            ("j9", Some(9), [0.14, -0.39, 0.0]),
+            ("j10", Some(10), [0.13, -0.37, 0.0]),
+            ("j11", Some(11), [0.01, -0.03, 0.12]),
+            ("j11_End", Some(12), [0.0, 0.0, 0.06]),
             ("j12", Some(1), [0.0, 0.25, 0.0]),  // spine
-            ("j13", Some(12), [0.0, 0.25, 0.0]), // chest
-            ("j14", Some(13), [0.2, 0.0, 0.0]),  // an arm, hanging
-            ("j15", Some(14), [0.0, -0.3, 0.0]),
-            ("j15_End", Some(15), [0.0, -0.3, 0.0]),
-            ("j16", Some(13), [0.0, 0.2, 0.0]), // head
-            ("j16_End", Some(16), [0.0, 0.2, 0.0]),
+            ("j13", Some(14), [0.0, 0.25, 0.0]), // chest
+            ("j14", Some(15), [0.2, 0.0, 0.0]),  // an arm, hanging
+            ("j15", Some(16), [0.0, -0.3, 0.0]),
+            ("j15_End", Some(17), [0.0, -0.3, 0.0]),
+            ("j16", Some(15), [0.0, 0.2, 0.0]), // head
+            ("j16_End", Some(19), [0.0, 0.2, 0.0]),
         ];
         let (sk, m) = skeleton(&rows);
         let (pelvis, [left, right]) = legs_by_topology(&sk, Axis::Y).unwrap();
@@ -752,6 +752,28 @@ mod tests {
             .notes
             .iter()
             .any(|n| n.starts_with("pelvis: joint j1 (by topology")));
+
+        // The heel: 30 mm below the ankle (the toe tip's rest height), fixed in the ankle
+        // joint's frame; carried by it when the foot turns (90° about X, moved to (1, 2, 3)).
+        let rr = resolve(&sk, &m, Axis::Y, true).unwrap();
+        let lh = rr.heels.iter().find(|h| h.centre == "l_heel").unwrap();
+        assert_eq!(sk.joints[lh.ankle].name, "j10");
+        assert!(
+            (lh.local_m - DVec3::new(0.0, -0.03, 0.0)).length() < 1e-9,
+            "{lh:?}"
+        );
+        let mut moved = sk.clone();
+        moved.world_from_joint = vec![glam::DAffine3::IDENTITY; sk.joints.len()];
+        moved.world_from_joint[lh.ankle] = glam::DAffine3::from_rotation_translation(
+            glam::DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2),
+            DVec3::new(1.0, 2.0, 3.0),
+        );
+        let track = lh.track(&moved);
+        assert!(
+            (track[0] - DVec3::new(1.0, 2.0, 2.97)).length() < 1e-9,
+            "{track:?}"
+        );
+        assert!(resolve(&sk, &m, Axis::Y, false).unwrap().heels.is_empty());
 
         // Mirrored (the left leg listed first and toes towards −Z): still left by the pose.
         let mirrored: Vec<(&str, Option<usize>, [f64; 3])> = rows
