@@ -42,6 +42,20 @@ fn facts(name: &str) -> Option<(&'static str, bool)> {
     })
 }
 
+/// The repository's own clips (checked whether or not the shared folder is there).
+fn own_clips() -> Vec<PathBuf> {
+    vec![
+        root().join("tests/data/131_01.bvh"),
+        root().join("tests/data/bvh/cmu_08_08_walk.bvh"),
+    ]
+}
+
+fn clip(path: PathBuf) -> Clip {
+    let name = path.file_name().unwrap().to_string_lossy().to_string();
+    let (unit, t_pose) = facts(&name).unwrap_or_else(|| panic!("{name}: no facts for this clip"));
+    Clip { path, unit, t_pose }
+}
+
 fn clips() -> Vec<Clip> {
     let shared = root().join("../shared/data/bvh-locomotion");
     let paths: Vec<PathBuf> = if shared.is_dir() {
@@ -62,20 +76,9 @@ fn clips() -> Vec<Clip> {
         );
         v
     } else {
-        vec![
-            root().join("tests/data/131_01.bvh"),
-            root().join("tests/data/bvh/cmu_08_08_walk.bvh"),
-        ]
+        own_clips()
     };
-    paths
-        .into_iter()
-        .map(|path| {
-            let name = path.file_name().unwrap().to_string_lossy().to_string();
-            let (unit, t_pose) =
-                facts(&name).unwrap_or_else(|| panic!("{name}: no facts for this clip"));
-            Clip { path, unit, t_pose }
-        })
-        .collect()
+    paths.into_iter().map(clip).collect()
 }
 
 fn mean_distance(a: &[glam::DVec3], b: &[glam::DVec3]) -> f64 {
@@ -94,6 +97,21 @@ fn mean_distance(a: &[glam::DVec3], b: &[glam::DVec3]) -> f64 {
 #[test]
 fn every_clip_gets_a_model() {
     for clip in clips() {
+        check(&clip);
+    }
+}
+
+/// The same on the repository's own two clips (bvh11's names in CMU units; cgspeed's names
+/// with a T-pose frame), so that CI without the shared folder still runs both rigs.
+#[test]
+fn the_repository_clips_get_a_model() {
+    for path in own_clips() {
+        check(&clip(path));
+    }
+}
+
+fn check(clip: &Clip) {
+    {
         let name = clip.path.display().to_string();
         let text_frames = frames_in_header(&clip.path);
         let t = io::open(&clip.path, &OpenOptions::default())
@@ -153,10 +171,45 @@ fn every_clip_gets_a_model() {
                 "{name}: {side} leg {leg_m:.3} m"
             );
         }
+        // The brief's stature range for adults (its 1.37 m bvh11 subject is a rest-pose joint
+        // span, below this estimate from the legs).
         assert!(
-            m.body.height_m > 1.3 && m.body.height_m < 2.0,
+            (1.4..=1.9).contains(&m.body.height_m),
             "{name}: height {:.2} m",
             m.body.height_m
+        );
+        // The heel (no joint in a rig) is a point under the ankle, carried by its frame.
+        let up = t.vertical_axis.unit();
+        for side in ["l", "r"] {
+            let below: f64 = {
+                let a = m.centres.trajectory(&format!("{side}_ankle")).unwrap();
+                let h = m.centres.trajectory(&format!("{side}_heel")).unwrap();
+                a.iter().zip(h).map(|(a, h)| (*a - *h).dot(up)).sum::<f64>() / a.len() as f64
+            };
+            assert!(
+                below > 0.0,
+                "{name}: {side} heel {below:.3} m below the ankle"
+            );
+            assert!(
+                m.notes
+                    .iter()
+                    .any(|n| n
+                        .starts_with(&format!("{side}_heel: a rig has no heel joint: the point"))),
+                "{name}"
+            );
+        }
+        let leg = |s: &str| {
+            let tr = |c: &str| m.centres.trajectory(&format!("{s}_{c}")).unwrap();
+            mean_distance(tr("hip"), tr("knee")) + mean_distance(tr("knee"), tr("ankle"))
+        };
+        println!(
+            "{}: {} | {} | height {:.3} m | legs {:.3} / {:.3} m | T-pose dropped: {dropped}",
+            clip.path.file_name().unwrap().to_string_lossy(),
+            clip.unit,
+            unit.split("rest-pose ").nth(1).unwrap_or(""),
+            m.body.height_m,
+            leg("l"),
+            leg("r"),
         );
     }
 }

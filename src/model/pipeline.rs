@@ -169,9 +169,14 @@ pub fn choose_set(
     if let Some(s) = given {
         return Ok((s.clone(), Vec::new(), None));
     }
-    // A skeleton's joints by name grammar and topology; its refusal is the one said when
-    // neither the landmarks nor a preset fit either.
+    // A skeleton's joints by name grammar and topology (unless they are locoproof's own
+    // centres, as in a .glb it wrote: its preset reads them as they are); its refusal is the
+    // one said when neither the landmarks nor a preset fit either.
+    let own_centres = MarkerSet::presets().iter().any(|s| {
+        s.name == "locoproof-centres" && s.requires.iter().all(|l| trial.markers.find(l).is_some())
+    });
     let rig_refusal = match &trial.skeleton {
+        Some(_) if own_centres => None,
         Some(sk) => match crate::model::rig::resolve(
             sk,
             &trial.markers,
