@@ -422,3 +422,53 @@ impl<'a> Tokens<'a> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-leg rig in centimetres (a 170 cm span) whose root moves 1 cm a frame; frame 0
+    /// set to `first` (root X, and the knee's rotation in degrees).
+    fn clip(first: (f64, f64), frames: usize) -> String {
+        let mut s = String::from(
+            "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition \
+             Zrotation Yrotation Xrotation\n JOINT Knee\n {\n  OFFSET 0 -45 0\n  CHANNELS 3 \
+             Zrotation Yrotation Xrotation\n  End Site\n  {\n   OFFSET 0 -45 0\n  }\n }\n \
+             JOINT Head\n {\n  OFFSET 0 80 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n }\n}\n",
+        );
+        s += &format!("MOTION\nFrames: {frames}\nFrame Time: 0.01\n");
+        for f in 0..frames {
+            let (x, knee) = if f == 0 { first } else { (f as f64, 0.0) };
+            s += &format!("{x} 90 0 0 0 0 {knee} 0 0 0 0 0\n");
+        }
+        s
+    }
+
+    /// A first frame far from the second (a T-pose) is dropped and said; a first frame that
+    /// continues the motion is kept.
+    #[test]
+    fn a_leading_pose_is_dropped() {
+        let t = read(&clip((0.0, 0.0), 50)).unwrap();
+        assert_eq!(t.frames(), 50);
+        assert_eq!(t.first_frame_time_s, 0.0);
+        assert!(!t
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("frame 0 is a pose")));
+        // Frame 0 with the leg raised 90°: the foot jumps 64 cm into frame 1.
+        let t = read(&clip((1.0, 90.0), 50)).unwrap();
+        assert_eq!(t.frames(), 49);
+        assert_eq!(t.first_frame_time_s, 0.01);
+        assert_eq!(t.skeleton.as_ref().unwrap().frames(), 49);
+        let w = t
+            .warnings
+            .iter()
+            .find(|w| w.starts_with("frame 0 is a pose"))
+            .unwrap();
+        assert!(w.contains("0.64 m"), "{w}");
+        // The root at frame 1 is the file's frame 1 (x = 1 cm).
+        assert!((t.markers.at(0, 0).x - 0.01).abs() < 1e-12);
+        // Two frames: nothing to compare the jump with, kept.
+        assert_eq!(read(&clip((1.0, 90.0), 2)).unwrap().frames(), 2);
+    }
+}
