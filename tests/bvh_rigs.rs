@@ -158,7 +158,7 @@ fn check(clip: &Clip) {
                     m.notes
                         .iter()
                         .any(|n| n.starts_with(&format!("{side}_{joint}: joint "))
-                            && n.contains("(by ")),
+                            && (n.contains("by name") || n.contains("by topology"))),
                     "{name}: how {side}_{joint} was found is not said: {:?}",
                     m.notes
                 );

@@ -425,7 +425,7 @@ pub fn resolve(
             };
             // The toe joint's end site, when it has one, is the toe tip: on the sole.
             let pick = pick.map(|(j, how)| match tip_of(sk, joint, j) {
-                Some(t) => (t, format!("{how}; its end site, the toe tip")),
+                Some(t) => (t, format!("{} {how}; its end site, the toe tip", names[j])),
                 None => (j, how),
             });
             match pick {
