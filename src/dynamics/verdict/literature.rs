@@ -57,6 +57,10 @@ fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
 /// and Hamner's run.
 pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
 pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
+/// How far the second half's mean fore-aft force may fall below the first's before braking
+/// then propulsion fails, BW: the estimate's fore-aft error (median 5.8 % BW per stance on
+/// the corpus). A walk played backwards reverses the pattern by about 0.2 BW.
+pub const BRAKE_TOLERANCE_BW: f64 = 0.05;
 /// A literature bound widened by the estimate's tolerance and, when the plates measure stances
 /// of this trial, by what they show (the captured motion is the reference: a subject whose own
 /// plates fall outside a norm is not faulted for it).
@@ -193,7 +197,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         CheckId::BrakingThenPropulsion,
         "braking in the first half of stance, propulsion in the second",
         if plates_brake {
-            "the mean fore-aft force rises from the first half of stance to the second"
+            "the mean fore-aft force rises from the first half of stance to the second (by more than −0.05 BW, the estimate's fore-aft error)"
         } else {
             "not required: the plates show another pattern for this subject"
         },
@@ -238,7 +242,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
             )
         });
         let [m1, m2] = e.fore_means_bw;
-        brake.item(fr, m2 - m1, !plates_brake || m2 > m1, || {
+        brake.item(fr, m2 - m1, !plates_brake || m2 - m1 > -BRAKE_TOLERANCE_BW, || {
             format!(
                 "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
                 s.side, s.a

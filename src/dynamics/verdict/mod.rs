@@ -285,7 +285,7 @@ fn stances(inp: &Input) -> Vec<StanceSpan> {
                 continue;
             };
             let (a, b) = (frame(hs), frame(to).min(inp.times.len()));
-            let inside = inp.span(false);
+            let inside = inp.physics_span();
             if b <= a + 4 || a < inside.start || b > inside.end {
                 continue;
             }

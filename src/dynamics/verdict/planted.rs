@@ -230,7 +230,7 @@ pub(super) fn planted_checks(inp: &Input, feet: &[FootContact; 2]) -> Vec<Check>
             // heel–toe line's slowest point stands for the contact.)
             let mut steady: Vec<[usize; 2]> = runs(b + 1, |i| i >= a && !foot.turning[i])
                 .into_iter()
-                .filter(|s| s[1] >= s[0] + 2)
+                .filter(|s| s[1] + 1 - s[0] >= (window / 2).max(3))
                 .collect();
             if steady.is_empty() {
                 steady.push([a, b]);
