@@ -18,13 +18,11 @@ fn setup() -> (locoproof::trial::Trial, AnalysisOptions) {
     (t, opts)
 }
 
-/// Scale 1, the original femur/tibia ratio, α = θ = γ = 1 give back the original GRF to
-/// floating-point precision (26 vs 38 dof is compared with the 38-dof rebuild, also exactly).
+/// Scale 1, femur/tibia × 1, α = θ = γ = 1 give back the original GRF to floating-point
+/// precision (26 vs 38 dof is compared with the 38-dof rebuild, also exactly).
 #[test]
 fn identities_reproduce_the_original() {
     let (t, opts) = setup();
-    let original = analysis::analyze(&t, None, &opts).unwrap();
-    let ratio = adapt::femur_tibia_ratio(&original.model);
     for p in [
         Param::Scale,
         Param::FemurTibia,
@@ -33,7 +31,7 @@ fn identities_reproduce_the_original() {
         Param::Speed,
         Param::Dof,
     ] {
-        let v = p.identity(ratio);
+        let v = p.identity();
         let (_, rows) = adapt::sweep(&t, None, p, &[v], &opts, |_| {}).unwrap();
         let r = &rows[0];
         for k in 0..3 {
@@ -363,4 +361,244 @@ fn opts726() -> locoproof::dynamics::analysis::AnalysisOptions {
     let mut o = locoproof::dynamics::analysis::AnalysisOptions::default();
     o.model.subject.mass_kg = Some(72.6);
     o
+}
+
+const PARAMS: [Param; 6] = [
+    Param::Scale,
+    Param::FemurTibia,
+    Param::Dof,
+    Param::StepLength,
+    Param::Style,
+    Param::Speed,
+];
+
+/// The RMS of the whole GRF difference (the three components' RMS together), N.
+fn total_rms_n(r: &adapt::SweepValue) -> f64 {
+    r.rmse_n.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The largest difference between two analyses' estimated GRF (both feet, every component), N.
+fn largest_difference_n(a: &analysis::Analysis, b: &analysis::Analysis) -> f64 {
+    let pairs = a
+        .estimate
+        .left_n
+        .iter()
+        .zip(&b.estimate.left_n)
+        .chain(a.estimate.right_n.iter().zip(&b.estimate.right_n));
+    let mut worst = 0.0f64;
+    for (x, y) in pairs {
+        // Missing in both is the same; missing in one only is a difference.
+        if x.is_nan() && y.is_nan() {
+            continue;
+        }
+        let d = (*x - *y).abs().max_element();
+        worst = worst.max(if d.is_finite() { d } else { f64::INFINITY });
+    }
+    worst
+}
+
+/// Every parameter on walking2 (OpenSim's C3D), subject01 (the embedded TRC and its plates) and
+/// two corpus C3Ds (gait-pig-nz, sample14), as `sweep` runs them with the file's plates and
+/// default options: the sweep's original is `analyze`'s own (the same GRF), the identity gives
+/// it back to 1e-9 N, and 1 % away changes the GRF by at most 0.15 of what 20 % away does
+/// (0.8 for `style`, whose range ends at 1.15; `dof` is discrete: 38 is its identity). Fails on a
+/// re-fit, re-filter or re-detection that only the adapted path makes, and on a discrete decision
+/// (a clamp, a branch on the value) that flips near the identity. Every figure is printed
+/// (`--nocapture`): the trials are the issue's, so these are in-sample figures.
+#[test]
+fn every_parameter_is_exact_at_identity_and_continuous() {
+    let files = [
+        "walking2.c3d",
+        "subject01_walk1.trc",
+        "corpus/sample_03__gait-pig-nz.c3d",
+        "corpus/sample_14__sample14.c3d",
+    ];
+    let opts = AnalysisOptions::default();
+    let mut failures = Vec::new();
+    for name in files {
+        let (t, f) = io::open_with_forces(&data(name), None, &OpenOptions::default()).unwrap();
+        let original = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+        for p in PARAMS {
+            let far = if p.default_values().iter().any(|&v| v >= 1.2) {
+                1.2
+            } else {
+                0.8
+            };
+            let values = if p == Param::Dof {
+                vec![38.0, 26.0]
+            } else {
+                vec![p.identity(), 1.01, far]
+            };
+            let (reference, rows) = adapt::sweep(&t, f.as_ref(), p, &values, &opts, |_| {})
+                .unwrap_or_else(|e| panic!("{name} {}: {e}", p.name()));
+            let at_identity = total_rms_n(&rows[0]);
+            let line = if p == Param::Dof {
+                format!(
+                    "{name} dof: 38 {at_identity:.2e} N, 26 {:.2} N",
+                    total_rms_n(&rows[1])
+                )
+            } else {
+                let (near, away) = (total_rms_n(&rows[1]), total_rms_n(&rows[2]));
+                let ratio = near / away;
+                if !(ratio <= 0.15) {
+                    failures.push(format!(
+                        "{name} {}: 1.01 {near:.2} N vs {far} {away:.2} N",
+                        p.name()
+                    ));
+                }
+                // The sweep compares with the original as `analyze` gives it.
+                let same = largest_difference_n(&reference, &original);
+                if !(same <= 1e-9) {
+                    failures.push(format!(
+                        "{name} {}: the sweep's original differs from analyze's by {same:e} N",
+                        p.name()
+                    ));
+                }
+                format!(
+                    "{name} {}: 1.0 {at_identity:.2e} N, 1.01 {near:.2} N, {far} {away:.2} N, ratio {ratio:.3}",
+                    p.name()
+                )
+            };
+            if !(at_identity <= 1e-9) {
+                failures.push(format!("{name} {}: identity {at_identity:e} N", p.name()));
+            }
+            println!("{line}");
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Every file of tests/data/corpus and every C3D and TRC of tests/data, every parameter at
+/// 0.8, 1, 1.01 and 1.2 (and `dof` 38 and 26): an error is fine (a trial with no legs, a `dof`
+/// of 0.8), a panic is not (missing markers once made a NaN leg length, and `f64::clamp` with
+/// NaN bounds panicked in the knee's placement).
+#[test]
+fn no_adaptation_panics_on_any_file() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    for dir in [root.join("corpus"), root.clone()] {
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            let ext = p
+                .extension()
+                .and_then(|x| x.to_str())
+                .unwrap_or("")
+                .to_ascii_lowercase();
+            if p.is_file() && (dir != root || ext == "c3d" || ext == "trc") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() >= 8, "{files:?}");
+    let opts = AnalysisOptions::default();
+    let (mut panics, mut runs, mut errors) = (Vec::new(), 0, 0);
+    for path in &files {
+        let Ok((t, f)) = io::open_with_forces(path, None, &OpenOptions::default()) else {
+            continue;
+        };
+        for p in PARAMS {
+            let mut values = vec![0.8, 1.0, 1.01, 1.2];
+            if p == Param::Dof {
+                values.extend([38.0, 26.0]);
+            }
+            for v in values {
+                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    adapt::sweep(&t, f.as_ref(), p, &[v], &opts, |_| {}).map(|_| ())
+                }));
+                runs += 1;
+                match run {
+                    Err(_) => panics.push(format!("{} {} = {v}", path.display(), p.name())),
+                    Ok(Err(_)) => errors += 1,
+                    Ok(Ok(())) => {}
+                }
+            }
+        }
+    }
+    println!(
+        "{runs} adaptations of {} files: {errors} errors",
+        files.len()
+    );
+    assert!(panics.is_empty(), "panicked: {panics:#?}");
+}
+
+/// The window's Adaptation panel on walking2 (whose missing markers panicked `style`,
+/// `femur-tibia` and `step-length`): every slider at 1.01 and at 0.8 gives an adapted analysis,
+/// and every slider back at its identity gives the original's GRF back.
+#[cfg(feature = "gui")]
+#[test]
+fn the_adaptation_panel_on_walking2() {
+    use locoproof::ui::adaptation::AdaptPanel;
+    let (t, f) =
+        io::open_with_forces(&data("walking2.c3d"), None, &OpenOptions::default()).unwrap();
+    let opts = AnalysisOptions::default();
+    let original = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+    let mut panel = AdaptPanel::default();
+    let mut generation = 0;
+    for p in PARAMS {
+        let values: &[f64] = if p == Param::Dof {
+            &[26.0]
+        } else {
+            &[1.01, 0.8]
+        };
+        for &v in values {
+            panel.set(p, v);
+            generation += 1;
+            assert!(panel.refresh(&t, Some(&original), &opts, generation));
+            let ad = panel.adapted().unwrap_or_else(|| {
+                panic!(
+                    "{} = {v}: {:?}",
+                    p.name(),
+                    panel.result.as_ref().map(|r| r.as_ref().err())
+                )
+            });
+            assert_eq!(ad.applied, vec![(p, v)]);
+        }
+        panel.reset();
+        generation += 1;
+        panel.refresh(&t, Some(&original), &opts, generation);
+        let ad = panel.adapted().unwrap();
+        assert!(ad.applied.is_empty());
+        assert!(
+            total_rms_n(&ad.comparison) <= 1e-9,
+            "{}: {:?}",
+            p.name(),
+            ad.comparison.rmse_n
+        );
+    }
+}
+
+#[test]
+fn zz_diag() {
+    let name = std::env::var("DIAG_FILE").unwrap_or("walking2.c3d".into());
+    let p = Param::parse(&std::env::var("DIAG_PARAM").unwrap_or("femur-tibia".into())).unwrap();
+    let (t, f) = io::open_with_forces(&data(&name), None, &OpenOptions::default()).unwrap();
+    let mut opts = AnalysisOptions::default();
+    let original = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+    opts.model.subject.mass_kg = Some(original.model.body.mass_kg);
+    let run = |v: f64| {
+        let a = adapt::adapt(&original.model, &t, p, v, &opts, original.up, original.progression).unwrap();
+        adapt::analyze_adapted(&original, a, &opts).unwrap().0
+    };
+    let (a1, b) = (run(1.0), run(std::env::var("DIAG_V").map_or(1.01, |v| v.parse().unwrap())));
+    let mut d: Vec<(f64, usize)> = (0..a1.time_s.len())
+        .map(|i| {
+            let x = (a1.estimate.left_n[i] - b.estimate.left_n[i]).length()
+                + (a1.estimate.right_n[i] - b.estimate.right_n[i]).length();
+            (if x.is_finite() { x } else { -1.0 }, i)
+        })
+        .collect();
+    let n = d.len();
+    d.sort_by(|a, b| b.0.total_cmp(&a.0));
+    eprintln!("frames {n}, contacts same: {}", a1.contacts.left == b.contacts.left && a1.contacts.right == b.contacts.right);
+    for &(x, i) in d.iter().take(15) {
+        let c = |a: &analysis::Analysis, s: &str| a.model.centres.trajectory(s).unwrap()[i];
+        eprintln!(
+            "frame {i}: dF {x:.1} N, r_knee moved {:.2} mm, l_knee moved {:.2} mm, r_knee {:?} ds {:?}",
+            (c(&a1, "r_knee") - c(&b, "r_knee")).length() * 1e3,
+            (c(&a1, "l_knee") - c(&b, "l_knee")).length() * 1e3,
+            c(&a1, "r_knee"),
+            a1.estimate.double_support[i]
+        );
+    }
 }

@@ -9,14 +9,15 @@
 //!   law: height ∝ s at constant body-mass index), else it is estimated from the new lengths.
 //! - `femur-tibia` r: each leg keeps its hip and ankle trajectories and its total length
 //!   L = thigh + shank (means over the motion); the knee is placed, in the plane of hip, knee and
-//!   ankle, so that thigh/shank = r.
+//!   ankle, so that thigh/shank becomes r times the leg's own (1: the original).
 //! - `dof` (38 or 26): the centres are those rebuilt by the chain with that many degrees of
 //!   freedom (pin knees, ankles and elbows for 26); heels turn with the rebuilt foot.
 //! - `step-length` α: the leg centres' fore-aft excursions from the pelvis are scaled by α
 //!   (timing unchanged, so speed × α); the knees are then re-placed to keep the bone lengths.
 //! - `style` θ: the erect percentile E = pelvis height / leg length becomes θ·E by raising or
 //!   lowering the pelvis, trunk, head and arms; the feet stay, the knees are re-placed to keep the
-//!   bone lengths (frames where the leg cannot reach are clamped straight and counted).
+//!   bone lengths (frames where the leg cannot reach are counted; there the bones are stretched
+//!   smoothly, never clamped straight: see `knee_in_plane`).
 //! - `speed` γ: the motion is played γ times faster (the same steps at a higher cadence).
 //!
 //!
@@ -80,10 +81,9 @@ impl Param {
         }
     }
     /// The value that leaves the motion unchanged.
-    pub fn identity(self, original_ratio: f64) -> f64 {
+    pub fn identity(self) -> f64 {
         match self {
             Param::Dof => 38.0,
-            Param::FemurTibia => original_ratio,
             _ => 1.0,
         }
     }
@@ -117,41 +117,68 @@ fn set(c: &mut Centres, name: &str, t: Vec<DVec3>) {
 }
 
 /// The knee that makes a thigh of `lt` and a shank of `ls` between hip `h` and ankle `a`;
-/// `bend` is the measured knee's offset from its own hip–ankle line. The knee keeps that offset's
-/// direction, and any bend the new leg needs beyond the measured one goes `forward`; `true` when
-/// the leg cannot reach and is clamped straight.
+/// `bend` is the measured knee's offset from its own hip–ankle line and `slack0_m` the measured
+/// leg's slack (thigh + shank − hip–ankle distance, ≥ 0). The knee keeps that offset's direction,
+/// and any bend the new leg needs beyond the measured one goes `forward`; `true` when the leg
+/// cannot reach (its bones are then stretched, see below).
 ///
 /// The side is not taken from the old knee against the new hip–ankle line: a lowered or moved
 /// hip can put the old knee on the wrong side of that line, and near full extension the measured
 /// offset is mostly lateral noise, so the knee would bend sideways or backward and jump from
 /// frame to frame. Unchanged hips and ankles with the measured lengths give back the measured
 /// knee exactly.
+///
+/// Where the change takes slack away (s < s₀), the knee is placed for the slack
+/// s₀·exp((s − s₀)/s₀) instead of s, and both bones are stretched by the same factor to reach
+/// the ankle: that slack is never zero, equals s at s = s₀ with the same slope, and is smooth in
+/// time. Clamping the leg straight (slack max(s, 0)) instead makes the knee's offset
+/// √(2·L·s) reach zero with an infinite speed, a spike of the segments' accelerations (and of the
+/// estimated GRF) for any change, however small, that straightens a leg already nearly
+/// straight. Any missing input (NaN: a missing marker) gives a missing knee.
 fn knee_in_plane(
     h: DVec3,
     bend: DVec3,
     a: DVec3,
-    lt: f64,
-    ls: f64,
+    (lt, ls): (f64, f64),
+    slack0_m: f64,
     forward: DVec3,
 ) -> (DVec3, bool) {
     let d_vec = a - h;
     let d = d_vec.length();
+    if !(d > 0.0 && d.is_finite() && lt > 0.0 && ls > 0.0 && lt.is_finite() && ls.is_finite())
+        || !bend.is_finite()
+        || !slack0_m.is_finite()
+    {
+        return (DVec3::NAN, false);
+    }
     let u = d_vec / d;
-    let along = (lt * lt - ls * ls + d * d) / (2.0 * d);
-    let h2 = lt * lt - along * along;
-    let r = h2.max(0.0).sqrt();
+    let slack = lt + ls - d;
+    let s0 = slack0_m.max(0.0);
+    let eff = if slack >= slack0_m {
+        d
+    } else if s0 > 0.0 {
+        lt + ls - s0 * ((slack - s0) / s0).exp()
+    } else {
+        (lt + ls).min(d)
+    };
+    let stretch = d / eff;
+    let along = (lt * lt - ls * ls + eff * eff) / (2.0 * eff);
+    let r = (lt * lt - along * along).max(0.0).sqrt();
     let ahead = (forward - u * forward.dot(u)).normalize_or_zero();
     let measured = bend - u * bend.dot(u);
     let extra = (r - bend.length()).max(0.0);
     let v = (measured + ahead * extra).try_normalize().unwrap_or(ahead);
-    (h + u * along.clamp(-lt, lt) + v * r, h2 < 0.0)
+    (
+        h + (u * along.clamp(-lt, lt) + v * r) * stretch,
+        slack < 0.0,
+    )
 }
 
 /// Re-places the knee of each leg, keeping hip and ankle, in the plane of the current hip, knee
 /// and ankle, so that each frame's thigh and shank are `factors` (thigh, shank) times the lengths
 /// they have at that frame in `reference` (the measured centres before the change; 1, 1 with
-/// unchanged hips and ankles gives back the measured knee). Returns the frames where the leg
-/// cannot reach (clamped straight).
+/// unchanged hips and ankles gives back the measured knee). Returns the leg-frames where the
+/// leg cannot reach (its bones stretched, see [`knee_in_plane`]).
 fn place_knees(
     reference: &Centres,
     c: &mut Centres,
@@ -178,10 +205,14 @@ fn place_knees(
         let (ft, fs) = factors[k];
         let new: Vec<DVec3> = (0..c.frames)
             .map(|f| {
-                let (lt, ls) = ((k0[f] - h0[f]).length() * ft, (a0[f] - k0[f]).length() * fs);
+                let (lt0, ls0) = ((k0[f] - h0[f]).length(), (a0[f] - k0[f]).length());
+                let (lt, ls) = (lt0 * ft, ls0 * fs);
                 let u0 = (a0[f] - h0[f]).normalize_or_zero();
                 let bend = (k0[f] - h0[f]) - u0 * (k0[f] - h0[f]).dot(u0);
-                let (knee, straight) = knee_in_plane(h[f], bend, a[f], lt, ls, forward);
+                // The measured slack with the new lengths (their sum is the measured one's for
+                // every parameter that re-places knees).
+                let slack0 = lt + ls - (a0[f] - h0[f]).length();
+                let (knee, straight) = knee_in_plane(h[f], bend, a[f], (lt, ls), slack0, forward);
                 clamped += usize::from(straight);
                 knee
             })
@@ -262,13 +293,11 @@ pub fn adapt(
             }
         }
         Param::FemurTibia => {
-            // The value is the new mean thigh/shank ratio of both legs; each leg's own ratio is
-            // scaled by value / r0 at its constant length, and each frame keeps its own length
-            // variation (so the original ratio gives back the original knees exactly).
+            // The value multiplies each leg's thigh/shank ratio at its constant length, and each
+            // frame keeps its own length variation (so 1 gives back the original knees).
             let l = leg_lengths(&c);
-            let r0 = (l[0].0 + l[1].0) / (l[0].1 + l[1].1);
             let factors = l.map(|(a, b)| {
-                let r = a / b * value / r0;
+                let r = a / b * value;
                 let total = a + b;
                 (total * r / (1.0 + r) / a, total / (1.0 + r) / b)
             });
@@ -409,6 +438,57 @@ pub fn adapt_all(
         };
     }
     Ok(current)
+}
+
+/// The analysis of an adapted motion ([`analysis::analyze_model`], no plates) with the original
+/// analysis's events, carried onto the adapted clock (a frame keeps its events: `speed` γ
+/// divides their times by γ). No parameter changes when a foot lands or leaves: the original's
+/// timing is the adapted motion's by construction, whereas detecting the events again on each
+/// adapted motion makes a small change move an event across a frame (a foot's contact, the
+/// double-support split) and jump the estimated GRF. An original without events (standing)
+/// leaves the adapted motion's to the detectors. Returns the analysis and the clamped frames.
+pub fn analyze_adapted(
+    original: &Analysis,
+    adapted: Adapted,
+    opts: &AnalysisOptions,
+) -> Result<(Analysis, usize), AdaptError> {
+    let Adapted {
+        model,
+        mut trial,
+        clamped_frames,
+    } = adapted;
+    let mut aopts = opts.clone();
+    // Standing has no events (both feet down throughout): detected again.
+    let carried = original.events.count() > 0;
+    if carried {
+        let t0 = original.time_s.first().copied().unwrap_or(0.0);
+        let (rate0, rate) = (original.rate_hz, trial.point_rate_hz);
+        let first = trial.first_frame_time_s;
+        let mut events = Vec::new();
+        for (side, foot) in [
+            (crate::trial::Side::Left, &original.events.left),
+            (crate::trial::Side::Right, &original.events.right),
+        ] {
+            for (label, times) in [("Foot Strike", &foot.heel_strike), ("Foot Off", &foot.toe_off)] {
+                for &t in times {
+                    let frame = (t - t0) * rate0;
+                    events.push(crate::trial::Event {
+                        label: label.to_string(),
+                        context: side,
+                        time_s: first + frame / rate,
+                        frame: frame.round() as i64,
+                    });
+                }
+            }
+        }
+        trial.events = events;
+        aopts.events = Some("file".to_string());
+    }
+    let mut r = analysis::analyze_model(&trial, model, None, &aopts)?;
+    if carried {
+        r.events_method = format!("the original's ({})", original.events_method);
+    }
+    Ok((r, clamped_frames))
 }
 
 /// One value of a sweep.
@@ -554,8 +634,7 @@ pub fn sweep(
     let mut original = analysis::analyze(trial, forces, opts)?;
     let mut out = Vec::with_capacity(values.len());
     let mut aopts = opts.clone();
-    // Every adapted motion keeps the original's mass (scaled for `scale`); support phases are
-    // detected again on each.
+    // Every adapted motion keeps the original's mass (scaled for `scale`) and its events.
     aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
     if param == Param::Dof {
         // The structures are compared with each other, as in the paper's figure 8: the
@@ -569,7 +648,7 @@ pub fn sweep(
             original.up,
             original.progression,
         )?;
-        original = analysis::analyze_model(&a.trial, a.model, None, &aopts)?;
+        original = analyze_adapted(&original, a, &aopts)?.0;
     }
     for (k, &v) in values.iter().enumerate() {
         let a = adapt(
@@ -581,8 +660,8 @@ pub fn sweep(
             original.up,
             original.progression,
         )?;
-        let r = analysis::analyze_model(&a.trial, a.model, None, &aopts)?;
-        out.push(compare(&original, &r, v, a.clamped_frames));
+        let (r, clamped) = analyze_adapted(&original, a, &aopts)?;
+        out.push(compare(&original, &r, v, clamped));
         progress(k + 1);
     }
     Ok((original, out))

@@ -1,6 +1,6 @@
 //! The adaptation panel: the six parameters of [`crate::adapt`] as sliders, applied together
 //! ([`adapt::adapt_all`], in [`adapt::CHAIN_ORDER`]) to the analysed trial, the adapted motion
-//! analysed again ([`analysis::analyze_model`], events detected again, no plates) and compared
+//! analysed again ([`adapt::analyze_adapted`]: the original's events, no plates) and compared
 //! with the original ([`adapt::compare`]): RMS per GRF component, peak, GRF factor, limb-COG
 //! distance, and the adapted motion's own verdict. The window draws the adapted skeleton as a
 //! ghost over the original and its curves on the plots, frame by frame with the original.
@@ -10,7 +10,7 @@ use std::time::Instant;
 use eframe::egui;
 
 use crate::adapt::{self, Param, SweepValue};
-use crate::dynamics::analysis::{self, Analysis, AnalysisOptions};
+use crate::dynamics::analysis::{Analysis, AnalysisOptions};
 use crate::trial::Trial;
 
 /// The slider range of each parameter (the paper's figures 5–11; `dof` is 38 or 26).
@@ -29,7 +29,7 @@ pub fn range(p: Param) -> std::ops::RangeInclusive<f64> {
 fn describe(p: Param) -> &'static str {
     match p {
         Param::Scale => "scale s",
-        Param::FemurTibia => "femur/tibia",
+        Param::FemurTibia => "femur/tibia ×",
         Param::Dof => "dof",
         Param::StepLength => "step length α",
         Param::Style => "style θ",
@@ -41,7 +41,7 @@ fn help(p: Param) -> &'static str {
     match p {
         Param::Scale => "every centre scaled about the floor under the pelvis; mass × s²",
         Param::FemurTibia => {
-            "thigh/shank length ratio, leg length kept (the original's ratio: no change)"
+            "thigh/shank length ratio × this factor, leg length kept (1: no change)"
         }
         Param::Dof => "the mechanical chain: 38 (spherical knees, ankles, elbows) or 26 (pins)",
         Param::StepLength => "fore-aft excursions of the legs from the pelvis × α, same timing",
@@ -69,7 +69,7 @@ pub struct Adaptation {
 pub struct AdaptPanel {
     /// The value of every parameter, in [`adapt::CHAIN_ORDER`].
     pub values: [(Param, f64); 6],
-    /// The original's femur/tibia ratio (that value leaves the motion unchanged).
+    /// The original's femur/tibia ratio (shown; the slider multiplies it).
     pub original_ratio: f64,
     /// Draw the adapted skeleton over the original.
     pub ghost: bool,
@@ -83,8 +83,8 @@ pub struct AdaptPanel {
 impl Default for AdaptPanel {
     fn default() -> Self {
         AdaptPanel {
-            values: adapt::CHAIN_ORDER.map(|p| (p, p.identity(1.0))),
-            original_ratio: 1.0,
+            values: adapt::CHAIN_ORDER.map(|p| (p, p.identity())),
+            original_ratio: f64::NAN,
             ghost: true,
             curves: true,
             result: None,
@@ -112,20 +112,18 @@ impl AdaptPanel {
 
     /// Every parameter back to the value that leaves the motion unchanged.
     pub fn reset(&mut self) {
-        let ratio = self.original_ratio;
         for (p, v) in &mut self.values {
-            *v = p.identity(ratio);
+            *v = p.identity();
         }
         self.dirty = true;
     }
 
     /// The parameters that change the motion, in the order they are applied.
     pub fn chain(&self) -> Vec<(Param, f64)> {
-        let ratio = self.original_ratio;
         self.values
             .iter()
             .copied()
-            .filter(|&(p, v)| v != p.identity(ratio))
+            .filter(|&(p, v)| v != p.identity())
             .collect()
     }
 
@@ -134,8 +132,7 @@ impl AdaptPanel {
     }
 
     /// Recomputes the adapted analysis when a value or the original analysis (`generation`)
-    /// changed. A new original resets the femur/tibia ratio to the original's. `true` when it
-    /// recomputed.
+    /// changed. `true` when it recomputed.
     pub fn refresh(
         &mut self,
         trial: &Trial,
@@ -145,18 +142,7 @@ impl AdaptPanel {
     ) -> bool {
         if self.computed_for != Some(generation) {
             if let Some(a) = original {
-                let old = self.original_ratio;
                 self.original_ratio = adapt::femur_tibia_ratio(&a.model);
-                // A slider left at the old identity follows the new one.
-                if let Some(slot) = self
-                    .values
-                    .iter_mut()
-                    .find(|(p, _)| *p == Param::FemurTibia)
-                {
-                    if slot.1 == old || !slot.1.is_finite() {
-                        slot.1 = self.original_ratio;
-                    }
-                }
             }
             self.dirty = true;
         }
@@ -185,10 +171,7 @@ impl AdaptPanel {
             )
             .map_err(|e| e.to_string())
             .and_then(|a| {
-                let clamped = a.clamped_frames;
-                analysis::analyze_model(&a.trial, a.model, None, &aopts)
-                    .map(|r| (r, clamped))
-                    .map_err(|e| e.to_string())
+                adapt::analyze_adapted(original, a, &aopts).map_err(|e| e.to_string())
             })
         };
         let computed = run(&chain).and_then(|(r, clamped)| {
@@ -225,7 +208,7 @@ impl AdaptPanel {
         ui.strong("Adaptation");
         ui.label(
             egui::RichText::new(
-                "All parameters apply together, in the order listed; the adapted motion is analysed again (events detected again, no plates).",
+                "All parameters apply together, in the order listed; the adapted motion is analysed again (with the original's events, no plates).",
             )
             .small()
             .weak(),
@@ -242,9 +225,8 @@ impl AdaptPanel {
                 .response
                 .on_hover_text(help(*p));
             } else {
-                // Shown rounded, kept exact (a rounded value would move the femur/tibia
-                // identity off the original's ratio).
-                let decimals = if *p == Param::FemurTibia { 3 } else { 2 };
+                // Shown rounded, kept exact.
+                let decimals = 2;
                 // The range always holds the value applied (`--adapt speed=1.5` beyond the
                 // paper's 0.67–1.33), and the slider never moves a value to its ends.
                 let r = range(*p);
@@ -267,9 +249,11 @@ impl AdaptPanel {
                 }
             }
         }
+        let factor = self.value(Param::FemurTibia);
         ui.label(
             egui::RichText::new(format!(
-                "femur/tibia of the original: {ratio:.3} (that value changes nothing)"
+                "femur/tibia of the original: {ratio:.3}; adapted: {:.3}",
+                ratio * factor
             ))
             .small()
             .weak(),
