@@ -503,7 +503,7 @@ fn the_speed_slider_shows_the_value_applied() {
         h.state().adaptation.value(locoproof::adapt::Param::Speed),
         1.5
     );
-    h.get_by_label_contains("legs clamped straight");
+    h.get_by_label_contains("legs out of reach");
     h.get_by_label_contains("mass scales as s²");
 }
 

@@ -16,10 +16,15 @@
 //!   (timing unchanged, so speed × α); the knees are then re-placed to keep the bone lengths.
 //! - `style` θ: the erect percentile E = pelvis height / leg length becomes θ·E by raising or
 //!   lowering the pelvis, trunk, head and arms; the feet stay, the knees are re-placed to keep the
-//!   bone lengths (frames where the leg cannot reach are counted; there the bones are stretched
-//!   smoothly, never clamped straight: see `knee_in_plane`).
+//!   bone lengths (frames where the leg cannot reach are counted).
 //! - `speed` γ: the motion is played γ times faster (the same steps at a higher cadence).
 //!
+//! Every value goes through the same path, the identity (1; 38 for `dof`) included, and gives
+//! the original back (its GRF to about 1e-10 N): nothing is re-fitted, re-filtered or detected
+//! again (the adapted motion keeps the original's events, [`analyze_adapted`]). A knee is
+//! re-placed by a rule that is continuous and smooth near the identity (`knee`): a nearly
+//! straight leg that a change would straighten further stretches smoothly instead of being
+//! clamped straight. Missing markers (NaN) give missing centres, never a panic.
 //!
 //! Blending several trials of the same subject over the normalised gait cycle (the paper's
 //! database interpolation) is in [`blend`].
@@ -105,7 +110,8 @@ pub enum AdaptError {
     },
 }
 
-/// One adapted motion: its model, the trial clock it plays on, and what had to be clamped.
+/// One adapted motion: its model, the trial clock it plays on, and the leg-frames whose leg
+/// could not reach (stretched, see `knee`).
 pub struct Adapted {
     pub model: Model,
     pub trial: Trial,
@@ -174,11 +180,72 @@ fn knee_in_plane(
     )
 }
 
+/// The knee flexion below which a leg counts as nearly straight, for `knee`: 20°, about the
+/// knee's flexion at heel strike and in mid-stance of a walk (Perry & Burnfield 2010).
+const NEARLY_STRAIGHT_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// The knee between the new hip `h` and ankle `a` for a thigh of `lt` and a shank of `ls`, from
+/// the measured hip, knee and ankle `h0`, `k0`, `a0` of the same frame; `true` when the leg
+/// cannot reach.
+///
+/// Two placements, blended: the triangle of `knee_in_plane` (the bones keep their lengths; the
+/// measured knee moved by the triangle's change), and
+/// the measured leg carried onto the new hip–ankle segment (rotated and scaled, the knee moved
+/// along it to the new thigh/shank proportion: the knee angle kept, the bones stretched or
+/// shortened with the segment). Near full extension the triangle's knee moves as the square root
+/// of the change (a millimetre of slack taken from a straight leg moves its knee by centimetres,
+/// with a speed that has no bound), so a 1 % change would move the GRF as much as a 20 % one;
+/// the carried leg moves in proportion to the change. The triangle's weight is
+/// s²/(s² + c²), s the larger of the measured and the new slack (thigh + shank − hip–ankle
+/// distance) and c the slack of a knee flexed [`NEARLY_STRAIGHT_RAD`]: a bent leg, or one that
+/// the change bends, keeps its bones; a straight leg that the change would straighten further
+/// stretches smoothly instead. Both give back the measured knee when nothing changed. Missing
+/// inputs (NaN) give a missing knee.
+fn knee(
+    [h0, k0, a0]: [DVec3; 3],
+    h: DVec3,
+    a: DVec3,
+    (lt, ls): (f64, f64),
+    forward: DVec3,
+) -> (DVec3, bool) {
+    let (lt0, ls0, d0) = ((k0 - h0).length(), (a0 - k0).length(), (a0 - h0).length());
+    let d = (a - h).length();
+    if !(d0 > 0.0 && d > 0.0 && lt0 > 0.0 && ls0 > 0.0 && lt > 0.0 && ls > 0.0)
+        || !(d0.is_finite() && d.is_finite() && lt.is_finite() && ls.is_finite())
+        || !k0.is_finite()
+    {
+        return (DVec3::NAN, false);
+    }
+    let u0 = (a0 - h0) / d0;
+    let u = (a - h) / d;
+    let along0 = (k0 - h0).dot(u0);
+    let bend = (k0 - h0) - u0 * along0;
+    // The measured slack with the new lengths (their sum is the measured one's for every
+    // parameter that re-places knees).
+    let slack0 = lt + ls - d0;
+    let slack = lt + ls - d;
+    // The triangle's knee moves by the rule's change from the measured leg to the new one; the
+    // rule is given the measured bend less any backward part (a hyperextended knee, mostly
+    // noise near full extension): bending such a knee further would swing it from behind the
+    // hip–ankle line to in front of it within a millimetre of change.
+    let ahead0 = (forward - u0 * forward.dot(u0)).normalize_or_zero();
+    let bend_ahead = bend - ahead0 * bend.dot(ahead0).min(0.0);
+    let (moved, straight) = knee_in_plane(h, bend_ahead, a, (lt, ls), slack0, forward);
+    let (rule0, _) = knee_in_plane(h0, bend_ahead, a0, (lt0, ls0), lt0 + ls0 - d0, forward);
+    let triangle = k0 + (moved - rule0);
+    let along = along0 + d0 * (lt / (lt + ls) - lt0 / (lt0 + ls0));
+    let carried = h + glam::DQuat::from_rotation_arc(u0, u) * (u0 * along + bend) * (d / d0);
+    let c = (lt + ls) * (1.0 - (NEARLY_STRAIGHT_RAD / 2.0).cos());
+    let s = slack0.max(slack).max(0.0);
+    let w = s * s / (s * s + c * c);
+    (carried + (triangle - carried) * w, straight)
+}
+
 /// Re-places the knee of each leg, keeping hip and ankle, in the plane of the current hip, knee
 /// and ankle, so that each frame's thigh and shank are `factors` (thigh, shank) times the lengths
 /// they have at that frame in `reference` (the measured centres before the change; 1, 1 with
 /// unchanged hips and ankles gives back the measured knee). Returns the leg-frames where the
-/// leg cannot reach (its bones stretched, see [`knee_in_plane`]).
+/// leg cannot reach (see `knee`).
 fn place_knees(
     reference: &Centres,
     c: &mut Centres,
@@ -205,14 +272,8 @@ fn place_knees(
         let (ft, fs) = factors[k];
         let new: Vec<DVec3> = (0..c.frames)
             .map(|f| {
-                let (lt0, ls0) = ((k0[f] - h0[f]).length(), (a0[f] - k0[f]).length());
-                let (lt, ls) = (lt0 * ft, ls0 * fs);
-                let u0 = (a0[f] - h0[f]).normalize_or_zero();
-                let bend = (k0[f] - h0[f]) - u0 * (k0[f] - h0[f]).dot(u0);
-                // The measured slack with the new lengths (their sum is the measured one's for
-                // every parameter that re-places knees).
-                let slack0 = lt + ls - (a0[f] - h0[f]).length();
-                let (knee, straight) = knee_in_plane(h[f], bend, a[f], (lt, ls), slack0, forward);
+                let lengths = ((k0[f] - h0[f]).length() * ft, (a0[f] - k0[f]).length() * fs);
+                let (knee, straight) = knee([h0[f], k0[f], a0[f]], h[f], a[f], lengths, forward);
                 clamped += usize::from(straight);
                 knee
             })
@@ -469,7 +530,10 @@ pub fn analyze_adapted(
             (crate::trial::Side::Left, &original.events.left),
             (crate::trial::Side::Right, &original.events.right),
         ] {
-            for (label, times) in [("Foot Strike", &foot.heel_strike), ("Foot Off", &foot.toe_off)] {
+            for (label, times) in [
+                ("Foot Strike", &foot.heel_strike),
+                ("Foot Off", &foot.toe_off),
+            ] {
                 for &t in times {
                     let frame = (t - t0) * rate0;
                     events.push(crate::trial::Event {

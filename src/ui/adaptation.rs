@@ -170,9 +170,7 @@ impl AdaptPanel {
                 original.progression,
             )
             .map_err(|e| e.to_string())
-            .and_then(|a| {
-                adapt::analyze_adapted(original, a, &aopts).map_err(|e| e.to_string())
-            })
+            .and_then(|a| adapt::analyze_adapted(original, a, &aopts).map_err(|e| e.to_string()))
         };
         let computed = run(&chain).and_then(|(r, clamped)| {
             let versus_38_dof = if chain.contains(&(Param::Dof, 26.0)) {
@@ -359,7 +357,7 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
             );
             let frames = a.analysis.time_s.len();
             row(
-                "legs clamped straight",
+                "legs out of reach (stretched)",
                 format!(
                     "{} leg-frames of {} (2 legs × {frames} frames{})",
                     c.clamped_frames,
