@@ -488,15 +488,24 @@ fn style_is_continuous_near_identity() {
     }
 }
 
-/// Every file of tests/data/corpus and every C3D and TRC of tests/data, every parameter at
-/// 0.8, 1, 1.01 and 1.2 (and `dof` 38 and 26): an error is fine (a trial with no legs, a `dof`
-/// of 0.8), a panic is not (missing markers once made a NaN leg length, and `f64::clamp` with
-/// NaN bounds panicked in the knee's placement).
+/// Every file of tests/data/corpus, every C3D and TRC of tests/data, and the shared gait
+/// corpus's C3Ds and TRCs when `../shared/data/gait-corpus` is beside the clone: every parameter
+/// at 0.8, 1, 1.01 and 1.2 (and `dof` 38 and 26). An error is fine (a trial with no legs, a
+/// `dof` of 0.8), a panic is not (missing markers once made a NaN leg length, and `f64::clamp`
+/// with NaN bounds panicked in the knee's placement).
 #[test]
 fn no_adaptation_panics_on_any_file() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let shared =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus");
     let mut files: Vec<std::path::PathBuf> = Vec::new();
-    for dir in [root.join("corpus"), root.clone()] {
+    let mut dirs = vec![root.join("corpus"), root.clone()];
+    dirs.extend(
+        [shared.join("c3d"), shared.join("trc")]
+            .into_iter()
+            .filter(|d| d.is_dir()),
+    );
+    for dir in dirs {
         for e in std::fs::read_dir(&dir).unwrap() {
             let p = e.unwrap().path();
             let ext = p
