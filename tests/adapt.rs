@@ -407,10 +407,10 @@ const TRIALS: [&str; 4] = [
 ];
 
 /// One parameter on one trial as `sweep` runs it (the file's plates, default options) at the
-/// identity, 1.01 and `far` (1.2, or 0.8 where 1.2 is past the parameter's range): the GRF
+/// identity, 1.01, `far` (1.2, or 0.8 where 1.2 is past the parameter's range) and 1.001: the GRF
 /// difference from the original (N, the three components' RMS together) at each, and the largest
 /// difference between the sweep's original and `analyze`'s own. `dof` at 38 and 26.
-fn identity_near_far(name: &str, p: Param) -> (f64, f64, f64, f64, f64) {
+fn identity_near_far(name: &str, p: Param) -> ([f64; 4], f64, f64) {
     let opts = AnalysisOptions::default();
     let (t, f) = io::open_with_forces(&data(name), None, &OpenOptions::default()).unwrap();
     let original = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
@@ -420,9 +420,9 @@ fn identity_near_far(name: &str, p: Param) -> (f64, f64, f64, f64, f64) {
         0.8
     };
     let values = if p == Param::Dof {
-        vec![38.0, 26.0, 26.0]
+        vec![38.0, 26.0, 26.0, 26.0]
     } else {
-        vec![p.identity(), 1.01, far]
+        vec![p.identity(), 1.01, far, 1.001]
     };
     let (reference, rows) = adapt::sweep(&t, f.as_ref(), p, &values, &opts, |_| {})
         .unwrap_or_else(|e| panic!("{name} {}: {e}", p.name()));
@@ -433,12 +433,13 @@ fn identity_near_far(name: &str, p: Param) -> (f64, f64, f64, f64, f64) {
         largest_difference_n(&reference, &original)
     };
     let rms: Vec<f64> = rows.iter().map(total_rms_n).collect();
-    (rms[0], rms[1], rms[2], far, same)
+    ([rms[0], rms[1], rms[2], rms[3]], far, same)
 }
 
 /// Every parameter on the trials: the sweep's original is `analyze`'s own (the same
-/// GRF), the identity (38 for `dof`) gives it back to 1e-9 N, and, but for `style` (below), 1 %
-/// away changes the GRF by at most 0.15 of what 20 % away does. Fails on a re-fit, re-filter or
+/// GRF), the identity (38 for `dof`) gives it back to 1e-9 N, 0.1 % away changes the GRF by at
+/// most 0.15 of what 1 % away does (no jump at the identity), and, but for `style` (below), 1 %
+/// away by at most 0.15 of what 20 % away does. Fails on a re-fit, re-filter or
 /// re-detection that only the adapted path makes, and on a discrete decision (a clamp, a branch
 /// on the value, an event moved across a frame) that flips near the identity. The figures are
 /// printed (`--nocapture`); the trials are the issue's, so they are in-sample.
@@ -447,17 +448,20 @@ fn every_parameter_is_exact_at_identity_and_continuous() {
     let mut failures = Vec::new();
     for name in TRIALS {
         for p in PARAMS {
-            let (at_identity, near, away, far, same) = identity_near_far(name, p);
+            let ([at_identity, near, away, nearest], far, same) = identity_near_far(name, p);
             if p == Param::Dof {
                 println!("{name} dof: 38 {at_identity:.2e} N, 26 {near:.2} N");
             } else {
-                let ratio = near / away;
+                let (ratio, local) = (near / away, nearest / near);
                 println!(
-                    "{name} {}: 1.0 {at_identity:.2e} N, 1.01 {near:.2} N, {far} {away:.2} N, ratio {ratio:.3}",
+                    "{name} {}: 1.0 {at_identity:.2e} N, 1.001 {nearest:.3} N, 1.01 {near:.2} N, {far} {away:.2} N, 1.01/{far} {ratio:.3}, 1.001/1.01 {local:.3}",
                     p.name()
                 );
                 if p != Param::Style && !(ratio <= 0.15) {
                     failures.push(format!("{name} {}: ratio {ratio}", p.name()));
+                }
+                if !(local <= 0.15) {
+                    failures.push(format!("{name} {}: 1.001 vs 1.01 {local}", p.name()));
                 }
             }
             if !(at_identity <= 1e-9) {
@@ -475,15 +479,15 @@ fn every_parameter_is_exact_at_identity_and_continuous() {
 }
 
 /// `style` 1.01 against 0.8 on the trials, with the same bound of 0.15. Not met yet
-/// (0.14–0.35, see the figures printed by the test above): raising the pelvis of a walk whose
-/// stance legs are nearly straight cannot keep the feet and the bones both, and lowering a
-/// nearly straight leg bends its knee as the square root of the drop, so the response is
-/// steepest at the identity.
+/// (0.14–0.35, see the figures printed by the test above), though `style` has no jump (0.1 %
+/// changes the GRF by 0.10–0.11 of what 1 % does): with the feet kept and rigid bones, the
+/// knee of a leg flexed 30° moves about twice as far as its hip (½·cot 15°), and less per
+/// centimetre as the knee bends, so the response is steepest at the identity.
 #[test]
 #[ignore = "not met yet: style's response is steepest at the identity (0.14–0.35 of 0.8's)"]
 fn style_is_continuous_near_identity() {
     for name in TRIALS {
-        let (_, near, away, _, _) = identity_near_far(name, Param::Style);
+        let ([_, near, away, _], _, _) = identity_near_far(name, Param::Style);
         assert!(near <= 0.15 * away, "{name}: 1.01 {near} N vs 0.8 {away} N");
     }
 }

@@ -122,6 +122,11 @@ fn set(c: &mut Centres, name: &str, t: Vec<DVec3>) {
     c.push(name, t);
 }
 
+/// A finite length above zero.
+fn positive(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
+}
+
 /// The knee that makes a thigh of `lt` and a shank of `ls` between hip `h` and ankle `a`;
 /// `bend` is the measured knee's offset from its own hip–ankle line and `slack0_m` the measured
 /// leg's slack (thigh + shank − hip–ankle distance, ≥ 0). The knee keeps that offset's direction,
@@ -151,10 +156,7 @@ fn knee_in_plane(
 ) -> (DVec3, bool) {
     let d_vec = a - h;
     let d = d_vec.length();
-    if !(d > 0.0 && d.is_finite() && lt > 0.0 && ls > 0.0 && lt.is_finite() && ls.is_finite())
-        || !bend.is_finite()
-        || !slack0_m.is_finite()
-    {
+    if !(positive(d) && positive(lt) && positive(ls) && bend.is_finite() && slack0_m.is_finite()) {
         return (DVec3::NAN, false);
     }
     let u = d_vec / d;
@@ -210,10 +212,7 @@ fn knee(
 ) -> (DVec3, bool) {
     let (lt0, ls0, d0) = ((k0 - h0).length(), (a0 - k0).length(), (a0 - h0).length());
     let d = (a - h).length();
-    if !(d0 > 0.0 && d > 0.0 && lt0 > 0.0 && ls0 > 0.0 && lt > 0.0 && ls > 0.0)
-        || !(d0.is_finite() && d.is_finite() && lt.is_finite() && ls.is_finite())
-        || !k0.is_finite()
-    {
+    if ![d0, d, lt0, ls0, lt, ls].into_iter().all(positive) || !k0.is_finite() {
         return (DVec3::NAN, false);
     }
     let u0 = (a0 - h0) / d0;
@@ -223,7 +222,6 @@ fn knee(
     // The measured slack with the new lengths (their sum is the measured one's for every
     // parameter that re-places knees).
     let slack0 = lt + ls - d0;
-    let slack = lt + ls - d;
     // The triangle's knee moves by the rule's change from the measured leg to the new one; the
     // rule is given the measured bend less any backward part (a hyperextended knee, mostly
     // noise near full extension): bending such a knee further would swing it from behind the
@@ -236,7 +234,7 @@ fn knee(
     let along = along0 + d0 * (lt / (lt + ls) - lt0 / (lt0 + ls0));
     let carried = h + glam::DQuat::from_rotation_arc(u0, u) * (u0 * along + bend) * (d / d0);
     let c = (lt + ls) * (1.0 - (NEARLY_STRAIGHT_RAD / 2.0).cos());
-    let s = slack0.max(slack).max(0.0);
+    let s = slack0.max(lt + ls - d).max(0.0);
     let w = s * s / (s * s + c * c);
     (carried + (triangle - carried) * w, straight)
 }
