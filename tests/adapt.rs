@@ -372,6 +372,11 @@ const PARAMS: [Param; 6] = [
     Param::Speed,
 ];
 
+/// `x` at most `bound` (a NaN is not).
+fn within(x: f64, bound: f64) -> bool {
+    x <= bound
+}
+
 /// The RMS of the whole GRF difference (the three components' RMS together), N.
 fn total_rms_n(r: &adapt::SweepValue) -> f64 {
     r.rmse_n.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -457,17 +462,17 @@ fn every_parameter_is_exact_at_identity_and_continuous() {
                     "{name} {}: 1.0 {at_identity:.2e} N, 1.001 {nearest:.3} N, 1.01 {near:.2} N, {far} {away:.2} N, 1.01/{far} {ratio:.3}, 1.001/1.01 {local:.3}",
                     p.name()
                 );
-                if p != Param::Style && !(ratio <= 0.15) {
+                if p != Param::Style && !within(ratio, 0.15) {
                     failures.push(format!("{name} {}: ratio {ratio}", p.name()));
                 }
-                if !(local <= 0.15) {
+                if !within(local, 0.15) {
                     failures.push(format!("{name} {}: 1.001 vs 1.01 {local}", p.name()));
                 }
             }
-            if !(at_identity <= 1e-9) {
+            if !within(at_identity, 1e-9) {
                 failures.push(format!("{name} {}: identity {at_identity:e} N", p.name()));
             }
-            if !(same <= 1e-9) {
+            if !within(same, 1e-9) {
                 failures.push(format!(
                     "{name} {}: the sweep's original is {same:e} N off analyze's",
                     p.name()
