@@ -609,3 +609,55 @@ fn the_plot_exports_as_png_svg_and_csv() {
     assert!(csv.lines().count() > 100);
     assert!(!csv.contains("NaN"));
 }
+
+/// The Adaptation panel in the window on walking2, whose missing markers made `style`,
+/// `step-length` and `femur-tibia` panic (`f64::clamp` with NaN bounds): each slider at 1.01 and
+/// at 0.8 gives an adapted analysis and the panel draws it; Reset gives the original's GRF back.
+#[test]
+fn the_adaptation_panel_on_walking2_never_panics() {
+    use locoproof::adapt::Param;
+    let dir = TempDir::new("adapt-walking2");
+    let file = copy_into(dir.path(), &data("tests/data/walking2.c3d"));
+    let mut app = App::with_data_dir(Some(file), Some(dir.path().to_path_buf()));
+    app.tool = Tool::Adaptation;
+    let mut h = harness(app);
+    h.run();
+    for (p, label) in [
+        (Param::Style, "style θ"),
+        (Param::StepLength, "step length α"),
+        (Param::FemurTibia, "femur/tibia ×"),
+        (Param::Scale, "scale s"),
+        (Param::Speed, "speed γ"),
+    ] {
+        for v in [1.01, 0.8] {
+            h.get_by_role_and_label(egui::Role::Slider, label)
+                .set_value_accesskit(v);
+            h.run();
+            let ad = h.state().adaptation.adapted().unwrap_or_else(|| {
+                panic!(
+                    "{label} = {v}: {:?}",
+                    h.state()
+                        .adaptation
+                        .result
+                        .as_ref()
+                        .map(|r| r.as_ref().err())
+                )
+            });
+            assert_eq!(ad.applied, vec![(p, v)], "{label}");
+            assert!(
+                ad.comparison.rmse_n.iter().all(|x| x.is_finite()),
+                "{label} = {v}"
+            );
+            h.get_by_label_contains("adapted verdict:");
+        }
+        h.get_by_label("Reset (original motion)").click();
+        h.run();
+        let ad = h.state().adaptation.adapted().unwrap();
+        assert!(ad.applied.is_empty());
+        assert!(
+            ad.comparison.rmse_n.iter().all(|x| *x < 1e-9),
+            "{label}: {:?}",
+            ad.comparison.rmse_n
+        );
+    }
+}
