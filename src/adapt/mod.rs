@@ -9,16 +9,22 @@
 //!   law: height ∝ s at constant body-mass index), else it is estimated from the new lengths.
 //! - `femur-tibia` r: each leg keeps its hip and ankle trajectories and its total length
 //!   L = thigh + shank (means over the motion); the knee is placed, in the plane of hip, knee and
-//!   ankle, so that thigh/shank = r.
+//!   ankle, so that thigh/shank becomes r times the leg's own (1: the original).
 //! - `dof` (38 or 26): the centres are those rebuilt by the chain with that many degrees of
 //!   freedom (pin knees, ankles and elbows for 26); heels turn with the rebuilt foot.
 //! - `step-length` α: the leg centres' fore-aft excursions from the pelvis are scaled by α
 //!   (timing unchanged, so speed × α); the knees are then re-placed to keep the bone lengths.
 //! - `style` θ: the erect percentile E = pelvis height / leg length becomes θ·E by raising or
 //!   lowering the pelvis, trunk, head and arms; the feet stay, the knees are re-placed to keep the
-//!   bone lengths (frames where the leg cannot reach are clamped straight and counted).
+//!   bone lengths (frames where the leg cannot reach are counted).
 //! - `speed` γ: the motion is played γ times faster (the same steps at a higher cadence).
 //!
+//! Every value goes through the same path, the identity (1; 38 for `dof`) included, and gives
+//! the original back (its GRF to about 1e-10 N): nothing is re-fitted, re-filtered or detected
+//! again (the adapted motion keeps the original's events, [`analyze_adapted`]). A knee is
+//! re-placed by a rule that is continuous and smooth near the identity (`knee`): a nearly
+//! straight leg that a change would straighten further stretches smoothly instead of being
+//! clamped straight. Missing markers (NaN) give missing centres, never a panic.
 //!
 //! Blending several trials of the same subject over the normalised gait cycle (the paper's
 //! database interpolation) is in [`blend`].
@@ -123,10 +129,9 @@ impl Param {
     }
 
     /// The value that leaves the motion unchanged.
-    pub fn identity(self, original_ratio: f64) -> f64 {
+    pub fn identity(self) -> f64 {
         match self {
             Param::Dof => 38.0,
-            Param::FemurTibia => original_ratio,
             _ => 1.0,
         }
     }
@@ -162,7 +167,8 @@ pub enum AdaptError {
     },
 }
 
-/// One adapted motion: its model, the trial clock it plays on, and what had to be clamped.
+/// One adapted motion: its model, the trial clock it plays on, and the leg-frames whose leg
+/// could not reach (stretched, see `knee`).
 pub struct Adapted {
     pub model: Model,
     pub trial: Trial,
@@ -173,42 +179,128 @@ fn set(c: &mut Centres, name: &str, t: Vec<DVec3>) {
     c.push(name, t);
 }
 
+/// A finite length above zero.
+fn positive(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
+}
+
 /// The knee that makes a thigh of `lt` and a shank of `ls` between hip `h` and ankle `a`;
-/// `bend` is the measured knee's offset from its own hip–ankle line. The knee keeps that offset's
-/// direction, and any bend the new leg needs beyond the measured one goes `forward`; `true` when
-/// the leg cannot reach and is clamped straight.
+/// `bend` is the measured knee's offset from its own hip–ankle line and `slack0_m` the measured
+/// leg's slack (thigh + shank − hip–ankle distance, ≥ 0). The knee keeps that offset's direction,
+/// and any bend the new leg needs beyond the measured one goes `forward`; `true` when the leg
+/// cannot reach (its bones are then stretched, see below).
 ///
 /// The side is not taken from the old knee against the new hip–ankle line: a lowered or moved
 /// hip can put the old knee on the wrong side of that line, and near full extension the measured
 /// offset is mostly lateral noise, so the knee would bend sideways or backward and jump from
 /// frame to frame. Unchanged hips and ankles with the measured lengths give back the measured
 /// knee exactly.
+///
+/// Where the change takes slack away (s < s₀), the knee is placed for the slack
+/// s₀·exp((s − s₀)/s₀) instead of s, and both bones are stretched by the same factor to reach
+/// the ankle: that slack is never zero, equals s at s = s₀ with the same slope, and is smooth in
+/// time. Clamping the leg straight (slack max(s, 0)) instead makes the knee's offset
+/// √(2·L·s) reach zero with an infinite speed, a spike of the segments' accelerations (and of the
+/// estimated GRF) for any change, however small, that straightens a leg already nearly
+/// straight. Any missing input (NaN: a missing marker) gives a missing knee.
 fn knee_in_plane(
     h: DVec3,
     bend: DVec3,
     a: DVec3,
-    lt: f64,
-    ls: f64,
+    (lt, ls): (f64, f64),
+    slack0_m: f64,
     forward: DVec3,
 ) -> (DVec3, bool) {
     let d_vec = a - h;
     let d = d_vec.length();
+    if !(positive(d) && positive(lt) && positive(ls) && bend.is_finite() && slack0_m.is_finite()) {
+        return (DVec3::NAN, false);
+    }
     let u = d_vec / d;
-    let along = (lt * lt - ls * ls + d * d) / (2.0 * d);
-    let h2 = lt * lt - along * along;
-    let r = h2.max(0.0).sqrt();
+    let slack = lt + ls - d;
+    let s0 = slack0_m.max(0.0);
+    let eff = if slack >= slack0_m {
+        d
+    } else if s0 > 0.0 {
+        lt + ls - s0 * ((slack - s0) / s0).exp()
+    } else {
+        (lt + ls).min(d)
+    };
+    let stretch = d / eff;
+    let along = (lt * lt - ls * ls + eff * eff) / (2.0 * eff);
+    let r = (lt * lt - along * along).max(0.0).sqrt();
     let ahead = (forward - u * forward.dot(u)).normalize_or_zero();
     let measured = bend - u * bend.dot(u);
     let extra = (r - bend.length()).max(0.0);
     let v = (measured + ahead * extra).try_normalize().unwrap_or(ahead);
-    (h + u * along.clamp(-lt, lt) + v * r, h2 < 0.0)
+    (
+        h + (u * along.clamp(-lt, lt) + v * r) * stretch,
+        slack < 0.0,
+    )
+}
+
+/// The knee flexion below which a leg counts as nearly straight, for `knee`: 20°, about the
+/// knee's flexion at heel strike and in mid-stance of a walk (Perry & Burnfield 2010).
+const NEARLY_STRAIGHT_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// The knee between the new hip `h` and ankle `a` for a thigh of `lt` and a shank of `ls`, from
+/// the measured hip, knee and ankle `h0`, `k0`, `a0` of the same frame; `true` when the leg
+/// cannot reach.
+///
+/// Two placements, blended: the triangle of `knee_in_plane` (the bones keep their lengths; the
+/// measured knee moved by the triangle's change), and
+/// the measured leg carried onto the new hip–ankle segment (rotated and scaled, the knee moved
+/// along it to the new thigh/shank proportion: the knee angle kept, the bones stretched or
+/// shortened with the segment). Near full extension the triangle's knee moves as the square root
+/// of the change (a millimetre of slack taken from a straight leg moves its knee by centimetres,
+/// with a speed that has no bound), so a 1 % change would move the GRF as much as a 20 % one;
+/// the carried leg moves in proportion to the change. The triangle's weight is
+/// s²/(s² + c²), s the larger of the measured and the new slack (thigh + shank − hip–ankle
+/// distance) and c the slack of a knee flexed [`NEARLY_STRAIGHT_RAD`]: a bent leg, or one that
+/// the change bends, keeps its bones; a straight leg that the change would straighten further
+/// stretches smoothly instead. Both give back the measured knee when nothing changed. Missing
+/// inputs (NaN) give a missing knee.
+fn knee(
+    [h0, k0, a0]: [DVec3; 3],
+    h: DVec3,
+    a: DVec3,
+    (lt, ls): (f64, f64),
+    forward: DVec3,
+) -> (DVec3, bool) {
+    let (lt0, ls0, d0) = ((k0 - h0).length(), (a0 - k0).length(), (a0 - h0).length());
+    let d = (a - h).length();
+    if ![d0, d, lt0, ls0, lt, ls].into_iter().all(positive) || !k0.is_finite() {
+        return (DVec3::NAN, false);
+    }
+    let u0 = (a0 - h0) / d0;
+    let u = (a - h) / d;
+    let along0 = (k0 - h0).dot(u0);
+    let bend = (k0 - h0) - u0 * along0;
+    // The measured slack with the new lengths (their sum is the measured one's for every
+    // parameter that re-places knees).
+    let slack0 = lt + ls - d0;
+    // The triangle's knee moves by the rule's change from the measured leg to the new one; the
+    // rule is given the measured bend less any backward part (a hyperextended knee, mostly
+    // noise near full extension): bending such a knee further would swing it from behind the
+    // hip–ankle line to in front of it within a millimetre of change.
+    let ahead0 = (forward - u0 * forward.dot(u0)).normalize_or_zero();
+    let bend_ahead = bend - ahead0 * bend.dot(ahead0).min(0.0);
+    let (moved, straight) = knee_in_plane(h, bend_ahead, a, (lt, ls), slack0, forward);
+    let (rule0, _) = knee_in_plane(h0, bend_ahead, a0, (lt0, ls0), lt0 + ls0 - d0, forward);
+    let triangle = k0 + (moved - rule0);
+    let along = along0 + d0 * (lt / (lt + ls) - lt0 / (lt0 + ls0));
+    let carried = h + glam::DQuat::from_rotation_arc(u0, u) * (u0 * along + bend) * (d / d0);
+    let c = (lt + ls) * (1.0 - (NEARLY_STRAIGHT_RAD / 2.0).cos());
+    let s = slack0.max(lt + ls - d).max(0.0);
+    let w = s * s / (s * s + c * c);
+    (carried + (triangle - carried) * w, straight)
 }
 
 /// Re-places the knee of each leg, keeping hip and ankle, in the plane of the current hip, knee
 /// and ankle, so that each frame's thigh and shank are `factors` (thigh, shank) times the lengths
 /// they have at that frame in `reference` (the measured centres before the change; 1, 1 with
-/// unchanged hips and ankles gives back the measured knee). Returns the frames where the leg
-/// cannot reach (clamped straight).
+/// unchanged hips and ankles gives back the measured knee). Returns the leg-frames where the
+/// leg cannot reach (see `knee`).
 fn place_knees(
     reference: &Centres,
     c: &mut Centres,
@@ -235,10 +327,8 @@ fn place_knees(
         let (ft, fs) = factors[k];
         let new: Vec<DVec3> = (0..c.frames)
             .map(|f| {
-                let (lt, ls) = ((k0[f] - h0[f]).length() * ft, (a0[f] - k0[f]).length() * fs);
-                let u0 = (a0[f] - h0[f]).normalize_or_zero();
-                let bend = (k0[f] - h0[f]) - u0 * (k0[f] - h0[f]).dot(u0);
-                let (knee, straight) = knee_in_plane(h[f], bend, a[f], lt, ls, forward);
+                let lengths = ((k0[f] - h0[f]).length() * ft, (a0[f] - k0[f]).length() * fs);
+                let (knee, straight) = knee([h0[f], k0[f], a0[f]], h[f], a[f], lengths, forward);
                 clamped += usize::from(straight);
                 knee
             })
@@ -319,13 +409,11 @@ pub fn adapt(
             }
         }
         Param::FemurTibia => {
-            // The value is the new mean thigh/shank ratio of both legs; each leg's own ratio is
-            // scaled by value / r0 at its constant length, and each frame keeps its own length
-            // variation (so the original ratio gives back the original knees exactly).
+            // The value multiplies each leg's thigh/shank ratio at its constant length, and each
+            // frame keeps its own length variation (so 1 gives back the original knees).
             let l = leg_lengths(&c);
-            let r0 = (l[0].0 + l[1].0) / (l[0].1 + l[1].1);
             let factors = l.map(|(a, b)| {
-                let r = a / b * value / r0;
+                let r = a / b * value;
                 let total = a + b;
                 (total * r / (1.0 + r) / a, total / (1.0 + r) / b)
             });
@@ -466,6 +554,60 @@ pub fn adapt_all(
         };
     }
     Ok(current)
+}
+
+/// The analysis of an adapted motion ([`analysis::analyze_model`], no plates) with the original
+/// analysis's events, carried onto the adapted clock (a frame keeps its events: `speed` γ
+/// divides their times by γ). No parameter changes when a foot lands or leaves: the original's
+/// timing is the adapted motion's by construction, whereas detecting the events again on each
+/// adapted motion makes a small change move an event across a frame (a foot's contact, the
+/// double-support split) and jump the estimated GRF. An original without events (standing)
+/// leaves the adapted motion's to the detectors. Returns the analysis and the clamped frames.
+pub fn analyze_adapted(
+    original: &Analysis,
+    adapted: Adapted,
+    opts: &AnalysisOptions,
+) -> Result<(Analysis, usize), AdaptError> {
+    let Adapted {
+        model,
+        mut trial,
+        clamped_frames,
+    } = adapted;
+    let mut aopts = opts.clone();
+    // Standing has no events (both feet down throughout): detected again.
+    let carried = original.events.count() > 0;
+    if carried {
+        let t0 = original.time_s.first().copied().unwrap_or(0.0);
+        let (rate0, rate) = (original.rate_hz, trial.point_rate_hz);
+        let first = trial.first_frame_time_s;
+        let mut events = Vec::new();
+        for (side, foot) in [
+            (crate::trial::Side::Left, &original.events.left),
+            (crate::trial::Side::Right, &original.events.right),
+        ] {
+            for (label, times) in [
+                ("Foot Strike", &foot.heel_strike),
+                ("Foot Off", &foot.toe_off),
+            ] {
+                for &t in times {
+                    let frame = (t - t0) * rate0;
+                    events.push(crate::trial::Event {
+                        label: label.to_string(),
+                        context: side,
+                        time_s: first + frame / rate,
+                        frame: frame.round() as i64,
+                    });
+                }
+            }
+        }
+        trial.events = events;
+        aopts.events = Some("file".to_string());
+    }
+    let mut r = analysis::analyze_model(&trial, model, None, &aopts)?;
+    if carried {
+        r.events_method = format!("the original's ({})", original.events_method);
+    }
+    Ok((r, clamped_frames))
 }
 
 /// One value of a sweep.
@@ -611,8 +753,7 @@ pub fn sweep(
     let mut original = analysis::analyze(trial, forces, opts)?;
     let mut out = Vec::with_capacity(values.len());
     let mut aopts = opts.clone();
-    // Every adapted motion keeps the original's mass (scaled for `scale`); support phases are
-    // detected again on each.
+    // Every adapted motion keeps the original's mass (scaled for `scale`) and its events.
     aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
     if param == Param::Dof {
         // The structures are compared with each other, as in the paper's figure 8: the
@@ -626,7 +767,7 @@ pub fn sweep(
             original.up,
             original.progression,
         )?;
-        original = analysis::analyze_model(&a.trial, a.model, None, &aopts)?;
+        original = analyze_adapted(&original, a, &aopts)?.0;
     }
     for (k, &v) in values.iter().enumerate() {
         let a = adapt(
@@ -638,8 +779,8 @@ pub fn sweep(
             original.up,
             original.progression,
         )?;
-        let r = analysis::analyze_model(&a.trial, a.model, None, &aopts)?;
-        out.push(compare(&original, &r, v, a.clamped_frames));
+        let (r, clamped) = analyze_adapted(&original, a, &aopts)?;
+        out.push(compare(&original, &r, v, clamped));
         progress(k + 1);
     }
     Ok((original, out))
