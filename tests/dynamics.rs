@@ -952,7 +952,7 @@ fn plates_can_be_assigned_by_hand() {
         .validation
         .checks
         .iter()
-        .find(|c| c.id == "plates_under_their_foot")
+        .find(|c| c.id == locoproof::dynamics::verdict::CheckId::PlatesUnderTheirFoot)
         .unwrap();
     assert_eq!(c.status, analysis::Status::Fail, "{}", c.detail);
     let mut t2 = t.clone();

@@ -201,16 +201,27 @@ fn the_repositorys_trials_come_out_as_they_should() {
         }
     }
 
-    // Standing, too short, uneven ground, markers and plates that disagree: the checks cannot
-    // judge, and say why.
+    // Standing, and a skeleton of no gait the literature knows: judged by the laws of physics,
+    // valid, with a note that says what the verdict rests on.
     for (name, why) in [
         ("tests/data/subject01_static.trc", "standing"),
         ("hamner/subject02_static.trc", "standing"),
+        ("tests/data/131_01.bvh", "a skeleton's feet are joints"),
+    ] {
+        let r = row(&s, name);
+        assert_eq!(verdict(r), "valid", "{name}: {}", reasons(r));
+        let notes = r["verdict_notes"].to_string();
+        assert!(
+            notes.contains(why),
+            "{name}: the notes say {why:?}: {notes}"
+        );
+    }
+    // Too short, markers and plates that disagree: the checks cannot judge, and say why.
+    for (name, why) in [
         (
             "gait10dof18musc_walk_CRLF_line_ending.trc",
             "no longer than its two trimmed ends",
         ),
-        ("tests/data/131_01.bvh", "the ground is not level"),
         (
             "corpus/sample_04__sub_labels.c3d",
             "the analysis disagrees with the plates",
@@ -273,7 +284,8 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 16 are analysed: 8 valid, 7 cannot judge (each with its reason), and one
+/// the anatomy it lacks. 16 are analysed: 11 valid (standing trials and motions of no known gait
+/// judged by the laws of physics), 4 cannot judge (each with its reason), and one
 /// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
 /// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
 /// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole. Where the plates
@@ -293,7 +305,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (8, 7, 1),
+        (11, 4, 1),
         "{}",
         s.text
     );
@@ -364,7 +376,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 16 analysed (8 valid, 1 not valid, 7 cannot judge), 8 stopped at the model"
+            "24 files: 16 analysed (11 valid, 1 not valid, 4 cannot judge), 8 stopped at the model"
         ),
         "{}",
         s.text

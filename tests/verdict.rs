@@ -25,7 +25,7 @@ fn failing(a: &Analysis) -> Vec<&'static str> {
         .checks
         .iter()
         .filter(|c| c.status == Status::Fail)
-        .map(|c| c.id)
+        .map(|c| c.id.as_str())
         .collect()
 }
 
@@ -105,7 +105,7 @@ fn the_run_is_judged_as_a_run() {
     for i in flight {
         assert_eq!(a.estimate.left_n[i] + a.estimate.right_n[i], DVec3::ZERO);
     }
-    let ids: Vec<&str> = a.validation.checks.iter().map(|c| c.id).collect();
+    let ids: Vec<&str> = a.validation.checks.iter().map(|c| c.id.as_str()).collect();
     for id in [
         "vertical_peak_running",
         "stance_share_running",
@@ -115,18 +115,33 @@ fn the_run_is_judged_as_a_run() {
     }
 }
 
-/// A standing trial is said to be one, and not judged as a gait.
+/// A standing trial is said to be one: the gait literature's checks are not made, the laws of
+/// physics judge it (its feet planted and still, the ground pushing): valid, with a note that
+/// says so.
 #[test]
 fn a_static_trial_is_standing() {
     let t = io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap();
     let a = analyse(&t, None, &AnalysisOptions::default());
     assert_eq!(a.validation.gait.kind, GaitKind::Standing);
-    assert_eq!(a.validation.verdict, Verdict::CannotJudge);
-    assert!(
-        a.validation.reasons[0].contains("standing"),
+    assert_eq!(
+        a.validation.verdict,
+        Verdict::Valid,
         "{:?}",
         a.validation.reasons
     );
+    assert!(
+        a.validation.notes.iter().any(|n| n.contains("standing")),
+        "{:?}",
+        a.validation.notes
+    );
+    for c in &a.validation.checks {
+        assert_ne!(
+            c.family(),
+            locoproof::dynamics::verdict::Family::Literature,
+            "{}",
+            c.id
+        );
+    }
 }
 
 /// The same walk played 1.5 and 2 times too fast: a cadence no walker has.

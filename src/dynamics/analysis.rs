@@ -525,6 +525,7 @@ fn analyze_prepared(
         ],
         marker_jump_m: &model.centre_jump_m,
         observed: observed_frames(&model, n),
+        skeleton: trial.skeleton.is_some(),
         floor_m: floor_height(&model, up),
         belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
         leg_m: gait::leg_length_m(&model),

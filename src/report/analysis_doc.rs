@@ -200,6 +200,7 @@ impl AnalysisDoc<'_> {
                 "checks": v.checks,
                 "verdict": v.verdict,
                 "reasons": v.reasons,
+                "notes": v.notes,
             }),
         )?;
         Ok(())

@@ -168,6 +168,9 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
     for r in &a.validation.reasons {
         s += &format!("  because {r}\n");
     }
+    for r in &a.validation.notes {
+        s += &format!("  note: {r}\n");
+    }
     s
 }
 

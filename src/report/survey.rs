@@ -71,6 +71,9 @@ pub struct Row {
     pub checks: Vec<CheckRow>,
     pub verdict: Option<String>,
     pub reasons: Vec<String>,
+    /// What the verdict rests on when it is not every check (a standing trial, a motion no gait
+    /// the literature knows, a skeleton's feet), one line each.
+    pub verdict_notes: Vec<String>,
     pub wall_ms: f64,
 }
 
@@ -223,6 +226,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
         .collect();
     row.verdict = Some(a.validation.verdict.to_string());
     row.reasons = a.validation.reasons.clone();
+    row.verdict_notes = a.validation.notes.clone();
 }
 
 /// Why a file that is not a regular one is not surveyed: it is never opened (a pipe would wait

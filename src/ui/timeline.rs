@@ -563,3 +563,110 @@ pub fn detector_track_ui(
         .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "detector track"));
     seek
 }
+
+/// Height of one check's row on the physics track.
+const PHYSICS_ROW_HEIGHT: f32 = 12.0;
+
+/// One check's row on the physics track: the frames it judged, those near its bound and those
+/// where it fails, as `[first, last]` frame runs of `time_s`.
+pub struct PhysicsRow<'a> {
+    pub name: &'a str,
+    pub what: &'a str,
+    pub checked: &'a [[usize; 2]],
+    pub borderline: &'a [[usize; 2]],
+    pub failing: &'a [[usize; 2]],
+}
+
+pub const PASS: Color32 = Color32::from_rgb(60, 150, 80);
+pub const BORDERLINE: Color32 = Color32::from_rgb(215, 150, 40);
+pub const FAIL: Color32 = Color32::from_rgb(205, 55, 50);
+
+/// The physics track under the label track: one row per law of physics, green where it was
+/// judged and holds, amber near its bound, red where it fails. Clicking a red stretch goes to
+/// its start; clicking elsewhere scrubs. Returns the time to go to.
+pub fn physics_track_ui(
+    ui: &mut egui::Ui,
+    rows: &[PhysicsRow<'_>],
+    time_s: &[f64],
+    (t0, t1): (f64, f64),
+    now_s: f64,
+) -> Option<f64> {
+    if rows.is_empty() || time_s.is_empty() {
+        return None;
+    }
+    let width = ui.available_width().max(200.0);
+    let (rect, background) = ui.allocate_exact_size(
+        Vec2::new(width, rows.len() as f32 * PHYSICS_ROW_HEIGHT),
+        Sense::click_and_drag(),
+    );
+    let axis = Axis {
+        t0,
+        t1: t1.max(t0 + 1e-6),
+        x0: rect.left() + GUTTER,
+        x1: rect.right() - 8.0,
+    };
+    let visuals = ui.visuals().clone();
+    let painter = ui.painter_at(rect);
+    let time = |i: usize| time_s[i.min(time_s.len() - 1)];
+    let mut seek = None;
+    let id = ui.make_persistent_id("physics_track");
+    for (k, row) in rows.iter().enumerate() {
+        let top = rect.top() + k as f32 * PHYSICS_ROW_HEIGHT;
+        let r = Rect::from_x_y_ranges(
+            axis.x0..=axis.x1,
+            top + 1.5..=top + PHYSICS_ROW_HEIGHT - 1.5,
+        );
+        painter.text(
+            Pos2::new(rect.left() + 4.0, r.center().y),
+            egui::Align2::LEFT_CENTER,
+            row.name,
+            egui::FontId::monospace(9.5),
+            visuals.text_color(),
+        );
+        let span = |run: &[usize; 2]| {
+            let (a, b) = (axis.x(time(run[0])), axis.x(time(run[1])));
+            Rect::from_x_y_ranges(a.max(axis.x0)..=(b.max(a + 1.5)).min(axis.x1), r.y_range())
+        };
+        for (runs, colour) in [
+            (row.checked, PASS.gamma_multiply(0.55)),
+            (row.borderline, BORDERLINE),
+            (row.failing, FAIL),
+        ] {
+            for run in runs {
+                if time(run[1]) < t0 || time(run[0]) > t1 {
+                    continue;
+                }
+                painter.rect_filled(span(run), 0.0, colour);
+            }
+        }
+        for (i, run) in row.failing.iter().enumerate() {
+            let hit = span(run).expand2(Vec2::new(2.0, 0.0));
+            let text = format!(
+                "{}: fails at {:.2}–{:.2} s (click to go there)",
+                row.what,
+                time(run[0]),
+                time(run[1])
+            );
+            let response = ui.interact(hit, id.with((k, i)), Sense::click());
+            response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, &text));
+            if response.on_hover_text(&text).clicked() {
+                seek = Some(time(run[0]));
+            }
+        }
+    }
+    let x_now = axis.x(now_s);
+    painter.line_segment(
+        [
+            Pos2::new(x_now, rect.top()),
+            Pos2::new(x_now, rect.bottom()),
+        ],
+        Stroke::new(1.5, visuals.text_color()),
+    );
+    if seek.is_none() && (background.clicked() || background.dragged()) {
+        if let Some(p) = background.interact_pointer_pos() {
+            seek = Some(axis.t(p.x));
+        }
+    }
+    background.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "physics track"));
+    seek
+}

@@ -421,6 +421,26 @@ impl App {
                 self.after_edit();
             }
         }
+        if let Some(Ok(a)) = self.loaded.as_ref().and_then(|l| l.analysis.as_ref()) {
+            // The laws of physics, as tracks: what each judged, near its bound, and fails.
+            let rows: Vec<timeline::PhysicsRow<'_>> = a
+                .validation
+                .checks
+                .iter()
+                .filter(|c| c.family() == crate::dynamics::verdict::Family::Physics)
+                .map(|c| timeline::PhysicsRow {
+                    name: c.id.short_name(),
+                    what: &c.name,
+                    checked: &c.frames,
+                    borderline: &c.borderline,
+                    failing: &c.failing,
+                })
+                .collect();
+            if let Some(t) = timeline::physics_track_ui(ui, &rows, &a.time_s, (t0, t1), now) {
+                self.time_s = t;
+                self.playing = false;
+            }
+        }
         if self.tool == Tool::Detectors {
             let rows: Vec<timeline::DetectorRow<'_>> = self
                 .detectors

@@ -103,6 +103,24 @@ impl CheckId {
         }
     }
 
+    /// A few letters for a narrow row label (the window's physics track).
+    pub fn short_name(self) -> &'static str {
+        use CheckId::*;
+        match self {
+            GroundOnlyPushes => "pushes",
+            SupportNeedsAFoot => "support",
+            StanceFootOnFloor => "on floor",
+            StanceFootStill => "skate",
+            PlantedFootLevel => "lift/sink",
+            BonesKeepTheirLength => "bones",
+            MotionIsContinuous => "jumps",
+            FloorIsLevel => "floor",
+            FrictionCone => "friction",
+            FlightIsFreeFall => "flight",
+            _ => self.as_str(),
+        }
+    }
+
     /// The check named `s` (its JSON identifier).
     pub fn parse(s: &str) -> Option<CheckId> {
         CheckId::ALL.into_iter().find(|c| c.as_str() == s)
@@ -114,11 +132,18 @@ impl CheckId {
             GroundOnlyPushes | SupportNeedsAFoot | StanceFootOnFloor | StanceFootStill
             | PlantedFootLevel | BonesKeepTheirLength | MotionIsContinuous | FloorIsLevel
             | FrictionCone | FlightIsFreeFall => Family::Physics,
-            VerticalDoubleHump | VerticalPeakWalking | ForeAftRange | BrakingThenPropulsion
-            | LateralSmall | StanceShareWalking | Cadence | VerticalPeakRunning
+            VerticalDoubleHump
+            | VerticalPeakWalking
+            | ForeAftRange
+            | BrakingThenPropulsion
+            | LateralSmall
+            | StanceShareWalking
+            | Cadence
+            | VerticalPeakRunning
             | StanceShareRunning => Family::Literature,
-            PlatesUnderTheirFoot | PlatesMatchTheEvents | TotalGrfVsPlates
-            | BodyWeightVsPlates => Family::Plates,
+            PlatesUnderTheirFoot | PlatesMatchTheEvents | TotalGrfVsPlates | BodyWeightVsPlates => {
+                Family::Plates
+            }
         }
     }
 
@@ -150,7 +175,6 @@ impl CheckId {
         matches!(
             self,
             GroundOnlyPushes
-                | StanceFootOnFloor
                 | StanceFootStill
                 | PlantedFootLevel
                 | BonesKeepTheirLength

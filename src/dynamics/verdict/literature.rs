@@ -242,12 +242,17 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
             )
         });
         let [m1, m2] = e.fore_means_bw;
-        brake.item(fr, m2 - m1, !plates_brake || m2 - m1 > -BRAKE_TOLERANCE_BW, || {
-            format!(
-                "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
-                s.side, s.a
-            )
-        });
+        brake.item(
+            fr,
+            m2 - m1,
+            !plates_brake || m2 - m1 > -BRAKE_TOLERANCE_BW,
+            || {
+                format!(
+                    "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
+                    s.side, s.a
+                )
+            },
+        );
         lat_c.item(fr, e.lateral_ratio, lat.holds(e.lateral_ratio), || {
             format!(
                 "{:?} stance at frame {}: lateral range {:.2} of the vertical ({:.0} % medial)",

@@ -201,6 +201,8 @@ pub struct Input<'a> {
     /// The frames at which every marker the model reads is tracked (markers missing at the
     /// trial's ends are not; the centres built on them switch to other landmarks there).
     pub observed: std::ops::Range<usize>,
+    /// The motion is a skeleton's (BVH, glTF): its feet are joints, not markers.
+    pub skeleton: bool,
     pub floor_m: f64,
     /// A treadmill's belt velocity (zero overground).
     pub belt_m_s: DVec3,
@@ -455,9 +457,28 @@ pub fn validate(inp: &Input) -> Validation {
     }
     checks.push(flight_check(inp, &feet, gait == GaitKind::Running));
     let mut notes = Vec::new();
+    if inp.skeleton {
+        // The planted feet's bounds were measured on markers of lab captures; a skeleton's foot
+        // joints (an ankle, a toe tip, a heel placed below the ankle) glide on real clips by
+        // more (CMU and 100STYLE: up to 0.4 m/s): reported, not judged, until bounds are
+        // measured on skeletons.
+        for c in checks
+            .iter_mut()
+            .filter(|c| matches!(c.id, CheckId::StanceFootStill | CheckId::PlantedFootLevel))
+        {
+            c.role = Role::Informs;
+        }
+        needed.retain(|id| !matches!(id, CheckId::StanceFootStill | CheckId::PlantedFootLevel));
+        notes.push(
+            "a skeleton's feet are joints, not markers: the planted feet's glide is reported, not judged (its bounds are measured on lab markers)".to_string(),
+        );
+    }
     if physics.uneven_ground {
         // The literature's shapes are for level ground: on a step or a slope they inform.
-        for c in checks.iter_mut().filter(|c| c.family() == Family::Literature) {
+        for c in checks
+            .iter_mut()
+            .filter(|c| c.family() == Family::Literature)
+        {
             c.role = Role::Informs;
         }
         notes.push(format!(

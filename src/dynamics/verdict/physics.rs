@@ -58,7 +58,8 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
     let finite = |i: usize| vert(i).is_finite();
     let whole = inp.physics_span();
     let known = inp.span(true);
-    let known = known.start.max(whole.start)..known.end.min(whole.end).max(known.start.max(whole.start));
+    let known =
+        known.start.max(whole.start)..known.end.min(whole.end).max(known.start.max(whole.start));
     // At frames with a foot down (a flight's force is the free-fall check's).
     // Away from each stance's first and last tenth (the events' timing error, where a run's
     // flight begins or ends).
@@ -252,4 +253,3 @@ fn bone_check(inp: &Input) -> Check {
     let _ = n;
     b.done("no rigid segment")
 }
-

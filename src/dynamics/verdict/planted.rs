@@ -2,15 +2,17 @@
 //! the feet's contact points and the whole-body force the motion needs (after Safonova & Hodgins
 //! 2005, and the foot-skate, penetration and floating measures of motion synthesis).
 //!
-//! A foot is *planted* at a frame when its slower contact point (heel or toe, relative to a
-//! treadmill's belt) moves slower than [`PLANT_DETECT_M_S`] for at least [`PLANT_MIN_S`]: no
-//! gait detector, no height threshold (a foot standing on a step or a platform is planted too).
-//! Over each planted run, away from its first and last [`PLANT_EDGE_S`] (touch-down and
-//! lift-off, where the point still decelerates), the contact point's mean velocity over every
-//! [`PLANT_WINDOW_S`] window is its glide: horizontally it is foot skate, vertically a foot
-//! rising off or sinking into the floor while it bears weight. A flight is a stretch where no
-//! foot is planted, no detector sees a contact and both feet are above their floor: there the
-//! body falls freely. The raw markers do not jump: the median over all markers of the second
+//! A foot is *planted* at a frame when the slower of its two markers (heel and toe, or the
+//! skeleton's foot joints; relative to a treadmill's belt) moves slower than
+//! [`PLANT_DETECT_M_S`] for at least [`PLANT_MIN_S`], within [`PLANT_HEIGHT_LEG`] of its floor
+//! level: no gait detector is needed. Over each planted run, away from its first and last
+//! [`PLANT_EDGE_S`] and from the frames where the foot rolls onto its heel or over its toes
+//! (its heel–toe line turns faster than [`FOOT_TURN_RAD_S`]), the velocity of the slowest point
+//! of the heel–toe line (where the foot stands) averaged over every [`PLANT_WINDOW_S`] window is
+//! its glide: horizontally it is foot skate, vertically a foot rising off or sinking into the
+//! floor while it bears weight. A flight is a stretch where no foot is slow, no detector sees
+//! a contact and (where no detector follows the feet) both feet are above their floor: there
+//! the body falls freely. The centres do not jump: the median over them of the second
 //! difference of position from one frame to the next is what an acceleration gives, not a
 //! teleport. The ground's reaction stays inside a friction cone.
 //!
@@ -32,6 +34,9 @@ pub const LINE_TO: f64 = 1.5;
 pub const FOOT_TURN_RAD_S: f64 = 1.5;
 /// The shortest flight judged, s (a shorter one is the contacts' timing error).
 pub const FLIGHT_MIN_S: f64 = 0.05;
+/// How far above its floor level (its lowest heights over the trial) a planted foot's lowest
+/// point may be, as a share of the leg: 5.4 cm for a 0.9 m leg (a slow foot higher is in swing).
+pub const PLANT_HEIGHT_LEG: f64 = 0.06;
 /// The shortest planted run, s.
 pub const PLANT_MIN_S: f64 = 0.06;
 /// What is left out at each end of a planted run, s.
@@ -62,8 +67,11 @@ pub const FRICTION_MIN_BW: f64 = 0.5;
 
 /// A foot's contact state from its contact points alone.
 pub struct FootContact {
-    /// Per frame: planted.
+    /// Per frame: planted (slow for [`PLANT_MIN_S`] near its floor level).
     pub planted: Vec<bool>,
+    /// Per frame: its slower marker is slower than [`PLANT_DETECT_M_S`] (a foot that stands on
+    /// a step above the floor is slow, not planted).
+    pub slow: Vec<bool>,
     /// The velocity of the foot's slowest point on its heel–toe line, relative to the belt,
     /// m/s (NaN where unknown).
     pub velocity_m_s: Vec<DVec3>,
@@ -166,7 +174,12 @@ pub fn foot_contact(inp: &Input, k: usize) -> FootContact {
     let mut turning = vec![false; n];
     if points.iter().all(|p| p.len() == n) {
         let dir = |i: usize| (points[1][i] - points[0][i]).normalize_or_zero();
-        for (i, t) in turning.iter_mut().enumerate().take(n.saturating_sub(1)).skip(1) {
+        for (i, t) in turning
+            .iter_mut()
+            .enumerate()
+            .take(n.saturating_sub(1))
+            .skip(1)
+        {
             let w = ((dir(i + 1) - dir(i - 1)) / (2.0 * dt)).length();
             *t = w > FOOT_TURN_RAD_S;
         }
@@ -174,14 +187,16 @@ pub fn foot_contact(inp: &Input, k: usize) -> FootContact {
     let detect = PLANT_DETECT_M_S * speed_scale(inp);
     let slow: Vec<bool> = slowest.iter().map(|&s| s <= detect).collect();
     let min_frames = (PLANT_MIN_S * inp.rate_hz).round().max(2.0) as usize;
+    let near = PLANT_HEIGHT_LEG * inp.leg_m;
     let mut planted = vec![false; n];
-    for r in runs(n, |i| slow[i]) {
+    for r in runs(n, |i| slow[i] && height[i] <= near) {
         if r[1] + 1 - r[0] >= min_frames {
             planted[r[0]..=r[1]].iter_mut().for_each(|x| *x = true);
         }
     }
     FootContact {
         planted,
+        slow,
         velocity_m_s: velocity,
         height_m: height,
         turning,
@@ -221,7 +236,10 @@ pub(super) fn planted_checks(inp: &Input, feet: &[FootContact; 2]) -> Vec<Check>
         for r in runs(inp.times.len(), |i| foot.planted[i]) {
             // A run's short stance keeps at least its middle three fifths.
             let edge = edge.min((r[1] - r[0]) / 5);
-            let (a, b) = ((r[0] + edge).max(span.start), (r[1].saturating_sub(edge)).min(span.end.saturating_sub(1)));
+            let (a, b) = (
+                (r[0] + edge).max(span.start),
+                (r[1].saturating_sub(edge)).min(span.end.saturating_sub(1)),
+            );
             if b < a + 2 {
                 continue;
             }
@@ -375,22 +393,27 @@ fn friction_check(inp: &Input, feet: &[FootContact; 2]) -> Check {
             .map(|i| (ratio(i), i))
             .fold((f64::NAN, r[0]), |a, x| if !(x.0 <= a.0) { x } else { a });
         if std::env::var_os("LP_DEBUG").is_some() {
-            eprintln!("DBG friction {:.3}-{:.3} worst {worst:.3}@{:.3} fv {:.2} planted {} {}", inp.times[r[0]], inp.times[r[1]], inp.times[at], inp.total_force_n[at].dot(inp.up)/bw, feet[0].planted[at], feet[1].planted[at]);
+            eprintln!(
+                "DBG friction {:.3}-{:.3} worst {worst:.3}@{:.3} fv {:.2} planted {} {}",
+                inp.times[r[0]],
+                inp.times[r[1]],
+                inp.times[at],
+                inp.total_force_n[at].dot(inp.up) / bw,
+                feet[0].planted[at],
+                feet[1].planted[at]
+            );
         }
         b.item(r, worst, worst <= FRICTION_MU, || {
             format!(
                 "{:.2} at {:.2} s ({:.2}–{:.2} s)",
-                worst,
-                inp.times[at],
-                inp.times[r[0]],
-                inp.times[r[1]]
+                worst, inp.times[at], inp.times[r[0]], inp.times[r[1]]
             )
         });
     }
     b.done("no frame with a planted foot bearing half the body weight")
 }
 
-/// The flights: no foot planted, no detector's contact and, where no detector follows the
+/// The flights: no foot slow (planted, or standing on a step), no detector's contact and, where no detector follows the
 /// feet, both feet above their floor by the gait's "up" height.
 pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
     let up_m = crate::dynamics::gait::UP_LEG * inp.leg_m;
@@ -400,15 +423,14 @@ pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
     let detected = !inp.span(true).is_empty();
     let off = |i: usize| {
         i >= span.start
-            && !feet[0].planted[i]
-            && !feet[1].planted[i]
+            && !feet[0].slow[i]
+            && !feet[1].slow[i]
             && inp.contacts.left[i].is_none()
             && inp.contacts.right[i].is_none()
             && (detected || feet.iter().all(|f| f.height_m[i] > up_m))
     };
     runs(span.end, off)
 }
-
 
 /// The free fall of the flights: inside each (a frame off each end), the mean whole-body force
 /// stays near zero.

@@ -21,7 +21,7 @@ pub(super) fn plate_checks(inp: &Input) -> Vec<Check> {
         // is under the wrong foot (the motion and the plates contradict each other); under
         // neither, the events and the plates disagree (the analysis cannot be trusted).
         let mut wrong = Builder::new(
-        CheckId::PlatesUnderTheirFoot,
+            CheckId::PlatesUnderTheirFoot,
             "each plate contact falls within a stance of the foot it is under, not the other's",
             "≥ 50 % of the contact in its foot's stance, unless it fits the other foot's",
             "physics: a foot in the air carries nothing",
