@@ -53,7 +53,7 @@ pub const SKATE_SPEED_SHARE: f64 = 0.06;
 /// worst of the development trials (0.006–0.016 m/s); sub_labels, seen before it was set,
 /// reaches 0.068.
 pub const LIFT_M_S: f64 = 0.1;
-/// The raw markers' median second difference that is still a motion, m (a teleport is a step).
+/// The centres' median second difference that is still a motion, m (a teleport is a step).
 pub const JUMP_M: f64 = 0.015;
 /// The acceleration whose second difference at the trial's rate is also allowed, m/s² (a trunk
 /// in a sprint; at 30 Hz it allows 56 mm).
@@ -313,15 +313,16 @@ pub(super) fn planted_checks(inp: &Input, feet: &[FootContact; 2]) -> Vec<Check>
     ]
 }
 
-/// The raw markers do not jump: the median over the markers of |x(i+1) − 2 x(i) + x(i−1)|.
+/// The motion does not jump: the median over the centres, before the low-pass, of
+/// |x(i+1) − 2 x(i) + x(i−1)|.
 fn continuity_check(inp: &Input) -> Check {
     let dt = 1.0 / inp.rate_hz;
     let bound = JUMP_M.max(JUMP_ACCEL_M_S2 * dt * dt);
     let mut b = Builder::new(
         CheckId::MotionIsContinuous,
-        "the captured markers move continuously: no frame teleports the body",
+        "the captured motion is continuous: no frame teleports the body",
         &format!(
-            "median over the markers of the second difference of position ≤ {:.0} mm ({:.0} mm, or {JUMP_ACCEL_M_S2} m/s² × dt² at this rate)",
+            "median over the centres (before the low-pass) of the second difference of position ≤ {:.0} mm ({:.0} mm, or {JUMP_ACCEL_M_S2} m/s² × dt² at this rate)",
             bound * 1000.0,
             JUMP_M * 1000.0
         ),
@@ -348,7 +349,7 @@ fn continuity_check(inp: &Input) -> Check {
         let (j, at) = worst;
         b.item([span.start, span.end - 1], j * 1000.0, j <= bound, || {
             format!(
-                "the markers jump by {:.0} mm at {:.3} s (frame {at}){}",
+                "the centres jump by {:.0} mm at {:.3} s (frame {at}){}",
                 j * 1000.0,
                 inp.times[at],
                 if bad.len() > 1 {
