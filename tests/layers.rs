@@ -152,3 +152,141 @@ fn command_functions_are_short() {
         long.join("\n")
     );
 }
+
+/// The verdict decides on types, never on strings: no check is found by its identifier's text,
+/// and no decision reads a check's detail or name (`CheckId`, `Family` and the `Physics` result
+/// carry what the verdict needs).
+#[test]
+fn the_verdict_never_matches_strings() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/dynamics/verdict");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    assert!(files.len() >= 5, "{} verdict files", files.len());
+    let mut found = Vec::new();
+    for f in &files {
+        for (i, line) in std::fs::read_to_string(f).unwrap().lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            let hit = [
+                "id == \"",
+                "id != \"",
+                ".id, \"",
+                "detail.ends_with(",
+                "detail.contains(",
+                "detail.starts_with(",
+                "name.contains(",
+                "name == \"",
+            ]
+            .iter()
+            .any(|p| code.contains(p))
+                || (code.contains("matches!(") && code.contains(".id") && code.contains('"'));
+            if hit {
+                found.push(format!("{}:{}: {}", f.display(), i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "string matching in the verdict:\n{}",
+        found.join("\n")
+    );
+}
+
+/// No cycle among the files of one core folder: a file names its siblings through `super::x`
+/// or `crate::folder::x`; the imports between siblings form no loop (the folder's `mod.rs` is
+/// its root, which the others may use). The window's `ui` folder is not yet held to it (its
+/// panels share `App`: issue 28's decomposition is not done).
+#[test]
+fn no_cycle_inside_a_core_folder() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut cycles = Vec::new();
+    for e in std::fs::read_dir(&src).unwrap().flatten() {
+        let dir = e.path();
+        let folder = dir.file_name().unwrap().to_string_lossy().to_string();
+        if !dir.is_dir() || folder == "ui" {
+            continue;
+        }
+        // Sibling files (not mod.rs) and sub-folders, by name.
+        let mut names: Vec<String> = Vec::new();
+        let mut texts: Vec<String> = Vec::new();
+        for f in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = f.path();
+            let name = p.file_stem().unwrap().to_string_lossy().to_string();
+            if name == "mod" {
+                continue;
+            }
+            let mut files = Vec::new();
+            if p.is_dir() {
+                rust_files(&p, &mut files);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                files.push(p.clone());
+            } else {
+                continue;
+            }
+            let text: String = files
+                .iter()
+                .map(|f| {
+                    std::fs::read_to_string(f)
+                        .unwrap()
+                        .lines()
+                        .map(|l| l.split("//").next().unwrap_or(""))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                })
+                .collect();
+            names.push(name);
+            texts.push(text);
+        }
+        let uses = |a: usize, b: usize| {
+            let n = &names[b];
+            let t = &texts[a];
+            t.contains(&format!("super::{n}::"))
+                || t.contains(&format!("super::{n};"))
+                || t.contains(&format!("super::{{{n}"))
+                || t.contains(&format!("crate::{folder}::{n}::"))
+                || t.contains(&format!("crate::{folder}::{n};"))
+        };
+        // Depth-first search for a loop.
+        let k = names.len();
+        let edges: Vec<Vec<usize>> = (0..k)
+            .map(|a| (0..k).filter(|&b| b != a && uses(a, b)).collect())
+            .collect();
+        fn visit(
+            v: usize,
+            edges: &[Vec<usize>],
+            state: &mut [u8],
+            path: &mut Vec<usize>,
+        ) -> Option<Vec<usize>> {
+            state[v] = 1;
+            path.push(v);
+            for &w in &edges[v] {
+                if state[w] == 1 {
+                    let at = path.iter().position(|&x| x == w).unwrap();
+                    return Some(path[at..].to_vec());
+                }
+                if state[w] == 0 {
+                    if let Some(c) = visit(w, edges, state, path) {
+                        return Some(c);
+                    }
+                }
+            }
+            path.pop();
+            state[v] = 2;
+            None
+        }
+        let mut state = vec![0u8; k];
+        for v in 0..k {
+            if state[v] == 0 {
+                if let Some(c) = visit(v, &edges, &mut state, &mut Vec::new()) {
+                    let c: Vec<&str> = c.iter().map(|&i| names[i].as_str()).collect();
+                    cycles.push(format!("{folder}: {}", c.join(" → ")));
+                    break;
+                }
+            }
+        }
+    }
+    assert!(
+        cycles.is_empty(),
+        "cycles inside folders:\n{}",
+        cycles.join("\n")
+    );
+}
