@@ -78,6 +78,30 @@ fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
     }
 }
 
+/// What the checks and the verdict cost within `analyze`: their median time against the whole
+/// analysis's (the laws of physics are meant to cost under a tenth of it).
+fn verdict_share(
+    markers: &crate::trial::Trial,
+    grf: Option<&crate::trial::Trial>,
+    opts: &crate::dynamics::analysis::AnalysisOptions,
+    repeat: usize,
+    what: &str,
+) {
+    let mut verdict_ms = Vec::new();
+    let (whole, _) = time_ms(repeat.min(100), || {
+        if let Ok(a) = crate::dynamics::analysis::analyze(markers, grf, opts) {
+            verdict_ms.push(a.verdict_s * 1000.0);
+        }
+    });
+    verdict_ms.sort_by(f64::total_cmp);
+    if let Some(&v) = verdict_ms.get(verdict_ms.len() / 2) {
+        println!(
+            "checks and verdict of {what}: median {v:.3} ms of analyze's {whole:.3} ms ({:.1} %)",
+            100.0 * v / whole
+        );
+    }
+}
+
 /// The analysis and the sweeps of the embedded sample.
 fn sample(
     markers: &crate::trial::Trial,
@@ -93,6 +117,14 @@ fn sample(
     println!(
         "analyze of the sample ({} frames): median {med:.3} ms, min {min:.3} ms",
         markers.frames()
+    );
+    verdict_share(markers, Some(grf), opts, repeat, "the sample");
+    verdict_share(
+        &markers.clone().without_plates(),
+        None,
+        opts,
+        repeat,
+        "the sample without its plates",
     );
     for p in [
         crate::adapt::Param::Scale,

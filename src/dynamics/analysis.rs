@@ -71,6 +71,8 @@ impl Default for AnalysisOptions {
 }
 
 pub struct Analysis {
+    /// The wall time the checks and the verdict took, s (`bench` compares it with the analysis).
+    pub verdict_s: f64,
     pub model: Model,
     pub rate_hz: f64,
     pub time_s: Vec<f64>,
@@ -496,6 +498,7 @@ fn analyze_prepared(
     let (rl, rc) = foot("r");
     let nan_track = vec![DVec3::NAN; n];
     let point = |name: &str| model.centres.trajectory(name).unwrap_or(&nan_track);
+    let verdict_started = std::time::Instant::now();
     let validation = verdict::validate(&verdict::Input {
         length_jumps: &model.length_jumps,
         estimate: &estimate,
@@ -530,7 +533,9 @@ fn analyze_prepared(
         belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
         leg_m: gait::leg_length_m(&model),
     });
+    let verdict_s = verdict_started.elapsed().as_secs_f64();
     Ok(Analysis {
+        verdict_s,
         rate_hz: rate,
         time_s: times,
         body_weight_n: bw,
