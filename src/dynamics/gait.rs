@@ -77,7 +77,8 @@ pub fn leg_length_m(model: &Model) -> f64 {
     }
 }
 
-fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
+/// The `p` quantile (0–1) of the finite values, selected, not sorted (NaN without one).
+pub fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
     v.retain(|x| x.is_finite());
     if v.is_empty() {
         return f64::NAN;

@@ -82,15 +82,6 @@ pub struct FootContact {
     pub turning: Vec<bool>,
 }
 
-fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((v.len() - 1) as f64 * p).round() as usize;
-    *v.select_nth_unstable_by(k, f64::total_cmp).1
-}
-
 /// Runs `[first, last]` of frames where `mask` holds.
 pub(super) fn runs(n: usize, mask: impl Fn(usize) -> bool) -> Vec<[usize; 2]> {
     let mut out = Vec::new();
@@ -121,7 +112,7 @@ pub fn foot_contact(inp: &Input, k: usize) -> FootContact {
     let points = inp.foot_points_m[k];
     let floors: Vec<f64> = points
         .iter()
-        .map(|p| percentile(p.iter().map(|x| x.dot(inp.up)).collect(), 0.05))
+        .map(|p| crate::dynamics::gait::percentile(p.iter().map(|x| x.dot(inp.up)).collect(), 0.05))
         .collect();
     let mut velocity = vec![DVec3::NAN; n];
     let mut height = vec![f64::NAN; n];
@@ -262,18 +253,15 @@ pub(super) fn planted_checks(inp: &Input, feet: &[FootContact; 2]) -> Vec<Check>
                     let mean = (s..s + w).map(|i| foot.velocity_m_s[i]).sum::<DVec3>() / w as f64;
                     let vz = mean.dot(inp.up);
                     let h = (mean - inp.up * vz).length();
-                    if h.is_finite() && !(h <= worst_h) {
+                    if h.is_finite() && (worst_h.is_nan() || h > worst_h) {
                         (worst_h, at_h) = (h, s);
                     }
-                    if vz.is_finite() && !(vz.abs() <= worst_v.abs()) {
+                    if vz.is_finite() && (worst_v.is_nan() || vz.abs() > worst_v.abs()) {
                         (worst_v, at_v) = (vz, s);
                     }
                 }
             }
             let t = |i: usize| inp.times[i];
-            if std::env::var_os("LP_DEBUG").is_some() {
-                eprintln!("DBG {side} run {:.3}-{:.3} h {worst_h:.3}@{:.3} v {worst_v:.3}@{:.3} height {:.3}", t(r[0]), t(r[1]), t(at_h), t(at_v), foot.height_m[at_v]);
-            }
             skate.item([a, b], worst_h, worst_h <= skate_m_s, || {
                 format!(
                     "the {side} foot planted at {:.2}–{:.2} s glides at {worst_h:.2} m/s from {:.2} s",
@@ -338,7 +326,7 @@ fn continuity_check(inp: &Input) -> Check {
         if !j.is_finite() {
             continue;
         }
-        if !(j <= worst.0) {
+        if worst.0.is_nan() || j > worst.0 {
             worst = (j, i);
         }
         if j > bound {
@@ -392,18 +380,13 @@ fn friction_check(inp: &Input, feet: &[FootContact; 2]) -> Check {
     for r in runs {
         let (worst, at) = (r[0]..=r[1])
             .map(|i| (ratio(i), i))
-            .fold((f64::NAN, r[0]), |a, x| if !(x.0 <= a.0) { x } else { a });
-        if std::env::var_os("LP_DEBUG").is_some() {
-            eprintln!(
-                "DBG friction {:.3}-{:.3} worst {worst:.3}@{:.3} fv {:.2} planted {} {}",
-                inp.times[r[0]],
-                inp.times[r[1]],
-                inp.times[at],
-                inp.total_force_n[at].dot(inp.up) / bw,
-                feet[0].planted[at],
-                feet[1].planted[at]
-            );
-        }
+            .fold((f64::NAN, r[0]), |a, x| {
+                if a.0.is_nan() || x.0 > a.0 {
+                    x
+                } else {
+                    a
+                }
+            });
         b.item(r, worst, worst <= FRICTION_MU, || {
             format!(
                 "{:.2} at {:.2} s ({:.2}–{:.2} s)",
