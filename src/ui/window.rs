@@ -421,8 +421,10 @@ impl App {
                 self.after_edit();
             }
         }
-        if let Some(Ok(a)) = self.loaded.as_ref().and_then(|l| l.analysis.as_ref()) {
-            // The laws of physics, as tracks: what each judged, near its bound, and fails.
+        let analysis = self.loaded.as_ref().and_then(|l| l.analysis.as_ref());
+        if let (Some(Ok(a)), false) = (analysis, self.tool == Tool::Detectors) {
+            // The laws of physics, as tracks: what each judged, near its bound, and fails (the
+            // detector panel has its own track there).
             let rows: Vec<timeline::PhysicsRow<'_>> = a
                 .validation
                 .checks
