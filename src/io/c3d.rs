@@ -660,6 +660,9 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
     }
     let mut first_frame = h.first_frame.max(1);
     let mut frames = h.last_frame - h.first_frame + 1;
+    // Whether the count is only the 16-bit one (no TRIAL fields nor POINT:FRAMES above it):
+    // then frames past it are counted from the data's length (below).
+    let mut count_at_16_bits = h.last_frame == 0xffff;
     // Long trials overflow the 16-bit header words.
     if let (Some(s), Some(e)) = (
         ps.get("TRIAL", "ACTUAL_START_FIELD"),
@@ -678,6 +681,7 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
         };
         match (word(s), word(e)) {
             (Some(s), Some(e)) => {
+                count_at_16_bits = false;
                 if e >= s && s > 0 && e - s + 1 > frames as u64 && (e - s + 1) < (1 << 31) {
                     first_frame = s as usize;
                     frames = (e - s + 1) as usize;
@@ -693,6 +697,7 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
             // Bounded as the TRIAL fields are: a frame of no bytes is not checked by the size.
             if f > frames && h.last_frame == 65535 && f < (1 << 31) {
                 frames = f;
+                count_at_16_bits = false;
             }
         }
     }
@@ -777,6 +782,16 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
         .and_then(|n| n.checked_add(data_offset));
     let available = len.saturating_sub(data_offset);
     let complete = available.checked_div(frame_bytes).unwrap_or(frames);
+    if count_at_16_bits && frame_bytes > 0 && complete > frames {
+        let past = frames_past_16_bit_count(src, data_offset, frame_bytes, frames, complete)?;
+        if past > 0 {
+            trial.warnings.push(format!(
+                "the header counts {frames} frames (its 16-bit ceiling) and the file has no TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD, but its data hold {past} more complete frames: {} frames read",
+                frames + past
+            ));
+            frames += past;
+        }
+    }
     match needed {
         Some(n) if n <= len => {}
         _ => {
@@ -926,6 +941,38 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
 /// The vertical axis from POINT:Y_SCREEN ("+Z", "+Y" …). Without it, the lab axis the force
 /// plates' normals lie along (within 18°; plates lie on the floor), said in a warning when it
 /// is not Z; else Z.
+/// Frames past a 16-bit header count of `frames`, from the data's length (`complete` whole
+/// frames fit in the file), as a writer that stores no TRIAL fields leaves a long trial (ezc3d).
+/// The last block's padding is not frames: none when the bytes past the count are less than a
+/// block, and trailing frames of zero bytes inside the file's last 512 bytes are dropped.
+fn frames_past_16_bit_count(
+    src: &mut dyn Source,
+    data_offset: usize,
+    frame_bytes: usize,
+    frames: usize,
+    complete: usize,
+) -> Result<usize, C3dError> {
+    let len = src.len();
+    let beyond = len - data_offset - frames * frame_bytes;
+    if beyond < 512 {
+        return Ok(0);
+    }
+    let mut end = complete;
+    let mut buf = vec![0u8; frame_bytes];
+    while end > frames {
+        let at = data_offset + (end - 1) * frame_bytes;
+        if at + 512 < len {
+            break;
+        }
+        read_range(src, at, &mut buf)?;
+        if buf.iter().any(|&b| b != 0) {
+            break;
+        }
+        end -= 1;
+    }
+    Ok(end - frames)
+}
+
 fn vertical_axis(ps: &Parameters, plates: &[ForcePlate]) -> (Axis, Option<String>) {
     let y = ps
         .strings("POINT", "Y_SCREEN")
@@ -1109,6 +1156,11 @@ fn force_plates(
         ));
     }
     let mut out = Vec::new();
+    // Which plate reads each analog channel: a plate reading a channel an earlier plate reads is
+    // refused as a duplicate, so that the plates' ground reactions (7 numbers per sample) are at
+    // most one per 6 analog channels, bounded by the analog data read.
+    let mut reader_of: Vec<Option<usize>> = vec![None; analog.samples.len()];
+    let mut duplicates: Vec<(usize, usize)> = Vec::new();
     for (k, &t) in types.iter().enumerate().take(used) {
         let n = k + 1;
         let plate_type = t as u16;
@@ -1156,6 +1208,13 @@ fn force_plates(
             continue;
         }
         let chans: Vec<usize> = chans.iter().map(|&c| c as usize - 1).collect();
+        if let Some(earlier) = chans.iter().find_map(|&c| reader_of[c]) {
+            duplicates.push((n, earlier));
+            continue;
+        }
+        for &c in &chans {
+            reader_of[c] = Some(n);
+        }
         let cal_matrix = if plate_type == 4 {
             let m = cal.and_then(|p| {
                 let v = p.floats();
@@ -1216,6 +1275,12 @@ fn force_plates(
             length_to_m,
             zero_frames,
         });
+    }
+    if let Some(&(first, earlier)) = duplicates.first() {
+        warnings.push(format!(
+            "{} force plate(s) read analog channels an earlier plate reads (plate {first} those of plate {earlier}): skipped as duplicates",
+            duplicates.len()
+        ));
     }
     out
 }

@@ -326,7 +326,7 @@ pub fn open_with_forces(
     grf: Option<&Path>,
     opts: &OpenOptions,
 ) -> Result<(Trial, Option<Trial>), ReadError> {
-    let trial = open(path, opts)?;
+    let mut trial = open(path, opts)?;
     let forces = match grf {
         Some(g) => Some(open(g, opts)?),
         None if trial.ground_reactions.is_empty() => match grf_beside(path) {
@@ -335,6 +335,19 @@ pub fn open_with_forces(
         },
         None => None,
     };
+    // The forces file's warnings (a truncation, a refused plate) are the trial's: they reach
+    // every command and the window with it.
+    if let Some(f) = &forces {
+        let name = f
+            .path
+            .as_deref()
+            .and_then(Path::file_name)
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        trial
+            .warnings
+            .extend(f.warnings.iter().map(|w| format!("{name}: {w}")));
+    }
     Ok((trial, forces))
 }
 

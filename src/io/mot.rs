@@ -28,6 +28,8 @@ pub struct Table {
     /// `columns[c][row]`.
     pub columns: Vec<Vec<f64>>,
     pub in_degrees: Option<bool>,
+    /// Rows the header declares (`nRows=` or `datarows`), when it does.
+    pub declared_rows: Option<usize>,
     /// Column of each label (the first one when a label repeats).
     index: HashMap<String, usize>,
 }
@@ -74,6 +76,9 @@ pub fn read_table_from(r: impl BufRead) -> Result<Table, TextError> {
         }
         if let Some(v) = t.strip_prefix("inDegrees=") {
             table.in_degrees = Some(v.trim().eq_ignore_ascii_case("yes"));
+        }
+        if let Some(v) = t.strip_prefix("nRows").or_else(|| t.strip_prefix("datarows")) {
+            table.declared_rows = v.trim_start_matches([' ', '\t', '=']).trim().parse().ok();
         }
     }
     if !found_end {
@@ -130,6 +135,23 @@ pub fn read_table_from(r: impl BufRead) -> Result<Table, TextError> {
         return Err(err(label_line + 1, "no data rows".into()));
     }
     Ok(table)
+}
+
+impl Table {
+    /// A warning when the rows read are not the rows the header declares (a file cut at a line
+    /// boundary, or a header left stale).
+    pub fn row_count_warning(&self) -> Option<String> {
+        let declared = self.declared_rows?;
+        let read = self.rows();
+        (declared != read).then(|| {
+            let what = if read < declared {
+                "the file is truncated or its header is wrong"
+            } else {
+                "its header is stale"
+            };
+            format!("the header declares {declared} rows (nRows/datarows) but {read} were read: {what}")
+        })
+    }
 }
 
 /// Rate from the time column (uniform sampling is required).
@@ -381,5 +403,6 @@ pub fn read_from(
     trial.first_frame_time_s = table.time().map_or(0.0, |t| t[0]);
     trial.markers = Markers::new(Vec::new(), table.rows());
     trial.ground_reactions = ground_reactions(&table, Axis::Y.unit(), loads, cop_threshold_n)?;
+    trial.warnings.extend(table.row_count_warning());
     Ok(trial)
 }

@@ -151,8 +151,16 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
             times.extend_from_slice(&p.times);
         }
     };
+    // Fields of the file's last data row and of the row before it: a file cut inside its last
+    // row leaves it shorter.
+    let (mut before_last_fields, mut last_fields) = (None, None);
     let mut next = lines.next_block(BLOCK_BYTES, &mut block)?;
     while let Some(first_line) = next {
+        let (b, l) = last_two_row_fields(&block);
+        if l.is_some() {
+            before_last_fields = b.or(last_fields);
+            last_fields = l;
+        }
         // Check what these rows can ask for before parsing them: at most one row per line.
         let pieces = split_lines(&block, first_line);
         let lines_in_block: usize = pieces.iter().map(|p| p.2).sum();
@@ -212,10 +220,21 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
     positions.shrink_to_fit();
     let mut trial = Trial::empty(Format::Trc);
     if let Some(d) = declared_frames {
-        if d != rows {
+        if d > rows {
+            trial.warnings.push(format!(
+                "NumFrames says {d}, the file holds {rows} rows: the file is truncated or its header is wrong"
+            ));
+        } else if d != rows {
             trial
                 .warnings
                 .push(format!("NumFrames says {d}, the file holds {rows} rows"));
+        }
+    }
+    if let (Some(b), Some(l)) = (before_last_fields, last_fields) {
+        if l < b {
+            trial.warnings.push(format!(
+                "the last row has {l} fields, the row before it {b}: the file is cut inside its last row (its missing markers read as gaps)"
+            ));
         }
     }
     let rate = rate_from_times(rate, &times, &mut trial.warnings);
@@ -229,6 +248,16 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
         positions_m: positions,
     };
     Ok(trial)
+}
+
+/// Tab-separated fields of a block's last non-blank line and of the line before it.
+fn last_two_row_fields(block: &[u8]) -> (Option<usize>, Option<usize>) {
+    let mut rows = block
+        .rsplit(|&b| b == b'\n')
+        .filter(|r| !r.trim_ascii().is_empty())
+        .map(|r| memchr::memchr_iter(b'\t', r).count() + 1);
+    let last = rows.next();
+    (rows.next(), last)
 }
 
 struct RowContext<'a> {

@@ -152,7 +152,12 @@ pub fn write(spec: &C3dSpec) -> Vec<u8> {
     w(&mut header, 2, n_points as u16);
     w(&mut header, 4, (n_analog * spec.analog_per_frame) as u16);
     w(&mut header, 6, spec.first_frame);
-    w(&mut header, 8, spec.first_frame + frames as u16 - 1);
+    // 16 bits: a longer trial's count wraps (a test sets what it needs).
+    w(
+        &mut header,
+        8,
+        (u32::from(spec.first_frame) + frames as u32 - 1) as u16,
+    );
     header[12..16].copy_from_slice(&scale.to_le_bytes());
     w(&mut header, 16, data_block as u16);
     w(&mut header, 18, spec.analog_per_frame as u16);
