@@ -99,26 +99,31 @@ fn trc_cut_inside_its_last_row_or_short_of_num_frames_is_warned() {
     assert!(!w.iter().any(|w| w.contains("last row")), "{w:?}");
 }
 
-/// The MOT's warning reaches the trial it gives ground reactions to (`--grf`), so that
-/// `analyze`, `survey` and the window show it.
+/// A cut `NAME_grf.mot` beside its markers (the sample's, copied): its warning is printed by
+/// `analyze` (as `survey` puts it in the row and the window in the forces' details, from the same
+/// `Trial::warnings`).
 #[test]
-fn a_cut_grf_file_warns_on_its_trial() {
+fn a_cut_grf_file_is_warned_by_analyze() {
     let s = Scratch::new("grf");
+    let samples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/samples");
     let trc = s.put(
-        "static.trc",
-        &std::fs::read(data("subject01_static.trc")).unwrap(),
+        "walk.trc",
+        &std::fs::read(samples.join("subject01_walk1.trc")).unwrap(),
     );
-    let text = std::fs::read_to_string(data("std_walking2_grfs.sto")).unwrap();
-    let grf = s.put("cut_grfs.sto", without_last_lines(&text, 4).as_bytes());
-    let (trial, forces) = io::open_with_forces(&trc, Some(&grf), &OpenOptions::default()).unwrap();
-    assert!(forces.is_some());
+    let text = std::fs::read_to_string(samples.join("subject01_walk1_grf.mot")).unwrap();
+    s.put("walk_grf.mot", without_last_lines(&text, 40).as_bytes());
+    let (_, forces) = io::open_with_forces(&trc, None, &OpenOptions::default()).unwrap();
+    let fw = forces.expect("the GRF beside the markers").warnings;
+    assert!(fw.iter().any(|w| w.contains("declares")), "{fw:?}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_locoproof"))
+        .arg("analyze")
+        .arg(&trc)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        trial
-            .warnings
-            .iter()
-            .any(|w| w.starts_with("cut_grfs.sto: ") && w.contains("declares")),
-        "{:?}",
-        trial.warnings
+        stderr.contains("warning: the header declares"),
+        "{stderr}"
     );
 }
 
@@ -178,7 +183,7 @@ fn c3d_frames_past_the_16_bit_count_are_read_from_the_data_length() {
 #[test]
 fn many_plates_on_the_same_channels_are_refused_as_duplicates() {
     let s = Scratch::new("plates");
-    let (frames, spf, n_analog, used) = (6_000usize, 10usize, 6usize, 255usize);
+    let (frames, spf, n_analog, used) = (16_000usize, 10usize, 6usize, 255usize);
     let mut spec = one_marker_spec(frames);
     spec.analog_per_frame = spf;
     spec.analog = (0..n_analog)
@@ -220,7 +225,8 @@ fn many_plates_on_the_same_channels_are_refused_as_duplicates() {
         ),
     ];
     let bytes = common::write(&spec);
-    assert!(bytes.len() > 1_500_000, "{} bytes", bytes.len());
+    // Larger than the 3.7 MB file.
+    assert!(bytes.len() > 3_700_000, "{} bytes", bytes.len());
     let path = s.put("plates.c3d", &bytes);
     let t = io::open(&path, &OpenOptions::default()).unwrap();
     assert_eq!(t.force_plates.len(), 1, "{:?}", t.warnings);
