@@ -22,10 +22,7 @@ struct Scratch(PathBuf);
 
 impl Scratch {
     fn new(name: &str) -> Scratch {
-        let d = std::env::temp_dir().join(format!(
-            "locoproof-trunc-{name}-{}",
-            std::process::id()
-        ));
+        let d = std::env::temp_dir().join(format!("locoproof-trunc-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         Scratch(d)
@@ -65,7 +62,10 @@ fn mot_and_sto_cut_at_a_line_boundary_are_warned() {
             "{name} whole: {:?}",
             warnings(&whole)
         );
-        let cut = s.put(&format!("cut_{name}"), without_last_lines(&text, 5).as_bytes());
+        let cut = s.put(
+            &format!("cut_{name}"),
+            without_last_lines(&text, 5).as_bytes(),
+        );
         let w = warnings(&cut);
         assert!(
             w.iter()
@@ -85,7 +85,7 @@ fn trc_cut_inside_its_last_row_or_short_of_num_frames_is_warned() {
     let body = text.trim_end();
     let last_start = body.rfind('\n').unwrap() + 1;
     let cut_at = last_start + (body.len() - last_start) / 2;
-    let inside = s.put("inside.trc", body[..cut_at].as_bytes());
+    let inside = s.put("inside.trc", &body.as_bytes()[..cut_at]);
     let w = warnings(&inside);
     assert!(w.iter().any(|w| w.contains("last row")), "{w:?}");
     // Cut at a line boundary: fewer rows than NumFrames.
@@ -121,10 +121,7 @@ fn a_cut_grf_file_is_warned_by_analyze() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("warning: the header declares"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("warning: the header declares"), "{stderr}");
 }
 
 fn one_marker_spec(frames: usize) -> C3dSpec {
@@ -164,7 +161,10 @@ fn c3d_frames_past_the_16_bit_count_are_read_from_the_data_length() {
         t.warnings
     );
     let last = t.markers.positions_m[frames - 1];
-    assert!((last.x - (frames - 1) as f64 * 0.01e-3).abs() < 1e-6, "{last}");
+    assert!(
+        (last.x - (frames - 1) as f64 * 0.01e-3).abs() < 1e-6,
+        "{last}"
+    );
 
     // Exactly 65535 frames, padded to a block: no frames added, no warning.
     let mut spec = one_marker_spec(65_535);
@@ -173,7 +173,11 @@ fn c3d_frames_past_the_16_bit_count_are_read_from_the_data_length() {
     let path = s.put("exact.c3d", &common::write(&spec));
     let t = io::open(&path, &OpenOptions::default()).unwrap();
     assert_eq!(t.markers.frames, 65_535);
-    assert!(!t.warnings.iter().any(|w| w.contains("16-bit")), "{:?}", t.warnings);
+    assert!(
+        !t.warnings.iter().any(|w| w.contains("16-bit")),
+        "{:?}",
+        t.warnings
+    );
 }
 
 /// 255 plates of type 2 all on the same 6 analog channels (the file took 540–583 bytes
@@ -202,7 +206,11 @@ fn many_plates_on_the_same_channels_are_refused_as_duplicates() {
         .collect();
     let channels: Vec<i16> = (0..used).flat_map(|_| 1..=6).collect();
     spec.extra = vec![
-        ("FORCE_PLATFORM", "USED", Value::Ints(vec![used as i16], vec![])),
+        (
+            "FORCE_PLATFORM",
+            "USED",
+            Value::Ints(vec![used as i16], vec![]),
+        ),
         (
             "FORCE_PLATFORM",
             "TYPE",
@@ -216,7 +224,7 @@ fn many_plates_on_the_same_channels_are_refused_as_duplicates() {
         (
             "FORCE_PLATFORM",
             "ORIGIN",
-            Value::Floats(vec![0.0, 0.0, -40.0].repeat(used), vec![3, used as u8]),
+            Value::Floats([0.0, 0.0, -40.0].repeat(used), vec![3, used as u8]),
         ),
         (
             "FORCE_PLATFORM",

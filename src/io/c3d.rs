@@ -7,7 +7,13 @@
 //! (so events and calibration matrices cannot be recovered around it). See ARCHITECTURE.md.
 //!
 //! Every count read from the file is checked against the bytes that exist before anything is
-//! allocated from it, and every error says where (byte offset, `GROUP:NAME`, frame).
+//! allocated from it, and every error says where (byte offset, `GROUP:NAME`, frame). A plate
+//! that reads an analog channel an earlier plate reads is refused as a duplicate (with a
+//! warning), so the plates' ground reactions are at most one per 6 analog channels and their
+//! memory is bounded by the analog bytes read (255 plates on the same 6 channels asked for
+//! hundreds of bytes per byte of file). A trial longer than the header's 16-bit frame count
+//! without TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD (as ezc3d writes one) is read to the end of
+//! its data, with a warning.
 //!
 //! Format reference: the C3D User Guide (c3d.org), sections "The C3D header", "The parameter
 //! section", "3D point data" and "Force platform" (types 1–4).

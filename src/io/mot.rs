@@ -1,6 +1,7 @@
 //! OpenSim storage files (.mot, .sto): a header ending in `endheader`, a line of column labels,
 //! then rows of numbers. Both the version-1 header (`nRows=`, `nColumns=`, `inDegrees=`) and the
-//! older one (`datacolumns`, `datarows`, `range`) are read.
+//! older one (`datacolumns`, `datarows`, `range`) are read. Rows read that are not the rows the
+//! header declares (a file cut at a line boundary) are a warning on the trial.
 //!
 //! Ground reactions are found by column names, as OpenSim's ExternalLoads does: a force
 //! identifier `ID` has columns `IDx IDy IDz`. The identifiers of an ExternalLoads XML beside
@@ -77,7 +78,10 @@ pub fn read_table_from(r: impl BufRead) -> Result<Table, TextError> {
         if let Some(v) = t.strip_prefix("inDegrees=") {
             table.in_degrees = Some(v.trim().eq_ignore_ascii_case("yes"));
         }
-        if let Some(v) = t.strip_prefix("nRows").or_else(|| t.strip_prefix("datarows")) {
+        if let Some(v) = t
+            .strip_prefix("nRows")
+            .or_else(|| t.strip_prefix("datarows"))
+        {
             table.declared_rows = v.trim_start_matches([' ', '\t', '=']).trim().parse().ok();
         }
     }
@@ -149,7 +153,9 @@ impl Table {
             } else {
                 "its header is stale"
             };
-            format!("the header declares {declared} rows (nRows/datarows) but {read} were read: {what}")
+            format!(
+                "the header declares {declared} rows (nRows/datarows) but {read} were read: {what}"
+            )
         })
     }
 }

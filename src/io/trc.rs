@@ -8,7 +8,8 @@
 //! The rows are streamed ([`read_from`]): blocks of whole lines (about 8 MiB) are parsed in
 //! parallel (rayon) and appended to the markers, so that reading an hour of capture holds the
 //! markers and one block, never the text. The markers a file asks for (labels × rows) are
-//! bounded by the bytes that hold them ([`SAMPLES_PER_BYTE`]).
+//! bounded by the bytes that hold them ([`SAMPLES_PER_BYTE`]). Fewer rows than `NumFrames`, or a
+//! last row with fewer fields than the row before it (a file cut inside it), are warnings.
 
 use std::io::BufRead;
 
