@@ -546,22 +546,41 @@ pub fn detector_track_ui(
             }
         }
     }
+    let scrub = cursor_and_scrub(
+        &painter,
+        axis,
+        rect,
+        &background,
+        now_s,
+        ("detector track", visuals.text_color()),
+    );
+    seek.or(scrub)
+}
+
+/// The current time's line across a track, and where a click or drag on its background goes
+/// (a mark's own click wins over it).
+fn cursor_and_scrub(
+    painter: &egui::Painter,
+    axis: Axis,
+    rect: Rect,
+    background: &egui::Response,
+    now_s: f64,
+    (name, colour): (&str, Color32),
+) -> Option<f64> {
     let x_now = axis.x(now_s);
     painter.line_segment(
         [
             Pos2::new(x_now, rect.top()),
             Pos2::new(x_now, rect.bottom()),
         ],
-        Stroke::new(1.5, visuals.text_color()),
+        Stroke::new(1.5, colour),
     );
-    if seek.is_none() && (background.clicked() || background.dragged()) {
-        if let Some(p) = background.interact_pointer_pos() {
-            seek = Some(axis.t(p.x));
-        }
+    background.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, name));
+    if background.clicked() || background.dragged() {
+        background.interact_pointer_pos().map(|p| axis.t(p.x))
+    } else {
+        None
     }
-    background
-        .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "detector track"));
-    seek
 }
 
 /// Height of one check's row on the physics track.
@@ -654,19 +673,13 @@ pub fn physics_track_ui(
             }
         }
     }
-    let x_now = axis.x(now_s);
-    painter.line_segment(
-        [
-            Pos2::new(x_now, rect.top()),
-            Pos2::new(x_now, rect.bottom()),
-        ],
-        Stroke::new(1.5, visuals.text_color()),
+    let scrub = cursor_and_scrub(
+        &painter,
+        axis,
+        rect,
+        &background,
+        now_s,
+        ("physics track", visuals.text_color()),
     );
-    if seek.is_none() && (background.clicked() || background.dragged()) {
-        if let Some(p) = background.interact_pointer_pos() {
-            seek = Some(axis.t(p.x));
-        }
-    }
-    background.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "physics track"));
-    seek
+    seek.or(scrub)
 }
