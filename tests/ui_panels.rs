@@ -379,3 +379,60 @@ fn frame_stats_count_the_frames_and_close() {
         assert!(locoproof::ui::process_cpu_s().is_some_and(|s| s > 0.0));
     }
 }
+
+/// "ignore the plates" analyses the trial as `analyze --plates ignore` does (the trial without
+/// its plates, no forces file): the same checks and verdict as the core gives on
+/// `trial.without_plates()`, no measured ground reaction, "(plates ignored)" on the verdict
+/// line; unticking it gives the plates' analysis back.
+#[test]
+fn ignoring_the_plates_judges_by_the_physics_alone() {
+    use locoproof::dynamics::analysis::analyze;
+    use locoproof::dynamics::verdict::Family;
+    let dir = TempDir::new("noplates");
+    let mut h = harness_on(Tool::Trial, &dir);
+    let summary = |h: &Harness<'static, App>| {
+        let l = h.state().loaded.as_ref().unwrap();
+        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        let checks: Vec<_> = a
+            .validation
+            .checks
+            .iter()
+            .map(|c| (c.id, c.status, c.value))
+            .collect();
+        (a.measured.is_some(), a.validation.verdict, checks)
+    };
+    let with_plates = summary(&h);
+    assert!(with_plates.0, "the sample's plates are measured");
+    assert!(h.query_by_label_contains("(plates ignored)").is_none());
+    h.get_by_label("ignore the plates").click();
+    h.run();
+    let ignored = summary(&h);
+    let app = h.state();
+    let l = app.loaded.as_ref().unwrap();
+    let core = analyze(
+        &l.trial.clone().without_plates(),
+        None,
+        &app.analysis_options(),
+    )
+    .unwrap();
+    let core_checks: Vec<_> = core
+        .validation
+        .checks
+        .iter()
+        .map(|c| (c.id, c.status, c.value))
+        .collect();
+    assert!(!ignored.0, "no measured ground reaction without the plates");
+    assert_eq!(ignored.1, core.validation.verdict);
+    assert_eq!(ignored.2, core_checks);
+    assert!(
+        ignored.2.iter().all(|c| c.0.family() != Family::Plates),
+        "no plate check without plates: {:?}",
+        ignored.2
+    );
+    assert!(ignored.2.iter().any(|c| c.0.family() == Family::Physics));
+    h.get_by_label_contains("(plates ignored)");
+    h.get_by_label("ignore the plates").click();
+    h.run();
+    assert_eq!(summary(&h), with_plates);
+    assert!(h.query_by_label_contains("(plates ignored)").is_none());
+}

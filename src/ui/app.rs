@@ -83,6 +83,9 @@ pub struct SubjectPanel {
     /// Vaughan et al. 1999 legs (circumferences estimated; feet de Leva without the malleolus
     /// measurements, which only the command line takes).
     pub vaughan_legs: bool,
+    /// Judge as if the trial had no force plates (`analyze --plates ignore`): what the physics
+    /// alone says about a captured trial.
+    pub ignore_plates: bool,
 }
 
 impl Default for SubjectPanel {
@@ -92,6 +95,7 @@ impl Default for SubjectPanel {
             female: false,
             cutoff_hz: 6.0,
             vaughan_legs: false,
+            ignore_plates: false,
         }
     }
 }
@@ -303,7 +307,13 @@ impl App {
             return;
         };
         self.analysis_generation += 1;
-        let result = crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts);
+        // "ignore the plates": the analysis of the trial without its plates and with no forces
+        // file, as `analyze --plates ignore` runs it.
+        let result = if self.subject.ignore_plates {
+            crate::dynamics::analysis::analyze(&l.trial.clone().without_plates(), None, &opts)
+        } else {
+            crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts)
+        };
         l.refusal = match &result {
             Err(crate::dynamics::analysis::AnalysisError::Model(
                 crate::model::pipeline::ModelError::Anatomy(r),

@@ -36,6 +36,11 @@ impl App {
                      vaughan --malleolus-height --malleolus-width)",
                 );
         });
+        ui.checkbox(&mut self.subject.ignore_plates, "ignore the plates")
+            .on_hover_text(
+                "judge as if the trial had no force plates: what the physics alone says \
+                 (command line: analyze --plates ignore)",
+            );
         if self.subject != before {
             self.analyse();
         }
@@ -89,9 +94,14 @@ impl App {
                 ui.colored_label(
                     verdict_colour(a.validation.verdict),
                     format!(
-                        "verdict: {} ({} gait)",
+                        "verdict: {} ({} gait){}",
                         a.validation.verdict,
-                        a.validation.gait.kind.name()
+                        a.validation.gait.kind.name(),
+                        if self.subject.ignore_plates {
+                            " (plates ignored)"
+                        } else {
+                            ""
+                        }
                     ),
                 );
                 if let Some(r) = &a.validation.rmse {
