@@ -605,3 +605,95 @@ fn the_adaptation_panel_on_walking2() {
         );
     }
 }
+
+/// A `speed` sweep of walking2.c3d with its plates, as the command runs it: sweep.json holds
+/// every physics check (id, status, value) for each value and for the original, speed 1.0's
+/// are the original analysis's (`analyze`'s own, with the plates), and the text's table has a
+/// row per physics check with a cell per value.
+#[test]
+fn a_speed_sweep_reports_every_physics_check_per_value() {
+    use locoproof::dynamics::verdict::{CheckId, Family};
+    let opts = AnalysisOptions::default();
+    let (t, f) =
+        io::open_with_forces(&data("walking2.c3d"), None, &OpenOptions::default()).unwrap();
+    let values = [0.8, 1.0, 1.25];
+    let (original, rows) =
+        adapt::sweep(&t, f.as_ref(), Param::Speed, &values, &opts, |_| {}).unwrap();
+    let analysed = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+    let physics_of_analyze = adapt::physics_checks(&analysed);
+    assert!(!physics_of_analyze.is_empty());
+    assert!(physics_of_analyze
+        .iter()
+        .all(|c| c.id.family() == Family::Physics));
+    assert_eq!(
+        physics_of_analyze.len(),
+        analysed
+            .validation
+            .checks
+            .iter()
+            .filter(|c| c.family() == Family::Physics)
+            .count()
+    );
+    let identity = rows.iter().find(|r| r.value == 1.0).unwrap();
+    assert_eq!(identity.physics, physics_of_analyze);
+    assert_eq!(adapt::physics_checks(&original), physics_of_analyze);
+
+    let dir = std::env::temp_dir().join(format!("locoproof-sweep-physics-{}", std::process::id()));
+    locoproof::report::sweep::write_sweep(&dir, Param::Speed, &original, &rows).unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let from_json = |v: &serde_json::Value| -> Vec<(CheckId, String, Option<f64>)> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                (
+                    CheckId::parse(c["id"].as_str().unwrap()).unwrap(),
+                    c["status"].as_str().unwrap().to_string(),
+                    c["value"].as_f64(),
+                )
+            })
+            .collect()
+    };
+    let expected = |checks: &[adapt::CheckValue]| -> Vec<(CheckId, String, Option<f64>)> {
+        checks
+            .iter()
+            .map(|c| {
+                (
+                    c.id,
+                    serde_json::to_value(c.status)
+                        .unwrap()
+                        .as_str()
+                        .unwrap()
+                        .to_string(),
+                    c.value,
+                )
+            })
+            .collect()
+    };
+    assert_eq!(
+        from_json(&j["original"]["physics"]),
+        expected(&physics_of_analyze)
+    );
+    let json_values = j["values"].as_array().unwrap();
+    assert_eq!(json_values.len(), values.len());
+    for (v, r) in json_values.iter().zip(&rows) {
+        assert_eq!(v["value"].as_f64(), Some(r.value));
+        let checks = from_json(&v["physics"]);
+        assert_eq!(checks, expected(&r.physics), "speed {}", r.value);
+        assert_eq!(checks.len(), physics_of_analyze.len(), "speed {}", r.value);
+    }
+    let text = locoproof::report::sweep::sweep_text(Param::Speed, &rows);
+    for c in &physics_of_analyze {
+        let line = text
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(c.id.as_str()))
+            .unwrap_or_else(|| panic!("no row for {} in\n{text}", c.id));
+        let letters = line
+            .split_whitespace()
+            .filter(|w| ["P", "F", "?", "-"].contains(w))
+            .count();
+        assert_eq!(letters, values.len(), "{line}");
+    }
+}

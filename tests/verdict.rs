@@ -144,13 +144,29 @@ fn a_static_trial_is_standing() {
     }
 }
 
-/// The same walk played 1.5 and 2 times too fast: a cadence no walker has.
+/// The same walk played 1.5 and 2 times too fast: a cadence no walker has. The adapted motion
+/// is judged on the original's frames; where those hold fewer than two heel strikes (walking2:
+/// its markers are missing at the ends) the cadence cannot be judged on the original either,
+/// and the fast motion is still not valid by its forces.
 #[test]
 fn a_walk_played_too_fast_is_not_valid() {
+    use locoproof::dynamics::analysis::CheckId;
+    let mut judged_on = Vec::new();
     for name in ["subject01_walk1.trc", "walking2.c3d"] {
         let (t, f) = open(name);
         let opts = AnalysisOptions::default();
         let original = analyse(&t, f.as_ref(), &opts);
+        let cadence = |a: &Analysis| {
+            a.validation
+                .checks
+                .iter()
+                .find(|c| c.id == CheckId::Cadence)
+                .map(|c| c.status)
+        };
+        let judged = cadence(&original) == Some(Status::Pass);
+        if judged {
+            judged_on.push(name);
+        }
         let mut aopts = opts.clone();
         aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
         for speed in [1.5, 2.0] {
@@ -165,9 +181,20 @@ fn a_walk_played_too_fast_is_not_valid() {
             )
             .unwrap();
             let a = analysis::analyze_model(&ad.trial, ad.model, None, &aopts).unwrap();
-            not_valid_by(&a, "cadence");
+            if judged {
+                not_valid_by(&a, "cadence");
+            } else {
+                assert_eq!(cadence(&a), cadence(&original), "{name} × {speed}");
+                assert_eq!(
+                    a.validation.verdict,
+                    Verdict::NotValid,
+                    "{name} × {speed}: {:?}",
+                    a.validation.reasons
+                );
+            }
         }
     }
+    assert!(!judged_on.is_empty(), "no trial's cadence is judged");
 }
 
 /// Moves markers by `offset(frame)` (labels chosen by `which`).

@@ -485,7 +485,17 @@ pub fn adapt(
         }
     }
     // The adapted centres are used as they are (no low-pass): their jumps are the motion's.
-    let jumps = pipeline::length_jumps(&c);
+    // `speed` changes only the clock: every centre keeps its positions frame by frame, so the
+    // original's jumps (measured before its low-pass) are the adapted motion's too, and the
+    // identity is judged as the original is.
+    let (jumps, centre_jump) = if param == Param::Speed {
+        (
+            original.length_jumps.clone(),
+            original.centre_jump_m.clone(),
+        )
+    } else {
+        (pipeline::length_jumps(&c), pipeline::centre_jumps(&c))
+    };
     let mut model = pipeline::finish(
         &t,
         original.set.clone(),
@@ -495,6 +505,10 @@ pub fn adapt(
         &mopts,
     )?;
     model.length_jumps = jumps;
+    model.centre_jump_m = centre_jump;
+    // The adapted motion is made of the original's frames: a centre is observed where the
+    // original's is (no adaptation adds a landmark), so the checks look at the same frames.
+    model.gaps = original.gaps.clone();
     Ok(Adapted {
         model,
         trial: t,
@@ -625,10 +639,38 @@ pub struct SweepValue {
     pub grf_scale: f64,
     /// Mean summed distance between the limbs' centres of gravity and the original's, m.
     pub limb_cog_distance_m: f64,
+    /// Every physics check of the adapted motion (the laws every motion obeys): id, status,
+    /// value, in the verdict's order, so that the limits of an adaptation show in more than
+    /// the GRF's RMS.
+    pub physics: Vec<CheckValue>,
     #[serde(skip)]
     pub vertical_left_n: Vec<f64>,
     #[serde(skip)]
     pub vertical_right_n: Vec<f64>,
+}
+
+/// One check's outcome as a sweep reports it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CheckValue {
+    pub id: crate::dynamics::verdict::CheckId,
+    pub status: crate::dynamics::verdict::Status,
+    /// The measured value that decides, in the check's own unit (see its bound).
+    pub value: Option<f64>,
+}
+
+/// The physics checks of an analysis (family [`crate::dynamics::verdict::Family::Physics`]),
+/// in the verdict's order.
+pub fn physics_checks(a: &Analysis) -> Vec<CheckValue> {
+    a.validation
+        .checks
+        .iter()
+        .filter(|c| c.family() == crate::dynamics::verdict::Family::Physics)
+        .map(|c| CheckValue {
+            id: c.id,
+            status: c.status,
+            value: c.value,
+        })
+        .collect()
 }
 
 /// Resamples `v` (n samples over the normalised time 0..1) at `m` points.
@@ -717,6 +759,7 @@ pub fn compare(original: &Analysis, adapted: &Analysis, value: f64, clamped: usi
         clamped_frames: clamped,
         grf_scale: if den > 0.0 { num / den } else { f64::NAN },
         limb_cog_distance_m: d,
+        physics: physics_checks(adapted),
         vertical_left_n: vl,
         vertical_right_n: vr,
     }

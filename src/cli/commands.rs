@@ -320,13 +320,7 @@ fn sweep(
     })?;
     bar.finish_and_clear();
     crate::report::sweep::write_sweep(out, p, &original, &rows)?;
-    let mut text = String::new();
-    for r in &rows {
-        text += &format!(
-            "{param} {:>5}: {:<9} RMS vs original (vertical, fore-aft, lateral) {:>6.1} {:>6.1} {:>6.1} N, peak vertical {:>6.0} N, mass {:.1} kg\n",
-            crate::adapt::number(r.value), r.verdict, r.rmse_n[0], r.rmse_n[1], r.rmse_n[2], r.peak_vertical_grf_n, r.mass_kg
-        );
-    }
+    let mut text = crate::report::sweep::sweep_text(p, &rows);
     text += &format!("wrote {}\n", out.display());
     print(&text)
 }

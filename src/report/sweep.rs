@@ -35,6 +35,7 @@ pub fn write_sweep(
             "events": {"method": original.events_method, "left": original.events.left, "right": original.events.right},
             "rmse_bw": original.validation.rmse.as_ref().map(|r| json!({"left": r.left_bw, "right": r.right_bw})),
             "verdict": original.validation.verdict,
+            "physics": crate::adapt::physics_checks(original),
         },
         "values": rows,
     });
@@ -99,4 +100,61 @@ pub fn write_sweep(
         true,
     )?;
     Ok(())
+}
+
+/// The text `sweep` prints: one line per value (verdict, RMS from the original, peak, mass),
+/// then a table of every physics check per value: its status letter (`P` pass, `F` fail, `?`
+/// cannot judge) and its value.
+pub fn sweep_text(p: crate::adapt::Param, rows: &[crate::adapt::SweepValue]) -> String {
+    use crate::adapt::number;
+    use crate::dynamics::verdict::Status;
+    let mut text = String::new();
+    for r in rows {
+        text += &format!(
+            "{} {:>5}: {:<9} RMS vs original (vertical, fore-aft, lateral) {:>6.1} {:>6.1} {:>6.1} N, peak vertical {:>6.0} N, mass {:.1} kg\n",
+            p.name(), number(r.value), r.verdict, r.rmse_n[0], r.rmse_n[1], r.rmse_n[2], r.peak_vertical_grf_n, r.mass_kg
+        );
+    }
+    // The checks in the order the first value gives them; a value without one shows "-".
+    let mut ids: Vec<crate::dynamics::verdict::CheckId> = Vec::new();
+    for c in rows.iter().flat_map(|r| &r.physics) {
+        if !ids.contains(&c.id) {
+            ids.push(c.id);
+        }
+    }
+    if ids.is_empty() {
+        return text;
+    }
+    let width = ids.iter().map(|id| id.as_str().len()).max().unwrap_or(0);
+    text += &format!(
+        "physics checks per {} (P pass, F fail, ? cannot judge; value in the check's unit)\n{:<width$}",
+        p.name(),
+        "check"
+    );
+    for r in rows {
+        text += &format!(" {:>11}", number(r.value));
+    }
+    text += "\n";
+    for id in ids {
+        text += &format!("{:<width$}", id.as_str());
+        for r in rows {
+            let cell = match r.physics.iter().find(|c| c.id == id) {
+                None => "-".to_string(),
+                Some(c) => {
+                    let letter = match c.status {
+                        Status::Pass => 'P',
+                        Status::Fail => 'F',
+                        Status::CannotJudge => '?',
+                    };
+                    match c.value {
+                        Some(v) if v.is_finite() => format!("{letter} {v:.3}"),
+                        _ => letter.to_string(),
+                    }
+                }
+            };
+            text += &format!(" {cell:>11}");
+        }
+        text += "\n";
+    }
+    text
 }
