@@ -382,3 +382,113 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
         s.text
     );
 }
+
+/// The summary's two lines about the checks, over the two BVH clips in tests/data: "checks
+/// failing most" lists each check that fails with the number of analysed trials it fails in,
+/// and "physics: N of M analysed pass every physics check" counts the rows whose physics checks
+/// all pass. Both are recomputed here from the JSON rows, not written down.
+#[test]
+fn the_summary_says_which_checks_fail_most_and_how_many_pass_the_physics() {
+    use locoproof::dynamics::verdict::{CheckId, Family};
+    use std::collections::BTreeMap;
+    let s = survey(
+        &[
+            root().join("tests/data/131_01.bvh"),
+            root().join("tests/data/bvh/cmu_08_08_walk.bvh"),
+        ],
+        "checks",
+    );
+    assert_eq!(s.rows.len(), 2, "{}", s.text);
+    let analysed: Vec<&Value> = s
+        .rows
+        .iter()
+        .filter(|r| {
+            r["stages"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|st| st == "analysis")
+        })
+        .collect();
+    assert!(!analysed.is_empty(), "{}", s.text);
+    let checks = |r: &Value| -> Vec<(CheckId, String)> {
+        r["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                (
+                    CheckId::parse(c["id"].as_str().unwrap()).unwrap(),
+                    c["status"].as_str().unwrap().to_string(),
+                )
+            })
+            .collect()
+    };
+    let mut failing: BTreeMap<CheckId, usize> = BTreeMap::new();
+    let mut pass = 0;
+    for r in &analysed {
+        let c = checks(r);
+        let mut ids: Vec<CheckId> = c
+            .iter()
+            .filter(|(_, st)| st == "fail")
+            .map(|(id, _)| *id)
+            .collect();
+        ids.dedup();
+        for id in ids {
+            *failing.entry(id).or_default() += 1;
+        }
+        let physics: Vec<&String> = c
+            .iter()
+            .filter(|(id, _)| id.family() == Family::Physics)
+            .map(|(_, st)| st)
+            .collect();
+        if !physics.is_empty() && physics.iter().all(|st| *st == "pass") {
+            pass += 1;
+        }
+    }
+    let line = |prefix: &str| -> String {
+        let found: Vec<&str> = s.text.lines().filter(|l| l.starts_with(prefix)).collect();
+        assert_eq!(found.len(), 1, "one line {prefix:?} in\n{}", s.text);
+        found[0][prefix.len()..].to_string()
+    };
+    let most = line("checks failing most: ");
+    if failing.is_empty() {
+        assert_eq!(most, "none");
+    } else {
+        let listed: BTreeMap<CheckId, usize> = most
+            .split(", ")
+            .map(|item| {
+                let (id, n) = item.split_once(" (").unwrap();
+                let n = n.split(' ').next().unwrap().parse().unwrap();
+                (CheckId::parse(id).unwrap(), n)
+            })
+            .collect();
+        assert_eq!(listed, failing, "{most}");
+        let counts: Vec<usize> = most
+            .split(", ")
+            .map(|item| {
+                item.split_once(" (")
+                    .unwrap()
+                    .1
+                    .split(' ')
+                    .next()
+                    .unwrap()
+                    .parse()
+                    .unwrap()
+            })
+            .collect();
+        assert!(
+            counts.windows(2).all(|w| w[0] >= w[1]),
+            "most first: {most}"
+        );
+    }
+    let physics = line("physics: ");
+    assert!(
+        physics.starts_with(&format!(
+            "{pass} of {} analysed pass every physics check",
+            analysed.len()
+        )),
+        "{physics} (rows: {pass} of {})",
+        analysed.len()
+    );
+}

@@ -493,6 +493,7 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
             refused.join(", ")
         );
     }
+    s += &checks_text(rows);
     s += &format!(
         "{} files: {} analysed ({} valid, {} not valid, {} cannot judge), {} stopped at the model, {} at the events, {} not read as marker trials; {:.2} s\n",
         rows.len(),
@@ -506,6 +507,67 @@ pub fn summary(rows: &[Row], wall_s: f64) -> String {
         wall_s
     );
     s
+}
+
+/// Two lines of the summary over the analysed rows: the checks that fail in most trials
+/// ("checks failing most: id (n trials), …", most first, then in the checks' order), and how many
+/// trials pass every physics check (family [`crate::dynamics::verdict::Family::Physics`]), with
+/// how many fail one and how many have one that cannot judge and none that fails.
+pub fn checks_text(rows: &[Row]) -> String {
+    use crate::dynamics::verdict::{CheckId, Family, Status};
+    let analysed: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.stages.contains(&Stage::Analysis))
+        .collect();
+    let mut failing: Vec<(CheckId, usize)> = Vec::new();
+    for r in &analysed {
+        let mut ids: Vec<CheckId> = r
+            .checks
+            .iter()
+            .filter(|c| c.status == Status::Fail)
+            .map(|c| c.id)
+            .collect();
+        ids.sort();
+        ids.dedup();
+        for id in ids {
+            match failing.iter_mut().find(|(f, _)| *f == id) {
+                Some((_, n)) => *n += 1,
+                None => failing.push((id, 1)),
+            }
+        }
+    }
+    failing.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let most = if failing.is_empty() {
+        "none".to_string()
+    } else {
+        failing
+            .iter()
+            .map(|(id, n)| format!("{id} ({n} {})", if *n == 1 { "trial" } else { "trials" }))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let physics = |r: &Row, status: Status| {
+        r.checks
+            .iter()
+            .any(|c| c.id.family() == Family::Physics && c.status == status)
+    };
+    let fail = analysed.iter().filter(|r| physics(r, Status::Fail)).count();
+    let unjudged = analysed
+        .iter()
+        .filter(|r| !physics(r, Status::Fail) && physics(r, Status::CannotJudge))
+        .count();
+    // A trial without any physics check does not pass them all.
+    let pass = analysed
+        .iter()
+        .filter(|r| {
+            let mut p = r.checks.iter().filter(|c| c.id.family() == Family::Physics);
+            p.clone().next().is_some() && p.all(|c| c.status == Status::Pass)
+        })
+        .count();
+    format!(
+        "checks failing most: {most}\nphysics: {pass} of {} analysed pass every physics check ({fail} fail one or more, {unjudged} have one that cannot judge and none that fails)\n",
+        analysed.len()
+    )
 }
 
 /// The CSV of a survey: one line per file, the scalar columns.
