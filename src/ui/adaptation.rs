@@ -314,6 +314,55 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
         colour(c.verdict.name()),
         format!("adapted verdict: {}", c.verdict),
     );
+    // The laws the adapted motion breaks, by name: where an adaptation stops being physical.
+    let failing: Vec<&crate::dynamics::verdict::Check> = a
+        .analysis
+        .validation
+        .checks
+        .iter()
+        .filter(|k| {
+            k.family() == crate::dynamics::verdict::Family::Physics
+                && k.status == crate::dynamics::verdict::Status::Fail
+        })
+        .collect();
+    if failing.is_empty() {
+        let physics = || {
+            a.analysis
+                .validation
+                .checks
+                .iter()
+                .filter(|k| k.family() == crate::dynamics::verdict::Family::Physics)
+        };
+        ui.label(format!(
+            "adapted physics: no check fails ({} pass, {} cannot judge)",
+            physics().filter(|k| k.passed()).count(),
+            physics().filter(|k| !k.passed()).count()
+        ));
+    } else {
+        ui.colored_label(
+            egui::Color32::from_rgb(255, 170, 90),
+            format!(
+                "adapted physics fails: {}",
+                failing
+                    .iter()
+                    .map(|k| k.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        );
+        for k in &failing {
+            ui.label(
+                egui::RichText::new(format!(
+                    "  {}: {}{} (bound {})",
+                    k.id,
+                    k.name,
+                    k.value.map_or(String::new(), |v| format!(", {v:.3}")),
+                    k.bound
+                ))
+                .small(),
+            );
+        }
+    }
     egui::Grid::new("adapt_comparison")
         .num_columns(2)
         .spacing([10.0, 2.0])
