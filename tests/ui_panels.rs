@@ -436,3 +436,37 @@ fn ignoring_the_plates_judges_by_the_physics_alone() {
     assert_eq!(summary(&h), with_plates);
     assert!(h.query_by_label_contains("(plates ignored)").is_none());
 }
+
+/// The Adaptation panel names the adapted motion's failing physics checks: the sample played
+/// three times as fast (beyond the slider, as `--adapt speed=3` sets it) breaks at least one law, and
+/// the panel's line lists exactly the physics checks the adapted analysis fails; at the identity
+/// it says that none fails, with the counts of the others.
+#[test]
+fn the_adaptation_panel_names_the_failing_physics_checks() {
+    use locoproof::dynamics::verdict::{Family, Status};
+    let dir = TempDir::new("adapt-physics");
+    let mut h = harness_on(Tool::Adaptation, &dir);
+    let physics = |h: &Harness<'_, App>, status: Status| -> Vec<String> {
+        let ad = h.state().adaptation.adapted().expect("adapted");
+        ad.analysis
+            .validation
+            .checks
+            .iter()
+            .filter(|c| c.family() == Family::Physics && c.status == status)
+            .map(|c| c.id.to_string())
+            .collect()
+    };
+    assert!(physics(&h, Status::Fail).is_empty(), "the sample is valid");
+    h.get_by_label(&format!(
+        "adapted physics: no check fails ({} pass, {} cannot judge)",
+        physics(&h, Status::Pass).len(),
+        physics(&h, Status::CannotJudge).len()
+    ));
+    h.state_mut().adaptation.set(Param::Speed, 3.0);
+    h.run();
+    let applied = h.state().adaptation.adapted().unwrap().applied.clone();
+    assert_eq!(applied, vec![(Param::Speed, 3.0)]);
+    let failing = physics(&h, Status::Fail);
+    assert!(!failing.is_empty(), "speed 3 breaks a law of physics");
+    h.get_by_label(&format!("adapted physics fails: {}", failing.join(", ")));
+}
