@@ -565,7 +565,7 @@ pub fn checks_text(rows: &[Row]) -> String {
         })
         .count();
     format!(
-        "checks failing most: {most}\nphysics: {pass} of {} analysed pass every physics check ({fail} fail one or more, {unjudged} have one that cannot judge and none that fails)\n",
+        "checks failing most: {most}\nphysics: {pass} of {} analysed pass every physics check ({fail} fail one or more, {unjudged} fail none but cannot judge one)\n",
         analysed.len()
     )
 }
