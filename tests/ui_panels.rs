@@ -379,3 +379,94 @@ fn frame_stats_count_the_frames_and_close() {
         assert!(locoproof::ui::process_cpu_s().is_some_and(|s| s > 0.0));
     }
 }
+
+/// "ignore the plates" analyses the trial as `analyze --plates ignore` does (the trial without
+/// its plates, no forces file): the same checks and verdict as the core gives on
+/// `trial.without_plates()`, no measured ground reaction, "(plates ignored)" on the verdict
+/// line; unticking it gives the plates' analysis back.
+#[test]
+fn ignoring_the_plates_judges_by_the_physics_alone() {
+    use locoproof::dynamics::analysis::analyze;
+    use locoproof::dynamics::verdict::Family;
+    let dir = TempDir::new("noplates");
+    let mut h = harness_on(Tool::Trial, &dir);
+    let summary = |h: &Harness<'static, App>| {
+        let l = h.state().loaded.as_ref().unwrap();
+        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        let checks: Vec<_> = a
+            .validation
+            .checks
+            .iter()
+            .map(|c| (c.id, c.status, c.value))
+            .collect();
+        (a.measured.is_some(), a.validation.verdict, checks)
+    };
+    let with_plates = summary(&h);
+    assert!(with_plates.0, "the sample's plates are measured");
+    assert!(h.query_by_label_contains("(plates ignored)").is_none());
+    h.get_by_label("ignore the plates").click();
+    h.run();
+    let ignored = summary(&h);
+    let app = h.state();
+    let l = app.loaded.as_ref().unwrap();
+    let core = analyze(
+        &l.trial.clone().without_plates(),
+        None,
+        &app.analysis_options(),
+    )
+    .unwrap();
+    let core_checks: Vec<_> = core
+        .validation
+        .checks
+        .iter()
+        .map(|c| (c.id, c.status, c.value))
+        .collect();
+    assert!(!ignored.0, "no measured ground reaction without the plates");
+    assert_eq!(ignored.1, core.validation.verdict);
+    assert_eq!(ignored.2, core_checks);
+    assert!(
+        ignored.2.iter().all(|c| c.0.family() != Family::Plates),
+        "no plate check without plates: {:?}",
+        ignored.2
+    );
+    assert!(ignored.2.iter().any(|c| c.0.family() == Family::Physics));
+    h.get_by_label_contains("(plates ignored)");
+    h.get_by_label("ignore the plates").click();
+    h.run();
+    assert_eq!(summary(&h), with_plates);
+    assert!(h.query_by_label_contains("(plates ignored)").is_none());
+}
+
+/// The Adaptation panel names the adapted motion's failing physics checks: the sample played
+/// three times as fast (beyond the slider, as `--adapt speed=3` sets it) breaks at least one law, and
+/// the panel's line lists exactly the physics checks the adapted analysis fails; at the identity
+/// it says that none fails, with the counts of the others.
+#[test]
+fn the_adaptation_panel_names_the_failing_physics_checks() {
+    use locoproof::dynamics::verdict::{Family, Status};
+    let dir = TempDir::new("adapt-physics");
+    let mut h = harness_on(Tool::Adaptation, &dir);
+    let physics = |h: &Harness<'_, App>, status: Status| -> Vec<String> {
+        let ad = h.state().adaptation.adapted().expect("adapted");
+        ad.analysis
+            .validation
+            .checks
+            .iter()
+            .filter(|c| c.family() == Family::Physics && c.status == status)
+            .map(|c| c.id.to_string())
+            .collect()
+    };
+    assert!(physics(&h, Status::Fail).is_empty(), "the sample is valid");
+    h.get_by_label(&format!(
+        "adapted physics: no check fails ({} pass, {} cannot judge)",
+        physics(&h, Status::Pass).len(),
+        physics(&h, Status::CannotJudge).len()
+    ));
+    h.state_mut().adaptation.set(Param::Speed, 3.0);
+    h.run();
+    let applied = h.state().adaptation.adapted().unwrap().applied.clone();
+    assert_eq!(applied, vec![(Param::Speed, 3.0)]);
+    let failing = physics(&h, Status::Fail);
+    assert!(!failing.is_empty(), "speed 3 breaks a law of physics");
+    h.get_by_label(&format!("adapted physics fails: {}", failing.join(", ")));
+}
