@@ -447,17 +447,8 @@ pub fn detector_track_ui(
     if rows.is_empty() {
         return None;
     }
-    let width = ui.available_width().max(200.0);
-    let (rect, background) = ui.allocate_exact_size(
-        Vec2::new(width, rows.len() as f32 * DETECTOR_ROW_HEIGHT),
-        Sense::click_and_drag(),
-    );
-    let axis = Axis {
-        t0,
-        t1: t1.max(t0 + 1e-6),
-        x0: rect.left() + GUTTER,
-        x1: rect.right() - 8.0,
-    };
+    let (rect, background, axis) =
+        track_area(ui, rows.len() as f32 * DETECTOR_ROW_HEIGHT, (t0, t1));
     let visuals = ui.visuals().clone();
     let painter = ui.painter_at(rect);
     let mut seek = None;
@@ -557,6 +548,25 @@ pub fn detector_track_ui(
     seek.or(scrub)
 }
 
+/// A track's area, `height` tall across the panel, its background's response and its time axis
+/// (right of the row names, aligned with the other tracks').
+fn track_area(
+    ui: &mut egui::Ui,
+    height: f32,
+    (t0, t1): (f64, f64),
+) -> (Rect, egui::Response, Axis) {
+    let width = ui.available_width().max(200.0);
+    let (rect, background) =
+        ui.allocate_exact_size(Vec2::new(width, height), Sense::click_and_drag());
+    let axis = Axis {
+        t0,
+        t1: t1.max(t0 + 1e-6),
+        x0: rect.left() + GUTTER,
+        x1: rect.right() - 8.0,
+    };
+    (rect, background, axis)
+}
+
 /// The current time's line across a track, and where a click or drag on its background goes
 /// (a mark's own click wins over it).
 fn cursor_and_scrub(
@@ -613,17 +623,7 @@ pub fn physics_track_ui(
     if rows.is_empty() || time_s.is_empty() {
         return None;
     }
-    let width = ui.available_width().max(200.0);
-    let (rect, background) = ui.allocate_exact_size(
-        Vec2::new(width, rows.len() as f32 * PHYSICS_ROW_HEIGHT),
-        Sense::click_and_drag(),
-    );
-    let axis = Axis {
-        t0,
-        t1: t1.max(t0 + 1e-6),
-        x0: rect.left() + GUTTER,
-        x1: rect.right() - 8.0,
-    };
+    let (rect, background, axis) = track_area(ui, rows.len() as f32 * PHYSICS_ROW_HEIGHT, (t0, t1));
     let visuals = ui.visuals().clone();
     let painter = ui.painter_at(rect);
     let time = |i: usize| time_s[i.min(time_s.len() - 1)];
