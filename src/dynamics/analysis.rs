@@ -476,28 +476,17 @@ fn analyze_prepared(
     let rm = measured
         .as_ref()
         .map(|m| verdict::rmse(&estimate, m, up, prog, &right, bw));
-    let foot = |s: &str| -> (Vec<f64>, Vec<DVec3>) {
-        let nan = vec![DVec3::NAN; n];
-        let h = model
-            .centres
-            .trajectory(&format!("{s}_heel"))
-            .unwrap_or(&nan);
-        let t = model
-            .centres
-            .trajectory(&format!("{s}_toe"))
-            .unwrap_or(&nan);
-        (
-            h.iter()
-                .zip(t)
-                .map(|(h, t)| h.dot(up).min(t.dot(up)))
-                .collect(),
-            h.iter().zip(t).map(|(h, t)| (*h + *t) / 2.0).collect(),
-        )
-    };
-    let (ll, lc) = foot("l");
-    let (rl, rc) = foot("r");
     let nan_track = vec![DVec3::NAN; n];
     let point = |name: &str| model.centres.trajectory(name).unwrap_or(&nan_track);
+    // Each foot's lowest height (the lower of heel and toe), per frame.
+    let low = |s: &str| -> Vec<f64> {
+        point(&format!("{s}_heel"))
+            .iter()
+            .zip(point(&format!("{s}_toe")))
+            .map(|(h, t)| h.dot(up).min(t.dot(up)))
+            .collect()
+    };
+    let (ll, rl) = (low("l"), low("r"));
     let verdict_started = std::time::Instant::now();
     let validation = verdict::validate(&verdict::Input {
         length_jumps: &model.length_jumps,
@@ -521,7 +510,6 @@ fn analyze_prepared(
             .filter(|_| model.body.mass_source != crate::model::body::Source::Plates),
         model_mass_kg: model.body.mass_kg,
         foot_low_m: [&ll, &rl],
-        foot_centre_m: [&lc, &rc],
         foot_points_m: [
             [point("l_heel"), point("l_toe")],
             [point("r_heel"), point("r_toe")],

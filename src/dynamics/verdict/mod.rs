@@ -189,13 +189,11 @@ pub struct Input<'a> {
     /// The mass the plates weigh ([`mass_from_plates`]), kg, and the model's.
     pub plates_mass_kg: Option<f64>,
     pub model_mass_kg: f64,
-    /// Each foot's lowest height (heel or toe), and the point that bears (the lower of heel and
-    /// toe), per frame: for floor and sliding.
+    /// Each foot's lowest height (the lower of heel and toe), per frame: for the floor checks.
     pub foot_low_m: [&'a [f64]; 2],
-    pub foot_centre_m: [&'a [DVec3]; 2],
     /// Each foot's contact points, [heel, toe] (or the skeleton's foot joints), per frame.
     pub foot_points_m: [[&'a [DVec3]; 2]; 2],
-    /// Per frame, the median over the raw markers of |x(i+1) − 2 x(i) + x(i−1)|, m (NaN where
+    /// Per frame, the median over the centres before the low-pass of |x(i+1) − 2 x(i) + x(i−1)|, m (NaN where
     /// no marker is tracked over the three frames).
     pub marker_jump_m: &'a [f64],
     /// The frames at which every marker the model reads is tracked (markers missing at the

@@ -38,21 +38,8 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
         true,
     );
     // Runs of frames within a span, to report them compactly.
-    let runs = |span: std::ops::Range<usize>, mask: &dyn Fn(usize) -> bool| -> Vec<[usize; 2]> {
-        let mut out = Vec::new();
-        let mut i = span.start;
-        while i < span.end.min(n) {
-            if mask(i) {
-                let a = i;
-                while i < span.end.min(n) && mask(i) {
-                    i += 1;
-                }
-                out.push([a, i - 1]);
-            } else {
-                i += 1;
-            }
-        }
-        out
+    let runs = |span: std::ops::Range<usize>, mask: &dyn Fn(usize) -> bool| {
+        super::planted::runs(span.end.min(n), |i| i >= span.start && mask(i))
     };
     let vert = |i: usize| inp.total_force_n[i].dot(inp.up);
     let finite = |i: usize| vert(i).is_finite();
@@ -244,12 +231,10 @@ fn bone_check(inp: &Input) -> Check {
         "rigid bones; soft-tissue artefact moves markers by centimetres over a cycle (Leardini et al. 2005, Gait & Posture 21:212)",
         true,
     );
-    let n = inp.times.len();
     for (name, jump, at) in inp.length_jumps {
         b.item([*at, *at], jump * 1000.0, *jump <= bound, || {
             format!("{name}: {:.0} mm at frame {at}", jump * 1000.0)
         });
     }
-    let _ = n;
     b.done("no rigid segment")
 }
