@@ -5,15 +5,20 @@
 //! - A *plate contact* is a run of a ground-reaction series (a force plate, or one foot's
 //!   columns of an OpenSim `.mot`) whose vertical force stays above the contact threshold
 //!   ([`crate::io::forceplate::COP_THRESHOLD_N`]) for at least 50 ms.
-//! - Each plate contact goes to one foot *as a whole*: the foot the series names (a `.mot`
-//!   record), else the foot whose centre (mean of heel and toe) is nearest, horizontally, to the
-//!   contact's mean centre of pressure over the contact. A contact is never split between feet.
+//! - Each plate contact goes to one foot: the foot the series names (a `.mot` record), else the
+//!   foot whose centre (mean of heel and toe) is nearest, horizontally, to the contact's mean
+//!   centre of pressure. A plate trodden by one foot and then the other (without leaving it
+//!   unloaded between) is split where its centre of pressure passes from nearer one foot to
+//!   nearer the other, among the feet the events put down ([`MIN_PART_S`] per part at least).
 //! - A foot's *stance* is a run of frames where the kinematic events (heel strike → toe off)
 //!   put it on the ground. A stance is *measured* when, away from its first and last 0.1 s (the
 //!   detectors' timing error), the plate contacts assigned to that foot carry it at every frame,
-//!   and no plate it stands on also carries the other foot at the same time. A contact that
-//!   straddles two plates is their sum. A stance partly on the floor beside the plates, or on a
-//!   `.mot` record that shows nothing while the foot is down, is not measured and is not scored.
+//!   and no plate it stands on also carries the other foot at the same time. A foot that
+//!   straddles two plates is measured by their sum. A stance partly on the floor beside the
+//!   plates, over a plate that reads nothing all trial (refused by the reader, or never loaded:
+//!   dead), or on a `.mot` record that shows nothing while the foot is down, is not measured
+//!   and is not scored. Each stance names the series that carry it and the share of its middle
+//!   frames they carry.
 //! - The frames a figure counts are the frames of measured stances (and of the plate contacts
 //!   that make them, which the events may have missed by a few frames); swing frames are never
 //!   counted.
@@ -53,6 +58,12 @@ pub struct Stance {
     pub measured: bool,
     /// Why not, when not.
     pub why: Option<String>,
+    /// The series (plates, `.mot` records) that carry this foot during the stance's middle
+    /// frames (a stance over two plates names both).
+    pub plates: Vec<String>,
+    /// The share of the stance's middle frames that its plates carry, 0–1 (NaN when the
+    /// stance has no middle frames inside the trial's trimmed ends).
+    pub carried_share: f64,
 }
 
 /// Measured ground reactions per foot at the frames, with what they cover.
@@ -146,9 +157,17 @@ pub fn over_plate(plate: &ForcePlate, p: DVec3, up: DVec3, margin_m: f64) -> boo
     d.dot(ux).abs() <= hx + margin_m && d.dot(uy).abs() <= hy + margin_m
 }
 
-/// The frame-rate force, COP and free moment of a series at frame time `t` (the mean of the
-/// samples in the frame's window); `None` outside the series.
-fn at_frame(g: &GroundReaction, t: f64, rate_hz: f64) -> Option<(DVec3, DVec3, f64)> {
+/// The frame-rate force, COP and free moment of a series at frame time `t` (the mean over the
+/// samples in the frame's window, counting only samples `lo..hi` of the series: a contact split
+/// between the feet gives each part its own samples, and the parts add up to the whole); `None`
+/// outside the series.
+fn at_frame_within(
+    g: &GroundReaction,
+    t: f64,
+    rate_hz: f64,
+    lo: usize,
+    hi: usize,
+) -> Option<(DVec3, DVec3, f64)> {
     let a = ((t - 0.5 / rate_hz - g.first_time_s) * g.rate_hz)
         .ceil()
         .max(0.0) as usize;
@@ -161,6 +180,10 @@ fn at_frame(g: &GroundReaction, t: f64, rate_hz: f64) -> Option<(DVec3, DVec3, f
         return None;
     }
     let k = (b - a) as f64;
+    let (a, b) = (a.max(lo), b.min(hi));
+    if a >= b {
+        return Some((DVec3::ZERO, DVec3::NAN, 0.0));
+    }
     let f: DVec3 = g.force_n[a..b].iter().sum::<DVec3>() / k;
     let cops: Vec<DVec3> = g.cop_m[a..b]
         .iter()
@@ -178,6 +201,108 @@ fn at_frame(g: &GroundReaction, t: f64, rate_hz: f64) -> Option<(DVec3, DVec3, f
         .sum::<f64>()
         / k;
     Some((f, cop, free))
+}
+
+/// How long each foot's part of a contact split between the feet must last, s: longer than the
+/// events' timing error, so that a heel strike detected a few frames late does not split a
+/// contact.
+pub const MIN_PART_S: f64 = 0.1;
+
+/// The parts of one plate contact (samples `[a, b)` of the series), each trodden by one foot:
+/// where the plate changes foot (the left foot, then the right, on one plate), the contact is
+/// split where its centre of pressure passes from nearer one foot to nearer the other. At each
+/// frame the feet compared are those the events put down (both when neither is); parts shorter
+/// than [`MIN_PART_S`] join their neighbour. One part (`None` for the split's note) when the
+/// plate carries one foot, when the series names its foot, or when the feet are not tracked.
+#[allow(clippy::too_many_arguments)]
+fn split_by_foot(
+    g: &GroundReaction,
+    [a, b]: [usize; 2],
+    times: &[f64],
+    rate_hz: f64,
+    model: &Model,
+    up: DVec3,
+    contacts: &Contacts,
+    frame_of: &dyn Fn(f64) -> usize,
+) -> Vec<(usize, usize, Option<String>)> {
+    let whole = vec![(a, b, None)];
+    if g.side.is_some() {
+        return whole;
+    }
+    let (f0, f1) = (frame_of(g.time_s(a)), frame_of(g.time_s(b - 1)));
+    // The nearer foot per frame (None: unknown).
+    let mut near: Vec<(usize, Option<Side>)> = Vec::new();
+    for i in f0..=f1 {
+        let cop = at_frame_within(g, times[i], rate_hz, a, b).map_or(DVec3::NAN, |x| x.1);
+        let down = [contacts.left[i].is_some(), contacts.right[i].is_some()];
+        let cands: Vec<Side> = [Side::Left, Side::Right]
+            .into_iter()
+            .filter(|&s| down[side_index(s)] || down == [false, false])
+            .collect();
+        let best = cands
+            .into_iter()
+            .map(|s| (s, horizontal(foot_centre(model, s, i) - cop, up).length()))
+            .filter(|(_, d)| d.is_finite())
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|x| x.0);
+        near.push((i, best));
+    }
+    // Runs of one foot; unknown frames join the run before them (or after, at the start).
+    let mut parts: Vec<(usize, usize, Side)> = Vec::new();
+    for &(i, s) in &near {
+        match (parts.last_mut(), s) {
+            (Some(p), Some(s)) if p.2 == s => p.1 = i,
+            (Some(p), None) => p.1 = i,
+            (_, Some(s)) => parts.push((i, i, s)),
+            (None, None) => {}
+        }
+    }
+    let min_frames = (MIN_PART_S * rate_hz).round() as usize;
+    // Short parts join the previous one (the first joins the next).
+    let mut merged: Vec<(usize, usize, Side)> = Vec::new();
+    for p in parts {
+        match merged.last_mut() {
+            Some(m) if p.1 - p.0 + 1 < min_frames || m.2 == p.2 => m.1 = p.1,
+            Some(m) if m.1 - m.0 + 1 < min_frames => *m = (m.0, p.1, p.2),
+            _ => merged.push(p),
+        }
+    }
+    if let [first, second, ..] = merged.as_slice() {
+        if first.1 - first.0 + 1 < min_frames && first.2 != second.2 {
+            merged.remove(0);
+        }
+    }
+    if merged.len() < 2 {
+        return whole;
+    }
+    // The samples where each part starts: the first sample of its first frame's window.
+    let sample_at = |i: usize| {
+        let t = times[i] - 0.5 / rate_hz;
+        (((t - g.first_time_s) * g.rate_hz).ceil().max(0.0) as usize).clamp(a, b)
+    };
+    let mut out = Vec::new();
+    for (j, p) in merged.iter().enumerate() {
+        let sa = if j == 0 { a } else { sample_at(p.0) };
+        let sb = merged.get(j + 1).map_or(b, |q| sample_at(q.0));
+        if sb > sa {
+            let side = if p.2 == Side::Left { "left" } else { "right" };
+            out.push((
+                sa,
+                sb,
+                Some(format!(
+                    "part {} of {} of one contact: the plate changes foot, the COP nearest the {side} foot from {:.3} s to {:.3} s",
+                    j + 1,
+                    merged.len(),
+                    g.time_s(sa),
+                    g.time_s(sb - 1)
+                )),
+            ));
+        }
+    }
+    if out.len() < 2 {
+        return whole;
+    }
+    out
 }
 
 /// The measured ground reactions of each foot at the frame times, from `series` (plates in the
@@ -215,6 +340,14 @@ pub fn measured_per_foot(
     let mut shared = [vec![false; n], vec![false; n]];
     let mut wsum = [vec![0.0; n], vec![0.0; n]];
     let mut cop_acc = [vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]];
+    // Per foot and frame: the series that carry it.
+    let mut carriers: [Vec<Vec<usize>>; 2] = [vec![Vec::new(); n], vec![Vec::new(); n]];
+    // Plates that read nothing all trial (refused by the reader, or never above the contact
+    // threshold): a foot over one of them is not measured, whatever the other plates read.
+    let dead: Vec<bool> = series
+        .iter()
+        .map(|g| !g.force_n.iter().any(|f| f.dot(up) > COP_THRESHOLD_N))
+        .collect();
     for (k, g) in series.iter().enumerate() {
         if g.is_empty() || n == 0 {
             continue;
@@ -222,119 +355,152 @@ pub fn measured_per_foot(
         let v: Vec<f64> = g.force_n.iter().map(|f| f.dot(up)).collect();
         let min_len = ((MIN_CONTACT_S * g.rate_hz).round() as usize).max(1);
         let plate = plates.get(k).filter(|_| g.side.is_none());
-        for [a, b] in runs_above(&v, COP_THRESHOLD_N, min_len) {
-            let (t0, t1) = (g.time_s(a), g.time_s(b - 1));
-            let (f0, f1) = (frame_of(t0), frame_of(t1));
-            let peak = v[a..b].iter().copied().fold(0.0, f64::max);
-            // The contact's mean COP, weighted by the vertical force.
-            let (mut sum, mut w) = (DVec3::ZERO, 0.0);
-            for (c, f) in g.cop_m[a..b].iter().zip(&v[a..b]) {
-                if c.is_finite() {
-                    sum += *c * *f;
-                    w += f;
+        for run in runs_above(&v, COP_THRESHOLD_N, min_len) {
+            for (a, b, split) in
+                split_by_foot(g, run, times, rate_hz, model, up, contacts, &frame_of)
+            {
+                let (t0, t1) = (g.time_s(a), g.time_s(b - 1));
+                let (f0, f1) = (frame_of(t0), frame_of(t1));
+                let peak = v[a..b].iter().copied().fold(0.0, f64::max);
+                // The contact's mean COP, weighted by the vertical force.
+                let (mut sum, mut w) = (DVec3::ZERO, 0.0);
+                for (c, f) in g.cop_m[a..b].iter().zip(&v[a..b]) {
+                    if c.is_finite() {
+                        sum += *c * *f;
+                        w += f;
+                    }
                 }
-            }
-            let cop = if w > 0.0 { sum / w } else { DVec3::NAN };
-            let (side, why) = match g.side {
-                Some(s) => (Some(s), "the record's foot".to_string()),
-                None => {
-                    let dist = |s: Side| {
-                        let (mut d, mut m) = (0.0, 0);
-                        for i in f0..=f1 {
-                            let p = foot_centre(model, s, i);
-                            let e = horizontal(p - cop, up).length();
-                            if e.is_finite() {
-                                d += e;
-                                m += 1;
+                let cop = if w > 0.0 { sum / w } else { DVec3::NAN };
+                let (side, mut why) = match g.side {
+                    Some(s) => (Some(s), "the record's foot".to_string()),
+                    None => {
+                        let dist = |s: Side| {
+                            let (mut d, mut m) = (0.0, 0);
+                            for i in f0..=f1 {
+                                let p = foot_centre(model, s, i);
+                                let e = horizontal(p - cop, up).length();
+                                if e.is_finite() {
+                                    d += e;
+                                    m += 1;
+                                }
                             }
-                        }
-                        if m > 0 {
-                            d / m as f64
-                        } else {
-                            f64::NAN
-                        }
-                    };
-                    let (dl, dr) = (dist(Side::Left), dist(Side::Right));
-                    let side = match (dl.is_finite(), dr.is_finite()) {
-                        (true, true) => Some(if dl < dr { Side::Left } else { Side::Right }),
-                        (true, false) => Some(Side::Left),
-                        (false, true) => Some(Side::Right),
-                        _ => None,
-                    };
-                    let why = format!(
-                        "mean COP {} m from the left foot, {} m from the right",
-                        fmt_m(dl),
-                        fmt_m(dr)
-                    );
-                    (side, why)
+                            if m > 0 {
+                                d / m as f64
+                            } else {
+                                f64::NAN
+                            }
+                        };
+                        let (dl, dr) = (dist(Side::Left), dist(Side::Right));
+                        let side = match (dl.is_finite(), dr.is_finite()) {
+                            (true, true) => Some(if dl < dr { Side::Left } else { Side::Right }),
+                            (true, false) => Some(Side::Left),
+                            (false, true) => Some(Side::Right),
+                            _ => None,
+                        };
+                        let why = format!(
+                            "mean COP {} m from the left foot, {} m from the right",
+                            fmt_m(dl),
+                            fmt_m(dr)
+                        );
+                        (side, why)
+                    }
+                };
+                if let Some(sp) = &split {
+                    why = format!("{sp}; {why}");
                 }
-            };
-            out.contacts.push(PlateContact {
-                series: g.name.clone(),
-                start_s: t0,
-                end_s: t1,
-                side,
-                why,
-                peak_vertical_n: peak,
-            });
-            let Some(side) = side else { continue };
-            // The whole foot on the plate at mid-contact (heel and toe over its top, 30 mm of
-            // margin for markers on the shoe): a foot half on the floor beside it is not
-            // measured.
-            let partly_off = plate.and_then(|p| {
-                let (m0, m1) = (f0 + (f1 - f0) / 3, f0 + 2 * (f1 - f0) / 3);
-                let sl = if side == Side::Left { "l" } else { "r" };
-                let mean = |c: &str| {
-                    let t = model.centres.trajectory(&format!("{sl}_{c}"))?;
-                    let v: Vec<DVec3> = t[m0..=m1]
-                        .iter()
-                        .copied()
-                        .filter(|p| p.is_finite())
+                out.contacts.push(PlateContact {
+                    series: g.name.clone(),
+                    start_s: t0,
+                    end_s: t1,
+                    side,
+                    why,
+                    peak_vertical_n: peak,
+                });
+                let Some(side) = side else { continue };
+                // The whole foot on the plates at mid-contact (heel and toe over this plate's top or
+                // over another plate that measures, 30 mm of margin for markers on the shoe): a foot
+                // half on the floor beside it, or over a plate that reads nothing, is not measured.
+                let partly_off = plate.and_then(|p| {
+                    let (m0, m1) = (f0 + (f1 - f0) / 3, f0 + 2 * (f1 - f0) / 3);
+                    let sl = if side == Side::Left { "l" } else { "r" };
+                    let mean = |c: &str| {
+                        let t = model.centres.trajectory(&format!("{sl}_{c}"))?;
+                        let v: Vec<DVec3> = t[m0..=m1]
+                            .iter()
+                            .copied()
+                            .filter(|p| p.is_finite())
+                            .collect();
+                        (!v.is_empty()).then(|| v.iter().sum::<DVec3>() / v.len() as f64)
+                    };
+                    let off: Vec<String> = ["heel", "toe"]
+                        .into_iter()
+                        .filter_map(|c| {
+                            let q = mean(c)?;
+                            if over_plate(p, q, up, 0.03) {
+                                return None;
+                            }
+                            let other = plates.iter().enumerate().find(|&(j, o)| {
+                                j != k && j < series.len() && over_plate(o, q, up, 0.03)
+                            });
+                            match other {
+                                Some((j, _)) if !dead[j] => None,
+                                Some((j, _)) => Some(format!(
+                                "the {c} over {}, which reads nothing (refused, or never loaded)",
+                                series[j].name
+                            )),
+                                None => {
+                                    Some(format!("the {c} beside the plates, partly on the floor"))
+                                }
+                            }
+                        })
                         .collect();
-                    (!v.is_empty()).then(|| v.iter().sum::<DVec3>() / v.len() as f64)
-                };
-                let off: Vec<&str> = ["heel", "toe"]
-                    .into_iter()
-                    .filter(|c| mean(c).is_some_and(|q| !over_plate(p, q, up, 0.03)))
-                    .collect();
-                (!off.is_empty()).then(|| off.join(" and "))
-            });
-            if let Some(off) = &partly_off {
-                if let Some(c) = out.contacts.last_mut() {
-                    c.why += &format!("; the {off} beside the plate at mid-contact: partly on the floor, not measured");
+                    (!off.is_empty()).then(|| off.join(" and "))
+                });
+                if let Some(off) = &partly_off {
+                    if let Some(c) = out.contacts.last_mut() {
+                        c.why += &format!("; {off} at mid-contact: not measured");
+                    }
                 }
-            }
-            let s = side_index(side);
-            for i in f0..=f1 {
-                let Some((f, c, free)) = at_frame(g, times[i], rate_hz) else {
-                    continue;
-                };
-                let feet = if s == 0 {
-                    (&mut out.left, &mut out.left_free)
-                } else {
-                    (&mut out.right, &mut out.right_free)
-                };
-                feet.0[i] += f;
-                feet.1[i] += free;
-                let wv = f.dot(up).max(0.0);
-                if c.is_finite() && wv > 0.0 {
-                    cop_acc[s][i] += c * wv;
-                    wsum[s][i] += wv;
-                }
-                if wv > COP_THRESHOLD_N && partly_off.is_none() {
-                    carried[s][i] = true;
-                }
-                // The other foot on this same plate while it is down: the plate carries both.
-                let other = 1 - s;
-                let other_side = if other == 0 { Side::Left } else { Side::Right };
-                let down = if other == 0 {
-                    contacts.left[i].is_some()
-                } else {
-                    contacts.right[i].is_some()
-                };
-                if let Some(p) = plate {
-                    if down && over_plate(p, foot_centre(model, other_side, i), up, 0.0) {
-                        shared[s][i] = true;
+                let s = side_index(side);
+                for i in f0..=f1 {
+                    let (lo, hi) = if split.is_some() {
+                        (a, b)
+                    } else {
+                        (0, g.len())
+                    };
+                    let Some((f, c, free)) = at_frame_within(g, times[i], rate_hz, lo, hi) else {
+                        continue;
+                    };
+                    let feet = if s == 0 {
+                        (&mut out.left, &mut out.left_free)
+                    } else {
+                        (&mut out.right, &mut out.right_free)
+                    };
+                    feet.0[i] += f;
+                    feet.1[i] += free;
+                    let wv = f.dot(up).max(0.0);
+                    if c.is_finite() && wv > 0.0 {
+                        cop_acc[s][i] += c * wv;
+                        wsum[s][i] += wv;
+                    }
+                    if wv > COP_THRESHOLD_N && partly_off.is_none() {
+                        carried[s][i] = true;
+                        if !carriers[s][i].contains(&k) {
+                            carriers[s][i].push(k);
+                        }
+                    }
+                    // The other foot on this same plate while it is down: the plate carries both.
+                    let other = 1 - s;
+                    let other_side = if other == 0 { Side::Left } else { Side::Right };
+                    let down = if other == 0 {
+                        contacts.left[i].is_some()
+                    } else {
+                        contacts.right[i].is_some()
+                    };
+                    if let Some(p) = plate {
+                        if down && over_plate(p, foot_centre(model, other_side, i), up, 0.0) {
+                            shared[s][i] = true;
+                        }
                     }
                 }
             }
@@ -396,11 +562,24 @@ pub fn measured_per_foot(
             } else {
                 None
             };
+            let mut names: Vec<usize> = interior
+                .iter()
+                .flat_map(|&k| carriers[s][k].iter().copied())
+                .collect();
+            names.sort_unstable();
+            names.dedup();
+            let carried_share = if interior.is_empty() {
+                f64::NAN
+            } else {
+                interior.iter().filter(|&&k| carried[s][k]).count() as f64 / interior.len() as f64
+            };
             out.stances.push(Stance {
                 side,
                 frames: [a, b],
                 measured: why.is_none(),
                 why,
+                plates: names.into_iter().map(|k| series[k].name.clone()).collect(),
+                carried_share,
             });
         }
     }

@@ -1,0 +1,268 @@
+//! Plate bookkeeping (issue 24, item 4), on walking2's two plates (fp2 under the left foot at
+//! 2.25–2.76 s, fp1 under the right at 2.67–3.25 s, with 0.09 s of double support between):
+//! - both plates' channels merged into one plate trodden by the left foot and then the right:
+//!   each foot gets its own contact, split where the centre of pressure passes from one foot to
+//!   the other, and the force of each part is the plate's whole force there;
+//! - fp1 cut in two across the right foot (its heel half and its toe half, each sample's force
+//!   on the half that holds the centre of pressure): the stance over two plates is measured, their
+//!   sum, the same as on the whole plate, and it names both plates;
+//! - the toe half reading nothing (a dead plate): the stance is not measured.
+
+mod common;
+
+use common::data;
+use glam::DVec3;
+use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions};
+use locoproof::io::{self, OpenOptions};
+use locoproof::trial::{ForcePlate, GroundReaction, Side, Trial};
+
+fn walking2() -> Trial {
+    io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap()
+}
+
+fn analyse(t: &Trial) -> Analysis {
+    analysis::analyze(t, None, &AnalysisOptions::default()).unwrap()
+}
+
+fn index(t: &Trial, name: &str) -> usize {
+    t.ground_reactions
+        .iter()
+        .position(|g| g.name == name)
+        .unwrap()
+}
+
+/// The lab's axis-aligned rectangle holding `corners`, as a plate's four corners.
+fn rectangle(points: &[DVec3]) -> [DVec3; 4] {
+    let lo = points
+        .iter()
+        .copied()
+        .fold(DVec3::splat(f64::INFINITY), DVec3::min);
+    let hi = points
+        .iter()
+        .copied()
+        .fold(DVec3::splat(f64::NEG_INFINITY), DVec3::max);
+    let z = (lo.z + hi.z) / 2.0;
+    [
+        DVec3::new(hi.x, hi.y, z),
+        DVec3::new(lo.x, hi.y, z),
+        DVec3::new(lo.x, lo.y, z),
+        DVec3::new(hi.x, lo.y, z),
+    ]
+}
+
+/// Two plates' series summed into one (force, the COP weighted by the vertical force, the free
+/// moments added), on one plate covering both.
+fn merged(t: &Trial, a: &str, b: &str) -> Trial {
+    let (ia, ib) = (index(t, a), index(t, b));
+    let (ga, gb) = (&t.ground_reactions[ia], &t.ground_reactions[ib]);
+    assert_eq!((ga.len(), ga.rate_hz), (gb.len(), gb.rate_hz));
+    let mut g = ga.clone();
+    g.name = "fp_both".into();
+    for i in 0..g.len() {
+        let (fa, fb) = (ga.force_n[i], gb.force_n[i]);
+        g.force_n[i] = fa + fb;
+        let (wa, wb) = (fa.z.max(0.0), fb.z.max(0.0));
+        let (ca, cb) = (ga.cop_m[i], gb.cop_m[i]);
+        g.cop_m[i] = match (ca.is_finite(), cb.is_finite()) {
+            (true, true) => (ca * wa + cb * wb) / (wa + wb),
+            (true, false) => ca,
+            (false, true) => cb,
+            _ => DVec3::NAN,
+        };
+        let free = |v: f64| if v.is_finite() { v } else { 0.0 };
+        g.free_moment_nm[i] = free(ga.free_moment_nm[i]) + free(gb.free_moment_nm[i]);
+    }
+    let mut p = t.force_plates[ia].clone();
+    let corners: Vec<DVec3> = t.force_plates[ia]
+        .corners_m
+        .iter()
+        .chain(&t.force_plates[ib].corners_m)
+        .copied()
+        .collect();
+    p.corners_m = rectangle(&corners);
+    let mut out = t.clone();
+    out.ground_reactions = vec![g];
+    out.force_plates = vec![p];
+    out
+}
+
+/// fp1 cut across the foot into its heel half and its toe half, halfway between where the centre
+/// of pressure starts and ends (across the direction it travels): the samples before the COP
+/// crosses that line on the heel half, the rest on the toe half. `dead_toe`: the toe half reads
+/// nothing.
+fn cut_across_the_foot(t: &Trial, dead_toe: bool) -> Trial {
+    let k = index(t, "fp1");
+    let g = &t.ground_reactions[k];
+    let loaded: Vec<usize> = (0..g.len()).filter(|&i| g.force_n[i].z > 20.0).collect();
+    let (first, last) = (loaded[0], loaded[loaded.len() - 1]);
+    let travel = g.cop_m[last] - g.cop_m[first];
+    let axis = if travel.x.abs() > travel.y.abs() {
+        DVec3::X
+    } else {
+        DVec3::Y
+    };
+    let sign = travel.dot(axis).signum();
+    let mid = (g.cop_m[first] + g.cop_m[last]).dot(axis) / 2.0;
+    let crossing = (first..=last)
+        .find(|&i| g.cop_m[i].is_finite() && (g.cop_m[i].dot(axis) - mid) * sign > 0.0)
+        .unwrap();
+    let (mut heel, mut toe) = (g.clone(), g.clone());
+    heel.name = "fp1_heel".into();
+    toe.name = "fp1_toe".into();
+    for i in 0..g.len() {
+        let on_heel = i < crossing;
+        let (this, other) = if on_heel {
+            (&mut heel, &mut toe)
+        } else {
+            (&mut toe, &mut heel)
+        };
+        let _ = this;
+        other.force_n[i] = DVec3::ZERO;
+        other.cop_m[i] = DVec3::NAN;
+        other.free_moment_nm[i] = f64::NAN;
+    }
+    if dead_toe {
+        toe.force_n.fill(DVec3::ZERO);
+        toe.cop_m.fill(DVec3::NAN);
+        toe.free_moment_nm.fill(f64::NAN);
+    }
+    // The two halves' corners: the plate's rectangle cut at `mid` along `axis`.
+    let c = t.force_plates[k].corners_m;
+    let (lo, hi) = (
+        c.iter().map(|p| p.dot(axis)).fold(f64::INFINITY, f64::min),
+        c.iter()
+            .map(|p| p.dot(axis))
+            .fold(f64::NEG_INFINITY, f64::max),
+    );
+    let clamp_to = |a: f64, b: f64| -> [DVec3; 4] {
+        let pts: Vec<DVec3> = c
+            .iter()
+            .map(|p| *p - axis * p.dot(axis) + axis * p.dot(axis).clamp(a, b))
+            .collect();
+        rectangle(&pts)
+    };
+    let (heel_span, toe_span) = if sign > 0.0 {
+        ((lo, mid), (mid, hi))
+    } else {
+        ((mid, hi), (lo, mid))
+    };
+    let mut ph = t.force_plates[k].clone();
+    ph.corners_m = clamp_to(heel_span.0, heel_span.1);
+    let mut pt = t.force_plates[k].clone();
+    pt.corners_m = clamp_to(toe_span.0, toe_span.1);
+    let mut out = t.clone();
+    let others: Vec<(GroundReaction, ForcePlate)> = (0..t.ground_reactions.len())
+        .filter(|&j| j != k)
+        .map(|j| (t.ground_reactions[j].clone(), t.force_plates[j].clone()))
+        .collect();
+    out.ground_reactions = vec![heel, toe];
+    out.force_plates = vec![ph, pt];
+    for (g, p) in others {
+        out.ground_reactions.push(g);
+        out.force_plates.push(p);
+    }
+    out
+}
+
+fn right_stance_on_fp1(a: &Analysis) -> &locoproof::dynamics::contacts::Stance {
+    let m = a.measured.as_ref().unwrap();
+    let at = |s: f64| (s * a.rate_hz).round() as usize;
+    m.stances
+        .iter()
+        .find(|s| s.side == Side::Right && s.frames[0] <= at(2.8) && s.frames[1] >= at(3.0))
+        .unwrap()
+}
+
+/// The left foot and then the right on one plate: two contacts, one per foot, split inside the
+/// double support; each part's force is the plate's force there.
+#[test]
+fn two_feet_in_turn_on_one_plate_get_a_contact_each() {
+    let t = walking2();
+    let a = analyse(&merged(&t, "fp1", "fp2"));
+    let m = a.measured.as_ref().unwrap();
+    let sides: Vec<Option<Side>> = m.contacts.iter().map(|c| c.side).collect();
+    assert_eq!(
+        sides,
+        vec![Some(Side::Left), Some(Side::Right)],
+        "{:?}",
+        m.contacts
+    );
+    // The split lies in the double support (the right heel strikes fp1 at 2.672 s, the left
+    // toe leaves fp2 at 2.757 s).
+    let split_s = m.contacts[1].start_s;
+    assert!((2.672..=2.757).contains(&split_s), "split at {split_s} s");
+    assert!(
+        m.contacts[0].why.contains("changes foot"),
+        "{}",
+        m.contacts[0].why
+    );
+    // Outside the double support each foot has exactly the plate's force; the other foot none.
+    let whole = analyse(&t);
+    let w = whole.measured.as_ref().unwrap();
+    let at = |s: f64| t.frame_at(s) as usize;
+    for s in [2.35, 2.5, 2.62, 2.85, 3.0, 3.15] {
+        let i = at(s);
+        let (l, r) = (m.left[i], m.right[i]);
+        let (wl, wr) = (w.left[i], w.right[i]);
+        // (within 5 N: the merged plate also carries the unloaded plate's noise)
+        assert!(
+            (l + r - wl - wr).length() < 5.0,
+            "{s} s: {l} + {r} against {wl} + {wr}"
+        );
+        if s < 2.672 {
+            assert!(
+                r.length() < 1e-9 && l.z > 300.0,
+                "{s} s: left {l}, right {r}"
+            );
+        } else {
+            assert!(
+                l.length() < 1e-9 && r.z > 300.0,
+                "{s} s: left {l}, right {r}"
+            );
+        }
+    }
+    // The right stance shares its plate with the left foot's last frames: not measured, said.
+    let st = right_stance_on_fp1(&a);
+    assert!(!st.measured, "{st:?}");
+    assert_eq!(st.plates, vec!["fp_both".to_string()]);
+}
+
+/// A stance over two plates is their sum, measured, and names both; the same stance with one of
+/// the two plates dead is not measured.
+#[test]
+fn a_stance_over_two_plates_is_their_sum_and_a_dead_plate_is_not_measured() {
+    let t = walking2();
+    let whole = analyse(&t);
+    let st = right_stance_on_fp1(&whole);
+    assert!(st.measured, "{st:?}");
+    assert_eq!(st.plates, vec!["fp1".to_string()]);
+    assert_eq!(st.carried_share, 1.0);
+
+    let cut = analyse(&cut_across_the_foot(&t, false));
+    let m = cut.measured.as_ref().unwrap();
+    let st = right_stance_on_fp1(&cut);
+    assert!(st.measured, "{st:?} {:?}", m.contacts);
+    assert_eq!(
+        st.plates,
+        vec!["fp1_heel".to_string(), "fp1_toe".to_string()]
+    );
+    let w = whole.measured.as_ref().unwrap();
+    for i in st.frames[0]..=st.frames[1] {
+        assert!((m.right[i] - w.right[i]).length() < 1e-6, "frame {i}");
+        assert_eq!(m.right_covered[i], w.right_covered[i], "frame {i}");
+    }
+    // The same figures: the GRF error over the measured frames is unchanged.
+    let (r0, r1) = (
+        whole.validation.rmse.as_ref().unwrap(),
+        cut.validation.rmse.as_ref().unwrap(),
+    );
+    assert_eq!(format!("{r0:?}"), format!("{r1:?}"));
+
+    let dead = analyse(&cut_across_the_foot(&t, true));
+    let st = right_stance_on_fp1(&dead);
+    assert!(!st.measured, "{st:?}");
+    let m = dead.measured.as_ref().unwrap();
+    let c = m.contacts.iter().find(|c| c.series == "fp1_heel").unwrap();
+    assert!(c.why.contains("fp1_toe, which reads nothing"), "{}", c.why);
+    assert!(!m.right_covered.iter().any(|&c| c), "no right frame counts");
+}
