@@ -24,6 +24,28 @@ pub use super::verdict::{Check, CheckId, Rmse, Status, Validation, Verdict};
 
 pub use super::TRIM_S;
 
+/// The frames between the first and the last event of each foot (both feet's states detected).
+fn events_span(ev: &Events, times: &[f64]) -> std::ops::Range<usize> {
+    let frame = |t: f64| times.partition_point(|&x| x < t);
+    let (mut a, mut b) = (0, times.len());
+    for f in [&ev.left, &ev.right] {
+        let all: Vec<f64> = f.heel_strike.iter().chain(&f.toe_off).copied().collect();
+        let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return 0..0;
+        }
+        a = a.max(frame(lo));
+        b = b.min(frame(hi) + 1);
+    }
+    a..b.max(a)
+}
+
+/// How far a file's mass may be from what the plates weigh before the plates' is used, as a
+/// share: above the largest error of the plates' weighing seen on trials with an independent
+/// mass (issue 26's survey: 3.7–3.8 % on adults, 6.7 % on a 13 kg child).
+pub const FILE_MASS_TOLERANCE: f64 = 0.08;
+
 /// The frames at which every marker the model reads is tracked: after the last run missing at
 /// the start, before the first missing at the end.
 pub fn observed_frames(model: &Model, n: usize) -> std::ops::Range<usize> {
@@ -36,6 +58,20 @@ pub fn observed_frames(model: &Model, n: usize) -> std::ops::Range<usize> {
         }
     }
     a.min(n)..b.max(a.min(n))
+}
+
+/// Per frame: inside an interior gap of a marker the model reads that was too long to fill, or
+/// within [`verdict::OBSERVED_MARGIN_S`] of one.
+pub fn gap_frames(model: &Model, n: usize, rate_hz: f64) -> Vec<bool> {
+    let margin = (verdict::OBSERVED_MARGIN_S * rate_hz).round() as usize;
+    let mut out = vec![false; n];
+    for r in model.gaps.iter().flat_map(|g| &g.unfilled) {
+        let (a, b) = (r[0].saturating_sub(margin), (r[1] + margin + 1).min(n));
+        if a < b {
+            out[a..b].iter_mut().for_each(|x| *x = true);
+        }
+    }
+    out
 }
 
 #[derive(Debug, Error)]
@@ -335,6 +371,7 @@ fn analyze_prepared(
         let c = contacts(&e, &times);
         (m, e, c)
     };
+    let gait = gait::agreed_with_events(gait, &cts.left, &cts.right, events_span(&ev, &times));
     // The detectors' copies of the feet and pelvis are not needed past the events.
     drop(input);
     let measured = gr_src.map(|g| {
@@ -358,22 +395,46 @@ fn analyze_prepared(
         .and_then(|m| mass_from_plates(m, &cts, &times, rate, up, &com_vz));
     // The plates weigh the subject only when nothing better gave the mass (the body's own
     // order: given, file, model, plates, estimated).
+    // A file's mass that the plates contradict by more than they can err is metadata in doubt:
+    // the plates' mass is used, and the verdict says so (never "not valid" for it).
+    let file_contradicted = plates_mass.as_ref().and_then(|pm| {
+        let file_kg = model.body.mass_kg;
+        let rel = (file_kg - pm.mass_kg) / pm.mass_kg;
+        (model.body.mass_source == crate::model::body::Source::File
+            && rel.abs() > FILE_MASS_TOLERANCE)
+            .then(|| {
+                format!(
+                    "the file's mass, {file_kg:.1} kg, is {:+.0} % of the {:.1} kg the plates weigh (more than the ±{:.0} % they can err): the plates' mass is used; the file's metadata is in doubt, not the motion",
+                    rel * 100.0,
+                    pm.mass_kg,
+                    FILE_MASS_TOLERANCE * 100.0
+                )
+            })
+    });
     if opts.model.subject.mass_kg.is_none()
-        && matches!(
-            model.body.mass_source,
-            crate::model::body::Source::Estimated | crate::model::body::Source::Plates
-        )
+        && (file_contradicted.is_some()
+            || matches!(
+                model.body.mass_source,
+                crate::model::body::Source::Estimated | crate::model::body::Source::Plates
+            ))
     {
         if let Some(pm) = &plates_mass {
             let (kg, windows) = (pm.mass_kg, &pm.windows_s);
             let mut subject = opts.model.subject;
             subject.plates_mass_kg = Some(kg);
+            let mut file_subject = trial.subject.clone();
+            if file_contradicted.is_some() {
+                file_subject.mass_kg = None;
+            }
             model.body = crate::model::body::build(
                 &model.centres,
-                &trial.subject,
+                &file_subject,
                 subject,
                 opts.model.osim.as_ref(),
             );
+            if let Some(note) = &file_contradicted {
+                model.body.notes.push(note.clone());
+            }
             let list: Vec<String> = windows
                 .iter()
                 .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))
@@ -487,8 +548,9 @@ fn analyze_prepared(
             .collect()
     };
     let (ll, rl) = (low("l"), low("r"));
+    let in_gap = gap_frames(&model, n, rate);
     let verdict_started = std::time::Instant::now();
-    let validation = verdict::validate(&verdict::Input {
+    let mut validation = verdict::validate(&verdict::Input {
         length_jumps: &model.length_jumps,
         estimate: &estimate,
         events: &ev,
@@ -516,11 +578,13 @@ fn analyze_prepared(
         ],
         marker_jump_m: &model.centre_jump_m,
         observed: observed_frames(&model, n),
+        in_gap: &in_gap,
         skeleton: trial.skeleton.is_some(),
         floor_m: floor_height(&model, up),
         belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
         leg_m: gait::leg_length_m(&model),
     });
+    validation.notes.extend(file_contradicted);
     let verdict_s = verdict_started.elapsed().as_secs_f64();
     Ok(Analysis {
         verdict_s,

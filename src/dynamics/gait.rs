@@ -168,3 +168,135 @@ pub fn recognise(model: &Model, up: DVec3, speed_m_s: f64) -> Gait {
         why,
     }
 }
+
+/// The largest share of the frames a foot's stances may fill for its events to tell the gait.
+pub const MAX_WALKING_STANCE_SHARE: f64 = 0.75;
+
+/// The gait agreed with the events: a motion the feet's heights call neither walking nor running
+/// (a floor that is not level, a foot's markers high on the shoe) is walking when its events put
+/// both feet down at more than [`PHASE_SHARE`] of the frames between their first and last events
+/// and both up at fewer, running the other way round, unless a foot's stances fill more than
+/// [`MAX_WALKING_STANCE_SHARE`] of those frames (events no walk has). `left` and `right` are the events' foot
+/// states per frame (`Some` down), `span` the frames where both feet's states are detected.
+pub fn agreed_with_events(
+    gait: Gait,
+    left: &[Option<f64>],
+    right: &[Option<f64>],
+    span: std::ops::Range<usize>,
+) -> Gait {
+    if gait.kind != GaitKind::Other || !gait.flight_share.is_finite() {
+        return gait;
+    }
+    let frames = span.len();
+    if frames < 10 {
+        return gait;
+    }
+    let (mut both_down, mut both_up) = (0usize, 0usize);
+    if left.len() < span.end || right.len() < span.end {
+        return gait;
+    }
+    for i in span.clone() {
+        match (
+            left.get(i).copied().flatten(),
+            right.get(i).copied().flatten(),
+        ) {
+            (Some(_), Some(_)) => both_down += 1,
+            (None, None) => both_up += 1,
+            _ => {}
+        }
+    }
+    let (down, up) = (
+        both_down as f64 / frames as f64,
+        both_up as f64 / frames as f64,
+    );
+    // Events whose stances fill more of the cycle than any walk's (Perry's 60 % with the events'
+    // timing error: the walking checks' own 75 %) do not tell the gait.
+    let stance = |c: &[Option<f64>]| {
+        c[span.clone()].iter().filter(|x| x.is_some()).count() as f64 / frames as f64
+    };
+    if stance(left).max(stance(right)) > MAX_WALKING_STANCE_SHARE {
+        return gait;
+    }
+    let kind = if down > PHASE_SHARE && up < PHASE_SHARE {
+        GaitKind::Walking
+    } else if up > PHASE_SHARE && down < PHASE_SHARE {
+        GaitKind::Running
+    } else {
+        return gait;
+    };
+    Gait {
+        kind,
+        why: format!(
+            "{}; the events put both feet down at {:.0} % of the frames between them and both up at {:.0} %: {}",
+            gait.why,
+            down * 100.0,
+            up * 100.0,
+            kind.name()
+        ),
+        ..gait
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unlabelled() -> Gait {
+        Gait {
+            kind: GaitKind::Other,
+            flight_share: 0.5,
+            double_support_share: 0.2,
+            speed_m_s: 1.2,
+            why: "neither walking nor running".into(),
+        }
+    }
+
+    /// Foot states of a cycle of `period` frames, down over `[from, from + stance)`.
+    fn foot(n: usize, period: usize, from: usize, stance: usize) -> Vec<Option<f64>> {
+        (0..n)
+            .map(|i| ((i + period - from) % period < stance).then_some(0.5))
+            .collect()
+    }
+
+    #[test]
+    fn the_events_label_what_the_heights_cannot() {
+        let n = 400;
+        // A walk: stance 60 % of a 100-frame cycle, the feet half a cycle apart.
+        let (l, r) = (foot(n, 100, 0, 60), foot(n, 100, 50, 60));
+        assert_eq!(
+            agreed_with_events(unlabelled(), &l, &r, 0..n).kind,
+            GaitKind::Walking
+        );
+        // A run: stance 35 %.
+        let (l, r) = (foot(n, 100, 0, 35), foot(n, 100, 50, 35));
+        assert_eq!(
+            agreed_with_events(unlabelled(), &l, &r, 0..n).kind,
+            GaitKind::Running
+        );
+        // Stances of 85 % of the cycle: no walk has them; the label stays.
+        let (l, r) = (foot(n, 100, 0, 85), foot(n, 100, 50, 85));
+        assert_eq!(
+            agreed_with_events(unlabelled(), &l, &r, 0..n).kind,
+            GaitKind::Other
+        );
+        // A label the heights gave is kept.
+        let walk = Gait {
+            kind: GaitKind::Walking,
+            ..unlabelled()
+        };
+        let (l, r) = (foot(n, 100, 0, 35), foot(n, 100, 50, 35));
+        assert_eq!(
+            agreed_with_events(walk, &l, &r, 0..n).kind,
+            GaitKind::Walking
+        );
+        // Too few frames, or spans past the states: unchanged, no panic.
+        assert_eq!(
+            agreed_with_events(unlabelled(), &l, &r, 0..5).kind,
+            GaitKind::Other
+        );
+        assert_eq!(
+            agreed_with_events(unlabelled(), &l, &r, 0..n + 50).kind,
+            GaitKind::Other
+        );
+    }
+}

@@ -314,6 +314,12 @@ pub fn estimate_grf(
     }
     for i in 0..n {
         let (f, m) = (total_f[i], total_m[i]);
+        if !f.is_finite() {
+            // The body (or a part of it) is not observed: the support is unknown, not a flight.
+            e.left_n[i] = DVec3::NAN;
+            e.right_n[i] = DVec3::NAN;
+            continue;
+        }
         match (contacts.left[i], contacts.right[i]) {
             (Some(_), None) | (None, Some(_)) => {
                 let left = contacts.left[i].is_some();

@@ -199,6 +199,10 @@ pub struct Input<'a> {
     /// The frames at which every marker the model reads is tracked (markers missing at the
     /// trial's ends are not; the centres built on them switch to other landmarks there).
     pub observed: std::ops::Range<usize>,
+    /// Per frame: inside a gap of a marker the model reads that was too long to fill, or within
+    /// [`OBSERVED_MARGIN_S`] of one (the centres built on it switch landmarks there). The laws
+    /// of physics are not checked there, and a stance through one is not judged.
+    pub in_gap: &'a [bool],
     /// The motion is a skeleton's (BVH, glTF): its feet are joints, not markers.
     pub skeleton: bool,
     pub floor_m: f64,
@@ -287,6 +291,9 @@ fn stances(inp: &Input) -> Vec<StanceSpan> {
             let (a, b) = (frame(hs), frame(to).min(inp.times.len()));
             let inside = inp.physics_span();
             if b <= a + 4 || a < inside.start || b > inside.end {
+                continue;
+            }
+            if inp.in_gap.get(a..b).is_some_and(|g| g.iter().any(|&x| x)) {
                 continue;
             }
             out.push(StanceSpan {
@@ -460,15 +467,20 @@ pub fn validate(inp: &Input) -> Validation {
         // joints (an ankle, a toe tip, a heel placed below the ankle) glide on real clips by
         // more (CMU and 100STYLE: up to 0.4 m/s): reported, not judged, until bounds are
         // measured on skeletons.
-        for c in checks
-            .iter_mut()
-            .filter(|c| matches!(c.id, CheckId::StanceFootStill | CheckId::PlantedFootLevel))
-        {
+        // The same for the stance foot's height above the floor: a skeleton's lowest foot joint
+        // is not its sole (CMU walks: 37–98 mm at mid-stance over one floor level).
+        let on_markers = |id: CheckId| {
+            matches!(
+                id,
+                CheckId::StanceFootStill | CheckId::PlantedFootLevel | CheckId::StanceFootOnFloor
+            )
+        };
+        for c in checks.iter_mut().filter(|c| on_markers(c.id)) {
             c.role = Role::Informs;
         }
-        needed.retain(|id| !matches!(id, CheckId::StanceFootStill | CheckId::PlantedFootLevel));
+        needed.retain(|&id| !on_markers(id));
         notes.push(
-            "a skeleton's feet are joints, not markers: the planted feet's glide is reported, not judged (its bounds are measured on lab markers)".to_string(),
+            "a skeleton's feet are joints, not markers: the planted feet's glide and the stance foot's height are reported, not judged (their bounds are measured on lab markers)".to_string(),
         );
     }
     if physics.uneven_ground {

@@ -180,7 +180,8 @@ pub fn foot_contact(inp: &Input, k: usize) -> FootContact {
     let min_frames = (PLANT_MIN_S * inp.rate_hz).round().max(2.0) as usize;
     let near = PLANT_HEIGHT_LEG * inp.leg_m;
     let mut planted = vec![false; n];
-    for r in runs(n, |i| slow[i] && height[i] <= near) {
+    let gap = |i: usize| inp.in_gap.get(i).copied().unwrap_or(false);
+    for r in runs(n, |i| slow[i] && height[i] <= near && !gap(i)) {
         if r[1] + 1 - r[0] >= min_frames {
             planted[r[0]..=r[1]].iter_mut().for_each(|x| *x = true);
         }
@@ -323,7 +324,7 @@ fn continuity_check(inp: &Input) -> Check {
     let mut bad = Vec::new();
     for i in span.clone() {
         let Some(&j) = jumps.get(i) else { break };
-        if !j.is_finite() {
+        if !j.is_finite() || inp.in_gap.get(i).copied().unwrap_or(false) {
             continue;
         }
         if worst.0.is_nan() || j > worst.0 {
@@ -369,7 +370,10 @@ fn friction_check(inp: &Input, feet: &[FootContact; 2]) -> Check {
     let on = |i: usize| {
         let f = inp.total_force_n[i];
         let v = f.dot(inp.up);
-        (feet[0].planted[i] || feet[1].planted[i]) && v.is_finite() && v >= FRICTION_MIN_BW * bw
+        (feet[0].planted[i] || feet[1].planted[i])
+            && !inp.in_gap.get(i).copied().unwrap_or(false)
+            && v.is_finite()
+            && v >= FRICTION_MIN_BW * bw
     };
     let ratio = |i: usize| {
         let f = inp.total_force_n[i];
@@ -407,6 +411,7 @@ pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
     let detected = !inp.span(true).is_empty();
     let off = |i: usize| {
         i >= span.start
+            && !inp.in_gap.get(i).copied().unwrap_or(false)
             && !feet[0].slow[i]
             && !feet[1].slow[i]
             && inp.contacts.left[i].is_none()

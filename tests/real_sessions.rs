@@ -1,0 +1,239 @@
+//! Real sessions (issue 24): partial observation, metadata that disagrees, gait labels that
+//! agree with the events.
+
+mod common;
+
+use common::data;
+use glam::DVec3;
+use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions, Verdict};
+use locoproof::dynamics::gait::GaitKind;
+use locoproof::io::{self, OpenOptions};
+use locoproof::model::body::Source;
+use locoproof::trial::Trial;
+
+fn open(name: &str) -> Trial {
+    io::open_with_forces(&data(name), None, &OpenOptions::default())
+        .unwrap()
+        .0
+}
+
+/// The trial's markers seen only once they cross a vertical plane (the capture volume's edge)
+/// where the body's centre is `share` of the way through the trial: the subject enters the
+/// volume (`entering`), or leaves it.
+fn through_the_volume_edge(t: &Trial, share: f64, entering: bool) -> Trial {
+    // The mean of the markers seen, per frame (walking2's subject already enters and leaves
+    // its volume: frames with no marker are skipped).
+    let mean = |f: usize| {
+        let (mut s, mut n) = (DVec3::ZERO, 0.0);
+        for k in 0..t.markers.count() {
+            let p = t.markers.at(f, k);
+            if p.is_finite() {
+                s += p;
+                n += 1.0;
+            }
+        }
+        s / n
+    };
+    let seen: Vec<usize> = (0..t.frames()).filter(|&f| mean(f).is_finite()).collect();
+    let (first, last) = (seen[0], seen[seen.len() - 1]);
+    let dir = (mean(last) - mean(first)).normalize();
+    let edge = mean(seen[(seen.len() as f64 * share) as usize]).dot(dir);
+    let mut out = t.clone();
+    for f in 0..t.frames() {
+        for k in 0..t.markers.count() {
+            let beyond = t.markers.at(f, k).dot(dir) > edge;
+            if beyond != entering {
+                out.markers.set(f, k, DVec3::NAN);
+            }
+        }
+    }
+    out
+}
+
+/// Markers whose label matches `pick` lost over `[from_s, to_s)`.
+fn lost(t: &Trial, pick: impl Fn(&str) -> bool, from_s: f64, to_s: f64) -> Trial {
+    let mut out = t.clone();
+    for f in 0..t.frames() {
+        let s = t.frame_time_s(f);
+        if s < from_s || s >= to_s {
+            continue;
+        }
+        for k in 0..t.markers.count() {
+            if pick(&t.markers.labels[k]) {
+                out.markers.set(f, k, DVec3::NAN);
+            }
+        }
+    }
+    out
+}
+
+/// No number that is not one in a check's value, bound, detail, or the verdict's reasons.
+fn no_nan_in_the_verdict(a: &Analysis, what: &str) {
+    let v = &a.validation;
+    for c in &v.checks {
+        assert!(
+            c.value.is_none_or(f64::is_finite),
+            "{what}: {:?} value {:?}",
+            c.id,
+            c.value
+        );
+        for text in [&c.bound, &c.detail, &c.name] {
+            let low = text.to_lowercase();
+            assert!(
+                !low.contains("nan") && !low.contains("inf "),
+                "{what}: {:?}: {text}",
+                c.id
+            );
+        }
+    }
+    for r in v.reasons.iter().chain(&v.notes) {
+        assert!(!r.to_lowercase().contains("nan"), "{what}: {r}");
+    }
+}
+
+/// Partial observation: walking2 (whose subject enters and leaves the volume: no marker in its
+/// first 2.5 s), the same walk entering later (markers appear as they cross a plane 40 % into
+/// the frames that see the subject), leaving earlier (lost past a plane 55 % in), its right foot
+/// lost from 2.0 to 2.4 s, and the treadmill walk with its first
+/// 0.3 s unobserved. The estimated ground reaction is unknown (not a number, never 0 N) where
+/// the body is not observed and known where it is; no check's value, bound or reason holds a
+/// NaN; none is judged not valid.
+#[test]
+fn unobserved_frames_are_unknown_never_zero() {
+    let w2 = open("walking2.c3d");
+    let s01 = open("subject01_walk1.trc");
+    let foot = |l: &str| {
+        let l = l.to_ascii_uppercase();
+        l.starts_with('R') && ["HEE", "TOE", "ANK", "MT"].iter().any(|k| l.contains(k))
+    };
+    let t0 = w2.frame_time_s(0);
+    let cases = [
+        ("walking2", w2.clone()),
+        ("walking2 entering", through_the_volume_edge(&w2, 0.4, true)),
+        (
+            "walking2 leaving",
+            through_the_volume_edge(&w2, 0.55, false),
+        ),
+        (
+            "walking2 right foot lost 0.4 s",
+            lost(&w2, foot, t0 + 2.0, t0 + 2.4),
+        ),
+        ("subject01 first 0.3 s", {
+            let t0 = s01.frame_time_s(0);
+            lost(&s01, |_| true, t0, t0 + 0.3)
+        }),
+    ];
+    for (what, t) in &cases {
+        let a = analysis::analyze(t, None, &AnalysisOptions::default()).unwrap();
+        let n = a.time_s.len();
+        let pelvis = a
+            .model
+            .centres
+            .trajectory("pelvis")
+            .or_else(|| a.model.centres.trajectory("l_hip"))
+            .unwrap();
+        let mut unknown = 0;
+        for i in 0..n {
+            let total = a.estimate.left_n[i] + a.estimate.right_n[i];
+            if !pelvis[i].is_finite() {
+                assert!(
+                    !total.is_finite(),
+                    "{what}: frame {i} unobserved but {total} N"
+                );
+                unknown += 1;
+            }
+            if total.is_finite() {
+                assert!(
+                    total.length() > 1.0
+                        || a.contacts.left[i].is_none() && a.contacts.right[i].is_none(),
+                    "{what}: frame {i}: {total} N with a foot down"
+                );
+            }
+        }
+        let nan = (0..n)
+            .filter(|&i| !(a.estimate.left_n[i] + a.estimate.right_n[i]).is_finite())
+            .count();
+        eprintln!(
+            "{what}: pelvis unobserved at {unknown} of {n} frames, estimate unknown at {nan}, verdict {:?} {:?}",
+            a.validation.verdict, a.validation.reasons
+        );
+        assert!(nan >= unknown);
+        if what.contains("foot lost") {
+            // The foot's own centres are unknown there (beyond the 0.1 s a gap is filled): so is
+            // the support.
+            for i in 0..n {
+                let s = a.time_s[i] - t0;
+                if s > 2.12 && s < 2.28 {
+                    let total = a.estimate.left_n[i] + a.estimate.right_n[i];
+                    assert!(!total.is_finite(), "{what}: {s} s: {total}");
+                }
+            }
+        }
+        no_nan_in_the_verdict(&a, what);
+        assert_ne!(
+            a.validation.verdict,
+            Verdict::NotValid,
+            "{what}: {:?}",
+            a.validation.reasons
+        );
+        let _ = serde_json::to_string(&a.validation).unwrap();
+    }
+}
+
+/// A file whose mass the plates contradict by 10 % (either way): the plates' mass is used, the
+/// verdict says why in its notes, and the motion is judged as with no mass in the file. Within
+/// the plates' error (3 %) the file's mass is kept.
+#[test]
+fn a_file_mass_the_plates_contradict_is_a_note_not_a_verdict() {
+    let t = open("walking2.c3d");
+    let plain = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    let plates_kg = plain.plates_mass.as_ref().unwrap().mass_kg;
+    assert_eq!(plain.validation.verdict, Verdict::Valid);
+    for factor in [1.10, 0.90] {
+        let mut wrong = t.clone();
+        wrong.subject.mass_kg = Some(plates_kg * factor);
+        let a = analysis::analyze(&wrong, None, &AnalysisOptions::default()).unwrap();
+        assert_eq!(a.model.body.mass_source, Source::Plates, "× {factor}");
+        assert!(
+            (a.model.body.mass_kg - plates_kg).abs() < 1e-9,
+            "× {factor}"
+        );
+        assert_eq!(a.validation.verdict, plain.validation.verdict, "× {factor}");
+        assert!(
+            a.validation
+                .notes
+                .iter()
+                .any(|n| n.contains("the file's metadata is in doubt")),
+            "× {factor}: {:?}",
+            a.validation.notes
+        );
+    }
+    let mut close = t.clone();
+    close.subject.mass_kg = Some(plates_kg * 1.03);
+    let a = analysis::analyze(&close, None, &AnalysisOptions::default()).unwrap();
+    assert_eq!(a.model.body.mass_source, Source::File);
+    assert!(a.validation.notes.iter().all(|n| !n.contains("metadata")));
+}
+
+/// A walk the feet's heights cannot label (a CMU clip: its skeleton's feet rise 50–60 mm over
+/// the floor's single level, "both feet up" at 58 % of its frames) is walking when its events
+/// show double support: the label agrees with the events, and the walk stays valid.
+#[test]
+fn a_walk_whose_events_show_double_support_is_walking() {
+    let t = open("bvh/cmu_08_08_walk.bvh");
+    let a = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    let g = &a.validation;
+    let gait = &g.gait;
+    assert_eq!(gait.kind, GaitKind::Walking, "{}", gait.why);
+    assert!(
+        gait.why.contains("neither walking nor running"),
+        "{}",
+        gait.why
+    );
+    assert!(
+        gait.why.contains("the events put both feet down"),
+        "{}",
+        gait.why
+    );
+    assert_eq!(g.verdict, Verdict::Valid, "{:?}", g.reasons);
+}
