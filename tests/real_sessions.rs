@@ -237,3 +237,119 @@ fn a_walk_whose_events_show_double_support_is_walking() {
     );
     assert_eq!(g.verdict, Verdict::Valid, "{:?}", g.reasons);
 }
+
+/// The trial turned by `turn_rad` in all, a share at each single support: the body pivots about
+/// the stance foot (the centre of its heel and toe, which stays where it stands), smoothly
+/// (sin² over the single support), so a straight walk becomes a walk along a curve with no foot
+/// gliding.
+fn turned(t: &Trial, a: &Analysis, turn_rad: f64) -> Trial {
+    let up = t.vertical_axis.unit();
+    let n = t.frames();
+    let c = &a.model.centres;
+    let centre = |s: &str, i: usize| -> DVec3 {
+        match (
+            c.get(i, &format!("{s}_heel")),
+            c.get(i, &format!("{s}_toe")),
+        ) {
+            (Some(h), Some(t)) => (h + t) / 2.0,
+            _ => DVec3::NAN,
+        }
+    };
+    // Single-support runs inside the trial's observed frames: (foot, first, last).
+    let single = |i: usize| match (a.contacts.left[i].is_some(), a.contacts.right[i].is_some()) {
+        (true, false) => Some("l"),
+        (false, true) => Some("r"),
+        _ => None,
+    };
+    let mut runs: Vec<(&str, usize, usize)> = Vec::new();
+    for i in 0..n {
+        let s = single(i).filter(|s| centre(s, i).is_finite());
+        match (runs.last_mut(), s) {
+            (Some(r), Some(s)) if r.0 == s && r.2 + 1 == i => r.2 = i,
+            (_, Some(s)) => runs.push((s, i, i)),
+            _ => {}
+        }
+    }
+    runs.retain(|r| r.2 > r.1 + 10 && r.1 > 0 && r.2 + 1 < n);
+    let per_run = turn_rad / runs.len() as f64;
+    let (mut rot, mut shift) = (glam::DQuat::IDENTITY, DVec3::ZERO);
+    let mut out = t.clone();
+    let mut next = 0;
+    for i in 0..n {
+        if let Some(&(s, a0, b0)) = runs.get(next) {
+            if (a0..=b0).contains(&i) {
+                let len = (b0 - a0) as f64;
+                let x = |k: usize| (k - a0) as f64 / len;
+                // The increment of θ(x) = per_run (x − sin(2πx)/2π), whose rate is sin²(πx).
+                let theta = |x: f64| {
+                    per_run
+                        * (x - (2.0 * std::f64::consts::PI * x).sin()
+                            / (2.0 * std::f64::consts::PI))
+                };
+                let d = if i == a0 {
+                    0.0
+                } else {
+                    theta(x(i)) - theta(x(i - 1))
+                };
+                let pivot = rot * centre(s, i) + shift;
+                let q = glam::DQuat::from_axis_angle(up, d);
+                rot = q * rot;
+                shift = q * (shift - pivot) + pivot;
+                if i == b0 {
+                    next += 1;
+                }
+            }
+        }
+        for k in 0..t.markers.count() {
+            let p = t.markers.at(i, k);
+            out.markers.set(i, k, rot * p + shift);
+        }
+    }
+    out.ground_reactions.clear();
+    out.force_plates.clear();
+    out
+}
+
+/// Walks along a curve and back: real straight walks (plates withheld) turned by 45°, 90° and
+/// 180° (a U-turn) in all, pivoting on the stance foot at each single support (2–3 per trial).
+/// Every turn keeps each foot's heel strikes (the events follow the local direction of travel;
+/// before, the 180° turn of gait-pig-nz lost one). The gentle curve (45°: 11–15° per step) of the
+/// walks valid when straight is valid. Sharper turns of these short trials pivot 22–90° per
+/// single support at full walking speed: their friction cone and fore-aft shapes may fail, which
+/// is the physics speaking of the synthetic pivot, not asserted here.
+#[test]
+fn walks_along_a_curve_are_judged_with_their_steps() {
+    let names = [
+        "walking2.c3d",
+        "corpus/sample_03__gait-pig-nz.c3d",
+        "corpus/sample_10__TYPE-2a.c3d",
+        "corpus/sample_04__sub_labels.c3d",
+    ];
+    let count = |x: &Analysis| {
+        (
+            x.events.left.heel_strike.len(),
+            x.events.right.heel_strike.len(),
+        )
+    };
+    for name in names {
+        let t = open(name).without_plates();
+        let straight = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+        for deg in [45.0f64, 90.0, 180.0] {
+            let c = turned(&t, &straight, deg.to_radians());
+            let a = analysis::analyze(&c, None, &AnalysisOptions::default()).unwrap();
+            let v = &a.validation;
+            eprintln!(
+                "{name} {deg}°: {:?}, heel strikes {:?}; {:?}",
+                v.verdict,
+                count(&a),
+                v.reasons
+            );
+            assert_eq!(count(&a), count(&straight), "{name} {deg}°");
+            assert_eq!(v.gait.kind, GaitKind::Walking, "{name} {deg}°");
+            no_nan_in_the_verdict(&a, name);
+            if deg == 45.0 && straight.validation.verdict == Verdict::Valid {
+                assert_eq!(v.verdict, Verdict::Valid, "{name} {deg}°: {:?}", v.reasons);
+            }
+        }
+    }
+}

@@ -276,6 +276,33 @@ impl Input {
     }
 }
 
+/// The half-width of the window over which the pelvis's displacement gives the local direction
+/// of travel, s: a stride.
+pub const HEADING_HALF_WINDOW_S: f64 = 0.5;
+
+/// The direction of travel at each frame: the pelvis's horizontal displacement over
+/// ±[`HEADING_HALF_WINDOW_S`] (a curved path, a U-turn, walking back), else (standing, a
+/// treadmill, the trial's ends unobserved) the trial's `progression`.
+pub fn local_heading(input: &Input, progression: DVec3, treadmill: bool) -> Vec<DVec3> {
+    let n = input.pelvis.len();
+    let h = ((HEADING_HALF_WINDOW_S * input.rate_hz).round() as usize).max(1);
+    if treadmill {
+        return vec![progression; n];
+    }
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(h), (i + h).min(n.saturating_sub(1)));
+            let d = input.horizontal(input.pelvis[b] - input.pelvis[a]);
+            // At least a slow walk's worth of travel (0.2 m/s) over the window.
+            if d.is_finite() && d.length() > 0.2 * (b - a) as f64 / input.rate_hz {
+                d.normalize()
+            } else {
+                progression
+            }
+        })
+        .collect()
+}
+
 /// Frames (fractional) where `x` crosses `thr` downward (`down`) or upward, the new state
 /// lasting at least `hold` samples.
 fn crossings(x: &[f64], thr: f64, down: bool, hold: usize) -> Vec<f64> {
@@ -503,10 +530,12 @@ fn detect_parts(
                 )
             }
             "zeni" => {
+                let heading = local_heading(input, prog, walk.treadmill);
                 let rel = |p: &[DVec3]| -> Vec<f64> {
                     p.iter()
                         .zip(&input.pelvis)
-                        .map(|(a, b)| (*a - *b).dot(prog))
+                        .zip(&heading)
+                        .map(|((a, b), h)| (*a - *b).dot(*h))
                         .collect()
                 };
                 let hs = if want.0 {

@@ -31,7 +31,17 @@ fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
     let bw = inp.body_weight_n;
     let v: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.up)).collect();
     let half = v.len() / 2;
-    let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.progression)).collect();
+    // Fore-aft along the stance's own heading (the pelvis's forward, up × right, over the
+    // stance): a walk along a curve or back after a U-turn brakes and pushes along where it goes.
+    let right: DVec3 = (s.a..s.b)
+        .filter_map(|i| inp.right.get(i).copied().filter(|r| r.is_finite()))
+        .sum();
+    let heading = inp
+        .up
+        .cross(right)
+        .try_normalize()
+        .unwrap_or(inp.progression);
+    let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(heading)).collect();
     let vr = max(v.iter().copied()) - min(v.iter().copied());
     let sign = if s.side == Side::Left { 1.0 } else { -1.0 };
     let ml: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.right[i]) * sign).collect();
