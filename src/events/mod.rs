@@ -280,8 +280,13 @@ impl Input {
 /// of travel, s: a stride.
 pub const HEADING_HALF_WINDOW_S: f64 = 0.5;
 
-/// The direction of travel at each frame: the pelvis's horizontal displacement over
-/// ±[`HEADING_HALF_WINDOW_S`] (a curved path, a U-turn, walking back), else (standing, a
+/// How far the local direction of travel must turn from the trial's before it is used: cos 25°
+/// (a straight walk's pelvis sways by less than 10°).
+pub const HEADING_TURNED_COS: f64 = 0.906;
+
+/// The direction of travel at each frame: where it has turned more than 25° from the trial's
+/// `progression`, the pelvis's horizontal displacement over ±[`HEADING_HALF_WINDOW_S`] (a
+/// curved path, a U-turn, walking back), else (standing, a
 /// treadmill, the trial's ends unobserved) the trial's `progression`.
 pub fn local_heading(input: &Input, progression: DVec3, treadmill: bool) -> Vec<DVec3> {
     let n = input.pelvis.len();
@@ -295,7 +300,14 @@ pub fn local_heading(input: &Input, progression: DVec3, treadmill: bool) -> Vec<
             let d = input.horizontal(input.pelvis[b] - input.pelvis[a]);
             // At least a slow walk's worth of travel (0.2 m/s) over the window.
             if d.is_finite() && d.length() > 0.2 * (b - a) as f64 / input.rate_hz {
-                d.normalize()
+                let d = d.normalize();
+                // A straight walk keeps the trial's direction: only where the path turns away
+                // from it does the local one take over.
+                if d.dot(progression) < HEADING_TURNED_COS {
+                    d
+                } else {
+                    progression
+                }
             } else {
                 progression
             }

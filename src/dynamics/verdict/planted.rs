@@ -32,6 +32,9 @@ pub const LINE_TO: f64 = 1.5;
 /// The rate of turn of the heel–toe line above which a planted foot rolls (heel strike, heel
 /// off): its glide is not read there. Mid-stance feet turn at a fraction of it.
 pub const FOOT_TURN_RAD_S: f64 = 1.5;
+/// The shortest swing of a foot around a flight, s: a sprinter's swing lasts 0.3 s and more
+/// (Mann & Hagy 1980), a detector's spurious toe off and heel strike are closer.
+pub const MIN_SWING_S: f64 = 0.15;
 /// The shortest flight judged, s (a shorter one is the contacts' timing error).
 pub const FLIGHT_MIN_S: f64 = 0.05;
 /// How far above its floor level (its lowest heights over the trial) a planted foot's lowest
@@ -401,8 +404,9 @@ fn friction_check(inp: &Input, feet: &[FootContact; 2]) -> Check {
     b.done("no frame with a planted foot bearing half the body weight")
 }
 
-/// The flights: no foot slow (planted, or standing on a step), no detector's contact and, where no detector follows the
-/// feet, both feet above their floor by the gait's "up" height.
+/// The flights: no foot slow (planted, or standing on a step), no detector's contact (each
+/// foot's swing at least [`MIN_SWING_S`]) and, where no detector follows the feet, both feet
+/// above their floor by the gait's "up" height.
 pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
     let up_m = crate::dynamics::gait::UP_LEG * inp.leg_m;
     let span = inp.physics_span();
@@ -418,7 +422,22 @@ pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
             && inp.contacts.right[i].is_none()
             && (detected || feet.iter().all(|f| f.height_m[i] > up_m))
     };
+    // Each foot's swing around a flight lasts as long as a swing can: a detector's toe off and
+    // heel strike of one foot 60 ms apart are its error, not a flight.
+    let min_swing = (MIN_SWING_S * inp.rate_hz).round() as usize;
+    let swing_of = |c: &[Option<f64>], i: usize| {
+        let a = (0..=i).rev().take_while(|&k| c[k].is_none()).count();
+        let b = (i..c.len()).take_while(|&k| c[k].is_none()).count();
+        a + b - 1
+    };
     runs(span.end, off)
+        .into_iter()
+        .filter(|r| {
+            !detected
+                || (swing_of(&inp.contacts.left, r[0]) >= min_swing
+                    && swing_of(&inp.contacts.right, r[0]) >= min_swing)
+        })
+        .collect()
 }
 
 /// The free fall of the flights: inside each (a frame off each end), the mean whole-body force
