@@ -133,9 +133,9 @@ fn unobserved_frames_are_unknown_never_zero() {
             .or_else(|| a.model.centres.trajectory("l_hip"))
             .unwrap();
         let mut unknown = 0;
-        for i in 0..n {
+        for (i, p) in pelvis.iter().enumerate().take(n) {
             let total = a.estimate.left_n[i] + a.estimate.right_n[i];
-            if !pelvis[i].is_finite() {
+            if !p.is_finite() {
                 assert!(
                     !total.is_finite(),
                     "{what}: frame {i} unobserved but {total} N"
@@ -352,4 +352,74 @@ fn walks_along_a_curve_are_judged_with_their_steps() {
             }
         }
     }
+}
+
+/// Bouts: Hamner's treadmill run is one running bout; CMU 131_01 (a walk that starts and ends
+/// standing, looked at while the bouts were built) stands at both ends and walks between;
+/// walking2 straight has no turning bout, turned by 180° it has one, whose stances the
+/// literature's straight-walk shapes leave alone (said in a note). The bouts reach the JSON.
+#[test]
+fn bouts_say_when_the_body_stands_walks_runs_and_turns() {
+    use locoproof::dynamics::bouts::BoutKind;
+    let run = analysis::analyze(
+        &open("hamner/subject02_running.trc"),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    let kinds = |a: &Analysis| a.bouts.iter().map(|b| b.kind).collect::<Vec<_>>();
+    assert_eq!(kinds(&run), vec![BoutKind::Running]);
+    assert_eq!(run.bouts[0].frames, [0, run.time_s.len() - 1]);
+
+    let clip = analysis::analyze(&open("131_01.bvh"), None, &AnalysisOptions::default()).unwrap();
+    let k = kinds(&clip);
+    eprintln!(
+        "131_01: {}",
+        locoproof::dynamics::bouts::describe(&clip.bouts)
+    );
+    assert_eq!(
+        (k[0], k[k.len() - 1]),
+        (BoutKind::Standing, BoutKind::Standing),
+        "{k:?}"
+    );
+    assert!(k.contains(&BoutKind::Walking), "{k:?}");
+    // The bouts tile the trial.
+    for w in clip.bouts.windows(2) {
+        assert_eq!(w[0].frames[1] + 1, w[1].frames[0]);
+    }
+
+    let t = open("walking2.c3d").without_plates();
+    let straight = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    assert!(
+        !kinds(&straight).contains(&BoutKind::Turning),
+        "{:?}",
+        kinds(&straight)
+    );
+    let back = analysis::analyze(
+        &turned(&t, &straight, std::f64::consts::PI),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    eprintln!(
+        "walking2 U-turn: {} {:?} {:?}",
+        locoproof::dynamics::bouts::describe(&back.bouts),
+        back.validation.verdict,
+        back.validation.notes
+    );
+    assert!(
+        kinds(&back).contains(&BoutKind::Turning),
+        "{:?}",
+        kinds(&back)
+    );
+    assert!(
+        back.validation
+            .notes
+            .iter()
+            .any(|n| n.contains("not judged by the literature")),
+        "{:?}",
+        back.validation.notes
+    );
+    let json = serde_json::to_value(&back.bouts).unwrap();
+    assert_eq!(json[0]["kind"], "unobserved");
 }

@@ -136,6 +136,8 @@ pub struct Analysis {
     pub right: Vec<DVec3>,
     /// The kinematic contacts (from the events) per frame.
     pub contacts: super::Contacts,
+    /// What the body does, when: standing, walking, running, turning, unobserved.
+    pub bouts: Vec<super::bouts::Bout>,
     /// What the plates weigh, over which frames.
     pub plates_mass: Option<verdict::PlatesMass>,
     pub validation: Validation,
@@ -371,7 +373,18 @@ fn analyze_prepared(
         let c = contacts(&e, &times);
         (m, e, c)
     };
-    let gait = gait::agreed_with_events(gait, &cts.left, &cts.right, events_span(&ev, &times));
+    let detected = events_span(&ev, &times);
+    let gait = gait::agreed_with_events(gait, &cts.left, &cts.right, detected.clone());
+    let bouts = super::bouts::bouts(
+        &model,
+        &cts,
+        &times,
+        rate,
+        up,
+        DVec3::from_array(walk.belt_velocity_m_s),
+        gait.kind,
+        detected,
+    );
     // The detectors' copies of the feet and pelvis are not needed past the events.
     drop(input);
     let measured = gr_src.map(|g| {
@@ -579,6 +592,7 @@ fn analyze_prepared(
         marker_jump_m: &model.centre_jump_m,
         observed: observed_frames(&model, n),
         in_gap: &in_gap,
+        bouts: &bouts,
         skeleton: trial.skeleton.is_some(),
         floor_m: floor_height(&model, up),
         belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
@@ -607,6 +621,7 @@ fn analyze_prepared(
         progression: prog,
         right,
         contacts: cts,
+        bouts,
         plates_mass,
         validation,
         model,

@@ -232,8 +232,8 @@ fn split_by_foot(
     let (f0, f1) = (frame_of(g.time_s(a)), frame_of(g.time_s(b - 1)));
     // The nearer foot per frame (None: unknown).
     let mut near: Vec<(usize, Option<Side>)> = Vec::new();
-    for i in f0..=f1 {
-        let cop = at_frame_within(g, times[i], rate_hz, a, b).map_or(DVec3::NAN, |x| x.1);
+    for (i, &t) in times.iter().enumerate().take(f1 + 1).skip(f0) {
+        let cop = at_frame_within(g, t, rate_hz, a, b).map_or(DVec3::NAN, |x| x.1);
         let down = [contacts.left[i].is_some(), contacts.right[i].is_some()];
         let cands: Vec<Side> = [Side::Left, Side::Right]
             .into_iter()

@@ -25,6 +25,7 @@
 //!   with signs hip extension +, knee extension +, ankle plantar-flexion +.
 
 pub mod analysis;
+pub mod bouts;
 pub mod contacts;
 pub mod gait;
 pub mod joints;

@@ -166,6 +166,7 @@ impl AnalysisDoc<'_> {
         m.serialize_entry("mass_kg", &a.model.body.mass_kg)?;
         m.serialize_entry("mass_source", &a.model.body.mass_source)?;
         m.serialize_entry("gait", &a.validation.gait)?;
+        m.serialize_entry("bouts", &a.bouts)?;
         m.serialize_entry(
             "progression",
             &[a.progression.x, a.progression.y, a.progression.z],

@@ -72,6 +72,9 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
         a.rate_hz
     );
     s += &format!("gait: {} ({})\n", g.kind.name(), g.why);
+    if !a.bouts.is_empty() {
+        s += &format!("bouts: {}\n", crate::dynamics::bouts::describe(&a.bouts));
+    }
     let pc = |v: [f64; 3]| {
         format!(
             "{:.1} {:.1} {:.1}",

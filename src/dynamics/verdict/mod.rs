@@ -203,6 +203,9 @@ pub struct Input<'a> {
     /// [`OBSERVED_MARGIN_S`] of one (the centres built on it switch landmarks there). The laws
     /// of physics are not checked there, and a stance through one is not judged.
     pub in_gap: &'a [bool],
+    /// What the body does, when ([`crate::dynamics::bouts`]): the literature's shapes judge only
+    /// the stances inside bouts of the trial's gait.
+    pub bouts: &'a [crate::dynamics::bouts::Bout],
     /// The motion is a skeleton's (BVH, glTF): its feet are joints, not markers.
     pub skeleton: bool,
     pub floor_m: f64,
@@ -429,7 +432,23 @@ fn min(v: impl Iterator<Item = f64>) -> f64 {
 
 /// All the checks for the gait, and the verdict.
 pub fn validate(inp: &Input) -> Validation {
-    let st = stances(inp);
+    let all_stances = stances(inp);
+    // The literature's shapes are those of a straight, steady gait: its stances in standing,
+    // turning or unobserved bouts (or in bouts of another gait) are not judged by them.
+    let bout_kind = match inp.gait.kind {
+        GaitKind::Running => crate::dynamics::bouts::BoutKind::Running,
+        _ => crate::dynamics::bouts::BoutKind::Walking,
+    };
+    let in_gait = |s: &StanceSpan| {
+        inp.bouts.is_empty()
+            || inp
+                .bouts
+                .iter()
+                .filter(|b| b.frames[0] < s.b && b.frames[1] >= s.a)
+                .all(|b| b.kind == bout_kind)
+    };
+    let (st, off_bouts): (Vec<StanceSpan>, Vec<StanceSpan>) =
+        all_stances.into_iter().partition(|s| in_gait(s));
     let feet = [foot_contact(inp, 0), foot_contact(inp, 1)];
     let physics = physics_checks(inp, mean_rise_m_s(inp, &feet));
     let mut checks = physics.checks;
@@ -462,6 +481,14 @@ pub fn validate(inp: &Input) -> Validation {
     }
     checks.push(flight_check(inp, &feet, gait == GaitKind::Running));
     let mut notes = Vec::new();
+    if a_gait && !off_bouts.is_empty() {
+        notes.push(format!(
+            "{} stance(s) in bouts of standing, turning or another gait ({}) are not judged by the literature's shapes of straight, steady {}",
+            off_bouts.len(),
+            crate::dynamics::bouts::describe(inp.bouts),
+            gait.name()
+        ));
+    }
     if inp.skeleton {
         // The planted feet's bounds were measured on markers of lab captures; a skeleton's foot
         // joints (an ankle, a toe tip, a heel placed below the ankle) glide on real clips by
