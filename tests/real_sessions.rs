@@ -423,3 +423,109 @@ fn bouts_say_when_the_body_stands_walks_runs_and_turns() {
     let json = serde_json::to_value(&back.bouts).unwrap();
     assert_eq!(json[0]["kind"], "unobserved");
 }
+
+/// Hamner's run (60 Hz) cut to frames `[f0, f1)`.
+fn clip(t: &Trial, f0: usize, f1: usize) -> Trial {
+    let mut c = t.clone();
+    let k = c.markers.count();
+    c.markers.positions_m = t.markers.positions_m[f0 * k..f1 * k].to_vec();
+    c.markers.frames = f1 - f0;
+    c.first_frame_time_s = t.frame_time_s(f0);
+    c
+}
+
+/// The trial resampled `times` faster (Catmull–Rom between the samples: a capture at 240 Hz of
+/// the same motion).
+fn upsampled(t: &Trial, times: usize) -> Trial {
+    let (n, k) = (t.frames(), t.markers.count());
+    let m = (n - 1) * times + 1;
+    let mut out = t.clone();
+    out.markers.frames = m;
+    out.markers.positions_m = vec![DVec3::NAN; m * k];
+    out.point_rate_hz = t.point_rate_hz * times as f64;
+    for j in 0..m {
+        let (i, u) = (j / times, (j % times) as f64 / times as f64);
+        for q in 0..k {
+            let p = |f: isize| t.markers.at(f.clamp(0, n as isize - 1) as usize, q);
+            let (p0, p1, p2, p3) = (
+                p(i as isize - 1),
+                p(i as isize),
+                p(i as isize + 1),
+                p(i as isize + 2),
+            );
+            let v = if u == 0.0 {
+                p1
+            } else {
+                ((p1 * 2.0)
+                    + (p2 - p0) * u
+                    + (p0 * 2.0 - p1 * 5.0 + p2 * 4.0 - p3) * u * u
+                    + (p1 * 3.0 - p0 - p2 * 3.0 + p3) * u * u * u)
+                    * 0.5
+            };
+            out.markers.set(j, q, v);
+        }
+    }
+    out
+}
+
+/// Running out of its usual shape: Hamner's treadmill run (plates withheld) captured at 240 Hz
+/// (upsampled from its 60 Hz) is running with each foot's contacts found as at 60 Hz (± 1);
+/// 0.4 s clips of it (one or two stances, flights at the ends), cut at five moments, are
+/// recognised as running at four of them (the fifth, at 1.0 s, sees both feet up at 4 % of its
+/// 24 frames, under the 5 % a run needs: "other", judged by the laws of physics).
+#[test]
+fn runs_at_another_rate_and_in_short_clips_are_runs() {
+    let t = open("hamner/subject02_running.trc").without_plates();
+    let a60 = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    assert_eq!(a60.validation.gait.kind, GaitKind::Running);
+    let fast = upsampled(&t, 4);
+    let a240 = analysis::analyze(&fast, None, &AnalysisOptions::default()).unwrap();
+    assert_eq!(
+        a240.validation.gait.kind,
+        GaitKind::Running,
+        "{}",
+        a240.validation.gait.why
+    );
+    let count = |a: &Analysis| {
+        [
+            a.events.left.heel_strike.len(),
+            a.events.right.heel_strike.len(),
+            a.events.left.toe_off.len(),
+            a.events.right.toe_off.len(),
+        ]
+    };
+    for (x, y) in count(&a60).iter().zip(count(&a240)) {
+        assert!(
+            x.abs_diff(y) <= 1,
+            "{:?} at 60 Hz, {:?} at 240 Hz",
+            count(&a60),
+            count(&a240)
+        );
+    }
+    assert_ne!(
+        a240.validation.verdict,
+        Verdict::NotValid,
+        "{:?}",
+        a240.validation.reasons
+    );
+    let mut runs = 0;
+    for start_s in [1.0, 2.0, 3.0, 4.0, 5.0] {
+        let f0 = (start_s * t.point_rate_hz) as usize;
+        let c = clip(&t, f0, f0 + (0.4 * t.point_rate_hz) as usize);
+        let a = analysis::analyze(&c, None, &AnalysisOptions::default()).unwrap();
+        let g = &a.validation.gait;
+        eprintln!(
+            "0.4 s from {start_s} s: {:?} ({}) {:?}",
+            g.kind, g.why, a.validation.verdict
+        );
+        no_nan_in_the_verdict(&a, "clip");
+        assert_ne!(
+            a.validation.verdict,
+            Verdict::NotValid,
+            "{start_s} s: {:?}",
+            a.validation.reasons
+        );
+        runs += usize::from(g.kind == GaitKind::Running);
+    }
+    assert!(runs >= 4, "{runs} of 5 clips are runs");
+}

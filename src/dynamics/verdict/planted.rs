@@ -35,6 +35,8 @@ pub const FOOT_TURN_RAD_S: f64 = 1.5;
 /// The shortest swing of a foot around a flight, s: a sprinter's swing lasts 0.3 s and more
 /// (Mann & Hagy 1980), a detector's spurious toe off and heel strike are closer.
 pub const MIN_SWING_S: f64 = 0.15;
+/// What the free-fall check leaves off each end of a flight, s (one frame at least).
+pub const FLIGHT_EDGE_S: f64 = 0.02;
 /// The shortest flight judged, s (a shorter one is the contacts' timing error).
 pub const FLIGHT_MIN_S: f64 = 0.05;
 /// How far above its floor level (its lowest heights over the trial) a planted foot's lowest
@@ -440,8 +442,8 @@ pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
         .collect()
 }
 
-/// The free fall of the flights: inside each (a frame off each end), the mean whole-body force
-/// stays near zero.
+/// The free fall of the flights: inside each ([`FLIGHT_EDGE_S`] off each end), the mean
+/// whole-body force stays near zero.
 pub(super) fn flight_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -> Check {
     let mut b = Builder::new(
         CheckId::FlightIsFreeFall,
@@ -451,11 +453,14 @@ pub(super) fn flight_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -
         true,
     );
     let fl = flights(inp, feet);
+    // What is left off each end: the low-pass spreads a contact's force over ~20 ms, a frame at
+    // 50–60 Hz, several at 240 Hz.
+    let edge = ((FLIGHT_EDGE_S * inp.rate_hz).round() as usize).max(1);
     for r in &fl {
-        if r[1] < r[0] + 2 || inp.times[r[1]] - inp.times[r[0]] < FLIGHT_MIN_S {
+        if r[1] < r[0] + 2 * edge || inp.times[r[1]] - inp.times[r[0]] < FLIGHT_MIN_S {
             continue;
         }
-        let inner = r[0] + 1..r[1];
+        let inner = r[0] + edge..r[1] + 1 - edge;
         let m = inner
             .clone()
             .map(|k| inp.total_force_n[k].length())
