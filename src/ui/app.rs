@@ -209,6 +209,12 @@ pub struct App {
     /// The plot's data area on screen and the x range it shows, as last drawn (a click there
     /// sets the time; tests read it).
     pub plot_area: Option<(eframe::egui::Rect, (f64, f64))>,
+    /// The plot panel's rectangle as last laid out (tests read it: its height must stay what
+    /// the splitter set).
+    pub plot_panel: Option<eframe::egui::Rect>,
+    /// The y range the plot showed at its last frame (fitted to the curves in the time span
+    /// shown).
+    pub plot_y: Option<(f64, f64)>,
 }
 
 impl App {
@@ -270,6 +276,8 @@ impl App {
             markerset: None,
             markerset_panel: super::markerset_panel::MarkerSetPanel::default(),
             plot_area: None,
+            plot_panel: None,
+            plot_y: None,
         };
         match file {
             Some(p) => app.open(&p),
@@ -355,7 +363,11 @@ impl App {
         self.notice = Some(if loaded.labels.unreadable.is_some() {
             format!("opened {}; its session file is unreadable", loaded.name)
         } else if n > 0 {
-            format!("opened {} with {n} labels from its session", loaded.name)
+            format!(
+                "opened {} with {} from its session",
+                loaded.name,
+                super::count(n, "label", None)
+            )
         } else {
             format!("opened {}", loaded.name)
         });

@@ -39,6 +39,14 @@ pub const HELP_ROWS: &[(&str, &str)] = &[
     ("click, drag the track", "move in time"),
     ("click the plot", "move in time to the clicked instant"),
     (
+        "plot: Ctrl + wheel",
+        "zoom in time at the pointer (the y axis follows the curves shown)",
+    ),
+    (
+        "plot: wheel, drag",
+        "move in time; right-drag a box: zoom to its span; \"Reset view\": the whole trial",
+    ),
+    (
         "3D view: left drag",
         "orbit; right or middle drag, or Shift + left drag: pan",
     ),

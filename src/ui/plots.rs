@@ -23,7 +23,7 @@ use std::cell::Cell;
 use std::rc::Rc;
 
 use eframe::egui;
-use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{HLine, Line, LineStyle, Plot, PlotPoints, VLine};
 use glam::DVec3;
 
 use super::app::{App, Loaded, Tool};
@@ -674,6 +674,132 @@ fn nice_grid(input: egui_plot::GridInput, limit: (f64, f64)) -> (Vec<egui_plot::
     (marks, step)
 }
 
+/// The legend, in a row under the plot (the plot's own legend draws dots and covers the
+/// curves' ends): each curve's name after a sample of its line, in its colour, width and style.
+fn legend_ui(ui: &mut egui::Ui, series: &[Series], zero_line: bool) {
+    let mut seen: Vec<(&str, egui::Color32, LineStyle, f32)> = Vec::new();
+    for c in series {
+        if !seen.iter().any(|s| s.0 == c.name) {
+            seen.push((&c.name, c.colour, c.kind.style(), c.kind.width()));
+        }
+    }
+    if zero_line {
+        seen.push((
+            "0: the ground cannot pull",
+            egui::Color32::from_rgb(230, 90, 90),
+            LineStyle::dashed_loose(),
+            1.0,
+        ));
+    }
+    if seen.is_empty() {
+        return;
+    }
+    // A row that wraps (placed by the panel's bottom-up layout under the plot).
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 4.0;
+        for (name, colour, style, width) in seen {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(26.0, 10.0), egui::Sense::hover());
+            let (a, b) = (rect.left_center(), rect.right_center());
+            let stroke = egui::Stroke::new(width, colour);
+            let painter = ui.painter();
+            match style {
+                LineStyle::Solid => {
+                    painter.line_segment([a, b], stroke);
+                }
+                LineStyle::Dashed { length } => {
+                    painter.extend(egui::Shape::dashed_line(
+                        &[a, b],
+                        stroke,
+                        length,
+                        length * 0.6,
+                    ));
+                }
+                LineStyle::Dotted { spacing } => {
+                    painter.extend(egui::Shape::dotted_line(
+                        &[a, b],
+                        colour,
+                        spacing,
+                        width * 0.6,
+                    ));
+                }
+            }
+            ui.label(egui::RichText::new(name).small().color(colour));
+            ui.add_space(8.0);
+        }
+    });
+}
+
+/// The narrowest time span the plot zooms to, as a fraction of the whole.
+const MIN_SPAN_FRACTION: f64 = 1.0 / 500.0;
+
+/// `(a, b)` kept inside `full`: no wider than it, no narrower than [`MIN_SPAN_FRACTION`] of
+/// it, shifted back inside when it strays past an end.
+pub fn keep_within(span: (f64, f64), full: (f64, f64)) -> (f64, f64) {
+    let whole = full.1 - full.0;
+    if !(span.0.is_finite() && span.1.is_finite() && whole > 0.0) {
+        return full;
+    }
+    let mid = 0.5 * (span.0 + span.1);
+    let w = (span.1 - span.0).clamp(whole * MIN_SPAN_FRACTION, whole);
+    // min then max, not clamp: at the whole width `full.1 - w` may fall a rounding below `full.0`.
+    let a = (mid - 0.5 * w).min(full.1 - w).max(full.0);
+    (a, a + w)
+}
+
+/// The y range of the curves' points inside the time span `(a, b)` (and 0 when the plot draws
+/// its zero line), with 6 % of room above and below; `None` when no point is inside.
+pub fn y_range_in(series: &[Series], span: (f64, f64), zero: bool) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for p in series.iter().flat_map(|c| &c.points) {
+        if p[0] >= span.0 && p[0] <= span.1 && p[1].is_finite() {
+            lo = lo.min(p[1]);
+            hi = hi.max(p[1]);
+        }
+    }
+    if !lo.is_finite() {
+        return None;
+    }
+    if zero {
+        lo = lo.min(0.0);
+        hi = hi.max(0.0);
+    }
+    let pad = if hi > lo {
+        0.06 * (hi - lo)
+    } else {
+        1.0f64.max(0.06 * hi.abs())
+    };
+    Some((lo - pad, hi + pad))
+}
+
+/// Inside the plot, before its items: the time span shown (last frame's, moved by the plain
+/// mouse wheel over the plot and kept inside the data) and the y axis fitted to the curves in
+/// that span.
+fn view_span(plot: &mut egui_plot::PlotUi, data: &PlotData, full: (f64, f64)) {
+    let b = plot.plot_bounds();
+    let shown = (b.min()[0], b.max()[0]);
+    let mut span = shown;
+    let wheel = plot.ctx().input(|i| i.smooth_scroll_delta);
+    if plot.response().hovered() && wheel != egui::Vec2::ZERO {
+        let px = f64::from(plot.response().rect.width().max(1.0));
+        // Either wheel direction moves time: down or right shows later instants.
+        let dx = -f64::from(wheel.x + wheel.y) * (span.1 - span.0) / px;
+        span = (span.0 + dx, span.1 + dx);
+    }
+    let span = keep_within(span, full);
+    if (span.0 - shown.0).abs() > 1e-12 || (span.1 - shown.1).abs() > 1e-12 {
+        plot.set_plot_bounds_x(span.0..=span.1);
+    }
+    if let Some((lo, hi)) = y_range_in(&data.series, span, data.zero_line) {
+        let (y0, y1) = (b.min()[1], b.max()[1]);
+        if ((lo - y0).abs() + (hi - y1).abs()) > 1e-3 * (hi - lo) {
+            // A zoom this frame moves the span after this: fit again at the next frame.
+            plot.ctx().request_repaint();
+        }
+        plot.set_plot_bounds_y(lo..=hi);
+    }
+}
+
 impl App {
     /// The plotted curves (see [`plot_data`]).
     pub fn plot_series(&self) -> Vec<Series> {
@@ -770,10 +896,17 @@ impl App {
             });
         });
         let data = self.plot_data();
-        let Some(l) = &self.loaded else { return };
+        let Some(l) = &self.loaded else {
+            // A panel takes its content's height: filled, it keeps what the splitter set.
+            ui.allocate_space(ui.available_size_before_wrap());
+            return;
+        };
         let ui_text_colour = ui.visuals().strong_text_color();
         let weak = ui.visuals().weak_text_color();
         let (x0, x1) = data.x_range;
+        // The whole time span with a little room at each end so that the first and last tick
+        // labels are not cut (the ticks themselves stop at the data's ends).
+        let full = (x0 - 0.015 * (x1 - x0), x1 + 0.015 * (x1 - x0));
         let x_step = Rc::new(Cell::new(1.0f64));
         let y_step = Rc::new(Cell::new(1.0f64));
         let (xs, ys) = (Rc::clone(&x_step), Rc::clone(&y_step));
@@ -786,12 +919,8 @@ impl App {
             .unwrap_or("")
             .trim_end_matches(')')
             .to_string();
-        // One line of notes, and one of warnings when there are any.
-        let notes_height = 16.0 * (1.0 + f32::from(u8::from(!data.warnings.is_empty())));
         let mut plot = Plot::new(("plot", &l.name, self.plot, cycle, self.plot_view.normalised))
-            .legend(Legend::default().background_alpha(1.0))
             .show_background(false)
-            .height((ui.available_height() - notes_height - 4.0).max(60.0))
             .grid_spacing(40.0..=300.0)
             .x_grid_spacer(move |i| {
                 let (m, s) = nice_grid(i, (x0, x1));
@@ -827,96 +956,109 @@ impl App {
             })
             .x_axis_label(data.x_label.clone())
             .y_axis_label(data.y_label.clone())
-            // A little room at each end so that the first and last tick labels are not cut (the
-            // ticks themselves stop at the data's ends).
-            .default_x_bounds(x0 - 0.015 * (x1 - x0), x1 + 0.015 * (x1 - x0))
-            .auto_bounds([false, true]);
-        if std::mem::take(&mut self.plot_reset) {
-            plot = plot.reset();
-        }
-        let mut pointer = None;
-        let response = plot.show(ui, |plot| {
-            for c in &data.series {
-                for run in finite_runs(&c.points) {
-                    plot.line(
-                        Line::new(c.name.clone(), PlotPoints::from(run))
-                            .color(c.colour)
-                            .width(c.kind.width())
-                            .style(c.kind.style()),
+            .default_x_bounds(full.0, full.1)
+            .auto_bounds([false, true])
+            // Time alone zooms (Ctrl+wheel, a right-drag box) and pans (a drag; the wheel, below);
+            // the y axis follows the curves in the span shown.
+            .allow_zoom([true, false])
+            .allow_scroll(false)
+            .allow_drag([true, false])
+            .allow_boxed_zoom(true);
+        ui.with_layout(egui::Layout::bottom_up(egui::Align::Min), |ui| {
+            let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
+            let mut notes = data.notes.clone();
+            if too_many && !cycle {
+                notes.push(format!(
+                    "{} hand labels: too many to draw as lines here (see the track)",
+                    l.labels.labels().len()
+                ));
+            }
+            if !notes.is_empty() {
+                let text = super::plain(&notes.join(" · "));
+                ui.add(egui::Label::new(egui::RichText::new(&text).small().weak()).truncate())
+                    .on_hover_text(text);
+            }
+            if !data.warnings.is_empty() {
+                let text = super::plain(&data.warnings.join(" · "));
+                ui.add(
+                    egui::Label::new(
+                        egui::RichText::new(&text)
+                            .small()
+                            .color(egui::Color32::from_rgb(255, 170, 90)),
+                    )
+                    .truncate(),
+                )
+                .on_hover_text(text);
+            }
+            legend_ui(ui, &data.series, data.zero_line);
+            // What is left above the notes is the plot's: the panel's content fills it exactly, so
+            // that the panel keeps the height its splitter set (a panel shrinks to its content, and
+            // a guessed notes height made it shrink at every frame, down to its minimum).
+            plot = plot.height(ui.available_height().max(60.0));
+            if std::mem::take(&mut self.plot_reset) {
+                plot = plot.reset();
+            }
+            let mut pointer = None;
+            let response = plot.show(ui, |plot| {
+                view_span(plot, &data, full);
+                for c in &data.series {
+                    for run in finite_runs(&c.points) {
+                        plot.line(
+                            Line::new(c.name.clone(), PlotPoints::from(run))
+                                .color(c.colour)
+                                .width(c.kind.width())
+                                .style(c.kind.style()),
+                        );
+                    }
+                }
+                if data.zero_line {
+                    plot.hline(
+                        HLine::new("0: the ground cannot pull", 0.0)
+                            .color(egui::Color32::from_rgb(230, 90, 90))
+                            .style(LineStyle::dashed_loose()),
                     );
                 }
-            }
-            if data.zero_line {
-                plot.hline(
-                    HLine::new("0: the ground cannot pull", 0.0)
-                        .color(egui::Color32::from_rgb(230, 90, 90))
-                        .style(LineStyle::dashed_loose()),
-                );
-            }
-            if !cycle {
-                // The hand labels in the feet's colours: solid at heel strikes, dashed at toe
-                // offs; the file's events thin and grey (unnamed: out of the legend).
-                let labels = l.labels.labels();
-                if labels.len() <= MAX_EVENT_LINES {
-                    for label in labels {
-                        let style = match label.event {
-                            GaitEvent::HeelStrike => LineStyle::Solid,
-                            GaitEvent::ToeOff => LineStyle::dashed_loose(),
-                        };
-                        plot.vline(
-                            VLine::new("", label.time_s)
-                                .color(timeline::foot_colour(label.side))
-                                .style(style),
-                        );
+                if !cycle {
+                    // The hand labels in the feet's colours: solid at heel strikes, dashed at toe
+                    // offs; the file's events thin and grey (unnamed: out of the legend).
+                    let labels = l.labels.labels();
+                    if labels.len() <= MAX_EVENT_LINES {
+                        for label in labels {
+                            let style = match label.event {
+                                GaitEvent::HeelStrike => LineStyle::Solid,
+                                GaitEvent::ToeOff => LineStyle::dashed_loose(),
+                            };
+                            plot.vline(
+                                VLine::new("", label.time_s)
+                                    .color(timeline::foot_colour(label.side))
+                                    .style(style),
+                            );
+                        }
                     }
-                }
-                if l.trial.events.len() <= MAX_EVENT_LINES {
-                    for e in &l.trial.events {
-                        plot.vline(
-                            VLine::new("", e.time_s)
-                                .color(weak)
-                                .width(0.8)
-                                .style(LineStyle::dotted_dense()),
-                        );
+                    if l.trial.events.len() <= MAX_EVENT_LINES {
+                        for e in &l.trial.events {
+                            plot.vline(
+                                VLine::new("", e.time_s)
+                                    .color(weak)
+                                    .width(0.8)
+                                    .style(LineStyle::dotted_dense()),
+                            );
+                        }
                     }
+                    plot.vline(VLine::new("", self.time_s).color(ui_text_colour));
                 }
-                plot.vline(VLine::new("", self.time_s).color(ui_text_colour));
+                pointer = plot.pointer_coordinate();
+            });
+            let t = &response.transform;
+            self.plot_area = Some((*t.frame(), (t.bounds().min()[0], t.bounds().max()[0])));
+            self.plot_y = Some((t.bounds().min()[1], t.bounds().max()[1]));
+            if !cycle && response.response.clicked() {
+                if let Some(p) = pointer {
+                    self.time_s = p.x.clamp(x0, x1);
+                    self.playing = false;
+                }
             }
-            pointer = plot.pointer_coordinate();
         });
-        let t = &response.transform;
-        self.plot_area = Some((*t.frame(), (t.bounds().min()[0], t.bounds().max()[0])));
-        if !cycle && response.response.clicked() {
-            if let Some(p) = pointer {
-                self.time_s = p.x.clamp(x0, x1);
-                self.playing = false;
-            }
-        }
-        let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
-        if !data.warnings.is_empty() {
-            let text = super::plain(&data.warnings.join(" · "));
-            ui.add(
-                egui::Label::new(
-                    egui::RichText::new(&text)
-                        .small()
-                        .color(egui::Color32::from_rgb(255, 170, 90)),
-                )
-                .truncate(),
-            )
-            .on_hover_text(text);
-        }
-        let mut notes = data.notes.clone();
-        if too_many && !cycle {
-            notes.push(format!(
-                "{} hand labels: too many to draw as lines here (see the track)",
-                l.labels.labels().len()
-            ));
-        }
-        if !notes.is_empty() {
-            let text = super::plain(&notes.join(" · "));
-            ui.add(egui::Label::new(egui::RichText::new(&text).small().weak()).truncate())
-                .on_hover_text(text);
-        }
     }
 }
 
@@ -964,6 +1106,37 @@ mod tests {
         )
         .0
         .is_empty());
+    }
+
+    /// A time span is kept inside the whole (no wider, no narrower than the minimum, shifted
+    /// back past an end); the y range holds the points inside the span only, with its room.
+    #[test]
+    fn spans_stay_inside_and_y_fits_the_span() {
+        let whole = (0.0, 10.0);
+        assert_eq!(keep_within((-1.0, 0.5), whole), (0.0, 1.5));
+        assert_eq!(keep_within((9.0, 12.0), whole), (7.0, 10.0));
+        assert_eq!(keep_within((-5.0, 20.0), whole), whole);
+        assert_eq!(keep_within((f64::NAN, 1.0), whole), whole);
+        let (a, b) = keep_within((5.0, 5.0), whole);
+        assert!((b - a - 10.0 * MIN_SPAN_FRACTION).abs() < 1e-12 && (a + b - 10.0).abs() < 1e-12);
+        let s = [Series {
+            name: "s".into(),
+            colour: egui::Color32::WHITE,
+            points: vec![[0.0, 100.0], [1.0, -5.0], [2.0, 7.0], [3.0, f64::NAN]],
+            kind: SeriesKind::Measured,
+            side: None,
+        }];
+        let close = |got: Option<(f64, f64)>, want: (f64, f64)| {
+            let g = got.unwrap();
+            assert!(
+                (g.0 - want.0).abs() < 1e-9 && (g.1 - want.1).abs() < 1e-9,
+                "{g:?}"
+            );
+        };
+        close(y_range_in(&s, (0.5, 2.5), false), (-5.72, 7.72));
+        close(y_range_in(&s, (1.5, 3.5), false), (6.0, 8.0));
+        close(y_range_in(&s, (1.5, 3.5), true), (-0.42, 7.42));
+        assert_eq!(y_range_in(&s, (10.0, 11.0), false), None);
     }
 
     /// Gait cycles: each from one heel strike to the next, 101 points, NaN between cycles;

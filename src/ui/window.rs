@@ -44,9 +44,11 @@ impl ViewPreset {
 /// the 70 px left by an empty state, is replaced by the default).
 const PLOT_MIN_HEIGHT: f32 = 150.0;
 const PLOT_DEFAULT_HEIGHT: f32 = 260.0;
-/// The side panel's width is kept between these.
+/// The side panel's width: fixed, its text wraps (a panel takes its content's width, so a long
+/// line used to widen it from 480 to 690 px).
+const SIDE_WIDTH: f32 = 440.0;
+/// A remembered side panel narrower than this is forgotten.
 const SIDE_MIN_WIDTH: f32 = 300.0;
-const SIDE_DEFAULT_WIDTH: f32 = 430.0;
 
 /// Whether a remembered panel size is sane in a window of `window` points: at least `min`, at
 /// most 60 % of the window's extent.
@@ -98,8 +100,8 @@ impl eframe::App for App {
             .show(ui, |ui| self.timeline_ui(ui));
         egui::Panel::left("summary")
             .frame(side_frame(&ctx))
-            .default_size(SIDE_DEFAULT_WIDTH)
-            .min_size(SIDE_MIN_WIDTH)
+            .resizable(false)
+            .exact_size(SIDE_WIDTH)
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
                     ui.selectable_value(&mut self.tool, Tool::Trial, "Trial");
@@ -136,12 +138,13 @@ impl eframe::App for App {
         if self.refresh_tools() {
             ctx.request_repaint();
         }
-        egui::Panel::bottom("plots")
+        let plots = egui::Panel::bottom("plots")
             .frame(side_frame(&ctx))
             .resizable(true)
             .default_size(PLOT_DEFAULT_HEIGHT)
             .min_size(PLOT_MIN_HEIGHT)
             .show(ui, |ui| self.grf_plot_ui(ui));
+        self.plot_panel = Some(plots.response.rect);
         egui::CentralPanel::default()
             .frame(central_frame(&ctx))
             .show(ui, |ui| {
@@ -664,7 +667,11 @@ impl App {
             .resizable(false)
             .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
             .show(ctx, |ui| {
-                ui.label(format!("{n} hand labels are not saved."));
+                ui.label(if n == 1 {
+                    "1 hand label is not saved.".to_string()
+                } else {
+                    format!("{n} hand labels are not saved.")
+                });
                 ui.label(egui::RichText::new(why).small().weak());
                 ui.horizontal(|ui| {
                     if ui.button("Save labels as…").clicked() {
