@@ -79,6 +79,9 @@ pub struct Analysis {
     pub body_weight_n: f64,
     pub events_method: String,
     pub events: Events,
+    /// Speed, cadence, step and stride lengths and times, stance and double support per side,
+    /// from `events` and the feet's filtered centres ([`events::tsp`]).
+    pub temporal_spatial: events::tsp::TemporalSpatial,
     pub estimate: Estimate,
     /// The method `estimate` was made with.
     pub double_support: DoubleSupport,
@@ -335,6 +338,9 @@ fn analyze_prepared(
         let c = contacts(&e, &times);
         (m, e, c)
     };
+    // Speed, cadence, step and stride from the same events the cycles and contacts use.
+    let temporal_spatial =
+        events::tsp::compute(&input, &ev, DVec3::from_array(walk.belt_velocity_m_s));
     // The detectors' copies of the feet and pelvis are not needed past the events.
     drop(input);
     let measured = gr_src.map(|g| {
@@ -529,6 +535,7 @@ fn analyze_prepared(
         body_weight_n: bw,
         events_method: method,
         events: ev,
+        temporal_spatial,
         estimate,
         double_support: opts.double_support,
         methods,

@@ -22,6 +22,7 @@
 
 pub mod score;
 pub mod sources;
+pub mod tsp;
 
 use glam::DVec3;
 use serde::Serialize;

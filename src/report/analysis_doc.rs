@@ -189,6 +189,7 @@ impl AnalysisDoc<'_> {
             "events",
             &json!({"method": a.events_method, "left": a.events.left, "right": a.events.right}),
         )?;
+        m.serialize_entry("temporal_spatial", &a.temporal_spatial)?;
         let v = &a.validation;
         m.serialize_entry(
             "validation",

@@ -72,6 +72,7 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
         a.rate_hz
     );
     s += &format!("gait: {} ({})\n", g.kind.name(), g.why);
+    s += &tsp_text(&a.temporal_spatial);
     let pc = |v: [f64; 3]| {
         format!(
             "{:.1} {:.1} {:.1}",
@@ -254,4 +255,40 @@ pub fn compare_text(doc: &Value) -> String {
         "RMS difference (vertical, fore-aft, lateral): {} N; GRF scale {}; largest vertical difference {} N = {} kg of body mass; adapted: {}\n",
         doc["rmse_n"], doc["grf_scale"], doc["largest_vertical_difference_n"], doc["equivalent_mass_change_kg"], doc["adapted"]["verdict"]
     )
+}
+
+/// The temporal-spatial parameters as a small table, left and right (a dash where a side has
+/// no cycle or step to measure).
+pub fn tsp_text(t: &crate::events::tsp::TemporalSpatial) -> String {
+    use crate::events::tsp::SideTsp;
+    let rows: [(&str, fn(&SideTsp) -> f64, usize); 9] = [
+        ("speed, m/s", |s| s.speed_m_s, 2),
+        ("cadence, steps/min", |s| s.cadence_steps_per_min, 1),
+        ("stride length, m", |s| s.stride_length_m, 3),
+        ("step length, m", |s| s.step_length_m, 3),
+        ("stride time, s", |s| s.stride_time_s, 3),
+        ("step time, s", |s| s.step_time_s, 3),
+        ("stance, % of cycle", |s| s.stance_pct, 1),
+        ("double support, % of cycle", |s| s.double_support_pct, 1),
+        ("cycles", |s| s.cycles as f64, 0),
+    ];
+    let cell = |v: f64, d: usize| {
+        if v.is_finite() {
+            format!("{v:>8.d$}")
+        } else {
+            format!("{:>8}", "–")
+        }
+    };
+    let mut s = format!(
+        "temporal-spatial parameters (from the events, at the {}):\n  {:<28}{:>8}{:>8}\n",
+        t.point, "", "left", "right"
+    );
+    for (name, f, d) in rows {
+        s += &format!(
+            "  {name:<28}{}{}\n",
+            cell(f(&t.left), d),
+            cell(f(&t.right), d)
+        );
+    }
+    s
 }

@@ -10,16 +10,51 @@ impl App {
     pub(super) fn analysis_ui(&mut self, ui: &mut egui::Ui) {
         ui.strong("Subject and analysis");
         let before = self.subject.clone();
+        // The mass the analysis used (given here, else the file's, the plates' weighing or an
+        // estimate), never a 0 beside a weighed subject; editing it gives it.
+        let used = self
+            .loaded
+            .as_ref()
+            .and_then(|l| l.analysis.as_ref())
+            .and_then(|a| a.as_ref().ok())
+            .map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
         ui.horizontal(|ui| {
-            let label = ui.label("mass (kg, 0 = unknown)");
+            let given = self.subject.mass_kg > 0.0;
+            let label = ui.label("mass");
+            let mut shown = if given {
+                self.subject.mass_kg
+            } else {
+                used.map_or(0.0, |u| u.0)
+            };
+            let before_kg = shown;
             ui.add(
-                egui::DragValue::new(&mut self.subject.mass_kg)
+                egui::DragValue::new(&mut shown)
                     .range(0.0..=400.0)
-                    .speed(0.5),
+                    .speed(0.5)
+                    .max_decimals(1)
+                    .suffix(" kg"),
             )
-            .labelled_by(label.id);
+            .labelled_by(label.id)
+            .on_hover_text("the mass the analysis uses; edit it to give the subject's");
+            if shown != before_kg {
+                self.subject.mass_kg = shown;
+            }
+            if given {
+                ui.weak("given");
+                if ui
+                    .small_button("from the trial")
+                    .on_hover_text("the file's mass, else the plates' weighing, else an estimate")
+                    .clicked()
+                {
+                    self.subject.mass_kg = 0.0;
+                }
+            } else if let Some((_, source)) = used {
+                ui.weak(mass_source_words(source));
+            } else {
+                ui.weak("unknown until analysed");
+            }
         });
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut self.subject.female, "female tables");
             let label = ui.label("low-pass");
             ui.add(
@@ -107,6 +142,7 @@ impl App {
                 if let Some(r) = &a.validation.rmse {
                     ui.label(rmse_line(r));
                 }
+                tsp_ui(ui, &a.temporal_spatial);
             }
         }
         // Plates the reader refused (a fault of the signal, a COP off the plate): said here, not
@@ -340,4 +376,63 @@ fn verdict_checks_ui(ui: &mut egui::Ui, a: &crate::dynamics::analysis::Analysis)
     .id_salt("verdict checks")
     .default_open(false)
     .show(ui, |ui| checks_ui(ui, checks, &a.time_s));
+}
+
+/// The temporal-spatial parameters per side as a small table (the core's
+/// [`crate::events::tsp`], from the analysis's events).
+fn tsp_ui(ui: &mut egui::Ui, t: &crate::events::tsp::TemporalSpatial) {
+    use crate::events::tsp::SideTsp;
+    let rows: [(&str, fn(&SideTsp) -> f64, usize, &str); 8] = [
+        ("speed", |s| s.speed_m_s, 2, "m/s"),
+        ("cadence", |s| s.cadence_steps_per_min, 1, "steps/min"),
+        ("stride length", |s| s.stride_length_m, 2, "m"),
+        ("step length", |s| s.step_length_m, 2, "m"),
+        ("stride time", |s| s.stride_time_s, 2, "s"),
+        ("step time", |s| s.step_time_s, 2, "s"),
+        ("stance", |s| s.stance_pct, 1, "% cycle"),
+        ("double support", |s| s.double_support_pct, 1, "% cycle"),
+    ];
+    let (l, r) = (&t.left, &t.right);
+    egui::CollapsingHeader::new("Temporal-spatial parameters")
+        .id_salt("tsp")
+        .default_open(true)
+        .show(ui, |ui| {
+            egui::Grid::new("tsp grid")
+                .num_columns(4)
+                .striped(true)
+                .show(ui, |ui| {
+                    ui.weak("");
+                    ui.strong("left");
+                    ui.strong("right");
+                    ui.weak("");
+                    ui.end_row();
+                    for (name, f, d, unit) in rows {
+                        ui.label(name);
+                        ui.label(num(f(l), d, "", "–"));
+                        ui.label(num(f(r), d, "", "–"));
+                        ui.weak(unit);
+                        ui.end_row();
+                    }
+                });
+            ui.label(
+                egui::RichText::new(format!(
+                    "cycles: {} left, {} right; lengths at the {}; from the analysis's events",
+                    l.cycles, r.cycles, t.point
+                ))
+                .small()
+                .weak(),
+            );
+        });
+}
+
+/// Where the mass came from, in words.
+pub fn mass_source_words(source: crate::model::body::Source) -> &'static str {
+    use crate::model::body::Source;
+    match source {
+        Source::Given => "given",
+        Source::File => "from the file",
+        Source::Plates => "weighed by the plates",
+        Source::Model => "from the OpenSim model",
+        Source::Estimated => "estimated",
+    }
 }
