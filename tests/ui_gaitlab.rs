@@ -308,7 +308,7 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
         .push(egui::ViewportEvent::Close);
     h.run();
     assert!(h.state().asking_to_quit);
-    h.get_by_label_contains("hand labels are not saved");
+    h.get_by_label_contains("1 hand label is not saved");
     h.get_by_label("Save labels as…").click();
     h.run();
     let kept = user.path().join("kept.locoproof.json");

@@ -349,12 +349,13 @@ impl DetectorPanel {
                         "fail",
                         "failures: reference events missed + detections with no reference event",
                     ),
-                    ("err fr", "mean absolute error, frames"),
+                    ("err ms", "mean absolute error, ms"),
                     ("HS ms", "heel strikes: mean absolute error, ms"),
                     ("TO ms", "toe offs: mean absolute error, ms"),
                     (
-                        "S.D. fr",
-                        "standard deviation of the absolute errors, frames",
+                        "S.D. ms",
+                        "standard deviation of the absolute errors, ms (the command line's \
+                         events --score also gives them in frames)",
                     ),
                     ("track", "draw on the timeline"),
                 ] {
@@ -407,17 +408,13 @@ impl DetectorPanel {
                                 "{} missed, {} spurious",
                                 s.missing, s.spurious
                             ));
-                            ui.label(ms(s.mean_abs_error_frames));
+                            ui.label(ms(s.mean_abs_error_ms));
                             ui.label(ms(s.heel_strike_mae_ms));
                             ui.label(ms(s.toe_off_mae_ms));
-                            ui.label(if s.sd_frames.is_finite() {
-                                format!("{:.2}", s.sd_frames)
-                            } else {
-                                dash()
-                            });
+                            ui.label(ms(sd_abs_ms(&s.errors_s)));
                         }
                         None if r.method == self.reference.method() => {
-                            ui.label(format!("{} events", r.events.count()));
+                            ui.label(super::count(r.events.count(), "event", None));
                             ui.label("reference");
                             for _ in 0..4 {
                                 ui.label("");
@@ -565,4 +562,16 @@ fn edit(ui: &mut egui::Ui, name: &str, v: &mut f64, e: Edit) -> bool {
     )
     .labelled_by(label.id)
     .changed()
+}
+
+/// The standard deviation of the absolute errors (seconds) in ms, as Table 1's S.D. (population
+/// form, as the core's `sd_frames`); NaN without errors.
+pub fn sd_abs_ms(errors_s: &[f64]) -> f64 {
+    if errors_s.is_empty() {
+        return f64::NAN;
+    }
+    let n = errors_s.len() as f64;
+    let m = errors_s.iter().map(|e| e.abs()).sum::<f64>() / n;
+    let v = errors_s.iter().map(|e| (e.abs() - m).powi(2)).sum::<f64>() / n;
+    v.sqrt() * 1000.0
 }

@@ -187,8 +187,8 @@ impl App {
                 Some(l) => l.labels.save_copy(path).map(|()| {
                     self.labels_copied_to = Some((path.to_path_buf(), l.labels.labels().to_vec()));
                     format!(
-                        "saved {} labels in {}",
-                        l.labels.labels().len(),
+                        "saved {} in {}",
+                        super::count(l.labels.labels().len(), "label", None),
                         path.display()
                     )
                 }),
@@ -244,10 +244,10 @@ impl App {
         let out = super::c3d_events::with_events(&bytes, &events)?;
         write(to, &out)?;
         let mut msg = format!(
-            "wrote {} with {} events ({} hand labels)",
+            "wrote {} with {} ({})",
             to.display(),
-            events.len(),
-            l.labels.labels().len()
+            super::count(events.len(), "event", None),
+            super::count(l.labels.labels().len(), "hand label", None)
         );
         if replaced > 0 {
             msg += &format!("; the file's {replaced} foot strike/off events were replaced by them");
@@ -263,8 +263,8 @@ impl App {
             Ok(Some(s)) => {
                 let added = l.labels.import(&s.labels, tolerance);
                 self.notice = Some(format!(
-                    "imported {added} of the {} labels of {}",
-                    s.labels.len(),
+                    "imported {added} of the {} of {}",
+                    super::count(s.labels.len(), "label", None),
                     path.display()
                 ));
                 self.after_edit();

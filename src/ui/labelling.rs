@@ -71,8 +71,8 @@ impl App {
         let (found, skipped) = session::labels_from_events(&l.trial.events);
         let added = l.labels.import(&found, tolerance);
         let mut msg = format!(
-            "imported {added} of the file's {} events as labels",
-            l.trial.events.len()
+            "imported {added} of the file's {} as labels",
+            super::count(l.trial.events.len(), "event", None)
         );
         if found.len() > added {
             msg += &format!(" ({} already there)", found.len() - added);

@@ -336,8 +336,8 @@ impl LabelBook {
         }
         let Some(path) = &self.path else {
             return Some(Err(format!(
-                "{} labels of {} were not saved (no data directory)",
-                self.session.labels.len(),
+                "{} of {} not saved (no data directory)",
+                super::count(self.session.labels.len(), "label", None),
                 self.session.trial
             )));
         };

@@ -115,6 +115,19 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
+/// `n` and a noun in the number `n` asks for: "1 hand label", "2 hand labels", "0 events".
+/// `many` is the plural when it is not the singular with an `s`.
+pub fn count(n: usize, one: &str, many: Option<&str>) -> String {
+    if n == 1 {
+        format!("1 {one}")
+    } else {
+        match many {
+            Some(m) => format!("{n} {m}"),
+            None => format!("{n} {one}s"),
+        }
+    }
+}
+
 /// Text from the core (checks' bounds, refusals, notes) with the characters the window's
 /// proportional font cannot draw written in ones it can (`→` as `->`, `∝` as `~` …), so that
 /// nothing shows as a box.

@@ -239,8 +239,8 @@ pub fn label_track_ui(
             Pos2::new(axis.x1, rect.top() + 2.0),
             egui::Align2::RIGHT_TOP,
             format!(
-                "{} labels: drawn as density, drag disabled",
-                book.labels().len()
+                "{}: drawn as density, drag disabled",
+                super::count(book.labels().len(), "label", None)
             ),
             egui::FontId::proportional(10.0),
             weak,
