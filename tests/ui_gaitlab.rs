@@ -84,7 +84,12 @@ fn plot_ticks(h: &Harness<'_, App>) -> (Vec<String>, Vec<String>) {
             && p.x <= area.right() + 10.0
         {
             x.push((p.x, t));
-        } else if p.x < area.left() && p.y >= area.top() - 12.0 && p.y <= area.bottom() {
+        } else if p.x < area.left()
+            && p.x > area.left() - 90.0
+            && p.y >= area.top() - 12.0
+            && p.y <= area.bottom()
+        {
+            // (The side panel's numbers, further left, are not the axis's.)
             y.push((p.y, t));
         }
     }

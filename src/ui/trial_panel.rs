@@ -393,36 +393,44 @@ fn tsp_ui(ui: &mut egui::Ui, t: &crate::events::tsp::TemporalSpatial) {
         ("double support", |s| s.double_support_pct, 1, "% cycle"),
     ];
     let (l, r) = (&t.left, &t.right);
-    egui::CollapsingHeader::new("Temporal-spatial parameters")
-        .id_salt("tsp")
-        .default_open(true)
-        .show(ui, |ui| {
-            egui::Grid::new("tsp grid")
-                .num_columns(4)
-                .striped(true)
-                .show(ui, |ui| {
-                    ui.weak("");
-                    ui.strong("left");
-                    ui.strong("right");
-                    ui.weak("");
+    // Folded, the headline still gives speed and cadence (the side panel has room for the
+    // verdict and the labels below it).
+    egui::CollapsingHeader::new(format!(
+        "Temporal-spatial: {} / {} m/s, {} / {} steps/min (left / right)",
+        num(l.speed_m_s, 2, "", "–"),
+        num(r.speed_m_s, 2, "", "–"),
+        num(l.cadence_steps_per_min, 0, "", "–"),
+        num(r.cadence_steps_per_min, 0, "", "–"),
+    ))
+    .id_salt("tsp")
+    .default_open(false)
+    .show(ui, |ui| {
+        egui::Grid::new("tsp grid")
+            .num_columns(4)
+            .striped(true)
+            .show(ui, |ui| {
+                ui.weak("");
+                ui.strong("left");
+                ui.strong("right");
+                ui.weak("");
+                ui.end_row();
+                for (name, f, d, unit) in rows {
+                    ui.label(name);
+                    ui.label(num(f(l), d, "", "–"));
+                    ui.label(num(f(r), d, "", "–"));
+                    ui.weak(unit);
                     ui.end_row();
-                    for (name, f, d, unit) in rows {
-                        ui.label(name);
-                        ui.label(num(f(l), d, "", "–"));
-                        ui.label(num(f(r), d, "", "–"));
-                        ui.weak(unit);
-                        ui.end_row();
-                    }
-                });
-            ui.label(
-                egui::RichText::new(format!(
-                    "cycles: {} left, {} right; lengths at the {}; from the analysis's events",
-                    l.cycles, r.cycles, t.point
-                ))
-                .small()
-                .weak(),
-            );
-        });
+                }
+            });
+        ui.label(
+            egui::RichText::new(format!(
+                "cycles: {} left, {} right; lengths at the {}; from the analysis's events",
+                l.cycles, r.cycles, t.point
+            ))
+            .small()
+            .weak(),
+        );
+    });
 }
 
 /// Where the mass came from, in words.
