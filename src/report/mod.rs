@@ -261,7 +261,8 @@ pub fn compare_text(doc: &Value) -> String {
 /// no cycle or step to measure).
 pub fn tsp_text(t: &crate::events::tsp::TemporalSpatial) -> String {
     use crate::events::tsp::SideTsp;
-    let rows: [(&str, fn(&SideTsp) -> f64, usize); 9] = [
+    type Field = fn(&SideTsp) -> f64;
+    let rows: [(&str, Field, usize); 9] = [
         ("speed, m/s", |s| s.speed_m_s, 2),
         ("cadence, steps/min", |s| s.cadence_steps_per_min, 1),
         ("stride length, m", |s| s.stride_length_m, 3),

@@ -382,7 +382,8 @@ fn verdict_checks_ui(ui: &mut egui::Ui, a: &crate::dynamics::analysis::Analysis)
 /// [`crate::events::tsp`], from the analysis's events).
 fn tsp_ui(ui: &mut egui::Ui, t: &crate::events::tsp::TemporalSpatial) {
     use crate::events::tsp::SideTsp;
-    let rows: [(&str, fn(&SideTsp) -> f64, usize, &str); 8] = [
+    type Field = fn(&SideTsp) -> f64;
+    let rows: [(&str, Field, usize, &str); 8] = [
         ("speed", |s| s.speed_m_s, 2, "m/s"),
         ("cadence", |s| s.cadence_steps_per_min, 1, "steps/min"),
         ("stride length", |s| s.stride_length_m, 2, "m"),
