@@ -84,7 +84,12 @@ fn plot_ticks(h: &Harness<'_, App>) -> (Vec<String>, Vec<String>) {
             && p.x <= area.right() + 10.0
         {
             x.push((p.x, t));
-        } else if p.x < area.left() && p.y >= area.top() - 12.0 && p.y <= area.bottom() {
+        } else if p.x < area.left()
+            && p.x > area.left() - 90.0
+            && p.y >= area.top() - 12.0
+            && p.y <= area.bottom()
+        {
+            // (The side panel's numbers, further left, are not the axis's.)
             y.push((p.y, t));
         }
     }
@@ -308,7 +313,7 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
         .push(egui::ViewportEvent::Close);
     h.run();
     assert!(h.state().asking_to_quit);
-    h.get_by_label_contains("hand labels are not saved");
+    h.get_by_label_contains("1 hand label is not saved");
     h.get_by_label("Save labels as…").click();
     h.run();
     let kept = user.path().join("kept.locoproof.json");

@@ -115,6 +115,9 @@ pub struct Analysis {
     pub body_weight_n: f64,
     pub events_method: String,
     pub events: Events,
+    /// Speed, cadence, step and stride lengths and times, stance and double support per side,
+    /// from `events` and the feet's filtered centres ([`events::tsp`]).
+    pub temporal_spatial: events::tsp::TemporalSpatial,
     pub estimate: Estimate,
     /// The method `estimate` was made with.
     pub double_support: DoubleSupport,
@@ -385,6 +388,9 @@ fn analyze_prepared(
         gait.kind,
         detected,
     );
+    // Speed, cadence, step and stride from the same events the cycles and contacts use.
+    let temporal_spatial =
+        events::tsp::compute(&input, &ev, DVec3::from_array(walk.belt_velocity_m_s));
     // The detectors' copies of the feet and pelvis are not needed past the events.
     drop(input);
     let measured = gr_src.map(|g| {
@@ -607,6 +613,7 @@ fn analyze_prepared(
         body_weight_n: bw,
         events_method: method,
         events: ev,
+        temporal_spatial,
         estimate,
         double_support: opts.double_support,
         methods,
