@@ -102,8 +102,11 @@ fn emit_with(
 fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
     refuse_inputs(json.file().as_deref(), &inputs_of(&[file], None, None))?;
     let t = io::open(file, &OpenOptions::default())?;
-    emit(json, &crate::trial::summary::json(&t), || {
-        crate::trial::summary::text(&t)
+    let found = crate::model::landmarks::Found::of(&t.markers);
+    let mut doc = crate::trial::summary::json(&t);
+    doc["labels"] = crate::report::roles_json(&found);
+    emit(json, &doc, || {
+        crate::trial::summary::text(&t) + &crate::report::roles_text(&found)
     })
 }
 

@@ -120,6 +120,8 @@ pub struct Param {
     pub data: ParamData,
     /// Byte offset of the record in the file, for error messages.
     pub offset: usize,
+    /// The parameter's description as stored (vendors write a unit there: `Height (mm)`).
+    pub description: String,
 }
 
 impl Param {
@@ -550,6 +552,7 @@ fn parse_parameters(r: &Bytes, start: usize, end: usize) -> Result<Parameters, C
                     dims,
                     data,
                     offset: pos,
+                    description: clean(&r.b[desc_at + 1..desc_at + 1 + desc_len]),
                 },
             ));
         }
@@ -933,7 +936,7 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
     trial.markers = markers;
     trial.analog = analog;
     trial.events = events(&file, rate, first_frame);
-    trial.subject = subject(ps);
+    trial.subject = subject(ps, &mut trial.warnings);
     trial.force_plates = force_plates(ps, unit, trial.analog.as_ref(), &mut trial.warnings);
     let (vertical, why) = vertical_axis(ps, &trial.force_plates);
     trial.vertical_axis = vertical;
@@ -1059,21 +1062,132 @@ fn events(file: &C3dFile, rate: f64, first_frame: usize) -> Vec<Event> {
     out
 }
 
-fn subject(ps: &Parameters) -> Subject {
+/// Heights a person can have, m: a value read outside is a warning and the height is estimated.
+pub const PLAUSIBLE_HEIGHT_M: (f64, f64) = (0.4, 2.5);
+/// Body masses a person can have, kg.
+pub const PLAUSIBLE_MASS_KG: (f64, f64) = (2.0, 300.0);
+
+/// The unit a file states for a subject parameter: a sibling parameter (`HEIGHT_UNITS`,
+/// `HEIGHTUNIT`, `UNITS_HEIGHT`, or the group's `UNITS` when it is one string), else a unit
+/// word in the parameter's description (`Height (mm)`, `mass in lb`). Lower case.
+fn stated_unit(ps: &Parameters, p: &Param, known: &[&str]) -> Option<String> {
+    let n = &p.name;
+    let sibling = [
+        format!("{n}_UNITS"),
+        format!("{n}_UNIT"),
+        format!("{n}UNITS"),
+        format!("{n}UNIT"),
+        format!("UNITS_{n}"),
+        format!("UNIT_{n}"),
+    ]
+    .into_iter()
+    .find_map(|k| ps.get(&p.group, &k))
+    .and_then(|u| u.strings().first().cloned());
+    let group_units = ps
+        .get(&p.group, "UNITS")
+        .map(Param::strings)
+        .filter(|v| v.len() == 1)
+        .and_then(|v| v.into_iter().next());
+    let words = |t: &str| -> Option<String> {
+        t.to_ascii_lowercase()
+            .split(|c: char| !c.is_ascii_alphabetic())
+            .find(|w| known.contains(w))
+            .map(str::to_string)
+    };
+    sibling
+        .or(group_units)
+        .and_then(|u| words(&u))
+        .or_else(|| words(&p.description))
+}
+
+/// A subject's height in metres from the value stored and its unit: the stated unit, else the
+/// magnitude (a person is 0.4–2.5 m, 40–250 cm or 400–2500 mm tall; Vicon writes mm, other
+/// systems cm or m). A value that is no person's height is a warning naming it, and `None`.
+fn height_from(
+    value: f64,
+    unit: Option<&str>,
+    key: &str,
+    warnings: &mut Vec<String>,
+) -> Option<f64> {
+    let (lo, hi) = PLAUSIBLE_HEIGHT_M;
+    let scale = match unit {
+        Some("m" | "meter" | "meters" | "metre" | "metres") => Some(1.0),
+        Some("cm") => Some(0.01),
+        Some("mm") => Some(0.001),
+        Some("in" | "inch" | "inches") => Some(0.0254),
+        Some("ft" | "feet") => Some(0.3048),
+        _ => [1.0, 0.01, 0.001]
+            .into_iter()
+            .find(|s| (lo..=hi).contains(&(value * s))),
+    };
+    let h = scale.map(|s| value * s).filter(|h| (lo..=hi).contains(h));
+    if h.is_none() {
+        warnings.push(format!(
+            "{key} is {value}{}: no person's height (0.4–2.5 m); the height is estimated",
+            unit.map(|u| format!(" {u}")).unwrap_or_default()
+        ));
+    }
+    h
+}
+
+/// A subject's mass in kilograms from the value stored and its unit (kg unless the file says
+/// lb or g); outside 2–300 kg a warning naming the value, and `None`.
+fn mass_from(value: f64, unit: Option<&str>, key: &str, warnings: &mut Vec<String>) -> Option<f64> {
+    let scale = match unit {
+        Some("lb" | "lbs" | "pound" | "pounds") => 0.453_592_37,
+        Some("g") => 0.001,
+        _ => 1.0,
+    };
+    let m = Some(value * scale).filter(|m| (PLAUSIBLE_MASS_KG.0..=PLAUSIBLE_MASS_KG.1).contains(m));
+    if m.is_none() {
+        warnings.push(format!(
+            "{key} is {value}{}: no person's mass (2–300 kg); the mass is estimated",
+            unit.map(|u| format!(" {u}")).unwrap_or_default()
+        ));
+    }
+    m
+}
+
+fn subject(ps: &Parameters, warnings: &mut Vec<String>) -> Subject {
     let num = |g: &str, n: &str| {
         ps.get(g, n)
             .and_then(Param::first_float)
             .filter(|v| v.is_finite() && *v > 0.0)
     };
-    let mass_kg = num("PROCESSING", "Bodymass")
-        .or_else(|| num("PROCESSING", "$bodymass"))
-        .or_else(|| num("SUBJECTS", "MASS"))
-        .or_else(|| num("SUBJECT", "WEIGHT"))
-        .or_else(|| num("SUBJECT", "MASS"));
-    let height_m = num("PROCESSING", "Height")
-        .or_else(|| num("SUBJECTS", "HEIGHT"))
-        .or_else(|| num("SUBJECT", "HEIGHT"))
-        .map(|h| if h > 3.0 { h / 1000.0 } else { h });
+    let first = |keys: &[(&str, &str)]| {
+        keys.iter().find_map(|(g, n)| {
+            let p = ps.get(g, n)?;
+            let v = p.first_float().filter(|v| v.is_finite() && *v > 0.0)?;
+            Some((p, v))
+        })
+    };
+    let mass_kg = first(&[
+        ("PROCESSING", "Bodymass"),
+        ("PROCESSING", "$bodymass"),
+        ("SUBJECTS", "MASS"),
+        ("SUBJECT", "WEIGHT"),
+        ("SUBJECT", "MASS"),
+    ])
+    .and_then(|(p, v)| {
+        let unit = stated_unit(ps, p, &["kg", "g", "lb", "lbs", "pound", "pounds"]);
+        mass_from(v, unit.as_deref(), &p.key(), warnings)
+    });
+    let height_m = first(&[
+        ("PROCESSING", "Height"),
+        ("SUBJECTS", "HEIGHT"),
+        ("SUBJECT", "HEIGHT"),
+    ])
+    .and_then(|(p, v)| {
+        let unit = stated_unit(
+            ps,
+            p,
+            &[
+                "m", "meter", "meters", "metre", "metres", "cm", "mm", "in", "inch", "inches",
+                "ft", "feet",
+            ],
+        );
+        height_from(v, unit.as_deref(), &p.key(), warnings)
+    });
     // Plug-in Gait's subject measurements, in mm.
     let mm = |n: &str| num("PROCESSING", n).map(|v| v / 1000.0);
     let mean2 = |a: Option<f64>, b: Option<f64>| match (a, b) {

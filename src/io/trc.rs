@@ -1,7 +1,8 @@
 //! TRC reader (OpenSim / Motion Analysis marker files).
 //!
 //! Layout: a `PathFileType` line, a line of header keys and one of values (`DataRate`,
-//! `NumFrames`, `NumMarkers`, `Units`, …), the marker labels (`Frame#`, `Time`, then one label
+//! `NumFrames`, `NumMarkers`, `Units`, …; separated by one tab or by runs of tabs, padded with
+//! spaces, as OpenSim reads them), the marker labels (`Frame#`, `Time`, then one label
 //! per three columns), the `X1 Y1 Z1 …` line, then one row per frame. Empty fields are missing
 //! samples. TRC carries no axis information: OpenSim's convention (Y up) is assumed.
 //!
@@ -40,6 +41,21 @@ fn length_scale(units: &str) -> Option<f64> {
         "m" => Some(1.0),
         _ => None,
     }
+}
+
+/// The header's keys and values, paired. Fields are split at tabs and trimmed of spaces; when
+/// the two lines have as many fields, they pair by position (an empty value stays empty);
+/// otherwise the fields are separated by runs of tabs (OpenSim's own example files are written
+/// so, and OpenSim 4.6 reads them): empty fields are dropped from both lines before pairing.
+fn header_fields<'a>(keys: &'a str, values: &'a str) -> (Vec<&'a str>, Vec<&'a str>) {
+    let split = |l: &'a str| -> Vec<&'a str> { l.split('\t').map(str::trim).collect() };
+    let (k, v) = (split(keys), split(values));
+    if k.len() == v.len() {
+        return (k, v);
+    }
+    let dense =
+        |f: Vec<&'a str>| -> Vec<&'a str> { f.into_iter().filter(|x| !x.is_empty()).collect() };
+    (dense(k), dense(v))
 }
 
 fn err(line: usize, why: impl Into<String>) -> TextError {
@@ -83,8 +99,7 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
             ),
         ));
     }
-    let keys: Vec<&str> = header[1].split('\t').map(str::trim).collect();
-    let values: Vec<&str> = header[2].split('\t').map(str::trim).collect();
+    let (keys, values) = header_fields(&header[1], &header[2]);
     let get = |k: &str| {
         keys.iter()
             .position(|x| x.eq_ignore_ascii_case(k))

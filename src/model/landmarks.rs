@@ -6,6 +6,10 @@
 //! Matching: a label is normalised (subject prefix up to the last `:` removed, lower case,
 //! spaces `.` `_` `-` removed); a sided role matches a side (`r`, `right`, `l`, `left`) before
 //! or after one of its spellings (`RASI`, `R.ASIS`, `r asis`, `ASIS_R`, `R_IAS`, `RightASIS`).
+//! A label that no spelling names is read by its parts ([`crate::model::grammar`]: side,
+//! subject prefix, anatomical words whole or abbreviated to two letters or more, `l`/`m` for
+//! lateral/medial: `R.TO`, `LLEPI`, `LKNL`); a spelling of the table is preferred to a reading
+//! by parts for the same role. Every label found says how it was read ([`FoundLabel::how`]).
 //! A label with no valid sample is absent. Labels that are a model's outputs stored as points
 //! (Plug-in Gait angles, moments, powers, segment axes) are recognised as such
 //! ([`LabelClass::Output`]) and never used.
@@ -32,13 +36,16 @@
 //!   otherwise, see [`crate::model::body`]).
 //!
 //! A trial without a pelvis (both ASIS), or without a knee, an ankle or a toe landmark on
-//! either leg, is refused with the missing roles and the labels that were tried ([`Refusal`]).
+//! either leg, is refused with the missing roles (and the nearest candidates among the labels
+//! that play none), the labels that were tried, and every label seen with what it is or why it
+//! fits no role ([`Refusal::seen`], [`why_unknown`]).
 
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
+use crate::model::grammar::{describe, grammar, Reading};
 use crate::model::markerset::{CentreDef, MarkerSet, PelvisDef};
 use crate::trial::{Markers, Side, Subject};
 
@@ -230,9 +237,15 @@ fn side_splits(label: &str) -> Vec<(Side, String)> {
 
 /// Classifies one label against a role table.
 pub fn classify_with(table: &RoleTable, label: &str) -> LabelClass {
+    classify_how(table, label).0
+}
+
+/// Classifies one label and says how a landmark's role was read: the table's spelling, or
+/// the label's parts by the grammar ([`crate::model::grammar`]) when no spelling names it.
+pub fn classify_how(table: &RoleTable, label: &str) -> (LabelClass, String) {
     let n = normalise(label);
     if n.is_empty() {
-        return LabelClass::Unknown;
+        return (LabelClass::Unknown, String::new());
     }
     let splits = side_splits(label);
     // A sided reading first (`lmal` is the left malleolus, not a lateral one without a side).
@@ -242,11 +255,14 @@ pub fn classify_with(table: &RoleTable, label: &str) -> LabelClass {
                 continue;
             }
             if let Some(rank) = r.spellings.iter().position(|s| s == rest) {
-                return LabelClass::Landmark {
-                    role: r.role.clone(),
-                    side: *side,
-                    rank,
-                };
+                return (
+                    LabelClass::Landmark {
+                        role: r.role.clone(),
+                        side: *side,
+                        rank,
+                    },
+                    format!("{} + the table's spelling '{rest}'", side_word(*side)),
+                );
             }
         }
     }
@@ -255,11 +271,14 @@ pub fn classify_with(table: &RoleTable, label: &str) -> LabelClass {
             continue;
         }
         if let Some(rank) = r.spellings.iter().position(|s| *s == n) {
-            return LabelClass::Landmark {
-                role: r.role.clone(),
-                side: Side::General,
-                rank,
-            };
+            return (
+                LabelClass::Landmark {
+                    role: r.role.clone(),
+                    side: Side::General,
+                    rank,
+                },
+                format!("the table's spelling '{n}'"),
+            );
         }
     }
     let is_output = |x: &str| {
@@ -274,9 +293,60 @@ pub fn classify_with(table: &RoleTable, label: &str) -> LabelClass {
                 .any(|p| x.starts_with(p.as_str()))
     };
     if is_output(&n) || splits.iter().any(|(_, rest)| is_output(rest)) {
-        return LabelClass::Output;
+        return (LabelClass::Output, String::new());
     }
-    LabelClass::Unknown
+    // By its parts: the first side reading whose rest names a role of the table.
+    for (side, rest) in &splits {
+        if let Reading::Role { role, parts } = grammar().read(rest) {
+            if let Some(r) = table.role(&role).filter(|r| r.sided != Sidedness::Midline) {
+                return (
+                    LabelClass::Landmark {
+                        role: r.role.clone(),
+                        side: *side,
+                        // After every spelling of the table: a listed label is preferred.
+                        rank: r.spellings.len(),
+                    },
+                    format!("{} + its parts {}", side_word(*side), describe(&parts)),
+                );
+            }
+        }
+    }
+    (LabelClass::Unknown, String::new())
+}
+
+/// Why a label that plays no role fits none: no side, or what the grammar made of its parts.
+pub fn why_unknown(label: &str) -> String {
+    let splits = side_splits(label);
+    if splits.is_empty() {
+        return "no side (r, right, l, left) before or after its name, and no mid-line spelling"
+            .into();
+    }
+    let mut why = Vec::new();
+    for (side, rest) in &splits {
+        let w = match grammar().read(rest) {
+            Reading::Role { role, .. } => format!("'{rest}' reads as {role}, not a role on a side"),
+            Reading::NoRole { parts } => {
+                format!("its parts {} name no landmark", describe(&parts))
+            }
+            Reading::Ambiguous { roles } => {
+                format!("'{rest}' reads as {} (ambiguous)", roles.join(" or "))
+            }
+            Reading::Unread { read, rest: left } if rest.chars().any(|c| c.is_ascii_digit()) => {
+                let _ = (read, left);
+                format!("'{rest}' is numbered (a cluster marker)")
+            }
+            Reading::Unread { read, rest: left } => {
+                if read.is_empty() {
+                    format!("'{left}' is no spelling and no word of the vocabulary")
+                } else {
+                    format!("after '{read}', '{left}' is no word of the vocabulary")
+                }
+            }
+        };
+        why.push(format!("as {} {w}", side_word(*side)));
+    }
+    why.dedup();
+    why.join("; ")
 }
 
 /// Classifies one label against the embedded table.
@@ -295,6 +365,8 @@ pub struct FoundLabel {
     /// The marker's index in the trial.
     #[serde(skip)]
     pub marker: usize,
+    /// How the label was read as its role (the table's spelling, or its parts).
+    pub how: String,
 }
 
 /// The roles a trial's labels play (only labels with valid samples; repeated labels once).
@@ -317,7 +389,7 @@ impl Found {
     pub fn with_table(table: &RoleTable, markers: &Markers) -> Found {
         let mut out = Found::default();
         for (i, label) in markers.labels.iter().enumerate() {
-            let class = classify_with(table, label);
+            let (class, how) = classify_how(table, label);
             if class == LabelClass::Output {
                 out.outputs.push(label.clone());
                 continue;
@@ -339,6 +411,7 @@ impl Found {
                     side,
                     rank,
                     marker: i,
+                    how,
                 }),
                 _ => out.unknown.push(label.clone()),
             }
@@ -382,12 +455,86 @@ pub struct Resolution {
 
 /// Why no model can be built from these labels.
 #[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
-#[error("no model: the trial lacks {}; labels tried: {}", missing.join("; "), if tried.is_empty() { "none".to_string() } else { tried.join(" ") })]
+#[error("no model: the trial lacks {}; labels tried: {}{}", missing.join("; "), if tried.is_empty() { "none".to_string() } else { tried.join(" ") }, seen_text(seen))]
 pub struct Refusal {
-    /// What anatomy is missing, in words (one entry per segment).
+    /// What anatomy is missing, in words (one entry per segment; the nearest candidates
+    /// among the labels that play no role, when some are near).
     pub missing: Vec<String>,
     /// The labels that play a role (what the trial has).
     pub tried: Vec<String>,
+    /// Every label of the trial, once, and what it is or why it fits no role.
+    pub seen: Vec<SeenLabel>,
+}
+
+/// One label of a refused trial and what became of it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeenLabel {
+    pub label: String,
+    pub why: String,
+}
+
+fn seen_text(seen: &[SeenLabel]) -> String {
+    if seen.is_empty() {
+        return String::new();
+    }
+    let each: Vec<String> = seen
+        .iter()
+        .map(|s| format!("{} ({})", s.label, s.why))
+        .collect();
+    format!("; labels seen: {}", each.join(", "))
+}
+
+impl Found {
+    /// Every label of the trial once, with its role and how, or why it plays none.
+    pub fn seen(&self, markers: &Markers) -> Vec<SeenLabel> {
+        let mut out: Vec<SeenLabel> = Vec::new();
+        for label in &markers.labels {
+            if out.iter().any(|s| &s.label == label) {
+                continue;
+            }
+            let why = if let Some(f) = self.labels.iter().find(|f| &f.label == label) {
+                format!("{} {}: {}", f.role, side_word(f.side), f.how)
+            } else if self.outputs.contains(label) {
+                "a model's output stored as a point, not a marker".into()
+            } else if self.empty.contains(label) {
+                "holds no valid sample".into()
+            } else {
+                why_unknown(label)
+            };
+            out.push(SeenLabel {
+                label: label.clone(),
+                why,
+            });
+        }
+        out
+    }
+    /// Labels that play no role, on `side`, whose name begins as a spelling of one of
+    /// `roles` does (two letters after the side): the nearest candidates for a missing role.
+    fn near(&self, side: Side, roles: &[&str]) -> Vec<String> {
+        let starts: Vec<&str> = roles
+            .iter()
+            .filter_map(|r| table().role(r))
+            .flat_map(|r| r.spellings.iter())
+            .filter_map(|s| s.get(..2))
+            .collect();
+        self.unknown
+            .iter()
+            .filter(|l| {
+                side_splits(l).iter().any(|(s, rest)| {
+                    *s == side && rest.get(..2).is_some_and(|p| starts.contains(&p))
+                })
+            })
+            .cloned()
+            .collect()
+    }
+}
+
+fn near_text(near: &[String]) -> String {
+    if near.is_empty() {
+        String::new()
+    } else {
+        format!(" (nearest: {})", near.join(" "))
+    }
 }
 
 fn side_word(side: Side) -> &'static str {
@@ -530,9 +677,13 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
                 Some(d) => {
                     centres.insert(name, d);
                 }
-                None => lacks.push(format!(
-                    "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker)"
-                )),
+                None => {
+                    let near = found.near(side, &[lat, med, jc]);
+                    lacks.push(format!(
+                        "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}",
+                        near_text(&near)
+                    ));
+                }
             }
         }
         // Heel and toe.
@@ -551,7 +702,11 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
             }
         };
         if toe.is_empty() {
-            lacks.push("toe (a toe or metatarsal-head marker)".into());
+            let near = found.near(side, &["toe", "mt1", "mt2", "mt5"]);
+            lacks.push(format!(
+                "toe (a toe or metatarsal-head marker){}",
+                near_text(&near)
+            ));
         } else {
             centres.insert(format!("{p}_toe"), CentreDef::Mean { mean: toe });
         }
@@ -584,7 +739,8 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
         }
     }
     // Both legs or nothing: one leg cannot carry whole-body dynamics.
-    if legs_missing.len() == 2 && legs_missing[0].1.len() == 3 && legs_missing[1].1.len() == 3 {
+    let bare = |l: &Vec<String>| l.len() == 3 && l.iter().all(|x| !x.contains("nearest"));
+    if legs_missing.len() == 2 && bare(&legs_missing[0].1) && bare(&legs_missing[1].1) {
         missing.push("legs: no knee, ankle or toe landmark on either leg".into());
     } else {
         for (side, lacks) in &legs_missing {
@@ -617,6 +773,7 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
         return Err(Refusal {
             missing,
             tried: found.labels.iter().map(|f| f.label.clone()).collect(),
+            seen: found.seen(markers),
         });
     }
     let requires: Vec<String> = centres

@@ -5,6 +5,7 @@ pub mod angles;
 pub mod anthropometry;
 pub mod body;
 pub mod chain;
+pub mod grammar;
 pub mod landmarks;
 pub mod markerset;
 pub mod pipeline;

@@ -506,6 +506,7 @@ pub fn resolve(
                 .filter(|(j, _)| !is_end(*j))
                 .map(|(_, n)| n)
                 .collect(),
+            seen: Vec::new(),
         });
     }
     let mut requires: Vec<String> = b
@@ -608,6 +609,7 @@ impl Builder<'_> {
                     side,
                     rank: 0,
                     marker,
+                    how: format!("joint {} ({how})", self.names[j]),
                 });
             }
         }

@@ -255,3 +255,68 @@ pub fn compare_text(doc: &Value) -> String {
         doc["rmse_n"], doc["grf_scale"], doc["largest_vertical_difference_n"], doc["equivalent_mass_change_kg"], doc["adapted"]["verdict"]
     )
 }
+
+/// The roles a trial's labels play, per role and side, each label with how it was read (the
+/// table's spelling or its parts), then the labels that play none and why: `inspect`'s list.
+pub fn roles_json(found: &crate::model::landmarks::Found) -> Value {
+    let roles: Vec<Value> = role_groups(found)
+        .into_iter()
+        .map(|(role, side, labels)| {
+            json!({
+                "role": role,
+                "side": side,
+                "labels": labels.iter().map(|f| json!({"label": f.label, "how": f.how})).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    json!({
+        "roles": roles,
+        "unknown": found.unknown.iter().map(|l| json!({
+            "label": l,
+            "why": crate::model::landmarks::why_unknown(l),
+        })).collect::<Vec<_>>(),
+        "outputs": found.outputs,
+        "empty": found.empty,
+    })
+}
+
+/// [`roles_json`] as text.
+pub fn roles_text(found: &crate::model::landmarks::Found) -> String {
+    let mut s = String::from("roles (label: how it was read):\n");
+    for (role, side, labels) in role_groups(found) {
+        let each: Vec<String> = labels
+            .iter()
+            .map(|f| format!("{} ({})", f.label, f.how))
+            .collect();
+        s += &format!("  {role} {side}: {}\n", each.join(", "));
+    }
+    if !found.unknown.is_empty() {
+        s += "labels that play no role:\n";
+        for l in &found.unknown {
+            s += &format!("  {l}: {}\n", crate::model::landmarks::why_unknown(l));
+        }
+    }
+    if !found.empty.is_empty() {
+        s += &format!("labels without a valid sample: {}\n", found.empty.join(" "));
+    }
+    s
+}
+
+/// The found labels grouped by role and side (in the order the roles first appear), best
+/// spelling first within a group.
+fn role_groups(
+    found: &crate::model::landmarks::Found,
+) -> Vec<(String, String, Vec<&crate::model::landmarks::FoundLabel>)> {
+    let mut out: Vec<(String, String, Vec<&crate::model::landmarks::FoundLabel>)> = Vec::new();
+    for f in &found.labels {
+        let side = format!("{:?}", f.side).to_lowercase();
+        match out.iter_mut().find(|(r, s, _)| *r == f.role && *s == side) {
+            Some((_, _, v)) => v.push(f),
+            None => out.push((f.role.clone(), side, vec![f])),
+        }
+    }
+    for (_, _, v) in &mut out {
+        v.sort_by_key(|f| f.rank);
+    }
+    out
+}
