@@ -145,19 +145,26 @@ fn dotted_toes_and_subject_prefixes_of_a_helen_hayes_trial() {
     same_centres(&original, &build(&p), "subject prefix");
 }
 
-/// A refusal lists every label it saw and why each did not fit, and the roles missing.
+/// A refusal lists every label it saw and why each did not fit, and the roles missing with
+/// their nearest candidates.
 #[test]
 fn a_refusal_says_why_each_label_fits_no_role() {
     let mut t = open(&data("walking2.c3d"));
     for l in &mut t.markers.labels {
         if l.ends_with("LFC") || l.ends_with("MFC") || l.ends_with("KJC") {
-            *l = format!("{}KAX", &l[..1]);
+            *l = if l.starts_with('L') {
+                "LKNEX".to_string()
+            } else {
+                "RKAX".to_string()
+            };
         }
     }
     let e = pipeline::build(&t, &ModelOptions::default())
         .unwrap_err()
         .to_string();
     assert!(e.contains("right leg: knee"), "{e}");
+    // A label that begins as a knee's spelling is the nearest candidate for the missing knee.
+    assert!(e.contains("a lateral marker) (nearest: LKNEX)"), "{e}");
     assert!(e.contains("labels seen:"), "{e}");
     assert!(
         e.contains("RKAX (as right 'kax' is no spelling and no word of the vocabulary)"),
@@ -253,27 +260,35 @@ fn subject_height_in_the_files_units() {
     assert_eq!(cm.subject.height_m, Some(1.72), "{:?}", cm.warnings);
     let mm = height_file("mm.c3d", vec![h(1720.0)]);
     assert_eq!(mm.subject.height_m, Some(1.72));
-    let stated = height_file(
-        "stated.c3d",
-        vec![
-            h(250.0),
-            (
-                "PROCESSING",
-                "Height_UNITS",
-                Value::Chars(vec!["mm".into()]),
-            ),
-        ],
-    );
-    // 250 read as the centimetres its size suggests would be 2.5 m; the file says mm: 0.25 m,
-    // no person's height.
+    let units = |u: &str| {
+        (
+            "PROCESSING",
+            "Height_UNITS",
+            Value::Chars(vec![u.to_string()]),
+        )
+    };
+    // 25 mm, 25 cm or 25 m: no person's height; the height is estimated.
+    let stated = height_file("stated.c3d", vec![h(25.0), units("mm")]);
     assert_eq!(stated.subject.height_m, None);
     assert!(
         stated
             .warnings
             .iter()
-            .any(|w| w.contains("PROCESSING:HEIGHT is 250 mm") && w.contains("estimated")),
+            .any(|w| w.contains("PROCESSING:HEIGHT is 25 mm") && w.contains("estimated")),
         "{:?}",
         stated.warnings
+    );
+    // A height in metres beside a unit that says mm (c3d.org's sample01 is written so): read
+    // by its size, said.
+    let overruled = height_file("overruled.c3d", vec![h(1.72), units("mm")]);
+    assert!((overruled.subject.height_m.unwrap() - 1.72).abs() < 1e-6);
+    assert!(
+        overruled
+            .warnings
+            .iter()
+            .any(|w| w.contains("the file says mm") && w.contains("read as m")),
+        "{:?}",
+        overruled.warnings
     );
     let (a, b) = (build(&cm), build(&mm));
     assert!((a.body.height_m - 1.72).abs() < 1e-6 && (b.body.height_m - 1.72).abs() < 1e-6);

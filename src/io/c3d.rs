@@ -1100,9 +1100,11 @@ fn stated_unit(ps: &Parameters, p: &Param, known: &[&str]) -> Option<String> {
         .or_else(|| words(&p.description))
 }
 
-/// A subject's height in metres from the value stored and its unit: the stated unit, else the
-/// magnitude (a person is 0.4–2.5 m, 40–250 cm or 400–2500 mm tall; Vicon writes mm, other
-/// systems cm or m). A value that is no person's height is a warning naming it, and `None`.
+/// A subject's height in metres from the value stored and its unit: the stated unit when it
+/// makes a person's height, else the magnitude (a person is 0.4–2.5 m, 40–250 cm or
+/// 400–2500 mm tall; Vicon writes mm, other systems cm or m), with a warning when the file's
+/// stated unit is overruled (some write `UNITS=mm` beside a height in metres). A value that is
+/// no person's height in any unit is a warning naming it, and `None`.
 fn height_from(
     value: f64,
     unit: Option<&str>,
@@ -1110,29 +1112,46 @@ fn height_from(
     warnings: &mut Vec<String>,
 ) -> Option<f64> {
     let (lo, hi) = PLAUSIBLE_HEIGHT_M;
-    let scale = match unit {
+    // As stored (C3D floats are f32): 1.63, not 1.6299999952316284.
+    let shown = value as f32;
+    let plausible = |h: f64| (lo..=hi).contains(&h);
+    let stated = match unit {
         Some("m" | "meter" | "meters" | "metre" | "metres") => Some(1.0),
         Some("cm") => Some(0.01),
         Some("mm") => Some(0.001),
         Some("in" | "inch" | "inches") => Some(0.0254),
         Some("ft" | "feet") => Some(0.3048),
-        _ => [1.0, 0.01, 0.001]
-            .into_iter()
-            .find(|s| (lo..=hi).contains(&(value * s))),
+        _ => None,
     };
-    let h = scale.map(|s| value * s).filter(|h| (lo..=hi).contains(h));
-    if h.is_none() {
-        warnings.push(format!(
-            "{key} is {value}{}: no person's height (0.4–2.5 m); the height is estimated",
-            unit.map(|u| format!(" {u}")).unwrap_or_default()
-        ));
+    if let Some(h) = stated.map(|s| value * s).filter(|h| plausible(*h)) {
+        return Some(h);
     }
-    h
+    let by_size = [(1.0, "m"), (0.01, "cm"), (0.001, "mm")]
+        .into_iter()
+        .find(|(s, _)| plausible(value * s));
+    match (by_size, unit) {
+        (Some((s, u)), Some(said)) if stated.is_some() => {
+            warnings.push(format!(
+                "{key} is {shown} and the file says {said}: no person's height in {said}; read as {u} by its size ({:.3} m)",
+                value * s
+            ));
+            Some(value * s)
+        }
+        (Some((s, _)), _) => Some(value * s),
+        (None, _) => {
+            warnings.push(format!(
+                "{key} is {shown}{}: no person's height (0.4–2.5 m); the height is estimated",
+                unit.map(|u| format!(" {u}")).unwrap_or_default()
+            ));
+            None
+        }
+    }
 }
 
 /// A subject's mass in kilograms from the value stored and its unit (kg unless the file says
 /// lb or g); outside 2–300 kg a warning naming the value, and `None`.
 fn mass_from(value: f64, unit: Option<&str>, key: &str, warnings: &mut Vec<String>) -> Option<f64> {
+    let shown = value as f32;
     let scale = match unit {
         Some("lb" | "lbs" | "pound" | "pounds") => 0.453_592_37,
         Some("g") => 0.001,
@@ -1141,7 +1160,7 @@ fn mass_from(value: f64, unit: Option<&str>, key: &str, warnings: &mut Vec<Strin
     let m = Some(value * scale).filter(|m| (PLAUSIBLE_MASS_KG.0..=PLAUSIBLE_MASS_KG.1).contains(m));
     if m.is_none() {
         warnings.push(format!(
-            "{key} is {value}{}: no person's mass (2–300 kg); the mass is estimated",
+            "{key} is {shown}{}: no person's mass (2–300 kg); the mass is estimated",
             unit.map(|u| format!(" {u}")).unwrap_or_default()
         ));
     }

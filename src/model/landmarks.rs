@@ -509,23 +509,25 @@ impl Found {
         out
     }
     /// Labels that play no role, on `side`, whose name begins as a spelling of one of
-    /// `roles` does (two letters after the side): the nearest candidates for a missing role.
+    /// `roles` does (three letters after the side): the nearest candidates for a missing role.
     fn near(&self, side: Side, roles: &[&str]) -> Vec<String> {
         let starts: Vec<&str> = roles
             .iter()
             .filter_map(|r| table().role(r))
             .flat_map(|r| r.spellings.iter())
-            .filter_map(|s| s.get(..2))
+            .filter_map(|s| s.get(..3))
             .collect();
-        self.unknown
-            .iter()
-            .filter(|l| {
-                side_splits(l).iter().any(|(s, rest)| {
-                    *s == side && rest.get(..2).is_some_and(|p| starts.contains(&p))
-                })
-            })
-            .cloned()
-            .collect()
+        let mut out: Vec<String> = Vec::new();
+        for l in &self.unknown {
+            let near = side_splits(l)
+                .iter()
+                .any(|(s, rest)| *s == side && rest.get(..3).is_some_and(|p| starts.contains(&p)));
+            // A label repeated in the file is named once.
+            if near && !out.contains(l) {
+                out.push(l.clone());
+            }
+        }
+        out
     }
 }
 
