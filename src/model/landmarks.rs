@@ -331,8 +331,7 @@ pub fn why_unknown(label: &str) -> String {
             Reading::Ambiguous { roles } => {
                 format!("'{rest}' reads as {} (ambiguous)", roles.join(" or "))
             }
-            Reading::Unread { read, rest: left } if rest.chars().any(|c| c.is_ascii_digit()) => {
-                let _ = (read, left);
+            Reading::Unread { .. } if rest.chars().any(|c| c.is_ascii_digit()) => {
                 format!("'{rest}' is numbered (a cluster marker)")
             }
             Reading::Unread { read, rest: left } => {
