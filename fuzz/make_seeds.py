@@ -25,6 +25,46 @@ import struct
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.path.join(ROOT, "tests", "data")
 OUT = os.path.join(ROOT, "fuzz", "seeds")
+# Seeds cut from files that are not committed (see runtime_seeds): written here, not committed.
+LOCAL = os.path.join(ROOT, "fuzz", "seeds-local")
+SHARED = os.path.join(os.path.dirname(ROOT), "shared", "data")
+
+# c3d.org samples already committed in tests/data/corpus (their terms: distributed for testing
+# software): their heads are committed seeds. The other vendors of the gait corpus are cut at
+# run time only (seeds-local/), so that no more of the corpus enters the repository.
+CORPUS_C3D_COMMITTED = (
+    "sample_03__gait-pig-nz.c3d",  # Vicon Plug-in Gait, Intel float, 3 plates, events
+    "sample_04__sub_labels.c3d",  # Vicon, DEC integer, "Matt:" prefixes, events
+    "sample_10__TYPE-2a.c3d",  # Helen Hayes, DEC integer, repeated labels, type-2 plates
+    "sample_14__sample14.c3d",  # DEC integer, first frame 25, 3 plates at 800 Hz
+    "sample_28__type1.C3D",  # Intel float, one type-1 plate, no Y_SCREEN
+)
+CORPUS_C3D_LOCAL = (
+    "sample_00__Codamotion__codamotion_gaitwands_20150204.c3d",  # Codamotion, 4 plates, 200 Hz
+    "sample_00__Innovative_Sports_Training__Gait_with_EMG.c3d",  # IST, EMG analog
+    "sample_00__NexGen_Ergonomics__test1.c3d",  # NexGen, no plates, 128 Hz
+    "sample_01__Eb015pi.c3d",  # Intel integer, cluster markers
+    "sample_07__16bitanalog.c3d",  # Helen Hayes, 16-bit analog
+    "sample_10__TYPE-3.c3d",  # DEC integer, 4 Kistler type-3 plates
+    "sample_10__TYPE-4a.c3d",  # DEC integer, type-4 plates with CAL_MATRIX
+    "sample_11__evart.c3d",  # Motion Analysis EVaRT, DEC integer, 4 plates
+    "sample_21__sample21.c3d",  # duplicate labels
+    "sample_25__analogfpscale03.c3d",  # "IS070607:" prefixes, analog scaling
+)
+# Heads of BVH clips (all permissive, see fuzz/README.md): (folder, file, frames).
+BVH_CLIPS = (
+    ("bvh-locomotion", "cmu_08_08_walk.bvh", 2),  # CMU (cgspeed), CRLF, "Frame Time: .0083333"
+    ("bvh-locomotion", "cmu_131_02_start_walk_stop_metres.bvh", 3),  # CMU via bvh11, metres, LF
+    ("bvh-locomotion", "100style_neutral_fr_run.bvh", 2),  # 100STYLE (CC BY 4.0), Y X Z order
+    ("bvh-locomotion", "adelaide_louise_stepup.bvh", 3),  # OptiTrack (Apache-2.0), "Frames:    N"
+)
+# OpenSim's TRC reader test files (Apache-2.0, committed in tests/data/opensim-trc): (file, rows).
+OPENSIM_TRC = (
+    ("dataWithBlanksForMissingMarkers.trc", 3),
+    ("dataWithEformat.trc", 3),
+    ("dataWithNaNsOfDifferentCases.trc", 3),
+    ("gait10dof18musc_walk_CRLF_line_ending.trc", 3),
+)
 
 
 def params_of(b, endian):
@@ -50,6 +90,71 @@ def params_of(b, endian):
             break
         pos = pos + 2 + n + nxt
     return out
+
+
+def params_typed(b, endian):
+    """(group:name, type, data offset) of every parameter of a C3D file (enough to patch values)."""
+    ps = (b[0] - 1) * 512
+    end = ps + b[ps + 2] * 512
+    pos = ps + 4
+    groups, out = {}, []
+    while pos + 2 <= end:
+        nl = struct.unpack("b", b[pos:pos + 1])[0]
+        gid = struct.unpack("b", b[pos + 1:pos + 2])[0]
+        if nl == 0 or gid == 0:
+            break
+        n = abs(nl)
+        name = b[pos + 2:pos + 2 + n].decode("latin1")
+        nxt = struct.unpack(endian + "h", b[pos + 2 + n:pos + 4 + n])[0]
+        if gid > 0:
+            t = struct.unpack("b", b[pos + 4 + n:pos + 5 + n])[0]
+            nd = b[pos + 5 + n]
+            out.append((gid, name, t, pos + 6 + n + nd))
+        else:
+            groups[-gid] = name
+        if nxt == 0:
+            break
+        pos = pos + 2 + n + nxt
+    return [(groups.get(g, "") + ":" + n, t, at) for g, n, t, at in out]
+
+
+def pack_float(v, proc):
+    """A 4-byte float in the file's encoding (84 Intel, 85 DEC, 86 MIPS)."""
+    if proc == 86:
+        return struct.pack(">f", v)
+    if proc == 85:  # DEC: IEEE x 4, 16-bit words swapped
+        b = struct.pack("<f", v * 4.0)
+        return b[2:4] + b[0:2]
+    return struct.pack("<f", v)
+
+
+def cut_c3d(path, frames):
+    """The head of a real C3D file cut to `frames` frames like walking2's seeds: the header's
+    last-frame word, POINT:FRAMES and TRIAL:ACTUAL_END_FIELD are edited (int or float storage of
+    each, in the file's processor encoding), then the file is cut after the last frame.
+    None if the head would be over 64 KiB (the campaign's -max_len for c3d)."""
+    b = bytearray(open(path, "rb").read())
+    proc = b[(b[0] - 1) * 512 + 3]
+    endian = ">" if proc == 86 else "<"
+    first = struct.unpack(endian + "H", b[6:8])[0]
+    last = first + frames - 1
+    b[8:10] = struct.pack(endian + "H", last)
+    for key, t, at in params_typed(b, endian):
+        if key in ("POINT:FRAMES", "TRIAL:ACTUAL_END_FIELD"):
+            v = frames if key == "POINT:FRAMES" else last
+            if t == 2:
+                b[at:at + 2] = struct.pack(endian + "h", v if v < 32768 else v - 65536)
+            elif t == 4:
+                b[at:at + 4] = pack_float(float(v), proc)
+            if key == "TRIAL:ACTUAL_END_FIELD" and t == 2:
+                b[at + 2:at + 4] = struct.pack(endian + "h", 0)
+    is_float = (b[13] & 0x80) if proc == 85 else struct.unpack(endian + "f", b[12:16])[0] < 0
+    data_block = struct.unpack(endian + "H", b[16:18])[0]
+    n_points = struct.unpack(endian + "H", b[2:4])[0]
+    analog_words = struct.unpack(endian + "H", b[4:6])[0]
+    frame_bytes = (n_points * 4 + analog_words) * (4 if is_float else 2)
+    size = (data_block - 1) * 512 + frames * frame_bytes
+    return bytes(b[:size]) if size <= 65536 else None
 
 
 def cut_walking2(src, frames, endian):
@@ -255,7 +360,34 @@ def c3d_seeds():
     data_block = struct.unpack("<H", f[16:18])[0]
     assert data_block == 2 + blocks_guess, data_block
     out["float_counts_first5.c3d"] = f
+    for name in CORPUS_C3D_COMMITTED:
+        head = cut_c3d(os.path.join(DATA, "corpus", name), 2)
+        assert head is not None, name
+        out["corpus_" + name.split("__")[1].lower().replace(".c3d", "_2frames.c3d")] = head
     return out
+
+
+def bvh_head(path, frames):
+    """The hierarchy of a BVH clip and its first `frames` motion lines, the frame count edited
+    (its spacing and line ending kept)."""
+    lines = open(path, "rb").read().splitlines(keepends=True)
+    m = next(i for i, l in enumerate(lines) if l.strip() == b"MOTION")
+    count = lines[m + 1]
+    digits = count.rstrip(b"\r\n")
+    edited = digits.rstrip(b"0123456789") + str(frames).encode() + count[len(digits):]
+    return b"".join(lines[:m + 1]) + edited + b"".join(lines[m + 2:m + 3 + frames])
+
+
+def trc_head(path, rows):
+    """The header of a TRC file and its first `rows` data rows, NumFrames edited to `rows`."""
+    lines = open(path, "rb").read().splitlines(keepends=True)
+    fields = lines[2].split(b"\t")
+    fields[2] = str(rows).encode()
+    lines[2] = b"\t".join(fields)
+    start = 5
+    while start < len(lines) and not lines[start].strip():
+        start += 1
+    return b"".join(lines[:start + rows])
 
 
 def head_lines(path, n):
@@ -292,6 +424,15 @@ def text_seeds():
     out["bvh_cmu_2frames.bin"] = (
         b"\x02" + b"".join(bvh[:m + 1]) + b"Frames: 2\n" + bvh[m + 2] + bvh[m + 3] + bvh[m + 4]
     )
+    for name, rows in OPENSIM_TRC:
+        out["trc_opensim_" + name.replace(".trc", ".bin")] = b"\x00" + trc_head(
+            os.path.join(DATA, "opensim-trc", name), rows)
+    for folder, name, frames in BVH_CLIPS:
+        path = os.path.join(SHARED, folder, name)
+        if not os.path.exists(path):  # a clone without shared/: the committed seed stays
+            print(f"text/bvh_{name}: {path} not found, kept as committed")
+            continue
+        out["bvh_" + name.replace(".bvh", f"_{frames}frames.bin")] = b"\x02" + bvh_head(path, frames)
     out["bvh_tiny.bin"] = b"\x02" + (
         b"HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n"
         b"  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
@@ -461,7 +602,31 @@ def analyze_seeds():
     }
 
 
+def runtime_seeds():
+    """Seeds from the gait corpus in shared/ that are not committed (see CORPUS_C3D_LOCAL):
+    written to fuzz/seeds-local/c3d, which run_campaign.sh adds to the corpus when present."""
+    d = os.path.join(SHARED, "gait-corpus", "c3d")
+    out = {}
+    for name in CORPUS_C3D_LOCAL:
+        path = os.path.join(d, name)
+        if not os.path.exists(path):
+            print(f"seeds-local/c3d: {path} not found, skipped")
+            continue
+        head = cut_c3d(path, 2)
+        if head is None:
+            print(f"seeds-local/c3d: {name}: head over 64 KiB, skipped")
+            continue
+        out[name.split("__", 1)[1].lower().replace("__", "_").replace(".c3d", "_2frames.c3d")] = head
+    return out
+
+
 def main():
+    d = os.path.join(LOCAL, "c3d")
+    os.makedirs(d, exist_ok=True)
+    for name, data in runtime_seeds().items():
+        with open(os.path.join(d, name), "wb") as f:
+            f.write(data)
+        print(f"seeds-local/c3d/{name}: {len(data)} bytes (not committed)")
     for sub, seeds in (("c3d", c3d_seeds()), ("text", text_seeds()), ("gltf", gltf_seeds()),
                        ("osim", osim_seeds()), ("markerset", markerset_seeds()),
                        ("session", session_seeds()), ("analyze", analyze_seeds())):
