@@ -49,6 +49,16 @@
 //! link, else a copy), and only then is the temporary file renamed over the session. A failure
 //! at any step leaves the previous session in place; a crash leaves either the old or the new
 //! file, never a half-written one.
+//!
+//! # Two writers
+//!
+//! Two windows (or a window and an editor, or two processes) may hold the same session. Each
+//! remembers the [`Stamp`] of the file as it read or last wrote it (its length, modification
+//! time and a hash of its bytes); [`save_checked`] writes only if the file on disk still has that
+//! stamp, checked under an advisory lock on the session's folder (so that two locoproof
+//! processes cannot both pass the check) just before the rename, and otherwise refuses with
+//! [`SessionError::Changed`], leaving the other writer's file as it is. The caller then asks the
+//! user: reload theirs, keep mine beside it ([`mine_path`]), or overwrite.
 
 use std::fs;
 use std::io::{self, Write};
@@ -205,6 +215,10 @@ pub enum SessionError {
         what: String,
         cause: io::Error,
     },
+    #[error(
+        "the session {path} was changed on disk since it was read here (by another window or program): {what}; it was not overwritten"
+    )]
+    Changed { path: PathBuf, what: String },
     #[error("the session was not saved: {cause}")]
     Save {
         path: PathBuf,
@@ -231,6 +245,94 @@ pub fn backup_path(session_path: &Path) -> PathBuf {
     let mut name = session_path.as_os_str().to_os_string();
     name.push(".bak");
     PathBuf::from(name)
+}
+
+/// Where "keep mine" writes this window's labels when the session changed on disk:
+/// `NAME.locoproof.json` → `NAME.locoproof.mine.json`, or `….mine-2.json`, `….mine-3.json`, … when
+/// that name is taken (an earlier copy is never replaced).
+pub fn mine_path(session_path: &Path) -> PathBuf {
+    let name = session_path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let stem = name.strip_suffix(".json").unwrap_or(&name).to_string();
+    let mut k = 1;
+    loop {
+        let file = if k == 1 {
+            format!("{stem}.mine.json")
+        } else {
+            format!("{stem}.mine-{k}.json")
+        };
+        let p = session_path.with_file_name(file);
+        if !p.exists() && fs::symlink_metadata(&p).is_err() {
+            return p;
+        }
+        k += 1;
+    }
+}
+
+/// What a session file was when it was read or written here: enough to tell that someone else
+/// wrote it since. Two stamps are the same file content when their lengths and hashes are
+/// equal (a rewrite with the very same bytes loses nothing); the modification time is kept for
+/// the message.
+#[derive(Clone, Copy, Debug)]
+pub struct Stamp {
+    pub len: u64,
+    /// FNV-1a (64 bits) of the bytes.
+    pub hash: u64,
+    pub modified: Option<std::time::SystemTime>,
+}
+
+impl PartialEq for Stamp {
+    fn eq(&self, other: &Stamp) -> bool {
+        self.len == other.len && self.hash == other.hash
+    }
+}
+
+impl Stamp {
+    fn of(bytes: &[u8], modified: Option<std::time::SystemTime>) -> Stamp {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        Stamp {
+            len: bytes.len() as u64,
+            hash: h,
+            modified,
+        }
+    }
+}
+
+/// The stamp of the file at `path` now: `None` when there is no file.
+pub fn stamp(path: &Path) -> Result<Option<Stamp>, SessionError> {
+    Ok(read_raw(path)?.map(|(bytes, modified)| Stamp::of(&bytes, modified)))
+}
+
+/// The bytes of the session file and its modification time; `None` when there is no file.
+fn read_raw(path: &Path) -> Result<Option<(Vec<u8>, Option<std::time::SystemTime>)>, SessionError> {
+    // Only a regular file (or a link to one) is a session: a pipe of that name beside a trial
+    // would make whoever reads it (a survey, an analysis) wait for ever.
+    let meta = match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => {
+            return Err(SessionError::Read {
+                path: path.to_path_buf(),
+                why: "not a regular file (a pipe, a device or a folder): not read".into(),
+            })
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        Ok(m) => Some(m),
+        Err(_) => None,
+    };
+    match crate::io::read_limited(path, MAX_SESSION_BYTES) {
+        Ok(b) => Ok(Some((b, meta.and_then(|m| m.modified().ok())))),
+        Err(crate::io::ReadError::Io { cause, .. }) if cause.kind() == io::ErrorKind::NotFound => {
+            Ok(None)
+        }
+        Err(e) => Err(SessionError::Read {
+            path: path.to_path_buf(),
+            why: e.to_string(),
+        }),
+    }
 }
 
 /// Parses a session from its JSON text; `path` names it in errors.
@@ -277,29 +379,14 @@ pub fn parse(path: &Path, text: &str) -> Result<Session, SessionError> {
 /// Reads the session at `path`: `Ok(None)` when there is no such file, an error when the file
 /// exists but cannot be read or is not a valid session (the caller must then leave it alone).
 pub fn load(path: &Path) -> Result<Option<Session>, SessionError> {
-    // Only a regular file (or a link to one) is a session: a pipe of that name beside a trial
-    // would make whoever reads it (a survey, an analysis) wait for ever.
-    match std::fs::metadata(path) {
-        Ok(m) if !m.is_file() => {
-            return Err(SessionError::Read {
-                path: path.to_path_buf(),
-                why: "not a regular file (a pipe, a device or a folder): not read".into(),
-            })
-        }
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
-        _ => {}
-    }
-    let bytes = match crate::io::read_limited(path, MAX_SESSION_BYTES) {
-        Ok(b) => b,
-        Err(crate::io::ReadError::Io { cause, .. }) if cause.kind() == io::ErrorKind::NotFound => {
-            return Ok(None)
-        }
-        Err(e) => {
-            return Err(SessionError::Read {
-                path: path.to_path_buf(),
-                why: e.to_string(),
-            })
-        }
+    Ok(load_stamped(path)?.map(|(s, _)| s))
+}
+
+/// [`load`], with the [`Stamp`] of the bytes it parsed (for [`save_checked`]). When the file
+/// exists but does not parse, the error is returned; [`stamp`] still tells its stamp.
+pub fn load_stamped(path: &Path) -> Result<Option<(Session, Stamp)>, SessionError> {
+    let Some((bytes, modified)) = read_raw(path)? else {
+        return Ok(None);
     };
     let text = std::str::from_utf8(&bytes).map_err(|e| SessionError::Parse {
         path: path.to_path_buf(),
@@ -311,22 +398,79 @@ pub fn load(path: &Path) -> Result<Option<Session>, SessionError> {
         column: 0,
         why: "not UTF-8 text".into(),
     })?;
-    parse(path, text).map(Some)
+    let session = parse(path, text)?;
+    Ok(Some((session, Stamp::of(&bytes, modified))))
 }
 
 /// Writes `session` to `path` atomically ([`crate::io::write`]), keeping the previous file as
-/// [`backup_path`].
+/// [`backup_path`], whatever the file holds now (a copy the user asked for, a new file: see
+/// [`save_checked`] for the session a window keeps).
 pub fn save(path: &Path, session: &Session) -> Result<(), SessionError> {
-    save_via(path, session, |w, bytes| w.write_all(bytes))
+    save_via(path, session, None, |w, bytes| w.write_all(bytes)).map(|_| ())
+}
+
+/// Writes `session` to `path` as [`save`] does, but only if the file on disk is still the one
+/// this writer read or last wrote: `expected` is its [`Stamp`], `None` when there was no file.
+/// Otherwise nothing is written and the error is [`SessionError::Changed`]. The check is made
+/// just before the rename, under an advisory lock on the folder (held by every locoproof that
+/// saves there with this function). Returns the stamp of what was written.
+pub fn save_checked(
+    path: &Path,
+    session: &Session,
+    expected: Option<&Stamp>,
+) -> Result<Stamp, SessionError> {
+    save_via(path, session, Some(expected), |w, bytes| w.write_all(bytes))
+}
+
+/// An advisory lock on the folder of `path` (where the platform can lock a folder; `None`
+/// otherwise, and the content check alone then guards the save). Released when dropped.
+fn lock_folder(path: &Path) -> Option<fs::File> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let f = fs::File::open(dir).ok()?;
+    f.lock().ok()?;
+    Some(f)
+}
+
+/// What the file holds now against what the writer expects; `Err` says how it differs.
+fn check_unchanged(path: &Path, expected: Option<&Stamp>) -> Result<(), String> {
+    let now = stamp(path).map_err(|e| format!("it cannot be read now ({e})"))?;
+    match (expected, now) {
+        (None, None) => Ok(()),
+        (Some(e), Some(n)) if *e == n => Ok(()),
+        (None, Some(n)) => Err(format!(
+            "it did not exist when read here and now holds {} bytes",
+            n.len
+        )),
+        (Some(_), None) => Err("it was removed".into()),
+        (Some(e), Some(n)) => {
+            let when = n
+                .modified
+                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+                .map_or_else(String::new, |d| {
+                    let s = d.as_secs() % 86_400;
+                    format!(
+                        ", modified at {:02}:{:02}:{:02} UTC",
+                        s / 3600,
+                        s / 60 % 60,
+                        s % 60
+                    )
+                });
+            Err(format!("{} bytes then, {} bytes now{when}", e.len, n.len))
+        }
+    }
 }
 
 /// [`save`] with the step that writes the bytes into the temporary file given (tests make it
-/// fail half-way).
+/// fail half-way); `expected`: `Some` for [`save_checked`].
 fn save_via(
     path: &Path,
     session: &Session,
+    expected: Option<Option<&Stamp>>,
     write: impl FnOnce(&mut dyn Write, &[u8]) -> io::Result<()>,
-) -> Result<(), SessionError> {
+) -> Result<Stamp, SessionError> {
     if let Some(bad) = session.labels.iter().find(|l| !l.time_s.is_finite()) {
         return Err(SessionError::Invalid {
             path: path.to_path_buf(),
@@ -337,10 +481,18 @@ fn save_via(
         path: path.to_path_buf(),
         why: format!("cannot encode JSON: {e}"),
     })?;
-    crate::io::write::write_atomic_with(
+    let _lock = expected.and_then(|_| lock_folder(path));
+    let changed = std::cell::RefCell::new(None);
+    let written = crate::io::write::write_atomic_with(
         path,
         |w| write(w, text.as_bytes()),
         |dest| {
+            if let Some(expected) = expected {
+                if let Err(what) = check_unchanged(dest, expected) {
+                    *changed.borrow_mut() = Some(what);
+                    return Err(io::Error::other("the session changed on disk"));
+                }
+            }
             if dest.exists() {
                 keep_backup(dest).map_err(|e| {
                     io::Error::new(
@@ -354,11 +506,19 @@ fn save_via(
             }
             Ok(())
         },
-    )
-    .map_err(|cause| SessionError::Save {
+    );
+    if let Some(what) = changed.into_inner() {
+        return Err(SessionError::Changed {
+            path: path.to_path_buf(),
+            what,
+        });
+    }
+    written.map_err(|cause| SessionError::Save {
         path: path.to_path_buf(),
         cause,
-    })
+    })?;
+    let modified = fs::metadata(path).and_then(|m| m.modified()).ok();
+    Ok(Stamp::of(text.as_bytes(), modified))
 }
 
 /// `path` → `path.bak`: a hard link to the current file (so the rename that follows leaves the
@@ -600,7 +760,7 @@ mod tests {
         let before = fs::read(&path).unwrap();
         let mut changed = sample();
         changed.labels.clear();
-        let r = save_via(&path, &changed, |f, bytes| {
+        let r = save_via(&path, &changed, None, |f, bytes| {
             f.write_all(&bytes[..bytes.len() / 2])?;
             Err(io::Error::other("simulated: no space left on device"))
         });
@@ -684,6 +844,80 @@ mod tests {
         }
         fs::write(&path, [0xff, 0xfe, 0x00]).unwrap();
         assert!(load(&path).is_err());
+    }
+
+    /// Two writers of one session: the second, whose stamp is of the file before the first
+    /// wrote, is refused and the first's file is left byte for byte; a writer whose stamp is
+    /// current writes; a rewrite with the very same bytes is no change.
+    #[test]
+    fn save_checked_refuses_a_file_changed_since_it_was_read() {
+        let dir = TempDir::new("checked");
+        let path = dir.0.join("t.c3d.locoproof.json");
+        // Both read the file when it did not exist.
+        let mut first = sample();
+        let stamp_first = save_checked(&path, &first, None).unwrap();
+        let theirs = fs::read(&path).unwrap();
+        let mut second = Session::new("walking2.c3d");
+        second.labels.push(Label {
+            event: GaitEvent::HeelStrike,
+            side: Foot::Right,
+            time_s: 2.0,
+        });
+        let e = save_checked(&path, &second, None).unwrap_err();
+        assert!(matches!(e, SessionError::Changed { .. }), "{e}");
+        assert!(
+            e.to_string().contains("did not exist when read here"),
+            "{e}"
+        );
+        assert_eq!(fs::read(&path).unwrap(), theirs);
+        // The first writer goes on (its stamp is the file's).
+        first.labels.pop();
+        let stamp2 = save_checked(&path, &first, Some(&stamp_first)).unwrap();
+        assert_eq!(load_stamped(&path).unwrap().unwrap().1, stamp2);
+        // A stale stamp is refused, with what changed.
+        let e = save_checked(&path, &second, Some(&stamp_first)).unwrap_err();
+        assert!(e.to_string().contains("bytes then"), "{e}");
+        assert_eq!(load(&path).unwrap().unwrap().labels, first.labels);
+        // The same bytes written by someone else are no change.
+        fs::write(&path, first.to_json().unwrap()).unwrap();
+        save_checked(&path, &first, Some(&stamp2)).unwrap();
+        // No temporary file is left by a refused save.
+        assert_eq!(
+            leftovers(&dir.0),
+            vec!["t.c3d.locoproof.json", "t.c3d.locoproof.json.bak"]
+        );
+    }
+
+    /// A session that another program made unreadable after it was read here is a change: the
+    /// save is refused and the file stays byte for byte.
+    #[test]
+    fn a_file_corrupted_since_it_was_read_is_not_overwritten() {
+        let dir = TempDir::new("corrupted-since");
+        let path = dir.0.join("t.c3d.locoproof.json");
+        let stamp = save_checked(&path, &sample(), None).unwrap();
+        let garbage = b"{\"version\": 1, \"labels\": [ oops";
+        fs::write(&path, garbage).unwrap();
+        let e = save_checked(&path, &sample(), Some(&stamp)).unwrap_err();
+        assert!(matches!(e, SessionError::Changed { .. }), "{e}");
+        assert_eq!(fs::read(&path).unwrap(), garbage);
+        // Removed since: also a change (nothing is recreated behind the other's back).
+        fs::remove_file(&path).unwrap();
+        let e = save_checked(&path, &sample(), Some(&stamp)).unwrap_err();
+        assert!(e.to_string().contains("removed"), "{e}");
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn mine_path_never_names_an_existing_file() {
+        let dir = TempDir::new("mine");
+        let path = dir.0.join("walking2.c3d.locoproof.json");
+        let first = mine_path(&path);
+        assert_eq!(first, dir.0.join("walking2.c3d.locoproof.mine.json"));
+        fs::write(&first, b"x").unwrap();
+        assert_eq!(
+            mine_path(&path),
+            dir.0.join("walking2.c3d.locoproof.mine-2.json")
+        );
     }
 
     #[test]

@@ -150,7 +150,7 @@ fn visual_reference_from_the_session_file() {
         {"event": "toe_off", "side": "right", "time_s": 1.4167}]}"#;
     std::fs::write(dir.join("subject01_walk1.trc.locoproof.json"), session).unwrap();
     let src = locoproof::events::sources::event_sources(&trc, None, &Default::default()).unwrap();
-    let all = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe);
+    let all = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe).unwrap();
     let visual = &all
         .iter()
         .find(|(n, _)| n == "visual")

@@ -222,14 +222,15 @@ fn detect_events(
             Ok(("file".into(), e))
         }
         Some("visual") => {
-            // The hand labels of the session beside the trial, else the file's own events.
-            let hand = trial
-                .path
-                .as_deref()
-                .and_then(crate::session::path_beside)
-                .and_then(|p| crate::session::load(&p).ok().flatten())
-                .map(|s| s.labels)
-                .unwrap_or_default();
+            // The hand labels of the session beside the trial, else the file's own events; a
+            // session that is there but unreadable is said, not taken as no labels.
+            let hand = match trial.path.as_deref().and_then(crate::session::path_beside) {
+                Some(p) => crate::session::load(&p)
+                    .map_err(|e| AnalysisError::Events(e.to_string()))?
+                    .map(|s| s.labels)
+                    .unwrap_or_default(),
+                None => Vec::new(),
+            };
             events::visual_reference(&hand, &trial.events)
                 .map(|e| ("visual".to_string(), e))
                 .ok_or_else(|| {

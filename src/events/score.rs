@@ -196,7 +196,7 @@ pub fn score_table(
         vec![("speed", vec![], vec![]), ("height", vec![], vec![])];
     for f in files {
         let src = super::sources::event_sources(f, None, opts)?;
-        let all = super::sources::all_events(&src, f, support);
+        let all = super::sources::all_events(&src, f, support)?;
         let Some((_, refe)) = all.iter().find(|(n, _)| n == reference) else {
             anyhow::bail!("{}: no {reference} reference events", f.display());
         };

@@ -32,20 +32,23 @@ pub fn event_sources(
     })
 }
 
-/// Hand labels of a session file beside the trial (`NAME.EXT.locoproof.json`), if any and
-/// readable.
-pub fn session_labels(file: &Path) -> Option<Vec<crate::session::Label>> {
-    let path = crate::session::path_beside(file)?;
-    let session = crate::session::load(&path).ok()??;
-    Some(session.labels)
+/// Hand labels of a session file beside the trial (`NAME.EXT.locoproof.json`), if there is one;
+/// a session that exists but cannot be read is an error (it is said, never taken as no labels).
+pub fn session_labels(
+    file: &Path,
+) -> Result<Option<Vec<crate::session::Label>>, crate::session::SessionError> {
+    let Some(path) = crate::session::path_beside(file) else {
+        return Ok(None);
+    };
+    Ok(crate::session::load(&path)?.map(|s| s.labels))
 }
 
-/// All methods' events for one file.
+/// All methods' events for one file. An unreadable session beside it is an error.
 pub fn all_events(
     src: &EventSources,
     file: &Path,
     support: crate::events::SupportSet,
-) -> Vec<(String, crate::events::Events)> {
+) -> Result<Vec<(String, crate::events::Events)>, crate::session::SessionError> {
     use crate::events;
     let thr = events::Thresholds::default();
     let walk = src.input.walk();
@@ -62,12 +65,14 @@ pub fn all_events(
     ) {
         out.push(("forceplate".into(), e));
     }
-    let visual =
-        events::visual_reference(&session_labels(file).unwrap_or_default(), &src.trial.events);
+    let visual = events::visual_reference(
+        &session_labels(file)?.unwrap_or_default(),
+        &src.trial.events,
+    );
     if let Some(v) = visual {
         out.push(("visual".into(), v));
     }
-    out
+    Ok(out)
 }
 
 /// The `events --json` document.
@@ -79,7 +84,7 @@ pub fn events_json(
     opts: &crate::model::pipeline::ModelOptions,
 ) -> Result<Value> {
     let src = event_sources(file, grf, opts)?;
-    let all = all_events(&src, file, support);
+    let all = all_events(&src, file, support)?;
     let mut methods = serde_json::Map::new();
     for (name, e) in &all {
         if method == "all" || method == name {

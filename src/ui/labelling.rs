@@ -84,13 +84,23 @@ impl App {
         self.after_edit();
     }
 
-    /// Shows a failed save as the window's error.
+    /// Shows a failed save, or a session changed by another window, as the window's error.
     pub(super) fn after_edit(&mut self) {
-        if let Some(e) = self
-            .loaded
-            .as_ref()
-            .and_then(|l| l.labels.save_error.clone())
-        {
+        let Some(l) = self.loaded.as_ref() else {
+            return;
+        };
+        if let Some(c) = &l.labels.conflict {
+            let mine = l
+                .labels
+                .path
+                .as_deref()
+                .map(session::mine_path)
+                .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                .unwrap_or_default();
+            self.error = Some(format!(
+                "labels not saved: {c}. Choose in the labels panel: reload theirs / keep mine as {mine} / overwrite"
+            ));
+        } else if let Some(e) = &l.labels.save_error {
             self.error = Some(format!("labels not saved: {e}"));
         }
     }
@@ -122,6 +132,42 @@ impl App {
         });
         let mut retry = false;
         let mut aside = false;
+        let mut resolve = None;
+        if let Some(c) = &l.labels.conflict {
+            ui.label(
+                egui::RichText::new(c)
+                    .small()
+                    .color(egui::Color32::LIGHT_RED),
+            );
+            let mine = l.labels.path.as_deref().map(session::mine_path);
+            let mine_name = mine
+                .as_deref()
+                .and_then(|p| p.file_name())
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+            ui.horizontal_wrapped(|ui| {
+                if ui
+                    .button("Reload theirs")
+                    .on_hover_text("the file's labels replace these (Undo brings these back)")
+                    .clicked()
+                {
+                    resolve = Some(Resolve::Theirs);
+                }
+                if ui
+                    .button(format!("Keep mine as {mine_name}"))
+                    .on_hover_text("these labels go to that file beside the session, then the file's labels are read")
+                    .clicked()
+                {
+                    resolve = Some(Resolve::KeepMine);
+                }
+                if ui
+                    .button("Overwrite")
+                    .on_hover_text("these labels replace the file's (its content is kept as .bak)")
+                    .clicked()
+                {
+                    resolve = Some(Resolve::Overwrite);
+                }
+            });
+        }
         if l.labels.unreadable.is_some() {
             ui.horizontal_wrapped(|ui| {
                 aside = ui
@@ -181,6 +227,9 @@ impl App {
             }
             self.after_edit();
         }
+        if let Some(r) = resolve {
+            self.resolve_conflict(r);
+        }
         if import {
             self.import_file_events();
         }
@@ -189,4 +238,56 @@ impl App {
             self.playing = false;
         }
     }
+
+    /// What the user chose for a session changed by another window: reload theirs, keep mine
+    /// beside it, or overwrite.
+    pub fn resolve_conflict(&mut self, choice: Resolve) {
+        let Some(l) = &mut self.loaded else { return };
+        let result = match choice {
+            Resolve::Theirs => {
+                l.labels.reload_theirs();
+                match &l.labels.unreadable {
+                    Some(why) => Err(why.clone()),
+                    None => Ok(format!(
+                        "read the session's {} labels from the file",
+                        l.labels.labels().len()
+                    )),
+                }
+            }
+            Resolve::KeepMine => match l.labels.keep_mine_aside() {
+                Ok(to) => match &l.labels.unreadable {
+                    Some(why) => Err(format!("these labels are in {}; but {why}", to.display())),
+                    None => Ok(format!(
+                        "these labels are in {}; the session's {} labels were read from the file",
+                        to.display(),
+                        l.labels.labels().len()
+                    )),
+                },
+                Err(e) => Err(e),
+            },
+            Resolve::Overwrite => {
+                l.labels.overwrite();
+                Ok("the session was overwritten with these labels (its previous content is in .bak)".into())
+            }
+        };
+        match result {
+            Ok(msg) => {
+                self.notice = Some(msg);
+                self.error = None;
+                self.after_edit();
+            }
+            Err(e) => self.error = Some(format!("labels not saved: {e}")),
+        }
+    }
+}
+
+/// The choices offered when the session changed on disk since this window read it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Resolve {
+    /// The file's labels replace the window's.
+    Theirs,
+    /// The window's labels go to `NAME.locoproof.mine.json`, then the file's are read.
+    KeepMine,
+    /// The window's labels replace the file's.
+    Overwrite,
 }

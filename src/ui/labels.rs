@@ -29,6 +29,12 @@ pub struct LabelBook {
     pub unreadable: Option<String>,
     /// Why the last save failed; the labels are then only in memory.
     pub save_error: Option<String>,
+    /// The session file changed on disk since this book read or wrote it (another window or
+    /// program): nothing is written until the user reloads theirs, keeps these labels aside or
+    /// overwrites. The message says what changed.
+    pub conflict: Option<String>,
+    /// The file as this book last read or wrote it (`None`: there was no file).
+    disk: Option<session::Stamp>,
     /// The labels in memory differ from the file.
     pub unsaved: bool,
     /// Where the session goes when [`Self::path`] cannot be written (the user data folder).
@@ -60,6 +66,8 @@ impl LabelBook {
             path,
             unreadable: None,
             save_error: None,
+            conflict: None,
+            disk: None,
             unsaved: false,
             fallback,
             moved: None,
@@ -87,13 +95,18 @@ impl LabelBook {
     /// (Re)reads the file; on success replaces the labels in memory (undoably if there were any).
     fn read(&mut self) {
         let Some(path) = &self.path else { return };
-        match load_accepting_bom(path) {
-            Ok(Some(s)) => {
+        match session::load_stamped(path) {
+            Ok(Some((s, stamp))) => {
                 self.session = s;
+                self.disk = Some(stamp);
                 self.unreadable = None;
+                self.conflict = None;
                 self.unsaved = false;
             }
-            Ok(None) => self.unreadable = None,
+            Ok(None) => {
+                self.disk = None;
+                self.unreadable = None;
+            }
             Err(e) => {
                 let bak = session::backup_path(path);
                 let mut why =
@@ -124,8 +137,69 @@ impl LabelBook {
         };
         let to = session::set_aside(&path).map_err(|e| e.to_string())?;
         self.unreadable = None;
+        self.disk = None;
         self.save();
         Ok(to)
+    }
+
+    /// Conflict: the file's labels replace these (an undoable change), and saving goes on.
+    pub fn reload_theirs(&mut self) {
+        let mine = self.session.labels.clone();
+        let Some(path) = self.path.clone() else {
+            return;
+        };
+        match session::load_stamped(&path) {
+            Ok(Some((s, stamp))) => {
+                self.session = s;
+                self.disk = Some(stamp);
+            }
+            Ok(None) => {
+                // Theirs is gone: nothing to reload; mine will be written as a new file.
+                self.disk = None;
+                self.session.labels.clear();
+            }
+            Err(_) => {
+                // Theirs is unreadable now: that file is kept as it is, as on opening.
+                self.conflict = None;
+                self.read();
+                return;
+            }
+        }
+        self.conflict = None;
+        self.unsaved = false;
+        self.save_error = None;
+        if mine != self.session.labels {
+            self.push_undo(mine);
+        }
+    }
+
+    /// Conflict: these labels are written to [`session::mine_path`] beside the session (never
+    /// over an earlier copy), then the file's labels are read as by [`Self::reload_theirs`].
+    /// Returns where mine went.
+    pub fn keep_mine_aside(&mut self) -> Result<PathBuf, String> {
+        let Some(path) = self.path.clone() else {
+            return Err("no session file".into());
+        };
+        let to = session::mine_path(&path);
+        session::save_checked(&to, &self.session, None).map_err(|e| e.to_string())?;
+        self.reload_theirs();
+        Ok(to)
+    }
+
+    /// Conflict: these labels are written over the file as it is now (its previous content is
+    /// kept as `.bak`, as at every save).
+    pub fn overwrite(&mut self) {
+        let Some(path) = self.path.clone() else {
+            return;
+        };
+        match session::stamp(&path) {
+            Ok(now) => {
+                self.disk = now;
+                self.conflict = None;
+                self.save();
+            }
+            Err(e) => self.save_error = Some(e.to_string()),
+        }
     }
 
     pub fn labels(&self) -> &[Label] {
@@ -253,10 +327,11 @@ impl LabelBook {
         self.save();
     }
 
-    /// Writes the session now (unless its file is unreadable, or there is nowhere to write).
+    /// Writes the session now (unless its file is unreadable, it changed on disk since it was
+    /// read here, or there is nowhere to write).
     pub fn save(&mut self) {
         self.unsaved = true;
-        if self.unreadable.is_some() {
+        if self.unreadable.is_some() || self.conflict.is_some() {
             return;
         }
         let Some(path) = &self.path else { return };
@@ -269,11 +344,13 @@ impl LabelBook {
                 }
             }
         }
-        match session::save(path, &self.session) {
-            Ok(()) => {
+        match session::save_checked(path, &self.session, self.disk.as_ref()) {
+            Ok(stamp) => {
+                self.disk = Some(stamp);
                 self.unsaved = false;
                 self.save_error = None;
             }
+            Err(e @ session::SessionError::Changed { .. }) => self.conflict = Some(e.to_string()),
             Err(e) => {
                 let why = e.to_string();
                 match self
@@ -297,8 +374,18 @@ impl LabelBook {
                 return;
             }
         }
-        match session::save(&f, &self.session) {
-            Ok(()) => {
+        // The fallback as it is now: it is this trial's own file in the user data folder, read
+        // when the trial had no session beside it.
+        let now = match session::stamp(&f) {
+            Ok(s) => s,
+            Err(e) => {
+                self.save_error = Some(format!("{why}; and in the user data folder: {e}"));
+                return;
+            }
+        };
+        match session::save_checked(&f, &self.session, now.as_ref()) {
+            Ok(stamp) => {
+                self.disk = Some(stamp);
                 self.moved = Some(format!("the trial's folder cannot be written ({why})"));
                 self.path = Some(f);
                 self.unsaved = false;
@@ -362,6 +449,8 @@ impl LabelBook {
         );
         if self.unreadable.is_some() {
             format!("NOT SAVED: the session {where_} is unreadable")
+        } else if self.conflict.is_some() {
+            format!("NOT SAVED: the session {where_} was changed by another window or program")
         } else if let (Some(why), None) = (&self.moved, &self.save_error) {
             let state = if self.unsaved { "not saved" } else { "saved" };
             format!("{state} in the user data folder: {where_} ({why})")
@@ -454,6 +543,125 @@ mod tests {
         assert!(b.undo());
         assert_eq!(b.labels()[0].time_s, 1.0);
         assert!(!b.unsaved);
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+
+    /// The session of a copy of walking2.c3d in a fresh folder.
+    fn walking2_session(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("locoproof-two-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let trial = dir.join("walking2.c3d");
+        std::fs::copy(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d"),
+            &trial,
+        )
+        .unwrap();
+        session::path_beside(&trial).unwrap()
+    }
+
+    fn on_disk(path: &Path) -> Vec<Label> {
+        session::load(path).unwrap().unwrap().sorted_labels()
+    }
+
+    /// Two windows on one trial: the second's save is refused (and says so) while the first's
+    /// labels stay on disk; "keep mine" writes the second's beside it and reads the first's;
+    /// "overwrite" replaces the file (the previous kept as .bak); "reload theirs" can be undone.
+    #[test]
+    fn two_books_on_one_session_the_second_save_is_asked() {
+        let path = walking2_session("two");
+        let mut a = LabelBook::open(Some(path.clone()), "walking2.c3d");
+        let mut b = LabelBook::open(Some(path.clone()), "walking2.c3d");
+        assert!(a.add(hs(Foot::Left, 1.0), 0.002));
+        assert!(b.add(hs(Foot::Right, 2.0), 0.002));
+        let conflict = b.conflict.clone().expect("the second save is refused");
+        assert!(conflict.contains("changed on disk"), "{conflict}");
+        assert!(b.unsaved);
+        assert!(b.status().starts_with("NOT SAVED"), "{}", b.status());
+        assert_eq!(on_disk(&path), vec![hs(Foot::Left, 1.0)]);
+        // Further edits in the second window write nothing either.
+        assert!(b.add(hs(Foot::Right, 2.5), 0.002));
+        assert_eq!(on_disk(&path), vec![hs(Foot::Left, 1.0)]);
+
+        let mine = b.keep_mine_aside().unwrap();
+        assert_eq!(
+            mine.file_name().unwrap(),
+            "walking2.c3d.locoproof.mine.json"
+        );
+        assert_eq!(
+            on_disk(&mine),
+            vec![hs(Foot::Right, 2.0), hs(Foot::Right, 2.5)]
+        );
+        assert_eq!(b.labels(), &[hs(Foot::Left, 1.0)]);
+        assert!(b.conflict.is_none() && !b.unsaved);
+        // The second window goes on saving on top of the first's labels.
+        assert!(b.add(hs(Foot::Right, 3.0), 0.002));
+        assert!(b.conflict.is_none());
+        assert_eq!(
+            on_disk(&path),
+            vec![hs(Foot::Left, 1.0), hs(Foot::Right, 3.0)]
+        );
+
+        // Now the first is behind: refused, then overwrites.
+        assert!(a.add(hs(Foot::Left, 4.0), 0.002));
+        assert!(a.conflict.is_some());
+        assert_eq!(
+            on_disk(&path),
+            vec![hs(Foot::Left, 1.0), hs(Foot::Right, 3.0)]
+        );
+        a.overwrite();
+        assert!(a.conflict.is_none() && !a.unsaved, "{:?}", a.save_error);
+        assert_eq!(
+            on_disk(&path),
+            vec![hs(Foot::Left, 1.0), hs(Foot::Left, 4.0)]
+        );
+        assert_eq!(
+            on_disk(&session::backup_path(&path)),
+            vec![hs(Foot::Left, 1.0), hs(Foot::Right, 3.0)]
+        );
+
+        // The second is behind in turn: reload theirs, and undo brings its labels back.
+        assert!(b.add(hs(Foot::Right, 5.0), 0.002));
+        assert!(b.conflict.is_some());
+        b.reload_theirs();
+        assert_eq!(b.labels(), &[hs(Foot::Left, 1.0), hs(Foot::Left, 4.0)]);
+        assert!(b.conflict.is_none());
+        assert!(b.undo());
+        assert_eq!(
+            b.session.sorted_labels(),
+            vec![
+                hs(Foot::Left, 1.0),
+                hs(Foot::Right, 3.0),
+                hs(Foot::Right, 5.0)
+            ]
+        );
+        // That undo is a save on top of the file b just read: written.
+        assert!(b.conflict.is_none() && !b.unsaved);
+        assert_eq!(on_disk(&path), b.session.sorted_labels());
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+
+    /// A session made unreadable by another program after the window read it: the save is
+    /// refused, the file stays byte for byte, and reloading says it is unreadable (still never
+    /// written over).
+    #[test]
+    fn a_session_corrupted_meanwhile_is_reported_and_left_as_is() {
+        let path = walking2_session("corrupt");
+        let mut b = LabelBook::open(Some(path.clone()), "walking2.c3d");
+        assert!(b.add(hs(Foot::Left, 1.0), 0.002));
+        let garbage = b"{\"version\": 1, \"labels\": [ oops";
+        std::fs::write(&path, garbage).unwrap();
+        assert!(b.add(hs(Foot::Left, 2.0), 0.002));
+        assert!(b.conflict.is_some());
+        assert_eq!(std::fs::read(&path).unwrap(), garbage);
+        b.reload_theirs();
+        let why = b.unreadable.clone().expect("said unreadable");
+        assert!(why.contains("not a valid session file"), "{why}");
+        assert!(b.add(hs(Foot::Left, 3.0), 0.002));
+        b.overwrite();
+        assert_eq!(std::fs::read(&path).unwrap(), garbage);
+        assert_eq!(b.labels().len(), 3);
+        assert!(b.unsaved);
         let _ = std::fs::remove_dir_all(path.parent().unwrap());
     }
 

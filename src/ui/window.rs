@@ -395,7 +395,7 @@ impl App {
                     t
                 }
             };
-            let before = l.labels.save_error.clone();
+            let before = (l.labels.save_error.clone(), l.labels.conflict.clone());
             let out = timeline::label_track_ui(
                 ui,
                 &mut l.labels,
@@ -417,7 +417,7 @@ impl App {
                     m.time_s
                 ));
             }
-            if l.labels.save_error != before {
+            if (l.labels.save_error.clone(), l.labels.conflict.clone()) != before {
                 self.after_edit();
             }
         }
