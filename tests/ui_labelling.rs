@@ -405,6 +405,97 @@ fn a_corrupt_session_is_reported_and_never_overwritten() {
     assert!(h.state().error.is_none());
 }
 
+/// Two windows on one trial (a copy of walking2.c3d): the first's label is saved; the second's
+/// save is refused because the file changed since it read it, the window says so and offers
+/// "reload theirs / keep mine as NAME.mine.json / overwrite", and the first's labels survive on
+/// disk. Keeping mine writes the second's labels beside the session and shows the first's.
+#[test]
+fn a_second_window_never_overwrites_the_first_windows_labels() {
+    let dir = TempDir::new("twowindows");
+    let file = walking2_in(dir.path());
+    let session_path = session::path_beside(&file).unwrap();
+    let mut first = harness(App::with_data_dir(Some(file.clone()), None));
+    let mut second = harness(App::with_data_dir(Some(file), None));
+    first.key_press(Key::Q);
+    first.step();
+    let theirs = labels(&first);
+    assert_eq!(theirs.len(), 1);
+    assert_eq!(
+        session::load(&session_path).unwrap().unwrap().labels,
+        theirs
+    );
+    let bytes = std::fs::read(&session_path).unwrap();
+
+    for _ in 0..3 {
+        second.key_press(Key::ArrowRight);
+    }
+    second.key_press(Key::W);
+    second.step();
+    second.step();
+    let mine = labels(&second);
+    assert_eq!(mine.len(), 1);
+    assert_ne!(mine, theirs);
+    let err = second.state().error.clone().expect("the refusal is shown");
+    assert!(err.contains("changed on disk"), "{err}");
+    assert!(
+        err.contains("reload theirs / keep mine as walking2.c3d.locoproof.mine.json / overwrite"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&session_path).unwrap(), bytes);
+    second.get_by_label_contains("NOT SAVED");
+    second.get_by_label("Reload theirs");
+    second.get_by_label("Overwrite");
+
+    second
+        .get_by_label("Keep mine as walking2.c3d.locoproof.mine.json")
+        .click();
+    second.step();
+    second.step();
+    let mine_path = dir.path().join("walking2.c3d.locoproof.mine.json");
+    assert_eq!(session::load(&mine_path).unwrap().unwrap().labels, mine);
+    assert_eq!(labels(&second), theirs);
+    assert!(second.state().error.is_none(), "{:?}", second.state().error);
+    assert_eq!(std::fs::read(&session_path).unwrap(), bytes);
+}
+
+/// A session that another program corrupts while the window has it open: the next label's
+/// save is refused and said, and the file is left byte for byte.
+#[test]
+fn a_session_corrupted_while_open_is_reported_and_left_byte_identical() {
+    let dir = TempDir::new("corruptopen");
+    let file = walking2_in(dir.path());
+    let session_path = session::path_beside(&file).unwrap();
+    let mut h = harness(App::with_data_dir(Some(file), None));
+    h.key_press(Key::Q);
+    h.step();
+    assert!(session::load(&session_path).unwrap().is_some());
+    let garbage = b"{\"version\": 1, \"labels\": [ oops".to_vec();
+    std::fs::write(&session_path, &garbage).unwrap();
+    h.key_press(Key::ArrowRight);
+    h.key_press(Key::W);
+    h.step();
+    h.step();
+    let err = h.state().error.clone().expect("the refusal is shown");
+    assert!(err.contains("changed on disk"), "{err}");
+    assert_eq!(std::fs::read(&session_path).unwrap(), garbage);
+    h.get_by_label("Reload theirs").click();
+    h.step();
+    h.step();
+    assert!(
+        h.state()
+            .loaded
+            .as_ref()
+            .unwrap()
+            .labels
+            .unreadable
+            .is_some(),
+        "reloading says the file is unreadable"
+    );
+    h.get_by_label_contains("NOT SAVED");
+    assert_eq!(std::fs::read(&session_path).unwrap(), garbage);
+    assert_eq!(labels(&h).len(), 2);
+}
+
 /// Opened files go to the recent list (most recent first, no duplicates), which is saved in
 /// eframe's storage with the view settings and read back by the next window; File ▸ Open
 /// Recent opens one.
