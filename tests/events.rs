@@ -130,6 +130,35 @@ fn real_trials_against_force_plates() {
     assert_eq!(speed["failures"], 0, "{speed}");
 }
 
+/// A session beside the trial that cannot be read is said by the command line's visual events
+/// (and the analysis with `--events visual`), never taken as "no hand labels", and the file is
+/// left byte for byte.
+#[test]
+fn an_unreadable_session_is_said_not_ignored() {
+    let dir = std::env::temp_dir().join(format!("locoproof-badvisual-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let trc = dir.join("subject01_walk1.trc");
+    std::fs::copy(data("subject01_walk1.trc"), &trc).unwrap();
+    let session = dir.join("subject01_walk1.trc.locoproof.json");
+    let garbage = b"{\"version\": 1, \"labels\": [ oops".to_vec();
+    std::fs::write(&session, &garbage).unwrap();
+    let src = locoproof::events::sources::event_sources(&trc, None, &Default::default()).unwrap();
+    let e = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe).unwrap_err();
+    assert!(e.to_string().contains("subject01_walk1.trc.locoproof.json"), "{e}");
+    let e = locoproof::events::sources::events_json(
+        &trc,
+        None,
+        "visual",
+        SupportSet::HeelToe,
+        &Default::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("not a valid session file"), "{e}");
+    assert_eq!(std::fs::read(&session).unwrap(), garbage);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The visual reference comes from the session file the window writes beside the trial
 /// (`NAME.EXT.locoproof.json`), and scores against the plates like any method.
 #[test]
