@@ -308,8 +308,11 @@ pub fn stamp(path: &Path) -> Result<Option<Stamp>, SessionError> {
     Ok(read_raw(path)?.map(|(bytes, modified)| Stamp::of(&bytes, modified)))
 }
 
+/// A session file's bytes and its modification time.
+type RawFile = (Vec<u8>, Option<std::time::SystemTime>);
+
 /// The bytes of the session file and its modification time; `None` when there is no file.
-fn read_raw(path: &Path) -> Result<Option<(Vec<u8>, Option<std::time::SystemTime>)>, SessionError> {
+fn read_raw(path: &Path) -> Result<Option<RawFile>, SessionError> {
     // Only a regular file (or a link to one) is a session: a pipe of that name beside a trial
     // would make whoever reads it (a survey, an analysis) wait for ever.
     let meta = match std::fs::metadata(path) {
