@@ -145,7 +145,10 @@ fn an_unreadable_session_is_said_not_ignored() {
     std::fs::write(&session, &garbage).unwrap();
     let src = locoproof::events::sources::event_sources(&trc, None, &Default::default()).unwrap();
     let e = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe).unwrap_err();
-    assert!(e.to_string().contains("subject01_walk1.trc.locoproof.json"), "{e}");
+    assert!(
+        e.to_string().contains("subject01_walk1.trc.locoproof.json"),
+        "{e}"
+    );
     let e = locoproof::events::sources::events_json(
         &trc,
         None,
