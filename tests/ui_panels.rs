@@ -470,3 +470,21 @@ fn the_adaptation_panel_names_the_failing_physics_checks() {
     assert!(!failing.is_empty(), "speed 3 breaks a law of physics");
     h.get_by_label(&format!("adapted physics fails: {}", failing.join(", ")));
 }
+
+/// The timeline's bouts row shows each bout of the analysis, named with its times.
+#[test]
+fn the_timeline_shows_the_bouts() {
+    let dir = TempDir::new("bouts-row");
+    let h = harness_on(Tool::Detectors, &dir);
+    let l = h.state().loaded.as_ref().unwrap();
+    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    assert!(!a.bouts.is_empty());
+    for b in &a.bouts {
+        h.get_by_label(&format!(
+            "{} {:.2}–{:.2} s",
+            b.kind.name(),
+            b.start_s,
+            b.end_s
+        ));
+    }
+}

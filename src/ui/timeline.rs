@@ -94,9 +94,12 @@ pub fn label_track_ui(
     snap: &dyn Fn(f64) -> f64,
     file_events: &[crate::trial::Event],
     contacts: &[super::facts::PlateContact],
+    bouts: &[crate::dynamics::bouts::Bout],
 ) -> TrackOutput {
     let width = ui.available_width().max(200.0);
-    let extra_rows = usize::from(!file_events.is_empty()) + usize::from(!contacts.is_empty());
+    let extra_rows = usize::from(!file_events.is_empty())
+        + usize::from(!contacts.is_empty())
+        + usize::from(!bouts.is_empty());
     let (rect, background) = ui.allocate_exact_size(
         Vec2::new(
             width,
@@ -161,6 +164,14 @@ pub fn label_track_ui(
             Vec2::new(width, EXTRA_ROW_HEIGHT),
         );
         contacts_row(&painter, row, &axis, contacts, weak);
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
+    if !bouts.is_empty() {
+        let row = Rect::from_min_size(
+            Pos2::new(rect.left(), extra_top),
+            Vec2::new(width, EXTRA_ROW_HEIGHT),
+        );
+        bouts_row(ui, &painter, row, &axis, bouts, id.with("bouts"));
         extra_top += EXTRA_ROW_HEIGHT;
     }
     let axis_y = extra_top;
@@ -377,6 +388,57 @@ fn contacts_row(
             egui::FontId::proportional(9.0),
             colour,
         );
+    }
+}
+
+/// The bouts: what the body does, when (a bar per bout, its kind written in it where it fits,
+/// and on hover).
+fn bouts_row(
+    ui: &egui::Ui,
+    painter: &egui::Painter,
+    row: Rect,
+    axis: &Axis,
+    bouts: &[crate::dynamics::bouts::Bout],
+    id: egui::Id,
+) {
+    use crate::dynamics::bouts::BoutKind;
+    let weak = ui.visuals().weak_text_color();
+    painter.text(
+        Pos2::new(row.left() + 4.0, row.center().y),
+        egui::Align2::LEFT_CENTER,
+        "bouts",
+        egui::FontId::proportional(10.0),
+        weak,
+    );
+    for (i, b) in bouts.iter().enumerate() {
+        if b.end_s < axis.t0 || b.start_s > axis.t1 {
+            continue;
+        }
+        let colour = match b.kind {
+            BoutKind::Standing => Color32::from_gray(150),
+            BoutKind::Walking => Color32::from_rgb(90, 170, 110),
+            BoutKind::Running => Color32::from_rgb(200, 150, 60),
+            BoutKind::Turning => Color32::from_rgb(170, 120, 200),
+            BoutKind::Unobserved => Color32::from_gray(70),
+        };
+        let (a, z) = (axis.x(b.start_s.max(axis.t0)), axis.x(b.end_s.min(axis.t1)));
+        let bar =
+            Rect::from_x_y_ranges(a..=z.max(a + 1.0), row.y_range()).shrink2(Vec2::new(0.5, 3.0));
+        painter.rect_filled(bar, 2.0, colour.gamma_multiply(0.45));
+        let name = b.kind.name();
+        if bar.width() > 8.0 * name.len() as f32 {
+            painter.text(
+                bar.center(),
+                egui::Align2::CENTER_CENTER,
+                name,
+                egui::FontId::proportional(9.0),
+                ui.visuals().text_color(),
+            );
+        }
+        let what = format!("{name} {:.2}–{:.2} s", b.start_s, b.end_s);
+        let resp = ui.interact(bar, id.with(i), Sense::hover());
+        resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, &what));
+        resp.on_hover_text(what);
     }
 }
 

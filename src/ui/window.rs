@@ -407,6 +407,10 @@ impl App {
                 &snap,
                 &l.trial.events,
                 &l.facts.plate_contacts,
+                match &l.analysis {
+                    Some(Ok(a)) => &a.bouts,
+                    _ => &[],
+                },
             );
             if let Some(t) = out.seek_s {
                 self.time_s = t;
