@@ -160,6 +160,8 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
     for c in &a.validation.checks {
         let mark = match c.status {
             Status::Pass => "ok",
+            // Over its bound, reported only: it does not change the verdict.
+            Status::Fail if c.role == crate::dynamics::verdict::Role::Informs => "over, reported",
             Status::Fail => "FAIL",
             Status::CannotJudge => "cannot judge",
         };

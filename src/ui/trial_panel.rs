@@ -276,8 +276,11 @@ pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check],
     use crate::dynamics::analysis::Status;
     let time = |f: usize| times.get(f).copied().unwrap_or(f64::NAN);
     for c in checks {
+        let informs = c.role == crate::dynamics::verdict::Role::Informs;
         let (mark, colour) = match c.status {
             Status::Pass => ("ok  ", egui::Color32::LIGHT_GREEN),
+            // Over its bound but reported only: not the verdict's colour of a failure.
+            Status::Fail if informs => ("over", egui::Color32::from_rgb(150, 180, 230)),
             Status::Fail => ("FAIL", egui::Color32::from_rgb(255, 170, 90)),
             Status::CannotJudge => ("n/a ", egui::Color32::from_rgb(190, 190, 200)),
         };
@@ -360,15 +363,31 @@ fn facts_ui(ui: &mut egui::Ui, l: &super::app::Loaded) {
 fn verdict_checks_ui(ui: &mut egui::Ui, a: &crate::dynamics::analysis::Analysis) {
     use crate::dynamics::analysis::Status;
     let checks = &a.validation.checks;
-    let count = |s: Status| checks.iter().filter(|c| c.status == s).count();
+    let informs =
+        |c: &crate::dynamics::analysis::Check| c.role == crate::dynamics::verdict::Role::Informs;
+    let count = |s: Status| {
+        checks
+            .iter()
+            .filter(|c| c.status == s && !(s == Status::Fail && informs(c)))
+            .count()
+    };
+    let over = checks
+        .iter()
+        .filter(|c| c.status == Status::Fail && informs(c))
+        .count();
     let open: Vec<crate::dynamics::analysis::Check> = checks
         .iter()
         .filter(|c| c.status != Status::Pass)
         .cloned()
         .collect();
     checks_ui(ui, &open, &a.time_s);
+    let over = if over > 0 {
+        format!(", {over} over their bound, reported only")
+    } else {
+        String::new()
+    };
     egui::CollapsingHeader::new(format!(
-        "Checks: {} pass, {} fail, {} cannot judge",
+        "Checks: {} pass, {} fail, {} cannot judge{over}",
         count(Status::Pass),
         count(Status::Fail),
         count(Status::CannotJudge)
