@@ -85,6 +85,14 @@ pub struct TrackOutput {
     pub moved: Option<crate::session::Label>,
 }
 
+/// The rows under the label track's two feet: the file's events, the plates' contacts, the
+/// bouts (each left out when empty).
+pub struct ExtraRows<'a> {
+    pub file_events: &'a [crate::trial::Event],
+    pub contacts: &'a [super::facts::PlateContact],
+    pub bouts: &'a [crate::dynamics::bouts::Bout],
+}
+
 /// Draws the track and handles its input. `snap` puts a time on the nearest point frame.
 pub fn label_track_ui(
     ui: &mut egui::Ui,
@@ -92,10 +100,13 @@ pub fn label_track_ui(
     (t0, t1): (f64, f64),
     now_s: f64,
     snap: &dyn Fn(f64) -> f64,
-    file_events: &[crate::trial::Event],
-    contacts: &[super::facts::PlateContact],
-    bouts: &[crate::dynamics::bouts::Bout],
+    rows: ExtraRows,
 ) -> TrackOutput {
+    let ExtraRows {
+        file_events,
+        contacts,
+        bouts,
+    } = rows;
     let width = ui.available_width().max(200.0);
     let extra_rows = usize::from(!file_events.is_empty())
         + usize::from(!contacts.is_empty())

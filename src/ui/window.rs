@@ -405,11 +405,13 @@ impl App {
                 (t0, t1),
                 now,
                 &snap,
-                &l.trial.events,
-                &l.facts.plate_contacts,
-                match &l.analysis {
-                    Some(Ok(a)) => &a.bouts,
-                    _ => &[],
+                timeline::ExtraRows {
+                    file_events: &l.trial.events,
+                    contacts: &l.facts.plate_contacts,
+                    bouts: match &l.analysis {
+                        Some(Ok(a)) => &a.bouts,
+                        _ => &[],
+                    },
                 },
             );
             if let Some(t) = out.seek_s {
