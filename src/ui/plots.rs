@@ -923,6 +923,12 @@ impl App {
             .show_background(false)
             .grid_spacing(40.0..=300.0)
             .x_grid_spacer(move |i| {
+                // Time lines 64 px apart at least (not 40): egui_plot labels the x axis only where
+                // its marks are 60 px apart or more, so each line of the finest grid gets its time.
+                let i = egui_plot::GridInput {
+                    base_step_size: i.base_step_size * 1.6,
+                    ..i
+                };
                 let (m, s) = nice_grid(i, (x0, x1));
                 xs.set(s);
                 m
