@@ -26,19 +26,16 @@ pub use super::TRIM_S;
 
 /// The frames between the first and the last event of each foot (both feet's states detected).
 fn events_span(ev: &Events, times: &[f64]) -> std::ops::Range<usize> {
-    let frame = |t: f64| times.partition_point(|&x| x < t);
-    let (mut a, mut b) = (0, times.len());
-    for f in [&ev.left, &ev.right] {
-        let all: Vec<f64> = f.heel_strike.iter().chain(&f.toe_off).copied().collect();
-        let lo = all.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if !(lo.is_finite() && hi.is_finite()) {
-            return 0..0;
+    match (
+        ev.left.detected_frames(times),
+        ev.right.detected_frames(times),
+    ) {
+        (Some(l), Some(r)) => {
+            let a = l.start.max(r.start);
+            a..l.end.min(r.end).max(a)
         }
-        a = a.max(frame(lo));
-        b = b.min(frame(hi) + 1);
+        _ => 0..0,
     }
-    a..b.max(a)
 }
 
 /// How far a file's mass may be from what the plates weigh before the plates' is used, as a

@@ -258,18 +258,13 @@ fn split_by_foot(
         }
     }
     let min_frames = (MIN_PART_S * rate_hz).round() as usize;
-    // Short parts join the previous one (the first joins the next).
+    // Short parts join the previous one (a short first part takes the next one's foot).
     let mut merged: Vec<(usize, usize, Side)> = Vec::new();
     for p in parts {
         match merged.last_mut() {
             Some(m) if p.1 - p.0 + 1 < min_frames || m.2 == p.2 => m.1 = p.1,
             Some(m) if m.1 - m.0 + 1 < min_frames => *m = (m.0, p.1, p.2),
             _ => merged.push(p),
-        }
-    }
-    if let [first, second, ..] = merged.as_slice() {
-        if first.1 - first.0 + 1 < min_frames && first.2 != second.2 {
-            merged.remove(0);
         }
     }
     if merged.len() < 2 {

@@ -188,18 +188,12 @@ pub fn agreed_with_events(
         return gait;
     }
     let frames = span.len();
-    if frames < 10 {
+    if frames < 10 || left.len() < span.end || right.len() < span.end {
         return gait;
     }
     let (mut both_down, mut both_up) = (0usize, 0usize);
-    if left.len() < span.end || right.len() < span.end {
-        return gait;
-    }
-    for i in span.clone() {
-        match (
-            left.get(i).copied().flatten(),
-            right.get(i).copied().flatten(),
-        ) {
+    for (l, r) in left[span.clone()].iter().zip(&right[span.clone()]) {
+        match (l, r) {
             (Some(_), Some(_)) => both_down += 1,
             (None, None) => both_up += 1,
             _ => {}

@@ -97,6 +97,21 @@ pub struct FootEvents {
     pub toe_off: Vec<f64>,
 }
 
+impl FootEvents {
+    /// The frames (of `times`, sorted) from this foot's first event to its last, the last
+    /// included: where its state is detected, not inferred. `None` without an event.
+    pub fn detected_frames(&self, times: &[f64]) -> Option<std::ops::Range<usize>> {
+        let all = || self.heel_strike.iter().chain(&self.toe_off).copied();
+        let lo = all().fold(f64::INFINITY, f64::min);
+        let hi = all().fold(f64::NEG_INFINITY, f64::max);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let frame = |t: f64| times.partition_point(|&x| x < t);
+        Some(frame(lo)..frame(hi) + 1)
+    }
+}
+
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct Events {
     pub left: FootEvents,

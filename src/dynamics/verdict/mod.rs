@@ -254,15 +254,13 @@ impl Input<'_> {
         let n = self.times.len();
         let trim = (super::TRIM_S * self.rate_hz).round() as usize;
         let (mut a, mut b) = (trim.min(n), n.saturating_sub(trim));
-        let frame = |t: f64| self.times.partition_point(|&x| x < t);
         for f in feet {
-            let all = || f.heel_strike.iter().chain(&f.toe_off).copied();
-            match (min(all()), max(all())) {
-                (lo, hi) if lo.is_finite() && hi.is_finite() => {
-                    a = a.max(frame(lo));
-                    b = b.min(frame(hi) + 1);
+            match f.detected_frames(self.times) {
+                Some(r) => {
+                    a = a.max(r.start);
+                    b = b.min(r.end);
                 }
-                _ => b = a,
+                None => b = a,
             }
         }
         a..b.max(a)
