@@ -234,3 +234,123 @@ fn a_run_whose_flights_ignore_gravity_is_not_valid() {
         failing(&a)
     );
 }
+
+/// A body that leans out of its support: over single supports of each real walk (a third of a
+/// second or more, inside the frames the original is judged on), every marker is turned about
+/// the stance foot's heel–toe line, on the floor, by up to 15° (smoothly in over the first third,
+/// held, out over the last third), so that the body leans away from the stance foot. The
+/// centre of pressure such a motion needs lies outside the foot: the support check is over its
+/// bound, and at twice the original's value or more, in at least 95 % of the cases (the
+/// development walks are within the bound). The check informs
+/// (the estimated COP errs by as much as a foot on unseen labs: `verdict::support`), so the
+/// verdict is not asserted.
+#[test]
+fn a_body_leaning_out_of_its_support_is_over_the_support_bound() {
+    let cop = |a: &Analysis| {
+        a.validation
+            .checks
+            .iter()
+            .find(|c| c.id == CheckId::CopInSupport)
+            .unwrap()
+            .clone()
+    };
+    let (mut cases, mut caught, mut missed) = (0, 0, Vec::new());
+    for name in WALKS {
+        let t = open(name);
+        let original = judge(&t);
+        let c0 = cop(&original);
+        // The development walks are within the bound (it was set on them); the other labs'
+        // may not be (sample14's estimate is 212 mm out: why the check informs).
+        if name.starts_with("subject01") || name.starts_with("walking2") {
+            assert_eq!(c0.status, Status::Pass, "{name}: {}", c0.detail);
+        }
+        let (up, times) = (original.up, &original.time_s);
+        let judged = |i: usize| c0.frames.iter().any(|r| r[0] <= i && i <= r[1]);
+        let (l, r) = (&original.contacts.left, &original.contacts.right);
+        let n = times.len();
+        // Single supports: exactly one foot down, wholly judged, 0.3 s or more.
+        let mut supports = Vec::new();
+        let mut i = 0;
+        while i < n {
+            let side = match (l[i].is_some(), r[i].is_some()) {
+                (true, false) => 0,
+                (false, true) => 1,
+                _ => {
+                    i += 1;
+                    continue;
+                }
+            };
+            let a = i;
+            while i < n && (l[i].is_some(), r[i].is_some()) == (side == 0, side == 1) {
+                i += 1;
+            }
+            if times[i - 1] - times[a] >= 0.3 && (a..i).all(judged) {
+                supports.push((side, a, i - 1));
+            }
+        }
+        assert!(!supports.is_empty(), "{name}: no single support");
+        for &(side, a, b) in supports.iter().take(3) {
+            let centre = |s: &str| original.model.centres.trajectory(s).unwrap()[(a + b) / 2];
+            let (heel, toe) = if side == 0 {
+                (centre("l_heel"), centre("l_toe"))
+            } else {
+                (centre("r_heel"), centre("r_toe"))
+            };
+            let floor = locoproof::dynamics::floor_height(&original.model, up);
+            let on_floor = |p: DVec3| p - up * (p.dot(up) - floor);
+            let (p0, axis) = (on_floor(heel), (on_floor(toe) - on_floor(heel)).normalize());
+            // Away from the stance foot: towards the other foot, i.e. the side of the body's
+            // centre line (the pelvis) from the foot.
+            let pelvis = original.model.centres.trajectory("mid_hip").unwrap()[(a + b) / 2];
+            let towards = on_floor(pelvis) - p0;
+            let lateral = up.cross(axis);
+            let sign = if towards.dot(lateral) >= 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+            let (ta, tb) = (times[a], times[b]);
+            let third = (tb - ta) / 3.0;
+            let angle = |s: f64| {
+                let rise = smoothstep((s - ta) / third);
+                let fall = smoothstep((tb - s) / third);
+                15f64.to_radians() * rise.min(fall)
+            };
+            let mut v = t.clone();
+            for f in 0..t.frames() {
+                let th = angle(t.frame_time_s(f));
+                if th == 0.0 {
+                    continue;
+                }
+                // Turning about the axis by −sign·θ brings the top of the body towards `lateral·sign`.
+                let q = glam::DQuat::from_axis_angle(axis, -sign * th);
+                for k in 0..t.markers.count() {
+                    let p = t.markers.at(f, k);
+                    if p.is_finite() {
+                        v.markers.set(f, k, p0 + q * (p - p0));
+                    }
+                }
+            }
+            let lean = judge(&v);
+            let c = cop(&lean);
+            cases += 1;
+            eprintln!(
+                "{name}, {} single support {ta:.2}–{tb:.2} s, leaning 15°: {:?} {:?} (original {:?})",
+                if side == 0 { "left" } else { "right" },
+                c.status,
+                c.value,
+                c0.value
+            );
+            if c.status == Status::Fail && c.value > c0.value.map(|v| 2.0 * v) {
+                caught += 1;
+            } else {
+                missed.push(format!("{name} at {ta:.2} s: {:?}", c.value));
+            }
+        }
+    }
+    assert!(cases >= 10, "{cases} cases");
+    assert!(
+        caught as f64 >= 0.95 * cases as f64,
+        "{caught} of {cases} over the bound; missed: {missed:?}"
+    );
+}

@@ -579,6 +579,7 @@ fn analyze_prepared(
         right: &right,
         body_weight_n: bw,
         total_force_n: &total_f,
+        total_moment_nm: &total_m,
         gait: &gait,
         measured: measured.as_ref(),
         rmse: rm.as_ref(),

@@ -243,6 +243,32 @@ pub struct Estimate {
     pub double_support: Vec<bool>,
 }
 
+/// The point of the floor (height `floor_m` along `up`) through which the force `f` and moment
+/// `m` (about the origin) act with a vertical free moment only; NaN where `f` has no vertical
+/// part to speak of.
+pub fn cop_on_floor(f: DVec3, m: DVec3, floor_m: f64, up: DVec3) -> DVec3 {
+    let (e1, e2) = horizontal_basis(up);
+    let base = up * floor_m;
+    let rhs = m - base.cross(f);
+    // (a e1 + b e2) × F = rhs − T up; take the e1 and e2 components.
+    let (c1, c2) = (e1.cross(f), e2.cross(f));
+    let (a11, a12, b1) = (c1.dot(e1), c2.dot(e1), rhs.dot(e1));
+    let (a21, a22, b2) = (c1.dot(e2), c2.dot(e2), rhs.dot(e2));
+    let det = a11 * a22 - a12 * a21;
+    if det.abs() > 1e-9 {
+        base + e1 * ((b1 * a22 - a12 * b2) / det) + e2 * ((a11 * b2 - a21 * b1) / det)
+    } else {
+        DVec3::NAN
+    }
+}
+
+/// Two horizontal unit vectors, `e1 × e2 = up`.
+pub fn horizontal_basis(up: DVec3) -> (DVec3, DVec3) {
+    let e1 = if up.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+    let e1 = (e1 - up * e1.dot(up)).normalize();
+    (e1, up.cross(e1))
+}
+
 /// Where a foot's COP is assumed in stance: from the heel to the toe with the stance fraction.
 fn assumed_cop(heel: DVec3, toe: DVec3, s: f64, floor: f64, up: DVec3) -> DVec3 {
     let p = heel + (toe - heel) * s;
@@ -289,10 +315,6 @@ pub fn estimate_grf(
         unbalanced_moment_nm: vec![0.0; n],
         double_support: vec![false; n],
     };
-    // Horizontal basis for the COP solve.
-    let e1 = if up.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-    let e1 = (e1 - up * e1.dot(up)).normalize();
-    let e2 = up.cross(e1);
     // Transition phase through each double-support run: 0 at its start, 1 at its end; and the
     // total force at the run's start (the trailing foot's load as single support ends).
     let mut phase = vec![0.0; n];
@@ -324,20 +346,7 @@ pub fn estimate_grf(
         match (contacts.left[i], contacts.right[i]) {
             (Some(_), None) | (None, Some(_)) => {
                 let left = contacts.left[i].is_some();
-                // COP on the floor: M = COP × F + T up; COP = floor·up + a e1 + b e2.
-                let base = up * floor;
-                let rhs = m - base.cross(f);
-                // (a e1 + b e2) × F = rhs − T up; take the e1 and e2 components.
-                let c1 = e1.cross(f);
-                let c2 = e2.cross(f);
-                let (a11, a12, b1) = (c1.dot(e1), c2.dot(e1), rhs.dot(e1));
-                let (a21, a22, b2) = (c1.dot(e2), c2.dot(e2), rhs.dot(e2));
-                let det = a11 * a22 - a12 * a21;
-                let cop = if det.abs() > 1e-9 {
-                    base + e1 * ((b1 * a22 - a12 * b2) / det) + e2 * ((a11 * b2 - a21 * b1) / det)
-                } else {
-                    DVec3::NAN
-                };
+                let cop = cop_on_floor(f, m, floor, up);
                 if left {
                     e.left_n[i] = f;
                     e.left_cop_m[i] = cop;

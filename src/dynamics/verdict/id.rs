@@ -18,6 +18,7 @@ pub enum CheckId {
     FloorIsLevel,
     FrictionCone,
     FlightIsFreeFall,
+    CopInSupport,
     // The literature of walking and running (the paper's shapes).
     VerticalDoubleHump,
     VerticalPeakWalking,
@@ -48,7 +49,7 @@ pub enum Family {
 }
 
 impl CheckId {
-    pub const ALL: [CheckId; 23] = [
+    pub const ALL: [CheckId; 24] = [
         CheckId::GroundOnlyPushes,
         CheckId::SupportNeedsAFoot,
         CheckId::StanceFootOnFloor,
@@ -59,6 +60,7 @@ impl CheckId {
         CheckId::FloorIsLevel,
         CheckId::FrictionCone,
         CheckId::FlightIsFreeFall,
+        CheckId::CopInSupport,
         CheckId::VerticalDoubleHump,
         CheckId::VerticalPeakWalking,
         CheckId::ForeAftRange,
@@ -87,6 +89,7 @@ impl CheckId {
             CheckId::FloorIsLevel => "floor_is_level",
             CheckId::FrictionCone => "friction_cone",
             CheckId::FlightIsFreeFall => "flight_is_free_fall",
+            CheckId::CopInSupport => "cop_in_support",
             CheckId::VerticalDoubleHump => "vertical_double_hump",
             CheckId::VerticalPeakWalking => "vertical_peak_walking",
             CheckId::ForeAftRange => "fore_aft_range",
@@ -117,6 +120,7 @@ impl CheckId {
             FloorIsLevel => "floor",
             FrictionCone => "friction",
             FlightIsFreeFall => "flight",
+            CopInSupport => "COP",
             _ => self.as_str(),
         }
     }
@@ -131,7 +135,7 @@ impl CheckId {
         match self {
             GroundOnlyPushes | SupportNeedsAFoot | StanceFootOnFloor | StanceFootStill
             | PlantedFootLevel | BonesKeepTheirLength | MotionIsContinuous | FloorIsLevel
-            | FrictionCone | FlightIsFreeFall => Family::Physics,
+            | FrictionCone | FlightIsFreeFall | CopInSupport => Family::Physics,
             VerticalDoubleHump
             | VerticalPeakWalking
             | ForeAftRange
@@ -182,6 +186,7 @@ impl CheckId {
                 | FloorIsLevel
                 | FrictionCone
                 | FlightIsFreeFall
+                | CopInSupport
         )
     }
 }

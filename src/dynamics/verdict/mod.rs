@@ -21,6 +21,7 @@ mod literature;
 mod physics;
 mod planted;
 mod plates;
+pub mod support;
 
 use literature::{running_checks, walking_checks};
 use physics::physics_checks;
@@ -183,6 +184,8 @@ pub struct Input<'a> {
     pub body_weight_n: f64,
     /// Whole-body force needed by the motion, Σ m (a − g), per frame.
     pub total_force_n: &'a [DVec3],
+    /// Its moment about the lab's origin, Σ (c × m (a − g) + dH/dt), per frame.
+    pub total_moment_nm: &'a [DVec3],
     pub gait: &'a Gait,
     pub measured: Option<&'a FeetGrf>,
     pub rmse: Option<&'a Rmse>,
@@ -478,6 +481,7 @@ pub fn validate(inp: &Input) -> Validation {
         GaitKind::Standing | GaitKind::Other => {}
     }
     checks.push(flight_check(inp, &feet, gait == GaitKind::Running));
+    checks.push(support::support_check(inp, &feet));
     let mut notes = Vec::new();
     if a_gait && !off_bouts.is_empty() {
         notes.push(format!(
