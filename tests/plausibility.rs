@@ -354,3 +354,80 @@ fn a_body_leaning_out_of_its_support_is_over_the_support_bound() {
         "{caught} of {cases} over the bound; missed: {missed:?}"
     );
 }
+
+/// A run whose body pitches in flight: in every flight of Hamner's run every marker is turned
+/// about the lateral axis through the hips' midpoint by 10° × sin²(π s) (s from 0 to 1 over the
+/// flight: at rest and untouched at both ends), a somersault begun and undone in the air, which
+/// no flight can do without a moment about the centre of mass. The spin check fails, where the
+/// original passes.
+#[test]
+fn a_run_that_pitches_in_flight_is_not_valid_by_its_spin() {
+    let t = open(RUN);
+    let original = judge(&t);
+    let spin = |a: &Analysis| {
+        a.validation
+            .checks
+            .iter()
+            .find(|c| c.id == CheckId::FlightSpinIsConstant)
+            .unwrap()
+            .clone()
+    };
+    assert_eq!(
+        spin(&original).status,
+        Status::Pass,
+        "{}",
+        spin(&original).detail
+    );
+    let (up, prog) = (original.up, original.progression);
+    let lateral = up.cross(prog).normalize();
+    let hips = original.model.centres.trajectory("mid_hip").unwrap();
+    let (l, r) = (&original.contacts.left, &original.contacts.right);
+    let n = t.frames();
+    let mut v = t.clone();
+    let (mut i, mut flights) = (0, 0);
+    while i < n {
+        if l[i].is_some() || r[i].is_some() {
+            i += 1;
+            continue;
+        }
+        let a = i;
+        while i < n && l[i].is_none() && r[i].is_none() {
+            i += 1;
+        }
+        if a == 0 || i >= n || i < a + 3 {
+            continue;
+        }
+        flights += 1;
+        for f in a..i {
+            let s = (f + 1 - a) as f64 / (i + 1 - a) as f64;
+            let th = 10f64.to_radians() * (std::f64::consts::PI * s).sin().powi(2);
+            let q = glam::DQuat::from_axis_angle(lateral, th);
+            for k in 0..t.markers.count() {
+                let p = t.markers.at(f, k);
+                if p.is_finite() {
+                    v.markers.set(f, k, hips[f] + q * (p - hips[f]));
+                }
+            }
+        }
+    }
+    assert!(flights >= 10, "{flights} flights");
+    let a = judge(&v);
+    let c = spin(&a);
+    eprintln!(
+        "pitching run: {:?} {:?} (original {:?})",
+        c.status,
+        c.value,
+        spin(&original).value
+    );
+    assert_eq!(
+        a.validation.verdict,
+        Verdict::NotValid,
+        "{:?}",
+        a.validation.reasons
+    );
+    assert!(
+        failing(&a).contains(&CheckId::FlightSpinIsConstant),
+        "{:?}",
+        failing(&a)
+    );
+}

@@ -466,6 +466,7 @@ fn analyze_prepared(
     }
     let motions = segment_motions(&model, rate);
     let (total_f, total_m) = whole_body(&motions, up, n);
+    let com = super::whole_body_com(&motions, n);
     // Every double-support method when there is a measurement to rank them against.
     let estimate = estimate_grf(&model, &total_f, &total_m, &cts, up, opts.double_support);
     let methods: Vec<(DoubleSupport, Estimate)> = if measured.is_some() {
@@ -580,6 +581,7 @@ fn analyze_prepared(
         body_weight_n: bw,
         total_force_n: &total_f,
         total_moment_nm: &total_m,
+        com_m: &com,
         gait: &gait,
         measured: measured.as_ref(),
         rmse: rm.as_ref(),

@@ -175,6 +175,20 @@ pub fn whole_body(motions: &[SegmentMotion], up: DVec3, frames: usize) -> (Vec<D
         .unzip()
 }
 
+/// The whole body's centre of mass per frame, m (NaN where a segment's is unknown).
+pub fn whole_body_com(motions: &[SegmentMotion], frames: usize) -> Vec<DVec3> {
+    let mass: f64 = motions.iter().map(|s| s.mass_kg).sum();
+    (0..frames)
+        .map(|i| {
+            motions
+                .iter()
+                .map(|s| s.com_m(i) * s.mass_kg)
+                .sum::<DVec3>()
+                / mass
+        })
+        .collect()
+}
+
 /// Which feet are on the ground at each frame, and each foot's stance fraction (0 at heel
 /// strike, 1 at toe off).
 #[derive(Clone, Debug, Default)]

@@ -19,6 +19,7 @@ pub enum CheckId {
     FrictionCone,
     FlightIsFreeFall,
     CopInSupport,
+    FlightSpinIsConstant,
     // The literature of walking and running (the paper's shapes).
     VerticalDoubleHump,
     VerticalPeakWalking,
@@ -49,7 +50,7 @@ pub enum Family {
 }
 
 impl CheckId {
-    pub const ALL: [CheckId; 24] = [
+    pub const ALL: [CheckId; 25] = [
         CheckId::GroundOnlyPushes,
         CheckId::SupportNeedsAFoot,
         CheckId::StanceFootOnFloor,
@@ -61,6 +62,7 @@ impl CheckId {
         CheckId::FrictionCone,
         CheckId::FlightIsFreeFall,
         CheckId::CopInSupport,
+        CheckId::FlightSpinIsConstant,
         CheckId::VerticalDoubleHump,
         CheckId::VerticalPeakWalking,
         CheckId::ForeAftRange,
@@ -90,6 +92,7 @@ impl CheckId {
             CheckId::FrictionCone => "friction_cone",
             CheckId::FlightIsFreeFall => "flight_is_free_fall",
             CheckId::CopInSupport => "cop_in_support",
+            CheckId::FlightSpinIsConstant => "flight_spin_is_constant",
             CheckId::VerticalDoubleHump => "vertical_double_hump",
             CheckId::VerticalPeakWalking => "vertical_peak_walking",
             CheckId::ForeAftRange => "fore_aft_range",
@@ -121,6 +124,7 @@ impl CheckId {
             FrictionCone => "friction",
             FlightIsFreeFall => "flight",
             CopInSupport => "COP",
+            FlightSpinIsConstant => "spin",
             _ => self.as_str(),
         }
     }
@@ -135,7 +139,9 @@ impl CheckId {
         match self {
             GroundOnlyPushes | SupportNeedsAFoot | StanceFootOnFloor | StanceFootStill
             | PlantedFootLevel | BonesKeepTheirLength | MotionIsContinuous | FloorIsLevel
-            | FrictionCone | FlightIsFreeFall | CopInSupport => Family::Physics,
+            | FrictionCone | FlightIsFreeFall | CopInSupport | FlightSpinIsConstant => {
+                Family::Physics
+            }
             VerticalDoubleHump
             | VerticalPeakWalking
             | ForeAftRange
@@ -187,6 +193,7 @@ impl CheckId {
                 | FrictionCone
                 | FlightIsFreeFall
                 | CopInSupport
+                | FlightSpinIsConstant
         )
     }
 }

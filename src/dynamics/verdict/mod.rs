@@ -186,6 +186,8 @@ pub struct Input<'a> {
     pub total_force_n: &'a [DVec3],
     /// Its moment about the lab's origin, Σ (c × m (a − g) + dH/dt), per frame.
     pub total_moment_nm: &'a [DVec3],
+    /// The whole body's centre of mass, per frame, m.
+    pub com_m: &'a [DVec3],
     pub gait: &'a Gait,
     pub measured: Option<&'a FeetGrf>,
     pub rmse: Option<&'a Rmse>,
@@ -481,6 +483,11 @@ pub fn validate(inp: &Input) -> Validation {
         GaitKind::Standing | GaitKind::Other => {}
     }
     checks.push(flight_check(inp, &feet, gait == GaitKind::Running));
+    checks.push(planted::flight_spin_check(
+        inp,
+        &feet,
+        gait == GaitKind::Running,
+    ));
     checks.push(support::support_check(inp, &feet));
     let mut notes = Vec::new();
     if a_gait && !off_bouts.is_empty() {

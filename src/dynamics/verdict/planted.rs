@@ -482,6 +482,61 @@ pub(super) fn flight_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -
     c
 }
 
+/// The moment about the centre of mass a flight may need (RMS over the flight, in body weight
+/// × leg length): 0.2 BW·leg, 124 N·m for 70 kg and a 0.9 m leg. Twice the worst flight of
+/// Hamner's run (the development run, in-sample: 0.091, about 50 N·m, where a real flight
+/// needs none: the low-pass spreads the contacts' impulses into the flights, as it does for
+/// the free fall's 0.24 BW). A body that pitches by 10° and back within one flight needs
+/// thousands of N·m.
+pub const FLIGHT_SPIN_BW_LEG: f64 = 0.2;
+
+/// In flight no external moment acts about the centre of mass (gravity acts through it): the
+/// moment the motion needs about it, Σ (c_i − c) × m_i (a_i − g) + dH_i/dt, stays near zero.
+pub(super) fn flight_spin_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -> Check {
+    let mut b = Builder::new(
+        CheckId::FlightSpinIsConstant,
+        "in flight the body's angular momentum about its centre of mass is constant",
+        &format!(
+            "RMS moment about the centre of mass inside each flight ≤ {FLIGHT_SPIN_BW_LEG} BW × leg (no foot planted, both feet up)"
+        ),
+        "physics: with no foot on the ground only gravity acts, through the centre of mass (Safonova & Hodgins 2005); the bound measured on Hamner's run (in-sample)",
+        true,
+    );
+    let edge = ((FLIGHT_EDGE_S * inp.rate_hz).round() as usize).max(1);
+    let scale = inp.body_weight_n * inp.leg_m;
+    for r in &flights(inp, feet) {
+        if r[1] < r[0] + 2 * edge || inp.times[r[1]] - inp.times[r[0]] < FLIGHT_MIN_S {
+            continue;
+        }
+        let inner = r[0] + edge..r[1] + 1 - edge;
+        let about_com = |k: usize| {
+            let (Some(&m), Some(&c)) = (inp.total_moment_nm.get(k), inp.com_m.get(k)) else {
+                return DVec3::NAN;
+            };
+            m - c.cross(inp.total_force_n[k])
+        };
+        let rms = (inner
+            .clone()
+            .map(|k| about_com(k).length_squared())
+            .sum::<f64>()
+            / inner.len() as f64)
+            .sqrt();
+        let v = rms / scale;
+        b.item(*r, v, v <= FLIGHT_SPIN_BW_LEG, || {
+            format!(
+                "flight at {:.2}–{:.2} s: {rms:.0} N·m (RMS) about the centre of mass",
+                inp.times[r[0]], inp.times[r[1]]
+            )
+        });
+    }
+    let mut c = b.done("no flight phase was detected");
+    if c.status == Status::CannotJudge && !needed {
+        c.status = Status::Pass;
+        c.detail = "no flight: a foot is on the ground at every frame".into();
+    }
+    c
+}
+
 /// The planted feet's mean vertical speed over their planted frames (away from each run's
 /// ends), m/s; `None` without a planted frame.
 pub(super) fn mean_rise_m_s(inp: &Input, feet: &[FootContact; 2]) -> Option<f64> {
