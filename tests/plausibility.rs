@@ -398,14 +398,14 @@ fn a_run_that_pitches_in_flight_is_not_valid_by_its_spin() {
             continue;
         }
         flights += 1;
-        for f in a..i {
+        for (f, &hip) in hips.iter().enumerate().take(i).skip(a) {
             let s = (f + 1 - a) as f64 / (i + 1 - a) as f64;
             let th = 10f64.to_radians() * (std::f64::consts::PI * s).sin().powi(2);
             let q = glam::DQuat::from_axis_angle(lateral, th);
             for k in 0..t.markers.count() {
                 let p = t.markers.at(f, k);
                 if p.is_finite() {
-                    v.markers.set(f, k, hips[f] + q * (p - hips[f]));
+                    v.markers.set(f, k, hip + q * (p - hip));
                 }
             }
         }
