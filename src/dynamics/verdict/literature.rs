@@ -109,8 +109,21 @@ impl Range {
     }
 }
 
-/// The checks of a walk's estimated ground reactions, per complete stance.
-pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+/// The bounds of a walk's shapes: the literature's, widened by the estimate's tolerance and by
+/// what the plates show on the stances they measure completely.
+struct WalkingBounds {
+    lower: Range,
+    top: Range,
+    fore: Range,
+    lat: Range,
+    /// The plates show braking then propulsion (or there are no plates).
+    plates_brake: bool,
+    /// What the bounds' texts add when the plates widened them.
+    plates: String,
+}
+
+/// The estimated shapes of the stances, and the bounds.
+fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingBounds) {
     let grf = |s: Side| {
         if s == Side::Left {
             &inp.estimate.left_n
@@ -173,7 +186,25 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
     let plates_brake = measured
         .iter()
         .all(|m| m.fore_means_bw[0] < 0.0 && m.fore_means_bw[1] > 0.0);
-    let mut hump = Builder::new(
+    (
+        est,
+        WalkingBounds {
+            lower,
+            top,
+            fore,
+            lat,
+            plates_brake,
+            plates,
+        },
+    )
+}
+
+/// The walk's literature checks, each with its bound.
+fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
+    let (lower, top, fore, lat, plates_brake, plates) =
+        (b.lower, b.top, b.fore, b.lat, b.plates_brake, &b.plates);
+    let tr = ESTIMATE_TOLERANCE_RATIO;
+    let hump = Builder::new(
         CheckId::VerticalDoubleHump,
         "vertical force: two peaks above body weight with a valley between",
         &format!(
@@ -183,7 +214,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         PAPER,
         false,
     );
-    let mut peak = Builder::new(
+    let peak = Builder::new(
         CheckId::VerticalPeakWalking,
         "vertical force within walking's range",
         &format!(
@@ -193,7 +224,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         NILSSON,
         true,
     );
-    let mut fore_c = Builder::new(
+    let fore_c = Builder::new(
         CheckId::ForeAftRange,
         "fore-aft range about a third of the vertical range",
         &format!(
@@ -203,7 +234,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         PAPER,
         true,
     );
-    let mut brake = Builder::new(
+    let brake = Builder::new(
         CheckId::BrakingThenPropulsion,
         "braking in the first half of stance, propulsion in the second",
         if plates_brake {
@@ -216,7 +247,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
     );
     // Reported only: on real captures of other labs the estimate's lateral range reaches 0.3 of
     // the vertical where their plates show less (the corpus; see the README).
-    let mut lat_c = Builder::new(
+    let lat_c = Builder::new(
         CheckId::LateralSmall,
         "lateral force less than a tenth of the vertical, as the paper says (reported, not judged: the estimate's lateral force errs)",
         &format!("lateral range {} of the vertical range (0.1 widened by {tr}{plates})", lat.text("")),
@@ -224,13 +255,28 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         true,
     )
     .role(Role::Informs);
-    let mut stance = Builder::new(
+    let stance = Builder::new(
         CheckId::StanceShareWalking,
         "stance about 60 % of the gait cycle",
         "45–75 % (Perry's 60 % with the events' timing error)",
         PERRY,
         true,
     );
+    [hump, peak, fore_c, brake, lat_c, stance]
+}
+
+/// The checks of a walk's estimated ground reactions, per complete stance.
+pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+    let (est, bounds) = walking_shapes(inp, st);
+    let (lower, top, fore, lat, plates_brake) = (
+        bounds.lower,
+        bounds.top,
+        bounds.fore,
+        bounds.lat,
+        bounds.plates_brake,
+    );
+    let [mut hump, mut peak, mut fore_c, mut brake, mut lat_c, mut stance] =
+        walking_builders(&bounds);
     for (s, e) in st.iter().zip(&est) {
         let fr = [s.a, s.b - 1];
         let lo = e.peaks_bw[0].min(e.peaks_bw[1]);

@@ -434,10 +434,10 @@ fn min(v: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// All the checks for the gait, and the verdict.
-pub fn validate(inp: &Input) -> Validation {
-    let all_stances = stances(inp);
-    // The literature's shapes are those of a straight, steady gait: its stances in standing,
-    // turning or unobserved bouts (or in bouts of another gait) are not judged by them.
+/// The stances the literature's shapes judge, and the others: those shapes are of a straight,
+/// steady gait, so its stances in standing, turning or unobserved bouts (or in bouts of another
+/// gait) are not judged by them.
+fn stances_in_gait(inp: &Input) -> (Vec<StanceSpan>, Vec<StanceSpan>) {
     let bout_kind = match inp.gait.kind {
         GaitKind::Running => crate::dynamics::bouts::BoutKind::Running,
         _ => crate::dynamics::bouts::BoutKind::Walking,
@@ -450,8 +450,81 @@ pub fn validate(inp: &Input) -> Validation {
                 .filter(|b| b.frames[0] < s.b && b.frames[1] >= s.a)
                 .all(|b| b.kind == bout_kind)
     };
-    let (st, off_bouts): (Vec<StanceSpan>, Vec<StanceSpan>) =
-        all_stances.into_iter().partition(|s| in_gait(s));
+    stances(inp).into_iter().partition(|s| in_gait(s))
+}
+
+/// On a skeleton the checks whose bounds were measured on lab markers report, not judge.
+fn on_a_skeleton(checks: &mut [Check], needed: &mut Vec<CheckId>, notes: &mut Vec<String>) {
+    // The planted feet's bounds were measured on markers of lab captures; a skeleton's foot
+    // joints (an ankle, a toe tip, a heel placed below the ankle) glide on real clips by
+    // more (CMU and 100STYLE: up to 0.4 m/s): reported, not judged, until bounds are
+    // measured on skeletons.
+    // The same for the stance foot's height above the floor: a skeleton's lowest foot joint
+    // is not its sole (CMU walks: 37–98 mm at mid-stance over one floor level).
+    let on_markers = |id: CheckId| {
+        matches!(
+            id,
+            CheckId::StanceFootStill | CheckId::PlantedFootLevel | CheckId::StanceFootOnFloor
+        )
+    };
+    for c in checks.iter_mut().filter(|c| on_markers(c.id)) {
+        c.role = Role::Informs;
+    }
+    needed.retain(|&id| !on_markers(id));
+    notes.push(
+        "a skeleton's feet are joints, not markers: the planted feet's glide and the stance foot's height are reported, not judged (their bounds are measured on lab markers)".to_string(),
+    );
+}
+
+/// The verdict from the checks' statuses and roles, and its reasons.
+fn decide(checks: &[Check], needed: &[CheckId]) -> (Verdict, Vec<String>) {
+    let failing = |role: Role| -> Vec<String> {
+        checks
+            .iter()
+            .filter(|c| c.status == Status::Fail && c.role == role)
+            .map(|c| format!("{}: {}", c.name, c.detail))
+            .collect()
+    };
+    let distrust = failing(Role::Trust);
+    // When the analysis disagrees with the plates, what it says from its estimate is void: only
+    // the motion's and the plates' own failures still decide.
+    let mut reasons: Vec<String> = checks
+        .iter()
+        .filter(|c| {
+            c.status == Status::Fail
+                && c.role == Role::Decides
+                && (distrust.is_empty() || !c.on_estimate)
+        })
+        .map(|c| format!("{}: {}", c.name, c.detail))
+        .collect();
+    let verdict = if !reasons.is_empty() {
+        Verdict::NotValid
+    } else if !distrust.is_empty() {
+        reasons = distrust
+            .into_iter()
+            .map(|r| format!("the analysis disagrees with the plates, so it cannot be trusted on this trial: {r}"))
+            .collect();
+        Verdict::CannotJudge
+    } else {
+        let missing: Vec<String> = checks
+            .iter()
+            .filter(|c| {
+                c.status == Status::CannotJudge && c.role != Role::Informs && needed.contains(&c.id)
+            })
+            .map(|c| format!("{}: {}", c.name, c.detail))
+            .collect();
+        if missing.is_empty() {
+            Verdict::Valid
+        } else {
+            reasons.extend(missing);
+            Verdict::CannotJudge
+        }
+    };
+    (verdict, reasons)
+}
+
+pub fn validate(inp: &Input) -> Validation {
+    let (st, off_bouts) = stances_in_gait(inp);
     let feet = [foot_contact(inp, 0), foot_contact(inp, 1)];
     let physics = physics_checks(inp, mean_rise_m_s(inp, &feet));
     let mut checks = physics.checks;
@@ -499,25 +572,7 @@ pub fn validate(inp: &Input) -> Validation {
         ));
     }
     if inp.skeleton {
-        // The planted feet's bounds were measured on markers of lab captures; a skeleton's foot
-        // joints (an ankle, a toe tip, a heel placed below the ankle) glide on real clips by
-        // more (CMU and 100STYLE: up to 0.4 m/s): reported, not judged, until bounds are
-        // measured on skeletons.
-        // The same for the stance foot's height above the floor: a skeleton's lowest foot joint
-        // is not its sole (CMU walks: 37–98 mm at mid-stance over one floor level).
-        let on_markers = |id: CheckId| {
-            matches!(
-                id,
-                CheckId::StanceFootStill | CheckId::PlantedFootLevel | CheckId::StanceFootOnFloor
-            )
-        };
-        for c in checks.iter_mut().filter(|c| on_markers(c.id)) {
-            c.role = Role::Informs;
-        }
-        needed.retain(|&id| !on_markers(id));
-        notes.push(
-            "a skeleton's feet are joints, not markers: the planted feet's glide and the stance foot's height are reported, not judged (their bounds are measured on lab markers)".to_string(),
-        );
+        on_a_skeleton(&mut checks, &mut needed, &mut notes);
     }
     if physics.uneven_ground {
         // The literature's shapes are for level ground: on a step or a slope they inform.
@@ -543,48 +598,7 @@ pub fn validate(inp: &Input) -> Validation {
         _ => {}
     }
     checks.extend(plate_checks(inp));
-    let failing = |role: Role| -> Vec<String> {
-        checks
-            .iter()
-            .filter(|c| c.status == Status::Fail && c.role == role)
-            .map(|c| format!("{}: {}", c.name, c.detail))
-            .collect()
-    };
-    let distrust = failing(Role::Trust);
-    // When the analysis disagrees with the plates, what it says from its estimate is void: only
-    // the motion's and the plates' own failures still decide.
-    let mut reasons: Vec<String> = checks
-        .iter()
-        .filter(|c| {
-            c.status == Status::Fail
-                && c.role == Role::Decides
-                && (distrust.is_empty() || !c.on_estimate)
-        })
-        .map(|c| format!("{}: {}", c.name, c.detail))
-        .collect();
-    let verdict = if !reasons.is_empty() {
-        Verdict::NotValid
-    } else if !distrust.is_empty() {
-        reasons = distrust
-            .into_iter()
-            .map(|r| format!("the analysis disagrees with the plates, so it cannot be trusted on this trial: {r}"))
-            .collect();
-        Verdict::CannotJudge
-    } else {
-        let missing: Vec<String> = checks
-            .iter()
-            .filter(|c| {
-                c.status == Status::CannotJudge && c.role != Role::Informs && needed.contains(&c.id)
-            })
-            .map(|c| format!("{}: {}", c.name, c.detail))
-            .collect();
-        if missing.is_empty() {
-            Verdict::Valid
-        } else {
-            reasons.extend(missing);
-            Verdict::CannotJudge
-        }
-    };
+    let (verdict, reasons) = decide(&checks, &needed);
     Validation {
         gait: inp.gait.clone(),
         rmse: inp.rmse.cloned(),

@@ -87,8 +87,34 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
         c.status = Status::Pass;
         c.detail = "a foot is on the ground at every frame".into();
     }
-    // Stance feet on the floor (40 mm for a 0.9 m leg, in proportion to the leg). Whether a
-    // planted foot slides or lifts is `planted`'s.
+    let mut float = stance_on_floor_check(inp);
+    checks.push(bone_check(inp));
+    let mut floor = floor_check(inp);
+    let uneven_ground =
+        floor.status == Status::Fail && rise_m_s.is_some_and(|v| v.abs() <= STANCE_RISE_M_S);
+    if uneven_ground {
+        // The lowest point moves but each stance stands still: the ground is not level.
+        floor.status = Status::CannotJudge;
+        floor.detail = format!(
+            "{}, while the planted feet stay at their level (mean vertical speed {:.3} m/s, \
+             ≤ {STANCE_RISE_M_S}): {UNEVEN}",
+            floor.detail,
+            rise_m_s.unwrap_or(f64::NAN)
+        );
+        float.status = Status::CannotJudge;
+        float.detail = format!("{UNEVEN} (the floor is the lowest of the trial)");
+    }
+    checks.insert(checks.len() - 1, float);
+    checks.push(floor);
+    Physics {
+        checks,
+        uneven_ground,
+    }
+}
+
+/// Stance feet on the floor (40 mm for a 0.9 m leg, in proportion to the leg). Whether a
+/// planted foot slides or lifts is `planted`'s.
+fn stance_on_floor_check(inp: &Input) -> Check {
     let size = inp.leg_m / 0.9;
     let float_m = 0.04 * size;
     let mut float = Builder::new(
@@ -115,7 +141,9 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
         } else {
             &inp.events.right
         }]);
-        for r in runs(own, &|i| c[i].is_some_and(|s| (0.3..=0.6).contains(&s))) {
+        for r in super::planted::runs(own.end, |i| {
+            i >= own.start && c[i].is_some_and(|s| (0.3..=0.6).contains(&s))
+        }) {
             if r[1] < r[0] + 2 {
                 continue;
             }
@@ -130,29 +158,7 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
             });
         }
     }
-    let mut float = float.done("no mid-stance frames");
-    checks.push(bone_check(inp));
-    let mut floor = floor_check(inp);
-    let uneven_ground =
-        floor.status == Status::Fail && rise_m_s.is_some_and(|v| v.abs() <= STANCE_RISE_M_S);
-    if uneven_ground {
-        // The lowest point moves but each stance stands still: the ground is not level.
-        floor.status = Status::CannotJudge;
-        floor.detail = format!(
-            "{}, while the planted feet stay at their level (mean vertical speed {:.3} m/s, \
-             ≤ {STANCE_RISE_M_S}): {UNEVEN}",
-            floor.detail,
-            rise_m_s.unwrap_or(f64::NAN)
-        );
-        float.status = Status::CannotJudge;
-        float.detail = format!("{UNEVEN} (the floor is the lowest of the trial)");
-    }
-    checks.insert(checks.len() - 1, float);
-    checks.push(floor);
-    Physics {
-        checks,
-        uneven_ground,
-    }
+    float.done("no mid-stance frames")
 }
 
 /// What is said when the ground is not level.

@@ -16,152 +16,163 @@ pub const TOTAL_RMS_BW: f64 = 0.10;
 pub(super) fn plate_checks(inp: &Input) -> Vec<Check> {
     let mut out = Vec::new();
     if let Some(m) = inp.measured {
-        // Each plate contact (of at least 0.1 s, within the frames whose feet's state the events
-        // tell) against the stances: under the other foot's stance instead of its own, the plate
-        // is under the wrong foot (the motion and the plates contradict each other); under
-        // neither, the events and the plates disagree (the analysis cannot be trusted).
-        let mut wrong = Builder::new(
-            CheckId::PlatesUnderTheirFoot,
-            "each plate contact falls within a stance of the foot it is under, not the other's",
-            "≥ 50 % of the contact in its foot's stance, unless it fits the other foot's",
-            "physics: a foot in the air carries nothing",
-            false,
-        );
-        let mut timing = Builder::new(
-        CheckId::PlatesMatchTheEvents,
-            "the plates' contacts agree with the events' stances",
-            "≥ 50 % of each contact in its foot's stance",
-            "the events are detected from the kinematics; a plate contact outside every stance means they missed it",
-            false,
-        )
-        .role(Role::Trust);
-        let known = inp.span(true);
-        let frame = |t: f64| {
-            inp.times
-                .partition_point(|&x| x < t)
-                .min(inp.times.len().saturating_sub(1))
-        };
-        for c in &m.contacts {
-            let Some(side) = c.side else { continue };
-            let (own, other) = if side == Side::Left {
-                (&inp.contacts.left, &inp.contacts.right)
-            } else {
-                (&inp.contacts.right, &inp.contacts.left)
-            };
-            let (a, z) = (
-                frame(c.start_s).max(known.start),
-                frame(c.end_s).min(known.end.saturating_sub(1)),
-            );
-            if c.end_s - c.start_s < 0.1 || z < a + 2 {
-                continue;
-            }
-            let share = |d: &Vec<Option<f64>>| {
-                (a..=z).filter(|&k| d[k].is_some()).count() as f64 / (z + 1 - a) as f64
-            };
-            let (mine, theirs) = (share(own), share(other));
-            let what = |mine: f64, theirs: f64| {
-                format!(
-                    "{} {:.2}–{:.2} s under the {side:?} foot: {:.0} % of it in that foot's stance, {:.0} % in the other's",
-                    c.series,
-                    c.start_s,
-                    c.end_s,
-                    mine * 100.0,
-                    theirs * 100.0
-                )
-            };
-            let swapped = mine < 0.5 && theirs >= 0.8;
-            wrong.item([a, z], mine * 100.0, !swapped, || what(mine, theirs));
-            timing.item([a, z], mine * 100.0, mine >= 0.5 || swapped, || {
-                what(mine, theirs)
-            });
-        }
-        out.push(
-            wrong.done("no plate contact of 0.1 s or more where the events tell the feet's state"),
-        );
-        out.push(
-            timing.done("no plate contact of 0.1 s or more where the events tell the feet's state"),
-        );
+        out.extend(contacts_checks(inp, m));
+        out.push(total_check(inp, m));
     }
-    if let Some(m) = inp.measured {
-        // The whole body's ground reaction, which the kinematics fix without any choice (how it
-        // is shared between the feet in double support is the method's guess, so the per-foot
-        // figures inform but do not decide), over frames where a foot is down and every foot
-        // down is measured.
-        let mut b = Builder::new(
-        CheckId::TotalGrfVsPlates,
-            "the ground reaction the motion needs, against the plates, where they measure every contact",
-            &format!("RMS ≤ {:.0} % BW per component", TOTAL_RMS_BW * 100.0),
-            "physics (Newton: Σ m (a − g) is the ground reaction); the bound is the estimate's error on real captures (the corpus), out of sample for subject01, walking2 and Hamner",
-            true,
-        )
-        .role(Role::Trust);
-        let frames: Vec<usize> = (0..inp.times.len().min(inp.right.len()))
-            .filter(|&i| {
-                (m.left_covered[i] || m.right_covered[i])
-                    && m.all_measured(inp.contacts, i)
-                    && inp.right[i].is_finite()
-            })
-            .collect();
-        let mut acc = [0.0; 3];
-        let mut count = 0;
-        for &i in &frames {
-            let d = inp.total_force_n[i] - (m.left[i] + m.right[i]);
-            if !d.is_finite() {
-                continue;
-            }
-            for (a, c) in
-                acc.iter_mut()
-                    .zip([d.dot(inp.up), d.dot(inp.progression), d.dot(inp.right[i])])
-            {
-                *a += c * c;
-            }
-            count += 1;
+    if let Some(kg) = inp.plates_mass_kg {
+        out.push(weight_check(inp, kg));
+    }
+    out
+}
+
+/// The plates' contacts against the events' stances: under the wrong foot, or under neither.
+fn contacts_checks(inp: &Input, m: &FeetGrf) -> [Check; 2] {
+    // Each plate contact (of at least 0.1 s, within the frames whose feet's state the events
+    // tell) against the stances: under the other foot's stance instead of its own, the plate
+    // is under the wrong foot (the motion and the plates contradict each other); under
+    // neither, the events and the plates disagree (the analysis cannot be trusted).
+    let mut wrong = Builder::new(
+        CheckId::PlatesUnderTheirFoot,
+        "each plate contact falls within a stance of the foot it is under, not the other's",
+        "≥ 50 % of the contact in its foot's stance, unless it fits the other foot's",
+        "physics: a foot in the air carries nothing",
+        false,
+    );
+    let mut timing = Builder::new(
+    CheckId::PlatesMatchTheEvents,
+        "the plates' contacts agree with the events' stances",
+        "≥ 50 % of each contact in its foot's stance",
+        "the events are detected from the kinematics; a plate contact outside every stance means they missed it",
+        false,
+    )
+    .role(Role::Trust);
+    let known = inp.span(true);
+    let frame = |t: f64| {
+        inp.times
+            .partition_point(|&x| x < t)
+            .min(inp.times.len().saturating_sub(1))
+    };
+    for c in &m.contacts {
+        let Some(side) = c.side else { continue };
+        let (own, other) = if side == Side::Left {
+            (&inp.contacts.left, &inp.contacts.right)
+        } else {
+            (&inp.contacts.right, &inp.contacts.left)
+        };
+        let (a, z) = (
+            frame(c.start_s).max(known.start),
+            frame(c.end_s).min(known.end.saturating_sub(1)),
+        );
+        if c.end_s - c.start_s < 0.1 || z < a + 2 {
+            continue;
         }
-        if count > 0 {
-            let rms = acc.map(|a| (a / count as f64).sqrt() / inp.body_weight_n);
-            let worst = rms.iter().copied().fold(f64::NAN, f64::max);
-            b.item(
-                [frames[0], frames[frames.len() - 1]],
-                worst * 100.0,
-                worst <= TOTAL_RMS_BW,
-                || {
-                    format!(
+        let share = |d: &Vec<Option<f64>>| {
+            (a..=z).filter(|&k| d[k].is_some()).count() as f64 / (z + 1 - a) as f64
+        };
+        let (mine, theirs) = (share(own), share(other));
+        let what = |mine: f64, theirs: f64| {
+            format!(
+                "{} {:.2}–{:.2} s under the {side:?} foot: {:.0} % of it in that foot's stance, {:.0} % in the other's",
+                c.series,
+                c.start_s,
+                c.end_s,
+                mine * 100.0,
+                theirs * 100.0
+            )
+        };
+        let swapped = mine < 0.5 && theirs >= 0.8;
+        wrong.item([a, z], mine * 100.0, !swapped, || what(mine, theirs));
+        timing.item([a, z], mine * 100.0, mine >= 0.5 || swapped, || {
+            what(mine, theirs)
+        });
+    }
+    [
+        wrong.done("no plate contact of 0.1 s or more where the events tell the feet's state"),
+        timing.done("no plate contact of 0.1 s or more where the events tell the feet's state"),
+    ]
+}
+
+/// The whole-body ground reaction the motion needs against the plates.
+fn total_check(inp: &Input, m: &FeetGrf) -> Check {
+    // The whole body's ground reaction, which the kinematics fix without any choice (how it
+    // is shared between the feet in double support is the method's guess, so the per-foot
+    // figures inform but do not decide), over frames where a foot is down and every foot
+    // down is measured.
+    let mut b = Builder::new(
+    CheckId::TotalGrfVsPlates,
+        "the ground reaction the motion needs, against the plates, where they measure every contact",
+        &format!("RMS ≤ {:.0} % BW per component", TOTAL_RMS_BW * 100.0),
+        "physics (Newton: Σ m (a − g) is the ground reaction); the bound is the estimate's error on real captures (the corpus), out of sample for subject01, walking2 and Hamner",
+        true,
+    )
+    .role(Role::Trust);
+    let frames: Vec<usize> = (0..inp.times.len().min(inp.right.len()))
+        .filter(|&i| {
+            (m.left_covered[i] || m.right_covered[i])
+                && m.all_measured(inp.contacts, i)
+                && inp.right[i].is_finite()
+        })
+        .collect();
+    let mut acc = [0.0; 3];
+    let mut count = 0;
+    for &i in &frames {
+        let d = inp.total_force_n[i] - (m.left[i] + m.right[i]);
+        if !d.is_finite() {
+            continue;
+        }
+        for (a, c) in
+            acc.iter_mut()
+                .zip([d.dot(inp.up), d.dot(inp.progression), d.dot(inp.right[i])])
+        {
+            *a += c * c;
+        }
+        count += 1;
+    }
+    if count > 0 {
+        let rms = acc.map(|a| (a / count as f64).sqrt() / inp.body_weight_n);
+        let worst = rms.iter().copied().fold(f64::NAN, f64::max);
+        b.item(
+            [frames[0], frames[frames.len() - 1]],
+            worst * 100.0,
+            worst <= TOTAL_RMS_BW,
+            || {
+                format!(
                     "{:.1} / {:.1} / {:.1} % BW (vertical, fore-aft, lateral) over {count} frames",
                     rms[0] * 100.0,
                     rms[1] * 100.0,
                     rms[2] * 100.0
                 )
-                },
-            );
-        }
-        let mut c = b.done("the plates measure no frame at which every foot down is on a plate");
-        c.frames.clear();
-        c.frame_count = count;
-        out.push(c);
-    }
-    if let Some(kg) = inp.plates_mass_kg {
-        let mut b = Builder::new(
-        CheckId::BodyWeightVsPlates,
-            "the body's mass against the weight the plates measure (single support on a plate, else every contact on a plate)",
-            "within ±10 %",
-            "physics: the vertical impulse is the body's weight over the time plus its change of momentum",
-            true,
-        );
-        let rel = (inp.model_mass_kg - kg) / kg * 100.0;
-        b.item(
-            [0, inp.times.len().saturating_sub(1)],
-            rel.abs(),
-            rel.abs() <= 10.0,
-            || {
-                format!(
-                    "the model's {:.1} kg is {rel:+.0} % of the plates' {kg:.1} kg",
-                    inp.model_mass_kg
-                )
             },
         );
-        out.push(b.done(""));
     }
-    out
+    let mut c = b.done("the plates measure no frame at which every foot down is on a plate");
+    c.frames.clear();
+    c.frame_count = count;
+    c
+}
+
+/// The model's mass against the plates' weighing.
+fn weight_check(inp: &Input, kg: f64) -> Check {
+    let mut b = Builder::new(
+    CheckId::BodyWeightVsPlates,
+        "the body's mass against the weight the plates measure (single support on a plate, else every contact on a plate)",
+        "within ±10 %",
+        "physics: the vertical impulse is the body's weight over the time plus its change of momentum",
+        true,
+    );
+    let rel = (inp.model_mass_kg - kg) / kg * 100.0;
+    b.item(
+        [0, inp.times.len().saturating_sub(1)],
+        rel.abs(),
+        rel.abs() <= 10.0,
+        || {
+            format!(
+                "the model's {:.1} kg is {rel:+.0} % of the plates' {kg:.1} kg",
+                inp.model_mass_kg
+            )
+        },
+    );
+    b.done("")
 }
 
 /// RMS of estimate − measurement over the frames each foot's measurement covers completely.
