@@ -16,13 +16,13 @@ pub const SAMPLE_GRF_XML: &str = include_str!("../assets/samples/subject01_walk1
 pub const SAMPLE_MASS_KG: f64 = 72.6;
 pub const SAMPLE_HEIGHT_M: f64 = 1.8034;
 
-/// The sample's markers and its measured ground reactions.
-pub fn sample() -> Result<(Trial, Trial), ReadError> {
+/// The sample as one trial: its markers and its measured ground reactions (from its `_grf.mot`).
+pub fn sample() -> Result<Trial, ReadError> {
     let opts = OpenOptions::default();
     let markers = io::read_bytes(Path::new(SAMPLE_TRC_NAME), SAMPLE_TRC, &opts)?;
     let text = std::str::from_utf8(SAMPLE_GRF).unwrap_or_default();
     let loads = io::mot::external_loads(SAMPLE_GRF_XML);
-    let grf = io::mot::read(
+    let mut grf = io::mot::read(
         text,
         &loads,
         opts.c3d.cop_threshold_n,
@@ -33,5 +33,8 @@ pub fn sample() -> Result<(Trial, Trial), ReadError> {
         format: "MOT",
         cause,
     })?;
-    Ok((markers, grf))
+    grf.path = Some(SAMPLE_GRF_NAME.into());
+    let mut trial = markers;
+    io::take_forces(&mut trial, grf);
+    Ok(trial)
 }

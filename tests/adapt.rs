@@ -32,7 +32,7 @@ fn identities_reproduce_the_original() {
         Param::Dof,
     ] {
         let v = p.identity();
-        let (_, rows) = adapt::sweep(&t, None, p, &[v], &opts, |_| {}).unwrap();
+        let (_, rows) = adapt::sweep(&t, p, &[v], &opts, |_| {}).unwrap();
         let r = &rows[0];
         for k in 0..3 {
             assert!(r.rmse_n[k] < 1e-6, "{p:?} = {v}: RMS {:?}", r.rmse_n);
@@ -52,7 +52,7 @@ fn identities_reproduce_the_original() {
 fn scale_sweep_follows_the_mass_law_and_dof_moves_the_cogs() {
     let (t, opts) = setup();
     let values = Param::Scale.default_values();
-    let (_, rows) = adapt::sweep(&t, None, Param::Scale, &values, &opts, |_| {}).unwrap();
+    let (_, rows) = adapt::sweep(&t, Param::Scale, &values, &opts, |_| {}).unwrap();
     for r in &rows {
         assert!((r.mass_kg - 72.6 * r.value * r.value).abs() < 1e-6);
         assert!(
@@ -66,7 +66,7 @@ fn scale_sweep_follows_the_mass_law_and_dof_moves_the_cogs() {
     let y: Vec<f64> = rows.iter().map(|r| r.grf_scale).collect();
     let (slope, _, r2) = adapt::line_fit(&x, &y);
     assert!(slope > 2.0 && r2 > 0.95, "slope {slope}, R² {r2}");
-    let (_, dof) = adapt::sweep(&t, None, Param::Dof, &[26.0], &opts, |_| {}).unwrap();
+    let (_, dof) = adapt::sweep(&t, Param::Dof, &[26.0], &opts, |_| {}).unwrap();
     assert!(
         dof[0].limb_cog_distance_m > 0.001,
         "{}",
@@ -79,8 +79,7 @@ fn scale_sweep_follows_the_mass_law_and_dof_moves_the_cogs() {
 fn sweep_writes_json_csv_and_plots() {
     let (t, opts) = setup();
     let dir = std::env::temp_dir().join(format!("locoproof-sweep-{}", std::process::id()));
-    let (original, rows) =
-        adapt::sweep(&t, None, Param::Speed, &[0.8, 1.0, 1.2], &opts, |_| {}).unwrap();
+    let (original, rows) = adapt::sweep(&t, Param::Speed, &[0.8, 1.0, 1.2], &opts, |_| {}).unwrap();
     locoproof::report::sweep::write_sweep(&dir, Param::Speed, &original, &rows).unwrap();
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
@@ -100,8 +99,8 @@ fn sweep_writes_json_csv_and_plots() {
 #[test]
 fn bad_values_are_errors() {
     let (t, opts) = setup();
-    assert!(adapt::sweep(&t, None, Param::Scale, &[-1.0], &opts, |_| {}).is_err());
-    assert!(adapt::sweep(&t, None, Param::Dof, &[30.0], &opts, |_| {}).is_err());
+    assert!(adapt::sweep(&t, Param::Scale, &[-1.0], &opts, |_| {}).is_err());
+    assert!(adapt::sweep(&t, Param::Dof, &[30.0], &opts, |_| {}).is_err());
 }
 
 /// A .glb written by locoproof opens again as a skinned motion with the same joint positions
@@ -109,9 +108,9 @@ fn bad_values_are_errors() {
 #[test]
 fn glb_round_trip_and_skinned_motion() {
     for (name, grf) in [("subject01_walk1.trc", true), ("walking2.c3d", false)] {
-        let (t, forces) = io::open_with_forces(&data(name), None, &OpenOptions::default()).unwrap();
+        let t = io::open_capture(&data(name), None, &OpenOptions::default()).unwrap();
         let _ = grf;
-        let a = analysis::analyze(&t, forces.as_ref(), &AnalysisOptions::default()).unwrap();
+        let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
         let scene = locoproof::io::gltf::write_glb(&locoproof::report::glb::scene_of(
             &a,
             t.vertical_axis,
@@ -160,10 +159,10 @@ fn compare_files_with_themselves_and_with_a_reexport() {
         assert!(same["rmse_n"][k].as_f64().unwrap() < 1e-9, "{same}");
     }
     assert!(same["equivalent_mass_change_kg"].as_f64().unwrap() < 1e-9);
-    let (t, forces) = io::open_with_forces(&trc, None, &OpenOptions::default()).unwrap();
+    let t = io::open_capture(&trc, None, &OpenOptions::default()).unwrap();
     let mut opts = AnalysisOptions::default();
     opts.model.subject.mass_kg = Some(72.6);
-    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    let a = analysis::analyze(&t, &opts).unwrap();
     let glb = std::env::temp_dir().join(format!("locoproof-compare-{}.glb", std::process::id()));
     std::fs::write(
         &glb,
@@ -189,7 +188,7 @@ fn compare_files_with_themselves_and_with_a_reexport() {
 fn blending_trials_over_the_gait_cycle() {
     use locoproof::adapt::blend::{self, BlendInput};
     let (t, opts) = setup();
-    let a = analysis::analyze(&t, None, &opts).unwrap();
+    let a = analysis::analyze(&t, &opts).unwrap();
     let one = |w: &[f64], inputs: &[BlendInput]| blend::blend(inputs, w, 3).unwrap();
     let input = || BlendInput {
         trial: &t,
@@ -233,7 +232,7 @@ fn blending_trials_over_the_gait_cycle() {
 
     // With the same walk played 1.25 times faster.
     let fast = adapt::adapt(&a.model, &t, Param::Speed, 1.25, &opts, a.up, a.progression).unwrap();
-    let af = analysis::analyze_model(&fast.trial, fast.model.clone(), None, &opts).unwrap();
+    let af = analysis::analyze_model(&fast.trial, fast.model.clone(), &opts).unwrap();
     let mixed = blend::blend(
         &[
             input(),
@@ -296,7 +295,7 @@ fn blending_trials_over_the_gait_cycle() {
             short.markers.set(f, m, t.markers.at(f, m));
         }
     }
-    let s = analysis::analyze(&short, None, &opts).unwrap();
+    let s = analysis::analyze(&short, &opts).unwrap();
     let e = blend::blend(
         &[BlendInput {
             trial: &short,
@@ -319,7 +318,7 @@ fn blending_trials_over_the_gait_cycle() {
 #[test]
 fn re_placed_knees_stay_smooth() {
     let (t, opts) = setup();
-    let original = analysis::analyze(&t, None, &opts).unwrap();
+    let original = analysis::analyze(&t, &opts).unwrap();
     let max_step = |c: &locoproof::model::markerset::Centres| {
         let mut m: f64 = 0.0;
         for s in ["r_knee", "l_knee"] {
@@ -336,7 +335,7 @@ fn re_placed_knees_stay_smooth() {
         (Param::Style, 0.8),
         (Param::StepLength, 0.7),
     ] {
-        let (_, rows) = adapt::sweep(&t, None, p, &[v], &opts, |_| {}).unwrap();
+        let (_, rows) = adapt::sweep(&t, p, &[v], &opts, |_| {}).unwrap();
         let a = adapt::adapt(
             &original.model,
             &t,
@@ -417,8 +416,8 @@ const TRIALS: [&str; 4] = [
 /// difference between the sweep's original and `analyze`'s own. `dof` at 38 and 26.
 fn identity_near_far(name: &str, p: Param) -> ([f64; 4], f64, f64) {
     let opts = AnalysisOptions::default();
-    let (t, f) = io::open_with_forces(&data(name), None, &OpenOptions::default()).unwrap();
-    let original = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+    let t = io::open_capture(&data(name), None, &OpenOptions::default()).unwrap();
+    let original = analysis::analyze(&t, &opts).unwrap();
     let far = if p.default_values().iter().any(|&v| v >= 1.2) {
         1.2
     } else {
@@ -429,7 +428,7 @@ fn identity_near_far(name: &str, p: Param) -> ([f64; 4], f64, f64) {
     } else {
         vec![p.identity(), 1.01, far, 1.001]
     };
-    let (reference, rows) = adapt::sweep(&t, f.as_ref(), p, &values, &opts, |_| {})
+    let (reference, rows) = adapt::sweep(&t, p, &values, &opts, |_| {})
         .unwrap_or_else(|e| panic!("{name} {}: {e}", p.name()));
     let same = if p == Param::Dof {
         // The structures are compared with the 38-dof rebuild, not the measured centres.
@@ -532,7 +531,7 @@ fn no_adaptation_panics_on_any_file() {
     let opts = AnalysisOptions::default();
     let (mut panics, mut runs, mut errors) = (Vec::new(), 0, 0);
     for path in &files {
-        let Ok((t, f)) = io::open_with_forces(path, None, &OpenOptions::default()) else {
+        let Ok(t) = io::open_capture(path, None, &OpenOptions::default()) else {
             continue;
         };
         for p in PARAMS {
@@ -542,7 +541,7 @@ fn no_adaptation_panics_on_any_file() {
             }
             for v in values {
                 let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    adapt::sweep(&t, f.as_ref(), p, &[v], &opts, |_| {}).map(|_| ())
+                    adapt::sweep(&t, p, &[v], &opts, |_| {}).map(|_| ())
                 }));
                 runs += 1;
                 match run {
@@ -567,10 +566,9 @@ fn no_adaptation_panics_on_any_file() {
 #[test]
 fn the_adaptation_panel_on_walking2() {
     use locoproof::ui::adaptation::AdaptPanel;
-    let (t, f) =
-        io::open_with_forces(&data("walking2.c3d"), None, &OpenOptions::default()).unwrap();
+    let t = io::open_capture(&data("walking2.c3d"), None, &OpenOptions::default()).unwrap();
     let opts = AnalysisOptions::default();
-    let original = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+    let original = analysis::analyze(&t, &opts).unwrap();
     let mut panel = AdaptPanel::default();
     let mut generation = 0;
     for p in PARAMS {
@@ -614,12 +612,10 @@ fn the_adaptation_panel_on_walking2() {
 fn a_speed_sweep_reports_every_physics_check_per_value() {
     use locoproof::dynamics::verdict::{CheckId, Family};
     let opts = AnalysisOptions::default();
-    let (t, f) =
-        io::open_with_forces(&data("walking2.c3d"), None, &OpenOptions::default()).unwrap();
+    let t = io::open_capture(&data("walking2.c3d"), None, &OpenOptions::default()).unwrap();
     let values = [0.8, 1.0, 1.25];
-    let (original, rows) =
-        adapt::sweep(&t, f.as_ref(), Param::Speed, &values, &opts, |_| {}).unwrap();
-    let analysed = analysis::analyze(&t, f.as_ref(), &opts).unwrap();
+    let (original, rows) = adapt::sweep(&t, Param::Speed, &values, &opts, |_| {}).unwrap();
+    let analysed = analysis::analyze(&t, &opts).unwrap();
     let physics_of_analyze = adapt::physics_checks(&analysed);
     assert!(!physics_of_analyze.is_empty());
     assert!(physics_of_analyze

@@ -431,7 +431,7 @@ fn subject01_with(
     osim: bool,
     calibrated: bool,
 ) -> (Trial, analysis::Analysis) {
-    let (t, forces) = io::open_with_forces(
+    let t = io::open_capture(
         &data("subject01_walk1.trc"),
         Some(&data("subject01_walk1_grf.mot")),
         &OpenOptions::default(),
@@ -451,7 +451,7 @@ fn subject01_with(
             .unwrap(),
         );
     }
-    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    let a = analysis::analyze(&t, &opts).unwrap();
     (t, a)
 }
 
@@ -487,7 +487,7 @@ fn subject01_moments_with_the_scaled_models_hips() {
 #[test]
 fn subject01_with_the_models_own_legs() {
     use locoproof::model::body::{SegmentTable, Source, Tables};
-    let (t, forces) = io::open_with_forces(
+    let t = io::open_capture(
         &data("subject01_walk1.trc"),
         Some(&data("subject01_walk1_grf.mot")),
         &OpenOptions::default(),
@@ -503,7 +503,7 @@ fn subject01_with_the_models_own_legs() {
         Some(io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap());
     opts.model.subject.tables = Tables::Osim;
     opts.model.osim = Some(osim.clone());
-    let a = analysis::analyze(&t, forces.as_ref(), &opts).unwrap();
+    let a = analysis::analyze(&t, &opts).unwrap();
     let b = &a.model.body;
     assert_eq!(b.mass_source, Source::Model);
     assert!((b.mass_kg - 72.6).abs() < 0.01, "{}", b.mass_kg);
@@ -528,7 +528,7 @@ fn subject01_with_the_models_own_legs() {
     let mut de_leva = opts.clone();
     de_leva.model.subject.tables = Tables::DeLeva;
     de_leva.model.subject.mass_kg = Some(b.mass_kg);
-    let d = analysis::analyze(&t, forces.as_ref(), &de_leva).unwrap();
+    let d = analysis::analyze(&t, &de_leva).unwrap();
     let theirs = moments_vs_opensim(&t, &d);
     for ((s, joint, corr, rms), (.., rms_de_leva)) in
         moments_vs_opensim(&t, &a).into_iter().zip(theirs)
@@ -638,7 +638,7 @@ fn subject01_weighed_by_the_plates() {
 #[test]
 fn walking2_runs_end_to_end_with_plates_on_the_right_feet() {
     let t = io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap();
-    let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
+    let a = analysis::analyze(&t, &analysis::AnalysisOptions::default()).unwrap();
     assert_eq!(
         a.model.body.mass_source,
         locoproof::model::body::Source::Plates
@@ -746,7 +746,7 @@ fn plug_in_gait_trials_weighed_in_single_support_as_their_own_kinetics_say() {
         ("corpus/sample_03__gait-pig-nz.c3d", "", 1, 64.5..67.0),
     ] {
         let t = io::open(&data(name), &OpenOptions::default()).unwrap();
-        let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
+        let a = analysis::analyze(&t, &analysis::AnalysisOptions::default()).unwrap();
         assert_eq!(
             a.model.body.mass_source,
             locoproof::model::body::Source::Plates,
@@ -916,7 +916,7 @@ fn static_pose_arm_and_neck_loads_and_joint_frames() {
 fn plates_can_be_assigned_by_hand() {
     let t = io::open(&data("walking2.c3d"), &OpenOptions::default()).unwrap();
     let opts = analysis::AnalysisOptions::default();
-    let auto = analysis::analyze(&t, None, &opts).unwrap();
+    let auto = analysis::analyze(&t, &opts).unwrap();
     let sides = |a: &analysis::Analysis| -> Vec<(String, Option<Side>)> {
         a.measured
             .as_ref()
@@ -935,11 +935,11 @@ fn plates_can_be_assigned_by_hand() {
     );
     let mut swapped = t.clone();
     locoproof::trial::assign_plates(
-        Some(&mut swapped),
+        &mut swapped,
         &["fp1=left".to_string(), "fp2=right".to_string()],
     )
     .unwrap();
-    let s = analysis::analyze(&swapped, None, &opts).unwrap();
+    let s = analysis::analyze(&swapped, &opts).unwrap();
     assert_eq!(
         sides(&s),
         vec![
@@ -956,7 +956,7 @@ fn plates_can_be_assigned_by_hand() {
         .unwrap();
     assert_eq!(c.status, analysis::Status::Fail, "{}", c.detail);
     let mut t2 = t.clone();
-    let e = locoproof::trial::assign_plates(Some(&mut t2), &["fp9=left".to_string()])
+    let e = locoproof::trial::assign_plates(&mut t2, &["fp9=left".to_string()])
         .unwrap_err()
         .to_string();
     assert!(e.contains("fp9") && e.contains("fp1, fp2"), "{e}");

@@ -761,7 +761,7 @@ fn peak_rss_and_wall(args: &[std::ffi::OsString]) -> (u64, f64, Output) {
 #[ignore = "writes an hour of capture (700 MB); run with --release --ignored --nocapture"]
 fn an_hour_at_100_hz_is_read_in_bounded_memory() {
     let s = Scratch::new("hour");
-    let (walk, _) = locoproof::samples::sample().unwrap();
+    let walk = locoproof::samples::sample().unwrap().without_plates();
     let mut hour = locoproof::cli::bench::repeat_trial(&walk, 360_000);
     hour.point_rate_hz = 100.0;
     let markers_mb = hour.markers.positions_m.len() * 24 / 1_000_000;

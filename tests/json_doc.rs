@@ -53,8 +53,8 @@ fn same(a: DVec3, b: DVec3, what: &str) {
 #[test]
 fn the_series_are_the_analysis_numbers() {
     let doc = analyze_json(&[]);
-    let (t, f) = io::open_with_forces(&sample(), None, &OpenOptions::default()).unwrap();
-    let a = analysis::analyze(&t, f.as_ref(), &AnalysisOptions::default()).unwrap();
+    let t = io::open_capture(&sample(), None, &OpenOptions::default()).unwrap();
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     let n = a.time_s.len();
     assert_eq!(doc["frames"], n);
     let times = doc["time_s"].as_array().unwrap();
@@ -152,10 +152,15 @@ fn every_and_summary_thin_the_document() {
 #[test]
 fn the_streamed_document_is_the_serialized_one() {
     use locoproof::report::analysis_doc::{AnalysisDoc, DocOptions};
-    let (t, f) = io::open_with_forces(&sample(), None, &OpenOptions::default()).unwrap();
-    for forces in [f.as_ref(), None] {
-        let a = analysis::analyze(&t, forces, &AnalysisOptions::default()).unwrap();
-        assert_eq!(a.measured.is_some(), forces.is_some());
+    let t = io::open_capture(&sample(), None, &OpenOptions::default()).unwrap();
+    for plates in [true, false] {
+        let t = if plates {
+            t.clone()
+        } else {
+            t.clone().without_plates()
+        };
+        let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+        assert_eq!(a.measured.is_some(), plates);
         for (every, summary) in [(1, false), (7, false), (1, true)] {
             let doc = AnalysisDoc {
                 a: &a,
@@ -167,7 +172,7 @@ fn the_streamed_document_is_the_serialized_one() {
             assert!(
                 streamed == serialized,
                 "every {every}, summary {summary}, plates {}: {} vs {} bytes",
-                forces.is_some(),
+                plates,
                 streamed.len(),
                 serialized.len()
             );
@@ -182,8 +187,8 @@ fn the_streamed_document_is_the_serialized_one() {
 #[test]
 fn shared_segment_frames_are_the_frames_made_one_by_one() {
     use locoproof::dynamics::joints::{LazyFrames, MadeFrames};
-    let (t, f) = io::open_with_forces(&sample(), None, &OpenOptions::default()).unwrap();
-    let a = analysis::analyze(&t, f.as_ref(), &AnalysisOptions::default()).unwrap();
+    let t = io::open_capture(&sample(), None, &OpenOptions::default()).unwrap();
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     let frames = LazyFrames::new(&a.model, a.up);
     let n_all = a.time_s.len();
     let bits = |m: glam::DMat3| m.to_cols_array().map(f64::to_bits);

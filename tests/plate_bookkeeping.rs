@@ -21,7 +21,7 @@ fn walking2() -> Trial {
 }
 
 fn analyse(t: &Trial) -> Analysis {
-    analysis::analyze(t, None, &AnalysisOptions::default()).unwrap()
+    analysis::analyze(t, &AnalysisOptions::default()).unwrap()
 }
 
 fn index(t: &Trial, name: &str) -> usize {

@@ -31,17 +31,14 @@ const RUN: &str = "hamner/subject02_running.trc";
 
 /// The trial with its plates withheld (a C3D's own plates too).
 fn open(name: &str) -> Trial {
-    let mut t = io::open_with_forces(&data(name), None, &OpenOptions::default())
+    io::open_capture(&data(name), None, &OpenOptions::default())
         .unwrap()
-        .0;
-    t.ground_reactions.clear();
-    t.force_plates.clear();
-    t
+        .without_plates()
 }
 
 /// Analysed with no plates, as an adapted or animated motion is.
 fn judge(t: &Trial) -> Analysis {
-    analysis::analyze(t, None, &AnalysisOptions::default()).unwrap()
+    analysis::analyze(t, &AnalysisOptions::default()).unwrap()
 }
 
 fn failing(a: &Analysis) -> Vec<CheckId> {

@@ -12,9 +12,8 @@ use locoproof::model::body::Source;
 use locoproof::trial::Trial;
 
 fn open(name: &str) -> Trial {
-    io::open_with_forces(&data(name), None, &OpenOptions::default())
-        .unwrap()
-        .0
+    // The file alone: a C3D's own plates, no `_grf.mot` beside it.
+    io::open(&data(name), &OpenOptions::default()).unwrap()
 }
 
 /// The trial's markers seen only once they cross a vertical plane (the capture volume's edge)
@@ -124,7 +123,7 @@ fn unobserved_frames_are_unknown_never_zero() {
         }),
     ];
     for (what, t) in &cases {
-        let a = analysis::analyze(t, None, &AnalysisOptions::default()).unwrap();
+        let a = analysis::analyze(t, &AnalysisOptions::default()).unwrap();
         let n = a.time_s.len();
         let pelvis = a
             .model
@@ -186,13 +185,13 @@ fn unobserved_frames_are_unknown_never_zero() {
 #[test]
 fn a_file_mass_the_plates_contradict_is_a_note_not_a_verdict() {
     let t = open("walking2.c3d");
-    let plain = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    let plain = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     let plates_kg = plain.plates_mass.as_ref().unwrap().mass_kg;
     assert_eq!(plain.validation.verdict, Verdict::Valid);
     for factor in [1.10, 0.90] {
         let mut wrong = t.clone();
         wrong.subject.mass_kg = Some(plates_kg * factor);
-        let a = analysis::analyze(&wrong, None, &AnalysisOptions::default()).unwrap();
+        let a = analysis::analyze(&wrong, &AnalysisOptions::default()).unwrap();
         assert_eq!(a.model.body.mass_source, Source::Plates, "× {factor}");
         assert!(
             (a.model.body.mass_kg - plates_kg).abs() < 1e-9,
@@ -210,7 +209,7 @@ fn a_file_mass_the_plates_contradict_is_a_note_not_a_verdict() {
     }
     let mut close = t.clone();
     close.subject.mass_kg = Some(plates_kg * 1.03);
-    let a = analysis::analyze(&close, None, &AnalysisOptions::default()).unwrap();
+    let a = analysis::analyze(&close, &AnalysisOptions::default()).unwrap();
     assert_eq!(a.model.body.mass_source, Source::File);
     assert!(a.validation.notes.iter().all(|n| !n.contains("metadata")));
 }
@@ -221,7 +220,7 @@ fn a_file_mass_the_plates_contradict_is_a_note_not_a_verdict() {
 #[test]
 fn a_walk_whose_events_show_double_support_is_walking() {
     let t = open("bvh/cmu_08_08_walk.bvh");
-    let a = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     let g = &a.validation;
     let gait = &g.gait;
     assert_eq!(gait.kind, GaitKind::Walking, "{}", gait.why);
@@ -333,10 +332,10 @@ fn walks_along_a_curve_are_judged_with_their_steps() {
     };
     for name in names {
         let t = open(name).without_plates();
-        let straight = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+        let straight = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
         for deg in [45.0f64, 90.0, 180.0] {
             let c = turned(&t, &straight, deg.to_radians());
-            let a = analysis::analyze(&c, None, &AnalysisOptions::default()).unwrap();
+            let a = analysis::analyze(&c, &AnalysisOptions::default()).unwrap();
             let v = &a.validation;
             eprintln!(
                 "{name} {deg}°: {:?}, heel strikes {:?}; {:?}",
@@ -363,7 +362,6 @@ fn bouts_say_when_the_body_stands_walks_runs_and_turns() {
     use locoproof::dynamics::bouts::BoutKind;
     let run = analysis::analyze(
         &open("hamner/subject02_running.trc"),
-        None,
         &AnalysisOptions::default(),
     )
     .unwrap();
@@ -371,7 +369,7 @@ fn bouts_say_when_the_body_stands_walks_runs_and_turns() {
     assert_eq!(kinds(&run), vec![BoutKind::Running]);
     assert_eq!(run.bouts[0].frames, [0, run.time_s.len() - 1]);
 
-    let clip = analysis::analyze(&open("131_01.bvh"), None, &AnalysisOptions::default()).unwrap();
+    let clip = analysis::analyze(&open("131_01.bvh"), &AnalysisOptions::default()).unwrap();
     let k = kinds(&clip);
     eprintln!(
         "131_01: {}",
@@ -389,7 +387,7 @@ fn bouts_say_when_the_body_stands_walks_runs_and_turns() {
     }
 
     let t = open("walking2.c3d").without_plates();
-    let straight = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    let straight = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     assert!(
         !kinds(&straight).contains(&BoutKind::Turning),
         "{:?}",
@@ -397,7 +395,6 @@ fn bouts_say_when_the_body_stands_walks_runs_and_turns() {
     );
     let back = analysis::analyze(
         &turned(&t, &straight, std::f64::consts::PI),
-        None,
         &AnalysisOptions::default(),
     )
     .unwrap();
@@ -476,10 +473,10 @@ fn upsampled(t: &Trial, times: usize) -> Trial {
 #[test]
 fn runs_at_another_rate_and_in_short_clips_are_runs() {
     let t = open("hamner/subject02_running.trc").without_plates();
-    let a60 = analysis::analyze(&t, None, &AnalysisOptions::default()).unwrap();
+    let a60 = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     assert_eq!(a60.validation.gait.kind, GaitKind::Running);
     let fast = upsampled(&t, 4);
-    let a240 = analysis::analyze(&fast, None, &AnalysisOptions::default()).unwrap();
+    let a240 = analysis::analyze(&fast, &AnalysisOptions::default()).unwrap();
     assert_eq!(
         a240.validation.gait.kind,
         GaitKind::Running,
@@ -512,7 +509,7 @@ fn runs_at_another_rate_and_in_short_clips_are_runs() {
     for start_s in [1.0, 2.0, 3.0, 4.0, 5.0] {
         let f0 = (start_s * t.point_rate_hz) as usize;
         let c = clip(&t, f0, f0 + (0.4 * t.point_rate_hz) as usize);
-        let a = analysis::analyze(&c, None, &AnalysisOptions::default()).unwrap();
+        let a = analysis::analyze(&c, &AnalysisOptions::default()).unwrap();
         let g = &a.validation.gait;
         eprintln!(
             "0.4 s from {start_s} s: {:?} ({}) {:?}",

@@ -104,8 +104,8 @@ fn analyze_and_the_embedded_sample_agree() {
         .unwrap()
         .is_empty());
 
-    let (trial, forces) = locoproof::samples::sample().unwrap();
-    let a = analysis::analyze(&trial, Some(&forces), &AnalysisOptions::default()).unwrap();
+    let trial = locoproof::samples::sample().unwrap();
+    let a = analysis::analyze(&trial, &AnalysisOptions::default()).unwrap();
     assert_same(&disk, &figures_of(&a), "the embedded sample");
 }
 

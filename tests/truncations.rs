@@ -112,9 +112,17 @@ fn a_cut_grf_file_is_warned_by_analyze() {
     );
     let text = std::fs::read_to_string(samples.join("subject01_walk1_grf.mot")).unwrap();
     s.put("walk_grf.mot", without_last_lines(&text, 40).as_bytes());
-    let (_, forces) = io::open_with_forces(&trc, None, &OpenOptions::default()).unwrap();
-    let fw = forces.expect("the GRF beside the markers").warnings;
-    assert!(fw.iter().any(|w| w.contains("declares")), "{fw:?}");
+    let t = io::open_capture(&trc, None, &OpenOptions::default()).unwrap();
+    assert!(
+        t.ground_reactions_file.is_some(),
+        "the GRF beside the markers"
+    );
+    let fw = t.warnings;
+    assert!(
+        fw.iter()
+            .any(|w| w.starts_with("walk_grf.mot: ") && w.contains("declares")),
+        "{fw:?}"
+    );
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_locoproof"))
         .arg("analyze")
         .arg(&trc)

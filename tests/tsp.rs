@@ -236,7 +236,7 @@ fn walking2_temporal_spatial_against_its_markers() {
     };
     let zeni = raw.zeni();
     let want = raw.figures(&zeni);
-    let a = analysis::analyze(&t, None, &analysis::AnalysisOptions::default()).unwrap();
+    let a = analysis::analyze(&t, &analysis::AnalysisOptions::default()).unwrap();
     let input = events::input_from_model(&a.model, &t);
     let core = tsp::compute(&input, &zeni, DVec3::ZERO);
     eprintln!("walking2, Zeni events here: {core:?}\nraw: {want:?}");
@@ -295,7 +295,8 @@ fn walking2_temporal_spatial_against_its_markers() {
 /// heel markers; the analysis's speed against the pelvis's.
 #[test]
 fn the_sample_temporal_spatial_against_its_markers_and_forces() {
-    let (t, grf) = locoproof::samples::sample().unwrap();
+    let t = locoproof::samples::sample().unwrap();
+    let grf = &t;
     let mut raw = Raw {
         belt: DVec3::ZERO,
         up: t.vertical_axis.unit(),
@@ -354,7 +355,7 @@ fn the_sample_temporal_spatial_against_its_markers_and_forces() {
     eprintln!("sample, belt {:?} m/s", raw.belt);
     let want = raw.figures(&e);
     eprintln!("sample, force events {e:?}\nraw: {want:?}");
-    let a = analysis::analyze(&t, Some(&grf), &analysis::AnalysisOptions::default()).unwrap();
+    let a = analysis::analyze(&t, &analysis::AnalysisOptions::default()).unwrap();
     let input = events::input_from_model(&a.model, &t);
     let core = tsp::compute(&input, &e, raw.belt);
     eprintln!("sample, force events here: {core:?}");

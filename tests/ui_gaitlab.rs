@@ -391,13 +391,7 @@ fn a_refused_trial_still_shows_plates_and_force_plate_events() {
     let mut scene = locoproof::render::Scene::default();
     {
         let l = h.state().loaded.as_ref().unwrap();
-        locoproof::ui::scene::build_with(
-            &mut scene,
-            &l.trial,
-            l.forces.as_ref(),
-            2.5,
-            &l.facts.not_marker,
-        );
+        locoproof::ui::scene::build_with(&mut scene, &l.trial, 2.5, &l.facts.not_marker);
     }
     assert!(!scene.arrows.is_empty(), "a measured GRF arrow");
     assert!(scene

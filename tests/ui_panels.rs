@@ -31,8 +31,7 @@ fn speed_by_the_core(app: &App, thr: &Thresholds) -> (events::Events, Score) {
     let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
     let input = events::input_from_model(&a.model, &l.trial);
     let det = events::detect(&input, "speed", SupportSet::HeelToe, thr).unwrap();
-    let plates =
-        events::from_trial_forces(&l.trial, l.forces.as_ref(), thr.force_n, Some(&input)).unwrap();
+    let plates = events::from_trial_forces(&l.trial, thr.force_n, Some(&input)).unwrap();
     let mut s = Score::default();
     s.add(&plates, &det, l.trial.point_rate_hz);
     (det, s)
@@ -409,12 +408,7 @@ fn ignoring_the_plates_judges_by_the_physics_alone() {
     let ignored = summary(&h);
     let app = h.state();
     let l = app.loaded.as_ref().unwrap();
-    let core = analyze(
-        &l.trial.clone().without_plates(),
-        None,
-        &app.analysis_options(),
-    )
-    .unwrap();
+    let core = analyze(&l.trial.clone().without_plates(), &app.analysis_options()).unwrap();
     let core_checks: Vec<_> = core
         .validation
         .checks

@@ -12,12 +12,18 @@ use locoproof::dynamics::gait::GaitKind;
 use locoproof::io::{self, OpenOptions};
 use locoproof::trial::{Side, Trial};
 
-fn open(name: &str) -> (Trial, Option<Trial>) {
-    io::open_with_forces(&data(name), None, &OpenOptions::default()).unwrap()
+/// The capture: the trial with its ground reactions (its own or its `_grf.mot`'s).
+fn open(name: &str) -> Trial {
+    io::open_capture(&data(name), None, &OpenOptions::default()).unwrap()
 }
 
-fn analyse(t: &Trial, forces: Option<&Trial>, opts: &AnalysisOptions) -> Analysis {
-    analysis::analyze(t, forces, opts).unwrap()
+fn analyse(t: &Trial, opts: &AnalysisOptions) -> Analysis {
+    analysis::analyze(t, opts).unwrap()
+}
+
+/// The motion alone, its plates withheld.
+fn bare(t: &Trial) -> Trial {
+    t.clone().without_plates()
 }
 
 fn failing(a: &Analysis) -> Vec<&'static str> {
@@ -55,8 +61,8 @@ fn real_walks_are_valid() {
         "corpus/sample_03__gait-pig-nz.c3d",
         "corpus/sample_10__TYPE-2a.c3d",
     ] {
-        let (t, f) = open(name);
-        let a = analyse(&t, f.as_ref(), &AnalysisOptions::default());
+        let t = open(name);
+        let a = analyse(&t, &AnalysisOptions::default());
         assert_eq!(a.validation.gait.kind, GaitKind::Walking, "{name}");
         assert_eq!(
             a.validation.verdict,
@@ -72,8 +78,8 @@ fn real_walks_are_valid() {
 /// plates over the stance frames they measure (per foot), no force in flight, valid.
 #[test]
 fn the_run_is_judged_as_a_run() {
-    let (t, f) = open("hamner/subject02_running.trc");
-    let a = analyse(&t, f.as_ref(), &AnalysisOptions::default());
+    let t = open("hamner/subject02_running.trc");
+    let a = analyse(&t, &AnalysisOptions::default());
     assert_eq!(a.validation.gait.kind, GaitKind::Running);
     assert_eq!(
         a.validation.verdict,
@@ -121,7 +127,7 @@ fn the_run_is_judged_as_a_run() {
 #[test]
 fn a_static_trial_is_standing() {
     let t = io::open(&data("subject01_static.trc"), &OpenOptions::default()).unwrap();
-    let a = analyse(&t, None, &AnalysisOptions::default());
+    let a = analyse(&t, &AnalysisOptions::default());
     assert_eq!(a.validation.gait.kind, GaitKind::Standing);
     assert_eq!(
         a.validation.verdict,
@@ -153,9 +159,9 @@ fn a_walk_played_too_fast_is_not_valid() {
     use locoproof::dynamics::analysis::CheckId;
     let mut judged_on = Vec::new();
     for name in ["subject01_walk1.trc", "walking2.c3d"] {
-        let (t, f) = open(name);
+        let t = open(name);
         let opts = AnalysisOptions::default();
-        let original = analyse(&t, f.as_ref(), &opts);
+        let original = analyse(&t, &opts);
         let cadence = |a: &Analysis| {
             a.validation
                 .checks
@@ -180,7 +186,7 @@ fn a_walk_played_too_fast_is_not_valid() {
                 original.progression,
             )
             .unwrap();
-            let a = analysis::analyze_model(&ad.trial, ad.model, None, &aopts).unwrap();
+            let a = analysis::analyze_model(&ad.trial, ad.model, &aopts).unwrap();
             if judged {
                 not_valid_by(&a, "cadence");
             } else {
@@ -212,11 +218,15 @@ fn moved(t: &Trial, which: impl Fn(&str) -> bool, offset: impl Fn(usize) -> DVec
     t
 }
 
-fn subject01() -> (Trial, Trial, AnalysisOptions) {
-    let (t, f) = open("subject01_walk1.trc");
+fn subject01() -> (Trial, AnalysisOptions) {
+    let t = open("subject01_walk1.trc");
+    assert!(
+        t.ground_reactions_file.is_some(),
+        "the GRF beside the markers"
+    );
     let mut opts = AnalysisOptions::default();
     opts.model.subject.mass_kg = Some(72.6);
-    (t, f.unwrap(), opts)
+    (t, opts)
 }
 
 // The motions below are made implausible the way an adaptation would make them: they have no
@@ -227,18 +237,18 @@ fn subject01() -> (Trial, Trial, AnalysisOptions) {
 /// hips' width jump in length in that frame.
 #[test]
 fn a_teleported_pelvis_is_not_valid() {
-    let (t, f, opts) = subject01();
+    let (t, opts) = subject01();
     let up = t.vertical_axis.unit();
     let jumped = moved(
         &t,
         |l| l.contains("ASIS") || l.contains("Sacral"),
         |i| if i >= 75 { up * 0.05 } else { DVec3::ZERO },
     );
-    assert_eq!(analyse(&t, None, &opts).validation.verdict, Verdict::Valid);
-    let a = analyse(&jumped, None, &opts);
+    assert_eq!(analyse(&bare(&t), &opts).validation.verdict, Verdict::Valid);
+    let a = analyse(&bare(&jumped), &opts);
     not_valid_by(&a, "bones_keep_their_length");
     // With the original's plates too: what the markers do decides.
-    let a = analyse(&jumped, Some(&f), &opts);
+    let a = analyse(&jumped, &opts);
     not_valid_by(&a, "bones_keep_their_length");
 }
 
@@ -246,8 +256,8 @@ fn a_teleported_pelvis_is_not_valid() {
 /// original analysis): the stance foot moves.
 #[test]
 fn a_sliding_foot_is_not_valid() {
-    let (t, f, opts) = subject01();
-    let original = analyse(&t, Some(&f), &opts);
+    let (t, opts) = subject01();
+    let original = analyse(&t, &opts);
     let stance: Vec<bool> = original
         .contacts
         .right
@@ -269,8 +279,7 @@ fn a_sliding_foot_is_not_valid() {
         },
         |i| prog * drift[i],
     );
-    let _ = f;
-    let a = analyse(&slid, None, &opts);
+    let a = analyse(&bare(&slid), &opts);
     // On a treadmill the belt's speed is the stance feet's median: a foot that slides drags
     // it, so the slide shows against the belt on one foot or the other.
     not_valid_by(&a, "stance_foot_still");
@@ -280,21 +289,20 @@ fn a_sliding_foot_is_not_valid() {
 /// leave the floor (it is no walk then, but the level ground still judges it).
 #[test]
 fn a_floating_body_is_not_valid() {
-    let (t, f, opts) = subject01();
+    let (t, opts) = subject01();
     let up = t.vertical_axis.unit();
     let rate = t.point_rate_hz;
-    let floating = moved(&t, |_| true, |i| up * (0.1 * i as f64 / rate));
-    let _ = f;
-    let a = analyse(&floating, None, &opts);
+    let floating = moved(&bare(&t), |_| true, |i| up * (0.1 * i as f64 / rate));
+    let a = analyse(&floating, &opts);
     not_valid_by(&a, "floor_is_level");
 }
 
 /// The mass given twice the subject's: the plates weigh half of it.
 #[test]
 fn a_doubled_mass_is_not_valid() {
-    let (t, f, mut opts) = subject01();
+    let (t, mut opts) = subject01();
     opts.model.subject.mass_kg = Some(2.0 * 72.6);
-    let a = analyse(&t, Some(&f), &opts);
+    let a = analyse(&t, &opts);
     not_valid_by(&a, "body_weight_vs_plates");
 }
 
@@ -302,8 +310,8 @@ fn a_doubled_mass_is_not_valid() {
 /// reverse): each record then carries a foot that the motion has in the air.
 #[test]
 fn swapped_plates_are_not_valid() {
-    let (t, mut f, opts) = subject01();
-    for g in &mut f.ground_reactions {
+    let (mut t, opts) = subject01();
+    for g in &mut t.ground_reactions {
         g.side = g.side.map(|s| {
             if s == Side::Left {
                 Side::Right
@@ -312,6 +320,6 @@ fn swapped_plates_are_not_valid() {
             }
         });
     }
-    let a = analyse(&t, Some(&f), &opts);
+    let a = analyse(&t, &opts);
     not_valid_by(&a, "plates_under_their_foot");
 }

@@ -286,7 +286,7 @@ pub fn analyze_blend(
     o.model.cutoff_hz = None;
     o.model.static_trial = None;
     o.model.osim = None;
-    Ok(crate::dynamics::analysis::analyze(&b.trial, None, &o)?)
+    Ok(crate::dynamics::analysis::analyze(&b.trial, &o)?)
 }
 /// Walking speed over the analysis: the pelvis's horizontal travel per second (0 on a
 /// treadmill).
@@ -323,8 +323,8 @@ pub fn blend_files(
     let mut trials = Vec::new();
     let mut analyses = Vec::new();
     for f in files {
-        let (t, forces) = io::open_with_forces(f, None, &OpenOptions::default())?;
-        let a = crate::dynamics::analysis::analyze(&t, forces.as_ref(), opts)
+        let t = io::open_capture(f, None, &OpenOptions::default())?;
+        let a = crate::dynamics::analysis::analyze(&t, opts)
             .with_context(|| format!("{}", f.display()))?;
         trials.push(t);
         analyses.push(a);

@@ -389,6 +389,12 @@ pub fn adapt(
     }
     let mut c = original.centres.clone();
     let mut t = trial.clone();
+    if t.ground_reactions_file.is_some() {
+        // A force file's reactions stay with the original motion, as when the reader gave them
+        // apart (a C3D's own plates are carried, as they always were): the sweeps keep their
+        // numbers.
+        t = t.without_plates();
+    }
     let mut mopts = opts.model.clone();
     let mut clamped = 0;
     let floor = crate::dynamics::floor_height(original, up);
@@ -617,7 +623,7 @@ pub fn analyze_adapted(
         trial.events = events;
         aopts.events = Some("file".to_string());
     }
-    let mut r = analysis::analyze_model(&trial, model, None, &aopts)?;
+    let mut r = analysis::analyze_model(&trial, model, &aopts)?;
     if carried {
         r.events_method = format!("the original's ({})", original.events_method);
     }
@@ -785,7 +791,6 @@ pub fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
 /// Runs a whole sweep: the original analysed once, then every value adapted and analysed.
 pub fn sweep(
     trial: &Trial,
-    forces: Option<&Trial>,
     param: Param,
     values: &[f64],
     opts: &AnalysisOptions,
@@ -793,7 +798,7 @@ pub fn sweep(
 ) -> Result<(Analysis, Vec<SweepValue>), AdaptError> {
     // The original is analysed as `analyze` does (with its plates, which may weigh the subject),
     // so that the sweep's value 1 gives the same numbers.
-    let mut original = analysis::analyze(trial, forces, opts)?;
+    let mut original = analysis::analyze(trial, opts)?;
     let mut out = Vec::with_capacity(values.len());
     let mut aopts = opts.clone();
     // Every adapted motion keeps the original's mass (scaled for `scale`) and its events.
@@ -838,10 +843,10 @@ pub fn compare_files(
     opts: &AnalysisOptions,
 ) -> anyhow::Result<serde_json::Value> {
     use crate::io::{self, OpenOptions};
-    let (to, fo) = io::open_with_forces(original, None, &OpenOptions::default())?;
-    let (ta, fa) = io::open_with_forces(adapted, None, &OpenOptions::default())?;
-    let a = analysis::analyze(&to, fo.as_ref(), opts)?;
-    let b = analysis::analyze(&ta, fa.as_ref(), opts)?;
+    let to = io::open_capture(original, None, &OpenOptions::default())?;
+    let ta = io::open_capture(adapted, None, &OpenOptions::default())?;
+    let a = analysis::analyze(&to, opts)?;
+    let b = analysis::analyze(&ta, opts)?;
     let c = crate::adapt::compare(&a, &b, f64::NAN, 0);
     // The body-mass change equivalent to the largest vertical GRF difference (§6.2.3).
     let max_diff = c

@@ -43,12 +43,12 @@ pub fn run(file: Option<&Path>, repeat: usize) -> Result<()> {
     );
     detectors_and_model(&trial, &name, repeat);
     // The whole analysis of the embedded sample (markers + its GRF), then an hour of capture.
-    if let Ok((markers, grf)) = crate::samples::sample() {
+    if let Ok(markers) = crate::samples::sample() {
         let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
         opts.model.subject.mass_kg = Some(crate::samples::SAMPLE_MASS_KG);
-        sample(&markers, &grf, &opts, repeat);
+        sample(&markers, &opts, repeat);
         #[cfg(feature = "gui")]
-        window(&markers, &grf, &opts, repeat);
+        window(&markers, &opts, repeat);
         hour(&markers, &opts);
     }
     Ok(())
@@ -82,14 +82,13 @@ fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
 /// analysis's (the laws of physics are meant to cost under a tenth of it).
 fn verdict_share(
     markers: &crate::trial::Trial,
-    grf: Option<&crate::trial::Trial>,
     opts: &crate::dynamics::analysis::AnalysisOptions,
     repeat: usize,
     what: &str,
 ) {
     let mut verdict_ms = Vec::new();
     let (whole, _) = time_ms(repeat.min(100), || {
-        if let Ok(a) = crate::dynamics::analysis::analyze(markers, grf, opts) {
+        if let Ok(a) = crate::dynamics::analysis::analyze(markers, opts) {
             verdict_ms.push(a.verdict_s * 1000.0);
         }
     });
@@ -105,12 +104,11 @@ fn verdict_share(
 /// The analysis and the sweeps of the embedded sample.
 fn sample(
     markers: &crate::trial::Trial,
-    grf: &crate::trial::Trial,
     opts: &crate::dynamics::analysis::AnalysisOptions,
     repeat: usize,
 ) {
     let (med, min) = time_ms(repeat.min(100), || {
-        crate::dynamics::analysis::analyze(markers, Some(grf), opts)
+        crate::dynamics::analysis::analyze(markers, opts)
             .map(|a| a.body_weight_n)
             .ok()
     });
@@ -118,10 +116,9 @@ fn sample(
         "analyze of the sample ({} frames): median {med:.3} ms, min {min:.3} ms",
         markers.frames()
     );
-    verdict_share(markers, Some(grf), opts, repeat, "the sample");
+    verdict_share(markers, opts, repeat, "the sample");
     verdict_share(
         &markers.clone().without_plates(),
-        None,
         opts,
         repeat,
         "the sample without its plates",
@@ -133,7 +130,7 @@ fn sample(
     ] {
         let values = p.default_values();
         let (med, min) = time_ms(repeat.min(10), || {
-            crate::adapt::sweep(markers, Some(grf), p, &values, opts, |_| {})
+            crate::adapt::sweep(markers, p, &values, opts, |_| {})
                 .map(|r| r.1.len())
                 .ok()
         });
@@ -149,16 +146,15 @@ fn sample(
 #[cfg(feature = "gui")]
 fn window(
     markers: &crate::trial::Trial,
-    grf: &crate::trial::Trial,
     opts: &crate::dynamics::analysis::AnalysisOptions,
     repeat: usize,
 ) {
-    if let Ok(a) = crate::dynamics::analysis::analyze(markers, Some(grf), opts) {
+    if let Ok(a) = crate::dynamics::analysis::analyze(markers, opts) {
         let mut scene = crate::render::Scene::default();
         let mid = markers.frames() / 2;
         let t = markers.frame_time_s(mid);
         let (med, min) = time_ms(repeat.max(100), || {
-            crate::ui::scene::build(&mut scene, markers, Some(grf), t);
+            crate::ui::scene::build(&mut scene, markers, t);
             crate::ui::scene::add_model(&mut scene, &a, mid);
             scene.cylinders.len()
         });
@@ -176,7 +172,7 @@ fn window(
         detectors.reference = crate::ui::detectors::Reference::ForcePlates;
         let (med, min) = time_ms(repeat.max(100), || {
             detectors.invalidate();
-            detectors.refresh(markers, Some(grf), Some(&a), 1, &[]);
+            detectors.refresh(markers, Some(&a), 1, &[]);
             detectors.results.len()
         });
         println!(
@@ -208,7 +204,7 @@ fn window(
         adaptation.refresh(markers, Some(&a), opts, 1);
         if let Some(ad) = adaptation.adapted() {
             let (med, min) = time_ms(repeat.max(100), || {
-                crate::ui::scene::build(&mut scene, markers, Some(grf), t);
+                crate::ui::scene::build(&mut scene, markers, t);
                 crate::ui::scene::add_model(&mut scene, &a, mid);
                 crate::ui::scene::add_ghost(&mut scene, &ad.analysis, mid);
                 scene.cylinders.len()
@@ -239,7 +235,7 @@ const HOUR_WRITERS: [(&str, Writer); 2] =
 
 /// `bench --hour-files DIR`: the hour written as `DIR/hour.trc` and `DIR/hour.c3d` (atomically).
 pub fn write_hour_files(dir: &Path) -> Result<()> {
-    let (markers, _) = crate::samples::sample()?;
+    let markers = crate::samples::sample()?.without_plates();
     let hour = the_hour(&markers);
     std::fs::create_dir_all(dir)?;
     for (ext, write) in HOUR_WRITERS {
@@ -262,7 +258,7 @@ fn hour(markers: &crate::trial::Trial, opts: &crate::dynamics::analysis::Analysi
     let hour = the_hour(markers);
     read_hour_files(&hour);
     let t = Instant::now();
-    let a = crate::dynamics::analysis::analyze(&hour, None, opts);
+    let a = crate::dynamics::analysis::analyze(&hour, opts);
     println!(
         "analyze of an hour at {} Hz ({} frames, the sample repeated, no plates): {:.2} s ({})",
         hour.point_rate_hz,
@@ -316,6 +312,5 @@ pub fn repeat_trial(trial: &crate::trial::Trial, frames: usize) -> crate::trial:
     }
     out.markers.positions_m = pos;
     out.markers.frames = frames;
-    out.ground_reactions.clear();
-    out
+    out.without_plates()
 }

@@ -242,25 +242,16 @@ fn analyze(cmd: &Command) -> Result<()> {
     let json_file = json.file();
     let outputs = json_file.iter().chain(glb).chain(&sto_files);
     refuse_inputs(outputs.map(PathBuf::as_path), &inputs)?;
-    let (mut t, mut forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+    let mut t = io::open_capture(file, grf.as_deref(), &OpenOptions::default())?;
     if plates_mode == "ignore" {
-        (t, forces) = (t.without_plates(), None);
+        t = t.without_plates();
     }
     // What the readers corrected or refused (a plate refused leaves its foot unmeasured: said,
     // not only seen as a missing comparison).
-    for w in t
-        .warnings
-        .iter()
-        .chain(forces.iter().flat_map(|f| &f.warnings))
-    {
+    for w in &t.warnings {
         super::output::note(&format!("warning: {w}"));
     }
-    let target = if t.ground_reactions.is_empty() {
-        forces.as_mut()
-    } else {
-        Some(&mut t)
-    };
-    crate::trial::assign_plates(target, plates).map_err(anyhow::Error::msg)?;
+    crate::trial::assign_plates(&mut t, plates).map_err(anyhow::Error::msg)?;
     let mut opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,
         events: events.clone(),
@@ -268,7 +259,7 @@ fn analyze(cmd: &Command) -> Result<()> {
     };
     opts.double_support = crate::dynamics::DoubleSupport::parse(double_support)
         .context("unknown double-support method")?;
-    let (t, a) = crate::dynamics::analysis::analyze_consuming(t, forces.as_ref(), &opts)?;
+    let (t, a) = crate::dynamics::analysis::analyze_consuming(t, &opts)?;
     if let Some(dir) = sto {
         crate::report::sto::write_sto_files(&a, dir)?;
     }
@@ -311,16 +302,15 @@ fn sweep(
         .collect();
     let inputs = inputs_of(&[file], None, Some(margs));
     refuse_inputs(outputs.iter().map(PathBuf::as_path), &inputs)?;
-    let (t, forces) = io::open_with_forces(file, None, &OpenOptions::default())?;
+    let t = io::open_capture(file, None, &OpenOptions::default())?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,
         ..Default::default()
     };
     let bar = indicatif::ProgressBar::new(values.len() as u64);
     bar.set_message(format!("sweep {param}"));
-    let (original, rows) = crate::adapt::sweep(&t, forces.as_ref(), p, &values, &opts, |k| {
-        bar.set_position(k as u64)
-    })?;
+    let (original, rows) =
+        crate::adapt::sweep(&t, p, &values, &opts, |k| bar.set_position(k as u64))?;
     bar.finish_and_clear();
     crate::report::sweep::write_sweep(out, p, &original, &rows)?;
     let mut text = crate::report::sweep::sweep_text(p, &rows);

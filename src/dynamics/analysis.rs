@@ -155,13 +155,9 @@ impl Analysis {
     }
 }
 
-pub fn analyze(
-    trial: &Trial,
-    forces: Option<&Trial>,
-    opts: &AnalysisOptions,
-) -> Result<Analysis, AnalysisError> {
+pub fn analyze(trial: &Trial, opts: &AnalysisOptions) -> Result<Analysis, AnalysisError> {
     let (model, prepared) = build_model(trial, opts)?;
-    analyze_prepared(trial, model, prepared, forces, opts)
+    analyze_prepared(trial, model, prepared, opts)
 }
 
 /// [`analyze`], freeing the trial's marker samples once the model is built (the dynamics read
@@ -169,12 +165,11 @@ pub fn analyze(
 /// at once. Returns the trial without its marker samples.
 pub fn analyze_consuming(
     mut trial: Trial,
-    forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<(Trial, Analysis), AnalysisError> {
     let (model, prepared) = build_model(&trial, opts)?;
     trial.markers.positions_m = Vec::new();
-    let a = analyze_prepared(&trial, model, prepared, forces, opts)?;
+    let a = analyze_prepared(&trial, model, prepared, opts)?;
     Ok((trial, a))
 }
 
@@ -332,11 +327,10 @@ fn com_vertical_velocity(model: &Model, rate_hz: f64, up: DVec3) -> Vec<f64> {
 pub fn analyze_model(
     trial: &Trial,
     model: Model,
-    forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
     let prepared = Prepared::of(&model, trial);
-    analyze_prepared(trial, model, Some(prepared), forces, opts)
+    analyze_prepared(trial, model, Some(prepared), opts)
 }
 
 /// [`analyze_model`] with the model's [`Prepared`], when already computed.
@@ -344,7 +338,6 @@ fn analyze_prepared(
     trial: &Trial,
     mut model: Model,
     prepared: Option<Prepared>,
-    forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
     let rate = trial.point_rate_hz;
@@ -353,11 +346,8 @@ fn analyze_prepared(
     let times: Vec<f64> = (0..n).map(|f| trial.frame_time_s(f)).collect();
     let Prepared { input, walk, gait } = prepared.unwrap_or_else(|| Prepared::of(&model, trial));
     let prog = DVec3::from_array(walk.progression);
-    let gr_src: Option<&Trial> = if trial.ground_reactions.is_empty() {
-        forces
-    } else {
-        Some(trial)
-    };
+    // The capture's ground reactions, its own or its force file's (decided by the reader).
+    let gr_src = (!trial.ground_reactions.is_empty()).then_some(trial);
     let (method, ev, cts) = if gait.kind == GaitKind::Standing && opts.events.is_none() {
         // Standing: no events, both feet down throughout.
         let down = vec![Some(0.5); n];

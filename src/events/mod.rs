@@ -694,21 +694,15 @@ pub fn detect_all(
         .collect()
 }
 
-/// Force-plate contacts of a trial, from its own ground reactions or else those of its separate
-/// force file (`forces`); `None` when neither has any.
+/// Force-plate contacts of a capture (its ground reactions, its own or its force file's:
+/// [`crate::io::open_capture`]); `None` when it has none.
 pub fn from_trial_forces(
     trial: &crate::trial::Trial,
-    forces: Option<&crate::trial::Trial>,
     thr_n: f64,
     feet: Option<&Input>,
 ) -> Option<Events> {
-    let g = if trial.ground_reactions.is_empty() {
-        forces?
-    } else {
-        trial
-    };
-    (!g.ground_reactions.is_empty())
-        .then(|| from_force(&g.ground_reactions, g.vertical_axis.unit(), thr_n, feet))
+    let g = &trial.ground_reactions;
+    (!g.is_empty()).then(|| from_force(g, trial.vertical_axis.unit(), thr_n, feet))
 }
 
 /// Contacts from ground reactions: vertical force above the threshold for at least 50 ms.

@@ -12,8 +12,8 @@ use crate::trial::Trial;
 
 /// Everything the detectors need from one trial file.
 pub struct EventSources {
+    /// The capture: the motion and its ground reactions ([`io::open_capture`]).
     pub trial: Trial,
-    pub forces: Option<Trial>,
     pub input: crate::events::Input,
 }
 
@@ -22,14 +22,10 @@ pub fn event_sources(
     grf: Option<&Path>,
     opts: &crate::model::pipeline::ModelOptions,
 ) -> Result<EventSources> {
-    let (trial, forces) = io::open_with_forces(file, grf, &OpenOptions::default())?;
+    let trial = io::open_capture(file, grf, &OpenOptions::default())?;
     let model = crate::model::pipeline::build(&trial, opts)?;
     let input = crate::events::input_from_model(&model, &trial);
-    Ok(EventSources {
-        trial,
-        forces,
-        input,
-    })
+    Ok(EventSources { trial, input })
 }
 
 /// Hand labels of a session file beside the trial (`NAME.EXT.locoproof.json`), if there is one;
@@ -57,12 +53,7 @@ pub fn all_events(
             .into_iter()
             .map(|(m, e)| (m.to_string(), e))
             .collect();
-    if let Some(e) = events::from_trial_forces(
-        &src.trial,
-        src.forces.as_ref(),
-        thr.force_n,
-        Some(&src.input),
-    ) {
+    if let Some(e) = events::from_trial_forces(&src.trial, thr.force_n, Some(&src.input)) {
         out.push(("forceplate".into(), e));
     }
     let visual = events::visual_reference(

@@ -319,13 +319,16 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<Trial, ReadError> {
     Ok(trial)
 }
 
-/// Opens a trial and, for a marker file without force data, the ground reactions of a
-/// `NAME_grf.mot` beside it (the OpenSim layout), or of `grf` when given.
-pub fn open_with_forces(
+/// Opens one capture as one trial: the motion and the ground reactions that go with it, decided
+/// here once. A file with ground reactions of its own keeps them; a marker file without takes
+/// the ground reactions and plates of `grf` when given, else of the `NAME_grf.mot` beside it
+/// (the OpenSim layout), and names that file in [`Trial::ground_reactions_file`]. `grf` is read
+/// (and its errors said) even when the file has ground reactions of its own, which then win.
+pub fn open_capture(
     path: &Path,
     grf: Option<&Path>,
     opts: &OpenOptions,
-) -> Result<(Trial, Option<Trial>), ReadError> {
+) -> Result<Trial, ReadError> {
     let mut trial = open(path, opts)?;
     let forces = match grf {
         Some(g) => Some(open(g, opts)?),
@@ -335,20 +338,31 @@ pub fn open_with_forces(
         },
         None => None,
     };
-    // The forces file's warnings (a truncation, a refused plate) are the trial's: they reach
-    // every command and the window with it.
-    if let Some(f) = &forces {
-        let name = f
-            .path
-            .as_deref()
-            .and_then(Path::file_name)
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        trial
-            .warnings
-            .extend(f.warnings.iter().map(|w| format!("{name}: {w}")));
+    if let Some(f) = forces {
+        take_forces(&mut trial, f);
     }
-    Ok((trial, forces))
+    Ok(trial)
+}
+
+/// A separate force file's part of the capture moved into the trial: its warnings (a
+/// truncation, a refused plate), named by the file, reach every command and the window with
+/// the trial; its ground reactions and their plates when the trial has none of its own (a force
+/// file with no ground reaction adds none).
+pub(crate) fn take_forces(trial: &mut Trial, forces: Trial) {
+    let name = forces
+        .path
+        .as_deref()
+        .and_then(Path::file_name)
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    trial
+        .warnings
+        .extend(forces.warnings.iter().map(|w| format!("{name}: {w}")));
+    if trial.ground_reactions.is_empty() && !forces.ground_reactions.is_empty() {
+        trial.ground_reactions = forces.ground_reactions;
+        trial.force_plates = forces.force_plates;
+        trial.ground_reactions_file = forces.path;
+    }
 }
 
 /// The ground reactions OpenSim keeps beside a marker file (`NAME_grf.mot`), if that file exists
@@ -363,7 +377,7 @@ pub fn grf_beside(path: &Path) -> Option<PathBuf> {
 /// Largest glTF read to list the buffers it names beside it ([`opened_with`]): 256 MiB.
 const MAX_GLTF_LISTED_BYTES: u64 = 256 << 20;
 
-/// Every file [`open_with_forces`] may read for the trial at `path` (with `grf`, or the
+/// Every file [`open_capture`] may read for the trial at `path` (with `grf`, or the
 /// `NAME_grf.mot` found beside it): the trial, the ExternalLoads XML beside it, the ground
 /// reactions and their XML, and the buffers a glTF names beside it. Only regular files are
 /// looked into (a pipe is never read twice). A command checks its outputs against this list and

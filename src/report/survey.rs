@@ -119,7 +119,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
         Ok(m) => return fail(row, Stage::Read, kind(&m).to_string()),
         Err(e) => return fail(row, Stage::Read, format!("{}: {e}", path.display())),
     }
-    let (trial, forces) = match io::open_with_forces(path, None, &OpenOptions::default()) {
+    let trial = match io::open_capture(path, None, &OpenOptions::default()) {
         Ok(x) => x,
         Err(e) => return fail(row, Stage::Read, e.to_string()),
     };
@@ -127,22 +127,13 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
     row.format = Some(trial.format.name().to_string());
     row.frames = Some(trial.frames());
     row.rate_hz = Some(trial.point_rate_hz);
-    row.plates = trial.force_plates.len().max(
-        forces
-            .as_ref()
-            .map_or(trial.ground_reactions.len(), |f| f.ground_reactions.len()),
-    );
+    row.plates = trial.force_plates.len().max(trial.ground_reactions.len());
     row.plates_refused = trial
         .ground_reactions
         .iter()
         .filter(|g| g.refused())
         .count();
-    row.warnings = trial
-        .warnings
-        .iter()
-        .chain(forces.iter().flat_map(|f| &f.warnings))
-        .cloned()
-        .collect();
+    row.warnings = trial.warnings.clone();
     if trial.frames() == 0 || trial.markers.count() == 0 {
         return fail(
             row,
@@ -150,7 +141,7 @@ fn run(path: &Path, opts: &AnalysisOptions, row: &mut Row) {
             "no markers: a force or storage file, not a marker trial".into(),
         );
     }
-    let a = match analyze(&trial, forces.as_ref(), opts) {
+    let a = match analyze(&trial, opts) {
         Ok(a) => a,
         Err(AnalysisError::Model(e)) => return fail(row, Stage::Model, e.to_string()),
         Err(AnalysisError::Events(e)) => {

@@ -325,6 +325,10 @@ pub struct Trial {
     pub warnings: Vec<String>,
     /// The file the trial was read from (`None` for the embedded sample and made-up trials).
     pub path: Option<std::path::PathBuf>,
+    /// The separate file its ground reactions and plates were read from (`NAME_grf.mot` beside
+    /// a marker file, or `--grf`: [`crate::io::open_capture`]); `None` when they are the file's
+    /// own or there are none.
+    pub ground_reactions_file: Option<std::path::PathBuf>,
 }
 
 impl Trial {
@@ -333,6 +337,7 @@ impl Trial {
     pub fn without_plates(mut self) -> Trial {
         self.force_plates.clear();
         self.ground_reactions.clear();
+        self.ground_reactions_file = None;
         self
     }
     pub fn empty(format: Format) -> Trial {
@@ -350,6 +355,7 @@ impl Trial {
             skeleton: None,
             warnings: Vec::new(),
             path: None,
+            ground_reactions_file: None,
         }
     }
     pub fn frames(&self) -> usize {
@@ -364,12 +370,14 @@ impl Trial {
     }
 }
 
-/// Applies `NAME=left|right` plate assignments to the trial that holds the ground reactions.
-pub fn assign_plates(trial: Option<&mut Trial>, specs: &[String]) -> Result<(), String> {
+/// Applies `NAME=left|right` plate assignments to a capture's ground reactions.
+pub fn assign_plates(t: &mut Trial, specs: &[String]) -> Result<(), String> {
     if specs.is_empty() {
         return Ok(());
     }
-    let t = trial.ok_or("--plate: this trial has no force plates or ground reactions")?;
+    if t.ground_reactions.is_empty() {
+        return Err("--plate: this trial has no force plates or ground reactions".into());
+    }
     for spec in specs {
         let (name, side) = spec
             .split_once('=')

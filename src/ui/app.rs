@@ -34,13 +34,13 @@ impl Default for Settings {
     }
 }
 
-/// What is on screen: the trial and, for a marker file with a separate GRF file, its forces.
+/// What is on screen: the capture (the trial with its ground reactions, its own or its GRF
+/// file's: [`crate::io::open_capture`]).
 pub struct Loaded {
     pub name: String,
     /// The trial's file; `None` for the embedded sample.
     pub path: Option<PathBuf>,
     pub trial: Trial,
-    pub forces: Option<Trial>,
     /// The hand labels of this trial and their session file.
     pub labels: LabelBook,
     /// The dynamics of the trial (model, events, GRF, moments, verdict), or why it failed.
@@ -52,19 +52,12 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    pub fn new(
-        name: String,
-        path: Option<PathBuf>,
-        trial: Trial,
-        forces: Option<Trial>,
-        labels: LabelBook,
-    ) -> Loaded {
-        let facts = super::facts::TrialFacts::of(&trial, forces.as_ref(), path.as_deref());
+    pub fn new(name: String, path: Option<PathBuf>, trial: Trial, labels: LabelBook) -> Loaded {
+        let facts = super::facts::TrialFacts::of(&trial, path.as_deref());
         Loaded {
             name,
             path,
             trial,
-            forces,
             labels,
             analysis: None,
             refusal: None,
@@ -318,9 +311,9 @@ impl App {
         // "ignore the plates": the analysis of the trial without its plates and with no forces
         // file, as `analyze --plates ignore` runs it.
         let result = if self.subject.ignore_plates {
-            crate::dynamics::analysis::analyze(&l.trial.clone().without_plates(), None, &opts)
+            crate::dynamics::analysis::analyze(&l.trial.clone().without_plates(), &opts)
         } else {
-            crate::dynamics::analysis::analyze(&l.trial, l.forces.as_ref(), &opts)
+            crate::dynamics::analysis::analyze(&l.trial, &opts)
         };
         l.refusal = match &result {
             Err(crate::dynamics::analysis::AnalysisError::Model(
@@ -332,7 +325,7 @@ impl App {
         // offset taken away) replace the window's own reading of the plates.
         if let Ok(a) = &result {
             if let Some(m) = &a.measured {
-                let series: Vec<String> = super::facts::force_source(&l.trial, l.forces.as_ref())
+                let series: Vec<String> = super::facts::force_source(&l.trial)
                     .map(|s| s.ground_reactions.iter().map(|g| g.name.clone()).collect())
                     .unwrap_or_default();
                 l.facts.plate_contacts = super::facts::from_analysis(&m.contacts, &series);
@@ -375,11 +368,7 @@ impl App {
         // any, else against the plates.
         let has_visual =
             crate::events::visual_reference(loaded.labels.labels(), &loaded.trial.events).is_some();
-        let has_plates = !loaded.trial.ground_reactions.is_empty()
-            || loaded
-                .forces
-                .as_ref()
-                .is_some_and(|f| !f.ground_reactions.is_empty());
+        let has_plates = !loaded.trial.ground_reactions.is_empty();
         self.detectors.reference = if !has_visual && has_plates {
             detectors::Reference::ForcePlates
         } else {
@@ -450,13 +439,10 @@ impl App {
         let Some(l) = &self.loaded else { return false };
         let analysis = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
         match self.tool {
-            Tool::Detectors => self.detectors.refresh(
-                &l.trial,
-                l.forces.as_ref(),
-                analysis,
-                generation,
-                l.labels.labels(),
-            ),
+            Tool::Detectors => {
+                self.detectors
+                    .refresh(&l.trial, analysis, generation, l.labels.labels())
+            }
             Tool::Adaptation => self
                 .adaptation
                 .refresh(&l.trial, analysis, &opts, generation),

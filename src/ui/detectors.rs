@@ -139,7 +139,6 @@ impl DetectorPanel {
     pub fn refresh(
         &mut self,
         trial: &Trial,
-        forces: Option<&Trial>,
         analysis: Option<&crate::dynamics::analysis::Analysis>,
         generation: u64,
         hand: &[Label],
@@ -167,12 +166,12 @@ impl DetectorPanel {
         }
         self.computed_for = Some((generation, hand.to_vec()));
         self.dirty = false;
-        self.detect(trial, forces, hand);
+        self.detect(trial, hand);
         true
     }
 
     /// Runs every detector and scores it against the reference.
-    fn detect(&mut self, trial: &Trial, forces: Option<&Trial>, hand: &[Label]) {
+    fn detect(&mut self, trial: &Trial, hand: &[Label]) {
         let started = Instant::now();
         self.results.clear();
         self.problem = None;
@@ -188,7 +187,7 @@ impl DetectorPanel {
                 .find(|(m, _)| *m == FORCEPLATE)
                 .map_or_else(Thresholds::default, |(_, t)| *t)
                 .force_n;
-            if let Some(e) = events::from_trial_forces(trial, forces, force_n, None) {
+            if let Some(e) = events::from_trial_forces(trial, force_n, None) {
                 self.results.push(MethodResult {
                     method: FORCEPLATE,
                     events: e,
@@ -214,8 +213,7 @@ impl DetectorPanel {
         };
         let mut all: Vec<(&'static str, Events)> =
             events::detect_all(&src.input, &src.walk, self.support, of);
-        if let Some(e) =
-            events::from_trial_forces(trial, forces, of(FORCEPLATE).force_n, Some(&src.input))
+        if let Some(e) = events::from_trial_forces(trial, of(FORCEPLATE).force_n, Some(&src.input))
         {
             all.push((FORCEPLATE, e));
         }

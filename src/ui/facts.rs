@@ -171,24 +171,16 @@ pub fn marker_centroid(
     (n > 0).then(|| sum / n as f64)
 }
 
-/// The trial's ground reactions: its own, else those of its separate force file.
-pub fn force_source<'a>(trial: &'a Trial, forces: Option<&'a Trial>) -> Option<&'a Trial> {
-    if trial.ground_reactions.is_empty() {
-        forces.filter(|f| !f.ground_reactions.is_empty())
-    } else {
-        Some(trial)
-    }
+/// The trial, when it has ground reactions (its own or its force file's).
+pub fn force_source(trial: &Trial) -> Option<&Trial> {
+    (!trial.ground_reactions.is_empty()).then_some(trial)
 }
 
 /// Contacts on each plate where there is no analysis to decide them: runs where the vertical
 /// force is above `threshold_n`, runs less than 50 ms apart joined (a bouncing unload is one
 /// lift-off), runs shorter than 50 ms dropped.
-pub fn plate_contacts(
-    trial: &Trial,
-    forces: Option<&Trial>,
-    threshold_n: f64,
-) -> Vec<PlateContact> {
-    let Some(src) = force_source(trial, forces) else {
+pub fn plate_contacts(trial: &Trial, threshold_n: f64) -> Vec<PlateContact> {
+    let Some(src) = force_source(trial) else {
         return Vec::new();
     };
     let up = src.vertical_axis.unit();
@@ -255,7 +247,7 @@ pub fn from_analysis(
 }
 
 impl TrialFacts {
-    pub fn of(trial: &Trial, forces: Option<&Trial>, path: Option<&std::path::Path>) -> TrialFacts {
+    pub fn of(trial: &Trial, path: Option<&std::path::Path>) -> TrialFacts {
         let listed = c3d_model_outputs(path);
         let not_marker: Vec<Option<NotAMarker>> = trial
             .markers
@@ -340,11 +332,7 @@ impl TrialFacts {
             first_full_frame,
             fullest_frame,
             axes,
-            plate_contacts: plate_contacts(
-                trial,
-                forces,
-                crate::events::Thresholds::default().force_n,
-            ),
+            plate_contacts: plate_contacts(trial, crate::events::Thresholds::default().force_n),
         }
     }
 
@@ -421,8 +409,8 @@ mod tests {
     #[test]
     fn walking2_facts() {
         let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d");
-        let (t, f) = crate::io::open_with_forces(&p, None, &Default::default()).unwrap();
-        let facts = TrialFacts::of(&t, f.as_ref(), Some(&p));
+        let t = crate::io::open_capture(&p, None, &Default::default()).unwrap();
+        let facts = TrialFacts::of(&t, Some(&p));
         let hidden = facts.hidden(&t);
         assert_eq!(hidden.len(), 6, "{hidden:?}");
         assert_eq!(facts.markers, t.markers.count() - 6);

@@ -26,7 +26,7 @@ impl App {
     /// Shows the embedded sample (its labels in the data directory).
     pub fn open_sample(&mut self) {
         match crate::samples::sample() {
-            Ok((trial, forces)) => {
+            Ok(trial) => {
                 let name = crate::samples::SAMPLE_TRC_NAME;
                 let path = self.data_dir.as_deref().map(|d| session::path_in(d, name));
                 let labels = LabelBook::open(path, name);
@@ -38,7 +38,6 @@ impl App {
                     format!("{name} (embedded sample)"),
                     None,
                     trial,
-                    Some(forces),
                     labels,
                 ));
             }
@@ -49,8 +48,8 @@ impl App {
     /// Opens a file; on failure the current trial stays and the error is shown.
     pub fn open(&mut self, path: &Path) {
         // A marker file with a `NAME_grf.mot` beside it gets its forces.
-        match io::open_with_forces(path, None, &OpenOptions::default()) {
-            Ok((trial, forces)) => {
+        match io::open_capture(path, None, &OpenOptions::default()) {
+            Ok(trial) => {
                 let file_name = path.file_name().map_or_else(
                     || path.display().to_string(),
                     |n| n.to_string_lossy().into(),
@@ -70,7 +69,6 @@ impl App {
                     path.display().to_string(),
                     Some(path.to_path_buf()),
                     trial,
-                    forces,
                     labels,
                 ));
             }

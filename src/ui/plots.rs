@@ -345,7 +345,7 @@ pub fn plot_data(
     if choice.is_grf() {
         // What the plates (or a per-foot GRF file) measured, each series as recorded; a plate
         // takes its foot's colour when the analysis gave all its contacts to one foot.
-        if let Some(src) = super::facts::force_source(&l.trial, l.forces.as_ref()) {
+        if let Some(src) = super::facts::force_source(&l.trial) {
             let ax = &l.facts.axes;
             let axes = match analysed {
                 Some(a) => (a.up, a.progression, a.progression.cross(a.up)),

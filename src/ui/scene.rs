@@ -54,9 +54,9 @@ pub fn centroid(trial: &Trial, frame: usize) -> Option<DVec3> {
 }
 
 /// Everything drawn at time `time_s`: the trial's markers (and bones, for skeletal animation)
-/// at the nearest frame, and ground reactions from `forces` (the trial itself or a GRF file).
-pub fn build(scene: &mut Scene, trial: &Trial, forces: Option<&Trial>, time_s: f64) {
-    build_with(scene, trial, forces, time_s, &[]);
+/// at the nearest frame, and its ground reactions (its own or its GRF file's).
+pub fn build(scene: &mut Scene, trial: &Trial, time_s: f64) {
+    build_with(scene, trial, time_s, &[]);
 }
 
 /// [`build`] leaving out the points that are not markers (`not_marker[i]` set: a model's
@@ -65,7 +65,6 @@ pub fn build(scene: &mut Scene, trial: &Trial, forces: Option<&Trial>, time_s: f
 pub fn build_with(
     scene: &mut Scene,
     trial: &Trial,
-    forces: Option<&Trial>,
     time_s: f64,
     not_marker: &[Option<super::facts::NotAMarker>],
 ) {
@@ -112,11 +111,7 @@ pub fn build_with(
             }
         }
     }
-    let source = if trial.ground_reactions.is_empty() {
-        forces
-    } else {
-        Some(trial)
-    };
+    let source = (!trial.ground_reactions.is_empty()).then_some(trial);
     if let Some(src) = source {
         for plate in &src.force_plates {
             let corners: Vec<[f32; 3]> = plate.corners_m.iter().map(|&c| f(c)).collect();

@@ -191,7 +191,7 @@ impl App {
                     verdict_checks_ui(ui, a);
                 }
                 facts_ui(ui, l);
-                for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
+                for (i, t) in std::iter::once(&l.trial).enumerate() {
                     let text = crate::trial::summary::text(t);
                     let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
                     // "TRC trial: 151 frames at 60 Hz"; the span and axis are in the details.

@@ -526,13 +526,7 @@ impl App {
             }
         }
         let started = std::time::Instant::now();
-        scene::build_with(
-            &mut self.scene,
-            &l.trial,
-            l.forces.as_ref(),
-            self.time_s,
-            &l.facts.not_marker,
-        );
+        scene::build_with(&mut self.scene, &l.trial, self.time_s, &l.facts.not_marker);
         if let Some(Ok(a)) = &l.analysis {
             scene::add_model(&mut self.scene, a, current);
         }
@@ -581,12 +575,10 @@ impl App {
     }
 
     fn detectors_ui(&mut self, ui: &mut egui::Ui) {
-        let has_plates = self.loaded.as_ref().is_some_and(|l| {
-            !l.trial.ground_reactions.is_empty()
-                || l.forces
-                    .as_ref()
-                    .is_some_and(|f| !f.ground_reactions.is_empty())
-        });
+        let has_plates = self
+            .loaded
+            .as_ref()
+            .is_some_and(|l| !l.trial.ground_reactions.is_empty());
         if let Some(t) = self.detectors.ui(ui, has_plates) {
             self.time_s = t;
             self.playing = false;
