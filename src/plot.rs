@@ -16,9 +16,27 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context, Result};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use thiserror::Error;
+
+/// Why a chart could not be drawn or written.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    /// plotters' own error, as it says it.
+    #[error("{0}")]
+    Draw(String),
+    #[error("cannot read {}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Write(#[from] crate::io::write::WriteError),
+}
+
+type Result<T> = std::result::Result<T, PlotError>;
 
 static FONT: &[u8] = include_bytes!("../assets/fonts/Hack-Regular.ttf");
 
@@ -251,7 +269,7 @@ fn draw<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("{e:?}");
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{e:?}"));
     root.fill(&WHITE).map_err(e)?;
     let (x0, x1, y0, y1) = data_range(chart);
     let pad = (y1 - y0) * 0.05;
@@ -368,7 +386,10 @@ pub fn chart_png(chart: &Chart) -> Result<Vec<u8>> {
         chart,
     );
     let bytes = drawn.and_then(|()| {
-        std::fs::read(&scratch).with_context(|| format!("cannot read {}", scratch.display()))
+        std::fs::read(&scratch).map_err(|source| PlotError::Read {
+            path: scratch.clone(),
+            source,
+        })
     });
     let _ = std::fs::remove_file(&scratch);
     bytes

@@ -154,7 +154,10 @@ fn glb_round_trip_and_skinned_motion() {
 #[test]
 fn compare_files_with_themselves_and_with_a_reexport() {
     let trc = data("subject01_walk1.trc");
-    let same = locoproof::adapt::compare_files(&trc, &trc, &opts726()).unwrap();
+    let same = serde_json::to_value(
+        locoproof::report::files::compare_files(&trc, &trc, &opts726()).unwrap(),
+    )
+    .unwrap();
     for k in 0..3 {
         assert!(same["rmse_n"][k].as_f64().unwrap() < 1e-9, "{same}");
     }
@@ -173,7 +176,10 @@ fn compare_files_with_themselves_and_with_a_reexport() {
         )),
     )
     .unwrap();
-    let other = locoproof::adapt::compare_files(&trc, &glb, &opts726()).unwrap();
+    let other = serde_json::to_value(
+        locoproof::report::files::compare_files(&trc, &glb, &opts726()).unwrap(),
+    )
+    .unwrap();
     assert!(other["rmse_n"][0].as_f64().unwrap() > 1.0);
     assert!(other["equivalent_mass_change_kg"].as_f64().unwrap() > 0.0);
     std::fs::remove_file(glb).ok();

@@ -91,7 +91,7 @@ fn real_trials_against_force_plates() {
     let treadmill: Vec<bool> = files
         .iter()
         .map(|f| {
-            locoproof::events::sources::event_sources(f, None, &Default::default())
+            locoproof::report::files::event_sources(f, None, &Default::default())
                 .unwrap()
                 .input
                 .walk()
@@ -99,15 +99,18 @@ fn real_trials_against_force_plates() {
         })
         .collect();
     assert_eq!(treadmill, vec![true, false]);
-    let table = locoproof::events::score::score_table(
-        &files,
-        SupportSet::HeelToe,
-        "forceplate",
-        &Default::default(),
+    let table = serde_json::to_value(
+        locoproof::report::files::score_files(
+            &files,
+            SupportSet::HeelToe,
+            "forceplate",
+            &Default::default(),
+        )
+        .unwrap(),
     )
     .unwrap();
     let src =
-        locoproof::events::sources::event_sources(&files[0], None, &Default::default()).unwrap();
+        locoproof::report::files::event_sources(&files[0], None, &Default::default()).unwrap();
     let (chosen, _) = events::choose(&src.input);
     let row = table["methods"]
         .as_array()
@@ -143,13 +146,13 @@ fn an_unreadable_session_is_said_not_ignored() {
     let session = dir.join("subject01_walk1.trc.locoproof.json");
     let garbage = b"{\"version\": 1, \"labels\": [ oops".to_vec();
     std::fs::write(&session, &garbage).unwrap();
-    let src = locoproof::events::sources::event_sources(&trc, None, &Default::default()).unwrap();
-    let e = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe).unwrap_err();
+    let src = locoproof::report::files::event_sources(&trc, None, &Default::default()).unwrap();
+    let e = locoproof::events::sources::all_events(&src, SupportSet::HeelToe).unwrap_err();
     assert!(
         e.to_string().contains("subject01_walk1.trc.locoproof.json"),
         "{e}"
     );
-    let e = locoproof::events::sources::events_json(
+    let e = locoproof::report::files::events_doc(
         &trc,
         None,
         "visual",
@@ -181,8 +184,8 @@ fn visual_reference_from_the_session_file() {
         {"event": "heel_strike", "side": "left", "time_s": 1.25},
         {"event": "toe_off", "side": "right", "time_s": 1.4167}]}"#;
     std::fs::write(dir.join("subject01_walk1.trc.locoproof.json"), session).unwrap();
-    let src = locoproof::events::sources::event_sources(&trc, None, &Default::default()).unwrap();
-    let all = locoproof::events::sources::all_events(&src, &trc, SupportSet::HeelToe).unwrap();
+    let src = locoproof::report::files::event_sources(&trc, None, &Default::default()).unwrap();
+    let all = locoproof::events::sources::all_events(&src, SupportSet::HeelToe).unwrap();
     let visual = &all
         .iter()
         .find(|(n, _)| n == "visual")
@@ -190,11 +193,14 @@ fn visual_reference_from_the_session_file() {
         .1;
     assert_eq!(visual.right.heel_strike, vec![0.6167]);
     assert_eq!(visual.left.toe_off, vec![0.7833]);
-    let table = locoproof::events::score::score_table(
-        std::slice::from_ref(&trc),
-        SupportSet::HeelToe,
-        "visual",
-        &Default::default(),
+    let table = serde_json::to_value(
+        locoproof::report::files::score_files(
+            std::slice::from_ref(&trc),
+            SupportSet::HeelToe,
+            "visual",
+            &Default::default(),
+        )
+        .unwrap(),
     )
     .unwrap();
     let best = table["methods"]

@@ -240,7 +240,7 @@ fn bvh_counts_and_forward_kinematics_by_hand() {
 #[test]
 fn inspect_json_has_the_documented_keys() {
     let t = open("walking2.c3d");
-    let j = locoproof::trial::summary::json(&t);
+    let j = serde_json::to_value(locoproof::trial::summary::of(&t)).unwrap();
     for key in [
         "format",
         "frames",

@@ -24,8 +24,7 @@ use crate::events::Events;
 use crate::model::markerset::{CentreDef, MarkerSet};
 use crate::model::pipeline::Model;
 use crate::trial::{Markers, Trial};
-use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use serde::Serialize;
 
 /// One trial to blend: its clock and axes, its model (the centres) and its events.
 pub struct BlendInput<'a> {
@@ -309,24 +308,28 @@ fn pelvis_speed(a: &crate::dynamics::analysis::Analysis) -> f64 {
     }
 }
 
-/// The `blend` command: analyse each trial, blend them, analyse the blend.
-pub fn blend_files(
-    files: &[PathBuf],
+/// The `blend` command's work on its captures: each analysed, blended, the blend analysed.
+/// Returns the report and the blend (whose trial the command may write).
+pub fn blend_captures(
+    trials: &[Trial],
     weights: Option<&[f64]>,
     cycles: usize,
-    out: Option<&Path>,
     opts: &crate::dynamics::analysis::AnalysisOptions,
-) -> anyhow::Result<Value> {
-    use crate::io::{self, OpenOptions};
-    use anyhow::Context;
-    anyhow::ensure!(!files.is_empty(), "blend needs at least one trial");
-    let mut trials = Vec::new();
+) -> Result<(BlendReport, Blend), AdaptError> {
+    if trials.is_empty() {
+        return Err(AdaptError::Refused("blend needs at least one trial".into()));
+    }
     let mut analyses = Vec::new();
-    for f in files {
-        let t = io::open_capture(f, None, &OpenOptions::default())?;
-        let a = crate::dynamics::analysis::analyze(&t, opts)
-            .with_context(|| format!("{}", f.display()))?;
-        trials.push(t);
+    for t in trials {
+        let a =
+            crate::dynamics::analysis::analyze(t, opts).map_err(|source| AdaptError::Trial {
+                file: t
+                    .path
+                    .as_deref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                source,
+            })?;
         analyses.push(a);
     }
     let inputs: Vec<crate::adapt::blend::BlendInput> = trials
@@ -338,7 +341,7 @@ pub fn blend_files(
             events: &a.events,
         })
         .collect();
-    let equal = vec![1.0; files.len()];
+    let equal = vec![1.0; trials.len()];
     let b = crate::adapt::blend::blend(&inputs, weights.unwrap_or(&equal), cycles)?;
     // The same subject: the first trial's mass unless one is given.
     let mut bopts = opts.clone();
@@ -349,28 +352,59 @@ pub fn blend_files(
             .unwrap_or(analyses[0].model.body.mass_kg),
     );
     let a = crate::adapt::blend::analyze_blend(&b, &bopts)?;
-    if let Some(p) = out {
-        io::write_atomic(p, crate::io::trc::write(&b.trial).as_bytes())?;
-    }
-    let trials_doc: Vec<Value> = files
+    let blended = trials
         .iter()
         .zip(&analyses)
         .zip(&b.cycles)
-        .map(|((f, x), c)| {
-            json!({"file": f, "cycle_s": c[1] - c[0], "cycle_start_s": c[0], "speed_m_s": pelvis_speed(x),
-                   "peak_vertical_grf_n": x.peak_vertical_grf_n(), "verdict": x.validation.verdict, "mass_kg": x.model.body.mass_kg})
+        .map(|((t, x), c)| BlendedTrial {
+            file: t.path.clone(),
+            cycle_s: c[1] - c[0],
+            cycle_start_s: c[0],
+            speed_m_s: pelvis_speed(x),
+            peak_vertical_grf_n: x.peak_vertical_grf_n(),
+            verdict: x.validation.verdict,
+            mass_kg: x.model.body.mass_kg,
         })
         .collect();
-    Ok(json!({
-        "weights": b.weights,
-        "cycles": cycles,
-        "cycle_s": b.cycle_s,
-        "speed_m_s": pelvis_speed(&a),
-        "mass_kg": a.model.body.mass_kg,
-        "peak_vertical_grf_n": a.peak_vertical_grf_n(),
-        "verdict": a.validation.verdict,
-        "reasons": a.validation.reasons,
-        "trials": trials_doc,
-        "out": out,
-    }))
+    let report = BlendReport {
+        weights: b.weights.clone(),
+        cycles,
+        cycle_s: b.cycle_s,
+        speed_m_s: pelvis_speed(&a),
+        mass_kg: a.model.body.mass_kg,
+        peak_vertical_grf_n: a.peak_vertical_grf_n(),
+        verdict: a.validation.verdict,
+        reasons: a.validation.reasons,
+        trials: blended,
+        out: None,
+    };
+    Ok((report, b))
+}
+
+/// The `blend` document ([`blend_captures`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct BlendReport {
+    pub weights: Vec<f64>,
+    pub cycles: usize,
+    pub cycle_s: f64,
+    pub speed_m_s: f64,
+    pub mass_kg: f64,
+    pub peak_vertical_grf_n: f64,
+    pub verdict: crate::dynamics::verdict::Verdict,
+    pub reasons: Vec<String>,
+    pub trials: Vec<BlendedTrial>,
+    /// The file the blend was written to (set by the command that wrote it).
+    pub out: Option<std::path::PathBuf>,
+}
+
+/// One trial of a [`BlendReport`]: its cycle, speed, peak vertical GRF, verdict and mass.
+#[derive(Clone, Debug, Serialize)]
+pub struct BlendedTrial {
+    pub file: Option<std::path::PathBuf>,
+    pub cycle_s: f64,
+    pub cycle_start_s: f64,
+    pub speed_m_s: f64,
+    pub peak_vertical_grf_n: f64,
+    pub verdict: crate::dynamics::verdict::Verdict,
+    pub mass_kg: f64,
 }

@@ -39,7 +39,6 @@ use crate::dynamics::analysis::{self, Analysis, AnalysisError, AnalysisOptions};
 use crate::model::markerset::Centres;
 use crate::model::pipeline::{self, Model, ModelError};
 use crate::trial::Trial;
-use std::path::Path;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -156,6 +155,13 @@ pub enum AdaptError {
     Analysis(#[from] AnalysisError),
     #[error("blend: {0}")]
     Blend(String),
+    /// A capture whose analysis failed, named by its file.
+    #[error("{file}")]
+    Trial {
+        file: String,
+        #[source]
+        source: AnalysisError,
+    },
     /// A value out of the parameter's range ([`Param::check`]'s message).
     #[error("{0}")]
     Refused(String),
@@ -834,19 +840,16 @@ pub fn sweep(
     Ok((original, out))
 }
 
-/// `compare ORIGINAL ADAPTED`: both analysed, the adapted one's GRF against the original's
+/// `compare ORIGINAL ADAPTED`: both captures analysed, the adapted one's GRF against the original's
 /// over the normalised time (figures 6b–11b), the GRF scale factor, the limb-COG distance and
 /// the body-mass change equivalent to the largest vertical difference (§6.2.3).
-pub fn compare_files(
-    original: &Path,
-    adapted: &Path,
+pub fn compare_captures(
+    original: &Trial,
+    adapted: &Trial,
     opts: &AnalysisOptions,
-) -> anyhow::Result<serde_json::Value> {
-    use crate::io::{self, OpenOptions};
-    let to = io::open_capture(original, None, &OpenOptions::default())?;
-    let ta = io::open_capture(adapted, None, &OpenOptions::default())?;
-    let a = analysis::analyze(&to, opts)?;
-    let b = analysis::analyze(&ta, opts)?;
+) -> Result<Comparison, AdaptError> {
+    let a = analysis::analyze(original, opts)?;
+    let b = analysis::analyze(adapted, opts)?;
     let c = crate::adapt::compare(&a, &b, f64::NAN, 0);
     // The body-mass change equivalent to the largest vertical GRF difference (§6.2.3).
     let max_diff = c
@@ -862,16 +865,61 @@ pub fn compare_files(
         )
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max);
-    let doc = serde_json::json!({
-        "original": {"file": original, "mass_kg": a.model.body.mass_kg, "verdict": a.validation.verdict},
-        "adapted": {"file": adapted, "mass_kg": b.model.body.mass_kg, "verdict": b.validation.verdict, "reasons": b.validation.reasons},
-        "rmse_n": c.rmse_n,
-        "components": ["vertical", "fore_aft", "lateral"],
-        "grf_scale": c.grf_scale,
-        "peak_vertical_grf_n": {"original": a.peak_vertical_grf_n(), "adapted": c.peak_vertical_grf_n},
-        "limb_cog_distance_m": c.limb_cog_distance_m,
-        "largest_vertical_difference_n": max_diff,
-        "equivalent_mass_change_kg": max_diff / crate::dynamics::GRAVITY_M_S2,
-    });
-    Ok(doc)
+    Ok(Comparison {
+        original: Compared {
+            file: original.path.clone(),
+            mass_kg: a.model.body.mass_kg,
+            verdict: a.validation.verdict,
+            reasons: None,
+        },
+        adapted: Compared {
+            file: adapted.path.clone(),
+            mass_kg: b.model.body.mass_kg,
+            verdict: b.validation.verdict,
+            reasons: Some(b.validation.reasons),
+        },
+        rmse_n: c.rmse_n,
+        components: ["vertical", "fore_aft", "lateral"],
+        grf_scale: c.grf_scale,
+        peak_vertical_grf_n: PeakVertical {
+            original: a.peak_vertical_grf_n(),
+            adapted: c.peak_vertical_grf_n,
+        },
+        limb_cog_distance_m: c.limb_cog_distance_m,
+        largest_vertical_difference_n: max_diff,
+        equivalent_mass_change_kg: max_diff / crate::dynamics::GRAVITY_M_S2,
+    })
+}
+
+/// The `compare` document ([`compare_captures`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    pub original: Compared,
+    pub adapted: Compared,
+    /// RMS difference of the adapted GRF from the original's, per component
+    /// ([`Comparison::components`]), N.
+    pub rmse_n: [f64; 3],
+    pub components: [&'static str; 3],
+    pub grf_scale: f64,
+    pub peak_vertical_grf_n: PeakVertical,
+    pub limb_cog_distance_m: f64,
+    pub largest_vertical_difference_n: f64,
+    /// The body mass whose weight is the largest vertical difference, kg.
+    pub equivalent_mass_change_kg: f64,
+}
+
+/// One side of a [`Comparison`]: its file, mass and verdict (the adapted one's reasons too).
+#[derive(Clone, Debug, Serialize)]
+pub struct Compared {
+    pub file: Option<std::path::PathBuf>,
+    pub mass_kg: f64,
+    pub verdict: crate::dynamics::verdict::Verdict,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reasons: Option<Vec<String>>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PeakVertical {
+    pub original: f64,
+    pub adapted: f64,
 }

@@ -103,7 +103,7 @@ fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
     refuse_inputs(json.file().as_deref(), &inputs_of(&[file], None, None))?;
     let t = io::open(file, &OpenOptions::default())?;
     let found = crate::model::landmarks::Found::of(&t.markers);
-    let mut doc = crate::trial::summary::json(&t);
+    let mut doc = serde_json::to_value(crate::trial::summary::of(&t))?;
     doc["labels"] = crate::report::roles_json(&found);
     emit(json, &doc, || {
         crate::trial::summary::text(&t) + &crate::report::roles_text(&found)
@@ -208,11 +208,13 @@ fn events(cmd: &Command) -> Result<()> {
     let support = crate::events::SupportSet::parse(support).context("unknown support set")?;
     let opts = margs.options()?;
     if let Some(reference) = score_reference {
-        let table = crate::events::score::score_table(files, support, reference, &opts)?;
-        return emit(json, &table, || crate::events::score::score_text(&table));
+        let table = crate::report::files::score_files(files, support, reference, &opts)?;
+        let table = serde_json::to_value(table)?;
+        return emit(json, &table, || crate::report::score_text(&table));
     }
     anyhow::ensure!(files.len() == 1, "without --score, give one file");
-    let doc = crate::events::sources::events_json(&files[0], grf, method, support, &opts)?;
+    let doc = crate::report::files::events_doc(&files[0], grf, method, support, &opts)?;
+    let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::events_text(&doc))
 }
 
@@ -339,7 +341,8 @@ fn blend(cmd: &Command) -> Result<()> {
         model: margs.options()?,
         ..Default::default()
     };
-    let doc = crate::adapt::blend::blend_files(files, weights, cycles, out, &opts)?;
+    let doc = crate::report::files::blend_files(files, weights, cycles, out, &opts)?;
+    let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::blend_text(&doc))
 }
 
@@ -350,7 +353,8 @@ fn compare(original: &Path, adapted: &Path, margs: &ModelArgs, json: &JsonOut) -
         model: margs.options()?,
         ..Default::default()
     };
-    let doc = crate::adapt::compare_files(original, adapted, &opts)?;
+    let doc = crate::report::files::compare_files(original, adapted, &opts)?;
+    let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::compare_text(&doc))
 }
 

@@ -3,10 +3,7 @@
 //! reference's time span), mean absolute error in frames and ms, its standard deviation, and the
 //! normalised standard deviation of thresholds fitted per trial (Table 2 was made that way).
 
-use std::path::PathBuf;
-
 use serde::Serialize;
-use serde_json::{json, Value};
 
 use super::{Events, FootEvents};
 
@@ -181,75 +178,120 @@ pub fn fit_thresholds(
     Some((best_hs, best_to))
 }
 
-/// Table 1 over files: per method, the score against the reference.
-pub fn score_table(
-    files: &[PathBuf],
+/// Why a capture cannot be scored.
+#[derive(Debug, thiserror::Error)]
+pub enum ScoreError {
+    #[error(transparent)]
+    Session(#[from] crate::session::SessionError),
+    #[error("{file}: no {reference} reference events")]
+    NoReference { file: String, reference: String },
+}
+
+/// Table 1 over captures, one at a time ([`Scorer::add`]): per method, the score against the
+/// reference, and the thresholds fitted per trial.
+pub struct Scorer {
     support: crate::events::SupportSet,
-    reference: &str,
-    opts: &crate::model::pipeline::ModelOptions,
-) -> anyhow::Result<Value> {
-    let mut scores: Vec<(String, Score)> = crate::events::METHODS
-        .iter()
-        .map(|m| (m.to_string(), Score::default()))
-        .collect();
-    let mut fitted: Vec<(&str, Vec<f64>, Vec<f64>)> =
-        vec![("speed", vec![], vec![]), ("height", vec![], vec![])];
-    for f in files {
-        let src = super::sources::event_sources(f, None, opts)?;
-        let all = super::sources::all_events(&src, f, support)?;
-        let Some((_, refe)) = all.iter().find(|(n, _)| n == reference) else {
-            anyhow::bail!("{}: no {reference} reference events", f.display());
+    reference: String,
+    scores: Vec<(String, Score)>,
+    fitted: Vec<(&'static str, Vec<f64>, Vec<f64>)>,
+    trials: usize,
+}
+
+/// The `events --score` table.
+#[derive(Debug, Serialize)]
+pub struct ScoreTable {
+    pub reference: String,
+    pub support: &'static str,
+    pub trials: usize,
+    pub methods: Vec<MethodScore>,
+}
+
+/// One method's row of [`ScoreTable`].
+#[derive(Debug, Serialize)]
+pub struct MethodScore {
+    pub method: String,
+    #[serde(flatten)]
+    pub score: Score,
+    /// The thresholds fitted per trial (speed and height methods).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fitted_thresholds: Option<FittedThresholds>,
+    /// Their normalised standard deviation ([`normalised_sd`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sd_norm: Option<f64>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct FittedThresholds {
+    pub heel_strike: Vec<f64>,
+    pub toe_off: Vec<f64>,
+}
+
+impl Scorer {
+    pub fn new(support: crate::events::SupportSet, reference: &str) -> Scorer {
+        Scorer {
+            support,
+            reference: reference.to_string(),
+            scores: crate::events::METHODS
+                .iter()
+                .map(|m| (m.to_string(), Score::default()))
+                .collect(),
+            fitted: vec![("speed", vec![], vec![]), ("height", vec![], vec![])],
+            trials: 0,
+        }
+    }
+
+    /// One capture's methods scored against its reference events.
+    pub fn add(&mut self, src: &super::sources::EventSources) -> Result<(), ScoreError> {
+        let all = super::sources::all_events(src, self.support)?;
+        let Some((_, refe)) = all.iter().find(|(n, _)| *n == self.reference) else {
+            return Err(ScoreError::NoReference {
+                file: src
+                    .trial
+                    .path
+                    .as_deref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                reference: self.reference.clone(),
+            });
         };
-        for (name, s) in scores.iter_mut() {
+        for (name, s) in self.scores.iter_mut() {
             if let Some((_, det)) = all.iter().find(|(n, _)| n == name) {
                 s.add(refe, det, src.trial.point_rate_hz);
             }
         }
-        for (m, hs, to) in fitted.iter_mut() {
-            if let Some((a, b)) = fit_thresholds(&src.input, refe, m, support) {
+        for (m, hs, to) in self.fitted.iter_mut() {
+            if let Some((a, b)) = fit_thresholds(&src.input, refe, m, self.support) {
                 hs.push(a);
                 to.push(b);
             }
         }
+        self.trials += 1;
+        Ok(())
     }
-    let rows: Vec<Value> = scores
-        .iter()
-        .map(|(n, s)| {
-            let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
-            v["method"] = json!(n);
-            if let Some((_, hs, to)) = fitted.iter().find(|(m, _, _)| m == n) {
-                v["fitted_thresholds"] = json!({"heel_strike": hs, "toe_off": to});
-                v["sd_norm"] = json!(normalised_sd(&[hs.clone(), to.clone()]));
-            }
-            v
-        })
-        .collect();
-    Ok(
-        json!({"reference": reference, "support": support.name(), "trials": files.len(), "methods": rows}),
-    )
-}
 
-pub fn score_text(t: &Value) -> String {
-    let mut s = format!(
-        "reference {}, support {}, {} trial(s)\n{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
-        t["reference"], t["support"], t["trials"], "method", "contacts", "failures", "error(fr)", "err(ms)", "S.D.", "HS(ms)", "TO(ms)", "S.D.norm"
-    );
-    for r in t["methods"].as_array().into_iter().flatten() {
-        let f = |k: &str| r[k].as_f64().map_or("-".to_string(), |v| format!("{v:.1}"));
-        s += &format!(
-            "{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
-            r["method"].as_str().unwrap_or(""),
-            r["contacts"],
-            r["failures"],
-            f("mean_abs_error_frames"),
-            f("mean_abs_error_ms"),
-            f("sd_frames"),
-            f("heel_strike_mae_ms"),
-            f("toe_off_mae_ms"),
-            r["sd_norm"]
-                .as_f64()
-                .map_or("-".to_string(), |v| format!("{v:.2}"))
-        );
+    pub fn table(self) -> ScoreTable {
+        let fitted = self.fitted;
+        let methods = self
+            .scores
+            .into_iter()
+            .map(|(method, score)| {
+                let f = fitted.iter().find(|(m, _, _)| *m == method);
+                MethodScore {
+                    sd_norm: f.map(|(_, hs, to)| normalised_sd(&[hs.clone(), to.clone()])),
+                    fitted_thresholds: f.map(|(_, hs, to)| FittedThresholds {
+                        heel_strike: hs.clone(),
+                        toe_off: to.clone(),
+                    }),
+                    method,
+                    score,
+                }
+            })
+            .collect();
+        ScoreTable {
+            reference: self.reference,
+            support: self.support.name(),
+            trials: self.trials,
+            methods,
+        }
     }
-    s
 }

@@ -2,17 +2,25 @@
 
 use std::io::Write;
 
-use anyhow::Result;
+use thiserror::Error;
 
 use crate::trial::Trial;
 
+/// Why the `forces` CSV could not be written.
+#[derive(Debug, Error)]
+pub enum CsvError {
+    #[error("the file has no force plates or ground reaction columns")]
+    NoGroundReactions,
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
+
 /// Writes the `forces` CSV.
-pub fn write_forces(t: &Trial, out: &mut dyn Write) -> Result<()> {
+pub fn write_forces(t: &Trial, out: &mut dyn Write) -> Result<(), CsvError> {
     let g = &t.ground_reactions;
-    anyhow::ensure!(
-        !g.is_empty(),
-        "the file has no force plates or ground reaction columns"
-    );
+    if g.is_empty() {
+        return Err(CsvError::NoGroundReactions);
+    }
     let n = g.iter().map(|r| r.len()).max().unwrap_or(0);
     let mut header = String::from("time_s");
     for k in 1..=g.len() {

@@ -1,10 +1,12 @@
 //! What the commands and the window print and write about results: the `model` and `analyze`
 //! JSON documents and text reports, OpenSim storage files of an analysis, the sweep's files and
-//! plots, and the analysed skeleton as a glTF scene. It sits above the analysis (it reads
+//! plots, and the analysed skeleton as a glTF scene; `files` opens the captures the commands
+//! name and gives the core their trials. It sits above the analysis (it reads
 //! [`crate::dynamics::analysis::Analysis`] and [`crate::model`]) and below the command line and
 //! the window, which both call it.
 
 pub mod analysis_doc;
+pub mod files;
 pub mod glb;
 pub mod sto;
 pub mod survey;
@@ -227,6 +229,32 @@ pub fn events_text(doc: &Value) -> String {
         }
     }
     s += &format!("support {}, chosen {}\n", doc["support"], doc["chosen"]);
+    s
+}
+
+/// The `events --score` text from its JSON document.
+pub fn score_text(t: &Value) -> String {
+    let mut s = format!(
+        "reference {}, support {}, {} trial(s)\n{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+        t["reference"], t["support"], t["trials"], "method", "contacts", "failures", "error(fr)", "err(ms)", "S.D.", "HS(ms)", "TO(ms)", "S.D.norm"
+    );
+    for r in t["methods"].as_array().into_iter().flatten() {
+        let f = |k: &str| r[k].as_f64().map_or("-".to_string(), |v| format!("{v:.1}"));
+        s += &format!(
+            "{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+            r["method"].as_str().unwrap_or(""),
+            r["contacts"],
+            r["failures"],
+            f("mean_abs_error_frames"),
+            f("mean_abs_error_ms"),
+            f("sd_frames"),
+            f("heel_strike_mae_ms"),
+            f("toe_off_mae_ms"),
+            r["sd_norm"]
+                .as_f64()
+                .map_or("-".to_string(), |v| format!("{v:.2}"))
+        );
+    }
     s
 }
 

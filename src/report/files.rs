@@ -1,0 +1,81 @@
+//! The way in by file for the commands and the tests: each capture opened here
+//! ([`io::open_capture`]: the motion and its ground reactions), the core given trials, and the
+//! file named in the error when it cannot be read.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+
+use crate::adapt::blend::{Blend, BlendReport};
+use crate::adapt::Comparison;
+use crate::dynamics::analysis::AnalysisOptions;
+use crate::events::score::{ScoreTable, Scorer};
+use crate::events::sources::{EventSources, EventsDoc};
+use crate::events::SupportSet;
+use crate::io::{self, OpenOptions};
+use crate::model::pipeline::ModelOptions;
+
+/// A file's capture and the detectors' input from its model.
+pub fn event_sources(file: &Path, grf: Option<&Path>, opts: &ModelOptions) -> Result<EventSources> {
+    let trial = io::open_capture(file, grf, &OpenOptions::default())?;
+    Ok(EventSources::of(trial, opts)?)
+}
+
+/// The `events --json` document of one file.
+pub fn events_doc(
+    file: &Path,
+    grf: Option<&Path>,
+    method: &str,
+    support: SupportSet,
+    opts: &ModelOptions,
+) -> Result<EventsDoc> {
+    let src = event_sources(file, grf, opts)?;
+    Ok(crate::events::sources::events_doc(&src, method, support)?)
+}
+
+/// Table 1 over files (`events --score`), each file opened, scored and let go in turn.
+pub fn score_files(
+    files: &[PathBuf],
+    support: SupportSet,
+    reference: &str,
+    opts: &ModelOptions,
+) -> Result<ScoreTable> {
+    let mut scorer = Scorer::new(support, reference);
+    for f in files {
+        scorer.add(&event_sources(f, None, opts)?)?;
+    }
+    Ok(scorer.table())
+}
+
+/// `compare ORIGINAL ADAPTED` on two files.
+pub fn compare_files(
+    original: &Path,
+    adapted: &Path,
+    opts: &AnalysisOptions,
+) -> Result<Comparison> {
+    let to = io::open_capture(original, None, &OpenOptions::default())?;
+    let ta = io::open_capture(adapted, None, &OpenOptions::default())?;
+    Ok(crate::adapt::compare_captures(&to, &ta, opts)?)
+}
+
+/// `blend` on files; the blend's trial written to `out` when given (atomically).
+pub fn blend_files(
+    files: &[PathBuf],
+    weights: Option<&[f64]>,
+    cycles: usize,
+    out: Option<&Path>,
+    opts: &AnalysisOptions,
+) -> Result<BlendReport> {
+    anyhow::ensure!(!files.is_empty(), "blend needs at least one trial");
+    let trials = files
+        .iter()
+        .map(|f| io::open_capture(f, None, &OpenOptions::default()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (mut report, blend): (BlendReport, Blend) =
+        crate::adapt::blend::blend_captures(&trials, weights, cycles, opts)?;
+    if let Some(p) = out {
+        io::write_atomic(p, io::trc::write(&blend.trial).as_bytes())?;
+        report.out = Some(p.to_path_buf());
+    }
+    Ok(report)
+}
