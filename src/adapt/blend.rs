@@ -83,6 +83,88 @@ impl Cycle {
     }
 }
 
+/// Trial `k`'s first complete right gait cycle (two right heel strikes with every centre of
+/// `names` and the pelvis measured between) and its walking frame.
+fn cycle_of(k: usize, b: &BlendInput, names: &[String], up: DVec3) -> Result<Cycle, AdaptError> {
+    let which = format!("trial {}", k + 1);
+    if b.trial.vertical_axis.unit() != up {
+        return Err(bad(format!(
+            "{which} has another vertical axis than trial 1"
+        )));
+    }
+    let c = &b.model.centres;
+    let tracks: Vec<&[DVec3]> = names
+        .iter()
+        .map(|n| {
+            c.trajectory(n)
+                .ok_or_else(|| bad(format!("{which} has no centre {n} (trial 1 has)")))
+        })
+        .collect::<Result<_, _>>()?;
+    let mid = c
+        .trajectory("mid_hip")
+        .ok_or_else(|| bad(format!("{which} has no pelvis")))?;
+    let mut hs = b.events.right.heel_strike.clone();
+    hs.sort_by(f64::total_cmp);
+    let last = b.trial.frame_time_s(b.trial.frames().saturating_sub(1));
+    let complete = hs.windows(2).find(|p| {
+        let (a, e) = (p[0], p[1]);
+        let (fa, fe) = (
+            b.trial.frame_at(a).max(0) as usize,
+            b.trial.frame_at(e) as usize + 1,
+        );
+        a >= b.trial.first_frame_time_s
+            && e <= last
+            && e > a
+            && tracks
+                .iter()
+                .chain(std::iter::once(&mid))
+                .all(|t| t[fa..fe.min(t.len())].iter().all(|p| p.is_finite()))
+    });
+    let Some(p) = complete else {
+        return Err(bad(format!(
+            "{which} has no complete right gait cycle (two right heel strikes with every centre measured between)"
+        )));
+    };
+    let input = crate::events::input_from_model(b.model, b.trial);
+    let prog = DVec3::from_array(input.walk().progression);
+    let prog = (prog - up * prog.dot(up)).normalize_or(DVec3::NAN);
+    if !prog.is_finite() {
+        return Err(bad(format!("{which}: no walking direction")));
+    }
+    let m0 = sample(b.trial, mid, p[0]);
+    Ok(Cycle {
+        start_s: p[0],
+        end_s: p[1],
+        origin: m0 - up * m0.dot(up),
+        prog,
+        left: up.cross(prog),
+        up,
+        floor_m: crate::dynamics::floor_height(b.model, up),
+    })
+}
+
+/// The marker set that reads a blend: each centre the marker of its name.
+fn centres_set(names: &[String]) -> MarkerSet {
+    MarkerSet {
+        name: "locoproof-centres".into(),
+        description: "the blended articular centres".into(),
+        requires: Vec::new(),
+        pelvis: None,
+        centres: names
+            .iter()
+            .map(|n| {
+                (
+                    n.clone(),
+                    CentreDef::Mean {
+                        mean: vec![n.clone()],
+                    },
+                )
+            })
+            .collect::<BTreeMap<_, _>>(),
+        optional: Vec::new(),
+    }
+}
+
 pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Blend, AdaptError> {
     let Some(first) = inputs.first() else {
         return Err(bad("no trial to blend".into()));
@@ -115,61 +197,7 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
     let up = first.trial.vertical_axis.unit();
     let mut cyc = Vec::new();
     for (k, b) in inputs.iter().enumerate() {
-        let which = format!("trial {}", k + 1);
-        if b.trial.vertical_axis.unit() != up {
-            return Err(bad(format!(
-                "{which} has another vertical axis than trial 1"
-            )));
-        }
-        let c = &b.model.centres;
-        let tracks: Vec<&[DVec3]> = names
-            .iter()
-            .map(|n| {
-                c.trajectory(n)
-                    .ok_or_else(|| bad(format!("{which} has no centre {n} (trial 1 has)")))
-            })
-            .collect::<Result<_, _>>()?;
-        let mid = c
-            .trajectory("mid_hip")
-            .ok_or_else(|| bad(format!("{which} has no pelvis")))?;
-        let mut hs = b.events.right.heel_strike.clone();
-        hs.sort_by(f64::total_cmp);
-        let last = b.trial.frame_time_s(b.trial.frames().saturating_sub(1));
-        let complete = hs.windows(2).find(|p| {
-            let (a, e) = (p[0], p[1]);
-            let (fa, fe) = (
-                b.trial.frame_at(a).max(0) as usize,
-                b.trial.frame_at(e) as usize + 1,
-            );
-            a >= b.trial.first_frame_time_s
-                && e <= last
-                && e > a
-                && tracks
-                    .iter()
-                    .chain(std::iter::once(&mid))
-                    .all(|t| t[fa..fe.min(t.len())].iter().all(|p| p.is_finite()))
-        });
-        let Some(p) = complete else {
-            return Err(bad(format!(
-                "{which} has no complete right gait cycle (two right heel strikes with every centre measured between)"
-            )));
-        };
-        let input = crate::events::input_from_model(b.model, b.trial);
-        let prog = DVec3::from_array(input.walk().progression);
-        let prog = (prog - up * prog.dot(up)).normalize_or(DVec3::NAN);
-        if !prog.is_finite() {
-            return Err(bad(format!("{which}: no walking direction")));
-        }
-        let m0 = sample(b.trial, mid, p[0]);
-        cyc.push(Cycle {
-            start_s: p[0],
-            end_s: p[1],
-            origin: m0 - up * m0.dot(up),
-            prog,
-            left: up.cross(prog),
-            up,
-            floor_m: crate::dynamics::floor_height(b.model, up),
-        });
+        cyc.push(cycle_of(k, b, &names, up)?);
     }
     let cycle_s: f64 = cyc
         .iter()
@@ -248,24 +276,7 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
     trial.vertical_axis = first.trial.vertical_axis;
     trial.subject = first.trial.subject.clone();
     trial.markers = markers;
-    let set = MarkerSet {
-        name: "locoproof-centres".into(),
-        description: "the blended articular centres".into(),
-        requires: Vec::new(),
-        pelvis: None,
-        centres: names
-            .iter()
-            .map(|n| {
-                (
-                    n.clone(),
-                    CentreDef::Mean {
-                        mean: vec![n.clone()],
-                    },
-                )
-            })
-            .collect::<BTreeMap<_, _>>(),
-        optional: Vec::new(),
-    };
+    let set = centres_set(&names);
     Ok(Blend {
         trial,
         set,

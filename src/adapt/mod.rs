@@ -375,6 +375,57 @@ const LEG: [&str; 8] = [
     "r_knee", "l_knee", "r_ankle", "l_ankle", "r_heel", "l_heel", "r_toe", "l_toe",
 ];
 
+/// `dof`: the centres rebuilt on the chain `mech` (its reconstruction of the measured
+/// posture), each heel turned with its rebuilt foot about the ankle.
+fn rebuild_on_chain(c: &mut Centres, mech: &crate::model::chain::Mechanics) {
+    let posture = crate::model::chain::reconstruct(mech, c);
+    for s in ["r", "l"] {
+        // Heels turn with the rebuilt foot about the ankle.
+        let (Some(a), Some(toe), Some(heel), Some(toe2)) = (
+            c.trajectory(&format!("{s}_ankle")),
+            c.trajectory(&format!("{s}_toe")),
+            c.trajectory(&format!("{s}_heel")),
+            posture.rebuilt(&format!("{s}_toe")),
+        ) else {
+            continue;
+        };
+        let a2 = posture.rebuilt(&format!("{s}_ankle")).unwrap_or(a);
+        let heel2: Vec<DVec3> = (0..c.frames)
+            .map(|f| {
+                let q = glam::DQuat::from_rotation_arc(
+                    (toe[f] - a[f]).normalize_or_zero(),
+                    (toe2[f] - a2[f]).normalize_or_zero(),
+                );
+                a2[f] + q * (heel[f] - a[f])
+            })
+            .collect();
+        set(c, &format!("{s}_heel"), heel2);
+    }
+    for (name, traj) in posture.names.iter().zip(&posture.rebuilt) {
+        if traj.iter().any(|p| p.is_finite()) {
+            set(c, name, traj.clone());
+        }
+    }
+}
+
+/// `style`: every centre above the legs raised (or lowered) by (value − 1) times the pelvis's
+/// height above the floor at that frame, so that 1 is the identity.
+fn raise_upper_body(c: &mut Centres, value: f64, up: DVec3, floor: f64) {
+    let l = leg_lengths(c);
+    let leg = (l[0].0 + l[0].1 + l[1].0 + l[1].1) / 2.0;
+    let mid = c.trajectory("mid_hip").unwrap_or(&[]).to_vec();
+    let lower: Vec<&str> = LEG.to_vec();
+    for k in 0..c.names.len() {
+        if lower.contains(&c.names[k].as_str()) {
+            continue;
+        }
+        for (p, m) in c.track_mut(k).iter_mut().zip(&mid) {
+            let erect = (m.dot(up) - floor) / leg;
+            *p += up * (erect * (value - 1.0) * leg);
+        }
+    }
+}
+
 /// Adapts a measured model; `up` and `prog` are the lab vertical and the progression direction.
 pub fn adapt(
     original: &Model,
@@ -435,34 +486,7 @@ pub fn adapt(
             let dof = value.round() as usize;
             let mech =
                 crate::model::chain::Mechanics::preset(dof).ok_or_else(|| bad("38 or 26"))?;
-            let posture = crate::model::chain::reconstruct(&mech, &c);
-            for s in ["r", "l"] {
-                // Heels turn with the rebuilt foot about the ankle.
-                let (Some(a), Some(toe), Some(heel), Some(toe2)) = (
-                    c.trajectory(&format!("{s}_ankle")),
-                    c.trajectory(&format!("{s}_toe")),
-                    c.trajectory(&format!("{s}_heel")),
-                    posture.rebuilt(&format!("{s}_toe")),
-                ) else {
-                    continue;
-                };
-                let a2 = posture.rebuilt(&format!("{s}_ankle")).unwrap_or(a);
-                let heel2: Vec<DVec3> = (0..c.frames)
-                    .map(|f| {
-                        let q = glam::DQuat::from_rotation_arc(
-                            (toe[f] - a[f]).normalize_or_zero(),
-                            (toe2[f] - a2[f]).normalize_or_zero(),
-                        );
-                        a2[f] + q * (heel[f] - a[f])
-                    })
-                    .collect();
-                set(&mut c, &format!("{s}_heel"), heel2);
-            }
-            for (name, traj) in posture.names.iter().zip(&posture.rebuilt) {
-                if traj.iter().any(|p| p.is_finite()) {
-                    set(&mut c, name, traj.clone());
-                }
-            }
+            rebuild_on_chain(&mut c, &mech);
             mopts.dof = dof;
         }
         Param::StepLength => {
@@ -476,19 +500,7 @@ pub fn adapt(
             clamped = place_knees(&original.centres, &mut c, [(1.0, 1.0); 2], prog);
         }
         Param::Style => {
-            let l = leg_lengths(&c);
-            let leg = (l[0].0 + l[0].1 + l[1].0 + l[1].1) / 2.0;
-            let mid = c.trajectory("mid_hip").unwrap_or(&[]).to_vec();
-            let lower: Vec<&str> = LEG.to_vec();
-            for k in 0..c.names.len() {
-                if lower.contains(&c.names[k].as_str()) {
-                    continue;
-                }
-                for (p, m) in c.track_mut(k).iter_mut().zip(&mid) {
-                    let erect = (m.dot(up) - floor) / leg;
-                    *p += up * (erect * (value - 1.0) * leg);
-                }
-            }
+            raise_upper_body(&mut c, value, up, floor);
             clamped = place_knees(&original.centres, &mut c, [(1.0, 1.0); 2], prog);
         }
         Param::Speed => {

@@ -499,11 +499,6 @@ fn detect_parts(
         alternate(&mut out.right);
         return Some(out);
     }
-    let belt = DVec3::from_array(walk.belt_velocity_m_s);
-    let prog = DVec3::from_array(walk.progression);
-    let rate = input.rate_hz;
-    let hold = ((0.05 * rate).round() as usize).max(1);
-    let sep = ((0.4 * rate).round() as usize).max(2);
     let (hs_point, to_point) = points(support);
     let mut out = Events::default();
     for side in [Side::Left, Side::Right] {
@@ -514,116 +509,7 @@ fn detect_parts(
         } else {
             &input.right
         };
-        let (hs, to): (Vec<f64>, Vec<f64>) = match method {
-            "speed" => {
-                let sp = |p: &[DVec3]| -> Vec<f64> {
-                    velocity(p, rate)
-                        .iter()
-                        .map(|v| (*v - belt).length())
-                        .collect()
-                };
-                (
-                    if want.0 {
-                        crossings(&sp(hs_p), thr.speed_heel_strike_m_s, true, hold)
-                    } else {
-                        Vec::new()
-                    },
-                    if want.1 {
-                        crossings(&sp(to_p), thr.speed_toe_off_m_s, false, hold)
-                    } else {
-                        Vec::new()
-                    },
-                )
-            }
-            "height" => {
-                let norm = |p: &[DVec3]| -> Vec<f64> {
-                    let h: Vec<f64> = p.iter().map(|q| q.dot(input.up)).collect();
-                    let (lo, hi) = range(&h);
-                    h.iter().map(|v| (v - lo) / (hi - lo).max(1e-9)).collect()
-                };
-                (
-                    crossings(&norm(hs_p), thr.height_heel_strike, true, hold),
-                    crossings(&norm(to_p), thr.height_toe_off, false, hold),
-                )
-            }
-            "config" => {
-                if foot.knee_flexion_deg.is_empty() {
-                    return None;
-                }
-                let (klo, khi) = range(&foot.knee_flexion_deg);
-                let (alo, ahi) = range(&foot.ankle_dorsiflexion_deg);
-                (
-                    extrema(&foot.knee_flexion_deg, false, sep, 0.3 * (khi - klo)),
-                    extrema(&foot.ankle_dorsiflexion_deg, false, sep, 0.3 * (ahi - alo)),
-                )
-            }
-            "zeni" => {
-                let heading = local_heading(input, prog, walk.treadmill);
-                let rel = |p: &[DVec3]| -> Vec<f64> {
-                    p.iter()
-                        .zip(&input.pelvis)
-                        .zip(&heading)
-                        .map(|((a, b), h)| (*a - *b).dot(*h))
-                        .collect()
-                };
-                let hs = if want.0 {
-                    let h = rel(hs_p);
-                    let (hl, hh) = range(&h);
-                    extrema(&h, true, sep, 0.3 * (hh - hl))
-                } else {
-                    Vec::new()
-                };
-                let to = if want.1 {
-                    let t = rel(to_p);
-                    let (tl, th) = range(&t);
-                    extrema(&t, false, sep, 0.3 * (th - tl))
-                } else {
-                    Vec::new()
-                };
-                (hs, to)
-            }
-            "oconnor" => {
-                let centre: Vec<DVec3> = hs_p
-                    .iter()
-                    .zip(to_p)
-                    .map(|(a, b)| (*a + *b) / 2.0)
-                    .collect();
-                let vz: Vec<f64> = velocity(&centre, rate)
-                    .iter()
-                    .map(|v| v.dot(input.up))
-                    .collect();
-                let (lo, hi) = range(&vz);
-                (
-                    extrema(&vz, false, sep, 0.3 * (hi - lo)),
-                    extrema(&vz, true, sep, 0.3 * (hi - lo)),
-                )
-            }
-            "running" => {
-                // Fellin et al. 2010 (J Sci Med Sport 13:646): in running the footstrike is
-                // the heel's lowest point after the swing; De Witt 2010 (J Biomech 43:3067):
-                // the toe off from the toe's vertical position (here the height method's
-                // crossing of its Table-2 fraction of the toe's range).
-                let heel: Vec<f64> = hs_p.iter().map(|q| q.dot(input.up)).collect();
-                let (lo, hi) = range(&heel);
-                let toe: Vec<f64> = {
-                    let h: Vec<f64> = to_p.iter().map(|q| q.dot(input.up)).collect();
-                    let (a, b) = range(&h);
-                    h.iter().map(|v| (v - a) / (b - a).max(1e-9)).collect()
-                };
-                let hs = if want.0 {
-                    extrema(&heel, false, sep, 0.3 * (hi - lo))
-                } else {
-                    Vec::new()
-                };
-                let to = if want.1 {
-                    crossings(&toe, thr.height_toe_off, false, hold)
-                } else {
-                    Vec::new()
-                };
-                (hs, to)
-            }
-            _ => return None,
-        };
+        let (hs, to) = method_frames(input, walk, method, thr, want, (hs_p, to_p), foot)?;
         let f = out.foot_mut(side);
         f.heel_strike = hs.into_iter().map(|x| input.time(x)).collect();
         f.toe_off = to.into_iter().map(|x| input.time(x)).collect();
@@ -632,6 +518,152 @@ fn detect_parts(
         }
     }
     Some(out)
+}
+
+/// One foot's heel strikes and toe offs (fractional frames) by one kinematic method, from its
+/// heel-strike and toe-off points (`hs_p`, `to_p`); `None` for an unknown method, or `config`
+/// without joint angles.
+fn method_frames(
+    input: &Input,
+    walk: &Walk,
+    method: &str,
+    thr: &Thresholds,
+    want: (bool, bool),
+    (hs_p, to_p): (&[DVec3], &[DVec3]),
+    foot: &Foot,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let belt = DVec3::from_array(walk.belt_velocity_m_s);
+    let rate = input.rate_hz;
+    let hold = ((0.05 * rate).round() as usize).max(1);
+    let sep = ((0.4 * rate).round() as usize).max(2);
+    Some(match method {
+        "speed" => {
+            let sp = |p: &[DVec3]| -> Vec<f64> {
+                velocity(p, rate)
+                    .iter()
+                    .map(|v| (*v - belt).length())
+                    .collect()
+            };
+            (
+                if want.0 {
+                    crossings(&sp(hs_p), thr.speed_heel_strike_m_s, true, hold)
+                } else {
+                    Vec::new()
+                },
+                if want.1 {
+                    crossings(&sp(to_p), thr.speed_toe_off_m_s, false, hold)
+                } else {
+                    Vec::new()
+                },
+            )
+        }
+        "height" => {
+            let norm = |p: &[DVec3]| -> Vec<f64> {
+                let h: Vec<f64> = p.iter().map(|q| q.dot(input.up)).collect();
+                let (lo, hi) = range(&h);
+                h.iter().map(|v| (v - lo) / (hi - lo).max(1e-9)).collect()
+            };
+            (
+                crossings(&norm(hs_p), thr.height_heel_strike, true, hold),
+                crossings(&norm(to_p), thr.height_toe_off, false, hold),
+            )
+        }
+        "config" => {
+            if foot.knee_flexion_deg.is_empty() {
+                return None;
+            }
+            let (klo, khi) = range(&foot.knee_flexion_deg);
+            let (alo, ahi) = range(&foot.ankle_dorsiflexion_deg);
+            (
+                extrema(&foot.knee_flexion_deg, false, sep, 0.3 * (khi - klo)),
+                extrema(&foot.ankle_dorsiflexion_deg, false, sep, 0.3 * (ahi - alo)),
+            )
+        }
+        "zeni" => zeni_frames(input, walk, want, (hs_p, to_p), sep),
+        "oconnor" => {
+            let centre: Vec<DVec3> = hs_p
+                .iter()
+                .zip(to_p)
+                .map(|(a, b)| (*a + *b) / 2.0)
+                .collect();
+            let vz: Vec<f64> = velocity(&centre, rate)
+                .iter()
+                .map(|v| v.dot(input.up))
+                .collect();
+            let (lo, hi) = range(&vz);
+            (
+                extrema(&vz, false, sep, 0.3 * (hi - lo)),
+                extrema(&vz, true, sep, 0.3 * (hi - lo)),
+            )
+        }
+        "running" => running_frames(input, thr, want, (hs_p, to_p), (hold, sep)),
+        _ => return None,
+    })
+}
+
+/// Zeni et al.: heel strikes at the heel's most forward point from the pelvis along the local
+/// heading, toe offs at the toe's most backward.
+fn zeni_frames(
+    input: &Input,
+    walk: &Walk,
+    want: (bool, bool),
+    (hs_p, to_p): (&[DVec3], &[DVec3]),
+    sep: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let prog = DVec3::from_array(walk.progression);
+    let heading = local_heading(input, prog, walk.treadmill);
+    let rel = |p: &[DVec3]| -> Vec<f64> {
+        p.iter()
+            .zip(&input.pelvis)
+            .zip(&heading)
+            .map(|((a, b), h)| (*a - *b).dot(*h))
+            .collect()
+    };
+    let hs = if want.0 {
+        let h = rel(hs_p);
+        let (hl, hh) = range(&h);
+        extrema(&h, true, sep, 0.3 * (hh - hl))
+    } else {
+        Vec::new()
+    };
+    let to = if want.1 {
+        let t = rel(to_p);
+        let (tl, th) = range(&t);
+        extrema(&t, false, sep, 0.3 * (th - tl))
+    } else {
+        Vec::new()
+    };
+    (hs, to)
+}
+
+/// Fellin et al. 2010 (J Sci Med Sport 13:646): in running the footstrike is the heel's lowest
+/// point after the swing; De Witt 2010 (J Biomech 43:3067): the toe off from the toe's vertical
+/// position (here the height method's crossing of its Table-2 fraction of the toe's range).
+fn running_frames(
+    input: &Input,
+    thr: &Thresholds,
+    want: (bool, bool),
+    (hs_p, to_p): (&[DVec3], &[DVec3]),
+    (hold, sep): (usize, usize),
+) -> (Vec<f64>, Vec<f64>) {
+    let heel: Vec<f64> = hs_p.iter().map(|q| q.dot(input.up)).collect();
+    let (lo, hi) = range(&heel);
+    let toe: Vec<f64> = {
+        let h: Vec<f64> = to_p.iter().map(|q| q.dot(input.up)).collect();
+        let (a, b) = range(&h);
+        h.iter().map(|v| (v - a) / (b - a).max(1e-9)).collect()
+    };
+    let hs = if want.0 {
+        extrema(&heel, false, sep, 0.3 * (hi - lo))
+    } else {
+        Vec::new()
+    };
+    let to = if want.1 {
+        crossings(&toe, thr.height_toe_off, false, hold)
+    } else {
+        Vec::new()
+    };
+    (hs, to)
 }
 
 /// The methods tried, in order, for a run (see [`detect_with_fallback`]).

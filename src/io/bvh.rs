@@ -64,7 +64,6 @@ pub const POSE_SLACK: usize = 1 << 20;
 pub fn read(text: &str) -> Result<Trial, TextError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut tokens = Tokens::new(text);
-    let err = |line: usize, why: String| TextError { line, why };
     let (l, t) = tokens.next().ok_or_else(|| err(1, "empty file".into()))?;
     if t != "HIERARCHY" {
         return Err(err(
@@ -72,6 +71,51 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
             format!("expected HIERARCHY, found '{t}': not a BVH file"),
         ));
     }
+    let h = hierarchy(&mut tokens)?;
+    let (l, t) = tokens
+        .next()
+        .ok_or_else(|| err(0, "no MOTION section".into()))?;
+    if t != "MOTION" {
+        return Err(err(l, format!("expected MOTION, found '{t}'")));
+    }
+    let (frames, dt, needed) = motion_header(&mut tokens, &h, text.len())?;
+    // Check the amount of motion data before allocating from the frame count.
+    let mut values = Vec::with_capacity(needed.min(text.len() / 2 + 1));
+    while let Some((line, t)) = tokens.next() {
+        let v: f64 = t
+            .parse()
+            .map_err(|_| err(line, format!("'{t}' is not a number")))?;
+        values.push(v);
+    }
+    let n_channels = h.channels;
+    if values.len() != needed {
+        let complete = values.len().checked_div(n_channels).unwrap_or(0);
+        return Err(err(
+            0,
+            format!(
+                "Frames: {frames} with {n_channels} channels needs {needed} values, the file has {} ({complete} complete frames)",
+                values.len()
+            ),
+        ));
+    }
+    let world = forward_kinematics(&h.joints, &values, n_channels, frames);
+    Ok(trial_of(h, world, frames, dt))
+}
+
+/// A BVH hierarchy: its joints (end sites included) in file order, which of them are end
+/// sites, and the number of channels per frame.
+struct Hierarchy {
+    joints: Vec<Joint>,
+    end_sites: Vec<usize>,
+    channels: usize,
+}
+
+fn err(line: usize, why: String) -> TextError {
+    TextError { line, why }
+}
+
+/// The HIERARCHY section after its keyword, up to the root's closing brace.
+fn hierarchy(tokens: &mut Tokens) -> Result<Hierarchy, TextError> {
     let mut joints: Vec<Joint> = Vec::new();
     let mut end_sites = Vec::new();
     let mut stack: Vec<usize> = Vec::new();
@@ -147,37 +191,53 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
                 let j = *stack
                     .last()
                     .ok_or_else(|| err(line, "CHANNELS outside a joint".into()))?;
-                let n = tokens.number(line)?;
-                if !(0.0..=6.0).contains(&n) || n.fract() != 0.0 {
-                    return Err(err(line, format!("CHANNELS count {n} (0 to 6 expected)")));
-                }
                 joints[j].first_channel = n_channels;
-                for _ in 0..n as usize {
-                    let (l2, c) = tokens
-                        .next()
-                        .ok_or_else(|| err(line, "missing channel name".into()))?;
-                    let ch = match c.to_ascii_lowercase().as_str() {
-                        "xposition" => Channel::Pos(0),
-                        "yposition" => Channel::Pos(1),
-                        "zposition" => Channel::Pos(2),
-                        "xrotation" => Channel::Rot(0),
-                        "yrotation" => Channel::Rot(1),
-                        "zrotation" => Channel::Rot(2),
-                        _ => return Err(err(l2, format!("unknown channel '{c}'"))),
-                    };
-                    joints[j].channels.push(ch);
-                }
-                n_channels += n as usize;
+                let c = channels(tokens, line)?;
+                n_channels += c.len();
+                joints[j].channels.extend(c);
             }
             other => return Err(err(line, format!("unexpected '{other}' in the hierarchy"))),
         }
     }
-    let (l, t) = tokens
-        .next()
-        .ok_or_else(|| err(0, "no MOTION section".into()))?;
-    if t != "MOTION" {
-        return Err(err(l, format!("expected MOTION, found '{t}'")));
+    Ok(Hierarchy {
+        joints,
+        end_sites,
+        channels: n_channels,
+    })
+}
+
+/// A joint's CHANNELS after the keyword: their count (0 to 6), then their names.
+fn channels(tokens: &mut Tokens, line: usize) -> Result<Vec<Channel>, TextError> {
+    let n = tokens.number(line)?;
+    if !(0.0..=6.0).contains(&n) || n.fract() != 0.0 {
+        return Err(err(line, format!("CHANNELS count {n} (0 to 6 expected)")));
     }
+    let mut out = Vec::with_capacity(n as usize);
+    for _ in 0..n as usize {
+        let (l2, c) = tokens
+            .next()
+            .ok_or_else(|| err(line, "missing channel name".into()))?;
+        out.push(match c.to_ascii_lowercase().as_str() {
+            "xposition" => Channel::Pos(0),
+            "yposition" => Channel::Pos(1),
+            "zposition" => Channel::Pos(2),
+            "xrotation" => Channel::Rot(0),
+            "yrotation" => Channel::Rot(1),
+            "zrotation" => Channel::Rot(2),
+            _ => return Err(err(l2, format!("unknown channel '{c}'"))),
+        });
+    }
+    Ok(out)
+}
+
+/// The MOTION header after its keyword: the frame count, the frame time (s) and the number of
+/// values the frames need, each checked against what a file of `bytes` can describe.
+fn motion_header(
+    tokens: &mut Tokens,
+    h: &Hierarchy,
+    bytes: usize,
+) -> Result<(usize, f64, usize), TextError> {
+    let n_channels = h.channels;
     let expect = |tokens: &mut Tokens, word: &str| -> Result<usize, TextError> {
         let (l, t) = tokens
             .next()
@@ -187,7 +247,7 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
         }
         Ok(l)
     };
-    let l = expect(&mut tokens, "Frames:")?;
+    let l = expect(tokens, "Frames:")?;
     let frames = tokens.number(l)?;
     if !(frames >= 0.0 && frames.fract() == 0.0) {
         return Err(err(l, format!("Frames: {frames} is not a count")));
@@ -207,9 +267,8 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
             format!("Frames: {frames} with {n_channels} channels is more values than can exist"),
         )
     })?;
-    let poses = joints.len().saturating_mul(frames);
-    let allowed = text
-        .len()
+    let poses = h.joints.len().saturating_mul(frames);
+    let allowed = bytes
         .saturating_mul(POSES_PER_BYTE)
         .saturating_add(POSE_SLACK)
         .min(MAX_JOINT_FRAMES);
@@ -219,44 +278,33 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
             format!(
                 "{} joints × {frames} frames is {poses} joint poses ({} MB), more than the {} \
                  bytes of the file can describe (at most {allowed} joint poses)",
-                joints.len(),
+                h.joints.len(),
                 poses.saturating_mul(120) / 1_000_000,
-                text.len()
+                bytes
             ),
         ));
     }
-    let l = expect(&mut tokens, "Frame")?;
-    let _ = expect(&mut tokens, "Time:")?;
+    let l = expect(tokens, "Frame")?;
+    let _ = expect(tokens, "Time:")?;
     let dt = tokens.number(l)?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(err(l, format!("Frame Time {dt} is not a positive number")));
     }
-    // Check the amount of motion data before allocating from the frame count.
-    let mut values = Vec::with_capacity(needed.min(text.len() / 2 + 1));
-    while let Some((line, t)) = tokens.next() {
-        let v: f64 = t
-            .parse()
-            .map_err(|_| err(line, format!("'{t}' is not a number")))?;
-        values.push(v);
-    }
-    if values.len() != needed {
-        let complete = values.len().checked_div(n_channels).unwrap_or(0);
-        return Err(err(
-            0,
-            format!(
-                "Frames: {frames} with {n_channels} channels needs {needed} values, the file has {} ({complete} complete frames)",
-                values.len()
-            ),
-        ));
-    }
+    Ok((frames, dt, needed))
+}
 
-    // Forward kinematics in file units.
-    let nj = joints.len();
-    let mut world = Vec::with_capacity(nj * frames);
+/// Forward kinematics in file units: every joint's world transform, frame-major.
+fn forward_kinematics(
+    joints: &[Joint],
+    values: &[f64],
+    n_channels: usize,
+    frames: usize,
+) -> Vec<DAffine3> {
+    let mut world = Vec::with_capacity(joints.len() * frames);
     for f in 0..frames {
         let row = &values[f * n_channels..(f + 1) * n_channels];
         let base = world.len();
-        for j in &joints {
+        for j in joints {
             let mut pos = j.offset;
             let mut rot = DMat3::IDENTITY;
             for (k, ch) in j.channels.iter().enumerate() {
@@ -281,9 +329,13 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
             world.push(w);
         }
     }
+    world
+}
 
-    // Units from the rest-pose stature.
-    let mut rest = vec![DVec3::ZERO; nj];
+/// The unit of the file from its rest-pose stature: the stature in file units, and the unit
+/// (name, metres per file unit) that makes it nearest 1.7 m.
+fn unit_of_rest_pose(joints: &[Joint]) -> (f64, &'static str, f64) {
+    let mut rest = vec![DVec3::ZERO; joints.len()];
     for (i, j) in joints.iter().enumerate() {
         rest[i] = j.parent.map_or(DVec3::ZERO, |p| rest[p]) + j.offset;
     }
@@ -302,7 +354,17 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
             ea.total_cmp(&eb)
         })
         .unwrap_or(UNITS[0]);
+    (stature, unit_name, unit)
+}
 
+/// The trial of a hierarchy and its world transforms (file units): joint centres as markers in
+/// metres, a leading pose of its own dropped, the skeleton kept.
+fn trial_of(h: Hierarchy, mut world: Vec<DAffine3>, frames: usize, dt: f64) -> Trial {
+    let Hierarchy {
+        joints, end_sites, ..
+    } = h;
+    let nj = joints.len();
+    let (stature, unit_name, unit) = unit_of_rest_pose(&joints);
     let mut trial = Trial::empty(Format::Bvh);
     trial.warnings.push(format!(
         "BVH has no unit field: rest-pose stature is {stature:.3} file units, read as {unit_name} ({unit} m per unit, {:.2} m)",
@@ -348,7 +410,7 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
         world_from_joint: world,
         end_sites,
     });
-    Ok(trial)
+    trial
 }
 
 /// A leading pose jumps into frame 1 by more than this many times the largest frame-to-frame

@@ -439,6 +439,94 @@ fn parse_structure_in(bytes: &[u8], len: usize) -> Result<C3dFile, C3dError> {
     })
 }
 
+/// The parameter record at `pos` named `name`, from its type byte at `after_offset`: its
+/// dimensions, data and description, each checked against the section's `end`.
+fn parameter_record(
+    r: &Bytes,
+    pos: usize,
+    name: String,
+    after_offset: usize,
+    end: usize,
+) -> Result<Param, C3dError> {
+    let bad = |offset: usize, why: &str| C3dError::BadParameter {
+        offset,
+        why: why.to_string(),
+    };
+    let t = r
+        .u8(after_offset)
+        .ok_or_else(|| bad(after_offset, "type missing"))? as i8;
+    let nd = r
+        .u8(after_offset + 1)
+        .ok_or_else(|| bad(after_offset, "dimension count missing"))? as usize;
+    let dims_at = after_offset + 2;
+    if dims_at + nd > end {
+        return Err(bad(
+            dims_at,
+            &format!("parameter {name}: dimensions run past the section end"),
+        ));
+    }
+    let dims: Vec<usize> = r.b[dims_at..dims_at + nd]
+        .iter()
+        .map(|&d| d as usize)
+        .collect();
+    let count = dims
+        .iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .ok_or_else(|| {
+            bad(
+                dims_at,
+                &format!("parameter {name}: dimensions {dims:?} overflow"),
+            )
+        })?;
+    let width = match t {
+        -1 | 1 => 1usize,
+        2 => 2,
+        4 => 4,
+        _ => {
+            return Err(bad(
+                after_offset,
+                &format!("parameter {name}: unknown data type {t}"),
+            ));
+        }
+    };
+    let data_at = dims_at + nd;
+    // Saturating: a product that overflows runs past the section end all the same.
+    let data_len = count.saturating_mul(width);
+    if data_at.saturating_add(data_len).saturating_add(1) > end {
+        return Err(bad(
+                data_at,
+                &format!("parameter {name}: {count} values of {width} bytes run past the section end at byte {end}"),
+            ));
+    }
+    let s = &r.b[data_at..data_at + data_len];
+    let data = match t {
+        -1 => ParamData::Char(s.to_vec()),
+        1 => ParamData::Byte(s.to_vec()),
+        2 => ParamData::Int(s.chunks_exact(2).map(|c| r.p.i16([c[0], c[1]])).collect()),
+        _ => ParamData::Float(
+            s.chunks_exact(4)
+                .map(|c| r.p.f32([c[0], c[1], c[2], c[3]]))
+                .collect(),
+        ),
+    };
+    let desc_at = data_at + data_len;
+    let desc_len = r.u8(desc_at).unwrap_or(0) as usize;
+    if desc_at + 1 + desc_len > end {
+        return Err(bad(
+            desc_at,
+            &format!("parameter {name}: description runs past the section end"),
+        ));
+    }
+    Ok(Param {
+        group: String::new(),
+        name,
+        dims,
+        data,
+        offset: pos,
+        description: clean(&r.b[desc_at + 1..desc_at + 1 + desc_len]),
+    })
+}
+
 fn parse_parameters(r: &Bytes, start: usize, end: usize) -> Result<Parameters, C3dError> {
     let bad = |offset: usize, why: &str| C3dError::BadParameter {
         offset,
@@ -478,83 +566,7 @@ fn parse_parameters(r: &Bytes, start: usize, end: usize) -> Result<Parameters, C
             }
             groups.entry(id.unsigned_abs()).or_insert(name);
         } else {
-            let t = r
-                .u8(after_offset)
-                .ok_or_else(|| bad(after_offset, "type missing"))? as i8;
-            let nd = r
-                .u8(after_offset + 1)
-                .ok_or_else(|| bad(after_offset, "dimension count missing"))?
-                as usize;
-            let dims_at = after_offset + 2;
-            if dims_at + nd > end {
-                return Err(bad(
-                    dims_at,
-                    &format!("parameter {name}: dimensions run past the section end"),
-                ));
-            }
-            let dims: Vec<usize> = r.b[dims_at..dims_at + nd]
-                .iter()
-                .map(|&d| d as usize)
-                .collect();
-            let count = dims
-                .iter()
-                .try_fold(1usize, |a, &d| a.checked_mul(d))
-                .ok_or_else(|| {
-                    bad(
-                        dims_at,
-                        &format!("parameter {name}: dimensions {dims:?} overflow"),
-                    )
-                })?;
-            let width = match t {
-                -1 | 1 => 1usize,
-                2 => 2,
-                4 => 4,
-                _ => {
-                    return Err(bad(
-                        after_offset,
-                        &format!("parameter {name}: unknown data type {t}"),
-                    ));
-                }
-            };
-            let data_at = dims_at + nd;
-            // Saturating: a product that overflows runs past the section end all the same.
-            let data_len = count.saturating_mul(width);
-            if data_at.saturating_add(data_len).saturating_add(1) > end {
-                return Err(bad(
-                    data_at,
-                    &format!("parameter {name}: {count} values of {width} bytes run past the section end at byte {end}"),
-                ));
-            }
-            let s = &r.b[data_at..data_at + data_len];
-            let data = match t {
-                -1 => ParamData::Char(s.to_vec()),
-                1 => ParamData::Byte(s.to_vec()),
-                2 => ParamData::Int(s.chunks_exact(2).map(|c| r.p.i16([c[0], c[1]])).collect()),
-                _ => ParamData::Float(
-                    s.chunks_exact(4)
-                        .map(|c| r.p.f32([c[0], c[1], c[2], c[3]]))
-                        .collect(),
-                ),
-            };
-            let desc_at = data_at + data_len;
-            let desc_len = r.u8(desc_at).unwrap_or(0) as usize;
-            if desc_at + 1 + desc_len > end {
-                return Err(bad(
-                    desc_at,
-                    &format!("parameter {name}: description runs past the section end"),
-                ));
-            }
-            raw.push((
-                id,
-                Param {
-                    group: String::new(),
-                    name,
-                    dims,
-                    data,
-                    offset: pos,
-                    description: clean(&r.b[desc_at + 1..desc_at + 1 + desc_len]),
-                },
-            ));
+            raw.push((id, parameter_record(r, pos, name, after_offset, end)?));
         }
         if next_rel == 0 {
             break;
@@ -615,143 +627,73 @@ pub const BATCH_BYTES: usize = 4 << 20;
 
 /// Reads a C3D file from a [`Source`].
 pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dError> {
-    let len = src.len();
     let (file, _) = parse_structure_from(src)?;
     let ps = &file.parameters;
-    let h = &file.header;
     let mut trial = Trial::empty(Format::C3d);
+    let layout = layout(src, &file, &mut trial.warnings)?;
+    let unit = length_scale(
+        &ps.strings("POINT", "UNITS")
+            .first()
+            .cloned()
+            .unwrap_or_default(),
+    );
+    let (markers, analog_raw) = read_frames(src, &file, &layout, unit)?;
+    let rate = layout.rate_hz;
+    trial.point_rate_hz = rate;
+    trial.first_frame_time_s = (layout.first_frame - 1) as f64 / rate;
+    trial.markers = markers;
+    trial.analog = scaled_analog(ps, &layout, analog_raw);
+    trial.events = events(&file, rate, layout.first_frame);
+    trial.subject = subject(ps, &mut trial.warnings);
+    trial.force_plates = force_plates(ps, unit, trial.analog.as_ref(), &mut trial.warnings);
+    let (vertical, why) = vertical_axis(ps, &trial.force_plates);
+    trial.vertical_axis = vertical;
+    trial.warnings.extend(why);
+    let (reactions, notes) = crate::io::forceplate::checked_reactions(&trial, opts);
+    trial.ground_reactions = reactions;
+    trial.warnings.extend(notes);
+    Ok(trial)
+}
 
-    let bad_value = |param: &str, why: String| C3dError::BadValue {
+/// Where the frames are and how they are stored, from the parameters (first) and the header,
+/// checked against the file's length.
+struct Layout {
+    n_points: usize,
+    rate_hz: f64,
+    /// POINT:SCALE: negative for float storage, else the integers' scale.
+    scale: f64,
+    float_storage: bool,
+    first_frame: usize,
+    frames: usize,
+    n_analog: usize,
+    /// Analog samples per channel and frame.
+    spf: usize,
+    /// Bytes of one stored number (2 or 4), of one frame, and where the frames start.
+    word: usize,
+    frame_bytes: usize,
+    data_offset: usize,
+}
+
+fn bad_value(param: &str, why: String) -> C3dError {
+    C3dError::BadValue {
         param: param.to_string(),
         why,
-    };
+    }
+}
 
-    // Counts: parameters first (the header's words are 16-bit and often stale), header second.
-    let n_points = match ps.get("POINT", "USED") {
-        Some(p) => *p
-            .counts()
-            .first()
-            .ok_or_else(|| bad_value("POINT:USED", "no value".into()))? as usize,
-        None => h.points,
-    };
-    if n_points != h.points {
-        trial.warnings.push(format!(
-            "header says {} points, POINT:USED says {n_points}: using POINT:USED",
-            h.points
-        ));
-    }
-    let rate = ps
-        .get("POINT", "RATE")
-        .and_then(Param::first_float)
-        .unwrap_or(f64::from(h.rate_hz));
-    if !(rate.is_finite() && rate > 0.0 && rate < 1.0e6) {
-        return Err(bad_value(
-            "POINT:RATE",
-            format!("point rate {rate} Hz is not usable"),
-        ));
-    }
-    let scale = ps
-        .get("POINT", "SCALE")
-        .and_then(Param::first_float)
-        .unwrap_or(f64::from(h.scale));
-    if !scale.is_finite() {
-        return Err(bad_value("POINT:SCALE", format!("{scale} is not a number")));
-    }
+/// The frames' layout: points, rate and scale; the frame span; the analog channels; the data
+/// section's place and size (frames past a 16-bit count read from the data's length).
+fn layout(
+    src: &mut dyn Source,
+    file: &C3dFile,
+    warnings: &mut Vec<String>,
+) -> Result<Layout, C3dError> {
+    let (ps, h) = (&file.parameters, &file.header);
+    let (n_points, rate, scale) = point_layout(ps, h, warnings)?;
     let float_storage = scale < 0.0;
-
-    if h.last_frame < h.first_frame {
-        return Err(C3dError::BadHeader {
-            why: format!(
-                "first frame {} is after last frame {}",
-                h.first_frame, h.last_frame
-            ),
-        });
-    }
-    let mut first_frame = h.first_frame.max(1);
-    let mut frames = h.last_frame - h.first_frame + 1;
-    // Whether the count is only the 16-bit one (no TRIAL fields nor POINT:FRAMES above it):
-    // then frames past it are counted from the data's length (below).
-    let mut count_at_16_bits = h.last_frame == 0xffff;
-    // Long trials overflow the 16-bit header words.
-    if let (Some(s), Some(e)) = (
-        ps.get("TRIAL", "ACTUAL_START_FIELD"),
-        ps.get("TRIAL", "ACTUAL_END_FIELD"),
-    ) {
-        // Two 16-bit words, low first; values outside 0..=65535 (stored as floats) are not
-        // frame numbers.
-        let word = |p: &Param| -> Option<u64> {
-            let v = p.counts();
-            let w = |i: usize| {
-                u64::try_from(v.get(i).copied().unwrap_or(0))
-                    .ok()
-                    .filter(|&x| x <= 0xffff)
-            };
-            Some(w(0)? + w(1)? * 65536)
-        };
-        match (word(s), word(e)) {
-            (Some(s), Some(e)) => {
-                count_at_16_bits = false;
-                if e >= s && s > 0 && e - s + 1 > frames as u64 && (e - s + 1) < (1 << 31) {
-                    first_frame = s as usize;
-                    frames = (e - s + 1) as usize;
-                }
-            }
-            _ => trial.warnings.push(
-                "TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD are not pairs of 16-bit words: ignored"
-                    .into(),
-            ),
-        }
-    } else if let Some(p) = ps.get("POINT", "FRAMES") {
-        if let Some(f) = p.counts().first().and_then(|&f| usize::try_from(f).ok()) {
-            // Bounded as the TRIAL fields are: a frame of no bytes is not checked by the size.
-            if f > frames && h.last_frame == 65535 && f < (1 << 31) {
-                frames = f;
-                count_at_16_bits = false;
-            }
-        }
-    }
-
-    // Analog layout.
-    // At most 65535 (a 16-bit count): with no samples per frame nothing else bounds it.
-    let n_analog = match ps.get("ANALOG", "USED") {
-        Some(p) => {
-            let n = p.counts().first().copied().unwrap_or(0);
-            usize::try_from(n)
-                .ok()
-                .filter(|&n| n <= 0xffff)
-                .ok_or_else(|| {
-                    bad_value(
-                        "ANALOG:USED",
-                        format!("{n} is not a channel count (0 to 65535)"),
-                    )
-                })?
-        }
-        None => 0,
-    };
-    let analog_rate_param = ps.get("ANALOG", "RATE").and_then(Param::first_float);
-    let spf = if n_analog == 0 {
-        0
-    } else {
-        let from_rate = analog_rate_param.map(|a| (a / rate).round() as usize);
-        let from_header = if h.analog_per_frame > 0 && h.analog_per_frame % n_analog == 0 {
-            Some(h.analog_per_frame / n_analog)
-        } else {
-            None
-        };
-        match (from_rate, from_header) {
-            (Some(a), Some(b)) if a != b => {
-                trial.warnings.push(format!(
-                    "header gives {b} analog samples per frame, ANALOG:RATE/POINT:RATE gives {a}: using {a}"
-                ));
-                a
-            }
-            (Some(a), _) => a,
-            (None, Some(b)) => b,
-            (None, None) => h.analog_samples_per_frame,
-        }
-    };
-    let analog_rate = spf as f64 * rate;
-
+    let (first_frame, mut frames, count_at_16_bits) = frame_span(ps, h, warnings)?;
+    let (n_analog, spf) = analog_layout(ps, h, rate, warnings)?;
+    let len = src.len();
     // The data section.
     let data_block = match ps
         .get("POINT", "DATA_START")
@@ -794,7 +736,7 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
     if count_at_16_bits && frame_bytes > 0 && complete > frames {
         let past = frames_past_16_bit_count(src, data_offset, frame_bytes, frames, complete)?;
         if past > 0 {
-            trial.warnings.push(format!(
+            warnings.push(format!(
                 "the header counts {frames} frames (its 16-bit ceiling) and the file has no TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD, but its data hold {past} more complete frames: {} frames read",
                 frames + past
             ));
@@ -814,21 +756,187 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
             })
         }
     }
+    Ok(Layout {
+        n_points,
+        rate_hz: rate,
+        scale,
+        float_storage,
+        first_frame,
+        frames,
+        n_analog,
+        spf,
+        word,
+        frame_bytes,
+        data_offset,
+    })
+}
 
-    // Points.
-    let unit = length_scale(
-        &ps.strings("POINT", "UNITS")
+/// The number of points (POINT:USED, else the header's), the point rate and POINT:SCALE.
+fn point_layout(
+    ps: &Parameters,
+    h: &Header,
+    warnings: &mut Vec<String>,
+) -> Result<(usize, f64, f64), C3dError> {
+    // Counts: parameters first (the header's words are 16-bit and often stale), header second.
+    let n_points = match ps.get("POINT", "USED") {
+        Some(p) => *p
+            .counts()
             .first()
-            .cloned()
-            .unwrap_or_default(),
-    );
-    let mut labels = ps.label_list("POINT", "LABELS");
+            .ok_or_else(|| bad_value("POINT:USED", "no value".into()))? as usize,
+        None => h.points,
+    };
+    if n_points != h.points {
+        warnings.push(format!(
+            "header says {} points, POINT:USED says {n_points}: using POINT:USED",
+            h.points
+        ));
+    }
+    let rate = ps
+        .get("POINT", "RATE")
+        .and_then(Param::first_float)
+        .unwrap_or(f64::from(h.rate_hz));
+    if !(rate.is_finite() && rate > 0.0 && rate < 1.0e6) {
+        return Err(bad_value(
+            "POINT:RATE",
+            format!("point rate {rate} Hz is not usable"),
+        ));
+    }
+    let scale = ps
+        .get("POINT", "SCALE")
+        .and_then(Param::first_float)
+        .unwrap_or(f64::from(h.scale));
+    if !scale.is_finite() {
+        return Err(bad_value("POINT:SCALE", format!("{scale} is not a number")));
+    }
+    Ok((n_points, rate, scale))
+}
+
+/// The first frame's number, the frame count (TRIAL fields or POINT:FRAMES past the 16-bit
+/// header words), and whether that count is only the 16-bit one.
+fn frame_span(
+    ps: &Parameters,
+    h: &Header,
+    warnings: &mut Vec<String>,
+) -> Result<(usize, usize, bool), C3dError> {
+    if h.last_frame < h.first_frame {
+        return Err(C3dError::BadHeader {
+            why: format!(
+                "first frame {} is after last frame {}",
+                h.first_frame, h.last_frame
+            ),
+        });
+    }
+    let mut first_frame = h.first_frame.max(1);
+    let mut frames = h.last_frame - h.first_frame + 1;
+    // Whether the count is only the 16-bit one (no TRIAL fields nor POINT:FRAMES above it):
+    // then frames past it are counted from the data's length (below).
+    let mut count_at_16_bits = h.last_frame == 0xffff;
+    // Long trials overflow the 16-bit header words.
+    if let (Some(s), Some(e)) = (
+        ps.get("TRIAL", "ACTUAL_START_FIELD"),
+        ps.get("TRIAL", "ACTUAL_END_FIELD"),
+    ) {
+        // Two 16-bit words, low first; values outside 0..=65535 (stored as floats) are not
+        // frame numbers.
+        let word = |p: &Param| -> Option<u64> {
+            let v = p.counts();
+            let w = |i: usize| {
+                u64::try_from(v.get(i).copied().unwrap_or(0))
+                    .ok()
+                    .filter(|&x| x <= 0xffff)
+            };
+            Some(w(0)? + w(1)? * 65536)
+        };
+        match (word(s), word(e)) {
+            (Some(s), Some(e)) => {
+                count_at_16_bits = false;
+                if e >= s && s > 0 && e - s + 1 > frames as u64 && (e - s + 1) < (1 << 31) {
+                    first_frame = s as usize;
+                    frames = (e - s + 1) as usize;
+                }
+            }
+            _ => warnings.push(
+                "TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD are not pairs of 16-bit words: ignored"
+                    .into(),
+            ),
+        }
+    } else if let Some(p) = ps.get("POINT", "FRAMES") {
+        if let Some(f) = p.counts().first().and_then(|&f| usize::try_from(f).ok()) {
+            // Bounded as the TRIAL fields are: a frame of no bytes is not checked by the size.
+            if f > frames && h.last_frame == 65535 && f < (1 << 31) {
+                frames = f;
+                count_at_16_bits = false;
+            }
+        }
+    }
+    Ok((first_frame, frames, count_at_16_bits))
+}
+
+/// The analog channels (ANALOG:USED, at most 65535) and their samples per frame.
+fn analog_layout(
+    ps: &Parameters,
+    h: &Header,
+    rate: f64,
+    warnings: &mut Vec<String>,
+) -> Result<(usize, usize), C3dError> {
+    // At most 65535 (a 16-bit count): with no samples per frame nothing else bounds it.
+    let n_analog = match ps.get("ANALOG", "USED") {
+        Some(p) => {
+            let n = p.counts().first().copied().unwrap_or(0);
+            usize::try_from(n)
+                .ok()
+                .filter(|&n| n <= 0xffff)
+                .ok_or_else(|| {
+                    bad_value(
+                        "ANALOG:USED",
+                        format!("{n} is not a channel count (0 to 65535)"),
+                    )
+                })?
+        }
+        None => 0,
+    };
+    let analog_rate_param = ps.get("ANALOG", "RATE").and_then(Param::first_float);
+    let spf = if n_analog == 0 {
+        0
+    } else {
+        let from_rate = analog_rate_param.map(|a| (a / rate).round() as usize);
+        let from_header = if h.analog_per_frame > 0 && h.analog_per_frame % n_analog == 0 {
+            Some(h.analog_per_frame / n_analog)
+        } else {
+            None
+        };
+        match (from_rate, from_header) {
+            (Some(a), Some(b)) if a != b => {
+                warnings.push(format!(
+                    "header gives {b} analog samples per frame, ANALOG:RATE/POINT:RATE gives {a}: using {a}"
+                ));
+                a
+            }
+            (Some(a), _) => a,
+            (None, Some(b)) => b,
+            (None, None) => h.analog_samples_per_frame,
+        }
+    };
+    Ok((n_analog, spf))
+}
+
+/// The frames read in batches of about [`BATCH_BYTES`]: the markers (metres, NaN where a
+/// point is invalid) and each analog channel's raw samples.
+fn read_frames(
+    src: &mut dyn Source,
+    file: &C3dFile,
+    l: &Layout,
+    unit: f64,
+) -> Result<(Markers, Vec<Vec<f64>>), C3dError> {
+    let (n_points, n_analog, spf, word) = (l.n_points, l.n_analog, l.spf, l.word);
+    let (frames, frame_bytes, float_storage) = (l.frames, l.frame_bytes, l.float_storage);
+    let mut labels = file.parameters.label_list("POINT", "LABELS");
     labels.truncate(n_points);
     for i in labels.len()..n_points {
         labels.push(format!("POINT{}", i + 1));
     }
     let mut markers = Markers::new(labels, frames);
-    let point_scale = scale.abs();
+    let point_scale = l.scale.abs();
     let mut analog_raw: Vec<Vec<f64>> = vec![Vec::with_capacity(frames * spf); n_analog];
     // A frame of no bytes (no points, no analog samples) has nothing to read.
     let frames_to_read = if frame_bytes == 0 { 0 } else { frames };
@@ -838,7 +946,7 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
     while f0 < frames_to_read {
         let k = batch.min(frames_to_read - f0);
         let chunk = &mut buf[..k * frame_bytes];
-        read_range(src, data_offset + f0 * frame_bytes, chunk)?;
+        read_range(src, l.data_offset + f0 * frame_bytes, chunk)?;
         let r = Bytes {
             b: chunk,
             p: file.processor,
@@ -883,68 +991,57 @@ pub fn read_from(src: &mut dyn Source, opts: &ReadOptions) -> Result<Trial, C3dE
         }
         f0 += k;
     }
+    Ok((markers, analog_raw))
+}
 
-    // Analog scaling: (raw − OFFSET) × SCALE × GEN_SCALE.
-    let analog = if n_analog > 0 {
-        let gen = ps
-            .get("ANALOG", "GEN_SCALE")
-            .and_then(Param::first_float)
-            .unwrap_or(1.0);
-        let scales = ps
-            .get("ANALOG", "SCALE")
-            .map(Param::floats)
-            .unwrap_or_default();
-        let offsets = ps
-            .get("ANALOG", "OFFSET")
-            .map(Param::ints)
-            .unwrap_or_default();
-        let unsigned = ps
-            .strings("ANALOG", "FORMAT")
-            .first()
-            .is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
-        for (c, ch) in analog_raw.iter_mut().enumerate() {
-            let sc = scales.get(c).copied().unwrap_or(1.0) * gen;
-            let off = offsets.get(c).copied().unwrap_or(0) as f64;
-            for v in ch.iter_mut() {
-                let raw = if unsigned && !float_storage && *v < 0.0 {
-                    *v + 65536.0
-                } else {
-                    *v
-                };
-                *v = (raw - off) * sc;
-            }
+/// The analog channels scaled, (raw − OFFSET) × SCALE × GEN_SCALE, with their labels and
+/// units; `None` without channels.
+fn scaled_analog(ps: &Parameters, l: &Layout, mut analog_raw: Vec<Vec<f64>>) -> Option<Analog> {
+    let n_analog = l.n_analog;
+    if n_analog == 0 {
+        return None;
+    }
+    let gen = ps
+        .get("ANALOG", "GEN_SCALE")
+        .and_then(Param::first_float)
+        .unwrap_or(1.0);
+    let scales = ps
+        .get("ANALOG", "SCALE")
+        .map(Param::floats)
+        .unwrap_or_default();
+    let offsets = ps
+        .get("ANALOG", "OFFSET")
+        .map(Param::ints)
+        .unwrap_or_default();
+    let unsigned = ps
+        .strings("ANALOG", "FORMAT")
+        .first()
+        .is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
+    for (c, ch) in analog_raw.iter_mut().enumerate() {
+        let sc = scales.get(c).copied().unwrap_or(1.0) * gen;
+        let off = offsets.get(c).copied().unwrap_or(0) as f64;
+        for v in ch.iter_mut() {
+            let raw = if unsigned && !l.float_storage && *v < 0.0 {
+                *v + 65536.0
+            } else {
+                *v
+            };
+            *v = (raw - off) * sc;
         }
-        let mut alabels = ps.label_list("ANALOG", "LABELS");
-        alabels.truncate(n_analog);
-        for i in alabels.len()..n_analog {
-            alabels.push(format!("ANALOG{}", i + 1));
-        }
-        let mut units = ps.label_list("ANALOG", "UNITS");
-        units.resize(n_analog, String::new());
-        Some(Analog {
-            rate_hz: analog_rate,
-            labels: alabels,
-            units,
-            samples: analog_raw,
-        })
-    } else {
-        None
-    };
-
-    trial.point_rate_hz = rate;
-    trial.first_frame_time_s = (first_frame - 1) as f64 / rate;
-    trial.markers = markers;
-    trial.analog = analog;
-    trial.events = events(&file, rate, first_frame);
-    trial.subject = subject(ps, &mut trial.warnings);
-    trial.force_plates = force_plates(ps, unit, trial.analog.as_ref(), &mut trial.warnings);
-    let (vertical, why) = vertical_axis(ps, &trial.force_plates);
-    trial.vertical_axis = vertical;
-    trial.warnings.extend(why);
-    let (reactions, notes) = crate::io::forceplate::checked_reactions(&trial, opts);
-    trial.ground_reactions = reactions;
-    trial.warnings.extend(notes);
-    Ok(trial)
+    }
+    let mut alabels = ps.label_list("ANALOG", "LABELS");
+    alabels.truncate(n_analog);
+    for i in alabels.len()..n_analog {
+        alabels.push(format!("ANALOG{}", i + 1));
+    }
+    let mut units = ps.label_list("ANALOG", "UNITS");
+    units.resize(n_analog, String::new());
+    Some(Analog {
+        rate_hz: l.spf as f64 * l.rate_hz,
+        labels: alabels,
+        units,
+        samples: analog_raw,
+    })
 }
 
 /// The vertical axis from POINT:Y_SCREEN ("+Z", "+Y" …). Without it, the lab axis the force
@@ -1276,15 +1373,7 @@ fn force_plates(
     let channels = channel_param.ints();
     let rows = channel_param.dims.first().copied().unwrap_or(6).max(1);
     let cal = ps.get("FORCE_PLATFORM", "CAL_MATRIX");
-    let zero = ps
-        .get("FORCE_PLATFORM", "ZERO")
-        .map(Param::counts)
-        .unwrap_or_default();
-    let zero_frames = if zero.len() >= 2 && zero[0] >= 1 && zero[1] >= zero[0] {
-        Some((zero[0] as usize, zero[1] as usize))
-    } else {
-        None
-    };
+    let zero_frames = zero_frames(ps);
     // USED is not checked against the file's size: plates without a TYPE entry are skipped
     // together rather than one by one.
     if used > types.len() {
@@ -1313,21 +1402,11 @@ fn force_plates(
                 continue;
             }
         };
-        if corners.len() < 12 * n {
+        let Some((corners_m, origin_m)) = plate_geometry(k, &corners, &origins, unit) else {
             warnings.push(format!(
                 "force plate {n}: FORCE_PLATFORM:CORNERS has no entry: skipped"
             ));
             continue;
-        }
-        let c = |i: usize| {
-            let b = k * 12 + i * 3;
-            DVec3::new(corners[b], corners[b + 1], corners[b + 2]) * unit
-        };
-        let corners_m = [c(0), c(1), c(2), c(3)];
-        let origin_m = if origins.len() >= 3 * n {
-            DVec3::new(origins[3 * k], origins[3 * k + 1], origins[3 * k + 2]) * unit
-        } else {
-            DVec3::ZERO
         };
         if rows < n_channels || channels.len() < rows * n {
             warnings.push(format!(
@@ -1354,56 +1433,8 @@ fn force_plates(
         for &c in &chans {
             reader_of[c] = Some(n);
         }
-        let cal_matrix = if plate_type == 4 {
-            let m = cal.and_then(|p| {
-                let v = p.floats();
-                let dims_ok = p.dims.len() >= 2 && p.dims[0] == 6 && p.dims[1] == 6;
-                (dims_ok && v.len() >= 36 * n).then(|| {
-                    let mut m = [[0.0; 6]; 6];
-                    // Stored column-major: the first index runs fastest.
-                    for (i, row) in m.iter_mut().enumerate() {
-                        for (j, cell) in row.iter_mut().enumerate() {
-                            *cell = v[k * 36 + j * 6 + i];
-                        }
-                    }
-                    m
-                })
-            });
-            if m.is_none() {
-                warnings.push(format!(
-                    "force plate {n}: type 4 without a usable FORCE_PLATFORM:CAL_MATRIX: identity used"
-                ));
-            }
-            Some(m.unwrap_or_else(|| {
-                let mut id = [[0.0; 6]; 6];
-                for (i, row) in id.iter_mut().enumerate() {
-                    row[i] = 1.0;
-                }
-                id
-            }))
-        } else {
-            None
-        };
-        // Moments are in force × length units of the channel (N·mm on most systems).
-        // Type 1: Fx Fy Fz COPx COPy Tz; types 2 and 4: Fx Fy Fz Mx My Mz; type 3 has only
-        // forces (its moments are built from ORIGIN, already in metres).
-        let moment_channel = if plate_type == 1 { 5 } else { 3 };
-        let moment_unit = analog
-            .units
-            .get(chans[moment_channel])
-            .cloned()
-            .unwrap_or_default();
-        let moment_to_nm = if plate_type == 3 {
-            1.0
-        } else {
-            moment_unit_scale(&moment_unit, unit)
-        };
-        let cop_unit = analog.units.get(chans[3]).cloned().unwrap_or_default();
-        let length_to_m = if cop_unit.trim().is_empty() {
-            unit
-        } else {
-            length_scale(&cop_unit)
-        };
+        let cal_matrix = (plate_type == 4).then(|| calibration(cal, k, warnings));
+        let (moment_to_nm, length_to_m) = plate_units(plate_type, &chans, analog, unit);
         out.push(ForcePlate {
             plate_type,
             corners_m,
@@ -1424,6 +1455,100 @@ fn force_plates(
     out
 }
 
+/// FORCE_PLATFORM:ZERO as a frame range (first ≥ 1, last ≥ first), if it is one.
+fn zero_frames(ps: &Parameters) -> Option<(usize, usize)> {
+    let zero = ps
+        .get("FORCE_PLATFORM", "ZERO")
+        .map(Param::counts)
+        .unwrap_or_default();
+    if zero.len() >= 2 && zero[0] >= 1 && zero[1] >= zero[0] {
+        Some((zero[0] as usize, zero[1] as usize))
+    } else {
+        None
+    }
+}
+
+/// Plate `k`'s corners and origin in metres (the origin zero when ORIGIN has no entry for it);
+/// `None` when CORNERS has none.
+fn plate_geometry(
+    k: usize,
+    corners: &[f64],
+    origins: &[f64],
+    unit: f64,
+) -> Option<([DVec3; 4], DVec3)> {
+    let n = k + 1;
+    if corners.len() < 12 * n {
+        return None;
+    }
+    let c = |i: usize| {
+        let b = k * 12 + i * 3;
+        DVec3::new(corners[b], corners[b + 1], corners[b + 2]) * unit
+    };
+    let origin_m = if origins.len() >= 3 * n {
+        DVec3::new(origins[3 * k], origins[3 * k + 1], origins[3 * k + 2]) * unit
+    } else {
+        DVec3::ZERO
+    };
+    Some(([c(0), c(1), c(2), c(3)], origin_m))
+}
+
+/// A type-4 plate's calibration matrix (plate `k`'s 6×6 block of CAL_MATRIX, stored
+/// column-major), else the identity with a warning.
+fn calibration(cal: Option<&Param>, k: usize, warnings: &mut Vec<String>) -> [[f64; 6]; 6] {
+    let n = k + 1;
+    let m = cal.and_then(|p| {
+        let v = p.floats();
+        let dims_ok = p.dims.len() >= 2 && p.dims[0] == 6 && p.dims[1] == 6;
+        (dims_ok && v.len() >= 36 * n).then(|| {
+            let mut m = [[0.0; 6]; 6];
+            // Stored column-major: the first index runs fastest.
+            for (i, row) in m.iter_mut().enumerate() {
+                for (j, cell) in row.iter_mut().enumerate() {
+                    *cell = v[k * 36 + j * 6 + i];
+                }
+            }
+            m
+        })
+    });
+    if m.is_none() {
+        warnings.push(format!(
+            "force plate {n}: type 4 without a usable FORCE_PLATFORM:CAL_MATRIX: identity used"
+        ));
+    }
+    m.unwrap_or_else(|| {
+        let mut id = [[0.0; 6]; 6];
+        for (i, row) in id.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        id
+    })
+}
+
+/// A plate's moments' scale to N·m and its COP channels' to metres, from its channels' units.
+fn plate_units(plate_type: u16, chans: &[usize], analog: &Analog, unit: f64) -> (f64, f64) {
+    // Moments are in force × length units of the channel (N·mm on most systems).
+    // Type 1: Fx Fy Fz COPx COPy Tz; types 2 and 4: Fx Fy Fz Mx My Mz; type 3 has only
+    // forces (its moments are built from ORIGIN, already in metres).
+    let moment_channel = if plate_type == 1 { 5 } else { 3 };
+    let moment_unit = analog
+        .units
+        .get(chans[moment_channel])
+        .cloned()
+        .unwrap_or_default();
+    let moment_to_nm = if plate_type == 3 {
+        1.0
+    } else {
+        moment_unit_scale(&moment_unit, unit)
+    };
+    let cop_unit = analog.units.get(chans[3]).cloned().unwrap_or_default();
+    let length_to_m = if cop_unit.trim().is_empty() {
+        unit
+    } else {
+        length_scale(&cop_unit)
+    };
+    (moment_to_nm, length_to_m)
+}
+
 fn moment_unit_scale(units: &str, point_unit: f64) -> f64 {
     let u = units
         .trim()
@@ -1436,6 +1561,39 @@ fn moment_unit_scale(units: &str, point_unit: f64) -> f64 {
     } else {
         point_unit
     }
+}
+
+/// A parameter's type, dimensions and data, as [`write_points`] writes it.
+type WrittenParam = (i8, Vec<u8>, Vec<u8>);
+
+/// The parameter section of the groups POINT, ANALOG and TRIAL holding `params` (group id,
+/// name, value), padded to whole blocks; `None` past 255 blocks.
+fn parameter_section(params: &[(u8, String, WrittenParam)]) -> Option<Vec<u8>> {
+    let mut ps = vec![0u8, 0x50, 0, 84];
+    for (id, g) in ["POINT", "ANALOG", "TRIAL"].iter().enumerate() {
+        ps.extend([g.len() as u8, (-(id as i8 + 1)) as u8]);
+        ps.extend(g.as_bytes());
+        ps.extend(3i16.to_le_bytes());
+        ps.push(0);
+    }
+    for (gid, name, (t, dims, data)) in &params {
+        ps.extend([name.len() as u8, *gid]);
+        ps.extend(name.as_bytes());
+        let next = (2 + 2 + dims.len() + data.len() + 1) as i16;
+        ps.extend(next.to_le_bytes());
+        ps.extend([*t as u8, dims.len() as u8]);
+        ps.extend(dims);
+        ps.extend(data);
+        ps.push(0);
+    }
+    ps.extend([0, 0, 0, 0]);
+    let blocks = ps.len().div_ceil(512);
+    if blocks > 255 {
+        return None;
+    }
+    ps[2] = blocks as u8;
+    ps.resize(blocks * 512, 0);
+    Some(ps)
 }
 
 /// Writes the markers of a trial as a C3D file (Intel, float storage, millimetres; no analog,
@@ -1458,8 +1616,8 @@ pub fn write_points(trial: &Trial, out: &mut dyn std::io::Write) -> std::io::Res
         .round()
         .max(0.0) as u64
         + 1;
-    // A parameter's type, dimensions and data; the parameters as (group, name, value).
-    type Value = (i8, Vec<u8>, Vec<u8>);
+    // The parameters as (group, name, value).
+    type Value = WrittenParam;
     let chars = |strings: &[&str]| -> Value {
         let w = strings
             .iter()
@@ -1518,32 +1676,9 @@ pub fn write_points(trial: &Trial, out: &mut dyn std::io::Write) -> std::io::Res
         params.push((3, "ACTUAL_START_FIELD".into(), int(&words(first_frame))));
         params.push((3, "ACTUAL_END_FIELD".into(), int(&words(last_frame))));
     }
-    let mut ps = vec![0u8, 0x50, 0, 84];
-    for (id, g) in ["POINT", "ANALOG", "TRIAL"].iter().enumerate() {
-        ps.extend([g.len() as u8, (-(id as i8 + 1)) as u8]);
-        ps.extend(g.as_bytes());
-        ps.extend(3i16.to_le_bytes());
-        ps.push(0);
-    }
-    for (gid, name, (t, dims, data)) in &params {
-        ps.extend([name.len() as u8, *gid]);
-        ps.extend(name.as_bytes());
-        let next = (2 + 2 + dims.len() + data.len() + 1) as i16;
-        ps.extend(next.to_le_bytes());
-        ps.extend([*t as u8, dims.len() as u8]);
-        ps.extend(dims);
-        ps.extend(data);
-        ps.push(0);
-    }
-    ps.extend([0, 0, 0, 0]);
-    let blocks = ps.len().div_ceil(512);
-    if blocks > 255 {
-        return Err(too_many(
-            "a parameter section of more than 255 blocks (too many labels)",
-        ));
-    }
-    ps[2] = blocks as u8;
-    ps.resize(blocks * 512, 0);
+    let ps = parameter_section(&params)
+        .ok_or_else(|| too_many("a parameter section of more than 255 blocks (too many labels)"))?;
+    let blocks = ps.len() / 512;
     let data_block = 2 + blocks;
     let mut header = vec![0u8; 512];
     header[0] = 2;

@@ -603,8 +603,63 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
         )));
     }
     let anim = doc.animations.first().ok_or_else(|| err("no animation"))?;
+    let tree = node_tree(&doc, &skin.joints)?;
+    let mut buffers = Buffers {
+        doc: &doc,
+        bin,
+        external,
+        loaded: HashMap::new(),
+    };
+    let (tracks, times) = animation_tracks(&doc, anim, &tree, &mut buffers, &mut budget)?;
+    let frames = times.len();
+    if frames < 2 {
+        return Err(err("the animation has fewer than two keyframes"));
+    }
+    let dt = f64::from(times[frames - 1] - times[0]) / (frames - 1) as f64;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(err("keyframe times do not increase"));
+    }
+    let nj = skin.joints.len() as u64;
+    let f = frames as u64;
+    budget.take(
+        || format!("{nj} joints × {frames} frames"),
+        nj.saturating_mul(f).saturating_mul(120),
+    )?;
+    budget.take(
+        || format!("{} nodes × {frames} frames of transforms", tree.order.len()),
+        (tree.order.len() as u64)
+            .saturating_mul(f)
+            .saturating_mul(16),
+    )?;
+    let rest: Vec<Trs> = tree
+        .order
+        .iter()
+        .map(|&i| rest_pose(&doc.nodes[i], i))
+        .collect::<Result<_, _>>()?;
+    Ok(trial_of(
+        &doc,
+        &skin.joints,
+        &tree,
+        &rest,
+        &tracks,
+        &times,
+        dt,
+    ))
+}
 
-    // The node tree: one parent per node, children that exist, no cycle.
+/// The nodes whose world transform the skin needs (its joints and their ancestors), parents
+/// first, with every node's parent and each needed node's place in that order.
+struct NodeTree {
+    parent: Vec<Option<usize>>,
+    needed: Vec<bool>,
+    order: Vec<usize>,
+    position: Vec<usize>,
+}
+
+/// The node tree checked (one parent per node, children that exist, no cycle) and ordered for
+/// the skin's `joints`.
+fn node_tree(doc: &Doc, joints: &[usize]) -> Result<NodeTree, TextError> {
+    let n_nodes = doc.nodes.len();
     let mut parent: Vec<Option<usize>> = vec![None; n_nodes];
     for (i, n) in doc.nodes.iter().enumerate() {
         for &c in &n.children {
@@ -624,7 +679,7 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
     // Nodes whose world transform is needed (the joints and their ancestors), parents first.
     let mut needed = vec![false; n_nodes];
     let mut order = Vec::new();
-    for &j in &skin.joints {
+    for &j in joints {
         let mut chain = Vec::new();
         let mut n = Some(j);
         while let Some(i) = n {
@@ -648,54 +703,82 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
     {
         return Err(err("the node hierarchy has a cycle"));
     }
+    Ok(NodeTree {
+        parent,
+        needed,
+        order,
+        position,
+    })
+}
 
-    // Keyframes per node and property, each accessor decoded once.
-    let mut buffers = Buffers {
-        doc: &doc,
-        bin,
-        external,
-        loaded: HashMap::new(),
+/// Keyframe tracks by (node, property: 0 translation, 1 rotation, 2 scale).
+type Tracks = HashMap<(usize, u8), Track>;
+
+/// What an animation channel moves: its property (0 translation, 1 rotation, 2 scale), its
+/// node, its sampler and whether that is a cubic spline; `None` for a channel that moves no
+/// node's transform (morph weights, no node).
+fn channel_target<'d>(
+    k: usize,
+    ch: &ChannelJ,
+    anim: &'d AnimationJ,
+    n_nodes: usize,
+) -> Result<Option<(u8, usize, &'d SamplerJ, bool)>, TextError> {
+    let kind: u8 = match ch.target.path.as_str() {
+        "translation" => 0,
+        "rotation" => 1,
+        "scale" => 2,
+        "weights" => return Ok(None),
+        other => {
+            return Err(err(format!(
+                "animation channel {k}: unknown target path '{other}' (translation, rotation, scale or weights)"
+            )))
+        }
     };
+    let Some(node) = ch.target.node else {
+        return Ok(None);
+    };
+    if node >= n_nodes {
+        return Err(err(format!(
+            "animation channel {k}: node {node} is not a node"
+        )));
+    }
+    let sampler = anim.samplers.get(ch.sampler).ok_or_else(|| {
+        err(format!(
+            "animation channel {k}: sampler {} does not exist",
+            ch.sampler
+        ))
+    })?;
+    let cubic = match sampler.interpolation.as_deref().unwrap_or("LINEAR") {
+        "LINEAR" | "STEP" => false,
+        "CUBICSPLINE" => true,
+        other => {
+            return Err(err(format!(
+                "animation sampler {}: unknown interpolation '{other}'",
+                ch.sampler
+            )))
+        }
+    };
+    Ok(Some((kind, node, sampler, cubic)))
+}
+
+/// Keyframes per needed node and property, each accessor decoded once, and the longest track's
+/// times (the frames).
+fn animation_tracks(
+    doc: &Doc,
+    anim: &AnimationJ,
+    tree: &NodeTree,
+    buffers: &mut Buffers,
+    budget: &mut Budget,
+) -> Result<(Tracks, Vec<f32>), TextError> {
     let mut decoded: HashMap<(usize, usize), std::rc::Rc<Vec<[f32; 4]>>> = HashMap::new();
-    let mut tracks: HashMap<(usize, u8), Track> = HashMap::new();
+    let mut tracks: Tracks = HashMap::new();
     let mut times: Vec<f32> = Vec::new();
     for (k, ch) in anim.channels.iter().enumerate() {
-        let kind: u8 = match ch.target.path.as_str() {
-            "translation" => 0,
-            "rotation" => 1,
-            "scale" => 2,
-            "weights" => continue,
-            other => {
-                return Err(err(format!(
-                    "animation channel {k}: unknown target path '{other}' (translation, rotation, scale or weights)"
-                )))
-            }
-        };
-        let Some(node) = ch.target.node else {
+        let Some((kind, node, sampler, cubic)) = channel_target(k, ch, anim, doc.nodes.len())?
+        else {
             continue;
         };
-        if node >= n_nodes {
-            return Err(err(format!(
-                "animation channel {k}: node {node} is not a node"
-            )));
-        }
-        let sampler = anim.samplers.get(ch.sampler).ok_or_else(|| {
-            err(format!(
-                "animation channel {k}: sampler {} does not exist",
-                ch.sampler
-            ))
-        })?;
-        let cubic = match sampler.interpolation.as_deref().unwrap_or("LINEAR") {
-            "LINEAR" | "STEP" => false,
-            "CUBICSPLINE" => true,
-            other => {
-                return Err(err(format!(
-                    "animation sampler {}: unknown interpolation '{other}'",
-                    ch.sampler
-                )))
-            }
-        };
-        if !needed[node] {
+        if !tree.needed[node] {
             continue;
         }
         let mut get = |index: usize, width: usize, normalized: bool| {
@@ -703,12 +786,7 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
                 return Ok(std::rc::Rc::clone(v));
             }
             let v = std::rc::Rc::new(read_accessor(
-                &doc,
-                &mut buffers,
-                &mut budget,
-                index,
-                width,
-                normalized,
+                doc, buffers, budget, index, width, normalized,
             )?);
             decoded.insert((index, width), std::rc::Rc::clone(&v));
             Ok::<_, TextError>(v)
@@ -758,57 +836,51 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
             },
         );
     }
-    drop(decoded);
-    let frames = times.len();
-    if frames < 2 {
-        return Err(err("the animation has fewer than two keyframes"));
-    }
-    let dt = f64::from(times[frames - 1] - times[0]) / (frames - 1) as f64;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(err("keyframe times do not increase"));
-    }
-    let joints = &skin.joints;
-    let nj = joints.len() as u64;
-    let f = frames as u64;
-    budget.take(
-        || format!("{nj} joints × {frames} frames"),
-        nj.saturating_mul(f).saturating_mul(120),
-    )?;
-    budget.take(
-        || format!("{} nodes × {frames} frames of transforms", order.len()),
-        (order.len() as u64).saturating_mul(f).saturating_mul(16),
-    )?;
+    Ok((tracks, times))
+}
 
-    let rest: Vec<Trs> = order
-        .iter()
-        .map(|&i| rest_pose(&doc.nodes[i], i))
-        .collect::<Result<_, _>>()?;
-    let local = |k: usize, t: f32| -> DAffine3 {
-        let node = order[k];
-        let (mut tr, mut rot, mut sc) = rest[k];
-        if let Some(track) = tracks.get(&(node, 0)) {
-            let v = track.at(t);
-            tr = [v[0], v[1], v[2]];
-        }
-        if let Some(track) = tracks.get(&(node, 1)) {
-            rot = track.at(t);
-        }
-        if let Some(track) = tracks.get(&(node, 2)) {
-            let v = track.at(t);
-            sc = [v[0], v[1], v[2]];
-        }
-        let q = DQuat::from_array(rot.map(f64::from));
-        let q = if q.length_squared() > 0.0 {
-            q.normalize()
-        } else {
-            DQuat::IDENTITY
-        };
-        DAffine3::from_scale_rotation_translation(
-            Vec3::from(sc).as_dvec3(),
-            q,
-            Vec3::from(tr).as_dvec3(),
-        )
+/// The local transform of the `k`-th needed node at time `t`: its rest pose, with what its
+/// tracks animate.
+fn local_at(tree: &NodeTree, rest: &[Trs], tracks: &Tracks, k: usize, t: f32) -> DAffine3 {
+    let node = tree.order[k];
+    let (mut tr, mut rot, mut sc) = rest[k];
+    if let Some(track) = tracks.get(&(node, 0)) {
+        let v = track.at(t);
+        tr = [v[0], v[1], v[2]];
+    }
+    if let Some(track) = tracks.get(&(node, 1)) {
+        rot = track.at(t);
+    }
+    if let Some(track) = tracks.get(&(node, 2)) {
+        let v = track.at(t);
+        sc = [v[0], v[1], v[2]];
+    }
+    let q = DQuat::from_array(rot.map(f64::from));
+    let q = if q.length_squared() > 0.0 {
+        q.normalize()
+    } else {
+        DQuat::IDENTITY
     };
+    DAffine3::from_scale_rotation_translation(
+        Vec3::from(sc).as_dvec3(),
+        q,
+        Vec3::from(tr).as_dvec3(),
+    )
+}
+
+/// The trial of an animated skin: each joint's centre a marker at every keyframe time, and
+/// the skeleton with its world transforms.
+fn trial_of(
+    doc: &Doc,
+    joints: &[usize],
+    tree: &NodeTree,
+    rest: &[Trs],
+    tracks: &Tracks,
+    times: &[f32],
+    dt: f64,
+) -> Trial {
+    let frames = times.len();
+    let (parent, order, position) = (&tree.parent, &tree.order, &tree.position);
     let labels: Vec<String> = joints
         .iter()
         .map(|&n| {
@@ -823,7 +895,7 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
     let mut world = vec![DAffine3::IDENTITY; order.len()];
     for (fi, &t) in times.iter().enumerate() {
         for k in 0..order.len() {
-            let l = local(k, t);
+            let l = local_at(tree, rest, tracks, k, t);
             world[k] = match parent[order[k]] {
                 Some(p) => world[position[p]] * l,
                 None => l,
@@ -854,7 +926,7 @@ pub fn read(bytes: &[u8], external: External) -> Result<Trial, TextError> {
         world_from_joint,
         end_sites: Vec::new(),
     });
-    Ok(trial)
+    trial
 }
 
 /// What to draw in the written file.
@@ -942,26 +1014,7 @@ pub fn write_glb(scene: &GlbScene) -> Vec<u8> {
         views: Vec::new(),
         accessors: Vec::new(),
     };
-    // Unit cylinder along +Y from 0 to 1, radius 1.
-    let seg = 16;
-    let (mut pos, mut nrm, mut idx): (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<u16>) =
-        (vec![], vec![], vec![]);
-    for i in 0..=seg {
-        let a = i as f32 / seg as f32 * std::f32::consts::TAU;
-        let (s, c) = a.sin_cos();
-        for y in [0.0, 1.0] {
-            pos.push([c, y, s]);
-            nrm.push([c, 0.0, s]);
-        }
-    }
-    for i in 0..seg as u16 {
-        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
-        idx.extend([a, c, b, b, c, d]);
-    }
-    let pos_acc = bin.vec3(&pos, true, Some(34962));
-    let nrm_acc = bin.vec3(&nrm, false, Some(34962));
-    let idx_bytes: Vec<u8> = idx.iter().flat_map(|i| i.to_le_bytes()).collect();
-    let idx_acc = bin.push(&idx_bytes, idx.len(), "SCALAR", 5123, None, Some(34963));
+    let (pos_acc, nrm_acc, idx_acc) = unit_cylinder(&mut bin);
     let colours = [
         [0.35, 0.6, 0.95, 1.0],
         [0.93, 0.55, 0.25, 1.0],
@@ -1012,28 +1065,7 @@ pub fn write_glb(scene: &GlbScene) -> Vec<u8> {
     let mut top = vec![1usize];
     let cylinder_tracks =
         |bin: &mut Bin, a: &[DVec3], b: &[DVec3], radius: &dyn Fn(usize) -> f64| {
-            let mut tr = Vec::with_capacity(frames);
-            let mut rot: Vec<u8> = Vec::with_capacity(frames * 16);
-            let mut sc = Vec::with_capacity(frames);
-            for f in 0..frames {
-                let (p, q) = (
-                    DVec3::from_array(to_gltf(a[f], scene.up).map(f64::from)),
-                    DVec3::from_array(to_gltf(b[f], scene.up).map(f64::from)),
-                );
-                let d = q - p;
-                let len = d.length();
-                let r = DQuat::from_rotation_arc(DVec3::Y, d.normalize_or(DVec3::Y));
-                tr.push([p.x as f32, p.y as f32, p.z as f32]);
-                for x in r.to_array() {
-                    rot.extend((x as f32).to_le_bytes());
-                }
-                let rad = radius(f).max(1e-6) as f32;
-                sc.push([rad, len.max(1e-6) as f32, rad]);
-            }
-            let ta = bin.vec3(&tr, false, None);
-            let ra = bin.push(&rot, frames, "VEC4", 5126, None, None);
-            let sa = bin.vec3(&sc, false, None);
-            (ta, ra, sa)
+            cylinder_tracks(bin, (a, b), radius, frames, scene.up)
         };
     for (name, a, b, radius) in &scene.segments {
         let n = nodes.len();
@@ -1089,11 +1121,74 @@ pub fn write_glb(scene: &GlbScene) -> Vec<u8> {
         "bufferViews": bin.views,
         "accessors": bin.accessors,
     });
-    let mut js = serde_json::to_vec(&doc).unwrap_or_default();
+    glb_container(serde_json::to_vec(&doc).unwrap_or_default(), bin.data)
+}
+
+/// A unit cylinder along +Y from 0 to 1, radius 1: its positions', normals' and indices'
+/// accessors.
+fn unit_cylinder(bin: &mut Bin) -> (usize, usize, usize) {
+    let seg = 16;
+    let (mut pos, mut nrm, mut idx): (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<u16>) =
+        (vec![], vec![], vec![]);
+    for i in 0..=seg {
+        let a = i as f32 / seg as f32 * std::f32::consts::TAU;
+        let (s, c) = a.sin_cos();
+        for y in [0.0, 1.0] {
+            pos.push([c, y, s]);
+            nrm.push([c, 0.0, s]);
+        }
+    }
+    for i in 0..seg as u16 {
+        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
+        idx.extend([a, c, b, b, c, d]);
+    }
+    let pos_acc = bin.vec3(&pos, true, Some(34962));
+    let nrm_acc = bin.vec3(&nrm, false, Some(34962));
+    let idx_bytes: Vec<u8> = idx.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let idx_acc = bin.push(&idx_bytes, idx.len(), "SCALAR", 5123, None, Some(34963));
+    (pos_acc, nrm_acc, idx_acc)
+}
+
+/// The translation, rotation and scale tracks (their accessors) of the unit cylinder stretched
+/// from `a` to `b` at every frame, `radius(frame)` wide.
+fn cylinder_tracks(
+    bin: &mut Bin,
+    (a, b): (&[DVec3], &[DVec3]),
+    radius: &dyn Fn(usize) -> f64,
+    frames: usize,
+    up: Axis,
+) -> (usize, usize, usize) {
+    let mut tr = Vec::with_capacity(frames);
+    let mut rot: Vec<u8> = Vec::with_capacity(frames * 16);
+    let mut sc = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let (p, q) = (
+            DVec3::from_array(to_gltf(a[f], up).map(f64::from)),
+            DVec3::from_array(to_gltf(b[f], up).map(f64::from)),
+        );
+        let d = q - p;
+        let len = d.length();
+        let r = DQuat::from_rotation_arc(DVec3::Y, d.normalize_or(DVec3::Y));
+        tr.push([p.x as f32, p.y as f32, p.z as f32]);
+        for x in r.to_array() {
+            rot.extend((x as f32).to_le_bytes());
+        }
+        let rad = radius(f).max(1e-6) as f32;
+        sc.push([rad, len.max(1e-6) as f32, rad]);
+    }
+    let ta = bin.vec3(&tr, false, None);
+    let ra = bin.push(&rot, frames, "VEC4", 5126, None, None);
+    let sa = bin.vec3(&sc, false, None);
+    (ta, ra, sa)
+}
+
+/// The binary glTF container of a JSON chunk and a binary chunk (its length already a multiple
+/// of 4): the JSON padded with spaces.
+fn glb_container(mut js: Vec<u8>, data: Vec<u8>) -> Vec<u8> {
     while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
-    let total = 12 + 8 + js.len() + 8 + bin.data.len();
+    let total = 12 + 8 + js.len() + 8 + data.len();
     let mut out = Vec::with_capacity(total);
     out.extend(b"glTF");
     out.extend(2u32.to_le_bytes());
@@ -1101,8 +1196,8 @@ pub fn write_glb(scene: &GlbScene) -> Vec<u8> {
     out.extend((js.len() as u32).to_le_bytes());
     out.extend(b"JSON");
     out.extend(js);
-    out.extend((bin.data.len() as u32).to_le_bytes());
+    out.extend((data.len() as u32).to_le_bytes());
     out.extend(b"BIN\0");
-    out.extend(bin.data);
+    out.extend(data);
     out
 }

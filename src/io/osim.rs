@@ -187,6 +187,46 @@ fn translates(joint: Node) -> bool {
 /// parsed tree. Full-body models have tens of thousands (Rajagopal 2016: about 40,000).
 pub const MAX_XML_NODES: u32 = 1 << 22;
 
+/// A joint of a 4.x JointSet: its parent and child bodies and its centre in each, through
+/// the joint's offset frames.
+fn joint_of_set(j: Node) -> Result<OsimJoint, OsimError> {
+    let name = j.attribute("name").unwrap_or("").to_string();
+    let bad = |why: &str| OsimError::Bad {
+        what: "joint",
+        name: name.clone(),
+        why: why.to_string(),
+    };
+    let parent_frame = text(j, "socket_parent_frame").ok_or_else(|| bad("no parent frame"))?;
+    let child_frame = text(j, "socket_child_frame").ok_or_else(|| bad("no child frame"))?;
+    // An offset frame of the joint, or a body itself.
+    let resolve = |frame: &str| -> Result<(String, DVec3), OsimError> {
+        let f = leaf(frame);
+        let offset = child(j, "frames").and_then(|fs| {
+            fs.children()
+                .find(|c| c.has_tag_name("PhysicalOffsetFrame") && c.attribute("name") == Some(f))
+        });
+        match offset {
+            Some(o) => {
+                let parent =
+                    text(o, "socket_parent").ok_or_else(|| bad("offset frame without parent"))?;
+                let t = vec3("joint", &name, text(o, "translation"))?;
+                Ok((leaf(parent).to_string(), t))
+            }
+            None => Ok((f.to_string(), DVec3::ZERO)),
+        }
+    };
+    let (parent_body, centre_in_parent_m) = resolve(parent_frame)?;
+    let (child_body, centre_in_child_m) = resolve(child_frame)?;
+    Ok(OsimJoint {
+        fixed_centre: !translates(j),
+        name,
+        parent_body,
+        child_body,
+        centre_in_parent_m,
+        centre_in_child_m,
+    })
+}
+
 pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
     let xml = xml.strip_prefix('\u{feff}').unwrap_or(xml);
     let options = roxmltree::ParsingOptions {
@@ -256,42 +296,7 @@ pub fn parse(xml: &str) -> Result<OsimModel, OsimError> {
         });
     }
     for j in set_objects("JointSet") {
-        let name = j.attribute("name").unwrap_or("").to_string();
-        let bad = |why: &str| OsimError::Bad {
-            what: "joint",
-            name: name.clone(),
-            why: why.to_string(),
-        };
-        let parent_frame = text(j, "socket_parent_frame").ok_or_else(|| bad("no parent frame"))?;
-        let child_frame = text(j, "socket_child_frame").ok_or_else(|| bad("no child frame"))?;
-        // An offset frame of the joint, or a body itself.
-        let resolve = |frame: &str| -> Result<(String, DVec3), OsimError> {
-            let f = leaf(frame);
-            let offset = child(j, "frames").and_then(|fs| {
-                fs.children().find(|c| {
-                    c.has_tag_name("PhysicalOffsetFrame") && c.attribute("name") == Some(f)
-                })
-            });
-            match offset {
-                Some(o) => {
-                    let parent = text(o, "socket_parent")
-                        .ok_or_else(|| bad("offset frame without parent"))?;
-                    let t = vec3("joint", &name, text(o, "translation"))?;
-                    Ok((leaf(parent).to_string(), t))
-                }
-                None => Ok((f.to_string(), DVec3::ZERO)),
-            }
-        };
-        let (parent_body, centre_in_parent_m) = resolve(parent_frame)?;
-        let (child_body, centre_in_child_m) = resolve(child_frame)?;
-        out.joints.push(OsimJoint {
-            fixed_centre: !translates(j),
-            name,
-            parent_body,
-            child_body,
-            centre_in_parent_m,
-            centre_in_child_m,
-        });
+        out.joints.push(joint_of_set(j)?);
     }
     for m in set_objects("MarkerSet") {
         let name = m.attribute("name").unwrap_or("").to_string();

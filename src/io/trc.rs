@@ -74,70 +74,13 @@ pub fn read(text: &str) -> Result<Trial, TextError> {
 /// reserve the markers at once).
 pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial, TextError> {
     let mut lines = LineReader::new(r);
-    let mut header: Vec<String> = Vec::with_capacity(5);
-    while header.len() < 5 {
-        match lines.next_line()? {
-            Some((_, l)) => header.push(l.to_string()),
-            None => break,
-        }
-    }
-    if !header
-        .first()
-        .is_some_and(|l| l.starts_with("PathFileType"))
-    {
-        return Err(err(
-            1,
-            "not a TRC file: the first line does not start with PathFileType",
-        ));
-    }
-    if header.len() < 5 {
-        return Err(err(
-            header.len(),
-            format!(
-                "the file ends at line {} inside the header (PathFileType, keys, values, labels, X1 Y1 Z1)",
-                header.len()
-            ),
-        ));
-    }
-    let (keys, values) = header_fields(&header[1], &header[2]);
-    let get = |k: &str| {
-        keys.iter()
-            .position(|x| x.eq_ignore_ascii_case(k))
-            .and_then(|i| values.get(i).copied())
-    };
-    let rate: f64 = get("DataRate")
-        .and_then(|v| v.parse().ok())
-        .filter(|r: &f64| r.is_finite() && *r > 0.0)
-        .ok_or_else(|| err(3, "DataRate is missing or not a positive number"))?;
-    let n_markers: usize = get("NumMarkers")
-        .and_then(|v| v.parse().ok())
-        .ok_or_else(|| err(3, "NumMarkers is missing or not a number"))?;
-    let declared_frames: Option<usize> = get("NumFrames").and_then(|v| v.parse().ok());
-    let units = get("Units").unwrap_or("mm");
-    let scale = length_scale(units)
-        .ok_or_else(|| err(3, format!("unknown Units '{units}' (mm, cm or m)")))?;
-
-    let label_fields: Vec<&str> = header[3].split('\t').collect();
-    if label_fields.len() < 2 || !label_fields[0].trim().starts_with("Frame") {
-        return Err(err(4, "the marker label line does not start with Frame#"));
-    }
-    let mut labels: Vec<String> = label_fields[2..]
-        .iter()
-        .map(|s| s.trim())
-        .filter(|s| !s.is_empty())
-        .map(String::from)
-        .collect();
-    if labels.len() < n_markers {
-        return Err(err(
-            4,
-            format!(
-                "NumMarkers is {n_markers} but the label line names {}",
-                labels.len()
-            ),
-        ));
-    }
-    labels.truncate(n_markers);
-    drop(header);
+    let TrcHeader {
+        rate,
+        n_markers,
+        declared_frames,
+        scale,
+        labels,
+    } = read_header(&mut lines)?;
 
     let ctx = RowContext {
         n_markers,
@@ -235,24 +178,7 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
     }
     positions.shrink_to_fit();
     let mut trial = Trial::empty(Format::Trc);
-    if let Some(d) = declared_frames {
-        if d > rows {
-            trial.warnings.push(format!(
-                "NumFrames says {d}, the file holds {rows} rows: the file is truncated or its header is wrong"
-            ));
-        } else if d != rows {
-            trial
-                .warnings
-                .push(format!("NumFrames says {d}, the file holds {rows} rows"));
-        }
-    }
-    if let (Some(b), Some(l)) = (before_last_fields, last_fields) {
-        if l < b {
-            trial.warnings.push(format!(
-                "the last row has {l} fields, the row before it {b}: the file is cut inside its last row (its missing markers read as gaps)"
-            ));
-        }
-    }
+    trial.warnings = count_warnings(declared_frames, rows, before_last_fields, last_fields);
     let rate = rate_from_times(rate, &times, &mut trial.warnings);
     trial.point_rate_hz = rate;
     // The time column is often rounded: snap the first time to the frame grid.
@@ -264,6 +190,118 @@ pub fn read_from(r: impl BufRead + Send, size_hint: Option<u64>) -> Result<Trial
         positions_m: positions,
     };
     Ok(trial)
+}
+
+/// The TRC header's five lines: the rate, the marker count and labels, NumFrames when it is
+/// a number, and the metres per unit.
+struct TrcHeader {
+    rate: f64,
+    n_markers: usize,
+    declared_frames: Option<usize>,
+    scale: f64,
+    labels: Vec<String>,
+}
+
+/// The header (PathFileType, keys, values, labels, X1 Y1 Z1), checked.
+fn read_header<R: BufRead>(lines: &mut LineReader<R>) -> Result<TrcHeader, TextError> {
+    let mut header: Vec<String> = Vec::with_capacity(5);
+    while header.len() < 5 {
+        match lines.next_line()? {
+            Some((_, l)) => header.push(l.to_string()),
+            None => break,
+        }
+    }
+    if !header
+        .first()
+        .is_some_and(|l| l.starts_with("PathFileType"))
+    {
+        return Err(err(
+            1,
+            "not a TRC file: the first line does not start with PathFileType",
+        ));
+    }
+    if header.len() < 5 {
+        return Err(err(
+            header.len(),
+            format!(
+                "the file ends at line {} inside the header (PathFileType, keys, values, labels, X1 Y1 Z1)",
+                header.len()
+            ),
+        ));
+    }
+    let (keys, values) = header_fields(&header[1], &header[2]);
+    let get = |k: &str| {
+        keys.iter()
+            .position(|x| x.eq_ignore_ascii_case(k))
+            .and_then(|i| values.get(i).copied())
+    };
+    let rate: f64 = get("DataRate")
+        .and_then(|v| v.parse().ok())
+        .filter(|r: &f64| r.is_finite() && *r > 0.0)
+        .ok_or_else(|| err(3, "DataRate is missing or not a positive number"))?;
+    let n_markers: usize = get("NumMarkers")
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| err(3, "NumMarkers is missing or not a number"))?;
+    let declared_frames: Option<usize> = get("NumFrames").and_then(|v| v.parse().ok());
+    let units = get("Units").unwrap_or("mm");
+    let scale = length_scale(units)
+        .ok_or_else(|| err(3, format!("unknown Units '{units}' (mm, cm or m)")))?;
+
+    let label_fields: Vec<&str> = header[3].split('\t').collect();
+    if label_fields.len() < 2 || !label_fields[0].trim().starts_with("Frame") {
+        return Err(err(4, "the marker label line does not start with Frame#"));
+    }
+    let mut labels: Vec<String> = label_fields[2..]
+        .iter()
+        .map(|s| s.trim())
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect();
+    if labels.len() < n_markers {
+        return Err(err(
+            4,
+            format!(
+                "NumMarkers is {n_markers} but the label line names {}",
+                labels.len()
+            ),
+        ));
+    }
+    labels.truncate(n_markers);
+    Ok(TrcHeader {
+        rate,
+        n_markers,
+        declared_frames,
+        scale,
+        labels,
+    })
+}
+
+/// What the rows read say against the header: NumFrames against the rows, and a last row cut
+/// short (fewer fields than the row before it).
+fn count_warnings(
+    declared_frames: Option<usize>,
+    rows: usize,
+    before_last_fields: Option<usize>,
+    last_fields: Option<usize>,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(d) = declared_frames {
+        if d > rows {
+            out.push(format!(
+                "NumFrames says {d}, the file holds {rows} rows: the file is truncated or its header is wrong"
+            ));
+        } else if d != rows {
+            out.push(format!("NumFrames says {d}, the file holds {rows} rows"));
+        }
+    }
+    if let (Some(b), Some(l)) = (before_last_fields, last_fields) {
+        if l < b {
+            out.push(format!(
+                "the last row has {l} fields, the row before it {b}: the file is cut inside its last row (its missing markers read as gaps)"
+            ));
+        }
+    }
+    out
 }
 
 /// Tab-separated fields of a block's last non-blank line and of the line before it.
