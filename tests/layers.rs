@@ -120,12 +120,46 @@ fn the_check_sees_an_import_from_above() {
     assert!(rank("io") < rank("dynamics"));
 }
 
-/// The command line stays thin: no function in `src/cli/` is longer than 80 lines.
+/// The core (every module below `report`) returns typed errors (`thiserror`): `anyhow`, which
+/// adds context for a person to read, is for the edges (`report`, `cli`, `ui`). Comments may
+/// name it.
 #[test]
-fn command_functions_are_short() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/cli");
+fn the_core_never_uses_anyhow() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
-    rust_files(&dir, &mut files);
+    rust_files(&src, &mut files);
+    let mut found = Vec::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).unwrap();
+        let top = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy()
+            .trim_end_matches(".rs")
+            .to_string();
+        if !rank(&top).is_some_and(|r| r < rank("report").unwrap()) {
+            continue;
+        }
+        let text = std::fs::read_to_string(f).unwrap();
+        for (i, l) in text.lines().enumerate() {
+            if l.split("//").next().unwrap_or("").contains("anyhow") {
+                found.push(format!("{}:{}: {}", rel.display(), i + 1, l.trim()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "anyhow in the core:\n{}",
+        found.join("\n")
+    );
+}
+
+/// Functions longer than `max` lines (from `fn` to its closing brace) in the files under `dir`.
+fn long_functions(dir: &Path, max: usize) -> Vec<String> {
+    let mut files = Vec::new();
+    rust_files(dir, &mut files);
     let mut long = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();
@@ -141,14 +175,37 @@ fn command_functions_are_short() {
                 .iter()
                 .position(|x| x.trim_end() == close)
                 .map_or(lines.len(), |k| i + 1 + k);
-            if end - i + 1 > 80 {
+            if end - i + 1 > max {
                 long.push(format!("{}:{} {} lines", f.display(), i + 1, end - i + 1));
             }
         }
     }
+    long
+}
+
+/// The command line stays thin: no function in `src/cli/` is longer than 80 lines.
+#[test]
+fn command_functions_are_short() {
+    let long = long_functions(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src/cli"), 80);
     assert!(
         long.is_empty(),
         "functions over 80 lines:\n{}",
+        long.join("\n")
+    );
+}
+
+/// The readers, the trial, the event detectors and the adaptations read as named steps: no
+/// function in `src/io`, `src/trial`, `src/events` or `src/adapt` is longer than 120 lines.
+#[test]
+fn reader_and_core_functions_are_named_steps() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let long: Vec<String> = ["io", "trial", "events", "adapt"]
+        .iter()
+        .flat_map(|d| long_functions(&src.join(d), 120))
+        .collect();
+    assert!(
+        long.is_empty(),
+        "functions over 120 lines:\n{}",
         long.join("\n")
     );
 }
