@@ -247,7 +247,7 @@ fn motion_header(
         }
         Ok(l)
     };
-    let l = expect(tokens, "Frames:")?;
+    let l = expect(&mut *tokens, "Frames:")?;
     let frames = tokens.number(l)?;
     if !(frames >= 0.0 && frames.fract() == 0.0) {
         return Err(err(l, format!("Frames: {frames} is not a count")));
@@ -284,8 +284,8 @@ fn motion_header(
             ),
         ));
     }
-    let l = expect(tokens, "Frame")?;
-    let _ = expect(tokens, "Time:")?;
+    let l = expect(&mut *tokens, "Frame")?;
+    let _ = expect(&mut *tokens, "Time:")?;
     let dt = tokens.number(l)?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(err(l, format!("Frame Time {dt} is not a positive number")));
