@@ -129,7 +129,10 @@ fn a_cut_grf_file_is_warned_by_analyze() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("warning: the header declares"), "{stderr}");
+    // Said once, named by the file it is about (the trial carries its force file's warnings).
+    let said = "warning: walk_grf.mot: the header declares";
+    assert_eq!(stderr.matches("the header declares").count(), 1, "{stderr}");
+    assert!(stderr.contains(said), "{stderr}");
 }
 
 fn one_marker_spec(frames: usize) -> C3dSpec {

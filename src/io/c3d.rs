@@ -1576,7 +1576,7 @@ fn parameter_section(params: &[(u8, String, WrittenParam)]) -> Option<Vec<u8>> {
         ps.extend(3i16.to_le_bytes());
         ps.push(0);
     }
-    for (gid, name, (t, dims, data)) in &params {
+    for (gid, name, (t, dims, data)) in params {
         ps.extend([name.len() as u8, *gid]);
         ps.extend(name.as_bytes());
         let next = (2 + 2 + dims.len() + data.len() + 1) as i16;
