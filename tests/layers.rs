@@ -139,7 +139,7 @@ fn the_core_never_uses_anyhow() {
             .to_string_lossy()
             .trim_end_matches(".rs")
             .to_string();
-        if !rank(&top).is_some_and(|r| r < rank("report").unwrap()) {
+        if rank(&top).is_none_or(|r| r >= rank("report").unwrap()) {
             continue;
         }
         let text = std::fs::read_to_string(f).unwrap();

@@ -339,7 +339,7 @@ pub fn blend_captures(
                     .as_deref()
                     .map(|p| p.display().to_string())
                     .unwrap_or_default(),
-                source,
+                source: Box::new(source),
             })?;
         analyses.push(a);
     }

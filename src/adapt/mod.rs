@@ -160,7 +160,7 @@ pub enum AdaptError {
     Trial {
         file: String,
         #[source]
-        source: AnalysisError,
+        source: Box<AnalysisError>,
     },
     /// A value out of the parameter's range ([`Param::check`]'s message).
     #[error("{0}")]

@@ -900,7 +900,7 @@ fn analog_layout(
         0
     } else {
         let from_rate = analog_rate_param.map(|a| (a / rate).round() as usize);
-        let from_header = if h.analog_per_frame > 0 && h.analog_per_frame % n_analog == 0 {
+        let from_header = if h.analog_per_frame > 0 && h.analog_per_frame.is_multiple_of(n_analog) {
             Some(h.analog_per_frame / n_analog)
         } else {
             None
