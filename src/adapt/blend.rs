@@ -24,8 +24,7 @@ use crate::events::Events;
 use crate::model::markerset::{CentreDef, MarkerSet};
 use crate::model::pipeline::Model;
 use crate::trial::{Markers, Trial};
-use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use serde::Serialize;
 
 /// One trial to blend: its clock and axes, its model (the centres) and its events.
 pub struct BlendInput<'a> {
@@ -84,6 +83,88 @@ impl Cycle {
     }
 }
 
+/// Trial `k`'s first complete right gait cycle (two right heel strikes with every centre of
+/// `names` and the pelvis measured between) and its walking frame.
+fn cycle_of(k: usize, b: &BlendInput, names: &[String], up: DVec3) -> Result<Cycle, AdaptError> {
+    let which = format!("trial {}", k + 1);
+    if b.trial.vertical_axis.unit() != up {
+        return Err(bad(format!(
+            "{which} has another vertical axis than trial 1"
+        )));
+    }
+    let c = &b.model.centres;
+    let tracks: Vec<&[DVec3]> = names
+        .iter()
+        .map(|n| {
+            c.trajectory(n)
+                .ok_or_else(|| bad(format!("{which} has no centre {n} (trial 1 has)")))
+        })
+        .collect::<Result<_, _>>()?;
+    let mid = c
+        .trajectory("mid_hip")
+        .ok_or_else(|| bad(format!("{which} has no pelvis")))?;
+    let mut hs = b.events.right.heel_strike.clone();
+    hs.sort_by(f64::total_cmp);
+    let last = b.trial.frame_time_s(b.trial.frames().saturating_sub(1));
+    let complete = hs.windows(2).find(|p| {
+        let (a, e) = (p[0], p[1]);
+        let (fa, fe) = (
+            b.trial.frame_at(a).max(0) as usize,
+            b.trial.frame_at(e) as usize + 1,
+        );
+        a >= b.trial.first_frame_time_s
+            && e <= last
+            && e > a
+            && tracks
+                .iter()
+                .chain(std::iter::once(&mid))
+                .all(|t| t[fa..fe.min(t.len())].iter().all(|p| p.is_finite()))
+    });
+    let Some(p) = complete else {
+        return Err(bad(format!(
+            "{which} has no complete right gait cycle (two right heel strikes with every centre measured between)"
+        )));
+    };
+    let input = crate::events::input_from_model(b.model, b.trial);
+    let prog = DVec3::from_array(input.walk().progression);
+    let prog = (prog - up * prog.dot(up)).normalize_or(DVec3::NAN);
+    if !prog.is_finite() {
+        return Err(bad(format!("{which}: no walking direction")));
+    }
+    let m0 = sample(b.trial, mid, p[0]);
+    Ok(Cycle {
+        start_s: p[0],
+        end_s: p[1],
+        origin: m0 - up * m0.dot(up),
+        prog,
+        left: up.cross(prog),
+        up,
+        floor_m: crate::dynamics::floor_height(b.model, up),
+    })
+}
+
+/// The marker set that reads a blend: each centre the marker of its name.
+fn centres_set(names: &[String]) -> MarkerSet {
+    MarkerSet {
+        name: "locoproof-centres".into(),
+        description: "the blended articular centres".into(),
+        requires: Vec::new(),
+        pelvis: None,
+        centres: names
+            .iter()
+            .map(|n| {
+                (
+                    n.clone(),
+                    CentreDef::Mean {
+                        mean: vec![n.clone()],
+                    },
+                )
+            })
+            .collect::<BTreeMap<_, _>>(),
+        optional: Vec::new(),
+    }
+}
+
 pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Blend, AdaptError> {
     let Some(first) = inputs.first() else {
         return Err(bad("no trial to blend".into()));
@@ -116,61 +197,7 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
     let up = first.trial.vertical_axis.unit();
     let mut cyc = Vec::new();
     for (k, b) in inputs.iter().enumerate() {
-        let which = format!("trial {}", k + 1);
-        if b.trial.vertical_axis.unit() != up {
-            return Err(bad(format!(
-                "{which} has another vertical axis than trial 1"
-            )));
-        }
-        let c = &b.model.centres;
-        let tracks: Vec<&[DVec3]> = names
-            .iter()
-            .map(|n| {
-                c.trajectory(n)
-                    .ok_or_else(|| bad(format!("{which} has no centre {n} (trial 1 has)")))
-            })
-            .collect::<Result<_, _>>()?;
-        let mid = c
-            .trajectory("mid_hip")
-            .ok_or_else(|| bad(format!("{which} has no pelvis")))?;
-        let mut hs = b.events.right.heel_strike.clone();
-        hs.sort_by(f64::total_cmp);
-        let last = b.trial.frame_time_s(b.trial.frames().saturating_sub(1));
-        let complete = hs.windows(2).find(|p| {
-            let (a, e) = (p[0], p[1]);
-            let (fa, fe) = (
-                b.trial.frame_at(a).max(0) as usize,
-                b.trial.frame_at(e) as usize + 1,
-            );
-            a >= b.trial.first_frame_time_s
-                && e <= last
-                && e > a
-                && tracks
-                    .iter()
-                    .chain(std::iter::once(&mid))
-                    .all(|t| t[fa..fe.min(t.len())].iter().all(|p| p.is_finite()))
-        });
-        let Some(p) = complete else {
-            return Err(bad(format!(
-                "{which} has no complete right gait cycle (two right heel strikes with every centre measured between)"
-            )));
-        };
-        let input = crate::events::input_from_model(b.model, b.trial);
-        let prog = DVec3::from_array(input.walk().progression);
-        let prog = (prog - up * prog.dot(up)).normalize_or(DVec3::NAN);
-        if !prog.is_finite() {
-            return Err(bad(format!("{which}: no walking direction")));
-        }
-        let m0 = sample(b.trial, mid, p[0]);
-        cyc.push(Cycle {
-            start_s: p[0],
-            end_s: p[1],
-            origin: m0 - up * m0.dot(up),
-            prog,
-            left: up.cross(prog),
-            up,
-            floor_m: crate::dynamics::floor_height(b.model, up),
-        });
+        cyc.push(cycle_of(k, b, &names, up)?);
     }
     let cycle_s: f64 = cyc
         .iter()
@@ -249,24 +276,7 @@ pub fn blend(inputs: &[BlendInput], weights: &[f64], cycles: usize) -> Result<Bl
     trial.vertical_axis = first.trial.vertical_axis;
     trial.subject = first.trial.subject.clone();
     trial.markers = markers;
-    let set = MarkerSet {
-        name: "locoproof-centres".into(),
-        description: "the blended articular centres".into(),
-        requires: Vec::new(),
-        pelvis: None,
-        centres: names
-            .iter()
-            .map(|n| {
-                (
-                    n.clone(),
-                    CentreDef::Mean {
-                        mean: vec![n.clone()],
-                    },
-                )
-            })
-            .collect::<BTreeMap<_, _>>(),
-        optional: Vec::new(),
-    };
+    let set = centres_set(&names);
     Ok(Blend {
         trial,
         set,
@@ -286,7 +296,7 @@ pub fn analyze_blend(
     o.model.cutoff_hz = None;
     o.model.static_trial = None;
     o.model.osim = None;
-    Ok(crate::dynamics::analysis::analyze(&b.trial, None, &o)?)
+    Ok(crate::dynamics::analysis::analyze(&b.trial, &o)?)
 }
 /// Walking speed over the analysis: the pelvis's horizontal travel per second (0 on a
 /// treadmill).
@@ -309,24 +319,28 @@ fn pelvis_speed(a: &crate::dynamics::analysis::Analysis) -> f64 {
     }
 }
 
-/// The `blend` command: analyse each trial, blend them, analyse the blend.
-pub fn blend_files(
-    files: &[PathBuf],
+/// The `blend` command's work on its captures: each analysed, blended, the blend analysed.
+/// Returns the report and the blend (whose trial the command may write).
+pub fn blend_captures(
+    trials: &[Trial],
     weights: Option<&[f64]>,
     cycles: usize,
-    out: Option<&Path>,
     opts: &crate::dynamics::analysis::AnalysisOptions,
-) -> anyhow::Result<Value> {
-    use crate::io::{self, OpenOptions};
-    use anyhow::Context;
-    anyhow::ensure!(!files.is_empty(), "blend needs at least one trial");
-    let mut trials = Vec::new();
+) -> Result<(BlendReport, Blend), AdaptError> {
+    if trials.is_empty() {
+        return Err(AdaptError::Refused("blend needs at least one trial".into()));
+    }
     let mut analyses = Vec::new();
-    for f in files {
-        let (t, forces) = io::open_with_forces(f, None, &OpenOptions::default())?;
-        let a = crate::dynamics::analysis::analyze(&t, forces.as_ref(), opts)
-            .with_context(|| format!("{}", f.display()))?;
-        trials.push(t);
+    for t in trials {
+        let a =
+            crate::dynamics::analysis::analyze(t, opts).map_err(|source| AdaptError::Trial {
+                file: t
+                    .path
+                    .as_deref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                source: Box::new(source),
+            })?;
         analyses.push(a);
     }
     let inputs: Vec<crate::adapt::blend::BlendInput> = trials
@@ -338,7 +352,7 @@ pub fn blend_files(
             events: &a.events,
         })
         .collect();
-    let equal = vec![1.0; files.len()];
+    let equal = vec![1.0; trials.len()];
     let b = crate::adapt::blend::blend(&inputs, weights.unwrap_or(&equal), cycles)?;
     // The same subject: the first trial's mass unless one is given.
     let mut bopts = opts.clone();
@@ -349,28 +363,59 @@ pub fn blend_files(
             .unwrap_or(analyses[0].model.body.mass_kg),
     );
     let a = crate::adapt::blend::analyze_blend(&b, &bopts)?;
-    if let Some(p) = out {
-        io::write_atomic(p, crate::io::trc::write(&b.trial).as_bytes())?;
-    }
-    let trials_doc: Vec<Value> = files
+    let blended = trials
         .iter()
         .zip(&analyses)
         .zip(&b.cycles)
-        .map(|((f, x), c)| {
-            json!({"file": f, "cycle_s": c[1] - c[0], "cycle_start_s": c[0], "speed_m_s": pelvis_speed(x),
-                   "peak_vertical_grf_n": x.peak_vertical_grf_n(), "verdict": x.validation.verdict, "mass_kg": x.model.body.mass_kg})
+        .map(|((t, x), c)| BlendedTrial {
+            file: t.path.clone(),
+            cycle_s: c[1] - c[0],
+            cycle_start_s: c[0],
+            speed_m_s: pelvis_speed(x),
+            peak_vertical_grf_n: x.peak_vertical_grf_n(),
+            verdict: x.validation.verdict,
+            mass_kg: x.model.body.mass_kg,
         })
         .collect();
-    Ok(json!({
-        "weights": b.weights,
-        "cycles": cycles,
-        "cycle_s": b.cycle_s,
-        "speed_m_s": pelvis_speed(&a),
-        "mass_kg": a.model.body.mass_kg,
-        "peak_vertical_grf_n": a.peak_vertical_grf_n(),
-        "verdict": a.validation.verdict,
-        "reasons": a.validation.reasons,
-        "trials": trials_doc,
-        "out": out,
-    }))
+    let report = BlendReport {
+        weights: b.weights.clone(),
+        cycles,
+        cycle_s: b.cycle_s,
+        speed_m_s: pelvis_speed(&a),
+        mass_kg: a.model.body.mass_kg,
+        peak_vertical_grf_n: a.peak_vertical_grf_n(),
+        verdict: a.validation.verdict,
+        reasons: a.validation.reasons,
+        trials: blended,
+        out: None,
+    };
+    Ok((report, b))
+}
+
+/// The `blend` document ([`blend_captures`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct BlendReport {
+    pub weights: Vec<f64>,
+    pub cycles: usize,
+    pub cycle_s: f64,
+    pub speed_m_s: f64,
+    pub mass_kg: f64,
+    pub peak_vertical_grf_n: f64,
+    pub verdict: crate::dynamics::verdict::Verdict,
+    pub reasons: Vec<String>,
+    pub trials: Vec<BlendedTrial>,
+    /// The file the blend was written to (set by the command that wrote it).
+    pub out: Option<std::path::PathBuf>,
+}
+
+/// One trial of a [`BlendReport`]: its cycle, speed, peak vertical GRF, verdict and mass.
+#[derive(Clone, Debug, Serialize)]
+pub struct BlendedTrial {
+    pub file: Option<std::path::PathBuf>,
+    pub cycle_s: f64,
+    pub cycle_start_s: f64,
+    pub speed_m_s: f64,
+    pub peak_vertical_grf_n: f64,
+    pub verdict: crate::dynamics::verdict::Verdict,
+    pub mass_kg: f64,
 }

@@ -39,7 +39,6 @@ use crate::dynamics::analysis::{self, Analysis, AnalysisError, AnalysisOptions};
 use crate::model::markerset::Centres;
 use crate::model::pipeline::{self, Model, ModelError};
 use crate::trial::Trial;
-use std::path::Path;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -156,6 +155,13 @@ pub enum AdaptError {
     Analysis(#[from] AnalysisError),
     #[error("blend: {0}")]
     Blend(String),
+    /// A capture whose analysis failed, named by its file.
+    #[error("{file}")]
+    Trial {
+        file: String,
+        #[source]
+        source: Box<AnalysisError>,
+    },
     /// A value out of the parameter's range ([`Param::check`]'s message).
     #[error("{0}")]
     Refused(String),
@@ -369,6 +375,57 @@ const LEG: [&str; 8] = [
     "r_knee", "l_knee", "r_ankle", "l_ankle", "r_heel", "l_heel", "r_toe", "l_toe",
 ];
 
+/// `dof`: the centres rebuilt on the chain `mech` (its reconstruction of the measured
+/// posture), each heel turned with its rebuilt foot about the ankle.
+fn rebuild_on_chain(c: &mut Centres, mech: &crate::model::chain::Mechanics) {
+    let posture = crate::model::chain::reconstruct(mech, c);
+    for s in ["r", "l"] {
+        // Heels turn with the rebuilt foot about the ankle.
+        let (Some(a), Some(toe), Some(heel), Some(toe2)) = (
+            c.trajectory(&format!("{s}_ankle")),
+            c.trajectory(&format!("{s}_toe")),
+            c.trajectory(&format!("{s}_heel")),
+            posture.rebuilt(&format!("{s}_toe")),
+        ) else {
+            continue;
+        };
+        let a2 = posture.rebuilt(&format!("{s}_ankle")).unwrap_or(a);
+        let heel2: Vec<DVec3> = (0..c.frames)
+            .map(|f| {
+                let q = glam::DQuat::from_rotation_arc(
+                    (toe[f] - a[f]).normalize_or_zero(),
+                    (toe2[f] - a2[f]).normalize_or_zero(),
+                );
+                a2[f] + q * (heel[f] - a[f])
+            })
+            .collect();
+        set(c, &format!("{s}_heel"), heel2);
+    }
+    for (name, traj) in posture.names.iter().zip(&posture.rebuilt) {
+        if traj.iter().any(|p| p.is_finite()) {
+            set(c, name, traj.clone());
+        }
+    }
+}
+
+/// `style`: every centre above the legs raised (or lowered) by (value − 1) times the pelvis's
+/// height above the floor at that frame, so that 1 is the identity.
+fn raise_upper_body(c: &mut Centres, value: f64, up: DVec3, floor: f64) {
+    let l = leg_lengths(c);
+    let leg = (l[0].0 + l[0].1 + l[1].0 + l[1].1) / 2.0;
+    let mid = c.trajectory("mid_hip").unwrap_or(&[]).to_vec();
+    let lower: Vec<&str> = LEG.to_vec();
+    for k in 0..c.names.len() {
+        if lower.contains(&c.names[k].as_str()) {
+            continue;
+        }
+        for (p, m) in c.track_mut(k).iter_mut().zip(&mid) {
+            let erect = (m.dot(up) - floor) / leg;
+            *p += up * (erect * (value - 1.0) * leg);
+        }
+    }
+}
+
 /// Adapts a measured model; `up` and `prog` are the lab vertical and the progression direction.
 pub fn adapt(
     original: &Model,
@@ -389,6 +446,12 @@ pub fn adapt(
     }
     let mut c = original.centres.clone();
     let mut t = trial.clone();
+    if t.ground_reactions_file.is_some() {
+        // A force file's reactions stay with the original motion, as when the reader gave them
+        // apart (a C3D's own plates are carried, as they always were): the sweeps keep their
+        // numbers.
+        t = t.without_plates();
+    }
     let mut mopts = opts.model.clone();
     let mut clamped = 0;
     let floor = crate::dynamics::floor_height(original, up);
@@ -423,34 +486,7 @@ pub fn adapt(
             let dof = value.round() as usize;
             let mech =
                 crate::model::chain::Mechanics::preset(dof).ok_or_else(|| bad("38 or 26"))?;
-            let posture = crate::model::chain::reconstruct(&mech, &c);
-            for s in ["r", "l"] {
-                // Heels turn with the rebuilt foot about the ankle.
-                let (Some(a), Some(toe), Some(heel), Some(toe2)) = (
-                    c.trajectory(&format!("{s}_ankle")),
-                    c.trajectory(&format!("{s}_toe")),
-                    c.trajectory(&format!("{s}_heel")),
-                    posture.rebuilt(&format!("{s}_toe")),
-                ) else {
-                    continue;
-                };
-                let a2 = posture.rebuilt(&format!("{s}_ankle")).unwrap_or(a);
-                let heel2: Vec<DVec3> = (0..c.frames)
-                    .map(|f| {
-                        let q = glam::DQuat::from_rotation_arc(
-                            (toe[f] - a[f]).normalize_or_zero(),
-                            (toe2[f] - a2[f]).normalize_or_zero(),
-                        );
-                        a2[f] + q * (heel[f] - a[f])
-                    })
-                    .collect();
-                set(&mut c, &format!("{s}_heel"), heel2);
-            }
-            for (name, traj) in posture.names.iter().zip(&posture.rebuilt) {
-                if traj.iter().any(|p| p.is_finite()) {
-                    set(&mut c, name, traj.clone());
-                }
-            }
+            rebuild_on_chain(&mut c, &mech);
             mopts.dof = dof;
         }
         Param::StepLength => {
@@ -464,19 +500,7 @@ pub fn adapt(
             clamped = place_knees(&original.centres, &mut c, [(1.0, 1.0); 2], prog);
         }
         Param::Style => {
-            let l = leg_lengths(&c);
-            let leg = (l[0].0 + l[0].1 + l[1].0 + l[1].1) / 2.0;
-            let mid = c.trajectory("mid_hip").unwrap_or(&[]).to_vec();
-            let lower: Vec<&str> = LEG.to_vec();
-            for k in 0..c.names.len() {
-                if lower.contains(&c.names[k].as_str()) {
-                    continue;
-                }
-                for (p, m) in c.track_mut(k).iter_mut().zip(&mid) {
-                    let erect = (m.dot(up) - floor) / leg;
-                    *p += up * (erect * (value - 1.0) * leg);
-                }
-            }
+            raise_upper_body(&mut c, value, up, floor);
             clamped = place_knees(&original.centres, &mut c, [(1.0, 1.0); 2], prog);
         }
         Param::Speed => {
@@ -617,7 +641,7 @@ pub fn analyze_adapted(
         trial.events = events;
         aopts.events = Some("file".to_string());
     }
-    let mut r = analysis::analyze_model(&trial, model, None, &aopts)?;
+    let mut r = analysis::analyze_model(&trial, model, &aopts)?;
     if carried {
         r.events_method = format!("the original's ({})", original.events_method);
     }
@@ -785,7 +809,6 @@ pub fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
 /// Runs a whole sweep: the original analysed once, then every value adapted and analysed.
 pub fn sweep(
     trial: &Trial,
-    forces: Option<&Trial>,
     param: Param,
     values: &[f64],
     opts: &AnalysisOptions,
@@ -793,7 +816,7 @@ pub fn sweep(
 ) -> Result<(Analysis, Vec<SweepValue>), AdaptError> {
     // The original is analysed as `analyze` does (with its plates, which may weigh the subject),
     // so that the sweep's value 1 gives the same numbers.
-    let mut original = analysis::analyze(trial, forces, opts)?;
+    let mut original = analysis::analyze(trial, opts)?;
     let mut out = Vec::with_capacity(values.len());
     let mut aopts = opts.clone();
     // Every adapted motion keeps the original's mass (scaled for `scale`) and its events.
@@ -829,19 +852,16 @@ pub fn sweep(
     Ok((original, out))
 }
 
-/// `compare ORIGINAL ADAPTED`: both analysed, the adapted one's GRF against the original's
+/// `compare ORIGINAL ADAPTED`: both captures analysed, the adapted one's GRF against the original's
 /// over the normalised time (figures 6b–11b), the GRF scale factor, the limb-COG distance and
 /// the body-mass change equivalent to the largest vertical difference (§6.2.3).
-pub fn compare_files(
-    original: &Path,
-    adapted: &Path,
+pub fn compare_captures(
+    original: &Trial,
+    adapted: &Trial,
     opts: &AnalysisOptions,
-) -> anyhow::Result<serde_json::Value> {
-    use crate::io::{self, OpenOptions};
-    let (to, fo) = io::open_with_forces(original, None, &OpenOptions::default())?;
-    let (ta, fa) = io::open_with_forces(adapted, None, &OpenOptions::default())?;
-    let a = analysis::analyze(&to, fo.as_ref(), opts)?;
-    let b = analysis::analyze(&ta, fa.as_ref(), opts)?;
+) -> Result<Comparison, AdaptError> {
+    let a = analysis::analyze(original, opts)?;
+    let b = analysis::analyze(adapted, opts)?;
     let c = crate::adapt::compare(&a, &b, f64::NAN, 0);
     // The body-mass change equivalent to the largest vertical GRF difference (§6.2.3).
     let max_diff = c
@@ -857,16 +877,61 @@ pub fn compare_files(
         )
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max);
-    let doc = serde_json::json!({
-        "original": {"file": original, "mass_kg": a.model.body.mass_kg, "verdict": a.validation.verdict},
-        "adapted": {"file": adapted, "mass_kg": b.model.body.mass_kg, "verdict": b.validation.verdict, "reasons": b.validation.reasons},
-        "rmse_n": c.rmse_n,
-        "components": ["vertical", "fore_aft", "lateral"],
-        "grf_scale": c.grf_scale,
-        "peak_vertical_grf_n": {"original": a.peak_vertical_grf_n(), "adapted": c.peak_vertical_grf_n},
-        "limb_cog_distance_m": c.limb_cog_distance_m,
-        "largest_vertical_difference_n": max_diff,
-        "equivalent_mass_change_kg": max_diff / crate::dynamics::GRAVITY_M_S2,
-    });
-    Ok(doc)
+    Ok(Comparison {
+        original: Compared {
+            file: original.path.clone(),
+            mass_kg: a.model.body.mass_kg,
+            verdict: a.validation.verdict,
+            reasons: None,
+        },
+        adapted: Compared {
+            file: adapted.path.clone(),
+            mass_kg: b.model.body.mass_kg,
+            verdict: b.validation.verdict,
+            reasons: Some(b.validation.reasons),
+        },
+        rmse_n: c.rmse_n,
+        components: ["vertical", "fore_aft", "lateral"],
+        grf_scale: c.grf_scale,
+        peak_vertical_grf_n: PeakVertical {
+            original: a.peak_vertical_grf_n(),
+            adapted: c.peak_vertical_grf_n,
+        },
+        limb_cog_distance_m: c.limb_cog_distance_m,
+        largest_vertical_difference_n: max_diff,
+        equivalent_mass_change_kg: max_diff / crate::dynamics::GRAVITY_M_S2,
+    })
+}
+
+/// The `compare` document ([`compare_captures`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    pub original: Compared,
+    pub adapted: Compared,
+    /// RMS difference of the adapted GRF from the original's, per component
+    /// ([`Comparison::components`]), N.
+    pub rmse_n: [f64; 3],
+    pub components: [&'static str; 3],
+    pub grf_scale: f64,
+    pub peak_vertical_grf_n: PeakVertical,
+    pub limb_cog_distance_m: f64,
+    pub largest_vertical_difference_n: f64,
+    /// The body mass whose weight is the largest vertical difference, kg.
+    pub equivalent_mass_change_kg: f64,
+}
+
+/// One side of a [`Comparison`]: its file, mass and verdict (the adapted one's reasons too).
+#[derive(Clone, Debug, Serialize)]
+pub struct Compared {
+    pub file: Option<std::path::PathBuf>,
+    pub mass_kg: f64,
+    pub verdict: crate::dynamics::verdict::Verdict,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reasons: Option<Vec<String>>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PeakVertical {
+    pub original: f64,
+    pub adapted: f64,
 }

@@ -103,7 +103,7 @@ fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
     refuse_inputs(json.file().as_deref(), &inputs_of(&[file], None, None))?;
     let t = io::open(file, &OpenOptions::default())?;
     let found = crate::model::landmarks::Found::of(&t.markers);
-    let mut doc = crate::trial::summary::json(&t);
+    let mut doc = serde_json::to_value(crate::trial::summary::of(&t))?;
     doc["labels"] = crate::report::roles_json(&found);
     emit(json, &doc, || {
         crate::trial::summary::text(&t) + &crate::report::roles_text(&found)
@@ -208,11 +208,13 @@ fn events(cmd: &Command) -> Result<()> {
     let support = crate::events::SupportSet::parse(support).context("unknown support set")?;
     let opts = margs.options()?;
     if let Some(reference) = score_reference {
-        let table = crate::events::score::score_table(files, support, reference, &opts)?;
-        return emit(json, &table, || crate::events::score::score_text(&table));
+        let table = crate::report::files::score_files(files, support, reference, &opts)?;
+        let table = serde_json::to_value(table)?;
+        return emit(json, &table, || crate::report::score_text(&table));
     }
     anyhow::ensure!(files.len() == 1, "without --score, give one file");
-    let doc = crate::events::sources::events_json(&files[0], grf, method, support, &opts)?;
+    let doc = crate::report::files::events_doc(&files[0], grf, method, support, &opts)?;
+    let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::events_text(&doc))
 }
 
@@ -242,25 +244,16 @@ fn analyze(cmd: &Command) -> Result<()> {
     let json_file = json.file();
     let outputs = json_file.iter().chain(glb).chain(&sto_files);
     refuse_inputs(outputs.map(PathBuf::as_path), &inputs)?;
-    let (mut t, mut forces) = io::open_with_forces(file, grf.as_deref(), &OpenOptions::default())?;
+    let mut t = io::open_capture(file, grf.as_deref(), &OpenOptions::default())?;
     if plates_mode == "ignore" {
-        (t, forces) = (t.without_plates(), None);
+        t = t.without_plates();
     }
     // What the readers corrected or refused (a plate refused leaves its foot unmeasured: said,
     // not only seen as a missing comparison).
-    for w in t
-        .warnings
-        .iter()
-        .chain(forces.iter().flat_map(|f| &f.warnings))
-    {
+    for w in &t.warnings {
         super::output::note(&format!("warning: {w}"));
     }
-    let target = if t.ground_reactions.is_empty() {
-        forces.as_mut()
-    } else {
-        Some(&mut t)
-    };
-    crate::trial::assign_plates(target, plates).map_err(anyhow::Error::msg)?;
+    crate::trial::assign_plates(&mut t, plates).map_err(anyhow::Error::msg)?;
     let mut opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,
         events: events.clone(),
@@ -268,7 +261,7 @@ fn analyze(cmd: &Command) -> Result<()> {
     };
     opts.double_support = crate::dynamics::DoubleSupport::parse(double_support)
         .context("unknown double-support method")?;
-    let (t, a) = crate::dynamics::analysis::analyze_consuming(t, forces.as_ref(), &opts)?;
+    let (t, a) = crate::dynamics::analysis::analyze_consuming(t, &opts)?;
     if let Some(dir) = sto {
         crate::report::sto::write_sto_files(&a, dir)?;
     }
@@ -311,16 +304,15 @@ fn sweep(
         .collect();
     let inputs = inputs_of(&[file], None, Some(margs));
     refuse_inputs(outputs.iter().map(PathBuf::as_path), &inputs)?;
-    let (t, forces) = io::open_with_forces(file, None, &OpenOptions::default())?;
+    let t = io::open_capture(file, None, &OpenOptions::default())?;
     let opts = crate::dynamics::analysis::AnalysisOptions {
         model: margs.options()?,
         ..Default::default()
     };
     let bar = indicatif::ProgressBar::new(values.len() as u64);
     bar.set_message(format!("sweep {param}"));
-    let (original, rows) = crate::adapt::sweep(&t, forces.as_ref(), p, &values, &opts, |k| {
-        bar.set_position(k as u64)
-    })?;
+    let (original, rows) =
+        crate::adapt::sweep(&t, p, &values, &opts, |k| bar.set_position(k as u64))?;
     bar.finish_and_clear();
     crate::report::sweep::write_sweep(out, p, &original, &rows)?;
     let mut text = crate::report::sweep::sweep_text(p, &rows);
@@ -349,7 +341,8 @@ fn blend(cmd: &Command) -> Result<()> {
         model: margs.options()?,
         ..Default::default()
     };
-    let doc = crate::adapt::blend::blend_files(files, weights, cycles, out, &opts)?;
+    let doc = crate::report::files::blend_files(files, weights, cycles, out, &opts)?;
+    let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::blend_text(&doc))
 }
 
@@ -360,7 +353,8 @@ fn compare(original: &Path, adapted: &Path, margs: &ModelArgs, json: &JsonOut) -
         model: margs.options()?,
         ..Default::default()
     };
-    let doc = crate::adapt::compare_files(original, adapted, &opts)?;
+    let doc = crate::report::files::compare_files(original, adapted, &opts)?;
+    let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::compare_text(&doc))
 }
 
