@@ -822,3 +822,24 @@ fn beyond_plate_m(
     }
     (worst, n)
 }
+
+/// `--grf` for a trial with plates of its own: the trial's plates are used and the force file
+/// is said to be unused (never silently dropped).
+#[test]
+fn a_force_file_for_a_trial_with_its_own_plates_is_said_unused() {
+    let t = locoproof::io::open_capture(
+        &common::data("walking2.c3d"),
+        Some(&common::data("hamner/subject02_running_grf.mot")),
+        &locoproof::io::OpenOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(t.ground_reactions.len(), 2);
+    assert!(t.ground_reactions_file.is_none());
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.starts_with("subject02_running_grf.mot: not used")),
+        "{:?}",
+        t.warnings
+    );
+}

@@ -362,6 +362,12 @@ pub(crate) fn take_forces(trial: &mut Trial, forces: Trial) {
         trial.ground_reactions = forces.ground_reactions;
         trial.force_plates = forces.force_plates;
         trial.ground_reactions_file = forces.path;
+    } else if !forces.ground_reactions.is_empty() {
+        // Never silently: the file's own plates are the ones measured with its markers.
+        trial.warnings.push(format!(
+            "{name}: not used, the trial has ground reactions of its own ({} plate(s))",
+            trial.ground_reactions.len()
+        ));
     }
 }
 
