@@ -511,7 +511,6 @@ impl SubjectArgs {
                     crate::trial::Sex::Male
                 }
             }),
-            plates_mass_kg: None,
             tables: match self.tables {
                 TablesArg::DeLeva => crate::model::body::Tables::DeLeva,
                 TablesArg::Vaughan => crate::model::body::Tables::Vaughan,

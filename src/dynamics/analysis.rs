@@ -1,6 +1,6 @@
-//! One trial, end to end: model → gait and events → the plates' contacts per foot → the subject's
-//! mass (given, the file's, weighed by the plates in single support, or estimated: decided once,
-//! before the dynamics) → segment dynamics → estimated ground reactions (every double-support
+//! One trial, end to end: motion (`model::pipeline::track`) → gait and events → the plates'
+//! contacts per foot → the subject's mass (given, the file's, weighed by the plates in single
+//! support, or estimated: settled once, before the body) → the body, built once → segment dynamics → estimated ground reactions (every double-support
 //! method) → joint loads top-down (estimated GRF) and bottom-up (measured GRF) → residuals →
 //! the checks and the verdict ([`super::verdict`]).
 
@@ -16,7 +16,8 @@ use super::{
     DoubleSupport, Estimate, Sagittal, GRAVITY_M_S2,
 };
 use crate::events::{self, Events, Thresholds};
-use crate::model::pipeline::{self, Model, ModelError, ModelOptions};
+use crate::model::body::{self, Body, BodySegment, SettledSubject, Source};
+use crate::model::pipeline::{self, Model, ModelError, ModelOptions, Motion, Tracked};
 use crate::trial::{Side, Trial};
 
 pub use super::contacts::FeetGrf;
@@ -160,11 +161,11 @@ pub fn analyze(
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
-    let (model, prepared) = build_model(trial, opts)?;
-    analyze_prepared(trial, model, prepared, forces, opts)
+    let (tracked, prepared) = track(trial, opts)?;
+    analyze_prepared(trial, tracked, None, prepared, forces, opts)
 }
 
-/// [`analyze`], freeing the trial's marker samples once the model is built (the dynamics read
+/// [`analyze`], freeing the trial's marker samples once the motion is tracked (the dynamics read
 /// only its clock, axes and plates): an hour of capture does not hold its markers and its centres
 /// at once. Returns the trial without its marker samples.
 pub fn analyze_consuming(
@@ -172,13 +173,13 @@ pub fn analyze_consuming(
     forces: Option<&Trial>,
     opts: &AnalysisOptions,
 ) -> Result<(Trial, Analysis), AnalysisError> {
-    let (model, prepared) = build_model(&trial, opts)?;
+    let (tracked, prepared) = track(&trial, opts)?;
     trial.markers.positions_m = Vec::new();
-    let a = analyze_prepared(&trial, model, prepared, forces, opts)?;
+    let a = analyze_prepared(&trial, tracked, None, prepared, forces, opts)?;
     Ok((trial, a))
 }
 
-/// A model's input to the event detectors, its walk and its gait, computed once per model
+/// A motion's input to the event detectors, its walk and its gait, computed once per motion
 /// (each is a pass over every frame: tens of milliseconds for an hour).
 struct Prepared {
     input: events::Input,
@@ -187,42 +188,43 @@ struct Prepared {
 }
 
 impl Prepared {
-    fn of(model: &Model, trial: &Trial) -> Prepared {
-        let input = events::input_from_model(model, trial);
+    fn of(motion: &Motion, trial: &Trial) -> Prepared {
+        let input = events::input_from_model(motion, trial);
         let walk = input.walk();
         let speed = if walk.treadmill {
             DVec3::from_array(walk.belt_velocity_m_s).length()
         } else {
             walk.pelvis_speed_m_s
         };
-        let gait = gait::recognise(model, trial.vertical_axis.unit(), speed);
+        let gait = gait::recognise(motion, trial.vertical_axis.unit(), speed);
         Prepared { input, walk, gait }
     }
 }
 
-/// The model of a trial for the analysis: built with the model's cut-off, and again with the
-/// running cut-off when the motion is a run. With the model, its [`Prepared`] when it was
-/// computed for the model returned.
-fn build_model(
+/// The motion of a trial for the analysis (its body is built once the plates have weighed the
+/// subject): tracked with the model's cut-off, and again with the running cut-off when the
+/// motion is a run. With the motion, its [`Prepared`] when it was computed for the motion
+/// returned.
+fn track(
     trial: &Trial,
     opts: &AnalysisOptions,
-) -> Result<(Model, Option<Prepared>), AnalysisError> {
-    let model = pipeline::build(trial, &opts.model)?;
-    // A run is filtered with a running cut-off: recognised on the walking one, built again.
+) -> Result<(Tracked, Option<Prepared>), AnalysisError> {
+    let tracked = pipeline::track(trial, &opts.model)?;
+    // A run is filtered with a running cut-off: recognised on the walking one, tracked again.
     if let (Some(fc), Some(current)) = (opts.running_cutoff_hz, opts.model.cutoff_hz) {
-        let prepared = Prepared::of(&model, trial);
+        let prepared = Prepared::of(&tracked.motion, trial);
         if fc > current && prepared.gait.kind == GaitKind::Running {
             let mut m = opts.model.clone();
             m.cutoff_hz = Some(fc);
-            let mut model = pipeline::build(trial, &m)?;
-            model.notes.push(format!(
+            let mut tracked = pipeline::track(trial, &m)?;
+            tracked.notes.push(format!(
                 "a run: the centres are low-passed at {fc} Hz (running's impacts and flights), not {current} Hz"
             ));
-            return Ok((model, None));
+            return Ok((tracked, None));
         }
-        return Ok((model, Some(prepared)));
+        return Ok((tracked, Some(prepared)));
     }
-    Ok((model, None))
+    Ok((tracked, None))
 }
 
 /// The events of a motion: the method asked for, else the automatic choice for its gait
@@ -299,12 +301,17 @@ fn detect_events(
 
 /// The vertical velocity of the body's centre of mass per frame (central differences of the
 /// mass-weighted segment centres; the mass fractions alone fix it).
-fn com_vertical_velocity(model: &Model, rate_hz: f64, up: DVec3) -> Vec<f64> {
-    let c = &model.centres;
+fn com_vertical_velocity(
+    motion: &Motion,
+    segments: &[BodySegment],
+    rate_hz: f64,
+    up: DVec3,
+) -> Vec<f64> {
+    let c = &motion.centres;
     let n = c.frames;
     let mut z = vec![0.0; n];
-    let total: f64 = model.body.segments.iter().map(|s| s.mass_kg).sum();
-    for s in &model.body.segments {
+    let total: f64 = segments.iter().map(|s| s.mass_kg).sum();
+    for s in segments {
         let (Some(p), Some(d)) = (c.trajectory(&s.proximal), c.trajectory(&s.distal)) else {
             continue;
         };
@@ -336,163 +343,180 @@ pub fn analyze_model(
     opts: &AnalysisOptions,
 ) -> Result<Analysis, AnalysisError> {
     let prepared = Prepared::of(&model, trial);
-    analyze_prepared(trial, model, Some(prepared), forces, opts)
+    let (tracked, body) = model.into_parts();
+    analyze_prepared(trial, tracked, Some(body), Some(prepared), forces, opts)
 }
 
-/// [`analyze_model`] with the model's [`Prepared`], when already computed.
-fn analyze_prepared(
+/// The subject's body for the dynamics, and what the plates weighed.
+struct Subjected {
+    body: Body,
+    plates_mass: Option<verdict::PlatesMass>,
+    /// The verdict's note when the plates contradict the file's mass.
+    file_contradicted: Option<String>,
+}
+
+/// The subject settled once, before the body is built (see [`body::settle`]): given, the file's,
+/// the scaled model's (`--osim`), else what the plates weigh (in single support on a plate, else
+/// over frames whose every contact is on a plate), else estimated. A file's mass that the plates
+/// contradict by more than they can err is metadata in doubt: the plates' mass is used, and the
+/// verdict says so (never "not valid" for it). `built`: the body a given model already has, kept
+/// when the plates change nothing.
+///
+/// The weighing subtracts the centre of mass's change of momentum, so it needs the body's mass
+/// distribution: that of the subject known without the plates (for de Leva's and the OpenSim
+/// model's tables it does not depend on the total mass; for Vaughan's regressions it is the
+/// distribution at the file's or the estimated mass).
+#[allow(clippy::too_many_arguments)]
+fn settle_subject(
     trial: &Trial,
-    mut model: Model,
-    prepared: Option<Prepared>,
-    forces: Option<&Trial>,
+    motion: &Motion,
+    built: Option<Body>,
+    measured: Option<&FeetGrf>,
+    cts: &super::Contacts,
+    times: &[f64],
+    up: DVec3,
     opts: &AnalysisOptions,
-) -> Result<Analysis, AnalysisError> {
-    let rate = trial.point_rate_hz;
-    let n = trial.frames();
-    let up = trial.vertical_axis.unit();
-    let times: Vec<f64> = (0..n).map(|f| trial.frame_time_s(f)).collect();
-    let Prepared { input, walk, gait } = prepared.unwrap_or_else(|| Prepared::of(&model, trial));
-    let prog = DVec3::from_array(walk.progression);
-    let gr_src: Option<&Trial> = if trial.ground_reactions.is_empty() {
-        forces
-    } else {
-        Some(trial)
+) -> Subjected {
+    let (input, osim) = (&opts.model.subject, opts.model.osim.as_ref());
+    let settle = |file: &crate::trial::Subject, plates_kg: Option<f64>| -> SettledSubject {
+        body::settle(input, file, osim, plates_kg, &motion.centres)
     };
-    let (method, ev, cts) = if gait.kind == GaitKind::Standing && opts.events.is_none() {
-        // Standing: no events, both feet down throughout.
-        let down = vec![Some(0.5); n];
-        (
+    // Before the plates: the given model's body, else the subject as known without them.
+    let first = settle(&trial.subject, None);
+    let (mass_kg, mass_source, distribution) = match &built {
+        Some(b) => (b.mass_kg, b.mass_source, b.segments.clone()),
+        None => (
+            first.mass_kg,
+            first.mass_source,
+            body::mass_distribution(&motion.centres, &first, input, osim),
+        ),
+    };
+    let rate = trial.point_rate_hz;
+    let com_vz = com_vertical_velocity(motion, &distribution, rate, up);
+    let plates_mass = measured.and_then(|m| mass_from_plates(m, cts, times, rate, up, &com_vz));
+    let file_contradicted = plates_mass.as_ref().and_then(|pm| {
+        let rel = (mass_kg - pm.mass_kg) / pm.mass_kg;
+        (mass_source == Source::File && rel.abs() > FILE_MASS_TOLERANCE).then(|| {
+            format!(
+                "the file's mass, {mass_kg:.1} kg, is {:+.0} % of the {:.1} kg the plates weigh (more than the ±{:.0} % they can err): the plates' mass is used; the file's metadata is in doubt, not the motion",
+                rel * 100.0,
+                pm.mass_kg,
+                FILE_MASS_TOLERANCE * 100.0
+            )
+        })
+    });
+    // The plates weigh the subject only when nothing better gave the mass (the body's own
+    // order: given, file, model, plates, estimated).
+    let weighed = plates_mass.as_ref().filter(|_| {
+        input.mass_kg.is_none()
+            && (file_contradicted.is_some()
+                || matches!(mass_source, Source::Estimated | Source::Plates))
+    });
+    let Some(pm) = weighed else {
+        let body = built.unwrap_or_else(|| body::build(&motion.centres, &first, input, osim));
+        return Subjected {
+            body,
+            plates_mass,
+            file_contradicted,
+        };
+    };
+    let mut file_subject = trial.subject.clone();
+    if file_contradicted.is_some() {
+        file_subject.mass_kg = None;
+    }
+    let subject = settle(&file_subject, Some(pm.mass_kg));
+    let mut body = body::build(&motion.centres, &subject, input, osim);
+    body.notes.extend(file_contradicted.clone());
+    let list: Vec<String> = pm
+        .windows_s
+        .iter()
+        .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))
+        .collect();
+    body.notes.push(format!(
+        "mass {:.1} kg from the plates: their impulse over {} run(s) of {} ({}), less the centre of mass's change of momentum",
+        pm.mass_kg,
+        pm.windows_s.len(),
+        pm.weighing.frames(),
+        list.join(", ")
+    ));
+    Subjected {
+        body,
+        plates_mass,
+        file_contradicted,
+    }
+}
+
+/// The events of the motion (none when standing and no method is asked: both feet down
+/// throughout), with the method's name and the contacts per frame.
+fn events_and_contacts(
+    trial: &Trial,
+    gr_src: Option<&Trial>,
+    prepared: &Prepared,
+    times: &[f64],
+    opts: &AnalysisOptions,
+) -> Result<(String, Events, super::Contacts), AnalysisError> {
+    let Prepared { input, walk, gait } = prepared;
+    if gait.kind == GaitKind::Standing && opts.events.is_none() {
+        let down = vec![Some(0.5); times.len()];
+        return Ok((
             "none (standing: both feet down)".to_string(),
             Events::default(),
             super::Contacts {
                 left: down.clone(),
                 right: down,
             },
-        )
-    } else {
-        let (m, e) = detect_events(trial, gr_src, &input, &walk, &gait, opts.events.as_deref())?;
-        let c = contacts(&e, &times);
-        (m, e, c)
-    };
-    let detected = events_span(&ev, &times);
-    let gait = gait::agreed_with_events(gait, &cts.left, &cts.right, detected.clone());
-    let bouts = super::bouts::bouts(
-        &model,
-        &cts,
-        &times,
-        rate,
-        up,
-        DVec3::from_array(walk.belt_velocity_m_s),
-        gait.kind,
-        detected,
-    );
-    // Speed, cadence, step and stride from the same events the cycles and contacts use.
-    let temporal_spatial =
-        events::tsp::compute(&input, &ev, DVec3::from_array(walk.belt_velocity_m_s));
-    // The detectors' copies of the feet and pelvis are not needed past the events.
-    drop(input);
-    let measured = gr_src.map(|g| {
-        // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
-        measured_per_foot(
-            &g.ground_reactions,
-            &g.force_plates,
-            &times,
-            rate,
-            &model,
-            up,
-            &cts,
-        )
-    });
-    // The subject's mass, decided once before the dynamics: given, the file's, the scaled
-    // model's (`--osim`), else what the plates weigh (in single support on a plate, else over
-    // frames whose every contact is on a plate), else the estimate the model made.
-    let com_vz = com_vertical_velocity(&model, rate, up);
-    let plates_mass = measured
-        .as_ref()
-        .and_then(|m| mass_from_plates(m, &cts, &times, rate, up, &com_vz));
-    // The plates weigh the subject only when nothing better gave the mass (the body's own
-    // order: given, file, model, plates, estimated).
-    // A file's mass that the plates contradict by more than they can err is metadata in doubt:
-    // the plates' mass is used, and the verdict says so (never "not valid" for it).
-    let file_contradicted = plates_mass.as_ref().and_then(|pm| {
-        let file_kg = model.body.mass_kg;
-        let rel = (file_kg - pm.mass_kg) / pm.mass_kg;
-        (model.body.mass_source == crate::model::body::Source::File
-            && rel.abs() > FILE_MASS_TOLERANCE)
-            .then(|| {
-                format!(
-                    "the file's mass, {file_kg:.1} kg, is {:+.0} % of the {:.1} kg the plates weigh (more than the ±{:.0} % they can err): the plates' mass is used; the file's metadata is in doubt, not the motion",
-                    rel * 100.0,
-                    pm.mass_kg,
-                    FILE_MASS_TOLERANCE * 100.0
-                )
-            })
-    });
-    if opts.model.subject.mass_kg.is_none()
-        && (file_contradicted.is_some()
-            || matches!(
-                model.body.mass_source,
-                crate::model::body::Source::Estimated | crate::model::body::Source::Plates
-            ))
-    {
-        if let Some(pm) = &plates_mass {
-            let (kg, windows) = (pm.mass_kg, &pm.windows_s);
-            let mut subject = opts.model.subject;
-            subject.plates_mass_kg = Some(kg);
-            let mut file_subject = trial.subject.clone();
-            if file_contradicted.is_some() {
-                file_subject.mass_kg = None;
-            }
-            model.body = crate::model::body::build(
-                &model.centres,
-                &file_subject,
-                subject,
-                opts.model.osim.as_ref(),
-            );
-            if let Some(note) = &file_contradicted {
-                model.body.notes.push(note.clone());
-            }
-            let list: Vec<String> = windows
-                .iter()
-                .map(|w| format!("{:.2}–{:.2} s", w[0], w[1]))
-                .collect();
-            model.body.notes.push(format!(
-                "mass {kg:.1} kg from the plates: their impulse over {} run(s) of {} ({}), less the centre of mass's change of momentum",
-                windows.len(),
-                pm.weighing.frames(),
-                list.join(", ")
-            ));
-        }
+        ));
     }
-    let motions = segment_motions(&model, rate);
-    let (total_f, total_m) = whole_body(&motions, up, n);
-    // Every double-support method when there is a measurement to rank them against.
-    let estimate = estimate_grf(&model, &total_f, &total_m, &cts, up, opts.double_support);
-    let methods: Vec<(DoubleSupport, Estimate)> = if measured.is_some() {
-        [
-            DoubleSupport::Paper,
-            DoubleSupport::Smooth,
-            DoubleSupport::Hybrid,
-        ]
-        .into_iter()
-        .map(|m| {
-            let e = if m == opts.double_support {
-                estimate.clone()
-            } else {
-                estimate_grf(&model, &total_f, &total_m, &cts, up, m)
-            };
-            (m, e)
-        })
-        .collect()
-    } else {
-        Vec::new()
-    };
-    let right = right_axis(&model, up);
-    let bw = model.body.mass_kg * GRAVITY_M_S2;
-    let zeros = vec![0.0; n];
-    let joints_estimated = all_joints(
-        &model,
-        &motions,
+    let (m, e) = detect_events(trial, gr_src, input, walk, gait, opts.events.as_deref())?;
+    let c = contacts(&e, times);
+    Ok((m, e, c))
+}
+
+/// The estimated ground reactions with the asked double-support method, and every method when
+/// there is a measurement to rank them against.
+fn estimates(
+    model: &Model,
+    total: (&[DVec3], &[DVec3]),
+    cts: &super::Contacts,
+    up: DVec3,
+    measured: bool,
+    asked: DoubleSupport,
+) -> (Estimate, Vec<(DoubleSupport, Estimate)>) {
+    let (total_f, total_m) = total;
+    let estimate = estimate_grf(model, total_f, total_m, cts, up, asked);
+    if !measured {
+        return (estimate, Vec::new());
+    }
+    let methods = [
+        DoubleSupport::Paper,
+        DoubleSupport::Smooth,
+        DoubleSupport::Hybrid,
+    ]
+    .into_iter()
+    .map(|m| {
+        let e = if m == asked {
+            estimate.clone()
+        } else {
+            estimate_grf(model, total_f, total_m, cts, up, m)
+        };
+        (m, e)
+    })
+    .collect();
+    (estimate, methods)
+}
+
+/// The joint loads with the estimated ground reactions (top-down) and their sagittal moments.
+fn with_estimated(
+    model: &Model,
+    motions: &[super::SegmentMotion<'_>],
+    estimate: &Estimate,
+    up: DVec3,
+    right: &[DVec3],
+) -> (Vec<JointLoad>, (Sagittal, Sagittal)) {
+    let zeros = vec![0.0; estimate.left_n.len()];
+    let joints = all_joints(
+        model,
+        motions,
         Some(EndLoad {
             force_n: &estimate.left_n,
             point_m: &estimate.left_cop_m,
@@ -505,105 +529,160 @@ fn analyze_prepared(
         }),
         up,
     );
-    let moments_estimated = (
-        sagittal_of(&joints_estimated, Side::Left, &right),
-        sagittal_of(&joints_estimated, Side::Right, &right),
+    let moments = (
+        sagittal_of(&joints, Side::Left, right),
+        sagittal_of(&joints, Side::Right, right),
     );
-    let mut residual_force_n = Vec::new();
-    let mut residual_moment_nm = Vec::new();
-    let mut joints_measured = None;
-    let moments_measured = measured.as_ref().map(|m| {
-        let all = all_joints(
-            &model,
-            &motions,
-            Some(EndLoad {
-                force_n: &m.left,
-                point_m: &m.left_cop,
-                free_nm: &m.left_free,
-            }),
-            Some(EndLoad {
-                force_n: &m.right,
-                point_m: &m.right_cop,
-                free_nm: &m.right_free,
-            }),
-            up,
-        );
-        let sag = (
-            sagittal_of(&all, Side::Left, &right),
-            sagittal_of(&all, Side::Right, &right),
-        );
-        joints_measured = Some(all);
-        for i in 0..n {
-            let f = m.left[i] + m.right[i];
-            residual_force_n.push(total_f[i] - f);
-            let mut mm = DVec3::ZERO;
-            for (fi, ci, ti) in [
-                (m.left[i], m.left_cop[i], m.left_free[i]),
-                (m.right[i], m.right_cop[i], m.right_free[i]),
-            ] {
-                if ci.is_finite() {
-                    mm += ci.cross(fi) + up * ti;
-                }
+    (joints, moments)
+}
+
+/// The joint loads with the measured ground reactions (bottom-up), their sagittal moments and
+/// the whole-body residual force and moment: Σ m(a − g) − F_measured.
+struct Measured {
+    joints: Vec<JointLoad>,
+    moments: (Sagittal, Sagittal),
+    residual_force_n: Vec<DVec3>,
+    residual_moment_nm: Vec<DVec3>,
+}
+
+fn with_measured(
+    model: &Model,
+    motions: &[super::SegmentMotion<'_>],
+    m: &FeetGrf,
+    total: (&[DVec3], &[DVec3]),
+    up: DVec3,
+    right: &[DVec3],
+) -> Measured {
+    let (total_f, total_m) = total;
+    let all = all_joints(
+        model,
+        motions,
+        Some(EndLoad {
+            force_n: &m.left,
+            point_m: &m.left_cop,
+            free_nm: &m.left_free,
+        }),
+        Some(EndLoad {
+            force_n: &m.right,
+            point_m: &m.right_cop,
+            free_nm: &m.right_free,
+        }),
+        up,
+    );
+    let moments = (
+        sagittal_of(&all, Side::Left, right),
+        sagittal_of(&all, Side::Right, right),
+    );
+    let n = total_f.len();
+    let mut residual_force_n = Vec::with_capacity(n);
+    let mut residual_moment_nm = Vec::with_capacity(n);
+    for i in 0..n {
+        let f = m.left[i] + m.right[i];
+        residual_force_n.push(total_f[i] - f);
+        let mut mm = DVec3::ZERO;
+        for (fi, ci, ti) in [
+            (m.left[i], m.left_cop[i], m.left_free[i]),
+            (m.right[i], m.right_cop[i], m.right_free[i]),
+        ] {
+            if ci.is_finite() {
+                mm += ci.cross(fi) + up * ti;
             }
-            residual_moment_nm.push(total_m[i] - mm);
         }
-        sag
+        residual_moment_nm.push(total_m[i] - mm);
+    }
+    Measured {
+        joints: all,
+        moments,
+        residual_force_n,
+        residual_moment_nm,
+    }
+}
+
+/// [`analyze_model`] with the motion's [`Prepared`], when already computed; `built`: the body a
+/// given model already has (else it is built here, once the subject is settled).
+fn analyze_prepared(
+    trial: &Trial,
+    tracked: Tracked,
+    built: Option<Body>,
+    prepared: Option<Prepared>,
+    forces: Option<&Trial>,
+    opts: &AnalysisOptions,
+) -> Result<Analysis, AnalysisError> {
+    let rate = trial.point_rate_hz;
+    let n = trial.frames();
+    let up = trial.vertical_axis.unit();
+    let times: Vec<f64> = (0..n).map(|f| trial.frame_time_s(f)).collect();
+    let prepared = prepared.unwrap_or_else(|| Prepared::of(&tracked.motion, trial));
+    let prog = DVec3::from_array(prepared.walk.progression);
+    let belt = DVec3::from_array(prepared.walk.belt_velocity_m_s);
+    // The trial's own ground reactions, else the separate file's.
+    let gr_src = Some(trial)
+        .filter(|t| !t.ground_reactions.is_empty())
+        .or(forces);
+    let (method, ev, cts) = events_and_contacts(trial, gr_src, &prepared, &times, opts)?;
+    let Prepared { input, gait, .. } = prepared;
+    let detected = events_span(&ev, &times);
+    let gait = gait::agreed_with_events(gait, &cts.left, &cts.right, detected.clone());
+    let motion = &tracked.motion;
+    let bouts = super::bouts::bouts(motion, &cts, &times, rate, up, belt, gait.kind, detected);
+    // Speed, cadence, step and stride from the same events the cycles and contacts use.
+    let temporal_spatial = events::tsp::compute(&input, &ev, belt);
+    // The detectors' copies of the feet and pelvis are not needed past the events.
+    drop(input);
+    // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
+    let measured = gr_src.map(|g| {
+        let (series, plates) = (&g.ground_reactions, &g.force_plates);
+        measured_per_foot(series, plates, &times, rate, motion, up, &cts)
     });
+    let feet = measured.as_ref();
+    let subjected = settle_subject(trial, motion, built, feet, &cts, &times, up, opts);
+    let model = tracked.with_body(subjected.body);
+    let motions = segment_motions(&model, rate);
+    let (total_f, total_m) = whole_body(&motions, up, n);
+    let total = (&total_f[..], &total_m[..]);
+    let ds = opts.double_support;
+    let (estimate, methods) = estimates(&model, total, &cts, up, measured.is_some(), ds);
+    let right = right_axis(&model, up);
+    let bw = model.body.mass_kg * GRAVITY_M_S2;
+    let (joints_estimated, moments_estimated) =
+        with_estimated(&model, &motions, &estimate, up, &right);
+    let bottom_up = measured
+        .as_ref()
+        .map(|m| with_measured(&model, &motions, m, total, up, &right));
     // The segments' accelerations and momenta are not needed past the joint loads.
     drop(motions);
-    let rm = measured
-        .as_ref()
-        .map(|m| verdict::rmse(&estimate, m, up, prog, &right, bw));
-    let nan_track = vec![DVec3::NAN; n];
-    let point = |name: &str| model.centres.trajectory(name).unwrap_or(&nan_track);
-    // Each foot's lowest height (the lower of heel and toe), per frame.
-    let low = |s: &str| -> Vec<f64> {
-        point(&format!("{s}_heel"))
-            .iter()
-            .zip(point(&format!("{s}_toe")))
-            .map(|(h, t)| h.dot(up).min(t.dot(up)))
-            .collect()
-    };
-    let (ll, rl) = (low("l"), low("r"));
-    let in_gap = gap_frames(&model, n, rate);
     let verdict_started = std::time::Instant::now();
-    let mut validation = verdict::validate(&verdict::Input {
-        length_jumps: &model.length_jumps,
+    let mut validation = judge(&Judged {
+        trial,
+        model: &model,
         estimate: &estimate,
         events: &ev,
         contacts: &cts,
         times: &times,
-        rate_hz: rate,
-        up,
-        progression: prog,
+        prog,
         right: &right,
-        body_weight_n: bw,
-        total_force_n: &total_f,
+        bw,
+        total_f: &total_f,
         gait: &gait,
         measured: measured.as_ref(),
-        rmse: rm.as_ref(),
-        // Against itself when the plates gave the mass: compared only with a mass from elsewhere.
-        plates_mass_kg: plates_mass
+        rmse: measured
             .as_ref()
-            .map(|p| p.mass_kg)
-            .filter(|_| model.body.mass_source != crate::model::body::Source::Plates),
-        model_mass_kg: model.body.mass_kg,
-        foot_low_m: [&ll, &rl],
-        foot_points_m: [
-            [point("l_heel"), point("l_toe")],
-            [point("r_heel"), point("r_toe")],
-        ],
-        marker_jump_m: &model.centre_jump_m,
-        observed: observed_frames(&model, n),
-        in_gap: &in_gap,
+            .map(|m| verdict::rmse(&estimate, m, up, prog, &right, bw)),
+        plates_mass: subjected.plates_mass.as_ref(),
         bouts: &bouts,
-        skeleton: trial.skeleton.is_some(),
-        floor_m: floor_height(&model, up),
-        belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
-        leg_m: gait::leg_length_m(&model),
+        belt,
     });
-    validation.notes.extend(file_contradicted);
+    validation.notes.extend(subjected.file_contradicted);
     let verdict_s = verdict_started.elapsed().as_secs_f64();
+    let (joints_measured, moments_measured, residual_force_n, residual_moment_nm) = bottom_up
+        .map_or((None, None, Vec::new(), Vec::new()), |b| {
+            (
+                Some(b.joints),
+                Some(b.moments),
+                b.residual_force_n,
+                b.residual_moment_nm,
+            )
+        });
     Ok(Analysis {
         verdict_s,
         rate_hz: rate,
@@ -627,8 +706,83 @@ fn analyze_prepared(
         right,
         contacts: cts,
         bouts,
-        plates_mass,
+        plates_mass: subjected.plates_mass,
         validation,
         model,
+    })
+}
+
+/// What the checks judge, gathered from the analysis's steps.
+struct Judged<'a> {
+    trial: &'a Trial,
+    model: &'a Model,
+    estimate: &'a Estimate,
+    events: &'a Events,
+    contacts: &'a super::Contacts,
+    times: &'a [f64],
+    prog: DVec3,
+    right: &'a [DVec3],
+    bw: f64,
+    total_f: &'a [DVec3],
+    gait: &'a Gait,
+    measured: Option<&'a FeetGrf>,
+    rmse: Option<Rmse>,
+    plates_mass: Option<&'a verdict::PlatesMass>,
+    bouts: &'a [super::bouts::Bout],
+    belt: DVec3,
+}
+
+/// The checks and the verdict ([`verdict::validate`]) on the analysis's results.
+fn judge(j: &Judged<'_>) -> Validation {
+    let (model, trial) = (j.model, j.trial);
+    let n = j.times.len();
+    let rate = trial.point_rate_hz;
+    let up = trial.vertical_axis.unit();
+    let nan_track = vec![DVec3::NAN; n];
+    let point = |name: &str| model.centres.trajectory(name).unwrap_or(&nan_track);
+    // Each foot's lowest height (the lower of heel and toe), per frame.
+    let low = |s: &str| -> Vec<f64> {
+        point(&format!("{s}_heel"))
+            .iter()
+            .zip(point(&format!("{s}_toe")))
+            .map(|(h, t)| h.dot(up).min(t.dot(up)))
+            .collect()
+    };
+    let (ll, rl) = (low("l"), low("r"));
+    let in_gap = gap_frames(model, n, rate);
+    verdict::validate(&verdict::Input {
+        length_jumps: &model.length_jumps,
+        estimate: j.estimate,
+        events: j.events,
+        contacts: j.contacts,
+        times: j.times,
+        rate_hz: rate,
+        up,
+        progression: j.prog,
+        right: j.right,
+        body_weight_n: j.bw,
+        total_force_n: j.total_f,
+        gait: j.gait,
+        measured: j.measured,
+        rmse: j.rmse.as_ref(),
+        // Against itself when the plates gave the mass: compared only with a mass from elsewhere.
+        plates_mass_kg: j
+            .plates_mass
+            .map(|p| p.mass_kg)
+            .filter(|_| model.body.mass_source != Source::Plates),
+        model_mass_kg: model.body.mass_kg,
+        foot_low_m: [&ll, &rl],
+        foot_points_m: [
+            [point("l_heel"), point("l_toe")],
+            [point("r_heel"), point("r_toe")],
+        ],
+        marker_jump_m: &model.centre_jump_m,
+        observed: observed_frames(model, n),
+        in_gap: &in_gap,
+        bouts: j.bouts,
+        skeleton: trial.skeleton.is_some(),
+        floor_m: floor_height(model, up),
+        belt_m_s: j.belt,
+        leg_m: gait::leg_length_m(model),
     })
 }

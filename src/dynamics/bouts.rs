@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::gait::GaitKind;
 use super::Contacts;
-use crate::model::pipeline::Model;
+use crate::model::pipeline::Motion;
 
 /// Half the window over which speed, direction and the events' state are read, s.
 pub const WINDOW_S: f64 = 0.5;
@@ -68,7 +68,7 @@ pub struct Bout {
 /// is inferred, not detected).
 #[allow(clippy::too_many_arguments)]
 pub fn bouts(
-    model: &Model,
+    model: &Motion,
     contacts: &Contacts,
     times: &[f64],
     rate_hz: f64,

@@ -28,7 +28,7 @@ use serde::Serialize;
 
 use crate::dynamics::Contacts;
 use crate::io::forceplate::COP_THRESHOLD_N;
-use crate::model::pipeline::Model;
+use crate::model::pipeline::Motion;
 use crate::trial::{ForcePlate, GroundReaction, Side};
 
 /// How long a plate must carry more than the threshold to be a contact, s.
@@ -128,7 +128,7 @@ fn runs_above(v: &[f64], thr: f64, min_len: usize) -> Vec<[usize; 2]> {
 }
 
 /// A foot's centre (mean of heel and toe) at frame `i`.
-fn foot_centre(model: &Model, side: Side, i: usize) -> DVec3 {
+fn foot_centre(model: &Motion, side: Side, i: usize) -> DVec3 {
     let s = if side == Side::Left { "l" } else { "r" };
     match (
         model.centres.get(i, &format!("{s}_heel")),
@@ -220,7 +220,7 @@ fn split_by_foot(
     [a, b]: [usize; 2],
     times: &[f64],
     rate_hz: f64,
-    model: &Model,
+    model: &Motion,
     up: DVec3,
     contacts: &Contacts,
     frame_of: &dyn Fn(f64) -> usize,
@@ -300,6 +300,186 @@ fn split_by_foot(
     out
 }
 
+/// Per foot (`[left, right]`) and frame, what the plate contacts assigned to it give: carried by
+/// an assigned contact, on a plate also under the other foot, the vertical force's weights and
+/// weighted COPs, and the series that carry it.
+struct PerFoot {
+    carried: [Vec<bool>; 2],
+    shared: [Vec<bool>; 2],
+    wsum: [Vec<f64>; 2],
+    cop_acc: [Vec<DVec3>; 2],
+    carriers: [Vec<Vec<usize>>; 2],
+}
+
+impl PerFoot {
+    fn new(n: usize) -> PerFoot {
+        PerFoot {
+            carried: [vec![false; n], vec![false; n]],
+            shared: [vec![false; n], vec![false; n]],
+            wsum: [vec![0.0; n], vec![0.0; n]],
+            cop_acc: [vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]],
+            carriers: [vec![Vec::new(); n], vec![Vec::new(); n]],
+        }
+    }
+}
+
+/// The foot a plate contact belongs to: the record's own, else the foot whose centre is nearest
+/// its mean COP over frames `f0..=f1`, with why.
+fn contact_side(
+    g: &GroundReaction,
+    cop: DVec3,
+    (f0, f1): (usize, usize),
+    model: &Motion,
+    up: DVec3,
+) -> (Option<Side>, String) {
+    if let Some(s) = g.side {
+        return (Some(s), "the record's foot".to_string());
+    }
+    let dist = |s: Side| {
+        let (mut d, mut m) = (0.0, 0);
+        for i in f0..=f1 {
+            let p = foot_centre(model, s, i);
+            let e = horizontal(p - cop, up).length();
+            if e.is_finite() {
+                d += e;
+                m += 1;
+            }
+        }
+        if m > 0 {
+            d / m as f64
+        } else {
+            f64::NAN
+        }
+    };
+    let (dl, dr) = (dist(Side::Left), dist(Side::Right));
+    let side = match (dl.is_finite(), dr.is_finite()) {
+        (true, true) => Some(if dl < dr { Side::Left } else { Side::Right }),
+        (true, false) => Some(Side::Left),
+        (false, true) => Some(Side::Right),
+        _ => None,
+    };
+    let why = format!(
+        "mean COP {} m from the left foot, {} m from the right",
+        fmt_m(dl),
+        fmt_m(dr)
+    );
+    (side, why)
+}
+
+/// Whether the whole foot is on the plates at mid-contact (heel and toe over plate `k`'s top or
+/// over another plate that measures, 30 mm of margin for markers on the shoe): what is off when
+/// it is half on the floor beside it, or over a plate that reads nothing (`dead`).
+#[allow(clippy::too_many_arguments)]
+fn partly_off(
+    p: &ForcePlate,
+    k: usize,
+    plates: &[ForcePlate],
+    series: &[GroundReaction],
+    dead: &[bool],
+    side: Side,
+    (f0, f1): (usize, usize),
+    model: &Motion,
+    up: DVec3,
+) -> Option<String> {
+    let (m0, m1) = (f0 + (f1 - f0) / 3, f0 + 2 * (f1 - f0) / 3);
+    let sl = if side == Side::Left { "l" } else { "r" };
+    let mean = |c: &str| {
+        let t = model.centres.trajectory(&format!("{sl}_{c}"))?;
+        let v: Vec<DVec3> = t[m0..=m1]
+            .iter()
+            .copied()
+            .filter(|p| p.is_finite())
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<DVec3>() / v.len() as f64)
+    };
+    let off: Vec<String> = ["heel", "toe"]
+        .into_iter()
+        .filter_map(|c| {
+            let q = mean(c)?;
+            if over_plate(p, q, up, 0.03) {
+                return None;
+            }
+            let other = plates
+                .iter()
+                .enumerate()
+                .find(|&(j, o)| j != k && j < series.len() && over_plate(o, q, up, 0.03));
+            match other {
+                Some((j, _)) if !dead[j] => None,
+                Some((j, _)) => Some(format!(
+                    "the {c} over {}, which reads nothing (refused, or never loaded)",
+                    series[j].name
+                )),
+                None => Some(format!("the {c} beside the plates, partly on the floor")),
+            }
+        })
+        .collect();
+    (!off.is_empty()).then(|| off.join(" and "))
+}
+
+/// One assigned contact of series `k` (samples `a..b`, frames `f0..=f1`) added to its foot's
+/// force, free moment and COP weights, and to what carries the foot.
+struct Assigned<'a> {
+    g: &'a GroundReaction,
+    k: usize,
+    samples: (usize, usize),
+    frames: (usize, usize),
+    split: bool,
+    side: Side,
+    plate: Option<&'a ForcePlate>,
+    measured: bool,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn add_contact(
+    c: &Assigned<'_>,
+    out: &mut FeetGrf,
+    acc: &mut PerFoot,
+    times: &[f64],
+    rate_hz: f64,
+    model: &Motion,
+    up: DVec3,
+    contacts: &Contacts,
+) {
+    let (g, k, s) = (c.g, c.k, side_index(c.side));
+    let (lo, hi) = if c.split { c.samples } else { (0, g.len()) };
+    for i in c.frames.0..=c.frames.1 {
+        let Some((f, cop, free)) = at_frame_within(g, times[i], rate_hz, lo, hi) else {
+            continue;
+        };
+        let feet = if s == 0 {
+            (&mut out.left, &mut out.left_free)
+        } else {
+            (&mut out.right, &mut out.right_free)
+        };
+        feet.0[i] += f;
+        feet.1[i] += free;
+        let wv = f.dot(up).max(0.0);
+        if cop.is_finite() && wv > 0.0 {
+            acc.cop_acc[s][i] += cop * wv;
+            acc.wsum[s][i] += wv;
+        }
+        if wv > COP_THRESHOLD_N && c.measured {
+            acc.carried[s][i] = true;
+            if !acc.carriers[s][i].contains(&k) {
+                acc.carriers[s][i].push(k);
+            }
+        }
+        // The other foot on this same plate while it is down: the plate carries both.
+        let other = 1 - s;
+        let other_side = if other == 0 { Side::Left } else { Side::Right };
+        let down = if other == 0 {
+            contacts.left[i].is_some()
+        } else {
+            contacts.right[i].is_some()
+        };
+        if let Some(p) = c.plate {
+            if down && over_plate(p, foot_centre(model, other_side, i), up, 0.0) {
+                acc.shared[s][i] = true;
+            }
+        }
+    }
+}
+
 /// The measured ground reactions of each foot at the frame times, from `series` (plates in the
 /// order of `plates`, or `.mot` records), with the contacts' assignment and the stances' coverage
 /// (see the module documentation). `contacts` are the kinematic events' foot states.
@@ -308,7 +488,7 @@ pub fn measured_per_foot(
     plates: &[ForcePlate],
     times: &[f64],
     rate_hz: f64,
-    model: &Model,
+    model: &Motion,
     up: DVec3,
     contacts: &Contacts,
 ) -> FeetGrf {
@@ -329,14 +509,7 @@ pub fn measured_per_foot(
         let f = ((t - times.first().copied().unwrap_or(0.0)) * rate_hz).round();
         (f.max(0.0) as usize).min(n.saturating_sub(1))
     };
-    // Per foot and frame: carried by an assigned contact, and on a plate also under the other
-    // foot.
-    let mut carried = [vec![false; n], vec![false; n]];
-    let mut shared = [vec![false; n], vec![false; n]];
-    let mut wsum = [vec![0.0; n], vec![0.0; n]];
-    let mut cop_acc = [vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]];
-    // Per foot and frame: the series that carry it.
-    let mut carriers: [Vec<Vec<usize>>; 2] = [vec![Vec::new(); n], vec![Vec::new(); n]];
+    let mut acc = PerFoot::new(n);
     // Plates that read nothing all trial (refused by the reader, or never above the contact
     // threshold): a foot over one of them is not measured, whatever the other plates read.
     let dead: Vec<bool> = series
@@ -355,7 +528,7 @@ pub fn measured_per_foot(
                 split_by_foot(g, run, times, rate_hz, model, up, contacts, &frame_of)
             {
                 let (t0, t1) = (g.time_s(a), g.time_s(b - 1));
-                let (f0, f1) = (frame_of(t0), frame_of(t1));
+                let frames = (frame_of(t0), frame_of(t1));
                 let peak = v[a..b].iter().copied().fold(0.0, f64::max);
                 // The contact's mean COP, weighted by the vertical force.
                 let (mut sum, mut w) = (DVec3::ZERO, 0.0);
@@ -366,40 +539,7 @@ pub fn measured_per_foot(
                     }
                 }
                 let cop = if w > 0.0 { sum / w } else { DVec3::NAN };
-                let (side, mut why) = match g.side {
-                    Some(s) => (Some(s), "the record's foot".to_string()),
-                    None => {
-                        let dist = |s: Side| {
-                            let (mut d, mut m) = (0.0, 0);
-                            for i in f0..=f1 {
-                                let p = foot_centre(model, s, i);
-                                let e = horizontal(p - cop, up).length();
-                                if e.is_finite() {
-                                    d += e;
-                                    m += 1;
-                                }
-                            }
-                            if m > 0 {
-                                d / m as f64
-                            } else {
-                                f64::NAN
-                            }
-                        };
-                        let (dl, dr) = (dist(Side::Left), dist(Side::Right));
-                        let side = match (dl.is_finite(), dr.is_finite()) {
-                            (true, true) => Some(if dl < dr { Side::Left } else { Side::Right }),
-                            (true, false) => Some(Side::Left),
-                            (false, true) => Some(Side::Right),
-                            _ => None,
-                        };
-                        let why = format!(
-                            "mean COP {} m from the left foot, {} m from the right",
-                            fmt_m(dl),
-                            fmt_m(dr)
-                        );
-                        (side, why)
-                    }
-                };
+                let (side, mut why) = contact_side(g, cop, frames, model, up);
                 if let Some(sp) = &split {
                     why = format!("{sp}; {why}");
                 }
@@ -412,92 +552,26 @@ pub fn measured_per_foot(
                     peak_vertical_n: peak,
                 });
                 let Some(side) = side else { continue };
-                // The whole foot on the plates at mid-contact (heel and toe over this plate's top or
-                // over another plate that measures, 30 mm of margin for markers on the shoe): a foot
-                // half on the floor beside it, or over a plate that reads nothing, is not measured.
-                let partly_off = plate.and_then(|p| {
-                    let (m0, m1) = (f0 + (f1 - f0) / 3, f0 + 2 * (f1 - f0) / 3);
-                    let sl = if side == Side::Left { "l" } else { "r" };
-                    let mean = |c: &str| {
-                        let t = model.centres.trajectory(&format!("{sl}_{c}"))?;
-                        let v: Vec<DVec3> = t[m0..=m1]
-                            .iter()
-                            .copied()
-                            .filter(|p| p.is_finite())
-                            .collect();
-                        (!v.is_empty()).then(|| v.iter().sum::<DVec3>() / v.len() as f64)
-                    };
-                    let off: Vec<String> = ["heel", "toe"]
-                        .into_iter()
-                        .filter_map(|c| {
-                            let q = mean(c)?;
-                            if over_plate(p, q, up, 0.03) {
-                                return None;
-                            }
-                            let other = plates.iter().enumerate().find(|&(j, o)| {
-                                j != k && j < series.len() && over_plate(o, q, up, 0.03)
-                            });
-                            match other {
-                                Some((j, _)) if !dead[j] => None,
-                                Some((j, _)) => Some(format!(
-                                "the {c} over {}, which reads nothing (refused, or never loaded)",
-                                series[j].name
-                            )),
-                                None => {
-                                    Some(format!("the {c} beside the plates, partly on the floor"))
-                                }
-                            }
-                        })
-                        .collect();
-                    (!off.is_empty()).then(|| off.join(" and "))
-                });
-                if let Some(off) = &partly_off {
+                let off = plate
+                    .and_then(|p| partly_off(p, k, plates, series, &dead, side, frames, model, up));
+                if let Some(off) = &off {
                     if let Some(c) = out.contacts.last_mut() {
                         c.why += &format!("; {off} at mid-contact: not measured");
                     }
                 }
-                let s = side_index(side);
-                for i in f0..=f1 {
-                    let (lo, hi) = if split.is_some() {
-                        (a, b)
-                    } else {
-                        (0, g.len())
-                    };
-                    let Some((f, c, free)) = at_frame_within(g, times[i], rate_hz, lo, hi) else {
-                        continue;
-                    };
-                    let feet = if s == 0 {
-                        (&mut out.left, &mut out.left_free)
-                    } else {
-                        (&mut out.right, &mut out.right_free)
-                    };
-                    feet.0[i] += f;
-                    feet.1[i] += free;
-                    let wv = f.dot(up).max(0.0);
-                    if c.is_finite() && wv > 0.0 {
-                        cop_acc[s][i] += c * wv;
-                        wsum[s][i] += wv;
-                    }
-                    if wv > COP_THRESHOLD_N && partly_off.is_none() {
-                        carried[s][i] = true;
-                        if !carriers[s][i].contains(&k) {
-                            carriers[s][i].push(k);
-                        }
-                    }
-                    // The other foot on this same plate while it is down: the plate carries both.
-                    let other = 1 - s;
-                    let other_side = if other == 0 { Side::Left } else { Side::Right };
-                    let down = if other == 0 {
-                        contacts.left[i].is_some()
-                    } else {
-                        contacts.right[i].is_some()
-                    };
-                    if let Some(p) = plate {
-                        if down && over_plate(p, foot_centre(model, other_side, i), up, 0.0) {
-                            shared[s][i] = true;
-                        }
-                    }
-                }
+                let assigned = Assigned {
+                    g,
+                    k,
+                    samples: (a, b),
+                    frames,
+                    split: split.is_some(),
+                    side,
+                    plate,
+                    measured: off.is_none(),
+                };
+                add_contact(
+                    &assigned, &mut out, &mut acc, times, rate_hz, model, up, contacts,
+                );
             }
         }
     }
@@ -508,16 +582,35 @@ pub fn measured_per_foot(
             &mut out.right_cop
         };
         for i in 0..n {
-            if wsum[s][i] > 0.0 {
-                cop[i] = cop_acc[s][i] / wsum[s][i];
+            if acc.wsum[s][i] > 0.0 {
+                cop[i] = acc.cop_acc[s][i] / acc.wsum[s][i];
             }
         }
     }
-    // Stances and their coverage. Frames within TRIM_S of the trial's ends never count (the
-    // low-pass's and the derivatives' edges).
-    let edge = (STANCE_EDGE_S * rate_hz).round() as usize;
+    out.stances = stances(&acc, series, contacts, n, rate_hz);
+    cover_measured(&mut out, &acc.carried, n, rate_hz);
+    out
+}
+
+/// Frames within [`super::TRIM_S`] of the trial's ends never count (the low-pass's and the
+/// derivatives' edges).
+fn inside_trim(n: usize, rate_hz: f64) -> impl Fn(usize) -> bool {
     let trim = (super::TRIM_S * rate_hz).round() as usize;
-    let inside = |k: usize| k >= trim && k + trim < n;
+    move |k: usize| k >= trim && k + trim < n
+}
+
+/// Each foot's stances (runs of frames down) and their coverage by the plates.
+fn stances(
+    acc: &PerFoot,
+    series: &[GroundReaction],
+    contacts: &Contacts,
+    n: usize,
+    rate_hz: f64,
+) -> Vec<Stance> {
+    let edge = (STANCE_EDGE_S * rate_hz).round() as usize;
+    let inside = inside_trim(n, rate_hz);
+    let (carried, shared, carriers) = (&acc.carried, &acc.shared, &acc.carriers);
+    let mut out = Vec::new();
     for side in [Side::Left, Side::Right] {
         let s = side_index(side);
         let down: Vec<bool> = if s == 0 {
@@ -568,7 +661,7 @@ pub fn measured_per_foot(
             } else {
                 interior.iter().filter(|&&k| carried[s][k]).count() as f64 / interior.len() as f64
             };
-            out.stances.push(Stance {
+            out.push(Stance {
                 side,
                 frames: [a, b],
                 measured: why.is_none(),
@@ -578,7 +671,12 @@ pub fn measured_per_foot(
             });
         }
     }
-    // The frames that count: measured stances, widened to the plate contacts that carry them.
+    out
+}
+
+/// The frames that count: measured stances, widened to the plate contacts that carry them.
+fn cover_measured(out: &mut FeetGrf, carried: &[Vec<bool>; 2], n: usize, rate_hz: f64) {
+    let inside = inside_trim(n, rate_hz);
     for st in out.stances.iter().filter(|s| s.measured) {
         let s = side_index(st.side);
         let mut a = st.frames[0];
@@ -598,7 +696,6 @@ pub fn measured_per_foot(
             *c = inside(k);
         }
     }
-    out
 }
 
 fn side_index(side: Side) -> usize {

@@ -15,7 +15,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::model::pipeline::Model;
+use crate::model::pipeline::Motion;
 
 /// Height above its floor level at which a foot is up, as a share of the leg's length.
 pub const UP_LEG: f64 = 0.025;
@@ -57,7 +57,7 @@ pub struct Gait {
 }
 
 /// The mean leg length (hip to knee to ankle, both sides), m; 0.9 m when the legs are unknown.
-pub fn leg_length_m(model: &Model) -> f64 {
+pub fn leg_length_m(model: &Motion) -> f64 {
     let c = &model.centres;
     let legs: Vec<f64> = ["r", "l"]
         .iter()
@@ -89,7 +89,7 @@ pub fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
 
 /// Recognises the gait of a model's motion. `speed_m_s` is the walking speed (pelvis over the
 /// ground, or the belt's on a treadmill).
-pub fn recognise(model: &Model, up: DVec3, speed_m_s: f64) -> Gait {
+pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
     let c = &model.centres;
     // Each foot's clearance: the lower of its heel's and toe's heights above their own floors.
     let low = |s: &str| -> Option<Vec<f64>> {

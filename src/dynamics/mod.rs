@@ -266,6 +266,107 @@ pub fn floor_height(model: &Model, up: DVec3) -> f64 {
     *h.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
+/// The transition phase through each double-support run (0 at its start, 1 at its end) and the
+/// total force at the run's start (the trailing foot's load as single support ends), per frame.
+fn double_support_phases(total_f: &[DVec3], contacts: &Contacts) -> (Vec<f64>, Vec<DVec3>) {
+    let n = total_f.len();
+    let mut phase = vec![0.0; n];
+    let mut start_force = vec![DVec3::ZERO; n];
+    let mut i = 0;
+    while i < n {
+        if contacts.left[i].is_some() && contacts.right[i].is_some() {
+            let a = i;
+            while i < n && contacts.left[i].is_some() && contacts.right[i].is_some() {
+                i += 1;
+            }
+            let f0 = total_f[a.saturating_sub(1)];
+            for k in a..i {
+                phase[k] = (k + 1 - a) as f64 / ((i - a + 1) as f64);
+                start_force[k] = f0;
+            }
+        } else {
+            i += 1;
+        }
+    }
+    (phase, start_force)
+}
+
+/// The COP of a single support on the floor (height `floor` along `up`), from the total force
+/// and moment: M = COP × F + T up, COP = floor·up + a e1 + b e2 (`e1`, `e2` horizontal).
+fn single_support_cop(
+    f: DVec3,
+    m: DVec3,
+    floor: f64,
+    up: DVec3,
+    (e1, e2): (DVec3, DVec3),
+) -> DVec3 {
+    let base = up * floor;
+    let rhs = m - base.cross(f);
+    // (a e1 + b e2) × F = rhs − T up; take the e1 and e2 components.
+    let c1 = e1.cross(f);
+    let c2 = e2.cross(f);
+    let (a11, a12, b1) = (c1.dot(e1), c2.dot(e1), rhs.dot(e1));
+    let (a21, a22, b2) = (c1.dot(e2), c2.dot(e2), rhs.dot(e2));
+    let det = a11 * a22 - a12 * a21;
+    if det.abs() > 1e-9 {
+        base + e1 * ((b1 * a22 - a12 * b2) / det) + e2 * ((a11 * b2 - a21 * b1) / det)
+    } else {
+        DVec3::NAN
+    }
+}
+
+/// One frame of double support: the total force `f` and moment `m` shared between the feet,
+/// whose assumed COPs are `o_l` and `o_r` (`left_trailing`: the left foot is the further into
+/// its stance; `phase`, `start_force`: see [`double_support_phases`]). The feet's forces and the
+/// moment about the line between the COPs that no split of the force balances.
+#[allow(clippy::too_many_arguments)]
+fn share_double_support(
+    f: DVec3,
+    m: DVec3,
+    (o_l, o_r): (DVec3, DVec3),
+    left_trailing: bool,
+    phase: f64,
+    start_force: DVec3,
+    method: DoubleSupport,
+) -> (DVec3, DVec3, f64) {
+    let s_trail = 1.0 - smoothstep(phase);
+    let share_left = if left_trailing {
+        s_trail
+    } else {
+        1.0 - s_trail
+    };
+    let d = o_l - o_r;
+    let b = m - (o_l + o_r).cross(f) * 0.5;
+    let dd = d.length_squared();
+    if dd < 1e-8 || !d.is_finite() {
+        return (f * share_left, f * (1.0 - share_left), 0.0);
+    }
+    let dhat = d / dd.sqrt();
+    let unbalanced = b.dot(dhat);
+    let d_perp = b.cross(d) / dd;
+    let (fl, fr) = match method {
+        DoubleSupport::Paper => (f * 0.5 + d_perp, f * 0.5 - d_perp),
+        DoubleSupport::Smooth => {
+            // Ren et al.'s form: the trailing foot keeps the load it had when
+            // single support ended, decaying smoothly to zero; the leading foot
+            // takes the rest of the total.
+            let trail = start_force * s_trail;
+            if left_trailing {
+                (trail, f - trail)
+            } else {
+                (f - trail, trail)
+            }
+        }
+        DoubleSupport::Hybrid => {
+            // Along the line, follow the smooth share: (F/2 + D)·d̂ = share·F·d̂.
+            let lambda_len = (share_left - 0.5) * f.dot(dhat);
+            let dvec = d_perp + dhat * lambda_len;
+            (f * 0.5 + dvec, f * 0.5 - dvec)
+        }
+    };
+    (fl, fr, unbalanced)
+}
+
 /// Ground reactions from kinematics alone.
 pub fn estimate_grf(
     model: &Model,
@@ -293,26 +394,7 @@ pub fn estimate_grf(
     let e1 = if up.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
     let e1 = (e1 - up * e1.dot(up)).normalize();
     let e2 = up.cross(e1);
-    // Transition phase through each double-support run: 0 at its start, 1 at its end; and the
-    // total force at the run's start (the trailing foot's load as single support ends).
-    let mut phase = vec![0.0; n];
-    let mut start_force = vec![DVec3::ZERO; n];
-    let mut i = 0;
-    while i < n {
-        if contacts.left[i].is_some() && contacts.right[i].is_some() {
-            let a = i;
-            while i < n && contacts.left[i].is_some() && contacts.right[i].is_some() {
-                i += 1;
-            }
-            let f0 = total_f[a.saturating_sub(1)];
-            for k in a..i {
-                phase[k] = (k + 1 - a) as f64 / ((i - a + 1) as f64);
-                start_force[k] = f0;
-            }
-        } else {
-            i += 1;
-        }
-    }
+    let (phase, start_force) = double_support_phases(total_f, contacts);
     for i in 0..n {
         let (f, m) = (total_f[i], total_m[i]);
         if !f.is_finite() {
@@ -323,22 +405,8 @@ pub fn estimate_grf(
         }
         match (contacts.left[i], contacts.right[i]) {
             (Some(_), None) | (None, Some(_)) => {
-                let left = contacts.left[i].is_some();
-                // COP on the floor: M = COP × F + T up; COP = floor·up + a e1 + b e2.
-                let base = up * floor;
-                let rhs = m - base.cross(f);
-                // (a e1 + b e2) × F = rhs − T up; take the e1 and e2 components.
-                let c1 = e1.cross(f);
-                let c2 = e2.cross(f);
-                let (a11, a12, b1) = (c1.dot(e1), c2.dot(e1), rhs.dot(e1));
-                let (a21, a22, b2) = (c1.dot(e2), c2.dot(e2), rhs.dot(e2));
-                let det = a11 * a22 - a12 * a21;
-                let cop = if det.abs() > 1e-9 {
-                    base + e1 * ((b1 * a22 - a12 * b2) / det) + e2 * ((a11 * b2 - a21 * b1) / det)
-                } else {
-                    DVec3::NAN
-                };
-                if left {
+                let cop = single_support_cop(f, m, floor, up, (e1, e2));
+                if contacts.left[i].is_some() {
                     e.left_n[i] = f;
                     e.left_cop_m[i] = cop;
                 } else {
@@ -349,51 +417,17 @@ pub fn estimate_grf(
             (Some(sl), Some(sr)) => {
                 e.double_support[i] = true;
                 // The trailing foot is the one further into its stance.
-                let (o_l, o_r) = (
+                let cops = (
                     assumed_cop(lh[i], lt[i], sl, floor, up),
                     assumed_cop(rh[i], rt[i], sr, floor, up),
                 );
-                let left_trailing = sl > sr;
-                let s_trail = 1.0 - smoothstep(phase[i]);
-                let share_left = if left_trailing {
-                    s_trail
-                } else {
-                    1.0 - s_trail
-                };
-                let d = o_l - o_r;
-                let b = m - (o_l + o_r).cross(f) * 0.5;
-                let dd = d.length_squared();
-                let (fl, fr) = if dd < 1e-8 || !d.is_finite() {
-                    (f * share_left, f * (1.0 - share_left))
-                } else {
-                    let dhat = d / dd.sqrt();
-                    e.unbalanced_moment_nm[i] = b.dot(dhat);
-                    let d_perp = b.cross(d) / dd;
-                    match method {
-                        DoubleSupport::Paper => (f * 0.5 + d_perp, f * 0.5 - d_perp),
-                        DoubleSupport::Smooth => {
-                            // Ren et al.'s form: the trailing foot keeps the load it had when
-                            // single support ended, decaying smoothly to zero; the leading foot
-                            // takes the rest of the total.
-                            let trail = start_force[i] * s_trail;
-                            if left_trailing {
-                                (trail, f - trail)
-                            } else {
-                                (f - trail, trail)
-                            }
-                        }
-                        DoubleSupport::Hybrid => {
-                            // Along the line, follow the smooth share: (F/2 + D)·d̂ = share·F·d̂.
-                            let lambda_len = (share_left - 0.5) * f.dot(dhat);
-                            let dvec = d_perp + dhat * lambda_len;
-                            (f * 0.5 + dvec, f * 0.5 - dvec)
-                        }
-                    }
-                };
+                let (fl, fr, unbalanced) =
+                    share_double_support(f, m, cops, sl > sr, phase[i], start_force[i], method);
+                e.unbalanced_moment_nm[i] = unbalanced;
                 e.left_n[i] = fl;
                 e.right_n[i] = fr;
-                e.left_cop_m[i] = o_l;
-                e.right_cop_m[i] = o_r;
+                e.left_cop_m[i] = cops.0;
+                e.right_cop_m[i] = cops.1;
             }
             (None, None) => {}
         }

@@ -827,7 +827,7 @@ pub fn visual_reference(hand: &[crate::session::Label], file_events: &[Event]) -
 
 /// The detectors' input from a built model (its filtered centres and angles).
 pub fn input_from_model(
-    model: &crate::model::pipeline::Model,
+    model: &crate::model::pipeline::Motion,
     trial: &crate::trial::Trial,
 ) -> Input {
     let c = &model.centres;

@@ -157,8 +157,6 @@ pub struct SubjectInput {
     pub mass_kg: Option<f64>,
     pub height_m: Option<f64>,
     pub sex: Option<Sex>,
-    /// The mass the force plates measured, used when neither the user nor the file gives one.
-    pub plates_mass_kg: Option<f64>,
     pub tables: Tables,
     pub tape: LegTape,
 }
@@ -295,7 +293,6 @@ pub fn add_derived_centres(c: &mut Centres) {
     }
 }
 
-/// Builds the body from the centres (with `add_derived_centres` applied).
 /// The legs of a scaled OpenSim model ([`Tables::Osim`]), by layout index, with what was
 /// assumed. The model's masses are scaled to the body mass when the two differ.
 fn osim_legs(
@@ -399,36 +396,58 @@ fn osim_legs(
 /// estimated from it), m.
 pub const CHILD_HEIGHT_M: f64 = 1.5;
 
-pub fn build(
-    centres: &Centres,
-    subject_file: &Subject,
-    input: SubjectInput,
-    osim: Option<&OsimModel>,
-) -> Body {
-    let sex = input.sex.or(subject_file.sex).unwrap_or(Sex::Male);
-    let asex = anthro_sex(sex);
-    let mut notes = Vec::new();
-    if input.sex.is_none() && subject_file.sex.is_none() {
-        notes.push("sex unknown: male tables used".into());
-    }
-    // Lengths of the segments whose two centres exist.
-    let mut lengths: Vec<(usize, f64)> = Vec::new();
-    for (i, (_, p, d, _)) in LAYOUT.iter().enumerate() {
-        if let (Some(a), Some(b)) = (centres.trajectory(p), centres.trajectory(d)) {
-            if let Some(l) = mean_distance(a, b) {
-                lengths.push((i, l));
-            }
-        }
-    }
-    let leg: Vec<(Segment, f64)> = lengths
+/// The subject, settled before the body is built: each value and where it came from. Mass and
+/// height in the body's order: given, the file's, the `--osim` model's bodies (mass), what the
+/// plates weighed (mass), else estimated (height from the legs' segment lengths against de Leva's
+/// mean lengths and stature, mass from height at de Leva's sample body-mass index).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SettledSubject {
+    pub sex: Sex,
+    /// `Given` or `File`; `Estimated` when neither says it (male tables are used).
+    pub sex_source: Source,
+    pub mass_kg: f64,
+    pub mass_source: Source,
+    pub height_m: f64,
+    pub height_source: Source,
+}
+
+/// The mean lengths of the layout's segments whose two centres exist, by layout index.
+fn segment_lengths(centres: &Centres) -> Vec<(usize, f64)> {
+    LAYOUT
         .iter()
-        .filter(|(i, _)| matches!(LAYOUT[*i].3, Segment::Thigh | Segment::Shank))
-        .map(|(i, l)| (LAYOUT[*i].3, *l))
-        .collect();
+        .enumerate()
+        .filter_map(|(i, (_, p, d, _))| {
+            let (a, b) = (centres.trajectory(p)?, centres.trajectory(d)?);
+            mean_distance(a, b).map(|l| (i, l))
+        })
+        .collect()
+}
+
+/// Settles the subject (see [`SettledSubject`]) from what the user said, the file's subject, the
+/// scaled OpenSim model, what the plates weighed (`plates_mass_kg`, used only when neither the
+/// user, the file nor the model gives a mass) and the centres (for the estimates).
+pub fn settle(
+    input: &SubjectInput,
+    subject_file: &Subject,
+    osim: Option<&OsimModel>,
+    plates_mass_kg: Option<f64>,
+    centres: &Centres,
+) -> SettledSubject {
+    let (sex, sex_source) = match (input.sex, subject_file.sex) {
+        (Some(s), _) => (s, Source::Given),
+        (None, Some(s)) => (s, Source::File),
+        (None, None) => (Sex::Male, Source::Estimated),
+    };
+    let asex = anthro_sex(sex);
     let (height_m, height_source) = match (input.height_m, subject_file.height_m) {
         (Some(h), _) => (h, Source::Given),
         (None, Some(h)) => (h, Source::File),
         (None, None) => {
+            let leg: Vec<(Segment, f64)> = segment_lengths(centres)
+                .into_iter()
+                .filter(|(i, _)| matches!(LAYOUT[*i].3, Segment::Thigh | Segment::Shank))
+                .map(|(i, l)| (LAYOUT[i].3, l))
+                .collect();
             let h = anthro::estimate_height_from_segment_lengths(asex, &leg)
                 .unwrap_or(anthro::de_leva_reference_stature_m(asex));
             (h, Source::Estimated)
@@ -440,7 +459,7 @@ pub fn build(
     let (mass_kg, mass_source) = match (input.mass_kg, subject_file.mass_kg) {
         (Some(m), _) => (m, Source::Given),
         (None, Some(m)) => (m, Source::File),
-        (None, None) => match (osim_mass_kg, input.plates_mass_kg) {
+        (None, None) => match (osim_mass_kg, plates_mass_kg) {
             (Some(m), _) => (m, Source::Model),
             (None, Some(m)) => (m, Source::Plates),
             (None, None) => (
@@ -449,11 +468,30 @@ pub fn build(
             ),
         },
     };
-    let fixed = match input.tables {
+    SettledSubject {
+        sex,
+        sex_source,
+        mass_kg,
+        mass_source,
+        height_m,
+        height_source,
+    }
+}
+
+/// The legs' inertial parameters the asked tables fix (none for de Leva's), by layout index.
+fn fixed_legs(
+    lengths: &[(usize, f64)],
+    subject: &SettledSubject,
+    input: &SubjectInput,
+    osim: Option<&OsimModel>,
+    notes: &mut Vec<String>,
+) -> Vec<(usize, Fixed)> {
+    let asex = anthro_sex(subject.sex);
+    match input.tables {
         Tables::DeLeva => Vec::new(),
-        Tables::Vaughan => vaughan_legs(&lengths, mass_kg, asex, &input.tape, &mut notes),
+        Tables::Vaughan => vaughan_legs(lengths, subject.mass_kg, asex, &input.tape, notes),
         Tables::Osim => match osim {
-            Some(model) => osim_legs(&lengths, mass_kg, asex, model, &mut notes),
+            Some(model) => osim_legs(lengths, subject.mass_kg, asex, model, notes),
             None => {
                 notes.push(
                     "the OpenSim model's legs need --osim MODEL: de Leva's tables used".into(),
@@ -461,10 +499,21 @@ pub fn build(
                 Vec::new()
             }
         },
-    };
+    }
+}
+
+/// The segments present, with their masses, centres of mass and inertias: the fixed legs' own,
+/// the others sharing what the fixed leave of the body mass in de Leva's proportions; a missing
+/// segment's mass rides on the trunk (head-arms-trunk).
+fn segments(
+    lengths: &[(usize, f64)],
+    fixed: &[(usize, Fixed)],
+    mass_kg: f64,
+    sex: Sex,
+    notes: &mut Vec<String>,
+) -> Vec<BodySegment> {
+    let asex = anthro_sex(sex);
     let fixed_of = |i: usize| fixed.iter().find(|(j, _)| *j == i).map(|(_, f)| *f);
-    // Segments present; the mass of missing arm segments goes to the trunk. The de Leva
-    // segments share what the regressions leave of the body mass, in de Leva's proportions.
     let mut segments = Vec::new();
     let mut trunk_extra = 0.0;
     let free_mass_kg = mass_kg - fixed.iter().map(|(_, f)| f.mass_kg).sum::<f64>();
@@ -521,34 +570,46 @@ pub fn build(
             radius_m: anthro::cylinder_radius_m(m, length_m, anthro::SEGMENT_DENSITY_KG_M3),
         });
     }
-    if trunk_extra > 0.0 {
-        if let Some(t) = segments.iter_mut().find(|s| s.name == "trunk") {
-            let scale = (t.mass_kg + trunk_extra) / t.mass_kg;
-            t.mass_kg += trunk_extra;
-            for i in &mut t.inertia_kg_m2 {
-                *i *= scale;
-            }
-            t.radius_m =
-                anthro::cylinder_radius_m(t.mass_kg, t.length_m, anthro::SEGMENT_DENSITY_KG_M3);
-        } else {
-            notes.push(format!(
-                "{trunk_extra:.1} kg of upper body has no segment to ride on"
-            ));
-        }
+    carry_on_trunk(&mut segments, trunk_extra, notes);
+    segments
+}
+
+/// Adds the mass of the segments that have no centres to the trunk (its inertia scaled alike).
+fn carry_on_trunk(segments: &mut [BodySegment], extra_kg: f64, notes: &mut Vec<String>) {
+    if extra_kg <= 0.0 {
+        return;
     }
-    match height_source {
+    if let Some(t) = segments.iter_mut().find(|s| s.name == "trunk") {
+        let scale = (t.mass_kg + extra_kg) / t.mass_kg;
+        t.mass_kg += extra_kg;
+        for i in &mut t.inertia_kg_m2 {
+            *i *= scale;
+        }
+        t.radius_m =
+            anthro::cylinder_radius_m(t.mass_kg, t.length_m, anthro::SEGMENT_DENSITY_KG_M3);
+    } else {
+        notes.push(format!(
+            "{extra_kg:.1} kg of upper body has no segment to ride on"
+        ));
+    }
+}
+
+/// What the report says about where the subject's height and mass came from.
+fn subject_notes(subject: &SettledSubject, notes: &mut Vec<String>) {
+    let (height_m, mass_kg) = (subject.height_m, subject.mass_kg);
+    match subject.height_source {
         Source::Estimated => notes.push(format!(
             "height estimated from leg segment lengths: {height_m:.3} m"
         )),
         Source::File => notes.push("height from the file".into()),
         Source::Given | Source::Plates | Source::Model => {}
     }
-    if mass_source == Source::Model {
+    if subject.mass_source == Source::Model {
         notes.push(format!(
             "mass {mass_kg:.1} kg: the scaled OpenSim model's bodies"
         ));
     }
-    if mass_source == Source::Estimated {
+    if subject.mass_source == Source::Estimated {
         notes.push(format!(
             "mass estimated from height at de Leva's sample BMI: {mass_kg:.1} kg"
         ));
@@ -560,12 +621,45 @@ pub fn build(
             ));
         }
     }
+}
+
+/// The segments' masses and centres of mass (and inertias) for a settled subject, without the
+/// body's notes: what the plates' weighing needs of the body's mass distribution
+/// (`dynamics::analysis`), from the same step as [`build`]'s segments.
+pub fn mass_distribution(
+    centres: &Centres,
+    subject: &SettledSubject,
+    input: &SubjectInput,
+    osim: Option<&OsimModel>,
+) -> Vec<BodySegment> {
+    let lengths = segment_lengths(centres);
+    let mut ignored = Vec::new();
+    let fixed = fixed_legs(&lengths, subject, input, osim, &mut ignored);
+    segments(&lengths, &fixed, subject.mass_kg, subject.sex, &mut ignored)
+}
+
+/// The body of a settled subject on the centres (with `add_derived_centres` applied): the
+/// segments, their masses and inertias from the tables `input` asks for, and what was assumed.
+pub fn build(
+    centres: &Centres,
+    subject: &SettledSubject,
+    input: &SubjectInput,
+    osim: Option<&OsimModel>,
+) -> Body {
+    let mut notes = Vec::new();
+    if subject.sex_source == Source::Estimated {
+        notes.push("sex unknown: male tables used".into());
+    }
+    let lengths = segment_lengths(centres);
+    let fixed = fixed_legs(&lengths, subject, input, osim, &mut notes);
+    let segments = segments(&lengths, &fixed, subject.mass_kg, subject.sex, &mut notes);
+    subject_notes(subject, &mut notes);
     Body {
-        sex,
-        mass_kg,
-        height_m,
-        mass_source,
-        height_source,
+        sex: subject.sex,
+        mass_kg: subject.mass_kg,
+        height_m: subject.height_m,
+        mass_source: subject.mass_source,
+        height_source: subject.height_source,
         tables: input.tables,
         segments,
         notes,

@@ -337,260 +337,340 @@ pub fn reconstruct_keeping_orientations(mech: &Mechanics, c: &Centres) -> Postur
     reconstruct_with(mech, c, true)
 }
 
-fn reconstruct_with(mech: &Mechanics, c: &Centres, keep_orientations: bool) -> Posture {
-    let n = c.frames;
-    // Joints whose centres exist.
-    let joints: Vec<&JointDef> = mech
-        .joints
-        .iter()
-        .filter(|j| c.index(&j.centre).is_some() && c.index(&j.child).is_some())
-        .collect();
-    // Resolved once: each joint's centre and child tracks, its parent joint (None: the root) and
-    // the child track of a following pin joint.
-    let track = |name: &str| c.trajectory(name).unwrap_or(&[]);
-    let centre_t: Vec<&[DVec3]> = joints.iter().map(|j| track(&j.centre)).collect();
-    let child_t: Vec<&[DVec3]> = joints.iter().map(|j| track(&j.child)).collect();
-    let parent_of: Vec<Option<Option<usize>>> = joints
-        .iter()
-        .map(|j| {
-            if j.parent == "root" {
-                Some(None)
-            } else {
-                joints.iter().position(|x| x.name == j.parent).map(Some)
-            }
-        })
-        .collect();
-    let next_pin_t: Vec<Option<&[DVec3]>> = joints
-        .iter()
-        .map(|j| {
-            joints
-                .iter()
-                .find(|x| x.parent == j.name && x.kind == JointKind::Pin)
-                .map(|np| track(&np.child))
-        })
-        .collect();
-    let finite = |t: &[DVec3], f: usize| t.get(f).copied().filter(|p| p.is_finite());
-    // Mean offset of each joint centre in its parent's segment frame, and mean bone lengths.
-    // Segment orientations, stored as quaternions (NaN: unknown) to keep an hour of capture
-    // small; `world(k, f)` gives the matrix back.
-    let mut frames_world: Vec<Vec<DQuat>> = vec![vec![DQuat::NAN; n]; joints.len()];
-    fn world(fw: &[Vec<DQuat>], k: usize, f: usize) -> Option<DMat3> {
-        let q = fw[k][f];
-        q.is_finite().then(|| DMat3::from_quat(q))
+/// A chain resolved on a motion's centres, once: the joints whose centres exist, each one's
+/// centre and child tracks, its parent joint (`Some(None)`: the root; `None`: a parent not
+/// there), the child track of a following pin joint, the mean bone lengths and the root frames.
+struct Resolved<'a> {
+    joints: Vec<&'a JointDef>,
+    centre_t: Vec<&'a [DVec3]>,
+    child_t: Vec<&'a [DVec3]>,
+    parent_of: Vec<Option<Option<usize>>>,
+    next_pin_t: Vec<Option<&'a [DVec3]>>,
+    lengths: Vec<f64>,
+    roots: Vec<Option<(DVec3, DMat3)>>,
+    frames: usize,
+}
+
+fn finite(t: &[DVec3], f: usize) -> Option<DVec3> {
+    t.get(f).copied().filter(|p| p.is_finite())
+}
+
+/// A segment's orientation, stored as a quaternion (NaN: unknown), as a matrix.
+fn world(fw: &[Vec<DQuat>], k: usize, f: usize) -> Option<DMat3> {
+    let q = fw[k][f];
+    q.is_finite().then(|| DMat3::from_quat(q))
+}
+
+impl<'a> Resolved<'a> {
+    fn new(mech: &'a Mechanics, c: &'a Centres) -> Resolved<'a> {
+        let joints: Vec<&JointDef> = mech
+            .joints
+            .iter()
+            .filter(|j| c.index(&j.centre).is_some() && c.index(&j.child).is_some())
+            .collect();
+        let track = |name: &str| c.trajectory(name).unwrap_or(&[]);
+        let parent_of = joints
+            .iter()
+            .map(|j| {
+                if j.parent == "root" {
+                    Some(None)
+                } else {
+                    joints.iter().position(|x| x.name == j.parent).map(Some)
+                }
+            })
+            .collect();
+        let next_pin_t = joints
+            .iter()
+            .map(|j| {
+                joints
+                    .iter()
+                    .find(|x| x.parent == j.name && x.kind == JointKind::Pin)
+                    .map(|np| track(&np.child))
+            })
+            .collect();
+        let lengths = joints
+            .iter()
+            .map(|j| {
+                crate::model::body::mean_distance(track(&j.centre), track(&j.child)).unwrap_or(0.0)
+            })
+            .collect();
+        Resolved {
+            centre_t: joints.iter().map(|j| track(&j.centre)).collect(),
+            child_t: joints.iter().map(|j| track(&j.child)).collect(),
+            parent_of,
+            next_pin_t,
+            lengths,
+            roots: (0..c.frames).map(|f| root_frame(c, f)).collect(),
+            frames: c.frames,
+            joints,
+        }
     }
-    let lengths: Vec<f64> = joints
-        .iter()
-        .map(|j| {
-            crate::model::body::mean_distance(
-                c.trajectory(&j.centre).unwrap_or(&[]),
-                c.trajectory(&j.child).unwrap_or(&[]),
-            )
-            .unwrap_or(0.0)
-        })
-        .collect();
-    let roots: Vec<Option<(DVec3, DMat3)>> = (0..n).map(|f| root_frame(c, f)).collect();
-    // Orientation of each segment, frame by frame, parents first (the file lists parents first).
-    for (k, j) in joints.iter().enumerate() {
-        let next_pin = next_pin_t[k];
-        let mut previous: Option<DMat3> = None;
-        for f in 0..n {
-            let parent_rot = match parent_of[k] {
-                Some(None) => roots[f].map(|r| r.1),
-                Some(Some(p)) => world(&frames_world, p, f),
-                None => None,
-            };
-            let (Some(rp), Some(a), Some(b)) =
-                (parent_rot, finite(centre_t[k], f), finite(child_t[k], f))
-            else {
-                continue;
-            };
-            let bone = (b - a).normalize_or_zero();
-            if !bone.is_finite() || bone == DVec3::ZERO {
-                continue;
+
+    /// Every segment's orientation, frame by frame, parents first (the file lists parents
+    /// first), as quaternions (NaN: unknown) to keep an hour of capture small.
+    fn orientations(&self) -> Vec<Vec<DQuat>> {
+        let n = self.frames;
+        let mut frames_world: Vec<Vec<DQuat>> = vec![vec![DQuat::NAN; n]; self.joints.len()];
+        for (k, j) in self.joints.iter().enumerate() {
+            let mut previous: Option<DMat3> = None;
+            for f in 0..n {
+                let parent_rot = match self.parent_of[k] {
+                    Some(None) => self.roots[f].map(|r| r.1),
+                    Some(Some(p)) => world(&frames_world, p, f),
+                    None => None,
+                };
+                let (Some(rp), Some(a), Some(b)) = (
+                    parent_rot,
+                    finite(self.centre_t[k], f),
+                    finite(self.child_t[k], f),
+                ) else {
+                    continue;
+                };
+                let bone = (b - a).normalize_or_zero();
+                if !bone.is_finite() || bone == DVec3::ZERO {
+                    continue;
+                }
+                let next = self.next_pin_t[k].and_then(|np| finite(np, f));
+                let rot = joint_rotation(j.kind, rp, bone, b, previous, next);
+                frames_world[k][f] = DQuat::from_mat3(&rot);
+                previous = Some(rot);
             }
-            let rot = match j.kind {
-                JointKind::Pin => {
-                    // Turn about the parent's x axis: project the bone on the parent's y–z plane.
-                    let local = rp.transpose() * bone;
-                    let theta = (-local.z).atan2(local.y);
-                    rp * DMat3::from_rotation_x(-theta)
+        }
+        frames_world
+    }
+
+    /// The mean offset of each joint centre in the frame of the segment that carries it (hips
+    /// on the pelvis, shoulders on the trunk), averaged over the motion.
+    fn mean_offsets(&self, frames_world: &[Vec<DQuat>]) -> Vec<DVec3> {
+        let carrier = |k: usize, f: usize| -> Option<(DVec3, DMat3)> {
+            match self.parent_of[k]? {
+                None => self.roots[f],
+                Some(p) => {
+                    let r = world(frames_world, p, f)?;
+                    Some((finite(self.centre_t[p], f)?, r))
                 }
-                JointKind::Universal => {
-                    // A Cardan joint: about the parent's x, then about the new z (the bone's
-                    // twist follows from the two axes, as in a mechanical universal joint).
-                    let l = rp.transpose() * bone;
-                    let c = (-l.x).clamp(-1.0, 1.0).asin();
-                    let a = l.z.atan2(l.y);
-                    rp * DMat3::from_rotation_x(a) * DMat3::from_rotation_z(c)
-                }
-                JointKind::Spherical => {
-                    let base = match previous {
-                        Some(prev) => arc(prev.y_axis, bone) * prev,
-                        None => arc(rp.y_axis, bone) * rp,
-                    };
-                    let normal = next_pin.and_then(|np| {
-                        let g = finite(np, f)?;
-                        let next = (g - b).normalize_or_zero();
-                        let nrm = bone.cross(next);
-                        (nrm.length() > 0.05).then(|| nrm.normalize())
-                    });
-                    match normal {
-                        Some(nrm) => {
-                            // Twist about the bone so that x lines up with ±normal (the sign
-                            // nearest the previous orientation keeps angles continuous).
-                            let x = if nrm.dot(base.x_axis) < 0.0 {
-                                -nrm
-                            } else {
-                                nrm
-                            };
-                            DMat3::from_cols(x, bone, x.cross(bone))
-                        }
-                        None => base,
+            }
+        };
+        let mut offsets = Vec::with_capacity(self.joints.len());
+        for (k, centre) in self.centre_t.iter().enumerate() {
+            let (mut s, mut m) = (DVec3::ZERO, 0);
+            for f in 0..self.frames {
+                if let (Some((o, r)), Some(p)) = (carrier(k, f), finite(centre, f)) {
+                    let l = r.transpose() * (p - o);
+                    if l.is_finite() {
+                        s += l;
+                        m += 1;
                     }
                 }
-            };
-            frames_world[k][f] = DQuat::from_mat3(&rot);
-            previous = Some(rot);
+            }
+            offsets.push(if m > 0 { s / m as f64 } else { DVec3::NAN });
         }
+        offsets
     }
-    // Forward kinematics with the mean lengths and mean child offsets.
-    // Offsets of joint centres carried by a segment (e.g. hips on the pelvis, shoulders on the
-    // trunk), in that segment's frame, averaged over the motion.
-    let carrier = |k: usize, f: usize| -> Option<(DVec3, DMat3)> {
-        match parent_of[k]? {
-            None => roots[f],
-            Some(p) => {
-                let r = world(&frames_world, p, f)?;
-                Some((finite(centre_t[p], f)?, r))
+
+    /// Forward kinematics with the mean lengths and mean offsets: each joint's centre and its
+    /// child's, per frame.
+    fn forward(
+        &self,
+        frames_world: &[Vec<DQuat>],
+        offsets: &[DVec3],
+    ) -> (Vec<Vec<DVec3>>, Vec<Vec<DVec3>>) {
+        let n = self.frames;
+        let mut pos: Vec<Vec<DVec3>> = vec![vec![DVec3::NAN; n]; self.joints.len()];
+        let mut child_pos: Vec<Vec<DVec3>> = vec![vec![DVec3::NAN; n]; self.joints.len()];
+        for f in 0..n {
+            for k in 0..self.joints.len() {
+                let base = match self.parent_of[k] {
+                    Some(None) => self.roots[f].map(|(o, r)| o + r * offsets[k]),
+                    Some(Some(p)) => world(frames_world, p, f).map(|r| pos[p][f] + r * offsets[k]),
+                    None => None,
+                };
+                let (Some(p), Some(r)) = (base, world(frames_world, k, f)) else {
+                    continue;
+                };
+                pos[k][f] = p;
+                child_pos[k][f] = p + r.y_axis * self.lengths[k];
             }
         }
-    };
-    let mut offsets = Vec::with_capacity(joints.len());
-    for (k, centre) in centre_t.iter().enumerate() {
-        let (mut s, mut m) = (DVec3::ZERO, 0);
-        for f in 0..n {
-            if let (Some((o, r)), Some(p)) = (carrier(k, f), finite(centre, f)) {
-                let l = r.transpose() * (p - o);
-                if l.is_finite() {
-                    s += l;
+        (pos, child_pos)
+    }
+
+    /// The Khalil–Kleinfinger table: rows per joint, parents first; a joint's last row is the
+    /// frame its children are placed from.
+    fn kk_table(&self, offsets: &[DVec3]) -> Vec<KkRow> {
+        let mut kk: Vec<KkRow> = Vec::new();
+        let mut last_row: Vec<Option<(usize, DMat3)>> = vec![None; self.joints.len()];
+        for (k, j) in self.joints.iter().enumerate() {
+            let (mut ante, mut ante_frame) = match self.parent_of[k] {
+                Some(None) => (None, DMat3::IDENTITY),
+                Some(Some(p)) => match last_row[p] {
+                    Some((row, frame)) => (Some(row), frame),
+                    None => continue,
+                },
+                None => continue,
+            };
+            if !offsets[k].is_finite() {
+                continue;
+            }
+            for (i, axis) in joint_axes(j.kind).iter().enumerate() {
+                let frame = axis_frame(axis);
+                let t = if i == 0 {
+                    ante_frame.transpose() * offsets[k]
+                } else {
+                    DVec3::ZERO
+                };
+                kk.push(KkRow::new(
+                    j,
+                    axis,
+                    ante,
+                    Some((k, i)),
+                    kk_parameters(ante_frame.transpose() * frame, t),
+                    (i == 0).then(|| j.centre.clone()),
+                ));
+                ante = Some(kk.len() - 1);
+                ante_frame = frame;
+            }
+            last_row[k] = ante.map(|row| (row, ante_frame));
+            // A chain end: the child centre no joint sits on.
+            if !self.joints.iter().any(|x| x.centre == j.child) {
+                let t = ante_frame.transpose() * DVec3::Y * self.lengths[k];
+                kk.push(KkRow::new(
+                    j,
+                    "end",
+                    ante,
+                    None,
+                    kk_parameters(DMat3::IDENTITY, t),
+                    Some(j.child.clone()),
+                ));
+            }
+        }
+        kk
+    }
+
+    /// Each joint's reconstruction cost: the RMS distance of its rebuilt child from the measured
+    /// one. A child that is another joint's centre is where that joint's offset puts it (with a
+    /// pin the mean offset keeps the out-of-plane part the bone direction loses).
+    fn reports(
+        &self,
+        pos: &[Vec<DVec3>],
+        child_pos: &[Vec<DVec3>],
+        child_joint: &[Option<usize>],
+    ) -> Vec<JointReport> {
+        let mut reports = Vec::with_capacity(self.joints.len());
+        for (k, j) in self.joints.iter().enumerate() {
+            let measured = self.child_t[k];
+            let rebuilt_child = match child_joint[k] {
+                Some(m) => &pos[m],
+                None => &child_pos[k],
+            };
+            let (mut s, mut m) = (0.0, 0);
+            for f in 0..self.frames {
+                let d = (rebuilt_child[f] - measured[f]).length_squared();
+                if d.is_finite() {
+                    s += d;
                     m += 1;
                 }
             }
+            reports.push(JointReport {
+                name: j.name.clone(),
+                dof: j.kind.dof(),
+                reconstruction_rms_m: if m > 0 {
+                    (s / m as f64).sqrt()
+                } else {
+                    f64::NAN
+                },
+                length_m: self.lengths[k],
+            });
         }
-        offsets.push(if m > 0 { s / m as f64 } else { DVec3::NAN });
+        reports
     }
-    let mut pos: Vec<Vec<DVec3>> = vec![vec![DVec3::NAN; n]; joints.len()];
-    let mut child_pos: Vec<Vec<DVec3>> = vec![vec![DVec3::NAN; n]; joints.len()];
-    for f in 0..n {
-        for k in 0..joints.len() {
-            let base = match parent_of[k] {
-                Some(None) => roots[f].map(|(o, r)| o + r * offsets[k]),
-                Some(Some(p)) => world(&frames_world, p, f).map(|r| pos[p][f] + r * offsets[k]),
-                None => None,
+}
+
+/// A segment's orientation from its parent's (`rp`) and its bone's direction (`bone`, ending at
+/// `child`): a pin turns about the parent's x axis, a universal joint about x then the new z, a
+/// spherical joint follows the bone by the shortest arc from its previous orientation and takes
+/// its twist from the plane of the bone and the next pin's bone (`next`: that pin's child).
+fn joint_rotation(
+    kind: JointKind,
+    rp: DMat3,
+    bone: DVec3,
+    child: DVec3,
+    previous: Option<DMat3>,
+    next: Option<DVec3>,
+) -> DMat3 {
+    match kind {
+        JointKind::Pin => {
+            // Turn about the parent's x axis: project the bone on the parent's y–z plane.
+            let local = rp.transpose() * bone;
+            let theta = (-local.z).atan2(local.y);
+            rp * DMat3::from_rotation_x(-theta)
+        }
+        JointKind::Universal => {
+            // A Cardan joint: about the parent's x, then about the new z (the bone's
+            // twist follows from the two axes, as in a mechanical universal joint).
+            let l = rp.transpose() * bone;
+            let c = (-l.x).clamp(-1.0, 1.0).asin();
+            let a = l.z.atan2(l.y);
+            rp * DMat3::from_rotation_x(a) * DMat3::from_rotation_z(c)
+        }
+        JointKind::Spherical => {
+            let base = match previous {
+                Some(prev) => arc(prev.y_axis, bone) * prev,
+                None => arc(rp.y_axis, bone) * rp,
             };
-            let (Some(p), Some(r)) = (base, world(&frames_world, k, f)) else {
-                continue;
-            };
-            pos[k][f] = p;
-            child_pos[k][f] = p + r.y_axis * lengths[k];
-        }
-    }
-    let mut posture = Posture {
-        dof: 6 + joints.iter().map(|j| j.kind.dof()).sum::<usize>(),
-        joint_tree: joints
-            .iter()
-            .zip(&parent_of)
-            .map(|(j, p)| (p.flatten(), j.kind))
-            .collect(),
-        ..Default::default()
-    };
-    // The Khalil–Kleinfinger table: rows per joint, parents first; a joint's last row is the
-    // frame its children are placed from.
-    let mut last_row: Vec<Option<(usize, DMat3)>> = vec![None; joints.len()];
-    for (k, j) in joints.iter().enumerate() {
-        let (mut ante, mut ante_frame) = match parent_of[k] {
-            Some(None) => (None, DMat3::IDENTITY),
-            Some(Some(p)) => match last_row[p] {
-                Some((row, frame)) => (Some(row), frame),
-                None => continue,
-            },
-            None => continue,
-        };
-        if !offsets[k].is_finite() {
-            continue;
-        }
-        for (i, axis) in joint_axes(j.kind).iter().enumerate() {
-            let frame = axis_frame(axis);
-            let t = if i == 0 {
-                ante_frame.transpose() * offsets[k]
-            } else {
-                DVec3::ZERO
-            };
-            posture.kk.push(KkRow::new(
-                j,
-                axis,
-                ante,
-                Some((k, i)),
-                kk_parameters(ante_frame.transpose() * frame, t),
-                (i == 0).then(|| j.centre.clone()),
-            ));
-            ante = Some(posture.kk.len() - 1);
-            ante_frame = frame;
-        }
-        last_row[k] = ante.map(|row| (row, ante_frame));
-        // A chain end: the child centre no joint sits on.
-        if !joints.iter().any(|x| x.centre == j.child) {
-            let t = ante_frame.transpose() * DVec3::Y * lengths[k];
-            posture.kk.push(KkRow::new(
-                j,
-                "end",
-                ante,
-                None,
-                kk_parameters(DMat3::IDENTITY, t),
-                Some(j.child.clone()),
-            ));
-        }
-    }
-    // A child that is another joint's centre is where that joint's offset puts it (with a pin
-    // the mean offset keeps the out-of-plane part the bone direction loses).
-    let child_joint: Vec<Option<usize>> = joints
-        .iter()
-        .map(|j| joints.iter().position(|x| x.centre == j.child))
-        .collect();
-    for (k, j) in joints.iter().enumerate() {
-        let measured = c.trajectory(&j.child).unwrap_or(&[]);
-        let rebuilt_child = match child_joint[k] {
-            Some(m) => &pos[m],
-            None => &child_pos[k],
-        };
-        let (mut s, mut m) = (0.0, 0);
-        for f in 0..n {
-            let d = (rebuilt_child[f] - measured[f]).length_squared();
-            if d.is_finite() {
-                s += d;
-                m += 1;
+            let normal = next.and_then(|g| {
+                let next = (g - child).normalize_or_zero();
+                let nrm = bone.cross(next);
+                (nrm.length() > 0.05).then(|| nrm.normalize())
+            });
+            match normal {
+                Some(nrm) => {
+                    // Twist about the bone so that x lines up with ±normal (the sign
+                    // nearest the previous orientation keeps angles continuous).
+                    let x = if nrm.dot(base.x_axis) < 0.0 {
+                        -nrm
+                    } else {
+                        nrm
+                    };
+                    DMat3::from_cols(x, bone, x.cross(bone))
+                }
+                None => base,
             }
         }
-        posture.reports.push(JointReport {
-            name: j.name.clone(),
-            dof: j.kind.dof(),
-            reconstruction_rms_m: if m > 0 {
-                (s / m as f64).sqrt()
-            } else {
-                f64::NAN
-            },
-            length_m: lengths[k],
-        });
     }
+}
+
+fn reconstruct_with(mech: &Mechanics, c: &Centres, keep_orientations: bool) -> Posture {
+    let r = Resolved::new(mech, c);
+    let frames_world = r.orientations();
+    let offsets = r.mean_offsets(&frames_world);
+    let (mut pos, mut child_pos) = r.forward(&frames_world, &offsets);
+    let child_joint: Vec<Option<usize>> = r
+        .joints
+        .iter()
+        .map(|j| r.joints.iter().position(|x| x.centre == j.child))
+        .collect();
+    let mut posture = Posture {
+        dof: 6 + r.joints.iter().map(|j| j.kind.dof()).sum::<usize>(),
+        joint_tree: r
+            .joints
+            .iter()
+            .zip(&r.parent_of)
+            .map(|(j, p)| (p.flatten(), j.kind))
+            .collect(),
+        kk: r.kk_table(&offsets),
+        reports: r.reports(&pos, &child_pos, &child_joint),
+        ..Default::default()
+    };
     // Moved, not copied: an hour of capture carries 20 of these. Joint centres first, then the
     // chain ends.
-    for (k, j) in joints.iter().enumerate() {
+    for (k, j) in r.joints.iter().enumerate() {
         if !posture.names.contains(&j.centre) {
             posture.names.push(j.centre.clone());
             posture.rebuilt.push(std::mem::take(&mut pos[k]));
         }
     }
-    for (k, j) in joints.iter().enumerate() {
+    for (k, j) in r.joints.iter().enumerate() {
         if child_joint[k].is_none() && !posture.names.contains(&j.child) {
             posture.names.push(j.child.clone());
             posture.rebuilt.push(std::mem::take(&mut child_pos[k]));

@@ -554,77 +554,81 @@ fn prefix(side: Side) -> &'static str {
     }
 }
 
-/// Builds a marker set from the landmarks the trial has (see the module documentation for the
-/// order of the alternatives).
-pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refusal> {
-    let found = Found::of(markers);
-    let mut notes = Vec::new();
-    let mut missing = Vec::new();
-    let mut centres: BTreeMap<String, CentreDef> = BTreeMap::new();
-    let one = |role: &str, side: Side| found.names(role, side).into_iter().next();
-    // Pelvis.
-    let (rasi, lasi) = (one("asis", Side::Right), one("asis", Side::Left));
-    let posterior: Vec<String> = match (one("psis", Side::Right), one("psis", Side::Left)) {
-        (Some(r), Some(l)) => vec![r, l],
-        (r, l) => match one("sacrum", Side::General) {
-            Some(s) => {
-                notes.push(format!(
-                    "pelvis: sacrum marker {s} in place of the two PSIS"
-                ));
-                vec![s]
-            }
-            None => match r.or(l) {
-                Some(p) => {
-                    notes.push(format!("pelvis: one PSIS ({p}) as the posterior landmark"));
-                    vec![p]
-                }
-                None => Vec::new(),
-            },
-        },
-    };
-    let pelvis = match (&rasi, &lasi) {
-        (Some(r), Some(l)) => Some(PelvisDef {
-            rasi: r.clone(),
-            lasi: l.clone(),
-            sacrum: posterior.clone(),
-        }),
-        _ => {
-            missing.push("pelvis: both ASIS (anterior superior iliac spines)".to_string());
-            None
-        }
-    };
-    if pelvis.is_some() && posterior.is_empty() {
-        notes.push(
-            "pelvis: no PSIS or sacrum marker: the pelvis frame takes the lab vertical (its tilt \
-             is ignored) and the hips are placed by Bell et al. 1990"
-                .into(),
-        );
+/// A marker set being made from the landmarks found: its centres, the notes on what stood in
+/// for what, and what is missing.
+struct Making<'a> {
+    found: &'a Found,
+    notes: Vec<String>,
+    missing: Vec<String>,
+    centres: BTreeMap<String, CentreDef>,
+}
+
+impl Making<'_> {
+    fn one(&self, role: &str, side: Side) -> Option<String> {
+        self.found.names(role, side).into_iter().next()
     }
-    let knee_offset_m = subject.knee_width_m.unwrap_or(DEFAULT_KNEE_WIDTH_M) / 2.0
-        + subject
-            .marker_diameter_m
-            .unwrap_or(DEFAULT_MARKER_DIAMETER_M)
-            / 2.0;
-    let ankle_offset_m = subject.ankle_width_m.unwrap_or(DEFAULT_ANKLE_WIDTH_M) / 2.0
-        + subject
-            .marker_diameter_m
-            .unwrap_or(DEFAULT_MARKER_DIAMETER_M)
-            / 2.0;
-    let mut legs_missing = Vec::new();
-    for side in [Side::Right, Side::Left] {
+
+    /// The pelvis (both ASIS, and the posterior landmarks: both PSIS, else the sacrum, else one
+    /// PSIS), with its posterior landmarks.
+    fn pelvis(&mut self) -> (Option<PelvisDef>, Vec<String>) {
+        let (rasi, lasi) = (self.one("asis", Side::Right), self.one("asis", Side::Left));
+        let posterior: Vec<String> =
+            match (self.one("psis", Side::Right), self.one("psis", Side::Left)) {
+                (Some(r), Some(l)) => vec![r, l],
+                (r, l) => match self.one("sacrum", Side::General) {
+                    Some(s) => {
+                        self.notes.push(format!(
+                            "pelvis: sacrum marker {s} in place of the two PSIS"
+                        ));
+                        vec![s]
+                    }
+                    None => match r.or(l) {
+                        Some(p) => {
+                            self.notes
+                                .push(format!("pelvis: one PSIS ({p}) as the posterior landmark"));
+                            vec![p]
+                        }
+                        None => Vec::new(),
+                    },
+                },
+            };
+        let pelvis = match (&rasi, &lasi) {
+            (Some(r), Some(l)) => Some(PelvisDef {
+                rasi: r.clone(),
+                lasi: l.clone(),
+                sacrum: posterior.clone(),
+            }),
+            _ => {
+                self.missing
+                    .push("pelvis: both ASIS (anterior superior iliac spines)".to_string());
+                None
+            }
+        };
+        if pelvis.is_some() && posterior.is_empty() {
+            self.notes.push(
+                "pelvis: no PSIS or sacrum marker: the pelvis frame takes the lab vertical (its tilt \
+                 is ignored) and the hips are placed by Bell et al. 1990"
+                    .into(),
+            );
+        }
+        (pelvis, posterior)
+    }
+
+    /// A hip: Harrington et al. 2007 with posterior landmarks, else the file's hip joint centre,
+    /// else Bell et al. 1990; none without a pelvis.
+    fn hip(&mut self, side: Side, pelvis: bool, posterior: bool) {
         let p = prefix(side);
         let word = side_word(side);
-        let mut lacks = Vec::new();
-        // Hip.
-        let hip = if pelvis.is_none() {
+        let hip = if !pelvis {
             None
-        } else if !posterior.is_empty() {
+        } else if posterior {
             Some(CentreDef::Hip {
                 hip: "harrington2007".into(),
                 side: word.into(),
             })
-        } else if let Some(h) = one("hjc", side) {
-            notes.push(format!("{p}_hip: the file's hip joint centre {h}"));
+        } else if let Some(h) = self.one("hjc", side) {
+            self.notes
+                .push(format!("{p}_hip: the file's hip joint centre {h}"));
             Some(CentreDef::Mean { mean: vec![h] })
         } else {
             Some(CentreDef::Hip {
@@ -633,143 +637,223 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
             })
         };
         if let Some(h) = hip {
-            centres.insert(format!("{p}_hip"), h);
+            self.centres.insert(format!("{p}_hip"), h);
         }
-        // Knee and ankle: both condyles, a joint-centre point, or a lateral marker.
-        for (joint, lat, med, jc, offset, width_note) in [
-            (
-                "knee",
-                "knee_lat",
-                "knee_med",
-                "kjc",
-                knee_offset_m,
-                subject.knee_width_m.is_none(),
-            ),
-            (
-                "ankle",
-                "ankle_lat",
-                "ankle_med",
-                "ajc",
-                ankle_offset_m,
-                subject.ankle_width_m.is_none(),
-            ),
-        ] {
-            let name = format!("{p}_{joint}");
-            let def = match (one(lat, side), one(med, side), one(jc, side)) {
-                (Some(l), Some(m), _) => Some(CentreDef::Mean { mean: vec![l, m] }),
-                (_, _, Some(c)) => {
-                    notes.push(format!("{name}: the file's joint centre {c}"));
-                    Some(CentreDef::Mean { mean: vec![c] })
-                }
-                (Some(l), None, None) if pelvis.is_some() => {
-                    notes.push(format!(
-                        "{name}: lateral marker {l} moved medially by {:.0} mm (half the {joint} width{} plus the marker's radius)",
-                        offset * 1000.0,
-                        if width_note { ", typical adult value" } else { " from the file" }
-                    ));
-                    Some(CentreDef::Lateral {
-                        lateral: l,
-                        offset_m: offset,
-                    })
-                }
-                _ => None,
-            };
-            match def {
-                Some(d) => {
-                    centres.insert(name, d);
-                }
-                None => {
-                    let near = found.near(side, &[lat, med, jc]);
-                    lacks.push(format!(
-                        "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}",
-                        near_text(&near)
-                    ));
-                }
+    }
+
+    /// A knee or an ankle (`roles`: lateral, medial, joint-centre roles): both condyles, a
+    /// joint-centre point, or a lateral marker moved medially by `offset_m` (with a pelvis);
+    /// what it lacks otherwise.
+    fn condyles(
+        &mut self,
+        side: Side,
+        joint: &str,
+        (lat, med, jc): (&str, &str, &str),
+        offset_m: f64,
+        width_typical: bool,
+        pelvis: bool,
+    ) -> Option<String> {
+        let name = format!("{}_{joint}", prefix(side));
+        let def = match (self.one(lat, side), self.one(med, side), self.one(jc, side)) {
+            (Some(l), Some(m), _) => Some(CentreDef::Mean { mean: vec![l, m] }),
+            (_, _, Some(c)) => {
+                self.notes
+                    .push(format!("{name}: the file's joint centre {c}"));
+                Some(CentreDef::Mean { mean: vec![c] })
+            }
+            (Some(l), None, None) if pelvis => {
+                self.notes.push(format!(
+                    "{name}: lateral marker {l} moved medially by {:.0} mm (half the {joint} width{} plus the marker's radius)",
+                    offset_m * 1000.0,
+                    if width_typical { ", typical adult value" } else { " from the file" }
+                ));
+                Some(CentreDef::Lateral {
+                    lateral: l,
+                    offset_m,
+                })
+            }
+            _ => None,
+        };
+        match def {
+            Some(d) => {
+                self.centres.insert(name, d);
+                None
+            }
+            None => {
+                let near = self.found.near(side, &[lat, med, jc]);
+                Some(format!(
+                    "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}",
+                    near_text(&near)
+                ))
             }
         }
-        // Heel and toe.
-        let heel = found.names("heel", side);
+    }
+
+    /// Heel and toe (a toe marker, else the second metatarsal head, else the first and fifth);
+    /// what the foot lacks.
+    fn foot(&mut self, side: Side) -> Option<String> {
+        let p = prefix(side);
+        let heel = self.found.names("heel", side);
         let toe = {
-            let t = found.names("toe", side);
+            let t = self.found.names("toe", side);
             if !t.is_empty() {
                 t
-            } else if let Some(m2) = one("mt2", side) {
+            } else if let Some(m2) = self.one("mt2", side) {
                 vec![m2]
             } else {
-                match (one("mt1", side), one("mt5", side)) {
+                match (self.one("mt1", side), self.one("mt5", side)) {
                     (Some(a), Some(b)) => vec![a, b],
                     (a, b) => a.or(b).into_iter().collect(),
                 }
             }
         };
-        if toe.is_empty() {
-            let near = found.near(side, &["toe", "mt1", "mt2", "mt5"]);
-            lacks.push(format!(
+        let lacks = if toe.is_empty() {
+            let near = self.found.near(side, &["toe", "mt1", "mt2", "mt5"]);
+            Some(format!(
                 "toe (a toe or metatarsal-head marker){}",
                 near_text(&near)
-            ));
+            ))
         } else {
-            centres.insert(format!("{p}_toe"), CentreDef::Mean { mean: toe });
-        }
+            self.centres
+                .insert(format!("{p}_toe"), CentreDef::Mean { mean: toe });
+            None
+        };
         if heel.is_empty() {
-            if centres.contains_key(&format!("{p}_ankle")) {
-                notes.push(format!(
+            if self.centres.contains_key(&format!("{p}_ankle")) {
+                self.notes.push(format!(
                     "{p}_heel: no heel marker: the foot runs ankle → toe (the heel centre is the ankle's)"
                 ));
             }
         } else {
-            centres.insert(format!("{p}_heel"), CentreDef::Mean { mean: heel });
+            self.centres
+                .insert(format!("{p}_heel"), CentreDef::Mean { mean: heel });
         }
+        lacks
+    }
+
+    /// An arm, when it is there: shoulder, elbow, wrist.
+    fn arm(&mut self, side: Side) {
+        let p = prefix(side);
+        let Some(s) = self.one("shoulder", side) else {
+            return;
+        };
+        self.centres
+            .insert(format!("{p}_shoulder"), CentreDef::Mean { mean: vec![s] });
+        let elbow: Vec<String> = [self.one("elbow_lat", side), self.one("elbow_med", side)]
+            .into_iter()
+            .flatten()
+            .collect();
+        let wrist = self.found.names("wrist", side);
+        if !elbow.is_empty() {
+            self.centres
+                .insert(format!("{p}_elbow"), CentreDef::Mean { mean: elbow });
+            if !wrist.is_empty() {
+                self.centres
+                    .insert(format!("{p}_wrist"), CentreDef::Mean { mean: wrist });
+            }
+        }
+    }
+
+    /// Trunk and head: the neck from C7 and the clavicle, else the shoulders' mid-point.
+    fn trunk(&mut self) {
+        let c7 = self.one("c7", Side::General);
+        let clav = self.found.names_any_side("clavicle");
+        let neck = match (c7, clav.is_empty()) {
+            (Some(c), false) => Some(std::iter::once(c).chain(clav).collect()),
+            (Some(c), true) => Some(vec![c]),
+            (None, false) => Some(clav),
+            (None, true) => match (
+                self.one("shoulder", Side::Right),
+                self.one("shoulder", Side::Left),
+            ) {
+                (Some(r), Some(l)) => {
+                    self.notes.push(
+                        "neck: no C7 or clavicle marker: the mid-point of the shoulders".into(),
+                    );
+                    Some(vec![r, l])
+                }
+                _ => None,
+            },
+        };
+        if let Some(n) = neck {
+            self.centres
+                .insert("neck".into(), CentreDef::Mean { mean: n });
+            let head = self.found.names_any_side("head");
+            if !head.is_empty() {
+                self.centres
+                    .insert("head_top".into(), CentreDef::Mean { mean: head });
+            }
+        }
+    }
+}
+
+/// Builds a marker set from the landmarks the trial has (see the module documentation for the
+/// order of the alternatives).
+pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refusal> {
+    let found = Found::of(markers);
+    let mut m = Making {
+        found: &found,
+        notes: Vec::new(),
+        missing: Vec::new(),
+        centres: BTreeMap::new(),
+    };
+    let (pelvis, posterior) = m.pelvis();
+    let marker_radius_m = subject
+        .marker_diameter_m
+        .unwrap_or(DEFAULT_MARKER_DIAMETER_M)
+        / 2.0;
+    let knee_offset_m =
+        subject.knee_width_m.unwrap_or(DEFAULT_KNEE_WIDTH_M) / 2.0 + marker_radius_m;
+    let ankle_offset_m =
+        subject.ankle_width_m.unwrap_or(DEFAULT_ANKLE_WIDTH_M) / 2.0 + marker_radius_m;
+    let mut legs_missing = Vec::new();
+    for side in [Side::Right, Side::Left] {
+        m.hip(side, pelvis.is_some(), !posterior.is_empty());
+        let lacks: Vec<String> = [
+            m.condyles(
+                side,
+                "knee",
+                ("knee_lat", "knee_med", "kjc"),
+                knee_offset_m,
+                subject.knee_width_m.is_none(),
+                pelvis.is_some(),
+            ),
+            m.condyles(
+                side,
+                "ankle",
+                ("ankle_lat", "ankle_med", "ajc"),
+                ankle_offset_m,
+                subject.ankle_width_m.is_none(),
+                pelvis.is_some(),
+            ),
+            m.foot(side),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
         if !lacks.is_empty() {
             legs_missing.push((side, lacks));
         }
-        // Arms, when they are there.
-        if let Some(s) = one("shoulder", side) {
-            centres.insert(format!("{p}_shoulder"), CentreDef::Mean { mean: vec![s] });
-            let elbow: Vec<String> = [one("elbow_lat", side), one("elbow_med", side)]
-                .into_iter()
-                .flatten()
-                .collect();
-            let wrist = found.names("wrist", side);
-            if !elbow.is_empty() {
-                centres.insert(format!("{p}_elbow"), CentreDef::Mean { mean: elbow });
-                if !wrist.is_empty() {
-                    centres.insert(format!("{p}_wrist"), CentreDef::Mean { mean: wrist });
-                }
-            }
-        }
+        m.arm(side);
     }
     // Both legs or nothing: one leg cannot carry whole-body dynamics.
     let bare = |l: &Vec<String>| l.len() == 3 && l.iter().all(|x| !x.contains("nearest"));
     if legs_missing.len() == 2 && bare(&legs_missing[0].1) && bare(&legs_missing[1].1) {
-        missing.push("legs: no knee, ankle or toe landmark on either leg".into());
+        m.missing
+            .push("legs: no knee, ankle or toe landmark on either leg".into());
     } else {
         for (side, lacks) in &legs_missing {
-            missing.push(format!("{} leg: {}", side_word(*side), lacks.join(", ")));
+            m.missing
+                .push(format!("{} leg: {}", side_word(*side), lacks.join(", ")));
         }
     }
-    // Trunk and head.
-    let c7 = one("c7", Side::General);
-    let clav = found.names_any_side("clavicle");
-    let neck = match (c7, clav.is_empty()) {
-        (Some(c), false) => Some(std::iter::once(c).chain(clav).collect()),
-        (Some(c), true) => Some(vec![c]),
-        (None, false) => Some(clav),
-        (None, true) => match (one("shoulder", Side::Right), one("shoulder", Side::Left)) {
-            (Some(r), Some(l)) => {
-                notes.push("neck: no C7 or clavicle marker: the mid-point of the shoulders".into());
-                Some(vec![r, l])
-            }
-            _ => None,
-        },
-    };
-    if let Some(n) = neck {
-        centres.insert("neck".into(), CentreDef::Mean { mean: n });
-        let head = found.names_any_side("head");
-        if !head.is_empty() {
-            centres.insert("head_top".into(), CentreDef::Mean { mean: head });
-        }
-    }
+    m.trunk();
+    let Making {
+        notes,
+        missing,
+        centres,
+        ..
+    } = m;
     if !missing.is_empty() {
         return Err(Refusal {
             missing,

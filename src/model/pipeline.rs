@@ -70,28 +70,42 @@ impl Default for ModelOptions {
     }
 }
 
+/// A trial's model, split as Pinocchio splits `Model` and `Data`: its own fields are the
+/// constant model (the marker set as used and how the centres were made, the body: segments,
+/// masses, inertias, the chain's dof), built once from the settled subject
+/// ([`crate::model::body::settle`]); [`Model::motion`] is the per-frame data on it (centres,
+/// angles, the gaps filled, the jumps), which the model dereferences to (`model.centres`).
 #[derive(Clone, Debug, Serialize)]
 pub struct Model {
     pub markerset: String,
     /// The set as used (after any static calibration).
     #[serde(skip)]
     pub set: MarkerSet,
-    #[serde(skip)]
-    pub centres: Centres,
     pub body: Body,
-    #[serde(skip)]
-    pub angles: Angles,
     /// The mechanical chain's degrees of freedom (38 or 26); its reconstruction of the posture
     /// is made where it is used ([`Model::posture`]): the dynamics do not need it.
     pub dof: usize,
     pub calibrated: Vec<String>,
-    /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
-    pub gaps: Vec<GapReport>,
     /// How the centres were made: the landmarks used in place of others, the static trial found
     /// beside the file, the trunk riding on the pelvis … one line each.
     pub notes: Vec<String>,
     /// The anatomical roles of the trial's labels (when the set was made from them).
     pub found: Option<crate::model::landmarks::Found>,
+    /// The per-frame data.
+    #[serde(flatten)]
+    pub motion: Motion,
+}
+
+/// The per-frame data of a model (Pinocchio's `Data`): what the trial's frames give on the
+/// constant body.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Motion {
+    #[serde(skip)]
+    pub centres: Centres,
+    #[serde(skip)]
+    pub angles: Angles,
+    /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
+    pub gaps: Vec<GapReport>,
     /// The largest change of each leg bone's and the trunk's length from one frame to the next,
     /// on the centres before the low-pass (a landmark that jumps shows here, not after the
     /// filter spreads it): (segment, metres, frame).
@@ -102,12 +116,70 @@ pub struct Model {
     pub centre_jump_m: Vec<f64>,
 }
 
+impl std::ops::Deref for Model {
+    type Target = Motion;
+    fn deref(&self) -> &Motion {
+        &self.motion
+    }
+}
+
+impl std::ops::DerefMut for Model {
+    fn deref_mut(&mut self) -> &mut Motion {
+        &mut self.motion
+    }
+}
+
 impl Model {
     /// The chain's reconstruction of the posture (and its cost per joint), made now.
     pub fn posture(&self) -> crate::model::chain::Posture {
         match crate::model::chain::Mechanics::preset(self.dof) {
             Some(mech) => crate::model::chain::reconstruct(&mech, &self.centres),
             None => crate::model::chain::Posture::default(),
+        }
+    }
+
+    /// The model taken apart: its motion with how its centres were made, and its body (for an
+    /// analysis that settles the subject again, `dynamics::analysis`).
+    pub fn into_parts(self) -> (Tracked, Body) {
+        (
+            Tracked {
+                set: self.set,
+                calibrated: self.calibrated,
+                notes: self.notes,
+                found: self.found,
+                dof: self.dof,
+                motion: self.motion,
+            },
+            self.body,
+        )
+    }
+}
+
+/// A trial's motion before its body is built: how its centres were made (the marker set as used,
+/// the centres calibrated, the notes, the labels' roles, the chain's dof) and the per-frame data.
+/// [`Tracked::with_body`] makes the model once the subject is settled.
+#[derive(Clone, Debug)]
+pub struct Tracked {
+    pub set: MarkerSet,
+    pub calibrated: Vec<String>,
+    pub notes: Vec<String>,
+    pub found: Option<crate::model::landmarks::Found>,
+    pub dof: usize,
+    pub motion: Motion,
+}
+
+impl Tracked {
+    /// The model of this motion on `body`.
+    pub fn with_body(self, body: Body) -> Model {
+        Model {
+            markerset: self.set.name.clone(),
+            set: self.set,
+            body,
+            dof: self.dof,
+            calibrated: self.calibrated,
+            notes: self.notes,
+            found: self.found,
+            motion: self.motion,
         }
     }
 }
@@ -294,148 +366,46 @@ fn wants_static(set: &MarkerSet) -> bool {
     })
 }
 
+/// A trial's model: its motion ([`track`]), the subject settled from what is known without the
+/// plates (given, the file, the `--osim` model, estimated), and the body built on them once.
 pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
+    Ok(with_body(track(trial, opts)?, trial, opts))
+}
+
+/// The model of a motion, its subject settled without the plates and its body built once.
+pub fn with_body(tracked: Tracked, trial: &Trial, opts: &ModelOptions) -> Model {
+    let centres = &tracked.motion.centres;
+    let subject = body::settle(
+        &opts.subject,
+        &trial.subject,
+        opts.osim.as_ref(),
+        None,
+        centres,
+    );
+    let body = body::build(centres, &subject, &opts.subject, opts.osim.as_ref());
+    tracked.with_body(body)
+}
+
+/// A trial's motion, before its body: the marker set (chosen and calibrated), gaps filled (long
+/// ones refused), centres (hips and knees from `--osim`), their jumps, the low-pass, the centres
+/// the landmarks could not give stood in for, the angles.
+pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> {
     if trial.frames() == 0 {
         return Err(ModelError::Empty);
     }
     let (mut set, mut notes, found) = choose_set(trial, opts.markerset.as_ref())?;
-    let found_static;
-    let beside = trial.path.as_ref().filter(|_| opts.static_beside);
-    let mut static_trial = match (&opts.static_trial, beside) {
-        (Some(st), _) => Some(st),
-        (None, Some(path)) if wants_static(&set) => match static_beside(path) {
-            Some(p) => {
-                found_static = crate::io::open(&p, &Default::default()).map_err(|source| {
-                    ModelError::Static {
-                        path: p.clone(),
-                        source,
-                    }
-                })?;
-                notes.push(format!(
-                    "static trial found beside the file: {}",
-                    p.display()
-                ));
-                Some(&found_static)
-            }
-            None => None,
-        },
-        _ => None,
-    };
-    let mut calibrated = match (static_trial, &opts.static_trial) {
-        (Some(st), Some(_)) => markerset::calibrate_clusters(&mut set, &st.markers)?,
-        // A static found beside the file that cannot calibrate the set is not the user's
-        // error: the generic offsets stay, and the note says why.
-        (Some(st), None) => {
-            let mut tried = set.clone();
-            match markerset::calibrate_clusters(&mut tried, &st.markers) {
-                Ok(c) => {
-                    set = tried;
-                    c
-                }
-                Err(e) => {
-                    notes.push(format!("the static trial beside the file is not used: {e}"));
-                    static_trial = None;
-                    Vec::new()
-                }
-            }
-        }
-        _ => Vec::new(),
-    };
-    if static_trial.is_none() && wants_static(&set) {
-        notes.push(format!(
-            "marker set {}: no static trial: its cluster points use the set's generic offsets, \
-             another subject's (give --static to calibrate them on this one)",
-            set.name
-        ));
-    }
-    if let Some(osim) = &opts.osim {
-        calibrated.extend(markerset::adopt_model_centres(
-            &mut set,
-            osim,
-            &trial.markers,
-        )?);
-    }
+    let calibrated = calibrate(trial, opts, &mut set, &mut notes)?;
     let (markers, filled) = fill_landmark_gaps(trial, &set, opts.max_gap_s)?;
     let markers = markers.as_ref().unwrap_or(&trial.markers);
     let up = trial.vertical_axis.unit();
     let mut centres = markerset::centres(&set, markers, up)?;
-    // A skeleton's heels: points fixed in the ankle joints' frames (`model::rig`).
-    if let (Some(sk), None) = (&trial.skeleton, &opts.markerset) {
-        if set.name == crate::model::rig::SET_NAME && trial.format == crate::trial::Format::Bvh {
-            if let Ok(r) = crate::model::rig::resolve(sk, &trial.markers, trial.vertical_axis, true)
-            {
-                for h in &r.heels {
-                    if sk.frames() == centres.frames {
-                        centres.push(&h.centre, h.track(sk));
-                    }
-                }
-            }
-        }
-    }
-    let mut pelvis: Option<PelvisTrack> = None;
-    if let Some(p) = &set.pelvis {
-        let r = markers.find(&p.rasi);
-        let l = markers.find(&p.lasi);
-        let s: Vec<Option<usize>> = p.sacrum.iter().map(|x| markers.find(x)).collect();
-        if let (Some(r), Some(l), true) = (r, l, !s.is_empty() && s.iter().all(Option::is_some)) {
-            let s: Vec<usize> = s.into_iter().flatten().collect();
-            pelvis = Some(
-                (0..trial.frames())
-                    .map(|f| {
-                        let sac = s.iter().map(|&i| markers.at(f, i)).sum::<glam::DVec3>()
-                            / s.len() as f64;
-                        (markers.at(f, r), markers.at(f, l), sac)
-                    })
-                    .collect(),
-            );
-        }
-    }
+    add_skeleton_heels(trial, opts, &set, &mut centres);
+    let mut pelvis = pelvis_track(&set, markers, trial.frames());
     check_usable(&centres, &set, markers, trial)?;
     let jumps = length_jumps(&centres);
     let centre_jump = centre_jumps(&centres);
     if let Some(fc) = opts.cutoff_hz {
-        let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
-        if trial.frames() < lp.min_len() {
-            return Err(ModelError::Nothing(format!(
-                "{} frames: the {fc} Hz low-pass needs at least {} (about {:.2} s at {} Hz); nothing to analyse",
-                trial.frames(),
-                lp.min_len(),
-                lp.min_len() as f64 / trial.point_rate_hz,
-                trial.point_rate_hz
-            )));
-        }
-        // Each centre's trajectory on its own (in parallel: an hour has tens of millions of
-        // samples; the result does not depend on the order).
-        // The pelvis landmarks' three tracks likewise, beside the centres.
-        use rayon::prelude::*;
-        let frames = centres.frames.max(1);
-        let positions = &mut centres.positions_m;
-        let (filtered, pelvis_filtered) = rayon::join(
-            || {
-                positions
-                    .par_chunks_mut(frames)
-                    .try_for_each(|t| filter_trajectory(t, &lp))
-            },
-            || -> Result<(), SignalError> {
-                let Some(p) = pelvis.as_mut() else {
-                    return Ok(());
-                };
-                let mut tracks: [Vec<glam::DVec3>; 3] = [
-                    p.iter().map(|x| x.0).collect(),
-                    p.iter().map(|x| x.1).collect(),
-                    p.iter().map(|x| x.2).collect(),
-                ];
-                tracks
-                    .par_iter_mut()
-                    .try_for_each(|t| filter_trajectory(t, &lp))?;
-                for (i, x) in p.iter_mut().enumerate() {
-                    *x = (tracks[0][i], tracks[1][i], tracks[2][i]);
-                }
-                Ok(())
-            },
-        );
-        filtered?;
-        pelvis_filtered?;
+        low_pass(&mut centres, pelvis.as_mut(), fc, trial, opts)?;
     }
     substitute_missing(
         &mut centres,
@@ -456,13 +426,171 @@ pub fn build(trial: &Trial, opts: &ModelOptions) -> Result<Model, ModelError> {
             ));
         }
     }
-    let mut m = finish(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
-    m.gaps = filled;
-    m.notes = notes;
-    m.found = found;
-    m.length_jumps = jumps;
-    m.centre_jump_m = centre_jump;
-    Ok(m)
+    let mut t = track_centres(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
+    t.motion.gaps = filled;
+    t.notes = notes;
+    t.found = found;
+    t.motion.length_jumps = jumps;
+    t.motion.centre_jump_m = centre_jump;
+    Ok(t)
+}
+
+/// Calibrates the set's cluster points on the static trial (given, else one found beside the
+/// file: one that cannot calibrate the set is not the user's error, the generic offsets stay
+/// and a note says why) and adopts the `--osim` model's hip and knee centres: the centres so
+/// calibrated.
+fn calibrate(
+    trial: &Trial,
+    opts: &ModelOptions,
+    set: &mut MarkerSet,
+    notes: &mut Vec<String>,
+) -> Result<Vec<String>, ModelError> {
+    let found_static;
+    let beside = trial.path.as_ref().filter(|_| opts.static_beside);
+    let mut static_trial = match (&opts.static_trial, beside) {
+        (Some(st), _) => Some(st),
+        (None, Some(path)) if wants_static(set) => match static_beside(path) {
+            Some(p) => {
+                found_static = crate::io::open(&p, &Default::default()).map_err(|source| {
+                    ModelError::Static {
+                        path: p.clone(),
+                        source,
+                    }
+                })?;
+                notes.push(format!(
+                    "static trial found beside the file: {}",
+                    p.display()
+                ));
+                Some(&found_static)
+            }
+            None => None,
+        },
+        _ => None,
+    };
+    let mut calibrated = match (static_trial, &opts.static_trial) {
+        (Some(st), Some(_)) => markerset::calibrate_clusters(set, &st.markers)?,
+        (Some(st), None) => {
+            let mut tried = set.clone();
+            match markerset::calibrate_clusters(&mut tried, &st.markers) {
+                Ok(c) => {
+                    *set = tried;
+                    c
+                }
+                Err(e) => {
+                    notes.push(format!("the static trial beside the file is not used: {e}"));
+                    static_trial = None;
+                    Vec::new()
+                }
+            }
+        }
+        _ => Vec::new(),
+    };
+    if static_trial.is_none() && wants_static(set) {
+        notes.push(format!(
+            "marker set {}: no static trial: its cluster points use the set's generic offsets, \
+             another subject's (give --static to calibrate them on this one)",
+            set.name
+        ));
+    }
+    if let Some(osim) = &opts.osim {
+        calibrated.extend(markerset::adopt_model_centres(set, osim, &trial.markers)?);
+    }
+    Ok(calibrated)
+}
+
+/// A skeleton's heels: points fixed in the ankle joints' frames (`model::rig`), for a BVH read
+/// by the rig's own set.
+fn add_skeleton_heels(trial: &Trial, opts: &ModelOptions, set: &MarkerSet, centres: &mut Centres) {
+    let (Some(sk), None) = (&trial.skeleton, &opts.markerset) else {
+        return;
+    };
+    if set.name != crate::model::rig::SET_NAME || trial.format != crate::trial::Format::Bvh {
+        return;
+    }
+    if let Ok(r) = crate::model::rig::resolve(sk, &trial.markers, trial.vertical_axis, true) {
+        for h in &r.heels {
+            if sk.frames() == centres.frames {
+                centres.push(&h.centre, h.track(sk));
+            }
+        }
+    }
+}
+
+/// The pelvis landmarks per frame (right and left ASIS, the sacrum as the mean of its markers),
+/// when the set names them and the trial has them all.
+fn pelvis_track(
+    set: &MarkerSet,
+    markers: &crate::trial::Markers,
+    frames: usize,
+) -> Option<PelvisTrack> {
+    let p = set.pelvis.as_ref()?;
+    let r = markers.find(&p.rasi);
+    let l = markers.find(&p.lasi);
+    let s: Vec<Option<usize>> = p.sacrum.iter().map(|x| markers.find(x)).collect();
+    let (Some(r), Some(l), true) = (r, l, !s.is_empty() && s.iter().all(Option::is_some)) else {
+        return None;
+    };
+    let s: Vec<usize> = s.into_iter().flatten().collect();
+    Some(
+        (0..frames)
+            .map(|f| {
+                let sac = s.iter().map(|&i| markers.at(f, i)).sum::<glam::DVec3>() / s.len() as f64;
+                (markers.at(f, r), markers.at(f, l), sac)
+            })
+            .collect(),
+    )
+}
+
+/// The zero-lag low-pass at `fc` Hz of every centre's trajectory and of the pelvis landmarks'
+/// three tracks (in parallel: an hour has tens of millions of samples; the result does not
+/// depend on the order); a trial too short for the filter is refused.
+fn low_pass(
+    centres: &mut Centres,
+    pelvis: Option<&mut PelvisTrack>,
+    fc: f64,
+    trial: &Trial,
+    opts: &ModelOptions,
+) -> Result<(), ModelError> {
+    let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
+    if trial.frames() < lp.min_len() {
+        return Err(ModelError::Nothing(format!(
+            "{} frames: the {fc} Hz low-pass needs at least {} (about {:.2} s at {} Hz); nothing to analyse",
+            trial.frames(),
+            lp.min_len(),
+            lp.min_len() as f64 / trial.point_rate_hz,
+            trial.point_rate_hz
+        )));
+    }
+    use rayon::prelude::*;
+    let frames = centres.frames.max(1);
+    let positions = &mut centres.positions_m;
+    let (filtered, pelvis_filtered) = rayon::join(
+        || {
+            positions
+                .par_chunks_mut(frames)
+                .try_for_each(|t| filter_trajectory(t, &lp))
+        },
+        || -> Result<(), SignalError> {
+            let Some(p) = pelvis else {
+                return Ok(());
+            };
+            let mut tracks: [Vec<glam::DVec3>; 3] = [
+                p.iter().map(|x| x.0).collect(),
+                p.iter().map(|x| x.1).collect(),
+                p.iter().map(|x| x.2).collect(),
+            ];
+            tracks
+                .par_iter_mut()
+                .try_for_each(|t| filter_trajectory(t, &lp))?;
+            for (i, x) in p.iter_mut().enumerate() {
+                *x = (tracks[0][i], tracks[1][i], tracks[2][i]);
+            }
+            Ok(())
+        },
+    );
+    filtered?;
+    pelvis_filtered?;
+    Ok(())
 }
 
 /// Refuses a trial whose centres hold nothing to analyse (every landmark missing or at one
@@ -736,33 +864,43 @@ fn fill_landmark_gaps(
     Ok((copy, filled))
 }
 
-/// The model from articular centres (measured, or adapted by `crate::adapt`): derived centres,
-/// body, chain reconstruction, angles.
-pub fn finish(
+/// The motion from articular centres (measured, or adapted by `crate::adapt`): derived centres,
+/// angles (the chain's dof checked).
+pub fn track_centres(
     trial: &Trial,
     set: MarkerSet,
     mut centres: Centres,
     pelvis: Option<&PelvisTrack>,
     calibrated: Vec<String>,
     opts: &ModelOptions,
-) -> Result<Model, ModelError> {
+) -> Result<Tracked, ModelError> {
     body::add_derived_centres(&mut centres);
-    let body = body::build(&centres, &trial.subject, opts.subject, opts.osim.as_ref());
     let time_s = (0..trial.frames()).map(|f| trial.frame_time_s(f)).collect();
     crate::model::chain::Mechanics::preset(opts.dof).ok_or(ModelError::Dof(opts.dof))?;
     let angles = angles::sagittal(&centres, pelvis, trial.vertical_axis.unit(), time_s);
-    Ok(Model {
-        markerset: set.name.clone(),
+    Ok(Tracked {
         set,
-        centres,
-        body,
-        angles,
-        dof: opts.dof,
         calibrated,
-        gaps: Vec::new(),
         notes: Vec::new(),
         found: None,
-        length_jumps: Vec::new(),
-        centre_jump_m: Vec::new(),
+        dof: opts.dof,
+        motion: Motion {
+            centres,
+            angles,
+            ..Motion::default()
+        },
     })
+}
+
+/// The model from articular centres ([`track_centres`], then [`with_body`]).
+pub fn finish(
+    trial: &Trial,
+    set: MarkerSet,
+    centres: Centres,
+    pelvis: Option<&PelvisTrack>,
+    calibrated: Vec<String>,
+    opts: &ModelOptions,
+) -> Result<Model, ModelError> {
+    let tracked = track_centres(trial, set, centres, pelvis, calibrated, opts)?;
+    Ok(with_body(tracked, trial, opts))
 }

@@ -323,6 +323,93 @@ fn chain_roles(
     })
 }
 
+/// By name: the best-ranked joint of each (role, side), among the joints that are not end sites
+/// and that the markers carry.
+fn joints_by_name(
+    sk: &Skeleton,
+    markers: &Markers,
+    names: &[String],
+) -> BTreeMap<(String, SideKey), (usize, usize)> {
+    let mut by_name: BTreeMap<(String, SideKey), (usize, usize)> = BTreeMap::new();
+    for (j, n) in names.iter().enumerate() {
+        if sk.end_sites.contains(&j) || markers.find(n).is_none() {
+            continue;
+        }
+        if let Some((role, side, rank)) = role_by_name(n) {
+            let key = (role, SideKey::of(side));
+            match by_name.get(&key) {
+                Some(&(_, r)) if r <= rank => {}
+                _ => {
+                    by_name.insert(key, (j, rank));
+                }
+            }
+        }
+    }
+    by_name
+}
+
+/// The note on the pelvis: the joint where the legs branch (and what the name grammar says), or
+/// why the topology found no legs.
+fn pelvis_note(
+    topo: &Result<(usize, [LegChain; 2]), String>,
+    named: Option<usize>,
+    names: &[String],
+) -> String {
+    match topo {
+        Ok((pelvis, _)) => {
+            let how = match named {
+                Some(j) if j == *pelvis => "by name and topology: where the legs branch".into(),
+                Some(j) => format!(
+                    "by topology, where the legs branch; the name grammar says {}",
+                    names[j]
+                ),
+                None => "by topology: where the legs branch".to_string(),
+            };
+            format!("pelvis: joint {} ({how})", names[*pelvis])
+        }
+        Err(why) => format!("legs by topology: none ({why})"),
+    }
+}
+
+/// A leg joint (`joint`: hip, knee, ankle, toe) from the joint its name gives and the one the
+/// topology gives, with how it was found; the toe joint's end site, when it has one, is the toe
+/// tip (on the sole).
+fn pick_joint(
+    sk: &Skeleton,
+    names: &[String],
+    rest: &[DVec3],
+    joint: &str,
+    named: Option<usize>,
+    by_topo: Option<usize>,
+) -> Option<(usize, String)> {
+    let pick = match (named, by_topo) {
+        (Some(a), Some(b)) if a == b || (rest[a] - rest[b]).length() < 1e-9 => {
+            Some((a, How::Both.words().to_string()))
+        }
+        (Some(a), Some(b)) => Some((
+            a,
+            format!("{}; the topology says {}", How::Name.words(), names[b]),
+        )),
+        (Some(a), None) => Some((a, How::Name.words().to_string())),
+        (None, Some(b)) => Some((
+            b,
+            if sk.end_sites.contains(&b) {
+                format!(
+                    "{}: the foot's end site, the rig has no toe joint",
+                    How::Topology.words()
+                )
+            } else {
+                How::Topology.words().to_string()
+            },
+        )),
+        (None, None) => None,
+    };
+    pick.map(|(j, how)| match tip_of(sk, joint, j) {
+        Some(t) => (t, format!("{} {how}; its end site, the toe tip", names[j])),
+        None => (j, how),
+    })
+}
+
 /// A marker set from a skeleton's joints (see the module documentation).
 ///
 /// `rigid_heel`: the rest pose has every joint frame along the world's (BVH), so that a point
@@ -336,22 +423,7 @@ pub fn resolve(
 ) -> Result<RigResolution, Refusal> {
     let names: Vec<String> = sk.joints.iter().map(|j| j.name.clone()).collect();
     let is_end = |j: usize| sk.end_sites.contains(&j);
-    // By name: the best-ranked joint of each (role, side).
-    let mut by_name: BTreeMap<(String, SideKey), (usize, usize)> = BTreeMap::new();
-    for (j, n) in names.iter().enumerate() {
-        if is_end(j) || markers.find(n).is_none() {
-            continue;
-        }
-        if let Some((role, side, rank)) = role_by_name(n) {
-            let key = (role, SideKey::of(side));
-            match by_name.get(&key) {
-                Some(&(_, r)) if r <= rank => {}
-                _ => {
-                    by_name.insert(key, (j, rank));
-                }
-            }
-        }
-    }
+    let by_name = joints_by_name(sk, markers, &names);
     let named = |role: &str, side: Side| {
         by_name
             .get(&(role.to_string(), SideKey::of(side)))
@@ -369,21 +441,8 @@ pub fn resolve(
     let rest = rest_positions(sk);
     let up = vertical.unit();
     let mut heels = Vec::new();
-    match &topo {
-        Ok((pelvis, _)) => {
-            let how = match named("pelvis", Side::General) {
-                Some(j) if j == *pelvis => "by name and topology: where the legs branch".into(),
-                Some(j) => format!(
-                    "by topology, where the legs branch; the name grammar says {}",
-                    names[j]
-                ),
-                None => "by topology: where the legs branch".to_string(),
-            };
-            b.notes
-                .push(format!("pelvis: joint {} ({how})", names[*pelvis]));
-        }
-        Err(why) => b.notes.push(format!("legs by topology: none ({why})")),
-    }
+    b.notes
+        .push(pelvis_note(&topo, named("pelvis", Side::General), &names));
     for (k, side) in [Side::Left, Side::Right].into_iter().enumerate() {
         let p = if side == Side::Left { "l" } else { "r" };
         let chain = topo.as_ref().ok().map(|(_, legs)| &legs[k]);
@@ -401,34 +460,7 @@ pub fn resolve(
                 "ankle" => c.ankle,
                 _ => c.toe,
             });
-            let pick = match (named(role, side), by_topo) {
-                (Some(a), Some(b)) if a == b || (rest[a] - rest[b]).length() < 1e-9 => {
-                    Some((a, How::Both.words().to_string()))
-                }
-                (Some(a), Some(b)) => Some((
-                    a,
-                    format!("{}; the topology says {}", How::Name.words(), names[b]),
-                )),
-                (Some(a), None) => Some((a, How::Name.words().to_string())),
-                (None, Some(b)) => Some((
-                    b,
-                    if is_end(b) {
-                        format!(
-                            "{}: the foot's end site, the rig has no toe joint",
-                            How::Topology.words()
-                        )
-                    } else {
-                        How::Topology.words().to_string()
-                    },
-                )),
-                (None, None) => None,
-            };
-            // The toe joint's end site, when it has one, is the toe tip: on the sole.
-            let pick = pick.map(|(j, how)| match tip_of(sk, joint, j) {
-                Some(t) => (t, format!("{} {how}; its end site, the toe tip", names[j])),
-                None => (j, how),
-            });
-            match pick {
+            match pick_joint(sk, &names, &rest, joint, named(role, side), by_topo) {
                 Some((j, how)) => {
                     b.record(&format!("{p}_{joint}"), centre_role, side, j, &how);
                     picked.push((joint, j));
@@ -438,28 +470,14 @@ pub fn resolve(
         }
         let at = |joint: &str| picked.iter().find(|(n, _)| *n == joint).map(|(_, j)| *j);
         if let (Some(ankle), Some(toe)) = (at("ankle"), at("toe")) {
-            let label = names[ankle].clone();
             let drop_m = (rest[ankle] - rest[toe]).dot(up);
-            b.notes.push(if rigid_heel && drop_m > 0.0 {
-                heels.push(HeelPoint {
-                    centre: format!("{p}_heel"),
-                    ankle,
-                    local_m: -up * drop_m,
-                });
-                format!(
-                    "{p}_heel: a rig has no heel joint: the point {:.0} mm below the ankle {label} \
-                     in the rest pose (at the toe tip's height: the sole), carried by the ankle \
-                     joint's frame",
-                    drop_m * 1000.0
-                )
-            } else {
-                format!(
-                    "{p}_heel: a rig has no heel joint: the heel centre is the ankle's ({label}); \
-                     the foot runs ankle → toe"
-                )
+            let heel = (rigid_heel && drop_m > 0.0).then(|| HeelPoint {
+                centre: format!("{p}_heel"),
+                ankle,
+                local_m: -up * drop_m,
             });
-            b.centres
-                .insert(format!("{p}_heel"), CentreDef::Mean { mean: vec![label] });
+            b.heel(p, ankle, drop_m, heel.is_some());
+            heels.extend(heel);
         }
         if !lacks.is_empty() {
             missing.push(format!(
@@ -468,32 +486,9 @@ pub fn resolve(
                 lacks.join(", ")
             ));
         }
-        // Arms, by name, when they are there.
-        if let Some(s) = named("shoulder", side) {
-            b.record(&format!("{p}_shoulder"), "shoulder", side, s, "by name");
-            if let Some(e) = named("elbow", side) {
-                b.record(&format!("{p}_elbow"), "elbow_lat", side, e, "by name");
-                if let Some(w) = named("wrist", side) {
-                    b.record(&format!("{p}_wrist"), "wrist", side, w, "by name");
-                }
-            }
-        }
+        b.arm(p, side, &named);
     }
-    if let Some(neck) = named("neck", Side::General) {
-        b.record("neck", "c7", Side::General, neck, "by name");
-        if let Some(head) = named("head", Side::General) {
-            // The head's end site (its top) when it has one.
-            let top = (0..names.len())
-                .find(|&j| is_end(j) && sk.joints[j].parent == Some(head))
-                .unwrap_or(head);
-            let how = if top == head {
-                "by name"
-            } else {
-                "by name: the head joint's end site"
-            };
-            b.record("head_top", "head", Side::General, top, how);
-        }
-    }
+    b.neck_and_head(sk, &named);
     if !missing.is_empty() {
         if let Err(why) = &topo {
             missing.push(format!("the legs by topology: {why}"));
@@ -587,6 +582,60 @@ struct Builder<'a> {
 impl Builder<'_> {
     /// `centre` is joint `j`, playing `role` (a landmark role of `assets/landmarks.json`),
     /// found `how`.
+    /// An arm, by name, when it is there: shoulder, elbow, wrist.
+    fn arm(&mut self, p: &str, side: Side, named: &dyn Fn(&str, Side) -> Option<usize>) {
+        let Some(s) = named("shoulder", side) else {
+            return;
+        };
+        self.record(&format!("{p}_shoulder"), "shoulder", side, s, "by name");
+        if let Some(e) = named("elbow", side) {
+            self.record(&format!("{p}_elbow"), "elbow_lat", side, e, "by name");
+            if let Some(w) = named("wrist", side) {
+                self.record(&format!("{p}_wrist"), "wrist", side, w, "by name");
+            }
+        }
+    }
+
+    /// The neck and the head's top (its end site when it has one), by name.
+    fn neck_and_head(&mut self, sk: &Skeleton, named: &dyn Fn(&str, Side) -> Option<usize>) {
+        let Some(neck) = named("neck", Side::General) else {
+            return;
+        };
+        self.record("neck", "c7", Side::General, neck, "by name");
+        if let Some(head) = named("head", Side::General) {
+            let top = (0..self.names.len())
+                .find(|&j| sk.end_sites.contains(&j) && sk.joints[j].parent == Some(head))
+                .unwrap_or(head);
+            let how = if top == head {
+                "by name"
+            } else {
+                "by name: the head joint's end site"
+            };
+            self.record("head_top", "head", Side::General, top, how);
+        }
+    }
+
+    /// A rig's heel (`p`: the side's prefix): the ankle's centre, or (`rigid`) the point
+    /// `drop_m` below the ankle in the rest pose carried by the ankle joint's frame.
+    fn heel(&mut self, p: &str, ankle: usize, drop_m: f64, rigid: bool) {
+        let label = self.names[ankle].clone();
+        self.notes.push(if rigid {
+            format!(
+                "{p}_heel: a rig has no heel joint: the point {:.0} mm below the ankle {label} \
+                 in the rest pose (at the toe tip's height: the sole), carried by the ankle \
+                 joint's frame",
+                drop_m * 1000.0
+            )
+        } else {
+            format!(
+                "{p}_heel: a rig has no heel joint: the heel centre is the ankle's ({label}); \
+                 the foot runs ankle → toe"
+            )
+        });
+        self.centres
+            .insert(format!("{p}_heel"), CentreDef::Mean { mean: vec![label] });
+    }
+
     fn record(&mut self, centre: &str, role: &str, side: Side, j: usize, how: &str) {
         let label = self.names[j].clone();
         self.notes.push(format!("{centre}: joint {label} ({how})"));

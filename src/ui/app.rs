@@ -76,8 +76,8 @@ impl Loaded {
 /// What the subject panel sets for the analysis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SubjectPanel {
-    /// 0: unknown (from the file, the plates, or estimated).
-    pub mass_kg: f64,
+    /// The mass given in the panel; `None`: from the trial (the file, the plates, or estimated).
+    pub mass_kg: Option<f64>,
     pub female: bool,
     pub cutoff_hz: f64,
     /// Vaughan et al. 1999 legs (circumferences estimated; feet de Leva without the malleolus
@@ -91,7 +91,7 @@ pub struct SubjectPanel {
 impl Default for SubjectPanel {
     fn default() -> Self {
         SubjectPanel {
-            mass_kg: 0.0,
+            mass_kg: None,
             female: false,
             cutoff_hz: 6.0,
             vaughan_legs: false,
@@ -289,7 +289,7 @@ impl App {
     /// The analysis options the subject panel sets.
     pub fn analysis_options(&self) -> crate::dynamics::analysis::AnalysisOptions {
         let mut opts = crate::dynamics::analysis::AnalysisOptions::default();
-        opts.model.subject.mass_kg = (self.subject.mass_kg > 0.0).then_some(self.subject.mass_kg);
+        opts.model.subject.mass_kg = self.subject.mass_kg;
         // As the command line: a sex the trial does not give and the panel leaves at male is
         // unknown (male tables, with the note that says so).
         let file_sex = self.loaded.as_ref().and_then(|l| l.trial.subject.sex);

@@ -32,7 +32,7 @@ impl App {
                 let labels = LabelBook::open(path, name);
                 // As `analyze` from the file on disk: the mass is not in the file, so the
                 // plates weigh the subject (the same numbers everywhere; the panel takes 72.5).
-                self.subject.mass_kg = 0.0;
+                self.subject.mass_kg = None;
                 self.subject.female = trial.subject.sex == Some(crate::trial::Sex::Female);
                 self.show(Loaded::new(
                     format!("{name} (embedded sample)"),
@@ -64,7 +64,7 @@ impl App {
                 let labels =
                     LabelBook::with_fallback(session::path_beside(path), fallback, &file_name);
                 self.settings.remember(path);
-                self.subject.mass_kg = trial.subject.mass_kg.unwrap_or(0.0);
+                self.subject.mass_kg = trial.subject.mass_kg;
                 self.subject.female = trial.subject.sex == Some(crate::trial::Sex::Female);
                 self.show(Loaded::new(
                     path.display().to_string(),

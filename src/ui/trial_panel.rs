@@ -19,13 +19,9 @@ impl App {
             .and_then(|a| a.as_ref().ok())
             .map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
         ui.horizontal(|ui| {
-            let given = self.subject.mass_kg > 0.0;
+            let given = self.subject.mass_kg.is_some();
             let label = ui.label("mass");
-            let mut shown = if given {
-                self.subject.mass_kg
-            } else {
-                used.map_or(0.0, |u| u.0)
-            };
+            let mut shown = self.subject.mass_kg.or(used.map(|u| u.0)).unwrap_or(0.0);
             let before_kg = shown;
             ui.add(
                 egui::DragValue::new(&mut shown)
@@ -37,7 +33,8 @@ impl App {
             .labelled_by(label.id)
             .on_hover_text("the mass the analysis uses; edit it to give the subject's");
             if shown != before_kg {
-                self.subject.mass_kg = shown;
+                // 0 kg on the drag value is no mass given: the trial's is used.
+                self.subject.mass_kg = (shown > 0.0).then_some(shown);
             }
             if given {
                 ui.weak("given");
@@ -46,7 +43,7 @@ impl App {
                     .on_hover_text("the file's mass, else the plates' weighing, else an estimate")
                     .clicked()
                 {
-                    self.subject.mass_kg = 0.0;
+                    self.subject.mass_kg = None;
                 }
             } else if let Some((_, source)) = used {
                 ui.weak(mass_source_words(source));
