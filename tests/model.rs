@@ -613,3 +613,62 @@ fn osim_models_of_other_families() {
         "{e}"
     );
 }
+
+/// The subject is settled before the body is built, in the body's order (given, the file's, the
+/// `--osim` model's, the plates', estimated), and the body is built from that subject alone:
+/// its mass is the settled one and its segments share it exactly. Catches a plates' mass that
+/// overrides a given or a file's one, or a body whose mass differs from its subject's.
+#[test]
+fn the_subject_is_settled_before_the_body() {
+    use locoproof::model::body::{self, SubjectInput};
+    let t = open("subject01_walk1.trc");
+    let tracked = pipeline::track(&t, &ModelOptions::default()).unwrap();
+    let centres = &tracked.motion.centres;
+    let mut file = t.subject.clone();
+    file.mass_kg = None;
+    let none = SubjectInput::default();
+    let plates = body::settle(&none, &file, None, Some(81.0), centres);
+    assert_eq!((plates.mass_kg, plates.mass_source), (81.0, Source::Plates));
+    let estimated = body::settle(&none, &file, None, None, centres);
+    assert_eq!(estimated.mass_source, Source::Estimated);
+    assert!((40.0..=120.0).contains(&estimated.mass_kg), "{estimated:?}");
+    file.mass_kg = Some(70.0);
+    let from_file = body::settle(&none, &file, None, Some(81.0), centres);
+    assert_eq!(
+        (from_file.mass_kg, from_file.mass_source),
+        (70.0, Source::File)
+    );
+    let given = SubjectInput {
+        mass_kg: Some(65.0),
+        ..Default::default()
+    };
+    let g = body::settle(&given, &file, None, Some(81.0), centres);
+    assert_eq!((g.mass_kg, g.mass_source), (65.0, Source::Given));
+    let b = body::build(centres, &plates, &none, None);
+    assert_eq!((b.mass_kg, b.mass_source), (81.0, Source::Plates));
+    let sum: f64 = b.segments.iter().map(|s| s.mass_kg).sum();
+    assert!((sum - 81.0).abs() < 1e-9, "segments weigh {sum} kg");
+}
+
+/// The model is its motion (tracked first) with a body built on it: `track` then `with_body`
+/// gives what `build` gives, and the model reads its motion's centres. Catches a split in which
+/// the body and the motion come from different centres.
+#[test]
+fn the_model_is_its_motion_with_a_body() {
+    let t = open("subject01_walk1.trc");
+    let opts = ModelOptions::default();
+    let built = pipeline::build(&t, &opts).unwrap();
+    let model = pipeline::with_body(pipeline::track(&t, &opts).unwrap(), &t, &opts);
+    assert_eq!(built.centres.positions_m, model.motion.centres.positions_m);
+    assert_eq!(built.centre_jump_m.len(), t.frames());
+    let masses = |m: &pipeline::Model| -> Vec<(String, f64, f64)> {
+        m.body
+            .segments
+            .iter()
+            .map(|s| (s.name.clone(), s.mass_kg, s.length_m))
+            .collect()
+    };
+    assert_eq!(masses(&built), masses(&model));
+    assert_eq!(built.notes, model.notes);
+    assert_eq!(built.body.notes, model.body.notes);
+}
