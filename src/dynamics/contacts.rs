@@ -442,8 +442,13 @@ fn add_contact(
 ) {
     let (g, k, s) = (c.g, c.k, side_index(c.side));
     let (lo, hi) = if c.split { c.samples } else { (0, g.len()) };
-    for i in c.frames.0..=c.frames.1 {
-        let Some((f, cop, free)) = at_frame_within(g, times[i], rate_hz, lo, hi) else {
+    let frames = times
+        .iter()
+        .enumerate()
+        .take(c.frames.1 + 1)
+        .skip(c.frames.0);
+    for (i, &t) in frames {
+        let Some((f, cop, free)) = at_frame_within(g, t, rate_hz, lo, hi) else {
             continue;
         };
         let feet = if s == 0 {
@@ -581,9 +586,9 @@ pub fn measured_per_foot(
         } else {
             &mut out.right_cop
         };
-        for i in 0..n {
+        for (i, cop) in cop.iter_mut().enumerate().take(n) {
             if acc.wsum[s][i] > 0.0 {
-                cop[i] = acc.cop_acc[s][i] / acc.wsum[s][i];
+                *cop = acc.cop_acc[s][i] / acc.wsum[s][i];
             }
         }
     }
