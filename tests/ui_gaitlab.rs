@@ -63,7 +63,7 @@ fn painted_texts(h: &Harness<'_, App>) -> Vec<(egui::Pos2, String)> {
 /// The plot's x tick labels (left to right) and y tick labels (top to bottom), read from the
 /// painted text around the plot's data area.
 fn plot_ticks(h: &Harness<'_, App>) -> (Vec<String>, Vec<String>) {
-    let (area, _) = h.state().plot_area.expect("the plot was drawn");
+    let (area, _) = h.state().plots.area.expect("the plot was drawn");
     if std::env::var_os("TICKS_DEBUG").is_some() {
         eprintln!("area {area:?}");
         for (p, t) in painted_texts(h) {
@@ -142,7 +142,7 @@ fn tick_labels_on_walking2_are_right() {
     assert_ticks_right(&x, "walking2 time");
     assert_ticks_right(&y, "walking2 vertical GRF");
     let end = {
-        let t = &h.state().loaded.as_ref().unwrap().trial;
+        let t = &h.state().shared.loaded.as_ref().unwrap().trial;
         t.frame_time_s(t.frames() - 1)
     };
     let last: f64 = x.last().unwrap().parse().unwrap();
@@ -151,7 +151,7 @@ fn tick_labels_on_walking2_are_right() {
         "last tick {last} after the data's end {end}"
     );
     for choice in [PlotChoice::Hip, PlotChoice::ForeAft] {
-        h.state_mut().plot = choice;
+        h.state_mut().plots.choice = choice;
         h.run();
         let (x, y) = plot_ticks(&h);
         assert_ticks_right(&x, &format!("{choice:?} time"));
@@ -176,7 +176,7 @@ fn tick_labels_on_sample_04_stop_at_the_data() {
     let (x, y) = plot_ticks(&h);
     assert_ticks_right(&x, "sample_04 time");
     assert_ticks_right(&y, "sample_04 values");
-    let l = h.state().loaded.as_ref().unwrap();
+    let l = h.state().shared.loaded.as_ref().unwrap();
     let end = h.state().plot_data().x_range.1;
     let last: f64 = x.last().unwrap().parse().unwrap();
     assert!(
@@ -201,27 +201,34 @@ fn without_a_portal_the_file_dialog_falls_back_to_the_windows_own() {
     h.run();
     // The system dialog runs on its own thread; its failure comes back within seconds.
     let started = std::time::Instant::now();
-    while h.state().dialogs.browser.is_none() && started.elapsed().as_secs() < 20 {
+    while h.state().files.dialogs.browser.is_none() && started.elapsed().as_secs() < 20 {
         std::thread::sleep(std::time::Duration::from_millis(20));
         h.step();
     }
     let st = h.state();
     assert!(
-        st.dialogs.browser.is_some() || st.error.is_some(),
+        st.files.dialogs.browser.is_some() || st.shared.error.is_some(),
         "neither a dialog nor a message"
     );
     let b = st
+        .files
         .dialogs
         .browser
         .as_ref()
         .expect("the window's own dialog");
     assert_eq!(b.request, Request::OpenTrial);
-    let why = st.dialogs.system_unavailable.clone().unwrap_or_default();
+    let why = st
+        .files
+        .dialogs
+        .system_unavailable
+        .clone()
+        .unwrap_or_default();
     assert!(why.contains("not available"), "{why}");
     h.run();
     assert!(h.query_all_by_label_contains("not available").count() >= 1);
     // Choose the trial in it.
     h.state_mut()
+        .files
         .dialogs
         .browser
         .as_mut()
@@ -232,13 +239,18 @@ fn without_a_portal_the_file_dialog_falls_back_to_the_windows_own() {
     h.run();
     h.get_by_label("Open").click();
     h.run();
-    let l = h.state().loaded.as_ref().unwrap();
+    let l = h.state().shared.loaded.as_ref().unwrap();
     assert_eq!(l.path.as_deref(), Some(file.as_path()));
-    assert!(h.state().dialogs.browser.is_none());
+    assert!(h.state().files.dialogs.browser.is_none());
     // Later dialogs go to the window's own at once.
-    h.state_mut()
-        .ask_file(&egui::Context::default(), Request::ExportPlotCsv, "p.csv");
-    assert!(h.state().dialogs.browser.is_some());
+    let app = h.state_mut();
+    app.files.ask(
+        &egui::Context::default(),
+        &app.shared,
+        Request::ExportPlotCsv,
+        "p.csv",
+    );
+    assert!(h.state().files.dialogs.browser.is_some());
 }
 
 /// Makes `dir` read-only; where that does not stop writing (the tests run as root), the
@@ -268,7 +280,7 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
     h.key_press(Key::Q);
     h.run();
     let st = h.state();
-    let book = &st.loaded.as_ref().unwrap().labels;
+    let book = &st.shared.loaded.as_ref().unwrap().labels;
     assert_eq!(book.labels().len(), 1);
     assert!(!book.unsaved, "{}", book.status());
     let saved = book.path.clone().unwrap();
@@ -282,7 +294,10 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
     assert_eq!(st.unsaved_labels(), 0, "nothing to lose on quitting");
     drop(h);
     let again = App::with_data_dir(Some(file.clone()), Some(user.path().to_path_buf()));
-    assert_eq!(again.loaded.as_ref().unwrap().labels.labels().len(), 1);
+    assert_eq!(
+        again.shared.loaded.as_ref().unwrap().labels.labels().len(),
+        1
+    );
 
     // A BOM at the start of a session file.
     let bom = TempDir::new("bom");
@@ -293,17 +308,17 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
     );
     std::fs::write(session::path_beside(&f2).unwrap(), text).unwrap();
     let app = App::with_data_dir(Some(f2), None);
-    let l = app.loaded.as_ref().unwrap();
+    let l = app.shared.loaded.as_ref().unwrap();
     assert!(l.labels.unreadable.is_none(), "{:?}", l.labels.unreadable);
     assert_eq!(l.labels.labels().len(), 1);
 
     // Nowhere to save (no user data folder): quitting asks.
     let mut app = App::with_data_dir(Some(file), None);
-    app.dialogs.builtin_only = true;
+    app.files.dialogs.builtin_only = true;
     let mut h = harness(app);
     h.key_press(Key::W);
     h.run();
-    let status = h.state().loaded.as_ref().unwrap().labels.status();
+    let status = h.state().shared.loaded.as_ref().unwrap().labels.status();
     assert_eq!(h.state().unsaved_labels(), 1, "{status}");
     h.input_mut()
         .viewports
@@ -312,13 +327,19 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
         .events
         .push(egui::ViewportEvent::Close);
     h.run();
-    assert!(h.state().asking_to_quit);
+    assert!(h.state().labelling.asking_to_quit);
     h.get_by_label_contains("1 hand label is not saved");
     h.get_by_label("Save labels as…").click();
     h.run();
     let kept = user.path().join("kept.locoproof.json");
     {
-        let b = h.state_mut().dialogs.browser.as_mut().expect("save dialog");
+        let b = h
+            .state_mut()
+            .files
+            .dialogs
+            .browser
+            .as_mut()
+            .expect("save dialog");
         assert_eq!(b.request, Request::SaveLabelsAs);
         b.enter(user.path().to_path_buf());
         b.file_name = "kept.locoproof.json".into();
@@ -331,10 +352,10 @@ fn labels_survive_a_read_only_folder_and_a_quit() {
     assert_eq!(on_disk.labels.len(), 1);
     assert_eq!(on_disk.labels[0].event, GaitEvent::ToeOff);
     assert!(
-        h.state().quit_confirmed,
+        h.state().labelling.quit_confirmed,
         "the window closes once they are kept"
     );
-    assert!(!h.state().asking_to_quit);
+    assert!(!h.state().labelling.asking_to_quit);
 }
 
 /// walking2 with its ASIS labels renamed: the model is refused, and the window says what
@@ -363,7 +384,7 @@ fn a_refused_trial_still_shows_plates_and_force_plate_events() {
         Some(dir.path().to_path_buf()),
     ));
     let st = h.state();
-    let l = st.loaded.as_ref().unwrap();
+    let l = st.shared.loaded.as_ref().unwrap();
     let refusal = l
         .refusal
         .as_ref()
@@ -387,10 +408,10 @@ fn a_refused_trial_still_shows_plates_and_force_plate_events() {
         series.iter().map(|s| &s.name).collect::<Vec<_>>()
     );
     // At 2.5 s the subject stands on plate 2: its outline and its arrow are in the scene.
-    h.state_mut().time_s = 2.5;
+    h.state_mut().shared.time_s = 2.5;
     let mut scene = locoproof::render::Scene::default();
     {
-        let l = h.state().loaded.as_ref().unwrap();
+        let l = h.state().shared.loaded.as_ref().unwrap();
         locoproof::ui::scene::build_with(
             &mut scene,
             &l.trial,
@@ -449,7 +470,7 @@ fn the_marker_set_panel_writes_a_file_that_model_accepts() {
     let dir = TempDir::new("markerset");
     let file = copy_into(dir.path(), &data("tests/data/walking2.c3d"));
     let mut app = App::with_data_dir(Some(file.clone()), Some(dir.path().to_path_buf()));
-    app.dialogs.builtin_only = true;
+    app.files.dialogs.builtin_only = true;
     app.tool = Tool::MarkerSet;
     let mut h = harness(app);
     h.get_by_label("Save marker set…").click();
@@ -457,6 +478,7 @@ fn the_marker_set_panel_writes_a_file_that_model_accepts() {
     {
         let b = h
             .state_mut()
+            .files
             .dialogs
             .browser
             .as_mut()
@@ -468,7 +490,7 @@ fn the_marker_set_panel_writes_a_file_that_model_accepts() {
     h.get_by_label("Save").click();
     h.run();
     let saved = dir.path().join("walking2-markerset.json");
-    assert!(saved.exists(), "{:?}", h.state().error);
+    assert!(saved.exists(), "{:?}", h.state().shared.error);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_locoproof"))
         .args(["model"])
         .arg(&file)
@@ -485,7 +507,7 @@ fn the_marker_set_panel_writes_a_file_that_model_accepts() {
     h.state_mut()
         .markerset_panel
         .assign("asis", locoproof::trial::Side::Left, Vec::new());
-    let trial = h.state().loaded.as_ref().unwrap().trial.clone();
+    let trial = h.state().shared.loaded.as_ref().unwrap().trial.clone();
     let built = h.state().markerset_panel.build(&trial);
     assert!(built.is_err());
 }
@@ -518,7 +540,7 @@ fn the_speed_slider_shows_the_value_applied() {
 fn the_plot_seeks_and_the_help_opens() {
     let dir = TempDir::new("seek");
     let mut h = harness(App::with_data_dir(None, Some(dir.path().to_path_buf())));
-    let (area, (x0, x1)) = h.state().plot_area.unwrap();
+    let (area, (x0, x1)) = h.state().plots.area.unwrap();
     let at = egui::pos2(area.left() + 0.25 * area.width(), area.center().y);
     h.event(egui::Event::PointerMoved(at));
     h.event(egui::Event::PointerButton {
@@ -535,7 +557,7 @@ fn the_plot_seeks_and_the_help_opens() {
     });
     h.run();
     let want = x0 + 0.25 * (x1 - x0);
-    let t = h.state().time_s;
+    let t = h.state().shared.time_s;
     assert!(
         (t - want).abs() < 0.02 * (x1 - x0),
         "time {t}, clicked at {want}"
@@ -549,7 +571,7 @@ fn the_plot_seeks_and_the_help_opens() {
     assert!(!h.state().help_open);
     h.get_by_label("sagittal").click();
     h.run();
-    assert!(h.state().view_request.is_some() || h.state().viewport.is_none());
+    assert!(h.state().view.request.is_some() || h.state().view.viewport.is_none());
 }
 
 /// 100,000 labels (far beyond the trial's 151 frames; a session file near its 16 MiB limit)
@@ -586,7 +608,14 @@ fn a_hundred_thousand_labels_do_not_crash_the_renderer() {
         .build_eframe(move |_cc| App::with_data_dir(None, Some(d)));
     h.run();
     assert_eq!(
-        h.state().loaded.as_ref().unwrap().labels.labels().len(),
+        h.state()
+            .shared
+            .loaded
+            .as_ref()
+            .unwrap()
+            .labels
+            .labels()
+            .len(),
         100_000
     );
     h.render().expect("render");

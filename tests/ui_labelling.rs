@@ -37,7 +37,14 @@ fn walking2_in(dir: &Path) -> PathBuf {
 }
 
 fn labels(h: &Harness<'_, App>) -> Vec<Label> {
-    h.state().loaded.as_ref().unwrap().labels.labels().to_vec()
+    h.state()
+        .shared
+        .loaded
+        .as_ref()
+        .unwrap()
+        .labels
+        .labels()
+        .to_vec()
 }
 
 fn sample_session(dir: &Path) -> PathBuf {
@@ -52,14 +59,18 @@ fn heel_strike_key_labels_the_current_frame_and_the_session_reloads() {
     // A data directory that does not exist yet (as on a first run).
     let dir = TempDir(tmp.path().join("share/locoproof"));
     let mut h = harness(App::with_data_dir(None, Some(dir.path().to_path_buf())));
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(
+        h.state().shared.error.is_none(),
+        "{:?}",
+        h.state().shared.error
+    );
     // Go a few frames in, so the label is not at the trial's first instant.
     for _ in 0..5 {
         h.key_press(Key::ArrowRight);
     }
     h.step();
-    assert_eq!(h.state().frame(), 5);
-    let t = h.state().frame_time_s();
+    assert_eq!(h.state().shared.frame(), 5);
+    let t = h.state().shared.frame_time_s();
     assert!(!sample_session(dir.path()).exists());
 
     h.key_press(Key::Q);
@@ -81,7 +92,7 @@ fn heel_strike_key_labels_the_current_frame_and_the_session_reloads() {
 
     let again = App::with_data_dir(None, Some(dir.path().to_path_buf()));
     assert_eq!(
-        again.loaded.as_ref().unwrap().labels.labels(),
+        again.shared.loaded.as_ref().unwrap().labels.labels(),
         on_disk.labels.as_slice()
     );
     let h = harness(again);
@@ -100,7 +111,11 @@ fn label_keys_delete_undo_redo() {
         "walking2.c3d.locoproof.json"
     );
     let mut h = harness(App::with_data_dir(Some(file.clone()), None));
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(
+        h.state().shared.error.is_none(),
+        "{:?}",
+        h.state().shared.error
+    );
     let saved = || session::load(&session_path).unwrap().unwrap().labels;
 
     for key in [Key::Q, Key::W, Key::O, Key::P] {
@@ -136,7 +151,7 @@ fn label_keys_delete_undo_redo() {
     }
     h.key_press(Key::Delete);
     h.step();
-    assert_eq!(h.state().frame(), 21);
+    assert_eq!(h.state().shared.frame(), 21);
     assert!(!labels(&h)
         .iter()
         .any(|l| l.event == GaitEvent::ToeOff && l.side == Foot::Left));
@@ -160,15 +175,15 @@ fn label_keys_delete_undo_redo() {
     // Space plays, Space again pauses.
     h.key_press(Key::Space);
     h.step();
-    assert!(h.state().playing);
+    assert!(h.state().shared.playing);
     h.key_press(Key::Space);
     h.step();
-    assert!(!h.state().playing);
+    assert!(!h.state().shared.playing);
 
     // The same file opened again has its labels.
     let again = App::with_data_dir(Some(file), None);
     assert_eq!(
-        again.loaded.as_ref().unwrap().labels.labels().len(),
+        again.shared.loaded.as_ref().unwrap().labels.labels().len(),
         3,
         "labels reloaded with the trial"
     );
@@ -210,7 +225,7 @@ fn dragging_a_mark_on_the_timeline_moves_the_label() {
     assert!(after.time_s > before.time_s + 0.2, "{after:?}");
     let frames = after.time_s * 250.0;
     assert!((frames - frames.round()).abs() < 1e-6, "snapped: {after:?}");
-    assert!((h.state().time_s - after.time_s).abs() < 1e-9);
+    assert!((h.state().shared.time_s - after.time_s).abs() < 1e-9);
     assert_eq!(
         session::load(&session_path).unwrap().unwrap().labels,
         vec![after]
@@ -266,7 +281,7 @@ fn keys_in_one_slow_frame_apply_in_order() {
             (GaitEvent::ToeOff, Foot::Right, 53)
         ]
     );
-    assert_eq!(h.state().frame(), 53);
+    assert_eq!(h.state().shared.frame(), 53);
 }
 
 /// The file's own events (C3D EVENT group) become labels: Vicon names with a context, and
@@ -283,7 +298,7 @@ fn the_files_events_import_as_labels() {
         frame: (time_s * 250.0).round() as i64,
     };
     // walking2.c3d has no events; give it some as a reader would.
-    app.loaded.as_mut().unwrap().trial.events = vec![
+    app.shared.loaded.as_mut().unwrap().trial.events = vec![
         ev("Foot Strike", Side::Left, 0.5),
         ev("Foot Off", Side::Left, 1.1),
         ev("RHS", Side::General, 1.0),
@@ -327,7 +342,7 @@ fn the_files_events_import_as_labels() {
             .labels,
         want
     );
-    h.state_mut().import_file_events();
+    locoproof::ui::labelling::import_file_events(&mut h.state_mut().shared);
     assert_eq!(labels(&h).len(), 4, "importing twice adds nothing");
 }
 
@@ -340,9 +355,9 @@ fn a_corrupt_trial_file_shows_an_error_and_the_window_still_renders() {
     std::fs::write(&bad, b"this is not a C3D file \x00\x01\x02 at all").unwrap();
 
     let mut h = harness(App::with_data_dir(Some(bad.clone()), None));
-    let err = h.state().error.clone().expect("an error is shown");
+    let err = h.state().shared.error.clone().expect("an error is shown");
     assert!(err.contains("x.c3d"), "{err}");
-    assert!(h.state().loaded.is_none());
+    assert!(h.state().shared.loaded.is_none());
     h.step();
     h.get_by_label_contains("Error: cannot open");
     // Keys without a trial do nothing (and do not panic).
@@ -353,18 +368,25 @@ fn a_corrupt_trial_file_shows_an_error_and_the_window_still_renders() {
     let mut h = harness(App::with_data_dir(None, Some(dir.path().to_path_buf())));
     h.state_mut().open(&bad);
     h.step();
-    assert!(h.state().error.is_some());
-    assert!(h.state().loaded.as_ref().unwrap().name.contains("sample"));
+    assert!(h.state().shared.error.is_some());
+    assert!(h
+        .state()
+        .shared
+        .loaded
+        .as_ref()
+        .unwrap()
+        .name
+        .contains("sample"));
     h.get_by_label_contains("cannot open");
     // Dismissing the error removes the message.
     h.get_by_label("Dismiss").click();
     h.step();
     h.step();
-    assert!(h.state().error.is_none());
+    assert!(h.state().shared.error.is_none());
     // A missing file too.
     h.state_mut().open(&dir.path().join("missing.trc"));
     h.step();
-    assert!(h.state().error.is_some());
+    assert!(h.state().shared.error.is_some());
 }
 
 /// A session file that exists but cannot be read is reported and never written over; labels
@@ -378,7 +400,12 @@ fn a_corrupt_session_is_reported_and_never_overwritten() {
     std::fs::write(&session_path, garbage).unwrap();
 
     let mut h = harness(App::with_data_dir(Some(file), None));
-    let err = h.state().error.clone().expect("the session error is shown");
+    let err = h
+        .state()
+        .shared
+        .error
+        .clone()
+        .expect("the session error is shown");
     assert!(err.contains("walking2.c3d.locoproof.json"), "{err}");
     h.get_by_label_contains("nothing is written over it");
     h.key_press(Key::Q);
@@ -402,7 +429,7 @@ fn a_corrupt_session_is_reported_and_never_overwritten() {
         .collect();
     assert_eq!(aside.len(), 1);
     assert_eq!(std::fs::read(&aside[0]).unwrap(), garbage);
-    assert!(h.state().error.is_none());
+    assert!(h.state().shared.error.is_none());
 }
 
 /// Two windows on one trial (a copy of walking2.c3d): the first's label is saved; the second's
@@ -435,7 +462,12 @@ fn a_second_window_never_overwrites_the_first_windows_labels() {
     let mine = labels(&second);
     assert_eq!(mine.len(), 1);
     assert_ne!(mine, theirs);
-    let err = second.state().error.clone().expect("the refusal is shown");
+    let err = second
+        .state()
+        .shared
+        .error
+        .clone()
+        .expect("the refusal is shown");
     assert!(err.contains("changed on disk"), "{err}");
     assert!(
         err.contains("reload theirs / keep mine as walking2.c3d.locoproof.mine.json / overwrite"),
@@ -454,7 +486,11 @@ fn a_second_window_never_overwrites_the_first_windows_labels() {
     let mine_path = dir.path().join("walking2.c3d.locoproof.mine.json");
     assert_eq!(session::load(&mine_path).unwrap().unwrap().labels, mine);
     assert_eq!(labels(&second), theirs);
-    assert!(second.state().error.is_none(), "{:?}", second.state().error);
+    assert!(
+        second.state().shared.error.is_none(),
+        "{:?}",
+        second.state().shared.error
+    );
     assert_eq!(std::fs::read(&session_path).unwrap(), bytes);
 }
 
@@ -475,7 +511,12 @@ fn a_session_corrupted_while_open_is_reported_and_left_byte_identical() {
     h.key_press(Key::W);
     h.step();
     h.step();
-    let err = h.state().error.clone().expect("the refusal is shown");
+    let err = h
+        .state()
+        .shared
+        .error
+        .clone()
+        .expect("the refusal is shown");
     assert!(err.contains("changed on disk"), "{err}");
     assert_eq!(std::fs::read(&session_path).unwrap(), garbage);
     h.get_by_label("Reload theirs").click();
@@ -483,6 +524,7 @@ fn a_session_corrupted_while_open_is_reported_and_left_byte_identical() {
     h.step();
     assert!(
         h.state()
+            .shared
             .loaded
             .as_ref()
             .unwrap()
@@ -523,15 +565,15 @@ fn recent_files_and_settings_persist_through_storage() {
     let mut app = App::with_data_dir(Some(a.clone()), None);
     app.open(&b);
     app.open(&a);
-    app.settings.speed = 0.5;
-    app.settings.follow = false;
+    app.shared.settings.speed = 0.5;
+    app.shared.settings.follow = false;
     let canon = |p: &Path| std::fs::canonicalize(p).unwrap();
-    assert_eq!(app.settings.recent, vec![canon(&a), canon(&b)]);
+    assert_eq!(app.shared.settings.recent, vec![canon(&a), canon(&b)]);
     let mut storage = Memory::default();
     eframe::App::save(&mut app, &mut storage);
 
     let restored = App::from_storage(Some(&storage), None, Some(dir.path().to_path_buf()));
-    assert_eq!(restored.settings, app.settings);
+    assert_eq!(restored.shared.settings, app.shared.settings);
 
     let mut h = harness(restored);
     h.get_by_label("File").click();
@@ -542,7 +584,7 @@ fn recent_files_and_settings_persist_through_storage() {
     h.step();
     h.step();
     assert_eq!(
-        h.state().loaded.as_ref().unwrap().path.as_deref(),
+        h.state().shared.loaded.as_ref().unwrap().path.as_deref(),
         Some(canon(&b).as_path())
     );
 }
@@ -568,10 +610,10 @@ fn dropping_a_file_on_the_window_opens_it() {
         .push(std::sync::Arc::new(Dropped(file.clone())));
     h.step();
     assert_eq!(
-        h.state().loaded.as_ref().unwrap().path.as_deref(),
+        h.state().shared.loaded.as_ref().unwrap().path.as_deref(),
         Some(file.as_path())
     );
-    assert!(h.state().error.is_none());
+    assert!(h.state().shared.error.is_none());
 }
 
 /// The real frame, rendered on wgpu (lavapipe), with the 3D view and labels: the marks are
@@ -600,7 +642,7 @@ fn the_window_renders_on_wgpu_with_labels() {
         });
     h.step();
     h.step();
-    assert!(h.state().viewport.is_some(), "the 3D view was created");
+    assert!(h.state().view.viewport.is_some(), "the 3D view was created");
     assert!(h.query_by_label_contains("3D view unavailable").is_none());
     let image = h.render().expect("render");
     let ppp = image.width() as f32 / 1280.0;
@@ -634,7 +676,7 @@ fn unsaved_labels_are_rescued_when_another_trial_opens() {
     h.step();
     h.state_mut().open_sample();
     h.step();
-    let err = h.state().error.clone().unwrap_or_default();
+    let err = h.state().shared.error.clone().unwrap_or_default();
     assert!(
         err.contains("unsaved labels of the previous trial are in"),
         "{err}"
@@ -658,7 +700,7 @@ fn unsaved_labels_are_rescued_when_another_trial_opens() {
 fn the_sample_is_analysed_and_plotted() {
     let dir = std::env::temp_dir().join(format!("locoproof-ui-analysis-{}", std::process::id()));
     let mut app = locoproof::ui::App::with_data_dir(None, Some(dir.clone()));
-    let loaded = app.loaded.as_ref().unwrap();
+    let loaded = app.shared.loaded.as_ref().unwrap();
     let a = loaded.analysis.as_ref().unwrap().as_ref().unwrap();
     // Weighed by its plates, as `analyze` weighs the file (72.6 kg in OpenSim's scale setup).
     assert_eq!(
@@ -679,7 +721,7 @@ fn the_sample_is_analysed_and_plotted() {
         grf.iter().any(|s| s.name.starts_with("measured"))
             && grf.iter().any(|s| s.name.starts_with("estimated"))
     );
-    app.plot = locoproof::ui::PlotChoice::Knee;
+    app.plots.choice = locoproof::ui::PlotChoice::Knee;
     let knee = app.plot_series();
     assert_eq!(
         knee.len(),
@@ -716,7 +758,7 @@ fn window_exports_never_replace_the_trials_inputs() {
     let xml = copy("subject01_walk1_grf.xml", "walk_grf.xml");
     let st = copy("subject01_static.trc", "walk_static.trc");
     let mut app = App::with_data_dir(Some(trial.clone()), None);
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.shared.error.is_none(), "{:?}", app.shared.error);
     for (request, onto) in [
         (Request::ExportLabelsCsv, &trial),
         (Request::ExportPlotCsv, &grf),
@@ -724,9 +766,9 @@ fn window_exports_never_replace_the_trials_inputs() {
         (Request::SaveMarkerSet, &st),
     ] {
         let before = std::fs::read(onto).unwrap();
-        app.error = None;
+        app.shared.error = None;
         app.dialog_done(&request, onto);
-        let e = app.error.clone().unwrap_or_default();
+        let e = app.shared.error.clone().unwrap_or_default();
         assert!(
             e.contains("also an input"),
             "{request:?} onto {}: {e}",
@@ -734,9 +776,9 @@ fn window_exports_never_replace_the_trials_inputs() {
         );
         assert_eq!(std::fs::read(onto).unwrap(), before, "{}", onto.display());
     }
-    app.error = None;
+    app.shared.error = None;
     let fresh = dir.path().join("labels.csv");
     app.dialog_done(&Request::ExportLabelsCsv, &fresh);
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.shared.error.is_none(), "{:?}", app.shared.error);
     assert!(fresh.is_file());
 }

@@ -27,7 +27,7 @@ fn harness_on(tool: Tool, dir: &TempDir) -> Harness<'static, App> {
 
 /// The speed method's events and score as the core gives them, with `thr`, against the plates.
 fn speed_by_the_core(app: &App, thr: &Thresholds) -> (events::Events, Score) {
-    let l = app.loaded.as_ref().unwrap();
+    let l = app.shared.loaded.as_ref().unwrap();
     let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
     let input = events::input_from_model(&a.model, &l.trial);
     let det = events::detect(&input, "speed", SupportSet::HeelToe, thr).unwrap();
@@ -134,7 +134,7 @@ fn hand_labels_are_the_visual_reference() {
     let first_hs = plates.events.right.heel_strike[0];
     // Label the right heel strike at the plates' first contact.
     let frame = {
-        let t = &h.state().loaded.as_ref().unwrap().trial;
+        let t = &h.state().shared.loaded.as_ref().unwrap().trial;
         (t.frame_at(first_hs).max(0)) as usize
     };
     for _ in 0..frame {
@@ -159,12 +159,22 @@ fn hand_labels_are_the_visual_reference() {
     assert_eq!(s.errors_s.len(), 1);
     let label_t = visual.right.heel_strike[0];
     assert!((s.errors_s[0] - (first_hs - label_t)).abs() < 1e-12);
-    assert!(s.errors_s[0].abs() <= 1.0 / h.state().loaded.as_ref().unwrap().trial.point_rate_hz);
+    assert!(
+        s.errors_s[0].abs()
+            <= 1.0
+                / h.state()
+                    .shared
+                    .loaded
+                    .as_ref()
+                    .unwrap()
+                    .trial
+                    .point_rate_hz
+    );
 }
 
 /// The original's mass: the sample's plates weigh the subject, as `analyze` does from the file.
 fn original_mass_kg(app: &App) -> f64 {
-    let l = app.loaded.as_ref().expect("a trial");
+    let l = app.shared.loaded.as_ref().expect("a trial");
     let a = l
         .analysis
         .as_ref()
@@ -222,6 +232,7 @@ fn the_scale_slider_changes_the_adapted_grf_and_reset_gives_the_original() {
     h.get_by_label_contains("adapted verdict:");
     // The ghost: the adapted segments, thicker than the original's (mass × 2.25, length × 1.5).
     let original = st
+        .shared
         .loaded
         .as_ref()
         .unwrap()
@@ -292,7 +303,7 @@ fn the_subject_panel_switches_the_leg_tables() {
     let dir = TempDir::new("tables");
     let mut h = harness_on(Tool::Trial, &dir);
     let table = |h: &Harness<'static, App>, name: &str| {
-        let l = h.state().loaded.as_ref().unwrap();
+        let l = h.state().shared.loaded.as_ref().unwrap();
         let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
         let s = a
             .model
@@ -340,12 +351,13 @@ fn the_panels_render_on_wgpu() {
                 app
             });
         h.run();
-        assert!(h.state().viewport.is_some());
+        assert!(h.state().view.viewport.is_some());
         h.render().expect("render");
         if tool == Tool::Adaptation {
             assert!(h.state().adaptation.adapted().is_some());
             assert!(
                 h.state()
+                    .view
                     .scene
                     .cylinders
                     .iter()
@@ -374,7 +386,7 @@ fn frame_stats_count_the_frames_and_close() {
         h.step();
     }
     assert!(h.state().frame_stats.is_none(), "reported and stopped");
-    assert!(h.state().playing, "the trial plays while measuring");
+    assert!(h.state().shared.playing, "the trial plays while measuring");
     if cfg!(target_os = "linux") {
         assert!(locoproof::ui::process_cpu_s().is_some_and(|s| s > 0.0));
     }
@@ -391,7 +403,7 @@ fn ignoring_the_plates_judges_by_the_physics_alone() {
     let dir = TempDir::new("noplates");
     let mut h = harness_on(Tool::Trial, &dir);
     let summary = |h: &Harness<'static, App>| {
-        let l = h.state().loaded.as_ref().unwrap();
+        let l = h.state().shared.loaded.as_ref().unwrap();
         let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
         let checks: Vec<_> = a
             .validation
@@ -408,11 +420,11 @@ fn ignoring_the_plates_judges_by_the_physics_alone() {
     h.run();
     let ignored = summary(&h);
     let app = h.state();
-    let l = app.loaded.as_ref().unwrap();
+    let l = app.shared.loaded.as_ref().unwrap();
     let core = analyze(
         &l.trial.clone().without_plates(),
         None,
-        &app.analysis_options(),
+        &app.shared.analysis_options(),
     )
     .unwrap();
     let core_checks: Vec<_> = core
@@ -476,7 +488,7 @@ fn the_adaptation_panel_names_the_failing_physics_checks() {
 fn the_timeline_shows_the_bouts() {
     let dir = TempDir::new("bouts-row");
     let h = harness_on(Tool::Detectors, &dir);
-    let l = h.state().loaded.as_ref().unwrap();
+    let l = h.state().shared.loaded.as_ref().unwrap();
     let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
     assert!(!a.bouts.is_empty());
     for b in &a.bouts {

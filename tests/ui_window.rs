@@ -34,7 +34,8 @@ fn harness(app: App) -> Harness<'static, App> {
 
 fn panel_height(h: &Harness<'_, App>) -> f32 {
     h.state()
-        .plot_panel
+        .plots
+        .panel
         .expect("the plot panel was laid out")
         .height()
 }
@@ -73,9 +74,9 @@ fn the_plot_panel_keeps_its_height() {
         Some(dir.path().to_path_buf()),
     ));
     assert!(
-        h.state().loaded.is_some(),
+        h.state().shared.loaded.is_some(),
         "walking2 opened: {:?}",
-        h.state().error
+        h.state().shared.error
     );
     let start = panel_height(&h);
     assert!(start > 200.0, "the default height, {start} px");
@@ -87,7 +88,7 @@ fn the_plot_panel_keeps_its_height() {
     );
 
     // Drag the splitter (the panel's top edge) 120 px up.
-    let rect = h.state().plot_panel.unwrap();
+    let rect = h.state().plots.panel.unwrap();
     let x = rect.center().x;
     // Just inside the panel's edge, within the splitter's grab radius.
     let from = egui::pos2(x, rect.top() + 2.0);
@@ -109,7 +110,7 @@ fn the_plot_panel_keeps_its_height() {
     );
 
     // The click after the drag reaches the control and leaves the height alone.
-    assert!(!h.state().plot_view.gait_cycle);
+    assert!(!h.state().plots.view.gait_cycle);
     let at = h.get_by_label("% gait cycle").rect().center();
     h.event(egui::Event::PointerMoved(at));
     h.run();
@@ -117,7 +118,7 @@ fn the_plot_panel_keeps_its_height() {
     button(&mut h, at, false);
     h.run();
     assert!(
-        h.state().plot_view.gait_cycle,
+        h.state().plots.view.gait_cycle,
         "the click on \"% gait cycle\" was lost"
     );
     wander(&mut h);
@@ -149,8 +150,8 @@ fn wheel(h: &mut Harness<'_, App>, at: egui::Pos2, dy: f32, ctrl: bool) {
 /// The y range shown holds every point of the curves inside the time span shown, with no more
 /// than 25 % of room (the curves fill the plot's height: they never scroll off).
 fn assert_y_fits(h: &Harness<'_, App>, what: &str) {
-    let (_, (a, b)) = h.state().plot_area.unwrap();
-    let (y0, y1) = h.state().plot_y.unwrap();
+    let (_, (a, b)) = h.state().plots.area.unwrap();
+    let (y0, y1) = h.state().plots.y.unwrap();
     let data = h.state().plot_data();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for p in data.series.iter().flat_map(|c| &c.points) {
@@ -185,12 +186,12 @@ fn the_plot_zooms_and_pans_in_time() {
         Some(walking2_in(&dir)),
         Some(dir.path().to_path_buf()),
     ));
-    let (area, (a0, b0)) = h.state().plot_area.unwrap();
+    let (area, (a0, b0)) = h.state().plots.area.unwrap();
     assert_y_fits(&h, "at the start");
     let at = egui::pos2(area.left() + 0.6 * area.width(), area.center().y);
-    let y_before = h.state().plot_y.unwrap();
+    let y_before = h.state().plots.y.unwrap();
     wheel(&mut h, at, 200.0, true);
-    let (_, (a1, b1)) = h.state().plot_area.unwrap();
+    let (_, (a1, b1)) = h.state().plots.area.unwrap();
     assert!(
         b1 - a1 < 0.7 * (b0 - a0),
         "Ctrl + wheel: span {a0:.3}–{b0:.3} s became {a1:.3}–{b1:.3} s"
@@ -200,7 +201,7 @@ fn the_plot_zooms_and_pans_in_time() {
     for _ in 0..4 {
         wheel(&mut h, at, -120.0, false);
     }
-    let (_, (a2, b2)) = h.state().plot_area.unwrap();
+    let (_, (a2, b2)) = h.state().plots.area.unwrap();
     assert!(
         ((b2 - a2) - (b1 - a1)).abs() < 1e-6 * (b1 - a1),
         "the wheel changed the span: {a1:.3}–{b1:.3} → {a2:.3}–{b2:.3}"
@@ -214,7 +215,7 @@ fn the_plot_zooms_and_pans_in_time() {
     for _ in 0..30 {
         wheel(&mut h, at, 400.0, false);
     }
-    let (_, (a3, _)) = h.state().plot_area.unwrap();
+    let (_, (a3, _)) = h.state().plots.area.unwrap();
     assert!(
         (a3 - a0).abs() < 1e-6 * (b0 - a0),
         "{a3} past the start {a0}"
@@ -223,12 +224,12 @@ fn the_plot_zooms_and_pans_in_time() {
     // "Reset view": the whole trial, y fitted again.
     h.get_by_label("Reset view").click();
     h.run_steps(5);
-    let (_, (a4, b4)) = h.state().plot_area.unwrap();
+    let (_, (a4, b4)) = h.state().plots.area.unwrap();
     assert!(
         (a4 - a0).abs() < 1e-6 && (b4 - b0).abs() < 1e-6,
         "Reset view: {a4}–{b4}, whole {a0}–{b0}"
     );
-    let y_after = h.state().plot_y.unwrap();
+    let y_after = h.state().plots.y.unwrap();
     assert!(
         (y_after.0 - y_before.0).abs() < 1e-6 * (y_before.1 - y_before.0).abs().max(1.0),
         "y at the whole trial {y_after:?}, first {y_before:?}"

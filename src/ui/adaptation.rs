@@ -280,6 +280,8 @@ impl AdaptPanel {
     }
 }
 
+/// What the adaptation gave: the values applied, the verdicts, the physics checks that fail,
+/// the comparison with the original, and every check.
 fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
     let c = &a.comparison;
     let applied = if a.applied.is_empty() {
@@ -314,7 +316,24 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
         colour(c.verdict.name()),
         format!("adapted verdict: {}", c.verdict),
     );
-    // The laws the adapted motion breaks, by name: where an adaptation stops being physical.
+    failing_physics_ui(ui, a);
+    comparison_ui(ui, a);
+    ui.label(
+        egui::RichText::new(
+            "RMS over the normalised time, both feet. With 26 dof, also against the same motion rebuilt on the 38-dof chain (the paper's figure 8): the rebuild alone differs from the measured centres.",
+        )
+        .small()
+        .weak(),
+    );
+    for check in &a.analysis.validation.checks {
+        let mark = if check.passed() { "ok  " } else { "FAIL" };
+        ui.label(super::plain(&format!("{mark} {}", check.name)))
+            .on_hover_text(super::plain(&check.detail));
+    }
+}
+
+/// The laws the adapted motion breaks, by name: where an adaptation stops being physical.
+fn failing_physics_ui(ui: &mut egui::Ui, a: &Adaptation) {
     let failing: Vec<&crate::dynamics::verdict::Check> = a
         .analysis
         .validation
@@ -363,6 +382,11 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
             );
         }
     }
+}
+
+/// The adapted motion against the original: GRF differences, peaks, mass, reach, events.
+fn comparison_ui(ui: &mut egui::Ui, a: &Adaptation) {
+    let c = &a.comparison;
     egui::Grid::new("adapt_comparison")
         .num_columns(2)
         .spacing([10.0, 2.0])
@@ -427,16 +451,4 @@ fn result_ui(ui: &mut egui::Ui, a: &Adaptation, original: Option<&Analysis>) {
                 ),
             );
         });
-    ui.label(
-        egui::RichText::new(
-            "RMS over the normalised time, both feet. With 26 dof, also against the same motion rebuilt on the 38-dof chain (the paper's figure 8): the rebuild alone differs from the measured centres.",
-        )
-        .small()
-        .weak(),
-    );
-    for check in &a.analysis.validation.checks {
-        let mark = if check.passed() { "ok  " } else { "FAIL" };
-        ui.label(super::plain(&format!("{mark} {}", check.name)))
-            .on_hover_text(super::plain(&check.detail));
-    }
 }

@@ -251,36 +251,65 @@ pub fn with_events(c3d: &[u8], events: &[C3dEvent]) -> Result<Vec<u8>, String> {
             events.len()
         ));
     }
-    let pblock = c3d[0] as usize;
-    let pstart = pblock.checked_sub(1).ok_or("parameter block 0")? * 512;
-    if pblock < 2 || pstart + 4 > c3d.len() {
-        return Err(format!("parameter block {pblock} is outside the file"));
+    let at = Layout::of(c3d)?;
+    let p = at.processor;
+    let mut recs = records(c3d, at.pstart + 4, at.data_at, p)?;
+    let event_id = event_group(&mut recs)?;
+    recs.retain(|r| r.id != event_id);
+    recs.extend(event_parameters(p, event_id, events));
+    rewritten(c3d, &at, recs)
+}
+
+/// Where a C3D file's parameter section and data are.
+#[derive(Clone, Copy)]
+struct Layout {
+    processor: Processor,
+    /// The parameter section's first block (1-based) and its byte offset.
+    pblock: usize,
+    pstart: usize,
+    /// The data section's first block (1-based) and its byte offset.
+    data_block: usize,
+    data_at: usize,
+}
+
+impl Layout {
+    fn of(c3d: &[u8]) -> Result<Layout, String> {
+        let pblock = c3d[0] as usize;
+        let pstart = pblock.checked_sub(1).ok_or("parameter block 0")? * 512;
+        if pblock < 2 || pstart + 4 > c3d.len() {
+            return Err(format!("parameter block {pblock} is outside the file"));
+        }
+        let p = match c3d[pstart + 3] {
+            84 => Processor::Intel,
+            85 => Processor::Dec,
+            86 => Processor::Mips,
+            code => return Err(format!("unknown processor type {code}")),
+        };
+        let data_block = p.read_u16(&c3d[16..18]) as usize;
+        if data_block <= pblock {
+            return Err(format!(
+                "the data section (block {data_block}) does not follow the parameters (block {pblock})"
+            ));
+        }
+        let data_at = (data_block - 1) * 512;
+        if data_at > c3d.len() {
+            return Err(format!(
+                "the data section (block {data_block}) is outside the file"
+            ));
+        }
+        Ok(Layout {
+            processor: p,
+            pblock,
+            pstart,
+            data_block,
+            data_at,
+        })
     }
-    let p = match c3d[pstart + 3] {
-        84 => Processor::Intel,
-        85 => Processor::Dec,
-        86 => Processor::Mips,
-        code => return Err(format!("unknown processor type {code}")),
-    };
-    let data_block = p.read_u16(&c3d[16..18]) as usize;
-    if data_block <= pblock {
-        return Err(format!(
-            "the data section (block {data_block}) does not follow the parameters (block {pblock})"
-        ));
-    }
-    let data_at = (data_block - 1) * 512;
-    if data_at > c3d.len() {
-        return Err(format!(
-            "the data section (block {data_block}) is outside the file"
-        ));
-    }
-    let mut recs = records(c3d, pstart + 4, data_at, p)?;
-    let group_id = |name: &str, recs: &[Record]| {
-        recs.iter()
-            .find(|r| r.id < 0 && r.name.eq_ignore_ascii_case(name))
-            .map(|r| r.id.unsigned_abs() as i8)
-    };
-    let event_id = match group_id("EVENT", &recs) {
+}
+
+/// The id of the EVENT group, added (with the first free id) when the file has none.
+fn event_group(recs: &mut Vec<Record>) -> Result<i8, String> {
+    Ok(match group_id("EVENT", recs) {
         Some(id) => id,
         None => {
             let used: Vec<i8> = recs.iter().map(|r| r.id.unsigned_abs() as i8).collect();
@@ -298,8 +327,19 @@ pub fn with_events(c3d: &[u8], events: &[C3dEvent]) -> Result<Vec<u8>, String> {
             });
             id
         }
-    };
-    recs.retain(|r| r.id != event_id);
+    })
+}
+
+/// The group's id of a group named `name` (any case).
+fn group_id(name: &str, recs: &[Record]) -> Option<i8> {
+    recs.iter()
+        .find(|r| r.id < 0 && r.name.eq_ignore_ascii_case(name))
+        .map(|r| r.id.unsigned_abs() as i8)
+}
+
+/// The EVENT group's parameters for `events` (group `id`).
+fn event_parameters(p: Processor, id: i8, events: &[C3dEvent]) -> Vec<Record> {
+    let mut recs = Vec::new();
     let n = events.len();
     let times: Vec<u8> = events
         .iter()
@@ -320,7 +360,6 @@ pub fn with_events(c3d: &[u8], events: &[C3dEvent]) -> Result<Vec<u8>, String> {
     let labels: Vec<String> = events.iter().map(|e| e.label.clone()).collect();
     let descs: Vec<String> = events.iter().map(|e| e.description.clone()).collect();
     let ints = |v: &mut dyn Iterator<Item = i16>| -> Vec<u8> { v.flat_map(|x| p.i16(x)).collect() };
-    let id = event_id;
     recs.push(param(
         id,
         "USED",
@@ -370,6 +409,19 @@ pub fn with_events(c3d: &[u8], events: &[C3dEvent]) -> Result<Vec<u8>, String> {
         ints(&mut std::iter::repeat_n(0, n)),
         "generic flags",
     ));
+    recs
+}
+
+/// `c3d` with its parameter section made of `recs` (grown by whole blocks when needed; the
+/// data moved after it, and POINT:DATA_START and the header's data block with it).
+fn rewritten(c3d: &[u8], at: &Layout, mut recs: Vec<Record>) -> Result<Vec<u8>, String> {
+    let Layout {
+        processor: p,
+        pblock,
+        pstart,
+        data_block,
+        data_at,
+    } = *at;
     // The section: its 4-byte header, then the records.
     let mut section = c3d[pstart..pstart + 4].to_vec();
     let count = recs.len();

@@ -2,7 +2,7 @@
 
 use eframe::egui;
 
-use super::app::App;
+use super::state::Tool;
 
 /// Frame-time measurement of the running window (`--frame-stats N`): the window repaints
 /// continuously while playing the trial; after `target` frames it prints the statistics.
@@ -86,13 +86,18 @@ impl FrameStats {
     }
 }
 
-impl App {
-    /// Counts this frame for `--frame-stats N` (and keeps the trial playing); after N frames,
-    /// prints the statistics and closes the window.
-    pub(super) fn frame_stats_tick(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
-        let Some(st) = &mut self.frame_stats else {
-            return;
-        };
+impl FrameStats {
+    /// Counts this frame for `--frame-stats N`; after N frames, prints the statistics and
+    /// closes the window (`true`: done). `sample_count` is the 3D view's multisampling (0: no
+    /// view), `tool` the side panel shown.
+    pub fn tick(
+        &mut self,
+        ctx: &egui::Context,
+        frame: &eframe::Frame,
+        sample_count: u32,
+        tool: Tool,
+    ) -> bool {
+        let st = self;
         let now = std::time::Instant::now();
         if let Some(last) = st.last {
             st.intervals_ms.push((now - last).as_secs_f64() * 1e3);
@@ -105,31 +110,29 @@ impl App {
         if st.cpu_start_s.is_none() {
             st.cpu_start_s = process_cpu_s();
         }
-        self.playing = true;
         ctx.request_repaint();
-        if st.intervals_ms.len() >= st.target {
-            st.process_cpu_ms_per_frame = st
-                .cpu_start_s
-                .zip(process_cpu_s())
-                .map(|(a, b)| (b - a) * 1e3 / st.intervals_ms.len() as f64);
-            let size = ctx.content_rect().size() * ctx.pixels_per_point();
-            let adapter = frame
-                .wgpu_render_state()
-                .map(|rs| {
-                    let i = rs.adapter.get_info();
-                    format!("{} ({:?})", i.name, i.backend)
-                })
-                .unwrap_or_else(|| "no wgpu".into());
-            let msaa = self.viewport.as_ref().map_or(0, |v| v.sample_count());
-            eprintln!(
-                "{} at {:.0}x{:.0} px, 3D view MSAA {msaa}x, {adapter}, panel {:?}",
-                st.report(),
-                size.x,
-                size.y,
-                self.tool
-            );
-            self.frame_stats = None;
-            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        if st.intervals_ms.len() < st.target {
+            return false;
         }
+        st.process_cpu_ms_per_frame = st
+            .cpu_start_s
+            .zip(process_cpu_s())
+            .map(|(a, b)| (b - a) * 1e3 / st.intervals_ms.len() as f64);
+        let size = ctx.content_rect().size() * ctx.pixels_per_point();
+        let adapter = frame
+            .wgpu_render_state()
+            .map(|rs| {
+                let i = rs.adapter.get_info();
+                format!("{} ({:?})", i.name, i.backend)
+            })
+            .unwrap_or_else(|| "no wgpu".into());
+        eprintln!(
+            "{} at {:.0}x{:.0} px, 3D view MSAA {sample_count}x, {adapter}, panel {tool:?}",
+            st.report(),
+            size.x,
+            size.y,
+        );
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        true
     }
 }

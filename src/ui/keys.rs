@@ -4,7 +4,6 @@
 use eframe::egui;
 use egui::{Key, Modifiers};
 
-use super::app::App;
 use crate::session::{Foot, GaitEvent};
 
 /// The labelling keys, as the window shows them.
@@ -64,55 +63,39 @@ pub const LABEL_KEYS: [(Key, GaitEvent, Foot); 4] = [
     (Key::P, GaitEvent::ToeOff, Foot::Right),
 ];
 
-impl App {
-    /// The window's keyboard: labelling, undo/redo, frame steps, play/pause, in the order the
-    /// keys were pressed (a slow frame can carry several). The keys are taken out of the
-    /// frame's input before any widget sees them (so a focused slider does not also move).
-    pub(super) fn keys(&mut self, ctx: &egui::Context) {
-        if ctx.text_edit_focused() {
-            return;
-        }
-        // A dialog or the quit question is open: the keys are theirs.
-        if self.dialogs.is_open() || self.asking_to_quit {
-            return;
-        }
-        let actions = ctx.input_mut(|i| {
-            let mut actions = Vec::new();
-            i.events.retain(|e| match e {
-                egui::Event::Key {
-                    key,
-                    pressed: true,
-                    modifiers,
-                    ..
-                } => match KeyAction::of(*key, *modifiers) {
-                    Some(a) => {
-                        actions.push(a);
-                        false
-                    }
-                    None => true,
-                },
-                _ => true,
-            });
-            actions
-        });
-        for a in actions {
-            match a {
-                KeyAction::Label(event, side) => self.add_label(event, side),
-                KeyAction::RemoveNearest => self.remove_nearest_label(),
-                KeyAction::Undo => self.undo(),
-                KeyAction::Redo => self.redo(),
-                KeyAction::Step(frames) => self.step_frames(frames),
-                KeyAction::PlayPause => self.playing = !self.playing,
-                KeyAction::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
-                KeyAction::Help => self.help_open = !self.help_open,
-            }
-        }
+/// The window's keyboard: labelling, undo/redo, frame steps, play/pause, in the order the keys
+/// were pressed (a slow frame can carry several). The keys are taken out of the frame's input
+/// before any widget sees them (so a focused slider does not also move). None while a text
+/// field has the focus or `blocked` (a dialog or the quit question is open: the keys are
+/// theirs).
+pub fn take_actions(ctx: &egui::Context, blocked: bool) -> Vec<KeyAction> {
+    if ctx.text_edit_focused() || blocked {
+        return Vec::new();
     }
+    ctx.input_mut(|i| {
+        let mut actions = Vec::new();
+        i.events.retain(|e| match e {
+            egui::Event::Key {
+                key,
+                pressed: true,
+                modifiers,
+                ..
+            } => match KeyAction::of(*key, *modifiers) {
+                Some(a) => {
+                    actions.push(a);
+                    false
+                }
+                None => true,
+            },
+            _ => true,
+        });
+        actions
+    })
 }
 
 /// What a key press does in the window.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum KeyAction {
+pub enum KeyAction {
     Label(GaitEvent, Foot),
     RemoveNearest,
     Undo,

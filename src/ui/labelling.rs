@@ -1,283 +1,418 @@
-//! Hand labelling on the app: a label at the current frame, the nearest removed, undo and redo,
-//! the file's events imported (the keys, the menu and the timeline call these), and the side
-//! panel's list of labels with the session's state. The labels themselves and their saving are
-//! in [`super::labels`].
+//! Hand labelling on the trial on screen: a label at the current frame, the nearest removed,
+//! undo and redo, the file's events and a session file's labels imported (the keys, the menu
+//! and the timeline call these); the labels panel ([`LabellingPanel`]: the list of labels with
+//! the session's state, and the question asked before quitting with labels not saved). The
+//! labels themselves and their saving are in [`super::labels`].
+
+use std::path::{Path, PathBuf};
 
 use eframe::egui;
 
-use super::app::App;
+use super::dialog::Request;
+use super::state::Shared;
 use super::timeline;
 use crate::session::{self, Foot, GaitEvent, Label};
 
-impl App {
-    /// Puts a label of `event` for `side` at the current frame.
-    pub fn add_label(&mut self, event: GaitEvent, side: Foot) {
-        let label = Label {
-            event,
-            side,
-            time_s: self.frame_time_s(),
-        };
-        let tolerance = self.same_label_s();
-        let Some(l) = &mut self.loaded else { return };
-        self.notice = Some(if l.labels.add(label, tolerance) {
-            format!("added {}", label.describe())
+/// The labels panel's own state: where the labels were last saved as a copy, and the quit
+/// question.
+#[derive(Debug, Default)]
+pub struct LabellingPanel {
+    /// Where the labels were last saved with Save labels as…, and which they were (those are
+    /// not lost on quitting; a later edit is).
+    pub copied_to: Option<(PathBuf, Vec<Label>)>,
+    /// The quit question is open (labels not saved).
+    pub asking_to_quit: bool,
+    /// The user chose to quit: the next close is not stopped.
+    pub quit_confirmed: bool,
+}
+
+/// Puts a label of `event` for `side` at the current frame.
+pub fn add_label(s: &mut Shared, event: GaitEvent, side: Foot) {
+    let label = Label {
+        event,
+        side,
+        time_s: s.frame_time_s(),
+    };
+    let tolerance = s.same_label_s();
+    let Some(l) = &mut s.loaded else { return };
+    s.notice = Some(if l.labels.add(label, tolerance) {
+        format!("added {}", label.describe())
+    } else {
+        format!("{} is already there", label.describe())
+    });
+    s.after_edit();
+}
+
+/// Removes the label nearest to the current time.
+pub fn remove_nearest_label(s: &mut Shared) {
+    let now = s.time_s;
+    let Some(l) = &mut s.loaded else { return };
+    s.notice = Some(match l.labels.remove_nearest(now) {
+        Some(removed) => format!("removed {}", removed.describe()),
+        None => "no label to remove".into(),
+    });
+    s.after_edit();
+}
+
+pub fn undo(s: &mut Shared) {
+    let Some(l) = &mut s.loaded else { return };
+    s.notice = Some(
+        if l.labels.undo() {
+            "undone"
         } else {
-            format!("{} is already there", label.describe())
-        });
-        self.after_edit();
-    }
-
-    /// Removes the label nearest to the current time.
-    pub fn remove_nearest_label(&mut self) {
-        let now = self.time_s;
-        let Some(l) = &mut self.loaded else { return };
-        self.notice = Some(match l.labels.remove_nearest(now) {
-            Some(removed) => format!("removed {}", removed.describe()),
-            None => "no label to remove".into(),
-        });
-        self.after_edit();
-    }
-
-    pub fn undo(&mut self) {
-        let Some(l) = &mut self.loaded else { return };
-        self.notice = Some(
-            if l.labels.undo() {
-                "undone"
-            } else {
-                "nothing to undo"
-            }
-            .into(),
-        );
-        self.after_edit();
-    }
-
-    pub fn redo(&mut self) {
-        let Some(l) = &mut self.loaded else { return };
-        self.notice = Some(
-            if l.labels.redo() {
-                "redone"
-            } else {
-                "nothing to redo"
-            }
-            .into(),
-        );
-        self.after_edit();
-    }
-
-    /// Adds the heel strikes and toe offs among the file's own events (C3D EVENT group).
-    pub fn import_file_events(&mut self) {
-        let tolerance = self.same_label_s();
-        let Some(l) = &mut self.loaded else { return };
-        let (found, skipped) = session::labels_from_events(&l.trial.events);
-        let added = l.labels.import(&found, tolerance);
-        let mut msg = format!(
-            "imported {added} of the file's {} as labels",
-            super::count(l.trial.events.len(), "event", None)
-        );
-        if found.len() > added {
-            msg += &format!(" ({} already there)", found.len() - added);
+            "nothing to undo"
         }
-        if skipped > 0 {
-            msg += &format!(" ({skipped} are not a heel strike or toe off of a known foot)");
-        }
-        self.notice = Some(msg);
-        self.after_edit();
-    }
+        .into(),
+    );
+    s.after_edit();
+}
 
-    /// Shows a failed save, or a session changed by another window, as the window's error.
-    pub(super) fn after_edit(&mut self) {
-        let Some(l) = self.loaded.as_ref() else {
-            return;
-        };
-        if let Some(c) = &l.labels.conflict {
-            let mine = l
-                .labels
-                .path
-                .as_deref()
-                .map(session::mine_path)
-                .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
-                .unwrap_or_default();
-            self.error = Some(format!(
-                "labels not saved: {c}. Choose in the labels panel: reload theirs / keep mine as {mine} / overwrite"
+pub fn redo(s: &mut Shared) {
+    let Some(l) = &mut s.loaded else { return };
+    s.notice = Some(
+        if l.labels.redo() {
+            "redone"
+        } else {
+            "nothing to redo"
+        }
+        .into(),
+    );
+    s.after_edit();
+}
+
+/// Adds the heel strikes and toe offs among the file's own events (C3D EVENT group).
+pub fn import_file_events(s: &mut Shared) {
+    let tolerance = s.same_label_s();
+    let Some(l) = &mut s.loaded else { return };
+    let (found, skipped) = session::labels_from_events(&l.trial.events);
+    let added = l.labels.import(&found, tolerance);
+    let mut msg = format!(
+        "imported {added} of the file's {} as labels",
+        super::count(l.trial.events.len(), "event", None)
+    );
+    if found.len() > added {
+        msg += &format!(" ({} already there)", found.len() - added);
+    }
+    if skipped > 0 {
+        msg += &format!(" ({skipped} are not a heel strike or toe off of a known foot)");
+    }
+    s.notice = Some(msg);
+    s.after_edit();
+}
+
+/// Adds the labels of a session file to the trial's.
+pub fn import_labels_from(s: &mut Shared, path: &Path) {
+    let tolerance = s.same_label_s();
+    let Some(l) = &mut s.loaded else { return };
+    match super::labels::load_accepting_bom(path) {
+        Ok(Some(file)) => {
+            let added = l.labels.import(&file.labels, tolerance);
+            s.notice = Some(format!(
+                "imported {added} of the {} of {}",
+                super::count(file.labels.len(), "label", None),
+                path.display()
             ));
-        } else if let Some(e) = &l.labels.save_error {
-            self.error = Some(format!("labels not saved: {e}"));
+            s.after_edit();
         }
+        Ok(None) => s.error = Some(format!("{}: no such file", path.display())),
+        Err(e) => s.error = Some(e.to_string()),
     }
+}
 
-    pub(super) fn labels_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(l) = &mut self.loaded else { return };
-        let count = |e: GaitEvent, s: Foot| {
-            l.labels
-                .labels()
-                .iter()
-                .filter(|x| x.event == e && x.side == s)
-                .count()
-        };
-        ui.strong(format!(
-            "Hand labels: {} (left {} HS / {} TO, right {} HS / {} TO)",
-            l.labels.labels().len(),
-            count(GaitEvent::HeelStrike, Foot::Left),
-            count(GaitEvent::ToeOff, Foot::Left),
-            count(GaitEvent::HeelStrike, Foot::Right),
-            count(GaitEvent::ToeOff, Foot::Right),
-        ));
-        let status = l.labels.status();
-        let bad = status.starts_with("NOT SAVED");
-        let text = egui::RichText::new(status).small();
-        ui.label(if bad {
-            text.color(egui::Color32::LIGHT_RED)
-        } else {
-            text.weak()
-        });
-        let mut retry = false;
-        let mut aside = false;
-        let mut resolve = None;
-        if let Some(c) = &l.labels.conflict {
-            ui.label(
-                egui::RichText::new(c)
-                    .small()
-                    .color(egui::Color32::LIGHT_RED),
-            );
-            let mine = l.labels.path.as_deref().map(session::mine_path);
-            let mine_name = mine
-                .as_deref()
-                .and_then(|p| p.file_name())
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-            ui.horizontal_wrapped(|ui| {
-                if ui
-                    .button("Reload theirs")
-                    .on_hover_text("the file's labels replace these (Undo brings these back)")
-                    .clicked()
-                {
-                    resolve = Some(Resolve::Theirs);
-                }
-                if ui
-                    .button(format!("Keep mine as {mine_name}"))
-                    .on_hover_text("these labels go to that file beside the session, then the file's labels are read")
-                    .clicked()
-                {
-                    resolve = Some(Resolve::KeepMine);
-                }
-                if ui
-                    .button("Overwrite")
-                    .on_hover_text("these labels replace the file's (its content is kept as .bak)")
-                    .clicked()
-                {
-                    resolve = Some(Resolve::Overwrite);
-                }
-            });
+/// What the user chose for a session changed by another window: reload theirs, keep mine
+/// beside it, or overwrite.
+pub fn resolve_conflict(s: &mut Shared, choice: Resolve) {
+    let Some(l) = &mut s.loaded else { return };
+    let result = match choice {
+        Resolve::Theirs => {
+            l.labels.reload_theirs();
+            match &l.labels.unreadable {
+                Some(why) => Err(why.clone()),
+                None => Ok(format!(
+                    "read the session's {} labels from the file",
+                    l.labels.labels().len()
+                )),
+            }
         }
-        if l.labels.unreadable.is_some() {
+        Resolve::KeepMine => match l.labels.keep_mine_aside() {
+            Ok(to) => match &l.labels.unreadable {
+                Some(why) => Err(format!("these labels are in {}; but {why}", to.display())),
+                None => Ok(format!(
+                    "these labels are in {}; the session's {} labels were read from the file",
+                    to.display(),
+                    l.labels.labels().len()
+                )),
+            },
+            Err(e) => Err(e),
+        },
+        Resolve::Overwrite => {
+            l.labels.overwrite();
+            Ok(
+                "the session was overwritten with these labels (its previous content is in .bak)"
+                    .into(),
+            )
+        }
+    };
+    match result {
+        Ok(msg) => {
+            s.notice = Some(msg);
+            s.error = None;
+            s.after_edit();
+        }
+        Err(e) => s.error = Some(format!("labels not saved: {e}")),
+    }
+}
+
+/// What the labels panel's buttons asked for in one frame.
+#[derive(Default)]
+struct Asked {
+    retry: bool,
+    aside: bool,
+    import: bool,
+    resolve: Option<Resolve>,
+    seek: Option<f64>,
+}
+
+impl LabellingPanel {
+    /// The labels panel: the counts and the session's state, the choices when the session
+    /// cannot be saved, the file's events to import, and the list of labels (a click goes to
+    /// one).
+    pub fn ui(&mut self, ui: &mut egui::Ui, s: &mut Shared) {
+        let Some(l) = &mut s.loaded else { return };
+        let book = &l.labels;
+        counts_ui(ui, book);
+        let mut asked = Asked::default();
+        if let Some(c) = &book.conflict {
+            asked.resolve = conflict_ui(ui, c, book.path.as_deref());
+        }
+        if book.unreadable.is_some() {
             ui.horizontal_wrapped(|ui| {
-                aside = ui
+                asked.aside = ui
                     .button("Set the unreadable file aside and save these labels")
                     .on_hover_text("renames it to ….unreadable-SECONDS; nothing is deleted")
                     .clicked();
-                retry = ui.button("Read it again").clicked();
+                asked.retry = ui.button("Read it again").clicked();
             });
         }
         let events = l.trial.events.len();
-        let mut import = false;
         if events > 0 {
-            import = ui
+            asked.import = ui
                 .button(format!("Import the file's events ({events})"))
                 .on_hover_text("heel strikes / foot strikes and toe offs / foot offs with a foot")
                 .clicked();
         }
-        let mut seek = None;
-        if !l.labels.labels().is_empty() {
-            let sorted = l.labels.session.sorted_labels();
-            let row_height = ui.text_style_height(&egui::TextStyle::Monospace) + 2.0;
-            egui::ScrollArea::vertical()
-                .id_salt("labels_list")
-                .max_height(150.0)
-                // Only the rows in view are laid out (a session may hold many labels).
-                .show_rows(ui, row_height, sorted.len(), |ui, rows| {
-                    for label in &sorted[rows] {
-                        let text = egui::RichText::new(format!(
-                            "{:>8.3} s  {} {}",
-                            label.time_s,
-                            label.side.name(),
-                            label.event.name()
-                        ))
-                        .monospace()
-                        .color(timeline::foot_colour(label.side));
-                        if ui
-                            .add(egui::Button::new(text).frame(false))
-                            .on_hover_text("go to this label")
-                            .clicked()
-                        {
-                            seek = Some(label.time_s);
-                        }
-                    }
-                });
+        if !book.labels().is_empty() {
+            asked.seek = list_ui(ui, book);
         }
-        if retry {
-            l.labels.retry_read();
-            self.error = l.labels.unreadable.clone();
-        }
-        if aside {
-            match l.labels.set_aside_unreadable() {
-                Ok(to) => {
-                    self.notice = Some(format!("the unreadable session is now {}", to.display()));
-                    self.error = None;
+        do_asked(s, asked);
+    }
+
+    /// Saved a copy of the labels in `to` (those are not lost on quitting).
+    pub fn copied(&mut self, to: &Path, labels: &[Label]) {
+        self.copied_to = Some((to.to_path_buf(), labels.to_vec()));
+    }
+
+    /// How many labels would be lost on quitting now (none when they are saved, or a copy
+    /// was saved with Save labels as… since the last change).
+    pub fn unsaved(&self, s: &Shared) -> usize {
+        match &s.loaded {
+            Some(l) if l.labels.unsaved => {
+                let copied = self
+                    .copied_to
+                    .as_ref()
+                    .is_some_and(|(_, kept)| kept.as_slice() == l.labels.labels());
+                if copied {
+                    0
+                } else {
+                    l.labels.labels().len()
                 }
-                Err(e) => self.error = Some(e),
             }
-            self.after_edit();
-        }
-        if let Some(r) = resolve {
-            self.resolve_conflict(r);
-        }
-        if import {
-            self.import_file_events();
-        }
-        if let Some(t) = seek {
-            self.time_s = t;
-            self.playing = false;
+            _ => 0,
         }
     }
 
-    /// What the user chose for a session changed by another window: reload theirs, keep mine
-    /// beside it, or overwrite.
-    pub fn resolve_conflict(&mut self, choice: Resolve) {
-        let Some(l) = &mut self.loaded else { return };
-        let result = match choice {
-            Resolve::Theirs => {
-                l.labels.reload_theirs();
-                match &l.labels.unreadable {
-                    Some(why) => Err(why.clone()),
-                    None => Ok(format!(
-                        "read the session's {} labels from the file",
-                        l.labels.labels().len()
-                    )),
+    /// A close of the window (Ctrl+Q, the menu, the window manager) with unsaved labels is
+    /// stopped and asks first.
+    pub fn quit_check(&mut self, ctx: &egui::Context, s: &Shared) {
+        let closing = ctx.input(|i| i.viewport().close_requested());
+        if closing && !self.quit_confirmed && self.unsaved(s) > 0 {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.asking_to_quit = true;
+        }
+    }
+
+    /// The quit question: save the labels as…, write them beside the session, quit without
+    /// saving, or stay.
+    pub fn quit_ui(&mut self, ctx: &egui::Context, s: &mut Shared) {
+        if !self.asking_to_quit {
+            return;
+        }
+        let n = self.unsaved(s);
+        if n == 0 {
+            // Saved meanwhile (Save labels as…): quit as asked.
+            self.asking_to_quit = false;
+            self.quit_confirmed = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        }
+        let why = s
+            .loaded
+            .as_ref()
+            .map(|l| l.labels.status())
+            .unwrap_or_default();
+        let stem = s.trial_stem();
+        egui::Window::new("Quit with unsaved labels?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+            .show(ctx, |ui| {
+                ui.label(if n == 1 {
+                    "1 hand label is not saved.".to_string()
+                } else {
+                    format!("{n} hand labels are not saved.")
+                });
+                ui.label(egui::RichText::new(why).small().weak());
+                ui.horizontal(|ui| {
+                    if ui.button("Save labels as…").clicked() {
+                        s.ask_file(Request::SaveLabelsAs, &format!("{stem}.locoproof.json"));
+                    }
+                    if ui.button("Quit without saving").clicked() {
+                        self.asking_to_quit = false;
+                        self.quit_confirmed = true;
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                    if ui.button("Stay").clicked() {
+                        self.asking_to_quit = false;
+                    }
+                });
+            });
+    }
+}
+
+/// The labels' counts per foot and event, and the session's state (red when not saved).
+fn counts_ui(ui: &mut egui::Ui, book: &super::labels::LabelBook) {
+    let count = |e: GaitEvent, f: Foot| {
+        book.labels()
+            .iter()
+            .filter(|x| x.event == e && x.side == f)
+            .count()
+    };
+    ui.strong(format!(
+        "Hand labels: {} (left {} HS / {} TO, right {} HS / {} TO)",
+        book.labels().len(),
+        count(GaitEvent::HeelStrike, Foot::Left),
+        count(GaitEvent::ToeOff, Foot::Left),
+        count(GaitEvent::HeelStrike, Foot::Right),
+        count(GaitEvent::ToeOff, Foot::Right),
+    ));
+    let status = book.status();
+    let bad = status.starts_with("NOT SAVED");
+    let text = egui::RichText::new(status).small();
+    ui.label(if bad {
+        text.color(egui::Color32::LIGHT_RED)
+    } else {
+        text.weak()
+    });
+}
+
+/// A session another window changed: what happened and the three ways out.
+fn conflict_ui(ui: &mut egui::Ui, conflict: &str, session: Option<&Path>) -> Option<Resolve> {
+    ui.label(
+        egui::RichText::new(conflict)
+            .small()
+            .color(egui::Color32::LIGHT_RED),
+    );
+    let mine = session.map(session::mine_path);
+    let mine_name = mine
+        .as_deref()
+        .and_then(|p| p.file_name())
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let mut resolve = None;
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Reload theirs")
+            .on_hover_text("the file's labels replace these (Undo brings these back)")
+            .clicked()
+        {
+            resolve = Some(Resolve::Theirs);
+        }
+        if ui
+            .button(format!("Keep mine as {mine_name}"))
+            .on_hover_text(
+                "these labels go to that file beside the session, then the file's labels are read",
+            )
+            .clicked()
+        {
+            resolve = Some(Resolve::KeepMine);
+        }
+        if ui
+            .button("Overwrite")
+            .on_hover_text("these labels replace the file's (its content is kept as .bak)")
+            .clicked()
+        {
+            resolve = Some(Resolve::Overwrite);
+        }
+    });
+    resolve
+}
+
+/// The labels in time order, a button each that goes to its time.
+fn list_ui(ui: &mut egui::Ui, book: &super::labels::LabelBook) -> Option<f64> {
+    let sorted = book.session.sorted_labels();
+    let row_height = ui.text_style_height(&egui::TextStyle::Monospace) + 2.0;
+    let mut seek = None;
+    egui::ScrollArea::vertical()
+        .id_salt("labels_list")
+        .max_height(150.0)
+        // Only the rows in view are laid out (a session may hold many labels).
+        .show_rows(ui, row_height, sorted.len(), |ui, rows| {
+            for label in &sorted[rows] {
+                let text = egui::RichText::new(format!(
+                    "{:>8.3} s  {} {}",
+                    label.time_s,
+                    label.side.name(),
+                    label.event.name()
+                ))
+                .monospace()
+                .color(timeline::foot_colour(label.side));
+                if ui
+                    .add(egui::Button::new(text).frame(false))
+                    .on_hover_text("go to this label")
+                    .clicked()
+                {
+                    seek = Some(label.time_s);
                 }
             }
-            Resolve::KeepMine => match l.labels.keep_mine_aside() {
-                Ok(to) => match &l.labels.unreadable {
-                    Some(why) => Err(format!("these labels are in {}; but {why}", to.display())),
-                    None => Ok(format!(
-                        "these labels are in {}; the session's {} labels were read from the file",
-                        to.display(),
-                        l.labels.labels().len()
-                    )),
-                },
-                Err(e) => Err(e),
-            },
-            Resolve::Overwrite => {
-                l.labels.overwrite();
-                Ok("the session was overwritten with these labels (its previous content is in .bak)".into())
-            }
-        };
-        match result {
-            Ok(msg) => {
-                self.notice = Some(msg);
-                self.error = None;
-                self.after_edit();
-            }
-            Err(e) => self.error = Some(format!("labels not saved: {e}")),
+        });
+    seek
+}
+
+/// Does what the labels panel's buttons asked for.
+fn do_asked(s: &mut Shared, asked: Asked) {
+    if let Some(l) = &mut s.loaded {
+        if asked.retry {
+            l.labels.retry_read();
+            s.error = l.labels.unreadable.clone();
         }
+        if asked.aside {
+            match l.labels.set_aside_unreadable() {
+                Ok(to) => {
+                    s.notice = Some(format!("the unreadable session is now {}", to.display()));
+                    s.error = None;
+                }
+                Err(e) => s.error = Some(e),
+            }
+            s.after_edit();
+        }
+    }
+    if let Some(r) = asked.resolve {
+        resolve_conflict(s, r);
+    }
+    if asked.import {
+        import_file_events(s);
+    }
+    if let Some(t) = asked.seek {
+        s.seek(t);
     }
 }
 

@@ -16,6 +16,8 @@ use std::collections::BTreeMap;
 
 use eframe::egui;
 
+use super::dialog::Request;
+use super::state::Shared;
 use crate::model::landmarks::{self, Combine, Found, Refusal, Sidedness};
 use crate::model::markerset::{CentreDef, MarkerSet};
 use crate::trial::{Side, Trial};
@@ -355,6 +357,66 @@ pub enum PanelAction {
     Open,
     /// Back to the landmarks' own reading.
     Reset,
+}
+
+impl MarkerSetPanel {
+    /// The panel on the trial on screen, and what it asks for: analyse with its set, save it,
+    /// use a file's, or go back to the landmarks' own reading.
+    pub fn ui(&mut self, ui: &mut egui::Ui, s: &mut Shared) {
+        let Some(l) = &s.loaded else { return };
+        let in_use = s.markerset.is_some();
+        let action = self.panel_ui(ui, &l.trial, in_use);
+        let stem = s.trial_stem();
+        match action {
+            PanelAction::None => {}
+            PanelAction::Use(set) => {
+                s.markerset = Some(*set);
+                s.analyse();
+                s.notice = Some("analysed again with the marker-set panel's set".into());
+            }
+            PanelAction::Save => {
+                s.ask_file(Request::SaveMarkerSet, &format!("{stem}-markerset.json"));
+            }
+            PanelAction::Open => s.ask_file(Request::OpenMarkerSet, ""),
+            PanelAction::Reset => {
+                if s.markerset.take().is_some() {
+                    s.analyse();
+                }
+            }
+        }
+    }
+
+    /// Writes the panel's set.
+    pub fn save(&self, to: &std::path::Path) -> Result<String, String> {
+        match &self.built {
+            Some(Ok((set, _))) => {
+                let json = MarkerSetPanel::json(set)?;
+                crate::io::write_atomic(to, json.as_bytes()).map_err(|e| e.to_string())?;
+                Ok(format!(
+                    "wrote the marker set to {} (locoproof model FILE --markerset {})",
+                    to.display(),
+                    to.display()
+                ))
+            }
+            Some(Err(r)) => Err(format!("no marker set to save: {r}")),
+            None => Err("no marker set to save".into()),
+        }
+    }
+}
+
+/// Analyses the trial on screen with a marker-set file.
+pub fn use_file(s: &mut Shared, path: &std::path::Path) {
+    let read = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))
+        .and_then(|t| MarkerSet::parse(&t, &path.display().to_string()).map_err(|e| e.to_string()));
+    match read {
+        Ok(set) => {
+            s.notice = Some(format!("analysed again with {}", path.display()));
+            s.markerset = Some(set);
+            s.analyse();
+        }
+        Err(e) => s.error = Some(e),
+    }
 }
 
 #[cfg(test)]

@@ -10,16 +10,20 @@
 //!
 //! Persisted through eframe's storage: the recent files and the view settings ([`Settings`]).
 //!
-//! Where to look:
-//! - [`app`]: the app state (the trial on screen, the subject panel, the time) and what changes it;
-//! - [`window`]: one frame of the window, panel by panel, the menu and the timeline panel;
+//! Where to look (each panel owns its state and reads or changes only [`state::Shared`]; the
+//! files name each other without a cycle, `tests/layers.rs`):
+//! - [`state`]: what the panels share (the trial on screen and its analysis, the subject's
+//!   values, the time, the settings) and what changes it;
+//! - [`app`]: the app, which holds the shared state and the panels, opens trials and does
+//!   what a chosen file is for; [`window`]: one frame of the window, panel by panel, and the menu;
 //! - [`plots`]: the curves under the 3D view and their export;
-//! - [`keys`]: the keyboard; [`labelling`]: what the labelling keys and menus do;
-//! - [`files`]: opening trials, the file dialogs, the recent files;
-//! - [`frame_stats`]: `--frame-stats N`;
-//! - [`trial_panel`], [`detectors`], [`adaptation`]: the three side panels;
-//! - [`timeline`], [`scene`], [`viewport`]: the tracks, the 3D scene and its widget;
-//!   [`labels`]: the hand labels and their session file.
+//! - [`keys`]: the keyboard; [`labelling`]: what the labelling keys and menus do, the labels
+//!   panel and the quit question;
+//! - [`files`]: reading trials, the file dialogs; [`frame_stats`]: `--frame-stats N`;
+//! - [`trial_panel`], [`markerset_panel`], [`detectors`], [`adaptation`]: the side panels;
+//! - [`timeline_panel`] over [`timeline`] (the tracks); [`view_panel`] over [`scene`] and
+//!   [`viewport`] (the 3D scene and its widget); [`labels`]: the hand labels and their session
+//!   file.
 
 pub mod adaptation;
 pub mod app;
@@ -35,8 +39,11 @@ pub mod labels;
 pub mod markerset_panel;
 pub mod plots;
 pub mod scene;
+pub mod state;
 pub mod timeline;
+pub mod timeline_panel;
 pub mod trial_panel;
+pub mod view_panel;
 pub mod viewport;
 pub mod window;
 
@@ -44,10 +51,11 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
-pub use app::{App, Loaded, Settings, SubjectPanel, Tool, WindowOptions};
+pub use app::App;
 pub use frame_stats::{process_cpu_s, FrameStats};
 pub use keys::{KEY_HELP, LABEL_KEYS};
 pub use plots::{adapted_colour, PlotChoice, Series, SeriesKind};
+pub use state::{Loaded, Settings, Shared, SubjectPanel, Tool, WindowOptions};
 
 /// eframe's application id: names the storage directory (`~/.local/share/locoproof/`).
 pub const APP_ID: &str = "locoproof";
@@ -94,8 +102,8 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
         Box::new(move |cc| {
             let mut app = App::from_storage(cc.storage, file, eframe::storage_dir(APP_ID));
             app.tool = window.panel;
-            app.msaa = window.msaa;
-            app.host_depth = eframe::egui_wgpu::depth_format_from_bits(HOST_DEPTH_BITS, 0);
+            app.view.msaa = window.msaa;
+            app.view.host_depth = eframe::egui_wgpu::depth_format_from_bits(HOST_DEPTH_BITS, 0);
             app.frame_stats = window.frame_stats.map(FrameStats::new);
             for (p, v) in window.adapt {
                 app.adaptation.set(p, v);
@@ -104,10 +112,10 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
                 app.tool = p;
             }
             if let Some(t) = start_s {
-                app.time_s = t;
+                app.shared.time_s = t;
             }
             if let Some(p) = plot {
-                app.plot = p;
+                app.plots.choice = p;
             }
             Ok(Box::new(app))
         }),

@@ -26,8 +26,9 @@ use eframe::egui;
 use egui_plot::{HLine, Line, LineStyle, Plot, PlotPoints, VLine};
 use glam::DVec3;
 
-use super::app::{App, Loaded, Tool};
-use super::timeline;
+use super::dialog::Request;
+use super::state::{Loaded, Shared};
+use super::timeline::{self, plate_colour};
 use crate::dynamics::analysis::Analysis;
 use crate::session::{Foot, GaitEvent};
 
@@ -168,20 +169,6 @@ pub struct PlotData {
     pub zero_line: bool,
 }
 
-/// Colours of plates that no foot was given to (distinct from the feet's blue and orange).
-const PLATE_COLOURS: [egui::Color32; 4] = [
-    egui::Color32::from_rgb(90, 200, 120),
-    egui::Color32::from_rgb(190, 140, 235),
-    egui::Color32::from_rgb(230, 200, 90),
-    egui::Color32::from_rgb(120, 210, 220),
-];
-
-/// The colour of a plate that no foot was given to, by its place among the trial's series (the
-/// same on the plot and the track).
-pub fn plate_colour(series: usize) -> egui::Color32 {
-    PLATE_COLOURS[series % PLATE_COLOURS.len()]
-}
-
 /// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the
 /// right (distinct from the feet's blue and orange).
 pub fn adapted_colour(side: Foot) -> egui::Color32 {
@@ -301,9 +288,8 @@ pub fn plot_data(
     view: PlotView,
     adapted: Option<&Analysis>,
 ) -> PlotData {
-    let colour = timeline::foot_colour;
     let mut data = PlotData::default();
-    let analysed = l.analysis.as_ref().and_then(|a| a.as_ref().ok());
+    let analysed = l.analysed();
     let mass_kg = analysed
         .map(|a| a.model.body.mass_kg)
         .or(l.trial.subject.mass_kg)
@@ -321,248 +307,30 @@ pub fn plot_data(
     data.y_label = choice.y_label(normalised);
     data.notes
         .push(format!("{}: {}", choice.name(), choice.sign()));
-    let mut push = |name: String, colour, points: Vec<[f64; 2]>, kind, side| {
-        data.series.push(Series {
-            name,
-            colour,
-            points,
-            kind,
-            side,
-        });
-    };
-    let span = analysed.and_then(drawn_frames);
-    // A curve of the analysis at its frames (NaN outside the drawn span).
-    let frame_curve = |a: &Analysis, v: &dyn Fn(usize) -> f64| -> Vec<[f64; 2]> {
-        a.time_s
-            .iter()
-            .enumerate()
-            .map(|(f, t)| {
-                let inside = span.is_some_and(|(a0, a1)| (a0..=a1).contains(&f));
-                [*t, if inside { v(f) * scale } else { f64::NAN }]
-            })
-            .collect()
+    let mut curves = Curves {
+        choice,
+        scale,
+        span: analysed.and_then(drawn_frames),
+        series: Vec::new(),
     };
     if choice.is_grf() {
-        // What the plates (or a per-foot GRF file) measured, each series as recorded; a plate
-        // takes its foot's colour when the analysis gave all its contacts to one foot.
-        if let Some(src) = super::facts::force_source(&l.trial, l.forces.as_ref()) {
-            let ax = &l.facts.axes;
-            let axes = match analysed {
-                Some(a) => (a.up, a.progression, a.progression.cross(a.up)),
-                None => (ax.up, ax.forward, ax.right),
-            };
-            if choice != PlotChoice::Vertical && analysed.is_none() {
-                data.notes
-                    .push(format!("plates in the lab: forward is {}", ax.source));
-            }
-            let contact_side = |name: &str| -> Option<crate::trial::Side> {
-                let m = analysed?.measured.as_ref()?;
-                let mut sides = m
-                    .contacts
-                    .iter()
-                    .filter(|c| c.series == name)
-                    .map(|c| c.side);
-                let first = sides.next()??;
-                sides.all(|s| s == Some(first)).then_some(first)
-            };
-            for (gi, g) in src.ground_reactions.iter().enumerate() {
-                let step = (g.rate_hz / 200.0).max(1.0) as usize;
-                let pts = (0..g.len())
-                    .step_by(step)
-                    .map(|i| [g.time_s(i), choice.component(g.force_n[i], axes) * scale])
-                    .collect();
-                let side = g
-                    .side
-                    .or_else(|| contact_side(&g.name))
-                    .and_then(|s| match s {
-                        crate::trial::Side::Left => Some(Foot::Left),
-                        crate::trial::Side::Right => Some(Foot::Right),
-                        crate::trial::Side::General => None,
-                    });
-                let (name, c) = match side {
-                    Some(f) => (format!("measured {} ({})", f.name(), g.name), colour(f)),
-                    None => (format!("measured {}", g.name), plate_colour(gi)),
-                };
-                push(name, c, pts, SeriesKind::Measured, side);
-            }
-        }
+        curves.measured_grf(l, analysed, &mut data.notes);
         if let Some(a) = analysed {
-            for (side, f) in [
-                (Foot::Left, &a.estimate.left_n),
-                (Foot::Right, &a.estimate.right_n),
-            ] {
-                let pts = frame_curve(a, &|i| {
-                    choice.component(f[i], (a.up, a.progression, a.right[i]))
-                });
-                push(
-                    format!("estimated {}", side.name()),
-                    colour(side),
-                    pts,
-                    SeriesKind::Estimated,
-                    Some(side),
-                );
-            }
-            if let Some(r) = adapted {
-                for (side, f) in [
-                    (Foot::Left, &r.estimate.left_n),
-                    (Foot::Right, &r.estimate.right_n),
-                ] {
-                    let pts = frame_curve(a, &|i| {
-                        f.get(i).map_or(f64::NAN, |v| {
-                            choice.component(
-                                *v,
-                                (
-                                    r.up,
-                                    r.progression,
-                                    r.right.get(i).copied().unwrap_or(a.right[i]),
-                                ),
-                            )
-                        })
-                    });
-                    push(
-                        format!("adapted {}", side.name()),
-                        adapted_colour(side),
-                        pts,
-                        SeriesKind::Adapted,
-                        Some(side),
-                    );
-                }
-            }
+            curves.estimated_grf(a, adapted);
         }
     } else if let Some(a) = analysed {
-        let joint = |m: &crate::dynamics::Sagittal| -> Vec<f64> {
-            match choice {
-                PlotChoice::Hip => m.hip.clone(),
-                PlotChoice::Ankle => m.ankle.clone(),
-                _ => m.knee.clone(),
-            }
-        };
-        let j = choice.name().split(' ').next().unwrap_or("");
-        if let Some((ml, mr)) = &a.moments_measured {
-            for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
-                let v = joint(m);
-                push(
-                    format!("{j}, measured GRF, {}", side.name()),
-                    colour(side),
-                    frame_curve(a, &|i| v[i]),
-                    SeriesKind::Measured,
-                    Some(side),
-                );
-            }
-        }
-        let (el, er) = &a.moments_estimated;
-        for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
-            let v = joint(m);
-            push(
-                format!("{j}, estimated GRF, {}", side.name()),
-                colour(side),
-                frame_curve(a, &|i| v[i]),
-                SeriesKind::Estimated,
-                Some(side),
-            );
-        }
-        if let Some(r) = adapted {
-            let (al, ar) = &r.moments_estimated;
-            for (side, m) in [(Foot::Left, al), (Foot::Right, ar)] {
-                let v = joint(m);
-                push(
-                    format!("{j}, adapted, {}", side.name()),
-                    adapted_colour(side),
-                    frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN)),
-                    SeriesKind::Adapted,
-                    Some(side),
-                );
-            }
-        }
+        curves.moments(a, adapted);
     }
-    match (analysed, &l.analysis) {
-        (Some(a), _) => {
-            if let Some((a0, a1)) = span {
-                data.notes.push(format!(
-                    "curves from the model: {:.2}–{:.2} s (where it has every centre, less 0.2 s at each end, as in the analysis's figures)",
-                    a.time_s[a0], a.time_s[a1]
-                ));
-            }
-        }
-        (None, Some(Err(e))) => {
-            let what = if choice.is_grf() {
-                "no estimate"
-            } else {
-                "no moments"
-            };
-            let why = match &l.refusal {
-                Some(r) => format!("the trial lacks {}", r.missing.join("; ")),
-                None => e.clone(),
-            };
-            data.notes.push(format!("{what}: no model ({why})"));
-        }
-        _ => {}
-    }
-    // Values that are not physical: an estimated vertical force below zero.
+    let span = curves.span;
+    data.series = curves.series;
+    model_note(&mut data.notes, l, choice, span);
     if choice == PlotChoice::Vertical {
-        for s in data
-            .series
-            .iter()
-            .filter(|s| s.kind != SeriesKind::Measured)
-        {
-            // Below −2 % of the body weight (a numerical wobble around zero is not said).
-            let bound =
-                -0.02 * mass_kg.map_or(700.0, |m| m * crate::dynamics::GRAVITY_M_S2) * scale;
-            let below: Vec<f64> = s
-                .points
-                .iter()
-                .map(|p| p[1])
-                .filter(|v| *v < bound)
-                .collect();
-            if !below.is_empty() {
-                let min = below.iter().copied().fold(f64::INFINITY, f64::min);
-                let unit = if normalised { "% BW" } else { "N" };
-                data.warnings.push(format!(
-                    "{} below zero at {} frames (min {min:.0} {unit}): the ground cannot pull; drawn as computed",
-                    s.name,
-                    below.len()
-                ));
-                data.zero_line = true;
-            }
-        }
+        pull_warnings(&mut data, mass_kg, scale, normalised);
     }
     if view.gait_cycle {
-        let strikes = [Foot::Left, Foot::Right].map(|f| cycle_strikes(l, f));
-        let mut said = Vec::new();
-        let mut cycled = Vec::new();
-        for mut s in std::mem::take(&mut data.series) {
-            let Some(side) = s.side else {
-                said.push(format!("{}: no foot, not on the cycle", s.name));
-                continue;
-            };
-            let (hs, _) = &strikes[usize::from(side == Foot::Right)];
-            s.points = over_cycles(&s.points, hs);
-            cycled.push(s);
-        }
-        data.series = cycled;
-        for (side, (hs, from)) in [Foot::Left, Foot::Right].iter().zip(&strikes) {
-            data.notes.push(format!(
-                "{}: {} cycles from {from}",
-                side.name(),
-                hs.len().saturating_sub(1)
-            ));
-        }
-        data.notes.extend(said);
-        data.notes
-            .push("no normative band: none with a source for this lab's data".into());
-        data.x_label = "gait cycle (%), heel strike to heel strike".into();
-        data.x_range = (0.0, 100.0);
+        on_gait_cycle(&mut data, l);
     } else {
-        data.x_label = "time (s)".into();
-        let t0 = l.trial.first_frame_time_s;
-        let mut t1 =
-            t0 + l.trial.frames().saturating_sub(1) as f64 / l.trial.point_rate_hz.max(1e-9);
-        for s in &data.series {
-            if let Some(p) = s.points.iter().rev().find(|p| p[1].is_finite()) {
-                t1 = t1.max(p[0]);
-            }
-        }
-        data.x_range = (t0, t1.max(t0 + 1e-3));
+        on_time(&mut data, l);
     }
     if data
         .series
@@ -583,6 +351,300 @@ pub fn plot_data(
         );
     }
     data
+}
+
+/// The curves of one plot as they are made: what they show, the unit's scale, the frames the
+/// model's curves are drawn at.
+struct Curves {
+    choice: PlotChoice,
+    scale: f64,
+    /// [`drawn_frames`] of the analysis.
+    span: Option<(usize, usize)>,
+    series: Vec<Series>,
+}
+
+impl Curves {
+    fn push(
+        &mut self,
+        name: String,
+        colour: egui::Color32,
+        points: Vec<[f64; 2]>,
+        kind: SeriesKind,
+        side: Option<Foot>,
+    ) {
+        self.series.push(Series {
+            name,
+            colour,
+            points,
+            kind,
+            side,
+        });
+    }
+
+    /// A curve of the analysis at its frames (NaN outside the drawn span).
+    fn frame_curve(&self, a: &Analysis, v: &dyn Fn(usize) -> f64) -> Vec<[f64; 2]> {
+        a.time_s
+            .iter()
+            .enumerate()
+            .map(|(f, t)| {
+                let inside = self.span.is_some_and(|(a0, a1)| (a0..=a1).contains(&f));
+                [*t, if inside { v(f) * self.scale } else { f64::NAN }]
+            })
+            .collect()
+    }
+
+    /// What the plates (or a per-foot GRF file) measured, each series as recorded; a plate
+    /// takes its foot's colour when the analysis gave all its contacts to one foot.
+    fn measured_grf(&mut self, l: &Loaded, analysed: Option<&Analysis>, notes: &mut Vec<String>) {
+        let Some(src) = super::facts::force_source(&l.trial, l.forces.as_ref()) else {
+            return;
+        };
+        let ax = &l.facts.axes;
+        let axes = match analysed {
+            Some(a) => (a.up, a.progression, a.progression.cross(a.up)),
+            None => (ax.up, ax.forward, ax.right),
+        };
+        if self.choice != PlotChoice::Vertical && analysed.is_none() {
+            notes.push(format!("plates in the lab: forward is {}", ax.source));
+        }
+        let contact_side = |name: &str| -> Option<crate::trial::Side> {
+            let m = analysed?.measured.as_ref()?;
+            let mut sides = m
+                .contacts
+                .iter()
+                .filter(|c| c.series == name)
+                .map(|c| c.side);
+            let first = sides.next()??;
+            sides.all(|s| s == Some(first)).then_some(first)
+        };
+        for (gi, g) in src.ground_reactions.iter().enumerate() {
+            let step = (g.rate_hz / 200.0).max(1.0) as usize;
+            let pts = (0..g.len())
+                .step_by(step)
+                .map(|i| {
+                    [
+                        g.time_s(i),
+                        self.choice.component(g.force_n[i], axes) * self.scale,
+                    ]
+                })
+                .collect();
+            let side = g
+                .side
+                .or_else(|| contact_side(&g.name))
+                .and_then(|s| match s {
+                    crate::trial::Side::Left => Some(Foot::Left),
+                    crate::trial::Side::Right => Some(Foot::Right),
+                    crate::trial::Side::General => None,
+                });
+            let (name, c) = match side {
+                Some(f) => (
+                    format!("measured {} ({})", f.name(), g.name),
+                    timeline::foot_colour(f),
+                ),
+                None => (format!("measured {}", g.name), plate_colour(gi)),
+            };
+            self.push(name, c, pts, SeriesKind::Measured, side);
+        }
+    }
+
+    /// The model's estimate per foot, and the adapted motion's.
+    fn estimated_grf(&mut self, a: &Analysis, adapted: Option<&Analysis>) {
+        let choice = self.choice;
+        for (side, f) in [
+            (Foot::Left, &a.estimate.left_n),
+            (Foot::Right, &a.estimate.right_n),
+        ] {
+            let pts = self.frame_curve(a, &|i| {
+                choice.component(f[i], (a.up, a.progression, a.right[i]))
+            });
+            self.push(
+                format!("estimated {}", side.name()),
+                timeline::foot_colour(side),
+                pts,
+                SeriesKind::Estimated,
+                Some(side),
+            );
+        }
+        let Some(r) = adapted else { return };
+        for (side, f) in [
+            (Foot::Left, &r.estimate.left_n),
+            (Foot::Right, &r.estimate.right_n),
+        ] {
+            let pts = self.frame_curve(a, &|i| {
+                f.get(i).map_or(f64::NAN, |v| {
+                    choice.component(
+                        *v,
+                        (
+                            r.up,
+                            r.progression,
+                            r.right.get(i).copied().unwrap_or(a.right[i]),
+                        ),
+                    )
+                })
+            });
+            self.push(
+                format!("adapted {}", side.name()),
+                adapted_colour(side),
+                pts,
+                SeriesKind::Adapted,
+                Some(side),
+            );
+        }
+    }
+
+    /// The sagittal moment of the chosen joint per foot: from the measured GRF, the estimated
+    /// one, and the adapted motion's.
+    fn moments(&mut self, a: &Analysis, adapted: Option<&Analysis>) {
+        let choice = self.choice;
+        let joint = |m: &crate::dynamics::Sagittal| -> Vec<f64> {
+            match choice {
+                PlotChoice::Hip => m.hip.clone(),
+                PlotChoice::Ankle => m.ankle.clone(),
+                _ => m.knee.clone(),
+            }
+        };
+        let j = choice.name().split(' ').next().unwrap_or("");
+        if let Some((ml, mr)) = &a.moments_measured {
+            for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
+                let v = joint(m);
+                let pts = self.frame_curve(a, &|i| v[i]);
+                self.push(
+                    format!("{j}, measured GRF, {}", side.name()),
+                    timeline::foot_colour(side),
+                    pts,
+                    SeriesKind::Measured,
+                    Some(side),
+                );
+            }
+        }
+        let (el, er) = &a.moments_estimated;
+        for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
+            let v = joint(m);
+            let pts = self.frame_curve(a, &|i| v[i]);
+            self.push(
+                format!("{j}, estimated GRF, {}", side.name()),
+                timeline::foot_colour(side),
+                pts,
+                SeriesKind::Estimated,
+                Some(side),
+            );
+        }
+        let Some(r) = adapted else { return };
+        let (al, ar) = &r.moments_estimated;
+        for (side, m) in [(Foot::Left, al), (Foot::Right, ar)] {
+            let v = joint(m);
+            let pts = self.frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN));
+            self.push(
+                format!("{j}, adapted, {}", side.name()),
+                adapted_colour(side),
+                pts,
+                SeriesKind::Adapted,
+                Some(side),
+            );
+        }
+    }
+}
+
+/// Where the model's curves are drawn, or why there are none.
+fn model_note(
+    notes: &mut Vec<String>,
+    l: &Loaded,
+    choice: PlotChoice,
+    span: Option<(usize, usize)>,
+) {
+    match (l.analysed(), &l.analysis) {
+        (Some(a), _) => {
+            if let Some((a0, a1)) = span {
+                notes.push(format!(
+                    "curves from the model: {:.2}–{:.2} s (where it has every centre, less 0.2 s at each end, as in the analysis's figures)",
+                    a.time_s[a0], a.time_s[a1]
+                ));
+            }
+        }
+        (None, Some(Err(e))) => {
+            let what = if choice.is_grf() {
+                "no estimate"
+            } else {
+                "no moments"
+            };
+            let why = match &l.refusal {
+                Some(r) => format!("the trial lacks {}", r.missing.join("; ")),
+                None => e.clone(),
+            };
+            notes.push(format!("{what}: no model ({why})"));
+        }
+        _ => {}
+    }
+}
+
+/// Values that are not physical: an estimated vertical force below zero (below −2 % of the
+/// body weight: a numerical wobble around zero is not said).
+fn pull_warnings(data: &mut PlotData, mass_kg: Option<f64>, scale: f64, normalised: bool) {
+    let bound = -0.02 * mass_kg.map_or(700.0, |m| m * crate::dynamics::GRAVITY_M_S2) * scale;
+    for s in data
+        .series
+        .iter()
+        .filter(|s| s.kind != SeriesKind::Measured)
+    {
+        let below: Vec<f64> = s
+            .points
+            .iter()
+            .map(|p| p[1])
+            .filter(|v| *v < bound)
+            .collect();
+        if !below.is_empty() {
+            let min = below.iter().copied().fold(f64::INFINITY, f64::min);
+            let unit = if normalised { "% BW" } else { "N" };
+            data.warnings.push(format!(
+                "{} below zero at {} frames (min {min:.0} {unit}): the ground cannot pull; drawn as computed",
+                s.name,
+                below.len()
+            ));
+            data.zero_line = true;
+        }
+    }
+}
+
+/// The curves over each foot's gait cycles (0–100 %), with where the cycles come from.
+fn on_gait_cycle(data: &mut PlotData, l: &Loaded) {
+    let strikes = [Foot::Left, Foot::Right].map(|f| cycle_strikes(l, f));
+    let mut said = Vec::new();
+    let mut cycled = Vec::new();
+    for mut s in std::mem::take(&mut data.series) {
+        let Some(side) = s.side else {
+            said.push(format!("{}: no foot, not on the cycle", s.name));
+            continue;
+        };
+        let (hs, _) = &strikes[usize::from(side == Foot::Right)];
+        s.points = over_cycles(&s.points, hs);
+        cycled.push(s);
+    }
+    data.series = cycled;
+    for (side, (hs, from)) in [Foot::Left, Foot::Right].iter().zip(&strikes) {
+        data.notes.push(format!(
+            "{}: {} cycles from {from}",
+            side.name(),
+            hs.len().saturating_sub(1)
+        ));
+    }
+    data.notes.extend(said);
+    data.notes
+        .push("no normative band: none with a source for this lab's data".into());
+    data.x_label = "gait cycle (%), heel strike to heel strike".into();
+    data.x_range = (0.0, 100.0);
+}
+
+/// The curves over time: from the trial's first frame to its last, or a curve's last value.
+fn on_time(data: &mut PlotData, l: &Loaded) {
+    data.x_label = "time (s)".into();
+    let t0 = l.trial.first_frame_time_s;
+    let mut t1 = t0 + l.trial.frames().saturating_sub(1) as f64 / l.trial.point_rate_hz.max(1e-9);
+    for s in &data.series {
+        if let Some(p) = s.points.iter().rev().find(|p| p[1].is_finite()) {
+            t1 = t1.max(p[0]);
+        }
+    }
+    data.x_range = (t0, t1.max(t0 + 1e-3));
 }
 
 /// The chart of the plot's data for a file (SVG or PNG), with the hand labels as marks.
@@ -800,83 +862,160 @@ fn view_span(plot: &mut egui_plot::PlotUi, data: &PlotData, full: (f64, f64)) {
     }
 }
 
-impl App {
-    /// The plotted curves (see [`plot_data`]).
-    pub fn plot_series(&self) -> Vec<Series> {
-        self.plot_data().series
-    }
+/// The plot panel's own state: which curves, how they are shown, and where it was last drawn.
+#[derive(Debug)]
+pub struct PlotsPanel {
+    pub choice: PlotChoice,
+    /// How the plot shows its curves (units, time or gait cycle).
+    pub view: PlotView,
+    /// Reset the plot's zoom at the next frame.
+    pub reset: bool,
+    /// The plot's data area on screen and the x range it shows, as last drawn (a click there
+    /// sets the time; tests read it).
+    pub area: Option<(egui::Rect, (f64, f64))>,
+    /// The plot panel's rectangle as last laid out (tests read it: its height must stay what
+    /// the splitter set).
+    pub panel: Option<egui::Rect>,
+    /// The y range the plot showed at its last frame (fitted to the curves in the time span
+    /// shown).
+    pub y: Option<(f64, f64)>,
+}
 
-    /// The plot's data for the trial on screen and the current choice.
-    pub fn plot_data(&self) -> PlotData {
-        let Some(l) = &self.loaded else {
-            return PlotData::default();
-        };
-        let adapted = self
-            .adaptation
-            .adapted()
-            .filter(|_| self.tool == Tool::Adaptation && self.adaptation.curves)
-            .map(|a| &a.analysis);
-        plot_data(l, self.plot, self.plot_view, adapted)
+impl Default for PlotsPanel {
+    fn default() -> Self {
+        PlotsPanel {
+            choice: PlotChoice::Vertical,
+            view: PlotView::default(),
+            reset: false,
+            area: None,
+            panel: None,
+            y: None,
+        }
     }
+}
 
-    /// A proposed file name for an export of the plot.
-    pub(super) fn plot_file_name(&self, ext: &str) -> String {
-        let trial = self.loaded.as_ref().map_or("locoproof".to_string(), |l| {
-            let n = l.name.rsplit('/').next().unwrap_or(&l.name);
-            n.split(' ').next().unwrap_or(n).to_string()
-        });
-        format!("{trial}-{}.{ext}", self.plot.name().replace(' ', "-"))
-    }
-
-    /// The bytes of an export of the plot (CSV, PNG or SVG).
-    pub fn plot_export(&self, what: &super::dialog::Request) -> Result<Vec<u8>, String> {
-        let Some(l) = &self.loaded else {
-            return Err("no trial".into());
-        };
-        let data = self.plot_data();
-        let title = format!("{}: {}, {}", l.name, data.y_label, self.plot.sign());
-        match what {
-            super::dialog::Request::ExportPlotImage { png: true } => {
-                crate::plot::chart_png(&chart_of(&data, l, &title)).map_err(|e| e.to_string())
-            }
-            super::dialog::Request::ExportPlotImage { png: false } => {
-                crate::plot::chart_svg(&chart_of(&data, l, &title))
-                    .map(String::into_bytes)
-                    .map_err(|e| e.to_string())
-            }
-            _ => Ok(csv_of(&data).into_bytes()),
+impl PlotsPanel {
+    /// The plot's data for the trial on screen and the current choice, with the adapted
+    /// motion's curves when they are asked for.
+    pub fn data(&self, s: &Shared, adapted: Option<&Analysis>) -> PlotData {
+        match &s.loaded {
+            Some(l) => plot_data(l, self.choice, self.view, adapted),
+            None => PlotData::default(),
         }
     }
 
-    pub(super) fn grf_plot_ui(&mut self, ui: &mut egui::Ui) {
+    /// A proposed file name for an export of the plot.
+    fn file_name(&self, s: &Shared, ext: &str) -> String {
+        let trial = s.loaded.as_ref().map_or("locoproof".to_string(), |l| {
+            let n = l.name.rsplit('/').next().unwrap_or(&l.name);
+            n.split(' ').next().unwrap_or(n).to_string()
+        });
+        format!("{trial}-{}.{ext}", self.choice.name().replace(' ', "-"))
+    }
+
+    /// The bytes of an export of `data` (CSV, PNG or SVG).
+    pub fn export(&self, s: &Shared, data: &PlotData, what: &Request) -> Result<Vec<u8>, String> {
+        let Some(l) = &s.loaded else {
+            return Err("no trial".into());
+        };
+        let title = format!("{}: {}, {}", l.name, data.y_label, self.choice.sign());
+        match what {
+            Request::ExportPlotImage { png: true } => {
+                crate::plot::chart_png(&chart_of(data, l, &title)).map_err(|e| e.to_string())
+            }
+            Request::ExportPlotImage { png: false } => {
+                crate::plot::chart_svg(&chart_of(data, l, &title))
+                    .map(String::into_bytes)
+                    .map_err(|e| e.to_string())
+            }
+            _ => Ok(csv_of(data).into_bytes()),
+        }
+    }
+
+    /// The plot panel: the choice of curves and units, the export menu, the notes and legend
+    /// under the plot; a click on the plot moves in time.
+    pub fn ui(&mut self, ui: &mut egui::Ui, s: &mut Shared, adapted: Option<&Analysis>) {
+        self.controls_ui(ui, s);
+        let data = self.data(s, adapted);
+        let Some(l) = &s.loaded else {
+            // A panel takes its content's height: filled, it keeps what the splitter set.
+            ui.allocate_space(ui.available_size_before_wrap());
+            return;
+        };
+        let (x0, x1) = data.x_range;
+        // The whole time span with a little room at each end so that the first and last tick
+        // labels are not cut (the ticks themselves stop at the data's ends).
+        let full = (x0 - 0.015 * (x1 - x0), x1 + 0.015 * (x1 - x0));
+        let cycle = self.view.gait_cycle;
+        let now = s.time_s;
+        let mut clicked = None;
+        ui.with_layout(egui::Layout::bottom_up(egui::Align::Min), |ui| {
+            notes_ui(ui, &data, l, cycle);
+            legend_ui(ui, &data.series, data.zero_line);
+            // What is left above the notes is the plot's: the panel's content fills it exactly, so
+            // that the panel keeps the height its splitter set (a panel shrinks to its content, and
+            // a guessed notes height made it shrink at every frame, down to its minimum).
+            let mut plot = self
+                .plot_of(&data, l, full)
+                .height(ui.available_height().max(60.0));
+            if std::mem::take(&mut self.reset) {
+                plot = plot.reset();
+            }
+            let colours = (
+                ui.visuals().strong_text_color(),
+                ui.visuals().weak_text_color(),
+            );
+            let mut pointer = None;
+            let response = plot.show(ui, |plot| {
+                view_span(plot, &data, full);
+                draw_curves(plot, &data);
+                if !cycle {
+                    draw_events(plot, l, now, colours);
+                }
+                pointer = plot.pointer_coordinate();
+            });
+            let t = &response.transform;
+            self.area = Some((*t.frame(), (t.bounds().min()[0], t.bounds().max()[0])));
+            self.y = Some((t.bounds().min()[1], t.bounds().max()[1]));
+            if !cycle && response.response.clicked() {
+                clicked = pointer.map(|p| p.x.clamp(x0, x1));
+            }
+        });
+        if let Some(t) = clicked {
+            s.seek(t);
+        }
+    }
+
+    /// The row over the plot: the curves' choice, the units, the time or cycle axis, a reset
+    /// of the zoom, and the export menu.
+    fn controls_ui(&mut self, ui: &mut egui::Ui, s: &mut Shared) {
         ui.horizontal(|ui| {
             let label = ui.label("plot");
             egui::ComboBox::from_id_salt("plot_choice")
-                .selected_text(self.plot.name())
+                .selected_text(self.choice.name())
                 .show_ui(ui, |ui| {
                     for c in PlotChoice::ALL {
-                        ui.selectable_value(&mut self.plot, c, c.name());
+                        ui.selectable_value(&mut self.choice, c, c.name());
                     }
                 })
                 .response
                 .labelled_by(label.id);
             ui.separator();
-            let unit = if self.plot.is_grf() {
+            let unit = if self.choice.is_grf() {
                 "% BW"
             } else {
                 "N·m/kg"
             };
-            ui.checkbox(&mut self.plot_view.normalised, unit)
+            ui.checkbox(&mut self.view.normalised, unit)
                 .on_hover_text("divided by the body weight (GRF) or the body mass (moments)");
-            ui.checkbox(&mut self.plot_view.gait_cycle, "% gait cycle")
+            ui.checkbox(&mut self.view.gait_cycle, "% gait cycle")
                 .on_hover_text(
                     "each cycle from a heel strike to the next of the same foot, 0–100 %",
                 );
             if ui.button("Reset view").clicked() {
-                self.plot_reset = true;
+                self.reset = true;
             }
             ui.menu_button("Export", |ui| {
-                use super::dialog::Request;
                 for (text, r) in [
                     ("PNG image…", Request::ExportPlotImage { png: true }),
                     ("SVG image…", Request::ExportPlotImage { png: false }),
@@ -889,29 +1028,22 @@ impl App {
                             Request::ExportPlotImage { png: false } => "svg",
                             _ => "csv",
                         };
-                        let name = self.plot_file_name(ext);
-                        self.ask_file(ui.ctx(), r, &name);
+                        let name = self.file_name(s, ext);
+                        s.ask_file(r, &name);
                     }
                 }
             });
         });
-        let data = self.plot_data();
-        let Some(l) = &self.loaded else {
-            // A panel takes its content's height: filled, it keeps what the splitter set.
-            ui.allocate_space(ui.available_size_before_wrap());
-            return;
-        };
-        let ui_text_colour = ui.visuals().strong_text_color();
-        let weak = ui.visuals().weak_text_color();
+    }
+
+    /// The plot itself: its grid, tick labels, hover text, axes, and what zooms and pans.
+    fn plot_of(&self, data: &PlotData, l: &Loaded, full: (f64, f64)) -> Plot<'static> {
         let (x0, x1) = data.x_range;
-        // The whole time span with a little room at each end so that the first and last tick
-        // labels are not cut (the ticks themselves stop at the data's ends).
-        let full = (x0 - 0.015 * (x1 - x0), x1 + 0.015 * (x1 - x0));
         let x_step = Rc::new(Cell::new(1.0f64));
         let y_step = Rc::new(Cell::new(1.0f64));
         let (xs, ys) = (Rc::clone(&x_step), Rc::clone(&y_step));
         let (xf, yf) = (Rc::clone(&x_step), Rc::clone(&y_step));
-        let cycle = self.plot_view.gait_cycle;
+        let cycle = self.view.gait_cycle;
         let unit = data
             .y_label
             .rsplit('(')
@@ -919,7 +1051,7 @@ impl App {
             .unwrap_or("")
             .trim_end_matches(')')
             .to_string();
-        let mut plot = Plot::new(("plot", &l.name, self.plot, cycle, self.plot_view.normalised))
+        Plot::new(("plot", &l.name, self.choice, cycle, self.view.normalised))
             .show_background(false)
             .grid_spacing(40.0..=300.0)
             .x_grid_spacer(move |i| {
@@ -940,26 +1072,7 @@ impl App {
             })
             .x_axis_formatter(move |m, _| crate::plot::tick_label(m.value, xf.get()))
             .y_axis_formatter(move |m, _| crate::plot::tick_label(m.value, yf.get()))
-            .label_formatter(move |pos| {
-                let (name, p) = match pos {
-                    egui_plot::HoverPosition::NearDataPoint {
-                        plot_name,
-                        position,
-                        ..
-                    } => (*plot_name, *position),
-                    egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
-                };
-                let x = if cycle {
-                    format!("{:.0} %", p.x)
-                } else {
-                    format!("{:.3} s", p.x)
-                };
-                Some(if name.is_empty() {
-                    format!("{x}\n{:.1} {unit}", p.y)
-                } else {
-                    format!("{name}\n{x}: {:.1} {unit}", p.y)
-                })
-            })
+            .label_formatter(move |pos| Some(hover_text(pos, cycle, &unit)))
             .x_axis_label(data.x_label.clone())
             .y_axis_label(data.y_label.clone())
             .default_x_bounds(full.0, full.1)
@@ -969,103 +1082,117 @@ impl App {
             .allow_zoom([true, false])
             .allow_scroll(false)
             .allow_drag([true, false])
-            .allow_boxed_zoom(true);
-        ui.with_layout(egui::Layout::bottom_up(egui::Align::Min), |ui| {
-            let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
-            let mut notes = data.notes.clone();
-            if too_many && !cycle {
-                notes.push(format!(
-                    "{} hand labels: too many to draw as lines here (see the track)",
-                    l.labels.labels().len()
-                ));
-            }
-            if !notes.is_empty() {
-                let text = super::plain(&notes.join(" · "));
-                ui.add(egui::Label::new(egui::RichText::new(&text).small().weak()).truncate())
-                    .on_hover_text(text);
-            }
-            if !data.warnings.is_empty() {
-                let text = super::plain(&data.warnings.join(" · "));
-                ui.add(
-                    egui::Label::new(
-                        egui::RichText::new(&text)
-                            .small()
-                            .color(egui::Color32::from_rgb(255, 170, 90)),
-                    )
-                    .truncate(),
-                )
-                .on_hover_text(text);
-            }
-            legend_ui(ui, &data.series, data.zero_line);
-            // What is left above the notes is the plot's: the panel's content fills it exactly, so
-            // that the panel keeps the height its splitter set (a panel shrinks to its content, and
-            // a guessed notes height made it shrink at every frame, down to its minimum).
-            plot = plot.height(ui.available_height().max(60.0));
-            if std::mem::take(&mut self.plot_reset) {
-                plot = plot.reset();
-            }
-            let mut pointer = None;
-            let response = plot.show(ui, |plot| {
-                view_span(plot, &data, full);
-                for c in &data.series {
-                    for run in finite_runs(&c.points) {
-                        plot.line(
-                            Line::new(c.name.clone(), PlotPoints::from(run))
-                                .color(c.colour)
-                                .width(c.kind.width())
-                                .style(c.kind.style()),
-                        );
-                    }
-                }
-                if data.zero_line {
-                    plot.hline(
-                        HLine::new("0: the ground cannot pull", 0.0)
-                            .color(egui::Color32::from_rgb(230, 90, 90))
-                            .style(LineStyle::dashed_loose()),
-                    );
-                }
-                if !cycle {
-                    // The hand labels in the feet's colours: solid at heel strikes, dashed at toe
-                    // offs; the file's events thin and grey (unnamed: out of the legend).
-                    let labels = l.labels.labels();
-                    if labels.len() <= MAX_EVENT_LINES {
-                        for label in labels {
-                            let style = match label.event {
-                                GaitEvent::HeelStrike => LineStyle::Solid,
-                                GaitEvent::ToeOff => LineStyle::dashed_loose(),
-                            };
-                            plot.vline(
-                                VLine::new("", label.time_s)
-                                    .color(timeline::foot_colour(label.side))
-                                    .style(style),
-                            );
-                        }
-                    }
-                    if l.trial.events.len() <= MAX_EVENT_LINES {
-                        for e in &l.trial.events {
-                            plot.vline(
-                                VLine::new("", e.time_s)
-                                    .color(weak)
-                                    .width(0.8)
-                                    .style(LineStyle::dotted_dense()),
-                            );
-                        }
-                    }
-                    plot.vline(VLine::new("", self.time_s).color(ui_text_colour));
-                }
-                pointer = plot.pointer_coordinate();
-            });
-            let t = &response.transform;
-            self.plot_area = Some((*t.frame(), (t.bounds().min()[0], t.bounds().max()[0])));
-            self.plot_y = Some((t.bounds().min()[1], t.bounds().max()[1]));
-            if !cycle && response.response.clicked() {
-                if let Some(p) = pointer {
-                    self.time_s = p.x.clamp(x0, x1);
-                    self.playing = false;
-                }
-            }
-        });
+            .allow_boxed_zoom(true)
     }
+}
+
+/// The hover text: the curve's name, and the time (or % of the cycle) and value.
+fn hover_text(pos: &egui_plot::HoverPosition<'_>, cycle: bool, unit: &str) -> String {
+    let (name, p) = match pos {
+        egui_plot::HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (*plot_name, *position),
+        egui_plot::HoverPosition::Elsewhere { position } => ("", *position),
+    };
+    let x = if cycle {
+        format!("{:.0} %", p.x)
+    } else {
+        format!("{:.3} s", p.x)
+    };
+    if name.is_empty() {
+        format!("{x}\n{:.1} {unit}", p.y)
+    } else {
+        format!("{name}\n{x}: {:.1} {unit}", p.y)
+    }
+}
+
+/// The notes and warnings under the plot, one line each, cut to the width (the whole text on
+/// hover).
+fn notes_ui(ui: &mut egui::Ui, data: &PlotData, l: &Loaded, cycle: bool) {
+    let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
+    let mut notes = data.notes.clone();
+    if too_many && !cycle {
+        notes.push(format!(
+            "{} hand labels: too many to draw as lines here (see the track)",
+            l.labels.labels().len()
+        ));
+    }
+    if !notes.is_empty() {
+        let text = super::plain(&notes.join(" · "));
+        ui.add(egui::Label::new(egui::RichText::new(&text).small().weak()).truncate())
+            .on_hover_text(text);
+    }
+    if !data.warnings.is_empty() {
+        let text = super::plain(&data.warnings.join(" · "));
+        ui.add(
+            egui::Label::new(
+                egui::RichText::new(&text)
+                    .small()
+                    .color(egui::Color32::from_rgb(255, 170, 90)),
+            )
+            .truncate(),
+        )
+        .on_hover_text(text);
+    }
+}
+
+/// The curves, each finite run a line, and the zero line when the ground would pull.
+fn draw_curves(plot: &mut egui_plot::PlotUi, data: &PlotData) {
+    for c in &data.series {
+        for run in finite_runs(&c.points) {
+            plot.line(
+                Line::new(c.name.clone(), PlotPoints::from(run))
+                    .color(c.colour)
+                    .width(c.kind.width())
+                    .style(c.kind.style()),
+            );
+        }
+    }
+    if data.zero_line {
+        plot.hline(
+            HLine::new("0: the ground cannot pull", 0.0)
+                .color(egui::Color32::from_rgb(230, 90, 90))
+                .style(LineStyle::dashed_loose()),
+        );
+    }
+}
+
+/// The hand labels in the feet's colours (solid at heel strikes, dashed at toe offs), the
+/// file's events thin and grey (unnamed: out of the legend), and the current time `now`;
+/// `colours`: the text's strong and weak colours.
+fn draw_events(
+    plot: &mut egui_plot::PlotUi,
+    l: &Loaded,
+    now: f64,
+    colours: (egui::Color32, egui::Color32),
+) {
+    let labels = l.labels.labels();
+    if labels.len() <= MAX_EVENT_LINES {
+        for label in labels {
+            let style = match label.event {
+                GaitEvent::HeelStrike => LineStyle::Solid,
+                GaitEvent::ToeOff => LineStyle::dashed_loose(),
+            };
+            plot.vline(
+                VLine::new("", label.time_s)
+                    .color(timeline::foot_colour(label.side))
+                    .style(style),
+            );
+        }
+    }
+    if l.trial.events.len() <= MAX_EVENT_LINES {
+        for e in &l.trial.events {
+            plot.vline(
+                VLine::new("", e.time_s)
+                    .color(colours.1)
+                    .width(0.8)
+                    .style(LineStyle::dotted_dense()),
+            );
+        }
+    }
+    plot.vline(VLine::new("", now).color(colours.0));
 }
 
 #[cfg(test)]

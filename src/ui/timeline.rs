@@ -43,6 +43,20 @@ pub fn foot_colour(side: Foot) -> Color32 {
     )
 }
 
+/// Colours of plates that no foot was given to (distinct from the feet's blue and orange).
+const PLATE_COLOURS: [Color32; 4] = [
+    Color32::from_rgb(90, 200, 120),
+    Color32::from_rgb(190, 140, 235),
+    Color32::from_rgb(230, 200, 90),
+    Color32::from_rgb(120, 210, 220),
+];
+
+/// The colour of a plate that no foot was given to, by its place among the trial's series (the
+/// same on the plot and the track).
+pub fn plate_colour(series: usize) -> Color32 {
+    PLATE_COLOURS[series % PLATE_COLOURS.len()]
+}
+
 /// Maps times in `t0..=t1` to x in `x0..=x1`.
 #[derive(Clone, Copy)]
 struct Axis {
@@ -87,6 +101,7 @@ pub struct TrackOutput {
 
 /// The rows under the label track's two feet: the file's events, the plates' contacts, the
 /// bouts (each left out when empty).
+#[derive(Clone, Copy)]
 pub struct ExtraRows<'a> {
     pub file_events: &'a [crate::trial::Event],
     pub contacts: &'a [super::facts::PlateContact],
@@ -143,116 +158,30 @@ pub fn label_track_ui(
     let weak = visuals.weak_text_color();
 
     // Rows, their names, the time axis.
-    for (side, row) in &rows {
-        let inner =
-            Rect::from_x_y_ranges(axis.x0..=axis.x1, row.y_range()).shrink2(Vec2::new(0.0, 1.0));
-        // A hairline under the row, not a fill (see the detector track).
-        painter.line_segment(
-            [inner.left_bottom(), inner.right_bottom()],
-            visuals.widgets.noninteractive.bg_stroke,
-        );
-        painter.text(
-            Pos2::new(row.left() + 4.0, row.center().y),
-            egui::Align2::LEFT_CENTER,
-            side.name(),
-            egui::FontId::proportional(12.0),
-            foot_colour(*side),
-        );
-    }
-    let mut extra_top = rect.top() + 2.0 * ROW_HEIGHT;
+    feet_rows(&painter, &rows, &axis, &visuals);
     let id = ui.make_persistent_id("label_track");
-    if !file_events.is_empty() {
-        let row = Rect::from_min_size(
-            Pos2::new(rect.left(), extra_top),
-            Vec2::new(width, EXTRA_ROW_HEIGHT),
-        );
-        file_events_row_ui(ui, &painter, row, &axis, file_events, id.with("file"));
-        extra_top += EXTRA_ROW_HEIGHT;
-    }
-    if !contacts.is_empty() {
-        let row = Rect::from_min_size(
-            Pos2::new(rect.left(), extra_top),
-            Vec2::new(width, EXTRA_ROW_HEIGHT),
-        );
-        contacts_row(&painter, row, &axis, contacts, weak);
-        extra_top += EXTRA_ROW_HEIGHT;
-    }
-    if !bouts.is_empty() {
-        let row = Rect::from_min_size(
-            Pos2::new(rect.left(), extra_top),
-            Vec2::new(width, EXTRA_ROW_HEIGHT),
-        );
-        bouts_row(ui, &painter, row, &axis, bouts, id.with("bouts"));
-        extra_top += EXTRA_ROW_HEIGHT;
-    }
-    let axis_y = extra_top;
-    let step = tick_step(t1 - t0, axis.x1 - axis.x0, 64.0);
-    let mut t = (t0 / step).ceil() * step;
-    while t <= t1 + 1e-9 {
-        let x = axis.x(t);
-        painter.line_segment(
-            [Pos2::new(x, axis_y), Pos2::new(x, axis_y + 3.0)],
-            Stroke::new(1.0, weak),
-        );
-        painter.text(
-            Pos2::new(x, axis_y + 3.0),
-            egui::Align2::CENTER_TOP,
-            crate::plot::tick_label(t, step),
-            egui::FontId::proportional(10.0),
-            weak,
-        );
-        t += step;
-    }
-    painter.text(
-        Pos2::new(rect.left() + 4.0, axis_y + 3.0),
-        egui::Align2::LEFT_TOP,
-        "s",
-        egui::FontId::proportional(10.0),
-        weak,
+    let axis_y = extra_rows_ui(
+        ui,
+        &painter,
+        (Pos2::new(rect.left(), rect.top() + 2.0 * ROW_HEIGHT), width),
+        &axis,
+        &ExtraRows {
+            file_events,
+            contacts,
+            bouts,
+        },
+        id,
     );
+    time_axis(&painter, rect.left(), &axis, axis_y, weak);
 
     // Marks: interactive areas registered after the background, so they win the hover.
-    let mut out = TrackOutput::default();
     let dense = book.labels().len() > MAX_MARKS;
-    if dense {
+    let mut out = if dense {
         density_marks(&painter, &rows, &axis, book.labels());
-    }
-    for i in 0..if dense { 0 } else { book.labels().len() } {
-        let label = book.labels()[i];
-        let row = rows[usize::from(label.side == Foot::Right)].1;
-        let x = axis.x(label.time_s);
-        let hit = Rect::from_x_y_ranges(x - MARK_HALF_WIDTH..=x + MARK_HALF_WIDTH, row.y_range());
-        let response = ui.interact(hit, id.with(i), Sense::drag());
-        response
-            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, label.describe()));
-        if response.drag_started() {
-            book.begin_move();
-        }
-        if response.dragged() {
-            if let Some(p) = ui.ctx().pointer_interact_pos() {
-                let t = snap(axis.t(p.x));
-                book.move_to(i, t);
-                out.seek_s = Some(t);
-            }
-        }
-        if response.drag_stopped() && book.end_move() {
-            out.moved = book.labels().get(i).copied();
-        }
-        let active = response.hovered() || response.dragged();
-        let label = book.labels()[i];
-        if active {
-            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
-        }
-        response.on_hover_text(format!("{}: drag to move", label.describe()));
-        draw_mark(
-            &painter,
-            row,
-            axis.x(label.time_s),
-            label.event,
-            label.side,
-            active,
-        );
-    }
+        TrackOutput::default()
+    } else {
+        marks_ui(ui, &painter, &rows, &axis, book, snap, id)
+    };
 
     // Current time.
     let x_now = axis.x(now_s);
@@ -280,6 +209,160 @@ pub fn label_track_ui(
         }
     }
     background.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "label track"));
+    out
+}
+
+/// The feet's rows: a hairline under each, and its name.
+fn feet_rows(
+    painter: &egui::Painter,
+    rows: &[(Foot, Rect); 2],
+    axis: &Axis,
+    visuals: &egui::Visuals,
+) {
+    for (side, row) in rows {
+        let inner =
+            Rect::from_x_y_ranges(axis.x0..=axis.x1, row.y_range()).shrink2(Vec2::new(0.0, 1.0));
+        // A hairline under the row, not a fill (see the detector track).
+        painter.line_segment(
+            [inner.left_bottom(), inner.right_bottom()],
+            visuals.widgets.noninteractive.bg_stroke,
+        );
+        painter.text(
+            Pos2::new(row.left() + 4.0, row.center().y),
+            egui::Align2::LEFT_CENTER,
+            side.name(),
+            egui::FontId::proportional(12.0),
+            foot_colour(*side),
+        );
+    }
+}
+
+/// The rows under the feet's (each left out when empty), from `top_left`; returns the y of the
+/// time axis under them.
+fn extra_rows_ui(
+    ui: &mut egui::Ui,
+    painter: &egui::Painter,
+    (top_left, width): (Pos2, f32),
+    axis: &Axis,
+    rows: &ExtraRows,
+    id: egui::Id,
+) -> f32 {
+    let weak = ui.visuals().weak_text_color();
+    let ExtraRows {
+        file_events,
+        contacts,
+        bouts,
+    } = *rows;
+    let mut extra_top = top_left.y;
+    let row_at =
+        |y: f32| Rect::from_min_size(Pos2::new(top_left.x, y), Vec2::new(width, EXTRA_ROW_HEIGHT));
+    if !file_events.is_empty() {
+        file_events_row_ui(
+            ui,
+            painter,
+            row_at(extra_top),
+            axis,
+            file_events,
+            id.with("file"),
+        );
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
+    if !contacts.is_empty() {
+        contacts_row(painter, row_at(extra_top), axis, contacts, weak);
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
+    if !bouts.is_empty() {
+        bouts_row(
+            ui,
+            painter,
+            row_at(extra_top),
+            axis,
+            bouts,
+            id.with("bouts"),
+        );
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
+    extra_top
+}
+
+/// The time axis at `axis_y`: ticks at a step that leaves room for their labels, and its unit
+/// at `left`.
+fn time_axis(painter: &egui::Painter, left: f32, axis: &Axis, axis_y: f32, weak: Color32) {
+    let (t0, t1) = (axis.t0, axis.t1);
+    let step = tick_step(t1 - t0, axis.x1 - axis.x0, 64.0);
+    let mut t = (t0 / step).ceil() * step;
+    while t <= t1 + 1e-9 {
+        let x = axis.x(t);
+        painter.line_segment(
+            [Pos2::new(x, axis_y), Pos2::new(x, axis_y + 3.0)],
+            Stroke::new(1.0, weak),
+        );
+        painter.text(
+            Pos2::new(x, axis_y + 3.0),
+            egui::Align2::CENTER_TOP,
+            crate::plot::tick_label(t, step),
+            egui::FontId::proportional(10.0),
+            weak,
+        );
+        t += step;
+    }
+    painter.text(
+        Pos2::new(left + 4.0, axis_y + 3.0),
+        egui::Align2::LEFT_TOP,
+        "s",
+        egui::FontId::proportional(10.0),
+        weak,
+    );
+}
+
+/// One mark per label, each dragged to move its label (snapped by `snap`; the current time
+/// follows it).
+fn marks_ui(
+    ui: &mut egui::Ui,
+    painter: &egui::Painter,
+    rows: &[(Foot, Rect); 2],
+    axis: &Axis,
+    book: &mut LabelBook,
+    snap: &dyn Fn(f64) -> f64,
+    id: egui::Id,
+) -> TrackOutput {
+    let mut out = TrackOutput::default();
+    for i in 0..book.labels().len() {
+        let label = book.labels()[i];
+        let row = rows[usize::from(label.side == Foot::Right)].1;
+        let x = axis.x(label.time_s);
+        let hit = Rect::from_x_y_ranges(x - MARK_HALF_WIDTH..=x + MARK_HALF_WIDTH, row.y_range());
+        let response = ui.interact(hit, id.with(i), Sense::drag());
+        response
+            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, label.describe()));
+        if response.drag_started() {
+            book.begin_move();
+        }
+        if response.dragged() {
+            if let Some(p) = ui.ctx().pointer_interact_pos() {
+                let t = snap(axis.t(p.x));
+                book.move_to(i, t);
+                out.seek_s = Some(t);
+            }
+        }
+        if response.drag_stopped() && book.end_move() {
+            out.moved = book.labels().get(i).copied();
+        }
+        let active = response.hovered() || response.dragged();
+        let label = book.labels()[i];
+        if active {
+            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
+        }
+        response.on_hover_text(format!("{}: drag to move", label.describe()));
+        draw_mark(
+            painter,
+            row,
+            axis.x(label.time_s),
+            label.event,
+            label.side,
+            active,
+        );
+    }
     out
 }
 
@@ -384,7 +467,7 @@ fn contacts_row(
     for c in contacts {
         let colour = match c.side {
             Some(f) => foot_colour(f),
-            None => super::plots::plate_colour(c.series),
+            None => plate_colour(c.series),
         };
         let (a, b) = (
             axis.x(c.on_s.max(axis.t0)),

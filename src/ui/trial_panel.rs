@@ -3,211 +3,235 @@
 
 use eframe::egui;
 
-use super::app::App;
+use super::labelling::LabellingPanel;
+use super::state::{Loaded, Shared};
 
-impl App {
-    /// The subject panel (mass, sex, filter cut-off) and the validation verdict.
-    pub(super) fn analysis_ui(&mut self, ui: &mut egui::Ui) {
-        ui.strong("Subject and analysis");
-        let before = self.subject.clone();
-        // The mass the analysis used (given here, else the file's, the plates' weighing or an
-        // estimate), never a 0 beside a weighed subject; editing it gives it.
-        let used = self
-            .loaded
-            .as_ref()
-            .and_then(|l| l.analysis.as_ref())
-            .and_then(|a| a.as_ref().ok())
-            .map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
-        ui.horizontal(|ui| {
-            let given = self.subject.mass_kg > 0.0;
-            let label = ui.label("mass");
-            let mut shown = if given {
-                self.subject.mass_kg
-            } else {
-                used.map_or(0.0, |u| u.0)
-            };
-            let before_kg = shown;
-            ui.add(
-                egui::DragValue::new(&mut shown)
-                    .range(0.0..=400.0)
-                    .speed(0.5)
-                    .max_decimals(1)
-                    .suffix(" kg"),
-            )
-            .labelled_by(label.id)
-            .on_hover_text("the mass the analysis uses; edit it to give the subject's");
-            if shown != before_kg {
-                self.subject.mass_kg = shown;
+/// The Trial panel: the subject and the verdict, then the trial's name, its hand labels and
+/// what each file holds. It owns no state: the subject's values are the analysis's
+/// ([`Shared::subject`]), the labels panel's are its own.
+pub fn ui(ui: &mut egui::Ui, s: &mut Shared, labelling: &mut LabellingPanel) {
+    analysis_ui(ui, s);
+    ui.separator();
+    summary_ui(ui, s, labelling);
+}
+
+/// The subject panel (mass, sex, filter cut-off) and the validation verdict.
+fn analysis_ui(ui: &mut egui::Ui, s: &mut Shared) {
+    subject_ui(ui, s);
+    let Some(l) = &s.loaded else { return };
+    result_ui(ui, l, s.subject.ignore_plates);
+    refused_ui(ui, &l.trial);
+}
+
+/// The subject's mass, sex tables, low-pass cut-off, leg tables and plates; the trial is
+/// analysed again when one changes.
+fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
+    ui.strong("Subject and analysis");
+    let before = s.subject.clone();
+    // The mass the analysis used (given here, else the file's, the plates' weighing or an
+    // estimate), never a 0 beside a weighed subject; editing it gives it.
+    let used = s
+        .loaded
+        .as_ref()
+        .and_then(|l| l.analysis.as_ref())
+        .and_then(|a| a.as_ref().ok())
+        .map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
+    ui.horizontal(|ui| {
+        let given = s.subject.mass_kg > 0.0;
+        let label = ui.label("mass");
+        let mut shown = if given {
+            s.subject.mass_kg
+        } else {
+            used.map_or(0.0, |u| u.0)
+        };
+        let before_kg = shown;
+        ui.add(
+            egui::DragValue::new(&mut shown)
+                .range(0.0..=400.0)
+                .speed(0.5)
+                .max_decimals(1)
+                .suffix(" kg"),
+        )
+        .labelled_by(label.id)
+        .on_hover_text("the mass the analysis uses; edit it to give the subject's");
+        if shown != before_kg {
+            s.subject.mass_kg = shown;
+        }
+        if given {
+            ui.weak("given");
+            if ui
+                .small_button("from the trial")
+                .on_hover_text("the file's mass, else the plates' weighing, else an estimate")
+                .clicked()
+            {
+                s.subject.mass_kg = 0.0;
             }
-            if given {
-                ui.weak("given");
-                if ui
-                    .small_button("from the trial")
-                    .on_hover_text("the file's mass, else the plates' weighing, else an estimate")
-                    .clicked()
-                {
-                    self.subject.mass_kg = 0.0;
-                }
-            } else if let Some((_, source)) = used {
-                ui.weak(mass_source_words(source));
-            } else {
-                ui.weak("unknown until analysed");
-            }
-        });
-        ui.horizontal_wrapped(|ui| {
-            ui.checkbox(&mut self.subject.female, "female tables");
-            let label = ui.label("low-pass");
-            ui.add(
-                egui::DragValue::new(&mut self.subject.cutoff_hz)
-                    .range(1.0..=20.0)
-                    .speed(0.1)
-                    .suffix(" Hz"),
-            )
-            .labelled_by(label.id);
-            ui.checkbox(&mut self.subject.vaughan_legs, "Vaughan legs")
-                .on_hover_text(
-                    "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
-                     estimated; the feet need the malleolus measurements (command line: --tables \
-                     vaughan --malleolus-height --malleolus-width)",
-                );
-        });
-        ui.checkbox(&mut self.subject.ignore_plates, "ignore the plates")
+        } else if let Some((_, source)) = used {
+            ui.weak(mass_source_words(source));
+        } else {
+            ui.weak("unknown until analysed");
+        }
+    });
+    ui.horizontal_wrapped(|ui| {
+        ui.checkbox(&mut s.subject.female, "female tables");
+        let label = ui.label("low-pass");
+        ui.add(
+            egui::DragValue::new(&mut s.subject.cutoff_hz)
+                .range(1.0..=20.0)
+                .speed(0.1)
+                .suffix(" Hz"),
+        )
+        .labelled_by(label.id);
+        ui.checkbox(&mut s.subject.vaughan_legs, "Vaughan legs")
             .on_hover_text(
-                "judge as if the trial had no force plates: what the physics alone says \
-                 (command line: analyze --plates ignore)",
+                "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
+                 estimated; the feet need the malleolus measurements (command line: --tables \
+                 vaughan --malleolus-height --malleolus-width)",
             );
-        if self.subject != before {
-            self.analyse();
-        }
-        let Some(l) = &self.loaded else { return };
-        match &l.analysis {
-            None => {}
-            Some(Err(e)) => {
-                let warn = egui::Color32::from_rgb(255, 170, 90);
-                match &l.refusal {
-                    Some(r) => {
-                        ui.colored_label(warn, "No model can be built from these labels.");
-                        ui.label("Missing anatomy:");
-                        for m in &r.missing {
-                            ui.label(format!("  • {}", super::plain(m)));
-                        }
-                        ui.label(
-                            egui::RichText::new(format!(
-                                "labels that play a role: {}",
-                                if r.tried.is_empty() {
-                                    "none".to_string()
-                                } else {
-                                    r.tried.join(" ")
-                                }
-                            ))
-                            .small()
-                            .weak(),
-                        );
-                        ui.label(
-                            egui::RichText::new(
-                                "Map the labels to their roles in the Marker set panel, or use a marker-set file.",
-                            )
-                            .small(),
-                        );
-                    }
-                    None => {
-                        ui.colored_label(warn, super::plain(&format!("No analysis: {e}")));
-                    }
-                }
-            }
-            Some(Ok(a)) => {
-                let b = &a.model.body;
-                ui.label(format!(
-                    "{} marker set, {:.1} kg ({:?}), {:.3} m ({:?}), events by {}",
-                    a.model.markerset,
-                    b.mass_kg,
-                    b.mass_source,
-                    b.height_m,
-                    b.height_source,
-                    a.events_method
-                ));
-                ui.colored_label(
-                    verdict_colour(a.validation.verdict),
-                    format!(
-                        "verdict: {} ({} gait){}",
-                        a.validation.verdict,
-                        a.validation.gait.kind.name(),
-                        if self.subject.ignore_plates {
-                            " (plates ignored)"
-                        } else {
-                            ""
-                        }
-                    ),
-                );
-                if let Some(r) = &a.validation.rmse {
-                    ui.label(rmse_line(r));
-                }
-                tsp_ui(ui, &a.temporal_spatial);
-            }
-        }
-        // Plates the reader refused (a fault of the signal, a COP off the plate): said here, not
-        // only in the file's details, since without them the analysis has nothing to compare.
-        let refused = refused_plates(&l.trial);
-        if !refused.is_empty() {
+    });
+    ui.checkbox(&mut s.subject.ignore_plates, "ignore the plates")
+        .on_hover_text(
+            "judge as if the trial had no force plates: what the physics alone says \
+             (command line: analyze --plates ignore)",
+        );
+    if s.subject != before {
+        s.analyse();
+    }
+}
+
+/// What the analysis gave: the model and verdict, or why there is none.
+fn result_ui(ui: &mut egui::Ui, l: &Loaded, ignore_plates: bool) {
+    match &l.analysis {
+        None => {}
+        Some(Err(e)) => {
             let warn = egui::Color32::from_rgb(255, 170, 90);
+            match &l.refusal {
+                Some(r) => {
+                    ui.colored_label(warn, "No model can be built from these labels.");
+                    ui.label("Missing anatomy:");
+                    for m in &r.missing {
+                        ui.label(format!("  • {}", super::plain(m)));
+                    }
+                    ui.label(
+                        egui::RichText::new(format!(
+                            "labels that play a role: {}",
+                            if r.tried.is_empty() {
+                                "none".to_string()
+                            } else {
+                                r.tried.join(" ")
+                            }
+                        ))
+                        .small()
+                        .weak(),
+                    );
+                    ui.label(
+                        egui::RichText::new(
+                            "Map the labels to their roles in the Marker set panel, or use a marker-set file.",
+                        )
+                        .small(),
+                    );
+                }
+                None => {
+                    ui.colored_label(warn, super::plain(&format!("No analysis: {e}")));
+                }
+            }
+        }
+        Some(Ok(a)) => {
+            let b = &a.model.body;
+            ui.label(format!(
+                "{} marker set, {:.1} kg ({:?}), {:.3} m ({:?}), events by {}",
+                a.model.markerset,
+                b.mass_kg,
+                b.mass_source,
+                b.height_m,
+                b.height_source,
+                a.events_method
+            ));
             ui.colored_label(
-                warn,
+                verdict_colour(a.validation.verdict),
                 format!(
-                    "{} of {} plates refused by the reader's checks: {}",
-                    refused.len(),
-                    l.trial.ground_reactions.len(),
-                    refused
-                        .iter()
-                        .map(|(name, _)| name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    "verdict: {} ({} gait){}",
+                    a.validation.verdict,
+                    a.validation.gait.kind.name(),
+                    if ignore_plates {
+                        " (plates ignored)"
+                    } else {
+                        ""
+                    }
                 ),
             );
-            for (_, why) in refused.iter().take(3) {
-                if let Some(why) = why {
-                    ui.label(egui::RichText::new(super::plain(why)).small());
-                }
+            if let Some(r) = &a.validation.rmse {
+                ui.label(rmse_line(r));
+            }
+            tsp_ui(ui, &a.temporal_spatial);
+        }
+    }
+}
+
+/// Plates the reader refused (a fault of the signal, a COP off the plate): said here, not
+/// only in the file's details, since without them the analysis has nothing to compare.
+fn refused_ui(ui: &mut egui::Ui, trial: &crate::trial::Trial) {
+    let refused = refused_plates(trial);
+    if !refused.is_empty() {
+        let warn = egui::Color32::from_rgb(255, 170, 90);
+        ui.colored_label(
+            warn,
+            format!(
+                "{} of {} plates refused by the reader's checks: {}",
+                refused.len(),
+                trial.ground_reactions.len(),
+                refused
+                    .iter()
+                    .map(|(name, _)| name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        );
+        for (_, why) in refused.iter().take(3) {
+            if let Some(why) = why {
+                ui.label(egui::RichText::new(super::plain(why)).small());
             }
         }
     }
+}
 
-    pub(super) fn summary_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(l) = &self.loaded else {
-            ui.label("No trial. File > Open…, or drop a file on the window.");
-            return;
-        };
-        ui.heading(&l.name);
-        ui.separator();
-        self.labels_ui(ui);
-        ui.separator();
-        let Some(l) = &self.loaded else { return };
-        // The files' details (every marker label, plates, events) fold away by default: the
-        // headline says what was read, and a page of text redrawn at every frame of playback
-        // costs a few milliseconds on a software renderer.
-        egui::ScrollArea::vertical()
-            .id_salt("summary")
-            .show(ui, |ui| {
-                if let Some(Ok(a)) = &l.analysis {
-                    verdict_checks_ui(ui, a);
-                }
-                facts_ui(ui, l);
-                for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
-                    let text = crate::trial::summary::text(t);
-                    let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
-                    // "TRC trial: 151 frames at 60 Hz"; the span and axis are in the details.
-                    let (headline, more) = first.split_once(" (").unwrap_or((first, ""));
-                    let details = if more.is_empty() {
-                        rest.to_owned()
-                    } else {
-                        format!("({more}\n{rest}")
-                    };
-                    egui::CollapsingHeader::new(headline)
-                        .id_salt(("file details", i))
-                        .default_open(false)
-                        .show(ui, |ui| ui.monospace(details.trim_end()));
-                }
-            });
-    }
+/// The trial's name, its hand labels, the verdict's checks and each file's details.
+fn summary_ui(ui: &mut egui::Ui, s: &mut Shared, labelling: &mut LabellingPanel) {
+    let Some(l) = &s.loaded else {
+        ui.label("No trial. File > Open…, or drop a file on the window.");
+        return;
+    };
+    ui.heading(&l.name);
+    ui.separator();
+    labelling.ui(ui, s);
+    ui.separator();
+    let Some(l) = &s.loaded else { return };
+    // The files' details (every marker label, plates, events) fold away by default: the
+    // headline says what was read, and a page of text redrawn at every frame of playback
+    // costs a few milliseconds on a software renderer.
+    egui::ScrollArea::vertical()
+        .id_salt("summary")
+        .show(ui, |ui| {
+            if let Some(Ok(a)) = &l.analysis {
+                verdict_checks_ui(ui, a);
+            }
+            facts_ui(ui, l);
+            for (i, t) in std::iter::once(&l.trial).chain(&l.forces).enumerate() {
+                let text = crate::trial::summary::text(t);
+                let (first, rest) = text.split_once('\n').unwrap_or((&text, ""));
+                // "TRC trial: 151 frames at 60 Hz"; the span and axis are in the details.
+                let (headline, more) = first.split_once(" (").unwrap_or((first, ""));
+                let details = if more.is_empty() {
+                    rest.to_owned()
+                } else {
+                    format!("({more}\n{rest}")
+                };
+                egui::CollapsingHeader::new(headline)
+                    .id_salt(("file details", i))
+                    .default_open(false)
+                    .show(ui, |ui| ui.monospace(details.trim_end()));
+            }
+        });
 }
 
 /// The verdict's colour: green valid, orange not valid, grey cannot judge.
@@ -329,7 +353,7 @@ pub fn checks_ui(ui: &mut egui::Ui, checks: &[crate::dynamics::analysis::Check],
 }
 
 /// What the trial holds without a model: points not drawn as markers, plate contacts.
-fn facts_ui(ui: &mut egui::Ui, l: &super::app::Loaded) {
+fn facts_ui(ui: &mut egui::Ui, l: &Loaded) {
     let f = &l.facts;
     let hidden = f.hidden(&l.trial);
     if !hidden.is_empty() {

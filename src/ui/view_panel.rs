@@ -1,0 +1,272 @@
+//! The 3D view's panel: the row over it (follow the subject, the view presets, the keys' help),
+//! a line that says what is missing (no model, markers absent at this frame), and the view
+//! itself ([`super::viewport::Viewport3d`], built at the first frame) with the trial's scene,
+//! its model, and the adapted motion's ghost.
+
+use eframe::egui;
+
+use super::adaptation::Adaptation;
+use super::frame_stats::FrameStats;
+use super::state::Shared;
+use super::{scene, viewport};
+
+/// Camera views of the 3D scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewPreset {
+    /// From the subject's right side (the sagittal plane).
+    Sagittal,
+    /// From in front (the frontal plane).
+    Frontal,
+    /// From above (the transverse plane).
+    Top,
+    /// The view the window opened with.
+    Reset,
+}
+
+impl ViewPreset {
+    pub const ALL: [ViewPreset; 4] = [
+        ViewPreset::Sagittal,
+        ViewPreset::Frontal,
+        ViewPreset::Top,
+        ViewPreset::Reset,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewPreset::Sagittal => "sagittal",
+            ViewPreset::Frontal => "frontal",
+            ViewPreset::Top => "top",
+            ViewPreset::Reset => "reset view",
+        }
+    }
+}
+
+/// The 3D view's own state.
+#[derive(Default)]
+pub struct ViewPanel {
+    pub viewport: Option<viewport::Viewport3d>,
+    pub scene: crate::render::Scene,
+    /// Multisampling of the 3D view (1 or 4); `None`: 4, or 1 on a software renderer (a CPU
+    /// adapter such as llvmpipe, where 4× costs about twice the 3D pass).
+    pub msaa: Option<u32>,
+    /// The depth format of egui's own pass when the window gave it one: a single-sampled 3D
+    /// view is then drawn straight into that pass. `None` (egui_kittest's pass has no depth):
+    /// the view draws into a texture of its own.
+    pub host_depth: Option<eframe::wgpu::TextureFormat>,
+    /// A view preset to put the camera in at the next frame.
+    pub request: Option<ViewPreset>,
+}
+
+impl ViewPanel {
+    /// The row over the view: follow the subject, the presets; `true` when the keys' help
+    /// was asked for.
+    pub fn header_ui(&mut self, ui: &mut egui::Ui, s: &mut Shared) -> bool {
+        let mut help = false;
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut s.settings.follow, "follow the subject");
+            ui.separator();
+            for v in ViewPreset::ALL {
+                let b = ui.small_button(v.name());
+                let b = if v == ViewPreset::Reset {
+                    b.on_hover_text(
+                        "the view the window opened with (also a double-click on the view)",
+                    )
+                } else {
+                    b
+                };
+                if b.clicked() {
+                    self.request = Some(v);
+                }
+            }
+            ui.separator();
+            help = ui.small_button("keys (F1)").clicked();
+        });
+        help
+    }
+
+    /// The 3D view of the trial on screen at the current time, with `ghost` (the adapted
+    /// motion) when it is to be drawn; the time each part took goes to `stats`.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        frame: &eframe::Frame,
+        s: &Shared,
+        ghost: Option<&Adaptation>,
+        stats: Option<&mut FrameStats>,
+    ) {
+        let Some(rs) = frame.wgpu_render_state() else {
+            ui.label("3D view unavailable: no wgpu render state");
+            return;
+        };
+        let current = s.frame();
+        let Some(l) = &s.loaded else {
+            ui.label(
+                "Open a trial: File > Open…, File > Open Recent, or drop a file on the window.",
+            );
+            return;
+        };
+        let up = scene::up_axis(l.trial.vertical_axis);
+        let (host_depth, msaa) = (self.host_depth, self.msaa);
+        let vp = self.viewport.get_or_insert_with(|| {
+            let mut cam = crate::render::OrbitCamera::new(up);
+            cam.distance = 3.5;
+            let software = rs.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu;
+            let samples = msaa.unwrap_or(if software {
+                1
+            } else {
+                crate::render::DEFAULT_SAMPLE_COUNT
+            });
+            match host_depth {
+                Some(depth) if samples == 1 => viewport::Viewport3d::in_host_pass(rs, cam, depth),
+                _ => viewport::Viewport3d::with_sample_count(rs, cam, samples),
+            }
+        });
+        if vp.camera.up != up {
+            vp.camera = crate::render::OrbitCamera::new(up);
+        }
+        if let Some(v) = self.request.take() {
+            look(vp, v, &l.facts.axes);
+        }
+        let started = std::time::Instant::now();
+        scene::build_with(
+            &mut self.scene,
+            &l.trial,
+            l.forces.as_ref(),
+            s.time_s,
+            &l.facts.not_marker,
+        );
+        if let Some(a) = l.analysed() {
+            scene::add_model(&mut self.scene, a, current);
+        }
+        if let Some(a) = ghost {
+            scene::add_ghost(&mut self.scene, &a.analysis, current);
+        }
+        let scene_ms = started.elapsed().as_secs_f64() * 1e3;
+        vp.zoom_out = 1.0;
+        if s.settings.follow {
+            follow(vp, l, ghost, current);
+        }
+        vp.wait_for_gpu = stats.as_ref().is_some_and(|st| st.wait_for_gpu);
+        vp.viewport_ui(ui, rs, &self.scene);
+        if let Some(st) = stats {
+            st.scene_ms.push(scene_ms);
+            st.viewport_ms.push(vp.last_frame_cpu_secs * 1e3);
+            if vp.wait_for_gpu {
+                st.gpu_ms.push(vp.last_gpu_wait_secs * 1e3);
+            }
+        }
+    }
+
+    /// The view's multisampling (0 before the view is built).
+    pub fn sample_count(&self) -> u32 {
+        self.viewport.as_ref().map_or(0, |v| v.sample_count())
+    }
+}
+
+/// Puts the camera in a preset view of the trial's axes.
+fn look(vp: &mut viewport::Viewport3d, v: ViewPreset, ax: &super::facts::WalkAxes) {
+    let f = |v: glam::DVec3| glam::Vec3::new(v.x as f32, v.y as f32, v.z as f32);
+    match v {
+        ViewPreset::Sagittal => vp.camera.look_from(f(ax.right)),
+        ViewPreset::Frontal => vp.camera.look_from(f(ax.forward)),
+        ViewPreset::Top => {
+            vp.camera.look_from(f(ax.right));
+            vp.camera.look_from(f(ax.up));
+        }
+        ViewPreset::Reset => vp.reset_camera(),
+    }
+}
+
+/// The camera aims at the subject's marker centroid. Following with a ghost: aim at the box
+/// around both motions and stand back by as much as it is larger than the original's (the
+/// user's own zoom is kept apart).
+fn follow(
+    vp: &mut viewport::Viewport3d,
+    l: &super::state::Loaded,
+    ghost: Option<&Adaptation>,
+    current: usize,
+) {
+    let Some(mut c) = super::facts::marker_centroid(&l.trial, &l.facts.not_marker, current) else {
+        return;
+    };
+    if let (Some(g), Some(o)) = (ghost, l.analysed()) {
+        if let (Some((olo, ohi)), Some((glo, ghi))) = (
+            scene::centres_bounds(&o.model.centres, current),
+            scene::centres_bounds(&g.analysis.model.centres, current),
+        ) {
+            let (lo, hi) = (olo.min(glo), ohi.max(ghi));
+            c += (lo + hi) / 2.0 - (olo + ohi) / 2.0;
+            let ratio = (hi - lo).length() / (ohi - olo).length().max(1e-6);
+            vp.zoom_out = (ratio as f32).clamp(1.0, 4.0);
+        }
+    }
+    vp.camera.target = glam::Vec3::new(c.x as f32, c.y as f32, c.z as f32);
+}
+
+/// One line over the 3D view: a trial without a model says why (and the roles that are
+/// missing); markers missing at this frame are counted, with a button to the first frame that
+/// has them all.
+pub fn status_ui(ui: &mut egui::Ui, s: &mut Shared) {
+    let Some(l) = &s.loaded else { return };
+    let warn = egui::Color32::from_rgb(255, 170, 90);
+    if let Some(r) = &l.refusal {
+        ui.colored_label(
+            warn,
+            super::plain(&format!(
+                "No model: the trial lacks {}. Shown: markers, plates, COP, measured GRF and plate contacts.",
+                r.missing.join("; ")
+            )),
+        )
+        .on_hover_text(format!("labels that play a role: {}", r.tried.join(" ")));
+    } else if let Some(Err(e)) = &l.analysis {
+        ui.colored_label(warn, super::plain(&format!("No model: {e}")));
+    }
+    let f = &l.facts;
+    if f.markers == 0 || l.trial.skeleton.is_some() {
+        return;
+    }
+    let frame = s.frame();
+    let here = f.present.get(frame).copied().unwrap_or(0) as usize;
+    if here == f.markers {
+        return;
+    }
+    let target = f.first_full_frame.or(f.fullest_frame);
+    let span = |frames: &[u32]| {
+        let a = frames.iter().position(|&n| n > 0)?;
+        let b = frames.iter().rposition(|&n| n > 0)?;
+        Some((l.trial.frame_time_s(a), l.trial.frame_time_s(b)))
+    };
+    let text = if here == 0 {
+        match span(&f.present) {
+            Some((a, b)) => {
+                format!("No markers at this frame (markers from {a:.3} s to {b:.3} s)")
+            }
+            None => "No markers at this frame".to_string(),
+        }
+    } else {
+        format!(
+            "{} of {} markers missing at this frame",
+            f.markers - here,
+            f.markers
+        )
+    };
+    let mut go = None;
+    ui.horizontal(|ui| {
+        ui.colored_label(warn, text);
+        if let Some(t) = target {
+            let what = if f.first_full_frame.is_some() {
+                "Go to the first full frame"
+            } else {
+                "Go to the fullest frame"
+            };
+            if ui
+                .small_button(format!("{what} ({:.3} s)", l.trial.frame_time_s(t)))
+                .clicked()
+            {
+                go = Some(l.trial.frame_time_s(t));
+            }
+        }
+    });
+    if let Some(t) = go {
+        s.seek(t);
+    }
+}
