@@ -409,35 +409,7 @@ impl ViewportRenderer {
         depth_format: wgpu::TextureFormat,
         sample_count: u32,
     ) -> Self {
-        let frame_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("viewport_frame_uniforms"),
-            size: std::mem::size_of::<FrameUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("viewport_frame_layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(
-                        std::mem::size_of::<FrameUniforms>() as u64
-                    ),
-                },
-                count: None,
-            }],
-        });
-        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("viewport_frame_bind_group"),
-            layout: &frame_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame_uniforms.as_entire_binding(),
-            }],
-        });
+        let (frame_uniforms, frame_layout, frame_bind_group) = frame_binding(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("viewport_pipeline_layout"),
             bind_group_layouts: &[Some(&frame_layout)],
@@ -453,57 +425,32 @@ impl ViewportRenderer {
             source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/lines.wgsl").into()),
         });
 
-        let pipeline = |label: &str,
+        let targets = PipelineTargets {
+            color_format,
+            depth_format,
+            sample_count,
+        };
+        let pipeline = |label: &'static str,
                         shader: &wgpu::ShaderModule,
                         buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
                         topology: wgpu::PrimitiveTopology,
                         blend: wgpu::BlendState,
                         depth_write: bool,
                         depth_compare: wgpu::CompareFunction| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: shader,
-                    entry_point: Some("vs_main"),
+            render_pipeline(
+                device,
+                &layout,
+                &targets,
+                &PipelineSpec {
+                    label,
+                    shader,
                     buffers,
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                },
-                primitive: wgpu::PrimitiveState {
                     topology,
-                    strip_index_format: None,
-                    front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: (topology == wgpu::PrimitiveTopology::TriangleList)
-                        .then_some(wgpu::Face::Back),
-                    unclipped_depth: false,
-                    polygon_mode: wgpu::PolygonMode::Fill,
-                    conservative: false,
+                    blend,
+                    depth_write,
+                    depth_compare,
                 },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: depth_format,
-                    depth_write_enabled: Some(depth_write),
-                    depth_compare: Some(depth_compare),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: sample_count,
-                    mask: !0,
-                    alpha_to_coverage_enabled: false,
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: shader,
-                    entry_point: Some("fs_main"),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: color_format,
-                        blend: Some(blend),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            )
         };
         let mesh_buffers = [Some(MeshVertex::layout()), Some(MeshInstance::layout())];
         let opaque_mesh_pipeline = pipeline(
@@ -534,36 +481,7 @@ impl ViewportRenderer {
             wgpu::CompareFunction::LessEqual,
         );
 
-        // The four unit meshes share one vertex and one index buffer.
-        let mut vertices = Vec::new();
-        let mut indices = Vec::new();
-        let meshes = [
-            unit_meshes::cylinder(),
-            unit_meshes::cone(),
-            unit_meshes::sphere(),
-            unit_meshes::small_sphere(),
-        ]
-        .map(|mesh| {
-            let base_vertex = i32::try_from(vertices.len()).unwrap_or(i32::MAX);
-            let first = u32::try_from(indices.len()).unwrap_or(u32::MAX);
-            vertices.extend_from_slice(&mesh.vertices);
-            indices.extend_from_slice(&mesh.indices);
-            let last = u32::try_from(indices.len()).unwrap_or(u32::MAX);
-            MeshRange {
-                indices: first..last,
-                base_vertex,
-            }
-        });
-        let mesh_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("viewport_unit_mesh_vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let mesh_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("viewport_unit_mesh_indices"),
-            contents: bytemuck::cast_slice(&indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let (mesh_vertices, mesh_indices, meshes) = unit_mesh_buffers(device);
 
         let instances = GrowableBuffer::new(
             device,
@@ -895,6 +813,148 @@ fn srgb_to_linear(c: f32) -> f32 {
     } else {
         ((c + 0.055) / 1.055).powf(2.4)
     }
+}
+
+/// The colour and depth targets the pipelines draw into, and their multisampling.
+struct PipelineTargets {
+    color_format: wgpu::TextureFormat,
+    depth_format: wgpu::TextureFormat,
+    sample_count: u32,
+}
+
+/// What differs between the viewport's pipelines.
+struct PipelineSpec<'a> {
+    label: &'static str,
+    shader: &'a wgpu::ShaderModule,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    topology: wgpu::PrimitiveTopology,
+    blend: wgpu::BlendState,
+    depth_write: bool,
+    depth_compare: wgpu::CompareFunction,
+}
+
+/// One of the viewport's pipelines (`vs_main` and `fs_main` of its shader; back faces culled
+/// for triangles).
+fn render_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    targets: &PipelineTargets,
+    spec: &PipelineSpec<'_>,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(spec.label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: spec.shader,
+            entry_point: Some("vs_main"),
+            buffers: spec.buffers,
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: spec.topology,
+            strip_index_format: None,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: (spec.topology == wgpu::PrimitiveTopology::TriangleList)
+                .then_some(wgpu::Face::Back),
+            unclipped_depth: false,
+            polygon_mode: wgpu::PolygonMode::Fill,
+            conservative: false,
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: targets.depth_format,
+            depth_write_enabled: Some(spec.depth_write),
+            depth_compare: Some(spec.depth_compare),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: targets.sample_count,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        },
+        fragment: Some(wgpu::FragmentState {
+            module: spec.shader,
+            entry_point: Some("fs_main"),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: targets.color_format,
+                blend: Some(spec.blend),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// The per-frame uniforms' buffer, its layout and its bind group.
+fn frame_binding(device: &wgpu::Device) -> (wgpu::Buffer, wgpu::BindGroupLayout, wgpu::BindGroup) {
+    let frame_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("viewport_frame_uniforms"),
+        size: std::mem::size_of::<FrameUniforms>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let frame_layout =
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("viewport_frame_layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<FrameUniforms>() as u64
+                    ),
+                },
+                count: None,
+            }],
+        });
+    let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("viewport_frame_bind_group"),
+        layout: &frame_layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: frame_uniforms.as_entire_binding(),
+        }],
+    });
+    (frame_uniforms, frame_layout, frame_bind_group)
+}
+
+/// The four unit meshes in one vertex and one index buffer, and each one's range.
+fn unit_mesh_buffers(device: &wgpu::Device) -> (wgpu::Buffer, wgpu::Buffer, [MeshRange; 4]) {
+    // The four unit meshes share one vertex and one index buffer.
+    let mut vertices = Vec::new();
+    let mut indices = Vec::new();
+    let meshes = [
+        unit_meshes::cylinder(),
+        unit_meshes::cone(),
+        unit_meshes::sphere(),
+        unit_meshes::small_sphere(),
+    ]
+    .map(|mesh| {
+        let base_vertex = i32::try_from(vertices.len()).unwrap_or(i32::MAX);
+        let first = u32::try_from(indices.len()).unwrap_or(u32::MAX);
+        vertices.extend_from_slice(&mesh.vertices);
+        indices.extend_from_slice(&mesh.indices);
+        let last = u32::try_from(indices.len()).unwrap_or(u32::MAX);
+        MeshRange {
+            indices: first..last,
+            base_vertex,
+        }
+    });
+    let mesh_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("viewport_unit_mesh_vertices"),
+        contents: bytemuck::cast_slice(&vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let mesh_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("viewport_unit_mesh_indices"),
+        contents: bytemuck::cast_slice(&indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (mesh_vertices, mesh_indices, meshes)
 }
 
 #[cfg(test)]

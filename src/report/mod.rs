@@ -58,6 +58,9 @@ pub fn analysis_json(a: &crate::dynamics::analysis::Analysis) -> Value {
     .unwrap_or(Value::Null)
 }
 
+/// The `analyze` text report: the subject, the gait and its bouts, the temporal-spatial
+/// parameters, the GRF errors against the plates, the plates' contacts and the double-support
+/// methods, the notes, every check and the verdict.
 pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
     use crate::dynamics::analysis::Status;
     let b = &a.model.body;
@@ -76,14 +79,6 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
         s += &format!("bouts: {}\n", crate::dynamics::bouts::describe(&a.bouts));
     }
     s += &tsp_text(&a.temporal_spatial);
-    let pc = |v: [f64; 3]| {
-        format!(
-            "{:.1} {:.1} {:.1}",
-            v[0] * 100.0,
-            v[1] * 100.0,
-            v[2] * 100.0
-        )
-    };
     if let Some(r) = &a.validation.rmse {
         s += "GRF RMS error vs plates over the stance frames they measure completely, % BW (vertical, fore-aft, lateral):\n";
         for (side, bw, frames) in [
@@ -95,64 +90,12 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
                     "  {side:<5} no stance of this foot is measured completely by the plates\n"
                 );
             } else {
-                s += &format!("  {side:<5} {} ({frames} frames)\n", pc(bw));
+                s += &format!("  {side:<5} {} ({frames} frames)\n", percent3(bw));
             }
         }
     }
     if let Some(m) = &a.measured {
-        for c in &m.contacts {
-            s += &format!(
-                "plate contact {} {:.3}–{:.3} s, peak {:.0} N: {} ({})\n",
-                c.series,
-                c.start_s,
-                c.end_s,
-                c.peak_vertical_n,
-                c.side
-                    .map_or("no foot".to_string(), |x| format!("{x:?} foot")
-                        .to_lowercase()),
-                c.why
-            );
-        }
-        for st in &m.stances {
-            if let Some(why) = &st.why {
-                s += &format!(
-                    "{:?} stance frames {}–{}: not measured ({why})\n",
-                    st.side, st.frames[0], st.frames[1]
-                );
-            }
-        }
-        // Every double-support method side by side, and their double-support frames alone.
-        s += "double-support methods, RMS % BW (vertical, fore-aft, lateral) left | right | double-support frames:\n";
-        for (method, e) in &a.methods {
-            let r = crate::dynamics::verdict::rmse(
-                e,
-                m,
-                a.up,
-                a.progression,
-                &a.right,
-                a.body_weight_n,
-            );
-            let ds = r.double_support_n.map(|v| v / a.body_weight_n);
-            let shown = |v: [f64; 3]| {
-                if v.iter().all(|x| x.is_finite()) {
-                    pc(v)
-                } else {
-                    "-".into()
-                }
-            };
-            s += &format!(
-                "  {:<7}{} {} | {} | {}\n",
-                format!("{method:?}").to_lowercase(),
-                if *method == a.double_support {
-                    "*"
-                } else {
-                    " "
-                },
-                shown(r.left_bw),
-                shown(r.right_bw),
-                shown(ds)
-            );
-        }
+        s += &plates_text(a, m);
     }
     for note in a.model.notes.iter().chain(&b.notes) {
         s += &format!("note: {note}\n");
@@ -176,6 +119,73 @@ pub fn analysis_text(a: &crate::dynamics::analysis::Analysis) -> String {
     }
     for r in &a.validation.notes {
         s += &format!("  note: {r}\n");
+    }
+    s
+}
+
+/// A fraction as a percentage, three components: "12.3 4.5 6.7".
+fn percent3(v: [f64; 3]) -> String {
+    format!(
+        "{:.1} {:.1} {:.1}",
+        v[0] * 100.0,
+        v[1] * 100.0,
+        v[2] * 100.0
+    )
+}
+
+/// The plates' lines of the text report: each contact and its foot, the stances not measured,
+/// and every double-support method's errors side by side.
+fn plates_text(
+    a: &crate::dynamics::analysis::Analysis,
+    m: &crate::dynamics::contacts::FeetGrf,
+) -> String {
+    let mut s = String::new();
+    for c in &m.contacts {
+        s += &format!(
+            "plate contact {} {:.3}–{:.3} s, peak {:.0} N: {} ({})\n",
+            c.series,
+            c.start_s,
+            c.end_s,
+            c.peak_vertical_n,
+            c.side
+                .map_or("no foot".to_string(), |x| format!("{x:?} foot")
+                    .to_lowercase()),
+            c.why
+        );
+    }
+    for st in &m.stances {
+        if let Some(why) = &st.why {
+            s += &format!(
+                "{:?} stance frames {}–{}: not measured ({why})\n",
+                st.side, st.frames[0], st.frames[1]
+            );
+        }
+    }
+    // Every double-support method side by side, and their double-support frames alone.
+    s += "double-support methods, RMS % BW (vertical, fore-aft, lateral) left | right | double-support frames:\n";
+    for (method, e) in &a.methods {
+        let r =
+            crate::dynamics::verdict::rmse(e, m, a.up, a.progression, &a.right, a.body_weight_n);
+        let ds = r.double_support_n.map(|v| v / a.body_weight_n);
+        let shown = |v: [f64; 3]| {
+            if v.iter().all(|x| x.is_finite()) {
+                percent3(v)
+            } else {
+                "-".into()
+            }
+        };
+        s += &format!(
+            "  {:<7}{} {} | {} | {}\n",
+            format!("{method:?}").to_lowercase(),
+            if *method == a.double_support {
+                "*"
+            } else {
+                " "
+            },
+            shown(r.left_bw),
+            shown(r.right_bw),
+            shown(ds)
+        );
     }
     s
 }
