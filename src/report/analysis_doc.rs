@@ -511,6 +511,7 @@ impl Serialize for AnalysisDoc<'_> {
             // and `time` output (decimals, shortest-form doubles and `null`). `from_string` would
             // parse it again, a quarter of the time of an hour's document; debug builds still
             // check it (`from_string_unchecked`'s `debug_assert!`).
+            #[allow(unsafe_code)]
             let raw = unsafe { serde_json::value::RawValue::from_string_unchecked(text) };
             m.serialize_entry(key, &raw)?;
         }
