@@ -175,8 +175,8 @@ fn the_window_gives_what_analyze_gives() {
         ),
     ] {
         let mut app = locoproof::ui::App::with_data_dir(file, Some(data_dir.clone()));
-        app.analyse();
-        let l = app.loaded.as_ref().expect("a trial on screen");
+        app.shared.analyse();
+        let l = app.shared.loaded.as_ref().expect("a trial on screen");
         let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
         assert_same(&disk, &figures_of(a), what);
     }
