@@ -3,6 +3,9 @@
 //! all plausibility::` runs one file's tests. A file not named here would not run:
 //! `every_test_file_is_a_module_here` fails on it.
 
+// Each file declares the shared helpers it uses (`mod common;`), as it did as a binary of its own.
+#![allow(clippy::duplicate_mod)]
+
 #[path = "adapt.rs"]
 mod adapt;
 #[path = "bvh_rigs.rs"]
