@@ -25,6 +25,17 @@ fn rank(module: &str) -> Option<u32> {
     })
 }
 
+/// The top module a file under `src/` belongs to (`dynamics` for `dynamics/verdict/mod.rs`).
+fn top_module(rel: &Path) -> String {
+    rel.components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_string_lossy()
+        .trim_end_matches(".rs")
+        .to_string()
+}
+
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap().flatten() {
         let p = e.path();
@@ -75,14 +86,7 @@ fn every_module_imports_only_what_is_below_it() {
     let mut wrong = Vec::new();
     for f in &files {
         let rel = f.strip_prefix(&src).unwrap();
-        let top = rel
-            .components()
-            .next()
-            .unwrap()
-            .as_os_str()
-            .to_string_lossy()
-            .trim_end_matches(".rs")
-            .to_string();
+        let top = top_module(rel);
         if top == "lib" || top == "main" {
             continue;
         }
@@ -131,14 +135,7 @@ fn the_core_never_uses_anyhow() {
     let mut found = Vec::new();
     for f in &files {
         let rel = f.strip_prefix(&src).unwrap();
-        let top = rel
-            .components()
-            .next()
-            .unwrap()
-            .as_os_str()
-            .to_string_lossy()
-            .trim_end_matches(".rs")
-            .to_string();
+        let top = top_module(rel);
         if rank(&top).is_none_or(|r| r >= rank("report").unwrap()) {
             continue;
         }

@@ -50,6 +50,17 @@ fn failing(a: &Analysis) -> Vec<CheckId> {
         .collect()
 }
 
+/// The verdict is not valid, and `id` is among the failing checks.
+fn assert_not_valid_by(a: &Analysis, id: CheckId) {
+    assert_eq!(
+        a.validation.verdict,
+        Verdict::NotValid,
+        "{:?}",
+        a.validation.reasons
+    );
+    assert!(failing(a).contains(&id), "{:?}", failing(a));
+}
+
 /// Every marker moved by `offset(time)`.
 fn moved(t: &Trial, offset: impl Fn(f64) -> DVec3) -> Trial {
     let mut t = t.clone();
@@ -219,17 +230,7 @@ fn a_run_whose_flights_ignore_gravity_is_not_valid() {
     }
     assert!(flights >= 10, "{flights} flights");
     let a = judge(&v);
-    assert_eq!(
-        a.validation.verdict,
-        Verdict::NotValid,
-        "{:?}",
-        a.validation.reasons
-    );
-    assert!(
-        failing(&a).contains(&CheckId::FlightIsFreeFall),
-        "{:?}",
-        failing(&a)
-    );
+    assert_not_valid_by(&a, CheckId::FlightIsFreeFall);
 }
 
 /// A body that leans out of its support: over single supports of each real walk (a third of a
@@ -416,15 +417,5 @@ fn a_run_that_pitches_in_flight_is_not_valid_by_its_spin() {
         c.value,
         spin(&original).value
     );
-    assert_eq!(
-        a.validation.verdict,
-        Verdict::NotValid,
-        "{:?}",
-        a.validation.reasons
-    );
-    assert!(
-        failing(&a).contains(&CheckId::FlightSpinIsConstant),
-        "{:?}",
-        failing(&a)
-    );
+    assert_not_valid_by(&a, CheckId::FlightSpinIsConstant);
 }
