@@ -555,12 +555,11 @@ pub fn validate(inp: &Input) -> Validation {
         }
         GaitKind::Standing | GaitKind::Other => {}
     }
-    checks.push(flight_check(inp, &feet, gait == GaitKind::Running));
-    checks.push(planted::flight_spin_check(
-        inp,
-        &feet,
-        gait == GaitKind::Running,
-    ));
+    // One list of flights for both flight checks.
+    let flights = planted::judged_flights(inp, &feet);
+    let running = gait == GaitKind::Running;
+    checks.push(flight_check(inp, &flights, running));
+    checks.push(planted::flight_spin_check(inp, &flights, running));
     checks.push(support::support_check(inp, &feet));
     let mut notes = Vec::new();
     if a_gait && !off_bouts.is_empty() {

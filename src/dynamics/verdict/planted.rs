@@ -442,9 +442,38 @@ pub(super) fn flights(inp: &Input, feet: &[FootContact; 2]) -> Vec<[usize; 2]> {
         .collect()
 }
 
+/// The flights the flight checks judge (at least [`FLIGHT_MIN_S`] long), each with its inner
+/// frames: [`FLIGHT_EDGE_S`] off each end, where the low-pass spreads a contact's force (~20 ms: a
+/// frame at 50–60 Hz, several at 240 Hz).
+pub(super) fn judged_flights(
+    inp: &Input,
+    feet: &[FootContact; 2],
+) -> Vec<([usize; 2], std::ops::Range<usize>)> {
+    let edge = ((FLIGHT_EDGE_S * inp.rate_hz).round() as usize).max(1);
+    flights(inp, feet)
+        .into_iter()
+        .filter(|r| r[1] >= r[0] + 2 * edge && inp.times[r[1]] - inp.times[r[0]] >= FLIGHT_MIN_S)
+        .map(|r| (r, r[0] + edge..r[1] + 1 - edge))
+        .collect()
+}
+
+/// A flight check's end: with no flight, a gait that needs none passes.
+fn flight_done(b: Builder, needed: bool) -> Check {
+    let mut c = b.done("no flight phase was detected");
+    if c.status == Status::CannotJudge && !needed {
+        c.status = Status::Pass;
+        c.detail = "no flight: a foot is on the ground at every frame".into();
+    }
+    c
+}
+
 /// The free fall of the flights: inside each ([`FLIGHT_EDGE_S`] off each end), the mean
 /// whole-body force stays near zero.
-pub(super) fn flight_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -> Check {
+pub(super) fn flight_check(
+    inp: &Input,
+    flights: &[([usize; 2], std::ops::Range<usize>)],
+    needed: bool,
+) -> Check {
     let mut b = Builder::new(
         CheckId::FlightIsFreeFall,
         "in flight the body falls freely",
@@ -452,15 +481,7 @@ pub(super) fn flight_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -
         "physics: with no foot on the ground the centre of mass accelerates at −g (real runs: −9.9 to −10.7 m/s²)",
         true,
     );
-    let fl = flights(inp, feet);
-    // What is left off each end: the low-pass spreads a contact's force over ~20 ms, a frame at
-    // 50–60 Hz, several at 240 Hz.
-    let edge = ((FLIGHT_EDGE_S * inp.rate_hz).round() as usize).max(1);
-    for r in &fl {
-        if r[1] < r[0] + 2 * edge || inp.times[r[1]] - inp.times[r[0]] < FLIGHT_MIN_S {
-            continue;
-        }
-        let inner = r[0] + edge..r[1] + 1 - edge;
+    for (r, inner) in flights {
         let m = inner
             .clone()
             .map(|k| inp.total_force_n[k].length())
@@ -474,12 +495,7 @@ pub(super) fn flight_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -
             )
         });
     }
-    let mut c = b.done("no flight phase was detected");
-    if c.status == Status::CannotJudge && !needed {
-        c.status = Status::Pass;
-        c.detail = "no flight: a foot is on the ground at every frame".into();
-    }
-    c
+    flight_done(b, needed)
 }
 
 /// The moment about the centre of mass a flight may need (RMS over the flight, in body weight
@@ -492,7 +508,11 @@ pub const FLIGHT_SPIN_BW_LEG: f64 = 0.2;
 
 /// In flight no external moment acts about the centre of mass (gravity acts through it): the
 /// moment the motion needs about it, Σ (c_i − c) × m_i (a_i − g) + dH_i/dt, stays near zero.
-pub(super) fn flight_spin_check(inp: &Input, feet: &[FootContact; 2], needed: bool) -> Check {
+pub(super) fn flight_spin_check(
+    inp: &Input,
+    flights: &[([usize; 2], std::ops::Range<usize>)],
+    needed: bool,
+) -> Check {
     let mut b = Builder::new(
         CheckId::FlightSpinIsConstant,
         "in flight the body's angular momentum about its centre of mass is constant",
@@ -502,13 +522,8 @@ pub(super) fn flight_spin_check(inp: &Input, feet: &[FootContact; 2], needed: bo
         "physics: with no foot on the ground only gravity acts, through the centre of mass (Safonova & Hodgins 2005); the bound measured on Hamner's run (in-sample)",
         true,
     );
-    let edge = ((FLIGHT_EDGE_S * inp.rate_hz).round() as usize).max(1);
     let scale = inp.body_weight_n * inp.leg_m;
-    for r in &flights(inp, feet) {
-        if r[1] < r[0] + 2 * edge || inp.times[r[1]] - inp.times[r[0]] < FLIGHT_MIN_S {
-            continue;
-        }
-        let inner = r[0] + edge..r[1] + 1 - edge;
+    for (r, inner) in flights {
         let about_com = |k: usize| {
             let (Some(&m), Some(&c)) = (inp.total_moment_nm.get(k), inp.com_m.get(k)) else {
                 return DVec3::NAN;
@@ -529,12 +544,7 @@ pub(super) fn flight_spin_check(inp: &Input, feet: &[FootContact; 2], needed: bo
             )
         });
     }
-    let mut c = b.done("no flight phase was detected");
-    if c.status == Status::CannotJudge && !needed {
-        c.status = Status::Pass;
-        c.detail = "no flight: a foot is on the ground at every frame".into();
-    }
-    c
+    flight_done(b, needed)
 }
 
 /// The planted feet's mean vertical speed over their planted frames (away from each run's

@@ -83,15 +83,12 @@ fn convex_hull(pts: &[DVec2]) -> Vec<DVec2> {
         return p;
     }
     let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
+    // The lower chain left to right, then the upper chain right to left; each drops its last
+    // point (the next chain's first).
     let mut hull: Vec<DVec2> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
+    for chain in [p.clone(), p.iter().rev().copied().collect()] {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 {
-            Box::new(p.iter())
-        } else {
-            Box::new(p.iter().rev())
-        };
-        for &q in iter {
+        for q in chain {
             while hull.len() >= start + 2
                 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
             {
