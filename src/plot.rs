@@ -9,12 +9,10 @@
 //! 400`), never `-0`, and `–` for a value that is not a number. Values that need more than six
 //! digits before or after the point are written in scientific notation.
 //!
-//! # Writing
-//! Both files are written atomically through [`crate::io::write_atomic`]: the SVG is rendered to
-//! a string, the PNG to a scratch file in the system's temporary folder, and only complete
-//! bytes replace the destination.
-
-use std::path::{Path, PathBuf};
+//! # Output
+//! A chart is rendered to bytes, never to a file: the SVG to a string, the PNG to an RGB buffer
+//! in memory encoded by `png`. The caller writes them (`report`, `ui`), through
+//! [`crate::io::write_atomic`].
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -26,14 +24,9 @@ pub enum PlotError {
     /// plotters' own error, as it says it.
     #[error("{0}")]
     Draw(String),
-    #[error("cannot read {}", path.display())]
-    Read {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error(transparent)]
-    Write(#[from] crate::io::write::WriteError),
+    /// The PNG encoder's error.
+    #[error("cannot encode the PNG: {0}")]
+    Encode(#[from] png::EncodingError),
 }
 
 type Result<T> = std::result::Result<T, PlotError>;
@@ -370,56 +363,35 @@ pub fn chart_svg(chart: &Chart) -> Result<String> {
     Ok(svg)
 }
 
-/// The chart as PNG bytes (rendered through a scratch file in the temporary folder, which is
-/// removed).
+/// The chart as PNG bytes (8-bit RGB), rendered in memory.
 pub fn chart_png(chart: &Chart) -> Result<Vec<u8>> {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static N: AtomicU64 = AtomicU64::new(0);
     register();
-    let scratch: PathBuf = std::env::temp_dir().join(format!(
-        "locoproof-chart-{}-{}.png",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    ));
-    let drawn = draw(
-        BitMapBackend::new(&scratch, SIZE).into_drawing_area(),
+    let (w, h) = SIZE;
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    draw(
+        BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(),
         chart,
-    );
-    let bytes = drawn.and_then(|()| {
-        std::fs::read(&scratch).map_err(|source| PlotError::Read {
-            path: scratch.clone(),
-            source,
-        })
-    });
-    let _ = std::fs::remove_file(&scratch);
-    bytes
+    )?;
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&rgb)?;
+    writer.finish()?;
+    Ok(out)
 }
 
-/// Writes the chart to `path` as SVG or PNG (by the extension; SVG otherwise), atomically.
-pub fn write_chart(path: &Path, chart: &Chart) -> Result<()> {
-    let png = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let bytes = if png {
-        chart_png(chart)?
-    } else {
-        chart_svg(chart)?.into_bytes()
-    };
-    crate::io::write_atomic(path, &bytes)?;
-    Ok(())
-}
-
-/// Writes `stem.svg` and `stem.png` (1000×600), each atomically: the series in the palette's
-/// colours, with a dot at every point if `markers`.
+/// A line chart of the series in the palette's colours, with a dot at every point if
+/// `markers`.
 pub fn line_chart(
-    stem: &Path,
     title: &str,
     x_label: &str,
     y_label: &str,
     series: &[Series],
     markers: bool,
-) -> Result<()> {
-    let chart = Chart {
+) -> Chart {
+    Chart {
         title: title.to_string(),
         x_label: x_label.to_string(),
         y_label: y_label.to_string(),
@@ -436,13 +408,7 @@ pub fn line_chart(
             .collect(),
         marks: Vec::new(),
         markers,
-    };
-    // Both rendered before either is written: a failure leaves neither half-done.
-    let svg = chart_svg(&chart)?;
-    let png = chart_png(&chart)?;
-    crate::io::write_atomic(&stem.with_extension("svg"), svg.as_bytes())?;
-    crate::io::write_atomic(&stem.with_extension("png"), &png)?;
-    Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -523,24 +489,27 @@ mod tests {
         assert!(Ticks::about(3.0, 3.0, 5).values.len() <= 1);
     }
 
-    /// The sweep's charts: SVG and PNG written atomically (no scratch file left beside them), the
-    /// SVG's tick labels those of the formatter, the last x label inside the picture.
+    /// A line chart in memory: a PNG of the chart's size with a drawing on it (not one colour),
+    /// the SVG's tick labels those of the formatter, the last x label inside the picture.
     #[test]
-    fn line_chart_writes_both_files_with_formatted_ticks() {
-        let dir = std::env::temp_dir().join(format!("locoproof-plot-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+    fn line_chart_renders_both_formats_with_formatted_ticks() {
         let series = [Series {
             name: "a".into(),
             points: (0..=100)
                 .map(|i| (i as f64 / 100.0, 4500.0 * (i as f64 / 30.0).sin()))
                 .collect(),
         }];
-        line_chart(&dir.join("c"), "t", "normalised time", "N", &series, false).unwrap();
-        let svg = std::fs::read_to_string(dir.join("c.svg")).unwrap();
-        assert!(std::fs::read(dir.join("c.png"))
-            .unwrap()
-            .starts_with(b"\x89PNG"));
+        let chart = line_chart("t", "normalised time", "N", &series, false);
+        let png_bytes = chart_png(&chart).unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(png_bytes))
+            .read_info()
+            .unwrap();
+        assert_eq!((reader.info().width, reader.info().height), SIZE);
+        let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut pixels).unwrap();
+        let colours: std::collections::HashSet<&[u8]> = pixels.chunks(3).collect();
+        assert!(colours.len() > 10, "{} colours", colours.len());
+        let svg = chart_svg(&chart).unwrap();
         let texts: Vec<&str> = svg
             .split("<text")
             .skip(1)
@@ -554,11 +523,6 @@ mod tests {
             !texts.iter().any(|t| t.contains(". ") || *t == "-0"),
             "{texts:?}"
         );
-        let names: Vec<String> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        assert_eq!(names.len(), 2, "{names:?}");
         // The label of x = 1.0 is placed left of the picture's right edge with its width.
         let one = svg
             .split("<text")
@@ -575,6 +539,5 @@ mod tests {
             .and_then(|s| s.parse().ok())
             .unwrap();
         assert!(x + 20.0 < 1000.0, "last x label at {x}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -699,3 +699,78 @@ fn a_speed_sweep_reports_every_physics_check_per_value() {
         assert_eq!(letters, values.len(), "{line}");
     }
 }
+
+/// An adapted motion is judged by its original's walking bounds (issue 23 item 5): the
+/// original's own, widened by what its plates show, carried over to the adaptation (which has
+/// no plates), so that at the identity the literature's checks read the same bounds and give the
+/// same statuses, and 10 % taller still meets those bounds. subject01 and gait-pig-nz with
+/// their plates (which measure 2 and 1 of their judged stances completely, and so widen the
+/// bounds), walking2 (whose plates measure none of its judged stances: the literature's bounds).
+#[test]
+fn an_adaptation_meets_its_originals_walking_bounds() {
+    use locoproof::dynamics::verdict::Family;
+    let opts = AnalysisOptions::default();
+    for (name, measured) in [
+        ("subject01_walk1.trc", 2),
+        ("corpus/sample_03__gait-pig-nz.c3d", 1),
+        ("walking2.c3d", 0),
+    ] {
+        let t = io::open_capture(&data(name), None, &OpenOptions::default()).unwrap();
+        let original = analysis::analyze(&t, &opts).unwrap();
+        let bounds = original.validation.walking_bounds.clone().unwrap();
+        assert_eq!(bounds.measured_stances, measured, "{name}: {bounds:?}");
+        let literature = |a: &analysis::Analysis| -> Vec<_> {
+            a.validation
+                .checks
+                .iter()
+                .filter(|c| c.family() == Family::Literature && c.on_estimate)
+                .map(|c| (c.id, c.status, c.bound.clone()))
+                .collect()
+        };
+        for value in [1.0, 1.1] {
+            let adapted = adapt::adapt(
+                &original.model,
+                &t,
+                Param::Scale,
+                value,
+                &opts,
+                original.up,
+                original.progression,
+            )
+            .unwrap();
+            let (a, _) = adapt::analyze_adapted(&original, adapted, &opts).unwrap();
+            let b = a.validation.walking_bounds.as_ref().unwrap();
+            assert_eq!(
+                (
+                    b.lower,
+                    b.top,
+                    b.fore,
+                    b.lat,
+                    b.plates_brake,
+                    b.measured_stances
+                ),
+                (
+                    bounds.lower,
+                    bounds.top,
+                    bounds.fore,
+                    bounds.lat,
+                    bounds.plates_brake,
+                    bounds.measured_stances
+                ),
+                "{name} × {value}"
+            );
+            let (mine, theirs) = (literature(&a), literature(&original));
+            assert_eq!(mine.len(), theirs.len(), "{name} × {value}");
+            for (m, o) in mine.iter().zip(&theirs) {
+                assert_eq!(m.0, o.0);
+                if m.2 != o.2 {
+                    // Only the words of the widening differ: the original's, said so.
+                    assert!(m.2.contains("the original motion's"), "{name}: {}", m.2);
+                }
+                if value == 1.0 {
+                    assert_eq!(m.1, o.1, "{name}: {:?} {} / {}", m.0, m.2, o.2);
+                }
+            }
+        }
+    }
+}

@@ -131,6 +131,16 @@ fn real_trials_against_force_plates() {
         .find(|r| r["method"] == "speed")
         .unwrap();
     assert_eq!(speed["failures"], 0, "{speed}");
+    // The printed Table 1: every time in ms (the trials' rates differ), one unit row under the
+    // header, each method's row with its 8 columns, the count's plural said.
+    let text = locoproof::report::score_text(&table);
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].ends_with(", 2 trials"), "{text}");
+    assert_eq!(lines[2].split_whitespace().collect::<Vec<_>>(), ["ms"; 4]);
+    assert!(!text.contains("fr)") && !text.contains("(s)"), "{text}");
+    let speed_row = lines.iter().find(|l| l.starts_with("speed ")).unwrap();
+    // method, events, failed, MAE, SD, HS MAE, TO MAE, SD norm.
+    assert_eq!(speed_row.split_whitespace().count(), 8, "{text}");
 }
 
 /// A session beside the trial that cannot be read is said by the command line's visual events

@@ -612,6 +612,8 @@ pub fn analyze_adapted(
         clamped_frames,
     } = adapted;
     let mut aopts = opts.clone();
+    // The original's walking bounds (widened by its plates): an adaptation meets the same ones.
+    aopts.original_walking_bounds = original.validation.walking_bounds.clone();
     // Standing has no events (both feet down throughout): detected again.
     let carried = original.events.count() > 0;
     if carried {

@@ -91,6 +91,9 @@ pub struct AnalysisOptions {
     /// and flights need more bandwidth (Winter 2009 suggests 10–12 Hz for running). `None`:
     /// the model's cut-off for every gait.
     pub running_cutoff_hz: Option<f64>,
+    /// For a motion adapted from a captured walk: the original's walking bounds
+    /// ([`verdict::Input::original_walking_bounds`]); set by `adapt`.
+    pub original_walking_bounds: Option<verdict::WalkingBounds>,
 }
 
 impl Default for AnalysisOptions {
@@ -100,6 +103,7 @@ impl Default for AnalysisOptions {
             events: None,
             double_support: DoubleSupport::Smooth,
             running_cutoff_hz: Some(12.0),
+            original_walking_bounds: None,
         }
     }
 }
@@ -665,6 +669,7 @@ fn analyze_prepared(
         plates_mass: subjected.plates_mass.as_ref(),
         bouts: &bouts,
         belt,
+        original: opts.original_walking_bounds.as_ref(),
     });
     validation.notes.extend(subjected.file_contradicted);
     let verdict_s = verdict_started.elapsed().as_secs_f64();
@@ -726,6 +731,7 @@ struct Judged<'a> {
     plates_mass: Option<&'a verdict::PlatesMass>,
     bouts: &'a [super::bouts::Bout],
     belt: DVec3,
+    original: Option<&'a verdict::WalkingBounds>,
 }
 
 /// The checks and the verdict ([`verdict::validate`]) on the analysis's results.
@@ -782,5 +788,6 @@ fn judge(j: &Judged<'_>) -> Validation {
         floor_m: floor_height(model, up),
         belt_m_s: j.belt,
         leg_m: gait::leg_length_m(model),
+        original_walking_bounds: j.original,
     })
 }

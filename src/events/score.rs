@@ -19,6 +19,8 @@ pub struct Score {
     pub mean_abs_error_frames: f64,
     pub mean_abs_error_ms: f64,
     pub sd_frames: f64,
+    /// The standard deviation of the absolute errors, ms (as `sd_frames`, on the seconds' clock).
+    pub sd_ms: f64,
     pub heel_strike_mae_ms: f64,
     pub toe_off_mae_ms: f64,
     /// Signed errors (detected − reference), seconds.
@@ -67,6 +69,16 @@ fn mean_abs(v: &[f64]) -> f64 {
     }
 }
 
+/// The standard deviation of the absolute values (NaN for none).
+fn sd_abs(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let n = v.len() as f64;
+    let m = v.iter().map(|e| e.abs()).sum::<f64>() / n;
+    (v.iter().map(|x| (x.abs() - m).powi(2)).sum::<f64>() / n).sqrt()
+}
+
 impl Score {
     /// Accumulates one trial (rate for errors in frames).
     pub fn add(&mut self, reference: &Events, detected: &Events, rate_hz: f64) {
@@ -97,14 +109,8 @@ impl Score {
         self.mean_abs_error_frames = mean_abs(&self.errors_frames);
         self.heel_strike_mae_ms = mean_abs(&self.heel_strike_errors_s) * 1000.0;
         self.toe_off_mae_ms = mean_abs(&self.toe_off_errors_s) * 1000.0;
-        let n = self.errors_frames.len() as f64;
-        self.sd_frames = if n > 0.0 {
-            let e: Vec<f64> = self.errors_frames.iter().map(|e| e.abs()).collect();
-            let m = e.iter().sum::<f64>() / n;
-            (e.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt()
-        } else {
-            f64::NAN
-        };
+        self.sd_frames = sd_abs(&self.errors_frames);
+        self.sd_ms = sd_abs(&self.errors_s) * 1000.0;
     }
 }
 

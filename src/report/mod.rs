@@ -242,22 +242,34 @@ pub fn events_text(doc: &Value) -> String {
     s
 }
 
-/// The `events --score` text from its JSON document.
+/// The `events --score` text from its JSON document: every time in milliseconds (the trials'
+/// rates may differ; the JSON also has the errors in frames of each trial's rate).
 pub fn score_text(t: &Value) -> String {
+    let trials = t["trials"].as_u64().unwrap_or(0);
     let mut s = format!(
-        "reference {}, support {}, {} trial(s)\n{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
-        t["reference"], t["support"], t["trials"], "method", "contacts", "failures", "error(fr)", "err(ms)", "S.D.", "HS(ms)", "TO(ms)", "S.D.norm"
+        "reference {}, support {}, {} {}\n",
+        t["reference"].as_str().unwrap_or(""),
+        t["support"].as_str().unwrap_or(""),
+        trials,
+        if trials == 1 { "trial" } else { "trials" }
+    );
+    s += &format!(
+        "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>9}\n",
+        "method", "events", "failed", "MAE", "SD", "HS MAE", "TO MAE", "SD norm."
+    );
+    s += &format!(
+        "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>9}\n",
+        "", "", "", "ms", "ms", "ms", "ms", ""
     );
     for r in t["methods"].as_array().into_iter().flatten() {
         let f = |k: &str| r[k].as_f64().map_or("-".to_string(), |v| format!("{v:.1}"));
         s += &format!(
-            "{:<10} {:>8} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+            "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>9}\n",
             r["method"].as_str().unwrap_or(""),
-            r["contacts"],
-            r["failures"],
-            f("mean_abs_error_frames"),
+            r["contacts"].as_u64().unwrap_or(0),
+            r["failures"].as_u64().unwrap_or(0),
             f("mean_abs_error_ms"),
-            f("sd_frames"),
+            f("sd_ms"),
             f("heel_strike_mae_ms"),
             f("toe_off_mae_ms"),
             r["sd_norm"]
@@ -265,6 +277,10 @@ pub fn score_text(t: &Value) -> String {
                 .map_or("-".to_string(), |v| format!("{v:.2}"))
         );
     }
+    s += &format!(
+        "events: the reference's heel strikes and toe offs; failed: missed or spurious (no match within {} s)\n",
+        crate::events::score::TOLERANCE_S
+    );
     s
 }
 

@@ -76,14 +76,13 @@ pub fn write_sweep(
                 .collect(),
         })
         .collect();
-    line_chart(
-        &dir.join("grf"),
+    let grf = line_chart(
         &format!("Estimated vertical GRF, left foot, per {}", p.name()),
         "normalised time",
         "N",
         &series,
         false,
-    )?;
+    );
     let comp = ["vertical", "fore-aft", "lateral"];
     let series: Vec<Series> = (0..3)
         .map(|k| Series {
@@ -91,14 +90,25 @@ pub fn write_sweep(
             points: rows.iter().map(|r| (r.value, r.rmse_n[k])).collect(),
         })
         .collect();
-    line_chart(
-        &dir.join("rmse"),
+    let rmse = line_chart(
         &format!("RMS difference from the original GRF against {}", p.name()),
         p.name(),
         "N",
         &series,
         true,
-    )?;
+    );
+    // Every chart rendered before any is written: a failure leaves none half-done.
+    let mut files = Vec::new();
+    for (stem, chart) in [("grf", &grf), ("rmse", &rmse)] {
+        files.push((
+            format!("{stem}.svg"),
+            crate::plot::chart_svg(chart)?.into_bytes(),
+        ));
+        files.push((format!("{stem}.png"), crate::plot::chart_png(chart)?));
+    }
+    for (name, bytes) in files {
+        write_atomic(&dir.join(name), &bytes)?;
+    }
     Ok(())
 }
 

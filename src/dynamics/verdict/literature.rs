@@ -2,6 +2,7 @@
 //! ground reactions per complete stance.
 
 use glam::DVec3;
+use serde::Serialize;
 
 use super::{max, min, Builder, Check, CheckId, Input, Role, StanceSpan};
 use crate::trial::Side;
@@ -74,14 +75,14 @@ pub const BRAKE_TOLERANCE_BW: f64 = 0.05;
 /// A literature bound widened by the estimate's tolerance and, when the plates measure stances
 /// of this trial, by what they show (the captured motion is the reference: a subject whose own
 /// plates fall outside a norm is not faulted for it).
-#[derive(Clone, Copy, Debug)]
-struct Range {
-    lo: f64,
-    hi: f64,
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Interval {
+    pub lo: f64,
+    pub hi: f64,
 }
 
-impl Range {
-    fn widened(mut self, tol: f64, measured: impl Iterator<Item = f64>) -> Range {
+impl Interval {
+    fn widened(mut self, tol: f64, measured: impl Iterator<Item = f64>) -> Interval {
         self.lo -= tol;
         self.hi += tol;
         for m in measured.filter(|m| m.is_finite()) {
@@ -110,15 +111,25 @@ impl Range {
 }
 
 /// The bounds of a walk's shapes: the literature's, widened by the estimate's tolerance and by
-/// what the plates show on the stances they measure completely.
-struct WalkingBounds {
-    lower: Range,
-    top: Range,
-    fore: Range,
-    lat: Range,
+/// what the plates show on the stances they measure completely. A motion adapted from a captured
+/// one is judged by its original's ([`super::Input::original_walking_bounds`]), so that an
+/// original and its adaptations (which have no plates) meet the same bounds.
+#[derive(Clone, Debug, Serialize)]
+pub struct WalkingBounds {
+    /// The lower of a stance's two vertical peaks, BW.
+    pub lower: Interval,
+    /// The higher peak, BW.
+    pub top: Interval,
+    /// The fore-aft range over the vertical range.
+    pub fore: Interval,
+    /// The lateral range over the vertical range.
+    pub lat: Interval,
     /// The plates show braking then propulsion (or there are no plates).
-    plates_brake: bool,
-    /// What the bounds' texts add when the plates widened them.
+    pub plates_brake: bool,
+    /// How many measured stances widened them (0: the literature's bounds and the tolerance).
+    pub measured_stances: usize,
+    /// What the bounds' texts add: the plates' widening, or the original's bounds carried over.
+    #[serde(skip)]
     plates: String,
 }
 
@@ -151,16 +162,28 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
             .collect(),
         None => Vec::new(),
     };
+    if let Some(original) = inp.original_walking_bounds {
+        let mut b = original.clone();
+        b.plates = if b.measured_stances == 0 {
+            " (the original motion's)".to_string()
+        } else {
+            format!(
+                " (the original motion's: widened to what its plates show on {})",
+                count_stances(b.measured_stances)
+            )
+        };
+        return (est, b);
+    }
     let (tb, tr) = (ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO);
     let plates = if measured.is_empty() {
         String::new()
     } else {
         format!(
-            " (widened to what the plates show on {} measured stance(s))",
-            measured.len()
+            " (widened to what the plates show on {})",
+            count_stances(measured.len())
         )
     };
-    let lower = Range {
+    let lower = Interval {
         lo: 1.0,
         hi: f64::INFINITY,
     }
@@ -168,7 +191,7 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
         tb,
         measured.iter().map(|m| m.peaks_bw[0].min(m.peaks_bw[1])),
     );
-    let top = Range {
+    let top = Interval {
         lo: f64::NEG_INFINITY,
         hi: 1.6,
     }
@@ -176,8 +199,8 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
         tb,
         measured.iter().map(|m| m.peaks_bw[0].max(m.peaks_bw[1])),
     );
-    let fore = Range { lo: 0.15, hi: 0.5 }.widened(tr, measured.iter().map(|m| m.fore_ratio));
-    let lat = Range {
+    let fore = Interval { lo: 0.15, hi: 0.5 }.widened(tr, measured.iter().map(|m| m.fore_ratio));
+    let lat = Interval {
         lo: f64::NEG_INFINITY,
         hi: 0.1,
     }
@@ -194,9 +217,18 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
             fore,
             lat,
             plates_brake,
+            measured_stances: measured.len(),
             plates,
         },
     )
+}
+
+fn count_stances(n: usize) -> String {
+    if n == 1 {
+        "1 measured stance".to_string()
+    } else {
+        format!("{n} measured stances")
+    }
 }
 
 /// The walk's literature checks, each with its bound.
@@ -266,7 +298,7 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
 }
 
 /// The checks of a walk's estimated ground reactions, per complete stance.
-pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, WalkingBounds) {
     let (est, bounds) = walking_shapes(inp, st);
     let (lower, top, fore, lat, plates_brake) = (
         bounds.lower,
@@ -331,7 +363,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         }
     }
     let none = "no complete stance (heel strike then toe off) inside the trial's trimmed ends";
-    vec![
+    let checks = vec![
         hump.done(none),
         peak.done(none),
         fore_c.done(none),
@@ -339,7 +371,8 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
         lat_c.done(none),
         stance.done("no complete gait cycle"),
         cadence_check(st, 60.0, 140.0, "walking", inp.leg_m),
-    ]
+    ];
+    (checks, bounds)
 }
 
 /// Steps per minute from the heel strikes of both feet.

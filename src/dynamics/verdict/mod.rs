@@ -38,7 +38,7 @@ use crate::events::Events;
 use crate::trial::Side;
 
 pub use id::{CheckId, Family};
-pub use literature::{ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO};
+pub use literature::{Interval, WalkingBounds, ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO};
 pub use physics::{BONE_JUMP_LEG, FLOOR_DRIFT_LEG, STANCE_RISE_M_S, UNEVEN};
 pub use planted::{
     FootContact, FRICTION_MU, JUMP_ACCEL_M_S2, JUMP_M, LIFT_M_S, PLANT_DETECT_M_S, SKATE_M_S,
@@ -166,6 +166,10 @@ pub struct Validation {
     /// What the verdict rests on when it is not the whole set of checks (a motion that is no
     /// gait the literature knows, uneven ground), one line each.
     pub notes: Vec<String>,
+    /// The bounds a walk's literature shapes were judged by (None unless walking): what an
+    /// adaptation of this motion is judged by ([`Input::original_walking_bounds`]).
+    #[serde(skip)]
+    pub walking_bounds: Option<WalkingBounds>,
 }
 
 /// Everything the checks read.
@@ -218,6 +222,9 @@ pub struct Input<'a> {
     pub belt_m_s: DVec3,
     /// The leg's length (hip to ankle), m: the floor and sliding bounds scale with it.
     pub leg_m: f64,
+    /// For a motion adapted from a captured walk: the original's walking bounds (its plates'
+    /// widening carried over), so that both meet the same bounds. `None`: this trial's own.
+    pub original_walking_bounds: Option<&'a WalkingBounds>,
 }
 
 impl Input<'_> {
@@ -542,9 +549,12 @@ pub fn validate(inp: &Input) -> Validation {
         CheckId::StanceFootStill,
         CheckId::PlantedFootLevel,
     ];
+    let mut walking_bounds = None;
     match gait {
         GaitKind::Walking => {
-            checks.extend(walking_checks(inp, &st));
+            let (walk, bounds) = walking_checks(inp, &st);
+            checks.extend(walk);
+            walking_bounds = Some(bounds);
             needed.extend([CheckId::VerticalDoubleHump, CheckId::StanceShareWalking]);
         }
         GaitKind::Running => {
@@ -605,6 +615,7 @@ pub fn validate(inp: &Input) -> Validation {
         verdict,
         reasons,
         notes,
+        walking_bounds,
     }
 }
 
