@@ -41,6 +41,17 @@
 //!   time; imported ones keep the file's event time, which need not fall on a frame.
 //! - `settings`: optional, an object of application settings for this trial; readers ignore
 //!   it, and the application keeps keys it does not know.
+//! - `plates`: optional (absent in files written before it, and when empty), the foot the user
+//!   gave a force-plate contact instead of the automatic one:
+//!   `{ "series": "fp1", "start_s": 0.43, "end_s": 1.08, "foot": "left" }`, `foot` one of
+//!   `"left"`, `"right"` or `"invalid"` (not a measured stance: the analysis assigns that
+//!   contact to no foot, so no stance over it is compared with the plates). `series` is the
+//!   ground-reaction series' name as the reader gives it (`fp1`, `ground_force` …), `start_s`
+//!   and `end_s` the contact's first and last sample on the file's clock as the analysis found
+//!   it; a choice applies to the contact of that series whose middle lies within
+//!   `start_s`–`end_s` ([`PlateAssignment::applies_to`]), so that a contact found a few samples
+//!   longer or shorter (another threshold) keeps its choice. A contact with no entry is
+//!   assigned automatically. Older readers of version 1 ignore the field.
 //!
 //! # Writing
 //!
@@ -150,6 +161,76 @@ pub struct Session {
     pub labels: Vec<Label>,
     #[serde(default, skip_serializing_if = "serde_json::Map::is_empty")]
     pub settings: serde_json::Map<String, serde_json::Value>,
+    /// The force-plate contacts given a foot by hand (see the module documentation).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub plates: Vec<PlateAssignment>,
+}
+
+/// What the user says a force-plate contact is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlateChoice {
+    /// The left foot's.
+    Left,
+    /// The right foot's.
+    Right,
+    /// Not a measured stance (two feet on the plate, a foot half off it, a stumble): assigned
+    /// to no foot.
+    Invalid,
+}
+
+impl PlateChoice {
+    pub const ALL: [PlateChoice; 3] = [PlateChoice::Left, PlateChoice::Right, PlateChoice::Invalid];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PlateChoice::Left => "left",
+            PlateChoice::Right => "right",
+            PlateChoice::Invalid => "invalid",
+        }
+    }
+
+    /// The foot, unless the contact is invalid.
+    pub fn side(self) -> Option<Side> {
+        match self {
+            PlateChoice::Left => Some(Side::Left),
+            PlateChoice::Right => Some(Side::Right),
+            PlateChoice::Invalid => None,
+        }
+    }
+}
+
+/// One force-plate contact given a foot (or declared invalid) by hand.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlateAssignment {
+    /// The ground-reaction series' name (`fp1`, …).
+    pub series: String,
+    /// The contact's first and last sample, s on the file's clock.
+    pub start_s: f64,
+    pub end_s: f64,
+    pub foot: PlateChoice,
+}
+
+impl PlateAssignment {
+    /// Whether this choice is the one of the contact of `series` from `start_s` to `end_s`:
+    /// the same series, and the contact's middle within this one's span.
+    pub fn applies_to(&self, series: &str, start_s: f64, end_s: f64) -> bool {
+        let mid = 0.5 * (start_s + end_s);
+        self.series == series && self.start_s <= mid && mid <= self.end_s
+    }
+}
+
+/// The choice made for the contact of `series` from `start_s` to `end_s`, if any.
+pub fn plate_choice(
+    choices: &[PlateAssignment],
+    series: &str,
+    start_s: f64,
+    end_s: f64,
+) -> Option<PlateChoice> {
+    choices
+        .iter()
+        .find(|c| c.applies_to(series, start_s, end_s))
+        .map(|c| c.foot)
 }
 
 impl Session {
@@ -159,6 +240,7 @@ impl Session {
             trial: trial.into(),
             labels: Vec::new(),
             settings: serde_json::Map::new(),
+            plates: Vec::new(),
         }
     }
 
@@ -374,6 +456,19 @@ pub fn parse(path: &Path, text: &str) -> Result<Session, SessionError> {
         return Err(SessionError::Invalid {
             path: path.to_path_buf(),
             why: format!("label time {} is not a finite number", bad.time_s),
+        });
+    }
+    if let Some(bad) = session
+        .plates
+        .iter()
+        .find(|p| !(p.start_s.is_finite() && p.end_s.is_finite() && p.start_s <= p.end_s))
+    {
+        return Err(SessionError::Invalid {
+            path: path.to_path_buf(),
+            why: format!(
+                "the plate contact of {} from {} s to {} s is not a span of finite times",
+                bad.series, bad.start_s, bad.end_s
+            ),
         });
     }
     Ok(session)
@@ -679,6 +774,35 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    /// A session written before the plate choices reads (no `plates`); one with them reads
+    /// them back, writes none when empty, and a choice applies to a contact whose middle is in
+    /// its span; a span that ends before it starts is refused.
+    #[test]
+    fn plate_choices_are_optional_and_round_trip() {
+        let p = Path::new("t.c3d.locoproof.json");
+        let old = r#"{"version": 1, "trial": "t.c3d", "labels": []}"#;
+        assert!(parse(p, old).unwrap().plates.is_empty());
+        assert!(!sample().to_json().unwrap().contains("plates"));
+        let mut s = sample();
+        s.plates.push(PlateAssignment {
+            series: "fp2".into(),
+            start_s: 2.25,
+            end_s: 2.76,
+            foot: PlateChoice::Invalid,
+        });
+        let text = s.to_json().unwrap();
+        assert!(text.contains(r#""foot": "invalid""#), "{text}");
+        assert_eq!(parse(p, &text).unwrap(), s);
+        assert_eq!(
+            plate_choice(&s.plates, "fp2", 2.24, 2.77),
+            Some(PlateChoice::Invalid)
+        );
+        assert_eq!(plate_choice(&s.plates, "fp1", 2.24, 2.77), None);
+        assert_eq!(plate_choice(&s.plates, "fp2", 2.8, 3.2), None);
+        let bad = text.replace("2.76", "1.0");
+        assert!(matches!(parse(p, &bad), Err(SessionError::Invalid { .. })));
     }
 
     #[test]

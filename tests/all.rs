@@ -54,6 +54,8 @@ mod text_cases;
 mod truncations;
 #[path = "tsp.rs"]
 mod tsp;
+#[path = "ui_events_flow.rs"]
+mod ui_events_flow;
 #[path = "ui_gaitlab.rs"]
 mod ui_gaitlab;
 #[path = "ui_labelling.rs"]

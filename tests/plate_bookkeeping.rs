@@ -266,3 +266,98 @@ fn a_stance_over_two_plates_is_their_sum_and_a_dead_plate_is_not_measured() {
     assert!(c.why.contains("fp1_toe, which reads nothing"), "{}", c.why);
     assert!(!m.right_covered.iter().any(|&c| c), "no right frame counts");
 }
+
+/// A contact's foot given by hand (a session's `plates`, issue 27 item 3): fp1's contact, found
+/// under the right foot (its measured stance), given to the left foot is the left foot's (the
+/// right stance over it no longer measured); declared invalid it is no foot's, and no stance
+/// over it is compared with the plates (the right foot's measured force and covered frames are
+/// gone), while fp2 and the left foot are as before. A choice whose span is a few samples inside
+/// the contact's still applies.
+#[test]
+fn a_hand_choice_changes_a_contacts_foot_and_invalid_takes_it_out_of_the_comparison() {
+    use locoproof::session::{PlateAssignment, PlateChoice};
+    let t = walking2();
+    let auto = analyse(&t);
+    let m = auto.measured.as_ref().unwrap();
+    let fp1 = m
+        .contacts
+        .iter()
+        .find(|c| c.series == "fp1")
+        .unwrap()
+        .clone();
+    assert_eq!(fp1.side, Some(Side::Right));
+    assert_eq!(fp1.auto_side, Some(Side::Right));
+    assert!(fp1.choice.is_none());
+    let over_fp1 = |a: &Analysis, side: Side| {
+        a.measured
+            .as_ref()
+            .unwrap()
+            .stances
+            .iter()
+            .filter(|s| s.side == side && s.measured && s.plates.iter().any(|p| p == "fp1"))
+            .count()
+    };
+    assert_eq!(over_fp1(&auto, Side::Right), 1);
+    let covered = |a: &Analysis, side: Side| {
+        a.measured
+            .as_ref()
+            .unwrap()
+            .covered(side)
+            .iter()
+            .filter(|c| **c)
+            .count()
+    };
+    assert!(covered(&auto, Side::Right) > 50);
+    let with = |foot: PlateChoice| {
+        let opts = AnalysisOptions {
+            plate_choices: vec![PlateAssignment {
+                series: "fp1".into(),
+                // A few samples inside the contact's own span.
+                start_s: fp1.start_s + 0.01,
+                end_s: fp1.end_s - 0.01,
+                foot,
+            }],
+            ..Default::default()
+        };
+        analysis::analyze(&t, &opts).unwrap()
+    };
+    let contact = |a: &Analysis| {
+        a.measured
+            .as_ref()
+            .unwrap()
+            .contacts
+            .iter()
+            .find(|c| c.series == "fp1")
+            .unwrap()
+            .clone()
+    };
+
+    let left = with(PlateChoice::Left);
+    let c = contact(&left);
+    assert_eq!(c.side, Some(Side::Left));
+    assert_eq!(
+        c.auto_side,
+        Some(Side::Right),
+        "the automatic foot is still said"
+    );
+    assert_eq!(c.choice, Some(PlateChoice::Left));
+    assert!(c.why.contains("set by hand"), "{}", c.why);
+    assert_eq!(over_fp1(&left, Side::Right), 0);
+
+    let invalid = with(PlateChoice::Invalid);
+    let c = contact(&invalid);
+    assert_eq!(c.side, None);
+    assert_eq!(c.choice, Some(PlateChoice::Invalid));
+    assert_eq!(over_fp1(&invalid, Side::Right), 0);
+    assert_eq!(over_fp1(&invalid, Side::Left), 0);
+    assert_eq!(
+        covered(&invalid, Side::Right),
+        0,
+        "fp1 was the right foot's only plate"
+    );
+    let mi = invalid.measured.as_ref().unwrap();
+    assert!(mi.right.iter().all(|f| *f == DVec3::ZERO));
+    // fp2 under the left foot is untouched.
+    assert_eq!(covered(&invalid, Side::Left), covered(&auto, Side::Left));
+    assert_eq!(mi.left, m.left);
+}

@@ -50,7 +50,7 @@ fn a_threshold_edit_redetects_and_rescores() {
     assert!(h.state().detectors.problem.is_none());
     h.get_by_label("hand labels").click();
     h.run();
-    assert_eq!(h.state().detectors.reference, Reference::Visual);
+    assert_eq!(h.state().detectors.reference, Reference::HandLabels);
     assert!(h.state().detectors.problem.is_some());
     assert!(h.state().detectors.reference_events().is_none());
     h.get_by_label("force plates").click();
@@ -114,6 +114,8 @@ fn a_threshold_edit_redetects_and_rescores() {
     h.get_by_label(&format!("speed left heel strike at {hs:.3} s"));
 
     // Table 2 again: the first events come back.
+    h.get_by_label("Table 2 defaults").scroll_to_me();
+    h.run();
     h.get_by_label("Table 2 defaults").click();
     h.run();
     assert_eq!(

@@ -91,6 +91,9 @@ pub struct AnalysisOptions {
     /// and flights need more bandwidth (Winter 2009 suggests 10–12 Hz for running). `None`:
     /// the model's cut-off for every gait.
     pub running_cutoff_hz: Option<f64>,
+    /// The feet the user gave force-plate contacts (a session's `plates`): each overrides the
+    /// automatic assignment of its contact; `Invalid` takes the contact from every foot.
+    pub plate_choices: Vec<crate::session::PlateAssignment>,
 }
 
 impl Default for AnalysisOptions {
@@ -100,6 +103,7 @@ impl Default for AnalysisOptions {
             events: None,
             double_support: DoubleSupport::Smooth,
             running_cutoff_hz: Some(12.0),
+            plate_choices: Vec::new(),
         }
     }
 }
@@ -623,7 +627,16 @@ fn analyze_prepared(
     // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
     let measured = gr_src.map(|g| {
         let (series, plates) = (&g.ground_reactions, &g.force_plates);
-        measured_per_foot(series, plates, &times, rate, motion, up, &cts)
+        measured_per_foot(
+            series,
+            plates,
+            &times,
+            rate,
+            motion,
+            up,
+            &cts,
+            &opts.plate_choices,
+        )
     });
     let feet = measured.as_ref();
     let subjected = settle_subject(trial, motion, built, feet, &cts, &times, up, opts);

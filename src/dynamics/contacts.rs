@@ -29,6 +29,7 @@ use serde::Serialize;
 use crate::dynamics::Contacts;
 use crate::io::forceplate::COP_THRESHOLD_N;
 use crate::model::pipeline::Motion;
+use crate::session::{self, PlateAssignment, PlateChoice};
 use crate::trial::{ForcePlate, GroundReaction, Side};
 
 /// How long a plate must carry more than the threshold to be a contact, s.
@@ -43,10 +44,17 @@ pub struct PlateContact {
     pub series: String,
     pub start_s: f64,
     pub end_s: f64,
+    /// The foot the contact is given (`None`: no foot could be found, or the user declared it
+    /// invalid).
     pub side: Option<Side>,
-    /// Why this foot: "the record's foot" or the distances of both feet to the mean COP.
+    /// Why this foot: "the record's foot" or the distances of both feet to the mean COP (and the
+    /// user's choice, when there is one).
     pub why: String,
     pub peak_vertical_n: f64,
+    /// The foot found automatically, whatever the user chose.
+    pub auto_side: Option<Side>,
+    /// The user's choice for this contact (the session's `plates`), when there is one.
+    pub choice: Option<PlateChoice>,
 }
 
 /// One stance of one foot, and whether the plates measure it.
@@ -487,7 +495,10 @@ fn add_contact(
 
 /// The measured ground reactions of each foot at the frame times, from `series` (plates in the
 /// order of `plates`, or `.mot` records), with the contacts' assignment and the stances' coverage
-/// (see the module documentation). `contacts` are the kinematic events' foot states.
+/// (see the module documentation). `contacts` are the kinematic events' foot states; `choices`
+/// the feet the user gave contacts (a contact declared invalid goes to no foot, so that no stance
+/// over it counts as measured).
+#[allow(clippy::too_many_arguments)]
 pub fn measured_per_foot(
     series: &[GroundReaction],
     plates: &[ForcePlate],
@@ -496,6 +507,7 @@ pub fn measured_per_foot(
     model: &Motion,
     up: DVec3,
     contacts: &Contacts,
+    choices: &[PlateAssignment],
 ) -> FeetGrf {
     let n = times.len();
     let mut out = FeetGrf {
@@ -544,10 +556,18 @@ pub fn measured_per_foot(
                     }
                 }
                 let cop = if w > 0.0 { sum / w } else { DVec3::NAN };
-                let (side, mut why) = contact_side(g, cop, frames, model, up);
+                let (auto_side, mut why) = contact_side(g, cop, frames, model, up);
                 if let Some(sp) = &split {
                     why = format!("{sp}; {why}");
                 }
+                let choice = session::plate_choice(choices, &g.name, t0, t1);
+                let side = match choice {
+                    Some(c) => {
+                        why = format!("set by hand: {}; found: {why}", c.name());
+                        c.side()
+                    }
+                    None => auto_side,
+                };
                 out.contacts.push(PlateContact {
                     series: g.name.clone(),
                     start_s: t0,
@@ -555,6 +575,8 @@ pub fn measured_per_foot(
                     side,
                     why,
                     peak_vertical_n: peak,
+                    auto_side,
+                    choice,
                 });
                 let Some(side) = side else { continue };
                 let off = plate

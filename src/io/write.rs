@@ -14,6 +14,11 @@
 //! [`StreamFile`] writes a file record by record (a survey's rows) to `NAME.locoproof-partial`,
 //! renamed over the destination at the end: an interrupted command keeps what it had done.
 //!
+//! [`replace_input_keeping_backup`] is the one deliberate write onto a file a trial was read
+//! from (the window's "write events into this C3D", after the user confirmed it): the file as it
+//! is is first copied to a backup that did not exist ([`backup_for`]: never an existing file),
+//! flushed, and only then replaced atomically as above. No command calls it.
+//!
 //! [`refuse_inputs`] checks, before anything is written, that no output of a command is one of
 //! its inputs (same canonical path, or the same file by device and inode). The list of inputs is
 //! made in one place, `model::pipeline::files_read_with` (what reading, modelling and analysing a
@@ -323,6 +328,63 @@ fn process_alive(pid: u32) -> bool {
         // Without /proc, keep the file: a live writer's temporary must never be removed.
         true
     }
+}
+
+/// Where [`replace_input_keeping_backup`] keeps the file as it was: `NAME.locoproof.bak`
+/// beside it, else (that name taken) `NAME.locoproof.2.bak`, `NAME.locoproof.3.bak` … (the first
+/// free name; `None` past 9999 backups).
+pub fn backup_for(path: &Path) -> Option<PathBuf> {
+    let name = path.file_name()?.to_string_lossy().into_owned();
+    (1..10_000)
+        .map(|k| {
+            let file = if k == 1 {
+                format!("{name}.locoproof.bak")
+            } else {
+                format!("{name}.locoproof.{k}.bak")
+            };
+            path.with_file_name(file)
+        })
+        .find(|p| fs::symlink_metadata(p).is_err())
+}
+
+/// Replaces `path`, an input the user chose to change in place, by `bytes`: its current bytes
+/// are first written to a new backup ([`backup_for`], created so that an existing file is never
+/// written over: a name taken meanwhile moves on to the next) and flushed to the disk, then
+/// `bytes` replace it atomically ([`write_atomic`]). Returns the backup's path. On any failure
+/// the file is as it was (and a backup made stays).
+pub fn replace_input_keeping_backup(path: &Path, bytes: &[u8]) -> Result<PathBuf, WriteError> {
+    let dest = destination(path)?;
+    let err = |what: &'static str| {
+        let p = path.to_path_buf();
+        move |cause| WriteError::Io {
+            path: p,
+            what,
+            cause,
+        }
+    };
+    let old = fs::read(&dest).map_err(err("cannot read it to keep a backup"))?;
+    let backup = loop {
+        let Some(b) = backup_for(&dest) else {
+            return Err(WriteError::Io {
+                path: path.to_path_buf(),
+                what: "no free backup name",
+                cause: io::Error::from(io::ErrorKind::AlreadyExists),
+            });
+        };
+        match fs::OpenOptions::new().write(true).create_new(true).open(&b) {
+            Ok(mut f) => {
+                f.write_all(&old)
+                    .and_then(|()| f.sync_all())
+                    .map_err(err("cannot write its backup"))?;
+                break b;
+            }
+            // Taken meanwhile: the next name.
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(err("cannot create its backup")(e)),
+        }
+    };
+    write_atomic(&dest, bytes)?;
+    Ok(backup)
 }
 
 /// The same file? By canonical path, else by device and inode.

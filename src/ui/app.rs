@@ -135,15 +135,10 @@ impl App {
         } else {
             format!("opened {}", loaded.name)
         });
-        // Score the detectors against the hand labels (or the file's events) when there are
-        // any, else against the plates.
-        let has_visual =
-            crate::events::visual_reference(loaded.labels.labels(), &loaded.trial.events).is_some();
-        self.detectors.reference = if !has_visual && loaded.has_plates() {
-            detectors::Reference::ForcePlates
-        } else {
-            detectors::Reference::Visual
-        };
+        // Score the detectors against the hand labels when there are any, else the file's
+        // events, else the plates (the panel says which).
+        self.detectors.reference =
+            detectors::Reference::first_for(loaded.labels.labels(), &loaded.trial);
         self.detectors.invalidate();
         s.markerset = None;
         self.markerset_panel = MarkerSetPanel::of(&loaded.trial);

@@ -4,8 +4,11 @@
 //! re-detection.
 //!
 //! The detectors run on the analysis's own model (its low-passed centres and angles), through
-//! [`events::detect_all`] and [`events::from_trial_forces`], as `locoproof events` does; the
-//! visual reference is [`events::visual_reference`] (hand labels, else the file's events).
+//! [`events::detect_all`] and [`events::from_trial_forces`], as `locoproof events` does. The
+//! references are the hand labels, the file's own events and the force plates, each chosen by
+//! name: the hand labels are never silently replaced by the file's events (with no labels the
+//! panel says so and offers the others). Any row's events can be taken as the hand labels
+//! ("use"), replacing them or added where no label is near, as one undoable change.
 //! Changing a threshold does not change the analysis itself (it keeps the automatic choice).
 
 use std::time::Instant;
@@ -18,14 +21,18 @@ use crate::trial::Trial;
 
 /// The name of the force-plate contacts among the methods.
 pub const FORCEPLATE: &str = "forceplate";
-/// The name of the visual reference among the methods.
+/// The name of the hand labels among the methods.
 pub const VISUAL: &str = "visual";
+/// The name of the file's own events (a C3D EVENT group) among the methods.
+pub const FILE: &str = "file";
 
 /// What the detections are scored against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reference {
-    /// Hand labels (the session's), else the file's own events.
-    Visual,
+    /// The hand labels (the session's); none when there are none.
+    HandLabels,
+    /// The file's own heel strikes and toe offs (its C3D events).
+    FileEvents,
     /// Contacts on the force plates (vertical force above the plate threshold).
     ForcePlates,
 }
@@ -33,10 +40,66 @@ pub enum Reference {
 impl Reference {
     pub fn method(self) -> &'static str {
         match self {
-            Reference::Visual => VISUAL,
+            Reference::HandLabels => VISUAL,
+            Reference::FileEvents => FILE,
             Reference::ForcePlates => FORCEPLATE,
         }
     }
+
+    /// The reference a trial is first scored against: its hand labels, else its file's events,
+    /// else its plates (else the hand labels, which say that there are none).
+    pub fn first_for(hand: &[Label], trial: &Trial) -> Reference {
+        if !hand.is_empty() {
+            Reference::HandLabels
+        } else if !events::from_labels(&trial.events).is_empty() {
+            Reference::FileEvents
+        } else if !trial.ground_reactions.is_empty() {
+            Reference::ForcePlates
+        } else {
+            Reference::HandLabels
+        }
+    }
+}
+
+/// How a row's events become the hand labels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UseMode {
+    /// They replace every label.
+    Replace,
+    /// Each is added unless a label of the same foot and event lies within [`NEAR_S`].
+    AddWhereNone,
+}
+
+/// "Near" for [`UseMode::AddWhereNone`]: 50 ms, a quarter of the scoring's match window.
+pub const NEAR_S: f64 = 0.05;
+
+/// What the panel asked for in one frame.
+#[derive(Clone, Debug, Default)]
+pub struct Asked {
+    /// A time to go to (a click on a method's name goes to its first event).
+    pub seek: Option<f64>,
+    /// A row's events to take as the hand labels: the method and its events.
+    pub use_as_labels: Option<(&'static str, Events)>,
+}
+
+/// Both feet's heel strikes and toe offs of `e` as hand labels, in time order.
+pub fn labels_of(e: &Events) -> Vec<Label> {
+    use crate::session::{Foot, GaitEvent};
+    let mut out = Vec::new();
+    for (side, f) in [(Foot::Left, &e.left), (Foot::Right, &e.right)] {
+        for (event, times) in [
+            (GaitEvent::HeelStrike, &f.heel_strike),
+            (GaitEvent::ToeOff, &f.toe_off),
+        ] {
+            out.extend(times.iter().filter(|t| t.is_finite()).map(|&time_s| Label {
+                event,
+                side,
+                time_s,
+            }));
+        }
+    }
+    crate::session::sort_labels(&mut out);
+    out
 }
 
 /// One detector's events on the trial and their score.
@@ -58,6 +121,8 @@ struct Source {
 pub struct DetectorPanel {
     pub support: SupportSet,
     pub reference: Reference,
+    /// How "use" takes a row's events as the hand labels.
+    pub use_mode: UseMode,
     /// Each method's thresholds (only the ones it reads matter): the kinematic methods, then
     /// the force plates.
     pub thresholds: Vec<(&'static str, Thresholds)>,
@@ -77,18 +142,22 @@ pub struct DetectorPanel {
 
 impl Default for DetectorPanel {
     fn default() -> Self {
-        let methods = events::METHODS.iter().copied().chain([FORCEPLATE, VISUAL]);
+        let methods = events::METHODS
+            .iter()
+            .copied()
+            .chain([FORCEPLATE, FILE, VISUAL]);
         DetectorPanel {
             support: SupportSet::HeelToe,
-            reference: Reference::Visual,
+            reference: Reference::HandLabels,
+            use_mode: UseMode::AddWhereNone,
             thresholds: events::METHODS
                 .iter()
                 .copied()
                 .chain([FORCEPLATE])
                 .map(|m| (m, Thresholds::default()))
                 .collect(),
-            // The hand labels are already on the label track.
-            shown: methods.map(|m| (m, m != VISUAL)).collect(),
+            // The hand labels are already on the label track, the file's events on the file's.
+            shown: methods.map(|m| (m, m != VISUAL && m != FILE)).collect(),
             results: Vec::new(),
             problem: None,
             redetect_ms: 0.0,
@@ -194,9 +263,9 @@ impl DetectorPanel {
                     score: None,
                 });
             }
-            if let Some(e) = events::visual_reference(hand, &trial.events) {
+            for (method, e) in references(hand, trial) {
                 self.results.push(MethodResult {
-                    method: VISUAL,
+                    method,
                     events: e,
                     score: None,
                 });
@@ -217,15 +286,16 @@ impl DetectorPanel {
         {
             all.push((FORCEPLATE, e));
         }
-        if let Some(e) = events::visual_reference(hand, &trial.events) {
-            all.push((VISUAL, e));
-        }
+        all.extend(references(hand, trial));
         let reference = self.reference.method();
         let refe = all.iter().find(|(m, _)| *m == reference).map(|(_, e)| e);
         if refe.is_none() {
             self.problem = Some(match self.reference {
-                Reference::Visual => {
-                    "no hand labels and no events in the file: label with Q W O P, or score against the force plates".into()
+                Reference::HandLabels => {
+                    "no hand labels: label with Q W O P or take a row's events as labels (use), or score against the file's events or the force plates".into()
+                }
+                Reference::FileEvents => {
+                    "the file has no heel strike or toe off of a known foot among its events".into()
                 }
                 Reference::ForcePlates => "this trial has no force plates".into(),
             });
@@ -273,15 +343,23 @@ impl DetectorPanel {
         Ok(())
     }
 
-    /// The panel: reference and support choice, the score table, the thresholds. Returns a
-    /// time to go to (a click on a method's name goes to its first event).
-    pub fn ui(&mut self, ui: &mut egui::Ui, has_plates: bool) -> Option<f64> {
-        let mut seek = None;
+    /// The panel: reference and support choice, the score table (a row's events can be taken
+    /// as the hand labels), the thresholds. `has_plates`, `has_file_events`: which references
+    /// the trial has.
+    pub fn ui(&mut self, ui: &mut egui::Ui, has_plates: bool, has_file_events: bool) -> Asked {
+        let mut asked = Asked::default();
         ui.strong("Detector comparison");
         let before = (self.reference, self.support);
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("reference");
-            ui.radio_value(&mut self.reference, Reference::Visual, "hand labels");
+            ui.radio_value(&mut self.reference, Reference::HandLabels, "hand labels")
+                .on_hover_text("the session's hand labels only (never the file's events)");
+            ui.add_enabled_ui(has_file_events, |ui| {
+                ui.radio_value(&mut self.reference, Reference::FileEvents, "file's events")
+                    .on_disabled_hover_text(
+                        "the file has no heel strike or toe off of a known foot",
+                    );
+            });
             ui.add_enabled_ui(has_plates, |ui| {
                 ui.radio_value(&mut self.reference, Reference::ForcePlates, "force plates")
                     .on_disabled_hover_text("this trial has no force plates");
@@ -308,21 +386,41 @@ impl DetectorPanel {
         let reference_count = self.reference_events().map_or(0, Events::count);
         ui.label(
             egui::RichText::new(format!(
-                "{} reference events; re-detection and scoring of {} methods: {:.2} ms",
-                reference_count,
-                self.results.len(),
+                "{} against the {}; re-detection and scoring of {}: {:.2} ms",
+                super::count(reference_count, "reference event", None),
+                match self.reference {
+                    Reference::HandLabels => "hand labels",
+                    Reference::FileEvents => "file's events",
+                    Reference::ForcePlates => "force plates",
+                },
+                super::count(self.results.len(), "method", None),
                 self.redetect_ms
             ))
             .small()
             .weak(),
         );
-        self.table_ui(ui, &mut seek);
+        self.use_mode_ui(ui);
+        self.table_ui(ui, &mut asked);
         ui.add_space(4.0);
         self.thresholds_ui(ui);
-        seek
+        asked
     }
 
-    fn table_ui(&mut self, ui: &mut egui::Ui, seek: &mut Option<f64>) {
+    /// How "use" takes a row's events as the hand labels.
+    fn use_mode_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.label("use as labels:");
+            ui.radio_value(&mut self.use_mode, UseMode::AddWhereNone, "add where none is near")
+                .on_hover_text(format!(
+                    "each event becomes a label unless a label of the same foot and event lies within {:.0} ms",
+                    NEAR_S * 1e3
+                ));
+            ui.radio_value(&mut self.use_mode, UseMode::Replace, "replace all labels")
+                .on_hover_text("the row's events replace every hand label (Ctrl+Z brings them back)");
+        });
+    }
+
+    fn table_ui(&mut self, ui: &mut egui::Ui, asked: &mut Asked) {
         let dash = || "–".to_string();
         let ms = |v: f64| {
             if v.is_finite() {
@@ -334,32 +432,10 @@ impl DetectorPanel {
         egui::Grid::new("detector_scores")
             // No stripes: their fills under the text cost 4–6 ms a frame on a software renderer.
             .striped(false)
-            .num_columns(8)
+            .num_columns(9)
             .spacing([10.0, 3.0])
             .show(ui, |ui| {
-                for (head, tip) in [
-                    ("method", "click: go to its first event"),
-                    (
-                        "found",
-                        "reference events matched within 200 ms / reference events",
-                    ),
-                    (
-                        "fail",
-                        "failures: reference events missed + detections with no reference event",
-                    ),
-                    ("err ms", "mean absolute error, ms"),
-                    ("HS ms", "heel strikes: mean absolute error, ms"),
-                    ("TO ms", "toe offs: mean absolute error, ms"),
-                    (
-                        "S.D. ms",
-                        "standard deviation of the absolute errors, ms (the command line's \
-                         events --score also gives them in frames)",
-                    ),
-                    ("track", "draw on the timeline"),
-                ] {
-                    ui.strong(head).on_hover_text(tip);
-                }
-                ui.end_row();
+                table_header_ui(ui);
                 let best = self
                     .results
                     .iter()
@@ -372,6 +448,19 @@ impl DetectorPanel {
                     })
                     .map(|(m, _)| m);
                 for r in &self.results {
+                    // First, so that a narrow panel does not hide it.
+                    if r.method != VISUAL && !r.events.is_empty() {
+                        let name = format!("use {} as labels", r.method);
+                        let button = ui.small_button("use").on_hover_text(&name);
+                        button.widget_info(|| {
+                            egui::WidgetInfo::labeled(egui::Role::Button, true, &name)
+                        });
+                        if button.clicked() {
+                            asked.use_as_labels = Some((r.method, r.events.clone()));
+                        }
+                    } else {
+                        ui.label("");
+                    }
                     let name = egui::RichText::new(r.method).monospace();
                     let name = if Some(r.method) == best {
                         name.color(egui::Color32::LIGHT_GREEN)
@@ -396,7 +485,7 @@ impl DetectorPanel {
                         .clicked()
                         && first.is_finite()
                     {
-                        *seek = Some(first);
+                        asked.seek = Some(first);
                     }
                     match &r.score {
                         Some(s) => {
@@ -436,6 +525,8 @@ impl DetectorPanel {
                                     &label,
                                 )
                             });
+                    } else {
+                        ui.label("");
                     }
                     ui.end_row();
                 }
@@ -523,6 +614,52 @@ config, zeni and oconnor have no threshold (extrema).",
             }
         }
     }
+}
+
+/// The score table's header row, each column's meaning on hover.
+fn table_header_ui(ui: &mut egui::Ui) {
+    for (head, tip) in [
+        (
+            "labels",
+            "use: take this row's events as the hand labels (see \"use as labels\" above); then move, delete or add labels on the timeline",
+        ),
+        ("method", "click: go to its first event"),
+        (
+            "found",
+            "reference events matched within 200 ms / reference events",
+        ),
+        (
+            "fail",
+            "failures: reference events missed + detections with no reference event",
+        ),
+        ("err ms", "mean absolute error, ms"),
+        ("HS ms", "heel strikes: mean absolute error, ms"),
+        ("TO ms", "toe offs: mean absolute error, ms"),
+        (
+            "S.D. ms",
+            "standard deviation of the absolute errors, ms (the command line's \
+             events --score also gives them in frames)",
+        ),
+        ("track", "draw on the timeline"),
+    ] {
+        ui.strong(head).on_hover_text(tip);
+    }
+    ui.end_row();
+}
+
+/// The references beside the detectors: the hand labels and the file's own events, each when
+/// there are any.
+fn references(hand: &[Label], trial: &Trial) -> Vec<(&'static str, Events)> {
+    let mut out = Vec::new();
+    let labels = events::from_session_labels(hand);
+    if !labels.is_empty() {
+        out.push((VISUAL, labels));
+    }
+    let file = events::from_labels(&trial.events);
+    if !file.is_empty() {
+        out.push((FILE, file));
+    }
+    out
 }
 
 /// A threshold editor's range, drag step and unit.

@@ -13,7 +13,7 @@
 
 use glam::DVec3;
 
-use crate::session::Foot;
+use crate::session::{Foot, PlateAssignment, PlateChoice};
 use crate::trial::{Side, Trial};
 
 /// Why a point is not drawn as a marker.
@@ -46,8 +46,35 @@ pub struct PlateContact {
     pub on_s: f64,
     /// `None` when the contact lasts to the end of the recording.
     pub off_s: Option<f64>,
-    /// The foot, when the reaction names it (a per-foot GRF file).
+    /// The foot: the user's choice, else the one found (the analysis's, or the reaction's
+    /// own in a per-foot GRF file); `None` when unknown or declared invalid.
     pub side: Option<Foot>,
+    /// The contact's last sample above the threshold, s (what a choice is matched with).
+    pub last_s: f64,
+    /// The foot found without the user (the analysis's, or the record's).
+    pub auto_side: Option<Foot>,
+    /// The user's choice (the session's `plates`).
+    pub choice: Option<PlateChoice>,
+}
+
+impl PlateContact {
+    /// Takes the user's choice for this contact from `choices` (none: the foot found).
+    pub fn choose(&mut self, choices: &[PlateAssignment]) {
+        self.choice = crate::session::plate_choice(choices, &self.plate, self.on_s, self.last_s);
+        self.side = match self.choice {
+            Some(c) => c.side().and_then(foot_of),
+            None => self.auto_side,
+        };
+    }
+}
+
+/// The foot of a side (`None` for a general context).
+pub fn foot_of(s: Side) -> Option<Foot> {
+    match s {
+        Side::Left => Some(Foot::Left),
+        Side::Right => Some(Foot::Right),
+        Side::General => None,
+    }
 }
 
 /// The walking direction and the body's axes in the lab.
@@ -186,11 +213,7 @@ pub fn plate_contacts(trial: &Trial, threshold_n: f64) -> Vec<PlateContact> {
     let up = src.vertical_axis.unit();
     let mut out = Vec::new();
     for (series, g) in src.ground_reactions.iter().enumerate() {
-        let side = g.side.and_then(|s| match s {
-            Side::Left => Some(Foot::Left),
-            Side::Right => Some(Foot::Right),
-            Side::General => None,
-        });
+        let side = g.side.and_then(foot_of);
         let hold = ((0.05 * g.rate_hz).round() as usize).max(1);
         let mut runs: Vec<(usize, usize)> = Vec::new();
         let mut start = None;
@@ -215,6 +238,9 @@ pub fn plate_contacts(trial: &Trial, threshold_n: f64) -> Vec<PlateContact> {
                 on_s: g.time_s(a),
                 off_s: (b < g.len()).then(|| g.time_s(b)),
                 side,
+                last_s: g.time_s(b - 1),
+                auto_side: side,
+                choice: None,
             });
         }
     }
@@ -235,11 +261,10 @@ pub fn from_analysis(
             series: series.iter().position(|s| *s == c.series).unwrap_or(0),
             on_s: c.start_s,
             off_s: Some(c.end_s),
-            side: match c.side {
-                Some(Side::Left) => Some(Foot::Left),
-                Some(Side::Right) => Some(Foot::Right),
-                _ => None,
-            },
+            side: c.side.and_then(foot_of),
+            last_s: c.end_s,
+            auto_side: c.auto_side.and_then(foot_of),
+            choice: c.choice,
         })
         .collect();
     out.sort_by(|a, b| a.on_s.total_cmp(&b.on_s));

@@ -145,11 +145,7 @@ pub fn refuse_trial_inputs(s: &Shared, to: &Path) -> Result<(), String> {
 
 /// A copy of the trial's C3D file with the hand labels as its EVENT group.
 pub fn export_labels_c3d(l: &Loaded, to: &Path) -> Result<String, String> {
-    let from = l
-        .path
-        .as_deref()
-        .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")))
-        .ok_or("the trial is not a C3D file: export the labels as CSV")?;
+    let from = trial_c3d(l).ok_or("the trial is not a C3D file: export the labels as CSV")?;
     if crate::io::write::same_file(from, to) {
         return Err("choose another file than the trial itself".into());
     }
@@ -166,6 +162,50 @@ pub fn export_labels_c3d(l: &Loaded, to: &Path) -> Result<String, String> {
     );
     if replaced > 0 {
         msg += &format!("; the file's {replaced} foot strike/off events were replaced by them");
+    }
+    Ok(msg)
+}
+
+/// The trial's own C3D file, when it is one.
+pub fn trial_c3d(l: &Loaded) -> Option<&Path> {
+    l.path
+        .as_deref()
+        .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")))
+}
+
+/// Writes the hand labels into the trial's own C3D file as its EVENT group (the file's events
+/// that are not a foot strike or foot off kept), after the user confirmed it: only the EVENT
+/// group changes ([`super::c3d_events::with_events`]), the file as it was is kept as
+/// `NAME.c3d.locoproof.bak` (or the next free numbered name), and the new file replaces it
+/// atomically ([`crate::io::write::replace_input_keeping_backup`], the one write onto an input).
+/// The trial on screen then has the written events.
+pub fn write_events_into_trial(l: &mut Loaded) -> Result<String, String> {
+    let from = trial_c3d(l)
+        .ok_or("the trial is not a C3D file: export the labels as CSV")?
+        .to_path_buf();
+    let bytes = std::fs::read(&from).map_err(|e| format!("cannot read {}: {e}", from.display()))?;
+    let (events, replaced) =
+        super::c3d_events::events_for_export(l.labels.labels(), &l.trial.events);
+    let out = super::c3d_events::with_events(&bytes, &events)?;
+    let backup =
+        crate::io::write::replace_input_keeping_backup(&from, &out).map_err(|e| e.to_string())?;
+    l.trial.events = events
+        .iter()
+        .map(|e| crate::trial::Event {
+            label: e.label.clone(),
+            context: e.context,
+            time_s: e.time_s,
+            frame: l.trial.frame_at(e.time_s),
+        })
+        .collect();
+    let mut msg = format!(
+        "wrote {} into {} (the file as it was: {})",
+        super::count(events.len(), "event", None),
+        from.display(),
+        backup.display()
+    );
+    if replaced > 0 {
+        msg += &format!("; its {replaced} foot strike/off events were replaced by the labels");
     }
     Ok(msg)
 }

@@ -8,7 +8,8 @@ use crate::session::{Foot, GaitEvent};
 
 /// The labelling keys, as the window shows them.
 pub const KEY_HELP: &str = "Q left heel strike · W left toe off · O right heel strike · P right toe off · \
-Del remove nearest · Ctrl+Z undo · Ctrl+Shift+Z / Ctrl+Y redo · Left/Right arrow step a frame (Shift: 10) · Space play/pause · Ctrl+Q quit · \
+Del remove nearest · Ctrl+Z undo · Ctrl+Shift+Z / Ctrl+Y redo · Left/Right arrow step a frame (Shift: 10) · \
+Alt+Left/Right move the nearest label a frame · Space play/pause · Ctrl+Q quit · \
 drag a mark to move it (solid mark: heel strike, dashed: toe off)";
 
 /// The keyboard help (F1 or ?): key, what it does.
@@ -28,6 +29,10 @@ pub const HELP_ROWS: &[(&str, &str)] = &[
     ("Ctrl+Z", "undo"),
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
     ("Left / Right", "one frame back / forward (with Shift: 10)"),
+    (
+        "Alt+Left / Alt+Right",
+        "move the label nearest to the current time one frame back / forward (the time follows it)",
+    ),
     ("Space", "play / pause"),
     ("F1, ?", "this help (Esc closes it)"),
     ("Ctrl+Q", "quit (asks first when labels are not saved)"),
@@ -101,6 +106,8 @@ pub enum KeyAction {
     Undo,
     Redo,
     Step(i64),
+    /// Move the nearest label by this many frames.
+    Nudge(i64),
     PlayPause,
     Quit,
     Help,
@@ -117,7 +124,14 @@ impl KeyAction {
                 _ => None,
             };
         }
-        if m.alt || m.mac_cmd {
+        if m.alt {
+            return match key {
+                Key::ArrowLeft => Some(KeyAction::Nudge(-1)),
+                Key::ArrowRight => Some(KeyAction::Nudge(1)),
+                _ => None,
+            };
+        }
+        if m.mac_cmd {
             return None;
         }
         // "?" is Shift + "/" on most layouts.

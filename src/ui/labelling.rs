@@ -8,10 +8,12 @@ use std::path::{Path, PathBuf};
 
 use eframe::egui;
 
+use super::detectors::{self, UseMode};
 use super::dialog::Request;
 use super::state::Shared;
 use super::timeline;
-use crate::session::{self, Foot, GaitEvent, Label};
+use crate::events::Events;
+use crate::session::{self, Foot, GaitEvent, Label, PlateChoice};
 
 /// The labels panel's own state: where the labels were last saved as a copy, and the quit
 /// question.
@@ -24,6 +26,8 @@ pub struct LabellingPanel {
     pub asking_to_quit: bool,
     /// The user chose to quit: the next close is not stopped.
     pub quit_confirmed: bool,
+    /// "Write events into this C3D" asks its question.
+    pub confirm_write: bool,
 }
 
 /// Puts a label of `event` for `side` at the current frame.
@@ -78,6 +82,86 @@ pub fn redo(s: &mut Shared) {
         .into(),
     );
     s.after_edit();
+}
+
+/// Takes `events` (a detector's, the plates', the file's: `source` names them) as the hand
+/// labels: replacing every label, or added where no label of the same foot and event lies within
+/// [`detectors::NEAR_S`]; one undoable change, saved like every change. The labels are then
+/// corrected as any: dragged on the timeline, nudged by a frame (Alt+Left/Right), removed (Del),
+/// added (Q W O P).
+pub fn use_as_labels(s: &mut Shared, source: &str, events: &Events, mode: UseMode) {
+    let Some(l) = &mut s.loaded else { return };
+    let new = detectors::labels_of(events);
+    let msg = match mode {
+        UseMode::Replace => {
+            let before = l.labels.labels().len();
+            l.labels.replace_all(&new);
+            format!(
+                "the {} of {source} replace the {} (Ctrl+Z: undo)",
+                super::count(new.len(), "event", None),
+                super::count(before, "hand label", None)
+            )
+        }
+        UseMode::AddWhereNone => {
+            let added = l.labels.import(&new, detectors::NEAR_S);
+            let mut m = format!(
+                "added {} of the {} of {source} as labels",
+                added,
+                super::count(new.len(), "event", None)
+            );
+            if added < new.len() {
+                m += &format!(
+                    " ({} had a label within {:.0} ms)",
+                    new.len() - added,
+                    detectors::NEAR_S * 1e3
+                );
+            }
+            m
+        }
+    };
+    s.notice = Some(msg);
+    s.after_edit();
+}
+
+/// Moves the label nearest to the current time by `frames` point frames (one undoable change,
+/// saved) and goes to it.
+pub fn nudge_nearest(s: &mut Shared, frames: i64) {
+    let now = s.time_s;
+    let Some(l) = &mut s.loaded else { return };
+    let rate = l.trial.point_rate_hz;
+    let Some(i) = l.labels.nearest(now).filter(|_| rate > 0.0) else {
+        s.notice = Some("no label to move".into());
+        return;
+    };
+    let label = l.labels.labels()[i];
+    let t = label.time_s + frames as f64 / rate;
+    l.labels.move_label(i, t);
+    s.notice = Some(format!(
+        "moved the {} {} to {t:.3} s",
+        label.side.name(),
+        label.event.name()
+    ));
+    s.seek(t);
+    s.after_edit();
+}
+
+/// Gives plate contact `index` (of the trial's facts) the user's `choice` (`None`: Auto),
+/// saved in the session, and analyses again (the analysis takes the choices).
+pub fn set_plate_choice(s: &mut Shared, index: usize, choice: Option<PlateChoice>) {
+    let Some(l) = &mut s.loaded else { return };
+    let Some(c) = l.facts.plate_contacts.get(index).cloned() else {
+        return;
+    };
+    l.labels
+        .set_plate_choice(&c.plate, c.on_s, c.last_s, choice);
+    s.notice = Some(format!(
+        "the contact on {} at {:.3} s: {}",
+        c.plate,
+        c.on_s,
+        choice.map_or("automatic", PlateChoice::name)
+    ));
+    s.after_edit();
+    s.analyse();
 }
 
 /// Adds the heel strikes and toe offs among the file's own events (C3D EVENT group).
@@ -201,10 +285,90 @@ impl LabellingPanel {
                 .on_hover_text("heel strikes / foot strikes and toe offs / foot offs with a foot")
                 .clicked();
         }
+        if l.path.as_deref().is_some_and(|p| {
+            p.extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("c3d"))
+        }) && ui
+            .button("Write events into this C3D…")
+            .on_hover_text(
+                "the hand labels become the trial file's own EVENT group (asks first; a backup is kept)",
+            )
+            .clicked()
+        {
+            self.confirm_write = true;
+        }
         if !book.labels().is_empty() {
             asked.seek = list_ui(ui, book);
         }
         do_asked(s, asked);
+    }
+
+    /// Writes the hand labels into the trial's own C3D file now (what the question's "Write"
+    /// does): the notice or the error says what happened.
+    pub fn write_into_trial(&mut self, s: &mut Shared) {
+        self.confirm_write = false;
+        let Some(l) = &mut s.loaded else { return };
+        match super::files::write_events_into_trial(l) {
+            Ok(msg) => {
+                s.notice = Some(msg);
+                s.error = None;
+            }
+            Err(e) => s.error = Some(format!("events not written into the C3D: {e}")),
+        }
+    }
+
+    /// The question before writing events into the trial's own C3D: what changes, where the
+    /// file as it is goes, Write or Cancel.
+    pub fn write_ui(&mut self, ctx: &egui::Context, s: &mut Shared) {
+        if !self.confirm_write {
+            return;
+        }
+        let Some(l) = &s.loaded else {
+            self.confirm_write = false;
+            return;
+        };
+        let Some(path) = super::files::trial_c3d(l) else {
+            self.confirm_write = false;
+            return;
+        };
+        let labels = l.labels.labels().len();
+        let (events, replaced) =
+            super::c3d_events::events_for_export(l.labels.labels(), &l.trial.events);
+        let backup = crate::io::write::backup_for(path).map_or_else(
+            || "(no free backup name)".into(),
+            |b| b.display().to_string(),
+        );
+        let mut write = false;
+        egui::Window::new("Write events into this C3D?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+            .show(ctx, |ui| {
+                ui.label(format!(
+                    "{} becomes the EVENT group of {}: {} ({} of the file's kept: not a foot strike or foot off).",
+                    super::count(labels, "hand label", None),
+                    path.display(),
+                    super::count(events.len(), "event", None),
+                    events.len() - labels
+                ));
+                if replaced > 0 {
+                    ui.label(format!(
+                        "The file's {} are replaced by the labels.",
+                        super::count(replaced, "foot strike/off event", None)
+                    ));
+                }
+                ui.label("Only the EVENT group changes; the points and analog samples are copied unchanged.");
+                ui.label(format!("The file as it is now is kept as {backup}."));
+                ui.horizontal(|ui| {
+                    write = ui.button("Write").clicked();
+                    if ui.button("Cancel").clicked() {
+                        self.confirm_write = false;
+                    }
+                });
+            });
+        if write {
+            self.write_into_trial(s);
+        }
     }
 
     /// Saved a copy of the labels in `to` (those are not lost on quitting).

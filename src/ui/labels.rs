@@ -263,6 +263,62 @@ impl LabelBook {
         added
     }
 
+    /// Replaces every label by `labels`, as one undoable change. Returns whether anything
+    /// changed.
+    pub fn replace_all(&mut self, labels: &[Label]) -> bool {
+        if self.session.labels == labels {
+            return false;
+        }
+        let before = std::mem::replace(&mut self.session.labels, labels.to_vec());
+        self.changed(before);
+        true
+    }
+
+    /// The index of the label nearest to `time_s` (any foot, any event).
+    pub fn nearest(&self, time_s: f64) -> Option<usize> {
+        self.session
+            .labels
+            .iter()
+            .enumerate()
+            .min_by(|a, b| {
+                (a.1.time_s - time_s)
+                    .abs()
+                    .total_cmp(&(b.1.time_s - time_s).abs())
+            })
+            .map(|(i, _)| i)
+    }
+
+    /// Moves label `index` to `time_s` as one undoable change, saved (a key's nudge).
+    pub fn move_label(&mut self, index: usize, time_s: f64) -> bool {
+        self.begin_move();
+        self.move_to(index, time_s);
+        self.end_move()
+    }
+
+    /// Gives the force-plate contact of `series` from `start_s` to `end_s` the user's `choice`
+    /// (`None`: automatic again), and saves. The choices are not on the labels' undo list:
+    /// choosing Auto is the way back.
+    pub fn set_plate_choice(
+        &mut self,
+        series: &str,
+        start_s: f64,
+        end_s: f64,
+        choice: Option<session::PlateChoice>,
+    ) {
+        self.session
+            .plates
+            .retain(|p| !p.applies_to(series, start_s, end_s));
+        if let Some(foot) = choice {
+            self.session.plates.push(session::PlateAssignment {
+                series: series.to_string(),
+                start_s,
+                end_s,
+                foot,
+            });
+        }
+        self.save();
+    }
+
     /// Starts moving a label (a drag): the whole drag is one undoable change.
     pub fn begin_move(&mut self) {
         if self.moving.is_none() {

@@ -37,6 +37,7 @@ pub mod keys;
 pub mod labelling;
 pub mod labels;
 pub mod markerset_panel;
+pub mod plate_contacts;
 pub mod plots;
 pub mod scene;
 pub mod state;

@@ -239,6 +239,11 @@ impl Shared {
             crate::model::body::Tables::DeLeva
         };
         opts.model.markerset = self.markerset.clone();
+        opts.plate_choices = self
+            .loaded
+            .as_ref()
+            .map(|l| l.labels.session.plates.clone())
+            .unwrap_or_default();
         opts
     }
 
@@ -271,6 +276,11 @@ impl Shared {
                     .unwrap_or_default();
                 l.facts.plate_contacts = super::facts::from_analysis(&m.contacts, &series);
             }
+        }
+        // Without an analysis the user's choices still give the contacts their feet.
+        let choices = &l.labels.session.plates;
+        for c in &mut l.facts.plate_contacts {
+            c.choose(choices);
         }
         l.analysis = Some(result.map_err(|e| e.to_string()));
     }

@@ -10,7 +10,7 @@ use super::dialog::Request;
 use super::keys::{self, KeyAction};
 use super::state::{Shared, Tool};
 use super::view_panel::{self, ViewPreset};
-use super::{files, labelling, timeline_panel, trial_panel};
+use super::{files, labelling, plate_contacts, timeline_panel, trial_panel};
 
 /// The plot panel's height is kept between these (a remembered size outside them, such as
 /// the 70 px left by an empty state, is replaced by the default).
@@ -107,6 +107,7 @@ impl eframe::App for App {
             self.dialog_done(&r, &p);
         }
         self.labelling.quit_ui(&ctx, &mut self.shared);
+        self.labelling.write_ui(&ctx, &mut self.shared);
         self.open_asked(&ctx);
         self.help_ui(&ctx);
     }
@@ -181,7 +182,9 @@ impl App {
 
     /// The keyboard ([`keys::take_actions`]); a dialog or the quit question takes the keys.
     fn keys(&mut self, ctx: &egui::Context) {
-        let blocked = self.files.dialogs.is_open() || self.labelling.asking_to_quit;
+        let blocked = self.files.dialogs.is_open()
+            || self.labelling.asking_to_quit
+            || self.labelling.confirm_write;
         let s = &mut self.shared;
         for a in keys::take_actions(ctx, blocked) {
             match a {
@@ -190,6 +193,7 @@ impl App {
                 KeyAction::Undo => labelling::undo(s),
                 KeyAction::Redo => labelling::redo(s),
                 KeyAction::Step(frames) => s.step_frames(frames),
+                KeyAction::Nudge(frames) => labelling::nudge_nearest(s, frames),
                 KeyAction::PlayPause => s.playing = !s.playing,
                 KeyAction::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
                 KeyAction::Help => self.help_open = !self.help_open,
@@ -226,9 +230,19 @@ impl App {
                     .id_salt("detectors")
                     .show(ui, |ui| {
                         let has_plates = s.loaded.as_ref().is_some_and(|l| l.has_plates());
-                        if let Some(t) = self.detectors.ui(ui, has_plates) {
+                        let has_file = s.loaded.as_ref().is_some_and(|l| {
+                            !crate::events::from_labels(&l.trial.events).is_empty()
+                        });
+                        let asked = self.detectors.ui(ui, has_plates, has_file);
+                        if let Some(t) = asked.seek {
                             s.seek(t);
                         }
+                        if let Some((method, events)) = asked.use_as_labels {
+                            let source = format!("{method}'s events");
+                            labelling::use_as_labels(s, &source, &events, self.detectors.use_mode);
+                        }
+                        ui.add_space(6.0);
+                        plate_contacts::ui(ui, s, self.detectors.use_mode);
                     });
             }
             Tool::Adaptation => {
@@ -247,7 +261,9 @@ impl App {
     fn menu_ui(&mut self, ui: &mut egui::Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| self.file_menu_ui(ui));
-            ui.menu_button("Labels", |ui| labels_menu_ui(ui, &mut self.shared));
+            ui.menu_button("Labels", |ui| {
+                labels_menu_ui(ui, &mut self.shared, &mut self.labelling);
+            });
             ui.menu_button("View", |ui| {
                 for v in ViewPreset::ALL {
                     if ui.button(v.name()).clicked() {
@@ -343,7 +359,7 @@ impl App {
 }
 
 /// Labels: undo, redo, the file's events, save as, import, export.
-fn labels_menu_ui(ui: &mut egui::Ui, s: &mut Shared) {
+fn labels_menu_ui(ui: &mut egui::Ui, s: &mut Shared, labelling: &mut labelling::LabellingPanel) {
     let (can_undo, can_redo, events) = match &s.loaded {
         Some(l) => (
             l.labels.can_undo(),
@@ -429,5 +445,14 @@ fn labels_menu_ui(ui: &mut egui::Ui, s: &mut Shared) {
             ui.close();
             s.ask_file(r, &name);
         }
+    }
+    if ui
+        .add_enabled(c3d, egui::Button::new("Write events into this C3D…"))
+        .on_hover_text("the hand labels become the trial file's own EVENT group (asks first; a backup is kept)")
+        .on_disabled_hover_text("needs a C3D trial")
+        .clicked()
+    {
+        ui.close();
+        labelling.confirm_write = true;
     }
 }
