@@ -794,7 +794,10 @@ mod tests {
         });
         let text = s.to_json().unwrap();
         assert!(text.contains(r#""foot": "invalid""#), "{text}");
-        assert_eq!(parse(p, &text).unwrap(), s);
+        // (labels are written in time order)
+        let back = parse(p, &text).unwrap();
+        assert_eq!(back.plates, s.plates);
+        assert_eq!(back.labels, s.sorted_labels());
         assert_eq!(
             plate_choice(&s.plates, "fp2", 2.24, 2.77),
             Some(PlateChoice::Invalid)
