@@ -124,3 +124,47 @@ pub fn ui(ui: &mut egui::Ui, s: &mut Shared, mode: UseMode) {
         labelling::use_as_labels(s, "the plates' contacts", &events, mode);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::session::PlateAssignment;
+
+    /// Without a model (a refused trial) the contacts have no foot found, so they give no
+    /// labels; the user's Left / Right give them theirs, Invalid takes one out.
+    #[test]
+    fn contacts_without_a_model_become_labels_once_given_a_foot() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d");
+        let trial = crate::io::open(&path, &crate::io::OpenOptions::default()).unwrap();
+        let mut contacts = super::super::facts::TrialFacts::of(&trial, Some(&path)).plate_contacts;
+        assert_eq!(contacts.len(), 2, "{contacts:?}");
+        assert!(contacts.iter().all(|c| c.side.is_none()));
+        assert!(events_of(&contacts).is_empty());
+        let choice = |c: &PlateContact, foot| PlateAssignment {
+            series: c.plate.clone(),
+            start_s: c.on_s,
+            end_s: c.last_s,
+            foot,
+        };
+        let fp2 = contacts.iter().find(|c| c.plate == "fp2").unwrap().clone();
+        let fp1 = contacts.iter().find(|c| c.plate == "fp1").unwrap().clone();
+        let mut choices = vec![
+            choice(&fp2, PlateChoice::Left),
+            choice(&fp1, PlateChoice::Right),
+        ];
+        for c in &mut contacts {
+            c.choose(&choices);
+        }
+        let e = events_of(&contacts);
+        assert_eq!(e.left.heel_strike, vec![fp2.on_s]);
+        assert_eq!(e.left.toe_off, vec![fp2.off_s.unwrap()]);
+        assert_eq!(e.right.heel_strike, vec![fp1.on_s]);
+        choices[1].foot = PlateChoice::Invalid;
+        for c in &mut contacts {
+            c.choose(&choices);
+        }
+        let e = events_of(&contacts);
+        assert!(e.right.heel_strike.is_empty() && e.right.toe_off.is_empty());
+        assert_eq!(e.left.heel_strike.len(), 1);
+    }
+}
