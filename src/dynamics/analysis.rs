@@ -94,6 +94,9 @@ pub struct AnalysisOptions {
     /// For a motion adapted from a captured walk: the original's walking bounds
     /// ([`verdict::Input::original_walking_bounds`]); set by `adapt`.
     pub original_walking_bounds: Option<verdict::WalkingBounds>,
+    /// The feet the user gave force-plate contacts (a session's `plates`): each overrides the
+    /// automatic assignment of its contact; `Invalid` takes the contact from every foot.
+    pub plate_choices: Vec<crate::session::PlateAssignment>,
 }
 
 impl Default for AnalysisOptions {
@@ -104,6 +107,7 @@ impl Default for AnalysisOptions {
             double_support: DoubleSupport::Smooth,
             running_cutoff_hz: Some(12.0),
             original_walking_bounds: None,
+            plate_choices: Vec::new(),
         }
     }
 }
@@ -627,7 +631,16 @@ fn analyze_prepared(
     // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
     let measured = gr_src.map(|g| {
         let (series, plates) = (&g.ground_reactions, &g.force_plates);
-        measured_per_foot(series, plates, &times, rate, motion, up, &cts)
+        measured_per_foot(
+            series,
+            plates,
+            &times,
+            rate,
+            motion,
+            up,
+            &cts,
+            &opts.plate_choices,
+        )
     });
     let feet = measured.as_ref();
     let subjected = settle_subject(trial, motion, built, feet, &cts, &times, up, opts);
