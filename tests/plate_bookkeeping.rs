@@ -361,3 +361,48 @@ fn a_hand_choice_changes_a_contacts_foot_and_invalid_takes_it_out_of_the_compari
     assert_eq!(covered(&invalid, Side::Left), covered(&auto, Side::Left));
     assert_eq!(mi.left, m.left);
 }
+
+/// `analyze` judges a trial with the plate choices the window saved in its session, as the
+/// window does: fp1's contact declared invalid in the session beside a copy of walking2 goes to
+/// no foot in the command's JSON, said "set by hand"; without the session it is the right foot's.
+#[test]
+fn analyze_takes_the_plate_choices_of_the_session_beside_the_trial() {
+    use locoproof::session::{PlateAssignment, PlateChoice, Session};
+    let dir = std::env::temp_dir().join(format!("locoproof-cli-plates-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let trial = dir.join("walking2.c3d");
+    std::fs::copy(data("walking2.c3d"), &trial).unwrap();
+    let fp1 = |with_session: bool| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_locoproof"))
+            .args(["analyze", "--summary", "--json"])
+            .arg(&trial)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let contacts = doc["plates"]["contacts"].as_array().unwrap_or_else(|| {
+            panic!("session {with_session}: no plates.contacts in {}", doc["plates"])
+        });
+        contacts
+            .iter()
+            .find(|c| c["series"] == "fp1")
+            .unwrap()
+            .clone()
+    };
+    let auto = fp1(false);
+    assert_eq!(auto["side"], "Right", "{auto}");
+    let mut session = Session::new("walking2.c3d");
+    session.plates.push(PlateAssignment {
+        series: "fp1".into(),
+        start_s: auto["start_s"].as_f64().unwrap(),
+        end_s: auto["end_s"].as_f64().unwrap(),
+        foot: PlateChoice::Invalid,
+    });
+    let path = locoproof::session::path_beside(&trial).unwrap();
+    std::fs::write(&path, session.to_json().unwrap()).unwrap();
+    let chosen = fp1(true);
+    assert!(chosen["side"].is_null(), "{chosen}");
+    assert!(chosen["why"].as_str().unwrap().contains("set by hand"), "{chosen}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -261,6 +261,12 @@ fn analyze(cmd: &Command) -> Result<()> {
     };
     opts.double_support = crate::dynamics::DoubleSupport::parse(double_support)
         .context("unknown double-support method")?;
+    // The feet the window's user gave plate contacts, as the window judges the trial.
+    let (choices, unread) = crate::report::files::plate_choices(file);
+    if let Some(w) = unread {
+        super::output::note(&format!("warning: {w}"));
+    }
+    opts.plate_choices = choices;
     let (t, a) = crate::dynamics::analysis::analyze_consuming(t, &opts)?;
     if let Some(dir) = sto {
         crate::report::sto::write_sto_files(&a, dir)?;

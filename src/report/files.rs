@@ -79,3 +79,19 @@ pub fn blend_files(
     }
     Ok(report)
 }
+
+/// The feet the user gave force-plate contacts in the window (the session beside `file`, its
+/// `plates`), for `analyze` to judge the trial as the window does; with a warning when the
+/// session cannot be read (its choices are then not used, and the file is left as it is).
+pub fn plate_choices(file: &Path) -> (Vec<crate::session::PlateAssignment>, Option<String>) {
+    let Some(path) = crate::session::path_beside(file) else {
+        return (Vec::new(), None);
+    };
+    match crate::session::load(&path) {
+        Ok(s) => (s.map(|s| s.plates).unwrap_or_default(), None),
+        Err(e) => (
+            Vec::new(),
+            Some(format!("{e}: the plate choices it may hold are not used")),
+        ),
+    }
+}

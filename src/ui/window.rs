@@ -226,7 +226,8 @@ impl App {
         match self.tool {
             Tool::Trial => trial_panel::ui(ui, s, &mut self.labelling),
             Tool::Detectors => {
-                egui::ScrollArea::vertical()
+                // Both ways: the comparison table is wider than the fixed side panel.
+                egui::ScrollArea::both()
                     .id_salt("detectors")
                     .show(ui, |ui| {
                         let has_plates = s.loaded.as_ref().is_some_and(|l| l.has_plates());
