@@ -12,6 +12,8 @@ mod adapt;
 mod bvh_rigs;
 #[path = "c3d_cases.rs"]
 mod c3d_cases;
+#[path = "cast.rs"]
+mod cast;
 #[path = "dynamics.rs"]
 mod dynamics;
 #[path = "events.rs"]

@@ -14,7 +14,11 @@ use crate::model::pipeline::files_read_with;
 /// Runs a non-GUI command. Returns `Ok(false)` when the command is the GUI (left to main).
 pub fn run(cmd: &Command) -> Result<bool> {
     match cmd {
-        Command::Inspect { file, json } => inspect(file, json)?,
+        Command::Inspect {
+            file,
+            static_trial,
+            json,
+        } => inspect(file, static_trial.as_deref(), json)?,
         Command::Forces {
             file,
             csv,
@@ -99,14 +103,39 @@ fn emit_with(
     }
 }
 
-fn inspect(file: &Path, json: &JsonOut) -> Result<()> {
-    refuse_inputs(json.file().as_deref(), &inputs_of(&[file], None, None))?;
+fn inspect(file: &Path, static_trial: Option<&Path>, json: &JsonOut) -> Result<()> {
+    let mut inputs = inputs_of(&[file], None, None);
+    inputs.extend(
+        static_trial
+            .map(|p| io::opened_with(p, None))
+            .unwrap_or_default(),
+    );
+    refuse_inputs(json.file().as_deref(), &inputs)?;
     let t = io::open(file, &OpenOptions::default())?;
-    let found = crate::model::landmarks::Found::of(&t.markers);
+    let mut found = crate::model::landmarks::Found::of(&t.markers);
+    // With a static trial: the landmarks its clusters carry, as the model would read them.
+    let mut cast_note = None;
+    if let Some(p) = static_trial {
+        let st = io::open(p, &OpenOptions::default())?;
+        match crate::model::cast::reconstruct(&t, &st) {
+            Ok(c) => {
+                found = crate::model::landmarks::Found::of(&c.markers);
+                c.mark(&mut found);
+                cast_note = Some(c.notes.join("\n"));
+            }
+            Err(e) => cast_note = Some(format!("clusters with the static trial: {e}")),
+        }
+    }
     let mut doc = serde_json::to_value(crate::trial::summary::of(&t))?;
     doc["labels"] = crate::report::roles_json(&found);
+    if let Some(n) = &cast_note {
+        doc["cast"] = serde_json::Value::String(n.clone());
+    }
     emit(json, &doc, || {
-        crate::trial::summary::text(&t) + &crate::report::roles_text(&found)
+        let extra = cast_note.filter(|n| !n.is_empty()).map(|n| n + "\n");
+        crate::trial::summary::text(&t)
+            + &crate::report::roles_text(&found)
+            + &extra.unwrap_or_default()
     })
 }
 

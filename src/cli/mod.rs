@@ -74,6 +74,10 @@ pub enum Command {
     /// Summarise a trial file (C3D, TRC, MOT/STO, BVH, glTF).
     Inspect {
         file: PathBuf,
+        /// A static trial of the subject: the landmarks the trial lacks that its clusters carry
+        /// from it (CAST) are listed with the cluster that made each.
+        #[arg(long = "static")]
+        static_trial: Option<PathBuf>,
         #[command(flatten)]
         json: JsonOut,
     },

@@ -682,10 +682,39 @@ impl Making<'_> {
             None => {
                 let near = self.found.near(side, &[lat, med, jc]);
                 Some(format!(
-                    "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}",
-                    near_text(&near)
+                    "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}{}",
+                    near_text(&near),
+                    self.clusters_text(side, joint)
                 ))
             }
+        }
+    }
+
+    /// What a static trial would give a joint the labels lack, when the side carries clusters
+    /// the joint's landmarks could ride on ([`crate::model::cast`]).
+    fn clusters_text(&self, side: Side, joint: &str) -> String {
+        let roles: &[&str] = if joint == "knee" {
+            &["shank", "thigh"]
+        } else {
+            &["midfoot", "shank"]
+        };
+        let with: Vec<String> = roles
+            .iter()
+            .filter_map(|r| {
+                let l = self.found.get(r, side);
+                (l.len() >= 3 || (*r == "midfoot" && !l.is_empty())).then(|| {
+                    let names: Vec<&str> = l.iter().map(|f| f.label.as_str()).collect();
+                    format!("the {r} cluster {}", names.join(" "))
+                })
+            })
+            .collect();
+        if with.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; a static trial of the subject (--static FILE) would give its landmarks on {}",
+                with.join(" or ")
+            )
         }
     }
 
@@ -837,7 +866,11 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
         m.arm(side);
     }
     // Both legs or nothing: one leg cannot carry whole-body dynamics.
-    let bare = |l: &Vec<String>| l.len() == 3 && l.iter().all(|x| !x.contains("nearest"));
+    let bare = |l: &Vec<String>| {
+        l.len() == 3
+            && l.iter()
+                .all(|x| !x.contains("nearest") && !x.contains("--static"))
+    };
     if legs_missing.len() == 2 && bare(&legs_missing[0].1) && bare(&legs_missing[1].1) {
         m.missing
             .push("legs: no knee, ankle or toe landmark on either leg".into());

@@ -4,6 +4,7 @@
 pub mod angles;
 pub mod anthropometry;
 pub mod body;
+pub mod cast;
 pub mod chain;
 pub mod grammar;
 pub mod landmarks;

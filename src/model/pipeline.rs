@@ -24,6 +24,10 @@ pub enum ModelError {
         path: std::path::PathBuf,
         source: crate::io::ReadError,
     },
+    /// Clusters and a static trial given (`--static`) could not stand in for the missing
+    /// landmarks.
+    #[error("clusters with the static trial: {0}")]
+    Cast(#[from] crate::model::cast::CastError),
     #[error(transparent)]
     Filter(#[from] SignalError),
     #[error("the trial has no frames")]
@@ -393,7 +397,17 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
     if trial.frames() == 0 {
         return Err(ModelError::Empty);
     }
-    let (mut set, mut notes, found) = choose_set(trial, opts.markerset.as_ref())?;
+    let cast = with_cast(trial, opts)?;
+    let trial = cast.as_ref().map_or(trial, |c| &c.0);
+    let (mut set, mut notes, mut found) = choose_set(trial, opts.markerset.as_ref())?;
+    if let Some((_, hows, cast_notes)) = &cast {
+        notes.extend(cast_notes.iter().cloned());
+        for f in found.iter_mut().flat_map(|f| f.labels.iter_mut()) {
+            if let Some((_, h)) = hows.iter().find(|(l, _)| *l == f.label) {
+                f.how = h.clone();
+            }
+        }
+    }
     let calibrated = calibrate(trial, opts, &mut set, &mut notes)?;
     let (markers, filled) = fill_landmark_gaps(trial, &set, opts.max_gap_s)?;
     let markers = markers.as_ref().unwrap_or(&trial.markers);
@@ -433,6 +447,72 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
     t.motion.length_jumps = jumps;
     t.motion.centre_jump_m = centre_jump;
     Ok(t)
+}
+
+/// The trial with the static trial's landmarks it lacks as virtual markers, rebuilt from its
+/// segments' clusters ([`crate::model::cast`]), when no set is given, its own anatomy is not
+/// enough and a static trial is given (then a failure is the error) or found beside it (then a
+/// failure is a note, and the presets are tried); with how each virtual marker was made and the
+/// notes.
+type WithCast = (Trial, Vec<(String, String)>, Vec<String>);
+
+fn with_cast(trial: &Trial, opts: &ModelOptions) -> Result<Option<WithCast>, ModelError> {
+    if opts.markerset.is_some()
+        || trial.skeleton.is_some()
+        || crate::model::landmarks::resolve(&trial.markers, &trial.subject).is_ok()
+    {
+        return Ok(None);
+    }
+    let found_static;
+    let (st, beside) = match (&opts.static_trial, trial.path.as_ref()) {
+        (Some(st), _) => (st, None),
+        (None, Some(path)) if opts.static_beside => {
+            let Some(p) = static_beside(path) else {
+                return Ok(None);
+            };
+            match crate::io::open(&p, &Default::default()) {
+                Ok(t) => found_static = t,
+                Err(_) => return Ok(None),
+            }
+            (&found_static, Some(p))
+        }
+        _ => return Ok(None),
+    };
+    let cast = match crate::model::cast::reconstruct(trial, st) {
+        Ok(c) => c,
+        Err(e) if beside.is_none() => return Err(e.into()),
+        Err(_) => return Ok(None),
+    };
+    let mut notes = Vec::new();
+    match &beside {
+        Some(p) => notes.push(format!(
+            "static trial found beside the file: {} (its landmarks carried by the clusters)",
+            p.display()
+        )),
+        None => notes.push("the static trial's landmarks carried by the clusters (CAST)".into()),
+    }
+    for (label, how) in &cast.virtual_labels {
+        notes.push(format!("{label}: {how}"));
+    }
+    notes.extend(cast.notes.iter().cloned());
+    // The motion alone: the plates and analog channels stay with the trial the caller holds.
+    let motion = Trial {
+        format: trial.format,
+        point_rate_hz: trial.point_rate_hz,
+        first_frame_time_s: trial.first_frame_time_s,
+        vertical_axis: trial.vertical_axis,
+        markers: cast.markers,
+        analog: None,
+        force_plates: Vec::new(),
+        ground_reactions: Vec::new(),
+        events: trial.events.clone(),
+        subject: trial.subject.clone(),
+        skeleton: None,
+        warnings: Vec::new(),
+        path: trial.path.clone(),
+        ground_reactions_file: None,
+    };
+    Ok(Some((motion, cast.virtual_labels, notes)))
 }
 
 /// Calibrates the set's cluster points on the static trial (given, else one found beside the

@@ -146,6 +146,7 @@ impl App {
         };
         self.detectors.invalidate();
         s.markerset = None;
+        s.static_trial = None;
         self.markerset_panel = MarkerSetPanel::of(&loaded.trial);
         self.labelling.copied_to = None;
         s.loaded = Some(loaded);
@@ -218,6 +219,10 @@ impl App {
             }
             Request::OpenMarkerSet => {
                 markerset_panel::use_file(s, path);
+                return;
+            }
+            Request::OpenStatic => {
+                markerset_panel::use_static(s, path);
                 return;
             }
             Request::ExportPlotCsv | Request::ExportPlotImage { .. } => self

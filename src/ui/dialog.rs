@@ -38,6 +38,8 @@ pub enum Request {
     SaveMarkerSet,
     /// A marker-set JSON file to use for the trial.
     OpenMarkerSet,
+    /// The static trial of the trial on screen (its landmarks carried by the clusters: CAST).
+    OpenStatic,
 }
 
 impl Request {
@@ -45,7 +47,10 @@ impl Request {
     pub fn opens(&self) -> bool {
         matches!(
             self,
-            Request::OpenTrial | Request::ImportLabels | Request::OpenMarkerSet
+            Request::OpenTrial
+                | Request::ImportLabels
+                | Request::OpenMarkerSet
+                | Request::OpenStatic
         )
     }
 
@@ -62,6 +67,7 @@ impl Request {
             Request::ExportLabelsC3d => "Export the labels as C3D events",
             Request::SaveMarkerSet => "Save the marker set",
             Request::OpenMarkerSet => "Use a marker-set file",
+            Request::OpenStatic => "Choose the static trial",
         }
     }
 
@@ -75,6 +81,7 @@ impl Request {
             Request::SaveLabelsAs | Request::ImportLabels => ("session", &["json"]),
             Request::ExportLabelsC3d => ("C3D", &["c3d"]),
             Request::SaveMarkerSet | Request::OpenMarkerSet => ("marker set", &["json"]),
+            Request::OpenStatic => ("static trial", &["c3d", "trc"]),
         }
     }
 }

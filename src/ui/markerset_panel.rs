@@ -254,6 +254,15 @@ impl MarkerSetPanel {
                 *self = MarkerSetPanel::of(trial);
                 action = PanelAction::Reset;
             }
+            if ui
+                .button("Static trial…")
+                .on_hover_text(
+                    "The subject's static trial: the landmarks this trial lacks (epicondyles, malleoli) carried by its clusters (CAST), as `--static FILE`",
+                )
+                .clicked()
+            {
+                action = PanelAction::OpenStatic;
+            }
         });
         if in_use {
             ui.label(
@@ -357,6 +366,10 @@ pub enum PanelAction {
     Open,
     /// Back to the landmarks' own reading.
     Reset,
+    /// Choose the static trial (a file dialog).
+    OpenStatic,
+    /// Stop using the chosen static trial.
+    DropStatic,
 }
 
 impl MarkerSetPanel {
@@ -365,7 +378,21 @@ impl MarkerSetPanel {
     pub fn ui(&mut self, ui: &mut egui::Ui, s: &mut Shared) {
         let Some(l) = &s.loaded else { return };
         let in_use = s.markerset.is_some();
-        let action = self.panel_ui(ui, &l.trial, in_use);
+        let mut action = self.panel_ui(ui, &l.trial, in_use);
+        if let Some((p, _)) = &s.static_trial {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(
+                    egui::RichText::new(format!(
+                        "static trial: {}",
+                        p.file_name().unwrap_or_default().to_string_lossy()
+                    ))
+                    .small(),
+                );
+                if ui.small_button("don't use it").clicked() {
+                    action = PanelAction::DropStatic;
+                }
+            });
+        }
         let stem = s.trial_stem();
         match action {
             PanelAction::None => {}
@@ -378,6 +405,13 @@ impl MarkerSetPanel {
                 s.ask_file(Request::SaveMarkerSet, &format!("{stem}-markerset.json"));
             }
             PanelAction::Open => s.ask_file(Request::OpenMarkerSet, ""),
+            PanelAction::OpenStatic => s.ask_file(Request::OpenStatic, ""),
+            PanelAction::DropStatic => {
+                if s.static_trial.take().is_some() {
+                    s.analyse();
+                    s.notice = Some("analysed again without the chosen static trial".into());
+                }
+            }
             PanelAction::Reset => {
                 if s.markerset.take().is_some() {
                     s.analyse();
@@ -401,6 +435,21 @@ impl MarkerSetPanel {
             Some(Err(r)) => Err(format!("no marker set to save: {r}")),
             None => Err("no marker set to save".into()),
         }
+    }
+}
+
+/// Analyses the trial on screen with a static trial (its landmarks carried by the clusters).
+pub fn use_static(s: &mut Shared, path: &std::path::Path) {
+    match crate::io::open(path, &Default::default()) {
+        Ok(t) => {
+            s.static_trial = Some((path.to_path_buf(), t));
+            s.analyse();
+            s.notice = Some(match s.loaded.as_ref().and_then(|l| l.analysis.as_ref()) {
+                Some(Err(e)) => format!("with the static trial {}: {e}", path.display()),
+                _ => format!("analysed again with the static trial {}", path.display()),
+            });
+        }
+        Err(e) => s.error = Some(format!("static trial {}: {e}", path.display())),
     }
 }
 

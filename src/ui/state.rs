@@ -180,6 +180,9 @@ pub struct Shared {
     /// A marker set to use instead of the one built from the landmarks (the marker-set panel's
     /// or a file's).
     pub markerset: Option<crate::model::markerset::MarkerSet>,
+    /// The static trial chosen for the trial on screen (`--static`): its file and the trial;
+    /// `None`: one found beside the trial's file, if any.
+    pub static_trial: Option<(PathBuf, crate::trial::Trial)>,
     /// Changes at every analysis (the panels recompute what depends on it).
     pub analysis_generation: u64,
     /// A file dialog a panel asked for (and the file name it proposes), opened by the app
@@ -199,6 +202,7 @@ impl Shared {
             data_dir,
             subject: SubjectPanel::default(),
             markerset: None,
+            static_trial: None,
             analysis_generation: 0,
             asked: None,
         }
@@ -239,6 +243,7 @@ impl Shared {
             crate::model::body::Tables::DeLeva
         };
         opts.model.markerset = self.markerset.clone();
+        opts.model.static_trial = self.static_trial.as_ref().map(|(_, t)| t.clone());
         opts
     }
 
