@@ -398,6 +398,7 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
         return Err(ModelError::Empty);
     }
     let cast = with_cast(trial, opts)?;
+    let real_markers = &trial.markers;
     let trial = cast.as_ref().map_or(trial, |c| &c.0);
     let (mut set, mut notes, mut found) = choose_set(trial, opts.markerset.as_ref())?;
     if let Some((_, hows, cast_notes)) = &cast {
@@ -408,7 +409,7 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
             }
         }
     }
-    let calibrated = calibrate(trial, opts, &mut set, &mut notes)?;
+    let calibrated = calibrate(trial, real_markers, opts, &mut set, &mut notes)?;
     let (markers, filled) = fill_landmark_gaps(trial, &set, opts.max_gap_s)?;
     let markers = markers.as_ref().unwrap_or(&trial.markers);
     let up = trial.vertical_axis.unit();
@@ -518,9 +519,11 @@ fn with_cast(trial: &Trial, opts: &ModelOptions) -> Result<Option<WithCast>, Mod
 /// Calibrates the set's cluster points on the static trial (given, else one found beside the
 /// file: one that cannot calibrate the set is not the user's error, the generic offsets stay
 /// and a note says why) and adopts the `--osim` model's hip and knee centres: the centres so
-/// calibrated.
+/// calibrated. The `--osim` centres ride on the trial's own markers (`real`: never on virtual
+/// ones a static trial gave).
 fn calibrate(
     trial: &Trial,
+    real: &crate::trial::Markers,
     opts: &ModelOptions,
     set: &mut MarkerSet,
     notes: &mut Vec<String>,
@@ -573,7 +576,7 @@ fn calibrate(
         ));
     }
     if let Some(osim) = &opts.osim {
-        calibrated.extend(markerset::adopt_model_centres(set, osim, &trial.markers)?);
+        calibrated.extend(markerset::adopt_model_centres(set, osim, real)?);
     }
     Ok(calibrated)
 }

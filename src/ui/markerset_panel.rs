@@ -225,17 +225,9 @@ impl MarkerSetPanel {
         serde_json::to_string_pretty(set).map_err(|e| e.to_string())
     }
 
-    /// The panel. Returns the set to use when the user applies it.
-    pub fn panel_ui(&mut self, ui: &mut egui::Ui, trial: &Trial, in_use: bool) -> PanelAction {
+    /// The panel's buttons: apply, save, use a file, read the labels again, the static trial.
+    fn buttons_ui(&mut self, ui: &mut egui::Ui, trial: &Trial) -> PanelAction {
         let mut action = PanelAction::None;
-        ui.strong("Marker set: which label plays which anatomical role");
-        ui.label(
-            egui::RichText::new(
-                "Read from the labels with the landmark table (assets/landmarks.json); change a role's label and apply. Saved as a marker-set file that `locoproof model --markerset FILE` reads.",
-            )
-            .small()
-            .weak(),
-        );
         ui.horizontal_wrapped(|ui| {
             if ui.button("Apply to the analysis").clicked() {
                 self.built = Some(self.build(trial));
@@ -264,6 +256,20 @@ impl MarkerSetPanel {
                 action = PanelAction::OpenStatic;
             }
         });
+        action
+    }
+
+    /// The panel. Returns the set to use when the user applies it.
+    pub fn panel_ui(&mut self, ui: &mut egui::Ui, trial: &Trial, in_use: bool) -> PanelAction {
+        ui.strong("Marker set: which label plays which anatomical role");
+        ui.label(
+            egui::RichText::new(
+                "Read from the labels with the landmark table (assets/landmarks.json); change a role's label and apply. Saved as a marker-set file that `locoproof model --markerset FILE` reads.",
+            )
+            .small()
+            .weak(),
+        );
+        let action = self.buttons_ui(ui, trial);
         if in_use {
             ui.label(
                 egui::RichText::new("the analysis uses this panel's (or a file's) marker set")
