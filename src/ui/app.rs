@@ -141,6 +141,7 @@ impl App {
             detectors::Reference::first_for(loaded.labels.labels(), &loaded.trial);
         self.detectors.invalidate();
         s.markerset = None;
+        s.static_trial = None;
         self.markerset_panel = MarkerSetPanel::of(&loaded.trial);
         self.labelling.copied_to = None;
         s.loaded = Some(loaded);
@@ -213,6 +214,10 @@ impl App {
             }
             Request::OpenMarkerSet => {
                 markerset_panel::use_file(s, path);
+                return;
+            }
+            Request::OpenStatic => {
+                markerset_panel::use_static(s, path);
                 return;
             }
             Request::ExportPlotCsv | Request::ExportPlotImage { .. } => self
