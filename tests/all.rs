@@ -32,6 +32,8 @@ mod layers;
 mod markers_wild;
 #[path = "model.rs"]
 mod model;
+#[path = "norms.rs"]
+mod norms;
 #[path = "offscreen.rs"]
 mod offscreen;
 #[path = "plate_bookkeeping.rs"]
@@ -60,6 +62,8 @@ mod ui_gaitlab;
 mod ui_labelling;
 #[path = "ui_panels.rs"]
 mod ui_panels;
+#[path = "ui_plots.rs"]
+mod ui_plots;
 #[path = "ui_window.rs"]
 mod ui_window;
 #[path = "verdict.rs"]

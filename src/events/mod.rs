@@ -20,6 +20,7 @@
 //! The support-point sets: heel and toe (heel strike by the heel, toe off by the toe), ankle and
 //! toe, heel alone, ankle alone. The paper's choice for heel-and-toe skeletons is `speed`.
 
+pub mod cycles;
 pub mod score;
 pub mod sources;
 pub mod tsp;

@@ -8,6 +8,7 @@
 pub mod analysis_doc;
 pub mod files;
 pub mod glb;
+pub mod norms;
 pub mod sto;
 pub mod survey;
 pub mod sweep;

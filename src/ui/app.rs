@@ -75,6 +75,8 @@ impl App {
             help_open: false,
             layout_checked: false,
         };
+        let plots = app.shared.settings.plots.clone();
+        app.plots.set_stack(&plots);
         match file {
             Some(p) => app.open(&p),
             None => app.open_sample(),

@@ -91,11 +91,13 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
     let panel = std::env::var("LOCOPROOF_PANEL")
         .ok()
         .and_then(|v| Tool::parse(&v));
-    let plot = std::env::var("LOCOPROOF_PLOT").ok().and_then(|v| {
-        PlotChoice::ALL
-            .into_iter()
-            .find(|c| c.name().replace(' ', "-") == v || c.name() == v)
-    });
+    let plot = std::env::var("LOCOPROOF_PLOT")
+        .ok()
+        .and_then(|v| PlotChoice::parse(&v));
+    // Several plots stacked, top to bottom: `LOCOPROOF_PLOTS=vertical-GRF,knee-angle,knee-moment`.
+    let stack: Option<Vec<String>> = std::env::var("LOCOPROOF_PLOTS")
+        .ok()
+        .map(|v| v.split(',').map(str::to_string).collect());
     eframe::run_native(
         APP_ID,
         options,
@@ -116,6 +118,9 @@ pub fn run(file: Option<PathBuf>, window: WindowOptions) -> anyhow::Result<()> {
             }
             if let Some(p) = plot {
                 app.plots.choice = p;
+            }
+            if let Some(names) = &stack {
+                app.plots.set_stack(names);
             }
             Ok(Box::new(app))
         }),

@@ -38,20 +38,53 @@ pub enum PlotChoice {
     Vertical,
     ForeAft,
     Lateral,
+    HipAngle,
+    KneeAngle,
+    AnkleAngle,
     Hip,
     Knee,
     Ankle,
 }
 
 impl PlotChoice {
-    pub const ALL: [PlotChoice; 6] = [
+    pub const ALL: [PlotChoice; 9] = [
         PlotChoice::Vertical,
         PlotChoice::ForeAft,
         PlotChoice::Lateral,
+        PlotChoice::HipAngle,
+        PlotChoice::KneeAngle,
+        PlotChoice::AnkleAngle,
         PlotChoice::Hip,
         PlotChoice::Knee,
         PlotChoice::Ankle,
     ];
+
+    /// The choice named `name` (its button's text, or with dashes for spaces: `knee-angle`).
+    pub fn parse(name: &str) -> Option<PlotChoice> {
+        let name = name.trim();
+        PlotChoice::ALL
+            .into_iter()
+            .find(|c| c.name() == name || c.name().replace(' ', "-") == name)
+    }
+
+    /// A sagittal joint angle (from the model's centres, in degrees on screen).
+    pub fn is_angle(self) -> bool {
+        matches!(
+            self,
+            PlotChoice::HipAngle | PlotChoice::KneeAngle | PlotChoice::AnkleAngle
+        )
+    }
+
+    /// The quantity of the stored normative bands this choice is drawn against
+    /// ([`crate::events::cycles::Norms`]), if any.
+    pub fn norm_quantity(self) -> Option<&'static str> {
+        match self {
+            PlotChoice::HipAngle => Some("hip_flexion_deg"),
+            PlotChoice::KneeAngle => Some("knee_flexion_deg"),
+            PlotChoice::AnkleAngle => Some("ankle_dorsiflexion_deg"),
+            _ => None,
+        }
+    }
 
     /// The button's text.
     pub fn name(self) -> &'static str {
@@ -59,6 +92,9 @@ impl PlotChoice {
             PlotChoice::Vertical => "vertical GRF",
             PlotChoice::ForeAft => "fore-aft GRF",
             PlotChoice::Lateral => "lateral GRF",
+            PlotChoice::HipAngle => "hip angle",
+            PlotChoice::KneeAngle => "knee angle",
+            PlotChoice::AnkleAngle => "ankle angle",
             PlotChoice::Hip => "hip moment",
             PlotChoice::Knee => "knee moment",
             PlotChoice::Ankle => "ankle moment",
@@ -78,6 +114,8 @@ impl PlotChoice {
             PlotChoice::Vertical => "up +",
             PlotChoice::ForeAft => "forward +",
             PlotChoice::Lateral => "to the right +",
+            PlotChoice::HipAngle | PlotChoice::KneeAngle => "flexion +",
+            PlotChoice::AnkleAngle => "dorsiflexion +",
             PlotChoice::Hip => "extension +",
             PlotChoice::Knee => "extension +",
             PlotChoice::Ankle => "plantar flexion +",
@@ -87,6 +125,9 @@ impl PlotChoice {
     /// The y axis' name with its unit (short: the plot is a few lines high; the sign is said
     /// under the plot).
     pub fn y_label(self, normalised: bool) -> String {
+        if self.is_angle() {
+            return format!("{} (deg)", self.name());
+        }
         let unit = match (self.is_grf(), normalised) {
             (true, false) => "N",
             (true, true) => "% BW",
@@ -125,6 +166,8 @@ pub struct Series {
     pub points: Vec<[f64; 2]>,
     pub kind: SeriesKind,
     pub side: Option<Foot>,
+    /// One gait cycle among others (drawn thin and faint, under their mean), out of the legend.
+    pub thin: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -167,6 +210,19 @@ pub struct PlotData {
     pub warnings: Vec<String>,
     /// The estimated vertical force goes below zero: a line at 0 says the ground cannot pull.
     pub zero_line: bool,
+    /// Filled bands under the curves (over the gait cycle: ± 1 SD over the cycles, the
+    /// normative band).
+    pub areas: Vec<Area>,
+}
+
+/// A filled band between two curves over the same x values.
+#[derive(Clone, Debug)]
+pub struct Area {
+    pub name: String,
+    pub colour: egui::Color32,
+    pub x: Vec<f64>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
 }
 
 /// The adapted curves' colours: the ghost's cyan for the left foot, a light yellow for the
@@ -248,9 +304,9 @@ pub fn over_cycles(points: &[[f64; 2]], heel_strikes: &[f64]) -> Vec<[f64; 2]> {
 }
 
 /// The heel strikes of one foot that the gait cycles run between, and where they come from:
-/// the hand labels when there are two of that foot, else the analysis's events, else the
-/// contacts on plates of that foot.
-pub fn cycle_strikes(l: &Loaded, side: Foot) -> (Vec<f64>, &'static str) {
+/// the hand labels when there are two of that foot, else the file's own events, else the
+/// analysis's detected events (its detector named), else the contacts on plates of that foot.
+pub fn cycle_strikes(l: &Loaded, side: Foot) -> (Vec<f64>, String) {
     let mut hand: Vec<f64> = l
         .labels
         .labels()
@@ -260,15 +316,23 @@ pub fn cycle_strikes(l: &Loaded, side: Foot) -> (Vec<f64>, &'static str) {
         .collect();
     hand.sort_by(f64::total_cmp);
     if hand.len() >= 2 {
-        return (hand, "the hand labels");
+        return (hand, "the hand labels".into());
+    }
+    let trial_side = match side {
+        Foot::Left => crate::trial::Side::Left,
+        Foot::Right => crate::trial::Side::Right,
+    };
+    let file = crate::events::from_labels(&l.trial.events);
+    if file.foot(trial_side).heel_strike.len() >= 2 {
+        return (
+            file.foot(trial_side).heel_strike.clone(),
+            "the file's events".into(),
+        );
     }
     if let Some(Ok(a)) = &l.analysis {
-        let e = match side {
-            Foot::Left => &a.events.left.heel_strike,
-            Foot::Right => &a.events.right.heel_strike,
-        };
+        let e = &a.events.foot(trial_side).heel_strike;
         if e.len() >= 2 {
-            return (e.clone(), "the detected events");
+            return (e.clone(), format!("the detectors ({})", a.events_method));
         }
     }
     let plates: Vec<f64> = l
@@ -278,7 +342,7 @@ pub fn cycle_strikes(l: &Loaded, side: Foot) -> (Vec<f64>, &'static str) {
         .filter(|c| c.side == Some(side))
         .map(|c| c.on_s)
         .collect();
-    (plates, "the plate contacts")
+    (plates, "the plate contacts".into())
 }
 
 /// The plot's data for the trial on screen (see the module documentation).
@@ -300,6 +364,7 @@ pub fn plot_data(
             .push("% BW and N·m/kg need the body mass: set it in the subject panel".into());
     }
     let scale = match (normalised, choice.is_grf(), mass_kg) {
+        _ if choice.is_angle() => 1.0,
         (true, true, Some(m)) => 100.0 / (m * crate::dynamics::GRAVITY_M_S2),
         (true, false, Some(m)) => 1.0 / m,
         _ => 1.0,
@@ -319,7 +384,11 @@ pub fn plot_data(
             curves.estimated_grf(a, adapted);
         }
     } else if let Some(a) = analysed {
-        curves.moments(a, adapted);
+        if choice.is_angle() {
+            curves.angles(a, adapted);
+        } else {
+            curves.moments(a, adapted);
+        }
     }
     let span = curves.span;
     data.series = curves.series;
@@ -328,7 +397,7 @@ pub fn plot_data(
         pull_warnings(&mut data, mass_kg, scale, normalised);
     }
     if view.gait_cycle {
-        on_gait_cycle(&mut data, l);
+        on_gait_cycle(&mut data, l, choice);
     } else {
         on_time(&mut data, l);
     }
@@ -344,6 +413,8 @@ pub fn plot_data(
                 choice.name(),
                 if choice.is_grf() {
                     "no plates and no model"
+                } else if choice.is_angle() {
+                    "the angles need a model"
                 } else {
                     "the moments need a model"
                 }
@@ -378,6 +449,7 @@ impl Curves {
             points,
             kind,
             side,
+            thin: false,
         });
     }
 
@@ -492,6 +564,51 @@ impl Curves {
         }
     }
 
+    /// The sagittal angle of the chosen joint per foot (degrees, as the model gives them), and
+    /// the adapted motion's.
+    fn angles(&mut self, a: &Analysis, adapted: Option<&Analysis>) {
+        let choice = self.choice;
+        let pick = |g: &crate::model::angles::Angles, side: Foot| -> Vec<f64> {
+            let s = match side {
+                Foot::Left => &g.left,
+                Foot::Right => &g.right,
+            };
+            match choice {
+                PlotChoice::HipAngle => s.hip_flexion_deg.clone(),
+                PlotChoice::AnkleAngle => s.ankle_dorsiflexion_deg.clone(),
+                _ => s.knee_flexion_deg.clone(),
+            }
+        };
+        let what = match choice {
+            PlotChoice::HipAngle => "hip flexion",
+            PlotChoice::AnkleAngle => "ankle dorsiflexion",
+            _ => "knee flexion",
+        };
+        for side in [Foot::Left, Foot::Right] {
+            let v = pick(&a.model.angles, side);
+            let pts = self.frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN));
+            self.push(
+                format!("{what}, {}", side.name()),
+                timeline::foot_colour(side),
+                pts,
+                SeriesKind::Measured,
+                Some(side),
+            );
+        }
+        let Some(r) = adapted else { return };
+        for side in [Foot::Left, Foot::Right] {
+            let v = pick(&r.model.angles, side);
+            let pts = self.frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN));
+            self.push(
+                format!("{what}, adapted, {}", side.name()),
+                adapted_colour(side),
+                pts,
+                SeriesKind::Adapted,
+                Some(side),
+            );
+        }
+    }
+
     /// The sagittal moment of the chosen joint per foot: from the measured GRF, the estimated
     /// one, and the adapted motion's.
     fn moments(&mut self, a: &Analysis, adapted: Option<&Analysis>) {
@@ -564,6 +681,8 @@ fn model_note(
         (None, Some(Err(e))) => {
             let what = if choice.is_grf() {
                 "no estimate"
+            } else if choice.is_angle() {
+                "no angles"
             } else {
                 "no moments"
             };
@@ -605,33 +724,92 @@ fn pull_warnings(data: &mut PlotData, mass_kg: Option<f64>, scale: f64, normalis
     }
 }
 
-/// The curves over each foot's gait cycles (0–100 %), with where the cycles come from.
-fn on_gait_cycle(data: &mut PlotData, l: &Loaded) {
+/// The curves over each foot's gait cycles (0–100 %): each cycle a thin line, their mean a
+/// line in the curve's style with ± 1 SD filled, and the normative band of `choice` when there
+/// is one; with where the cycles come from.
+fn on_gait_cycle(data: &mut PlotData, l: &Loaded, choice: PlotChoice) {
+    use crate::events::cycles::{self, CycleStats};
     let strikes = [Foot::Left, Foot::Right].map(|f| cycle_strikes(l, f));
     let mut said = Vec::new();
     let mut cycled = Vec::new();
-    for mut s in std::mem::take(&mut data.series) {
+    let x: Vec<f64> = (0..cycles::CYCLE_POINTS).map(|p| p as f64).collect();
+    for s in std::mem::take(&mut data.series) {
         let Some(side) = s.side else {
             said.push(format!("{}: no foot, not on the cycle", s.name));
             continue;
         };
         let (hs, _) = &strikes[usize::from(side == Foot::Right)];
-        s.points = over_cycles(&s.points, hs);
-        cycled.push(s);
+        let (t, v): (Vec<f64>, Vec<f64>) = s.points.iter().map(|p| (p[0], p[1])).unzip();
+        let cut = cycles::cut(&t, &v, hs);
+        let complete: Vec<&cycles::Cycle> = cut.iter().filter(|c| c.complete()).collect();
+        let mut thin = s.clone();
+        thin.thin = true;
+        thin.points = over_cycles(&s.points, hs);
+        cycled.push(thin);
+        let rows: Vec<&[f64]> = complete.iter().map(|c| c.values.as_slice()).collect();
+        if let Some(st) = CycleStats::of_values(&rows) {
+            data.areas.push(Area {
+                name: format!("{} ± 1 SD", s.name),
+                colour: s.colour.gamma_multiply(0.22),
+                x: x.clone(),
+                lo: st.mean.iter().zip(&st.sd).map(|(m, d)| m - d).collect(),
+                hi: st.mean.iter().zip(&st.sd).map(|(m, d)| m + d).collect(),
+            });
+            let mut mean = s.clone();
+            mean.name = format!(
+                "{}, mean of {}",
+                s.name,
+                super::count(st.cycles, "cycle", None)
+            );
+            mean.points = x.iter().zip(&st.mean).map(|(x, m)| [*x, *m]).collect();
+            cycled.push(mean);
+        }
     }
     data.series = cycled;
     for (side, (hs, from)) in [Foot::Left, Foot::Right].iter().zip(&strikes) {
         data.notes.push(format!(
-            "{}: {} cycles from {from}",
+            "{}: {} from {from}",
             side.name(),
-            hs.len().saturating_sub(1)
+            super::count(hs.len().saturating_sub(1), "cycle", None)
         ));
     }
     data.notes.extend(said);
-    data.notes
-        .push("no normative band: none with a source for this lab's data".into());
+    normative_band(data, choice);
     data.x_label = "gait cycle (%), heel strike to heel strike".into();
     data.x_range = (0.0, 100.0);
+}
+
+/// The stored normative band of `choice` (mean ± 1 SD), said in the notes; or why none.
+fn normative_band(data: &mut PlotData, choice: PlotChoice) {
+    let norms = crate::events::cycles::Norms::stored();
+    let band = choice
+        .norm_quantity()
+        .and_then(|q| Some((norms.as_ref().ok()?.band(q)?, *norms.as_ref().ok()?)));
+    match (band, &norms) {
+        (Some((b, n)), _) => {
+            let st = &b.stats;
+            data.areas.insert(
+                0,
+                Area {
+                    name: format!("{} mean ± 1 SD", n.name),
+                    colour: egui::Color32::from_gray(150).gamma_multiply(0.3),
+                    x: (0..st.mean.len()).map(|p| p as f64).collect(),
+                    lo: st.mean.iter().zip(&st.sd).map(|(m, d)| m - d).collect(),
+                    hi: st.mean.iter().zip(&st.sd).map(|(m, d)| m + d).collect(),
+                },
+            );
+            data.notes.push(format!(
+                "grey band: {}, {} pooled, mean ± 1 SD",
+                n.name,
+                super::count(st.cycles, "cycle", None)
+            ));
+        }
+        (_, Err(e)) => data.notes.push(format!("no normative band: {e}")),
+        _ => data.notes.push(format!(
+            "no normative band for the {}: the corpus' walks band the sagittal angles only",
+            choice.name()
+        )),
+    }
 }
 
 /// The curves over time: from the trial's first frame to its last, or a curve's last value.
@@ -736,34 +914,79 @@ fn nice_grid(input: egui_plot::GridInput, limit: (f64, f64)) -> (Vec<egui_plot::
     (marks, step)
 }
 
-/// The legend, in a row under the plot (the plot's own legend draws dots and covers the
-/// curves' ends): each curve's name after a sample of its line, in its colour, width and style.
-fn legend_ui(ui: &mut egui::Ui, series: &[Series], zero_line: bool) {
-    let mut seen: Vec<(&str, egui::Color32, LineStyle, f32)> = Vec::new();
-    for c in series {
-        if !seen.iter().any(|s| s.0 == c.name) {
-            seen.push((&c.name, c.colour, c.kind.style(), c.kind.width()));
+/// What a line of the legend shows: a sample of a line (colour, style, width) or, without a
+/// style, a filled swatch.
+type LegendEntry = (String, egui::Color32, Option<LineStyle>, f32);
+
+/// The legend's entries of the plots shown: with one plot each curve by its name; with several,
+/// each foot and kind of curve once ("left, estimated"), the thin cycles left out, the filled
+/// bands by name (the ± 1 SD of each foot once).
+fn legend_entries(datas: &[PlotData]) -> Vec<LegendEntry> {
+    let mut seen: Vec<LegendEntry> = Vec::new();
+    let mut add = |e: LegendEntry| {
+        if !seen.iter().any(|s| s.0 == e.0) {
+            seen.push(e);
+        }
+    };
+    // Several plots, or cycles (a mean and a band per curve): the feet and kinds once each.
+    let several = datas.len() > 1 || datas.iter().any(|d| !d.areas.is_empty());
+    for d in datas {
+        for a in &d.areas {
+            let name = match (several, a.name.contains("corpus")) {
+                (true, false) => "± 1 SD over the cycles".to_string(),
+                _ => a.name.clone(),
+            };
+            add((name, a.colour.gamma_multiply(2.5), None, 0.0));
+        }
+        for c in d.series.iter().filter(|c| !c.thin) {
+            let name = match (several, c.side) {
+                (true, Some(side)) => {
+                    let kind = match c.kind {
+                        SeriesKind::Measured => "measured",
+                        SeriesKind::Estimated => "estimated",
+                        SeriesKind::Adapted => "adapted",
+                    };
+                    format!("{}, {kind}", side.name())
+                }
+                _ => c.name.clone(),
+            };
+            add((name, c.colour, Some(c.kind.style()), c.kind.width()));
+        }
+        if d.zero_line {
+            add((
+                "0: the ground cannot pull".into(),
+                egui::Color32::from_rgb(230, 90, 90),
+                Some(LineStyle::dashed_loose()),
+                1.0,
+            ));
         }
     }
-    if zero_line {
-        seen.push((
-            "0: the ground cannot pull",
-            egui::Color32::from_rgb(230, 90, 90),
-            LineStyle::dashed_loose(),
-            1.0,
-        ));
-    }
+    seen
+}
+
+/// The legend, in a row under the plots (the plot's own legend draws dots and covers the
+/// curves' ends): each entry after a sample of its line, in its colour, width and style
+/// ([`legend_entries`]).
+fn legend_ui(ui: &mut egui::Ui, datas: &[PlotData]) {
+    let seen = legend_entries(datas);
     if seen.is_empty() {
         return;
     }
-    // A row that wraps (placed by the panel's bottom-up layout under the plot).
-    ui.horizontal_wrapped(|ui| {
+    // One row (placed by the panel's bottom-up layout under the plot), cut at the panel's edge:
+    // a row that wraps there is measured one line short in that layout, and the panel grew.
+    ui.horizontal(|ui| {
         ui.spacing_mut().item_spacing.x = 4.0;
         for (name, colour, style, width) in seen {
             let (rect, _) = ui.allocate_exact_size(egui::vec2(26.0, 10.0), egui::Sense::hover());
             let (a, b) = (rect.left_center(), rect.right_center());
             let stroke = egui::Stroke::new(width, colour);
             let painter = ui.painter();
+            let Some(style) = style else {
+                painter.rect_filled(rect.shrink2(egui::vec2(1.0, 1.5)), 1.0, colour);
+                ui.label(egui::RichText::new(name).small().color(colour));
+                ui.add_space(8.0);
+                continue;
+            };
             match style {
                 LineStyle::Solid => {
                     painter.line_segment([a, b], stroke);
@@ -852,7 +1075,26 @@ fn view_span(plot: &mut egui_plot::PlotUi, data: &PlotData, full: (f64, f64)) {
     if (span.0 - shown.0).abs() > 1e-12 || (span.1 - shown.1).abs() > 1e-12 {
         plot.set_plot_bounds_x(span.0..=span.1);
     }
-    if let Some((lo, hi)) = y_range_in(&data.series, span, data.zero_line) {
+    let areas = data.areas.iter().flat_map(|a| {
+        a.x.iter()
+            .zip(a.lo.iter().zip(&a.hi))
+            .filter(|(x, _)| **x >= span.0 && **x <= span.1)
+            .flat_map(|(_, (lo, hi))| [*lo, *hi])
+    });
+    let (alo, ahi) = areas
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |r, v| {
+            (r.0.min(v), r.1.max(v))
+        });
+    let fitted = y_range_in(&data.series, span, data.zero_line).map(|(lo, hi)| {
+        if alo <= ahi {
+            let pad = 0.06 * (ahi - alo);
+            (lo.min(alo - pad), hi.max(ahi + pad))
+        } else {
+            (lo, hi)
+        }
+    });
+    if let Some((lo, hi)) = fitted {
         let (y0, y1) = (b.min()[1], b.max()[1]);
         if ((lo - y0).abs() + (hi - y1).abs()) > 1e-3 * (hi - lo) {
             // A zoom this frame moves the span after this: fit again at the next frame.
@@ -865,7 +1107,12 @@ fn view_span(plot: &mut egui_plot::PlotUi, data: &PlotData, full: (f64, f64)) {
 /// The plot panel's own state: which curves, how they are shown, and where it was last drawn.
 #[derive(Debug)]
 pub struct PlotsPanel {
+    /// The top plot's curves (the one exported).
     pub choice: PlotChoice,
+    /// The plots stacked under it, top to bottom, sharing its time axis and cursor.
+    pub more: Vec<PlotChoice>,
+    /// Each plot's choice, data area on screen and x range, as last drawn, top to bottom.
+    pub areas: Vec<(PlotChoice, egui::Rect, (f64, f64))>,
     /// How the plot shows its curves (units, time or gait cycle).
     pub view: PlotView,
     /// Reset the plot's zoom at the next frame.
@@ -885,6 +1132,8 @@ impl Default for PlotsPanel {
     fn default() -> Self {
         PlotsPanel {
             choice: PlotChoice::Vertical,
+            more: Vec::new(),
+            areas: Vec::new(),
             view: PlotView::default(),
             reset: false,
             area: None,
@@ -898,10 +1147,44 @@ impl PlotsPanel {
     /// The plot's data for the trial on screen and the current choice, with the adapted
     /// motion's curves when they are asked for.
     pub fn data(&self, s: &Shared, adapted: Option<&Analysis>) -> PlotData {
+        self.data_of(s, self.choice, adapted)
+    }
+
+    /// The data of the plot of `choice`.
+    pub fn data_of(&self, s: &Shared, choice: PlotChoice, adapted: Option<&Analysis>) -> PlotData {
         match &s.loaded {
-            Some(l) => plot_data(l, self.choice, self.view, adapted),
+            Some(l) => plot_data(l, choice, self.view, adapted),
             None => PlotData::default(),
         }
+    }
+
+    /// The plots shown, top to bottom: the top one's choice, then the others (each once).
+    pub fn stack(&self) -> Vec<PlotChoice> {
+        let mut out = vec![self.choice];
+        for c in &self.more {
+            if !out.contains(c) {
+                out.push(*c);
+            }
+        }
+        out
+    }
+
+    /// Sets the plots shown from their names (the settings' or the command line's), top to
+    /// bottom; names no choice has are passed over, and nothing changes when none is known.
+    pub fn set_stack<S: AsRef<str>>(&mut self, names: &[S]) {
+        let known: Vec<PlotChoice> = names
+            .iter()
+            .filter_map(|n| PlotChoice::parse(n.as_ref()))
+            .collect();
+        if let Some((first, rest)) = known.split_first() {
+            self.choice = *first;
+            self.more = rest.to_vec();
+        }
+    }
+
+    /// The names of the plots shown, as the settings keep them.
+    pub fn stack_names(&self) -> Vec<String> {
+        self.stack().iter().map(|c| c.name().to_string()).collect()
     }
 
     /// A proposed file name for an export of the plot.
@@ -932,58 +1215,104 @@ impl PlotsPanel {
         }
     }
 
-    /// The plot panel: the choice of curves and units, the export menu, the notes and legend
-    /// under the plot; a click on the plot moves in time.
+    /// The plot panel: the choice of curves and units, the export menu, the plots stacked
+    /// (one time axis and cursor for all: a zoom or pan of one is every one's), the notes and
+    /// legend under them; a click on a plot moves in time.
     pub fn ui(&mut self, ui: &mut egui::Ui, s: &mut Shared, adapted: Option<&Analysis>) {
         self.controls_ui(ui, s);
-        let data = self.data(s, adapted);
+        let names = self.stack_names();
+        if s.settings.plots != names {
+            s.settings.plots = names;
+        }
+        let stack = self.stack();
+        let datas: Vec<PlotData> = stack.iter().map(|c| self.data_of(s, *c, adapted)).collect();
         let Some(l) = &s.loaded else {
             // A panel takes its content's height: filled, it keeps what the splitter set.
             ui.allocate_space(ui.available_size_before_wrap());
             return;
         };
-        let (x0, x1) = data.x_range;
-        // The whole time span with a little room at each end so that the first and last tick
-        // labels are not cut (the ticks themselves stop at the data's ends).
+        // One time span for all (the data's widest), with a little room at each end so that the
+        // first and last tick labels are not cut (the ticks themselves stop at the data's ends).
+        let (x0, x1) = datas
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, d| {
+                (r.0.min(d.x_range.0), r.1.max(d.x_range.1))
+            });
         let full = (x0 - 0.015 * (x1 - x0), x1 + 0.015 * (x1 - x0));
         let cycle = self.view.gait_cycle;
         let now = s.time_s;
         let mut clicked = None;
+        let reset = std::mem::take(&mut self.reset);
+        self.areas.clear();
         ui.with_layout(egui::Layout::bottom_up(egui::Align::Min), |ui| {
-            notes_ui(ui, &data, l, cycle);
-            legend_ui(ui, &data.series, data.zero_line);
-            // What is left above the notes is the plot's: the panel's content fills it exactly, so
-            // that the panel keeps the height its splitter set (a panel shrinks to its content, and
-            // a guessed notes height made it shrink at every frame, down to its minimum).
-            let mut plot = self
-                .plot_of(&data, l, full)
-                .height(ui.available_height().max(60.0));
-            if std::mem::take(&mut self.reset) {
-                plot = plot.reset();
-            }
-            let colours = (
-                ui.visuals().strong_text_color(),
-                ui.visuals().weak_text_color(),
-            );
-            let mut pointer = None;
-            let response = plot.show(ui, |plot| {
-                view_span(plot, &data, full);
-                draw_curves(plot, &data);
-                if !cycle {
-                    draw_events(plot, l, now, colours);
+            notes_ui(ui, &datas, l, cycle);
+            legend_ui(ui, &datas);
+            // What is left above the notes is the plots': the panel's content fills it exactly,
+            // so that the panel keeps the height its splitter set (a panel shrinks to its
+            // content, and a guessed notes height made it shrink at every frame).
+            ui.with_layout(egui::Layout::top_down(egui::Align::Min), |ui| {
+                let gap = ui.spacing().item_spacing.y;
+                let n = datas.len() as f32;
+                let each = ((ui.available_height() - gap * (n - 1.0)) / n).max(60.0);
+                for (k, (choice, data)) in stack.iter().zip(&datas).enumerate() {
+                    let last = k + 1 == datas.len();
+                    let mut plot = self
+                        .plot_of(*choice, data, l, full)
+                        .height(each)
+                        .show_axes([last, true]);
+                    if reset {
+                        plot = plot.reset();
+                    }
+                    if let Some(t) = self.one_plot_ui(ui, plot, data, l, (now, full)) {
+                        clicked = Some(t.clamp(x0, x1));
+                    }
+                    if let Some(a) = self.areas.last_mut() {
+                        a.0 = *choice;
+                    }
                 }
-                pointer = plot.pointer_coordinate();
             });
-            let t = &response.transform;
-            self.area = Some((*t.frame(), (t.bounds().min()[0], t.bounds().max()[0])));
-            self.y = Some((t.bounds().min()[1], t.bounds().max()[1]));
-            if !cycle && response.response.clicked() {
-                clicked = pointer.map(|p| p.x.clamp(x0, x1));
-            }
         });
-        if let Some(t) = clicked {
+        if let Some(t) = clicked.filter(|_| !cycle) {
             s.seek(t);
         }
+    }
+
+    /// One plot of the stack shown; its area kept (the first's also in `area` and `y`). Returns
+    /// the time clicked at. `at`: the current time and the whole x span.
+    fn one_plot_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        plot: Plot<'_>,
+        data: &PlotData,
+        l: &Loaded,
+        at: (f64, (f64, f64)),
+    ) -> Option<f64> {
+        let (now, full) = at;
+        let cycle = self.view.gait_cycle;
+        let colours = (
+            ui.visuals().strong_text_color(),
+            ui.visuals().weak_text_color(),
+        );
+        let mut pointer = None;
+        let response = plot.show(ui, |plot| {
+            view_span(plot, data, full);
+            draw_curves(plot, data);
+            if !cycle {
+                draw_events(plot, l, now, colours);
+            }
+            pointer = plot.pointer_coordinate();
+        });
+        let t = &response.transform;
+        let shown = (t.bounds().min()[0], t.bounds().max()[0]);
+        if self.areas.is_empty() {
+            self.area = Some((*t.frame(), shown));
+            self.y = Some((t.bounds().min()[1], t.bounds().max()[1]));
+        }
+        self.areas.push((self.choice, *t.frame(), shown));
+        if response.response.clicked() {
+            return pointer.map(|p| p.x);
+        }
+        None
     }
 
     /// The row over the plot: the curves' choice, the units, the time or cycle axis, a reset
@@ -1000,11 +1329,16 @@ impl PlotsPanel {
                 })
                 .response
                 .labelled_by(label.id);
+            self.stack_menu_ui(ui);
             ui.separator();
-            let unit = if self.choice.is_grf() {
-                "% BW"
-            } else {
-                "N·m/kg"
+            let stack = self.stack();
+            let unit = match (
+                stack.iter().any(|c| c.is_grf()),
+                stack.iter().any(|c| !c.is_grf() && !c.is_angle()),
+            ) {
+                (true, true) => "% BW, N·m/kg",
+                (false, true) => "N·m/kg",
+                _ => "% BW",
             };
             ui.checkbox(&mut self.view.normalised, unit)
                 .on_hover_text("divided by the body weight (GRF) or the body mass (moments)");
@@ -1036,8 +1370,39 @@ impl PlotsPanel {
         });
     }
 
+    /// The menu of the plots stacked under the top one: a box per choice, in the menu's order.
+    fn stack_menu_ui(&mut self, ui: &mut egui::Ui) {
+        let n = self.stack().len();
+        ui.menu_button(format!("stacked: {n}"), |ui| {
+            ui.label("plots under the top one (one time axis):");
+            for c in PlotChoice::ALL {
+                if c == self.choice {
+                    continue;
+                }
+                let mut on = self.more.contains(&c);
+                if ui.checkbox(&mut on, c.name()).changed() {
+                    if on {
+                        self.more.push(c);
+                        self.more
+                            .sort_by_key(|m| PlotChoice::ALL.iter().position(|a| a == m));
+                    } else {
+                        self.more.retain(|m| *m != c);
+                    }
+                }
+            }
+        })
+        .response
+        .on_hover_text("several plots stacked, sharing the time axis and the cursor");
+    }
+
     /// The plot itself: its grid, tick labels, hover text, axes, and what zooms and pans.
-    fn plot_of(&self, data: &PlotData, l: &Loaded, full: (f64, f64)) -> Plot<'static> {
+    fn plot_of(
+        &self,
+        choice: PlotChoice,
+        data: &PlotData,
+        l: &Loaded,
+        full: (f64, f64),
+    ) -> Plot<'static> {
         let (x0, x1) = data.x_range;
         let x_step = Rc::new(Cell::new(1.0f64));
         let y_step = Rc::new(Cell::new(1.0f64));
@@ -1051,7 +1416,10 @@ impl PlotsPanel {
             .unwrap_or("")
             .trim_end_matches(')')
             .to_string();
-        Plot::new(("plot", &l.name, self.choice, cycle, self.view.normalised))
+        let link = egui::Id::unique(("plots linked", &l.name, cycle));
+        Plot::new(("plot", &l.name, choice, cycle, self.view.normalised))
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
             .show_background(false)
             .grid_spacing(40.0..=300.0)
             .x_grid_spacer(move |i| {
@@ -1110,9 +1478,19 @@ fn hover_text(pos: &egui_plot::HoverPosition<'_>, cycle: bool, unit: &str) -> St
 
 /// The notes and warnings under the plot, one line each, cut to the width (the whole text on
 /// hover).
-fn notes_ui(ui: &mut egui::Ui, data: &PlotData, l: &Loaded, cycle: bool) {
+fn notes_ui(ui: &mut egui::Ui, datas: &[PlotData], l: &Loaded, cycle: bool) {
     let too_many = l.labels.labels().len() > MAX_EVENT_LINES;
-    let mut notes = data.notes.clone();
+    let once = |lists: Vec<&Vec<String>>| {
+        let mut out: Vec<String> = Vec::new();
+        for n in lists.into_iter().flatten() {
+            if !out.contains(n) {
+                out.push(n.clone());
+            }
+        }
+        out
+    };
+    let mut notes = once(datas.iter().map(|d| &d.notes).collect());
+    let warnings = once(datas.iter().map(|d| &d.warnings).collect());
     if too_many && !cycle {
         notes.push(format!(
             "{} hand labels: too many to draw as lines here (see the track)",
@@ -1124,8 +1502,8 @@ fn notes_ui(ui: &mut egui::Ui, data: &PlotData, l: &Loaded, cycle: bool) {
         ui.add(egui::Label::new(egui::RichText::new(&text).small().weak()).truncate())
             .on_hover_text(text);
     }
-    if !data.warnings.is_empty() {
-        let text = super::plain(&data.warnings.join(" · "));
+    if !warnings.is_empty() {
+        let text = super::plain(&warnings.join(" · "));
         ui.add(
             egui::Label::new(
                 egui::RichText::new(&text)
@@ -1140,14 +1518,21 @@ fn notes_ui(ui: &mut egui::Ui, data: &PlotData, l: &Loaded, cycle: bool) {
 
 /// The curves, each finite run a line, and the zero line when the ground would pull.
 fn draw_curves(plot: &mut egui_plot::PlotUi, data: &PlotData) {
+    for a in &data.areas {
+        plot.add(
+            egui_plot::FilledArea::new(a.name.clone(), &a.x, &a.lo, &a.hi).fill_color(a.colour),
+        );
+    }
     for c in &data.series {
         for run in finite_runs(&c.points) {
-            plot.line(
-                Line::new(c.name.clone(), PlotPoints::from(run))
-                    .color(c.colour)
+            let line = Line::new(c.name.clone(), PlotPoints::from(run));
+            plot.line(if c.thin {
+                line.color(c.colour.gamma_multiply(0.5)).width(0.8)
+            } else {
+                line.color(c.colour)
                     .width(c.kind.width())
-                    .style(c.kind.style()),
-            );
+                    .style(c.kind.style())
+            });
         }
     }
     if data.zero_line {
@@ -1258,6 +1643,7 @@ mod tests {
             points: vec![[0.0, 100.0], [1.0, -5.0], [2.0, 7.0], [3.0, f64::NAN]],
             kind: SeriesKind::Measured,
             side: None,
+            thin: false,
         }];
         let close = |got: Option<(f64, f64)>, want: (f64, f64)| {
             let g = got.unwrap();

@@ -23,6 +23,8 @@ pub struct Settings {
     pub follow: bool,
     /// Playback speed (1 = real time).
     pub speed: f64,
+    /// The plots stacked in the plot panel, top to bottom, by name (empty: the default).
+    pub plots: Vec<String>,
 }
 
 impl Default for Settings {
@@ -31,6 +33,7 @@ impl Default for Settings {
             recent: Vec::new(),
             follow: true,
             speed: 1.0,
+            plots: Vec::new(),
         }
     }
 }

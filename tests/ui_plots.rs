@@ -1,0 +1,165 @@
+#![cfg(feature = "gui")]
+//! The plot panel's stacked plots (issue 27 item 1), driven headless with egui_kittest on
+//! walking2.c3d: three plots shown one above the other sharing one time axis (a Ctrl + wheel zoom
+//! over one zooms them all), the panel's height kept, the joint angles in degrees, and the knee
+//! angle over the gait cycle with each cycle, their mean ± SD and the corpus' normative band.
+
+use std::path::{Path, PathBuf};
+
+use eframe::egui::{self, Modifiers};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use locoproof::ui::{App, PlotChoice};
+
+mod ui_common;
+use ui_common::TempDir;
+
+fn walking2_in(dir: &TempDir) -> PathBuf {
+    let to = dir.path().join("walking2.c3d");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d"),
+        &to,
+    )
+    .unwrap();
+    to
+}
+
+fn harness(app: App) -> Harness<'static, App> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(move |_cc| app);
+    h.run();
+    h
+}
+
+const THREE: [&str; 3] = ["vertical GRF", "knee angle", "knee moment"];
+
+fn three_plots(dir: &TempDir) -> Harness<'static, App> {
+    let mut app = App::with_data_dir(Some(walking2_in(dir)), Some(dir.path().to_path_buf()));
+    app.plots.set_stack(&THREE);
+    let mut h = harness(app);
+    h.run_steps(3);
+    h
+}
+
+/// Three plots, top to bottom, each a share of the panel, none overlapping, all over the same
+/// time span; a Ctrl + wheel over the bottom one zooms all three alike; the panel keeps its
+/// height through it; the settings remember the stack.
+#[test]
+fn three_stacked_plots_share_one_time_axis() {
+    let dir = TempDir::new("stack");
+    let mut h = three_plots(&dir);
+    let panel = h.state().plots.panel.unwrap();
+    let areas = h.state().plots.areas.clone();
+    let choices: Vec<PlotChoice> = areas.iter().map(|a| a.0).collect();
+    assert_eq!(
+        choices,
+        [
+            PlotChoice::Vertical,
+            PlotChoice::KneeAngle,
+            PlotChoice::Knee
+        ]
+    );
+    for w in areas.windows(2) {
+        assert!(
+            w[0].1.bottom() <= w[1].1.top(),
+            "{:?} over {:?}",
+            w[0].1,
+            w[1].1
+        );
+        assert!((w[0].2 .0 - w[1].2 .0).abs() < 1e-9 && (w[0].2 .1 - w[1].2 .1).abs() < 1e-9);
+    }
+    for a in &areas {
+        // The bottom plot gives its time axis' labels part of its share.
+        assert!(a.1.height() > 25.0, "{:?}: {} px", a.0, a.1.height());
+        assert!(panel.contains_rect(a.1), "{:?} outside the panel", a.0);
+    }
+    assert_eq!(h.state().shared.settings.plots, THREE);
+    let (span0, bottom) = (areas[2].2, areas[2].1);
+    h.event(egui::Event::PointerMoved(bottom.center()));
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 200.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Modifiers::CTRL,
+    });
+    h.run_steps(30);
+    let after = h.state().plots.areas.clone();
+    let (a, b) = after[2].2;
+    assert!(
+        b - a < 0.7 * (span0.1 - span0.0),
+        "Ctrl + wheel: {span0:?} became {a}–{b}"
+    );
+    for x in &after {
+        assert!(
+            (x.2 .0 - a).abs() < 1e-9 && (x.2 .1 - b).abs() < 1e-9,
+            "{:?} shows {:?}, the zoomed plot {a}–{b}",
+            x.0,
+            x.2
+        );
+    }
+    let end = h.state().plots.panel.unwrap();
+    assert!(
+        (end.height() - panel.height()).abs() < 1.0,
+        "{panel:?} → {end:?}"
+    );
+}
+
+/// The knee angle is in degrees with its unit on the axis, per foot, from the model.
+#[test]
+fn the_knee_angle_is_in_degrees() {
+    let dir = TempDir::new("angle");
+    let mut h = three_plots(&dir);
+    h.state_mut().plots.choice = PlotChoice::KneeAngle;
+    h.run();
+    let data = h.state().plot_data();
+    assert_eq!(data.y_label, "knee angle (deg)");
+    let values: Vec<f64> = data
+        .series
+        .iter()
+        .flat_map(|s| &s.points)
+        .map(|p| p[1])
+        .filter(|v| v.is_finite())
+        .collect();
+    assert!(values.len() > 100);
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!((40.0..90.0).contains(&max), "knee flexion up to {max}°");
+    assert_eq!(data.series.len(), 2, "left and right");
+}
+
+/// Over the gait cycle the knee angle shows each cycle thin, the mean of each foot's cycles with
+/// ± 1 SD filled, and the corpus' band named "corpus walks (N trials)"; the notes say the cycles
+/// come from the detectors (walking2 has no events and no labels).
+#[test]
+fn the_knee_angle_per_cycle_has_its_band() {
+    let dir = TempDir::new("cycle");
+    let mut h = three_plots(&dir);
+    h.state_mut().plots.choice = PlotChoice::KneeAngle;
+    h.get_by_label("% gait cycle").click();
+    h.run_steps(3);
+    assert!(h.state().plots.view.gait_cycle);
+    let data = h.state().plot_data();
+    assert_eq!(data.x_range, (0.0, 100.0));
+    assert!(data.series.iter().any(|s| s.thin), "no cycle drawn thin");
+    let means: Vec<_> = data.series.iter().filter(|s| !s.thin).collect();
+    assert!(!means.is_empty(), "no mean");
+    for m in &means {
+        assert_eq!(m.points.len(), 101, "{}", m.name);
+        assert!(m.name.contains("mean of"), "{}", m.name);
+    }
+    let band = data
+        .areas
+        .iter()
+        .find(|a| a.name.starts_with("corpus walks ("))
+        .expect("the normative band");
+    assert_eq!(band.lo.len(), 101);
+    assert!(band.lo.iter().zip(&band.hi).all(|(l, h)| l < h));
+    let notes = data.notes.join(" · ");
+    assert!(notes.contains("from the detectors"), "{notes}");
+    assert!(notes.contains("grey band: corpus walks ("), "{notes}");
+    assert!(
+        h.query_all_by_label_contains("corpus walks (").count() >= 1,
+        "the band is not named on screen"
+    );
+}
