@@ -379,10 +379,17 @@ fn analyze_takes_the_plate_choices_of_the_session_beside_the_trial() {
             .arg(&trial)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let contacts = doc["plates"]["contacts"].as_array().unwrap_or_else(|| {
-            panic!("session {with_session}: no plates.contacts in {}", doc["plates"])
+            panic!(
+                "session {with_session}: no plates.contacts in {}",
+                doc["plates"]
+            )
         });
         contacts
             .iter()
@@ -403,6 +410,9 @@ fn analyze_takes_the_plate_choices_of_the_session_beside_the_trial() {
     std::fs::write(&path, session.to_json().unwrap()).unwrap();
     let chosen = fp1(true);
     assert!(chosen["side"].is_null(), "{chosen}");
-    assert!(chosen["why"].as_str().unwrap().contains("set by hand"), "{chosen}");
+    assert!(
+        chosen["why"].as_str().unwrap().contains("set by hand"),
+        "{chosen}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

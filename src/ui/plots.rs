@@ -1256,10 +1256,17 @@ impl PlotsPanel {
                 let each = ((ui.available_height() - gap * (n - 1.0)) / n).max(60.0);
                 for (k, (choice, data)) in stack.iter().zip(&datas).enumerate() {
                     let last = k + 1 == datas.len();
+                    let stacked = datas.len() > 1;
+                    let (name, unit) = name_and_unit(&data.y_label);
                     let mut plot = self
                         .plot_of(*choice, data, l, full)
                         .height(each)
                         .show_axes([last, true]);
+                    if stacked {
+                        // A rotated name is taller than a stacked plot and overlapped its
+                        // neighbours': the unit on the axis, the name in the plot's corner.
+                        plot = plot.y_axis_label(unit);
+                    }
                     if reset {
                         plot = plot.reset();
                     }
@@ -1268,6 +1275,15 @@ impl PlotsPanel {
                     }
                     if let Some(a) = self.areas.last_mut() {
                         a.0 = *choice;
+                        if stacked {
+                            ui.painter().text(
+                                a.1.left_top() + egui::vec2(6.0, 2.0),
+                                egui::Align2::LEFT_TOP,
+                                name,
+                                egui::FontId::proportional(12.0),
+                                ui.visuals().strong_text_color(),
+                            );
+                        }
                     }
                 }
             });
@@ -1578,6 +1594,17 @@ fn draw_events(
         }
     }
     plot.vline(VLine::new("", now).color(colours.0));
+}
+
+/// A plot's y label, `knee angle (deg)`, as its name and its unit: `("knee angle", "deg")`
+/// (the whole label and no unit when it has none in parentheses).
+fn name_and_unit(label: &str) -> (String, String) {
+    match label.rsplit_once(" (") {
+        Some((name, unit)) if unit.ends_with(')') => {
+            (name.to_string(), unit.trim_end_matches(')').to_string())
+        }
+        _ => (label.to_string(), String::new()),
+    }
 }
 
 #[cfg(test)]
