@@ -26,6 +26,22 @@ fn open(shared_name: &str, test_name: &str) -> Trial {
     io::open(&p, &OpenOptions::default()).unwrap()
 }
 
+/// The shank clusters' markers of an OpenSim gait2354 set renamed `R.Shank.1`–`3`: the
+/// gait2354 preset (which comes before the clusters when it fits) then does not fit.
+fn rename_shanks(t: &mut Trial) {
+    for l in t.markers.labels.iter_mut() {
+        for (from, to) in [
+            (".Shank.Upper", ".Shank.1"),
+            (".Shank.Front", ".Shank.2"),
+            (".Shank.Rear", ".Shank.3"),
+        ] {
+            if let Some(side) = l.strip_suffix(from) {
+                *l = format!("{side}{to}");
+            }
+        }
+    }
+}
+
 /// Frames `[a, b)` of a trial's markers, without its file (so that no static is looked for
 /// beside it) and with `drop` removed.
 fn cut(t: &Trial, a: usize, b: usize, drop: &[&str]) -> Trial {
@@ -171,11 +187,16 @@ fn hamner_knee_range_from_clusters_and_static() {
         "opensim-hamner-run/subject02_running.trc",
         "hamner/subject02_running.trc",
     );
-    let run = cut(&run, 0, run.frames(), &[]);
-    let st = open(
+    // The shank clusters' markers renamed (both trials), so that the gait2354 preset, which
+    // comes before the clusters when it fits, does not: the clusters then model the run.
+    let mut run = cut(&run, 0, run.frames(), &[]);
+    let preset_run = run.clone();
+    let mut st = open(
         "opensim-hamner-run/subject02_static.trc",
         "hamner/subject02_static.trc",
     );
+    rename_shanks(&mut run);
+    rename_shanks(&mut st);
     let m = model(&run, Some(&st)).unwrap();
     assert_eq!(m.markerset, "anatomy", "{:?}", m.notes);
     let found = m.found.as_ref().unwrap();
@@ -191,7 +212,7 @@ fn hamner_knee_range_from_clusters_and_static() {
         return;
     }
     let ik = io::mot::read_table(&std::fs::read_to_string(&ik_path).unwrap()).unwrap();
-    let generic = model(&run, None).unwrap();
+    let generic = model(&preset_run, None).unwrap();
     let unfiltered = pipeline::build(
         &run,
         &ModelOptions {
@@ -249,7 +270,8 @@ fn a_bad_static_trial_is_a_clear_error() {
         "opensim-hamner-run/subject02_running.trc",
         "hamner/subject02_running.trc",
     );
-    let run = cut(&run, 0, run.frames(), &[]);
+    let mut run = cut(&run, 0, run.frames(), &[]);
+    rename_shanks(&mut run);
     let e = model(&run, Some(&run)).unwrap_err();
     assert!(matches!(e, ModelError::Cast(_)), "{e}");
     eprintln!("the run as its own static: {e}");
@@ -259,14 +281,16 @@ fn a_bad_static_trial_is_a_clear_error() {
         "opensim-hamner-run/subject02_static.trc",
         "hamner/subject02_static.trc",
     );
-    let clusters_only = cut(&st, 0, st.frames(), &["R.ASIS", "L.ASIS"]);
+    let mut clusters_only = cut(&st, 0, st.frames(), &["R.ASIS", "L.ASIS"]);
+    rename_shanks(&mut clusters_only);
     let e = model(&run, Some(&clusters_only)).unwrap_err();
     eprintln!("a static without a pelvis: {e}");
     assert!(e.to_string().contains("ASIS"), "{e}");
-    let other = open(
+    let mut other = open(
         "opensim-subject01-walk/subject01_static.trc",
         "subject01_static.trc",
     );
+    rename_shanks(&mut other);
     // Its clusters are not this subject's rigid bodies (fit residuals 11–12 mm, over the
     // a-priori 10 mm: a narrow margin, said in the report).
     let e = model(&run, Some(&other)).unwrap_err();

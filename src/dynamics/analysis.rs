@@ -629,18 +629,10 @@ fn analyze_prepared(
     // The detectors' copies of the feet and pelvis are not needed past the events.
     drop(input);
     // Measured series are in the GRF file's frame; both OpenSim files and C3D share the lab.
+    let choices = &opts.plate_choices;
     let measured = gr_src.map(|g| {
         let (series, plates) = (&g.ground_reactions, &g.force_plates);
-        measured_per_foot(
-            series,
-            plates,
-            &times,
-            rate,
-            motion,
-            up,
-            &cts,
-            &opts.plate_choices,
-        )
+        measured_per_foot(series, plates, &times, rate, motion, up, &cts, choices)
     });
     let feet = measured.as_ref();
     let subjected = settle_subject(trial, motion, built, feet, &cts, &times, up, opts);

@@ -164,8 +164,8 @@ impl Norms {
         self.bands.iter().find(|b| b.quantity == quantity)
     }
 
-    /// The bands stored with the program (`assets/norms/corpus_walks.json`, made by `cargo run
-    /// --example norms`), read once.
+    /// The bands stored with the program (`assets/norms/corpus_walks.json`, made by `cargo test --test all
+    /// norms::write_the_stored_norms -- --ignored`), read once.
     pub fn stored() -> Result<&'static Norms, String> {
         static STORED_NORMS: std::sync::OnceLock<Result<Norms, String>> =
             std::sync::OnceLock::new();

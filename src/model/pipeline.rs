@@ -451,17 +451,17 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
 }
 
 /// The trial with the static trial's landmarks it lacks as virtual markers, rebuilt from its
-/// segments' clusters ([`crate::model::cast`]), when no set is given, its own anatomy is not
-/// enough and a static trial is given (then a failure is the error) or found beside it (then a
+/// segments' clusters ([`crate::model::cast`]), when no set is given, neither its own anatomy
+/// nor a preset models it and a static trial is given (then a failure is the error) or found beside it (then a
 /// failure is a note, and the presets are tried); with how each virtual marker was made and the
 /// notes.
 type WithCast = (Trial, Vec<(String, String)>, Vec<String>);
 
 fn with_cast(trial: &Trial, opts: &ModelOptions) -> Result<Option<WithCast>, ModelError> {
-    if opts.markerset.is_some()
-        || trial.skeleton.is_some()
-        || crate::model::landmarks::resolve(&trial.markers, &trial.subject).is_ok()
-    {
+    // Only where nothing else models the trial: its anatomy, and then a preset that fits, come
+    // first (Hamner's run, which the gait2354 preset models with its static's offsets, went from
+    // valid to cannot judge through the clusters: 10.3 / 7.0 / 4.8 % BW against its plates).
+    if opts.markerset.is_some() || trial.skeleton.is_some() || choose_set(trial, None).is_ok() {
         return Ok(None);
     }
     let found_static;

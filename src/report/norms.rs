@@ -7,8 +7,8 @@
 //! strike to heel strike: the file's events when it has two heel strikes of that foot, else the
 //! analysis's detected events), each cycle at 0–100 %; a cycle with a gap or within
 //! [`crate::dynamics::TRIM_S`] of the model's ends is left out. The band is the mean ± SD over
-//! every cycle kept, both sides pooled. `cargo run --example norms` writes
-//! `assets/norms/corpus_walks.json`; `tests/norms.rs` checks the stored file is what [`compute`]
+//! every cycle kept, both sides pooled. `cargo test --test all norms::write_the_stored_norms --
+//! --ignored` writes `assets/norms/corpus_walks.json`; `tests/norms.rs` checks the stored file is what [`compute`]
 //! gives.
 
 use std::path::Path;
@@ -176,7 +176,7 @@ pub fn compute(corpus_dir: &Path) -> Result<Norms> {
         .collect();
     Ok(Norms {
         name: format!("corpus walks ({} trials)", trials.len()),
-        how: "gait-corpus (../shared/data/gait-corpus) C3D walks chosen by MANIFEST.tsv's source column (a clinical bilateral marker set named), each analysed as `locoproof analyze` does (default options), sagittal angles per side cut heel strike to heel strike (the file's events, else the detected ones), 0-100 % in 101 points; cycles with a gap or within 0.2 s of the model's ends left out; mean and sample SD over all cycles kept, both sides pooled; made by `cargo run --example norms`. The subjects' health and age are not stated by the corpus: adult walks as the c3d.org gait samples are, not a clinical normative database. Joint moments are not banded: no trial has both feet's whole stances on plates.".into(),
+        how: "gait-corpus (../shared/data/gait-corpus) C3D walks chosen by MANIFEST.tsv's source column (a clinical bilateral marker set named), each analysed as `locoproof analyze` does (default options), sagittal angles per side cut heel strike to heel strike (the file's events, else the detected ones), 0-100 % in 101 points; cycles with a gap or within 0.2 s of the model's ends left out; mean and sample SD over all cycles kept, both sides pooled; made by `cargo test --test all norms::write_the_stored_norms -- --ignored`. The subjects' health and age are not stated by the corpus: adult walks as the c3d.org gait samples are, not a clinical normative database. Joint moments are not banded: no trial has both feet's whole stances on plates.".into(),
         trials,
         excluded,
         bands,
