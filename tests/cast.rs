@@ -175,10 +175,10 @@ fn range_deg(v: &[f64]) -> f64 {
 
 /// Hamner's run (thigh and shank clusters, no knee or ankle marker) with its static trial (the
 /// epicondyles and malleoli): the knee flexion range of each leg against OpenSim's IK of the
-/// same run (knee_angle_r/l). The issue asks 5°; measured: right 93.6° vs 102.5° (8.9° short),
-/// left 89.1° vs 93.5° (4.4°). The left leg is held to the issue's 5°; the right to 10°, a
+/// same run (knee_angle_r/l). The issue asks 5°; measured: right 94.9° vs 102.5° (7.6° short),
+/// left 89.6° vs 93.5° (3.9°). The left leg is held to the issue's 5°; the right to 10°, a
 /// guard against regressions set after seeing its figure (in-sample: the issue's 5° is not met
-/// on the right leg). Neither the low-pass (unfiltered: 95.1° and 90.1°) nor the static (the preset's
+/// on the right leg). Neither the low-pass (unfiltered: 96.5° and 90.3°) nor the static (the preset's
 /// generic offsets: 95.6° and 88.5°) explains the right leg's gap: our knee angle is the angle
 /// between the hip–knee and knee–ankle lines, OpenSim's a fitted joint of its scaled model.
 #[test]
