@@ -15,12 +15,12 @@ use eframe::egui::{self, Key, Modifiers};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use locoproof::io::{self, OpenOptions};
-use locoproof::session::{Foot, GaitEvent, Label};
+use locoproof::session::{Foot, GaitEvent};
 use locoproof::ui::state::Tool;
 use locoproof::ui::App;
 
 mod ui_common;
-use ui_common::TempDir;
+use ui_common::{labels, TempDir};
 
 fn walking2_in(dir: &Path) -> PathBuf {
     let to = dir.join("walking2.c3d");
@@ -151,17 +151,6 @@ fn events_of(b: &[u8]) -> Vec<(String, String, f64)> {
         .collect()
 }
 
-fn app_labels(h: &Harness<'_, App>) -> Vec<Label> {
-    h.state()
-        .shared
-        .loaded
-        .as_ref()
-        .unwrap()
-        .labels
-        .labels()
-        .to_vec()
-}
-
 #[test]
 fn detector_events_become_labels_are_corrected_and_written_into_the_c3d() {
     let dir = TempDir::new("flow");
@@ -173,7 +162,7 @@ fn detector_events_become_labels_are_corrected_and_written_into_the_c3d() {
         .with_size(egui::vec2(1280.0, 900.0))
         .build_eframe(move |_cc| app);
     h.run();
-    assert!(app_labels(&h).is_empty(), "a fresh copy has no session");
+    assert!(labels(&h).is_empty(), "a fresh copy has no session");
 
     // "use zeni as labels": zeni's events, every one of them, as one undoable change.
     let zeni = h
@@ -188,7 +177,7 @@ fn detector_events_become_labels_are_corrected_and_written_into_the_c3d() {
     h.run();
     h.get_by_label("use zeni as labels").click();
     h.run();
-    let taken = app_labels(&h);
+    let taken = labels(&h);
     assert_eq!(taken, locoproof::ui::detectors::labels_of(&zeni));
     let session = locoproof::session::path_beside(&c3d).unwrap();
     let saved = locoproof::session::load(&session).unwrap().unwrap();
@@ -213,15 +202,15 @@ fn detector_events_become_labels_are_corrected_and_written_into_the_c3d() {
     let mut expected = taken.clone();
     let i = expected.iter().position(|l| *l == moved).unwrap();
     expected[i].time_s += 1.0 / rate;
-    let now = app_labels(&h);
+    let now = labels(&h);
     assert_eq!(now, expected);
     // One undo step brings it back; redo moves it again.
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(app_labels(&h), taken);
+    assert_eq!(labels(&h), taken);
     h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
     h.run();
-    assert_eq!(app_labels(&h), expected);
+    assert_eq!(labels(&h), expected);
 
     // Write into the trial's own file: the question, then "Write".
     h.state_mut().labelling.confirm_write = true;

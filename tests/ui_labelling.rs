@@ -17,7 +17,7 @@ use locoproof::trial::{Event, Side};
 use locoproof::ui::App;
 
 mod ui_common;
-use ui_common::TempDir;
+use ui_common::{labels, TempDir};
 
 fn harness(app: App) -> Harness<'static, App> {
     Harness::builder()
@@ -34,17 +34,6 @@ fn walking2_in(dir: &Path) -> PathBuf {
     )
     .unwrap();
     to
-}
-
-fn labels(h: &Harness<'_, App>) -> Vec<Label> {
-    h.state()
-        .shared
-        .loaded
-        .as_ref()
-        .unwrap()
-        .labels
-        .labels()
-        .to_vec()
 }
 
 fn sample_session(dir: &Path) -> PathBuf {

@@ -48,6 +48,12 @@ pub enum WriteError {
     IsInput { output: PathBuf, input: PathBuf },
 }
 
+/// The [`WriteError::Io`] of a step (`what`) on `path`, from its cause.
+fn io_error(path: &Path, what: &'static str) -> impl FnOnce(io::Error) -> WriteError {
+    let path = path.to_path_buf();
+    move |cause| WriteError::Io { path, what, cause }
+}
+
 const TMP_TAG: &str = ".locoproof-tmp-";
 
 /// Writes `bytes` to `path` atomically (see the module documentation).
@@ -80,14 +86,7 @@ pub fn write_atomic_with(
         std::process::id(),
         COUNTER.fetch_add(1, Ordering::Relaxed)
     ));
-    let err = |what: &'static str| {
-        let p = path.to_path_buf();
-        move |cause| WriteError::Io {
-            path: p,
-            what,
-            cause,
-        }
-    };
+    let err = |what: &'static str| io_error(path, what);
     let result = (|| {
         let file = fs::OpenOptions::new()
             .write(true)
@@ -120,14 +119,7 @@ fn replace(
     path: &Path,
     before_rename: impl FnOnce(&Path) -> io::Result<()>,
 ) -> Result<(), WriteError> {
-    let err = |what: &'static str| {
-        let p = path.to_path_buf();
-        move |cause| WriteError::Io {
-            path: p,
-            what,
-            cause,
-        }
-    };
+    let err = |what: &'static str| io_error(path, what);
     if let Ok(meta) = fs::metadata(dest) {
         file.set_permissions(meta.permissions())
             .map_err(err("cannot keep its permissions"))?;
@@ -354,14 +346,7 @@ pub fn backup_for(path: &Path) -> Option<PathBuf> {
 /// the file is as it was (and a backup made stays).
 pub fn replace_input_keeping_backup(path: &Path, bytes: &[u8]) -> Result<PathBuf, WriteError> {
     let dest = destination(path)?;
-    let err = |what: &'static str| {
-        let p = path.to_path_buf();
-        move |cause| WriteError::Io {
-            path: p,
-            what,
-            cause,
-        }
-    };
+    let err = |what: &'static str| io_error(path, what);
     let old = fs::read(&dest).map_err(err("cannot read it to keep a backup"))?;
     let backup = loop {
         let Some(b) = backup_for(&dest) else {

@@ -1,4 +1,4 @@
-//! What the window's tests share: a temporary folder removed on drop.
+//! What the window's tests share: a temporary folder removed on drop, the hand labels on screen.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -31,4 +31,16 @@ impl Drop for TempDir {
         let _ = std::fs::set_permissions(&self.0, std::fs::Permissions::from_mode(0o755));
         let _ = std::fs::remove_dir_all(&self.0);
     }
+}
+
+/// The hand labels of the trial on screen.
+pub fn labels(h: &egui_kittest::Harness<'_, locoproof::ui::App>) -> Vec<locoproof::session::Label> {
+    h.state()
+        .shared
+        .loaded
+        .as_ref()
+        .unwrap()
+        .labels
+        .labels()
+        .to_vec()
 }
