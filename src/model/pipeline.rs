@@ -397,10 +397,21 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
     if trial.frames() == 0 {
         return Err(ModelError::Empty);
     }
-    let cast = with_cast(trial, opts)?;
+    // Clusters with a static trial only where nothing else models the trial: its anatomy and
+    // the presets come first (Hamner's run, which the gait2354 preset models with its static's
+    // offsets, went from valid to cannot judge through the clusters: 10.3 / 7.0 / 4.8 % BW
+    // against its plates).
+    let chosen = choose_set(trial, opts.markerset.as_ref());
+    let cast = match &chosen {
+        Ok(_) => None,
+        Err(_) => with_cast(trial, opts)?,
+    };
     let real_markers = &trial.markers;
     let trial = cast.as_ref().map_or(trial, |c| &c.0);
-    let (mut set, mut notes, mut found) = choose_set(trial, opts.markerset.as_ref())?;
+    let (mut set, mut notes, mut found) = match (chosen, &cast) {
+        (Err(_), Some(_)) => choose_set(trial, opts.markerset.as_ref())?,
+        (chosen, _) => chosen?,
+    };
     if let Some((_, hows, cast_notes)) = &cast {
         notes.extend(cast_notes.iter().cloned());
         for f in found.iter_mut().flat_map(|f| f.labels.iter_mut()) {
@@ -451,17 +462,15 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
 }
 
 /// The trial with the static trial's landmarks it lacks as virtual markers, rebuilt from its
-/// segments' clusters ([`crate::model::cast`]), when no set is given, neither its own anatomy
-/// nor a preset models it and a static trial is given (then a failure is the error) or found beside it (then a
+/// segments' clusters ([`crate::model::cast`]), for a trial no set models (neither its own
+/// anatomy nor a preset: [`track`] calls it then) when a static trial is given (then a failure is the error) or found beside it (then a
 /// failure is a note, and the presets are tried); with how each virtual marker was made and the
 /// notes.
 type WithCast = (Trial, Vec<(String, String)>, Vec<String>);
 
 fn with_cast(trial: &Trial, opts: &ModelOptions) -> Result<Option<WithCast>, ModelError> {
-    // Only where nothing else models the trial: its anatomy, and then a preset that fits, come
-    // first (Hamner's run, which the gait2354 preset models with its static's offsets, went from
-    // valid to cannot judge through the clusters: 10.3 / 7.0 / 4.8 % BW against its plates).
-    if opts.markerset.is_some() || trial.skeleton.is_some() || choose_set(trial, None).is_ok() {
+    // Called where no set fits ([`track`]); a skeleton's joints are no clusters.
+    if opts.markerset.is_some() || trial.skeleton.is_some() {
         return Ok(None);
     }
     let found_static;

@@ -146,6 +146,19 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
         .iter()
         .map(|s| stance_shape(inp, grf(s.side), s))
         .collect();
+    // An adaptation meets its original's bounds: this motion's plates (it has none) do not count.
+    if let Some(original) = inp.original_walking_bounds {
+        let mut b = original.clone();
+        b.plates = if b.measured_stances == 0 {
+            " (the original motion's)".to_string()
+        } else {
+            format!(
+                " (the original motion's: widened to what its plates show on {})",
+                count_stances(b.measured_stances)
+            )
+        };
+        return (est, b);
+    }
     // The same shapes on the plates, for the stances they measure completely.
     let measured: Vec<StanceShape> = match inp.measured {
         Some(m) => st
@@ -162,18 +175,6 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
             .collect(),
         None => Vec::new(),
     };
-    if let Some(original) = inp.original_walking_bounds {
-        let mut b = original.clone();
-        b.plates = if b.measured_stances == 0 {
-            " (the original motion's)".to_string()
-        } else {
-            format!(
-                " (the original motion's: widened to what its plates show on {})",
-                count_stances(b.measured_stances)
-            )
-        };
-        return (est, b);
-    }
     let (tb, tr) = (ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO);
     let plates = if measured.is_empty() {
         String::new()
