@@ -255,16 +255,48 @@ fn rgb(c: [u8; 3]) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
+/// Draws `charts` top to bottom in `root`, one under the other, sharing one x range (the widest
+/// of their data's) when there are several.
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
-    chart: &Chart,
+    charts: &[Chart],
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{e:?}"));
     root.fill(&WHITE).map_err(e)?;
+    let shared = (charts.len() > 1).then(|| {
+        charts
+            .iter()
+            .map(data_range)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |r, d| {
+                (r.0.min(d.0), r.1.max(d.1))
+            })
+    });
+    for (area, chart) in root
+        .split_evenly((charts.len().max(1), 1))
+        .into_iter()
+        .zip(charts)
+    {
+        draw_one(&area, chart, shared)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// One chart in `root`; `x`: the x range to show instead of the data's own.
+fn draw_one<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    chart: &Chart,
+    x: Option<(f64, f64)>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{e:?}"));
     let (x0, x1, y0, y1) = data_range(chart);
+    let (x0, x1) = x.unwrap_or((x0, x1));
     let pad = (y1 - y0) * 0.05;
     let (y0, y1) = (y0 - pad, y1 + pad);
     // plotters places the ticks (1-2-5 steps inside the range); their labels take the
@@ -272,7 +304,7 @@ where
     let (nx, ny) = (8usize, 6usize);
     let x_step = key_step(&RangedCoordf64::from(x0..x1).key_points(nx));
     let y_step = key_step(&RangedCoordf64::from(y0..y1).key_points(ny));
-    let mut c = ChartBuilder::on(&root)
+    let mut c = ChartBuilder::on(root)
         .caption(&chart.title, ("sans-serif", 22))
         .margin(12)
         // Room for the last x label, centred on the right end of the axis.
@@ -348,29 +380,47 @@ where
             .draw()
             .map_err(e)?;
     }
-    root.present().map_err(e)?;
     Ok(())
+}
+
+/// The size of a stack of `n` charts: one chart's, or 360 px a chart when several.
+fn stack_size(n: usize) -> (u32, u32) {
+    if n <= 1 {
+        SIZE
+    } else {
+        (SIZE.0, 360 * n as u32)
+    }
 }
 
 /// The chart as SVG text.
 pub fn chart_svg(chart: &Chart) -> Result<String> {
+    stack_svg(std::slice::from_ref(chart))
+}
+
+/// Charts one under the other (one x range: the window's stacked plots) as SVG text.
+pub fn stack_svg(charts: &[Chart]) -> Result<String> {
     register();
     let mut svg = String::new();
     draw(
-        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
-        chart,
+        SVGBackend::with_string(&mut svg, stack_size(charts.len())).into_drawing_area(),
+        charts,
     )?;
     Ok(svg)
 }
 
 /// The chart as PNG bytes (8-bit RGB), rendered in memory.
 pub fn chart_png(chart: &Chart) -> Result<Vec<u8>> {
+    stack_png(std::slice::from_ref(chart))
+}
+
+/// Charts one under the other (one x range) as PNG bytes (8-bit RGB), rendered in memory.
+pub fn stack_png(charts: &[Chart]) -> Result<Vec<u8>> {
     register();
-    let (w, h) = SIZE;
+    let (w, h) = stack_size(charts.len());
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
     draw(
-        BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(),
-        chart,
+        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
+        charts,
     )?;
     let mut out = Vec::new();
     let mut encoder = png::Encoder::new(&mut out, w, h);

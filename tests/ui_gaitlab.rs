@@ -638,6 +638,51 @@ fn the_plot_exports_as_png_svg_and_csv() {
     assert!(!csv.contains("NaN"));
 }
 
+/// The export of stacked plots holds every plot of the stack, top to bottom on one time axis:
+/// the SVG each plot's axis name, the CSV each plot's rows under its name, the PNG taller.
+#[test]
+fn stacked_plots_export_every_plot() {
+    let dir = TempDir::new("export-stack");
+    let mut app = App::with_data_dir(None, Some(dir.path().to_path_buf()));
+    let one = app
+        .plot_export(&Request::ExportPlotImage { png: true })
+        .unwrap();
+    app.plots
+        .set_stack(&["vertical GRF", "knee angle", "knee moment"]);
+    let png = app
+        .plot_export(&Request::ExportPlotImage { png: true })
+        .unwrap();
+    let height = |b: &[u8]| u32::from_be_bytes([b[20], b[21], b[22], b[23]]);
+    assert!(
+        height(&png) > height(&one),
+        "{} vs {}",
+        height(&png),
+        height(&one)
+    );
+    let svg = String::from_utf8(
+        app.plot_export(&Request::ExportPlotImage { png: false })
+            .unwrap(),
+    )
+    .unwrap();
+    for name in ["vertical GRF (N)", "knee angle", "knee moment"] {
+        assert!(svg.contains(name), "{name} in the SVG");
+    }
+    let csv = String::from_utf8(app.plot_export(&Request::ExportPlotCsv).unwrap()).unwrap();
+    assert!(
+        csv.starts_with("plot,series,time_s,value\n"),
+        "{}",
+        &csv[..40]
+    );
+    for name in ["vertical GRF", "knee angle", "knee moment"] {
+        let rows = csv
+            .lines()
+            .filter(|r| r.starts_with(&format!("\"{name}\",")))
+            .count();
+        assert!(rows > 100, "{name}: {rows} rows");
+    }
+    assert!(!csv.contains("NaN"));
+}
+
 /// The Adaptation panel in the window on walking2, whose missing markers made `style`,
 /// `step-length` and `femur-tibia` panic (`f64::clamp` with NaN bounds): each slider at 1.01 and
 /// at 0.8 gives an adapted analysis and the panel draws it; Reset gives the original's GRF back.

@@ -183,9 +183,10 @@ impl App {
         self.plot_data().series
     }
 
-    /// The bytes of an export of the plot as shown now (CSV, PNG or SVG).
+    /// The bytes of an export of the plots as shown now (CSV, PNG or SVG): the whole stack.
     pub fn plot_export(&self, what: &Request) -> Result<Vec<u8>, String> {
-        self.plots.export(&self.shared, &self.plot_data(), what)
+        let adapted = adapted_on_plot(&self.adaptation, self.tool);
+        self.plots.export(&self.shared, adapted, what)
     }
 
     /// The plot panel, with the adapted motion's curves when asked for.

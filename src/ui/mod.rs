@@ -28,6 +28,7 @@
 pub mod adaptation;
 pub mod app;
 pub mod c3d_events;
+pub mod decimate;
 pub mod detectors;
 pub mod dialog;
 pub mod facts;

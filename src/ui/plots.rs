@@ -26,6 +26,7 @@ use eframe::egui;
 use egui_plot::{HLine, Line, LineStyle, Plot, PlotPoints, VLine};
 use glam::DVec3;
 
+use super::decimate::{self, Scale};
 use super::dialog::Request;
 use super::state::{Loaded, Shared};
 use super::timeline::{self, plate_colour};
@@ -865,22 +866,47 @@ pub fn chart_of(data: &PlotData, l: &Loaded, title: &str) -> crate::plot::Chart 
 
 /// The plot's data as CSV: `series,x,value` (x in s or % cycle), NaN rows left out.
 pub fn csv_of(data: &PlotData) -> String {
-    let x = if data.x_label.starts_with("time") {
+    let mut text = format!("series,{},value\n", csv_x(data));
+    csv_rows(&mut text, "", data);
+    text
+}
+
+/// The plots' data as CSV: one plot as [`csv_of`]; several as `plot,series,x,value`, the
+/// plot's name first on every row.
+pub fn stack_csv(stack: &[PlotChoice], datas: &[PlotData]) -> String {
+    match datas {
+        [one] => csv_of(one),
+        _ => {
+            let x = datas.first().map_or("time_s", csv_x);
+            let mut text = format!("plot,series,{x},value\n");
+            for (c, d) in stack.iter().zip(datas) {
+                csv_rows(&mut text, &format!("\"{}\",", c.name()), d);
+            }
+            text
+        }
+    }
+}
+
+fn csv_x(data: &PlotData) -> &'static str {
+    if data.x_label.starts_with("time") {
         "time_s"
     } else {
         "cycle_percent"
-    };
-    let mut text = format!("series,{x},value\n");
+    }
+}
+
+fn csv_rows(text: &mut String, prefix: &str, data: &PlotData) {
+    use std::fmt::Write as _;
     for c in &data.series {
         for p in c
             .points
             .iter()
             .filter(|p| p[0].is_finite() && p[1].is_finite())
         {
-            text += &format!("\"{}\",{},{}\n", c.name.replace('"', "'"), p[0], p[1]);
+            let name = c.name.replace('"', "'");
+            let _ = writeln!(text, "{prefix}\"{name}\",{},{}", p[0], p[1]);
         }
     }
-    text
 }
 
 /// More event lines than this are not drawn on the plot (they would hide the curves, and
@@ -1059,8 +1085,12 @@ pub fn y_range_in(series: &[Series], span: (f64, f64), zero: bool) -> Option<(f6
 
 /// Inside the plot, before its items: the time span shown (last frame's, moved by the plain
 /// mouse wheel over the plot and kept inside the data) and the y axis fitted to the curves in
-/// that span.
-fn view_span(plot: &mut egui_plot::PlotUi, data: &PlotData, full: (f64, f64)) {
+/// that span. Returns them: (x span, y range), `None` when no curve has a value in the span.
+fn view_span(
+    plot: &mut egui_plot::PlotUi,
+    data: &PlotData,
+    full: (f64, f64),
+) -> Option<((f64, f64), (f64, f64))> {
     let b = plot.plot_bounds();
     let shown = (b.min()[0], b.max()[0]);
     let mut span = shown;
@@ -1102,6 +1132,7 @@ fn view_span(plot: &mut egui_plot::PlotUi, data: &PlotData, full: (f64, f64)) {
         }
         plot.set_plot_bounds_y(lo..=hi);
     }
+    fitted.map(|y| (span, y))
 }
 
 /// The plot panel's own state: which curves, how they are shown, and where it was last drawn.
@@ -1187,31 +1218,42 @@ impl PlotsPanel {
         self.stack().iter().map(|c| c.name().to_string()).collect()
     }
 
-    /// A proposed file name for an export of the plot.
+    /// A proposed file name for an export of the plots: the trial's, then each plot's.
     fn file_name(&self, s: &Shared, ext: &str) -> String {
         let trial = s.loaded.as_ref().map_or("locoproof".to_string(), |l| {
             let n = l.name.rsplit('/').next().unwrap_or(&l.name);
             n.split(' ').next().unwrap_or(n).to_string()
         });
-        format!("{trial}-{}.{ext}", self.choice.name().replace(' ', "-"))
+        let plots = self.stack_names().join("+").replace(' ', "-");
+        format!("{trial}-{plots}.{ext}")
     }
 
-    /// The bytes of an export of `data` (CSV, PNG or SVG).
-    pub fn export(&self, s: &Shared, data: &PlotData, what: &Request) -> Result<Vec<u8>, String> {
+    /// The bytes of an export of the plots shown (CSV, PNG or SVG): every plot of the stack, top
+    /// to bottom, on one time axis.
+    pub fn export(
+        &self,
+        s: &Shared,
+        adapted: Option<&Analysis>,
+        what: &Request,
+    ) -> Result<Vec<u8>, String> {
         let Some(l) = &s.loaded else {
             return Err("no trial".into());
         };
-        let title = format!("{}: {}, {}", l.name, data.y_label, self.choice.sign());
+        let stack = self.stack();
+        let datas: Vec<PlotData> = stack.iter().map(|c| self.data_of(s, *c, adapted)).collect();
+        let charts: Vec<crate::plot::Chart> = stack
+            .iter()
+            .zip(&datas)
+            .map(|(c, d)| chart_of(d, l, &format!("{}: {}, {}", l.name, d.y_label, c.sign())))
+            .collect();
         match what {
             Request::ExportPlotImage { png: true } => {
-                crate::plot::chart_png(&chart_of(data, l, &title)).map_err(|e| e.to_string())
+                crate::plot::stack_png(&charts).map_err(|e| e.to_string())
             }
-            Request::ExportPlotImage { png: false } => {
-                crate::plot::chart_svg(&chart_of(data, l, &title))
-                    .map(String::into_bytes)
-                    .map_err(|e| e.to_string())
-            }
-            _ => Ok(csv_of(data).into_bytes()),
+            Request::ExportPlotImage { png: false } => crate::plot::stack_svg(&charts)
+                .map(String::into_bytes)
+                .map_err(|e| e.to_string()),
+            _ => Ok(stack_csv(&stack, &datas).into_bytes()),
         }
     }
 
@@ -1311,8 +1353,14 @@ impl PlotsPanel {
         );
         let mut pointer = None;
         let response = plot.show(ui, |plot| {
-            view_span(plot, data, full);
-            draw_curves(plot, data);
+            let shown = view_span(plot, data, full);
+            let frame = *plot.transform().frame();
+            let scale = shown.map(|(x, y)| Scale {
+                x_shown: x,
+                px_per_x: f64::from(frame.width()) / (x.1 - x.0),
+                px_per_y: f64::from(frame.height()) / (y.1 - y.0),
+            });
+            draw_curves(plot, data, scale);
             if !cycle {
                 draw_events(plot, l, now, colours);
             }
@@ -1533,7 +1581,7 @@ fn notes_ui(ui: &mut egui::Ui, datas: &[PlotData], l: &Loaded, cycle: bool) {
 }
 
 /// The curves, each finite run a line, and the zero line when the ground would pull.
-fn draw_curves(plot: &mut egui_plot::PlotUi, data: &PlotData) {
+fn draw_curves(plot: &mut egui_plot::PlotUi, data: &PlotData, scale: Option<Scale>) {
     for a in &data.areas {
         plot.add(
             egui_plot::FilledArea::new(a.name.clone(), &a.x, &a.lo, &a.hi).fill_color(a.colour),
@@ -1541,6 +1589,11 @@ fn draw_curves(plot: &mut egui_plot::PlotUi, data: &PlotData) {
     }
     for c in &data.series {
         for run in finite_runs(&c.points) {
+            // Only the points the line needs at this zoom (within a quarter pixel of them all).
+            let run = match scale {
+                Some(scale) => decimate::decimate(&run, scale, 0.25),
+                None => run,
+            };
             let line = Line::new(c.name.clone(), PlotPoints::from(run));
             plot.line(if c.thin {
                 line.color(c.colour.gamma_multiply(0.5)).width(0.8)
