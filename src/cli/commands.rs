@@ -49,6 +49,9 @@ pub fn run(cmd: &Command) -> Result<bool> {
             ..
         } => super::bench::write_hour_files(dir)?,
         Command::Bench { file, repeat, .. } => super::bench::run(file.as_deref(), *repeat)?,
+        Command::TrainEvents { list, out, check } => {
+            super::train::run(list, out.as_deref(), *check)?
+        }
         #[cfg(feature = "gui")]
         Command::Gui { .. } => return Ok(false),
     }
@@ -239,12 +242,28 @@ fn events(cmd: &Command) -> Result<()> {
     if let Some(reference) = score_reference {
         let table = crate::report::files::score_files(files, support, reference, &opts)?;
         let table = serde_json::to_value(table)?;
-        return emit(json, &table, || crate::report::score_text(&table));
+        return emit(json, &table, || {
+            crate::report::score_text(&table) + &learned_note(&table["learned"])
+        });
     }
     anyhow::ensure!(files.len() == 1, "without --score, give one file");
     let doc = crate::report::files::events_doc(&files[0], grf, method, support, &opts)?;
     let doc = serde_json::to_value(doc)?;
     emit(json, &doc, || crate::report::events_text(&doc))
+}
+
+/// How Table 1's learned row was scored (always out of sample).
+fn learned_note(l: &serde_json::Value) -> String {
+    let n = |k: &str| l[k].as_u64().unwrap_or(0);
+    format!(
+        "learned: {} trials of its training data scored leave-one-lab-out (the model trained without their lab: {}), {} trials it was never trained on\n",
+        n("held_out_trials"),
+        l["held_out_labs"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|v| v.as_str()).collect::<Vec<_>>().join(", "))
+            .unwrap_or_default(),
+        n("unseen_trials")
+    )
 }
 
 fn analyze(cmd: &Command) -> Result<()> {

@@ -5,6 +5,7 @@
 pub mod bench;
 mod commands;
 pub mod output;
+pub mod train;
 
 use std::path::{Path, PathBuf};
 
@@ -244,6 +245,19 @@ pub enum Command {
         /// commands on it (`/usr/bin/time -v locoproof analyze DIR/hour.c3d --json-out …`).
         #[arg(long, value_name = "DIR")]
         hour_files: Option<PathBuf>,
+    },
+    /// Train the learned contact detector on a data list (assets/events/data.tsv) and write its
+    /// weights beside it; prints the leave-one-lab-out score.
+    #[command(hide = true)]
+    TrainEvents {
+        #[arg(long, default_value = "assets/events/data.tsv")]
+        list: PathBuf,
+        /// Where to write the weights (default: weights.json beside the list).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Retrain and compare with the weights file instead of writing it.
+        #[arg(long)]
+        check: bool,
     },
     /// Open the desktop application (optionally on a file).
     #[cfg(feature = "gui")]

@@ -13,6 +13,9 @@
 //!   position relative to the pelvis, toe off at the minima of the toe's.
 //! - `oconnor`: O'Connor et al. 2007, foot velocity algorithm: heel strike at the minimum of the
 //!   foot centre's vertical velocity (end of descent), toe off at its maximum (start of rise).
+//! - `learned`: a classifier of foot contact on the foot's kinematics (`events::learned`, after
+//!   Ikemoto et al. 2006), trained on visible plate contacts and lab events (`events::train`,
+//!   `assets/events/`); its transitions are the heel strikes and toe offs.
 //! - `forceplate`: vertical GRF above 20 N on a plate or a .mot foot series; plates are assigned
 //!   to the foot whose centre is nearest the plate's COP.
 //! - `visual`: hand labels (session file) or the file's own events.
@@ -21,8 +24,10 @@
 //! toe, heel alone, ankle alone. The paper's choice for heel-and-toe skeletons is `speed`.
 
 pub mod cycles;
+pub mod learned;
 pub mod score;
 pub mod sources;
+pub mod train;
 pub mod tsp;
 
 use glam::DVec3;
@@ -65,8 +70,8 @@ impl SupportSet {
     ];
 }
 
-pub const METHODS: [&str; 7] = [
-    "speed", "height", "config", "zeni", "oconnor", "running", "best",
+pub const METHODS: [&str; 8] = [
+    "speed", "height", "config", "zeni", "oconnor", "running", "best", "learned",
 ];
 
 /// Thresholds (Table 2 defaults).
@@ -483,6 +488,10 @@ fn detect_parts(
     thr: &Thresholds,
     want: (bool, bool),
 ) -> Option<Events> {
+    if method == "learned" {
+        // Its own points (heel or ankle, and toe): the support set does not apply.
+        return learned::detect_shipped(input, walk);
+    }
     if method == "best" {
         let speed = detect_parts(input, walk, "speed", support, thr, (true, false))?;
         let zeni = detect_parts(input, walk, "zeni", support, thr, (false, true))?;

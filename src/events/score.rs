@@ -201,6 +201,19 @@ pub struct Scorer {
     scores: Vec<(String, Score)>,
     fitted: Vec<(&'static str, Vec<f64>, Vec<f64>)>,
     trials: usize,
+    learned: LearnedScoring,
+}
+
+/// How the `learned` row was scored: a trial the shipped model was trained on is detected by
+/// the model trained without its lab (leave-one-lab-out), any other trial by the shipped model.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct LearnedScoring {
+    /// Trials of the training data, each scored by its lab's left-out fold (out of sample).
+    pub held_out_trials: usize,
+    /// The labs those trials came from.
+    pub held_out_labs: Vec<String>,
+    /// Trials the detector was never trained on, scored by the shipped model.
+    pub unseen_trials: usize,
 }
 
 /// The `events --score` table.
@@ -210,6 +223,8 @@ pub struct ScoreTable {
     pub support: &'static str,
     pub trials: usize,
     pub methods: Vec<MethodScore>,
+    /// How the learned detector's row was made (always out of sample).
+    pub learned: LearnedScoring,
 }
 
 /// One method's row of [`ScoreTable`].
@@ -243,12 +258,14 @@ impl Scorer {
                 .collect(),
             fitted: vec![("speed", vec![], vec![]), ("height", vec![], vec![])],
             trials: 0,
+            learned: LearnedScoring::default(),
         }
     }
 
     /// One capture's methods scored against its reference events.
     pub fn add(&mut self, src: &super::sources::EventSources) -> Result<(), ScoreError> {
-        let all = super::sources::all_events(src, self.support)?;
+        let mut all = super::sources::all_events(src, self.support)?;
+        self.learned_out_of_sample(src, &mut all);
         let Some((_, refe)) = all.iter().find(|(n, _)| *n == self.reference) else {
             return Err(ScoreError::NoReference {
                 file: src
@@ -275,6 +292,32 @@ impl Scorer {
         Ok(())
     }
 
+    /// The learned row of a trial it was trained on replaced by its lab's left-out fold's.
+    fn learned_out_of_sample(
+        &mut self,
+        src: &super::sources::EventSources,
+        all: &mut [(String, Events)],
+    ) {
+        let Ok(weights) = super::learned::shipped() else {
+            return;
+        };
+        let (model, lab) = weights.model_for(&super::learned::fingerprint(&src.trial));
+        let Some(lab) = lab else {
+            self.learned.unseen_trials += 1;
+            return;
+        };
+        self.learned.held_out_trials += 1;
+        if !self.learned.held_out_labs.iter().any(|l| l == lab) {
+            self.learned.held_out_labs.push(lab.to_string());
+        }
+        let det = super::learned::detect(&src.input, &src.input.walk(), model);
+        for (name, e) in all.iter_mut() {
+            if name == "learned" {
+                *e = det.clone().unwrap_or_default();
+            }
+        }
+    }
+
     pub fn table(self) -> ScoreTable {
         let fitted = self.fitted;
         let methods = self
@@ -298,6 +341,7 @@ impl Scorer {
             support: self.support.name(),
             trials: self.trials,
             methods,
+            learned: self.learned,
         }
     }
 }
