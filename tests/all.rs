@@ -18,6 +18,8 @@ mod cast;
 mod dynamics;
 #[path = "events.rs"]
 mod events;
+#[path = "events_learned.rs"]
+mod events_learned;
 #[path = "fuzz_regressions.rs"]
 mod fuzz_regressions;
 #[path = "hostile.rs"]

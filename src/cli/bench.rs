@@ -62,6 +62,11 @@ fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
         crate::events::detect(&walk, "best", crate::events::SupportSet::HeelToe, &thr)
     });
     println!("events (best = speed + zeni) on a scripted 10-minute walk at 100 Hz: median {med:.3} ms, min {min:.3} ms");
+    let w = walk.walk();
+    let (med, min) = time_ms(repeat.min(20), || {
+        crate::events::learned::detect_shipped(&walk, &w)
+    });
+    println!("events (learned, shipped weights) on the same walk: median {med:.3} ms, min {min:.3} ms");
     if let Ok((set, _, _)) = crate::model::pipeline::choose_set(trial, None) {
         let opts = crate::model::pipeline::ModelOptions {
             markerset: Some(set),
@@ -75,7 +80,29 @@ fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
         println!(
             "model + angles of {name}: median {med:.3} ms, min {min:.3} ms over {repeat} runs"
         );
+        learned_on(trial, &opts, name, repeat);
     }
+}
+
+/// The learned detector on the file's own model input (features and classifier, per trial).
+fn learned_on(
+    trial: &crate::trial::Trial,
+    opts: &crate::model::pipeline::ModelOptions,
+    name: &str,
+    repeat: usize,
+) {
+    let Ok(m) = crate::model::pipeline::build(trial, opts) else {
+        return;
+    };
+    let input = crate::events::input_from_model(&m, trial);
+    let walk = input.walk();
+    let (med, min) = time_ms(repeat, || {
+        crate::events::learned::detect_shipped(&input, &walk).map(|e| e.count())
+    });
+    println!(
+        "events (learned) on {name} ({} frames): median {med:.3} ms, min {min:.3} ms per trial over {repeat} runs",
+        input.pelvis.len()
+    );
 }
 
 /// What the checks and the verdict cost within `analyze`: their median time against the whole

@@ -122,13 +122,16 @@ pub fn pooled<'a>(scores: impl Iterator<Item = &'a Score>) -> Score {
 }
 
 fn line(name: &str, s: &Score) -> String {
+    let mean = |v: &[f64]| 1000.0 * v.iter().sum::<f64>() / v.len() as f64;
     format!(
-        "  {name:<14} {:>4} events  missed {:>5.1} %  spurious {:>3}  HS MAE {:>6.1} ms  TO MAE {:>6.1} ms\n",
+        "  {name:<14} {:>4} events  missed {:>5.1} %  spurious {:>3}  HS MAE {:>6.1} ms (bias {:>+6.1})  TO MAE {:>6.1} ms (bias {:>+6.1})\n",
         s.contacts,
         100.0 * s.missing as f64 / s.contacts.max(1) as f64,
         s.spurious,
         s.heel_strike_mae_ms,
-        s.toe_off_mae_ms
+        mean(&s.heel_strike_errors_s),
+        s.toe_off_mae_ms,
+        mean(&s.toe_off_errors_s)
     )
 }
 

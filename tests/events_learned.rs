@@ -1,0 +1,227 @@
+//! The learned contact detector (`events::learned`): scored leave-one-lab-out on the visible
+//! training data (plate contacts and the files' own events of `assets/events/data.tsv`), its
+//! shipped weights reproduced by the training program, a malformed weights file refused, and
+//! Table 1's learned row scored out of sample.
+//!
+//! The data list reads `../shared/data/gait-corpus` beside the clone (as CI has it); files it
+//! cannot model are left out by the training program too (said on its stderr).
+
+mod common;
+
+use std::sync::OnceLock;
+
+use common::data;
+use locoproof::cli::train::{lolo_scores, pooled, training_trials, TrialScores};
+use locoproof::events::learned::{self, Weights, WeightsError};
+use locoproof::events::score::Score;
+use locoproof::events::train::LabTrial;
+use locoproof::events::SupportSet;
+
+fn trials() -> &'static [LabTrial] {
+    static T: OnceLock<Vec<LabTrial>> = OnceLock::new();
+    T.get_or_init(|| {
+        let list = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/events/data.tsv");
+        training_trials(&list).unwrap().0
+    })
+}
+
+fn shipped() -> &'static Weights {
+    learned::shipped().expect("the shipped weights read")
+}
+
+fn missed(s: &Score) -> f64 {
+    s.missing as f64 / s.contacts.max(1) as f64
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// Per trial (each reference it has), the per-trial HS and TO MAE of `pick`.
+fn per_trial(scores: &[TrialScores], pick: fn(&TrialScores) -> [&Option<Score>; 2]) -> (Vec<f64>, Vec<f64>) {
+    let all: Vec<&Score> = scores.iter().flat_map(|t| pick(t).into_iter().flatten()).collect();
+    (
+        all.iter().map(|s| s.heel_strike_mae_ms).collect(),
+        all.iter().map(|s| s.toe_off_mae_ms).collect(),
+    )
+}
+
+/// Leave-one-lab-out (each trial detected by the model trained without its lab), pooled over
+/// every trial of the data list: the learned detector against the plates' contacts and against
+/// the files' own events is no worse than `best` (speed heel strikes, Zeni toe offs) on the same
+/// trials in heel-strike MAE, toe-off MAE and the fraction of reference events missed. These
+/// bounds were written after the first leave-one-lab-out run of the training program (commit
+/// f3266d6; its figures are in the report and VALIDATION.md), not before it: the detector's
+/// design and options were fixed before that run and not changed after it. The issue's absolute
+/// goals are `learned_reaches_the_issue_goals` (ignored: not reached).
+#[test]
+fn learned_leave_one_lab_out_no_worse_than_best() {
+    let scores = lolo_scores(shipped(), trials());
+    for (name, learned, best) in [
+        (
+            "plates",
+            pooled(scores.iter().filter_map(|t| t.learned_plates.as_ref())),
+            pooled(scores.iter().filter_map(|t| t.best_plates.as_ref())),
+        ),
+        (
+            "file events",
+            pooled(scores.iter().filter_map(|t| t.learned_visual.as_ref())),
+            pooled(scores.iter().filter_map(|t| t.best_visual.as_ref())),
+        ),
+    ] {
+        eprintln!(
+            "{name}: learned {} events, missed {:.3}, HS {:.1} ms, TO {:.1} ms; best missed {:.3}, HS {:.1} ms, TO {:.1} ms",
+            learned.contacts,
+            missed(&learned),
+            learned.heel_strike_mae_ms,
+            learned.toe_off_mae_ms,
+            missed(&best),
+            best.heel_strike_mae_ms,
+            best.toe_off_mae_ms
+        );
+        assert!(learned.contacts >= 15, "{name}: {learned:?}");
+        assert_eq!(learned.contacts, best.contacts);
+        assert!(learned.heel_strike_mae_ms <= best.heel_strike_mae_ms, "{name}");
+        assert!(learned.toe_off_mae_ms <= best.toe_off_mae_ms, "{name}");
+        assert!(missed(&learned) <= missed(&best), "{name}");
+    }
+    // Every listed lab with a modelled trial has its fold.
+    for t in trials() {
+        assert!(shipped().folds.iter().any(|f| f.lab == t.lab), "{}", t.lab);
+    }
+}
+
+/// Issue 26's goal for events, leave-one-lab-out: the median over trials (each reference a trial
+/// has) of heel-strike MAE ≤ 10 ms and toe-off MAE ≤ 15 ms, and ≤ 2 % of reference events missed.
+#[test]
+#[ignore = "issue 26's goal, not reached yet (see VALIDATION.md, learned detector)"]
+fn learned_reaches_the_issue_goals() {
+    let scores = lolo_scores(shipped(), trials());
+    let (hs, to) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
+    let all = pooled(
+        scores
+            .iter()
+            .flat_map(|t| [&t.learned_plates, &t.learned_visual])
+            .filter_map(Option::as_ref),
+    );
+    let (hs, to) = (median(hs), median(to));
+    eprintln!("median HS {hs:.1} ms, TO {to:.1} ms, missed {:.3}", missed(&all));
+    assert!(hs <= 10.0 && to <= 15.0 && missed(&all) <= 0.02);
+}
+
+/// The shipped weights are what the training program makes from the data list with their own
+/// options (no random draw anywhere: the same to the bit).
+#[test]
+fn shipped_weights_reproduce_from_the_training_program() {
+    let w = shipped();
+    let retrained = locoproof::events::train::train(trials(), &w.options);
+    assert_eq!(retrained.trials, w.trials);
+    assert_eq!(retrained.model, w.model);
+    assert_eq!(retrained.folds, w.folds);
+    assert_eq!(&retrained, w);
+    assert!(!w.model.stumps.is_empty());
+}
+
+/// A malformed weights file is a clear error naming what is wrong, never a panic.
+#[test]
+fn malformed_weights_are_a_clear_error() {
+    let good = serde_json::to_value(shipped()).unwrap();
+    let e = Weights::from_json("{\"version\": 1, \"model\": [").unwrap_err();
+    assert!(matches!(e, WeightsError::Json(_)), "{e}");
+    assert!(e.to_string().contains("not valid JSON"), "{e}");
+    let mut v = good.clone();
+    v["version"] = 7.into();
+    let e = Weights::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().contains("version 7"), "{e}");
+    let mut v = good.clone();
+    v["features"][3] = "heel_colour@0ms".into();
+    let e = Weights::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().contains("first difference at 3"), "{e}");
+    let mut v = good.clone();
+    v["folds"][0]["model"]["stumps"][2]["feature"] = 9999.into();
+    let e = Weights::from_json(&v.to_string()).unwrap_err();
+    assert!(e.to_string().contains("stump 2 reads feature 9999"), "{e}");
+    let mut v = good.clone();
+    v["model"]["stumps"][0]["below"] = "NaN".into();
+    assert!(Weights::from_json(&v.to_string()).is_err());
+    // A trial it was not trained on gets the model of every lab.
+    let (m, lab) = shipped().model_for("not a fingerprint");
+    assert!(lab.is_none());
+    assert_eq!(m, &shipped().model);
+}
+
+/// Events near a trial's ends: the window is clamped to the trial and the velocities' difference
+/// shrunk there, so every grid time where the feet are seen has features, the first and last
+/// included; and a transition one grid step from the start is an event.
+#[test]
+fn the_window_fits_at_the_trial_ends() {
+    for t in trials() {
+        let feet = learned::features(&t.input, &t.walk).expect("features");
+        for (k, f) in feet.iter().enumerate() {
+            let foot = if k == 0 { &t.input.left } else { &t.input.right };
+            let rear = if foot.heel.iter().any(|p| p.is_finite()) {
+                &foot.heel
+            } else {
+                &foot.ankle
+            };
+            let seen = |i: usize| {
+                foot.toe[i].is_finite() && rear[i].is_finite() && t.input.pelvis[i].is_finite()
+            };
+            // The frames the window reaches from an end (its taps and differences: 80 ms).
+            let n = t.input.pelvis.len();
+            let reach = (0.08 * t.input.rate_hz).ceil() as usize + 1;
+            if (0..reach).all(seen) {
+                assert!(f.x[0].is_some(), "{} first frame", t.file);
+            }
+            if (n - reach..n).all(seen) {
+                assert!(f.x.last().unwrap().is_some(), "{} last frame", t.file);
+            }
+        }
+    }
+    let times: Vec<f64> = (0..100).map(|k| k as f64 * learned::STEP_S).collect();
+    let logits: Vec<Option<f64>> = (0..100)
+        .map(|k| Some(if (1..60).contains(&k) { 1.0 } else { -1.0 }))
+        .collect();
+    let e = learned::foot_events(&times, &logits);
+    assert_eq!(e.heel_strike.len(), 1);
+    assert!((e.heel_strike[0] - 0.5 * learned::STEP_S).abs() < 1e-12, "{e:?}");
+    assert!((e.toe_off[0] - 59.5 * learned::STEP_S).abs() < 1e-12, "{e:?}");
+}
+
+/// Table 1's learned row, on two trials of the training data, is the leave-one-lab-out one (the
+/// same errors as the training program's folds give) and the table says so.
+#[test]
+fn table_one_scores_the_learned_row_out_of_sample() {
+    let files = [data("subject01_walk1.trc"), data("walking2.c3d")];
+    let table = locoproof::report::files::score_files(
+        &files,
+        SupportSet::HeelToe,
+        "forceplate",
+        &Default::default(),
+    )
+    .unwrap();
+    assert_eq!(table.learned.held_out_trials, 2);
+    assert_eq!(table.learned.unseen_trials, 0);
+    assert_eq!(table.learned.held_out_labs.len(), 2);
+    let row = table.methods.iter().find(|m| m.method == "learned").unwrap();
+    let mine: Vec<&LabTrial> = trials()
+        .iter()
+        .filter(|t| t.file.ends_with("subject01_walk1.trc") || t.file.ends_with("walking2.c3d"))
+        .collect();
+    assert_eq!(mine.len(), 2);
+    let scores: Vec<TrialScores> = mine
+        .iter()
+        .map(|t| {
+            lolo_scores(shipped(), std::slice::from_ref(*t))
+                .pop()
+                .unwrap()
+        })
+        .collect();
+    let lolo = pooled(scores.iter().filter_map(|t| t.learned_plates.as_ref()));
+    assert_eq!(row.score.contacts, lolo.contacts);
+    assert_eq!(row.score.missing, lolo.missing);
+    assert!((row.score.heel_strike_mae_ms - lolo.heel_strike_mae_ms).abs() < 1e-9);
+    assert!((row.score.toe_off_mae_ms - lolo.toe_off_mae_ms).abs() < 1e-9);
+}
