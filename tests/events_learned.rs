@@ -40,8 +40,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Per trial (each reference it has), the per-trial HS and TO MAE of `pick`.
-fn per_trial(scores: &[TrialScores], pick: fn(&TrialScores) -> [&Option<Score>; 2]) -> (Vec<f64>, Vec<f64>) {
-    let all: Vec<&Score> = scores.iter().flat_map(|t| pick(t).into_iter().flatten()).collect();
+fn per_trial(
+    scores: &[TrialScores],
+    pick: fn(&TrialScores) -> [&Option<Score>; 2],
+) -> (Vec<f64>, Vec<f64>) {
+    let all: Vec<&Score> = scores
+        .iter()
+        .flat_map(|t| pick(t).into_iter().flatten())
+        .collect();
     (
         all.iter().map(|s| s.heel_strike_mae_ms).collect(),
         all.iter().map(|s| s.toe_off_mae_ms).collect(),
@@ -83,7 +89,10 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
         );
         assert!(learned.contacts >= 15, "{name}: {learned:?}");
         assert_eq!(learned.contacts, best.contacts);
-        assert!(learned.heel_strike_mae_ms <= best.heel_strike_mae_ms, "{name}");
+        assert!(
+            learned.heel_strike_mae_ms <= best.heel_strike_mae_ms,
+            "{name}"
+        );
         assert!(learned.toe_off_mae_ms <= best.toe_off_mae_ms, "{name}");
         assert!(missed(&learned) <= missed(&best), "{name}");
     }
@@ -107,7 +116,10 @@ fn learned_reaches_the_issue_goals() {
             .filter_map(Option::as_ref),
     );
     let (hs, to) = (median(hs), median(to));
-    eprintln!("median HS {hs:.1} ms, TO {to:.1} ms, missed {:.3}", missed(&all));
+    eprintln!(
+        "median HS {hs:.1} ms, TO {to:.1} ms, missed {:.3}",
+        missed(&all)
+    );
     assert!(hs <= 10.0 && to <= 15.0 && missed(&all) <= 0.02);
 }
 
@@ -160,7 +172,11 @@ fn the_window_fits_at_the_trial_ends() {
     for t in trials() {
         let feet = learned::features(&t.input, &t.walk).expect("features");
         for (k, f) in feet.iter().enumerate() {
-            let foot = if k == 0 { &t.input.left } else { &t.input.right };
+            let foot = if k == 0 {
+                &t.input.left
+            } else {
+                &t.input.right
+            };
             let rear = if foot.heel.iter().any(|p| p.is_finite()) {
                 &foot.heel
             } else {
@@ -186,8 +202,14 @@ fn the_window_fits_at_the_trial_ends() {
         .collect();
     let e = learned::foot_events(&times, &logits);
     assert_eq!(e.heel_strike.len(), 1);
-    assert!((e.heel_strike[0] - 0.5 * learned::STEP_S).abs() < 1e-12, "{e:?}");
-    assert!((e.toe_off[0] - 59.5 * learned::STEP_S).abs() < 1e-12, "{e:?}");
+    assert!(
+        (e.heel_strike[0] - 0.5 * learned::STEP_S).abs() < 1e-12,
+        "{e:?}"
+    );
+    assert!(
+        (e.toe_off[0] - 59.5 * learned::STEP_S).abs() < 1e-12,
+        "{e:?}"
+    );
 }
 
 /// Table 1's learned row, on two trials of the training data, is the leave-one-lab-out one (the
@@ -205,7 +227,11 @@ fn table_one_scores_the_learned_row_out_of_sample() {
     assert_eq!(table.learned.held_out_trials, 2);
     assert_eq!(table.learned.unseen_trials, 0);
     assert_eq!(table.learned.held_out_labs.len(), 2);
-    let row = table.methods.iter().find(|m| m.method == "learned").unwrap();
+    let row = table
+        .methods
+        .iter()
+        .find(|m| m.method == "learned")
+        .unwrap();
     let mine: Vec<&LabTrial> = trials()
         .iter()
         .filter(|t| t.file.ends_with("subject01_walk1.trc") || t.file.ends_with("walking2.c3d"))

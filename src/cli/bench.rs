@@ -66,7 +66,9 @@ fn detectors_and_model(trial: &crate::trial::Trial, name: &str, repeat: usize) {
     let (med, min) = time_ms(repeat.min(20), || {
         crate::events::learned::detect_shipped(&walk, &w)
     });
-    println!("events (learned, shipped weights) on the same walk: median {med:.3} ms, min {min:.3} ms");
+    println!(
+        "events (learned, shipped weights) on the same walk: median {med:.3} ms, min {min:.3} ms"
+    );
     if let Ok((set, _, _)) = crate::model::pipeline::choose_set(trial, None) {
         let opts = crate::model::pipeline::ModelOptions {
             markerset: Some(set),

@@ -35,9 +35,9 @@ pub fn read_list(list: &Path) -> Result<Vec<ListEntry>> {
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let (lab, file) = line.split_once('\t').with_context(|| {
-            format!("{} line {}: expected LAB<TAB>PATH", list.display(), k + 1)
-        })?;
+        let (lab, file) = line
+            .split_once('\t')
+            .with_context(|| format!("{} line {}: expected LAB<TAB>PATH", list.display(), k + 1))?;
         out.push(ListEntry {
             lab: lab.trim().to_string(),
             file: file.trim().to_string(),
@@ -137,7 +137,9 @@ fn line(name: &str, s: &Score) -> String {
 
 /// The leave-one-lab-out report: per trial, then pooled, for both references.
 pub fn lolo_text(scores: &[TrialScores]) -> String {
-    let mut s = String::from("leave-one-lab-out (each trial detected by the model trained without its lab):\n");
+    let mut s = String::from(
+        "leave-one-lab-out (each trial detected by the model trained without its lab):\n",
+    );
     for t in scores {
         s += &format!("{} [{}]\n", t.file, t.lab);
         for (name, x) in [
@@ -160,7 +162,10 @@ pub fn lolo_text(scores: &[TrialScores]) -> String {
         ("best/events", |t| &t.best_visual),
     ];
     for (name, pick) in picks {
-        s += &line(name, &pooled(scores.iter().filter_map(|t| pick(t).as_ref())));
+        s += &line(
+            name,
+            &pooled(scores.iter().filter_map(|t| pick(t).as_ref())),
+        );
     }
     s
 }
@@ -172,19 +177,33 @@ pub fn run(list: &Path, out: Option<&Path>, check: bool) -> Result<()> {
     for (f, why) in &skipped {
         eprintln!("left out {f}: {why}");
     }
-    anyhow::ensure!(!trials.is_empty(), "no trial of {} could be read", list.display());
+    anyhow::ensure!(
+        !trials.is_empty(),
+        "no trial of {} could be read",
+        list.display()
+    );
     let weights = crate::events::train::train(&trials, &TrainOptions::default());
     print!("{}", lolo_text(&lolo_scores(&weights, &trials)));
     let out = out.map_or_else(|| list.with_file_name("weights.json"), Path::to_path_buf);
     let text = serde_json::to_string(&weights)? + "\n";
     if check {
-        let old = std::fs::read_to_string(&out).with_context(|| format!("reading {}", out.display()))?;
+        let old =
+            std::fs::read_to_string(&out).with_context(|| format!("reading {}", out.display()))?;
         let old = Weights::from_json(&old).with_context(|| out.display().to_string())?;
-        anyhow::ensure!(old == weights, "{}: the weights differ from the retrained ones", out.display());
+        anyhow::ensure!(
+            old == weights,
+            "{}: the weights differ from the retrained ones",
+            out.display()
+        );
         println!("{}: reproduced", out.display());
         return Ok(());
     }
     crate::io::write_atomic(&out, text.as_bytes())?;
-    println!("wrote {} ({} trials, {} bytes)", out.display(), trials.len(), text.len());
+    println!(
+        "wrote {} ({} trials, {} bytes)",
+        out.display(),
+        trials.len(),
+        text.len()
+    );
     Ok(())
 }

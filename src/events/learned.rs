@@ -38,8 +38,16 @@ pub const MIN_SWING_S: f64 = 0.1;
 pub const WEIGHTS_VERSION: u32 = 1;
 
 const PER_TAP: [&str; 10] = [
-    "rear_height", "rear_vz", "rear_vh", "rear_fwd", "toe_height", "toe_vz", "toe_vh", "toe_fwd",
-    "low_height", "low_vh",
+    "rear_height",
+    "rear_vz",
+    "rear_vh",
+    "rear_fwd",
+    "toe_height",
+    "toe_vz",
+    "toe_vh",
+    "toe_fwd",
+    "low_height",
+    "low_vh",
 ];
 
 /// The features' names, in order (`NAME@TAPms`): a weights file must list the same.
@@ -189,8 +197,11 @@ impl Weights {
                 at,
             });
         }
-        let models = std::iter::once(("all labs".to_string(), &w.model))
-            .chain(w.folds.iter().map(|f| (format!("fold {}", f.lab), &f.model)));
+        let models = std::iter::once(("all labs".to_string(), &w.model)).chain(
+            w.folds
+                .iter()
+                .map(|f| (format!("fold {}", f.lab), &f.model)),
+        );
         for (name, m) in models {
             if !m.bias.is_finite() {
                 return Err(WeightsError::NotFinite {
@@ -339,18 +350,18 @@ pub fn features(input: &Input, walk: &Walk) -> Option<[FootFeatures; 2]> {
         .iter()
         .map(|(r, t)| [floor_of(r), floor_of(t)])
         .collect();
-    let floor = floors.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+    let floor = floors
+        .iter()
+        .flatten()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
     let leg_m = percentile(input.pelvis.iter().map(|q| q.dot(up)).collect(), 0.5) - floor;
     if !(leg_m.is_finite() && (0.2..=3.0).contains(&leg_m)) {
         return None;
     }
     let frame = Frame {
         input,
-        heading: local_heading(
-            input,
-            DVec3::from_array(walk.progression),
-            walk.treadmill,
-        ),
+        heading: local_heading(input, DVec3::from_array(walk.progression), walk.treadmill),
         belt: DVec3::from_array(walk.belt_velocity_m_s),
         leg_m,
         last_frame: (n - 1) as f64,
@@ -369,7 +380,12 @@ pub fn features(input: &Input, walk: &Walk) -> Option<[FootFeatures; 2]> {
 }
 
 /// The feature vector of one foot at `t` s from the first frame.
-fn sample(fr: &Frame, (rear, toe): &(Vec<DVec3>, Vec<DVec3>), floors: [f64; 2], t: f64) -> Option<Vec<f64>> {
+fn sample(
+    fr: &Frame,
+    (rear, toe): &(Vec<DVec3>, Vec<DVec3>),
+    floors: [f64; 2],
+    t: f64,
+) -> Option<Vec<f64>> {
     let input = fr.input;
     let up = input.up;
     let (leg, speed) = (fr.leg_m, (9.81 * fr.leg_m).sqrt());
@@ -458,11 +474,10 @@ pub fn foot_events(times_s: &[f64], logits: &[Option<f64>]) -> FootEvents {
 /// Both feet's events by a model from precomputed features.
 pub fn detect_features(feet: &[FootFeatures; 2], model: &Model) -> Events {
     let one = |f: &FootFeatures| {
-        let logits: Vec<Option<f64>> = f
-            .x
-            .iter()
-            .map(|x| x.as_ref().map(|x| model.logit(x)))
-            .collect();
+        let logits: Vec<Option<f64>> =
+            f.x.iter()
+                .map(|x| x.as_ref().map(|x| model.logit(x)))
+                .collect();
         foot_events(&f.times_s, &logits)
     };
     Events {

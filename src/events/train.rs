@@ -10,8 +10,8 @@
 //! same data and options give the same weights to the bit).
 
 use super::learned::{
-    feature_names, features, Fold, FootFeatures, Model, Stump, TrainOptions, TrainedTrial,
-    Weights, WEIGHTS_VERSION,
+    feature_names, features, Fold, FootFeatures, Model, Stump, TrainOptions, TrainedTrial, Weights,
+    WEIGHTS_VERSION,
 };
 use super::{Events, FootEvents, Input, Walk};
 
@@ -225,7 +225,11 @@ fn best_stump(
 }
 
 /// A model trained on the trials for which `keep` holds, each lab weighing the same.
-fn train_on(trials: &[(&LabTrial, Vec<(Vec<f64>, bool)>)], keep: impl Fn(&str) -> bool, opts: &TrainOptions) -> Model {
+fn train_on(
+    trials: &[(&LabTrial, Vec<(Vec<f64>, bool)>)],
+    keep: impl Fn(&str) -> bool,
+    opts: &TrainOptions,
+) -> Model {
     let mut per_lab: std::collections::BTreeMap<&str, usize> = Default::default();
     for (t, s) in trials.iter().filter(|(t, _)| keep(&t.lab)) {
         *per_lab.entry(t.lab.as_str()).or_default() += s.len();
