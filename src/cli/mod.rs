@@ -123,7 +123,8 @@ pub enum Command {
     /// Heel strikes and toe offs by each detector; or, with --score, Table 1 over many trials.
     Events {
         files: Vec<PathBuf>,
-        /// A method name (speed, height, config, zeni, oconnor, best, forceplate, visual) or `all`.
+        /// A method name (speed, height, config, zeni, oconnor, running, best, learned, forceplate,
+        /// visual) or `all`.
         #[arg(long, default_value = "all")]
         method: String,
         #[arg(long, default_value = "heel-toe", value_parser = ["heel-toe", "ankle-toe", "heel", "ankle"])]

@@ -48,9 +48,12 @@ pub fn read_list(list: &Path) -> Result<Vec<ListEntry>> {
     Ok(out)
 }
 
+/// Files left out of the training: (file, reason).
+pub type Skipped = Vec<(String, String)>;
+
 /// The listed trials opened (each with its plates and events); a file that cannot be opened or
 /// modelled is left out and said (the second list: file, reason).
-pub fn training_trials(list: &Path) -> Result<(Vec<LabTrial>, Vec<(String, String)>)> {
+pub fn training_trials(list: &Path) -> Result<(Vec<LabTrial>, Skipped)> {
     let (mut trials, mut skipped) = (Vec::new(), Vec::new());
     for e in read_list(list)? {
         match crate::report::files::event_sources(&e.path, None, &Default::default())

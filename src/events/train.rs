@@ -51,6 +51,9 @@ impl LabTrial {
     }
 }
 
+/// Labelled training samples: features and whether the foot is in contact.
+pub type Samples = Vec<(Vec<f64>, bool)>;
+
 /// Per grid sample: `Some(true)` stance, `Some(false)` swing, `None` unlabelled.
 fn label_foot(
     times: &[f64],
@@ -103,7 +106,7 @@ fn label_foot(
 }
 
 /// The labelled training samples of a trial (features, label), every `stride`-th grid sample.
-pub fn samples(trial: &LabTrial, opts: &TrainOptions) -> Vec<(Vec<f64>, bool)> {
+pub fn samples(trial: &LabTrial, opts: &TrainOptions) -> Samples {
     let Some(feet) = features(&trial.input, &trial.walk) else {
         return Vec::new();
     };
@@ -226,7 +229,7 @@ fn best_stump(
 
 /// A model trained on the trials for which `keep` holds, each lab weighing the same.
 fn train_on(
-    trials: &[(&LabTrial, Vec<(Vec<f64>, bool)>)],
+    trials: &[(&LabTrial, Samples)],
     keep: impl Fn(&str) -> bool,
     opts: &TrainOptions,
 ) -> Model {
@@ -248,8 +251,7 @@ fn train_on(
 
 /// The weights file: the model of every lab, and one per lab trained without it.
 pub fn train(trials: &[LabTrial], opts: &TrainOptions) -> Weights {
-    let data: Vec<(&LabTrial, Vec<(Vec<f64>, bool)>)> =
-        trials.iter().map(|t| (t, samples(t, opts))).collect();
+    let data: Vec<(&LabTrial, Samples)> = trials.iter().map(|t| (t, samples(t, opts))).collect();
     let mut labs: Vec<&str> = trials.iter().map(|t| t.lab.as_str()).collect();
     labs.sort_unstable();
     labs.dedup();
