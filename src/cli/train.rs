@@ -78,7 +78,23 @@ pub struct TrialScores {
 }
 
 pub fn lolo_scores(weights: &Weights, trials: &[LabTrial]) -> Vec<TrialScores> {
-    let held = crate::events::train::leave_one_lab_out(weights, trials);
+    scores_of(
+        trials,
+        crate::events::train::leave_one_lab_out(weights, trials),
+    )
+}
+
+/// As [`lolo_scores`], but every trial detected by the model of every lab, its own included:
+/// the in-sample figure, for comparison only.
+pub fn in_sample_scores(weights: &Weights, trials: &[LabTrial]) -> Vec<TrialScores> {
+    let det = trials
+        .iter()
+        .map(|t| crate::events::learned::detect(&t.input, &t.walk, &weights.model))
+        .collect();
+    scores_of(trials, det)
+}
+
+fn scores_of(trials: &[LabTrial], held: Vec<Option<Events>>) -> Vec<TrialScores> {
     trials
         .iter()
         .zip(held)
@@ -187,6 +203,20 @@ pub fn run(list: &Path, out: Option<&Path>, check: bool) -> Result<()> {
     );
     let weights = crate::events::train::train(&trials, &TrainOptions::default());
     print!("{}", lolo_text(&lolo_scores(&weights, &trials)));
+    let inside = in_sample_scores(&weights, &trials);
+    println!(
+        "in sample (every trial detected by the model trained on all labs, its own included):"
+    );
+    for (name, pick) in [("learned/plates", 0), ("learned/events", 1)] {
+        let all = inside.iter().filter_map(|t| {
+            if pick == 0 {
+                t.learned_plates.as_ref()
+            } else {
+                t.learned_visual.as_ref()
+            }
+        });
+        print!("{}", line(name, &pooled(all)));
+    }
     let out = out.map_or_else(|| list.with_file_name("weights.json"), Path::to_path_buf);
     let text = serde_json::to_string(&weights)? + "\n";
     if check {
