@@ -5,6 +5,7 @@
 pub mod bench;
 mod commands;
 pub mod output;
+pub mod train;
 
 use std::path::{Path, PathBuf};
 
@@ -122,7 +123,8 @@ pub enum Command {
     /// Heel strikes and toe offs by each detector; or, with --score, Table 1 over many trials.
     Events {
         files: Vec<PathBuf>,
-        /// A method name (speed, height, config, zeni, oconnor, best, forceplate, visual) or `all`.
+        /// A method name (speed, height, config, zeni, oconnor, running, best, learned, forceplate,
+        /// visual) or `all`.
         #[arg(long, default_value = "all")]
         method: String,
         #[arg(long, default_value = "heel-toe", value_parser = ["heel-toe", "ankle-toe", "heel", "ankle"])]
@@ -244,6 +246,19 @@ pub enum Command {
         /// commands on it (`/usr/bin/time -v locoproof analyze DIR/hour.c3d --json-out …`).
         #[arg(long, value_name = "DIR")]
         hour_files: Option<PathBuf>,
+    },
+    /// Train the learned contact detector on a data list (assets/events/data.tsv) and write its
+    /// weights beside it; prints the leave-one-lab-out score.
+    #[command(hide = true)]
+    TrainEvents {
+        #[arg(long, default_value = "assets/events/data.tsv")]
+        list: PathBuf,
+        /// Where to write the weights (default: weights.json beside the list).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Retrain and compare with the weights file instead of writing it.
+        #[arg(long)]
+        check: bool,
     },
     /// Open the desktop application (optionally on a file).
     #[cfg(feature = "gui")]
