@@ -30,6 +30,8 @@ mod hostile_survey;
 mod json_doc;
 #[path = "layers.rs"]
 mod layers;
+#[path = "markers_layouts.rs"]
+mod markers_layouts;
 #[path = "markers_wild.rs"]
 mod markers_wild;
 #[path = "model.rs"]

@@ -284,11 +284,13 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 16 are analysed: 11 valid (standing trials and motions of no known gait
-/// judged by the laws of physics), 4 cannot judge (each with its reason), and one
+/// the anatomy it lacks. 17 are analysed: 11 valid (standing trials and motions of no known gait
+/// judged by the laws of physics), 5 cannot judge (each with its reason; sample21, a one-sided
+/// set, because what needs both legs cannot be judged on one), and one
 /// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
 /// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
-/// 8 stop at the model: no pelvis or leg landmarks, or a leg never whole. Where the plates
+/// 7 stop at the model: no pelvis or leg landmarks, a leg never whole, or clusters without
+/// their static trial. Where the plates
 /// measure a stance (8 trials), the median estimated/measured vertical force is within 0.9–1.1
 /// (issue 12's bound, set ahead); the plates the reader refuses are named. The counts are today's
 /// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
@@ -305,7 +307,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (11, 4, 1),
+        (11, 5, 1),
         "{}",
         s.text
     );
@@ -376,7 +378,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 16 analysed (11 valid, 1 not valid, 4 cannot judge), 8 stopped at the model"
+            "24 files: 17 analysed (11 valid, 1 not valid, 5 cannot judge), 7 stopped at the model"
         ),
         "{}",
         s.text

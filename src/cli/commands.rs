@@ -113,6 +113,7 @@ fn inspect(file: &Path, static_trial: Option<&Path>, json: &JsonOut) -> Result<(
     refuse_inputs(json.file().as_deref(), &inputs)?;
     let t = io::open(file, &OpenOptions::default())?;
     let mut found = crate::model::landmarks::Found::of(&t.markers);
+    found.by_geometry(&t.markers);
     // With a static trial: the landmarks its clusters carry, as the model would read them.
     let mut cast_note = None;
     if let Some(p) = static_trial {
@@ -120,6 +121,7 @@ fn inspect(file: &Path, static_trial: Option<&Path>, json: &JsonOut) -> Result<(
         match crate::model::cast::reconstruct(&t, &st) {
             Ok(c) => {
                 found = crate::model::landmarks::Found::of(&c.markers);
+                found.by_geometry(&c.markers);
                 c.mark(&mut found);
                 cast_note = Some(c.notes.join("\n"));
             }

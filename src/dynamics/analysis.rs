@@ -794,5 +794,10 @@ fn judge(j: &Judged<'_>) -> Validation {
         belt_m_s: j.belt,
         leg_m: gait::leg_length_m(model),
         original_walking_bounds: j.original,
+        legs_observed: ["l", "r"].map(|s| {
+            ["knee", "ankle", "toe"]
+                .iter()
+                .all(|c| model.centres.index(&format!("{s}_{c}")).is_some())
+        }),
     })
 }

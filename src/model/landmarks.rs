@@ -444,6 +444,52 @@ impl Found {
     }
 }
 
+impl Found {
+    /// The roles a side lacks that markers no label names play by their trajectories
+    /// ([`crate::model::geometry`]): toe, heel, epicondyles. Needs both ASIS and the side's
+    /// ankle marker; each role found says "geometry: …" in its how.
+    pub fn by_geometry(&mut self, markers: &Markers) {
+        let one = |role: &str, side: Side| self.get(role, side).first().map(|f| f.marker);
+        let (Some(rasi), Some(lasi)) = (one("asis", Side::Right), one("asis", Side::Left)) else {
+            return;
+        };
+        let sides = crate::model::geometry::SIDES;
+        let per = |f: &dyn Fn(Side) -> bool| [f(sides[0]), f(sides[1])];
+        let has = |roles: &[&str], side: Side| roles.iter().any(|r| one(r, side).is_some());
+        let known = crate::model::geometry::Known {
+            rasi,
+            lasi,
+            ankle: sides.map(|s| {
+                one("ankle_lat", s)
+                    .or_else(|| one("ankle_med", s))
+                    .or_else(|| one("ajc", s))
+            }),
+            lacks_toe: per(&|s| !has(&["toe", "mt1", "mt2", "mt5"], s)),
+            lacks_heel: per(&|s| !has(&["heel"], s)),
+            lacks_epicondyles: per(&|s| !has(&["knee_lat", "knee_med", "kjc"], s)),
+        };
+        let candidates: Vec<usize> = self
+            .unknown
+            .iter()
+            .filter_map(|l| {
+                (0..markers.count()).find(|&i| &markers.labels[i] == l && markers.has_data(i))
+            })
+            .collect();
+        for g in crate::model::geometry::guess(markers, &known, &candidates) {
+            let label = markers.labels[g.marker].clone();
+            self.unknown.retain(|l| *l != label);
+            self.labels.push(FoundLabel {
+                label,
+                role: g.role.to_string(),
+                side: g.side,
+                rank: usize::MAX,
+                marker: g.marker,
+                how: g.how,
+            });
+        }
+    }
+}
+
 /// A marker set made from the trial's landmarks, with one note per choice or substitution.
 #[derive(Clone, Debug, Serialize)]
 pub struct Resolution {
@@ -459,10 +505,77 @@ pub struct Refusal {
     /// What anatomy is missing, in words (one entry per segment; the nearest candidates
     /// among the labels that play no role, when some are near).
     pub missing: Vec<String>,
+    /// Whether both ASIS are missing (no pelvis).
+    pub pelvis: bool,
+    /// What each leg that lacks a part lacks, typed (the words are in `missing`).
+    pub legs: Vec<LegLacks>,
     /// The labels that play a role (what the trial has).
     pub tried: Vec<String>,
     /// Every label of the trial, once, and what it is or why it fits no role.
     pub seen: Vec<SeenLabel>,
+}
+
+/// The parts of a leg a marker set is made of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegPart {
+    Hip,
+    Knee,
+    Ankle,
+    Toe,
+}
+
+/// Why a leg's part has no landmark.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(tag = "kind", content = "labels", rename_all = "snake_case")]
+pub enum LackKind {
+    /// No label of the side comes near any of the part's spellings.
+    Absent,
+    /// Labels that play no role begin as one of the part's spellings does (the nearest
+    /// candidates: a misspelling, most likely).
+    Near(Vec<String>),
+    /// The side carries a cluster its landmarks could ride on: a static trial would give them
+    /// ([`crate::model::cast`]).
+    StaticWouldGive,
+}
+
+/// One part a leg lacks, why, and the words said.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Lack {
+    pub part: LegPart,
+    pub kind: LackKind,
+    pub text: String,
+}
+
+/// What one leg lacks.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LegLacks {
+    pub side: Side,
+    pub lacks: Vec<Lack>,
+}
+
+impl Refusal {
+    /// What is missing, by segment and part, in a few words ("pelvis", "right knee, ankle").
+    pub fn parts(&self) -> String {
+        let mut out: Vec<String> = Vec::new();
+        if self.pelvis {
+            out.push("pelvis".into());
+        }
+        for leg in &self.legs {
+            let parts: Vec<&str> = leg
+                .lacks
+                .iter()
+                .map(|l| match l.part {
+                    LegPart::Hip => "hip",
+                    LegPart::Knee => "knee",
+                    LegPart::Ankle => "ankle",
+                    LegPart::Toe => "toe",
+                })
+                .collect();
+            out.push(format!("{} {}", side_word(leg.side), parts.join(", ")));
+        }
+        out.join("; ")
+    }
 }
 
 /// One label of a refused trial and what became of it.
@@ -652,7 +765,7 @@ impl Making<'_> {
         offset_m: f64,
         width_typical: bool,
         pelvis: bool,
-    ) -> Option<String> {
+    ) -> Option<Lack> {
         let name = format!("{}_{joint}", prefix(side));
         let def = match (self.one(lat, side), self.one(med, side), self.one(jc, side)) {
             (Some(l), Some(m), _) => Some(CentreDef::Mean { mean: vec![l, m] }),
@@ -681,11 +794,26 @@ impl Making<'_> {
             }
             None => {
                 let near = self.found.near(side, &[lat, med, jc]);
-                Some(format!(
-                    "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}{}",
-                    near_text(&near),
-                    self.clusters_text(side, joint)
-                ))
+                let clusters = self.clusters_text(side, joint);
+                let kind = if !clusters.is_empty() {
+                    LackKind::StaticWouldGive
+                } else if !near.is_empty() {
+                    LackKind::Near(near.clone())
+                } else {
+                    LackKind::Absent
+                };
+                Some(Lack {
+                    part: if joint == "knee" {
+                        LegPart::Knee
+                    } else {
+                        LegPart::Ankle
+                    },
+                    kind,
+                    text: format!(
+                        "{joint} (epicondyles/malleoli, a joint centre, or a lateral marker){}{clusters}",
+                        near_text(&near),
+                    ),
+                })
             }
         }
     }
@@ -720,7 +848,7 @@ impl Making<'_> {
 
     /// Heel and toe (a toe marker, else the second metatarsal head, else the first and fifth);
     /// what the foot lacks.
-    fn foot(&mut self, side: Side) -> Option<String> {
+    fn foot(&mut self, side: Side) -> Option<Lack> {
         let p = prefix(side);
         let heel = self.found.names("heel", side);
         let toe = {
@@ -738,10 +866,15 @@ impl Making<'_> {
         };
         let lacks = if toe.is_empty() {
             let near = self.found.near(side, &["toe", "mt1", "mt2", "mt5"]);
-            Some(format!(
-                "toe (a toe or metatarsal-head marker){}",
-                near_text(&near)
-            ))
+            Some(Lack {
+                part: LegPart::Toe,
+                text: format!("toe (a toe or metatarsal-head marker){}", near_text(&near)),
+                kind: if near.is_empty() {
+                    LackKind::Absent
+                } else {
+                    LackKind::Near(near)
+                },
+            })
         } else {
             self.centres
                 .insert(format!("{p}_toe"), CentreDef::Mean { mean: toe });
@@ -819,7 +952,8 @@ impl Making<'_> {
 /// Builds a marker set from the landmarks the trial has (see the module documentation for the
 /// order of the alternatives).
 pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refusal> {
-    let found = Found::of(markers);
+    let mut found = Found::of(markers);
+    found.by_geometry(markers);
     let mut m = Making {
         found: &found,
         notes: Vec::new(),
@@ -827,6 +961,7 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
         centres: BTreeMap::new(),
     };
     let (pelvis, posterior) = m.pelvis();
+    let pelvis_missing = pelvis.is_none();
     let marker_radius_m = subject
         .marker_diameter_m
         .unwrap_or(DEFAULT_MARKER_DIAMETER_M)
@@ -838,7 +973,7 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
     let mut legs_missing = Vec::new();
     for side in [Side::Right, Side::Left] {
         m.hip(side, pelvis.is_some(), !posterior.is_empty());
-        let lacks: Vec<String> = [
+        let lacks: Vec<Lack> = [
             m.condyles(
                 side,
                 "knee",
@@ -865,19 +1000,33 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
         }
         m.arm(side);
     }
-    // Both legs or nothing: one leg cannot carry whole-body dynamics.
-    let bare = |l: &Vec<String>| {
-        l.len() == 3
-            && l.iter()
-                .all(|x| !x.contains("nearest") && !x.contains("--static"))
-    };
+    // A leg with nothing of a knee, an ankle or a toe (no label near one, no cluster a static
+    // could carry them on) is not instrumented: with a pelvis and the other leg whole, a
+    // one-sided set, the observed leg modelled alone.
+    let bare = |l: &[Lack]| l.len() == 3 && l.iter().all(|x| x.kind == LackKind::Absent);
+    if pelvis.is_some() && legs_missing.len() == 1 && bare(&legs_missing[0].1) {
+        let (side, _) = legs_missing.remove(0);
+        m.notes.push(format!(
+            "one-sided set: the {} leg has no knee, ankle or toe landmark; the {} leg is modelled \
+             alone (what needs both legs cannot be judged)",
+            side_word(side),
+            side_word(if side == Side::Left {
+                Side::Right
+            } else {
+                Side::Left
+            })
+        ));
+        let p = prefix(side);
+        m.centres.remove(&format!("{p}_heel"));
+    }
     if legs_missing.len() == 2 && bare(&legs_missing[0].1) && bare(&legs_missing[1].1) {
         m.missing
             .push("legs: no knee, ankle or toe landmark on either leg".into());
     } else {
         for (side, lacks) in &legs_missing {
+            let texts: Vec<&str> = lacks.iter().map(|l| l.text.as_str()).collect();
             m.missing
-                .push(format!("{} leg: {}", side_word(*side), lacks.join(", ")));
+                .push(format!("{} leg: {}", side_word(*side), texts.join(", ")));
         }
     }
     m.trunk();
@@ -889,6 +1038,11 @@ pub fn resolve(markers: &Markers, subject: &Subject) -> Result<Resolution, Refus
     } = m;
     if !missing.is_empty() {
         return Err(Refusal {
+            pelvis: pelvis_missing,
+            legs: legs_missing
+                .into_iter()
+                .map(|(side, lacks)| LegLacks { side, lacks })
+                .collect(),
             missing,
             tried: found.labels.iter().map(|f| f.label.clone()).collect(),
             seen: found.seen(markers),
@@ -1044,7 +1198,8 @@ mod tests {
         assert!(!r.set.centres.contains_key("neck"));
     }
 
-    /// No pelvis, or one leg: refused with what is missing and what was tried.
+    /// No pelvis, or a leg in part: refused with what is missing and what was tried. A leg
+    /// with nothing at all beside a whole one is a one-sided set, modelled alone.
     #[test]
     fn refusals_name_the_missing_anatomy() {
         let e = resolve(
@@ -1053,13 +1208,56 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.missing[0].contains("both ASIS"), "{e}");
+        assert!(e.pelvis);
         assert!(e.tried.contains(&"RKNE".to_string()));
-        let e = resolve(
+        let one = resolve(
             &markers(&["RASI", "LASI", "SACR", "RKNE", "RANK", "RTOE"]),
+            &Subject::default(),
+        )
+        .unwrap();
+        assert!(one.notes.iter().any(|n| n.contains("one-sided set")));
+        assert!(one.set.centres.contains_key("r_toe"));
+        assert!(!one.set.centres.contains_key("l_knee"));
+        let e = resolve(
+            &markers(&["RASI", "LASI", "SACR", "RKNE", "RANK", "RTOE", "LKNE"]),
             &Subject::default(),
         )
         .unwrap_err();
         assert!(e.to_string().contains("left leg"), "{e}");
+        // Typed: the left leg lacks its ankle and toe, with nothing near; the pelvis is there.
+        assert!(!e.pelvis);
+        assert_eq!(e.legs.len(), 1);
+        assert_eq!(e.legs[0].side, Side::Left);
+        let parts: Vec<LegPart> = e.legs[0].lacks.iter().map(|l| l.part).collect();
+        assert_eq!(parts, [LegPart::Ankle, LegPart::Toe]);
+        assert!(e.legs[0].lacks.iter().all(|l| l.kind == LackKind::Absent));
+        assert_eq!(e.parts(), "left ankle, toe");
+        // A label that begins as a knee's spelling is near; clusters would carry a static's.
+        let e = resolve(
+            &markers(&[
+                "RASI", "LASI", "SACR", "RKNE", "RANK", "RTOE", "LKNEX", "LANK", "LTOE", "LTH1",
+                "LTH2", "LTH3",
+            ]),
+            &Subject::default(),
+        )
+        .unwrap_err();
+        assert_eq!(e.legs[0].lacks[0].part, LegPart::Knee);
+        assert_eq!(e.legs[0].lacks[0].kind, LackKind::StaticWouldGive);
+        let e = resolve(
+            &markers(&[
+                "RASI", "LASI", "SACR", "RKNE", "RANK", "RTOE", "LKNEX", "LANK", "LTOE",
+            ]),
+            &Subject::default(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.legs[0].lacks[0].kind,
+            LackKind::Near(vec!["LKNEX".to_string()])
+        );
+        // Neither leg has anything: one line for both, and typed per leg.
+        let e = resolve(&markers(&["RASI", "LASI", "SACR"]), &Subject::default()).unwrap_err();
+        assert!(e.to_string().contains("legs: no knee, ankle or toe"), "{e}");
+        assert_eq!(e.legs.len(), 2);
     }
 
     /// A label that holds no sample is absent; a repeated label is read once, where it holds

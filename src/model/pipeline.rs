@@ -296,19 +296,17 @@ pub fn choose_set(
     };
     match crate::model::landmarks::resolve(&trial.markers, &trial.subject) {
         Ok(r) => Ok((r.set, r.notes, Some(r.found))),
-        Err(refusal) => {
-            match MarkerSet::choose_preset(&trial.markers) {
-                Some(set) => {
-                    let note = format!(
+        Err(refusal) => match MarkerSet::choose_preset(&trial.markers) {
+            Some(set) => {
+                let note = format!(
                     "marker set {}: a preset that fits the labels (their landmarks alone lack: {})",
                     set.name,
-                    refusal.missing.iter().map(|m| m.split(':').next().unwrap_or(m)).collect::<Vec<_>>().join(", ")
+                    refusal.parts()
                 );
-                    Ok((set, vec![note], None))
-                }
-                None => Err(ModelError::Anatomy(rig_refusal.unwrap_or(refusal))),
+                Ok((set, vec![note], None))
             }
-        }
+            None => Err(ModelError::Anatomy(rig_refusal.unwrap_or(refusal))),
+        },
     }
 }
 
@@ -698,11 +696,20 @@ fn check_usable(
     markers: &crate::trial::Markers,
     trial: &Trial,
 ) -> Result<(), ModelError> {
-    // The legs carry the dynamics: the set must make every one of their centres…
+    // The legs carry the dynamics: the set must make every one of their centres (a leg with
+    // none of its knee, ankle and toe is not instrumented: a one-sided set, if the other is
+    // whole)…
+    let absent_leg = |p: &str| {
+        ["knee", "ankle", "toe"]
+            .iter()
+            .all(|j| centres.index(&format!("{p}_{j}")).is_none())
+    };
+    let one_sided = absent_leg("r") != absent_leg("l");
     let missing: Vec<&str> = LEG_CENTRES
         .iter()
         .copied()
         .filter(|n| centres.index(n).is_none())
+        .filter(|n| !(one_sided && n.get(..1).is_some_and(absent_leg)))
         .collect();
     if !missing.is_empty() {
         return Err(ModelError::Nothing(format!(
@@ -807,7 +814,8 @@ fn substitute_missing(
         return;
     };
     let mid: Vec<DVec3> = r.iter().zip(l).map(|(a, b)| (*a + *b) / 2.0).collect();
-    let leg_m = ["r", "l"]
+    // The mean over the legs there are (one, for a one-sided set).
+    let legs_m: Vec<f64> = ["r", "l"]
         .iter()
         .filter_map(|s| {
             let h = centres.trajectory(&format!("{s}_hip"))?;
@@ -815,8 +823,8 @@ fn substitute_missing(
             let a = centres.trajectory(&format!("{s}_ankle"))?;
             Some(body::mean_distance(h, k)? + body::mean_distance(k, a)?)
         })
-        .sum::<f64>()
-        / 2.0;
+        .collect();
+    let leg_m = legs_m.iter().sum::<f64>() / legs_m.len().max(1) as f64;
     let sex = opts
         .subject
         .sex

@@ -38,7 +38,9 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use serde::Deserialize;
 
-use crate::model::landmarks::{Found, FoundLabel, Refusal, Resolution};
+use crate::model::landmarks::{
+    Found, FoundLabel, Lack, LackKind, LegLacks, LegPart, Refusal, Resolution,
+};
 use crate::model::markerset::{CentreDef, MarkerSet};
 use crate::trial::{Axis, Markers, Side, Skeleton};
 
@@ -431,6 +433,7 @@ pub fn resolve(
     };
     let topo = legs_by_topology(sk, vertical);
     let mut missing = Vec::new();
+    let mut legs = Vec::new();
     let mut b = Builder {
         names: &names,
         markers,
@@ -480,6 +483,7 @@ pub fn resolve(
             heels.extend(heel);
         }
         if !lacks.is_empty() {
+            legs.push(leg_lacks(side, &lacks));
             missing.push(format!(
                 "{} leg: {} (no joint by name or by topology)",
                 if side == Side::Left { "left" } else { "right" },
@@ -494,6 +498,8 @@ pub fn resolve(
             missing.push(format!("the legs by topology: {why}"));
         }
         return Err(Refusal {
+            pelvis: false,
+            legs,
             missing,
             tried: names
                 .into_iter()
@@ -533,6 +539,27 @@ pub fn resolve(
 
 /// The name of the marker sets made from a skeleton.
 pub const SET_NAME: &str = "skeleton";
+
+/// The joints a skeleton's leg lacks, typed (none is near: a joint is found by name or by
+/// topology, or not).
+fn leg_lacks(side: Side, joints: &[&str]) -> LegLacks {
+    LegLacks {
+        side,
+        lacks: joints
+            .iter()
+            .map(|joint| Lack {
+                part: match *joint {
+                    "hip" => LegPart::Hip,
+                    "knee" => LegPart::Knee,
+                    "ankle" => LegPart::Ankle,
+                    _ => LegPart::Toe,
+                },
+                kind: LackKind::Absent,
+                text: format!("{joint} (no joint by name or by topology)"),
+            })
+            .collect(),
+    }
+}
 
 /// A skeleton's set, and the heels placed in the ankle joints' frames.
 #[derive(Clone, Debug)]

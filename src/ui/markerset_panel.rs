@@ -496,10 +496,7 @@ mod tests {
         assert_eq!(lasi, ["LASI"]);
         panel.assign("asis", Side::Left, Vec::new());
         let r = panel.build(&t).unwrap_err();
-        assert!(
-            r.missing.iter().any(|m| m.to_lowercase().contains("asis")),
-            "{r:?}"
-        );
+        assert!(r.pelvis, "{r:?}");
         panel.assign("asis", Side::Left, lasi);
         let (set2, _) = panel.build(&t).unwrap();
         assert_eq!(set2.pelvis.as_ref().unwrap().lasi, "LASI");

@@ -178,6 +178,23 @@ impl CheckId {
         )
     }
 
+    /// Whether the check needs both legs observed: the whole-body estimate (its forces, its
+    /// centre of pressure, its flights), both feet's events and the plates' feet. What one leg's
+    /// markers say of themselves (its bones, its planted foot, the motion's continuity) and the
+    /// plates' weighing do not.
+    pub fn needs_both_legs(self) -> bool {
+        use CheckId::*;
+        !matches!(
+            self,
+            StanceFootOnFloor
+                | StanceFootStill
+                | PlantedFootLevel
+                | BonesKeepTheirLength
+                | MotionIsContinuous
+                | BodyWeightVsPlates
+        )
+    }
+
     /// Whether the check judges a motion of any gait (it needs neither a gait label nor the
     /// gait detectors' events): the laws of physics read off the kinematics.
     pub fn any_gait(self) -> bool {

@@ -225,6 +225,9 @@ pub struct Input<'a> {
     /// For a motion adapted from a captured walk: the original's walking bounds (its plates'
     /// widening carried over), so that both meet the same bounds. `None`: this trial's own.
     pub original_walking_bounds: Option<&'a WalkingBounds>,
+    /// Which legs the markers observe, [left, right]: a one-sided set observes one
+    /// ([`CheckId::needs_both_legs`]: those checks cannot judge it).
+    pub legs_observed: [bool; 2],
 }
 
 impl Input<'_> {
@@ -483,6 +486,25 @@ fn on_a_skeleton(checks: &mut [Check], needed: &mut Vec<CheckId>, notes: &mut Ve
     );
 }
 
+/// A one-sided set (one leg not observed): the checks that need both legs cannot judge; the
+/// whole-body estimate they read misses a leg.
+fn one_sided(checks: &mut [Check], legs_observed: [bool; 2], notes: &mut Vec<String>) {
+    let unobserved = if legs_observed[0] { "right" } else { "left" };
+    let why = format!(
+        "a one-sided set: the {unobserved} leg is not observed, and this check needs both legs (the whole-body estimate, both feet)"
+    );
+    for c in checks.iter_mut().filter(|c| c.id.needs_both_legs()) {
+        c.status = Status::CannotJudge;
+        c.value = None;
+        c.failing.clear();
+        c.borderline.clear();
+        c.detail = why.clone();
+    }
+    notes.push(format!(
+        "a one-sided set (the {unobserved} leg is not observed): the observed leg's kinematics, its bones and its planted foot are judged; the whole-body estimate and every check that needs both legs cannot be"
+    ));
+}
+
 /// The verdict from the checks' statuses and roles, and its reasons.
 fn decide(checks: &[Check], needed: &[CheckId]) -> (Verdict, Vec<String>) {
     let failing = |role: Role| -> Vec<String> {
@@ -607,6 +629,9 @@ pub fn validate(inp: &Input) -> Validation {
         _ => {}
     }
     checks.extend(plate_checks(inp));
+    if inp.legs_observed != [true, true] {
+        one_sided(&mut checks, inp.legs_observed, &mut notes);
+    }
     let (verdict, reasons) = decide(&checks, &needed);
     Validation {
         gait: inp.gait.clone(),
