@@ -103,6 +103,9 @@ fn axes(markers: &Markers, k: &Known, ankles: &[usize], f: usize) -> Option<Axes
     })
 }
 
+/// A marker picked and how far forward of the ankle marker it is, m (negative: behind).
+type Pick = (usize, f64);
+
 /// Toe and heel of one side among `candidates`.
 fn foot(
     markers: &Markers,
@@ -110,9 +113,9 @@ fn foot(
     ankle: usize,
     other_ankle: Option<usize>,
     candidates: &[usize],
-) -> (Option<(usize, f64)>, Option<(usize, f64)>) {
-    let mut toe: Option<(usize, f64)> = None;
-    let mut heel: Option<(usize, f64)> = None;
+) -> (Option<Pick>, Option<Pick>) {
+    let mut toe: Option<Pick> = None;
+    let mut heel: Option<Pick> = None;
     for &c in candidates {
         let (mut dist, mut below, mut fwd, mut nearer) = (vec![], vec![], vec![], 0usize);
         for (f, ax) in frames {
