@@ -340,7 +340,7 @@ fn one_sided_analysis(t: &Trial, file: &str) {
         if c.id.needs_both_legs() {
             assert_eq!(c.status, Status::CannotJudge, "{file}: {}", c.id);
             assert!(
-                c.value.is_none() && c.failing.is_empty(),
+                c.value.is_none() && c.failing.is_empty() && c.frames.is_empty(),
                 "{file}: {}",
                 c.id
             );

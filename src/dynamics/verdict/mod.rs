@@ -498,6 +498,8 @@ fn one_sided(checks: &mut [Check], legs_observed: [bool; 2], notes: &mut Vec<Str
         c.value = None;
         c.failing.clear();
         c.borderline.clear();
+        c.frames.clear();
+        c.frame_count = 0;
         c.detail = why.clone();
     }
     notes.push(format!(
