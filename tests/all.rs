@@ -14,6 +14,8 @@ mod bvh_rigs;
 mod c3d_cases;
 #[path = "cast.rs"]
 mod cast;
+#[path = "circuits.rs"]
+mod circuits;
 #[path = "dynamics.rs"]
 mod dynamics;
 #[path = "events.rs"]
@@ -46,8 +48,12 @@ mod plausibility;
 mod readers;
 #[path = "real_sessions.rs"]
 mod real_sessions;
+#[path = "running_clusters.rs"]
+mod running_clusters;
 #[path = "same_numbers.rs"]
 mod same_numbers;
+#[path = "saturated_plates.rs"]
+mod saturated_plates;
 #[path = "shaders.rs"]
 mod shaders;
 #[path = "survey.rs"]

@@ -313,7 +313,14 @@ pub fn local_heading(input: &Input, progression: DVec3, treadmill: bool) -> Vec<
     }
     (0..n)
         .map(|i| {
-            let (a, b) = (i.saturating_sub(h), (i + h).min(n.saturating_sub(1)));
+            // The window's observed frames, when they span half of it at least (beside an
+            // unobserved stretch: the subject out of view, a gap between two walks).
+            let (lo, hi) = (i.saturating_sub(h), (i + h).min(n.saturating_sub(1)));
+            let seen = |k: &usize| input.pelvis[*k].is_finite();
+            let (a, b) = match ((lo..=i).find(seen), (i..=hi).rev().find(seen)) {
+                (Some(a), Some(b)) if b >= a + h => (a, b),
+                _ => (lo, hi),
+            };
             let d = input.horizontal(input.pelvis[b] - input.pelvis[a]);
             // At least a slow walk's worth of travel (0.2 m/s) over the window.
             if d.is_finite() && d.length() > 0.2 * (b - a) as f64 / input.rate_hz {

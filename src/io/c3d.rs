@@ -1017,9 +1017,27 @@ fn scaled_analog(ps: &Parameters, l: &Layout, mut analog_raw: Vec<Vec<f64>>) -> 
         .strings("ANALOG", "FORMAT")
         .first()
         .is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
+    // The converter's counts, where the file says its bits (ANALOG:BITS, 8 to 24).
+    let counts = ps
+        .get("ANALOG", "BITS")
+        .and_then(Param::first_float)
+        .filter(|b| (8.0..=24.0).contains(b))
+        .map(|b| {
+            let span = 2f64.powi(b as i32);
+            if unsigned {
+                [0.0, span - 1.0]
+            } else {
+                [-span / 2.0, span / 2.0 - 1.0]
+            }
+        });
+    let mut rails = Vec::with_capacity(analog_raw.len());
     for (c, ch) in analog_raw.iter_mut().enumerate() {
         let sc = scales.get(c).copied().unwrap_or(1.0) * gen;
         let off = offsets.get(c).copied().unwrap_or(0) as f64;
+        rails.push(counts.map(|[lo, hi]| {
+            let (a, b) = ((lo - off) * sc, (hi - off) * sc);
+            [a.min(b), a.max(b)]
+        }));
         for v in ch.iter_mut() {
             let raw = if unsigned && !l.float_storage && *v < 0.0 {
                 *v + 65536.0
@@ -1041,6 +1059,7 @@ fn scaled_analog(ps: &Parameters, l: &Layout, mut analog_raw: Vec<Vec<f64>>) -> 
         labels: alabels,
         units,
         samples: analog_raw,
+        rails,
     })
 }
 

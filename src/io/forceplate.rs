@@ -163,6 +163,24 @@ fn check_plate(
             }
         }
     }
+    if let Some(sat) = saturation(plate, analog, &gr, up) {
+        refuse(&mut gr);
+        notes.push(format!(
+            "refused: its channel {} ({}) sits at {:.4} {} over {:.1} ms from {:.3} s while the plate is loaded, {}: a saturated channel measures no foot",
+            plate.channels[sat.channel] + 1,
+            analog.labels.get(plate.channels[sat.channel]).map_or("", String::as_str),
+            sat.value,
+            analog.units.get(plate.channels[sat.channel]).map_or("", String::as_str),
+            sat.samples as f64 * 1e3 / gr.rate_hz,
+            first_time_s + sat.first as f64 / gr.rate_hz,
+            if sat.from_bits {
+                "the converter's rail (ANALOG:BITS, OFFSET, SCALE)"
+            } else {
+                "a flat top at the channel's extreme"
+            }
+        ));
+        return (gr, Some(notes.join("; ")));
+    }
     let faults = signal_faults(&gr, up);
     if let Some(first) = faults.first() {
         refuse(&mut gr);
@@ -217,6 +235,105 @@ fn check_plate(
         _ => {}
     }
     (gr, (!notes.is_empty()).then(|| notes.join("; ")))
+}
+
+/// A channel held at its converter's limit for [`SATURATED_RAIL_SAMPLES`] samples, or held at
+/// its extreme over the trial for [`SATURATED_FLAT_S`] where the file does not give its rails,
+/// while the plate is loaded ([`saturation`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Saturation {
+    /// The plate's channel (index into `ForcePlate::channels`).
+    pub channel: usize,
+    /// The first sample of the longest run at the limit, and how many.
+    pub first: usize,
+    pub samples: usize,
+    /// The value held, in the channel's unit.
+    pub value: f64,
+    /// The limit is the converter's rail (ANALOG:BITS), not the flat top of the channel.
+    pub from_bits: bool,
+}
+
+/// Samples in a row at the converter's rail that make a channel saturated: two (one could be a
+/// spike; two at the very count the converter cannot pass are a clipped signal).
+pub const SATURATED_RAIL_SAMPLES: usize = 2;
+/// Without the file's rails, how long a channel must stay at its largest or smallest value of
+/// the trial while the plate is loaded, s. A foot's force curve is flat at its peak within one
+/// count of a 12-bit converter for about 11 ms (an 800 N hump of 0.1 s half-width, 2.4 N a
+/// count); a clipped one stays at the limit as long as the load exceeds it. Set from that
+/// reckoning, before any saturated trial was seen.
+pub const SATURATED_FLAT_S: f64 = 0.025;
+
+/// The longest run where any of the plate's channels is at its limit while the plate is loaded
+/// (vertical force over 50 N and a tenth of its peak), when it makes the channel saturated:
+/// at its rail ([`crate::trial::Analog::rails`]) for [`SATURATED_RAIL_SAMPLES`], or, where the
+/// file gives no rails or the channel passes them (the rails are then not its converter's),
+/// flat at its trial extreme for [`SATURATED_FLAT_S`]. `None` when no channel saturates.
+pub fn saturation(
+    plate: &ForcePlate,
+    analog: &Analog,
+    gr: &GroundReaction,
+    up: DVec3,
+) -> Option<Saturation> {
+    let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
+    let peak = v
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0, f64::max);
+    let thr = (0.1 * peak).max(50.0);
+    let loaded = |i: usize| v.get(i).is_some_and(|x| *x > thr);
+    let mut best: Option<Saturation> = None;
+    for (j, &c) in plate.channels.iter().enumerate() {
+        let ch = &analog.samples[c];
+        let (lo, hi) = ch
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
+        if !hi.is_finite() || hi <= lo {
+            continue;
+        }
+        let tol = (hi - lo) * 1e-9;
+        let rails = analog
+            .rails
+            .get(c)
+            .copied()
+            .flatten()
+            .filter(|[a, b]| lo >= a - tol && hi <= b + tol);
+        let (limits, need, from_bits) = match rails {
+            Some(r) => (r, SATURATED_RAIL_SAMPLES, true),
+            None => (
+                [lo, hi],
+                ((SATURATED_FLAT_S * gr.rate_hz).ceil() as usize).max(3),
+                false,
+            ),
+        };
+        for value in limits {
+            let mut i = 0;
+            while i < ch.len() {
+                if (ch[i] - value).abs() <= tol && loaded(i) {
+                    let first = i;
+                    while i < ch.len() && (ch[i] - value).abs() <= tol {
+                        i += 1;
+                    }
+                    let samples = i - first;
+                    if samples >= need && best.is_none_or(|b| samples > b.samples) {
+                        best = Some(Saturation {
+                            channel: j,
+                            first,
+                            samples,
+                            value,
+                            from_bits,
+                        });
+                    }
+                } else {
+                    i += 1;
+                }
+            }
+        }
+    }
+    best
 }
 
 /// A refused plate: its values are not numbers.

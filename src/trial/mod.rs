@@ -170,6 +170,10 @@ pub struct Analog {
     pub labels: Vec<String>,
     pub units: Vec<String>,
     pub samples: Vec<Vec<f64>>,
+    /// Per channel, the scaled values of the converter's lowest and highest count, `[low, high]`
+    /// (from ANALOG:BITS, FORMAT, OFFSET, SCALE and GEN_SCALE), where the file says its bits;
+    /// empty or `None` where it does not. A channel at one of them is saturated.
+    pub rails: Vec<Option<[f64; 2]>>,
 }
 
 impl Analog {

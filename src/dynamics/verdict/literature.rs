@@ -371,13 +371,22 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, Wal
         brake.done(none),
         lat_c.done(none),
         stance.done("no complete gait cycle"),
-        cadence_check(st, 60.0, 140.0, "walking", inp.leg_m),
+        cadence_check(st, inp.bouts, 60.0, 140.0, "walking", inp.leg_m),
     ];
     (checks, bounds)
 }
 
-/// Steps per minute from the heel strikes of both feet.
-fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str, leg_m: f64) -> Check {
+/// Steps per minute from the heel strikes of both feet, within each bout: the steps of every
+/// bout over the time from its first heel strike to its last (two walks with a stretch out of
+/// view or standing between them are not one slow walk).
+fn cadence_check(
+    st: &[StanceSpan],
+    bouts: &[crate::dynamics::bouts::Bout],
+    lo: f64,
+    hi: f64,
+    gait: &str,
+    leg_m: f64,
+) -> Check {
     // Dynamically similar gaits (Froude, Alexander 1984): cadence ∝ √(g / leg); the bounds are
     // for a 0.9 m leg (a child's are higher).
     let k = (0.9 / leg_m).sqrt();
@@ -389,17 +398,38 @@ fn cadence_check(st: &[StanceSpan], lo: f64, hi: f64, gait: &str, leg_m: f64) ->
         "Perry & Burnfield 2010 (adult free walking about 110 steps/min; the walk–run transition near 140)",
         true,
     );
-    let mut hs: Vec<f64> = st.iter().map(|s| s.hs_s).collect();
-    hs.sort_by(f64::total_cmp);
-    if hs.len() >= 2 && hs[hs.len() - 1] > hs[0] {
-        let span = hs[hs.len() - 1] - hs[0];
-        let cadence = 60.0 * (hs.len() - 1) as f64 / span;
+    // The heel strikes per bout (the bout holding the stance's first frame; one group without
+    // bouts).
+    let bout_of = |s: &StanceSpan| {
+        bouts
+            .iter()
+            .position(|b| b.frames[0] <= s.a && s.a <= b.frames[1])
+    };
+    let mut groups: std::collections::BTreeMap<Option<usize>, Vec<f64>> = Default::default();
+    for s in st {
+        groups.entry(bout_of(s)).or_default().push(s.hs_s);
+    }
+    let (mut steps, mut span, mut used) = (0usize, 0.0, 0usize);
+    for hs in groups.values_mut() {
+        hs.sort_by(f64::total_cmp);
+        if hs.len() >= 2 && hs[hs.len() - 1] > hs[0] {
+            steps += hs.len() - 1;
+            span += hs[hs.len() - 1] - hs[0];
+            used += 1;
+        }
+    }
+    if steps > 0 {
+        let cadence = 60.0 * steps as f64 / span;
         let fr = [
             st.iter().map(|s| s.a).min().unwrap_or(0),
             st.iter().map(|s| s.b).max().unwrap_or(1) - 1,
         ];
         b.item(fr, cadence, (lo..=hi).contains(&cadence), || {
-            format!("{cadence:.0} steps/min")
+            if used > 1 {
+                format!("{cadence:.0} steps/min ({steps} steps within {used} bouts)")
+            } else {
+                format!("{cadence:.0} steps/min")
+            }
         });
     }
     if gait == "running" {
@@ -453,6 +483,6 @@ pub(super) fn running_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
     vec![
         peak.done(none),
         stance.done("no complete gait cycle"),
-        cadence_check(st, 140.0, 220.0, "running", inp.leg_m),
+        cadence_check(st, inp.bouts, 140.0, 220.0, "running", inp.leg_m),
     ]
 }
