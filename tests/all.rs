@@ -56,6 +56,8 @@ mod same_numbers;
 mod saturated_plates;
 #[path = "shaders.rs"]
 mod shaders;
+#[path = "standing.rs"]
+mod standing;
 #[path = "survey.rs"]
 mod survey;
 #[path = "text_cases.rs"]

@@ -20,6 +20,7 @@ pub enum CheckId {
     FlightIsFreeFall,
     CopInSupport,
     FlightSpinIsConstant,
+    StandingFootStill,
     // The literature of walking and running (the paper's shapes).
     VerticalDoubleHump,
     VerticalPeakWalking,
@@ -50,7 +51,7 @@ pub enum Family {
 }
 
 impl CheckId {
-    pub const ALL: [CheckId; 25] = [
+    pub const ALL: [CheckId; 26] = [
         CheckId::GroundOnlyPushes,
         CheckId::SupportNeedsAFoot,
         CheckId::StanceFootOnFloor,
@@ -63,6 +64,7 @@ impl CheckId {
         CheckId::FlightIsFreeFall,
         CheckId::CopInSupport,
         CheckId::FlightSpinIsConstant,
+        CheckId::StandingFootStill,
         CheckId::VerticalDoubleHump,
         CheckId::VerticalPeakWalking,
         CheckId::ForeAftRange,
@@ -93,6 +95,7 @@ impl CheckId {
             CheckId::FlightIsFreeFall => "flight_is_free_fall",
             CheckId::CopInSupport => "cop_in_support",
             CheckId::FlightSpinIsConstant => "flight_spin_is_constant",
+            CheckId::StandingFootStill => "standing_foot_still",
             CheckId::VerticalDoubleHump => "vertical_double_hump",
             CheckId::VerticalPeakWalking => "vertical_peak_walking",
             CheckId::ForeAftRange => "fore_aft_range",
@@ -125,6 +128,7 @@ impl CheckId {
             FlightIsFreeFall => "flight",
             CopInSupport => "COP",
             FlightSpinIsConstant => "spin",
+            StandingFootStill => "standing",
             _ => self.as_str(),
         }
     }
@@ -139,9 +143,8 @@ impl CheckId {
         match self {
             GroundOnlyPushes | SupportNeedsAFoot | StanceFootOnFloor | StanceFootStill
             | PlantedFootLevel | BonesKeepTheirLength | MotionIsContinuous | FloorIsLevel
-            | FrictionCone | FlightIsFreeFall | CopInSupport | FlightSpinIsConstant => {
-                Family::Physics
-            }
+            | FrictionCone | FlightIsFreeFall | CopInSupport | FlightSpinIsConstant
+            | StandingFootStill => Family::Physics,
             VerticalDoubleHump
             | VerticalPeakWalking
             | ForeAftRange
@@ -165,6 +168,7 @@ impl CheckId {
             self,
             StanceFootOnFloor
                 | StanceFootStill
+                | StandingFootStill
                 | PlantedFootLevel
                 | BonesKeepTheirLength
                 | MotionIsContinuous
@@ -194,6 +198,7 @@ impl CheckId {
                 | FlightIsFreeFall
                 | CopInSupport
                 | FlightSpinIsConstant
+                | StandingFootStill
         )
     }
 }

@@ -21,6 +21,7 @@ mod literature;
 mod physics;
 mod planted;
 mod plates;
+mod standing;
 pub mod support;
 
 use literature::{running_checks, walking_checks};
@@ -471,7 +472,10 @@ fn on_a_skeleton(checks: &mut [Check], needed: &mut Vec<CheckId>, notes: &mut Ve
     let on_markers = |id: CheckId| {
         matches!(
             id,
-            CheckId::StanceFootStill | CheckId::PlantedFootLevel | CheckId::StanceFootOnFloor
+            CheckId::StanceFootStill
+                | CheckId::PlantedFootLevel
+                | CheckId::StanceFootOnFloor
+                | CheckId::StandingFootStill
         )
     };
     for c in checks.iter_mut().filter(|c| on_markers(c.id)) {
@@ -479,7 +483,7 @@ fn on_a_skeleton(checks: &mut [Check], needed: &mut Vec<CheckId>, notes: &mut Ve
     }
     needed.retain(|&id| !on_markers(id));
     notes.push(
-        "a skeleton's feet are joints, not markers: the planted feet's glide and the stance foot's height are reported, not judged (their bounds are measured on lab markers)".to_string(),
+        "a skeleton's feet are joints, not markers: the planted feet's glide, the stance foot's height and the standing foot's glide are reported, not judged (their bounds are measured on lab markers)".to_string(),
     );
 }
 
@@ -571,6 +575,8 @@ pub fn validate(inp: &Input) -> Validation {
     checks.push(flight_check(inp, &flights, running));
     checks.push(planted::flight_spin_check(inp, &flights, running));
     checks.push(support::support_check(inp, &feet));
+    // A standing stretch is judged by what a standing body obeys.
+    checks.push(standing::standing_check(inp));
     let mut notes = Vec::new();
     if a_gait && !off_bouts.is_empty() {
         notes.push(format!(
