@@ -468,8 +468,9 @@ fn upsampled(t: &Trial, times: usize) -> Trial {
 /// Running out of its usual shape: Hamner's treadmill run (plates withheld) captured at 240 Hz
 /// (upsampled from its 60 Hz) is running with each foot's contacts found as at 60 Hz (± 1);
 /// 0.4 s clips of it (one or two stances, flights at the ends), cut at five moments, are
-/// recognised as running at four of them (the fifth, at 1.0 s, sees both feet up at 4 % of its
-/// 24 frames, under the 5 % a run needs: "other", judged by the laws of physics).
+/// recognised as running at four of them at least (measured: five since a foot's floor is at
+/// most the other's plus the "up" height; before, the clip at 1.0 s, whose left foot never lands,
+/// took a swing height for that foot's floor: both feet up at 4 % of its 24 frames, "other").
 #[test]
 fn runs_at_another_rate_and_in_short_clips_are_runs() {
     let t = open("hamner/subject02_running.trc").without_plates();

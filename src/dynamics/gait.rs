@@ -8,6 +8,9 @@
 //! both feet up; running has flight phases (both feet up) and no double support. A trial whose
 //! pelvis and feet hardly move is standing.
 //!
+//! A point's floor is at most the other foot's same point's plus that height (a short clip where
+//! a foot never lands: its low percentile is a swing height).
+//!
 //! The two thresholds (2.5 % of the leg, 5 % of the frames) were read off subject01's treadmill
 //! walk and Hamner's treadmill run (in-sample for those two); the corpus walks from other labs
 //! are out-of-sample for it (the survey reports the gait of each).
@@ -91,22 +94,21 @@ pub fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
 /// ground, or the belt's on a treadmill).
 pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
     let c = &model.centres;
-    // Each foot's clearance: the lower of its heel's and toe's heights above their own floors.
-    let low = |s: &str| -> Option<Vec<f64>> {
-        let level = |n: &str| -> Option<Vec<f64>> {
-            Some(c.trajectory(n)?.iter().map(|p| p.dot(up)).collect())
-        };
-        let h = level(&format!("{s}_heel"))?;
-        let t = level(&format!("{s}_toe"))?;
-        let (hf, tf) = (percentile(h.clone(), 0.05), percentile(t.clone(), 0.05));
+    let up_m = UP_LEG * leg_length_m(model);
+    // Each foot's clearance: the lower of its heel's and toe's heights above their own floors
+    // (a low percentile of each point's height). A point's floor is at most the other foot's
+    // same point's plus `up_m`: in a clip where a foot never lands (a short run: one stance of
+    // the other foot), its own low percentile is a swing height, not the floor.
+    let level = |s: &str, p: &str| -> Option<Vec<f64>> {
         Some(
-            h.iter()
-                .zip(&t)
-                .map(|(h, t)| (h - hf).min(t - tf))
+            c.trajectory(&format!("{s}_{p}"))?
+                .iter()
+                .map(|x| x.dot(up))
                 .collect(),
         )
     };
-    let (Some(l), Some(r)) = (low("l"), low("r")) else {
+    let points = |s: &str| Some((level(s, "heel")?, level(s, "toe")?));
+    let (Some((lh, lt)), Some((rh, rt))) = (points("l"), points("r")) else {
         return Gait {
             kind: GaitKind::Other,
             flight_share: f64::NAN,
@@ -115,7 +117,22 @@ pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
             why: "the feet are not tracked".into(),
         };
     };
-    let up_m = UP_LEG * leg_length_m(model);
+    let floor = |own: &[f64], other: &[f64]| {
+        let (a, b) = (
+            percentile(own.to_vec(), 0.05),
+            percentile(other.to_vec(), 0.05),
+        );
+        if b.is_finite() {
+            a.min(b + up_m)
+        } else {
+            a
+        }
+    };
+    let clearance = |h: &[f64], t: &[f64], oh: &[f64], ot: &[f64]| -> Vec<f64> {
+        let (hf, tf) = (floor(h, oh), floor(t, ot));
+        h.iter().zip(t).map(|(h, t)| (h - hf).min(t - tf)).collect()
+    };
+    let (l, r) = (clearance(&lh, &lt, &rh, &rt), clearance(&rh, &rt, &lh, &lt));
     let (mut up_both, mut down_both, mut n) = (0usize, 0usize, 0usize);
     let mut moving = 0.0f64;
     for (&a, &b) in l.iter().zip(&r) {
