@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 
-use super::{Builder, Check, CheckId, Input};
+use super::{Builder, Check, CheckId, Input, Status};
 use crate::dynamics::bouts::BoutKind;
 
 /// The slower foot's speed a standing body keeps under, m/s (0.9 m leg; × √(leg / 0.9 m)):
@@ -85,5 +85,11 @@ pub(super) fn standing_check(inp: &Input) -> Check {
             )
         });
     }
-    b.done("no standing stretch of 0.5 s or more inside the observed frames")
+    let mut c = b.done("no standing stretch of 0.5 s or more inside the observed frames");
+    // A trial that never stands has nothing for this check to judge (as a walk has no flight).
+    if c.status == Status::CannotJudge && !inp.bouts.iter().any(|b| b.kind == BoutKind::Standing) {
+        c.status = Status::Pass;
+        c.detail = "no standing bout: the body never stands".into();
+    }
+    c
 }
