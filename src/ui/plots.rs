@@ -180,11 +180,13 @@ pub enum SeriesKind {
 }
 
 impl SeriesKind {
-    /// The line's style: measured solid, estimated dashed, adapted dotted.
+    /// The line's style: measured solid, estimated dashed, adapted dotted. Each dash is a
+    /// shape of its own (ten triangles for the software rasteriser): 10 px dashes, not 7, cut a
+    /// third of them.
     pub fn style(self) -> LineStyle {
         match self {
             SeriesKind::Measured => LineStyle::Solid,
-            SeriesKind::Estimated => LineStyle::Dashed { length: 7.0 },
+            SeriesKind::Estimated => LineStyle::Dashed { length: 10.0 },
             SeriesKind::Adapted => LineStyle::Dotted { spacing: 4.0 },
         }
     }
