@@ -3,6 +3,7 @@
 //! cluster, and rebuilt in every dynamic frame (`model::cast`).
 
 mod common;
+use common::rename_shanks;
 
 use locoproof::io::{self, OpenOptions};
 use locoproof::model::pipeline::{self, Model, ModelError, ModelOptions};
@@ -24,22 +25,6 @@ fn open(shared_name: &str, test_name: &str) -> Trial {
         common::data(test_name)
     };
     io::open(&p, &OpenOptions::default()).unwrap()
-}
-
-/// The shank clusters' markers of an OpenSim gait2354 set renamed `R.Shank.1`–`3`: the
-/// gait2354 preset (which comes before the clusters when it fits) then does not fit.
-fn rename_shanks(t: &mut Trial) {
-    for l in t.markers.labels.iter_mut() {
-        for (from, to) in [
-            (".Shank.Upper", ".Shank.1"),
-            (".Shank.Front", ".Shank.2"),
-            (".Shank.Rear", ".Shank.3"),
-        ] {
-            if let Some(side) = l.strip_suffix(from) {
-                *l = format!("{side}{to}");
-            }
-        }
-    }
 }
 
 /// Frames `[a, b)` of a trial's markers, without its file (so that no static is looked for

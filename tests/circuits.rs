@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::data;
+use common::{data, open_shared};
 use glam::{DQuat, DVec3};
 use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions, Verdict};
 use locoproof::dynamics::bouts::BoutKind;
@@ -14,14 +14,6 @@ use locoproof::trial::{GroundReaction, Trial};
 
 fn open(name: &str) -> Trial {
     io::open(&data(name), &OpenOptions::default()).unwrap()
-}
-
-/// A file of `../shared/data` (beside the clone in the CI).
-fn open_shared(name: &str) -> Trial {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(name);
-    io::open(&p, &OpenOptions::default()).unwrap()
 }
 
 fn analyse(t: &Trial) -> Analysis {

@@ -4,28 +4,12 @@
 
 mod common;
 
-use common::data;
+use common::{data, rename_shanks};
 use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions, Verdict};
 use locoproof::dynamics::gait::GaitKind;
 use locoproof::io::{self, OpenOptions};
 use locoproof::model::pipeline::ModelOptions;
 use locoproof::trial::{Side, Trial};
-
-/// The shank clusters' markers renamed `R.Shank.1`–`3` (as `tests/cast.rs` does): the gait2354
-/// preset, which comes before the clusters when it fits, then does not fit.
-fn rename_shanks(t: &mut Trial) {
-    for l in t.markers.labels.iter_mut() {
-        for (from, to) in [
-            (".Shank.Upper", ".Shank.1"),
-            (".Shank.Front", ".Shank.2"),
-            (".Shank.Rear", ".Shank.3"),
-        ] {
-            if let Some(side) = l.strip_suffix(from) {
-                *l = format!("{side}{to}");
-            }
-        }
-    }
-}
 
 /// Hamner's run with its ground reactions, and its static, both renamed.
 fn run_and_static() -> (Trial, Trial) {

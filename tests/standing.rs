@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::data;
+use common::{data, open_shared};
 use glam::DVec3;
 use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions, CheckId, Status, Verdict};
 use locoproof::io::{self, OpenOptions};
@@ -12,13 +12,6 @@ use locoproof::trial::Trial;
 
 fn open(name: &str) -> Trial {
     io::open(&data(name), &OpenOptions::default()).unwrap()
-}
-
-fn open_shared(name: &str) -> Trial {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(name);
-    io::open(&p, &OpenOptions::default()).unwrap()
 }
 
 fn standing_check(a: &Analysis) -> &locoproof::dynamics::analysis::Check {

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use eframe::egui::{self, Modifiers};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use locoproof::ui::{App, PlotChoice};
+use locoproof::ui::{App, PlotChoice, SeriesKind};
 
 mod ui_common;
 use ui_common::TempDir;
@@ -33,6 +33,18 @@ fn harness(app: App) -> Harness<'static, App> {
 }
 
 const THREE: [&str; 3] = ["vertical GRF", "knee angle", "knee moment"];
+
+const ALL: [&str; 9] = [
+    "vertical GRF",
+    "fore-aft GRF",
+    "lateral GRF",
+    "hip angle",
+    "knee angle",
+    "ankle angle",
+    "hip moment",
+    "knee moment",
+    "ankle moment",
+];
 
 fn three_plots(dir: &TempDir) -> Harness<'static, App> {
     let mut app = App::with_data_dir(Some(walking2_in(dir)), Some(dir.path().to_path_buf()));
@@ -162,4 +174,119 @@ fn the_knee_angle_per_cycle_has_its_band() {
         h.query_all_by_label_contains("corpus walks (").count() >= 1,
         "the band is not named on screen"
     );
+}
+
+/// A one-sided set (the corpus's sample21: markers on one leg only) is analysed, and its plots
+/// draw no force or moment estimated from the motion (the estimate shares the body's force
+/// between two feet, one of them unobserved): the notes say why. Its angles are drawn. Every
+/// plot is made, over time and over the gait cycle (the unobserved leg's moments once panicked).
+#[test]
+fn a_one_sided_set_draws_no_estimated_forces_or_moments() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/gait-corpus/c3d/sample_21__sample21.c3d");
+    if !file.exists() {
+        eprintln!("skipped: {} is not beside the clone", file.display());
+        return;
+    }
+    let dir = TempDir::new("one-sided");
+    let to = dir.path().join("sample21.c3d");
+    std::fs::copy(&file, &to).unwrap();
+    let mut app = App::with_data_dir(Some(to), Some(dir.path().to_path_buf()));
+    assert!(
+        matches!(
+            app.shared.loaded.as_ref().and_then(|l| l.analysis.as_ref()),
+            Some(Ok(_))
+        ),
+        "sample21 is analysed"
+    );
+    for cycle in [false, true] {
+        app.plots.view.gait_cycle = cycle;
+        for choice in ALL {
+            app.plots.set_stack(&[choice]);
+            let _ = app.plot_data();
+        }
+    }
+    app.plots.view.gait_cycle = false;
+    for choice in [
+        "vertical GRF",
+        "fore-aft GRF",
+        "hip moment",
+        "knee moment",
+        "ankle moment",
+    ] {
+        app.plots.set_stack(&[choice]);
+        let data = app.plot_data();
+        assert!(
+            data.series.iter().all(|s| s.kind == SeriesKind::Measured),
+            "{choice}: {:?}",
+            data.series.iter().map(|s| &s.name).collect::<Vec<_>>()
+        );
+        assert!(
+            data.notes
+                .iter()
+                .any(|n| n.contains("estimated curves not drawn")),
+            "{choice}: {:?}",
+            data.notes
+        );
+    }
+    app.plots.set_stack(&["knee angle"]);
+    assert!(
+        !app.plot_data().series.is_empty(),
+        "the observed knee's angle"
+    );
+}
+
+/// Every plot, over time and over the gait cycle, of every trial of tests/data/corpus and of the
+/// shared gait corpus beside the clone: made without a panic (a trial's missing leg, plate or
+/// event is a note, never an index out of range); a plot with no curve says why in its notes;
+/// half the plots at least have a curve.
+#[test]
+fn every_plot_of_every_corpus_trial_is_made() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<PathBuf> = Vec::new();
+    for dir in [
+        root.join("tests/data/corpus"),
+        root.join("../shared/data/gait-corpus/c3d"),
+    ] {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        files.extend(
+            entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_file()),
+        );
+    }
+    files.sort();
+    assert!(files.len() >= 5, "{files:?}");
+    let dir = TempDir::new("every-plot");
+    let (mut made, mut drawn) = (0, 0);
+    for file in &files {
+        let to = dir.path().join(file.file_name().unwrap());
+        std::fs::copy(file, &to).unwrap();
+        let mut app = App::with_data_dir(Some(to), Some(dir.path().to_path_buf()));
+        for cycle in [false, true] {
+            app.plots.view.gait_cycle = cycle;
+            for choice in ALL {
+                app.plots.set_stack(&[choice]);
+                let data = app.plot_data();
+                made += 1;
+                if data
+                    .series
+                    .iter()
+                    .any(|s| s.points.iter().any(|p| p[1].is_finite()))
+                {
+                    drawn += 1;
+                } else {
+                    assert!(
+                        !data.notes.is_empty(),
+                        "{}: {choice}: nothing drawn and nothing said",
+                        file.display()
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(made, files.len() * 18);
+    assert!(2 * drawn >= made, "{drawn} of {made} plots have a curve");
 }

@@ -112,6 +112,16 @@ impl Default for AnalysisOptions {
     }
 }
 
+/// Which legs the model observes, (left, right): a knee, an ankle and a toe centre each. A
+/// one-sided set observes one; the whole-body estimate, shared between the feet, needs both.
+pub fn legs_observed(model: &Model) -> [bool; 2] {
+    ["l", "r"].map(|s| {
+        ["knee", "ankle", "toe"]
+            .iter()
+            .all(|c| model.centres.index(&format!("{s}_{c}")).is_some())
+    })
+}
+
 pub struct Analysis {
     /// The wall time the checks and the verdict took, s (`bench` compares it with the analysis).
     pub verdict_s: f64,
@@ -794,10 +804,6 @@ fn judge(j: &Judged<'_>) -> Validation {
         belt_m_s: j.belt,
         leg_m: gait::leg_length_m(model),
         original_walking_bounds: j.original,
-        legs_observed: ["l", "r"].map(|s| {
-            ["knee", "ankle", "toe"]
-                .iter()
-                .all(|c| model.centres.index(&format!("{s}_{c}")).is_some())
-        }),
+        legs_observed: legs_observed(model),
     })
 }

@@ -97,9 +97,9 @@ pub fn checked_reactions(trial: &Trial, opts: &ReadOptions) -> (Vec<GroundReacti
     (out, notes)
 }
 
-/// The share of loaded samples (vertical force over 50 N and a tenth of the peak) whose COP lies
-/// over the plate (its corners, with 5 cm of margin); `None` when the plate is never loaded.
-pub fn cop_on_plate_share(plate: &ForcePlate, gr: &GroundReaction, up: DVec3) -> Option<f64> {
+/// The plate's vertical force per sample, N, and the force over which it is loaded: 50 N or a
+/// tenth of its peak, whichever is more.
+fn vertical_and_loaded_threshold(gr: &GroundReaction, up: DVec3) -> (Vec<f64>, f64) {
     let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
     let peak = v
         .iter()
@@ -107,6 +107,13 @@ pub fn cop_on_plate_share(plate: &ForcePlate, gr: &GroundReaction, up: DVec3) ->
         .filter(|x| x.is_finite())
         .fold(0.0, f64::max);
     let thr = (0.1 * peak).max(50.0);
+    (v, thr)
+}
+
+/// The share of loaded samples (vertical force over 50 N and a tenth of the peak) whose COP lies
+/// over the plate (its corners, with 5 cm of margin); `None` when the plate is never loaded.
+pub fn cop_on_plate_share(plate: &ForcePlate, gr: &GroundReaction, up: DVec3) -> Option<f64> {
+    let (v, thr) = vertical_and_loaded_threshold(gr, up);
     let c = &plate.corners_m;
     let centre = plate.centre_m();
     let flat = |x: DVec3| x - up * x.dot(up);
@@ -274,13 +281,7 @@ pub fn saturation(
     gr: &GroundReaction,
     up: DVec3,
 ) -> Option<Saturation> {
-    let v: Vec<f64> = gr.force_n.iter().map(|f| f.dot(up)).collect();
-    let peak = v
-        .iter()
-        .copied()
-        .filter(|x| x.is_finite())
-        .fold(0.0, f64::max);
-    let thr = (0.1 * peak).max(50.0);
+    let (v, thr) = vertical_and_loaded_threshold(gr, up);
     let loaded = |i: usize| v.get(i).is_some_and(|x| *x > thr);
     let mut best: Option<Saturation> = None;
     for (j, &c) in plate.channels.iter().enumerate() {

@@ -393,6 +393,9 @@ pub fn plot_data(
             curves.moments(a, adapted);
         }
     }
+    if !choice.is_angle() {
+        one_sided(&mut curves.series, analysed, &mut data.notes);
+    }
     let span = curves.span;
     data.series = curves.series;
     model_note(&mut data.notes, l, choice, span);
@@ -627,7 +630,7 @@ impl Curves {
         if let Some((ml, mr)) = &a.moments_measured {
             for (side, m) in [(Foot::Left, ml), (Foot::Right, mr)] {
                 let v = joint(m);
-                let pts = self.frame_curve(a, &|i| v[i]);
+                let pts = self.frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN));
                 self.push(
                     format!("{j}, measured GRF, {}", side.name()),
                     timeline::foot_colour(side),
@@ -640,7 +643,7 @@ impl Curves {
         let (el, er) = &a.moments_estimated;
         for (side, m) in [(Foot::Left, el), (Foot::Right, er)] {
             let v = joint(m);
-            let pts = self.frame_curve(a, &|i| v[i]);
+            let pts = self.frame_curve(a, &|i| v.get(i).copied().unwrap_or(f64::NAN));
             self.push(
                 format!("{j}, estimated GRF, {}", side.name()),
                 timeline::foot_colour(side),
@@ -666,6 +669,29 @@ impl Curves {
 }
 
 /// Where the model's curves are drawn, or why there are none.
+/// A one-sided set's analysis: the forces and moments estimated from the motion are not drawn
+/// (the whole-body estimate shares the body's force between two feet, and one is not observed:
+/// the verdict cannot judge what needs both legs either); the plates' stay.
+fn one_sided(series: &mut Vec<Series>, analysed: Option<&Analysis>, notes: &mut Vec<String>) {
+    let Some(a) = analysed else { return };
+    let observed = crate::dynamics::analysis::legs_observed(&a.model);
+    if observed == [true, true] {
+        return;
+    }
+    let before = series.len();
+    series.retain(|c| c.kind == SeriesKind::Measured);
+    if series.len() < before {
+        let missing = match observed {
+            [false, false] => "neither leg is",
+            [true, false] => "the right leg is not",
+            _ => "the left leg is not",
+        };
+        notes.push(format!(
+            "estimated curves not drawn: {missing} observed, and the estimate from the motion needs both"
+        ));
+    }
+}
+
 fn model_note(
     notes: &mut Vec<String>,
     l: &Loaded,

@@ -213,3 +213,27 @@ pub fn data(name: &str) -> std::path::PathBuf {
         root.join("assets/samples").join(name)
     }
 }
+
+/// A file of `../shared/data` (beside the clone in the CI).
+pub fn open_shared(name: &str) -> locoproof::trial::Trial {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(name);
+    locoproof::io::open(&p, &locoproof::io::OpenOptions::default()).unwrap()
+}
+
+/// The shank clusters' markers of an OpenSim gait2354 set renamed `R.Shank.1`–`3`: the
+/// gait2354 preset (which comes before the clusters when it fits) then does not fit.
+pub fn rename_shanks(t: &mut locoproof::trial::Trial) {
+    for l in t.markers.labels.iter_mut() {
+        for (from, to) in [
+            (".Shank.Upper", ".Shank.1"),
+            (".Shank.Front", ".Shank.2"),
+            (".Shank.Rear", ".Shank.3"),
+        ] {
+            if let Some(side) = l.strip_suffix(from) {
+                *l = format!("{side}{to}");
+            }
+        }
+    }
+}
