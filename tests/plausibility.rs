@@ -419,3 +419,46 @@ fn a_run_that_pitches_in_flight_is_not_valid_by_its_spin() {
     );
     assert_not_valid_by(&a, CheckId::FlightSpinIsConstant);
 }
+
+/// Braking then propulsion is a steady stance's shape: a walk that starts from rest (CMU 69_02,
+/// whose stances speed the body up by 22–77 %) is not faulted for it, where it once was "not
+/// valid" on its first stance; the same law still fails a steady walk played backwards (the
+/// pattern reversed), on the real walks whose stances are steady.
+#[test]
+fn braking_then_propulsion_asks_steady_stances_only() {
+    let brake = |a: &Analysis| {
+        a.validation
+            .checks
+            .iter()
+            .find(|c| c.id == CheckId::BrakingThenPropulsion)
+            .map(|c| c.status)
+    };
+    let start = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/bvh-locomotion/cmu_69_02_walk_forward.bvh");
+    if start.exists() {
+        let a = judge(&io::open(&start, &OpenOptions::default()).unwrap());
+        assert_ne!(
+            a.validation.verdict,
+            Verdict::NotValid,
+            "{:?}",
+            a.validation.reasons
+        );
+        assert_ne!(brake(&a), Some(Status::Fail));
+    }
+    // walking2 is left out: played backwards, no complete stance is found inside its trimmed
+    // ends (the check cannot judge; not looked into).
+    for name in ["subject01_walk1.trc", "corpus/sample_03__gait-pig-nz.c3d"] {
+        let t = open(name);
+        assert_eq!(brake(&judge(&t)), Some(Status::Pass), "{name} forwards");
+        let mut back = t.clone();
+        let n = t.markers.frames;
+        for f in 0..n {
+            for k in 0..t.markers.count() {
+                back.markers.set(f, k, t.markers.at(n - 1 - f, k));
+            }
+        }
+        let a = judge(&back);
+        assert_eq!(brake(&a), Some(Status::Fail), "{name} backwards");
+        assert_not_valid_by(&a, CheckId::BrakingThenPropulsion);
+    }
+}

@@ -72,6 +72,35 @@ pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
 /// then propulsion fails, BW: the estimate's fore-aft error (median 5.8 % BW per stance on
 /// the corpus). A walk played backwards reverses the pattern by about 0.2 BW.
 pub const BRAKE_TOLERANCE_BW: f64 = 0.05;
+/// A stance over which the body's horizontal speed changes by more than this share of its mean
+/// is not a steady walk's (starting, stopping): braking then propulsion, a steady stance's
+/// shape, is not asked of it. Chosen before any trial was looked at with it: a steady walk's
+/// speed at a heel strike and at the same foot's toe off (both in double support) alike,
+/// starting or stopping changing it by a third or more a step. Measured after: 0.05–10.7 % on the
+/// 14 stances of 6 steady walks (CMU 02_01, 07_01, walking2, subject01, gait-pig-nz, sub_labels;
+/// one over the bound, not asked), 22–77 % on CMU 69_02's three, which start from rest.
+pub const STEADY_SPEED_CHANGE: f64 = 0.1;
+
+/// The change of the body's horizontal speed (relative to a treadmill's belt) from frame `a` to
+/// frame `b`, as a share of its mean speed between them; `None` where the centre of mass is not
+/// known there or the body does not move.
+fn speed_change(inp: &Input, a: usize, b: usize) -> Option<f64> {
+    let com = inp.com_m;
+    let n = com.len().min(inp.times.len());
+    if b <= a || b + 1 >= n || a == 0 {
+        return None;
+    }
+    let flat = |v: DVec3| v - inp.up * v.dot(inp.up);
+    let velocity = |f: usize| {
+        let dt = inp.times[f + 1] - inp.times[f - 1];
+        flat((com[f + 1] - com[f - 1]) / dt - inp.belt_m_s)
+    };
+    let (va, vb) = (velocity(a), velocity(b));
+    let t = inp.times[b] - inp.times[a];
+    let mean = (flat(com[b] - com[a]) / t - flat(inp.belt_m_s)).length();
+    let change = (vb.length() - va.length()).abs() / mean;
+    (change.is_finite() && mean > 0.05).then_some(change)
+}
 /// A literature bound widened by the estimate's tolerance and, when the plates measure stances
 /// of this trial, by what they show (the captured motion is the reference: a subject whose own
 /// plates fall outside a norm is not faulted for it).
@@ -310,6 +339,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, Wal
     );
     let [mut hump, mut peak, mut fore_c, mut brake, mut lat_c, mut stance] =
         walking_builders(&bounds);
+    let mut unsteady = 0;
     for (s, e) in st.iter().zip(&est) {
         let fr = [s.a, s.b - 1];
         let lo = e.peaks_bw[0].min(e.peaks_bw[1]);
@@ -331,17 +361,21 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, Wal
             )
         });
         let [m1, m2] = e.fore_means_bw;
-        brake.item(
-            fr,
-            m2 - m1,
-            !plates_brake || m2 - m1 > -BRAKE_TOLERANCE_BW,
-            || {
-                format!(
-                    "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
-                    s.side, s.a
-                )
-            },
-        );
+        if speed_change(inp, s.a, s.b - 1).is_some_and(|c| c > STEADY_SPEED_CHANGE) {
+            unsteady += 1;
+        } else {
+            brake.item(
+                fr,
+                m2 - m1,
+                !plates_brake || m2 - m1 > -BRAKE_TOLERANCE_BW,
+                || {
+                    format!(
+                        "{:?} stance at frame {}: mean fore-aft {m1:.2} BW then {m2:.2} BW",
+                        s.side, s.a
+                    )
+                },
+            );
+        }
         lat_c.item(fr, e.lateral_ratio, lat.holds(e.lateral_ratio), || {
             format!(
                 "{:?} stance at frame {}: lateral range {:.2} of the vertical ({:.0} % medial)",
@@ -368,7 +402,14 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, Wal
         hump.done(none),
         peak.done(none),
         fore_c.done(none),
-        brake.done(none),
+        brake.done(&if unsteady > 0 {
+            format!(
+                "no steady stance: {unsteady} speed the body up or slow it down by more than {:.0} %",
+                STEADY_SPEED_CHANGE * 100.0
+            )
+        } else {
+            none.to_string()
+        }),
         lat_c.done(none),
         stance.done("no complete gait cycle"),
         cadence_check(st, inp.bouts, 60.0, 140.0, "walking", inp.leg_m),
