@@ -80,15 +80,7 @@ pub fn leg_length_m(model: &Motion) -> f64 {
     }
 }
 
-/// The `p` quantile (0–1) of the finite values, selected, not sorted (NaN without one).
-pub fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((v.len() - 1) as f64 * p).round() as usize;
-    *v.select_nth_unstable_by(k, f64::total_cmp).1
-}
+pub use crate::kinematics::signal::percentile;
 
 /// Recognises the gait of a model's motion. `speed_m_s` is the walking speed (pelvis over the
 /// ground, or the belt's on a treadmill).

@@ -23,6 +23,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::{local_heading, Events, FootEvents, Input, Walk};
+use crate::kinematics::signal::percentile;
 use crate::trial::Side;
 
 /// The grid the classifier is evaluated on, s (200 Hz).
@@ -291,15 +292,6 @@ fn at(p: &[DVec3], frame: f64) -> DVec3 {
     let j = (i + 1).min(n - 1);
     let u = f - i as f64;
     p[i] * (1.0 - u) + p[j] * u
-}
-
-fn percentile(mut v: Vec<f64>, q: f64) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((v.len() - 1) as f64 * q).round() as usize;
-    *v.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
 /// What scales and orients the features of a trial.

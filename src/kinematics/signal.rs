@@ -553,6 +553,16 @@ fn check_finite(context: &'static str, x: &[f64]) -> Result<(), SignalError> {
     }
 }
 
+/// The `p` quantile (0–1) of the finite values, selected, not sorted (NaN without one).
+pub fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((v.len() - 1) as f64 * p).round() as usize;
+    *v.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
 /// Longest run of NaN samples as `(start, len)`; the first one if several are
 /// equally long; `None` if there is no NaN.
 pub fn longest_gap(x: &[f64]) -> Option<(usize, usize)> {

@@ -8,7 +8,8 @@
 //! ankles to the ASIS' mid-point (the trial's vertical is not needed), right from the left
 //! ASIS to the right one, forward = up × right. A candidate's figures are medians over the
 //! frames where it, the side's ankle and both ASIS are seen (the static pose, for a static
-//! trial); rigidity is the spread of its distance to the ankle marker.
+//! trial; 2,000 frames at most, evenly spread); rigidity is the spread of its distance to the
+//! ankle marker.
 //!
 //! Bounds (set from anatomy, before any trial was looked at): a foot marker within 0.30 m of
 //! the ankle marker, its distance to it spread by at most 15 mm (IQR/1.35), at least 5 mm
@@ -59,6 +60,8 @@ const KNEE_ACROSS_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
 const KNEE_HEIGHT_FRACTION: (f64, f64) = (0.30, 0.70);
 /// Fewest frames a candidate's figures are taken over.
 const MIN_FRAMES: usize = 10;
+/// Most frames they are taken over (evenly spread over the trial).
+const MAX_FRAMES: usize = 2000;
 
 /// The body's axes in one frame: the ASIS' mid-point, up, right, forward.
 #[derive(Clone, Copy)]
@@ -202,7 +205,12 @@ pub fn guess(markers: &Markers, known: &Known, candidates: &[usize]) -> Vec<Gues
     if ankles.is_empty() || candidates.is_empty() {
         return Vec::new();
     }
+    // At most MAX_FRAMES frames, evenly spread: the medians need no more, and the pairs of
+    // candidates for the epicondyles are each read over every frame kept (an hour's capture
+    // with many unnamed markers would otherwise take minutes).
+    let stride = markers.frames.div_ceil(MAX_FRAMES).max(1);
     let frames: Vec<(usize, Axes)> = (0..markers.frames)
+        .step_by(stride)
         .filter_map(|f| axes(markers, known, &ankles, f).map(|a| (f, a)))
         .collect();
     let mut out = Vec::new();
