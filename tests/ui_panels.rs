@@ -500,3 +500,38 @@ fn the_timeline_shows_the_bouts() {
         ));
     }
 }
+
+/// The embedded sample is one of the learned detector's training trials: the panel scores its
+/// `learned` row by the model that left its lab out (as Table 1 does), says so, and keeps the
+/// shipped model's events for "use".
+#[test]
+fn the_learned_row_of_a_training_trial_is_scored_out_of_sample() {
+    let dir = TempDir::new("det-learned");
+    let h = harness_on(Tool::Detectors, &dir);
+    let st = h.state();
+    let lab = st
+        .detectors
+        .learned_held_out
+        .clone()
+        .expect("a training trial");
+    h.get_by_label_contains("scored by its model without the lab");
+    let l = st.shared.loaded.as_ref().unwrap();
+    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let input = events::input_from_model(&a.model, &l.trial);
+    let w = events::learned::shipped().unwrap();
+    let (fold, fold_lab) = w.model_for(&events::learned::fingerprint(&l.trial));
+    assert_eq!(fold_lab, Some(lab.as_str()));
+    let held = events::learned::detect(&input, &input.walk(), fold).unwrap();
+    let plates = events::from_trial_forces(&l.trial, 20.0, Some(&input)).unwrap();
+    let mut s = Score::default();
+    s.add(&plates, &held, l.trial.point_rate_hz);
+    let row = st.detectors.result("learned").unwrap();
+    assert_eq!(
+        row.score.as_ref().unwrap().mean_abs_error_ms,
+        s.mean_abs_error_ms
+    );
+    assert_eq!(
+        Some(row.events.clone()),
+        events::learned::detect_shipped(&input, &input.walk())
+    );
+}

@@ -134,6 +134,9 @@ pub struct DetectorPanel {
     pub problem: Option<String>,
     /// Wall time of the last re-detection and scoring, ms.
     pub redetect_ms: f64,
+    /// The lab whose held-out model scored the `learned` row: the trial is one the shipped
+    /// model was trained on, so its own detection would score in sample (as in Table 1).
+    pub learned_held_out: Option<String>,
     source: Option<Source>,
     /// The analysis generation and hand labels the results were computed for.
     computed_for: Option<(u64, Vec<Label>)>,
@@ -161,6 +164,7 @@ impl Default for DetectorPanel {
             results: Vec::new(),
             problem: None,
             redetect_ms: 0.0,
+            learned_held_out: None,
             source: None,
             computed_for: None,
             dirty: true,
@@ -300,14 +304,26 @@ impl DetectorPanel {
                 Reference::ForcePlates => "this trial has no force plates".into(),
             });
         }
+        // A trial the learned detector was trained on: its row scored by the model that left
+        // its lab out (its events, for "use", stay the shipped model's).
+        let held_out = events::learned::shipped().ok().and_then(|w| {
+            let (model, lab) = w.model_for(&events::learned::fingerprint(trial));
+            let lab = lab?.to_string();
+            Some((lab, events::learned::detect(&src.input, &src.walk, model)?))
+        });
+        self.learned_held_out = held_out.as_ref().map(|(lab, _)| lab.clone());
         self.results = all
             .iter()
             .map(|(m, e)| MethodResult {
                 method: m,
                 events: e.clone(),
                 score: refe.filter(|_| *m != reference).map(|r| {
+                    let scored = match &held_out {
+                        Some((_, h)) if *m == "learned" => h,
+                        _ => e,
+                    };
                     let mut s = Score::default();
-                    s.add(r, e, src.rate_hz);
+                    s.add(r, scored, src.rate_hz);
                     s
                 }),
             })
@@ -382,6 +398,15 @@ impl DetectorPanel {
         }
         if let Some(p) = &self.problem {
             ui.colored_label(egui::Color32::from_rgb(255, 170, 90), p);
+        }
+        if let Some(lab) = &self.learned_held_out {
+            ui.label(
+                egui::RichText::new(format!(
+                    "learned: trained on this trial, so scored by its model without the lab {lab} (out of sample)"
+                ))
+                .small()
+                .weak(),
+            );
         }
         let reference_count = self.reference_events().map_or(0, Events::count);
         ui.label(
