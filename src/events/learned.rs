@@ -417,19 +417,43 @@ fn runs(state: &[Option<bool>]) -> Vec<(bool, usize, usize)> {
 
 /// Merges interior runs shorter than the minimum stance or swing into their neighbours, the
 /// shortest first (a run at the ends of the visible stretch is kept: it may be cut short).
+///
+/// The runs are a linked list and the short interior ones a queue ordered by (length, first
+/// sample), so a long noisy stretch costs n log n, not a rescan per merge. A flipped run joins
+/// its two neighbours, which hold the other state; no other run's length or contacts change.
 fn clean(state: &mut [Option<bool>]) {
     let min = |contact: bool| {
         ((if contact { MIN_STANCE_S } else { MIN_SWING_S }) / STEP_S).round() as usize
     };
-    loop {
-        let r = runs(state);
-        let short = (1..r.len().saturating_sub(1))
-            .filter(|&k| r[k - 1].2 + 1 == r[k].1 && r[k].2 + 1 == r[k + 1].1)
-            .filter(|&k| r[k].2 - r[k].1 + 1 < min(r[k].0))
-            .min_by_key(|&k| r[k].2 - r[k].1);
-        let Some(k) = short else { break };
+    let mut r = runs(state);
+    let n = r.len();
+    let mut prev: Vec<Option<usize>> = (0..n).map(|k| k.checked_sub(1)).collect();
+    let mut next: Vec<Option<usize>> = (0..n).map(|k| (k + 1 < n).then_some(k + 1)).collect();
+    let key = |r: &[(bool, usize, usize)], k: usize| (r[k].2 - r[k].1, r[k].1, k);
+    let short = |r: &[(bool, usize, usize)], p: Option<usize>, k: usize, q: Option<usize>| {
+        matches!((p, q), (Some(p), Some(q)) if r[p].2 + 1 == r[k].1 && r[k].2 + 1 == r[q].1)
+            && r[k].2 - r[k].1 + 1 < min(r[k].0)
+    };
+    let mut queue: std::collections::BTreeSet<(usize, usize, usize)> = (0..n)
+        .filter(|&k| short(&r, prev[k], k, next[k]))
+        .map(|k| key(&r, k))
+        .collect();
+    while let Some((_, _, k)) = queue.pop_first() {
+        let (Some(p), Some(q)) = (prev[k], next[k]) else {
+            continue;
+        };
+        queue.remove(&key(&r, p));
+        queue.remove(&key(&r, q));
         for s in &mut state[r[k].1..=r[k].2] {
             *s = Some(!r[k].0);
+        }
+        r[p].2 = r[q].2;
+        next[p] = next[q];
+        if let Some(after) = next[q] {
+            prev[after] = Some(p);
+        }
+        if short(&r, prev[p], p, next[p]) {
+            queue.insert(key(&r, p));
         }
     }
 }
@@ -495,5 +519,63 @@ pub fn side_of(k: usize) -> Side {
         Side::Left
     } else {
         Side::Right
+    }
+}
+
+#[cfg(test)]
+mod clean_tests {
+    use super::{clean, runs, MIN_STANCE_S, MIN_SWING_S, STEP_S};
+
+    /// The first form of `clean`: a rescan of every run after each merge (quadratic).
+    fn clean_by_rescan(state: &mut [Option<bool>]) {
+        let min = |contact: bool| {
+            ((if contact { MIN_STANCE_S } else { MIN_SWING_S }) / STEP_S).round() as usize
+        };
+        loop {
+            let r = runs(state);
+            let short = (1..r.len().saturating_sub(1))
+                .filter(|&k| r[k - 1].2 + 1 == r[k].1 && r[k].2 + 1 == r[k + 1].1)
+                .filter(|&k| r[k].2 - r[k].1 + 1 < min(r[k].0))
+                .min_by_key(|&k| r[k].2 - r[k].1);
+            let Some(k) = short else { break };
+            for s in &mut state[r[k].1..=r[k].2] {
+                *s = Some(!r[k].0);
+            }
+        }
+    }
+
+    #[test]
+    fn the_queue_merges_exactly_as_the_rescan_did() {
+        // A deterministic generator: noisy contacts with unseen stretches, 200 sequences.
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut flips = 0;
+        for _ in 0..200 {
+            let len = 50 + (next() % 600) as usize;
+            let mut state = Vec::with_capacity(len);
+            let mut current = next() % 2 == 0;
+            for _ in 0..len {
+                let u = next() % 100;
+                if u < 12 {
+                    current = !current;
+                }
+                state.push(if u >= 97 { None } else { Some(current) });
+            }
+            let mut a = state.clone();
+            let mut b = state.clone();
+            clean(&mut a);
+            clean_by_rescan(&mut b);
+            assert_eq!(a, b);
+            flips += a.iter().zip(&state).filter(|(x, y)| x != y).count();
+        }
+        assert!(
+            flips > 1000,
+            "the sequences must need merging: {flips} samples flipped"
+        );
     }
 }
