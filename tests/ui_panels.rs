@@ -535,3 +535,65 @@ fn the_learned_row_of_a_training_trial_is_scored_out_of_sample() {
         events::learned::detect_shipped(&input, &input.walk())
     );
 }
+
+/// The physics tracks fold into one row and open again by their heading: folded, the track is
+/// one row high (the plots get the rest), the setting is remembered, and the one row still
+/// says which laws fail.
+#[test]
+fn the_physics_tracks_fold_into_one_row() {
+    let dir = TempDir::new("fold-physics");
+    let mut h = harness_on(Tool::Trial, &dir);
+    assert!(!h.state().shared.settings.fold_physics);
+    let open_height = h.get_by_label("physics track").rect().height();
+    h.get_by_label("- physics").click();
+    h.run();
+    assert!(
+        h.state().shared.settings.fold_physics,
+        "folded, and remembered"
+    );
+    let folded_height = h.get_by_label("physics track").rect().height();
+    let rows = h
+        .state()
+        .shared
+        .analysed()
+        .unwrap()
+        .validation
+        .checks
+        .iter()
+        .filter(|c| c.family() == locoproof::dynamics::verdict::Family::Physics)
+        .count();
+    assert!(rows >= 10, "{rows} physics checks");
+    // Open: a heading and a row per law; folded: one row.
+    assert!(
+        (open_height - (rows as f32 + 1.0) * folded_height).abs() < 1.0,
+        "open {open_height} px, folded {folded_height} px, {rows} laws"
+    );
+    h.get_by_label("+ physics").click();
+    h.run();
+    assert!(!h.state().shared.settings.fold_physics);
+    assert!((h.get_by_label("physics track").rect().height() - open_height).abs() < 0.5);
+}
+
+/// Stacking plots asks the plot panel for room: from one plot to three, the panel grows to about
+/// 110 px a plot, within what the 3D view can give and keep 150 px (in a 1280 × 800 window with
+/// the physics tracks folded: open, they leave the view about 35 px to give), and each plot
+/// then has more than 60 px; going back to one keeps the height the user has.
+#[test]
+fn a_growing_stack_of_plots_gets_room() {
+    let dir = TempDir::new("stack-room");
+    let mut h = harness_on(Tool::Trial, &dir);
+    let height = |h: &Harness<'static, App>| h.state().plots.panel.unwrap().height();
+    h.get_by_label("- physics").click();
+    h.run();
+    let one = height(&h);
+    h.state_mut()
+        .plots
+        .set_stack(&["vertical GRF", "knee angle", "knee moment"]);
+    h.run();
+    let three = height(&h);
+    assert!(three > one + 60.0, "one plot {one} px, three {three} px");
+    assert!(three >= 3.0 * 60.0 + 70.0, "three plots in {three} px");
+    h.state_mut().plots.set_stack(&["vertical GRF"]);
+    h.run();
+    assert!((height(&h) - three).abs() < 1.0, "the height is kept");
+}

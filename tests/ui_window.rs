@@ -87,7 +87,14 @@ fn the_plot_panel_keeps_its_height() {
         "mouse moves changed the panel from {start} to {after_moves} px"
     );
 
-    // Drag the splitter (the panel's top edge) 120 px up.
+    // Drag the splitter (the panel's top edge) 120 px up, the physics tracks folded first: open,
+    // they leave a 1280 × 800 window room for about 35 px more while the 3D view keeps 150 px.
+    h.get_by_label("- physics").click();
+    h.run();
+    assert!(
+        (panel_height(&h) - start).abs() < 1.0,
+        "folding the tracks keeps the plots' height"
+    );
     let rect = h.state().plots.panel.unwrap();
     let x = rect.center().x;
     // Just inside the panel's edge, within the splitter's grab radius.

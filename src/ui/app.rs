@@ -33,6 +33,9 @@ pub struct App {
     pub help_open: bool,
     /// The persisted panel sizes were checked at the first frame.
     pub layout_checked: bool,
+    /// How many plots were stacked at the last frame (0 before the first): a stack that grows
+    /// asks the plot panel for room.
+    pub plots_seen: usize,
 }
 
 impl App {
@@ -74,6 +77,7 @@ impl App {
             frame_stats: None,
             help_open: false,
             layout_checked: false,
+            plots_seen: 0,
         };
         let plots = app.shared.settings.plots.clone();
         app.plots.set_stack(&plots);

@@ -25,6 +25,8 @@ pub struct Settings {
     pub speed: f64,
     /// The plots stacked in the plot panel, top to bottom, by name (empty: the default).
     pub plots: Vec<String>,
+    /// The physics tracks folded into one row (the worst of every law at each frame).
+    pub fold_physics: bool,
 }
 
 impl Default for Settings {
@@ -34,6 +36,7 @@ impl Default for Settings {
             follow: true,
             speed: 1.0,
             plots: Vec::new(),
+            fold_physics: false,
         }
     }
 }

@@ -775,27 +775,64 @@ pub fn physics_track_ui(
     time_s: &[f64],
     (t0, t1): (f64, f64),
     now_s: f64,
-) -> Option<f64> {
+    folded: bool,
+) -> PhysicsOutput {
+    let mut out = PhysicsOutput::default();
     if rows.is_empty() || time_s.is_empty() {
-        return None;
+        return out;
     }
-    let (rect, background, axis) = track_area(ui, rows.len() as f32 * PHYSICS_ROW_HEIGHT, (t0, t1));
+    // Open, a heading row above the laws' rows folds them; folded, the one row's name opens them.
+    let heading = if folded { 0.0 } else { PHYSICS_ROW_HEIGHT };
+    let (rect, background, axis) = track_area(
+        ui,
+        heading + rows.len() as f32 * PHYSICS_ROW_HEIGHT,
+        (t0, t1),
+    );
     let visuals = ui.visuals().clone();
     let painter = ui.painter_at(rect);
     let time = |i: usize| time_s[i.min(time_s.len() - 1)];
     let mut seek = None;
     let id = ui.make_persistent_id("physics_track");
+    let toggle_rect = Rect::from_min_size(rect.min, Vec2::new(GUTTER - 4.0, PHYSICS_ROW_HEIGHT));
+    let (toggle_text, toggle_hover) = if folded {
+        (
+            "+ physics",
+            "every law in one row (a frame as bad as its worst law): click to open a row per law",
+        )
+    } else {
+        (
+            "- physics",
+            "one row per law of physics: click to fold them into one row",
+        )
+    };
+    let toggle = ui.interact(toggle_rect, id.with("fold"), Sense::click());
+    toggle.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, toggle_text));
+    out.toggle = toggle.on_hover_text(toggle_hover).clicked();
+    if !folded {
+        painter.text(
+            Pos2::new(rect.left() + 4.0, toggle_rect.center().y),
+            egui::Align2::LEFT_CENTER,
+            toggle_text,
+            egui::FontId::proportional(10.0),
+            visuals.strong_text_color(),
+        );
+    }
     for (k, row) in rows.iter().enumerate() {
-        let top = rect.top() + k as f32 * PHYSICS_ROW_HEIGHT;
+        let top = rect.top() + heading + k as f32 * PHYSICS_ROW_HEIGHT;
         let r = Rect::from_x_y_ranges(
             axis.x0..=axis.x1,
             top + 1.5..=top + PHYSICS_ROW_HEIGHT - 1.5,
         );
+        let (name, font) = if folded {
+            (toggle_text, egui::FontId::proportional(10.0))
+        } else {
+            (row.name, egui::FontId::monospace(9.5))
+        };
         painter.text(
             Pos2::new(rect.left() + 4.0, r.center().y),
             egui::Align2::LEFT_CENTER,
-            row.name,
-            egui::FontId::monospace(9.5),
+            name,
+            font,
             visuals.text_color(),
         );
         let span = |run: &[usize; 2]| {
@@ -837,5 +874,118 @@ pub fn physics_track_ui(
         now_s,
         ("physics track", visuals.text_color()),
     );
-    seek.or(scrub)
+    out.seek_s = seek.or(scrub);
+    out
+}
+
+/// What the physics track asks for: a time to go to, and whether its rows fold or open.
+#[derive(Default)]
+pub struct PhysicsOutput {
+    pub seek_s: Option<f64>,
+    pub toggle: bool,
+}
+
+/// The physics rows folded into one: at each frame the worst of the laws (failing over near
+/// its bound over judged), as frame runs; its hover names the laws that fail.
+pub struct FoldedRows {
+    what: String,
+    checked: Vec<[usize; 2]>,
+    borderline: Vec<[usize; 2]>,
+    failing: Vec<[usize; 2]>,
+}
+
+impl FoldedRows {
+    pub fn new(rows: &[PhysicsRow<'_>]) -> FoldedRows {
+        fn union<'r>(
+            rows: &'r [PhysicsRow<'r>],
+            pick: fn(&PhysicsRow<'r>) -> &'r [[usize; 2]],
+        ) -> Vec<[usize; 2]> {
+            union_of_runs(rows.iter().flat_map(|r| pick(r).iter().copied()))
+        }
+        let failing_names: Vec<&str> = rows
+            .iter()
+            .filter(|r| !r.failing.is_empty())
+            .map(|r| r.name)
+            .collect();
+        let what = match failing_names.len() {
+            0 => format!("{} laws of physics", rows.len()),
+            _ => format!(
+                "{} laws of physics ({} failing: {})",
+                rows.len(),
+                failing_names.len(),
+                failing_names.join(", ")
+            ),
+        };
+        FoldedRows {
+            what,
+            checked: union(rows, |r| r.checked),
+            borderline: union(rows, |r| r.borderline),
+            failing: union(rows, |r| r.failing),
+        }
+    }
+
+    pub fn row(&self) -> PhysicsRow<'_> {
+        PhysicsRow {
+            name: "physics",
+            what: &self.what,
+            checked: &self.checked,
+            borderline: &self.borderline,
+            failing: &self.failing,
+        }
+    }
+}
+
+/// Inclusive frame runs merged where they overlap or touch, in order.
+pub fn union_of_runs(runs: impl Iterator<Item = [usize; 2]>) -> Vec<[usize; 2]> {
+    let mut all: Vec<[usize; 2]> = runs.filter(|r| r[0] <= r[1]).collect();
+    all.sort_unstable();
+    let mut out: Vec<[usize; 2]> = Vec::with_capacity(all.len());
+    for r in all {
+        match out.last_mut() {
+            Some(last) if r[0] <= last[1].saturating_add(1) => last[1] = last[1].max(r[1]),
+            _ => out.push(r),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod fold_tests {
+    use super::{union_of_runs, FoldedRows, PhysicsRow};
+
+    #[test]
+    fn runs_merge_where_they_overlap_or_touch() {
+        let runs = [[10, 20], [0, 4], [5, 6], [18, 30], [40, 40], [3, 2]];
+        assert_eq!(
+            union_of_runs(runs.into_iter()),
+            vec![[0, 6], [10, 30], [40, 40]]
+        );
+        assert!(union_of_runs(std::iter::empty()).is_empty());
+    }
+
+    #[test]
+    fn the_folded_row_is_the_worst_of_the_laws_and_names_those_that_fail() {
+        let rows = [
+            PhysicsRow {
+                name: "skate",
+                what: "a planted foot does not slide",
+                checked: &[[0, 50]],
+                borderline: &[[10, 12]],
+                failing: &[[30, 35]],
+            },
+            PhysicsRow {
+                name: "friction",
+                what: "friction",
+                checked: &[[40, 90]],
+                borderline: &[[60, 70]],
+                failing: &[],
+            },
+        ];
+        let folded = FoldedRows::new(&rows);
+        let row = folded.row();
+        assert_eq!(row.checked, &[[0, 90]]);
+        assert_eq!(row.borderline, &[[10, 12], [60, 70]]);
+        assert_eq!(row.failing, &[[30, 35]]);
+        assert_eq!(row.what, "2 laws of physics (1 failing: skate)");
+    }
 }

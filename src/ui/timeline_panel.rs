@@ -124,14 +124,19 @@ fn labels_ui(ui: &mut egui::Ui, s: &mut Shared, span: (f64, f64), now: f64) {
 }
 
 /// The laws of physics, as tracks: what each judged, near its bound, and fails; the time a
-/// click asks for (`now`: the time the tracks draw).
-fn physics_ui(ui: &mut egui::Ui, s: &Shared, span: (f64, f64), now: f64) -> Option<f64> {
+/// click asks for (`now`: the time the tracks draw). Folded (the setting, toggled by the
+/// track's heading), one row holds them all: a frame is as bad as its worst law.
+fn physics_ui(ui: &mut egui::Ui, s: &mut Shared, span: (f64, f64), now: f64) -> Option<f64> {
+    let folded = s.settings.fold_physics;
     let a = s.analysed()?;
-    let rows: Vec<timeline::PhysicsRow<'_>> = a
+    let checks: Vec<_> = a
         .validation
         .checks
         .iter()
         .filter(|c| c.family() == crate::dynamics::verdict::Family::Physics)
+        .collect();
+    let rows: Vec<timeline::PhysicsRow<'_>> = checks
+        .iter()
         .map(|c| timeline::PhysicsRow {
             name: c.id.short_name(),
             what: &c.name,
@@ -140,5 +145,13 @@ fn physics_ui(ui: &mut egui::Ui, s: &Shared, span: (f64, f64), now: f64) -> Opti
             failing: &c.failing,
         })
         .collect();
-    timeline::physics_track_ui(ui, &rows, &a.time_s, span, now)
+    let merged = folded.then(|| timeline::FoldedRows::new(&rows));
+    let out = match &merged {
+        Some(m) => timeline::physics_track_ui(ui, &[m.row()], &a.time_s, span, now, true),
+        None => timeline::physics_track_ui(ui, &rows, &a.time_s, span, now, false),
+    };
+    if out.toggle {
+        s.settings.fold_physics = !folded;
+    }
+    out.seek_s
 }

@@ -16,6 +16,12 @@ use super::{files, labelling, plate_contacts, timeline_panel, trial_panel};
 /// the 70 px left by an empty state, is replaced by the default).
 const PLOT_MIN_HEIGHT: f32 = 150.0;
 const PLOT_DEFAULT_HEIGHT: f32 = 260.0;
+/// What a stack of plots asks of the panel's height: each plot's share (its curve about
+/// 80 px: a plot's axes, title and gap take the rest) and the panel's controls, legend and notes.
+const PLOT_HEIGHT_PER_PLOT: f32 = 110.0;
+const PLOT_CHROME_HEIGHT: f32 = 70.0;
+/// A stack that asks for room leaves the 3D view this much at least.
+const VIEW_MIN_HEIGHT: f32 = 150.0;
 /// The side panel's width: fixed, its text wraps (a panel takes its content's width, so a long
 /// line used to widen it from 480 to 690 px).
 const SIDE_WIDTH: f32 = 440.0;
@@ -44,12 +50,15 @@ impl eframe::App for App {
             self.shared.play(ctx.input(|i| i.stable_dt) as f64);
             ctx.request_repaint();
         }
-        egui::Panel::top("menu")
+        let mut top_y = egui::Panel::top("menu")
             .frame(side_frame(&ctx))
-            .show(ui, |ui| self.menu_ui(ui));
+            .show(ui, |ui| self.menu_ui(ui))
+            .response
+            .rect
+            .bottom();
         self.open_asked(&ctx);
         if let Some(e) = self.shared.error.clone() {
-            egui::Panel::top("error")
+            top_y = egui::Panel::top("error")
                 .frame(side_frame(&ctx))
                 .show(ui, |ui| {
                     ui.horizontal_wrapped(|ui| {
@@ -61,14 +70,20 @@ impl eframe::App for App {
                             super::plain(&format!("Error: {e}")),
                         );
                     });
-                });
+                })
+                .response
+                .rect
+                .bottom();
         }
-        egui::Panel::bottom("timeline")
+        let timeline_top = egui::Panel::bottom("timeline")
             .frame(side_frame(&ctx))
             .show(ui, |ui| {
                 let detectors = (self.tool == Tool::Detectors).then_some(&self.detectors);
                 timeline_panel::ui(ui, &mut self.shared, detectors);
-            });
+            })
+            .response
+            .rect
+            .top();
         egui::Panel::left("summary")
             .frame(side_frame(&ctx))
             .resizable(false)
@@ -79,10 +94,12 @@ impl eframe::App for App {
         if self.refresh_tools() {
             ctx.request_repaint();
         }
+        let (plot_height, plot_room) = self.plot_height_for_the_stack(ui, timeline_top - top_y);
         let plots = egui::Panel::bottom("plots")
             .frame(side_frame(&ctx))
             .resizable(true)
-            .default_size(PLOT_DEFAULT_HEIGHT)
+            .default_size(plot_height)
+            .max_size(plot_room)
             .min_size(PLOT_MIN_HEIGHT)
             .show(ui, |ui| self.plots_ui(ui));
         self.plots.panel = Some(plots.response.rect);
@@ -133,8 +150,7 @@ fn check_layout(ui: &egui::Ui) {
         ("plots", PLOT_MIN_HEIGHT, window.y, false),
         ("summary", SIDE_MIN_WIDTH, window.x, true),
     ] {
-        // The panels' ids: the root's scope with the panel's salt (as egui makes them).
-        let id = ui.scope_id().with_salt(egui::IdSalt::new(id));
+        let id = panel_id(ui, id);
         if let Some(state) = egui::PanelState::load(ctx, id) {
             let size = if horizontal {
                 state.size().x
@@ -148,6 +164,11 @@ fn check_layout(ui: &egui::Ui) {
     }
 }
 
+/// A panel's id: the root's scope with the panel's salt (as egui makes them).
+fn panel_id(ui: &egui::Ui, name: &str) -> egui::Id {
+    ui.scope_id().with_salt(egui::IdSalt::new(name))
+}
+
 /// A side, top or bottom panel's frame without its fill (the window is cleared to that colour).
 fn side_frame(ctx: &egui::Context) -> egui::Frame {
     egui::Frame::side_top_panel(&ctx.global_style()).fill(egui::Color32::TRANSPARENT)
@@ -159,6 +180,32 @@ fn central_frame(ctx: &egui::Context) -> egui::Frame {
 }
 
 impl App {
+    /// The plot panel's height for the plots stacked: a stack that grew since the last frame
+    /// (or the first frame's) asks for [`PLOT_HEIGHT_PER_PLOT`] a plot, within the room the 3D
+    /// view can give and keep [`VIEW_MIN_HEIGHT`]; a panel already taller, or a stack that
+    /// shrank, keeps the user's height. `between` is the height between the top panels and
+    /// the timeline. Returns the default height (for a panel with no remembered size) and the
+    /// most the panel may take: the 3D view keeps [`VIEW_MIN_HEIGHT`] whatever the timeline's
+    /// height (its tracks open, the detectors' rows).
+    fn plot_height_for_the_stack(&mut self, ui: &egui::Ui, between: f32) -> (f32, f32) {
+        let ctx = ui.ctx();
+        let n = self.plots.stack_names().len().max(1);
+        let want = (PLOT_CHROME_HEIGHT + n as f32 * PLOT_HEIGHT_PER_PLOT).max(PLOT_DEFAULT_HEIGHT);
+        let room = (between - VIEW_MIN_HEIGHT).max(PLOT_MIN_HEIGHT);
+        let asked = want.min(room);
+        // At the first frame a remembered height is the user's, whatever the stack.
+        let grew = self.plots_seen > 0 && n > self.plots_seen;
+        self.plots_seen = n;
+        let id = panel_id(ui, "plots");
+        if let (true, Some(mut state)) = (grew, egui::PanelState::load(ctx, id)) {
+            if state.size().y + 1.0 < asked {
+                state.outer_rect.min.y = state.outer_rect.max.y - asked;
+                ctx.data_mut(|d| d.insert_persisted(id, state));
+            }
+        }
+        (asked, room)
+    }
+
     /// Files dropped on the window: the first one is opened.
     fn open_dropped(&mut self, ctx: &egui::Context) {
         let dropped = files::dropped_files(ctx);
