@@ -14,6 +14,8 @@
 //!   timeout. Run it with `cargo test --release --test hostile_mutants -- --ignored
 //!   --nocapture`; its last figures are in fuzz/README.md.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -553,4 +555,145 @@ fn replay_mutants_through_the_binary() {
         .flat_map(|(_, t)| t.panics.iter().chain(&t.aborts).chain(&t.timeouts))
         .collect();
     assert!(bad.is_empty(), "{} failures:\n{bad:#?}", bad.len());
+}
+
+/// The inputs the second round added, mutated and used, not only read (the review of issue 24
+/// found them outside the campaign): a static trial that calibrates clusters (CAST: mutants of
+/// Hamner's static, each one that reads used as the static of his run's clusters, 0.5 s of it)
+/// and a session's plate choices (mutants of a session holding `plates`, each one that parses
+/// applied to walking2's analysis). Neither panics; the counts show the mutants reached the
+/// model and the analysis, not only the readers.
+#[test]
+fn mutant_statics_and_plate_choices_are_used_without_panic() {
+    const N: u64 = 60;
+    use locoproof::dynamics::analysis::{analyze, AnalysisOptions};
+    use locoproof::model::pipeline::{self, ModelOptions};
+    let data = root().join("tests/data");
+    let opts = OpenOptions::default();
+    let mut run = locoproof::io::open(&data.join("hamner/subject02_running.trc"), &opts).unwrap();
+    common::rename_shanks(&mut run);
+    run.path = None;
+    let keep = (0.5 * run.point_rate_hz) as usize;
+    let mut short = locoproof::trial::Markers::new(run.markers.labels.clone(), keep);
+    for f in 0..keep {
+        for k in 0..run.markers.count() {
+            short.set(f, k, run.markers.at(f, k));
+        }
+    }
+    run.markers = short;
+    let run = run.without_plates();
+    let static_seed = read(&data.join("hamner/subject02_static.trc"));
+    let (mut statics_read, mut modelled) = (0, 0);
+    for i in 0..N {
+        let (m, kinds) = mutant(&static_seed, false, i, 0x25, 100_000);
+        let r = std::panic::catch_unwind(|| {
+            let Ok(mut st) = read_bytes(Path::new("x_static.trc"), &m, &opts) else {
+                return (false, false);
+            };
+            common::rename_shanks(&mut st);
+            let built = pipeline::build(
+                &run,
+                &ModelOptions {
+                    static_trial: Some(st),
+                    static_beside: false,
+                    ..Default::default()
+                },
+            );
+            (true, built.is_ok())
+        });
+        let Ok((read_ok, built)) = r else {
+            panic!("static mutant {i} ({kinds:?}) panicked");
+        };
+        statics_read += read_ok as usize;
+        modelled += built as usize;
+    }
+    let walking2 = locoproof::io::open(&data.join("walking2.c3d"), &opts).unwrap();
+    let session_seed = serde_json::to_vec_pretty(&serde_json::json!({
+        "version": 1,
+        "trial": "walking2.c3d",
+        "labels": [{"event": "heel_strike", "side": "right", "time_s": 2.7}],
+        "plates": [
+            {"series": "fp1", "start_s": 2.672, "end_s": 3.248, "foot": "left"},
+            {"series": "fp2", "start_s": 2.248, "end_s": 2.756, "foot": "invalid"}
+        ]
+    }))
+    .unwrap();
+    let (mut parsed, mut analysed) = (0, 0);
+    for i in 0..N {
+        let (m, kinds) = mutant(&session_seed, false, i, 0x27, 10_000);
+        let r = std::panic::catch_unwind(|| {
+            let Some(s) = std::str::from_utf8(&m).ok().and_then(|t| {
+                locoproof::session::parse(Path::new("walking2.c3d.locoproof.json"), t).ok()
+            }) else {
+                return (false, false);
+            };
+            let a = analyze(
+                &walking2,
+                &AnalysisOptions {
+                    plate_choices: s.plates,
+                    ..Default::default()
+                },
+            );
+            (true, a.is_ok())
+        });
+        let Ok((p, a)) = r else {
+            panic!("session mutant {i} ({kinds:?}) panicked");
+        };
+        parsed += p as usize;
+        analysed += a as usize;
+    }
+    // Choices no parser lets through, given to the analysis directly: NaN and infinite spans,
+    // a span that ends before it starts, an unknown series, ten thousand of them.
+    use locoproof::session::{PlateAssignment, PlateChoice};
+    let choice = |series: &str, start_s: f64, end_s: f64, foot| PlateAssignment {
+        series: series.into(),
+        start_s,
+        end_s,
+        foot,
+    };
+    let hostile = vec![
+        vec![choice("fp1", f64::NAN, f64::NAN, PlateChoice::Left)],
+        vec![choice(
+            "fp1",
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            PlateChoice::Right,
+        )],
+        vec![choice("fp2", 3.0, 2.0, PlateChoice::Left)],
+        vec![choice("no such plate", 0.0, 10.0, PlateChoice::Invalid)],
+        (0..10_000)
+            .map(|k| {
+                choice(
+                    if k % 2 == 0 { "fp1" } else { "fp2" },
+                    0.0,
+                    1e308,
+                    PlateChoice::Left,
+                )
+            })
+            .collect(),
+    ];
+    for (k, plates) in hostile.into_iter().enumerate() {
+        let r = std::panic::catch_unwind(|| {
+            analyze(
+                &walking2,
+                &AnalysisOptions {
+                    plate_choices: plates,
+                    ..Default::default()
+                },
+            )
+            .is_ok()
+        });
+        assert!(r.is_ok(), "hostile plate choices {k} panicked");
+    }
+    eprintln!(
+        "statics: {statics_read} of {N} read, {modelled} modelled; sessions: {parsed} of {N} parsed, {analysed} analysed"
+    );
+    assert!(
+        modelled >= 3,
+        "too few static mutants reached the model: {modelled}"
+    );
+    assert!(
+        analysed >= 3,
+        "too few session mutants reached the analysis: {analysed}"
+    );
 }
