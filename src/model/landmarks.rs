@@ -30,7 +30,7 @@
 //! - toe: the toe markers, else the 2nd metatarsal head, else the mean of the 1st and 5th, else
 //!   either;
 //! - neck: C7 with the clavicle/jugular marker, else C7, else the clavicle, else the mid-point
-//!   of the shoulders; without any, the trunk rides on the pelvis (see
+//!   of the shoulders; without any, the trunk stands upright above the hips (see
 //!   [`crate::model::pipeline`]);
 //! - head, shoulders, elbows, wrists: used when present (their mass rides on the trunk
 //!   otherwise, see [`crate::model::body`]).

@@ -431,15 +431,7 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
     if let Some(fc) = opts.cutoff_hz {
         low_pass(&mut centres, pelvis.as_mut(), fc, trial, opts)?;
     }
-    substitute_missing(
-        &mut centres,
-        &set,
-        pelvis.as_ref(),
-        up,
-        trial,
-        opts,
-        &mut notes,
-    );
+    substitute_missing(&mut centres, &set, up, trial, opts, &mut notes);
     for g in &filled {
         for [a, b] in &g.unfilled {
             notes.push(format!(
@@ -785,18 +777,16 @@ fn check_usable(
 }
 
 /// Centres the landmarks could not give, stood in for (one note each): a heel by the ankle
-/// (the foot runs ankle → toe), and a neck riding on the pelvis for a lower-body set, upright on
-/// average, as high above the hips as de Leva's trunk is long relative to the legs.
+/// (the foot runs ankle → toe), and a neck upright above the hips for a lower-body set, as high
+/// above them as de Leva's trunk is long relative to the legs.
 fn substitute_missing(
     centres: &mut Centres,
     set: &MarkerSet,
-    pelvis: Option<&PelvisTrack>,
     up: glam::DVec3,
     trial: &Trial,
     opts: &ModelOptions,
     notes: &mut Vec<String>,
 ) {
-    let rigid = pelvis.is_some();
     use glam::DVec3;
     for side in ["r", "l"] {
         let heel = format!("{side}_heel");
@@ -839,34 +829,15 @@ fn substitute_missing(
         / (de_leva(asex, Segment::Thigh).mean_length_m
             + de_leva(asex, Segment::Shank).mean_length_m);
     let trunk_m = ratio * leg_m;
-    // With a pelvis frame, the trunk rides rigidly on it along the lab vertical's mean
-    // direction in that frame; without posterior landmarks, it follows the hips upright.
-    let frames: Vec<Option<glam::DMat3>> = match pelvis {
-        Some(p) => p
-            .iter()
-            .map(|x| Some(markerset::pelvis_frame(x.0, x.1, x.2).1).filter(|m| m.is_finite()))
-            .collect(),
-        None => vec![Some(glam::DMat3::IDENTITY); centres.frames],
-    };
-    let mut sum = DVec3::ZERO;
-    for m in frames.iter().flatten() {
-        sum += m.transpose() * up;
-    }
-    let Some(local_up) = sum.try_normalize() else {
-        return;
-    };
-    let neck: Vec<DVec3> = frames
-        .iter()
-        .zip(&mid)
-        .map(|(m, o)| match m {
-            Some(m) => *o + (*m * local_up) * trunk_m,
-            None => DVec3::NAN,
-        })
-        .collect();
+    // The trunk upright above the hips, not riding on the pelvis: in walking the thorax stays
+    // nearer the vertical than the pelvis tilts and drops (the trunk's lateral bend opposes the
+    // pelvis's obliquity), and a head-arms-trunk rigid with the pelvis swings its 60 % of the
+    // body's mass through every tilt of it (issue 26: the corpus' lower-body sets, lateral GRF
+    // median 6.7 → 5.6 % BW out of sample).
+    let neck: Vec<DVec3> = mid.iter().map(|o| *o + up * trunk_m).collect();
     centres.push("neck", neck);
     notes.push(format!(
-        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk {}, its top {trunk_m:.2} m above the hips (de Leva's trunk to leg length)",
-        if rigid { "rides rigidly on the pelvis" } else { "follows the hips, upright" }
+        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk follows the hips, upright, its top {trunk_m:.2} m above them (de Leva's trunk to leg length)"
     ));
 }
 

@@ -1,0 +1,322 @@
+//! Accuracy of the ground reactions estimated from the motion alone, against the plates (issue 26,
+//! item 1): every trial the repository can see with plates, analysed as `analyze` does (default
+//! options), and for each foot whose stances the plates measure completely
+//! (`FeetGrf::left_covered` / `right_covered`, the frames `verdict::rmse` counts) the RMS of the
+//! estimated minus the measured force per axis (vertical, fore-aft, lateral), % of the body
+//! weight the model has. One row per foot of a trial (a trial's side: all its measured frames).
+//!
+//! Development trials (in sample: the defaults were made on them): subject01's treadmill walk,
+//! walking2, Hamner's treadmill run. Corpus trials (`../shared/data/gait-corpus/c3d`, one file
+//! per content: TYPE-4a is newwalk's bytes; out of sample for everything but the regression
+//! bounds below): every C3D whose plates measure a stance.
+//!
+//! The table and the figures: `cargo test --test all accuracy:: -- --nocapture`; what they were
+//! before and after the trunk of lower-body sets stood upright: `per_foot_grf_against_the_plates`.
+
+mod common;
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use common::data;
+use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions};
+use locoproof::io::{self, OpenOptions};
+
+/// Where a trial stands for the figures: made on (development) or not seen (corpus).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Sample {
+    Development,
+    Corpus,
+}
+
+/// One foot of one trial against its plates.
+#[derive(Clone, Debug)]
+struct Foot {
+    trial: String,
+    sample: Sample,
+    side: &'static str,
+    frames: usize,
+    /// Vertical, fore-aft, lateral RMS, % BW.
+    bw_percent: [f64; 3],
+    /// Vertical RMS over single-support and over double-support frames, % BW (NaN: none).
+    vertical_single_double: [f64; 2],
+    /// Vertical RMS of the two feet's sum against the plates' sum, over this foot's frames where
+    /// every foot down is measured (the whole body's error, apart from the split), % BW.
+    vertical_total: f64,
+}
+
+/// The trials to measure: name, sample, the capture and its force file (None: the capture's own
+/// or the one beside it, as `analyze` finds it).
+fn trials() -> Vec<(String, Sample, PathBuf, Option<PathBuf>)> {
+    let mut out = vec![
+        (
+            "subject01_walk1".to_string(),
+            Sample::Development,
+            data("subject01_walk1.trc"),
+            Some(data("subject01_walk1_grf.mot")),
+        ),
+        (
+            "walking2".to_string(),
+            Sample::Development,
+            data("walking2.c3d"),
+            None,
+        ),
+        (
+            "hamner_run".to_string(),
+            Sample::Development,
+            data("hamner/subject02_running.trc"),
+            None,
+        ),
+    ];
+    let corpus =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/MANIFEST.tsv");
+    let Ok(manifest) = std::fs::read_to_string(&corpus) else {
+        eprintln!(
+            "corpus skipped: {} is not on this machine",
+            corpus.display()
+        );
+        return out;
+    };
+    let mut seen = std::collections::HashSet::new();
+    for line in manifest.lines().skip(1) {
+        let cols: Vec<&str> = line.split('\t').collect();
+        let (Some(file), Some(sha)) = (cols.first(), cols.last()) else {
+            continue;
+        };
+        let lower = file.to_lowercase();
+        if !lower.ends_with(".c3d") || !seen.insert(sha.to_string()) {
+            continue;
+        }
+        let path = corpus.with_file_name("c3d").join(file);
+        out.push((file.to_string(), Sample::Corpus, path, None));
+    }
+    out
+}
+
+/// RMS of a sum of squares over `n` (NaN when none).
+fn rms(sum_sq: f64, n: usize) -> f64 {
+    if n == 0 {
+        f64::NAN
+    } else {
+        (sum_sq / n as f64).sqrt()
+    }
+}
+
+/// The feet of one analysed trial that its plates measure.
+fn feet_of(name: &str, sample: Sample, a: &Analysis) -> Vec<Foot> {
+    let Some(m) = a.measured.as_ref() else {
+        return Vec::new();
+    };
+    let (est, bw) = (&a.estimate, a.body_weight_n);
+    let (up, prog) = (a.up, a.progression);
+    let mut out = Vec::new();
+    for (side, e, me, cov) in [
+        ("left", &est.left_n, &m.left, &m.left_covered),
+        ("right", &est.right_n, &m.right, &m.right_covered),
+    ] {
+        let (mut acc, mut n) = ([0.0; 3], 0usize);
+        let (mut sd, mut nsd) = ([0.0; 2], [0usize; 2]);
+        let (mut tot, mut ntot) = (0.0, 0usize);
+        for i in 0..e.len().min(a.right.len()) {
+            let z = a.right[i];
+            if !(cov[i] && z.is_finite() && e[i].is_finite() && me[i].is_finite()) {
+                continue;
+            }
+            let d = e[i] - me[i];
+            for (c, axis) in [up, prog, z].iter().enumerate() {
+                acc[c] += d.dot(*axis).powi(2);
+            }
+            n += 1;
+            let k = usize::from(est.double_support[i]);
+            sd[k] += d.dot(up).powi(2);
+            nsd[k] += 1;
+            if m.all_measured(&a.contacts, i) {
+                let te = est.left_n[i] + est.right_n[i];
+                let tm = m.left[i] + m.right[i];
+                if te.is_finite() && tm.is_finite() {
+                    tot += (te - tm).dot(up).powi(2);
+                    ntot += 1;
+                }
+            }
+        }
+        if n == 0 {
+            continue;
+        }
+        out.push(Foot {
+            trial: name.to_string(),
+            sample,
+            side,
+            frames: n,
+            bw_percent: acc.map(|s| rms(s, n) / bw * 100.0),
+            vertical_single_double: [0, 1].map(|k| rms(sd[k], nsd[k]) / bw * 100.0),
+            vertical_total: rms(tot, ntot) / bw * 100.0,
+        });
+    }
+    out
+}
+
+/// A motion's identity: its frame count and the bits of the sum of its markers' coordinates.
+fn fingerprint(t: &locoproof::trial::Trial) -> (usize, u64) {
+    let sum: f64 = t
+        .markers
+        .positions_m
+        .iter()
+        .filter(|p| p.is_finite())
+        .map(|p| p.x + p.y + p.z)
+        .sum();
+    (t.frames(), sum.to_bits())
+}
+
+/// Every measured foot of every trial, analysed once for the tests of this file.
+fn feet() -> &'static [Foot] {
+    static FEET: OnceLock<Vec<Foot>> = OnceLock::new();
+    FEET.get_or_init(|| {
+        let mut all = Vec::new();
+        let mut motions = std::collections::HashSet::new();
+        for (name, sample, path, grf) in trials() {
+            let t = match io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) {
+                Ok(t) => t,
+                Err(e) => {
+                    eprintln!("{name}: not read ({e})");
+                    continue;
+                }
+            };
+            // The same motion under another name (TYPE-2a is newwalk with its plates stored
+            // as type 2) counts once.
+            if !motions.insert(fingerprint(&t)) {
+                eprintln!("{name}: the motion of an earlier trial, not counted again");
+                continue;
+            }
+            match analysis::analyze(&t, &AnalysisOptions::default()) {
+                Ok(a) => all.extend(feet_of(&name, sample, &a)),
+                Err(e) => eprintln!("{name}: not analysed ({e})"),
+            }
+        }
+        print_table(&all);
+        all
+    })
+}
+
+/// The `p`-th percentile (0–100) of `v`, by linear interpolation between order statistics.
+fn percentile(v: &[f64], p: f64) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return f64::NAN;
+    }
+    s.sort_by(f64::total_cmp);
+    let x = p / 100.0 * (s.len() - 1) as f64;
+    let (lo, hi) = (x.floor() as usize, x.ceil() as usize);
+    s[lo] + (s[hi] - s[lo]) * (x - lo as f64)
+}
+
+/// Median and 90th percentile per axis (vertical, fore-aft, lateral) of `feet`, % BW.
+fn summary(feet: &[&Foot]) -> [[f64; 2]; 3] {
+    [0, 1, 2].map(|c| {
+        let v: Vec<f64> = feet.iter().map(|f| f.bw_percent[c]).collect();
+        [percentile(&v, 50.0), percentile(&v, 90.0)]
+    })
+}
+
+fn of(feet: &[Foot], sample: Sample) -> Vec<&Foot> {
+    feet.iter().filter(|f| f.sample == sample).collect()
+}
+
+fn print_table(feet: &[Foot]) {
+    eprintln!(
+        "{:<58} {:>5} {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6}",
+        "trial", "side", "frames", "v", "ap", "ml", "v 1sup", "v 2sup", "v sum"
+    );
+    for f in feet {
+        let tag = if f.sample == Sample::Development {
+            " (dev)"
+        } else {
+            ""
+        };
+        eprintln!(
+            "{:<58} {:>5} {:>6} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>6.1} {:>6.1}",
+            format!("{}{tag}", f.trial),
+            f.side,
+            f.frames,
+            f.bw_percent[0],
+            f.bw_percent[1],
+            f.bw_percent[2],
+            f.vertical_single_double[0],
+            f.vertical_single_double[1],
+            f.vertical_total
+        );
+    }
+    for (label, sample) in [
+        ("development (in sample)", Sample::Development),
+        ("corpus (out of sample)", Sample::Corpus),
+    ] {
+        let s = of(feet, sample);
+        let [v, ap, ml] = summary(&s);
+        eprintln!(
+            "{label}: {} feet; median v {:.1} ap {:.1} ml {:.1} % BW; p90 v {:.1} ap {:.1} ml {:.1}",
+            s.len(),
+            v[0],
+            ap[0],
+            ml[0],
+            v[1],
+            ap[1],
+            ml[1]
+        );
+    }
+}
+
+/// The per-foot GRF of every visible trial against its plates, with regression bounds a little
+/// above what this harness measures (in sample for the harness: set on these very figures, to
+/// see a change, not to judge the method; the issue's goals are in
+/// `per_foot_grf_meets_the_issues_goals`). Figures, % BW, median / 90th percentile over feet:
+///
+/// | trials | feet | vertical | fore-aft | lateral |
+/// | --- | --- | --- | --- | --- |
+/// | development (in sample), before and after | 5 | 7.1 / 10.1 | 5.6 / 8.5 | 2.8 / 3.7 |
+/// | corpus (out of sample), trunk riding on the pelvis (before) | 10 | 12.4 / 17.0 | 5.7 / 6.9 | 6.7 / 9.8 |
+/// | corpus (out of sample), trunk upright above the hips (after) | 10 | 12.7 / 17.0 | 5.7 / 6.6 | 5.6 / 9.1 |
+///
+/// Development: subject01 3.3–3.7 vertical (the issue's "2–3 %"), walking2 7.1, Hamner's run
+/// 8.9–10.9 (no double support: its whole-body error). Corpus feet: Codamotion (2), Innovative
+/// Sports (2), gait-pig-nz, sub_labels (2), newwalk (2), type1. Over the corpus the vertical error
+/// is the double support's (15–28 % BW over those frames against 5–9 in single support): the
+/// split between the feet, not the whole body's force (the sum of the feet errs by 7–9.5 % BW,
+/// but 24–27 on sub_labels, whose markers and plates disagree).
+#[test]
+fn per_foot_grf_against_the_plates() {
+    let feet = feet();
+    let dev = of(feet, Sample::Development);
+    // subject01's two feet, walking2's right, Hamner's two.
+    assert_eq!(dev.len(), 5, "{dev:?}");
+    let [v, ap, ml] = summary(&dev);
+    assert!(
+        v[0] < 7.5 && ap[0] < 6.0 && ml[0] < 3.2,
+        "{v:?} {ap:?} {ml:?}"
+    );
+    assert!(v[1] < 11.0, "{v:?}");
+    let corpus = of(feet, Sample::Corpus);
+    if corpus.is_empty() {
+        return;
+    }
+    let [v, ap, ml] = summary(&corpus);
+    assert!(corpus.len() >= 10, "{corpus:?}");
+    assert!(
+        v[0] < 13.2 && ap[0] < 6.2 && ml[0] < 6.0,
+        "{v:?} {ap:?} {ml:?}"
+    );
+    assert!(v[1] < 18.0, "{v:?}");
+}
+
+/// Issue 26's goals on the corpus (out of sample): median vertical ≤ 5 % BW, fore-aft ≤ 4,
+/// lateral ≤ 3, 90th percentile vertical ≤ 8. Ignored until they are met.
+#[test]
+#[ignore]
+fn per_foot_grf_meets_the_issues_goals() {
+    let feet = feet();
+    let corpus = of(feet, Sample::Corpus);
+    assert!(!corpus.is_empty(), "the corpus is not on this machine");
+    let [v, ap, ml] = summary(&corpus);
+    assert!(v[0] <= 5.0, "median vertical {:.1} % BW", v[0]);
+    assert!(ap[0] <= 4.0, "median fore-aft {:.1} % BW", ap[0]);
+    assert!(ml[0] <= 3.0, "median lateral {:.1} % BW", ml[0]);
+    assert!(v[1] <= 8.0, "90th percentile vertical {:.1} % BW", v[1]);
+}
