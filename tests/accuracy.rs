@@ -7,8 +7,10 @@
 //!
 //! Development trials (in sample: the defaults were made on them): subject01's treadmill walk,
 //! walking2, Hamner's treadmill run. Corpus trials (`../shared/data/gait-corpus/c3d`, one file
-//! per content: TYPE-4a is newwalk's bytes; out of sample for everything but the regression
-//! bounds below): every C3D whose plates measure a stance.
+//! per content, TYPE-4a being newwalk's bytes, and one per motion, TYPE-2a being newwalk's motion
+//! with its plates stored as type 2; out of sample for everything but the regression bounds
+//! below): every C3D whose plates measure a stance (10 feet of 6 trials today; the others have
+//! no plates, refused plates, no model, or plates no stance is measured on).
 //!
 //! The table and the figures: `cargo test --test all accuracy:: -- --nocapture`; what they were
 //! before and after the trunk of lower-body sets stood upright: `per_foot_grf_against_the_plates`.
