@@ -284,8 +284,10 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 17 are analysed: 11 valid (standing trials and motions of no known gait
-/// judged by the laws of physics), 5 cannot judge (each with its reason; sample21, a one-sided
+/// the anatomy it lacks. 17 are analysed: 12 valid (standing trials and motions of no known gait
+/// judged by the laws of physics; Innovative Sports since its lower-body set's trunk stands
+/// upright: its whole-body lateral force against the plates went from 10.3 to 9.0 % BW), 4
+/// cannot judge (each with its reason; sample21, a one-sided
 /// set, because what needs both legs cannot be judged on one), and one
 /// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
 /// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
@@ -307,7 +309,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (11, 5, 1),
+        (12, 4, 1),
         "{}",
         s.text
     );
@@ -378,7 +380,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 17 analysed (11 valid, 1 not valid, 5 cannot judge), 7 stopped at the model"
+            "24 files: 17 analysed (12 valid, 1 not valid, 4 cannot judge), 7 stopped at the model"
         ),
         "{}",
         s.text
