@@ -223,3 +223,58 @@ fn visual_reference_from_the_session_file() {
     assert_eq!(best["failures"], 0, "{best}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Table 1 over a folder of mixed captures counts what it can score and says what it left out:
+/// a static trial (no plate contacts: no reference) and a file that is not a capture are
+/// skipped with their reasons, walking2 is counted (and scored as it is alone); when nothing can
+/// be scored, the error lists every file's reason.
+#[test]
+fn table_1_skips_what_it_cannot_score_and_says_why() {
+    use locoproof::report::files::score_files;
+    let dir = std::env::temp_dir().join(format!("locoproof-score-skip-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let junk = dir.join("notes.trc");
+    std::fs::write(&junk, "not a TRC file\n").unwrap();
+    let score = |files: &[std::path::PathBuf]| {
+        score_files(
+            files,
+            SupportSet::HeelToe,
+            "forceplate",
+            &Default::default(),
+        )
+    };
+    let mixed = [
+        data("subject01_static.trc"),
+        data("walking2.c3d"),
+        junk.clone(),
+    ];
+    let table = score(&mixed).unwrap();
+    assert_eq!(table.trials, 1);
+    let skipped: Vec<&str> = table.skipped.iter().map(|s| s.file.as_str()).collect();
+    assert_eq!(skipped.len(), 2, "{:?}", table.skipped);
+    assert!(skipped[0].ends_with("subject01_static.trc") && skipped[1].ends_with("notes.trc"));
+    assert!(
+        table.skipped[0]
+            .why
+            .contains("no forceplate reference events"),
+        "{}",
+        table.skipped[0].why
+    );
+    let alone = score(&[data("walking2.c3d")]).unwrap();
+    let rows = |t: &locoproof::events::score::ScoreTable| {
+        serde_json::to_value(&t.methods).unwrap().to_string()
+    };
+    assert_eq!(
+        rows(&table),
+        rows(&alone),
+        "the skipped files change no row"
+    );
+    let e = score(&[data("subject01_static.trc"), junk.clone()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no capture could be scored") && e.contains("notes.trc"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

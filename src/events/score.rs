@@ -202,6 +202,15 @@ pub struct Scorer {
     fitted: Vec<(&'static str, Vec<f64>, Vec<f64>)>,
     trials: usize,
     learned: LearnedScoring,
+    skipped: Vec<SkippedTrial>,
+}
+
+/// A capture Table 1 could not count, and why (it cannot be read or modelled, or it has no
+/// reference events): a folder of mixed files is scored on what can be scored.
+#[derive(Clone, Debug, Serialize)]
+pub struct SkippedTrial {
+    pub file: String,
+    pub why: String,
 }
 
 /// How the `learned` row was scored: a trial the shipped model was trained on is detected by
@@ -225,6 +234,8 @@ pub struct ScoreTable {
     pub methods: Vec<MethodScore>,
     /// How the learned detector's row was made (always out of sample).
     pub learned: LearnedScoring,
+    /// The captures given that the table does not count.
+    pub skipped: Vec<SkippedTrial>,
 }
 
 /// One method's row of [`ScoreTable`].
@@ -259,14 +270,28 @@ impl Scorer {
             fitted: vec![("speed", vec![], vec![]), ("height", vec![], vec![])],
             trials: 0,
             learned: LearnedScoring::default(),
+            skipped: Vec::new(),
         }
+    }
+
+    /// A capture left out of the table, with the reason.
+    pub fn skip(&mut self, file: &str, why: &str) {
+        self.skipped.push(SkippedTrial {
+            file: file.to_string(),
+            why: why.to_string(),
+        });
+    }
+
+    /// How many captures the table counts so far.
+    pub fn trials(&self) -> usize {
+        self.trials
     }
 
     /// One capture's methods scored against its reference events.
     pub fn add(&mut self, src: &super::sources::EventSources) -> Result<(), ScoreError> {
         let mut all = super::sources::all_events(src, self.support)?;
-        self.learned_out_of_sample(src, &mut all);
-        let Some((_, refe)) = all.iter().find(|(n, _)| *n == self.reference) else {
+        // The reference first: a capture without it changes nothing of the table.
+        let Some(at) = all.iter().position(|(n, _)| *n == self.reference) else {
             return Err(ScoreError::NoReference {
                 file: src
                     .trial
@@ -277,6 +302,9 @@ impl Scorer {
                 reference: self.reference.clone(),
             });
         };
+        // (The learned row is replaced in place: the reference stays at `at`.)
+        self.learned_out_of_sample(src, &mut all);
+        let refe = &all[at].1;
         for (name, s) in self.scores.iter_mut() {
             if let Some((_, det)) = all.iter().find(|(n, _)| n == name) {
                 s.add(refe, det, src.trial.point_rate_hz);
@@ -342,6 +370,7 @@ impl Scorer {
             trials: self.trials,
             methods,
             learned: self.learned,
+            skipped: self.skipped,
         }
     }
 }

@@ -42,9 +42,23 @@ pub fn score_files(
 ) -> Result<ScoreTable> {
     let mut scorer = Scorer::new(support, reference);
     for f in files {
-        scorer.add(&event_sources(f, None, opts)?)?;
+        // A capture that cannot be read or modelled, or has no reference events, is left out
+        // with its reason; the table needs one capture at least.
+        let added = event_sources(f, None, opts).and_then(|src| Ok(scorer.add(&src)?));
+        if let Err(e) = added {
+            scorer.skip(&f.display().to_string(), &format!("{e:#}"));
+        }
     }
-    Ok(scorer.table())
+    let table = scorer.table();
+    if table.trials == 0 {
+        let why: Vec<String> = table
+            .skipped
+            .iter()
+            .map(|s| format!("{}: {}", s.file, s.why))
+            .collect();
+        anyhow::bail!("no capture could be scored:\n  {}", why.join("\n  "));
+    }
+    Ok(table)
 }
 
 /// `compare ORIGINAL ADAPTED` on two files.

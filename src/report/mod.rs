@@ -282,6 +282,28 @@ pub fn score_text(t: &Value) -> String {
         "events: the reference's heel strikes and toe offs; failed: missed or spurious (no match within {} s)\n",
         crate::events::score::TOLERANCE_S
     );
+    let skipped = t["skipped"].as_array().map_or(&[][..], Vec::as_slice);
+    if !skipped.is_empty() {
+        s += &format!(
+            "{} {} not counted:\n",
+            skipped.len(),
+            if skipped.len() == 1 {
+                "capture"
+            } else {
+                "captures"
+            }
+        );
+        for k in skipped {
+            let file = k["file"].as_str().unwrap_or("");
+            let why = k["why"].as_str().unwrap_or("");
+            // The reason without the file's name again, cut at 160 characters (the JSON keeps
+            // it whole: a model's refusal lists every label it saw).
+            let why = why.strip_prefix(&format!("{file}: ")).unwrap_or(why);
+            let short: String = why.chars().take(160).collect();
+            let cut = if short.len() < why.len() { "…" } else { "" };
+            s += &format!("  {file}: {short}{cut}\n");
+        }
+    }
     s
 }
 
