@@ -43,6 +43,9 @@ pub enum CastError {
     /// The static trial itself has no anatomy to carry over.
     #[error("the static trial's anatomy is not enough for the landmarks a dynamic trial would take from it: {0}")]
     StaticAnatomy(Refusal),
+    /// The trial's own anatomy is refused (a calibration within the trial needs its landmarks).
+    #[error("the trial's anatomy: {0}")]
+    Anatomy(Refusal),
     #[error("the static trial's centres: {0}")]
     StaticCentres(MarkerSetError),
     /// The static trial gives no landmark the dynamic one lacks.
@@ -92,7 +95,7 @@ impl CastTrial {
 /// The segments a landmark may ride on, by its role: first the bone it is on (the femoral
 /// epicondyles on the thigh, the malleoli on the shank, as CAST calibrates them), then the
 /// segment across the joint when that bone has no usable cluster.
-fn segments_for(role: &str) -> &'static [Segment] {
+pub(crate) fn segments_for(role: &str) -> &'static [Segment] {
     match role {
         "knee_lat" | "knee_med" | "kjc" => &[Segment::Thigh, Segment::Shank],
         "ankle_lat" | "ankle_med" | "ajc" => &[Segment::Shank, Segment::Foot],
@@ -102,14 +105,14 @@ fn segments_for(role: &str) -> &'static [Segment] {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Segment {
+pub(crate) enum Segment {
     Thigh,
     Shank,
     Foot,
 }
 
 impl Segment {
-    fn word(self) -> &'static str {
+    pub(crate) fn word(self) -> &'static str {
         match self {
             Segment::Thigh => "thigh",
             Segment::Shank => "shank",
@@ -117,7 +120,7 @@ impl Segment {
         }
     }
     /// The roles whose markers make the segment's cluster.
-    fn roles(self) -> &'static [&'static str] {
+    pub(crate) fn roles(self) -> &'static [&'static str] {
         match self {
             Segment::Thigh => &["thigh"],
             Segment::Shank => &["shank"],
@@ -129,12 +132,12 @@ impl Segment {
 /// A cluster calibrated on the static trial: its markers' labels, their indices in both trials,
 /// their reference shape (centred), and its rigidity in the dynamic trial.
 #[derive(Clone, Debug)]
-struct Cluster {
-    labels: Vec<String>,
-    in_dynamic: Vec<usize>,
-    in_static: Vec<usize>,
-    reference_m: Vec<DVec3>,
-    residual_m: f64,
+pub(crate) struct Cluster {
+    pub(crate) labels: Vec<String>,
+    pub(crate) in_dynamic: Vec<usize>,
+    pub(crate) in_static: Vec<usize>,
+    pub(crate) reference_m: Vec<DVec3>,
+    pub(crate) residual_m: f64,
 }
 
 /// The static landmarks the dynamic trial lacks: (label, role, side), from the centres the
@@ -192,7 +195,14 @@ pub fn reconstruct(dynamic: &Trial, static_trial: &Trial) -> Result<CastTrial, C
             let c = match clusters.iter().find(|(key, _)| *key == (*side, seg)) {
                 Some((_, c)) => c.clone(),
                 None => {
-                    let c = cluster(&dyn_found, &dynamic.markers, st, *side, seg, &mut notes);
+                    let c = cluster(
+                        &dyn_found,
+                        &dynamic.markers,
+                        st,
+                        (*side, seg),
+                        None,
+                        &mut notes,
+                    );
                     clusters.push(((*side, seg), c.clone()));
                     c
                 }
@@ -247,6 +257,101 @@ pub fn reconstruct(dynamic: &Trial, static_trial: &Trial) -> Result<CastTrial, C
     })
 }
 
+/// The fewest frames of the trial that must see a landmark together with its whole cluster for
+/// the trial itself to calibrate it ([`in_trial`]). One: a static trial is in effect one posture,
+/// and the mean over its frames lowers only the markers' noise (a fraction of a millimetre for
+/// optical systems), not the soft tissue's error at that posture, which one frame and a hundred
+/// share; what one frame cannot show, a landmark mislabelled in that frame, the cluster's rigid
+/// fit over the whole trial ([`RIGID_MAX_M`]) does not check either, so more frames would add
+/// no safety for the price of refusing the files that have one (OpenSim's walking5 with blanks).
+/// Measured on walking2 (`tests/cast.rs`): one frame against the static half's mean.
+pub const IN_TRIAL_MIN_FRAMES: usize = 1;
+
+/// The trial as its own static (CAST within the trial): every landmark the trial's anatomy
+/// reads ([`landmarks::resolve`]) that is missing in frames where its segment's cluster is seen,
+/// calibrated in the cluster's frame over the trial's frames that see it with the whole cluster
+/// (at least [`IN_TRIAL_MIN_FRAMES`]), and rebuilt by the cluster's rigid fit in the frames it is
+/// missing (its own samples stay where it is seen). Each rebuilt landmark says how
+/// ([`CastTrial::how`]: "in-trial calibration, …").
+pub fn in_trial(trial: &Trial) -> Result<CastTrial, CastError> {
+    let m = &trial.markers;
+    let res = landmarks::resolve(m, &trial.subject).map_err(CastError::Anatomy)?;
+    let mut markers = m.clone();
+    let (mut virtual_labels, mut notes, mut tried) = (Vec::new(), Vec::new(), Vec::new());
+    for label in res.set.landmarks() {
+        let Some(f) = res.found.labels.iter().find(|f| f.label == label) else {
+            continue;
+        };
+        let (Some(k), false) = (m.find(&label), virtual_labels.iter().any(|(l, _)| *l == label))
+        else {
+            continue;
+        };
+        let seen = (0..m.frames).filter(|&i| m.at(i, k).is_finite()).count();
+        if seen == m.frames {
+            continue;
+        }
+        for &seg in segments_for(&f.role) {
+            let c = match cluster(&res.found, m, m, (f.side, seg), Some(&label), &mut notes) {
+                Ok(c) => c,
+                Err(why) => {
+                    tried.push(format!("{label}: {} cluster: {why}", seg.word()));
+                    continue;
+                }
+            };
+            let Some((local, n)) = calibrate(&c, m, k).filter(|(_, n)| *n >= IN_TRIAL_MIN_FRAMES)
+            else {
+                tried.push(format!(
+                    "{label}: no frame sees it with the whole {} cluster {}",
+                    seg.word(),
+                    c.labels.join(" ")
+                ));
+                continue;
+            };
+            let track = place(&c, m, local);
+            let mut rebuilt = 0usize;
+            for (i, p) in track.iter().enumerate() {
+                if !m.at(i, k).is_finite() && p.is_finite() {
+                    markers.set(i, k, *p);
+                    rebuilt += 1;
+                }
+            }
+            if rebuilt == 0 {
+                continue;
+            }
+            virtual_labels.push((
+                label.clone(),
+                format!(
+                    "in-trial calibration: seen in {seen} of {} frames, rebuilt in {rebuilt} more from the {} cluster {} (rigid fit of {} markers, residual {:.1} mm), calibrated on the {n} frame{} of the trial that see{} it with the whole cluster",
+                    m.frames,
+                    seg.word(),
+                    c.labels.join(" "),
+                    c.labels.len(),
+                    c.residual_m * 1000.0,
+                    if n == 1 { "" } else { "s" },
+                    if n == 1 { "s" } else { "" },
+                ),
+            ));
+            break;
+        }
+    }
+    if virtual_labels.is_empty() {
+        return Err(CastError::Nothing(if tried.is_empty() {
+            "no landmark the trial misses in some frames rides on a cluster seen there".into()
+        } else {
+            tried.join("; ")
+        }));
+    }
+    notes.insert(
+        0,
+        "landmarks seen in few frames calibrated on their clusters within the trial (the trial as its own static)".into(),
+    );
+    Ok(CastTrial {
+        markers,
+        virtual_labels,
+        notes,
+    })
+}
+
 /// Appends a marker's trajectory to a frame-major set of markers.
 fn add_marker(markers: &mut Markers, label: &str, track: &[DVec3]) {
     let old = markers.labels.len();
@@ -268,24 +373,41 @@ fn add_marker(markers: &mut Markers, label: &str, track: &[DVec3]) {
     *markers = out;
 }
 
-/// The cluster of a segment on a side: its labelled markers seen in both trials, reference shape
-/// from the static, markers that do not move rigidly in the dynamic trial left out.
+/// The cluster of a segment on a side: its labelled markers seen in both trials (`exclude` left
+/// out: a landmark never rides on itself), reference shape from the static, markers that do not
+/// move rigidly in the dynamic trial left out.
 fn cluster(
     found: &Found,
     dynamic: &Markers,
     st: &Markers,
-    side: Side,
-    seg: Segment,
+    (side, seg): (Side, Segment),
+    exclude: Option<&str>,
     notes: &mut Vec<String>,
 ) -> Result<Cluster, String> {
     let mut labels: Vec<String> = Vec::new();
     for role in seg.roles() {
         for f in found.get(role, side) {
-            if st.find(&f.label).is_some() && !labels.contains(&f.label) {
+            if st.find(&f.label).is_some()
+                && !labels.contains(&f.label)
+                && exclude != Some(f.label.as_str())
+            {
                 labels.push(f.label.clone());
             }
         }
     }
+    let what = format!("{} {}", format!("{side:?}").to_lowercase(), seg.word());
+    rigid(labels, dynamic, st, &what, notes)
+}
+
+/// A cluster of `labels` (three or more): reference shape from `st`, markers that do not move
+/// rigidly in `dynamic` left out (noted under `what`, e.g. "right thigh").
+pub(crate) fn rigid(
+    mut labels: Vec<String>,
+    dynamic: &Markers,
+    st: &Markers,
+    what: &str,
+    notes: &mut Vec<String>,
+) -> Result<Cluster, String> {
     if labels.len() < 3 {
         return Err(format!(
             "{} marker{} seen in both trials, 3 needed",
@@ -322,9 +444,7 @@ fn cluster(
         }
         if worst_m > RIGID_MAX_M && labels.len() > 3 {
             notes.push(format!(
-                "{} {} cluster: {} left out (it moves {:.1} mm off the others' rigid fit, more than {:.0} mm)",
-                format!("{side:?}").to_lowercase(),
-                seg.word(),
+                "{what} cluster: {} left out (it moves {:.1} mm off the others' rigid fit, more than {:.0} mm)",
                 labels[worst],
                 worst_m * 1000.0,
                 RIGID_MAX_M * 1000.0
@@ -397,7 +517,7 @@ fn residuals(c: &Cluster, dynamic: &Markers) -> Vec<f64> {
 
 /// The rigid fit of the cluster's reference onto a dynamic frame's seen markers (three or more,
 /// not in a line), with the indices of the markers seen.
-fn fit_frame(c: &Cluster, m: &Markers, f: usize) -> Option<(DMat3, DVec3, Vec<usize>)> {
+pub(crate) fn fit_frame(c: &Cluster, m: &Markers, f: usize) -> Option<(DMat3, DVec3, Vec<usize>)> {
     let seen: Vec<usize> = (0..c.labels.len())
         .filter(|&j| m.at(f, c.in_dynamic[j]).is_finite())
         .collect();
@@ -431,7 +551,7 @@ fn calibrate(c: &Cluster, st: &Markers, k: usize) -> Option<(DVec3, usize)> {
 
 /// The landmark at `local` in the cluster's frame, in every dynamic frame (NaN where fewer than
 /// three of its markers are seen).
-fn place(c: &Cluster, m: &Markers, local: DVec3) -> Vec<DVec3> {
+pub(crate) fn place(c: &Cluster, m: &Markers, local: DVec3) -> Vec<DVec3> {
     (0..m.frames)
         .map(|f| match fit_frame(c, m, f) {
             Some((r, t, _)) => r * local + t,

@@ -6,6 +6,7 @@ pub mod anthropometry;
 pub mod body;
 pub mod cast;
 pub mod chain;
+pub mod functional;
 pub mod geometry;
 pub mod grammar;
 pub mod landmarks;

@@ -390,8 +390,111 @@ pub fn with_body(tracked: Tracked, trial: &Trial, opts: &ModelOptions) -> Model 
 
 /// A trial's motion, before its body: the marker set (chosen and calibrated), gaps filled (long
 /// ones refused), centres (hips and knees from `--osim`), their jumps, the low-pass, the centres
-/// the landmarks could not give stood in for, the angles.
+/// the landmarks could not give stood in for, the angles. Where the trial's landmarks alone
+/// make none, the landmarks its own motion gives ([`from_motion`]), then the same.
 pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> {
+    let first = track_once(trial, opts);
+    let Err(mut e) = first else {
+        return first;
+    };
+    match from_motion(trial, opts, &e) {
+        Some(Ok(c)) => {
+            let again = track_once(&motion_only(trial, c.markers.clone()), opts);
+            match again {
+                Ok(mut t) => {
+                    for f in t.found.iter_mut().flat_map(|f| f.labels.iter_mut()) {
+                        if let Some(h) = c.how(&f.label) {
+                            f.how = h.to_string();
+                        }
+                    }
+                    t.notes.extend(c.notes.iter().cloned());
+                    for (label, how) in &c.virtual_labels {
+                        t.notes.push(format!("{label}: {how}"));
+                    }
+                    Ok(t)
+                }
+                Err(again) => Err(with_reason(e, &format!("with the landmarks the motion gives: {again}"))),
+            }
+        }
+        Some(Err(why)) => {
+            e = with_reason(e, &why);
+            Err(e)
+        }
+        None => Err(e),
+    }
+}
+
+/// The error, its reason for the motion's landmarks failing added (a refusal stays typed: the
+/// reason is one more line of what it lacks).
+fn with_reason(e: ModelError, why: &str) -> ModelError {
+    match e {
+        ModelError::Anatomy(mut r) => {
+            r.missing.push(format!("functional joint centres: {why}"));
+            ModelError::Anatomy(r)
+        }
+        ModelError::Nothing(s) => ModelError::Nothing(format!("{s}; {why}")),
+        e => e,
+    }
+}
+
+/// The landmarks a trial's own motion gives where its labels alone make no model (`e`, the
+/// error of the plain model): a landmark seen in few frames calibrated on its cluster within the
+/// trial ([`crate::model::cast::in_trial`], when no frame has every landmark), or the joint
+/// centres from the motion ([`crate::model::functional`], when the anatomy lacks knees or ankles
+/// that clusters could carry and no static trial is given). None where neither applies (a
+/// marker set or a static trial given, a skeleton, another error).
+pub fn from_motion(
+    trial: &Trial,
+    opts: &ModelOptions,
+    e: &ModelError,
+) -> Option<Result<crate::model::cast::CastTrial, String>> {
+    use crate::model::landmarks::{LackKind, LegPart};
+    if opts.markerset.is_some() || opts.static_trial.is_some() || trial.skeleton.is_some() {
+        return None;
+    }
+    match e {
+        // A trial the in-trial calibration has nothing for keeps its own error, unchanged.
+        ModelError::Nothing(_) => match crate::model::cast::in_trial(trial) {
+            Ok(c) => Some(Ok(c)),
+            Err(crate::model::cast::CastError::Nothing(_) | crate::model::cast::CastError::Anatomy(_)) => None,
+            Err(e) => Some(Err(format!("calibration within the trial: {e}"))),
+        },
+        ModelError::Anatomy(r)
+            if !r.pelvis
+                && !r.legs.is_empty()
+                && r.legs.iter().flat_map(|l| &l.lacks).all(|l| {
+                    l.kind == LackKind::StaticWouldGive
+                        && matches!(l.part, LegPart::Knee | LegPart::Ankle)
+                }) =>
+        {
+            Some(crate::model::functional::centres(trial).map_err(|e| e.to_string()))
+        }
+        _ => None,
+    }
+}
+
+/// The motion of a trial with other markers: no plates, no analog channels (they stay with the
+/// trial the caller holds).
+fn motion_only(trial: &Trial, markers: crate::trial::Markers) -> Trial {
+    Trial {
+        format: trial.format,
+        point_rate_hz: trial.point_rate_hz,
+        first_frame_time_s: trial.first_frame_time_s,
+        vertical_axis: trial.vertical_axis,
+        markers,
+        analog: None,
+        force_plates: Vec::new(),
+        ground_reactions: Vec::new(),
+        events: trial.events.clone(),
+        subject: trial.subject.clone(),
+        skeleton: None,
+        warnings: Vec::new(),
+        path: trial.path.clone(),
+        ground_reactions_file: None,
+    }
+}
+
+fn track_once(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> {
     if trial.frames() == 0 {
         return Err(ModelError::Empty);
     }
@@ -504,22 +607,7 @@ fn with_cast(trial: &Trial, opts: &ModelOptions) -> Result<Option<WithCast>, Mod
     }
     notes.extend(cast.notes.iter().cloned());
     // The motion alone: the plates and analog channels stay with the trial the caller holds.
-    let motion = Trial {
-        format: trial.format,
-        point_rate_hz: trial.point_rate_hz,
-        first_frame_time_s: trial.first_frame_time_s,
-        vertical_axis: trial.vertical_axis,
-        markers: cast.markers,
-        analog: None,
-        force_plates: Vec::new(),
-        ground_reactions: Vec::new(),
-        events: trial.events.clone(),
-        subject: trial.subject.clone(),
-        skeleton: None,
-        warnings: Vec::new(),
-        path: trial.path.clone(),
-        ground_reactions_file: None,
-    };
+    let motion = motion_only(trial, cast.markers);
     Ok(Some((motion, cast.virtual_labels, notes)))
 }
 
