@@ -22,6 +22,8 @@ mod dynamics;
 mod events;
 #[path = "events_learned.rs"]
 mod events_learned;
+#[path = "functional_centres.rs"]
+mod functional_centres;
 #[path = "fuzz_regressions.rs"]
 mod fuzz_regressions;
 #[path = "hostile.rs"]

@@ -105,9 +105,12 @@ fn walking2_landmarks_rebuilt_from_its_clusters() {
     let full = cut(&t, n / 2, n, &[]);
     let bare = cut(&t, n / 2, n, &anatomical);
     let want = model(&full, None).unwrap();
-    // Without the static, the anatomy is refused, and the refusal names what a static gives.
+    // Without the static, the anatomy is refused, and the refusal names what a static gives;
+    // the functional centres (`model::functional`) cannot stand in on this half trial: its right
+    // ankle turns 17° about the shank, under the 20° a functional centre needs.
     let e = model(&bare, None).unwrap_err().to_string();
     assert!(e.contains("--static"), "{e}");
+    assert!(e.contains("functional joint centres"), "{e}");
     let got = model(&bare, Some(&st)).unwrap();
     // Each rebuilt landmark against the marker it stands in for.
     let c = locoproof::model::cast::reconstruct(&bare, &st).unwrap();

@@ -284,13 +284,14 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 17 are analysed: 11 valid (standing trials and motions of no known gait
+/// the anatomy it lacks. 19 are analysed: 11 valid (standing trials and motions of no known gait
 /// judged by the laws of physics), 5 cannot judge (each with its reason; sample21, a one-sided
-/// set, because what needs both legs cannot be judged on one), and one
-/// not valid, std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
-/// 20 mm from one frame to the next, in its raw markers too); no trial with plates is not valid.
-/// 7 stop at the model: no pelvis or leg landmarks, a leg never whole, or clusters without
-/// their static trial. Where the plates
+/// set, because what needs both legs cannot be judged on one), and three
+/// not valid: std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
+/// 20 mm from one frame to the next, in its raw markers too), and the two OpenSim files that
+/// reach the analysis through the landmarks their own motion gives (issue 25: walking5 with
+/// blanks, the run with NaN padded by spaces; see the branch below); no trial with plates is not
+/// valid. 5 stop at the model: no pelvis, or no leg landmark. Where the plates
 /// measure a stance (8 trials), the median estimated/measured vertical force is within 0.9–1.1
 /// (issue 12's bound, set ahead); the plates the reader refuses are named. The counts are today's
 /// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
@@ -307,7 +308,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (11, 5, 1),
+        (11, 5, 3),
         "{}",
         s.text
     );
@@ -357,11 +358,21 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     for r in &s.rows {
         let name = r["file"].as_str().unwrap();
         match r["verdict"].as_str() {
-            Some("not valid") => {
-                assert!(name.ends_with("std_walking5_markers.trc"), "{name}");
+            Some("not valid") if name.ends_with("std_walking5_markers.trc") => {
                 assert_eq!(r["plates"], 0);
                 assert!(reasons(r).contains("bones keep their length"), "{r}");
             }
+            // The two that reach the analysis through the landmarks their motion gives (issue
+            // 25): walking5 with blanks (13 frames modelled, a stance judged on its foot markers
+            // before its legs are seen) and the run with NaN padded by spaces (functional
+            // centres; its flights need 0.26–0.28 BW, no plates to weigh it).
+            Some("not valid") if name.ends_with("dataWithBlanksForMissingMarkers.trc") => {
+                assert!(reasons(r).contains("on the floor"), "{r}");
+            }
+            Some("not valid") if name.ends_with("dataWithNaNsWithSpaces.trc") => {
+                assert!(reasons(r).contains("falls freely"), "{r}");
+            }
+            Some("not valid") => panic!("{name}: not valid: {r}"),
             Some(_) => assert!(
                 verdict(r) == "valid" || !reasons(r).is_empty(),
                 "{name}: cannot judge says why"
@@ -378,7 +389,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 17 analysed (11 valid, 1 not valid, 5 cannot judge), 7 stopped at the model"
+            "24 files: 19 analysed (11 valid, 3 not valid, 5 cannot judge), 5 stopped at the model"
         ),
         "{}",
         s.text

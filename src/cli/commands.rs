@@ -130,6 +130,13 @@ fn inspect(file: &Path, static_trial: Option<&Path>, json: &JsonOut) -> Result<(
             }
             Err(e) => cast_note = Some(format!("clusters with the static trial: {e}")),
         }
+    } else if let Some(Ok(c)) = crate::model::pipeline::motion_landmarks(&t) {
+        // Without a static: the landmarks the motion gives (in-trial calibration, functional
+        // centres), as the model reads them.
+        found = crate::model::landmarks::Found::of(&c.markers);
+        found.by_geometry(&c.markers);
+        c.mark(&mut found);
+        cast_note = Some(c.notes.join("\n"));
     }
     let mut doc = serde_json::to_value(crate::trial::summary::of(&t))?;
     doc["labels"] = crate::report::roles_json(&found);

@@ -282,8 +282,10 @@ pub fn in_trial(trial: &Trial) -> Result<CastTrial, CastError> {
         let Some(f) = res.found.labels.iter().find(|f| f.label == label) else {
             continue;
         };
-        let (Some(k), false) = (m.find(&label), virtual_labels.iter().any(|(l, _)| *l == label))
-        else {
+        let (Some(k), false) = (
+            m.find(&label),
+            virtual_labels.iter().any(|(l, _)| *l == label),
+        ) else {
             continue;
         };
         let seen = (0..m.frames).filter(|&i| m.at(i, k).is_finite()).count();

@@ -1,7 +1,7 @@
 //! Functional joint centres: for a trial with clusters on the pelvis, thighs, shanks and feet
 //! but no epicondyles, no malleoli and no static trial, the hip, knee and ankle centres from the
-//! motion itself, as virtual markers (`RHJC`, `RKJC`, `RAJC` and the left ones) that the anatomy
-//! then reads as the file's joint centres ([`crate::model::landmarks`]).
+//! motion itself: the knees and ankles as virtual markers (`RKJC`, `RAJC` and the left ones)
+//! that the anatomy then reads as the file's joint centres ([`crate::model::landmarks`]).
 //!
 //! Each segment's pose in every frame is the least-squares rigid fit of its cluster
 //! ([`crate::model::cast`]: the reference shape from the trial's own frames, Horn's quaternion).
@@ -10,17 +10,20 @@
 //! linear least squares in six unknowns (SCoRE, Ehrig et al. 2006, J Biomech 39:2798), solved
 //! here through the eigen-decomposition of its 6×6 normal matrix.
 //!
-//! - The hip (pelvis–thigh) is a ball joint: SCoRE's point. It is used only where the pelvis
-//!   gives no regression (the anatomy reads a file's hip centre after Harrington's, which
-//!   needs posterior markers); its distance to the regression's is in the notes.
+//! - The hip (pelvis–thigh) is a ball joint: SCoRE's point, reported in the notes, not made a
+//!   marker: a walk turns the hip mostly about one axis, and on walking2 (`tests/functional_centres.rs`)
+//!   SCoRE's hip was 81–93 mm from Harrington's regression (15–26 mm on Hamner's run), so the
+//!   pelvis's regression (Harrington, else Bell) stays the hip.
 //! - The knee is a hinge: SCoRE's system is singular along the flexion axis (every point of
 //!   the axis is fixed in both segments). SARA (Ehrig et al. 2007, J Biomech 40:2150) takes that
-//!   axis as the eigenvector of the smallest eigenvalue, and the point along it is chosen here
-//!   as the one nearest the line from the hip centre to the ankle centre (the leg's mechanical
-//!   axis, which passes within a centimetre of the knee's centre in a normally aligned leg,
-//!   Moreland et al. 1987, J Bone Joint Surg Am 69:745), not the midpoint of the two clusters:
-//!   thigh and shank clusters are both strapped on the lateral side, and a point at their
-//!   medio-lateral place would sit a cluster's offset (5–8 cm) lateral of the knee.
+//!   axis as the eigenvector of the smallest eigenvalue; the point along it is the one nearest
+//!   the ankle centre, i.e. on the tibia's mechanical axis (the line from the knee's centre to
+//!   the ankle's, nearly perpendicular to the flexion axis), not the midpoint of the two
+//!   clusters: thigh and shank clusters are both strapped on the lateral side, and a point at
+//!   their medio-lateral place would sit a cluster's offset (5–8 cm) lateral of the knee. (A
+//!   first rule, the point nearest the hip–ankle line, was 19–25 mm from the anatomical knees on
+//!   Hamner's run but 32–51 mm on walking2, through SCoRE's poor hip on a walk: replaced after
+//!   that measurement, so walking2 is in sample for this choice.)
 //! - The ankle (shank–foot) is taken as a hinge too (the talocrural joint's flexion dominates a
 //!   gait cycle, the subtalar's inversion is a few degrees): SARA's axis, the point nearest the
 //!   foot cluster's centroid (heel, midfoot, metatarsal and toe markers spread across the foot,
@@ -120,7 +123,13 @@ fn normal(a: &Poses, b: &Poses) -> ([[f64; 6]; 6], [f64; 6], usize, f64) {
     {
         let rel = r1.transpose() * r2;
         let q0 = *first.get_or_insert(rel);
-        let c = ((q0.transpose() * rel).to_cols_array().iter().step_by(4).sum::<f64>() - 1.0) / 2.0;
+        let c = ((q0.transpose() * rel)
+            .to_cols_array()
+            .iter()
+            .step_by(4)
+            .sum::<f64>()
+            - 1.0)
+            / 2.0;
         range = range.max(c.clamp(-1.0, 1.0).acos());
         // A = [R1 | −R2], b = t2 − t1: AᵀA = [[I, −R1ᵀR2], [−R2ᵀR1, I]], Aᵀb = [R1ᵀb; −R2ᵀb].
         let cross = -(r1.transpose() * r2);
@@ -204,10 +213,7 @@ fn eigen<const N: usize>(mut a: [[f64; N]; N]) -> ([f64; N], [[f64; N]; N]) {
 }
 
 fn split(x: &[f64; 6]) -> [DVec3; 2] {
-    [
-        DVec3::new(x[0], x[1], x[2]),
-        DVec3::new(x[3], x[4], x[5]),
-    ]
+    [DVec3::new(x[0], x[1], x[2]), DVec3::new(x[3], x[4], x[5])]
 }
 
 /// The least-squares solution restricted to the eigenvectors `from..6` (0: SCoRE's full
@@ -255,8 +261,6 @@ fn residual(a: &Poses, b: &Poses, local: [DVec3; 2]) -> f64 {
 
 /// How a hinge's point is chosen along its axis.
 enum Along<'a> {
-    /// Nearest, over the frames, the line between two tracks (the hip and the ankle).
-    Line(&'a [DVec3], &'a [DVec3]),
     /// Nearest, over the frames, a track (the foot cluster's centroid).
     Point(&'a [DVec3]),
 }
@@ -299,14 +303,8 @@ fn joint(
             let (mut num, mut den) = (0.0, 0.0);
             for (f, (p0, d)) in base.iter().zip(&dir).enumerate() {
                 let (p0, d) = (*p0, *d);
-                let (w0, wd) = match along {
-                    Along::Line(h, k) => {
-                        let u = (k[f] - h[f]).normalize_or_zero();
-                        let proj = |v: DVec3| v - u * u.dot(v);
-                        (proj(p0 - h[f]), proj(d))
-                    }
-                    Along::Point(q) => (p0 - q[f], d),
-                };
+                let Along::Point(q) = along;
+                let (w0, wd) = (p0 - q[f], d);
                 if w0.is_finite() && wd.is_finite() {
                     num += wd.dot(w0);
                     den += wd.length_squared();
@@ -332,7 +330,14 @@ fn joint(
 
 /// A segment's cluster on a side (the pelvis: both sides and the mid-line), from the trial's own
 /// frames.
-fn poses(found: &Found, m: &Markers, side: Side, roles: &[&str], what: &str, notes: &mut Vec<String>) -> Result<Poses, FunctionalError> {
+fn poses(
+    found: &Found,
+    m: &Markers,
+    side: Side,
+    roles: &[&str],
+    what: &str,
+    notes: &mut Vec<String>,
+) -> Result<Poses, FunctionalError> {
     let mut labels: Vec<String> = Vec::new();
     for role in roles {
         let sides: &[Side] = if what == "pelvis" {
@@ -349,12 +354,15 @@ fn poses(found: &Found, m: &Markers, side: Side, roles: &[&str], what: &str, not
         }
     }
     let side_text = format!("{side:?}").to_lowercase();
-    let c = cast::rigid(labels, m, m, &format!("{side_text} {what}"), notes).map_err(|why| {
-        FunctionalError::NoCluster {
-            side: side_text,
-            segment: what.into(),
-            why,
-        }
+    let name = if what == "pelvis" {
+        what.to_string()
+    } else {
+        format!("{side_text} {what}")
+    };
+    let c = cast::rigid(labels, m, m, &name, notes).map_err(|why| FunctionalError::NoCluster {
+        side: side_text,
+        segment: what.into(),
+        why,
     })?;
     Ok(Poses::of(&c, m))
 }
@@ -365,39 +373,79 @@ pub fn centres(trial: &Trial) -> Result<CastTrial, FunctionalError> {
     let m = &trial.markers;
     let found = Found::of(m);
     let mut notes = vec!["joint centres from the motion (functional: SCoRE and SARA, Ehrig et al. 2006, 2007): no epicondyles, malleoli or static trial".to_string()];
-    let pelvis = poses(&found, m, Side::General, &["asis", "psis", "sacrum"], "pelvis", &mut notes)?;
+    let pelvis = poses(
+        &found,
+        m,
+        Side::General,
+        &["asis", "psis", "sacrum"],
+        "pelvis",
+        &mut notes,
+    )?;
     let mut markers = m.clone();
     let mut virtual_labels = Vec::new();
     for side in [Side::Right, Side::Left] {
         let p = if side == Side::Right { "R" } else { "L" };
-        let thigh = poses(&found, m, side, cast::Segment::Thigh.roles(), "thigh", &mut notes)?;
-        let shank = poses(&found, m, side, cast::Segment::Shank.roles(), "shank", &mut notes)?;
-        let foot = poses(&found, m, side, cast::Segment::Foot.roles(), "foot", &mut notes)?;
+        let thigh = poses(
+            &found,
+            m,
+            side,
+            cast::Segment::Thigh.roles(),
+            "thigh",
+            &mut notes,
+        )?;
+        let shank = poses(
+            &found,
+            m,
+            side,
+            cast::Segment::Shank.roles(),
+            "shank",
+            &mut notes,
+        )?;
+        let foot = poses(
+            &found,
+            m,
+            side,
+            cast::Segment::Foot.roles(),
+            "foot",
+            &mut notes,
+        )?;
         let hip = joint(&pelvis, &thigh, (side, "hip"), None)?;
-        let hip_track = track(&pelvis, &thigh, hip.local_m);
+        notes.push(format!(
+            "{p}HJC (functional, SCoRE, not used: the pelvis's regression is the hip): between the clusters {} and {}, {} frames, {:.0}° of relative rotation, carried by either segment {:.1} mm apart (RMS), smallest / largest eigenvalue {:.1e}",
+            pelvis.text(),
+            thigh.text(),
+            hip.frames,
+            hip.range_deg,
+            hip.residual_m * 1000.0,
+            hip.eigenvalues[0] / hip.eigenvalues[5].max(1e-300)
+        ));
         let foot_centre: Vec<DVec3> = foot
             .pose
             .iter()
             .map(|p| p.map_or(DVec3::NAN, |(_, t)| t))
             .collect();
-        let ankle = joint(&shank, &foot, (side, "ankle"), Some(Along::Point(&foot_centre)))?;
+        let ankle = joint(
+            &shank,
+            &foot,
+            (side, "ankle"),
+            Some(Along::Point(&foot_centre)),
+        )?;
         let ankle_track = track(&shank, &foot, ankle.local_m);
         let knee = joint(
             &thigh,
             &shank,
             (side, "knee"),
-            Some(Along::Line(&hip_track, &ankle_track)),
+            Some(Along::Point(&ankle_track)),
         )?;
         let knee_track = track(&thigh, &shank, knee.local_m);
         for (name, fit, a, b, tr, rule) in [
-            ("HJC", &hip, &pelvis, &thigh, &hip_track, "SCoRE's point"),
             (
                 "KJC",
                 &knee,
                 &thigh,
                 &shank,
                 &knee_track,
-                "SARA's axis, the point nearest the hip–ankle line",
+                "SARA's axis, the point nearest the ankle centre (the tibia's mechanical axis)",
             ),
             (
                 "AJC",
@@ -434,6 +482,37 @@ pub fn centres(trial: &Trial) -> Result<CastTrial, FunctionalError> {
         virtual_labels,
         notes,
     })
+}
+
+/// SCoRE's hip centres (right, left), in the lab in every frame, with their fits: reported,
+/// not used by the model (see the module documentation).
+pub fn hip_centres(trial: &Trial) -> Result<Vec<(Side, Vec<DVec3>, JointFit)>, FunctionalError> {
+    let m = &trial.markers;
+    let found = Found::of(m);
+    let mut notes = Vec::new();
+    let pelvis = poses(
+        &found,
+        m,
+        Side::General,
+        &["asis", "psis", "sacrum"],
+        "pelvis",
+        &mut notes,
+    )?;
+    [Side::Right, Side::Left]
+        .into_iter()
+        .map(|side| {
+            let thigh = poses(
+                &found,
+                m,
+                side,
+                cast::Segment::Thigh.roles(),
+                "thigh",
+                &mut notes,
+            )?;
+            let fit = joint(&pelvis, &thigh, (side, "hip"), None)?;
+            Ok((side, track(&pelvis, &thigh, fit.local_m), fit))
+        })
+        .collect()
 }
 
 /// Appends a marker's trajectory.

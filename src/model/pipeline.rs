@@ -413,7 +413,10 @@ pub fn track(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError> 
                     }
                     Ok(t)
                 }
-                Err(again) => Err(with_reason(e, &format!("with the landmarks the motion gives: {again}"))),
+                Err(again) => Err(with_reason(
+                    e,
+                    &format!("with the landmarks the motion gives: {again}"),
+                )),
             }
         }
         Some(Err(why)) => {
@@ -456,7 +459,10 @@ pub fn from_motion(
         // A trial the in-trial calibration has nothing for keeps its own error, unchanged.
         ModelError::Nothing(_) => match crate::model::cast::in_trial(trial) {
             Ok(c) => Some(Ok(c)),
-            Err(crate::model::cast::CastError::Nothing(_) | crate::model::cast::CastError::Anatomy(_)) => None,
+            Err(
+                crate::model::cast::CastError::Nothing(_)
+                | crate::model::cast::CastError::Anatomy(_),
+            ) => None,
             Err(e) => Some(Err(format!("calibration within the trial: {e}"))),
         },
         ModelError::Anatomy(r)
@@ -470,6 +476,29 @@ pub fn from_motion(
             Some(crate::model::functional::centres(trial).map_err(|e| e.to_string()))
         }
         _ => None,
+    }
+}
+
+/// What [`track`] would take from the motion, without tracking the trial (for `inspect`): the
+/// functional centres where the anatomy is refused for knees and ankles that clusters carry,
+/// the in-trial calibration where a landmark the anatomy reads is seen in fewer frames than the
+/// three a model needs. None where the labels alone make the model.
+pub fn motion_landmarks(trial: &Trial) -> Option<Result<crate::model::cast::CastTrial, String>> {
+    let opts = ModelOptions::default();
+    match crate::model::landmarks::resolve(&trial.markers, &trial.subject) {
+        Err(r) => from_motion(trial, &opts, &ModelError::Anatomy(r)),
+        Ok(res) => {
+            let m = &trial.markers;
+            let sparse = res.set.landmarks().iter().any(|l| {
+                m.find(l)
+                    .is_some_and(|k| (0..m.frames).filter(|&f| m.at(f, k).is_finite()).count() < 3)
+            });
+            if sparse {
+                from_motion(trial, &opts, &ModelError::Nothing(String::new()))
+            } else {
+                None
+            }
+        }
     }
 }
 
