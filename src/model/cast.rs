@@ -264,7 +264,9 @@ pub fn reconstruct(dynamic: &Trial, static_trial: &Trial) -> Result<CastTrial, C
 /// share; what one frame cannot show, a landmark mislabelled in that frame, the cluster's rigid
 /// fit over the whole trial ([`RIGID_MAX_M`]) does not check either, so more frames would add
 /// no safety for the price of refusing the files that have one (OpenSim's walking5 with blanks).
-/// Measured on walking2 (`tests/cast.rs`): one frame against the static half's mean.
+/// Measured on walking2 (`tests/functional_centres.rs`, out of sample): calibrated on its middle
+/// frame alone, the knees and ankles are 1.9, 2.0, 1.6 and 0.4 mm RMS from the marked ones, as
+/// close as with its first half as a static (2.0, 1.5, 1.9, 0.3 mm, `tests/cast.rs`).
 pub const IN_TRIAL_MIN_FRAMES: usize = 1;
 
 /// The trial as its own static (CAST within the trial): every landmark the trial's anatomy
