@@ -6,6 +6,8 @@
 // Each file declares the shared helpers it uses (`mod common;`), as it did as a binary of its own.
 #![allow(clippy::duplicate_mod)]
 
+#[path = "accuracy_moments.rs"]
+mod accuracy_moments;
 #[path = "adapt.rs"]
 mod adapt;
 #[path = "bvh_rigs.rs"]

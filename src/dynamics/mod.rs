@@ -20,6 +20,10 @@
 //!   the trailing foot to the leading one, Ren et al. 2008); `hybrid` keeps what the moment
 //!   equation determines (the vertical and cross-line parts, with O moving from heel to toe over
 //!   each stance) and takes λ so that the along-line force follows the smooth transition.
+//!   Whatever the split, both assumed COPs are then moved by one horizontal offset so that the
+//!   feet's loads make the body's moment, as single support's COP does (`cops_making_moment`):
+//!   the COPs, and the joint moments from them, run on without a step where double support
+//!   begins and ends.
 //! - Joints (eq. 7), from the foot up: the force and moment that the proximal segment exerts on
 //!   the distal one, in the lab frame; sagittal moments are projected on the pelvis's right axis
 //!   with signs hip extension +, knee extension +, ankle plantar-flexion +.
@@ -251,8 +255,9 @@ pub struct Estimate {
     pub right_n: Vec<DVec3>,
     pub left_cop_m: Vec<DVec3>,
     pub right_cop_m: Vec<DVec3>,
-    /// Double support: the moment about the line between the supports that point contacts
-    /// cannot balance (eq. 6 as stated), N·m; 0 elsewhere.
+    /// Double support: the moment about the line between the supports that point contacts at
+    /// the assumed COPs cannot balance (eq. 6 as stated, before the COPs are moved to balance
+    /// it: [`cops_making_moment`]), N·m; 0 elsewhere.
     pub unbalanced_moment_nm: Vec<f64>,
     pub double_support: Vec<bool>,
 }
@@ -383,6 +388,25 @@ fn share_double_support(
     (fl, fr, unbalanced)
 }
 
+/// The assumed COPs `o` of a double-support frame moved by one horizontal offset δ so that the
+/// feet's forces `f` there make the body's moment `m` (about the origin) but for a free moment
+/// about `up`: Σ (oᵢ + δ) × Fᵢ = m − T·up, solved for δ as a single support's COP is
+/// ([`cop_on_floor`]). The feet's loads then balance the body as single support's do, and their
+/// COPs meet single support's at both ends of the run: where the trailing foot's load has
+/// faded, the leading foot's COP is the body's, as it is once the trailing foot is off; the
+/// assumed COPs alone (heel to toe with the stance fraction) jumped there by a foot's length
+/// on walking2 (up to 13 cm), and the estimated knee moment with them, by up to 122 N·m in
+/// one frame. The assumed COPs are kept where δ is not defined (a force with no vertical part).
+fn cops_making_moment(o: (DVec3, DVec3), f: (DVec3, DVec3), m: DVec3, up: DVec3) -> (DVec3, DVec3) {
+    let rest = m - o.0.cross(f.0) - o.1.cross(f.1);
+    let delta = cop_on_floor(f.0 + f.1, rest, 0.0, up);
+    if delta.is_finite() {
+        (o.0 + delta, o.1 + delta)
+    } else {
+        o
+    }
+}
+
 /// Ground reactions from kinematics alone.
 pub fn estimate_grf(
     model: &Model,
@@ -436,6 +460,7 @@ pub fn estimate_grf(
                 let (fl, fr, unbalanced) =
                     share_double_support(f, m, cops, sl > sr, phase[i], start_force[i], method);
                 e.unbalanced_moment_nm[i] = unbalanced;
+                let cops = cops_making_moment(cops, (fl, fr), m, up);
                 e.left_n[i] = fl;
                 e.right_n[i] = fr;
                 e.left_cop_m[i] = cops.0;

@@ -1,0 +1,484 @@
+//! Sagittal joint moments and angles against the labs' own Plug-in Gait outputs (issue 26,
+//! item 3).
+//!
+//! The corpus C3Ds that store Plug-in Gait's outputs as points (`{L,R}{Hip,Knee,Ankle}Moment`,
+//! `…Angles`; listed by `POINT:MOMENTS` and `POINT:ANGLES`): gait-pig-nz, sub_labels (`Matt:`
+//! prefix) and bigparlove (a Vicon Bodybuilder model writing Plug-in Gait's names). No file of
+//! `tests/data` besides these stores model outputs. The three are out of sample for the
+//! dynamics and the angles, which were built on subject01 and walking2.
+//!
+//! Units and conventions, a priori (not fitted on these files): Plug-in Gait writes moments in
+//! N·mm/kg (`POINT:MOMENT_UNITS` says `Nmm`; the values are per kilogram) and angles in degrees
+//! (`POINT:ANGLE_UNITS`); stored as points, the reader scales them by `POINT:UNITS` (mm → m), so
+//! a value read is the output × 0.001 and we divide it back. The sagittal component is X, and
+//! its signs are Vicon's: internal hip and knee extensor moments and the ankle's plantar-flexor
+//! moment positive (gaitutils' Plug-in Gait axis labels: "Int flex … Int ext", "Int dors … Int
+//! plan"), hip and knee flexion and ankle dorsiflexion positive: the same as ours
+//! ([`locoproof::dynamics::Sagittal`], [`locoproof::model::angles`]).
+//!
+//! Frames counted: moments where Plug-in Gait has a value (it writes zeros, which read as
+//! missing, where it has no force) and the foot's ground reaction is measured completely by the
+//! plates the analysis uses (`FeetGrf::covered`) and carries more than 50 N, inside the trial's
+//! trimmed ends (`dynamics::TRIM_S`); angles where both have a value inside the trimmed ends.
+//! Ours are bottom-up from the plates (`Analysis::moments_measured`), per kilogram of the mass
+//! the analysis used (the file's, else the plates' weighing).
+
+mod common;
+
+use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions};
+use locoproof::trial::{Side, Trial};
+
+/// The corpus files with Plug-in Gait outputs, under `../shared/data/gait-corpus/c3d`.
+pub const FILES: [&str; 3] = [
+    "sample_03__gait-pig-nz.c3d",
+    "sample_04__sub_labels.c3d",
+    "sample_33__bigparlove.c3d",
+];
+
+pub const JOINTS: [&str; 3] = ["Hip", "Knee", "Ankle"];
+
+/// A vertical force above which a foot counts as loaded, N (above the plates' COP threshold).
+const LOADED_N: f64 = 50.0;
+
+/// One joint of one side of one file: ours against Plug-in Gait's.
+#[derive(Clone, Debug)]
+pub struct JointFit {
+    pub file: String,
+    pub side: Side,
+    pub joint: &'static str,
+    pub frames: usize,
+    pub r: f64,
+    /// RMS of ours − theirs (N·m/kg or degrees).
+    pub rms: f64,
+    /// Mean of ours − theirs.
+    pub offset: f64,
+    /// The standard deviation of ours over that of theirs.
+    pub gain: f64,
+}
+
+/// Pearson's r, the RMS and the mean of the differences over paired finite values.
+pub fn fit(ours: &[f64], theirs: &[f64]) -> (usize, f64, f64, f64) {
+    let pairs: Vec<(f64, f64)> = ours
+        .iter()
+        .zip(theirs)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    let n = pairs.len();
+    if n < 3 {
+        return (n, f64::NAN, f64::NAN, f64::NAN);
+    }
+    let nf = n as f64;
+    let (ma, mb) = (
+        pairs.iter().map(|p| p.0).sum::<f64>() / nf,
+        pairs.iter().map(|p| p.1).sum::<f64>() / nf,
+    );
+    let (mut sab, mut saa, mut sbb, mut sdd) = (0.0, 0.0, 0.0, 0.0);
+    for (a, b) in &pairs {
+        sab += (a - ma) * (b - mb);
+        saa += (a - ma) * (a - ma);
+        sbb += (b - mb) * (b - mb);
+        sdd += (a - b) * (a - b);
+    }
+    (n, sab / (saa * sbb).sqrt(), (sdd / nf).sqrt(), ma - mb)
+}
+
+/// The trial's Plug-in Gait point `{prefix}{L|R}{name}`, X component, in the output's own unit
+/// (undoing the reader's `POINT:UNITS` scaling), NaN where missing; `None` when absent.
+pub fn pig_x(t: &Trial, side: Side, name: &str) -> Option<Vec<f64>> {
+    let s = if side == Side::Left { "L" } else { "R" };
+    let want = format!("{s}{name}");
+    let k = (0..t.markers.count()).find(|&k| {
+        let l = &t.markers.labels[k];
+        l.rsplit(':').next() == Some(want.as_str())
+    })?;
+    let per_metre = point_unit_per_metre(t);
+    Some(
+        (0..t.frames())
+            .map(|i| t.markers.at(i, k).x * per_metre)
+            .collect(),
+    )
+}
+
+/// How many of the file's `POINT:UNITS` make a metre (1000 for mm).
+fn point_unit_per_metre(t: &Trial) -> f64 {
+    let bytes = std::fs::read(t.path.as_ref().unwrap()).unwrap();
+    let f = locoproof::io::c3d::parse_structure(&bytes).unwrap();
+    let unit = f
+        .parameters
+        .get("POINT", "UNITS")
+        .and_then(|p| p.strings().first().cloned())
+        .unwrap_or_default();
+    match unit.trim().to_ascii_lowercase().as_str() {
+        "m" => 1.0,
+        "cm" => 100.0,
+        _ => 1000.0,
+    }
+}
+
+pub fn open_corpus(name: &str) -> Trial {
+    common::open_shared(&format!("gait-corpus/c3d/{name}"))
+}
+
+/// The frames inside the trimmed ends.
+fn trimmed(a: &Analysis) -> std::ops::Range<usize> {
+    let n = a.time_s.len();
+    let k = (locoproof::dynamics::TRIM_S * a.rate_hz).round() as usize;
+    k.min(n)..n.saturating_sub(k).max(k.min(n))
+}
+
+/// Every joint's moment fit (N·m/kg) of one analysed file: ours bottom-up from the plates, or
+/// (`estimated`) top-down from the ground reactions estimated from the motion, over the same
+/// frames.
+pub fn moment_fits(name: &str, t: &Trial, a: &Analysis, estimated: bool) -> Vec<JointFit> {
+    let mut out = Vec::new();
+    let (Some(m), Some(bottom_up)) = (a.measured.as_ref(), a.moments_measured.as_ref()) else {
+        return out;
+    };
+    let (ml, mr) = if estimated {
+        (&a.moments_estimated.0, &a.moments_estimated.1)
+    } else {
+        (&bottom_up.0, &bottom_up.1)
+    };
+    let kg = a.model.body.mass_kg;
+    let span = trimmed(a);
+    for (side, sag) in [(Side::Left, ml), (Side::Right, mr)] {
+        let covered = m.covered(side);
+        let force = if side == Side::Left {
+            &m.left
+        } else {
+            &m.right
+        };
+        for joint in JOINTS {
+            let Some(theirs) = pig_x(t, side, &format!("{joint}Moment")) else {
+                continue;
+            };
+            let ours_nm = match joint {
+                "Hip" => &sag.hip,
+                "Knee" => &sag.knee,
+                _ => &sag.ankle,
+            };
+            let counted =
+                |i: usize| span.contains(&i) && covered[i] && force[i].dot(a.up) > LOADED_N;
+            let ours: Vec<f64> = (0..ours_nm.len())
+                .map(|i| {
+                    if counted(i) {
+                        ours_nm[i] / kg
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            // N·mm/kg to N·m/kg.
+            let theirs: Vec<f64> = theirs.iter().map(|v| v * 1e-3).collect();
+            let (frames, r, rms, offset) = fit(&ours, &theirs);
+            if frames < 10 {
+                println!("{name} {side:?} {joint}: {frames} frames counted, left out");
+                continue;
+            }
+            out.push(JointFit {
+                file: name.to_string(),
+                side,
+                joint,
+                frames,
+                r,
+                rms,
+                offset,
+                gain: spread(&ours, &theirs),
+            });
+        }
+    }
+    out
+}
+
+/// The standard deviation of `ours` over that of `theirs`, over the paired finite values.
+fn spread(ours: &[f64], theirs: &[f64]) -> f64 {
+    let (a, b): (Vec<f64>, Vec<f64>) = ours
+        .iter()
+        .zip(theirs)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| (*a, *b))
+        .unzip();
+    let sd = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    sd(&a) / sd(&b)
+}
+
+/// Every joint's angle fit (degrees) of one analysed file.
+pub fn angle_fits(name: &str, t: &Trial, a: &Analysis) -> Vec<JointFit> {
+    let mut out = Vec::new();
+    let span = trimmed(a);
+    let ang = &a.model.angles;
+    for (side, s) in [(Side::Left, &ang.left), (Side::Right, &ang.right)] {
+        for joint in JOINTS {
+            let Some(theirs) = pig_x(t, side, &format!("{joint}Angles")) else {
+                continue;
+            };
+            let ours_deg = match joint {
+                "Hip" => &s.hip_flexion_deg,
+                "Knee" => &s.knee_flexion_deg,
+                _ => &s.ankle_dorsiflexion_deg,
+            };
+            let ours: Vec<f64> = (0..ours_deg.len())
+                .map(|i| {
+                    if span.contains(&i) {
+                        ours_deg[i]
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            let (frames, r, rms, offset) = fit(&ours, &theirs);
+            if frames < 10 {
+                continue;
+            }
+            out.push(JointFit {
+                file: name.to_string(),
+                side,
+                joint,
+                frames,
+                r,
+                rms,
+                offset,
+                gain: spread(&ours, &theirs),
+            });
+        }
+    }
+    out
+}
+
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The moments' (bottom-up and top-down) and angles' fits of every file, and each file's
+/// estimated knee moment's [`knee_spike_nm`], printed as tables.
+pub fn corpus_fits(opts: &AnalysisOptions) -> Fits {
+    let mut fits = Fits::default();
+    for name in FILES {
+        let t = open_corpus(name);
+        let a = analysis::analyze(&t, opts).unwrap();
+        let spike = knee_spike_nm(&a);
+        println!(
+            "{name}: mass {:.1} kg; estimated knee moment: peak {:.1} N·m, largest step {:.1} N·m",
+            a.model.body.mass_kg, spike.0, spike.1
+        );
+        fits.spikes.push(spike);
+        fits.moments.extend(moment_fits(name, &t, &a, false));
+        fits.estimated.extend(moment_fits(name, &t, &a, true));
+        fits.angles.extend(angle_fits(name, &t, &a));
+    }
+    for (what, fits, unit) in [
+        ("moments (bottom-up)", &fits.moments, "N·m/kg"),
+        ("moments (estimated GRF)", &fits.estimated, "N·m/kg"),
+        ("angles", &fits.angles, "°"),
+    ] {
+        println!("{what} against Plug-in Gait ({unit}):");
+        println!(
+            "{:<30} {:<5} {:<6} {:>6} {:>7} {:>8} {:>8} {:>6}",
+            "file", "side", "joint", "frames", "r", "rms", "offset", "gain"
+        );
+        for f in fits.iter() {
+            println!(
+                "{:<30} {:<5} {:<6} {:>6} {:>7.3} {:>8.3} {:>8.3} {:>6.2}",
+                f.file,
+                format!("{:?}", f.side),
+                f.joint,
+                f.frames,
+                f.r,
+                f.rms,
+                f.offset,
+                f.gain
+            );
+        }
+        println!(
+            "median r {:.3}, min r {:.3}, median rms {:.3} over {} joints",
+            median(fits.iter().map(|f| f.r).collect()),
+            fits.iter().map(|f| f.r).fold(f64::INFINITY, f64::min),
+            median(fits.iter().map(|f| f.rms).collect()),
+            fits.len()
+        );
+    }
+    fits
+}
+
+/// What [`corpus_fits`] measures, in the order of [`FILES`].
+#[derive(Default)]
+pub struct Fits {
+    pub moments: Vec<JointFit>,
+    pub estimated: Vec<JointFit>,
+    pub angles: Vec<JointFit>,
+    /// Each file's estimated knee moment: peak |value| and largest one-frame step, N·m.
+    pub spikes: Vec<(f64, f64)>,
+}
+
+/// The measured figures as regression bounds; every file is out of sample (none was used to
+/// build or tune the dynamics or the angles). `cargo test --test all accuracy_moments:: --
+/// --nocapture` prints the tables. Today:
+/// - moments bottom-up, 9 joints (gait-pig-nz's right leg: its one plate that carries a foot;
+///   sub_labels' both legs; bigparlove is a standing trial, no stance): median r 0.983, min r
+///   0.487 (gait-pig-nz's right knee: ours has twice Plug-in Gait's spread there; its hip 0.774,
+///   ankle 0.880), median RMS 0.095 N·m/kg; sub_labels alone r 0.981–0.999, RMS 0.041–0.131.
+/// - angles, the two walks (12 joints): r 0.917–0.999; mean offsets (ours − Plug-in Gait) hip
+///   +1.9/+2.1° (gait-pig-nz) and −1.8/−3.5° (sub_labels), knee +7.7/+9.3° and −2.7/0.0°,
+///   ankle −3.7/−2.5° and +0.8/+1.9°. Neither file states a static trial's offsets (no
+///   PROCESSING group: no `*StaticPlantFlex`, `*StaticRotOff`, `*TibialTorsion`,
+///   `*ThighRotation`), so none is applied; bigparlove (a Bodybuilder model, standing) states
+///   its own (`*CalOffset*Rot`, `*StaticOffsetFF*Rot`, a forefoot's) and its angles barely
+///   move: offsets within 3.1°, r meaningless there.
+#[test]
+fn moments_and_angles_against_plug_in_gait() {
+    let fits = corpus_fits(&AnalysisOptions::default());
+    let m = &fits.moments;
+    assert_eq!(m.len(), 9, "{m:?}");
+    let mr = median(m.iter().map(|f| f.r).collect());
+    let min_r = m.iter().map(|f| f.r).fold(f64::INFINITY, f64::min);
+    let mrms = median(m.iter().map(|f| f.rms).collect());
+    assert!(mr >= 0.975, "median r {mr}");
+    assert!(min_r >= 0.45, "min r {min_r}");
+    assert!(mrms <= 0.105, "median rms {mrms}");
+    let standing = |f: &&JointFit| f.file.contains("bigparlove");
+    let walks: Vec<&JointFit> = fits.angles.iter().filter(|f| !standing(f)).collect();
+    assert_eq!(walks.len(), 12);
+    for f in &walks {
+        assert!(f.r >= 0.9 && f.offset.abs() <= 10.0, "{f:?}");
+    }
+    for f in fits.angles.iter().filter(standing) {
+        assert!(f.offset.abs() <= 3.5, "{f:?}");
+    }
+}
+
+/// The estimated knee moment runs on without a step where double support begins and ends
+/// (`dynamics::cops_making_moment`): the feet's COPs in double support are moved so that their
+/// loads make the body's moment, as single support's COP does. Before, the COPs assumed from
+/// heel to toe jumped at both ends of every double support. Peak |moment| and largest one-frame
+/// step over the judged frames, N·m, before → after:
+/// - walking2 (in sample: the spike was found and the fix checked on it): 171.5 → 85.2, step
+///   146.9 → 11.7 (its plates' knee: 97 N·m at most);
+/// - out of sample: gait-pig-nz 84.5 → 84.5, step 35.8 → 15.7; sub_labels 185.1 → 185.1, step
+///   190.5 → 70.2 (its peak is not at a contact); bigparlove (standing, double support
+///   throughout) 38.9 → 46.8, step 2.9 → 5.1.
+///
+/// The bottom-up moments do not depend on the estimate (unchanged); the estimated ones against
+/// Plug-in Gait: see the table `corpus_fits` prints.
+#[test]
+fn estimated_knee_moment_has_no_step_at_contacts() {
+    let t = locoproof::io::open(
+        &common::data("walking2.c3d"),
+        &locoproof::io::OpenOptions::default(),
+    )
+    .unwrap();
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+    let (peak, step) = knee_spike_nm(&a);
+    assert!(
+        peak < 100.0 && step < 20.0,
+        "walking2: {peak} N·m, step {step} N·m"
+    );
+    let fits = corpus_fits(&AnalysisOptions::default());
+    let bounds = [(95.0, 25.0), (200.0, 90.0), (60.0, 10.0)];
+    for ((name, (peak, step)), (p, s)) in FILES.iter().zip(&fits.spikes).zip(bounds) {
+        assert!(
+            *peak < p && *step < s,
+            "{name}: {peak} N·m, step {step} N·m"
+        );
+    }
+}
+
+/// Issue 26's goals: sagittal moments median r ≥ 0.97, every joint ≥ 0.8, median RMS ≤ 0.12
+/// N·m/kg (today gait-pig-nz's right hip and knee miss the r; see above).
+#[test]
+#[ignore = "issue 26's goal, not met yet"]
+fn moments_meet_issue_26_goals() {
+    let fits = corpus_fits(&AnalysisOptions::default());
+    let m = &fits.moments;
+    let mr = median(m.iter().map(|f| f.r).collect());
+    let min_r = m.iter().map(|f| f.r).fold(f64::INFINITY, f64::min);
+    let mrms = median(m.iter().map(|f| f.rms).collect());
+    assert!(
+        mr >= 0.97 && min_r >= 0.8 && mrms <= 0.12,
+        "median r {mr:.3}, min r {min_r:.3}, median rms {mrms:.3}"
+    );
+}
+
+/// The frames the checks look at: inside the trimmed ends and the frames every marker the
+/// model reads observes, [`locoproof::dynamics::verdict::OBSERVED_MARGIN_S`] away from where
+/// one appears or disappears (the low-pass and the derivatives' edges).
+pub fn judged_frames(a: &Analysis) -> std::ops::Range<usize> {
+    let n = a.time_s.len();
+    let t = trimmed(a);
+    let o = analysis::observed_frames(&a.model, n);
+    let margin = (locoproof::dynamics::verdict::OBSERVED_MARGIN_S * a.rate_hz).round() as usize;
+    let start = if o.start > 0 { o.start + margin } else { 0 };
+    let end = if o.end < n {
+        o.end.saturating_sub(margin)
+    } else {
+        n
+    };
+    let (s, e) = (t.start.max(start), t.end.min(end));
+    s..e.max(s)
+}
+
+/// The estimated (top-down) sagittal knee moments' peak |value| and largest one-frame step,
+/// N·m, over the judged frames of both legs.
+pub fn knee_spike_nm(a: &Analysis) -> (f64, f64) {
+    let span = judged_frames(a);
+    let (l, r) = &a.moments_estimated;
+    let (mut peak, mut step) = (0.0f64, 0.0f64);
+    for k in [&l.knee, &r.knee] {
+        for i in span.clone() {
+            if k[i].is_finite() {
+                peak = peak.max(k[i].abs());
+            }
+            if i > span.start && (k[i] - k[i - 1]).is_finite() {
+                step = step.max((k[i] - k[i - 1]).abs());
+            }
+        }
+    }
+    (peak, step)
+}
+
+/// The series around walking2's contacts, for looking (run with `--ignored --nocapture`).
+#[test]
+#[ignore = "a diagnostic print, asserts nothing"]
+fn print_walking2_contacts() {
+    let t = locoproof::io::open(
+        &common::data("walking2.c3d"),
+        &locoproof::io::OpenOptions::default(),
+    )
+    .unwrap();
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+    let m = a.measured.as_ref().unwrap();
+    let (el, er) = &a.moments_estimated;
+    let (ml, mr) = a.moments_measured.as_ref().unwrap();
+    println!(
+        "judged {:?}, spike {:?}",
+        judged_frames(&a),
+        knee_spike_nm(&a)
+    );
+    for i in (0..a.time_s.len()).step_by(2) {
+        let t = a.time_s[i];
+        if !(2.6..=2.9).contains(&t) && !(3.1..=3.3).contains(&t) {
+            continue;
+        }
+        let e = &a.estimate;
+        println!(
+            "{t:.3} L est {:6.1} meas {:6.1} | R est {:6.1} meas {:6.1} | R copx est {:.3} meas {:.3} Fz est {:5.0} meas {:5.0} | L copx est {:.3} meas {:.3} Fz est {:5.0} meas {:5.0} | ds {}",
+            el.knee[i], ml.knee[i], er.knee[i], mr.knee[i],
+            e.right_cop_m[i].x, m.right_cop[i].x, e.right_n[i].dot(a.up), m.right[i].dot(a.up),
+            e.left_cop_m[i].x, m.left_cop[i].x, e.left_n[i].dot(a.up), m.left[i].dot(a.up),
+            e.double_support[i]
+        );
+    }
+}
