@@ -371,8 +371,12 @@ fn moments_and_angles_against_plug_in_gait() {
 ///   190.5 → 70.2 (its peak is not at a contact); bigparlove (standing, double support
 ///   throughout) 38.9 → 46.8, step 2.9 → 5.1.
 ///
-/// The bottom-up moments do not depend on the estimate (unchanged); the estimated ones against
-/// Plug-in Gait: see the table `corpus_fits` prints.
+/// The bottom-up moments do not depend on the estimate (unchanged). The estimated (top-down)
+/// moments against Plug-in Gait over the same 9 joints, before → after: median r 0.758 → 0.778,
+/// median RMS 0.426 → 0.442 N·m/kg, min r 0.630 → 0.378 (gait-pig-nz's right knee 0.630 →
+/// 0.378 and ankle 0.758 → 0.531, where the body's COP, which the feet's now follow in double
+/// support, errs by 5–10 cm; sub_labels' left knee 0.682 → 0.877): the step is gone, the
+/// estimate's accuracy is the body's COP's.
 #[test]
 fn estimated_knee_moment_has_no_step_at_contacts() {
     let t = locoproof::io::open(
