@@ -486,3 +486,99 @@ fn print_walking2_contacts() {
         );
     }
 }
+
+/// gait-pig-nz's right leg, ours against Plug-in Gait frame by frame (run with `--ignored
+/// --nocapture`).
+#[test]
+#[ignore = "a diagnostic print, asserts nothing"]
+fn print_gait_pig_nz_right_leg() {
+    let name = FILES[0];
+    let t = open_corpus(name);
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+    let m = a.measured.as_ref().unwrap();
+    let (_, mr) = a.moments_measured.as_ref().unwrap();
+    let kg = a.model.body.mass_kg;
+    let pig = |j: &str| pig_x(&t, Side::Right, &format!("{j}Moment")).unwrap();
+    let (h, k, an) = (pig("Hip"), pig("Knee"), pig("Ankle"));
+    let ka = pig_x(&t, Side::Right, "KneeAngles").unwrap();
+    for c in &m.contacts {
+        println!("{c:?}");
+    }
+    for i in 0..a.time_s.len() {
+        if !m.right_covered[i] || m.right[i].dot(a.up) < LOADED_N {
+            continue;
+        }
+        println!(
+            "{:.3} Fz {:5.0} hip {:6.2} {:6.2} knee {:6.2} {:6.2} ankle {:6.2} {:6.2} | knee angle {:5.1} {:5.1}",
+            a.time_s[i],
+            m.right[i].dot(a.up),
+            mr.hip[i] / kg,
+            h[i] * 1e-3,
+            mr.knee[i] / kg,
+            k[i] * 1e-3,
+            mr.ankle[i] / kg,
+            an[i] * 1e-3,
+            a.model.angles.right.knee_flexion_deg[i],
+            ka[i]
+        );
+    }
+}
+
+/// gait-pig-nz's right leg bottom-up from its second plate alone (Plug-in Gait takes one plate
+/// per foot), against Plug-in Gait over the frames the analysis counts (run with `--ignored
+/// --nocapture`).
+#[test]
+#[ignore = "a diagnostic print, asserts nothing"]
+fn print_gait_pig_nz_one_plate() {
+    use locoproof::dynamics::{self, joints};
+    let t = open_corpus(FILES[0]);
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+    let m = a.measured.as_ref().unwrap();
+    let k = t.ground_reactions.iter().position(|g| g.name == "fp2").unwrap();
+    let one = dynamics::contacts::measured_per_foot(
+        &t.ground_reactions[k..k + 1],
+        &t.force_plates[k..k + 1],
+        &a.time_s,
+        a.rate_hz,
+        &a.model.motion,
+        a.up,
+        &a.contacts,
+        &[],
+    );
+    let mo = dynamics::segment_motions(&a.model, a.rate_hz);
+    let all = joints::all_joints(
+        &a.model,
+        &mo,
+        Some(joints::EndLoad {
+            force_n: &one.left,
+            point_m: &one.left_cop,
+            free_nm: &one.left_free,
+        }),
+        Some(joints::EndLoad {
+            force_n: &one.right,
+            point_m: &one.right_cop,
+            free_nm: &one.right_free,
+        }),
+        a.up,
+    );
+    let sag = dynamics::sagittal_of(&all, Side::Right, &a.right);
+    let kg = a.model.body.mass_kg;
+    for (j, ours) in [("Hip", &sag.hip), ("Knee", &sag.knee), ("Ankle", &sag.ankle)] {
+        let theirs: Vec<f64> = pig_x(&t, Side::Right, &format!("{j}Moment"))
+            .unwrap()
+            .iter()
+            .map(|v| v * 1e-3)
+            .collect();
+        let ours: Vec<f64> = (0..ours.len())
+            .map(|i| {
+                let counted = m.right_covered[i] && m.right[i].dot(a.up) > LOADED_N;
+                if counted && judged_frames(&a).contains(&i) {
+                    ours[i] / kg
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        println!("fp2 alone: right {j}: {:?}", fit(&ours, &theirs));
+    }
+}
