@@ -534,7 +534,11 @@ fn print_gait_pig_nz_one_plate() {
     let t = open_corpus(FILES[0]);
     let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     let m = a.measured.as_ref().unwrap();
-    let k = t.ground_reactions.iter().position(|g| g.name == "fp2").unwrap();
+    let k = t
+        .ground_reactions
+        .iter()
+        .position(|g| g.name == "fp2")
+        .unwrap();
     let one = dynamics::contacts::measured_per_foot(
         &t.ground_reactions[k..k + 1],
         &t.force_plates[k..k + 1],
@@ -563,7 +567,11 @@ fn print_gait_pig_nz_one_plate() {
     );
     let sag = dynamics::sagittal_of(&all, Side::Right, &a.right);
     let kg = a.model.body.mass_kg;
-    for (j, ours) in [("Hip", &sag.hip), ("Knee", &sag.knee), ("Ankle", &sag.ankle)] {
+    for (j, ours) in [
+        ("Hip", &sag.hip),
+        ("Knee", &sag.knee),
+        ("Ankle", &sag.ankle),
+    ] {
         let theirs: Vec<f64> = pig_x(&t, Side::Right, &format!("{j}Moment"))
             .unwrap()
             .iter()
@@ -580,5 +588,90 @@ fn print_gait_pig_nz_one_plate() {
             })
             .collect();
         println!("fp2 alone: right {j}: {:?}", fit(&ours, &theirs));
+    }
+}
+
+/// The knee's flexion as the signed angle between thigh and shank about the pelvis's right axis
+/// (hip centre to hip centre), Plug-in Gait's definition (rotation about the thigh's
+/// medio-lateral axis), against our 3D angle (never below 0), both against Plug-in Gait's, on
+/// the two walks (run with `--ignored --nocapture`).
+#[test]
+#[ignore = "a diagnostic print, asserts nothing"]
+fn print_signed_knee_angle() {
+    for name in &FILES[..2] {
+        let t = open_corpus(name);
+        let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+        let c = &a.model.centres;
+        let span = trimmed(&a);
+        for (side, s, ours3d) in [
+            (Side::Left, "l", &a.model.angles.left.knee_flexion_deg),
+            (Side::Right, "r", &a.model.angles.right.knee_flexion_deg),
+        ] {
+            let tr = |n: &str| c.trajectory(&format!("{s}_{n}")).unwrap();
+            let (hip, knee, ankle) = (tr("hip"), tr("knee"), tr("ankle"));
+            let (rh, lh) = (
+                c.trajectory("r_hip").unwrap(),
+                c.trajectory("l_hip").unwrap(),
+            );
+            let signed: Vec<f64> = (0..a.time_s.len())
+                .map(|i| {
+                    if !span.contains(&i) {
+                        return f64::NAN;
+                    }
+                    let z = (rh[i] - lh[i]).normalize();
+                    let flat = |v: glam::DVec3| v - z * v.dot(z);
+                    let (th, sh) = (flat(knee[i] - hip[i]), flat(ankle[i] - knee[i]));
+                    (-th.cross(sh).dot(z)).atan2(th.dot(sh)).to_degrees()
+                })
+                .collect();
+            let theirs = pig_x(&t, side, "KneeAngles").unwrap();
+            let d3: Vec<f64> = (0..ours3d.len())
+                .map(|i| {
+                    if span.contains(&i) {
+                        ours3d[i]
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            println!(
+                "{name} {side:?} knee: 3D {:?}; signed sagittal {:?}",
+                fit(&d3, &theirs),
+                fit(&signed, &theirs)
+            );
+        }
+    }
+}
+
+/// Where sub_labels' estimated knee moment peaks and steps most, with the feet's states there
+/// (run with `--ignored --nocapture`).
+#[test]
+#[ignore = "a diagnostic print, asserts nothing"]
+fn print_sub_labels_spike() {
+    let t = open_corpus(FILES[1]);
+    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+    let span = judged_frames(&a);
+    let (l, r) = &a.moments_estimated;
+    println!(
+        "judged {span:?} of {}, events {:?}",
+        a.time_s.len(),
+        a.events
+    );
+    for (side, k) in [("left", &l.knee), ("right", &r.knee)] {
+        for i in span.clone().skip(1) {
+            let step = (k[i] - k[i - 1]).abs();
+            if step > 25.0 || k[i].abs() > 120.0 {
+                println!(
+                    "{side} {:.3}: {:.1} N·m (step {step:.1}); down L {:?} R {:?}; ds {}; est Fz L {:.0} R {:.0}",
+                    a.time_s[i],
+                    k[i],
+                    a.contacts.left[i],
+                    a.contacts.right[i],
+                    a.estimate.double_support[i],
+                    a.estimate.left_n[i].dot(a.up),
+                    a.estimate.right_n[i].dot(a.up)
+                );
+            }
+        }
     }
 }
