@@ -331,6 +331,15 @@ pub struct Fits {
 ///   sub_labels' both legs; bigparlove is a standing trial, no stance): median r 0.983, min r
 ///   0.487 (gait-pig-nz's right knee: ours has twice Plug-in Gait's spread there; its hip 0.774,
 ///   ankle 0.880), median RMS 0.095 N·m/kg; sub_labels alone r 0.981–0.999, RMS 0.041–0.131.
+///   gait-pig-nz's right stance is read over fp2 and fp3, and fp3's contact (151 N at most,
+///   its mean COP 0.43 m from the right foot and 0.73 m from the left) is given to the right
+///   foot and summed (`dynamics::contacts`). From fp2 alone, as Plug-in Gait takes one plate
+///   per foot (`print_gait_pig_nz_one_plate`): r hip 0.809, knee 0.909, ankle 0.998, RMS
+///   0.230, 0.068, 0.099 N·m/kg; the 9 joints would then meet issue 26's goals (median r
+///   0.996, min 0.809, median RMS 0.087).
+/// - a signed sagittal knee angle (about the hip-to-hip axis, `print_signed_knee_angle`)
+///   instead of our 3D angle (never below 0): gait-pig-nz's offsets +7.7/+9.3° → +4.9/+4.8°,
+///   but sub_labels' −2.7/0.0° → −3.9/−0.4° and its left r 0.989 → 0.957: not adopted.
 /// - angles, the two walks (12 joints): r 0.917–0.999; mean offsets (ours − Plug-in Gait) hip
 ///   +1.9/+2.1° (gait-pig-nz) and −1.8/−3.5° (sub_labels), knee +7.7/+9.3° and −2.7/0.0°,
 ///   ankle −3.7/−2.5° and +0.8/+1.9°. Neither file states a static trial's offsets (no

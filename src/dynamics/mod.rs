@@ -257,7 +257,7 @@ pub struct Estimate {
     pub right_cop_m: Vec<DVec3>,
     /// Double support: the moment about the line between the supports that point contacts at
     /// the assumed COPs cannot balance (eq. 6 as stated, before the COPs are moved to balance
-    /// it: [`cops_making_moment`]), N·m; 0 elsewhere.
+    /// it: `cops_making_moment`), N·m; 0 elsewhere.
     pub unbalanced_moment_nm: Vec<f64>,
     pub double_support: Vec<bool>,
 }
