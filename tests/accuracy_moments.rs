@@ -340,6 +340,9 @@ pub struct Fits {
 /// - a signed sagittal knee angle (about the hip-to-hip axis, `print_signed_knee_angle`)
 ///   instead of our 3D angle (never below 0): gait-pig-nz's offsets +7.7/+9.3° → +4.9/+4.8°,
 ///   but sub_labels' −2.7/0.0° → −3.9/−0.4° and its left r 0.989 → 0.957: not adopted.
+/// - the plates' forces and COPs low-passed at the kinematics' 6 Hz (Bisseling & Hof 2006,
+///   `print_plates_filtered_as_the_kinematics`): median r 0.983 → 0.983, min r 0.487 → 0.474,
+///   median RMS 0.095 → 0.108 against Plug-in Gait (which does not filter them): not adopted.
 /// - angles, the two walks (12 joints): r 0.917–0.999; mean offsets (ours − Plug-in Gait) hip
 ///   +1.9/+2.1° (gait-pig-nz) and −1.8/−3.5° (sub_labels), knee +7.7/+9.3° and −2.7/0.0°,
 ///   ankle −3.7/−2.5° and +0.8/+1.9°. Neither file states a static trial's offsets (no
@@ -683,4 +686,93 @@ fn print_sub_labels_spike() {
             }
         }
     }
+}
+
+/// The bottom-up moments with the plates' forces and COPs low-passed at the kinematics' cut-off
+/// (Bisseling & Hof 2006, Kristianslund et al. 2012: the same cut-off for both), against
+/// Plug-in Gait over the frames the analysis counts (run with `--ignored --nocapture`).
+#[test]
+#[ignore = "a diagnostic print, asserts nothing"]
+fn print_plates_filtered_as_the_kinematics() {
+    use locoproof::dynamics::{self, joints};
+    use locoproof::kinematics::signal::{filter_trajectory, LowPass};
+    let opts = AnalysisOptions::default();
+    let fc = opts.model.cutoff_hz.unwrap();
+    let mut all_fits = Vec::new();
+    for name in &FILES[..2] {
+        let t = open_corpus(name);
+        let a = analysis::analyze(&t, &opts).unwrap();
+        let m = a.measured.as_ref().unwrap();
+        let lp = LowPass::new(4, fc, a.rate_hz).unwrap();
+        let filtered = |v: &[glam::DVec3]| {
+            let mut v = v.to_vec();
+            filter_trajectory(&mut v, &lp).unwrap();
+            v
+        };
+        let (fl, fr, cl, cr) = (
+            filtered(&m.left),
+            filtered(&m.right),
+            filtered(&m.left_cop),
+            filtered(&m.right_cop),
+        );
+        let mo = dynamics::segment_motions(&a.model, a.rate_hz);
+        let loads = joints::all_joints(
+            &a.model,
+            &mo,
+            Some(joints::EndLoad {
+                force_n: &fl,
+                point_m: &cl,
+                free_nm: &m.left_free,
+            }),
+            Some(joints::EndLoad {
+                force_n: &fr,
+                point_m: &cr,
+                free_nm: &m.right_free,
+            }),
+            a.up,
+        );
+        let kg = a.model.body.mass_kg;
+        let span = trimmed(&a);
+        for side in [Side::Left, Side::Right] {
+            let sag = dynamics::sagittal_of(&loads, side, &a.right);
+            let (covered, force) = if side == Side::Left {
+                (&m.left_covered, &m.left)
+            } else {
+                (&m.right_covered, &m.right)
+            };
+            for (j, ours) in [
+                ("Hip", &sag.hip),
+                ("Knee", &sag.knee),
+                ("Ankle", &sag.ankle),
+            ] {
+                let theirs: Vec<f64> = pig_x(&t, side, &format!("{j}Moment"))
+                    .unwrap()
+                    .iter()
+                    .map(|v| v * 1e-3)
+                    .collect();
+                let ours: Vec<f64> = (0..ours.len())
+                    .map(|i| {
+                        let counted =
+                            span.contains(&i) && covered[i] && force[i].dot(a.up) > LOADED_N;
+                        if counted {
+                            ours[i] / kg
+                        } else {
+                            f64::NAN
+                        }
+                    })
+                    .collect();
+                let f = fit(&ours, &theirs);
+                if f.0 >= 10 {
+                    println!("{name} {side:?} {j}: plates low-passed at {fc} Hz: {f:?}");
+                    all_fits.push(f);
+                }
+            }
+        }
+    }
+    println!(
+        "median r {:.3}, min r {:.3}, median rms {:.3}",
+        median(all_fits.iter().map(|f| f.1).collect()),
+        all_fits.iter().map(|f| f.1).fold(f64::INFINITY, f64::min),
+        median(all_fits.iter().map(|f| f.2).collect())
+    );
 }
