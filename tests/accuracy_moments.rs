@@ -334,14 +334,14 @@ pub struct Fits {
 ///   gait-pig-nz's right stance is read over fp2 and fp3, and fp3's contact (151 N at most,
 ///   its mean COP 0.43 m from the right foot and 0.73 m from the left) is given to the right
 ///   foot and summed (`dynamics::contacts`). From fp2 alone, as Plug-in Gait takes one plate
-///   per foot (`print_gait_pig_nz_one_plate`): r hip 0.809, knee 0.909, ankle 0.998, RMS
+///   per foot (`gait_pig_nz_from_its_second_plate_alone_agrees_with_plug_in_gait`): r hip 0.809, knee 0.909, ankle 0.998, RMS
 ///   0.230, 0.068, 0.099 N·m/kg; the 9 joints would then meet issue 26's goals (median r
 ///   0.996, min 0.809, median RMS 0.087).
-/// - a signed sagittal knee angle (about the hip-to-hip axis, `print_signed_knee_angle`)
+/// - a signed sagittal knee angle (about the hip-to-hip axis, `a_signed_sagittal_knee_angle_trades_one_walks_offset_for_the_others`)
 ///   instead of our 3D angle (never below 0): gait-pig-nz's offsets +7.7/+9.3° → +4.9/+4.8°,
 ///   but sub_labels' −2.7/0.0° → −3.9/−0.4° and its left r 0.989 → 0.957: not adopted.
 /// - the plates' forces and COPs low-passed at the kinematics' 6 Hz (Bisseling & Hof 2006,
-///   `print_plates_filtered_as_the_kinematics`): median r 0.983 → 0.983, min r 0.487 → 0.474,
+///   `plates_low_passed_as_the_kinematics_do_not_agree_better_with_plug_in_gait`): median r 0.983 → 0.983, min r 0.487 → 0.474,
 ///   median RMS 0.095 → 0.108 against Plug-in Gait (which does not filter them): not adopted.
 /// - angles, the two walks (12 joints): r 0.917–0.999; mean offsets (ours − Plug-in Gait) hip
 ///   +1.9/+2.1° (gait-pig-nz) and −1.8/−3.5° (sub_labels), knee +7.7/+9.3° and −2.7/0.0°,
@@ -465,83 +465,12 @@ pub fn knee_spike_nm(a: &Analysis) -> (f64, f64) {
     (peak, step)
 }
 
-/// The series around walking2's contacts, for looking (run with `--ignored --nocapture`).
-#[test]
-#[ignore = "a diagnostic print, asserts nothing"]
-fn print_walking2_contacts() {
-    let t = locoproof::io::open(
-        &common::data("walking2.c3d"),
-        &locoproof::io::OpenOptions::default(),
-    )
-    .unwrap();
-    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
-    let m = a.measured.as_ref().unwrap();
-    let (el, er) = &a.moments_estimated;
-    let (ml, mr) = a.moments_measured.as_ref().unwrap();
-    println!(
-        "judged {:?}, spike {:?}",
-        judged_frames(&a),
-        knee_spike_nm(&a)
-    );
-    for i in (0..a.time_s.len()).step_by(2) {
-        let t = a.time_s[i];
-        if !(2.6..=2.9).contains(&t) && !(3.1..=3.3).contains(&t) {
-            continue;
-        }
-        let e = &a.estimate;
-        println!(
-            "{t:.3} L est {:6.1} meas {:6.1} | R est {:6.1} meas {:6.1} | R copx est {:.3} meas {:.3} Fz est {:5.0} meas {:5.0} | L copx est {:.3} meas {:.3} Fz est {:5.0} meas {:5.0} | ds {}",
-            el.knee[i], ml.knee[i], er.knee[i], mr.knee[i],
-            e.right_cop_m[i].x, m.right_cop[i].x, e.right_n[i].dot(a.up), m.right[i].dot(a.up),
-            e.left_cop_m[i].x, m.left_cop[i].x, e.left_n[i].dot(a.up), m.left[i].dot(a.up),
-            e.double_support[i]
-        );
-    }
-}
-
-/// gait-pig-nz's right leg, ours against Plug-in Gait frame by frame (run with `--ignored
-/// --nocapture`).
-#[test]
-#[ignore = "a diagnostic print, asserts nothing"]
-fn print_gait_pig_nz_right_leg() {
-    let name = FILES[0];
-    let t = open_corpus(name);
-    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
-    let m = a.measured.as_ref().unwrap();
-    let (_, mr) = a.moments_measured.as_ref().unwrap();
-    let kg = a.model.body.mass_kg;
-    let pig = |j: &str| pig_x(&t, Side::Right, &format!("{j}Moment")).unwrap();
-    let (h, k, an) = (pig("Hip"), pig("Knee"), pig("Ankle"));
-    let ka = pig_x(&t, Side::Right, "KneeAngles").unwrap();
-    for c in &m.contacts {
-        println!("{c:?}");
-    }
-    for i in 0..a.time_s.len() {
-        if !m.right_covered[i] || m.right[i].dot(a.up) < LOADED_N {
-            continue;
-        }
-        println!(
-            "{:.3} Fz {:5.0} hip {:6.2} {:6.2} knee {:6.2} {:6.2} ankle {:6.2} {:6.2} | knee angle {:5.1} {:5.1}",
-            a.time_s[i],
-            m.right[i].dot(a.up),
-            mr.hip[i] / kg,
-            h[i] * 1e-3,
-            mr.knee[i] / kg,
-            k[i] * 1e-3,
-            mr.ankle[i] / kg,
-            an[i] * 1e-3,
-            a.model.angles.right.knee_flexion_deg[i],
-            ka[i]
-        );
-    }
-}
-
 /// gait-pig-nz's right leg bottom-up from its second plate alone (Plug-in Gait takes one plate
-/// per foot), against Plug-in Gait over the frames the analysis counts (run with `--ignored
-/// --nocapture`).
+/// per foot), against Plug-in Gait over the frames the analysis counts: r hip 0.809, knee
+/// 0.909, ankle 0.998 (with fp3's far contact summed in, as the analysis does: 0.774, 0.487,
+/// 0.880). In sample: the bounds were set after measuring these on this file.
 #[test]
-#[ignore = "a diagnostic print, asserts nothing"]
-fn print_gait_pig_nz_one_plate() {
+fn gait_pig_nz_from_its_second_plate_alone_agrees_with_plug_in_gait() {
     use locoproof::dynamics::{self, joints};
     let t = open_corpus(FILES[0]);
     let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
@@ -599,17 +528,24 @@ fn print_gait_pig_nz_one_plate() {
                 }
             })
             .collect();
-        println!("fp2 alone: right {j}: {:?}", fit(&ours, &theirs));
+        let f = fit(&ours, &theirs);
+        println!("fp2 alone: right {j}: {f:?}");
+        let bound = match j {
+            "Hip" => 0.8,
+            "Knee" => 0.9,
+            _ => 0.99,
+        };
+        assert!(f.0 == 78 && f.1 >= bound, "right {j}: {f:?}");
     }
 }
 
 /// The knee's flexion as the signed angle between thigh and shank about the pelvis's right axis
 /// (hip centre to hip centre), Plug-in Gait's definition (rotation about the thigh's
 /// medio-lateral axis), against our 3D angle (never below 0), both against Plug-in Gait's, on
-/// the two walks (run with `--ignored --nocapture`).
+/// the two walks: gait-pig-nz's offsets +7.7/+9.3° → +4.9/+4.8°, sub_labels' −2.7/0.0° →
+/// −3.9/−0.4° and its left r 0.989 → 0.957 (why the 3D angle stays). Out of sample.
 #[test]
-#[ignore = "a diagnostic print, asserts nothing"]
-fn print_signed_knee_angle() {
+fn a_signed_sagittal_knee_angle_trades_one_walks_offset_for_the_others() {
     for name in &FILES[..2] {
         let t = open_corpus(name);
         let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
@@ -646,42 +582,14 @@ fn print_signed_knee_angle() {
                     }
                 })
                 .collect();
-            println!(
-                "{name} {side:?} knee: 3D {:?}; signed sagittal {:?}",
-                fit(&d3, &theirs),
-                fit(&signed, &theirs)
-            );
-        }
-    }
-}
-
-/// Where sub_labels' estimated knee moment peaks and steps most, with the feet's states there
-/// (run with `--ignored --nocapture`).
-#[test]
-#[ignore = "a diagnostic print, asserts nothing"]
-fn print_sub_labels_spike() {
-    let t = open_corpus(FILES[1]);
-    let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
-    let span = judged_frames(&a);
-    let (l, r) = &a.moments_estimated;
-    println!(
-        "judged {span:?} of {}, events {:?}",
-        a.time_s.len(),
-        a.events
-    );
-    for (side, k) in [("left", &l.knee), ("right", &r.knee)] {
-        for i in span.clone().skip(1) {
-            let step = (k[i] - k[i - 1]).abs();
-            if step > 25.0 || k[i].abs() > 120.0 {
-                println!(
-                    "{side} {:.3}: {:.1} N·m (step {step:.1}); down L {:?} R {:?}; ds {}; est Fz L {:.0} R {:.0}",
-                    a.time_s[i],
-                    k[i],
-                    a.contacts.left[i],
-                    a.contacts.right[i],
-                    a.estimate.double_support[i],
-                    a.estimate.left_n[i].dot(a.up),
-                    a.estimate.right_n[i].dot(a.up)
+            let (d3, signed) = (fit(&d3, &theirs), fit(&signed, &theirs));
+            println!("{name} {side:?} knee: 3D {d3:?}; signed sagittal {signed:?}");
+            if name.contains("gait-pig-nz") {
+                assert!(signed.3.abs() < d3.3.abs() - 2.0, "{d3:?} {signed:?}");
+            } else if side == Side::Left {
+                assert!(
+                    signed.3.abs() > d3.3.abs() && signed.1 < d3.1,
+                    "{d3:?} {signed:?}"
                 );
             }
         }
@@ -690,18 +598,20 @@ fn print_sub_labels_spike() {
 
 /// The bottom-up moments with the plates' forces and COPs low-passed at the kinematics' cut-off
 /// (Bisseling & Hof 2006, Kristianslund et al. 2012: the same cut-off for both), against
-/// Plug-in Gait over the frames the analysis counts (run with `--ignored --nocapture`).
+/// Plug-in Gait over the frames the analysis counts: median RMS 0.095 → 0.108 N·m/kg, min r
+/// 0.487 → 0.474 (why the plates stay unfiltered). Out of sample.
 #[test]
-#[ignore = "a diagnostic print, asserts nothing"]
-fn print_plates_filtered_as_the_kinematics() {
+fn plates_low_passed_as_the_kinematics_do_not_agree_better_with_plug_in_gait() {
     use locoproof::dynamics::{self, joints};
     use locoproof::kinematics::signal::{filter_trajectory, LowPass};
     let opts = AnalysisOptions::default();
     let fc = opts.model.cutoff_hz.unwrap();
     let mut all_fits = Vec::new();
+    let mut unfiltered = Vec::new();
     for name in &FILES[..2] {
         let t = open_corpus(name);
         let a = analysis::analyze(&t, &opts).unwrap();
+        unfiltered.extend(moment_fits(name, &t, &a, false).into_iter().map(|f| f.rms));
         let m = a.measured.as_ref().unwrap();
         let lp = LowPass::new(4, fc, a.rate_hz).unwrap();
         let filtered = |v: &[glam::DVec3]| {
@@ -769,10 +679,13 @@ fn print_plates_filtered_as_the_kinematics() {
             }
         }
     }
+    let unfiltered_rms = median(unfiltered);
+    let rms = median(all_fits.iter().map(|f| f.2).collect());
     println!(
-        "median r {:.3}, min r {:.3}, median rms {:.3}",
+        "median r {:.3}, min r {:.3}, median rms {rms:.3}",
         median(all_fits.iter().map(|f| f.1).collect()),
         all_fits.iter().map(|f| f.1).fold(f64::INFINITY, f64::min),
-        median(all_fits.iter().map(|f| f.2).collect())
     );
+    assert_eq!(all_fits.len(), 9);
+    assert!(rms > unfiltered_rms, "{rms} vs unfiltered {unfiltered_rms}");
 }
