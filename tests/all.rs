@@ -8,6 +8,8 @@
 
 #[path = "accuracy.rs"]
 mod accuracy;
+#[path = "accuracy_moments.rs"]
+mod accuracy_moments;
 #[path = "adapt.rs"]
 mod adapt;
 #[path = "bvh_rigs.rs"]
