@@ -328,15 +328,12 @@ pub struct Fits {
 /// build or tune the dynamics or the angles). `cargo test --test all accuracy_moments:: --
 /// --nocapture` prints the tables. Today:
 /// - moments bottom-up, 9 joints (gait-pig-nz's right leg: its one plate that carries a foot;
-///   sub_labels' both legs; bigparlove is a standing trial, no stance): median r 0.983, min r
-///   0.487 (gait-pig-nz's right knee: ours has twice Plug-in Gait's spread there; its hip 0.774,
-///   ankle 0.880), median RMS 0.095 N·m/kg; sub_labels alone r 0.981–0.999, RMS 0.041–0.131.
-///   gait-pig-nz's right stance is read over fp2 and fp3, and fp3's contact (151 N at most,
-///   its mean COP 0.43 m from the right foot and 0.73 m from the left) is given to the right
-///   foot and summed (`dynamics::contacts`). From fp2 alone, as Plug-in Gait takes one plate
-///   per foot (`gait_pig_nz_from_its_second_plate_alone_agrees_with_plug_in_gait`): r hip 0.809, knee 0.909, ankle 0.998, RMS
-///   0.230, 0.068, 0.099 N·m/kg; the 9 joints would then meet issue 26's goals (median r
-///   0.996, min 0.809, median RMS 0.087).
+///   sub_labels' both legs; bigparlove is a standing trial, no stance): median r 0.996, min r
+///   0.810 (gait-pig-nz's right hip), median RMS 0.087 N·m/kg; sub_labels alone r 0.981–0.999,
+///   RMS 0.041–0.131. Before a contact far from both feet was given to no foot, gait-pig-nz's
+///   right stance was read over fp2 and fp3, whose contact (151 N at most, its mean COP 0.43 m
+///   from the right foot and 0.73 m from the left) was summed in: median r 0.983, min r 0.487
+///   (its knee), median RMS 0.095 (`moments_meet_issue_26_goals`).
 /// - a signed sagittal knee angle (about the hip-to-hip axis, `a_signed_sagittal_knee_angle_trades_one_walks_offset_for_the_others`)
 ///   instead of our 3D angle (never below 0): gait-pig-nz's offsets +7.7/+9.3° → +4.9/+4.8°,
 ///   but sub_labels' −2.7/0.0° → −3.9/−0.4° and its left r 0.989 → 0.957: not adopted.
@@ -413,9 +410,14 @@ fn estimated_knee_moment_has_no_step_at_contacts() {
 }
 
 /// Issue 26's goals: sagittal moments median r ≥ 0.97, every joint ≥ 0.8, median RMS ≤ 0.12
-/// N·m/kg (today gait-pig-nz's right hip and knee miss the r; see above).
+/// N·m/kg: met on the 9 joints the visible corpus can compare, median r 0.996, min r 0.810
+/// (gait-pig-nz's right hip), median RMS 0.087, since a plate contact whose mean COP is farther
+/// than a foot's length (`dynamics::contacts::FAR_FROM_EVERY_FOOT_M`, 0.25 m, a priori) from both
+/// feet is given to no foot: gait-pig-nz's fp3 (151 N at most, 0.43 m from the nearer foot) was
+/// summed into its right stance (min r 0.487). The rule was looked for on gait-pig-nz (in sample
+/// for the finding; its bound set from a foot's size before measuring); sub_labels is out of
+/// sample and unchanged. 9 joints of 2 labs, against the issue's 42.
 #[test]
-#[ignore = "issue 26's goal, not met yet"]
 fn moments_meet_issue_26_goals() {
     let fits = corpus_fits(&AnalysisOptions::default());
     let m = &fits.moments;
@@ -467,7 +469,8 @@ pub fn knee_spike_nm(a: &Analysis) -> (f64, f64) {
 
 /// gait-pig-nz's right leg bottom-up from its second plate alone (Plug-in Gait takes one plate
 /// per foot), against Plug-in Gait over the frames the analysis counts: r hip 0.809, knee
-/// 0.909, ankle 0.998 (with fp3's far contact summed in, as the analysis does: 0.774, 0.487,
+/// 0.909, ankle 0.998 (with fp3's far contact summed in, as the analysis did before it gave
+/// such contacts to no foot: 0.774, 0.487,
 /// 0.880). In sample: the bounds were set after measuring these on this file.
 #[test]
 fn gait_pig_nz_from_its_second_plate_alone_agrees_with_plug_in_gait() {

@@ -34,6 +34,11 @@ use crate::trial::{ForcePlate, GroundReaction, Side};
 
 /// How long a plate must carry more than the threshold to be a contact, s.
 pub const MIN_CONTACT_S: f64 = 0.05;
+/// A contact whose mean centre of pressure is farther than this from both feet's centres (heel
+/// to toe) is no foot's, m: about a foot's length, twice the farthest a sole's point is from its
+/// centre (set a priori, issue 26: gait-pig-nz's fp3, 0.43 m from the nearer foot, was given to
+/// it and added to its stance).
+pub const FAR_FROM_EVERY_FOOT_M: f64 = 0.25;
 /// A stance's ends not required to be on the plates (the events' timing error), s.
 pub const STANCE_EDGE_S: f64 = 0.1;
 
@@ -366,11 +371,20 @@ fn contact_side(
         (false, true) => Some(Side::Right),
         _ => None,
     };
-    let why = format!(
+    let mut why = format!(
         "mean COP {} m from the left foot, {} m from the right",
         fmt_m(dl),
         fmt_m(dr)
     );
+    // No sole reaches that far from its foot's centre: the load is no foot's (the other foot's
+    // toe brushing the plate's edge, a foot whose markers are lost): given to none.
+    let nearest = dl.min(dr);
+    if side.is_some() && nearest > FAR_FROM_EVERY_FOOT_M {
+        why += &format!(
+            "; no foot within {FAR_FROM_EVERY_FOOT_M} m of it (a foot's length): given to no foot"
+        );
+        return (None, why);
+    }
     (side, why)
 }
 
