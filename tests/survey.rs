@@ -286,14 +286,14 @@ fn the_repositorys_trials_come_out_as_they_should() {
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
 /// the anatomy it lacks. 19 are analysed: 12 valid (standing trials and motions of no known gait
 /// judged by the laws of physics; Innovative Sports since its lower-body set's trunk stands
-/// upright: its whole-body lateral force against the plates went from 10.3 to 9.0 % BW), 4
-/// cannot judge (each with its reason; sample21, a one-sided
-/// set, because what needs both legs cannot be judged on one), and three
-/// not valid: std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by
-/// 20 mm from one frame to the next, in its raw markers too), and the two OpenSim files that
-/// reach the analysis through the landmarks their own motion gives (issue 25: walking5 with
-/// blanks, the run with NaN padded by spaces; see the branch below); no trial with plates is not
-/// valid. 5 stop at the model: no pelvis, or no leg landmark. Where the plates
+/// upright: its whole-body lateral force against the plates went from 10.3 to 9.0 % BW), 5
+/// cannot judge (each with its reason; sample21, a one-sided set, because what needs both legs
+/// cannot be judged on one; walking5 with blanks, its legs modelled over 13 frames, since the
+/// stance-height check looks only at the frames the model observes), and two not valid:
+/// std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by 20 mm from
+/// one frame to the next, in its raw markers too), and the run with NaN padded by spaces, which
+/// reaches the analysis through the joint centres its own motion gives (issue 25; see the branch
+/// below); no trial with plates is not valid. 5 stop at the model: no pelvis, or no leg landmark. Where the plates
 /// measure a stance (8 trials), the median estimated/measured vertical force is within 0.9–1.1
 /// (issue 12's bound, set ahead); the plates the reader refuses are named. The counts are today's
 /// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
@@ -310,7 +310,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (12, 4, 3),
+        (12, 5, 2),
         "{}",
         s.text
     );
@@ -364,13 +364,9 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
                 assert_eq!(r["plates"], 0);
                 assert!(reasons(r).contains("bones keep their length"), "{r}");
             }
-            // The two that reach the analysis through the landmarks their motion gives (issue
-            // 25): walking5 with blanks (13 frames modelled, a stance judged on its foot markers
-            // before its legs are seen) and the run with NaN padded by spaces (functional
-            // centres; its flights need 0.26–0.28 BW, no plates to weigh it).
-            Some("not valid") if name.ends_with("dataWithBlanksForMissingMarkers.trc") => {
-                assert!(reasons(r).contains("on the floor"), "{r}");
-            }
+            // The run with NaN padded by spaces reaches the analysis through the joint centres
+            // its motion gives (issue 25: functional centres; its flights need 0.26–0.28 BW
+            // against 0.25, no plates to weigh it).
             Some("not valid") if name.ends_with("dataWithNaNsWithSpaces.trc") => {
                 assert!(reasons(r).contains("falls freely"), "{r}");
             }
@@ -391,7 +387,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 19 analysed (12 valid, 3 not valid, 4 cannot judge), 5 stopped at the model"
+            "24 files: 19 analysed (12 valid, 2 not valid, 5 cannot judge), 5 stopped at the model"
         ),
         "{}",
         s.text

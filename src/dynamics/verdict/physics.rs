@@ -136,11 +136,17 @@ fn stance_on_floor_check(inp: &Input) -> Check {
         // Each foot's own stances, where that foot's state is detected (the other foot's
         // events do not bound them: a foot whose stances the detectors miss leaves the other
         // foot's still judged).
+        // Inside the frames the laws of physics are checked on: where every marker the model
+        // reads observes the body (a foot's markers seen before the legs are modelled are no
+        // stance of a modelled body).
         let own = inp.span_of(&[if k == 0 {
             &inp.events.left
         } else {
             &inp.events.right
         }]);
+        let physics = inp.physics_span();
+        let own = own.start.max(physics.start)
+            ..own.end.min(physics.end).max(own.start.max(physics.start));
         for r in super::planted::runs(own.end, |i| {
             i >= own.start && c[i].is_some_and(|s| (0.3..=0.6).contains(&s))
         }) {
