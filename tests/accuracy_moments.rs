@@ -86,6 +86,11 @@ pub fn fit(ours: &[f64], theirs: &[f64]) -> (usize, f64, f64, f64) {
 /// The trial's Plug-in Gait point `{prefix}{L|R}{name}`, X component, in the output's own unit
 /// (undoing the reader's `POINT:UNITS` scaling), NaN where missing; `None` when absent.
 pub fn pig_x(t: &Trial, side: Side, name: &str) -> Option<Vec<f64>> {
+    pig_component(t, side, name, 0)
+}
+
+/// A Plug-in Gait output's component `c` (0 X sagittal, 1 Y frontal, 2 Z transverse).
+pub fn pig_component(t: &Trial, side: Side, name: &str, c: usize) -> Option<Vec<f64>> {
     let s = if side == Side::Left { "L" } else { "R" };
     let want = format!("{s}{name}");
     let k = (0..t.markers.count()).find(|&k| {
@@ -95,7 +100,7 @@ pub fn pig_x(t: &Trial, side: Side, name: &str) -> Option<Vec<f64>> {
     let per_metre = point_unit_per_metre(t);
     Some(
         (0..t.frames())
-            .map(|i| t.markers.at(i, k).x * per_metre)
+            .map(|i| t.markers.at(i, k)[c] * per_metre)
             .collect(),
     )
 }
@@ -189,6 +194,68 @@ pub fn moment_fits(name: &str, t: &Trial, a: &Analysis, estimated: bool) -> Vec<
         }
     }
     out
+}
+
+/// The hip's adduction (frontal plane) against Plug-in Gait's (`HipAngles` Y, adduction +),
+/// per side, inside the trimmed ends.
+pub fn hip_adduction_fits(name: &str, t: &Trial, a: &Analysis) -> Vec<JointFit> {
+    let span = trimmed(a);
+    let ang = &a.model.angles;
+    let mut out = Vec::new();
+    for (side, s) in [(Side::Left, &ang.left), (Side::Right, &ang.right)] {
+        let Some(theirs) = pig_component(t, side, "HipAngles", 1) else {
+            continue;
+        };
+        let ours: Vec<f64> = (0..s.hip_adduction_deg.len())
+            .map(|i| {
+                if span.contains(&i) {
+                    s.hip_adduction_deg[i]
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        let (frames, r, rms, offset) = fit(&ours, &theirs);
+        if frames < 10 {
+            continue;
+        }
+        out.push(JointFit {
+            file: name.to_string(),
+            side,
+            joint: "Hip adduction",
+            frames,
+            r,
+            rms,
+            offset,
+            gain: spread(&ours, &theirs),
+        });
+    }
+    out
+}
+
+/// The hip's adduction against Plug-in Gait's on the two walks (the frontal plane, added after
+/// the sagittal angles; its sign and definition set a priori, `model::angles`): r and the
+/// offset per side, printed; asserted r ≥ 0.8 and |offset| ≤ 10° on each (bounds written before
+/// the first run). Measured: gait-pig-nz r 0.999 / 0.999, offsets +0.45 / +0.55°; sub_labels r
+/// 0.999 / 0.998, offsets +1.40 / +1.59° (left / right). Out of sample.
+#[test]
+fn hip_adduction_against_plug_in_gait() {
+    let mut fits = Vec::new();
+    for name in &FILES[..2] {
+        let t = open_corpus(name);
+        let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
+        fits.extend(hip_adduction_fits(name, &t, &a));
+    }
+    for f in &fits {
+        println!(
+            "{} {:?} hip adduction: {} frames, r {:.3}, rms {:.2}°, offset {:.2}°, gain {:.2}",
+            f.file, f.side, f.frames, f.r, f.rms, f.offset, f.gain
+        );
+    }
+    assert_eq!(fits.len(), 4, "both sides of both walks");
+    for f in &fits {
+        assert!(f.r >= 0.8 && f.offset.abs() <= 10.0, "{f:?}");
+    }
 }
 
 /// The standard deviation of `ours` over that of `theirs`, over the paired finite values.

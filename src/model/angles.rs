@@ -5,6 +5,11 @@
 //! Signs (as OpenSim's gait models): hip flexion + when the knee is in front of the hip, knee
 //! flexion + when bent (0 straight), ankle dorsiflexion + when the toes rise toward the shank
 //! (0 with the heel–toe line perpendicular to the shank).
+//!
+//! The hip's adduction (frontal plane) is the thigh's angle out of the pelvis's sagittal plane,
+//! + when the knee moves toward the mid-line: the second angle of a flexion-first Cardan
+//! sequence of the thigh's long axis in the pelvis's frame, as Plug-in Gait's and OpenSim's hip
+//! adduction are (its rotation needs the thigh's own axis, which a hip–knee line does not give).
 
 use glam::DVec3;
 use serde::Serialize;
@@ -14,6 +19,7 @@ use crate::model::markerset::{pelvis_frame, Centres};
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct SideAngles {
     pub hip_flexion_deg: Vec<f64>,
+    pub hip_adduction_deg: Vec<f64>,
     pub knee_flexion_deg: Vec<f64>,
     pub ankle_dorsiflexion_deg: Vec<f64>,
 }
@@ -57,8 +63,8 @@ pub fn sagittal(c: &Centres, pelvis: Option<&PelvisTrack>, up: DVec3, time_s: Ve
     let (ri, li) = (names("r"), names("l"));
     let (rhi, lhi) = (idx("r_hip"), idx("l_hip"));
     // Each frame on its own, in parallel (an hour is a third of a second of arc-cosines):
-    // right hip, knee, ankle, then left.
-    let per_frame = |f: usize| -> [f64; 6] {
+    // right hip, knee, ankle, hip adduction, then left.
+    let per_frame = |f: usize| -> [f64; 8] {
         let (rh, lh) = (get(f, rhi), get(f, lhi));
         let axes = match pelvis {
             Some(p) => pelvis_frame(p[f].0, p[f].1, p[f].2).1,
@@ -68,7 +74,7 @@ pub fn sagittal(c: &Centres, pelvis: Option<&PelvisTrack>, up: DVec3, time_s: Ve
                 glam::DMat3::from_cols(y.cross(z), y, z)
             }
         };
-        let mut v = [0.0; 6];
+        let mut v = [0.0; 8];
         for (k, (ids, hip)) in [(&ri, rh), (&li, lh)].into_iter().enumerate() {
             let knee = get(f, ids[0]);
             let ankle = get(f, ids[1]);
@@ -76,21 +82,26 @@ pub fn sagittal(c: &Centres, pelvis: Option<&PelvisTrack>, up: DVec3, time_s: Ve
             let toe = get(f, ids[3]);
             let thigh = knee - hip;
             let shank = ankle - knee;
-            v[3 * k] = thigh
+            v[4 * k] = thigh
                 .dot(axes.x_axis)
                 .atan2(-thigh.dot(axes.y_axis))
                 .to_degrees();
-            v[3 * k + 1] = angle_deg(thigh, shank);
-            v[3 * k + 2] = angle_deg(shank, toe - heel) - 90.0;
+            v[4 * k + 1] = angle_deg(thigh, shank);
+            v[4 * k + 2] = angle_deg(shank, toe - heel) - 90.0;
+            // The pelvis's z points to the right: the right knee moves medially toward −z.
+            let medial = if k == 0 { -axes.z_axis } else { axes.z_axis };
+            let along = thigh.normalize_or(DVec3::NAN).dot(medial).clamp(-1.0, 1.0);
+            v[4 * k + 3] = along.asin().to_degrees();
         }
         v
     };
     use rayon::prelude::*;
-    let all: Vec<[f64; 6]> = (0..c.frames).into_par_iter().map(per_frame).collect();
+    let all: Vec<[f64; 8]> = (0..c.frames).into_par_iter().map(per_frame).collect();
     for (k, sa) in [&mut out.right, &mut out.left].into_iter().enumerate() {
-        sa.hip_flexion_deg = all.iter().map(|v| v[3 * k]).collect();
-        sa.knee_flexion_deg = all.iter().map(|v| v[3 * k + 1]).collect();
-        sa.ankle_dorsiflexion_deg = all.iter().map(|v| v[3 * k + 2]).collect();
+        sa.hip_flexion_deg = all.iter().map(|v| v[4 * k]).collect();
+        sa.knee_flexion_deg = all.iter().map(|v| v[4 * k + 1]).collect();
+        sa.ankle_dorsiflexion_deg = all.iter().map(|v| v[4 * k + 2]).collect();
+        sa.hip_adduction_deg = all.iter().map(|v| v[4 * k + 3]).collect();
     }
     out
 }

@@ -42,19 +42,21 @@ pub enum PlotChoice {
     HipAngle,
     KneeAngle,
     AnkleAngle,
+    HipAdduction,
     Hip,
     Knee,
     Ankle,
 }
 
 impl PlotChoice {
-    pub const ALL: [PlotChoice; 9] = [
+    pub const ALL: [PlotChoice; 10] = [
         PlotChoice::Vertical,
         PlotChoice::ForeAft,
         PlotChoice::Lateral,
         PlotChoice::HipAngle,
         PlotChoice::KneeAngle,
         PlotChoice::AnkleAngle,
+        PlotChoice::HipAdduction,
         PlotChoice::Hip,
         PlotChoice::Knee,
         PlotChoice::Ankle,
@@ -68,11 +70,15 @@ impl PlotChoice {
             .find(|c| c.name() == name || c.name().replace(' ', "-") == name)
     }
 
-    /// A sagittal joint angle (from the model's centres, in degrees on screen).
+    /// A joint angle (from the model's centres, in degrees on screen): the sagittal three and
+    /// the hip's adduction.
     pub fn is_angle(self) -> bool {
         matches!(
             self,
-            PlotChoice::HipAngle | PlotChoice::KneeAngle | PlotChoice::AnkleAngle
+            PlotChoice::HipAngle
+                | PlotChoice::KneeAngle
+                | PlotChoice::AnkleAngle
+                | PlotChoice::HipAdduction
         )
     }
 
@@ -96,6 +102,7 @@ impl PlotChoice {
             PlotChoice::HipAngle => "hip angle",
             PlotChoice::KneeAngle => "knee angle",
             PlotChoice::AnkleAngle => "ankle angle",
+            PlotChoice::HipAdduction => "hip adduction",
             PlotChoice::Hip => "hip moment",
             PlotChoice::Knee => "knee moment",
             PlotChoice::Ankle => "ankle moment",
@@ -117,6 +124,7 @@ impl PlotChoice {
             PlotChoice::Lateral => "to the right +",
             PlotChoice::HipAngle | PlotChoice::KneeAngle => "flexion +",
             PlotChoice::AnkleAngle => "dorsiflexion +",
+            PlotChoice::HipAdduction => "adduction + (the knee toward the mid-line)",
             PlotChoice::Hip => "extension +",
             PlotChoice::Knee => "extension +",
             PlotChoice::Ankle => "plantar flexion +",
@@ -582,12 +590,14 @@ impl Curves {
             match choice {
                 PlotChoice::HipAngle => s.hip_flexion_deg.clone(),
                 PlotChoice::AnkleAngle => s.ankle_dorsiflexion_deg.clone(),
+                PlotChoice::HipAdduction => s.hip_adduction_deg.clone(),
                 _ => s.knee_flexion_deg.clone(),
             }
         };
         let what = match choice {
             PlotChoice::HipAngle => "hip flexion",
             PlotChoice::AnkleAngle => "ankle dorsiflexion",
+            PlotChoice::HipAdduction => "hip adduction",
             _ => "knee flexion",
         };
         for side in [Foot::Left, Foot::Right] {
