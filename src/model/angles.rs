@@ -7,7 +7,7 @@
 //! (0 with the heel–toe line perpendicular to the shank).
 //!
 //! The hip's adduction (frontal plane) is the thigh's angle out of the pelvis's sagittal plane,
-//! + when the knee moves toward the mid-line: the second angle of a flexion-first Cardan
+//! positive when the knee moves toward the mid-line: the second angle of a flexion-first Cardan
 //! sequence of the thigh's long axis in the pelvis's frame, as Plug-in Gait's and OpenSim's hip
 //! adduction are (its rotation needs the thigh's own axis, which a hip–knee line does not give).
 
