@@ -55,7 +55,7 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
         finite(i)
             && (known.is_empty() || inner(&inp.contacts.left[i]) || inner(&inp.contacts.right[i]))
     };
-    for r in runs(whole, &supported) {
+    for r in runs(whole.clone(), &supported) {
         let m = min((r[0]..=r[1]).map(vert)) / bw;
         pull.item(r, m, m >= -0.1, || {
             format!("frames {}–{}: down to {m:.2} BW", r[0], r[1])
@@ -74,11 +74,25 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
         });
     }
     let mut checks = vec![
-        pull.done(&format!(
-            "the trial ({:.2} s) is no longer than its two trimmed ends ({:.1} s each)",
-            n as f64 / inp.rate_hz,
-            crate::dynamics::TRIM_S
-        )),
+        pull.done(&if !whole.is_empty() {
+            "no frame with a foot down by the events inside the frames judged".to_string()
+        } else if inp.observed.len() < n {
+            // The body is observed over part of the trial only (a marker the model reads
+            // missing elsewhere): that part is what is too short.
+            format!(
+                "the body is observed over {:.2} s of the trial's {:.2} s ({} frames): nothing is left once {:.1} s is kept off each end of that",
+                inp.observed.len() as f64 / inp.rate_hz,
+                n as f64 / inp.rate_hz,
+                inp.observed.len(),
+                super::OBSERVED_MARGIN_S
+            )
+        } else {
+            format!(
+                "the trial ({:.2} s) is no longer than its two trimmed ends ({:.1} s each)",
+                n as f64 / inp.rate_hz,
+                crate::dynamics::TRIM_S
+            )
+        }),
         support.done("a foot has no detected event: the feet's state is unknown"),
     ];
     // With events but no flight at all (walking), the support check passes.
