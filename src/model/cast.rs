@@ -356,8 +356,8 @@ pub fn in_trial(trial: &Trial) -> Result<CastTrial, CastError> {
     })
 }
 
-/// Appends a marker's trajectory to a frame-major set of markers.
-fn add_marker(markers: &mut Markers, label: &str, track: &[DVec3]) {
+/// Appends a marker's trajectory to a frame-major set of markers (NaN past the track's end).
+pub(crate) fn add_marker(markers: &mut Markers, label: &str, track: &[DVec3]) {
     let old = markers.labels.len();
     let mut out = Markers::new(
         markers
@@ -368,11 +368,11 @@ fn add_marker(markers: &mut Markers, label: &str, track: &[DVec3]) {
             .collect(),
         markers.frames,
     );
-    for (f, p) in track.iter().enumerate().take(markers.frames) {
+    for f in 0..markers.frames {
         for k in 0..old {
             out.set(f, k, markers.at(f, k));
         }
-        out.set(f, old, *p);
+        out.set(f, old, track.get(f).copied().unwrap_or(DVec3::NAN));
     }
     *markers = out;
 }

@@ -199,18 +199,13 @@ fn residual(a: &Poses, b: &Poses, local: [DVec3; 2]) -> f64 {
     (d.iter().sum::<f64>() / d.len().max(1) as f64).sqrt()
 }
 
-/// How a hinge's point is chosen along its axis.
-enum Along<'a> {
-    /// Nearest, over the frames, a track (the foot cluster's centroid).
-    Point(&'a [DVec3]),
-}
-
-/// SCoRE (`along` None) or SARA with the point along the axis chosen by `along`.
+/// SCoRE (`nearest` None), or SARA with the point of the axis nearest, over the frames, the
+/// track `nearest` (the ankle centre for the knee, the foot cluster's centroid for the ankle).
 fn joint(
     a: &Poses,
     b: &Poses,
     (side, name): (Side, &str),
-    along: Option<Along>,
+    nearest: Option<&[DVec3]>,
 ) -> Result<JointFit, FunctionalError> {
     let side_text = format!("{side:?}").to_lowercase();
     let (n, g, frames, range_deg) = normal(a, b);
@@ -229,9 +224,9 @@ fn joint(
         });
     }
     let (values, vectors) = crate::kinematics::eigen::symmetric(n);
-    let x = match &along {
+    let x = match nearest {
         None => solve(&values, &vectors, &g, 0),
-        Some(along) => {
+        Some(q) => {
             let x0 = solve(&values, &vectors, &g, 1);
             let base = track(a, b, split(&x0));
             let axis = split(&vectors[0]);
@@ -241,13 +236,11 @@ fn joint(
                 .map(|(p, o)| *p - o)
                 .collect();
             let (mut num, mut den) = (0.0, 0.0);
-            for (f, (p0, d)) in base.iter().zip(&dir).enumerate() {
-                let (p0, d) = (*p0, *d);
-                let Along::Point(q) = along;
-                let (w0, wd) = (p0 - q[f], d);
-                if w0.is_finite() && wd.is_finite() {
-                    num += wd.dot(w0);
-                    den += wd.length_squared();
+            for ((p0, d), q) in base.iter().zip(&dir).zip(q) {
+                let w0 = *p0 - *q;
+                if w0.is_finite() && d.is_finite() {
+                    num += d.dot(w0);
+                    den += d.length_squared();
                 }
             }
             let lambda = if den > 0.0 { -num / den } else { 0.0 };
@@ -349,34 +342,27 @@ pub fn centres(trial: &Trial) -> Result<CastTrial, FunctionalError> {
             "foot",
             &mut notes,
         )?;
-        let hip = joint(&pelvis, &thigh, (side, "hip"), None)?;
-        notes.push(format!(
-            "{p}HJC (functional, SCoRE, not used: the pelvis's regression is the hip): between the clusters {} and {}, {} frames, {:.0}° of relative rotation, carried by either segment {:.1} mm apart (RMS), smallest / largest eigenvalue {:.1e}",
-            pelvis.text(),
-            thigh.text(),
-            hip.frames,
-            hip.range_deg,
-            hip.residual_m * 1000.0,
-            hip.eigenvalues[0] / hip.eigenvalues[5].max(1e-300)
-        ));
+        // The hip is reported, not used: its failure (too little motion) refuses nothing.
+        notes.push(match joint(&pelvis, &thigh, (side, "hip"), None) {
+            Ok(hip) => format!(
+                "{p}HJC (functional, SCoRE, not used: the pelvis's regression is the hip): between the clusters {} and {}, {} frames, {:.0}° of relative rotation, carried by either segment {:.1} mm apart (RMS), smallest / largest eigenvalue {:.1e}",
+                pelvis.text(),
+                thigh.text(),
+                hip.frames,
+                hip.range_deg,
+                hip.residual_m * 1000.0,
+                hip.eigenvalues[0] / hip.eigenvalues[5].max(1e-300)
+            ),
+            Err(e) => format!("{p}HJC (functional, SCoRE, not used): {e}"),
+        });
         let foot_centre: Vec<DVec3> = foot
             .pose
             .iter()
             .map(|p| p.map_or(DVec3::NAN, |(_, t)| t))
             .collect();
-        let ankle = joint(
-            &shank,
-            &foot,
-            (side, "ankle"),
-            Some(Along::Point(&foot_centre)),
-        )?;
+        let ankle = joint(&shank, &foot, (side, "ankle"), Some(&foot_centre))?;
         let ankle_track = track(&shank, &foot, ankle.local_m);
-        let knee = joint(
-            &thigh,
-            &shank,
-            (side, "knee"),
-            Some(Along::Point(&ankle_track)),
-        )?;
+        let knee = joint(&thigh, &shank, (side, "knee"), Some(&ankle_track))?;
         let knee_track = track(&thigh, &shank, knee.local_m);
         for (name, fit, a, b, tr, rule) in [
             (
@@ -400,7 +386,7 @@ pub fn centres(trial: &Trial) -> Result<CastTrial, FunctionalError> {
             if m.find(&label).is_some() {
                 return Err(FunctionalError::Taken(label));
             }
-            add_marker(&mut markers, &label, tr);
+            cast::add_marker(&mut markers, &label, tr);
             virtual_labels.push((
                 label,
                 format!(
@@ -453,21 +439,6 @@ pub fn hip_centres(trial: &Trial) -> Result<Vec<(Side, Vec<DVec3>, JointFit)>, F
             Ok((side, track(&pelvis, &thigh, fit.local_m), fit))
         })
         .collect()
-}
-
-/// Appends a marker's trajectory.
-fn add_marker(markers: &mut Markers, label: &str, track: &[DVec3]) {
-    let old = markers.labels.len();
-    let mut labels = markers.labels.clone();
-    labels.push(label.to_string());
-    let mut out = Markers::new(labels, markers.frames);
-    for f in 0..markers.frames {
-        for k in 0..old {
-            out.set(f, k, markers.at(f, k));
-        }
-        out.set(f, old, track.get(f).copied().unwrap_or(DVec3::NAN));
-    }
-    *markers = out;
 }
 
 #[cfg(test)]
