@@ -513,7 +513,7 @@ mod tests {
         // centre's track is the centre.
         let (a, b) = make(true);
         let target: Vec<DVec3> = track(&a, &b, [c1, c2]);
-        let fit = joint(&a, &b, (Side::Right, "knee"), Some(Along::Point(&target))).unwrap();
+        let fit = joint(&a, &b, (Side::Right, "knee"), Some(&target)).unwrap();
         assert!((fit.local_m[0] - c1).length() < 1e-6, "{:?}", fit.local_m);
         assert!(fit.eigenvalues[0] < 1e-9 * fit.eigenvalues[5]);
     }
