@@ -395,8 +395,8 @@ fn share_double_support(
 /// COPs meet single support's at both ends of the run: where the trailing foot's load has
 /// faded, the leading foot's COP is the body's, as it is once the trailing foot is off; the
 /// assumed COPs alone (heel to toe with the stance fraction) jumped there by a foot's length
-/// on walking2 (up to 13 cm), and the estimated knee moment with them, by up to 122 N·m in
-/// one frame. The assumed COPs are kept where δ is not defined (a force with no vertical part).
+/// on walking2 (up to 13 cm), and the estimated knee moment with them: its largest one-frame
+/// step 146.9 N·m, 11.7 with the offset (`accuracy_moments::estimated_knee_moment_has_no_step_at_contacts`). The assumed COPs are kept where δ is not defined (a force with no vertical part).
 fn cops_making_moment(o: (DVec3, DVec3), f: (DVec3, DVec3), m: DVec3, up: DVec3) -> (DVec3, DVec3) {
     let rest = m - o.0.cross(f.0) - o.1.cross(f.1);
     let delta = cop_on_floor(f.0 + f.1, rest, 0.0, up);

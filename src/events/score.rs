@@ -282,11 +282,6 @@ impl Scorer {
         });
     }
 
-    /// How many captures the table counts so far.
-    pub fn trials(&self) -> usize {
-        self.trials
-    }
-
     /// One capture's methods scored against its reference events.
     pub fn add(&mut self, src: &super::sources::EventSources) -> Result<(), ScoreError> {
         let mut all = super::sources::all_events(src, self.support)?;

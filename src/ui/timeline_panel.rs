@@ -129,14 +129,11 @@ fn labels_ui(ui: &mut egui::Ui, s: &mut Shared, span: (f64, f64), now: f64) {
 fn physics_ui(ui: &mut egui::Ui, s: &mut Shared, span: (f64, f64), now: f64) -> Option<f64> {
     let folded = s.settings.fold_physics;
     let a = s.analysed()?;
-    let checks: Vec<_> = a
+    let rows: Vec<timeline::PhysicsRow<'_>> = a
         .validation
         .checks
         .iter()
         .filter(|c| c.family() == crate::dynamics::verdict::Family::Physics)
-        .collect();
-    let rows: Vec<timeline::PhysicsRow<'_>> = checks
-        .iter()
         .map(|c| timeline::PhysicsRow {
             name: c.id.short_name(),
             what: &c.name,

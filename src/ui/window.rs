@@ -189,7 +189,7 @@ impl App {
     /// height (its tracks open, the detectors' rows).
     fn plot_height_for_the_stack(&mut self, ui: &egui::Ui, between: f32) -> (f32, f32) {
         let ctx = ui.ctx();
-        let n = self.plots.stack_names().len().max(1);
+        let n = self.plots.stack().len().max(1);
         let want = (PLOT_CHROME_HEIGHT + n as f32 * PLOT_HEIGHT_PER_PLOT).max(PLOT_DEFAULT_HEIGHT);
         let room = (between - VIEW_MIN_HEIGHT).max(PLOT_MIN_HEIGHT);
         let asked = want.min(room);
