@@ -301,8 +301,10 @@ fn per_foot_grf_against_the_plates() {
     }
     let [v, ap, ml] = summary(&corpus);
     assert!(corpus.len() >= 10, "{corpus:?}");
+    // A little above today's 11.4 / 5.3 / 5.6 (in sample for the bounds: set after measuring,
+    // once a plate contact far from both feet went to no foot).
     assert!(
-        v[0] < 13.2 && ap[0] < 6.2 && ml[0] < 6.0,
+        v[0] < 12.0 && ap[0] < 5.8 && ml[0] < 6.0,
         "{v:?} {ap:?} {ml:?}"
     );
     assert!(v[1] < 18.0, "{v:?}");

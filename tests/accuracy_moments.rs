@@ -255,6 +255,8 @@ fn hip_adduction_against_plug_in_gait() {
     assert_eq!(fits.len(), 4, "both sides of both walks");
     for f in &fits {
         assert!(f.r >= 0.8 && f.offset.abs() <= 10.0, "{f:?}");
+        // What README states, a little looser than measured (in sample for these bounds).
+        assert!(f.r >= 0.995 && f.offset.abs() <= 2.0, "{f:?}");
     }
 }
 
