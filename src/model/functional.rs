@@ -300,6 +300,17 @@ fn poses(
     Ok(Poses::of(&c, m))
 }
 
+/// A leg segment's cluster on a side ([`poses`] with the segment's roles and name).
+fn limb(
+    found: &Found,
+    m: &Markers,
+    side: Side,
+    seg: cast::Segment,
+    notes: &mut Vec<String>,
+) -> Result<Poses, FunctionalError> {
+    poses(found, m, side, seg.roles(), seg.word(), notes)
+}
+
 /// The trial's markers with the functional hip, knee and ankle centres of each leg added as
 /// virtual markers, and how each was made (see the module documentation).
 pub fn centres(trial: &Trial) -> Result<CastTrial, FunctionalError> {
@@ -318,30 +329,9 @@ pub fn centres(trial: &Trial) -> Result<CastTrial, FunctionalError> {
     let mut virtual_labels = Vec::new();
     for side in [Side::Right, Side::Left] {
         let p = if side == Side::Right { "R" } else { "L" };
-        let thigh = poses(
-            &found,
-            m,
-            side,
-            cast::Segment::Thigh.roles(),
-            "thigh",
-            &mut notes,
-        )?;
-        let shank = poses(
-            &found,
-            m,
-            side,
-            cast::Segment::Shank.roles(),
-            "shank",
-            &mut notes,
-        )?;
-        let foot = poses(
-            &found,
-            m,
-            side,
-            cast::Segment::Foot.roles(),
-            "foot",
-            &mut notes,
-        )?;
+        let thigh = limb(&found, m, side, cast::Segment::Thigh, &mut notes)?;
+        let shank = limb(&found, m, side, cast::Segment::Shank, &mut notes)?;
+        let foot = limb(&found, m, side, cast::Segment::Foot, &mut notes)?;
         // The hip is reported, not used: its failure (too little motion) refuses nothing.
         notes.push(match joint(&pelvis, &thigh, (side, "hip"), None) {
             Ok(hip) => format!(
@@ -427,14 +417,7 @@ pub fn hip_centres(trial: &Trial) -> Result<Vec<(Side, Vec<DVec3>, JointFit)>, F
     [Side::Right, Side::Left]
         .into_iter()
         .map(|side| {
-            let thigh = poses(
-                &found,
-                m,
-                side,
-                cast::Segment::Thigh.roles(),
-                "thigh",
-                &mut notes,
-            )?;
+            let thigh = limb(&found, m, side, cast::Segment::Thigh, &mut notes)?;
             let fit = joint(&pelvis, &thigh, (side, "hip"), None)?;
             Ok((side, track(&pelvis, &thigh, fit.local_m), fit))
         })
