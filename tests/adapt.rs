@@ -448,7 +448,7 @@ fn identity_near_far(name: &str, p: Param) -> ([f64; 4], f64, f64) {
 
 /// Every parameter on the issue's trials: the sweep's original is `analyze`'s own (the same
 /// GRF), the identity (38 for `dof`) gives it back to 1e-9 N, 0.1 % away changes the GRF by at
-/// most 0.15 of what 1 % away does (no jump at the identity), and, but for `style` (below), 1 %
+/// most 0.15 of what 1 % away does (no jump at the identity), and 1 %
 /// away by at most 0.15 of what 20 % away does. Fails on a re-fit, re-filter or
 /// re-detection that only the adapted path makes, and on a discrete decision (a clamp, a branch
 /// on the value, an event moved across a frame) that flips near the identity. The figures are
@@ -467,7 +467,7 @@ fn every_parameter_is_exact_at_identity_and_continuous() {
                     "{name} {}: 1.0 {at_identity:.2e} N, 1.001 {nearest:.3} N, 1.01 {near:.2} N, {far} {away:.2} N, 1.01/{far} {ratio:.3}, 1.001/1.01 {local:.3}",
                     p.name()
                 );
-                if p != Param::Style && !within(ratio, 0.15) {
+                if !within(ratio, 0.15) {
                     failures.push(format!("{name} {}: ratio {ratio}", p.name()));
                 }
                 if !within(local, 0.15) {
@@ -488,18 +488,134 @@ fn every_parameter_is_exact_at_identity_and_continuous() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// `style` 1.01 against 0.8 on the issue's trials, with the same bound of 0.15. Not met yet
-/// (0.14–0.35, see the figures printed by the test above), though `style` has no jump (0.1 %
-/// changes the GRF by 0.10–0.11 of what 1 % does): with the feet kept and rigid bones, the
-/// knee of a leg flexed 30° moves about twice as far as its hip (½·cot 15°), and less per
-/// centimetre as the knee bends, so the response is steepest at the identity.
+/// `style` 1 % away against 20 % away in the same direction (0.99 against 0.8, lowering the
+/// upper body; 1.01 against 1.2, raising it), with the bound of 0.15 the test above holds every
+/// parameter to (there `style` 1.01 is compared with 0.8, as the issue did). The knee
+/// placement's blend between the rigid triangle and the carried leg is scaled by the spread of
+/// leg length skin markers give (`adapt::LEG_LENGTH_SPREAD`), which replaced the slack of a knee
+/// flexed 20° after these sweeps saturated (0.13–0.35 then). The issue's four trials are
+/// in-sample (0.07–0.14 and 0.09–0.10 measured); the corpus' other C3Ds, when
+/// `../shared/data/gait-corpus` is beside the clone, were not swept before the rule was set
+/// (0.04–0.11 and 0.06–0.10 over the 10 that model and move; three are one walk in three plate
+/// formats). A capture whose GRF does not change (a body
+/// that does not move) or has no estimate is left out, said in the output.
 #[test]
-#[ignore = "not met yet: style's response is steepest at the identity (0.14–0.35 of 0.8's)"]
 fn style_is_continuous_near_identity() {
-    for name in TRIALS {
-        let ([_, near, away, _], _, _) = identity_near_far(name, Param::Style);
-        assert!(near <= 0.15 * away, "{name}: 1.01 {near} N vs 0.8 {away} N");
+    let shared =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
+    let mut files: Vec<std::path::PathBuf> = TRIALS.iter().map(|n| data(n)).collect();
+    if let Ok(dir) = std::fs::read_dir(&shared) {
+        let mut more: Vec<_> = dir.flatten().map(|e| e.path()).collect();
+        more.sort();
+        // The issue's two corpus trials are in tests/data already.
+        more.retain(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().to_string();
+            !TRIALS.iter().any(|t| t.ends_with(&n))
+        });
+        files.extend(more);
     }
+    let opts = AnalysisOptions::default();
+    let (mut failures, mut judged) = (Vec::new(), 0);
+    for path in &files {
+        let Ok(t) = io::open_capture(path, None, &OpenOptions::default()) else {
+            continue;
+        };
+        let Ok((_, rows)) = adapt::sweep(&t, Param::Style, &[0.99, 0.8, 1.01, 1.2], &opts, |_| {})
+        else {
+            continue;
+        };
+        let r: Vec<f64> = rows.iter().map(total_rms_n).collect();
+        let (lower, raise, across) = (r[0] / r[1], r[2] / r[3], r[2] / r[1]);
+        let name = path.file_name().unwrap().to_string_lossy();
+        if !(r[1] >= 1.0 && r[3] >= 1.0) {
+            println!(
+                "{name}: left out, 20 % away changes the GRF by {:.2} N and {:.2} N",
+                r[1], r[3]
+            );
+            continue;
+        }
+        println!(
+            "{name}: 0.99 {:.2} N / 0.8 {:.2} N = {lower:.3}; 1.01 {:.2} N / 1.2 {:.2} N = {raise:.3}; 1.01 / 0.8 = {across:.3}",
+            r[0], r[1], r[2], r[3]
+        );
+        judged += 1;
+        if !within(lower, 0.15) || !within(raise, 0.15) {
+            failures.push(format!("{name}: {lower:.3}, {raise:.3}"));
+        }
+    }
+    assert!(judged >= TRIALS.len(), "only {judged} trials swept");
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The share of a leg's length by which skin markers let it vary (`adapt::LEG_LENGTH_SPREAD`,
+/// which scales the knee placement's blend) is the median spread (5th–95th percentile) of the
+/// legs of the shared gait corpus' skin-marker captures, within 0.3 points: rigid skeletons
+/// (under 1 mm of spread), trials of under 100 modelled frames, duplicate files (the same legs
+/// to the micrometre) and this file's two corpus trials left out. Needs
+/// `../shared/data/gait-corpus` beside the clone.
+#[test]
+fn legs_spread_as_the_corpus_legs_do() {
+    let corpus =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus");
+    let mut files = Vec::new();
+    for dir in [corpus.join("c3d"), corpus.join("trc")] {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        files.extend(entries.flatten().map(|e| e.path()));
+    }
+    if files.is_empty() {
+        eprintln!("no shared gait corpus beside the clone: not measured");
+        return;
+    }
+    files.sort();
+    let (mut shares, mut seen) = (Vec::new(), Vec::<(i64, i64)>::new());
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        if TRIALS.iter().any(|t| t.ends_with(&name)) {
+            continue;
+        }
+        let Ok(t) = io::open_capture(&path, None, &OpenOptions::default()) else {
+            continue;
+        };
+        let Ok(a) = analysis::analyze(&t, &AnalysisOptions::default()) else {
+            continue;
+        };
+        let c = &a.model.centres;
+        for s in ["r", "l"] {
+            let get = |j: &str| c.trajectory(&format!("{s}_{j}")).map(<[_]>::to_vec);
+            let (Some(h), Some(k), Some(an)) = (get("hip"), get("knee"), get("ankle")) else {
+                continue;
+            };
+            let lengths: Vec<f64> = (0..h.len())
+                .map(|f| (k[f] - h[f]).length() + (an[f] - k[f]).length())
+                .filter(|l| l.is_finite())
+                .collect();
+            let spread = adapt::leg_length_spread_m(&h, &k, &an);
+            let key = ((spread * 1e6).round() as i64, lengths.len() as i64);
+            if lengths.len() < 100 || spread < 0.001 || seen.contains(&key) {
+                continue;
+            }
+            seen.push(key);
+            let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
+            println!(
+                "{name} {s}: spread {:.1} mm of {:.0} mm, {:.2} %",
+                spread * 1e3,
+                mean * 1e3,
+                100.0 * spread / mean
+            );
+            shares.push(spread / mean);
+        }
+    }
+    shares.sort_by(f64::total_cmp);
+    assert!(shares.len() >= 10, "only {} legs", shares.len());
+    let median = shares[shares.len() / 2];
+    println!("median {:.2} % over {} legs", 100.0 * median, shares.len());
+    assert!(
+        (median - adapt::LEG_LENGTH_SPREAD).abs() <= 0.003,
+        "median {median} vs {}",
+        adapt::LEG_LENGTH_SPREAD
+    );
 }
 
 /// Every file of tests/data/corpus, every C3D and TRC of tests/data, and the shared gait

@@ -245,9 +245,17 @@ fn knee_in_plane(
     )
 }
 
-/// The knee flexion below which a leg counts as nearly straight, for `knee`: 20°, about the
-/// knee's flexion at heel strike and in mid-stance of a walk (Perry & Burnfield 2010).
-const NEARLY_STRAIGHT_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
+/// The spread of a captured leg's length (thigh + shank centre distances, 5th to 95th percentile
+/// over the trial, [`leg_length_spread_m`]) as a share of its mean: soft tissue moves the markers,
+/// and with them the centres, by centimetres over a gait cycle (Leardini et al. 2005, Gait &
+/// Posture 21:212). 3.4 % is the median over the legs of the shared gait corpus' skin-marker
+/// captures (rigid skeletons, trials of under 100 modelled frames, duplicate files and the two
+/// corpus trials of `tests/adapt.rs`'s continuity tests left out;
+/// `adapt::legs_spread_as_the_corpus_legs_do` measures it). It replaced the slack of a knee
+/// flexed 20° (1.5 % of the leg) after `style`'s sweeps showed its response saturating 1 % away
+/// from the identity (the carried leg then gave way to the rigid triangle within a centimetre);
+/// the value is the corpus' measured spread, not fitted to those sweeps.
+pub const LEG_LENGTH_SPREAD: f64 = 0.034;
 
 /// The knee between the new hip `h` and ankle `a` for a thigh of `lt` and a shank of `ls`, from
 /// the measured hip, knee and ankle `h0`, `k0`, `a0` of the same frame; `true` when the leg
@@ -262,9 +270,12 @@ const NEARLY_STRAIGHT_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
 /// with a speed that has no bound), so a 1 % change would move the GRF as much as a 20 % one;
 /// the carried leg moves in proportion to the change. The triangle's weight is
 /// s²/(s² + c²), s the larger of the measured and the new slack (thigh + shank − hip–ankle
-/// distance) and c the slack of a knee flexed [`NEARLY_STRAIGHT_RAD`]: a bent leg, or one that
-/// the change bends, keeps its bones; a straight leg that the change would straighten further
-/// stretches smoothly instead. Both give back the measured knee when nothing changed. Missing
+/// distance) and c the spread of leg length that skin markers give ([`LEG_LENGTH_SPREAD`] of the
+/// leg, the slack of a knee flexed about 30°): a bent leg, or one that the change bends, keeps its
+/// bones; a straight leg that the change would straighten further stretches smoothly instead.
+/// The carried share (1 − w) of a change Δ of the hip–ankle distance changes the leg's length by
+/// at most Δ·c²/(Δ² + c²) ≤ c/2: the adapted leg stays within half the spread a captured leg's
+/// length shows. Both placements give back the measured knee when nothing changed. Missing
 /// inputs (NaN) give a missing knee.
 fn knee(
     [h0, k0, a0]: [DVec3; 3],
@@ -296,10 +307,31 @@ fn knee(
     let triangle = k0 + (moved - rule0);
     let along = along0 + d0 * (lt / (lt + ls) - lt0 / (lt0 + ls0));
     let carried = h + glam::DQuat::from_rotation_arc(u0, u) * (u0 * along + bend) * (d / d0);
-    let c = (lt + ls) * (1.0 - (NEARLY_STRAIGHT_RAD / 2.0).cos());
+    let c = LEG_LENGTH_SPREAD * (lt + ls);
     let s = slack0.max(lt + ls - d).max(0.0);
     let w = s * s / (s * s + c * c);
     (carried + (triangle - carried) * w, straight)
+}
+
+/// How much a captured leg's length (thigh + shank, hip–knee plus knee–ankle centre distance)
+/// varies over the trial: the spread between its 5th and 95th percentiles over the frames that
+/// have all three centres, m (0 with fewer than two such frames). Soft tissue moves the markers,
+/// and with them the centres, by centimetres over a gait cycle (Leardini et al. 2005): 14–51 mm
+/// on the corpus' walks, 0 on a rigid synthetic skeleton.
+pub fn leg_length_spread_m(h: &[DVec3], k: &[DVec3], a: &[DVec3]) -> f64 {
+    let mut lengths: Vec<f64> = h
+        .iter()
+        .zip(k)
+        .zip(a)
+        .map(|((h, k), a)| (*k - *h).length() + (*a - *k).length())
+        .filter(|l| l.is_finite())
+        .collect();
+    if lengths.len() < 2 {
+        return 0.0;
+    }
+    lengths.sort_by(f64::total_cmp);
+    let at = |q: f64| lengths[((lengths.len() - 1) as f64 * q).round() as usize];
+    at(0.95) - at(0.05)
 }
 
 /// Re-places the knee of each leg, keeping hip and ankle, in the plane of the current hip, knee
