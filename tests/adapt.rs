@@ -620,11 +620,16 @@ fn legs_spread_as_the_corpus_legs_do() {
 
 /// Every file of tests/data/corpus, every C3D and TRC of tests/data, and the shared gait
 /// corpus's C3Ds and TRCs when `../shared/data/gait-corpus` is beside the clone: every parameter
-/// at 0.8, 1, 1.01 and 1.2 (and `dof` 38 and 26). An error is fine (a trial with no legs, a
-/// `dof` of 0.8), a panic is not (missing markers once made a NaN leg length, and `f64::clamp`
-/// with NaN bounds panicked in the knee's placement).
+/// at 0.8, 0.99, 1, 1.001, 1.01 and 1.2 (and `dof` 38 and 26). An error is fine (a trial with no
+/// legs, a `dof` of 0.8), a panic is not (missing markers once made a NaN leg length, and
+/// `f64::clamp` with NaN bounds panicked in the knee's placement). Where the sweep runs and the
+/// GRF moves (by 1 N or more 20 % away), each parameter is exact at its identity (1e-9 N) and
+/// continuous, on every file (the "every adaptation parameter on every visible trial";
+/// out of sample but for the four trials above): 0.1 % away moves the GRF by at most 0.15 of
+/// what 1 % does, and 1 % away by at most 0.15 of what 20 % away in the same direction does
+/// (1.01 against 1.2, 0.99 against 0.8).
 #[test]
-fn no_adaptation_panics_on_any_file() {
+fn no_adaptation_panics_on_any_file_and_each_is_exact_and_continuous() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let shared =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus");
@@ -652,32 +657,78 @@ fn no_adaptation_panics_on_any_file() {
     assert!(files.len() >= 8, "{files:?}");
     let opts = AnalysisOptions::default();
     let (mut panics, mut runs, mut errors) = (Vec::new(), 0, 0);
+    let (mut failures, mut checked) = (Vec::new(), 0);
     for path in &files {
         let Ok(t) = io::open_capture(path, None, &OpenOptions::default()) else {
             continue;
         };
         for p in PARAMS {
-            let mut values = vec![0.8, 1.0, 1.01, 1.2];
-            if p == Param::Dof {
-                values.extend([38.0, 26.0]);
-            }
-            for v in values {
-                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    adapt::sweep(&t, p, &[v], &opts, |_| {}).map(|_| ())
-                }));
-                runs += 1;
-                match run {
-                    Err(_) => panics.push(format!("{} {} = {v}", path.display(), p.name())),
-                    Ok(Err(_)) => errors += 1,
-                    Ok(Ok(())) => {}
+            // The identity, 0.1 % and 1 % away on each side, and 20 % away on each side; `dof`
+            // its two structures.
+            let values = if p == Param::Dof {
+                vec![38.0, 26.0, 0.8, 1.0]
+            } else {
+                vec![p.identity(), 1.001, 1.01, 1.2, 0.99, 0.8]
+            };
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                adapt::sweep(&t, p, &values, &opts, |_| {})
+            }));
+            runs += 1;
+            let name = format!("{} {}", path.display(), p.name());
+            match run {
+                Err(_) => panics.push(name),
+                Ok(Err(_)) => {
+                    errors += 1;
+                    // One value out of range fails the sweep: each value on its own, so that
+                    // every value still runs.
+                    for v in values {
+                        let one = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                            adapt::sweep(&t, p, &[v], &opts, |_| {}).map(|_| ())
+                        }));
+                        runs += 1;
+                        match one {
+                            Err(_) => panics.push(format!("{name} = {v}")),
+                            Ok(Err(_)) => errors += 1,
+                            Ok(Ok(())) => {}
+                        }
+                    }
                 }
+                Ok(Ok((_, rows))) if p != Param::Dof => {
+                    // The rows by the values asked, whatever order the sweep returns them in.
+                    let r: Vec<f64> = values
+                        .iter()
+                        .map(|v| {
+                            rows.iter()
+                                .find(|x| x.value == *v)
+                                .map_or(f64::NAN, total_rms_n)
+                        })
+                        .collect();
+                    // A body whose GRF 20 % away moves by under 1 N (it does not move) or has no
+                    // estimate has nothing to be continuous about.
+                    if !(r[3] >= 1.0 && r[5] >= 1.0) {
+                        continue;
+                    }
+                    checked += 1;
+                    if !within(r[0], 1e-9) {
+                        failures.push(format!("{name}: identity {:e} N", r[0]));
+                    }
+                    let ratios = [r[1] / r[2], r[2] / r[3], r[4] / r[5]];
+                    if !ratios.iter().all(|&x| within(x, 0.15)) {
+                        failures.push(format!(
+                            "{name}: 1.001 {:.3} N, 1.01 {:.3} N, 1.2 {:.3} N, 0.99 {:.3} N, 0.8 {:.3} N",
+                            r[1], r[2], r[3], r[4], r[5]
+                        ));
+                    }
+                }
+                Ok(Ok(_)) => {}
             }
         }
     }
     println!(
-        "{runs} adaptations of {} files: {errors} errors",
+        "{runs} sweeps of {} files: {errors} errors; {checked} (file, parameter) pairs checked for identity and continuity",
         files.len()
     );
+    assert!(failures.is_empty(), "{failures:#?}");
     assert!(panics.is_empty(), "panicked: {panics:#?}");
 }
 
