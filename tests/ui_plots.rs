@@ -176,6 +176,80 @@ fn the_knee_angle_per_cycle_has_its_band() {
     );
 }
 
+/// Over the gait cycle the knee moment is drawn against the corpus' moment band in the curve's
+/// unit: in N·m the stored band (per kg) times walking2's mass, said in the notes; with
+/// "N·m/kg" ticked the stored band itself. The notes give the band's cycles, and say that the
+/// moment from the plates keeps only the cycles whose stance the plates measure completely
+/// (walking2: none of its whole cycles; its one measured stance has no next heel strike).
+#[test]
+fn the_knee_moment_per_cycle_has_its_band_in_the_curves_unit() {
+    let dir = TempDir::new("moment-band");
+    let mut app = App::with_data_dir(Some(walking2_in(&dir)), Some(dir.path().to_path_buf()));
+    app.plots.set_stack(&["knee moment"]);
+    let mut h = harness(app);
+    h.run_steps(3);
+    h.get_by_label("% gait cycle").click();
+    h.run_steps(3);
+    let stored = locoproof::events::cycles::Norms::stored().unwrap();
+    let band = &stored.band("knee_moment_nm_per_kg").unwrap().stats;
+    let mass_kg = h
+        .state()
+        .shared
+        .loaded
+        .as_ref()
+        .unwrap()
+        .analysed()
+        .unwrap()
+        .model
+        .body
+        .mass_kg;
+    let drawn = |h: &Harness<'static, App>| {
+        let data = h.state().plot_data();
+        let area = data
+            .areas
+            .iter()
+            .find(|a| a.name.starts_with("corpus walks ("))
+            .expect("the moment band")
+            .clone();
+        (area, data.notes.join(" · "), data.y_label)
+    };
+    let (area, notes, y) = drawn(&h);
+    assert_eq!(y, "knee moment (N·m)");
+    for p in 0..band.mean.len() {
+        let want = (band.mean[p] + band.sd[p]) * mass_kg;
+        assert!(
+            (area.hi[p] - want).abs() < 1e-9,
+            "{p}: {} drawn, {want}",
+            area.hi[p]
+        );
+    }
+    assert!(
+        notes.contains(&format!("{} cycles of ", band.cycles)),
+        "{notes}"
+    );
+    assert!(
+        notes.contains(&format!("× this trial's {mass_kg:.1} kg")),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("whose stance the plates measure completely"),
+        "{notes}"
+    );
+    h.get_by_label("N·m/kg").click();
+    h.run_steps(3);
+    let (area, notes, y) = drawn(&h);
+    assert_eq!(y, "knee moment (N·m/kg)");
+    for p in 0..band.mean.len() {
+        let want = band.mean[p] - band.sd[p];
+        assert!(
+            (area.lo[p] - want).abs() < 1e-9,
+            "{p}: {} drawn, {want}",
+            area.lo[p]
+        );
+    }
+    assert!(!notes.contains("× this trial's"), "{notes}");
+}
+
 /// A one-sided set (the corpus's sample21: markers on one leg only) is analysed, and its plots
 /// draw no force or moment estimated from the motion (the estimate shares the body's force
 /// between two feet, one of them unobserved): the notes say why. Its angles are drawn. Every

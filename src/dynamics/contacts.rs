@@ -111,6 +111,25 @@ impl FeetGrf {
             &self.right_covered
         }
     }
+    /// Whether the plates measure completely the stance of `side` in its gait cycle `t0_s` to
+    /// `t1_s` (a heel strike of that foot to its next), at frame times `time_s`: the cycle holds
+    /// a stance of that foot (one reaching more than [`STANCE_EDGE_S`], the events' timing
+    /// error, inside it), and every such stance is [`Stance::measured`] (its plates carry it
+    /// and no other foot). Its swing needs no plate: the foot carries no force there. What
+    /// the bottom-up moments of that leg need over the whole cycle.
+    pub fn cycle_stance_measured(&self, side: Side, time_s: &[f64], t0_s: f64, t1_s: f64) -> bool {
+        let at = |k: usize| time_s.get(k).copied().unwrap_or(f64::NAN);
+        let mut inside = self
+            .stances
+            .iter()
+            .filter(|s| s.side == side)
+            .filter(|s| {
+                at(s.frames[0]) < t1_s - STANCE_EDGE_S && at(s.frames[1]) > t0_s + STANCE_EDGE_S
+            })
+            .peekable();
+        inside.peek().is_some() && inside.all(|s| s.measured)
+    }
+
     /// Whether every foot that the events put on the ground at frame `i` is measured there
     /// (frames with no foot down count as measured: the plates read zero and so does the body's
     /// support).

@@ -127,13 +127,16 @@ impl CycleStats {
     }
 }
 
-/// A quantity's normative band: its name (`knee_flexion_deg` …), unit, and the statistics over
-/// the reference cycles (both sides pooled).
+/// A quantity's normative band: its name (`knee_flexion_deg`, `knee_moment_nm_per_kg` …), unit,
+/// and the statistics over the reference cycles (both sides pooled).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Band {
     pub quantity: String,
     pub unit: String,
     pub stats: CycleStats,
+    /// The cycles it holds and their trials: "6 cycles of 3 trials (…)".
+    #[serde(default)]
+    pub from: String,
 }
 
 /// One reference trial of a set of norms: its file, why it was chosen, and the cycles it gave.
@@ -143,8 +146,15 @@ pub struct NormTrial {
     pub manifest_source: String,
     pub licence: String,
     pub events: String,
+    /// The angles' cycles per side.
     pub left_cycles: usize,
     pub right_cycles: usize,
+    /// The moments' cycles per side: those whose stance of that foot the plates measure
+    /// completely.
+    #[serde(default)]
+    pub left_moment_cycles: usize,
+    #[serde(default)]
+    pub right_moment_cycles: usize,
 }
 
 /// A set of normative bands, with the trials they are made of and how.

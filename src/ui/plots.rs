@@ -89,6 +89,10 @@ impl PlotChoice {
             PlotChoice::HipAngle => Some("hip_flexion_deg"),
             PlotChoice::KneeAngle => Some("knee_flexion_deg"),
             PlotChoice::AnkleAngle => Some("ankle_dorsiflexion_deg"),
+            PlotChoice::HipAdduction => Some("hip_adduction_deg"),
+            PlotChoice::Hip => Some("hip_moment_nm_per_kg"),
+            PlotChoice::Knee => Some("knee_moment_nm_per_kg"),
+            PlotChoice::Ankle => Some("ankle_moment_nm_per_kg"),
             _ => None,
         }
     }
@@ -411,7 +415,13 @@ pub fn plot_data(
         pull_warnings(&mut data, mass_kg, scale, normalised);
     }
     if view.gait_cycle {
-        on_gait_cycle(&mut data, l, choice);
+        // The bands are per kilogram: drawn in the curve's unit (× the mass in N·m).
+        let band_scale = if choice.is_angle() {
+            Some(1.0)
+        } else {
+            mass_kg.map(|m| m * scale)
+        };
+        on_gait_cycle(&mut data, l, choice, band_scale);
     } else {
         on_time(&mut data, l);
     }
@@ -765,8 +775,9 @@ fn pull_warnings(data: &mut PlotData, mass_kg: Option<f64>, scale: f64, normalis
 
 /// The curves over each foot's gait cycles (0–100 %): each cycle a thin line, their mean a
 /// line in the curve's style with ± 1 SD filled, and the normative band of `choice` when there
-/// is one; with where the cycles come from.
-fn on_gait_cycle(data: &mut PlotData, l: &Loaded, choice: PlotChoice) {
+/// is one (its values × `band_scale`: the curve's unit); with where the cycles come from. The
+/// moments from the plates keep only the cycles whose stance the plates measure completely.
+fn on_gait_cycle(data: &mut PlotData, l: &Loaded, choice: PlotChoice, band_scale: Option<f64>) {
     use crate::events::cycles::{self, CycleStats};
     let strikes = [Foot::Left, Foot::Right].map(|f| cycle_strikes(l, f));
     let mut said = Vec::new();
@@ -778,6 +789,10 @@ fn on_gait_cycle(data: &mut PlotData, l: &Loaded, choice: PlotChoice) {
             continue;
         };
         let (hs, _) = &strikes[usize::from(side == Foot::Right)];
+        let mut s = s;
+        if s.kind == SeriesKind::Measured && !choice.is_grf() && !choice.is_angle() {
+            said.extend(measured_cycles_only(&mut s, l, side, hs));
+        }
         let (t, v): (Vec<f64>, Vec<f64>) = s.points.iter().map(|p| (p[0], p[1])).unzip();
         let cut = cycles::cut(&t, &v, hs);
         let complete: Vec<&cycles::Cycle> = cut.iter().filter(|c| c.complete()).collect();
@@ -813,19 +828,50 @@ fn on_gait_cycle(data: &mut PlotData, l: &Loaded, choice: PlotChoice) {
         ));
     }
     data.notes.extend(said);
-    normative_band(data, choice);
+    normative_band(data, choice, band_scale);
     data.x_label = "gait cycle (%), heel strike to heel strike".into();
     data.x_range = (0.0, 100.0);
 }
 
-/// The stored normative band of `choice` (mean ± 1 SD), said in the notes; or why none.
-fn normative_band(data: &mut PlotData, choice: PlotChoice) {
+/// A moment from the plates over the gait cycle: its cycles whose stance of `side` the plates
+/// do not measure completely blanked (a stance off the plates has no measured force, and its
+/// moment would be the swing's); what is kept, said.
+fn measured_cycles_only(s: &mut Series, l: &Loaded, side: Foot, hs: &[f64]) -> Option<String> {
+    let a = l.analysed()?;
+    let m = a.measured.as_ref()?;
+    let trial_side = match side {
+        Foot::Left => crate::trial::Side::Left,
+        Foot::Right => crate::trial::Side::Right,
+    };
+    let mut hs = hs.to_vec();
+    hs.sort_by(f64::total_cmp);
+    let cycles: Vec<[f64; 2]> = hs.windows(2).map(|w| [w[0], w[1]]).collect();
+    let off: Vec<&[f64; 2]> = cycles
+        .iter()
+        .filter(|c| !m.cycle_stance_measured(trial_side, &a.time_s, c[0], c[1]))
+        .collect();
+    for p in &mut s.points {
+        if off.iter().any(|c| p[0] >= c[0] && p[0] <= c[1]) {
+            p[1] = f64::NAN;
+        }
+    }
+    Some(format!(
+        "{}: {} of {} whose stance the plates measure completely",
+        s.name,
+        super::count(cycles.len() - off.len(), "cycle", None),
+        cycles.len()
+    ))
+}
+
+/// The stored normative band of `choice` (mean ± 1 SD, its values × `scale`: the curve's
+/// unit), said in the notes with its cycles; or why none.
+fn normative_band(data: &mut PlotData, choice: PlotChoice, scale: Option<f64>) {
     let norms = crate::events::cycles::Norms::stored();
     let band = choice
         .norm_quantity()
         .and_then(|q| Some((norms.as_ref().ok()?.band(q)?, *norms.as_ref().ok()?)));
-    match (band, &norms) {
-        (Some((b, n)), _) => {
+    match (band, &norms, scale) {
+        (Some((b, n)), _, Some(k)) => {
             let st = &b.stats;
             data.areas.insert(
                 0,
@@ -833,19 +879,26 @@ fn normative_band(data: &mut PlotData, choice: PlotChoice) {
                     name: format!("{} mean ± 1 SD", n.name),
                     colour: egui::Color32::from_gray(150).gamma_multiply(0.3),
                     x: (0..st.mean.len()).map(|p| p as f64).collect(),
-                    lo: st.mean.iter().zip(&st.sd).map(|(m, d)| m - d).collect(),
-                    hi: st.mean.iter().zip(&st.sd).map(|(m, d)| m + d).collect(),
+                    lo: st.mean.iter().zip(&st.sd).map(|(m, d)| (m - d) * k).collect(),
+                    hi: st.mean.iter().zip(&st.sd).map(|(m, d)| (m + d) * k).collect(),
                 },
             );
+            let unit = if choice.is_angle() || (k - 1.0).abs() < 1e-12 {
+                String::new()
+            } else {
+                format!(", {} × this trial's {k:.1} kg", b.unit)
+            };
             data.notes.push(format!(
-                "grey band: {}, {} pooled, mean ± 1 SD",
-                n.name,
-                super::count(st.cycles, "cycle", None)
+                "grey band: {}, mean ± 1 SD{unit}: {}",
+                n.name, b.from
             ));
         }
-        (_, Err(e)) => data.notes.push(format!("no normative band: {e}")),
+        (Some(_), _, None) => data.notes.push(
+            "no normative band: it is per kilogram, and the trial has no body mass: set it in the subject panel".into(),
+        ),
+        (_, Err(e), _) => data.notes.push(format!("no normative band: {e}")),
         _ => data.notes.push(format!(
-            "no normative band for the {}: the corpus' walks band the sagittal angles only",
+            "no normative band for the {}: the corpus' walks band the sagittal angles, the hip's adduction and the sagittal moments",
             choice.name()
         )),
     }
