@@ -873,10 +873,20 @@ fn normative_band(data: &mut PlotData, choice: PlotChoice, scale: Option<f64>) {
     match (band, &norms, scale) {
         (Some((b, n)), _, Some(k)) => {
             let st = &b.stats;
+            // The legend says the cycles (the notes line may be cut): a thin band said thin.
+            let few = if st.cycles < crate::report::norms::FEW_CYCLES {
+                " (few)"
+            } else {
+                ""
+            };
             data.areas.insert(
                 0,
                 Area {
-                    name: format!("{} mean ± 1 SD", n.name),
+                    name: format!(
+                        "{} mean ± 1 SD, {}{few}",
+                        n.name,
+                        super::count(st.cycles, "cycle", None)
+                    ),
                     colour: egui::Color32::from_gray(150).gamma_multiply(0.3),
                     x: (0..st.mean.len()).map(|p| p as f64).collect(),
                     lo: st.mean.iter().zip(&st.sd).map(|(m, d)| (m - d) * k).collect(),
@@ -888,10 +898,12 @@ fn normative_band(data: &mut PlotData, choice: PlotChoice, scale: Option<f64>) {
             } else {
                 format!(", {} × this trial's {k:.1} kg", b.unit)
             };
-            data.notes.push(format!(
-                "grey band: {}, mean ± 1 SD{unit}: {}",
-                n.name, b.from
-            ));
+            // Early in the notes, where the line is not cut.
+            let at = data.notes.len().min(1);
+            data.notes.insert(
+                at,
+                format!("grey band: {}, mean ± 1 SD{unit}: {}", n.name, b.from),
+            );
         }
         (Some(_), _, None) => data.notes.push(
             "no normative band: it is per kilogram, and the trial has no body mass: set it in the subject panel".into(),
