@@ -1,7 +1,8 @@
 //! The normative bands of the gait-cycle plots (`assets/norms/corpus_walks.json`): the stored
-//! file is what `report::norms::compute` makes from the corpus, its knee band has a walk's shape,
-//! and walking2's knee angle (walking2 is not one of the band's trials: out of sample) lies mostly
-//! inside it. `cargo test --test all norms::write_the_stored_norms -- --ignored` writes the file.
+//! file is what `report::norms::compute` makes from the corpus, its knee angle band and its
+//! moment bands have a walk's shape (Winter's ankle peak does not: ignored, with why), and
+//! walking2's knee angle and its measured knee and ankle moments (walking2 is not one of the
+//! bands' trials: out of sample) lie mostly inside them. `cargo test --test all norms::write_the_stored_norms -- --ignored` writes the file.
 
 use std::path::{Path, PathBuf};
 

@@ -136,8 +136,8 @@ fn side_cycles(a: &Analysis, side: Side, hs: &[f64]) -> [Vec<Cycle>; 7] {
         .map(|v| cycles::cut(&a.time_s, &trimmed(v, a.rate_hz), hs))
         .collect();
     let mut out: [Vec<Cycle>; 7] = Default::default();
-    for c in 0..cut[0].len() {
-        let (t0, t1) = (cut[0][c].start_s, cut[0][c].end_s);
+    for (c, first) in cut[0].iter().enumerate() {
+        let (t0, t1) = (first.start_s, first.end_s);
         let measured = a
             .measured
             .as_ref()
