@@ -773,3 +773,45 @@ fn fmt_m(v: f64) -> String {
         "unknown".into()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stance(side: Side, frames: [usize; 2], measured: bool) -> Stance {
+        Stance {
+            side,
+            frames,
+            measured,
+            why: None,
+            plates: Vec::new(),
+            carried_share: 1.0,
+        }
+    }
+
+    /// At 100 Hz: a cycle 1.0–2.0 s of the left foot is measured when its stance (1.0–1.6 s)
+    /// is, not when it is not or when no stance of that foot reaches inside it; a stance that
+    /// only touches its ends (within the events' timing error) is not its, and the right
+    /// foot's stances are not the left's.
+    #[test]
+    fn a_cycle_is_measured_when_its_stances_are() {
+        let time: Vec<f64> = (0..400).map(|i| i as f64 / 100.0).collect();
+        let mut feet = FeetGrf {
+            stances: vec![
+                stance(Side::Left, [100, 160], true),
+                // The next stance, from the cycle's last heel strike: not the cycle's.
+                stance(Side::Left, [195, 260], false),
+                stance(Side::Right, [150, 210], false),
+            ],
+            ..Default::default()
+        };
+        assert!(feet.cycle_stance_measured(Side::Left, &time, 1.0, 2.0));
+        assert!(!feet.cycle_stance_measured(Side::Left, &time, 2.0, 3.0));
+        assert!(
+            !feet.cycle_stance_measured(Side::Right, &time, 2.2, 3.2),
+            "no stance"
+        );
+        feet.stances[0].measured = false;
+        assert!(!feet.cycle_stance_measured(Side::Left, &time, 1.0, 2.0));
+    }
+}
