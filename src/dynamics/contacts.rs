@@ -111,6 +111,25 @@ impl FeetGrf {
             &self.right_covered
         }
     }
+    /// Whether the plates measure completely the stance of `side` in its gait cycle `t0_s` to
+    /// `t1_s` (a heel strike of that foot to its next), at frame times `time_s`: the cycle holds
+    /// a stance of that foot (one reaching more than [`STANCE_EDGE_S`], the events' timing
+    /// error, inside it), and every such stance is [`Stance::measured`] (its plates carry it
+    /// and no other foot). Its swing needs no plate: the foot carries no force there. What
+    /// the bottom-up moments of that leg need over the whole cycle.
+    pub fn cycle_stance_measured(&self, side: Side, time_s: &[f64], t0_s: f64, t1_s: f64) -> bool {
+        let at = |k: usize| time_s.get(k).copied().unwrap_or(f64::NAN);
+        let mut inside = self
+            .stances
+            .iter()
+            .filter(|s| s.side == side)
+            .filter(|s| {
+                at(s.frames[0]) < t1_s - STANCE_EDGE_S && at(s.frames[1]) > t0_s + STANCE_EDGE_S
+            })
+            .peekable();
+        inside.peek().is_some() && inside.all(|s| s.measured)
+    }
+
     /// Whether every foot that the events put on the ground at frame `i` is measured there
     /// (frames with no foot down count as measured: the plates read zero and so does the body's
     /// support).
@@ -752,5 +771,47 @@ fn fmt_m(v: f64) -> String {
         format!("{v:.2}")
     } else {
         "unknown".into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stance(side: Side, frames: [usize; 2], measured: bool) -> Stance {
+        Stance {
+            side,
+            frames,
+            measured,
+            why: None,
+            plates: Vec::new(),
+            carried_share: 1.0,
+        }
+    }
+
+    /// At 100 Hz: a cycle 1.0–2.0 s of the left foot is measured when its stance (1.0–1.6 s)
+    /// is, not when it is not or when no stance of that foot reaches inside it; a stance that
+    /// only touches its ends (within the events' timing error) is not its, and the right
+    /// foot's stances are not the left's.
+    #[test]
+    fn a_cycle_is_measured_when_its_stances_are() {
+        let time: Vec<f64> = (0..400).map(|i| i as f64 / 100.0).collect();
+        let mut feet = FeetGrf {
+            stances: vec![
+                stance(Side::Left, [100, 160], true),
+                // The next stance, from the cycle's last heel strike: not the cycle's.
+                stance(Side::Left, [195, 260], false),
+                stance(Side::Right, [150, 210], false),
+            ],
+            ..Default::default()
+        };
+        assert!(feet.cycle_stance_measured(Side::Left, &time, 1.0, 2.0));
+        assert!(!feet.cycle_stance_measured(Side::Left, &time, 2.0, 3.0));
+        assert!(
+            !feet.cycle_stance_measured(Side::Right, &time, 2.2, 3.2),
+            "no stance"
+        );
+        feet.stances[0].measured = false;
+        assert!(!feet.cycle_stance_measured(Side::Left, &time, 1.0, 2.0));
     }
 }
