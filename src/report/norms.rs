@@ -2,7 +2,8 @@
 //! (`../shared/data/gait-corpus`): the trials chosen by what its `MANIFEST.tsv` says of them
 //! (a C3D capture whose source names a clinical bilateral marker set: Plug-in Gait, Helen
 //! Hayes, or a Vicon session; one-sided sets, duplicate labels, cluster and wand sets, custom
-//! 205-point sets and plate-type test files left out, each with why), each analysed as
+//! 205-point sets and plate-type test files left out, each with why; a crouch gait, whose knee
+//! stays flexed past [`CROUCH_DEG`] through stance, is left out too), each analysed as
 //! `analyze` does, its sagittal hip, knee and ankle angles, its hip adduction and its sagittal
 //! hip, knee and ankle moments measured from the plates (per kilogram) cut into gait cycles per
 //! side (heel strike to heel strike: the file's events when it has two heel strikes of that
@@ -224,6 +225,23 @@ fn band_from(q: usize, trials: &[NormTrial]) -> String {
     )
 }
 
+/// A stance knee flexed past this all through stance is a crouch gait (Perry & Burnfield 2010,
+/// Gait Analysis: normal walking flexes the knee about 15–20° in loading response and nearly
+/// straightens it in mid-stance), °. Set from that definition, not from the corpus.
+pub const CROUCH_DEG: f64 = 30.0;
+
+/// The least knee flexion over stance (10–50 % of the cycle), mean over a trial's knee cycles, °;
+/// `None` without cycles.
+fn crouch_deg(knee_cycles: &[Cycle]) -> Option<f64> {
+    let least: Vec<f64> = knee_cycles
+        .iter()
+        .filter_map(|c| c.values.get(10..=50))
+        .map(|stance| stance.iter().copied().fold(f64::INFINITY, f64::min))
+        .filter(|v| v.is_finite())
+        .collect();
+    (!least.is_empty()).then(|| least.iter().sum::<f64>() / least.len() as f64)
+}
+
 /// The norms made from the corpus at `corpus_dir` (the folder of `MANIFEST.tsv`).
 pub fn compute(corpus_dir: &Path) -> Result<Norms> {
     let manifest = std::fs::read_to_string(corpus_dir.join("MANIFEST.tsv"))
@@ -239,6 +257,15 @@ pub fn compute(corpus_dir: &Path) -> Result<Norms> {
         match trial_cycles(&corpus_dir.join("c3d").join(&file), &file, &source) {
             Ok((row, _)) if row.left_cycles + row.right_cycles == 0 => {
                 excluded.push((file, "no complete gait cycle".into()));
+            }
+            Ok((_, cs)) if crouch_deg(&cs[1]).is_some_and(|k| k > CROUCH_DEG) => {
+                let least = crouch_deg(&cs[1]).unwrap_or(f64::NAN);
+                excluded.push((
+                    file,
+                    format!(
+                        "a crouch gait: the knee stays flexed {least:.0}° or more through stance (mean over its cycles), past the {CROUCH_DEG:.0}° of a crouch (Perry & Burnfield 2010): not a healthy adult walk"
+                    ),
+                ));
             }
             Ok((row, cs)) => {
                 trials.push(row);
@@ -284,7 +311,7 @@ fn how(bands: &[Band]) -> String {
         })
         .collect();
     format!(
-        "gait-corpus (../shared/data/gait-corpus) C3D walks chosen by MANIFEST.tsv's source column (a clinical bilateral marker set named), each analysed as `locoproof analyze` does (default options), each side cut heel strike to heel strike (the file's events, else the detected ones), 0-100 % in 101 points; cycles with a gap or within 0.2 s of the model's ends left out; mean and sample SD over all cycles kept, both sides pooled; made by `cargo test --test all norms::write_the_stored_norms -- --ignored`. Angles (deg): hip, knee flexion and ankle dorsiflexion, hip adduction (+). Moments (N·m/kg, internal, hip and knee extension +, ankle plantar flexion +): measured bottom-up from the plates (the foot's measured ground reaction, not the estimate from the motion), divided by the mass the analysis used, over the cycles whose stance of that foot the plates measure completely (the analysis's measured stances: its middle frames carried by plates that carry no other foot; the swing needs no force). {}. The subjects' health and age are not stated by the corpus: adult walks as the c3d.org gait samples are, not a clinical normative database.",
+        "gait-corpus (../shared/data/gait-corpus) C3D walks chosen by MANIFEST.tsv's source column (a clinical bilateral marker set named), a crouch gait left out (the knee flexed past 30° all through stance, mean over its cycles: Perry & Burnfield 2010's crouch), each analysed as `locoproof analyze` does (default options), each side cut heel strike to heel strike (the file's events, else the detected ones), 0-100 % in 101 points; cycles with a gap or within 0.2 s of the model's ends left out; mean and sample SD over all cycles kept, both sides pooled; made by `cargo test --test all norms::write_the_stored_norms -- --ignored`. Angles (deg): hip, knee flexion and ankle dorsiflexion, hip adduction (+). Moments (N·m/kg, internal, hip and knee extension +, ankle plantar flexion +): measured bottom-up from the plates (the foot's measured ground reaction, not the estimate from the motion), divided by the mass the analysis used, over the cycles whose stance of that foot the plates measure completely (the analysis's measured stances: its middle frames carried by plates that carry no other foot; the swing needs no force). {}. The subjects' health and age are not stated by the corpus: adult walks as the c3d.org gait samples are, not a clinical normative database.",
         moments.join("; ")
     )
 }
