@@ -3,6 +3,7 @@
 
 pub mod angles;
 pub mod anthropometry;
+pub mod axes;
 pub mod body;
 pub mod cast;
 pub mod chain;

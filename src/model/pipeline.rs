@@ -6,6 +6,7 @@ use thiserror::Error;
 
 use crate::kinematics::signal::{filter_trajectory, LowPass, SignalError};
 use crate::model::angles::{self, Angles, PelvisTrack};
+use crate::model::axes::JointAxes;
 use crate::model::body::{self, Body, SubjectInput};
 use crate::model::markerset::{self, Centres, MarkerSet, MarkerSetError};
 use crate::trial::Trial;
@@ -108,6 +109,11 @@ pub struct Motion {
     pub centres: Centres,
     #[serde(skip)]
     pub angles: Angles,
+    /// Per leg, the knee's and ankle's flexion axes and the forefoot's lateral axis per frame,
+    /// where the landmarks give them ([`crate::model::axes`]); the angles out of the sagittal
+    /// plane read them.
+    #[serde(skip)]
+    pub axes: JointAxes,
     /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
     pub gaps: Vec<GapReport>,
     /// The largest change of each leg bone's and the trunk's length from one frame to the next,
@@ -560,8 +566,19 @@ fn track_once(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError>
     check_usable(&centres, &set, markers, trial)?;
     let jumps = length_jumps(&centres);
     let centre_jump = centre_jumps(&centres);
+    // The segments' axial orientation, from the landmarks whose roles the anatomy read (a
+    // skeleton's joints are centres, not landmarks).
+    let mut axes = match (&found, &trial.skeleton) {
+        (Some(f), None) => crate::model::axes::find(f, markers, &centres),
+        _ => JointAxes::default(),
+    };
+    notes.extend(axes.notes());
     if let Some(fc) = opts.cutoff_hz {
         low_pass(&mut centres, pelvis.as_mut(), fc, trial, opts)?;
+        let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
+        for a in axes.tracks_mut() {
+            filter_trajectory(&mut a.lateral, &lp)?;
+        }
     }
     substitute_missing(&mut centres, &set, up, trial, opts, &mut notes);
     for g in &filled {
@@ -575,6 +592,9 @@ fn track_once(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError>
         }
     }
     let mut t = track_centres(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
+    let m = &mut t.motion;
+    angles::three_planes(&mut m.angles, &m.centres, pelvis.as_ref(), &axes, up);
+    m.axes = axes;
     t.motion.gaps = filled;
     t.notes = notes;
     t.found = found;

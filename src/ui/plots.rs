@@ -43,13 +43,18 @@ pub enum PlotChoice {
     KneeAngle,
     AnkleAngle,
     HipAdduction,
+    KneeAdduction,
+    AnkleInversion,
+    HipRotation,
+    KneeRotation,
+    AnkleRotation,
     Hip,
     Knee,
     Ankle,
 }
 
 impl PlotChoice {
-    pub const ALL: [PlotChoice; 10] = [
+    pub const ALL: [PlotChoice; 15] = [
         PlotChoice::Vertical,
         PlotChoice::ForeAft,
         PlotChoice::Lateral,
@@ -57,9 +62,55 @@ impl PlotChoice {
         PlotChoice::KneeAngle,
         PlotChoice::AnkleAngle,
         PlotChoice::HipAdduction,
+        PlotChoice::KneeAdduction,
+        PlotChoice::AnkleInversion,
+        PlotChoice::HipRotation,
+        PlotChoice::KneeRotation,
+        PlotChoice::AnkleRotation,
         PlotChoice::Hip,
         PlotChoice::Knee,
         PlotChoice::Ankle,
+    ];
+
+    /// The choices as the menus group them (a heading each): ground reactions, the angles by
+    /// plane, the moments.
+    pub const GROUPS: [(&'static str, &'static [PlotChoice]); 5] = [
+        (
+            "ground reactions",
+            &[
+                PlotChoice::Vertical,
+                PlotChoice::ForeAft,
+                PlotChoice::Lateral,
+            ],
+        ),
+        (
+            "angles, sagittal",
+            &[
+                PlotChoice::HipAngle,
+                PlotChoice::KneeAngle,
+                PlotChoice::AnkleAngle,
+            ],
+        ),
+        (
+            "angles, frontal",
+            &[
+                PlotChoice::HipAdduction,
+                PlotChoice::KneeAdduction,
+                PlotChoice::AnkleInversion,
+            ],
+        ),
+        (
+            "angles, transverse",
+            &[
+                PlotChoice::HipRotation,
+                PlotChoice::KneeRotation,
+                PlotChoice::AnkleRotation,
+            ],
+        ),
+        (
+            "moments, sagittal",
+            &[PlotChoice::Hip, PlotChoice::Knee, PlotChoice::Ankle],
+        ),
     ];
 
     /// The choice named `name` (its button's text, or with dashes for spaces: `knee-angle`).
@@ -70,16 +121,26 @@ impl PlotChoice {
             .find(|c| c.name() == name || c.name().replace(' ', "-") == name)
     }
 
-    /// A joint angle (from the model's centres, in degrees on screen): the sagittal three and
-    /// the hip's adduction.
+    /// A joint angle (from the model, in degrees on screen): the sagittal three, and the
+    /// frontal and transverse ones.
     pub fn is_angle(self) -> bool {
-        matches!(
-            self,
-            PlotChoice::HipAngle
-                | PlotChoice::KneeAngle
-                | PlotChoice::AnkleAngle
-                | PlotChoice::HipAdduction
-        )
+        self.angle_field().is_some()
+    }
+
+    /// The model's angle this choice draws ([`crate::model::angles::SideAngles::by_name`]).
+    pub fn angle_field(self) -> Option<&'static str> {
+        Some(match self {
+            PlotChoice::HipAngle => "hip_flexion_deg",
+            PlotChoice::KneeAngle => "knee_flexion_deg",
+            PlotChoice::AnkleAngle => "ankle_dorsiflexion_deg",
+            PlotChoice::HipAdduction => "hip_adduction_deg",
+            PlotChoice::KneeAdduction => "knee_adduction_deg",
+            PlotChoice::AnkleInversion => "ankle_inversion_deg",
+            PlotChoice::HipRotation => "hip_rotation_deg",
+            PlotChoice::KneeRotation => "knee_rotation_deg",
+            PlotChoice::AnkleRotation => "ankle_rotation_deg",
+            _ => return None,
+        })
     }
 
     /// The quantity of the stored normative bands this choice is drawn against
@@ -103,6 +164,11 @@ impl PlotChoice {
             PlotChoice::KneeAngle => "knee angle",
             PlotChoice::AnkleAngle => "ankle angle",
             PlotChoice::HipAdduction => "hip adduction",
+            PlotChoice::KneeAdduction => "knee adduction",
+            PlotChoice::AnkleInversion => "ankle inversion",
+            PlotChoice::HipRotation => "hip rotation",
+            PlotChoice::KneeRotation => "knee rotation",
+            PlotChoice::AnkleRotation => "ankle rotation",
             PlotChoice::Hip => "hip moment",
             PlotChoice::Knee => "knee moment",
             PlotChoice::Ankle => "ankle moment",
@@ -125,6 +191,14 @@ impl PlotChoice {
             PlotChoice::HipAngle | PlotChoice::KneeAngle => "flexion +",
             PlotChoice::AnkleAngle => "dorsiflexion +",
             PlotChoice::HipAdduction => "adduction + (the knee toward the mid-line)",
+            PlotChoice::KneeAdduction => "adduction (varus) + (the ankle toward the mid-line)",
+            PlotChoice::AnkleInversion => "inversion + (the sole toward the mid-line)",
+            PlotChoice::HipRotation | PlotChoice::KneeRotation => {
+                "internal rotation + (the front toward the mid-line)"
+            }
+            PlotChoice::AnkleRotation => {
+                "internal rotation + (the toes toward the mid-line, relative to the tibia)"
+            }
             PlotChoice::Hip => "extension +",
             PlotChoice::Knee => "extension +",
             PlotChoice::Ankle => "plantar flexion +",
@@ -397,6 +471,7 @@ pub fn plot_data(
     } else if let Some(a) = analysed {
         if choice.is_angle() {
             curves.angles(a, adapted);
+            missing_angle_notes(&mut data.notes, a, choice);
         } else {
             curves.moments(a, adapted);
         }
@@ -578,27 +653,23 @@ impl Curves {
         }
     }
 
-    /// The sagittal angle of the chosen joint per foot (degrees, as the model gives them), and
-    /// the adapted motion's.
+    /// The chosen joint angle per foot (degrees, as the model gives them), and the adapted
+    /// motion's.
     fn angles(&mut self, a: &Analysis, adapted: Option<&Analysis>) {
         let choice = self.choice;
+        let field = choice.angle_field().unwrap_or("knee_flexion_deg");
         let pick = |g: &crate::model::angles::Angles, side: Foot| -> Vec<f64> {
             let s = match side {
                 Foot::Left => &g.left,
                 Foot::Right => &g.right,
             };
-            match choice {
-                PlotChoice::HipAngle => s.hip_flexion_deg.clone(),
-                PlotChoice::AnkleAngle => s.ankle_dorsiflexion_deg.clone(),
-                PlotChoice::HipAdduction => s.hip_adduction_deg.clone(),
-                _ => s.knee_flexion_deg.clone(),
-            }
+            s.by_name(field).map(<[f64]>::to_vec).unwrap_or_default()
         };
         let what = match choice {
             PlotChoice::HipAngle => "hip flexion",
             PlotChoice::AnkleAngle => "ankle dorsiflexion",
-            PlotChoice::HipAdduction => "hip adduction",
-            _ => "knee flexion",
+            PlotChoice::KneeAngle => "knee flexion",
+            c => c.name(),
         };
         for side in [Foot::Left, Foot::Right] {
             let v = pick(&a.model.angles, side);
@@ -699,6 +770,26 @@ fn one_sided(series: &mut Vec<Series>, analysed: Option<&Analysis>, notes: &mut 
         notes.push(format!(
             "estimated curves not drawn: {missing} observed, and the estimate from the motion needs both"
         ));
+    }
+}
+
+/// Why an angle out of the sagittal plane is not drawn for a foot (the model's
+/// [`crate::model::angles::SideAngles::missing`]).
+fn missing_angle_notes(notes: &mut Vec<String>, a: &Analysis, choice: PlotChoice) {
+    let Some(field) = choice.angle_field() else {
+        return;
+    };
+    for (side, s) in [
+        (Foot::Left, &a.model.angles.left),
+        (Foot::Right, &a.model.angles.right),
+    ] {
+        if let Some(why) = s.missing.get(field) {
+            notes.push(format!(
+                "{} {}: not drawn ({why})",
+                choice.name(),
+                side.name()
+            ));
+        }
     }
 }
 
@@ -1425,8 +1516,11 @@ impl PlotsPanel {
             egui::ComboBox::from_id_salt("plot_choice")
                 .selected_text(self.choice.name())
                 .show_ui(ui, |ui| {
-                    for c in PlotChoice::ALL {
-                        ui.selectable_value(&mut self.choice, c, c.name());
+                    for (heading, choices) in PlotChoice::GROUPS {
+                        ui.label(egui::RichText::new(heading).weak().small());
+                        for &c in choices {
+                            ui.selectable_value(&mut self.choice, c, c.name());
+                        }
                     }
                 })
                 .response
@@ -1477,7 +1571,14 @@ impl PlotsPanel {
         let n = self.stack().len();
         ui.menu_button(format!("stacked: {n}"), |ui| {
             ui.label("plots under the top one (one time axis):");
-            for c in PlotChoice::ALL {
+            for c in PlotChoice::GROUPS
+                .iter()
+                .flat_map(|(h, cs)| cs.iter().enumerate().map(move |(i, c)| (i, *h, *c)))
+            {
+                let (i, heading, c) = c;
+                if i == 0 {
+                    ui.label(egui::RichText::new(heading).weak().small());
+                }
                 if c == self.choice {
                     continue;
                 }
