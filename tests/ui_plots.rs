@@ -290,3 +290,55 @@ fn every_plot_of_every_corpus_trial_is_made() {
     assert_eq!(made, files.len() * 18);
     assert!(2 * drawn >= made, "{drawn} of {made} plots have a curve");
 }
+
+/// The angles out of the sagittal plane: on walking2 (epicondyles and malleoli) the knee's
+/// adduction is drawn per foot in degrees with its sign word; its ankle inversion, which needs
+/// metatarsal markers it lacks, is not drawn and the notes say why; a BVH skeleton (joint
+/// centres only) draws no hip rotation and says why, without a panic.
+#[test]
+fn the_three_plane_angles_are_drawn_or_said_missing() {
+    let dir = TempDir::new("planes");
+    let mut h = three_plots(&dir);
+    h.state_mut().plots.choice = PlotChoice::KneeAdduction;
+    h.run();
+    let data = h.state().plot_data();
+    assert_eq!(data.y_label, "knee adduction (deg)");
+    assert!(
+        data.notes.iter().any(|n| n.contains("varus")),
+        "{:?}",
+        data.notes
+    );
+    for s in &data.series {
+        let n = s.points.iter().filter(|p| p[1].is_finite()).count();
+        assert!(n > 100, "{}: {n} finite points", s.name);
+    }
+    assert_eq!(data.series.len(), 2, "left and right");
+    h.state_mut().plots.choice = PlotChoice::AnkleInversion;
+    h.run();
+    let data = h.state().plot_data();
+    assert!(
+        data.notes
+            .iter()
+            .any(|n| n.contains("not drawn") && n.contains("metatarsal")),
+        "{:?}",
+        data.notes
+    );
+    let bvh = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/131_01.bvh");
+    let app = App::with_data_dir(Some(bvh), Some(dir.path().to_path_buf()));
+    let mut h = harness(app);
+    h.run_steps(3);
+    h.state_mut().plots.choice = PlotChoice::HipRotation;
+    h.run();
+    let data = h.state().plot_data();
+    assert!(
+        data.series
+            .iter()
+            .all(|s| s.points.iter().all(|p| !p[1].is_finite())),
+        "a skeleton has no hip rotation"
+    );
+    assert!(
+        data.notes.iter().any(|n| n.contains("not drawn")),
+        "{:?}",
+        data.notes
+    );
+}
