@@ -32,9 +32,9 @@
 //!   ankle axis, as Plug-in Gait's foot: then the foot's rotation about its long axis is the
 //!   tibia's, and its inversion is not observed (NaN, not a zero by construction).
 //!
-//! Signs, as Plug-in Gait's and OpenSim's, the same on both sides: hip and knee internal rotation
-//! + (the distal segment's front turns toward the mid-line), knee adduction + (varus: the ankle
-//! toward the mid-line of the thigh), ankle inversion + (the sole turns toward the mid-line),
+//! Signs, as Plug-in Gait's and OpenSim's, the same on both sides: positive for hip and knee
+//! internal rotation (the distal segment's front turns toward the mid-line), knee adduction +
+//! (varus: the ankle toward the mid-line of the thigh), ankle inversion + (the sole turns toward the mid-line),
 //! ankle internal rotation + (the toes toward the mid-line, relative to the tibia; Plug-in
 //! Gait's `AnkleAngles` Z; the foot's progression in the lab is another angle). A value that a
 //! missing landmark leaves unknown is NaN, and [`SideAngles::missing`] says why.
