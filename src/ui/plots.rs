@@ -1513,15 +1513,20 @@ impl PlotsPanel {
     fn controls_ui(&mut self, ui: &mut egui::Ui, s: &mut Shared) {
         ui.horizontal(|ui| {
             let label = ui.label("plot");
+            // One column per group, side by side: fifteen rows in one column would scroll.
             egui::ComboBox::from_id_salt("plot_choice")
                 .selected_text(self.choice.name())
                 .show_ui(ui, |ui| {
-                    for (heading, choices) in PlotChoice::GROUPS {
-                        ui.label(egui::RichText::new(heading).weak().small());
-                        for &c in choices {
-                            ui.selectable_value(&mut self.choice, c, c.name());
+                    ui.horizontal_top(|ui| {
+                        for (heading, choices) in PlotChoice::GROUPS {
+                            ui.vertical(|ui| {
+                                ui.label(egui::RichText::new(heading).weak().small());
+                                for &c in choices {
+                                    ui.selectable_value(&mut self.choice, c, c.name());
+                                }
+                            });
                         }
-                    }
+                    });
                 })
                 .response
                 .labelled_by(label.id);
