@@ -233,3 +233,45 @@ pub fn find(found: &Found, markers: &Markers, centres: &Centres) -> JointAxes {
         left: leg(Side::Left),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Plug-in Gait's thigh plane gives the knee's axis of a femur turned about its long axis;
+    /// labelled for the knee alignment device, the same wand gives none.
+    #[test]
+    fn the_thigh_wand_plane_gives_the_knee_axis() {
+        let axis = glam::DMat3::from_rotation_y(0.3) * DVec3::Z;
+        let (hip, knee) = (DVec3::new(0.0, 0.9, 0.1), DVec3::new(0.02, 0.5, 0.1));
+        let make = |extra: &[&str]| {
+            let mut labels = vec!["RTHI".to_string(), "RKNE".to_string()];
+            labels.extend(extra.iter().map(|s| s.to_string()));
+            let mut m = Markers::new(labels, 1);
+            m.set(0, 0, (hip + knee) / 2.0 + axis * 0.08);
+            m.set(0, 1, knee + axis * 0.06);
+            for k in 2..m.count() {
+                m.set(0, k, knee);
+            }
+            m
+        };
+        let mut c = Centres {
+            frames: 1,
+            ..Default::default()
+        };
+        c.push("r_hip", vec![hip]);
+        c.push("r_knee", vec![knee]);
+        let m = make(&[]);
+        let a = find(&Found::of(&m), &m, &c);
+        let k = a.right.knee.expect("the wand's plane");
+        // The plane's direction normal to the femur's long axis.
+        let long = (hip - knee).normalize();
+        let want = (axis - long * axis.dot(long)).normalize();
+        assert!((k.lateral[0] - want).length() < 1e-9, "{:?}", k.lateral);
+        assert!(k.how.contains("RTHI"), "{}", k.how);
+        assert!(a.left.knee.is_none() && a.right.ankle.is_none());
+        let m = make(&["RKAX"]);
+        let a = find(&Found::of(&m), &m, &c);
+        assert!(a.right.knee.is_none() && a.right.alignment_device);
+    }
+}
