@@ -597,3 +597,87 @@ fn a_growing_stack_of_plots_gets_room() {
     h.run();
     assert!((height(&h) - three).abs() < 1.0, "the height is kept");
 }
+
+/// walking2 (whose markers leave the volume at both ends): the timeline's gaps row has a bar
+/// per run of a needed landmark's missing samples, each named with its frames and whether the
+/// spline filled it; every run the model reports is drawn.
+#[test]
+fn the_timeline_shows_the_gaps() {
+    let dir = TempDir::new("gaps-row");
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d");
+    let mut app = App::with_data_dir(Some(file), Some(dir.path().to_path_buf()));
+    app.tool = Tool::Trial;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(move |_cc| app);
+    h.run();
+    let l = h.state().shared.loaded.as_ref().unwrap();
+    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    assert!(!a.model.gaps.is_empty(), "walking2 has gaps");
+    let runs = &l.facts.gaps;
+    assert!(!runs.is_empty());
+    for g in a
+        .model
+        .gaps
+        .iter()
+        .filter(|g| !g.missing_at_ends.is_empty())
+    {
+        for [a, b] in &g.missing_at_ends {
+            let r = runs
+                .iter()
+                .find(|r| r.label == g.label && r.frames == [*a, *b])
+                .unwrap_or_else(|| panic!("{} {a}–{b} not drawn: {runs:?}", g.label));
+            assert!(!r.filled);
+        }
+    }
+    let r = &runs[0];
+    h.get_by_label_contains(&format!(
+        "{}: {} frames, frames {}–{}",
+        r.label,
+        r.frames[1] - r.frames[0] + 1,
+        r.frames[0],
+        r.frames[1]
+    ));
+}
+
+/// What a hover over the 3D view names: every marker drawn, with the role the model read it as
+/// and how, or what its marker set reads it for, or that it has none; and each articular centre
+/// of the model; with positions.
+#[test]
+fn a_hover_names_the_markers_and_the_centres() {
+    let dir = TempDir::new("hover-names");
+    let h = harness_on(Tool::Trial, &dir);
+    let s = &h.state().shared;
+    let l = s.loaded.as_ref().unwrap();
+    let names = locoproof::ui::view_panel::point_names(l, s.time_s);
+    let frame = l.trial.frame_at(s.time_s).max(0) as usize;
+    let drawn = (0..l.trial.markers.count())
+        .filter(|&m| l.trial.markers.at(frame, m).is_finite())
+        .count();
+    let markers: Vec<&String> = names
+        .iter()
+        .map(|(n, _)| n)
+        .filter(|n| n.starts_with("marker "))
+        .collect();
+    assert_eq!(markers.len(), drawn, "{markers:?}");
+    let asis = markers
+        .iter()
+        .find(|n| n.starts_with("marker R.ASIS,"))
+        .unwrap_or_else(|| panic!("{markers:?}"));
+    // The sample's model is Gait2354's preset: the marker is named with what the set reads it for.
+    assert!(
+        asis.contains("in the opensim-gait2354 set: pelvis") && asis.ends_with(" m"),
+        "{asis}"
+    );
+    assert!(
+        markers.iter().any(|n| n.contains("(no role in the model)")),
+        "the arms' markers play no role: {markers:?}"
+    );
+    let centres = names
+        .iter()
+        .filter(|(n, _)| n.starts_with("centre "))
+        .count();
+    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    assert_eq!(centres, a.model.centres.names.len());
+    assert!(names.iter().all(|(_, p)| p.is_finite()));
+}

@@ -102,6 +102,54 @@ pub struct TrialFacts {
     pub fullest_frame: Option<usize>,
     pub axes: WalkAxes,
     pub plate_contacts: Vec<PlateContact>,
+    /// Where the landmarks the model needs are missing ([`gap_runs`], from the analysis).
+    pub gaps: Vec<GapRun>,
+}
+
+/// A run of frames where a landmark the model needs has no sample in the file: filled by the
+/// pipeline's spline (an interior gap no longer than it fills), or left missing (at the trial's
+/// ends, or too long: the centres built on it, and the dynamics, have no value there).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GapRun {
+    pub label: String,
+    /// First and last frames of the run.
+    pub frames: [usize; 2],
+    pub filled: bool,
+}
+
+/// The runs of missing samples of each landmark of the model's gap reports, in the trial's
+/// markers; a run is filled unless the report lists it among the ends' or the unfilled ones.
+pub fn gap_runs(trial: &Trial, reports: &[crate::model::pipeline::GapReport]) -> Vec<GapRun> {
+    let mut out = Vec::new();
+    for r in reports {
+        let Some(m) = trial.markers.find(&r.label) else {
+            continue;
+        };
+        let left_missing = |a: usize, b: usize| {
+            r.missing_at_ends
+                .iter()
+                .chain(&r.unfilled)
+                .any(|[x, y]| *x <= b && a <= *y)
+        };
+        let mut start = None;
+        for f in 0..=trial.frames() {
+            let missing = f < trial.frames() && !trial.markers.at(f, m).is_finite();
+            match (missing, start) {
+                (true, None) => start = Some(f),
+                (false, Some(a)) => {
+                    let b = f - 1;
+                    out.push(GapRun {
+                        label: r.label.clone(),
+                        frames: [a, b],
+                        filled: !left_missing(a, b),
+                    });
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+    }
+    out
 }
 
 /// The label without a subject prefix (`Subject:LASI` → `LASI`).
@@ -358,6 +406,7 @@ impl TrialFacts {
             fullest_frame,
             axes,
             plate_contacts: plate_contacts(trial, crate::events::Thresholds::default().force_n),
+            gaps: Vec::new(),
         }
     }
 
@@ -453,6 +502,48 @@ mod tests {
         assert!(
             (c.on_s - 2.25).abs() < 0.02 && (c.off_s.unwrap() - 2.75).abs() < 0.02,
             "{c:?}"
+        );
+    }
+
+    /// A landmark's runs of missing samples: a short interior gap is filled, the runs at the
+    /// trial's ends (as the model's report lists them) stay missing; a landmark with no report
+    /// has no run; a marker the report names that the trial lacks is skipped.
+    #[test]
+    fn gap_runs_follow_the_models_reports() {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d");
+        let mut t = crate::io::open_capture(&p, None, &Default::default()).unwrap();
+        let m = t.markers.find("RLFC").unwrap();
+        let n = t.frames();
+        // Seen at every frame (walking2's markers leave the volume at its ends), then cut.
+        for f in 0..n {
+            t.markers.set(f, m, glam::DVec3::ONE);
+        }
+        for f in (0..5).chain(600..610).chain(n - 3..n) {
+            t.markers.set(f, m, glam::DVec3::NAN);
+        }
+        let report = crate::model::pipeline::GapReport {
+            label: "RLFC".into(),
+            filled_samples: 10,
+            missing_at_ends: vec![[0, 4], [n - 3, n - 1]],
+            unfilled: Vec::new(),
+        };
+        let ghost = crate::model::pipeline::GapReport {
+            label: "NOSUCH".into(),
+            ..report.clone()
+        };
+        let runs = gap_runs(&t, &[report, ghost]);
+        let run = |frames: [usize; 2], filled: bool| GapRun {
+            label: "RLFC".into(),
+            frames,
+            filled,
+        };
+        assert_eq!(
+            runs,
+            vec![
+                run([0, 4], false),
+                run([600, 609], true),
+                run([n - 3, n - 1], false)
+            ]
         );
     }
 }

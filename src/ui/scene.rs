@@ -192,12 +192,7 @@ pub fn add_model(scene: &mut Scene, a: &crate::dynamics::analysis::Analysis, fra
             continue;
         }
         let colour = side_colour(&s.name);
-        scene.cylinders.push(Cylinder {
-            start: f(p),
-            end: f(d),
-            radius: s.radius_m as f32,
-            color: [colour[0], colour[1], colour[2], 0.9],
-        });
+        push_segment(scene, s, p, d, [colour[0], colour[1], colour[2], 0.9]);
         scene.spheres.push(Sphere {
             center: f(p),
             radius: (s.radius_m * 0.8).max(0.02) as f32,
@@ -237,6 +232,46 @@ pub fn add_model(scene: &mut Scene, a: &crate::dynamics::analysis::Analysis, fra
     }
 }
 
+/// One segment from `p` (proximal) to `d` (distal): a cylinder of its mass radius; the head a
+/// sphere of its mass (homogeneous, the cylinders' density) at its centre of mass, on a neck
+/// from the proximal centre. A cylinder from the neck to the head's markers leaned 25–55°
+/// forward on gait2354-style sets, whose top-of-head marker sits on the front of the head and
+/// whose neck is the acromia's mid-point (the shoulders' back); the sphere sits where the model
+/// puts the head's mass.
+fn push_segment(
+    scene: &mut Scene,
+    s: &crate::model::body::BodySegment,
+    p: DVec3,
+    d: DVec3,
+    color: [f32; 4],
+) {
+    if s.de_leva == crate::model::anthropometry::Segment::Head && s.mass_kg > 0.0 {
+        let com = p + (d - p) * s.com_from_proximal;
+        let radius_m = (3.0 * s.mass_kg
+            / (4.0 * std::f64::consts::PI * crate::model::anthropometry::SEGMENT_DENSITY_KG_M3))
+            .cbrt();
+        scene.spheres.push(Sphere {
+            center: f(com),
+            radius: radius_m as f32,
+            color,
+        });
+        scene.cylinders.push(Cylinder {
+            start: f(p),
+            end: f(com),
+            // Half the head's own mass radius: scaled as every segment's cylinder is.
+            radius: (0.5 * s.radius_m) as f32,
+            color,
+        });
+        return;
+    }
+    scene.cylinders.push(Cylinder {
+        start: f(p),
+        end: f(d),
+        radius: s.radius_m as f32,
+        color,
+    });
+}
+
 /// The adapted motion's skeleton and estimated ground reactions: translucent cyan.
 pub const GHOST: [f32; 4] = [0.55, 0.95, 1.0, 0.38];
 pub const GHOST_GRF: [f32; 4] = [0.70, 1.0, 0.95, 0.55];
@@ -255,12 +290,7 @@ pub fn add_ghost(scene: &mut Scene, a: &crate::dynamics::analysis::Analysis, fra
         if !(p.is_finite() && d.is_finite()) {
             continue;
         }
-        scene.cylinders.push(Cylinder {
-            start: f(p),
-            end: f(d),
-            radius: s.radius_m as f32,
-            color: GHOST,
-        });
+        push_segment(scene, s, p, d, GHOST);
         scene.spheres.push(Sphere {
             center: f(p),
             radius: (s.radius_m * 0.8).max(0.02) as f32,

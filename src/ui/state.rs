@@ -280,6 +280,10 @@ impl Shared {
         };
         // The plates' contacts as the analysis decided them (their feet, an unzeroed plate's
         // offset taken away) replace the window's own reading of the plates.
+        l.facts.gaps = match &result {
+            Ok(a) => super::facts::gap_runs(&l.trial, &a.model.gaps),
+            Err(_) => Vec::new(),
+        };
         if let Ok(a) = &result {
             if let Some(m) = &a.measured {
                 let series: Vec<String> = super::facts::force_source(&l.trial)

@@ -106,6 +106,16 @@ pub struct ExtraRows<'a> {
     pub file_events: &'a [crate::trial::Event],
     pub contacts: &'a [super::facts::PlateContact],
     pub bouts: &'a [crate::dynamics::bouts::Bout],
+    /// Where the model's landmarks are missing, with the frames' times.
+    pub gaps: GapRows<'a>,
+}
+
+/// The landmarks' gaps and the trial's clock (frame → s) for the gaps row.
+#[derive(Clone, Copy)]
+pub struct GapRows<'a> {
+    pub runs: &'a [super::facts::GapRun],
+    pub first_frame_time_s: f64,
+    pub rate_hz: f64,
 }
 
 /// Draws the track and handles its input. `snap` puts a time on the nearest point frame.
@@ -121,11 +131,13 @@ pub fn label_track_ui(
         file_events,
         contacts,
         bouts,
+        gaps,
     } = rows;
     let width = ui.available_width().max(200.0);
     let extra_rows = usize::from(!file_events.is_empty())
         + usize::from(!contacts.is_empty())
-        + usize::from(!bouts.is_empty());
+        + usize::from(!bouts.is_empty())
+        + usize::from(!gaps.runs.is_empty());
     let (rect, background) = ui.allocate_exact_size(
         Vec2::new(
             width,
@@ -169,6 +181,7 @@ pub fn label_track_ui(
             file_events,
             contacts,
             bouts,
+            gaps,
         },
         id,
     );
@@ -252,6 +265,7 @@ fn extra_rows_ui(
         file_events,
         contacts,
         bouts,
+        gaps,
     } = *rows;
     let mut extra_top = top_left.y;
     let row_at =
@@ -282,7 +296,67 @@ fn extra_rows_ui(
         );
         extra_top += EXTRA_ROW_HEIGHT;
     }
+    if !gaps.runs.is_empty() {
+        gaps_row(ui, painter, row_at(extra_top), axis, gaps, id.with("gaps"));
+        extra_top += EXTRA_ROW_HEIGHT;
+    }
     extra_top
+}
+
+/// Filled gaps' colour (the spline's samples: amber) and missing ones' (no value: red).
+const GAP_FILLED: Color32 = Color32::from_rgb(215, 160, 60);
+const GAP_MISSING: Color32 = Color32::from_rgb(215, 80, 70);
+
+/// The gaps: where a landmark the model needs has no sample in the file, a bar per run (amber
+/// where the spline filled it, red where it stays missing), its landmark and frames on hover (a
+/// click moves in time there, as on the rest of the track).
+fn gaps_row(
+    ui: &egui::Ui,
+    painter: &egui::Painter,
+    row: Rect,
+    axis: &Axis,
+    gaps: GapRows,
+    id: egui::Id,
+) {
+    painter.text(
+        Pos2::new(row.left() + 4.0, row.center().y),
+        egui::Align2::LEFT_CENTER,
+        "gaps",
+        egui::FontId::proportional(10.0),
+        ui.visuals().weak_text_color(),
+    );
+    let time = |f: usize| gaps.first_frame_time_s + f as f64 / gaps.rate_hz.max(1e-9);
+    for (i, g) in gaps.runs.iter().enumerate() {
+        // A run covers its frames' whole sample periods (a one-frame gap is not zero wide).
+        let (t0, t1) = (time(g.frames[0]), time(g.frames[1] + 1));
+        if t1 < axis.t0 || t0 > axis.t1 {
+            continue;
+        }
+        let (a, z) = (axis.x(t0.max(axis.t0)), axis.x(t1.min(axis.t1)));
+        let bar =
+            Rect::from_x_y_ranges(a..=z.max(a + 2.0), row.y_range()).shrink2(Vec2::new(0.0, 3.0));
+        let colour = if g.filled { GAP_FILLED } else { GAP_MISSING };
+        painter.rect_filled(bar, 1.0, colour.gamma_multiply(0.7));
+        let frames = g.frames[1] - g.frames[0] + 1;
+        let what = format!(
+            "{}: {} {}, frames {}–{} ({:.3}–{:.3} s){}",
+            g.label,
+            frames,
+            if frames == 1 { "frame" } else { "frames" },
+            g.frames[0],
+            g.frames[1],
+            t0,
+            t1,
+            if g.filled {
+                ": filled by the spline"
+            } else {
+                ": missing (the centres on it have no value)"
+            }
+        );
+        let resp = ui.interact(bar, id.with(i), Sense::hover());
+        resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, &what));
+        resp.on_hover_text(what);
+    }
 }
 
 /// The time axis at `axis_y`: ticks at a step that leaves room for their labels, and its unit

@@ -104,6 +104,11 @@ fn labels_ui(ui: &mut egui::Ui, s: &mut Shared, span: (f64, f64), now: f64) {
                 Some(Ok(a)) => &a.bouts,
                 _ => &[],
             },
+            gaps: timeline::GapRows {
+                runs: &l.facts.gaps,
+                first_frame_time_s: l.trial.first_frame_time_s,
+                rate_hz: l.trial.point_rate_hz,
+            },
         },
     );
     let changed = (l.labels.save_error.clone(), l.labels.conflict.clone()) != before;

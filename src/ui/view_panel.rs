@@ -140,7 +140,21 @@ impl ViewPanel {
             follow(vp, l, ghost, current);
         }
         vp.wait_for_gpu = stats.as_ref().is_some_and(|st| st.wait_for_gpu);
-        vp.viewport_ui(ui, rs, &self.scene);
+        let response = vp.viewport_ui(ui, rs, &self.scene);
+        if let Some(pointer) = response.hover_pos().filter(|_| !response.dragged()) {
+            let points = point_names(l, s.time_s);
+            let at = viewport::nearest_on_screen(
+                &vp.camera,
+                vp.drawn_zoom_out(),
+                response.rect,
+                pointer,
+                points.iter().map(|(_, p)| *p),
+                HOVER_WITHIN_POINTS,
+            );
+            if let Some(i) = at {
+                response.on_hover_text_at_pointer(&points[i].0);
+            }
+        }
         if let Some(st) = stats {
             st.scene_ms.push(scene_ms);
             st.viewport_ms.push(vp.last_frame_cpu_secs * 1e3);
@@ -154,6 +168,106 @@ impl ViewPanel {
     pub fn sample_count(&self) -> u32 {
         self.viewport.as_ref().map_or(0, |v| v.sample_count())
     }
+}
+
+/// How near the pointer must be to a marker, joint or centre for its name to show, points.
+const HOVER_WITHIN_POINTS: f32 = 8.0;
+
+/// The points drawn at `time_s` that a hover names: the markers (each with the role the model
+/// read it as, and how), or a skeleton's joints, then the model's articular centres; each with
+/// its position (m, the file's axes).
+pub fn point_names(l: &super::state::Loaded, time_s: f64) -> Vec<(String, glam::Vec3)> {
+    let trial = &l.trial;
+    let mut out = Vec::new();
+    if trial.frames() == 0 {
+        return out;
+    }
+    let frame = (trial.frame_at(time_s).max(0) as usize).min(trial.frames() - 1);
+    let at = |p: glam::DVec3| format!("{:.3}, {:.3}, {:.3} m", p.x, p.y, p.z);
+    let a = l.analysed();
+    let found = a.and_then(|a| a.model.found.as_ref());
+    match &trial.skeleton {
+        Some(sk) => {
+            for (j, joint) in sk.joints.iter().enumerate() {
+                let p = sk.world(frame, j).translation;
+                out.push((format!("joint {}: {}", joint.name, at(p)), p.as_vec3()));
+            }
+        }
+        None => {
+            for (m, label) in trial.markers.labels.iter().enumerate() {
+                if l.facts.not_marker.get(m).copied().flatten().is_some() {
+                    continue;
+                }
+                let p = trial.markers.at(frame, m);
+                if !p.is_finite() {
+                    continue;
+                }
+                let role = found
+                    .and_then(|f| f.labels.iter().find(|x| x.marker == m && &x.label == label))
+                    .map_or_else(
+                        || match a.map(|a| uses(&a.model.set, label)) {
+                            Some(u) if !u.is_empty() => {
+                                format!(
+                                    ", in the {} set: {}",
+                                    a.map_or("", |a| &a.model.set.name),
+                                    u.join(", ")
+                                )
+                            }
+                            _ => " (no role in the model)".to_string(),
+                        },
+                        |x| {
+                            let side = match x.side {
+                                crate::trial::Side::Left => " left",
+                                crate::trial::Side::Right => " right",
+                                crate::trial::Side::General => "",
+                            };
+                            format!(", {}{side}: {}", x.role, x.how)
+                        },
+                    );
+                out.push((format!("marker {label}{role}\n{}", at(p)), p.as_vec3()));
+            }
+        }
+    }
+    if let Some(a) = a {
+        let c = &a.model.centres;
+        if frame < c.frames {
+            for (k, name) in c.names.iter().enumerate() {
+                let p = c.at(frame, k);
+                if p.is_finite() {
+                    out.push((
+                        format!("centre {name} (the model's)\n{}", at(p)),
+                        p.as_vec3(),
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// What a marker set reads `label` for: the pelvis, and each centre whose definition names it.
+fn uses(set: &crate::model::markerset::MarkerSet, label: &str) -> Vec<String> {
+    use crate::model::markerset::CentreDef;
+    let mut out = Vec::new();
+    if let Some(p) = &set.pelvis {
+        if p.rasi == label || p.lasi == label || p.sacrum.iter().any(|x| x == label) {
+            out.push("pelvis".to_string());
+        }
+    }
+    for (name, def) in &set.centres {
+        let named = match def {
+            CentreDef::Mean { mean: l } | CentreDef::Cluster { cluster: l, .. } => {
+                l.iter().any(|x| x == label)
+            }
+            CentreDef::First { first } => first.iter().any(|x| x == label),
+            CentreDef::Hip { hip, .. } => hip == label,
+            CentreDef::Lateral { lateral, .. } => lateral == label,
+        };
+        if named {
+            out.push(name.clone());
+        }
+    }
+    out
 }
 
 /// Puts the camera in a preset view of the trial's axes.

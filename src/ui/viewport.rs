@@ -27,6 +27,62 @@ const ORBIT_RAD_PER_POINT: f32 = 0.008;
 /// Zoom per point of wheel scroll (distance × `exp(-k · points)`).
 const ZOOM_PER_SCROLL_POINT: f32 = 0.0015;
 
+/// Where a world point lands in the view `rect` seen by `camera` (with `zoom_out`, as drawn);
+/// `None` behind the eye or past the far plane.
+pub fn to_screen(
+    camera: &OrbitCamera,
+    zoom_out: f32,
+    rect: egui::Rect,
+    p: glam::Vec3,
+) -> Option<egui::Pos2> {
+    let mut camera = *camera;
+    camera.distance *= zoom_out;
+    let ndc = camera.project_to_ndc(p, rect.width() / rect.height().max(1.0))?;
+    (0.0..=1.0).contains(&ndc.z).then(|| {
+        egui::pos2(
+            rect.left() + (ndc.x + 1.0) * 0.5 * rect.width(),
+            rect.top() + (1.0 - ndc.y) * 0.5 * rect.height(),
+        )
+    })
+}
+
+/// The index of the point of `points` nearest to `pointer` on the screen, within `within`
+/// points, and the nearest to the eye among those as near (a marker in front hides one behind).
+pub fn nearest_on_screen(
+    camera: &OrbitCamera,
+    zoom_out: f32,
+    rect: egui::Rect,
+    pointer: egui::Pos2,
+    points: impl IntoIterator<Item = glam::Vec3>,
+    within: f32,
+) -> Option<usize> {
+    let eye = {
+        let mut c = *camera;
+        c.distance *= zoom_out;
+        c.eye_in_world()
+    };
+    let mut best: Option<(usize, f32, f32)> = None;
+    for (i, p) in points.into_iter().enumerate() {
+        if !p.is_finite() {
+            continue;
+        }
+        let Some(at) = to_screen(camera, zoom_out, rect, p) else {
+            continue;
+        };
+        let d = at.distance(pointer);
+        if d > within {
+            continue;
+        }
+        let depth = (p - eye).length();
+        // Nearer on screen wins; within a pixel, nearer to the eye.
+        let better = best.is_none_or(|(_, bd, bz)| d + 1.0 < bd || (d < bd + 1.0 && depth < bz));
+        if better {
+            best = Some((i, d, depth));
+        }
+    }
+    best.map(|(i, _, _)| i)
+}
+
 /// A 3D viewport widget: owns the renderer, its egui texture id and the camera.
 pub struct Viewport3d {
     /// Shared with the paint callback when the scene is drawn into egui's pass.
@@ -126,6 +182,11 @@ impl Viewport3d {
     }
 
     /// Whether the view is drawn into egui's pass rather than shown as a texture.
+    /// The zoom-out factor the view is drawn with (see [`Self::zoom_out`]).
+    pub fn drawn_zoom_out(&self) -> f32 {
+        self.zoom_out
+    }
+
     pub fn in_host_pass_mode(&self) -> bool {
         self.in_host_pass
     }
@@ -242,5 +303,40 @@ impl Viewport3d {
         if let Some((id, _)) = self.texture.take() {
             render_state.renderer.write().free_texture(&id);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The target lands at the view's centre; a point to the camera's right lands right of it;
+    /// the nearest of two points under the pointer is found, none when the pointer is away.
+    #[test]
+    fn points_land_where_the_camera_sees_them() {
+        let camera = OrbitCamera::new(crate::render::UpAxis::Z);
+        let rect = egui::Rect::from_min_size(egui::pos2(100.0, 50.0), egui::vec2(400.0, 300.0));
+        let centre = to_screen(&camera, 1.0, rect, camera.target).unwrap();
+        assert!(centre.distance(rect.center()) < 0.5, "{centre:?}");
+        let (right, _) = camera.screen_axes_in_world();
+        let east = to_screen(&camera, 1.0, rect, camera.target + right * 0.2).unwrap();
+        assert!(
+            east.x > centre.x + 5.0 && (east.y - centre.y).abs() < 0.5,
+            "{east:?}"
+        );
+        let points = [camera.target + right * 0.2, camera.target];
+        assert_eq!(
+            nearest_on_screen(&camera, 1.0, rect, centre, points, 8.0),
+            Some(1)
+        );
+        assert_eq!(
+            nearest_on_screen(&camera, 1.0, rect, east, points, 8.0),
+            Some(0)
+        );
+        let away = egui::pos2(rect.left() + 2.0, rect.top() + 2.0);
+        assert_eq!(
+            nearest_on_screen(&camera, 1.0, rect, away, points, 8.0),
+            None
+        );
     }
 }
