@@ -416,3 +416,25 @@ fn the_three_plane_angles_are_drawn_or_said_missing() {
         data.notes
     );
 }
+
+/// The box that divides by the body weight or mass is named for what the stack shows, and an
+/// angle alone shows none (degrees have nothing to divide).
+#[test]
+fn the_normalise_box_follows_the_stack() {
+    let dir = TempDir::new("norm-box");
+    let mut app = App::with_data_dir(Some(walking2_in(&dir)), Some(dir.path().to_path_buf()));
+    app.plots.set_stack(&["knee angle"]);
+    let mut h = harness(app);
+    h.run_steps(3);
+    for unit in ["% BW", "N·m/kg", "% BW, N·m/kg"] {
+        assert!(h.query_by_label(unit).is_none(), "{unit} beside an angle");
+    }
+    h.state_mut()
+        .plots
+        .set_stack(&["knee angle", "knee moment"]);
+    h.run_steps(3);
+    h.get_by_label("N·m/kg");
+    h.state_mut().plots.set_stack(&THREE);
+    h.run_steps(3);
+    h.get_by_label("% BW, N·m/kg");
+}

@@ -1598,16 +1598,20 @@ impl PlotsPanel {
             self.stack_menu_ui(ui);
             ui.separator();
             let stack = self.stack();
+            // Angles have nothing to divide: a stack of angles only shows no such box.
             let unit = match (
                 stack.iter().any(|c| c.is_grf()),
                 stack.iter().any(|c| !c.is_grf() && !c.is_angle()),
             ) {
-                (true, true) => "% BW, N·m/kg",
-                (false, true) => "N·m/kg",
-                _ => "% BW",
+                (true, true) => Some("% BW, N·m/kg"),
+                (false, true) => Some("N·m/kg"),
+                (true, false) => Some("% BW"),
+                (false, false) => None,
             };
-            ui.checkbox(&mut self.view.normalised, unit)
-                .on_hover_text("divided by the body weight (GRF) or the body mass (moments)");
+            if let Some(unit) = unit {
+                ui.checkbox(&mut self.view.normalised, unit)
+                    .on_hover_text("divided by the body weight (GRF) or the body mass (moments)");
+            }
             ui.checkbox(&mut self.view.gait_cycle, "% gait cycle")
                 .on_hover_text(
                     "each cycle from a heel strike to the next of the same foot, 0–100 %",
