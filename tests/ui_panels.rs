@@ -598,9 +598,9 @@ fn a_growing_stack_of_plots_gets_room() {
     assert!((height(&h) - three).abs() < 1.0, "the height is kept");
 }
 
-/// walking2 (whose markers leave the volume at both ends): the timeline's gaps row has a bar
-/// per run of a needed landmark's missing samples, each named with its frames and whether the
-/// spline filled it; every run the model reports is drawn.
+/// walking2 (whose markers leave the volume at both ends): every run of a needed landmark's
+/// missing samples that the model reports is found, and the timeline's gaps row draws them as
+/// spans of frames alike (fewer bars than runs), each named with its frames and landmarks.
 #[test]
 fn the_timeline_shows_the_gaps() {
     let dir = TempDir::new("gaps-row");
@@ -630,14 +630,21 @@ fn the_timeline_shows_the_gaps() {
             assert!(!r.filled);
         }
     }
-    let r = &runs[0];
-    h.get_by_label_contains(&format!(
-        "{}: {} frames, frames {}–{}",
-        r.label,
-        r.frames[1] - r.frames[0] + 1,
-        r.frames[0],
-        r.frames[1]
-    ));
+    // Drawn as spans of frames alike, each naming its frames and landmarks.
+    let spans = &l.facts.gap_spans;
+    assert!(
+        !spans.is_empty() && spans.len() < runs.len(),
+        "{} spans",
+        spans.len()
+    );
+    for g in spans {
+        h.get_by_label_contains(&format!(
+            "{} frames, frames {}–{}",
+            g.frames[1] - g.frames[0] + 1,
+            g.frames[0],
+            g.frames[1]
+        ));
+    }
 }
 
 /// What a hover over the 3D view names: every marker drawn, with the role the model read it as

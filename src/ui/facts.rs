@@ -104,6 +104,56 @@ pub struct TrialFacts {
     pub plate_contacts: Vec<PlateContact>,
     /// Where the landmarks the model needs are missing ([`gap_runs`], from the analysis).
     pub gaps: Vec<GapRun>,
+    /// The same, as the timeline draws it: one span per stretch of frames alike ([`gap_spans`]).
+    pub gap_spans: Vec<GapSpan>,
+}
+
+/// A stretch of frames where some needed landmark is missing: `filled` when every landmark
+/// missing there is filled by the spline, else some stay missing; the landmarks missing in it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GapSpan {
+    pub frames: [usize; 2],
+    pub filled: bool,
+    pub labels: Vec<String>,
+}
+
+/// The runs of [`gap_runs`] over a trial of `frames` frames as spans of frames alike (none,
+/// filled, missing): a row drawn with one bar per span (a bar per landmark's run drew dozens
+/// of overlapping bars where a trial's markers all leave the volume together).
+pub fn gap_spans(runs: &[GapRun], frames: usize) -> Vec<GapSpan> {
+    // 0: no gap; 1: filled only; 2: some landmark stays missing.
+    let mut state = vec![0u8; frames];
+    for r in runs {
+        let level = if r.filled { 1 } else { 2 };
+        for s in state.iter_mut().take(r.frames[1] + 1).skip(r.frames[0]) {
+            *s = (*s).max(level);
+        }
+    }
+    let mut out = Vec::new();
+    let mut f = 0;
+    while f < frames {
+        let level = state[f];
+        let start = f;
+        while f < frames && state[f] == level {
+            f += 1;
+        }
+        if level == 0 {
+            continue;
+        }
+        let frames = [start, f - 1];
+        let mut labels: Vec<String> = runs
+            .iter()
+            .filter(|r| r.frames[0] <= frames[1] && frames[0] <= r.frames[1])
+            .map(|r| r.label.clone())
+            .collect();
+        labels.dedup();
+        out.push(GapSpan {
+            frames,
+            filled: level == 1,
+            labels,
+        });
+    }
+    out
 }
 
 /// A run of frames where a landmark the model needs has no sample in the file: filled by the
@@ -407,6 +457,7 @@ impl TrialFacts {
             axes,
             plate_contacts: plate_contacts(trial, crate::events::Thresholds::default().force_n),
             gaps: Vec::new(),
+            gap_spans: Vec::new(),
         }
     }
 
@@ -545,5 +596,36 @@ mod tests {
                 run([n - 3, n - 1], false)
             ]
         );
+    }
+
+    /// Spans of frames alike: two landmarks' overlapping runs make one span, a filled run
+    /// inside a missing one does not split it, and a lone filled run is its own span.
+    #[test]
+    fn gap_spans_merge_the_runs() {
+        let run = |label: &str, frames: [usize; 2], filled: bool| GapRun {
+            label: label.into(),
+            frames,
+            filled,
+        };
+        let runs = [
+            run("A", [0, 9], false),
+            run("B", [0, 4], false),
+            run("C", [3, 5], true),
+            run("A", [20, 22], true),
+        ];
+        let spans = gap_spans(&runs, 30);
+        let span = |frames: [usize; 2], filled: bool, labels: &[&str]| GapSpan {
+            frames,
+            filled,
+            labels: labels.iter().map(|l| l.to_string()).collect(),
+        };
+        assert_eq!(
+            spans,
+            vec![
+                span([0, 9], false, &["A", "B", "C"]),
+                span([20, 22], true, &["A"])
+            ]
+        );
+        assert!(gap_spans(&[], 30).is_empty());
     }
 }

@@ -284,6 +284,7 @@ impl Shared {
             Ok(a) => super::facts::gap_runs(&l.trial, &a.model.gaps),
             Err(_) => Vec::new(),
         };
+        l.facts.gap_spans = super::facts::gap_spans(&l.facts.gaps, l.trial.frames());
         if let Ok(a) = &result {
             if let Some(m) = &a.measured {
                 let series: Vec<String> = super::facts::force_source(&l.trial)

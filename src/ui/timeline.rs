@@ -113,7 +113,7 @@ pub struct ExtraRows<'a> {
 /// The landmarks' gaps and the trial's clock (frame → s) for the gaps row.
 #[derive(Clone, Copy)]
 pub struct GapRows<'a> {
-    pub runs: &'a [super::facts::GapRun],
+    pub spans: &'a [super::facts::GapSpan],
     pub first_frame_time_s: f64,
     pub rate_hz: f64,
 }
@@ -137,7 +137,7 @@ pub fn label_track_ui(
     let extra_rows = usize::from(!file_events.is_empty())
         + usize::from(!contacts.is_empty())
         + usize::from(!bouts.is_empty())
-        + usize::from(!gaps.runs.is_empty());
+        + usize::from(!gaps.spans.is_empty());
     let (rect, background) = ui.allocate_exact_size(
         Vec2::new(
             width,
@@ -296,7 +296,7 @@ fn extra_rows_ui(
         );
         extra_top += EXTRA_ROW_HEIGHT;
     }
-    if !gaps.runs.is_empty() {
+    if !gaps.spans.is_empty() {
         gaps_row(ui, painter, row_at(extra_top), axis, gaps, id.with("gaps"));
         extra_top += EXTRA_ROW_HEIGHT;
     }
@@ -326,8 +326,8 @@ fn gaps_row(
         ui.visuals().weak_text_color(),
     );
     let time = |f: usize| gaps.first_frame_time_s + f as f64 / gaps.rate_hz.max(1e-9);
-    for (i, g) in gaps.runs.iter().enumerate() {
-        // A run covers its frames' whole sample periods (a one-frame gap is not zero wide).
+    for (i, g) in gaps.spans.iter().enumerate() {
+        // A span covers its frames' whole sample periods (a one-frame gap is not zero wide).
         let (t0, t1) = (time(g.frames[0]), time(g.frames[1] + 1));
         if t1 < axis.t0 || t0 > axis.t1 {
             continue;
@@ -335,12 +335,12 @@ fn gaps_row(
         let (a, z) = (axis.x(t0.max(axis.t0)), axis.x(t1.min(axis.t1)));
         let bar =
             Rect::from_x_y_ranges(a..=z.max(a + 2.0), row.y_range()).shrink2(Vec2::new(0.0, 3.0));
-        let colour = if g.filled { GAP_FILLED } else { GAP_MISSING };
-        painter.rect_filled(bar, 1.0, colour.gamma_multiply(0.7));
+        painter.rect_filled(bar, 1.0, if g.filled { GAP_FILLED } else { GAP_MISSING });
         let frames = g.frames[1] - g.frames[0] + 1;
+        let shown: Vec<&str> = g.labels.iter().take(8).map(String::as_str).collect();
+        let more = g.labels.len().saturating_sub(shown.len());
         let what = format!(
-            "{}: {} {}, frames {}–{} ({:.3}–{:.3} s){}",
-            g.label,
+            "{} {}, frames {}–{} ({:.3}–{:.3} s): {} {}{}",
             frames,
             if frames == 1 { "frame" } else { "frames" },
             g.frames[0],
@@ -348,9 +348,15 @@ fn gaps_row(
             t0,
             t1,
             if g.filled {
-                ": filled by the spline"
+                "filled by the spline:"
             } else {
-                ": missing (the centres on it have no value)"
+                "missing (the centres on them have no value):"
+            },
+            shown.join(", "),
+            if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
             }
         );
         let resp = ui.interact(bar, id.with(i), Sense::hover());

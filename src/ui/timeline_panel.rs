@@ -105,7 +105,7 @@ fn labels_ui(ui: &mut egui::Ui, s: &mut Shared, span: (f64, f64), now: f64) {
                 _ => &[],
             },
             gaps: timeline::GapRows {
-                runs: &l.facts.gaps,
+                spans: &l.facts.gap_spans,
                 first_frame_time_s: l.trial.first_frame_time_s,
                 rate_hz: l.trial.point_rate_hz,
             },
