@@ -53,7 +53,7 @@ pub struct LegAxes {
     pub alignment_device: bool,
 }
 
-/// Both legs' axes (the per-frame data of [`crate::model::pipeline::Motion`]).
+/// Both legs' axes (per frame; the three-plane angles read them as the model is made).
 #[derive(Clone, Debug, Default)]
 pub struct JointAxes {
     pub right: LegAxes,
@@ -205,15 +205,10 @@ pub fn find(found: &Found, markers: &Markers, centres: &Centres) -> JointAxes {
     let leg = |side: Side| {
         let p = if side == Side::Left { "l" } else { "r" };
         let c = |n: &str| centres.trajectory(&format!("{p}_{n}"));
-        let s = if side == Side::Left { "L" } else { "R" };
+        // The device's labels as the landmark table reads any label (prefix, case, separators).
         let device = markers.labels.iter().any(|l| {
-            let n = l
-                .rsplit(':')
-                .next()
-                .unwrap_or(l)
-                .trim()
-                .to_ascii_uppercase();
-            ["KAX", "KD1", "KD2"].iter().any(|k| n == format!("{s}{k}"))
+            let n = crate::model::landmarks::normalise(l);
+            ["kax", "kd1", "kd2"].iter().any(|k| n == format!("{p}{k}"))
         });
         let l = Leg {
             found,

@@ -109,11 +109,6 @@ pub struct Motion {
     pub centres: Centres,
     #[serde(skip)]
     pub angles: Angles,
-    /// Per leg, the knee's and ankle's flexion axes and the forefoot's lateral axis per frame,
-    /// where the landmarks give them ([`crate::model::axes`]); the angles out of the sagittal
-    /// plane read them.
-    #[serde(skip)]
-    pub axes: JointAxes,
     /// Needed landmarks with gaps: what was filled and what stays missing at the trial's ends.
     pub gaps: Vec<GapReport>,
     /// The largest change of each leg bone's and the trunk's length from one frame to the next,
@@ -592,9 +587,9 @@ fn track_once(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError>
         }
     }
     let mut t = track_centres(trial, set, centres, pelvis.as_ref(), calibrated, opts)?;
+    // The axes are read here only, by the angles out of the sagittal plane.
     let m = &mut t.motion;
     angles::three_planes(&mut m.angles, &m.centres, pelvis.as_ref(), &axes, up);
-    m.axes = axes;
     t.motion.gaps = filled;
     t.notes = notes;
     t.found = found;

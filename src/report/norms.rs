@@ -230,6 +230,13 @@ fn band_from(q: usize, trials: &[NormTrial]) -> String {
 /// straightens it in mid-stance), °. Set from that definition, not from the corpus.
 pub const CROUCH_DEG: f64 = 30.0;
 
+/// Why a crouch gait is left out, `least_deg` its knee's least flexion over stance.
+fn crouch_reason(least_deg: f64) -> String {
+    format!(
+        "a crouch gait: the knee stays flexed {least_deg:.0}° or more through stance (mean over its cycles), past the {CROUCH_DEG:.0}° of a crouch (Perry & Burnfield 2010): not a healthy adult walk"
+    )
+}
+
 /// The least knee flexion over stance (10–50 % of the cycle), mean over a trial's knee cycles, °;
 /// `None` without cycles.
 fn crouch_deg(knee_cycles: &[Cycle]) -> Option<f64> {
@@ -258,16 +265,11 @@ pub fn compute(corpus_dir: &Path) -> Result<Norms> {
             Ok((row, _)) if row.left_cycles + row.right_cycles == 0 => {
                 excluded.push((file, "no complete gait cycle".into()));
             }
-            Ok((_, cs)) if crouch_deg(&cs[1]).is_some_and(|k| k > CROUCH_DEG) => {
-                let least = crouch_deg(&cs[1]).unwrap_or(f64::NAN);
-                excluded.push((
-                    file,
-                    format!(
-                        "a crouch gait: the knee stays flexed {least:.0}° or more through stance (mean over its cycles), past the {CROUCH_DEG:.0}° of a crouch (Perry & Burnfield 2010): not a healthy adult walk"
-                    ),
-                ));
-            }
             Ok((row, cs)) => {
+                if let Some(least) = crouch_deg(&cs[1]).filter(|k| *k > CROUCH_DEG) {
+                    excluded.push((file, crouch_reason(least)));
+                    continue;
+                }
                 trials.push(row);
                 for (p, c) in pooled.iter_mut().zip(cs) {
                     p.extend(c);

@@ -146,15 +146,13 @@ impl PlotChoice {
     /// The quantity of the stored normative bands this choice is drawn against
     /// ([`crate::events::cycles::Norms`]), if any.
     pub fn norm_quantity(self) -> Option<&'static str> {
+        // An angle's band is stored under the model's name for it (the stored norms say which
+        // angles they band; the others get a note).
         match self {
-            PlotChoice::HipAngle => Some("hip_flexion_deg"),
-            PlotChoice::KneeAngle => Some("knee_flexion_deg"),
-            PlotChoice::AnkleAngle => Some("ankle_dorsiflexion_deg"),
-            PlotChoice::HipAdduction => Some("hip_adduction_deg"),
             PlotChoice::Hip => Some("hip_moment_nm_per_kg"),
             PlotChoice::Knee => Some("knee_moment_nm_per_kg"),
             PlotChoice::Ankle => Some("ankle_moment_nm_per_kg"),
-            _ => None,
+            _ => self.angle_field(),
         }
     }
 
