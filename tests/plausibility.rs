@@ -462,3 +462,43 @@ fn braking_then_propulsion_asks_steady_stances_only() {
         assert_not_valid_by(&a, CheckId::BrakingThenPropulsion);
     }
 }
+
+/// Cavagna's energy phase on real captures, plates withheld: every walk's pelvis exchanges height
+/// for speed (r < 0), every run's rises and falls with it (r ≥ 0.5); 100STYLE's run, whose
+/// inertial suit's feet stay within a few centimetres of the floor in its short flights (the
+/// feet's heights put both feet down on 62 % of its frames: walking), is a run by its body.
+/// The walks are 8 captures of 6 labs and the runs 2 of 2 (Hamner's treadmill, 100STYLE's
+/// Xsens), none looked at before [`ENERGY_PHASE_R`] was set.
+#[test]
+fn the_energy_phase_tells_walking_from_running() {
+    use locoproof::dynamics::gait::ENERGY_PHASE_R;
+    let walks = WALKS.iter().copied().chain([
+        "corpus/sample_04__sub_labels.c3d",
+        "corpus/sample_28__type1.C3D",
+        "bvh/cmu_08_08_walk.bvh",
+    ]);
+    for name in walks {
+        let a = judge(&open(name));
+        let g = &a.validation.gait;
+        let r = g
+            .energy_phase_r
+            .unwrap_or_else(|| panic!("{name}: no phase"));
+        eprintln!("{name}: r {r:+.2}, {}", g.why);
+        assert!(r < 0.0, "{name}: r {r}");
+        assert_eq!(g.kind, GaitKind::Walking, "{name}: {}", g.why);
+    }
+    for name in [RUN, "bvh/100style_neutral_fr_run.bvh"] {
+        let a = judge(&open(name));
+        let g = &a.validation.gait;
+        let r = g
+            .energy_phase_r
+            .unwrap_or_else(|| panic!("{name}: no phase"));
+        eprintln!("{name}: r {r:+.2}, {}", g.why);
+        assert!(r >= ENERGY_PHASE_R, "{name}: r {r}");
+        assert_eq!(g.kind, GaitKind::Running, "{name}: {}", g.why);
+    }
+    let style = judge(&open("bvh/100style_neutral_fr_run.bvh"));
+    let g = &style.validation.gait;
+    assert!(g.double_support_share > 0.5, "{}", g.why);
+    assert!(g.why.contains("Cavagna"), "{}", g.why);
+}

@@ -209,7 +209,9 @@ impl Prepared {
         } else {
             walk.pelvis_speed_m_s
         };
-        let gait = gait::recognise(motion, trial.vertical_axis.unit(), speed);
+        let belt = DVec3::from_array(walk.belt_velocity_m_s);
+        let (up, rate) = (trial.vertical_axis.unit(), trial.point_rate_hz);
+        let gait = gait::recognise(motion, up, speed, belt, rate);
         Prepared { input, walk, gait }
     }
 }

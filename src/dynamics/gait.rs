@@ -56,6 +56,8 @@ pub struct Gait {
     pub double_support_share: f64,
     /// Horizontal speed of the pelvis over the ground (relative to a treadmill's belt), m/s.
     pub speed_m_s: f64,
+    /// [`energy_phase`]'s correlation (negative: walking's exchange; positive: running's).
+    pub energy_phase_r: Option<f64>,
     pub why: String,
 }
 
@@ -83,8 +85,57 @@ pub fn leg_length_m(model: &Motion) -> f64 {
 pub use crate::kinematics::signal::percentile;
 
 /// Recognises the gait of a model's motion. `speed_m_s` is the walking speed (pelvis over the
-/// ground, or the belt's on a treadmill).
-pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
+/// ground, or the belt's on a treadmill), `belt_m_s` the treadmill belt's velocity (zero over
+/// ground). The feet's heights give the gait; where they name walking or running and the
+/// pelvis' [`energy_phase`] is decisive (|r| ≥ [`ENERGY_PHASE_R`]) and names the other, the
+/// phase decides: feet whose markers or joints do not show their clearance (an inertial suit's
+/// flat feet) mislead the heights, not the body.
+pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64, belt_m_s: DVec3, rate_hz: f64) -> Gait {
+    let by_heights = recognise_by_heights(model, up, speed_m_s);
+    let r = energy_phase(model, up, belt_m_s, rate_hz);
+    let by_energy = r.and_then(|r| {
+        if r <= -ENERGY_PHASE_R {
+            Some(GaitKind::Walking)
+        } else if r >= ENERGY_PHASE_R {
+            Some(GaitKind::Running)
+        } else {
+            None
+        }
+    });
+    let gait = Gait {
+        energy_phase_r: r,
+        ..by_heights
+    };
+    // The phase tells a pendulum from a spring; whether the motion is a gait at all (steady,
+    // cyclic, on level ground) is for the heights and the events to say.
+    let named = matches!(gait.kind, GaitKind::Walking | GaitKind::Running);
+    match by_energy {
+        Some(kind) if named && gait.kind != kind => Gait {
+            kind,
+            why: format!(
+                "{}; the pelvis' height and speed {} (r = {:+.2}, Cavagna's energy phase): {}",
+                gait.why,
+                if kind == GaitKind::Walking {
+                    "exchange, as a pendulum's"
+                } else {
+                    "rise and fall together, as a spring's"
+                },
+                r.unwrap_or(f64::NAN),
+                kind.name()
+            ),
+            ..gait
+        },
+        _ => gait,
+    }
+}
+
+/// The correlation beyond which [`energy_phase`] tells the gait: half the variance of the
+/// pelvis' height explained by its speed, the sign telling pendulum from spring (a round bound set
+/// a priori; the corpus walks measured −0.66 to −0.96 and the runs +0.43 to +0.88, a turning
+/// or stopping walk −0.27 to +0.31).
+pub const ENERGY_PHASE_R: f64 = 0.5;
+
+fn recognise_by_heights(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
     let c = &model.centres;
     let up_m = UP_LEG * leg_length_m(model);
     // Each foot's clearance: the lower of its heel's and toe's heights above their own floors
@@ -106,6 +157,7 @@ pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
             flight_share: f64::NAN,
             double_support_share: f64::NAN,
             speed_m_s,
+            energy_phase_r: None,
             why: "the feet are not tracked".into(),
         };
     };
@@ -174,6 +226,7 @@ pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
         flight_share: flight,
         double_support_share: double,
         speed_m_s,
+        energy_phase_r: None,
         why,
     }
 }
@@ -240,6 +293,78 @@ pub fn agreed_with_events(
     }
 }
 
+/// Cavagna's energy phase: the correlation over the trial between the pelvis' height and its
+/// horizontal speed (relative to `belt_m_s`), each less its centred moving average over
+/// [`PHASE_WINDOW_S`]. Walking exchanges the two (a pendulum: highest and slowest at
+/// mid-stance), r < 0; running stores and returns both in the tendons (a spring: lowest and
+/// slowest at mid-stance), r > 0 (Cavagna, Heglund & Taylor 1977). `None` under two windows
+/// of frames, or one with the pelvis tracked.
+pub fn energy_phase(model: &Motion, up: DVec3, belt_m_s: DVec3, rate_hz: f64) -> Option<f64> {
+    let c = &model.centres;
+    let (r, l) = (c.trajectory("r_hip")?, c.trajectory("l_hip")?);
+    let p: Vec<DVec3> = r.iter().zip(l).map(|(a, b)| (*a + *b) * 0.5).collect();
+    let n = p.len();
+    let w = (PHASE_WINDOW_S * rate_hz).round() as usize;
+    if w < 4 || n < 2 * w {
+        return None;
+    }
+    let h: Vec<f64> = p.iter().map(|x| x.dot(up)).collect();
+    let s: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let v = (p[b] - p[a]) * rate_hz / (b - a).max(1) as f64 - belt_m_s;
+            (v - up * v.dot(up)).length()
+        })
+        .collect();
+    phase_of(&h, &s, w)
+}
+
+/// The correlation of `h` and `s`, each less its centred moving average over `w` frames (frames
+/// without a full window or not finite left out); `None` under `w` frames left.
+fn phase_of(h: &[f64], s: &[f64], w: usize) -> Option<f64> {
+    let n = h.len().min(s.len());
+    let detrend = |x: &[f64]| -> Vec<f64> {
+        // Prefix sums of the finite values and of their count: each window's mean in O(1).
+        let (mut sum, mut count) = (vec![0.0; n + 1], vec![0usize; n + 1]);
+        for i in 0..n {
+            let ok = x[i].is_finite();
+            sum[i + 1] = sum[i] + if ok { x[i] } else { 0.0 };
+            count[i + 1] = count[i] + usize::from(ok);
+        }
+        (0..n)
+            .map(|i| {
+                if i < w / 2 || i + w / 2 >= n {
+                    return f64::NAN;
+                }
+                let (a, b) = (i - w / 2, i + w / 2 + 1);
+                let k = count[b] - count[a];
+                if k < w / 2 {
+                    return f64::NAN;
+                }
+                x[i] - (sum[b] - sum[a]) / k as f64
+            })
+            .collect()
+    };
+    let (hd, sd) = (detrend(h), detrend(s));
+    let pairs: Vec<(f64, f64)> = hd
+        .iter()
+        .zip(&sd)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    if pairs.len() < w {
+        return None;
+    }
+    let (sxy, sxx, syy) = pairs.iter().fold((0.0, 0.0, 0.0), |(xy, xx, yy), (x, y)| {
+        (xy + x * y, xx + x * x, yy + y * y)
+    });
+    let r = sxy / (sxx * syy).sqrt();
+    r.is_finite().then_some(r)
+}
+
+/// The window of [`energy_phase`]'s moving averages: a stride of a slow walk.
+pub const PHASE_WINDOW_S: f64 = 0.8;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -250,6 +375,7 @@ mod tests {
             flight_share: 0.5,
             double_support_share: 0.2,
             speed_m_s: 1.2,
+            energy_phase_r: None,
             why: "neither walking nor running".into(),
         }
     }
@@ -259,6 +385,32 @@ mod tests {
         (0..n)
             .map(|i| ((i + period - from) % period < stance).then_some(0.5))
             .collect()
+    }
+
+    /// A pendulum (highest when slowest) is negative, a spring (lowest when slowest) positive,
+    /// whatever the trend of the speed; too short a series, or one not a number, has none.
+    #[test]
+    fn the_energy_phase_tells_a_pendulum_from_a_spring() {
+        let (rate, f) = (100.0, 1.8);
+        let t: Vec<f64> = (0..400).map(|i| i as f64 / rate).collect();
+        let wave: Vec<f64> = t
+            .iter()
+            .map(|t| (std::f64::consts::TAU * f * t).cos())
+            .collect();
+        let h: Vec<f64> = wave.iter().map(|c| 0.95 + 0.02 * c).collect();
+        let speeding = |sign: f64| -> Vec<f64> {
+            t.iter()
+                .zip(&wave)
+                .map(|(t, c)| 1.0 + 0.2 * t + sign * 0.1 * c)
+                .collect()
+        };
+        let w = (PHASE_WINDOW_S * rate) as usize;
+        let pendulum = phase_of(&h, &speeding(-1.0), w).unwrap();
+        let spring = phase_of(&h, &speeding(1.0), w).unwrap();
+        assert!(pendulum < -0.99, "{pendulum}");
+        assert!(spring > 0.99, "{spring}");
+        assert_eq!(phase_of(&h[..w / 2], &speeding(1.0)[..w / 2], w), None);
+        assert_eq!(phase_of(&[f64::NAN; 400], &speeding(1.0), w), None);
     }
 
     #[test]

@@ -9,7 +9,6 @@ use serde::Serialize;
 pub enum CheckId {
     // Physics, every motion whatever its gait (no plates needed).
     GroundOnlyPushes,
-    SupportNeedsAFoot,
     StanceFootOnFloor,
     StanceFootStill,
     PlantedFootLevel,
@@ -51,9 +50,8 @@ pub enum Family {
 }
 
 impl CheckId {
-    pub const ALL: [CheckId; 26] = [
+    pub const ALL: [CheckId; 25] = [
         CheckId::GroundOnlyPushes,
-        CheckId::SupportNeedsAFoot,
         CheckId::StanceFootOnFloor,
         CheckId::StanceFootStill,
         CheckId::PlantedFootLevel,
@@ -84,7 +82,6 @@ impl CheckId {
     pub fn as_str(self) -> &'static str {
         match self {
             CheckId::GroundOnlyPushes => "ground_only_pushes",
-            CheckId::SupportNeedsAFoot => "support_needs_a_foot",
             CheckId::StanceFootOnFloor => "stance_foot_on_floor",
             CheckId::StanceFootStill => "stance_foot_still",
             CheckId::PlantedFootLevel => "planted_foot_level",
@@ -117,7 +114,6 @@ impl CheckId {
         use CheckId::*;
         match self {
             GroundOnlyPushes => "pushes",
-            SupportNeedsAFoot => "support",
             StanceFootOnFloor => "on floor",
             StanceFootStill => "skate",
             PlantedFootLevel => "lift/sink",
@@ -141,10 +137,11 @@ impl CheckId {
     pub fn family(self) -> Family {
         use CheckId::*;
         match self {
-            GroundOnlyPushes | SupportNeedsAFoot | StanceFootOnFloor | StanceFootStill
-            | PlantedFootLevel | BonesKeepTheirLength | MotionIsContinuous | FloorIsLevel
-            | FrictionCone | FlightIsFreeFall | CopInSupport | FlightSpinIsConstant
-            | StandingFootStill => Family::Physics,
+            GroundOnlyPushes | StanceFootOnFloor | StanceFootStill | PlantedFootLevel
+            | BonesKeepTheirLength | MotionIsContinuous | FloorIsLevel | FrictionCone
+            | FlightIsFreeFall | CopInSupport | FlightSpinIsConstant | StandingFootStill => {
+                Family::Physics
+            }
             VerticalDoubleHump
             | VerticalPeakWalking
             | ForeAftRange

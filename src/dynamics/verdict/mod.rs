@@ -8,8 +8,8 @@
 //! check fails, `cannot judge` when no check failed but one that the gait needs could not be
 //! made, and `valid` otherwise.
 //!
-//! Which checks: physics for every motion (the ground only pushes; no support without a foot
-//! down; a stance foot stays on the floor and does not slide; a flight is a free fall); the
+//! Which checks: physics for every motion (the ground only pushes; a stance foot stays on the
+//! floor and does not slide; a flight, no foot on the ground by any sign, is a free fall); the
 //! walking literature for a walk (the paper's double hump, vertical three times fore-aft,
 //! braking then propulsion, lateral force small and mostly medial, stance about 60 % of the
 //! cycle, vertical peaks and cadence of walking); the running literature for a run (one main
@@ -587,8 +587,6 @@ pub fn validate(inp: &Input) -> Validation {
         }
         GaitKind::Running => {
             checks.extend(running_checks(inp, &st));
-            // A run's flights are free falls; the generic support check says the same.
-            checks.retain(|c| c.id != CheckId::SupportNeedsAFoot);
             needed.extend([CheckId::VerticalPeakRunning, CheckId::FlightIsFreeFall]);
         }
         GaitKind::Standing | GaitKind::Other => {}

@@ -9,8 +9,9 @@ pub const BONE_JUMP_LEG: f64 = 0.02;
 /// How far the feet's lowest point may move over the trial, as a share of the leg.
 pub const FLOOR_DRIFT_LEG: f64 = 0.04;
 
-/// Physics: the ground only pushes, no support without a foot down, flights fall freely, stance
-/// feet stay on the floor and do not slide.
+/// Physics: the ground only pushes, stance feet stay on the floor, bones keep their length, the
+/// floor stays at one level (the flights' free fall and the planted feet's glide are
+/// `planted`'s).
 /// The physics checks, and whether the ground was found not level (then the checks made for
 /// level ground cannot judge).
 pub(super) struct Physics {
@@ -29,13 +30,6 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
         "≥ −0.1 BW",
         PHYSICS,
         false,
-    );
-    let mut support = Builder::new(
-        CheckId::SupportNeedsAFoot,
-        "no support without a foot on the ground",
-        "≤ 0.2 BW with no foot down",
-        PHYSICS,
-        true,
     );
     // Runs of frames within a span, to report them compactly.
     let runs = |span: std::ops::Range<usize>, mask: &dyn Fn(usize) -> bool| {
@@ -61,18 +55,6 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
             format!("frames {}–{}: down to {m:.2} BW", r[0], r[1])
         });
     }
-    let airborne =
-        |i: usize| inp.contacts.left[i].is_none() && inp.contacts.right[i].is_none() && finite(i);
-    let flights = runs(known.clone(), &airborne);
-    for r in &flights {
-        let m = max((r[0]..=r[1]).map(|i| inp.total_force_n[i].length())) / bw;
-        support.item(*r, m, m <= 0.2, || {
-            format!(
-                "frames {}–{}: {m:.2} BW needed with no foot down",
-                r[0], r[1]
-            )
-        });
-    }
     let mut checks = vec![
         pull.done(&if !whole.is_empty() {
             "no frame with a foot down by the events inside the frames judged".to_string()
@@ -93,14 +75,7 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
                 crate::dynamics::TRIM_S
             )
         }),
-        support.done("a foot has no detected event: the feet's state is unknown"),
     ];
-    // With events but no flight at all (walking), the support check passes.
-    if flights.is_empty() && !known.is_empty() {
-        let c = checks.last_mut().unwrap_or_else(|| unreachable!());
-        c.status = Status::Pass;
-        c.detail = "a foot is on the ground at every frame".into();
-    }
     let mut float = stance_on_floor_check(inp);
     checks.push(bone_check(inp));
     let mut floor = floor_check(inp);
