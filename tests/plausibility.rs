@@ -502,3 +502,91 @@ fn the_energy_phase_tells_walking_from_running() {
     assert!(g.double_support_share > 0.5, "{}", g.why);
     assert!(g.why.contains("Cavagna"), "{}", g.why);
 }
+
+/// Events that miss a toe off and the next heel strike merge two stances of a foot into one that
+/// holds a swing: the literature's shapes are not asked of it, nor of the other foot's stances
+/// over it (the estimate shares the body's force between the feet the events put down), and a
+/// note says so; the same walk with its events whole gets no such note. sub_labels' own
+/// detected events, given as the file's (a run's merged stance is a walking bout already: its
+/// feet both down, left out of the running shapes by the bouts).
+#[test]
+fn a_stance_that_holds_a_swing_is_not_judged_by_the_shapes() {
+    use locoproof::trial::{Event, Side};
+    let t = open("corpus/sample_04__sub_labels.c3d");
+    let auto = judge(&t);
+    let labelled = |left_to: &[f64], left_hs: &[f64]| {
+        let ev = |label: &str, context, time_s: f64| Event {
+            label: label.into(),
+            context,
+            time_s,
+            frame: (time_s * t.point_rate_hz).round() as i64,
+        };
+        let e = &auto.events;
+        let mut out: Vec<Event> = left_hs
+            .iter()
+            .map(|&s| ev("Foot Strike", Side::Left, s))
+            .collect();
+        out.extend(left_to.iter().map(|&s| ev("Foot Off", Side::Left, s)));
+        out.extend(
+            e.right
+                .heel_strike
+                .iter()
+                .map(|&s| ev("Foot Strike", Side::Right, s)),
+        );
+        out.extend(
+            e.right
+                .toe_off
+                .iter()
+                .map(|&s| ev("Foot Off", Side::Right, s)),
+        );
+        let mut t = t.clone();
+        t.events = out;
+        let opts = AnalysisOptions {
+            events: Some("file".into()),
+            ..Default::default()
+        };
+        analysis::analyze(&t, &opts).unwrap()
+    };
+    let (hs, to) = (&auto.events.left.heel_strike, &auto.events.left.toe_off);
+    eprintln!("left heel strikes {hs:?}, toe offs {to:?}");
+    let note = |a: &Analysis| {
+        a.validation
+            .notes
+            .iter()
+            .any(|n| n.contains("hold a swing of their foot"))
+    };
+    let whole = labelled(to, hs);
+    assert!(!note(&whole), "{:?}", whole.validation.notes);
+    // The first toe off after the first heel strike past 2 s (inside the running bout), and
+    // the heel strike after it, dropped.
+    let first = 0;
+    let k = to.iter().position(|&x| x > hs[first]).unwrap();
+    let next = hs.iter().position(|&x| x > to[k]).unwrap();
+    let (mut to2, mut hs2) = (to.clone(), hs.clone());
+    to2.remove(k);
+    hs2.remove(next);
+    let merged = labelled(&to2, &hs2);
+    assert!(note(&merged), "{:?}", merged.validation.notes);
+    assert_ne!(
+        merged.validation.verdict,
+        Verdict::NotValid,
+        "{:?}",
+        merged.validation.reasons
+    );
+    // No shape check judges a stance over the merged one's frames; with the events whole, the
+    // double hump judged stances there.
+    let frame = |t_s: f64| (t_s * t.point_rate_hz).round() as usize;
+    let (a, b) = (frame(hs[0]), frame(to2[k]));
+    let over = |an: &Analysis, id: CheckId| {
+        let c = an.validation.checks.iter().find(|c| c.id == id).unwrap();
+        c.frames.iter().filter(|r| r[0] < b && a < r[1]).count()
+    };
+    for id in [
+        CheckId::VerticalDoubleHump,
+        CheckId::ForeAftRange,
+        CheckId::StanceShareWalking,
+    ] {
+        assert_eq!(over(&merged, id), 0, "{id}");
+    }
+    assert!(over(&whole, CheckId::VerticalDoubleHump) >= 2);
+}

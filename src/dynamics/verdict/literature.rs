@@ -327,8 +327,13 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
     [hump, peak, fore_c, brake, lat_c, stance]
 }
 
-/// The checks of a walk's estimated ground reactions, per complete stance.
-pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, WalkingBounds) {
+/// The checks of a walk's estimated ground reactions, per complete stance of `st`; the cadence
+/// counts the heel strikes of `all` (every stance in the gait, a merged one too).
+pub(super) fn walking_checks(
+    inp: &Input,
+    st: &[StanceSpan],
+    all: &[StanceSpan],
+) -> (Vec<Check>, WalkingBounds) {
     let (est, bounds) = walking_shapes(inp, st);
     let (lower, top, fore, lat, plates_brake) = (
         bounds.lower,
@@ -412,7 +417,7 @@ pub(super) fn walking_checks(inp: &Input, st: &[StanceSpan]) -> (Vec<Check>, Wal
         }),
         lat_c.done(none),
         stance.done("no complete gait cycle"),
-        cadence_check(st, inp.bouts, 60.0, 140.0, "walking", inp.leg_m),
+        cadence_check(all, inp.bouts, 60.0, 140.0, "walking", inp.leg_m),
     ];
     (checks, bounds)
 }
@@ -480,8 +485,8 @@ fn cadence_check(
     b.done("fewer than two heel strikes")
 }
 
-/// The checks of a run's estimated ground reactions.
-pub(super) fn running_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
+/// The checks of a run's estimated ground reactions (`st` and `all` as for a walk).
+pub(super) fn running_checks(inp: &Input, st: &[StanceSpan], all: &[StanceSpan]) -> Vec<Check> {
     let bw = inp.body_weight_n;
     let mut peak = Builder::new(
         CheckId::VerticalPeakRunning,
@@ -524,6 +529,6 @@ pub(super) fn running_checks(inp: &Input, st: &[StanceSpan]) -> Vec<Check> {
     vec![
         peak.done(none),
         stance.done("no complete gait cycle"),
-        cadence_check(st, inp.bouts, 140.0, 220.0, "running", inp.leg_m),
+        cadence_check(all, inp.bouts, 140.0, 220.0, "running", inp.leg_m),
     ]
 }

@@ -287,6 +287,7 @@ impl Input<'_> {
 pub const OBSERVED_MARGIN_S: f64 = 0.1;
 
 /// One complete stance of one foot: frames `[a, b)`, and the next heel strike's time.
+#[derive(Clone)]
 struct StanceSpan {
     side: Side,
     a: usize,
@@ -464,6 +465,48 @@ fn stances_in_gait(inp: &Input) -> (Vec<StanceSpan>, Vec<StanceSpan>) {
     stances(inp).into_iter().partition(|s| in_gait(s))
 }
 
+/// The stances the literature's shapes judge, and those they leave: a stance that holds a swing
+/// of its foot is two stances the detectors merged, so its shapes are not asked of it, nor of
+/// the other foot's stances over it (the estimate shares the body's force between the feet the
+/// events put down).
+fn unmerged(
+    inp: &Input,
+    feet: &[FootContact; 2],
+    st: Vec<StanceSpan>,
+) -> (Vec<StanceSpan>, Vec<StanceSpan>) {
+    let merged_at: Vec<[usize; 2]> = st
+        .iter()
+        .filter(|s| planted::swing_inside(inp, foot_of(feet, s), s.a, s.b).is_some())
+        .map(|s| [s.a, s.b])
+        .collect();
+    st.into_iter()
+        .partition(|s| !merged_at.iter().any(|m| m[0] < s.b && s.a < m[1]))
+}
+
+fn foot_of<'a>(feet: &'a [FootContact; 2], s: &StanceSpan) -> &'a FootContact {
+    &feet[usize::from(s.side == Side::Right)]
+}
+
+/// What [`unmerged`] left out, said.
+fn merged_note(inp: &Input, feet: &[FootContact; 2], merged: &[StanceSpan]) -> String {
+    let holding = merged
+        .iter()
+        .find_map(|s| Some((s, planted::swing_inside(inp, foot_of(feet, s), s.a, s.b)?)));
+    let first = holding
+        .map(|(s, w)| {
+            format!(
+                "; the first, the {:?} stance at frame {}, swings at frames {}–{}",
+                s.side, s.a, w[0], w[1]
+            )
+        })
+        .unwrap_or_default();
+    format!(
+        "{} stance(s) by the events hold a swing of their foot, or overlap one that does (up and moving for {:.2} s or more: a toe off and a heel strike the detectors missed{first}): the literature's shapes of one stance are not asked of them",
+        merged.len(),
+        planted::MIN_SWING_S,
+    )
+}
+
 /// On a skeleton the checks whose bounds were measured on lab markers report, not judge.
 fn on_a_skeleton(checks: &mut [Check], needed: &mut Vec<CheckId>, notes: &mut Vec<String>) {
     // The planted feet's bounds were measured on markers of lab captures; a skeleton's foot
@@ -561,6 +604,9 @@ fn decide(checks: &[Check], needed: &[CheckId]) -> (Verdict, Vec<String>) {
 pub fn validate(inp: &Input) -> Validation {
     let (st, off_bouts) = stances_in_gait(inp);
     let feet = [foot_contact(inp, 0), foot_contact(inp, 1)];
+    // The cadence counts every heel strike the events give.
+    let all = st.clone();
+    let (st, merged) = unmerged(inp, &feet, st);
     let physics = physics_checks(inp, mean_rise_m_s(inp, &feet));
     let mut checks = physics.checks;
     let gait = inp.gait.kind;
@@ -580,13 +626,13 @@ pub fn validate(inp: &Input) -> Validation {
     let mut walking_bounds = None;
     match gait {
         GaitKind::Walking => {
-            let (walk, bounds) = walking_checks(inp, &st);
+            let (walk, bounds) = walking_checks(inp, &st, &all);
             checks.extend(walk);
             walking_bounds = Some(bounds);
             needed.extend([CheckId::VerticalDoubleHump, CheckId::StanceShareWalking]);
         }
         GaitKind::Running => {
-            checks.extend(running_checks(inp, &st));
+            checks.extend(running_checks(inp, &st, &all));
             needed.extend([CheckId::VerticalPeakRunning, CheckId::FlightIsFreeFall]);
         }
         GaitKind::Standing | GaitKind::Other => {}
@@ -607,6 +653,9 @@ pub fn validate(inp: &Input) -> Validation {
             crate::dynamics::bouts::describe(inp.bouts),
             gait.name()
         ));
+    }
+    if a_gait && !merged.is_empty() {
+        notes.push(merged_note(inp, &feet, &merged));
     }
     if inp.skeleton {
         on_a_skeleton(&mut checks, &mut needed, &mut notes);

@@ -406,6 +406,25 @@ fn friction_check(inp: &Input, feet: &[FootContact; 2]) -> Check {
     b.done("no frame with a planted foot bearing half the body weight")
 }
 
+/// The longest stretch of frames `[a, b)` where `foot` swings, if it lasts [`MIN_SWING_S`] or
+/// more: neither slow nor within the gait's "up" height of its floor (a stance by the events that
+/// holds a swing: a toe off and a heel strike the detectors missed, as on a slow walk whose toes
+/// barely clear the floor).
+pub(super) fn swing_inside(
+    inp: &Input,
+    foot: &FootContact,
+    a: usize,
+    b: usize,
+) -> Option<[usize; 2]> {
+    let up_m = crate::dynamics::gait::UP_LEG * inp.leg_m;
+    let b = b.min(foot.slow.len()).min(foot.height_m.len());
+    let min_frames = (MIN_SWING_S * inp.rate_hz).round().max(2.0) as usize;
+    runs(b, |i| i >= a && !foot.slow[i] && foot.height_m[i] > up_m)
+        .into_iter()
+        .filter(|r| r[1] + 1 - r[0] >= min_frames)
+        .max_by_key(|r| r[1] - r[0])
+}
+
 /// The flights: no foot slow (planted, or standing on a step), no detector's contact (each
 /// foot's swing at least [`MIN_SWING_S`]) and, where no detector follows the feet, both feet
 /// above their floor by the gait's "up" height.
