@@ -142,7 +142,8 @@ impl ViewPanel {
         vp.wait_for_gpu = stats.as_ref().is_some_and(|st| st.wait_for_gpu);
         let response = vp.viewport_ui(ui, rs, &self.scene);
         if let Some(pointer) = response.hover_pos().filter(|_| !response.dragged()) {
-            let points = point_names(l, s.time_s);
+            // Only the point under the pointer is named (a trial draws 80 or more).
+            let (frame, points) = hover_points(l, s.time_s);
             let at = viewport::nearest_on_screen(
                 &vp.camera,
                 vp.drawn_zoom_out(),
@@ -152,7 +153,7 @@ impl ViewPanel {
                 HOVER_WITHIN_POINTS,
             );
             if let Some(i) = at {
-                response.on_hover_text_at_pointer(&points[i].0);
+                response.on_hover_text_at_pointer(point_text(l, frame, points[i].0));
             }
         }
         if let Some(st) = stats {
@@ -173,76 +174,126 @@ impl ViewPanel {
 /// How near the pointer must be to a marker, joint or centre for its name to show, points.
 const HOVER_WITHIN_POINTS: f32 = 8.0;
 
-/// The points drawn at `time_s` that a hover names: the markers (each with the role the model
-/// read it as, and how), or a skeleton's joints, then the model's articular centres; each with
-/// its position (m, the file's axes).
-pub fn point_names(l: &super::state::Loaded, time_s: f64) -> Vec<(String, glam::Vec3)> {
+/// A point a hover may name: a skeleton's joint, a marker or one of the model's centres (their
+/// indices).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HoverPoint {
+    Joint(usize),
+    Marker(usize),
+    Centre(usize),
+}
+
+/// The points drawn at `time_s` that a hover names, with their positions (m, the file's axes):
+/// the markers, or a skeleton's joints, then the model's articular centres; and the frame they
+/// are at. Only the one under the pointer is named ([`point_text`]).
+pub fn hover_points(
+    l: &super::state::Loaded,
+    time_s: f64,
+) -> (usize, Vec<(HoverPoint, glam::Vec3)>) {
     let trial = &l.trial;
     let mut out = Vec::new();
     if trial.frames() == 0 {
-        return out;
+        return (0, out);
     }
     let frame = (trial.frame_at(time_s).max(0) as usize).min(trial.frames() - 1);
-    let at = |p: glam::DVec3| format!("{:.3}, {:.3}, {:.3} m", p.x, p.y, p.z);
-    let a = l.analysed();
-    let found = a.and_then(|a| a.model.found.as_ref());
     match &trial.skeleton {
         Some(sk) => {
-            for (j, joint) in sk.joints.iter().enumerate() {
+            for j in 0..sk.joints.len() {
                 let p = sk.world(frame, j).translation;
-                out.push((format!("joint {}: {}", joint.name, at(p)), p.as_vec3()));
+                out.push((HoverPoint::Joint(j), p.as_vec3()));
             }
         }
         None => {
-            for (m, label) in trial.markers.labels.iter().enumerate() {
+            for m in 0..trial.markers.count() {
                 if l.facts.not_marker.get(m).copied().flatten().is_some() {
                     continue;
                 }
                 let p = trial.markers.at(frame, m);
-                if !p.is_finite() {
-                    continue;
+                if p.is_finite() {
+                    out.push((HoverPoint::Marker(m), p.as_vec3()));
                 }
-                let role = found
-                    .and_then(|f| f.labels.iter().find(|x| x.marker == m && &x.label == label))
-                    .map_or_else(
-                        || match a.map(|a| uses(&a.model.set, label)) {
-                            Some(u) if !u.is_empty() => {
-                                format!(
-                                    ", in the {} set: {}",
-                                    a.map_or("", |a| &a.model.set.name),
-                                    u.join(", ")
-                                )
-                            }
-                            _ => " (no role in the model)".to_string(),
-                        },
-                        |x| {
-                            let side = match x.side {
-                                crate::trial::Side::Left => " left",
-                                crate::trial::Side::Right => " right",
-                                crate::trial::Side::General => "",
-                            };
-                            format!(", {}{side}: {}", x.role, x.how)
-                        },
-                    );
-                out.push((format!("marker {label}{role}\n{}", at(p)), p.as_vec3()));
             }
         }
     }
-    if let Some(a) = a {
+    if let Some(a) = l.analysed() {
         let c = &a.model.centres;
         if frame < c.frames {
-            for (k, name) in c.names.iter().enumerate() {
+            for k in 0..c.names.len() {
                 let p = c.at(frame, k);
                 if p.is_finite() {
-                    out.push((
-                        format!("centre {name} (the model's)\n{}", at(p)),
-                        p.as_vec3(),
-                    ));
+                    out.push((HoverPoint::Centre(k), p.as_vec3()));
                 }
             }
         }
     }
-    out
+    (frame, out)
+}
+
+/// What a hover says of `point` at `frame`: a marker with the role the model read it as (and
+/// how), or what its marker set reads it for, or that it has none; a joint or a centre by name;
+/// each with its position (m, the file's axes).
+pub fn point_text(l: &super::state::Loaded, frame: usize, point: HoverPoint) -> String {
+    let trial = &l.trial;
+    let at = |p: glam::DVec3| format!("{:.3}, {:.3}, {:.3} m", p.x, p.y, p.z);
+    let a = l.analysed();
+    match point {
+        HoverPoint::Joint(j) => match &trial.skeleton {
+            Some(sk) => format!(
+                "joint {}: {}",
+                sk.joints[j].name,
+                at(sk.world(frame, j).translation)
+            ),
+            None => String::new(),
+        },
+        HoverPoint::Marker(m) => {
+            let label = &trial.markers.labels[m];
+            let found = a.and_then(|a| a.model.found.as_ref());
+            let role = found
+                .and_then(|f| f.labels.iter().find(|x| x.marker == m && &x.label == label))
+                .map_or_else(
+                    || match a.map(|a| uses(&a.model.set, label)) {
+                        Some(u) if !u.is_empty() => {
+                            format!(
+                                ", in the {} set: {}",
+                                a.map_or("", |a| &a.model.set.name),
+                                u.join(", ")
+                            )
+                        }
+                        _ => " (no role in the model)".to_string(),
+                    },
+                    |x| {
+                        let side = match x.side {
+                            crate::trial::Side::Left => " left",
+                            crate::trial::Side::Right => " right",
+                            crate::trial::Side::General => "",
+                        };
+                        format!(", {}{side}: {}", x.role, x.how)
+                    },
+                );
+            format!("marker {label}{role}\n{}", at(trial.markers.at(frame, m)))
+        }
+        HoverPoint::Centre(k) => match a {
+            Some(a) => {
+                let c = &a.model.centres;
+                format!(
+                    "centre {} (the model's)\n{}",
+                    c.names[k],
+                    at(c.at(frame, k))
+                )
+            }
+            None => String::new(),
+        },
+    }
+}
+
+/// Every point a hover may name at `time_s`, each with its text ([`hover_points`],
+/// [`point_text`]).
+pub fn point_names(l: &super::state::Loaded, time_s: f64) -> Vec<(String, glam::Vec3)> {
+    let (frame, points) = hover_points(l, time_s);
+    points
+        .into_iter()
+        .map(|(p, at)| (point_text(l, frame, p), at))
+        .collect()
 }
 
 /// What a marker set reads `label` for: the pelvis, and each centre whose definition names it.
