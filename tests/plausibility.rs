@@ -477,25 +477,22 @@ fn the_energy_phase_tells_walking_from_running() {
         "corpus/sample_28__type1.C3D",
         "bvh/cmu_08_08_walk.bvh",
     ]);
-    for name in walks {
+    let cases = walks
+        .map(|n| (n, GaitKind::Walking))
+        .chain([RUN, "bvh/100style_neutral_fr_run.bvh"].map(|n| (n, GaitKind::Running)));
+    for (name, kind) in cases {
         let a = judge(&open(name));
         let g = &a.validation.gait;
         let r = g
             .energy_phase_r
             .unwrap_or_else(|| panic!("{name}: no phase"));
         eprintln!("{name}: r {r:+.2}, {}", g.why);
-        assert!(r < 0.0, "{name}: r {r}");
-        assert_eq!(g.kind, GaitKind::Walking, "{name}: {}", g.why);
-    }
-    for name in [RUN, "bvh/100style_neutral_fr_run.bvh"] {
-        let a = judge(&open(name));
-        let g = &a.validation.gait;
-        let r = g
-            .energy_phase_r
-            .unwrap_or_else(|| panic!("{name}: no phase"));
-        eprintln!("{name}: r {r:+.2}, {}", g.why);
-        assert!(r >= ENERGY_PHASE_R, "{name}: r {r}");
-        assert_eq!(g.kind, GaitKind::Running, "{name}: {}", g.why);
+        if kind == GaitKind::Walking {
+            assert!(r < 0.0, "{name}: r {r}");
+        } else {
+            assert!(r >= ENERGY_PHASE_R, "{name}: r {r}");
+        }
+        assert_eq!(g.kind, kind, "{name}: {}", g.why);
     }
     let style = judge(&open("bvh/100style_neutral_fr_run.bvh"));
     let g = &style.validation.gait;
