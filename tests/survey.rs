@@ -216,6 +216,17 @@ fn the_repositorys_trials_come_out_as_they_should() {
             "{name}: the notes say {why:?}: {notes}"
         );
     }
+    // 100STYLE's run (an inertial suit): a run by its body (Cavagna's energy phase), whose one
+    // complete stance needs a vertical peak of 1.66 BW, under the literature's 1.8 (slow jogging
+    // peaks above 1.8 BW: Keller et al. 1996; Nilsson & Thorstensson 1989 less the estimate's
+    // 0.2): not valid by that literature bound, not by a law of physics (docs/VALIDATION.md).
+    let r = row(&s, "bvh/100style_neutral_fr_run.bvh");
+    assert_eq!(verdict(r), "not valid", "{}", reasons(r));
+    assert!(
+        reasons(r).contains("one main vertical peak of running"),
+        "{}",
+        reasons(r)
+    );
     // Too short, markers and plates that disagree: the checks cannot judge, and say why.
     for (name, why) in [
         (
