@@ -468,7 +468,8 @@ fn braking_then_propulsion_asks_steady_stances_only() {
 /// inertial suit's feet stay within a few centimetres of the floor in its short flights (the
 /// feet's heights put both feet down on 62 % of its frames: walking), is a run by its body.
 /// The walks are 8 captures of 6 labs and the runs 2 of 2 (Hamner's treadmill, 100STYLE's
-/// Xsens), none looked at before [`ENERGY_PHASE_R`] was set.
+/// Xsens). The sign is Cavagna's (a priori); [`ENERGY_PHASE_R`] was chosen after these values
+/// were printed (in-sample for the runs' bound).
 #[test]
 fn the_energy_phase_tells_walking_from_running() {
     use locoproof::dynamics::gait::ENERGY_PHASE_R;

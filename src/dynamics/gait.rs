@@ -129,10 +129,10 @@ pub fn recognise(model: &Motion, up: DVec3, speed_m_s: f64, belt_m_s: DVec3, rat
     }
 }
 
-/// The correlation beyond which [`energy_phase`] tells the gait: half the variance of the
-/// pelvis' height explained by its speed, the sign telling pendulum from spring (a round bound set
-/// a priori; the corpus walks measured −0.66 to −0.96 and the runs +0.43 to +0.88, a turning
-/// or stopping walk −0.27 to +0.31).
+/// The correlation beyond which [`energy_phase`] tells the gait: the sign tells pendulum from
+/// spring (Cavagna's, a priori); the size, a quarter of the height's variance explained by the
+/// speed, is a round bound chosen after the corpus was measured (in-sample: straight walks
+/// −0.21 to −0.96, runs +0.43 to +0.88, walks that turn or stop −0.27 to +0.31).
 pub const ENERGY_PHASE_R: f64 = 0.5;
 
 fn recognise_by_heights(model: &Motion, up: DVec3, speed_m_s: f64) -> Gait {
