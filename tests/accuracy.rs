@@ -9,7 +9,7 @@
 //! walking2, Hamner's treadmill run. Corpus trials (`../shared/data/gait-corpus/c3d`, one file
 //! per content, TYPE-4a being newwalk's bytes, and one per motion, TYPE-2a being newwalk's motion
 //! with its plates stored as type 2; out of sample for everything but the regression bounds
-//! below): every C3D whose plates measure a stance (10 feet of 6 trials today; the others have
+//! below): every C3D whose plates measure a stance (11 feet of 7 trials today; the others have
 //! no plates, refused plates, no model, or plates no stance is measured on).
 //!
 //! The table and the figures: `cargo test --test all accuracy:: -- --nocapture`; what they were
@@ -301,13 +301,15 @@ fn per_foot_grf_against_the_plates() {
     }
     let [v, ap, ml] = summary(&corpus);
     assert!(corpus.len() >= 10, "{corpus:?}");
-    // A little above today's 11.4 / 5.3 / 5.6 (in sample for the bounds: set after measuring,
-    // once a plate contact far from both feet went to no foot).
+    // A little above today's 11.9 / 5.6 / 6.1 and 18.6 (in sample for the bounds: set after
+    // measuring, once a plate contact far from both feet went to no foot, and raised from
+    // 12.0 / 5.8 / 6.0 and 18.0 when TYPE-3's left foot joined the set, 18.6 / 7.5 / 8.4, its
+    // events given the step their detector missed (`events::swings`); no other foot moved).
     assert!(
-        v[0] < 12.0 && ap[0] < 5.8 && ml[0] < 6.0,
+        v[0] < 12.5 && ap[0] < 5.8 && ml[0] < 6.5,
         "{v:?} {ap:?} {ml:?}"
     );
-    assert!(v[1] < 18.0, "{v:?}");
+    assert!(v[1] < 19.0, "{v:?}");
 }
 
 /// Issue 26's goals on the corpus (out of sample): median vertical ≤ 5 % BW, fore-aft ≤ 4,

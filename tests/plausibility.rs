@@ -588,3 +588,31 @@ fn a_stance_that_holds_a_swing_is_not_judged_by_the_shapes() {
     }
     assert!(over(&whole, CheckId::VerticalDoubleHump) >= 2);
 }
+
+/// 100STYLE's slow walk with turns: its automatic events keep the left foot down from 0.49 to
+/// 2.23 s while the foot swings 28–71 mm up at 0.5–2 m/s over 1.28–1.68 s. The analysis adds
+/// the toe off and heel strike the detector missed (and says so), so the estimate gives that
+/// foot no force in its swing, where the merged stance had given it 400–600 N; the walk is
+/// valid without plates (it was not valid by the stance share and the double hump).
+#[test]
+fn a_step_the_detector_missed_is_added_and_the_swing_bears_nothing() {
+    let t = open("bvh/100style_neutral_tr1_walk_turns.bvh");
+    let a = judge(&t);
+    let v = &a.validation;
+    assert!(
+        v.notes.iter().any(|n| n.contains("missed are added")),
+        "{:?}",
+        v.notes
+    );
+    let left = &a.events.left;
+    let inside = |xs: &[f64], lo: f64, hi: f64| xs.iter().any(|&x| (lo..=hi).contains(&x));
+    assert!(inside(&left.toe_off, 1.2, 1.4), "{left:?}");
+    assert!(inside(&left.heel_strike, 1.6, 1.8), "{left:?}");
+    let bw = a.body_weight_n;
+    let worst = (0..a.time_s.len())
+        .filter(|&i| (1.4..=1.6).contains(&a.time_s[i]))
+        .map(|i| a.estimate.left_n[i].dot(a.up) / bw)
+        .fold(0.0f64, f64::max);
+    assert!(worst < 0.05, "the swinging foot bears {worst:.2} BW");
+    assert_eq!(v.verdict, Verdict::Valid, "{:?}", v.reasons);
+}

@@ -326,14 +326,15 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
         s.text
     );
     // Where a plate carries a foot, the estimated vertical force is the measured one within 10 %
-    // (median ratio over the frames counted): on the 8 trials whose plates measure a stance
-    // (Codamotion, Innovative Sports, gait-pig-nz, sub_labels, newwalk, TYPE-2a, TYPE-4a, type1).
+    // (median ratio over the frames counted): on the 9 trials whose plates measure a stance
+    // (Codamotion, Innovative Sports, gait-pig-nz, sub_labels, newwalk, TYPE-2a, TYPE-3, TYPE-4a,
+    // type1; TYPE-3's since its events get the step the detector missed: `events::swings`).
     let ratios: Vec<(String, f64)> = s
         .rows
         .iter()
         .filter_map(|r| Some((r["file"].to_string(), r["vertical_ratio_median"].as_f64()?)))
         .collect();
-    assert_eq!(ratios.len(), 8, "{ratios:?}");
+    assert_eq!(ratios.len(), 9, "{ratios:?}");
     for (name, q) in &ratios {
         assert!((0.9..=1.1).contains(q), "{name}: ratio {q}");
     }

@@ -462,28 +462,56 @@ fn settle_subject(
 
 /// The events of the motion (none when standing and no method is asked: both feet down
 /// throughout), with the method's name and the contacts per frame.
+/// What the analysis says when it added missed steps to the events ([`events::swings`]).
+fn missed_steps_note(method: &str, added: usize) -> Option<String> {
+    (added > 0).then(|| {
+        format!(
+            "the {method} events kept a foot down over {added} swing(s) of {:.2} s or more that its heel and toe show (neither slow, both up): the toe off and heel strike they missed are added",
+            verdict::MIN_SWING_S
+        )
+    })
+}
+
+/// The events (and how many missed steps the feet's own kinematics added to automatic ones:
+/// [`events::swings`]) and the per-frame contacts they give.
 fn events_and_contacts(
     trial: &Trial,
     gr_src: Option<&Trial>,
     prepared: &Prepared,
     times: &[f64],
+    leg_m: f64,
     opts: &AnalysisOptions,
-) -> Result<(String, Events, super::Contacts), AnalysisError> {
+) -> Result<(String, Events, usize, super::Contacts), AnalysisError> {
     let Prepared { input, walk, gait } = prepared;
     if gait.kind == GaitKind::Standing && opts.events.is_none() {
         let down = vec![Some(0.5); times.len()];
         return Ok((
             "none (standing: both feet down)".to_string(),
             Events::default(),
+            0,
             super::Contacts {
                 left: down.clone(),
                 right: down,
             },
         ));
     }
-    let (m, e) = detect_events(trial, gr_src, input, walk, gait, opts.events.as_deref())?;
+    let (m, mut e) = detect_events(trial, gr_src, input, walk, gait, opts.events.as_deref())?;
+    // A detector's stance over a swing the feet show (the verdict's own terms: a planted foot's
+    // speed, the gait's "up" height, the shortest swing): the steps it missed are added. Events
+    // the user chose (a method, the file's, the plates', the hand labels) are kept as given.
+    let added = if opts.events.is_none() {
+        let rule = events::swings::SwingRule {
+            belt_m_s: DVec3::from_array(walk.belt_velocity_m_s),
+            slow_m_s: verdict::PLANT_DETECT_M_S * (leg_m / 0.9).sqrt(),
+            up_m: gait::UP_LEG * leg_m,
+            min_s: verdict::MIN_SWING_S,
+        };
+        events::swings::complete(&mut e, input, &rule)
+    } else {
+        0
+    };
     let c = contacts(&e, times);
-    Ok((m, e, c))
+    Ok((m, e, added, c))
 }
 
 /// The estimated ground reactions with the asked double-support method, and every method when
@@ -630,7 +658,9 @@ fn analyze_prepared(
     let belt = DVec3::from_array(prepared.walk.belt_velocity_m_s);
     // The capture's ground reactions, its own or its force file's (decided by the reader).
     let gr_src = (!trial.ground_reactions.is_empty()).then_some(trial);
-    let (method, ev, cts) = events_and_contacts(trial, gr_src, &prepared, &times, opts)?;
+    let leg_m = gait::leg_length_m(&tracked.motion);
+    let (method, ev, steps_added, cts) =
+        events_and_contacts(trial, gr_src, &prepared, &times, leg_m, opts)?;
     let Prepared { input, gait, .. } = prepared;
     let detected = events_span(&ev, &times);
     let gait = gait::agreed_with_events(gait, &cts.left, &cts.right, detected.clone());
@@ -689,6 +719,9 @@ fn analyze_prepared(
         original: opts.original_walking_bounds.as_ref(),
     });
     validation.notes.extend(subjected.file_contradicted);
+    validation
+        .notes
+        .extend(missed_steps_note(&method, steps_added));
     let verdict_s = verdict_started.elapsed().as_secs_f64();
     let (joints_measured, moments_measured, residual_force_n, residual_moment_nm) = bottom_up
         .map_or((None, None, Vec::new(), Vec::new()), |b| {

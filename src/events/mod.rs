@@ -27,6 +27,7 @@ pub mod cycles;
 pub mod learned;
 pub mod score;
 pub mod sources;
+pub mod swings;
 pub mod train;
 pub mod tsp;
 

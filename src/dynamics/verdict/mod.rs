@@ -42,7 +42,8 @@ pub use id::{CheckId, Family};
 pub use literature::{Interval, WalkingBounds, ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO};
 pub use physics::{BONE_JUMP_LEG, FLOOR_DRIFT_LEG, STANCE_RISE_M_S, UNEVEN};
 pub use planted::{
-    FootContact, FRICTION_MU, JUMP_ACCEL_M_S2, JUMP_M, LIFT_M_S, PLANT_DETECT_M_S, SKATE_M_S,
+    FootContact, FRICTION_MU, JUMP_ACCEL_M_S2, JUMP_M, LIFT_M_S, MIN_SWING_S, PLANT_DETECT_M_S,
+    SKATE_M_S,
 };
 pub use plates::{mass_from_plates, rmse, PlatesMass, Weighing, TOTAL_RMS_BW};
 
