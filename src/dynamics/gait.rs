@@ -238,7 +238,8 @@ pub const MAX_WALKING_STANCE_SHARE: f64 = 0.75;
 /// (a floor that is not level, a foot's markers high on the shoe) is walking when its events put
 /// both feet down at more than [`PHASE_SHARE`] of the frames between their first and last events
 /// and both up at fewer, running the other way round, unless a foot's stances fill more than
-/// [`MAX_WALKING_STANCE_SHARE`] of those frames (events no walk has). `left` and `right` are the events' foot
+/// [`MAX_WALKING_STANCE_SHARE`] of those frames (events no walk has). A gait the heights named
+/// and the events name the other way, which the energy phase did not decide, is `Other`. `left` and `right` are the events' foot
 /// states per frame (`Some` down), `span` the frames where both feet's states are detected.
 pub fn agreed_with_events(
     gait: Gait,
@@ -246,7 +247,7 @@ pub fn agreed_with_events(
     right: &[Option<f64>],
     span: std::ops::Range<usize>,
 ) -> Gait {
-    if gait.kind != GaitKind::Other || !gait.flight_share.is_finite() {
+    if !gait.flight_share.is_finite() || matches!(gait.kind, GaitKind::Standing) {
         return gait;
     }
     let frames = span.len();
@@ -280,6 +281,27 @@ pub fn agreed_with_events(
     } else {
         return gait;
     };
+    if gait.kind != GaitKind::Other {
+        // The heights named a gait: kept where the events agree or the body's energy phase
+        // decided it; where the events name the other one, the gait is not known.
+        let decided = gait
+            .energy_phase_r
+            .is_some_and(|r| r.abs() >= ENERGY_PHASE_R);
+        if kind == gait.kind || decided {
+            return gait;
+        }
+        return Gait {
+            kind: GaitKind::Other,
+            why: format!(
+                "{}; but the events put both feet down at {:.0} % of the frames between them and both up at {:.0} %: {}, and the pelvis' energy phase does not tell",
+                gait.why,
+                down * 100.0,
+                up * 100.0,
+                kind.name()
+            ),
+            ..gait
+        };
+    }
     Gait {
         kind,
         why: format!(
@@ -434,14 +456,26 @@ mod tests {
             agreed_with_events(unlabelled(), &l, &r, 0..n).kind,
             GaitKind::Other
         );
-        // A label the heights gave is kept.
+        // A label the heights gave is kept where the events agree, or where the energy phase
+        // decided it; against the events, undecided, it is not known.
         let walk = Gait {
             kind: GaitKind::Walking,
             ..unlabelled()
         };
-        let (l, r) = (foot(n, 100, 0, 35), foot(n, 100, 50, 35));
+        let (wl, wr) = (foot(n, 100, 0, 60), foot(n, 100, 50, 60));
         assert_eq!(
-            agreed_with_events(walk, &l, &r, 0..n).kind,
+            agreed_with_events(walk.clone(), &wl, &wr, 0..n).kind,
+            GaitKind::Walking
+        );
+        let (l, r) = (foot(n, 100, 0, 35), foot(n, 100, 50, 35));
+        let against = agreed_with_events(walk.clone(), &l, &r, 0..n);
+        assert_eq!(against.kind, GaitKind::Other, "{}", against.why);
+        let decided = Gait {
+            energy_phase_r: Some(-0.8),
+            ..walk
+        };
+        assert_eq!(
+            agreed_with_events(decided, &l, &r, 0..n).kind,
             GaitKind::Walking
         );
         // Too few frames, or spans past the states: unchanged, no panic.
