@@ -61,14 +61,6 @@ pub struct JointAxes {
 }
 
 impl JointAxes {
-    pub fn side(&self, side: Side) -> &LegAxes {
-        if side == Side::Left {
-            &self.left
-        } else {
-            &self.right
-        }
-    }
-
     /// Every axis found, to filter them.
     pub fn tracks_mut(&mut self) -> Vec<&mut AxisTrack> {
         [&mut self.right, &mut self.left]

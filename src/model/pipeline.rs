@@ -569,8 +569,7 @@ fn track_once(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError>
     };
     notes.extend(axes.notes());
     if let Some(fc) = opts.cutoff_hz {
-        low_pass(&mut centres, pelvis.as_mut(), fc, trial, opts)?;
-        let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
+        let lp = low_pass(&mut centres, pelvis.as_mut(), fc, trial, opts)?;
         for a in axes.tracks_mut() {
             filter_trajectory(&mut a.lateral, &lp)?;
         }
@@ -757,14 +756,15 @@ fn pelvis_track(
 
 /// The zero-lag low-pass at `fc` Hz of every centre's trajectory and of the pelvis landmarks'
 /// three tracks (in parallel: an hour has tens of millions of samples; the result does not
-/// depend on the order); a trial too short for the filter is refused.
+/// depend on the order); a trial too short for the filter is refused. Returns the filter, for
+/// the other tracks of the motion (the segments' axes).
 fn low_pass(
     centres: &mut Centres,
     pelvis: Option<&mut PelvisTrack>,
     fc: f64,
     trial: &Trial,
     opts: &ModelOptions,
-) -> Result<(), ModelError> {
+) -> Result<LowPass, ModelError> {
     let lp = LowPass::new(opts.filter_order, fc, trial.point_rate_hz)?;
     if trial.frames() < lp.min_len() {
         return Err(ModelError::Nothing(format!(
@@ -804,7 +804,7 @@ fn low_pass(
     );
     filtered?;
     pelvis_filtered?;
-    Ok(())
+    Ok(lp)
 }
 
 /// Refuses a trial whose centres hold nothing to analyse (every landmark missing or at one

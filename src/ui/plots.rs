@@ -1875,6 +1875,17 @@ fn name_and_unit(label: &str) -> (String, String) {
 mod tests {
     use super::*;
 
+    /// The menus' groups hold every choice once, in `ALL`'s order: a choice added to one list
+    /// and not the other would be missing from the menus.
+    #[test]
+    fn the_menu_groups_hold_every_choice_once() {
+        let grouped: Vec<PlotChoice> = PlotChoice::GROUPS
+            .iter()
+            .flat_map(|(_, cs)| cs.iter().copied())
+            .collect();
+        assert_eq!(grouped, PlotChoice::ALL.to_vec());
+    }
+
     /// 1-2-5 steps from the minimum spacing, thick lines on round values, none beyond the limit,
     /// nothing for a degenerate axis.
     #[test]

@@ -278,13 +278,14 @@ impl Shared {
             )) => Some(r.clone()),
             _ => None,
         };
-        // The plates' contacts as the analysis decided them (their feet, an unzeroed plate's
-        // offset taken away) replace the window's own reading of the plates.
+        // The landmarks' gaps as the model reported them, for the timeline's gaps row.
         l.facts.gaps = match &result {
             Ok(a) => super::facts::gap_runs(&l.trial, &a.model.gaps),
             Err(_) => Vec::new(),
         };
         l.facts.gap_spans = super::facts::gap_spans(&l.facts.gaps, l.trial.frames());
+        // The plates' contacts as the analysis decided them (their feet, an unzeroed plate's
+        // offset taken away) replace the window's own reading of the plates.
         if let Ok(a) = &result {
             if let Some(m) = &a.measured {
                 let series: Vec<String> = super::facts::force_source(&l.trial)

@@ -337,31 +337,36 @@ fn gaps_row(
             Rect::from_x_y_ranges(a..=z.max(a + 2.0), row.y_range()).shrink2(Vec2::new(0.0, 3.0));
         painter.rect_filled(bar, 1.0, if g.filled { GAP_FILLED } else { GAP_MISSING });
         let frames = g.frames[1] - g.frames[0] + 1;
-        let shown: Vec<&str> = g.labels.iter().take(8).map(String::as_str).collect();
-        let more = g.labels.len().saturating_sub(shown.len());
-        let what = format!(
-            "{} {}, frames {}–{} ({:.3}–{:.3} s): {} {}{}",
-            frames,
-            if frames == 1 { "frame" } else { "frames" },
-            g.frames[0],
-            g.frames[1],
-            t0,
-            t1,
-            if g.filled {
-                "filled by the spline:"
-            } else {
-                "missing (the centres on them have no value):"
-            },
-            shown.join(", "),
-            if more > 0 {
-                format!(" and {more} more")
-            } else {
-                String::new()
-            }
-        );
+        // Its words, made only when asked for (hovered, or read by the accessibility tree).
+        let what = || {
+            let shown: Vec<&str> = g.labels.iter().take(8).map(String::as_str).collect();
+            let more = g.labels.len().saturating_sub(shown.len());
+            format!(
+                "{} {}, frames {}–{} ({:.3}–{:.3} s): {} {}{}",
+                frames,
+                if frames == 1 { "frame" } else { "frames" },
+                g.frames[0],
+                g.frames[1],
+                t0,
+                t1,
+                if g.filled {
+                    "filled by the spline:"
+                } else {
+                    "missing (the centres on them have no value):"
+                },
+                shown.join(", "),
+                if more > 0 {
+                    format!(" and {more} more")
+                } else {
+                    String::new()
+                }
+            )
+        };
         let resp = ui.interact(bar, id.with(i), Sense::hover());
-        resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, &what));
-        resp.on_hover_text(what);
+        resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, what()));
+        if resp.hovered() {
+            resp.on_hover_text(what());
+        }
     }
 }
 

@@ -181,12 +181,12 @@ impl Viewport3d {
         self.renderer.lock().map_or(0, |r| r.sample_count())
     }
 
-    /// Whether the view is drawn into egui's pass rather than shown as a texture.
     /// The zoom-out factor the view is drawn with (see [`Self::zoom_out`]).
     pub fn drawn_zoom_out(&self) -> f32 {
         self.zoom_out
     }
 
+    /// Whether the view is drawn into egui's pass rather than shown as a texture.
     pub fn in_host_pass_mode(&self) -> bool {
         self.in_host_pass
     }
