@@ -34,11 +34,7 @@ use crate::trial::{ForcePlate, GroundReaction, Side};
 
 /// How long a plate must carry more than the threshold to be a contact, s.
 pub const MIN_CONTACT_S: f64 = 0.05;
-/// A contact whose mean centre of pressure is farther than this from both feet's centres (heel
-/// to toe) is no foot's, m: about a foot's length, twice the farthest a sole's point is from its
-/// centre (set a priori, issue 26: gait-pig-nz's fp3, 0.43 m from the nearer foot, was given to
-/// it and added to its stance).
-pub const FAR_FROM_EVERY_FOOT_M: f64 = 0.25;
+pub use crate::events::FAR_FROM_EVERY_FOOT_M;
 /// A stance's ends not required to be on the plates (the events' timing error), s.
 pub const STANCE_EDGE_S: f64 = 0.1;
 

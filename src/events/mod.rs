@@ -755,9 +755,47 @@ pub fn from_trial_forces(
     (!g.is_empty()).then(|| from_force(g, trial.vertical_axis.unit(), thr_n, feet))
 }
 
+/// The contacts of one force series: runs of samples above `thr` (finite) lasting `hold`
+/// samples or more, where dips below `thr` shorter than `hold` (a noisy unloading crossing the
+/// threshold several times) do not split a run. Each run's start and end, refined to sub-sample
+/// by linear interpolation across the threshold; `None` where the run is on at the series'
+/// start or still on at its end.
+fn force_contacts(v: &[f64], thr: f64, hold: usize) -> Vec<(Option<f64>, Option<f64>)> {
+    let above = |i: usize| v[i].is_finite() && v[i] > thr;
+    let mut runs: Vec<[usize; 2]> = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        if !above(i) {
+            i += 1;
+            continue;
+        }
+        let a = i;
+        while i < v.len() && above(i) {
+            i += 1;
+        }
+        match runs.last_mut() {
+            Some(last) if a - last[1] < hold => last[1] = i,
+            _ => runs.push([a, i]),
+        }
+    }
+    let cross = |k: usize| {
+        let (x, y) = (v[k - 1], v[k]);
+        if x.is_finite() && y.is_finite() && x != y {
+            (k - 1) as f64 + (thr - x) / (y - x)
+        } else {
+            k as f64
+        }
+    };
+    runs.into_iter()
+        .filter(|r| r[1] - r[0] >= hold)
+        .map(|[a, b]| ((a > 0).then(|| cross(a)), (b < v.len()).then(|| cross(b))))
+        .collect()
+}
+
 /// Contacts from ground reactions: vertical force above the threshold for at least 50 ms.
 /// Series with a known foot keep it; others (force plates) go to the foot whose centre
-/// (mean of heel and toe) is nearest the mean COP of the contact.
+/// (mean of heel and toe) is nearest the mean COP of the contact, at the contact's middle,
+/// unless it is farther than [`FAR_FROM_EVERY_FOOT_M`].
 pub fn from_force(
     series: &[GroundReaction],
     up: DVec3,
@@ -768,13 +806,17 @@ pub fn from_force(
     for g in series {
         let v: Vec<f64> = g.force_n.iter().map(|f| f.dot(up)).collect();
         let hold = ((0.05 * g.rate_hz).round() as usize).max(1);
-        let on = crossings(&v, thr_n, false, hold);
-        let off = crossings(&v, thr_n, true, hold);
-        for &a in &on {
-            let b = off.iter().copied().find(|&b| b > a);
+        for (on, off) in force_contacts(&v, thr_n, hold) {
+            let Some(a) = on else {
+                // A contact already on at the start ends with a toe off.
+                if let (Some(b), Some(side)) = (off, g.side) {
+                    out.foot_mut(side).toe_off.push(g.time_s(0) + b / g.rate_hz);
+                }
+                continue;
+            };
             let side = g.side.or_else(|| {
                 let feet = feet?;
-                let end = b.unwrap_or(v.len() as f64 - 1.0);
+                let end = off.unwrap_or(v.len() as f64 - 1.0);
                 let cops: Vec<DVec3> = (a.ceil() as usize..end as usize)
                     .map(|i| g.cop_m[i])
                     .filter(|c| c.is_finite())
@@ -789,21 +831,17 @@ pub fn from_force(
                     .max(0.0) as usize)
                     .min(feet.left.heel.len().saturating_sub(1));
                 let mid = |f: &Foot| (f.heel[frame] + f.toe[frame]) / 2.0;
-                nearest_foot(cop, mid(&feet.left), mid(&feet.right), up)
+                let (l, r) = (mid(&feet.left), mid(&feet.right));
+                let side = nearest_foot(cop, l, r, up)?;
+                let d = (if side == Side::Left { l } else { r }) - cop;
+                // A contact far from both feet is no foot's (a plate touched by something else).
+                ((d - up * d.dot(up)).length() <= FAR_FROM_EVERY_FOOT_M).then_some(side)
             });
             let Some(side) = side else { continue };
             let f = out.foot_mut(side);
             f.heel_strike.push(g.time_s(0) + a / g.rate_hz);
-            if let Some(b) = b {
+            if let Some(b) = off {
                 f.toe_off.push(g.time_s(0) + b / g.rate_hz);
-            }
-        }
-        // A contact already on at the start ends with a toe off.
-        if let (Some(&b), true) = (off.first(), v.first().is_some_and(|&x| x > thr_n)) {
-            if on.first().is_none_or(|&a| a > b) {
-                if let Some(side) = g.side {
-                    out.foot_mut(side).toe_off.push(g.time_s(0) + b / g.rate_hz);
-                }
             }
         }
     }
@@ -813,6 +851,12 @@ pub fn from_force(
     }
     out
 }
+
+/// A contact whose mean centre of pressure is farther than this from both feet's centres (heel
+/// to toe) is no foot's, m: about a foot's length, twice the farthest a sole's point is from its
+/// centre (set a priori, issue 26: gait-pig-nz's fp3, 0.43 m from the nearer foot, was given to
+/// it and added to its stance). The plates' events and the analysis' plate contacts both use it.
+pub const FAR_FROM_EVERY_FOOT_M: f64 = 0.25;
 
 /// The foot whose centre is nearest (horizontally) to a centre of pressure; a foot whose
 /// centre is unknown (NaN) cannot be it.
@@ -973,4 +1017,45 @@ pub fn scripted_walk(duration_s: f64, rate_hz: f64) -> (Input, Events) {
         right,
     };
     (input, truth)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::force_contacts;
+
+    /// A contact whose unloading crosses the threshold several times (noise on a slow descent)
+    /// is one contact with its end found: the old crossing rule, which wanted the hold on both
+    /// sides of one crossing, found no end (gait-pig-nz's fp2), and the contact's foot was then
+    /// judged at the middle of the contact and the end of the trial.
+    #[test]
+    fn a_noisy_unloading_ends_one_contact() {
+        let thr = 20.0;
+        let mut v = vec![0.0; 50];
+        v.extend((0..200).map(|_| 600.0));
+        // The descent: 24, 18, 22, 17, 21, 15, … about the threshold, then the floor's noise.
+        v.extend([24.0, 18.0, 22.0, 17.0, 21.0, 15.0, 19.5, 12.0]);
+        v.extend((0..100).map(|k| if k % 2 == 0 { 4.0 } else { -1.0 }));
+        let c = force_contacts(&v, thr, 20);
+        assert_eq!(c.len(), 1, "{c:?}");
+        let (on, off) = c[0];
+        assert!((on.unwrap() - 49.0).abs() < 1.0, "{on:?}");
+        let off = off.unwrap();
+        assert!((254.0..255.0).contains(&off), "{off}");
+        // A dip shorter than the hold joins the runs; a run shorter than the hold is none.
+        let mut w = vec![0.0; 10];
+        w.extend((0..30).map(|_| 100.0));
+        w.extend((0..5).map(|_| 0.0));
+        w.extend((0..30).map(|_| 100.0));
+        w.extend((0..40).map(|_| 0.0));
+        w.extend((0..5).map(|_| 100.0));
+        w.extend((0..10).map(|_| 0.0));
+        assert_eq!(force_contacts(&w, thr, 20).len(), 1);
+        // A contact on at the start, or still on at the end, has no heel strike, or no toe off.
+        let x: Vec<f64> = (0..100).map(|k| if k < 40 { 500.0 } else { 0.0 }).collect();
+        assert_eq!(force_contacts(&x, thr, 20)[0].0, None);
+        let y: Vec<f64> = (0..100)
+            .map(|k| if k >= 60 { 500.0 } else { 0.0 })
+            .collect();
+        assert_eq!(force_contacts(&y, thr, 20)[0].1, None);
+    }
 }
