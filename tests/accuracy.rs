@@ -301,12 +301,14 @@ fn per_foot_grf_against_the_plates() {
     }
     let [v, ap, ml] = summary(&corpus);
     assert!(corpus.len() >= 10, "{corpus:?}");
-    // A little above today's 11.9 / 5.6 / 6.1 and 18.6 (in sample for the bounds: set after
+    // A little above today's 11.9 / 5.6 / 5.7 and 18.6 (in sample for the bounds: set after
     // measuring, once a plate contact far from both feet went to no foot, and raised from
     // 12.0 / 5.8 / 6.0 and 18.0 when TYPE-3's left foot joined the set, 18.6 / 7.5 / 8.4, its
-    // events given the step their detector missed (`events::swings`); no other foot moved).
+    // events given the step their detector missed (`events::swings`); no other foot moved). The
+    // lateral bound lowered from 6.5 when a lower-body set's head-arms-trunk swayed less than its
+    // hips (`pipeline::HAT_SWAY_OF_HIPS`, set on full-body captures): 6.1 → 5.7, p90 9.1 → 7.5.
     assert!(
-        v[0] < 12.5 && ap[0] < 5.8 && ml[0] < 6.5,
+        v[0] < 12.5 && ap[0] < 5.8 && ml[0] < 6.0,
         "{v:?} {ap:?} {ml:?}"
     );
     assert!(v[1] < 19.0, "{v:?}");

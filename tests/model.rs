@@ -672,3 +672,99 @@ fn the_model_is_its_motion_with_a_body() {
     assert_eq!(built.notes, model.notes);
     assert_eq!(built.body.notes, model.body.notes);
 }
+
+/// The trunk's centre of mass sways less than the hips: on full-body captures (the trunk with its
+/// own landmarks or joints), the slope of its horizontal acceleration on the hips' midpoint's is
+/// below 1, the median being the constant a lower-body set's head-arms-trunk is given
+/// (`pipeline::HAT_SWAY_OF_HIPS`). The captures are those it was measured on: CMU, 100STYLE and
+/// Adelaide clips, OpenSim's subject01, walking2 and Hamner, c3d.org's sub_labels, a Helen Hayes
+/// sample (three files of one capture, counted once) and EVaRT; those not beside the clone are
+/// skipped. The lower-body sets this constant is for are not among them.
+#[test]
+fn the_trunk_sways_less_than_the_hips() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shared = root.join("../shared/data");
+    let mut files: Vec<std::path::PathBuf> = [
+        "walking2.c3d",
+        "subject01_walk1.trc",
+        "hamner/subject02_running.trc",
+        "corpus/sample_04__sub_labels.c3d",
+        "corpus/sample_10__TYPE-2a.c3d",
+    ]
+    .iter()
+    .map(|n| data(n))
+    .collect();
+    files.push(shared.join("gait-corpus/c3d/sample_11__evart.c3d"));
+    for clip in [
+        "100style_neutral_fr_run",
+        "100style_neutral_tr1_walk_turns",
+        "adelaide_louise_stepup",
+        "cmu_02_01_walk",
+        "cmu_07_01_walk",
+        "cmu_07_04_slow_walk",
+        "cmu_07_05_slow_walk",
+        "cmu_08_08_walk",
+        "cmu_12_01_walk",
+        "cmu_131_02_start_walk_stop_metres",
+        "cmu_142_08_walk_happy_turns",
+        "cmu_69_02_walk_forward",
+    ] {
+        let local = data(&format!("bvh/{clip}.bvh"));
+        files.push(if local.exists() {
+            local
+        } else {
+            shared.join(format!("bvh-locomotion/{clip}.bvh"))
+        });
+    }
+    let mut slopes = Vec::new();
+    for f in files.iter().filter(|f| f.exists()) {
+        let t = io::open(f, &OpenOptions::default()).unwrap();
+        let m = pipeline::build(&t, &ModelOptions::default()).unwrap();
+        assert!(
+            !m.notes.iter().any(|n| n.contains("follows the hips")),
+            "{}: no trunk landmarks",
+            f.display()
+        );
+        let c = &m.centres;
+        let (hips, neck) = (
+            c.trajectory("mid_hip").unwrap(),
+            c.trajectory("neck").unwrap(),
+        );
+        let share = m
+            .body
+            .segments
+            .iter()
+            .find(|s| s.name == "trunk")
+            .unwrap()
+            .com_from_proximal;
+        let up = t.vertical_axis.unit();
+        let rate = t.point_rate_hz;
+        let horizontal_accel = |x: &dyn Fn(usize) -> glam::DVec3, i: usize| {
+            let a = (x(i + 1) - x(i) * 2.0 + x(i - 1)) * rate * rate;
+            a - up * a.dot(up)
+        };
+        let com = |i: usize| hips[i] + (neck[i] - hips[i]) * share;
+        let hip = |i: usize| hips[i];
+        let (mut xy, mut xx) = (0.0, 0.0);
+        for i in 1..hips.len() - 1 {
+            let (a, b) = (horizontal_accel(&hip, i), horizontal_accel(&com, i));
+            if a.is_finite() && b.is_finite() {
+                xy += a.dot(b);
+                xx += a.length_squared();
+            }
+        }
+        let k = xy / xx;
+        eprintln!("{}: trunk sway / hips' sway {k:.3}", f.display());
+        assert!(k.is_finite() && k < 1.0, "{}: {k}", f.display());
+        slopes.push(k);
+    }
+    assert!(slopes.len() >= 8, "{} captures", slopes.len());
+    slopes.sort_by(f64::total_cmp);
+    let n = slopes.len();
+    let median = (slopes[(n - 1) / 2] + slopes[n / 2]) / 2.0;
+    eprintln!("median over {n} captures: {median:.3}");
+    assert!(
+        (median - pipeline::HAT_SWAY_OF_HIPS).abs() <= 0.05,
+        "median {median:.3}"
+    );
+}

@@ -2,7 +2,7 @@
 //! a lab would run it, one row per file in the JSON lines and the CSV, a summary at the end.
 //! Every trial here is a real recording (tests/data/README.md); what each must come out as:
 //! walks and the run valid, standing trials and a too-short trial "cannot judge", the BVH on
-//! uneven ground, sub_labels and type1 (their markers and plates disagree) "cannot judge", sample14
+//! uneven ground and sub_labels (its markers and plates disagree) "cannot judge", type1 valid, sample14
 //! valid on its kinematics with its three plates refused, fuzzed C3D files stopped at the reader
 //! with a reason, force and storage files read but "not marker trials", ground reactions beside
 //! their trial not surveyed.
@@ -237,10 +237,6 @@ fn the_repositorys_trials_come_out_as_they_should() {
             "corpus/sample_04__sub_labels.c3d",
             "the analysis disagrees with the plates",
         ),
-        (
-            "corpus/sample_28__type1.C3D",
-            "the analysis disagrees with the plates",
-        ),
     ] {
         let r = row(&s, name);
         assert_eq!(verdict(r), "cannot judge", "{name}: {}", reasons(r));
@@ -250,6 +246,11 @@ fn the_repositorys_trials_come_out_as_they_should() {
             reasons(r)
         );
     }
+    // type1's lower-body set: its plates disagreed with the analysis (lateral 10.2 % BW over its
+    // 10 % bound) until its head-arms-trunk swayed less than its hips (`HAT_SWAY_OF_HIPS`, set on
+    // full-body captures): now valid.
+    let r = row(&s, "corpus/sample_28__type1.C3D");
+    assert_eq!(verdict(r), "valid", "type1: {}", reasons(r));
 
     // Fuzzed files stop at the reader with a message.
     for name in ["fuzz/group_id_neg128.c3d", "fuzz/param_size_overflow.c3d"] {
@@ -295,9 +296,11 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 19 are analysed: 12 valid (standing trials and motions of no known gait
+/// the anatomy it lacks. 19 are analysed: 13 valid (standing trials and motions of no known gait
 /// judged by the laws of physics; Innovative Sports since its lower-body set's trunk stands
-/// upright: its whole-body lateral force against the plates went from 10.3 to 9.0 % BW), 5
+/// upright: its whole-body lateral force against the plates went from 10.3 to 9.0 % BW; type1
+/// since that trunk also sways less than its hips, `pipeline::HAT_SWAY_OF_HIPS`: its lateral
+/// force against the plates went from 10.2 to under 10 % BW), 4
 /// cannot judge (each with its reason; sample21, a one-sided set, because what needs both legs
 /// cannot be judged on one; walking5 with blanks, its legs modelled over 13 frames, since the
 /// stance-height check looks only at the frames the model observes), and two not valid:
@@ -321,7 +324,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (12, 5, 2),
+        (13, 4, 2),
         "{}",
         s.text
     );
@@ -399,7 +402,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 19 analysed (12 valid, 2 not valid, 5 cannot judge), 5 stopped at the model"
+            "24 files: 19 analysed (13 valid, 2 not valid, 4 cannot judge), 5 stopped at the model"
         ),
         "{}",
         s.text

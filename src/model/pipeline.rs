@@ -966,11 +966,81 @@ fn substitute_missing(
     // pelvis's obliquity), and a head-arms-trunk rigid with the pelvis swings its 60 % of the
     // body's mass through every tilt of it (issue 26: the corpus' lower-body sets, lateral GRF
     // median 6.7 → 5.6 % BW out of sample).
-    let neck: Vec<DVec3> = mid.iter().map(|o| *o + up * trunk_m).collect();
+    let com_from_hips = de_leva(asex, Segment::Trunk).com_from_proximal;
+    let neck = counter_swaying_neck(&mid, up, trunk_m, com_from_hips, trial.point_rate_hz);
     centres.push("neck", neck);
     notes.push(format!(
-        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk follows the hips, upright, its top {trunk_m:.2} m above them (de Leva's trunk to leg length)"
+        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk follows the hips, upright, its top {trunk_m:.2} m above them (de Leva's trunk to leg length), its centre of mass swaying horizontally {HAT_SWAY_OF_HIPS} of the hips' sway (as on full-body captures)"
     ));
+}
+
+/// How much of the hips' horizontal sway (about their path) the trunk's centre of mass follows.
+/// Measured on full-body captures, where the trunk has its own landmarks: the slope of the trunk
+/// centre's horizontal acceleration on the hips' midpoint's, per capture, has a median of 0.80
+/// over 18 captures of 8 sources (0.50–0.92: walks, turns and runs of CMU, 100STYLE, Adelaide,
+/// OpenSim's subject01, walking2 and Hamner, c3d.org's sub_labels, Helen Hayes and EVaRT samples;
+/// `tests/model.rs::the_trunk_sways_less_than_the_hips`). The trunk is not rigid with the pelvis
+/// (its lateral bend and pitch oppose the pelvis's), so the head-arms-trunk of a lower-body set,
+/// 60 % of the mass, swings less than its hips. Chosen on the full-body captures before it was
+/// tried on any lower-body set: out of sample for those, whose plates judge it (issue 26).
+pub const HAT_SWAY_OF_HIPS: f64 = 0.8;
+
+/// The hips' path about which they sway: a centred moving average over this long, s (longer than
+/// a walking stride, about 1.1 s, Perry & Burnfield), shortened symmetrically near the ends of
+/// the frames the hips are seen.
+const HIP_PATH_WINDOW_S: f64 = 1.2;
+
+/// The top of an upright trunk of length `trunk_m` above the hips' midpoint `mid`, moved
+/// horizontally so that its centre of mass (`com_from_hips` of the way up) sways
+/// [`HAT_SWAY_OF_HIPS`] of the hips' sway about their path: the top leans against the sway.
+fn counter_swaying_neck(
+    mid: &[glam::DVec3],
+    up: glam::DVec3,
+    trunk_m: f64,
+    com_from_hips: f64,
+    rate_hz: f64,
+) -> Vec<glam::DVec3> {
+    use glam::DVec3;
+    let n = mid.len();
+    let half = ((HIP_PATH_WINDOW_S / 2.0 * rate_hz).round() as usize).max(1);
+    // Each frame's run of seen frames, and prefix sums for the moving average.
+    let (mut start, mut end) = (vec![0usize; n], vec![0usize; n]);
+    for i in 0..n {
+        start[i] = if i > 0 && mid[i - 1].is_finite() {
+            start[i - 1]
+        } else {
+            i
+        };
+    }
+    for i in (0..n).rev() {
+        end[i] = if i + 1 < n && mid[i + 1].is_finite() {
+            end[i + 1]
+        } else {
+            i
+        };
+    }
+    let mut sum = vec![DVec3::ZERO; n + 1];
+    for i in 0..n {
+        sum[i + 1] = sum[i]
+            + if mid[i].is_finite() {
+                mid[i]
+            } else {
+                DVec3::ZERO
+            };
+    }
+    let gain = (HAT_SWAY_OF_HIPS - 1.0) / com_from_hips;
+    (0..n)
+        .map(|i| {
+            let top = mid[i] + up * trunk_m;
+            if !mid[i].is_finite() {
+                return top;
+            }
+            let h = half.min(i - start[i]).min(end[i] - i);
+            let path = (sum[i + h + 1] - sum[i - h]) / (2 * h + 1) as f64;
+            let sway = mid[i] - path;
+            top + (sway - up * sway.dot(up)) * gain
+        })
+        .collect()
 }
 
 /// Fills the short interior gaps of the landmarks the set reads (in a copy of the markers, made
