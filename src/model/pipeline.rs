@@ -1003,44 +1003,40 @@ fn counter_swaying_neck(
     use glam::DVec3;
     let n = mid.len();
     let half = ((HIP_PATH_WINDOW_S / 2.0 * rate_hz).round() as usize).max(1);
-    // Each frame's run of seen frames, and prefix sums for the moving average.
-    let (mut start, mut end) = (vec![0usize; n], vec![0usize; n]);
-    for i in 0..n {
-        start[i] = if i > 0 && mid[i - 1].is_finite() {
-            start[i - 1]
-        } else {
-            i
-        };
-    }
-    for i in (0..n).rev() {
-        end[i] = if i + 1 < n && mid[i + 1].is_finite() {
-            end[i + 1]
-        } else {
-            i
-        };
-    }
-    let mut sum = vec![DVec3::ZERO; n + 1];
-    for i in 0..n {
-        sum[i + 1] = sum[i]
-            + if mid[i].is_finite() {
-                mid[i]
-            } else {
-                DVec3::ZERO
-            };
-    }
     let gain = (HAT_SWAY_OF_HIPS - 1.0) / com_from_hips;
-    (0..n)
-        .map(|i| {
-            let top = mid[i] + up * trunk_m;
-            if !mid[i].is_finite() {
-                return top;
-            }
-            let h = half.min(i - start[i]).min(end[i] - i);
-            let path = (sum[i + h + 1] - sum[i - h]) / (2 * h + 1) as f64;
-            let sway = mid[i] - path;
-            top + (sway - up * sway.dot(up)) * gain
-        })
-        .collect()
+    let mut neck: Vec<DVec3> = mid.iter().map(|o| *o + up * trunk_m).collect();
+    // Over each run of frames where the hips are seen, [a, b): the window is shortened alike on
+    // both sides near the run's ends; inside, a running sum slides (no per-frame buffer).
+    let mut i = 0;
+    while i < n {
+        if !mid[i].is_finite() {
+            i += 1;
+            continue;
+        }
+        let a = i;
+        while i < n && mid[i].is_finite() {
+            i += 1;
+        }
+        let b = i;
+        let mut running: Option<DVec3> = None;
+        for k in a..b {
+            let h = half.min(k - a).min(b - 1 - k);
+            let sum = if h < half {
+                running = None;
+                mid[k - h..=k + h].iter().sum::<DVec3>()
+            } else {
+                let s = match running {
+                    Some(s) => s + mid[k + h] - mid[k - h - 1],
+                    None => mid[k - h..=k + h].iter().sum::<DVec3>(),
+                };
+                running = Some(s);
+                s
+            };
+            let sway = mid[k] - sum / (2 * h + 1) as f64;
+            neck[k] += (sway - up * sway.dot(up)) * gain;
+        }
+    }
+    neck
 }
 
 /// Fills the short interior gaps of the landmarks the set reads (in a copy of the markers, made
@@ -1176,4 +1172,52 @@ pub fn finish(
 ) -> Result<Model, ModelError> {
     let tracked = track_centres(trial, set, centres, pelvis, calibrated, opts)?;
     Ok(with_body(tracked, trial, opts))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{counter_swaying_neck, HAT_SWAY_OF_HIPS, HIP_PATH_WINDOW_S};
+    use glam::DVec3;
+
+    /// Hips walking straight at 1.3 m/s, swaying 30 mm side to side once a second and bobbing
+    /// 20 mm twice a second, with a gap: the trunk's centre of mass (0.45 of the way up) follows
+    /// the progression and the bob exactly, and sways [`HAT_SWAY_OF_HIPS`] of the hips' sway about
+    /// their moving average (computed here on its own); around the gap, at its ends, the same with
+    /// the window shortened alike on both sides; the gap stays a gap.
+    #[test]
+    fn the_trunk_centre_sways_less_than_the_hips() {
+        let rate = 100.0;
+        let (trunk_m, share) = (0.5, 0.45);
+        let n = 1000;
+        let sway = |t: f64| 0.03 * (2.0 * std::f64::consts::PI * t).sin();
+        let mut mid: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let t = i as f64 / rate;
+                let bob = 0.02 * (4.0 * std::f64::consts::PI * t).sin();
+                DVec3::new(1.3 * t, sway(t), 0.95 + bob)
+            })
+            .collect();
+        for p in &mut mid[400..420] {
+            *p = DVec3::NAN;
+        }
+        let neck = counter_swaying_neck(&mid, DVec3::Z, trunk_m, share, rate);
+        let half = (HIP_PATH_WINDOW_S / 2.0 * rate).round() as usize;
+        for k in 0..n {
+            if !mid[k].is_finite() {
+                assert!(!neck[k].is_finite(), "{k}");
+                continue;
+            }
+            let (a, b) = if k < 400 { (0, 400) } else { (420, n) };
+            let h = half.min(k - a).min(b - 1 - k);
+            let path_y = mid[k - h..=k + h].iter().map(|p| p.y).sum::<f64>() / (2 * h + 1) as f64;
+            let com = mid[k] + (neck[k] - mid[k]) * share;
+            let want_y = path_y + HAT_SWAY_OF_HIPS * (mid[k].y - path_y);
+            assert!((com.y - want_y).abs() < 1e-9, "{k}: {} vs {want_y}", com.y);
+            // Progression and height: the hips', the trunk upright above them.
+            let path_x = mid[k - h..=k + h].iter().map(|p| p.x).sum::<f64>() / (2 * h + 1) as f64;
+            assert!((path_x - mid[k].x).abs() < 1e-9, "{k}");
+            assert!((com.x - mid[k].x).abs() < 1e-9, "{k}");
+            assert!((com.z - (mid[k].z + share * trunk_m)).abs() < 1e-12, "{k}");
+        }
+    }
 }
