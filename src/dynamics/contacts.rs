@@ -137,22 +137,11 @@ impl FeetGrf {
 
 /// Runs of samples above `thr` lasting at least `min_len` samples: `[start, end)`.
 fn runs_above(v: &[f64], thr: f64, min_len: usize) -> Vec<[usize; 2]> {
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < v.len() {
-        if v[i] > thr {
-            let a = i;
-            while i < v.len() && v[i] > thr {
-                i += 1;
-            }
-            if i - a >= min_len {
-                out.push([a, i]);
-            }
-        } else {
-            i += 1;
-        }
-    }
-    out
+    crate::kinematics::signal::runs(v.len(), |i| v[i] > thr)
+        .into_iter()
+        .filter(|r| r.len() >= min_len)
+        .map(|r| [r.start, r.end])
+        .collect()
 }
 
 /// A foot's centre (mean of heel and toe) at frame `i`.

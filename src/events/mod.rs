@@ -761,21 +761,11 @@ pub fn from_trial_forces(
 /// by linear interpolation across the threshold; `None` where the run is on at the series'
 /// start or still on at its end.
 fn force_contacts(v: &[f64], thr: f64, hold: usize) -> Vec<(Option<f64>, Option<f64>)> {
-    let above = |i: usize| v[i].is_finite() && v[i] > thr;
     let mut runs: Vec<[usize; 2]> = Vec::new();
-    let mut i = 0;
-    while i < v.len() {
-        if !above(i) {
-            i += 1;
-            continue;
-        }
-        let a = i;
-        while i < v.len() && above(i) {
-            i += 1;
-        }
+    for r in crate::kinematics::signal::runs(v.len(), |i| v[i].is_finite() && v[i] > thr) {
         match runs.last_mut() {
-            Some(last) if a - last[1] < hold => last[1] = i,
-            _ => runs.push([a, i]),
+            Some(last) if r.start - last[1] < hold => last[1] = r.end,
+            _ => runs.push([r.start, r.end]),
         }
     }
     let cross = |k: usize| {

@@ -790,24 +790,33 @@ pub fn second_derivative_into(x: &[f64], dt_s: f64, out: &mut [f64]) -> Result<(
     Ok(())
 }
 
-/// Low-pass filters each coordinate of a trajectory over every run of finite samples long
-/// enough for the filter; shorter runs and gaps are left as they are.
-pub fn filter_trajectory(t: &mut [DVec3], lp: &LowPass) -> Result<(), SignalError> {
-    let n = t.len();
-    let mut i = 0;
-    let mut buf = Vec::new();
+/// The runs of indices `0..n` where `mask` holds, as half-open ranges in order (the frames a
+/// marker is seen, a plate is loaded, a foot is planted).
+pub fn runs(n: usize, mask: impl Fn(usize) -> bool) -> Vec<std::ops::Range<usize>> {
     let mut out = Vec::new();
-    let mut scratch = Vec::new();
+    let mut i = 0;
     while i < n {
-        if !t[i].is_finite() {
+        if !mask(i) {
             i += 1;
             continue;
         }
-        let start = i;
-        while i < n && t[i].is_finite() {
+        let a = i;
+        while i < n && mask(i) {
             i += 1;
         }
-        let run = &mut t[start..i];
+        out.push(a..i);
+    }
+    out
+}
+
+/// Low-pass filters each coordinate of a trajectory over every run of finite samples long
+/// enough for the filter; shorter runs and gaps are left as they are.
+pub fn filter_trajectory(t: &mut [DVec3], lp: &LowPass) -> Result<(), SignalError> {
+    let mut buf = Vec::new();
+    let mut out = Vec::new();
+    let mut scratch = Vec::new();
+    for r in runs(t.len(), |i| t[i].is_finite()) {
+        let run = &mut t[r];
         if run.len() < lp.min_len() {
             continue;
         }

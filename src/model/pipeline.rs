@@ -1007,17 +1007,8 @@ fn counter_swaying_neck(
     let mut neck: Vec<DVec3> = mid.iter().map(|o| *o + up * trunk_m).collect();
     // Over each run of frames where the hips are seen, [a, b): the window is shortened alike on
     // both sides near the run's ends; inside, a running sum slides (no per-frame buffer).
-    let mut i = 0;
-    while i < n {
-        if !mid[i].is_finite() {
-            i += 1;
-            continue;
-        }
-        let a = i;
-        while i < n && mid[i].is_finite() {
-            i += 1;
-        }
-        let b = i;
+    for run in crate::kinematics::signal::runs(n, |i| mid[i].is_finite()) {
+        let (a, b) = (run.start, run.end);
         let mut running: Option<DVec3> = None;
         for k in a..b {
             let h = half.min(k - a).min(b - 1 - k);

@@ -89,20 +89,10 @@ pub struct FootContact {
 
 /// Runs `[first, last]` of frames where `mask` holds.
 pub(super) fn runs(n: usize, mask: impl Fn(usize) -> bool) -> Vec<[usize; 2]> {
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < n {
-        if mask(i) {
-            let a = i;
-            while i < n && mask(i) {
-                i += 1;
-            }
-            out.push([a, i - 1]);
-        } else {
-            i += 1;
-        }
-    }
-    out
+    crate::kinematics::signal::runs(n, mask)
+        .into_iter()
+        .map(|r| [r.start, r.end - 1])
+        .collect()
 }
 
 /// The size factor of the speed bounds: √(leg / 0.9 m).
