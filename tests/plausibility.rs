@@ -28,6 +28,11 @@ const WALKS: [&str; 5] = [
     "corpus/sample_14__sample14.c3d",
 ];
 const RUN: &str = "hamner/subject02_running.trc";
+/// The runs: Hamner's treadmill run (development) and OpenSim's cluster-only overground run at
+/// 4.5 m/s (`dataWithNaNsWithSpaces.trc`, out of sample: its flights and toe offs were looked at
+/// when the free-fall check took the flight's mean force vector and the support check left out
+/// the frames a late toe off holds down while the foot leaves fast).
+const RUNS: [&str; 2] = [RUN, "opensim-trc/dataWithNaNsWithSpaces.trc"];
 
 /// The trial with its plates withheld (a C3D's own plates too).
 fn open(name: &str) -> Trial {
@@ -103,7 +108,7 @@ fn moments(a: &Analysis, count: usize) -> Vec<f64> {
 /// The real captures, plates withheld: valid, each judged by the laws of physics.
 #[test]
 fn real_captures_without_plates_are_valid() {
-    for name in WALKS.iter().chain([&RUN]) {
+    for name in WALKS.iter().chain(&RUNS) {
         let a = judge(&open(name));
         let v = &a.validation;
         for c in &v.checks {
@@ -124,7 +129,7 @@ fn real_captures_without_plates_are_valid() {
             let c = v.checks.iter().find(|c| c.id == id).unwrap();
             assert_eq!(c.status, Status::Pass, "{name}: {id}: {}", c.detail);
         }
-        let kind = if *name == RUN {
+        let kind = if RUNS.contains(name) {
             GaitKind::Running
         } else {
             GaitKind::Walking
@@ -192,45 +197,47 @@ fn variants_that_break_one_law_are_not_valid_by_its_check() {
     );
 }
 
-/// A run whose flights ignore gravity: in every flight of Hamner's run the markers' height is
+/// Runs whose flights ignore gravity: in every flight of each real run the markers' height is
 /// held on the straight line between the flight's first and last frames (no free fall). The
 /// flight check fails.
 #[test]
-fn a_run_whose_flights_ignore_gravity_is_not_valid() {
-    let t = open(RUN);
-    let original = judge(&t);
-    let up = original.up;
-    let mut v = t.clone();
-    let (l, r) = (&original.contacts.left, &original.contacts.right);
-    let n = t.frames();
-    let mut i = 0;
-    let mut flights = 0;
-    while i < n {
-        if l[i].is_none() && r[i].is_none() {
-            let a = i;
-            while i < n && l[i].is_none() && r[i].is_none() {
-                i += 1;
-            }
-            let b = i.min(n - 1);
-            if b > a + 2 && a > 0 {
-                flights += 1;
-                for k in 0..t.markers.count() {
-                    let (pa, pb) = (t.markers.at(a - 1, k), t.markers.at(b, k));
-                    for f in a..b {
-                        let s = (f + 1 - a) as f64 / (b + 1 - a) as f64;
-                        let line = pa.dot(up) + (pb.dot(up) - pa.dot(up)) * s;
-                        let p = t.markers.at(f, k);
-                        v.markers.set(f, k, p + up * (line - p.dot(up)));
+fn runs_whose_flights_ignore_gravity_are_not_valid() {
+    for name in RUNS {
+        let t = open(name);
+        let original = judge(&t);
+        let up = original.up;
+        let mut v = t.clone();
+        let (l, r) = (&original.contacts.left, &original.contacts.right);
+        let n = t.frames();
+        let mut i = 0;
+        let mut flights = 0;
+        while i < n {
+            if l[i].is_none() && r[i].is_none() {
+                let a = i;
+                while i < n && l[i].is_none() && r[i].is_none() {
+                    i += 1;
+                }
+                let b = i.min(n - 1);
+                if b > a + 2 && a > 0 {
+                    flights += 1;
+                    for k in 0..t.markers.count() {
+                        let (pa, pb) = (t.markers.at(a - 1, k), t.markers.at(b, k));
+                        for f in a..b {
+                            let s = (f + 1 - a) as f64 / (b + 1 - a) as f64;
+                            let line = pa.dot(up) + (pb.dot(up) - pa.dot(up)) * s;
+                            let p = t.markers.at(f, k);
+                            v.markers.set(f, k, p + up * (line - p.dot(up)));
+                        }
                     }
                 }
+            } else {
+                i += 1;
             }
-        } else {
-            i += 1;
         }
+        assert!(flights >= 10, "{name}: {flights} flights");
+        let a = judge(&v);
+        assert_not_valid_by(&a, CheckId::FlightIsFreeFall);
     }
-    assert!(flights >= 10, "{flights} flights");
-    let a = judge(&v);
-    assert_not_valid_by(&a, CheckId::FlightIsFreeFall);
 }
 
 /// A body that leans out of its support: over single supports of each real walk (a third of a

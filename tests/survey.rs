@@ -296,18 +296,18 @@ fn the_repositorys_trials_come_out_as_they_should() {
 
 /// Over the lab corpus (c3d.org's vendor files and OpenSim's TRC test files, 24 files), when it
 /// is on this machine: every file gets a row, each row a verdict or the stage it stopped at and
-/// the anatomy it lacks. 19 are analysed: 13 valid (standing trials and motions of no known gait
+/// the anatomy it lacks. 19 are analysed: 14 valid (standing trials and motions of no known gait
 /// judged by the laws of physics; Innovative Sports since its lower-body set's trunk stands
 /// upright: its whole-body lateral force against the plates went from 10.3 to 9.0 % BW; type1
 /// since that trunk also sways less than its hips, `pipeline::HAT_SWAY_OF_HIPS`: its lateral
 /// force against the plates went from 10.2 to under 10 % BW), 4
 /// cannot judge (each with its reason; sample21, a one-sided set, because what needs both legs
 /// cannot be judged on one; walking5 with blanks, its legs modelled over 13 frames, since the
-/// stance-height check looks only at the frames the model observes), and two not valid:
+/// stance-height check looks only at the frames the model observes), and one not valid:
 /// std_walking5 (a stair descent at 25 Hz with no plates: a shank changes length by 20 mm from
-/// one frame to the next, in its raw markers too), and the run with NaN padded by spaces, which
-/// reaches the analysis through the joint centres its own motion gives (issue 25; see the branch
-/// below); no trial with plates is not valid. 5 stop at the model: no pelvis, or no leg landmark. Where the plates
+/// one frame to the next, in its raw markers too); the run with NaN padded by spaces, which
+/// reaches the analysis through the joint centres its own motion gives (issue 25), is valid
+/// (see the branch below); no trial with plates is not valid. 5 stop at the model: no pelvis, or no leg landmark. Where the plates
 /// measure a stance (8 trials), the median estimated/measured vertical force is within 0.9–1.1
 /// (issue 12's bound, set ahead); the plates the reader refuses are named. The counts are today's
 /// outcome, asserted so that a change in any file's verdict is seen, not a bound chosen ahead.
@@ -324,7 +324,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     let count = |v: &str| s.rows.iter().filter(|r| verdict(r) == v).count();
     assert_eq!(
         (count("valid"), count("cannot judge"), count("not valid")),
-        (13, 4, 2),
+        (14, 4, 1),
         "{}",
         s.text
     );
@@ -380,10 +380,12 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
                 assert!(reasons(r).contains("bones keep their length"), "{r}");
             }
             // The run with NaN padded by spaces reaches the analysis through the joint centres
-            // its motion gives (issue 25: functional centres; its flights need 0.26–0.28 BW
-            // against 0.25, no plates to weigh it).
-            Some("not valid") if name.ends_with("dataWithNaNsWithSpaces.trc") => {
-                assert!(reasons(r).contains("falls freely"), "{r}");
+            // its motion gives (issue 25: functional centres) and is valid: its flights' mean
+            // force vector is within the free fall's bound, and the frames its late toe offs
+            // hold down while the foot already leaves fast are judged by neither flight nor
+            // support (`verdict::physics`).
+            _ if name.ends_with("dataWithNaNsWithSpaces.trc") => {
+                assert_eq!(verdict(r), "valid", "{r}");
             }
             Some("not valid") => panic!("{name}: not valid: {r}"),
             Some(_) => assert!(
@@ -402,7 +404,7 @@ fn every_corpus_file_gets_a_row_and_a_reason() {
     }
     assert!(
         s.text.contains(
-            "24 files: 19 analysed (13 valid, 2 not valid, 4 cannot judge), 5 stopped at the model"
+            "24 files: 19 analysed (14 valid, 1 not valid, 4 cannot judge), 5 stopped at the model"
         ),
         "{}",
         s.text

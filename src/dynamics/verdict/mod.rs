@@ -608,7 +608,7 @@ pub fn validate(inp: &Input) -> Validation {
     // The cadence counts every heel strike the events give.
     let all = st.clone();
     let (st, merged) = unmerged(inp, &feet, st);
-    let physics = physics_checks(inp, mean_rise_m_s(inp, &feet));
+    let physics = physics_checks(inp, &feet, mean_rise_m_s(inp, &feet));
     let mut checks = physics.checks;
     let gait = inp.gait.kind;
     let a_gait = matches!(gait, GaitKind::Walking | GaitKind::Running);

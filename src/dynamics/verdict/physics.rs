@@ -21,13 +21,17 @@ pub(super) struct Physics {
 
 /// `rise_m_s`: the planted feet's mean vertical speed (a body floating up lifts them; on stairs
 /// and slopes each stance stands on its step).
-pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
+pub(super) fn physics_checks(
+    inp: &Input,
+    feet: &[super::planted::FootContact; 2],
+    rise_m_s: Option<f64>,
+) -> Physics {
     let bw = inp.body_weight_n;
     let n = inp.times.len();
     let mut pull = Builder::new(
         CheckId::GroundOnlyPushes,
         "the ground only pushes: the vertical force the motion needs is never negative while a foot is down",
-        "≥ −0.1 BW",
+        "≥ −0.1 BW where a foot is down by the events and slow",
         PHYSICS,
         false,
     );
@@ -44,11 +48,22 @@ pub(super) fn physics_checks(inp: &Input, rise_m_s: Option<f64>) -> Physics {
     // At frames with a foot down (a flight's force is the free-fall check's).
     // Away from each stance's first and last tenth (the events' timing error, where a run's
     // flight begins or ends).
+    // And where that foot is slow (its slower contact point under the planted feet's detection
+    // speed): a foot the events hold down while it already leaves the ground fast (a run's toe
+    // off found late) is neither down nor in flight; neither check judges it.
     let inner = |c: &Option<f64>| c.is_some_and(|s| (0.1..=0.9).contains(&s));
-    let supported = |i: usize| {
-        finite(i)
-            && (known.is_empty() || inner(&inp.contacts.left[i]) || inner(&inp.contacts.right[i]))
+    let down = |k: usize, i: usize| {
+        let c = if k == 0 {
+            &inp.contacts.left
+        } else {
+            &inp.contacts.right
+        };
+        // A foot whose contact points are unknown there is taken as the events say.
+        let slow = feet[k].slow.get(i).copied().unwrap_or(true)
+            || !feet[k].velocity_m_s.get(i).is_some_and(|v| v.is_finite());
+        inner(&c[i]) && slow
     };
+    let supported = |i: usize| finite(i) && (known.is_empty() || down(0, i) || down(1, i));
     for r in runs(whole.clone(), &supported) {
         let m = min((r[0]..=r[1]).map(vert)) / bw;
         pull.item(r, m, m >= -0.1, || {

@@ -477,7 +477,11 @@ fn flight_done(b: Builder, needed: bool) -> Check {
 }
 
 /// The free fall of the flights: inside each ([`FLIGHT_EDGE_S`] off each end), the mean
-/// whole-body force stays near zero.
+/// whole-body force vector stays near zero: the flight's change of momentum is gravity's impulse
+/// (the ballistic law). Its length, not the mean of the force's length: the low-pass' ringing
+/// and a runner's trunk markers' sway (±0.3 BW at about 10 Hz across the flights of OpenSim's
+/// cluster-only run) are zero-mean and no force; a body held up in flight needs its weight
+/// throughout.
 pub(super) fn flight_check(
     inp: &Input,
     flights: &[([usize; 2], std::ops::Range<usize>)],
@@ -486,20 +490,17 @@ pub(super) fn flight_check(
     let mut b = Builder::new(
         CheckId::FlightIsFreeFall,
         "in flight the body falls freely",
-        "mean whole-body force ≤ 0.25 BW inside each flight (no foot planted, both feet up)",
+        "mean whole-body force vector (the flight's change of momentum over its duration, less gravity's) ≤ 0.25 BW inside each flight (no foot planted, both feet up)",
         "physics: with no foot on the ground the centre of mass accelerates at −g (real runs: −9.9 to −10.7 m/s²)",
         true,
     );
     for (r, inner) in flights {
-        let m = inner
-            .clone()
-            .map(|k| inp.total_force_n[k].length())
-            .sum::<f64>()
-            / inner.len() as f64
+        let m = (inner.clone().map(|k| inp.total_force_n[k]).sum::<DVec3>() / inner.len() as f64)
+            .length()
             / inp.body_weight_n;
         b.item(*r, m, m <= 0.25, || {
             format!(
-                "flight at {:.2}–{:.2} s: {m:.2} BW on average",
+                "flight at {:.2}–{:.2} s: mean force {m:.2} BW",
                 inp.times[r[0]], inp.times[r[1]]
             )
         });
@@ -511,7 +512,7 @@ pub(super) fn flight_check(
 /// × leg length): 0.2 BW·leg, 124 N·m for 70 kg and a 0.9 m leg. Twice the worst flight of
 /// Hamner's run (the development run, in-sample: 0.091, about 50 N·m, where a real flight
 /// needs none: the low-pass spreads the contacts' impulses into the flights, as it does for
-/// the free fall's 0.24 BW). A body that pitches by 10° and back within one flight needs
+/// the free fall's 0.20 BW). A body that pitches by 10° and back within one flight needs
 /// thousands of N·m.
 pub const FLIGHT_SPIN_BW_LEG: f64 = 0.2;
 
