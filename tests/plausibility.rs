@@ -15,6 +15,7 @@ use common::data;
 use glam::DVec3;
 use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions, CheckId, Status, Verdict};
 use locoproof::dynamics::gait::GaitKind;
+use locoproof::dynamics::verdict::Role;
 use locoproof::io::{self, OpenOptions};
 use locoproof::trial::Trial;
 
@@ -429,8 +430,11 @@ fn a_run_that_pitches_in_flight_is_not_valid_by_its_spin() {
 
 /// Braking then propulsion is a steady stance's shape: a walk that starts from rest (CMU 69_02,
 /// whose stances speed the body up by 22–77 %) is not faulted for it, where it once was "not
-/// valid" on its first stance; the same law still fails a steady walk played backwards (the
-/// pattern reversed), on the real walks whose stances are steady.
+/// valid" on its first stance. The check informs and does not decide (the estimate's error of
+/// its statistic, down to −0.083 BW on the corpus' plate-measured stances, is as large as a slow
+/// walk's whole pattern: `verdict::literature::BRAKE_TOLERANCE_BW`): sub_labels, a real slow
+/// walk whose unmeasured last stance reads −0.07 BW, fails it and is valid; the real walks
+/// played backwards (the pattern reversed) still fail it, reported.
 #[test]
 fn braking_then_propulsion_asks_steady_stances_only() {
     let brake = |a: &Analysis| {
@@ -438,7 +442,7 @@ fn braking_then_propulsion_asks_steady_stances_only() {
             .checks
             .iter()
             .find(|c| c.id == CheckId::BrakingThenPropulsion)
-            .map(|c| c.status)
+            .map(|c| (c.status, c.role))
     };
     let start = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data/bvh-locomotion/cmu_69_02_walk_forward.bvh");
@@ -450,13 +454,25 @@ fn braking_then_propulsion_asks_steady_stances_only() {
             "{:?}",
             a.validation.reasons
         );
-        assert_ne!(brake(&a), Some(Status::Fail));
+        assert_ne!(brake(&a).map(|b| b.0), Some(Status::Fail));
     }
+    let slow = judge(&open("corpus/sample_04__sub_labels.c3d"));
+    assert_eq!(brake(&slow), Some((Status::Fail, Role::Informs)));
+    assert_eq!(
+        slow.validation.verdict,
+        Verdict::Valid,
+        "{:?}",
+        slow.validation.reasons
+    );
     // walking2 is left out: played backwards, no complete stance is found inside its trimmed
     // ends (the check cannot judge; not looked into).
     for name in ["subject01_walk1.trc", "corpus/sample_03__gait-pig-nz.c3d"] {
         let t = open(name);
-        assert_eq!(brake(&judge(&t)), Some(Status::Pass), "{name} forwards");
+        assert_eq!(
+            brake(&judge(&t)),
+            Some((Status::Pass, Role::Informs)),
+            "{name} forwards"
+        );
         let mut back = t.clone();
         let n = t.markers.frames;
         for f in 0..n {
@@ -465,8 +481,11 @@ fn braking_then_propulsion_asks_steady_stances_only() {
             }
         }
         let a = judge(&back);
-        assert_eq!(brake(&a), Some(Status::Fail), "{name} backwards");
-        assert_not_valid_by(&a, CheckId::BrakingThenPropulsion);
+        assert_eq!(
+            brake(&a),
+            Some((Status::Fail, Role::Informs)),
+            "{name} backwards"
+        );
     }
 }
 

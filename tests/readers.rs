@@ -646,7 +646,7 @@ fn mot_reactions_by_any_opensim_naming() {
 /// OpenSim's TRC reader test files read as OpenSim reads them (TimeSeriesTableVec3, summarised
 /// per marker in `tests/data/opensim-trc/opensim_reference.json`): frames, rate, labels, missing
 /// frames per marker, and each marker's sums, first and last positions to 1e-9 relative; first
-/// and last times to the microsecond. Five files are in the repository; the corpus's other two are checked when
+/// and last times to the microsecond. Six files are in the repository; the corpus's seventh is checked when
 /// `../shared/data/gait-corpus/trc` (or `LOCOPROOF_CORPUS`/trc) is there.
 #[test]
 fn trc_dialects_read_as_opensim_reads_them() {

@@ -70,7 +70,16 @@ pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
 pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
 /// How far the second half's mean fore-aft force may fall below the first's before braking
 /// then propulsion fails, BW: the estimate's fore-aft error (median 5.8 % BW per stance on
-/// the corpus). A walk played backwards reverses the pattern by about 0.2 BW.
+/// the corpus).
+///
+/// The check informs and does not decide. Its statistic (the second half's mean less the
+/// first's) on the estimate, against the same on the plates, over the 22 plate-measured walking
+/// stances of the corpus, subject01 and walking2 (9 sources): the estimate is lower on 20,
+/// median −0.043 BW, down to −0.083 (TYPE-3). The plates show 0.04–0.09 BW on the slow walks
+/// (newwalk, TYPE-2a/4a, sub_labels, gait-pig-nz), where the estimate reads −0.025 to +0.033;
+/// played backwards, the corpus walks' estimates read −0.03 to −0.17. So a real slow stance and
+/// a reversed one overlap (sub_labels' unmeasured stance at frame 147: −0.07), and judging it
+/// made a real capture "not valid".
 pub const BRAKE_TOLERANCE_BW: f64 = 0.05;
 /// A stance over which the body's horizontal speed changes by more than this share of its mean
 /// is not a steady walk's (starting, stopping): braking then propulsion, a steady stance's
@@ -296,9 +305,11 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         PAPER,
         true,
     );
+    // Reported only: the estimate errs on this very statistic by as much as real stances show
+    // (see [`BRAKE_TOLERANCE_BW`]).
     let brake = Builder::new(
         CheckId::BrakingThenPropulsion,
-        "braking in the first half of stance, propulsion in the second",
+        "braking in the first half of stance, propulsion in the second (reported, not judged: the estimate's error of it is as large as a slow walk's whole pattern)",
         if plates_brake {
             "the mean fore-aft force rises from the first half of stance to the second (by more than −0.05 BW, the estimate's fore-aft error)"
         } else {
@@ -306,7 +317,8 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         },
         PAPER,
         true,
-    );
+    )
+    .role(Role::Informs);
     // Reported only: on real captures of other labs the estimate's lateral range reaches 0.3 of
     // the vertical where their plates show less (the corpus; see the README).
     let lat_c = Builder::new(
