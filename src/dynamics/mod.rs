@@ -266,7 +266,17 @@ pub struct Estimate {
 /// `m` (about the origin) act with a vertical free moment only; NaN where `f` has no vertical
 /// part to speak of.
 pub fn cop_on_floor(f: DVec3, m: DVec3, floor_m: f64, up: DVec3) -> DVec3 {
-    let (e1, e2) = horizontal_basis(up);
+    cop_on_floor_in(f, m, floor_m, up, horizontal_basis(up))
+}
+
+/// [`cop_on_floor`] with the floor's horizontal basis given (computed once for many frames).
+pub fn cop_on_floor_in(
+    f: DVec3,
+    m: DVec3,
+    floor_m: f64,
+    up: DVec3,
+    (e1, e2): (DVec3, DVec3),
+) -> DVec3 {
     let base = up * floor_m;
     let rhs = m - base.cross(f);
     // (a e1 + b e2) × F = rhs − T up; take the e1 and e2 components.

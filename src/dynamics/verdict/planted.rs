@@ -159,7 +159,11 @@ pub fn foot_contact(inp: &Input, k: usize) -> FootContact {
     }
     let mut turning = vec![false; n];
     if points.iter().all(|p| p.len() == n) {
-        let dir = |i: usize| (points[1][i] - points[0][i]).normalize_or_zero();
+        // The heel–toe line's direction, once per frame.
+        let dirs: Vec<DVec3> = (0..n)
+            .map(|i| (points[1][i] - points[0][i]).normalize_or_zero())
+            .collect();
+        let dir = |i: usize| dirs[i];
         for (i, t) in turning
             .iter_mut()
             .enumerate()

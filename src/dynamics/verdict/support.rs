@@ -22,7 +22,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::dynamics::{cop_on_floor, horizontal_basis};
+use crate::dynamics::{cop_on_floor_in, horizontal_basis};
 
 use super::planted::{runs, FootContact, FRICTION_MIN_BW};
 use super::{Builder, Check, CheckId, Input, Role};
@@ -42,6 +42,61 @@ pub const SUPPORT_WINDOW_S: f64 = 0.2;
 /// How far `p` lies outside the convex hull of `pts` (0 inside; the distance to the nearest
 /// point of a segment or a point when the hull is one).
 pub fn distance_outside(p: DVec2, pts: &[DVec2]) -> f64 {
+    // A foot's or two feet's few points (per frame, every frame): without building the hull.
+    let mut few = [DVec2::ZERO; FEW];
+    let mut count = 0;
+    for q in pts.iter().filter(|q| q.is_finite()) {
+        if count == FEW {
+            return distance_outside_hull(p, pts);
+        }
+        few[count] = *q;
+        count += 1;
+    }
+    distance_outside_few(p, &few[..count])
+}
+
+/// Up to this many points, [`distance_outside`] needs no hull.
+const FEW: usize = 6;
+
+/// [`distance_outside`] for a few finite points: inside when inside a triangle of three of them
+/// (Carathéodory: a point of a plane hull lies in a triangle of its points); else the distance
+/// to the nearest segment between two of them (the hull's nearest edge is one, and every other
+/// segment lies inside the hull, so no nearer).
+fn distance_outside_few(p: DVec2, q: &[DVec2]) -> f64 {
+    let n = q.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let in_triangle = |a: DVec2, b: DVec2, c: DVec2| {
+        let (d1, d2, d3) = (
+            (b - a).perp_dot(p - a),
+            (c - b).perp_dot(p - b),
+            (a - c).perp_dot(p - c),
+        );
+        let area = (b - a).perp_dot(c - a);
+        area.abs() > 1e-18
+            && ((d1 >= 0.0 && d2 >= 0.0 && d3 >= 0.0) || (d1 <= 0.0 && d2 <= 0.0 && d3 <= 0.0))
+    };
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                if in_triangle(q[i], q[j], q[k]) {
+                    return 0.0;
+                }
+            }
+        }
+    }
+    let mut nearest_sq = p.distance_squared(q[0]);
+    for i in 0..n {
+        for j in i + 1..n {
+            nearest_sq = nearest_sq.min(segment_distance_squared(p, q[i], q[j]));
+        }
+    }
+    nearest_sq.sqrt()
+}
+
+/// [`distance_outside`] by the convex hull (any number of points).
+fn distance_outside_hull(p: DVec2, pts: &[DVec2]) -> f64 {
     let hull = convex_hull(pts);
     match hull.len() {
         0 => f64::NAN,
@@ -65,13 +120,18 @@ pub fn distance_outside(p: DVec2, pts: &[DVec2]) -> f64 {
 }
 
 fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    segment_distance_squared(p, a, b).sqrt()
+}
+
+fn segment_distance_squared(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let d = b - a;
-    let s = if d.length_squared() > 0.0 {
-        ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+    let l2 = d.length_squared();
+    let s = if l2 > 0.0 {
+        ((p - a).dot(d) / l2).clamp(0.0, 1.0)
     } else {
         0.0
     };
-    p.distance(a + d * s)
+    p.distance_squared(a + d * s)
 }
 
 /// The convex hull, counter-clockwise (Andrew's monotone chain); collinear points dropped.
@@ -86,9 +146,10 @@ fn convex_hull(pts: &[DVec2]) -> Vec<DVec2> {
     // The lower chain left to right, then the upper chain right to left; each drops its last
     // point (the next chain's first).
     let mut hull: Vec<DVec2> = Vec::with_capacity(2 * p.len());
-    for chain in [p.clone(), p.iter().rev().copied().collect()] {
+    for backwards in [false, true] {
         let start = hull.len();
-        for q in chain {
+        for k in 0..p.len() {
+            let q = if backwards { p[p.len() - 1 - k] } else { p[k] };
             while hull.len() >= start + 2
                 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
             {
@@ -102,15 +163,22 @@ fn convex_hull(pts: &[DVec2]) -> Vec<DVec2> {
 }
 
 /// Per frame, the needed COP's distance outside the support polygon of the feet in contact
-/// (planted, or down by the events), m; NaN where it is not read (no foot down, less than
-/// [`FRICTION_MIN_BW`] of vertical force, a gap).
+/// (planted, or down by the events), m; NaN where it is not read (outside the frames the laws
+/// of physics judge, no foot down, less than [`FRICTION_MIN_BW`] of vertical force, a gap).
 pub fn outside_support_m(inp: &Input, feet: &[FootContact; 2]) -> Vec<f64> {
     let n = inp.times.len();
-    let (e1, e2) = horizontal_basis(inp.up);
+    let span = inp.physics_span();
+    let basis = horizontal_basis(inp.up);
+    let (e1, e2) = basis;
     let flat = |p: DVec3| DVec2::new(p.dot(e1), p.dot(e2));
     let bw = inp.body_weight_n;
     let mut out = vec![f64::NAN; n];
+    // The contact points of the frame (one buffer for every frame).
+    let mut pts: Vec<DVec2> = Vec::with_capacity(4);
     for (i, o) in out.iter_mut().enumerate() {
+        if !span.contains(&i) {
+            continue;
+        }
         let (f, m) = (inp.total_force_n[i], inp.total_moment_nm.get(i).copied());
         let Some(m) = m else { break };
         let v = f.dot(inp.up);
@@ -122,15 +190,17 @@ pub fn outside_support_m(inp: &Input, feet: &[FootContact; 2]) -> Vec<f64> {
             feet[0].planted[i] || inp.contacts.left[i].is_some(),
             feet[1].planted[i] || inp.contacts.right[i].is_some(),
         ];
-        let pts: Vec<DVec2> = (0..2)
-            .filter(|&k| down[k])
-            .flat_map(|k| inp.foot_points_m[k].iter().filter_map(move |p| p.get(i)))
-            .map(|&p| flat(p))
-            .collect();
+        pts.clear();
+        pts.extend(
+            (0..2)
+                .filter(|&k| down[k])
+                .flat_map(|k| inp.foot_points_m[k].iter().filter_map(move |p| p.get(i)))
+                .map(|&p| flat(p)),
+        );
         if pts.iter().all(|p| !p.is_finite()) {
             continue;
         }
-        let cop = cop_on_floor(f, m, inp.floor_m, inp.up);
+        let cop = cop_on_floor_in(f, m, inp.floor_m, inp.up, basis);
         if cop.is_finite() {
             *o = distance_outside(flat(cop), &pts);
         }
@@ -206,6 +276,39 @@ mod tests {
         assert!((distance_outside(DVec2::new(0.1, 0.05), &line) - 0.05).abs() < 1e-12);
         assert!((distance_outside(DVec2::new(0.3, 0.0), &line) - 0.1).abs() < 1e-12);
         assert!(distance_outside(DVec2::ZERO, &[]).is_nan());
+    }
+
+    /// The few points' shortcut (no hull) gives the hull's distance: 20,000 random sets of 1 to
+    /// 6 points (some on a line, some repeated) and query points inside and out.
+    #[test]
+    fn a_few_points_give_the_hulls_distance() {
+        let mut seed = 12345u64;
+        let mut rand = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..20_000 {
+            let n = 1 + case % 6;
+            let mut pts: Vec<DVec2> = (0..n).map(|_| DVec2::new(rand(), rand())).collect();
+            if case % 5 == 0 {
+                // On one line.
+                let (a, d) = (pts[0], DVec2::new(rand() - 0.5, rand() - 0.5));
+                for (k, q) in pts.iter_mut().enumerate() {
+                    *q = a + d * k as f64;
+                }
+            }
+            if case % 7 == 0 && n > 1 {
+                pts[n - 1] = pts[0];
+            }
+            let p = DVec2::new(rand() * 2.0 - 0.5, rand() * 2.0 - 0.5);
+            let (few, hull) = (distance_outside(p, &pts), distance_outside_hull(p, &pts));
+            assert!(
+                (few - hull).abs() < 1e-9,
+                "{case}: {few} vs {hull} for {p} in {pts:?}"
+            );
+        }
     }
 
     use crate::dynamics::cop_on_floor;
