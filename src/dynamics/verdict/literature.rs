@@ -316,7 +316,8 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
             "not required: the plates show another pattern for this subject"
         },
         PAPER,
-        true,
+        // The worst stance is the one whose second half gains least on its first.
+        false,
     )
     .role(Role::Informs);
     // Reported only: on real captures of other labs the estimate's lateral range reaches 0.3 of
