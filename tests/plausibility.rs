@@ -30,9 +30,10 @@ const WALKS: [&str; 5] = [
 ];
 const RUN: &str = "hamner/subject02_running.trc";
 /// The runs: Hamner's treadmill run (development) and OpenSim's cluster-only overground run at
-/// 4.5 m/s (`dataWithNaNsWithSpaces.trc`, out of sample: its flights and toe offs were looked at
-/// when the free-fall check took the flight's mean force vector and the support check left out
-/// the frames a late toe off holds down while the foot leaves fast).
+/// 4.5 m/s (`dataWithNaNsWithSpaces.trc`; in sample for the flight and support rules: its flights
+/// and toe offs were looked at when the free-fall check took the flight's mean force vector and
+/// the support check left out the frames a late toe off holds down while the foot leaves fast;
+/// no bound was changed for it).
 const RUNS: [&str; 2] = [RUN, "opensim-trc/dataWithNaNsWithSpaces.trc"];
 
 /// The trial with its plates withheld (a C3D's own plates too).

@@ -79,7 +79,9 @@ pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
 /// (newwalk, TYPE-2a/4a, sub_labels, gait-pig-nz), where the estimate reads −0.025 to +0.033;
 /// played backwards, the corpus walks' estimates read −0.03 to −0.17. So a real slow stance and
 /// a reversed one overlap (sub_labels' unmeasured stance at frame 147: −0.07), and judging it
-/// made a real capture "not valid".
+/// made a real capture "not valid". Measured once with a script on `analyze --json` (the
+/// heading taken as the trial's progression, not the stance's own), not asserted; the reversed
+/// walks' figures are this check's own values.
 pub const BRAKE_TOLERANCE_BW: f64 = 0.05;
 /// A stance over which the body's horizontal speed changes by more than this share of its mean
 /// is not a steady walk's (starting, stopping): braking then propulsion, a steady stance's
