@@ -272,6 +272,13 @@ fn count_stances(n: usize) -> String {
     }
 }
 
+/// A walking stance's share of its gait cycle, %: Perry's 60 % with the events' timing error.
+const WALK_STANCE_PCT: (f64, f64) = (45.0, 75.0);
+/// A run's main vertical peak, BW (Nilsson & Thorstensson 1989).
+const RUN_PEAK_BW: (f64, f64) = (1.8, 3.2);
+/// A running stance's share of its cycle, % (Novacheck 1998).
+const RUN_STANCE_PCT: (f64, f64) = (25.0, 45.0);
+
 /// The walk's literature checks, each with its bound.
 fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
     let (lower, top, fore, lat, plates_brake, plates) =
@@ -286,7 +293,8 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         ),
         PAPER,
         false,
-    );
+    )
+    .within(lower.lo, lower.hi);
     let peak = Builder::new(
         CheckId::VerticalPeakWalking,
         "vertical force within walking's range",
@@ -296,7 +304,8 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         ),
         NILSSON,
         true,
-    );
+    )
+    .within(top.lo, top.hi);
     let fore_c = Builder::new(
         CheckId::ForeAftRange,
         "fore-aft range about a third of the vertical range",
@@ -306,7 +315,8 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         ),
         PAPER,
         true,
-    );
+    )
+    .within(fore.lo, fore.hi);
     // Reported only: the estimate errs on this very statistic by as much as real stances show
     // (see [`BRAKE_TOLERANCE_BW`]).
     let brake = Builder::new(
@@ -331,6 +341,7 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         PAPER,
         true,
     )
+    .within(lat.lo, lat.hi)
     .role(Role::Informs);
     let stance = Builder::new(
         CheckId::StanceShareWalking,
@@ -338,7 +349,8 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         "45–75 % (Perry's 60 % with the events' timing error)",
         PERRY,
         true,
-    );
+    )
+    .within(WALK_STANCE_PCT.0, WALK_STANCE_PCT.1);
     [hump, peak, fore_c, brake, lat_c, stance]
 }
 
@@ -407,14 +419,19 @@ pub(super) fn walking_checks(
         });
         if let Some(next) = s.next_hs_s {
             let share = (s.to_s - s.hs_s) / (next - s.hs_s);
-            stance.item(fr, share * 100.0, (0.45..=0.75).contains(&share), || {
-                format!(
-                    "{:?} stance at frame {}: {:.0} % of the cycle",
-                    s.side,
-                    s.a,
-                    share * 100.0
-                )
-            });
+            stance.item(
+                fr,
+                share * 100.0,
+                (WALK_STANCE_PCT.0..=WALK_STANCE_PCT.1).contains(&(share * 100.0)),
+                || {
+                    format!(
+                        "{:?} stance at frame {}: {:.0} % of the cycle",
+                        s.side,
+                        s.a,
+                        share * 100.0
+                    )
+                },
+            );
         }
     }
     let none = "no complete stance (heel strike then toe off) inside the trial's trimmed ends";
@@ -458,7 +475,8 @@ fn cadence_check(
         &format!("{lo:.0}–{hi:.0} steps/min (scaled to the leg's length by √(0.9 m / leg))"),
         "Perry & Burnfield 2010 (adult free walking about 110 steps/min; the walk–run transition near 140)",
         true,
-    );
+    )
+    .within(lo, hi);
     // The heel strikes per bout (the bout holding the stance's first frame; one group without
     // bouts).
     let bout_of = |s: &StanceSpan| {
@@ -509,14 +527,16 @@ pub(super) fn running_checks(inp: &Input, st: &[StanceSpan], all: &[StanceSpan])
         "1.8–3.2 BW",
         NILSSON,
         true,
-    );
+    )
+    .within(RUN_PEAK_BW.0, RUN_PEAK_BW.1);
     let mut stance = Builder::new(
         CheckId::StanceShareRunning,
         "stance share of the running cycle",
         "25–45 %",
         NOVACHECK,
         true,
-    );
+    )
+    .within(RUN_STANCE_PCT.0, RUN_STANCE_PCT.1);
     for s in st {
         let g = if s.side == Side::Left {
             &inp.estimate.left_n
@@ -525,19 +545,27 @@ pub(super) fn running_checks(inp: &Input, st: &[StanceSpan], all: &[StanceSpan])
         };
         let fr = [s.a, s.b - 1];
         let top = max((s.a..s.b).map(|i| g[i].dot(inp.up))) / bw;
-        peak.item(fr, top, (1.8..=3.2).contains(&top), || {
-            format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a)
-        });
+        peak.item(
+            fr,
+            top,
+            (RUN_PEAK_BW.0..=RUN_PEAK_BW.1).contains(&top),
+            || format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a),
+        );
         if let Some(next) = s.next_hs_s {
             let share = (s.to_s - s.hs_s) / (next - s.hs_s);
-            stance.item(fr, share * 100.0, (0.25..=0.45).contains(&share), || {
-                format!(
-                    "{:?} stance at frame {}: {:.0} % of the cycle",
-                    s.side,
-                    s.a,
-                    share * 100.0
-                )
-            });
+            stance.item(
+                fr,
+                share * 100.0,
+                (RUN_STANCE_PCT.0..=RUN_STANCE_PCT.1).contains(&(share * 100.0)),
+                || {
+                    format!(
+                        "{:?} stance at frame {}: {:.0} % of the cycle",
+                        s.side,
+                        s.a,
+                        share * 100.0
+                    )
+                },
+            );
         }
     }
     let none = "no complete stance was detected";

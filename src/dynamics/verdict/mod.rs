@@ -333,6 +333,9 @@ struct Builder {
     check: Check,
     worst: Option<f64>,
     higher_is_worse: bool,
+    /// A bound on both sides: the worst item is the one farthest outside it (or nearest its
+    /// edge), whichever side that is.
+    interval: Option<(f64, f64)>,
     /// Items described in the detail, and those left out (an hour has thousands of stances).
     shown: usize,
     more: usize,
@@ -367,6 +370,7 @@ impl Builder {
             },
             worst: None,
             higher_is_worse,
+            interval: None,
             shown: 0,
             more: 0,
         }
@@ -389,7 +393,7 @@ impl Builder {
         }
         let worse = match self.worst {
             None => true,
-            Some(w) => (value > w) == self.higher_is_worse,
+            Some(w) => self.badness(value) > self.badness(w),
         };
         if worse {
             self.worst = Some(value);
@@ -398,6 +402,20 @@ impl Builder {
             self.check.failing.push(frames);
             self.describe(what);
         }
+    }
+    /// How bad a value is, for the worst item: its distance beyond the nearer edge of an
+    /// interval bound (negative inside), else the value itself (or its negative).
+    fn badness(&self, value: f64) -> f64 {
+        match self.interval {
+            Some((lo, hi)) => (lo - value).max(value - hi),
+            None if self.higher_is_worse => value,
+            None => -value,
+        }
+    }
+    /// The bound is an interval, `lo..=hi` (an infinite end leaves one side).
+    fn within(mut self, lo: f64, hi: f64) -> Builder {
+        self.interval = Some((lo, hi));
+        self
     }
     /// Narrows the failing run the last [`Builder::item`] added to the frames where the value
     /// is out of bounds (a planted run whose one window glides, a trial whose one frame jumps).
@@ -718,6 +736,48 @@ mod tests {
         assert_eq!(
             c.detail,
             "stance 0; stance 1; stance 2; stance 3; stance 4; and 2395 more"
+        );
+    }
+
+    /// A check bounded on both sides reports the item farthest outside (or nearest the edge of)
+    /// its interval, low or high; before, it reported the highest even where a low one failed.
+    #[test]
+    fn an_interval_check_reports_the_item_farthest_outside() {
+        let share = |values: &[f64]| {
+            let mut b = Builder::new(
+                CheckId::StanceShareWalking,
+                "stance",
+                "45–75 %",
+                "test",
+                true,
+            )
+            .within(45.0, 75.0);
+            for (k, &v) in values.iter().enumerate() {
+                b.item([k * 10, k * 10 + 5], v, (45.0..=75.0).contains(&v), || {
+                    format!("{v} %")
+                });
+            }
+            b.done("none")
+        };
+        // Low fails, high within: the low one.
+        let c = share(&[70.0, 40.0, 74.0]);
+        assert_eq!((c.status, c.value), (Status::Fail, Some(40.0)));
+        // Both fail: the farther out (5 below against 3 above).
+        assert_eq!(share(&[78.0, 40.0, 60.0]).value, Some(40.0));
+        assert_eq!(share(&[82.0, 40.0, 60.0]).value, Some(82.0));
+        // All within: the nearest an edge (47 is 2 from 45; 72 is 3 from 75).
+        let c = share(&[60.0, 47.0, 72.0]);
+        assert_eq!((c.status, c.value), (Status::Pass, Some(47.0)));
+        // One-sided builders are unchanged: the highest, or the lowest.
+        let mut hi = Builder::new(CheckId::Cadence, "c", "≤ 1", "test", true);
+        let mut lo = Builder::new(CheckId::Cadence, "c", "≥ 1", "test", false);
+        for v in [2.0, 0.5, 1.5] {
+            hi.item([0, 1], v, true, String::new);
+            lo.item([0, 1], v, true, String::new);
+        }
+        assert_eq!(
+            (hi.done("").value, lo.done("").value),
+            (Some(2.0), Some(0.5))
         );
     }
 }
