@@ -22,6 +22,7 @@ use std::sync::OnceLock;
 
 use common::data;
 use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions};
+use locoproof::dynamics::{DoubleSupport, Estimate};
 use locoproof::io::{self, OpenOptions};
 
 /// Where a trial stands for the figures: made on (development) or not seen (corpus).
@@ -104,12 +105,13 @@ fn rms(sum_sq: f64, n: usize) -> f64 {
     }
 }
 
-/// The feet of one analysed trial that its plates measure.
-fn feet_of(name: &str, sample: Sample, a: &Analysis) -> Vec<Foot> {
+/// The feet of one analysed trial that its plates measure, by the estimate `est` (the
+/// analysis' own, or one of its other double-support methods).
+fn feet_of(name: &str, sample: Sample, a: &Analysis, est: &Estimate) -> Vec<Foot> {
     let Some(m) = a.measured.as_ref() else {
         return Vec::new();
     };
-    let (est, bw) = (&a.estimate, a.body_weight_n);
+    let bw = a.body_weight_n;
     let (up, prog) = (a.up, a.progression);
     let mut out = Vec::new();
     for (side, e, me, cov) in [
@@ -171,9 +173,19 @@ fn fingerprint(t: &locoproof::trial::Trial) -> (usize, u64) {
 
 /// Every measured foot of every trial, analysed once for the tests of this file.
 fn feet() -> &'static [Foot] {
-    static FEET: OnceLock<Vec<Foot>> = OnceLock::new();
+    &both().0
+}
+
+/// The same feet by the `blend` double support (the analysis computes every method where
+/// plates measure the trial; the single supports are the same).
+fn blended_feet() -> &'static [Foot] {
+    &both().1
+}
+
+fn both() -> &'static (Vec<Foot>, Vec<Foot>) {
+    static FEET: OnceLock<(Vec<Foot>, Vec<Foot>)> = OnceLock::new();
     FEET.get_or_init(|| {
-        let mut all = Vec::new();
+        let (mut all, mut blended) = (Vec::new(), Vec::new());
         let mut motions = std::collections::HashSet::new();
         for (name, sample, path, grf) in trials() {
             let t = match io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) {
@@ -190,12 +202,20 @@ fn feet() -> &'static [Foot] {
                 continue;
             }
             match analysis::analyze(&t, &AnalysisOptions::default()) {
-                Ok(a) => all.extend(feet_of(&name, sample, &a)),
+                Ok(a) => {
+                    all.extend(feet_of(&name, sample, &a, &a.estimate));
+                    if let Some((_, e)) = a.methods.iter().find(|(m, _)| *m == DoubleSupport::Blend)
+                    {
+                        blended.extend(feet_of(&name, sample, &a, e));
+                    }
+                }
                 Err(e) => eprintln!("{name}: not analysed ({e})"),
             }
         }
         print_table(&all);
-        all
+        println!("by the blend double support:");
+        print_table(&blended);
+        (all, blended)
     })
 }
 
@@ -327,4 +347,38 @@ fn per_foot_grf_meets_the_issues_goals() {
     assert!(ap[0] <= 4.0, "median fore-aft {:.1} % BW", ap[0]);
     assert!(ml[0] <= 3.0, "median lateral {:.1} % BW", ml[0]);
     assert!(v[1] <= 8.0, "90th percentile vertical {:.1} % BW", v[1]);
+}
+
+/// The `blend` double support against the default (`smooth`), the same feet: the vertical
+/// error falls on the corpus (out of sample for the form and its equal weight, the first
+/// tried; in sample for keeping the horizontal forces `smooth`'s, decided after the corpus' fore-aft
+/// and lateral errors rose with the lever rule's: 5.6 → 6.1, 5.7 → 6.0) and on the development
+/// trials; the horizontal errors are the default's. Measured 2026-12-24: corpus median vertical
+/// 11.9 → 9.4 % BW, 90th percentile 18.6 → 14.7; development median 7.1 → 6.2. The bounds a
+/// little above (set after measuring).
+#[test]
+fn the_blended_double_support_errs_less_vertically() {
+    let (smooth, blend) = (feet(), blended_feet());
+    assert_eq!(smooth.len(), blend.len());
+    for sample in [Sample::Development, Sample::Corpus] {
+        let (s, b) = (of(smooth, sample), of(blend, sample));
+        if s.is_empty() {
+            continue;
+        }
+        let ([sv, sap, sml], [bv, bap, bml]) = (summary(&s), summary(&b));
+        println!("{sample:?}: smooth {sv:?} blend {bv:?} (% BW, median and p90)");
+        assert!(
+            bv[0] < sv[0] && bv[1] <= sv[1],
+            "{sample:?}: {bv:?} against {sv:?}"
+        );
+        assert!(
+            (bap[0] - sap[0]).abs() < 1e-9 && (bml[0] - sml[0]).abs() < 1e-9,
+            "{sample:?}: the horizontal forces are smooth's"
+        );
+        let bound = match sample {
+            Sample::Development => [6.6, 10.5],
+            Sample::Corpus => [9.8, 15.2],
+        };
+        assert!(bv[0] < bound[0] && bv[1] < bound[1], "{sample:?}: {bv:?}");
+    }
 }

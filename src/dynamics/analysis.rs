@@ -533,6 +533,7 @@ fn estimates(
         DoubleSupport::Paper,
         DoubleSupport::Smooth,
         DoubleSupport::Hybrid,
+        DoubleSupport::Blend,
     ]
     .into_iter()
     .map(|m| {

@@ -55,6 +55,10 @@ pub enum DoubleSupport {
     Paper,
     Smooth,
     Hybrid,
+    /// The vertical loads moved from `smooth`'s towards `paper`'s, halfway at the middle of
+    /// the double support; the horizontal forces `smooth`'s (see [`share_double_support`]).
+    /// Not the default yet: `docs/VALIDATION.md` says what it gains and what holds it back.
+    Blend,
 }
 
 impl DoubleSupport {
@@ -63,6 +67,7 @@ impl DoubleSupport {
             "paper" => Some(DoubleSupport::Paper),
             "smooth" => Some(DoubleSupport::Smooth),
             "hybrid" => Some(DoubleSupport::Hybrid),
+            "blend" => Some(DoubleSupport::Blend),
             _ => None,
         }
     }
@@ -350,6 +355,15 @@ fn double_support_phases(total_f: &[DVec3], contacts: &Contacts) -> (Vec<f64>, V
 /// whose assumed COPs are `o_l` and `o_r` (`left_trailing`: the left foot is the further into
 /// its stance; `phase`, `start_force`: see [`double_support_phases`]). The feet's forces and the
 /// moment about the line between the COPs that no split of the force balances.
+///
+/// `blend` moves the vertical load from one estimate towards another that fails differently:
+/// from the smooth transition's (a timing model, blind to where the body's centre of pressure
+/// lies) towards the paper's lever rule (the body's centre of pressure between the feet's, which
+/// errs with the whole-body moment), by 2φ(1 − φ) of the way at phase φ: halfway at the middle,
+/// none at the ends, where single support's load runs on without a step (a constant half made
+/// walking2's estimated knee moment step by 58 N·m in a frame). The horizontal forces are the
+/// smooth transition's: with the lever rule's halves the corpus' fore-aft and lateral errors
+/// rose (`docs/VALIDATION.md`).
 #[allow(clippy::too_many_arguments)]
 fn share_double_support(
     f: DVec3,
@@ -359,7 +373,21 @@ fn share_double_support(
     phase: f64,
     start_force: DVec3,
     method: DoubleSupport,
+    up: DVec3,
 ) -> (DVec3, DVec3, f64) {
+    if method == DoubleSupport::Blend {
+        let share = |method| {
+            let (trail, start) = (left_trailing, start_force);
+            share_double_support(f, m, (o_l, o_r), trail, phase, start, method, up)
+        };
+        let (sl, sr, unbalanced) = share(DoubleSupport::Smooth);
+        let (pl, _, _) = share(DoubleSupport::Paper);
+        // Halfway at the middle of the run, none at its ends, where single support's whole
+        // load on one foot must run on without a step (the lever rule's share does not).
+        let w = 2.0 * phase * (1.0 - phase);
+        let moved = w * (pl - sl).dot(up);
+        return (sl + up * moved, sr - up * moved, unbalanced);
+    }
     let s_trail = 1.0 - smoothstep(phase);
     let share_left = if left_trailing {
         s_trail
@@ -376,7 +404,7 @@ fn share_double_support(
     let unbalanced = b.dot(dhat);
     let d_perp = b.cross(d) / dd;
     let (fl, fr) = match method {
-        DoubleSupport::Paper => (f * 0.5 + d_perp, f * 0.5 - d_perp),
+        DoubleSupport::Paper | DoubleSupport::Blend => (f * 0.5 + d_perp, f * 0.5 - d_perp),
         DoubleSupport::Smooth => {
             // Ren et al.'s form: the trailing foot keeps the load it had when
             // single support ended, decaying smoothly to zero; the leading foot
@@ -468,7 +496,7 @@ pub fn estimate_grf(
                     assumed_cop(rh[i], rt[i], sr, floor, up),
                 );
                 let (fl, fr, unbalanced) =
-                    share_double_support(f, m, cops, sl > sr, phase[i], start_force[i], method);
+                    share_double_support(f, m, cops, sl > sr, phase[i], start_force[i], method, up);
                 e.unbalanced_moment_nm[i] = unbalanced;
                 let cops = cops_making_moment(cops, (fl, fr), m, up);
                 e.left_n[i] = fl;
