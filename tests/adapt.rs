@@ -941,3 +941,57 @@ fn an_adaptation_meets_its_originals_walking_bounds() {
         }
     }
 }
+
+/// At the identity every parameter but `dof` (whose identity is the chain's rebuild) gives back
+/// every centre of the original, bit for bit, unobserved frames included. A step stretched, a
+/// body raised or a knee placed from hips that are not seen was NaN there (0 × NaN): the
+/// adapted centres were blanked wherever the hips were unobserved (walking2's right toe seen
+/// on 495 frames against the original's 729), and the body's lengths, means over the frames a
+/// centre is seen, changed with them (its right foot 0.22790 against 0.22751 m). The forces
+/// did not show it; the whole-body moment did (1e-4 N·m).
+#[test]
+fn the_identity_keeps_every_centre_where_the_original_has_one() {
+    let opts = AnalysisOptions::default();
+    for name in TRIALS {
+        let t = io::open_capture(&data(name), None, &OpenOptions::default()).unwrap();
+        let original = analysis::analyze(&t, &opts).unwrap();
+        let mut aopts = opts.clone();
+        aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
+        for p in PARAMS.into_iter().filter(|&p| p != Param::Dof) {
+            let a = adapt::adapt(
+                &original.model,
+                &t,
+                p,
+                p.identity(),
+                &aopts,
+                original.up,
+                original.progression,
+            )
+            .unwrap();
+            let (oc, ac) = (&original.model.centres, &a.model.centres);
+            for n in &oc.names {
+                let (x, y) = (oc.trajectory(n).unwrap(), ac.trajectory(n).unwrap());
+                // Rounding only (`scale` moves about a floor point and back).
+                let same = x
+                    .iter()
+                    .zip(y)
+                    .all(|(x, y)| (x.is_nan() && y.is_nan()) || (*x - *y).length() < 1e-12);
+                assert!(same, "{name} {}: {n} moved at the identity", p.name());
+            }
+            let (ob, ab) = (&original.model.body.segments, &a.model.body.segments);
+            assert_eq!(ob.len(), ab.len());
+            for (x, y) in ob.iter().zip(ab) {
+                let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(1e-9);
+                let same = close(x.length_m, y.length_m)
+                    && close(x.mass_kg, y.mass_kg)
+                    && (0..3).all(|k| close(x.inertia_kg_m2[k], y.inertia_kg_m2[k]));
+                assert!(
+                    same,
+                    "{name} {}: the body's {} changed at the identity: {x:?} against {y:?}",
+                    p.name(),
+                    x.name
+                );
+            }
+        }
+    }
+}

@@ -363,8 +363,17 @@ fn place_knees(
             continue;
         };
         let (ft, fs) = factors[k];
+        let current = c.trajectory(&names[1]).map(<[DVec3]>::to_vec);
         let new: Vec<DVec3> = (0..c.frames)
             .map(|f| {
+                // A knee whose hip, ankle or reference triangle is not seen cannot be placed:
+                // it keeps where it is (else the identity blanked the knees the original has).
+                let seen = [h[f], a[f], h0[f], k0[f], a0[f]]
+                    .iter()
+                    .all(|p| p.is_finite());
+                if !seen {
+                    return current.as_ref().map_or(DVec3::NAN, |k| k[f]);
+                }
                 let lengths = ((k0[f] - h0[f]).length() * ft, (a0[f] - k0[f]).length() * fs);
                 let (knee, straight) = knee([h0[f], k0[f], a0[f]], h[f], a[f], lengths, forward);
                 clamped += usize::from(straight);
@@ -428,7 +437,12 @@ fn rebuild_on_chain(c: &mut Centres, mech: &crate::model::chain::Mechanics) {
                     (toe[f] - a[f]).normalize_or_zero(),
                     (toe2[f] - a2[f]).normalize_or_zero(),
                 );
-                a2[f] + q * (heel[f] - a[f])
+                let turned = a2[f] + q * (heel[f] - a[f]);
+                if turned.is_finite() {
+                    turned
+                } else {
+                    heel[f]
+                }
             })
             .collect();
         set(c, &format!("{s}_heel"), heel2);
@@ -453,7 +467,11 @@ fn raise_upper_body(c: &mut Centres, value: f64, up: DVec3, floor: f64) {
         }
         for (p, m) in c.track_mut(k).iter_mut().zip(&mid) {
             let erect = (m.dot(up) - floor) / leg;
-            *p += up * (erect * (value - 1.0) * leg);
+            let raise = up * (erect * (value - 1.0) * leg);
+            // Where the hips are not seen there is no height to raise by: the centre stays.
+            if raise.is_finite() {
+                *p += raise;
+            }
         }
     }
 }
@@ -526,7 +544,11 @@ pub fn adapt(
             for name in LEG {
                 let Some(i) = c.index(name) else { continue };
                 for (p, m) in c.track_mut(i).iter_mut().zip(&mid) {
-                    *p += prog * ((*p - *m).dot(prog) * (value - 1.0));
+                    // Where the hips are not seen there is nothing to stretch the step from:
+                    // the leg keeps its place (0 × NaN is NaN: the identity blanked it).
+                    if m.is_finite() {
+                        *p += prog * ((*p - *m).dot(prog) * (value - 1.0));
+                    }
                 }
             }
             clamped = place_knees(&original.centres, &mut c, [(1.0, 1.0); 2], prog);
