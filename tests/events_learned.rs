@@ -65,7 +65,8 @@ fn per_trial(
 /// corrected labels with the same options, the learned heel strikes are worse than `best`'s
 /// (plates 55.1 against 39.7 ms, file events 29.3 against 24.3), while its toe offs against the
 /// plates (30.5 against 66.4 ms) and its missed events (1.0 against 1.9 %) stay better. What still
-/// holds is asserted; the heel strikes are printed. The issue's absolute goals are
+/// holds is asserted; the heel strikes are held by regression bounds (58 and 32 ms, a little above
+/// 55.1 and 29.3). The issue's absolute goals are
 /// `learned_reaches_the_issue_goals` (ignored: not reached).
 #[test]
 fn learned_leave_one_lab_out_no_worse_than_best() {
@@ -98,6 +99,14 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
         if name == "plates" {
             assert!(learned.toe_off_mae_ms <= best.toe_off_mae_ms, "{name}");
         }
+        // The heel strikes, worse than `best`'s since the correction, held at what they are:
+        // regression bounds a little above the figures above (set after measuring them).
+        let hs_bound_ms = if name == "plates" { 58.0 } else { 32.0 };
+        assert!(
+            learned.heel_strike_mae_ms <= hs_bound_ms,
+            "{name}: learned heel strikes {:.1} ms",
+            learned.heel_strike_mae_ms
+        );
     }
     // Every listed lab with a modelled trial has its fold.
     for t in trials() {
