@@ -279,6 +279,19 @@ const RUN_PEAK_BW: (f64, f64) = (1.8, 3.2);
 /// A running stance's share of its cycle, % (Novacheck 1998).
 const RUN_STANCE_PCT: (f64, f64) = (25.0, 45.0);
 
+/// One stance's share of its gait cycle (heel strike to the next), %, within `bounds`.
+fn stance_share(b: &mut Builder, s: &StanceSpan, fr: [usize; 2], bounds: (f64, f64)) {
+    if let Some(next) = s.next_hs_s {
+        let pct = 100.0 * (s.to_s - s.hs_s) / (next - s.hs_s);
+        b.item(fr, pct, (bounds.0..=bounds.1).contains(&pct), || {
+            format!(
+                "{:?} stance at frame {}: {pct:.0} % of the cycle",
+                s.side, s.a
+            )
+        });
+    }
+}
+
 /// The walk's literature checks, each with its bound.
 fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
     let (lower, top, fore, lat, plates_brake, plates) =
@@ -417,22 +430,7 @@ pub(super) fn walking_checks(
                 e.medial_share * 100.0
             )
         });
-        if let Some(next) = s.next_hs_s {
-            let share = (s.to_s - s.hs_s) / (next - s.hs_s);
-            stance.item(
-                fr,
-                share * 100.0,
-                (WALK_STANCE_PCT.0..=WALK_STANCE_PCT.1).contains(&(share * 100.0)),
-                || {
-                    format!(
-                        "{:?} stance at frame {}: {:.0} % of the cycle",
-                        s.side,
-                        s.a,
-                        share * 100.0
-                    )
-                },
-            );
-        }
+        stance_share(&mut stance, s, fr, WALK_STANCE_PCT);
     }
     let none = "no complete stance (heel strike then toe off) inside the trial's trimmed ends";
     let checks = vec![
@@ -551,22 +549,7 @@ pub(super) fn running_checks(inp: &Input, st: &[StanceSpan], all: &[StanceSpan])
             (RUN_PEAK_BW.0..=RUN_PEAK_BW.1).contains(&top),
             || format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a),
         );
-        if let Some(next) = s.next_hs_s {
-            let share = (s.to_s - s.hs_s) / (next - s.hs_s);
-            stance.item(
-                fr,
-                share * 100.0,
-                (RUN_STANCE_PCT.0..=RUN_STANCE_PCT.1).contains(&(share * 100.0)),
-                || {
-                    format!(
-                        "{:?} stance at frame {}: {:.0} % of the cycle",
-                        s.side,
-                        s.a,
-                        share * 100.0
-                    )
-                },
-            );
-        }
+        stance_share(&mut stance, s, fr, RUN_STANCE_PCT);
     }
     let none = "no complete stance was detected";
     vec![
