@@ -995,3 +995,44 @@ fn the_identity_keeps_every_centre_where_the_original_has_one() {
         }
     }
 }
+
+/// `style` raises a one-sided set's upper body too. Its height above the floor was divided and
+/// multiplied by the mean leg length, which a set with one leg does not have (NaN), so every
+/// centre above the legs was blanked and the sweep's checks read the original's. sample21 (the
+/// corpus' one-sided set, right leg only) at 1.1: the neck rises by 0.1 of the hips' height
+/// above the floor at every frame where both are seen.
+#[test]
+fn style_raises_a_one_sided_sets_upper_body() {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/gait-corpus/c3d/sample_21__sample21.c3d");
+    if !p.exists() {
+        eprintln!("no shared gait corpus beside the clone: not measured");
+        return;
+    }
+    let opts = AnalysisOptions::default();
+    let t = io::open_capture(&p, None, &OpenOptions::default()).unwrap();
+    let original = analysis::analyze(&t, &opts).unwrap();
+    let (up, prog) = (original.up, original.progression);
+    let a = adapt::adapt(&original.model, &t, Param::Style, 1.1, &opts, up, prog).unwrap();
+    let floor = locoproof::dynamics::floor_height(&original.model, up);
+    let (oc, ac) = (&original.model.centres, &a.model.centres);
+    let (mid, n0, n1) = (
+        oc.trajectory("mid_hip").unwrap(),
+        oc.trajectory("neck").unwrap(),
+        ac.trajectory("neck").unwrap(),
+    );
+    let mut seen = 0;
+    for f in 0..mid.len() {
+        if !(mid[f].is_finite() && n0[f].is_finite()) {
+            continue;
+        }
+        let rise = (n1[f] - n0[f]).dot(up);
+        let want = 0.1 * (mid[f].dot(up) - floor);
+        assert!(
+            (rise - want).abs() < 1e-9,
+            "frame {f}: {rise} against {want}"
+        );
+        seen += 1;
+    }
+    assert!(seen > 100, "{seen} frames");
+}

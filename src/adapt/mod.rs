@@ -457,8 +457,6 @@ fn rebuild_on_chain(c: &mut Centres, mech: &crate::model::chain::Mechanics) {
 /// `style`: every centre above the legs raised (or lowered) by (value − 1) times the pelvis's
 /// height above the floor at that frame, so that 1 is the identity.
 fn raise_upper_body(c: &mut Centres, value: f64, up: DVec3, floor: f64) {
-    let l = leg_lengths(c);
-    let leg = (l[0].0 + l[0].1 + l[1].0 + l[1].1) / 2.0;
     let mid = c.trajectory("mid_hip").unwrap_or(&[]).to_vec();
     let lower: Vec<&str> = LEG.to_vec();
     for k in 0..c.names.len() {
@@ -466,11 +464,11 @@ fn raise_upper_body(c: &mut Centres, value: f64, up: DVec3, floor: f64) {
             continue;
         }
         for (p, m) in c.track_mut(k).iter_mut().zip(&mid) {
-            let erect = (m.dot(up) - floor) / leg;
-            let raise = up * (erect * (value - 1.0) * leg);
-            // Where the hips are not seen there is no height to raise by: the centre stays.
-            if raise.is_finite() {
-                *p += raise;
+            // Where the hips are not seen there is no height to raise by: the centre stays
+            // (0 × NaN blanked it at the identity). The height was divided and multiplied by
+            // the leg's length, which a one-sided set does not have: every centre was blanked.
+            if m.is_finite() {
+                *p += up * ((m.dot(up) - floor) * (value - 1.0));
             }
         }
     }
