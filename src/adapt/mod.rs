@@ -437,12 +437,7 @@ fn rebuild_on_chain(c: &mut Centres, mech: &crate::model::chain::Mechanics) {
                     (toe[f] - a[f]).normalize_or_zero(),
                     (toe2[f] - a2[f]).normalize_or_zero(),
                 );
-                let turned = a2[f] + q * (heel[f] - a[f]);
-                if turned.is_finite() {
-                    turned
-                } else {
-                    heel[f]
-                }
+                a2[f] + q * (heel[f] - a[f])
             })
             .collect();
         set(c, &format!("{s}_heel"), heel2);

@@ -375,19 +375,6 @@ fn share_double_support(
     method: DoubleSupport,
     up: DVec3,
 ) -> (DVec3, DVec3, f64) {
-    if method == DoubleSupport::Blend {
-        let share = |method| {
-            let (trail, start) = (left_trailing, start_force);
-            share_double_support(f, m, (o_l, o_r), trail, phase, start, method, up)
-        };
-        let (sl, sr, unbalanced) = share(DoubleSupport::Smooth);
-        let (pl, _, _) = share(DoubleSupport::Paper);
-        // Halfway at the middle of the run, none at its ends, where single support's whole
-        // load on one foot must run on without a step (the lever rule's share does not).
-        let w = 2.0 * phase * (1.0 - phase);
-        let moved = w * (pl - sl).dot(up);
-        return (sl + up * moved, sr - up * moved, unbalanced);
-    }
     let s_trail = 1.0 - smoothstep(phase);
     let share_left = if left_trailing {
         s_trail
@@ -403,24 +390,34 @@ fn share_double_support(
     let dhat = d / dd.sqrt();
     let unbalanced = b.dot(dhat);
     let d_perp = b.cross(d) / dd;
-    let (fl, fr) = match method {
-        DoubleSupport::Paper | DoubleSupport::Blend => (f * 0.5 + d_perp, f * 0.5 - d_perp),
-        DoubleSupport::Smooth => {
-            // Ren et al.'s form: the trailing foot keeps the load it had when
-            // single support ended, decaying smoothly to zero; the leading foot
-            // takes the rest of the total.
-            let trail = start_force * s_trail;
-            if left_trailing {
-                (trail, f - trail)
-            } else {
-                (f - trail, trail)
-            }
+    let paper = || (f * 0.5 + d_perp, f * 0.5 - d_perp);
+    let smooth = || {
+        // Ren et al.'s form: the trailing foot keeps the load it had when
+        // single support ended, decaying smoothly to zero; the leading foot
+        // takes the rest of the total.
+        let trail = start_force * s_trail;
+        if left_trailing {
+            (trail, f - trail)
+        } else {
+            (f - trail, trail)
         }
+    };
+    let (fl, fr) = match method {
+        DoubleSupport::Paper => paper(),
+        DoubleSupport::Smooth => smooth(),
         DoubleSupport::Hybrid => {
             // Along the line, follow the smooth share: (F/2 + D)·d̂ = share·F·d̂.
             let lambda_len = (share_left - 0.5) * f.dot(dhat);
             let dvec = d_perp + dhat * lambda_len;
             (f * 0.5 + dvec, f * 0.5 - dvec)
+        }
+        DoubleSupport::Blend => {
+            let ((sl, sr), (pl, _)) = (smooth(), paper());
+            // Halfway at the middle of the run, none at its ends, where single support's
+            // whole load on one foot must run on without a step (the lever rule's share
+            // does not).
+            let moved = 2.0 * phase * (1.0 - phase) * (pl - sl).dot(up);
+            (sl + up * moved, sr - up * moved)
         }
     };
     (fl, fr, unbalanced)

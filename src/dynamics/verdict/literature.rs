@@ -279,11 +279,12 @@ const RUN_PEAK_BW: (f64, f64) = (1.8, 3.2);
 /// A running stance's share of its cycle, % (Novacheck 1998).
 const RUN_STANCE_PCT: (f64, f64) = (25.0, 45.0);
 
-/// One stance's share of its gait cycle (heel strike to the next), %, within `bounds`.
-fn stance_share(b: &mut Builder, s: &StanceSpan, fr: [usize; 2], bounds: (f64, f64)) {
+/// One stance's share of its gait cycle (heel strike to the next), %, against the builder's
+/// interval.
+fn stance_share(b: &mut Builder, s: &StanceSpan, fr: [usize; 2]) {
     if let Some(next) = s.next_hs_s {
         let pct = 100.0 * (s.to_s - s.hs_s) / (next - s.hs_s);
-        b.item(fr, pct, (bounds.0..=bounds.1).contains(&pct), || {
+        b.item_within(fr, pct, || {
             format!(
                 "{:?} stance at frame {}: {pct:.0} % of the cycle",
                 s.side, s.a
@@ -375,13 +376,7 @@ pub(super) fn walking_checks(
     all: &[StanceSpan],
 ) -> (Vec<Check>, WalkingBounds) {
     let (est, bounds) = walking_shapes(inp, st);
-    let (lower, top, fore, lat, plates_brake) = (
-        bounds.lower,
-        bounds.top,
-        bounds.fore,
-        bounds.lat,
-        bounds.plates_brake,
-    );
+    let (lower, plates_brake) = (bounds.lower, bounds.plates_brake);
     let [mut hump, mut peak, mut fore_c, mut brake, mut lat_c, mut stance] =
         walking_builders(&bounds);
     let mut unsteady = 0;
@@ -396,10 +391,10 @@ pub(super) fn walking_checks(
             )
         });
         let hi = e.peaks_bw[0].max(e.peaks_bw[1]);
-        peak.item(fr, hi, top.holds(hi), || {
+        peak.item_within(fr, hi, || {
             format!("{:?} stance at frame {}: peak {hi:.2} BW", s.side, s.a)
         });
-        fore_c.item(fr, e.fore_ratio, fore.holds(e.fore_ratio), || {
+        fore_c.item_within(fr, e.fore_ratio, || {
             format!(
                 "{:?} stance at frame {}: ratio {:.2}",
                 s.side, s.a, e.fore_ratio
@@ -421,7 +416,7 @@ pub(super) fn walking_checks(
                 },
             );
         }
-        lat_c.item(fr, e.lateral_ratio, lat.holds(e.lateral_ratio), || {
+        lat_c.item_within(fr, e.lateral_ratio, || {
             format!(
                 "{:?} stance at frame {}: lateral range {:.2} of the vertical ({:.0} % medial)",
                 s.side,
@@ -430,7 +425,7 @@ pub(super) fn walking_checks(
                 e.medial_share * 100.0
             )
         });
-        stance_share(&mut stance, s, fr, WALK_STANCE_PCT);
+        stance_share(&mut stance, s, fr);
     }
     let none = "no complete stance (heel strike then toe off) inside the trial's trimmed ends";
     let checks = vec![
@@ -501,7 +496,7 @@ fn cadence_check(
             st.iter().map(|s| s.a).min().unwrap_or(0),
             st.iter().map(|s| s.b).max().unwrap_or(1) - 1,
         ];
-        b.item(fr, cadence, (lo..=hi).contains(&cadence), || {
+        b.item_within(fr, cadence, || {
             if used > 1 {
                 format!("{cadence:.0} steps/min ({steps} steps within {used} bouts)")
             } else {
@@ -543,13 +538,10 @@ pub(super) fn running_checks(inp: &Input, st: &[StanceSpan], all: &[StanceSpan])
         };
         let fr = [s.a, s.b - 1];
         let top = max((s.a..s.b).map(|i| g[i].dot(inp.up))) / bw;
-        peak.item(
-            fr,
-            top,
-            (RUN_PEAK_BW.0..=RUN_PEAK_BW.1).contains(&top),
-            || format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a),
-        );
-        stance_share(&mut stance, s, fr, RUN_STANCE_PCT);
+        peak.item_within(fr, top, || {
+            format!("{:?} stance at frame {}: peak {top:.2} BW", s.side, s.a)
+        });
+        stance_share(&mut stance, s, fr);
     }
     let none = "no complete stance was detected";
     vec![

@@ -417,6 +417,14 @@ impl Builder {
         self.interval = Some((lo, hi));
         self
     }
+    /// [`Builder::item`] for a check whose bound is its interval ([`Builder::within`]): the
+    /// item is within the bound when its value is inside it.
+    fn item_within(&mut self, frames: [usize; 2], value: f64, what: impl FnOnce() -> String) {
+        let ok = self
+            .interval
+            .is_some_and(|(lo, hi)| (lo..=hi).contains(&value));
+        self.item(frames, value, ok, what);
+    }
     /// Narrows the failing run the last [`Builder::item`] added to the frames where the value
     /// is out of bounds (a planted run whose one window glides, a trial whose one frame jumps).
     fn narrow_failing(&mut self, runs: Vec<[usize; 2]>) {
