@@ -350,10 +350,11 @@ fn per_foot_grf_meets_the_issues_goals() {
 }
 
 /// The `blend` double support against the default (`smooth`), the same feet: the vertical
-/// error falls on the corpus (out of sample for the form and its equal weight, the first
-/// tried; in sample for keeping the horizontal forces `smooth`'s, decided after the corpus' fore-aft
-/// and lateral errors rose with the lever rule's: 5.6 → 6.1, 5.7 → 6.0) and on the development
-/// trials; the horizontal errors are the default's. Measured 2026-12-24: corpus median vertical
+/// error falls on the corpus and on the development trials; the horizontal errors are the
+/// default's. In sample: `blend` was made and chosen on these feet (its equal weight the first
+/// tried; the horizontal forces kept `smooth`'s after the corpus' fore-aft and lateral errors
+/// rose with the lever rule's, 5.6 → 6.1, 5.7 → 6.0; a weight chosen leave-one-lab-out over a
+/// grid gives the corpus 9.9 / 16.4, measured once). Measured 2026-12-24: corpus median vertical
 /// 11.9 → 9.4 % BW, 90th percentile 18.6 → 14.7; development median 7.1 → 6.2. The bounds a
 /// little above (set after measuring).
 #[test]
