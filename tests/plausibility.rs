@@ -211,29 +211,20 @@ fn runs_whose_flights_ignore_gravity_are_not_valid() {
         let mut v = t.clone();
         let (l, r) = (&original.contacts.left, &original.contacts.right);
         let n = t.frames();
-        let mut i = 0;
         let mut flights = 0;
-        while i < n {
-            if l[i].is_none() && r[i].is_none() {
-                let a = i;
-                while i < n && l[i].is_none() && r[i].is_none() {
-                    i += 1;
-                }
-                let b = i.min(n - 1);
-                if b > a + 2 && a > 0 {
-                    flights += 1;
-                    for k in 0..t.markers.count() {
-                        let (pa, pb) = (t.markers.at(a - 1, k), t.markers.at(b, k));
-                        for f in a..b {
-                            let s = (f + 1 - a) as f64 / (b + 1 - a) as f64;
-                            let line = pa.dot(up) + (pb.dot(up) - pa.dot(up)) * s;
-                            let p = t.markers.at(f, k);
-                            v.markers.set(f, k, p + up * (line - p.dot(up)));
-                        }
+        for run in locoproof::kinematics::signal::runs(n, |i| l[i].is_none() && r[i].is_none()) {
+            let (a, b) = (run.start, run.end.min(n - 1));
+            if b > a + 2 && a > 0 {
+                flights += 1;
+                for k in 0..t.markers.count() {
+                    let (pa, pb) = (t.markers.at(a - 1, k), t.markers.at(b, k));
+                    for f in a..b {
+                        let s = (f + 1 - a) as f64 / (b + 1 - a) as f64;
+                        let line = pa.dot(up) + (pb.dot(up) - pa.dot(up)) * s;
+                        let p = t.markers.at(f, k);
+                        v.markers.set(f, k, p + up * (line - p.dot(up)));
                     }
                 }
-            } else {
-                i += 1;
             }
         }
         assert!(flights >= 10, "{name}: {flights} flights");
