@@ -49,7 +49,7 @@ fn force_threshold_contacts_are_exact() {
         free_moment_nm: vec![0.0; force.len()],
         force_n: force,
     };
-    let e = events::from_force(&[g], DVec3::Z, 20.0, None);
+    let e = events::from_force(&[g], &[], DVec3::Z, 20.0, None);
     assert_eq!(e.left.heel_strike.len(), 1);
     assert!(
         (e.left.heel_strike[0] - 1.2990).abs() < 1e-3,
@@ -84,7 +84,8 @@ fn file_event_labels_are_read() {
 
 /// subject01 (treadmill, .mot GRF) and walking2 (overground, two plates) against force-plate
 /// contacts: the automatic choice has no failure, heel strikes within 20 ms and toe offs within
-/// 25 ms on average over both trials.
+/// 25 ms on average over both trials. 9 events: walking2's two plate onsets are not heel strikes
+/// (each heel beside its plate then: `a_plate_onset_with_the_heel_beside_it_is_no_heel_strike`).
 #[test]
 fn real_trials_against_force_plates() {
     let files = [data("subject01_walk1.trc"), data("walking2.c3d")];
@@ -119,7 +120,7 @@ fn real_trials_against_force_plates() {
         .find(|r| r["method"] == chosen)
         .unwrap()
         .clone();
-    assert_eq!(row["contacts"], 11);
+    assert_eq!(row["contacts"], 9);
     assert_eq!(row["failures"], 0, "{row}");
     assert!(row["heel_strike_mae_ms"].as_f64().unwrap() <= 20.0, "{row}");
     assert!(row["toe_off_mae_ms"].as_f64().unwrap() <= 25.0, "{row}");
@@ -277,4 +278,35 @@ fn table_1_skips_what_it_cannot_score_and_says_why() {
         "{e}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A plate's first load is the foot's heel strike only when the heel is over the plate then
+/// (clean strikes, `events::from_force`). walking2's left foot comes down with its heel 0.17 m
+/// behind fp2's edge (the plate loads 70 ms after the heel stops, when the forefoot reaches it):
+/// that onset is left out, its toe off (toe over the plate) kept. Both ways: with fp2 moved
+/// 0.3 m back under the heel the onset is a heel strike again, and without the plates' outlines
+/// (the analysis' `--events forceplate`) every onset is kept.
+#[test]
+fn a_plate_onset_with_the_heel_beside_it_is_no_heel_strike() {
+    let src =
+        locoproof::report::files::event_sources(&data("walking2.c3d"), None, &Default::default())
+            .unwrap();
+    let t = &src.trial;
+    let up = t.vertical_axis.unit();
+    let e = events::from_trial_forces(t, 20.0, Some(&src.input)).unwrap();
+    assert!(e.left.heel_strike.is_empty(), "{:?}", e.left);
+    assert_eq!(e.left.toe_off.len(), 1, "{:?}", e.left);
+    let all = events::from_force(&t.ground_reactions, &[], up, 20.0, Some(&src.input));
+    assert_eq!(all.left.heel_strike.len(), 1, "{:?}", all.left);
+    assert!(
+        (all.left.heel_strike[0] - 2.2475).abs() < 0.002,
+        "{:?}",
+        all.left
+    );
+    let mut moved = t.force_plates.clone();
+    for c in &mut moved[1].corners_m {
+        c.x -= 0.3;
+    }
+    let back = events::from_force(&t.ground_reactions, &moved, up, 20.0, Some(&src.input));
+    assert_eq!(back.left.heel_strike, all.left.heel_strike);
 }

@@ -62,11 +62,13 @@ fn per_trial(
 /// f3266d6), the detector's design and options fixed before it. They held until the plates'
 /// events were corrected (a plate contact's end lost to a noisy unloading gave gait-pig-nz's fp2
 /// to the wrong foot; contacts far from both feet were given to the nearer): retrained on the
-/// corrected labels with the same options, the learned heel strikes are worse than `best`'s
-/// (plates 55.1 against 39.7 ms, file events 29.3 against 24.3), while its toe offs against the
-/// plates (30.5 against 66.4 ms) and its missed events (1.0 against 1.9 %) stay better. What still
-/// holds is asserted; the heel strikes are held by regression bounds (58 and 32 ms, a little above
-/// 55.1 and 29.3). The issue's absolute goals are
+/// corrected labels with the same options, the learned heel strikes were worse than `best`'s
+/// (plates 55.1 against 39.7 ms, file events 29.3 against 24.3). The plates' events then kept
+/// clean strikes only (a plate's onset with the heel beside the plate is no heel strike: walking2's
+/// two, TYPE-3's one); retrained with the same options: plates 43.4 against 40.2 ms, file events
+/// 24.1 against 24.3, toe offs against the plates 29.4 against 66.4 ms, missed 1.0 against 2.0 %.
+/// What held throughout is asserted; the heel strikes are held by regression bounds (46 and
+/// 26 ms, a little above 43.4 and 24.1, set after measuring). The issue's absolute goals are
 /// `learned_reaches_the_issue_goals` (ignored: not reached).
 #[test]
 fn learned_leave_one_lab_out_no_worse_than_best() {
@@ -101,13 +103,21 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
         }
         // The heel strikes, worse than `best`'s since the correction, held at what they are:
         // regression bounds a little above the figures above (set after measuring them).
-        let hs_bound_ms = if name == "plates" { 58.0 } else { 32.0 };
+        let hs_bound_ms = if name == "plates" { 46.0 } else { 26.0 };
         assert!(
             learned.heel_strike_mae_ms <= hs_bound_ms,
             "{name}: learned heel strikes {:.1} ms",
             learned.heel_strike_mae_ms
         );
     }
+    // Per trial (each reference a trial has), the medians the issue's goal counts: the learned
+    // heel strikes below `best`'s (16.8 against 22.5 ms since the clean strikes; asserted after
+    // measuring), its toe offs not (27.7 against 14.1, printed).
+    let (lh, lt) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
+    let (bh, bt) = per_trial(&scores, |t| [&t.best_plates, &t.best_visual]);
+    let (lh, lt, bh, bt) = (median(lh), median(lt), median(bh), median(bt));
+    eprintln!("per-trial medians: learned HS {lh:.1} TO {lt:.1} ms; best HS {bh:.1} TO {bt:.1} ms");
+    assert!(lh < bh, "learned HS median {lh:.1} against best's {bh:.1}");
     // Every listed lab with a modelled trial has its fold.
     for t in trials() {
         assert!(shipped().folds.iter().any(|f| f.lab == t.lab), "{}", t.lab);

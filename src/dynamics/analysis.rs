@@ -258,6 +258,7 @@ fn detect_events(
             .map(|g| {
                 events::from_force(
                     &g.ground_reactions,
+                    &[],
                     g.vertical_axis.unit(),
                     Thresholds::default().force_n,
                     Some(input),

@@ -34,7 +34,7 @@ use crate::trial::{ForcePlate, GroundReaction, Side};
 
 /// How long a plate must carry more than the threshold to be a contact, s.
 pub const MIN_CONTACT_S: f64 = 0.05;
-pub use crate::events::FAR_FROM_EVERY_FOOT_M;
+pub use crate::events::{FAR_FROM_EVERY_FOOT_M, ON_PLATE_MARGIN_M};
 /// A stance's ends not required to be on the plates (the events' timing error), s.
 pub const STANCE_EDGE_S: f64 = 0.1;
 
@@ -158,20 +158,6 @@ fn foot_centre(model: &Motion, side: Side, i: usize) -> DVec3 {
 
 fn horizontal(v: DVec3, up: DVec3) -> DVec3 {
     v - up * v.dot(up)
-}
-
-/// Whether a horizontal point lies over a plate's top (its corners, with `margin_m`).
-pub fn over_plate(plate: &ForcePlate, p: DVec3, up: DVec3, margin_m: f64) -> bool {
-    let c = &plate.corners_m;
-    let centre = plate.centre_m();
-    let x = horizontal(c[0] - c[1], up);
-    let y = horizontal(c[0] - c[3], up);
-    let (hx, hy) = (x.length() / 2.0, y.length() / 2.0);
-    let (Some(ux), Some(uy)) = (x.try_normalize(), y.try_normalize()) else {
-        return false;
-    };
-    let d = horizontal(p - centre, up);
-    d.dot(ux).abs() <= hx + margin_m && d.dot(uy).abs() <= hy + margin_m
 }
 
 /// The frame-rate force, COP and free moment of a series at frame time `t` (the mean over the
@@ -422,13 +408,13 @@ fn partly_off(
         .into_iter()
         .filter_map(|c| {
             let q = mean(c)?;
-            if over_plate(p, q, up, 0.03) {
+            if p.covers(q, up, ON_PLATE_MARGIN_M) {
                 return None;
             }
             let other = plates
                 .iter()
                 .enumerate()
-                .find(|&(j, o)| j != k && j < series.len() && over_plate(o, q, up, 0.03));
+                .find(|&(j, o)| j != k && j < series.len() && o.covers(q, up, ON_PLATE_MARGIN_M));
             match other {
                 Some((j, _)) if !dead[j] => None,
                 Some((j, _)) => Some(format!(
@@ -504,7 +490,7 @@ fn add_contact(
             contacts.right[i].is_some()
         };
         if let Some(p) = c.plate {
-            if down && over_plate(p, foot_centre(model, other_side, i), up, 0.0) {
+            if down && p.covers(foot_centre(model, other_side, i), up, 0.0) {
                 acc.shared[s][i] = true;
             }
         }

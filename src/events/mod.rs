@@ -752,7 +752,15 @@ pub fn from_trial_forces(
     feet: Option<&Input>,
 ) -> Option<Events> {
     let g = &trial.ground_reactions;
-    (!g.is_empty()).then(|| from_force(g, trial.vertical_axis.unit(), thr_n, feet))
+    (!g.is_empty()).then(|| {
+        from_force(
+            g,
+            &trial.force_plates,
+            trial.vertical_axis.unit(),
+            thr_n,
+            feet,
+        )
+    })
 }
 
 /// The contacts of one force series: runs of samples above `thr` (finite) lasting `hold`
@@ -786,14 +794,24 @@ fn force_contacts(v: &[f64], thr: f64, hold: usize) -> Vec<(Option<f64>, Option<
 /// Series with a known foot keep it; others (force plates) go to the foot whose centre
 /// (mean of heel and toe) is nearest the mean COP of the contact, at the contact's middle,
 /// unless it is farther than [`FAR_FROM_EVERY_FOOT_M`].
+///
+/// Clean strikes only, where `plates` (the series' plates, in order) and the feet are known: a
+/// plate's first load is the foot's heel strike only if the foot's rear point (heel, else
+/// ankle) is over that plate then ([`ON_PLATE_MARGIN_M`]); else the foot came down beside it
+/// (on the floor or another plate) and the plate saw it later, so that onset is left out. Its
+/// last load is the foot's toe off only if the toe is over the plate then. An end whose point is
+/// not seen is kept. The analysis' `--events forceplate` passes no plates: its stances are the
+/// plates' contacts as they are.
 pub fn from_force(
     series: &[GroundReaction],
+    plates: &[crate::trial::ForcePlate],
     up: DVec3,
     thr_n: f64,
     feet: Option<&Input>,
 ) -> Events {
     let mut out = Events::default();
-    for g in series {
+    for (k, g) in series.iter().enumerate() {
+        let plate = plates.get(k).filter(|_| g.side.is_none());
         let v: Vec<f64> = g.force_n.iter().map(|f| f.dot(up)).collect();
         let hold = ((0.05 * g.rate_hz).round() as usize).max(1);
         for (on, off) in force_contacts(&v, thr_n, hold) {
@@ -828,10 +846,20 @@ pub fn from_force(
                 ((d - up * d.dot(up)).length() <= FAR_FROM_EVERY_FOOT_M).then_some(side)
             });
             let Some(side) = side else { continue };
+            let (t_on, t_off) = (
+                g.time_s(0) + a / g.rate_hz,
+                off.map(|b| g.time_s(0) + b / g.rate_hz),
+            );
+            let clean = |t: f64, end: FootEnd| match (plate, feet) {
+                (Some(p), Some(feet)) => lands_on(p, feet, side, t, end, up),
+                _ => true,
+            };
             let f = out.foot_mut(side);
-            f.heel_strike.push(g.time_s(0) + a / g.rate_hz);
-            if let Some(b) = off {
-                f.toe_off.push(g.time_s(0) + b / g.rate_hz);
+            if clean(t_on, FootEnd::Rear) {
+                f.heel_strike.push(t_on);
+            }
+            if let Some(t) = t_off.filter(|&t| clean(t, FootEnd::Toe)) {
+                f.toe_off.push(t);
             }
         }
     }
@@ -842,11 +870,49 @@ pub fn from_force(
     out
 }
 
+/// The end of a foot a plate's contact starts or ends on.
+#[derive(Clone, Copy)]
+enum FootEnd {
+    /// The heel, else the ankle (a set without heels).
+    Rear,
+    Toe,
+}
+
+/// Whether the foot's `end` is over `plate` at time `t` (with [`ON_PLATE_MARGIN_M`]); a point
+/// not seen then cannot say otherwise (true).
+fn lands_on(
+    plate: &crate::trial::ForcePlate,
+    feet: &Input,
+    side: Side,
+    t: f64,
+    end: FootEnd,
+    up: DVec3,
+) -> bool {
+    let f = if side == Side::Left {
+        &feet.left
+    } else {
+        &feet.right
+    };
+    let i = ((t - feet.first_time_s) * feet.rate_hz).round().max(0.0) as usize;
+    let at = |v: &[DVec3]| v.get(i).copied().filter(|q| q.is_finite());
+    let point = match end {
+        FootEnd::Rear => at(&f.heel).or_else(|| at(&f.ankle)),
+        FootEnd::Toe => at(&f.toe),
+    };
+    point.is_none_or(|q| plate.covers(q, up, ON_PLATE_MARGIN_M))
+}
+
 /// A contact whose mean centre of pressure is farther than this from both feet's centres (heel
 /// to toe) is no foot's, m: about a foot's length, twice the farthest a sole's point is from its
 /// centre (set a priori, issue 26: gait-pig-nz's fp3, 0.43 m from the nearer foot, was given to
 /// it and added to its stance). The plates' events and the analysis' plate contacts both use it.
 pub const FAR_FROM_EVERY_FOOT_M: f64 = 0.25;
+
+/// How far beyond a plate's edge a foot's point may be and still count as over it, m: the heel
+/// and toe centres are markers on the shoe, a few centimetres from the sole's edge (set a
+/// priori). The plates' clean strikes ([`from_force`]) and the analysis' feet partly off a plate
+/// (`dynamics::contacts`) both use it.
+pub const ON_PLATE_MARGIN_M: f64 = 0.03;
 
 /// The foot whose centre is nearest (horizontally) to a centre of pressure; a foot whose
 /// centre is unknown (NaN) cannot be it.

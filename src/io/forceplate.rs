@@ -64,6 +64,20 @@ impl ForcePlate {
     pub fn centre_m(&self) -> DVec3 {
         (self.corners_m[0] + self.corners_m[1] + self.corners_m[2] + self.corners_m[3]) / 4.0
     }
+    /// Whether point `p`, seen from above (`up`), lies over the plate's top (its corners, with
+    /// `margin_m` around them).
+    pub fn covers(&self, p: DVec3, up: DVec3, margin_m: f64) -> bool {
+        let horizontal = |v: DVec3| v - up * v.dot(up);
+        let c = &self.corners_m;
+        let x = horizontal(c[0] - c[1]);
+        let y = horizontal(c[0] - c[3]);
+        let (hx, hy) = (x.length() / 2.0, y.length() / 2.0);
+        let (Some(ux), Some(uy)) = (x.try_normalize(), y.try_normalize()) else {
+            return false;
+        };
+        let d = horizontal(p - self.centre_m());
+        d.dot(ux).abs() <= hx + margin_m && d.dot(uy).abs() <= hy + margin_m
+    }
 }
 
 /// Every plate's lab-frame reaction, checked before use ([`check_plate`]), with what the checks
