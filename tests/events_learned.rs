@@ -112,12 +112,18 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
     }
     // Per trial (each reference a trial has), the medians the goal counts: the learned
     // heel strikes below `best`'s (16.8 against 22.5 ms since the clean strikes; asserted after
-    // measuring), its toe offs not (27.7 against 14.1, printed).
+    // measuring), its toe offs not (27.7 against 14.1).
     let (lh, lt) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
     let (bh, bt) = per_trial(&scores, |t| [&t.best_plates, &t.best_visual]);
     let (lh, lt, bh, bt) = (median(lh), median(lt), median(bh), median(bt));
     eprintln!("per-trial medians: learned HS {lh:.1} TO {lt:.1} ms; best HS {bh:.1} TO {bt:.1} ms");
     assert!(lh < bh, "learned HS median {lh:.1} against best's {bh:.1}");
+    // `best`'s toe offs (Zeni's) stay the out-of-sample choice: below the learned's (14.1 against
+    // 27.7). Why `best` keeps speed heel strikes anyway: docs/VALIDATION.md (tried and left out).
+    assert!(
+        bt < lt,
+        "best's TO median {bt:.1} against the learned's {lt:.1}"
+    );
     // Every listed lab with a modelled trial has its fold.
     for t in trials() {
         assert!(shipped().folds.iter().any(|f| f.lab == t.lab), "{}", t.lab);
