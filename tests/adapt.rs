@@ -1036,3 +1036,33 @@ fn style_raises_a_one_sided_sets_upper_body() {
     }
     assert!(seen > 100, "{seen} frames");
 }
+
+/// `dof` at 38 is the sweep's reference itself, whatever splits the double support: every
+/// structure is built from the measured centres. Before, the 38 row was a rebuild of the
+/// reference's rebuild (the neck seen on fewer frames: walking2 414 against 424), which the
+/// blended split (its lever rule reads the whole-body moment) turned into 3.0e-5 N on walking2 and
+/// 3.2e-2 N on sample14 against the 1e-9 asserted here.
+#[test]
+fn dof_38_is_the_reference_with_every_double_support() {
+    use locoproof::dynamics::DoubleSupport;
+    for name in ["walking2.c3d", "corpus/sample_14__sample14.c3d"] {
+        let t = io::open_capture(&data(name), None, &OpenOptions::default()).unwrap();
+        for ds in [
+            DoubleSupport::Smooth,
+            DoubleSupport::Blend,
+            DoubleSupport::Paper,
+        ] {
+            let opts = AnalysisOptions {
+                double_support: ds,
+                ..AnalysisOptions::default()
+            };
+            let (reference, rows) = adapt::sweep(&t, Param::Dof, &[38.0, 26.0], &opts, |_| {})
+                .unwrap_or_else(|e| panic!("{name} {ds:?}: {e}"));
+            let at_38 = total_rms_n(&rows[0]);
+            assert!(at_38 <= 1e-9, "{name} {ds:?}: 38 is {at_38:e} N off");
+            // The 26-dof structure differs (the comparison is not empty).
+            assert!(total_rms_n(&rows[1]) > 1e-3, "{name} {ds:?}");
+            assert!(reference.estimate.left_n.iter().any(|f| f.is_finite()));
+        }
+    }
+}

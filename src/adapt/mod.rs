@@ -865,40 +865,38 @@ pub fn sweep(
 ) -> Result<(Analysis, Vec<SweepValue>), AdaptError> {
     // The original is analysed as `analyze` does (with its plates, which may weigh the subject),
     // so that the sweep's value 1 gives the same numbers.
-    let mut original = analysis::analyze(trial, opts)?;
+    let measured = analysis::analyze(trial, opts)?;
     let mut out = Vec::with_capacity(values.len());
     let mut aopts = opts.clone();
     // Every adapted motion keeps the original's mass (scaled for `scale`) and its events.
-    aopts.model.subject.mass_kg = Some(original.model.body.mass_kg);
-    if param == Param::Dof {
-        // The structures are compared with each other, as in the paper's figure 8: the
-        // reference is the 38-dof reconstruction, not the measured centres.
+    aopts.model.subject.mass_kg = Some(measured.model.body.mass_kg);
+    let adapted = |v: f64| {
         let a = adapt(
-            &original.model,
-            trial,
-            param,
-            38.0,
-            &aopts,
-            original.up,
-            original.progression,
-        )?;
-        original = analyze_adapted(&original, a, &aopts)?.0;
-    }
-    for (k, &v) in values.iter().enumerate() {
-        let a = adapt(
-            &original.model,
+            &measured.model,
             trial,
             param,
             v,
             &aopts,
-            original.up,
-            original.progression,
+            measured.up,
+            measured.progression,
         )?;
-        let (r, clamped) = analyze_adapted(&original, a, &aopts)?;
-        out.push(compare(&original, &r, v, clamped));
+        analyze_adapted(&measured, a, &aopts)
+    };
+    // The structures are compared with each other, as in the paper's figure 8: the reference is
+    // the 38-dof reconstruction, not the measured centres. Every structure, the reference's
+    // included, is built from the measured centres (a rebuild of the rebuild sees the neck on
+    // fewer frames: the 38 row was not the reference).
+    let reference = match param {
+        Param::Dof => Some(adapted(38.0)?.0),
+        _ => None,
+    };
+    let original = reference.as_ref().unwrap_or(&measured);
+    for (k, &v) in values.iter().enumerate() {
+        let (r, clamped) = adapted(v)?;
+        out.push(compare(original, &r, v, clamped));
         progress(k + 1);
     }
-    Ok((original, out))
+    Ok((reference.unwrap_or(measured), out))
 }
 
 /// `compare ORIGINAL ADAPTED`: both captures analysed, the adapted one's GRF against the original's
