@@ -118,8 +118,10 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
     let (lh, lt, bh, bt) = (median(lh), median(lt), median(bh), median(bt));
     eprintln!("per-trial medians: learned HS {lh:.1} TO {lt:.1} ms; best HS {bh:.1} TO {bt:.1} ms");
     assert!(lh < bh, "learned HS median {lh:.1} against best's {bh:.1}");
-    // `best`'s toe offs (Zeni's) stay the out-of-sample choice: below the learned's (14.1 against
-    // 27.7). Why `best` keeps speed heel strikes anyway: docs/VALIDATION.md (tried and left out).
+    // `best`'s toe offs (Zeni's) stay the choice: below the learned's (14.1 against 27.7). The
+    // learned figure is out of sample; Zeni's rule fits nothing to the list, but the composite
+    // was picked at the start on subject01 and walking2, two of these trials (in sample for
+    // them). Why `best` keeps speed heel strikes anyway: docs/VALIDATION.md (tried and left out).
     assert!(
         bt < lt,
         "best's TO median {bt:.1} against the learned's {lt:.1}"

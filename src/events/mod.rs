@@ -211,6 +211,10 @@ impl Input {
     pub fn time(&self, frame: f64) -> f64 {
         self.first_time_s + frame / self.rate_hz
     }
+    /// The (fractional) frame of a time: [`Input::time`]'s inverse.
+    pub fn frame_at(&self, t_s: f64) -> f64 {
+        (t_s - self.first_time_s) * self.rate_hz
+    }
     fn point(&self, side: Side, which: &str) -> &[DVec3] {
         let f = if side == Side::Left {
             &self.left
@@ -834,9 +838,7 @@ pub fn from_force(
                 }
                 let cop = cops.iter().sum::<DVec3>() / cops.len() as f64;
                 let mid_t = g.time_s(((a + end) / 2.0) as usize);
-                let frame = (((mid_t - feet.first_time_s) * feet.rate_hz)
-                    .round()
-                    .max(0.0) as usize)
+                let frame = (feet.frame_at(mid_t).round().max(0.0) as usize)
                     .min(feet.left.heel.len().saturating_sub(1));
                 let mid = |f: &Foot| (f.heel[frame] + f.toe[frame]) / 2.0;
                 let (l, r) = (mid(&feet.left), mid(&feet.right));
@@ -893,7 +895,7 @@ fn lands_on(
     } else {
         &feet.right
     };
-    let i = ((t - feet.first_time_s) * feet.rate_hz).round().max(0.0) as usize;
+    let i = feet.frame_at(t).round().max(0.0) as usize;
     let at = |v: &[DVec3]| v.get(i).copied().filter(|q| q.is_finite());
     let point = match end {
         FootEnd::Rear => at(&f.heel).or_else(|| at(&f.ankle)),

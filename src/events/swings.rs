@@ -64,7 +64,7 @@ fn complete_foot(
     rule: &SwingRule,
 ) -> usize {
     let rate = input.rate_hz;
-    let frame = |t: f64| ((t - input.first_time_s) * rate).round();
+    let frame = |t: f64| input.frame_at(t).round();
     let min_frames = (rule.min_s * rate).round().max(2.0) as usize;
     let n = swinging.len();
     let mut added: Vec<(f64, f64)> = Vec::new();

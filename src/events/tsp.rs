@@ -101,7 +101,7 @@ impl Ctx<'_> {
     /// A trajectory at time `t` (linear between frames; None outside the frames or at a gap),
     /// relative to the belt.
     fn at(&self, p: &[DVec3], t: f64) -> Option<DVec3> {
-        let f = (t - self.input.first_time_s) * self.input.rate_hz;
+        let f = self.input.frame_at(t);
         if !f.is_finite() || f < 0.0 || p.is_empty() || f > (p.len() - 1) as f64 {
             return None;
         }
