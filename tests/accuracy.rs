@@ -22,7 +22,7 @@ use std::sync::OnceLock;
 
 use common::data;
 use locoproof::dynamics::analysis::{self, Analysis, AnalysisOptions};
-use locoproof::dynamics::{DoubleSupport, Estimate};
+use locoproof::dynamics::{verdict, DoubleSupport, Estimate};
 use locoproof::io::{self, OpenOptions};
 
 /// Where a trial stands for the figures: made on (development) or not seen (corpus).
@@ -46,6 +46,10 @@ struct Foot {
     /// Vertical RMS of the two feet's sum against the plates' sum, over this foot's frames where
     /// every foot down is measured (the whole body's error, apart from the split), % BW.
     vertical_total: f64,
+    /// Per stance the plates measure completely (heel strike to toe off by the analysis'
+    /// events, as the verdict frames them): the fore-aft check's statistic
+    /// (`verdict::fore_aft_ratio`) on the estimate less the same on the plates.
+    fore_ratio_errors: Vec<f64>,
 }
 
 /// The trials to measure: name, sample, the capture and its force file (None: the capture's own
@@ -114,9 +118,21 @@ fn feet_of(name: &str, sample: Sample, a: &Analysis, est: &Estimate) -> Vec<Foot
     let bw = a.body_weight_n;
     let (up, prog) = (a.up, a.progression);
     let mut out = Vec::new();
-    for (side, e, me, cov) in [
-        ("left", &est.left_n, &m.left, &m.left_covered),
-        ("right", &est.right_n, &m.right, &m.right_covered),
+    for (side, e, me, cov, ev) in [
+        (
+            "left",
+            &est.left_n,
+            &m.left,
+            &m.left_covered,
+            &a.events.left,
+        ),
+        (
+            "right",
+            &est.right_n,
+            &m.right,
+            &m.right_covered,
+            &a.events.right,
+        ),
     ] {
         let (mut acc, mut n) = ([0.0; 3], 0usize);
         let (mut sd, mut nsd) = ([0.0; 2], [0usize; 2]);
@@ -154,7 +170,34 @@ fn feet_of(name: &str, sample: Sample, a: &Analysis, est: &Estimate) -> Vec<Foot
             bw_percent: acc.map(|s| rms(s, n) / bw * 100.0),
             vertical_single_double: [0, 1].map(|k| rms(sd[k], nsd[k]) / bw * 100.0),
             vertical_total: rms(tot, ntot) / bw * 100.0,
+            fore_ratio_errors: fore_ratio_errors(a, e, me, cov, ev),
         });
+    }
+    out
+}
+
+/// The fore-aft check's statistic on the estimate `e` less the plates' `me`, per stance of the
+/// foot with events `ev` that the plates measure completely (`cov` over all its frames).
+fn fore_ratio_errors(
+    a: &Analysis,
+    e: &[glam::DVec3],
+    me: &[glam::DVec3],
+    cov: &[bool],
+    ev: &locoproof::events::FootEvents,
+) -> Vec<f64> {
+    let frame = |t: f64| a.time_s.partition_point(|&x| x < t);
+    let ratio = |g: &[glam::DVec3], fa: usize, fb: usize| {
+        verdict::fore_aft_ratio(g, a.up, &a.right, a.progression, fa, fb)
+    };
+    let mut out = Vec::new();
+    for &hs in &ev.heel_strike {
+        let Some(&to) = ev.toe_off.iter().find(|&&t| t > hs) else {
+            continue;
+        };
+        let (fa, fb) = (frame(hs), frame(to).min(e.len()));
+        if fb > fa + 4 && cov[fa..fb].iter().all(|&c| c) {
+            out.push(ratio(e, fa, fb) - ratio(me, fa, fb));
+        }
     }
     out
 }
@@ -171,13 +214,23 @@ fn fingerprint(t: &locoproof::trial::Trial) -> (usize, u64) {
     (t.frames(), sum.to_bits())
 }
 
-/// Every measured foot of every trial, analysed once for the tests of this file.
+/// Every measured foot of every trial by the analysis' default double support, analysed once
+/// for the tests of this file.
 fn feet() -> &'static [Foot] {
+    match AnalysisOptions::default().double_support {
+        DoubleSupport::Smooth => smooth_feet(),
+        DoubleSupport::Blend => blended_feet(),
+        other => panic!("no table kept for {other:?}"),
+    }
+}
+
+/// The feet by the `smooth` double support (the analysis computes every method where plates
+/// measure the trial; the single supports are the same).
+fn smooth_feet() -> &'static [Foot] {
     &both().0
 }
 
-/// The same feet by the `blend` double support (the analysis computes every method where
-/// plates measure the trial; the single supports are the same).
+/// The same feet by the `blend` double support.
 fn blended_feet() -> &'static [Foot] {
     &both().1
 }
@@ -185,7 +238,7 @@ fn blended_feet() -> &'static [Foot] {
 fn both() -> &'static (Vec<Foot>, Vec<Foot>) {
     static FEET: OnceLock<(Vec<Foot>, Vec<Foot>)> = OnceLock::new();
     FEET.get_or_init(|| {
-        let (mut all, mut blended) = (Vec::new(), Vec::new());
+        let (mut smooth, mut blended) = (Vec::new(), Vec::new());
         let mut motions = std::collections::HashSet::new();
         for (name, sample, path, grf) in trials() {
             let t = match io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) {
@@ -203,19 +256,23 @@ fn both() -> &'static (Vec<Foot>, Vec<Foot>) {
             }
             match analysis::analyze(&t, &AnalysisOptions::default()) {
                 Ok(a) => {
-                    all.extend(feet_of(&name, sample, &a, &a.estimate));
-                    if let Some((_, e)) = a.methods.iter().find(|(m, _)| *m == DoubleSupport::Blend)
-                    {
-                        blended.extend(feet_of(&name, sample, &a, e));
+                    for (method, out) in [
+                        (DoubleSupport::Smooth, &mut smooth),
+                        (DoubleSupport::Blend, &mut blended),
+                    ] {
+                        if let Some((_, e)) = a.methods.iter().find(|(m, _)| *m == method) {
+                            out.extend(feet_of(&name, sample, &a, e));
+                        }
                     }
                 }
                 Err(e) => eprintln!("{name}: not analysed ({e})"),
             }
         }
-        print_table(&all);
+        println!("by the smooth double support:");
+        print_table(&smooth);
         println!("by the blend double support:");
         print_table(&blended);
-        (all, blended)
+        (smooth, blended)
     })
 }
 
@@ -286,23 +343,26 @@ fn print_table(feet: &[Foot]) {
     }
 }
 
-/// The per-foot GRF of every visible trial against its plates, with regression bounds a little
-/// above what this harness measures (in sample for the harness: set on these very figures, to
-/// see a change, not to judge the method; the issue's goals are in
-/// `per_foot_grf_meets_the_issues_goals`). Figures, % BW, median / 90th percentile over feet:
+/// The per-foot GRF of every visible trial against its plates, by the default double support
+/// (`blend` since 2026-12-25), with regression bounds a little above what this harness measures
+/// (in sample for the harness: set on these very figures, to see a change, not to judge the
+/// method; the issue's goals are in `per_foot_grf_meets_the_issues_goals`). Figures, % BW,
+/// median / 90th percentile over feet:
 ///
 /// | trials | feet | vertical | fore-aft | lateral |
 /// | --- | --- | --- | --- | --- |
-/// | development (in sample), before and after | 5 | 7.1 / 10.1 | 5.6 / 8.5 | 2.8 / 3.7 |
-/// | corpus (out of sample), trunk riding on the pelvis (before) | 10 | 12.4 / 17.0 | 5.7 / 6.9 | 6.7 / 9.8 |
-/// | corpus (out of sample), trunk upright above the hips (after) | 10 | 12.7 / 17.0 | 5.7 / 6.6 | 5.6 / 9.1 |
+/// | development (in sample), `smooth` | 5 | 7.1 / 10.2 | 5.6 / 8.5 | 2.8 / 3.7 |
+/// | development (in sample), `blend` | 5 | 6.2 / 10.2 | 5.6 / 8.5 | 2.8 / 3.7 |
+/// | corpus (out of sample), trunk riding on the pelvis, `smooth` | 10 | 12.4 / 17.0 | 5.7 / 6.9 | 6.7 / 9.8 |
+/// | corpus, trunk upright above the hips, `smooth` | 11 | 11.9 / 18.6 | 5.6 / 6.2 | 5.7 / 7.5 |
+/// | corpus, `blend` (chosen on these feet: in sample for that choice) | 11 | 9.4 / 14.7 | 5.6 / 6.2 | 5.7 / 7.5 |
 ///
-/// Development: subject01 3.3–3.7 vertical (the issue's "2–3 %"), walking2 7.1, Hamner's run
-/// 8.9–10.9 (no double support: its whole-body error). Corpus feet: Codamotion (2), Innovative
-/// Sports (2), gait-pig-nz, sub_labels (2), newwalk (2), type1. Over the corpus the vertical error
-/// is the double support's (15–28 % BW over those frames against 5–9 in single support): the
-/// split between the feet, not the whole body's force (the sum of the feet errs by 7–9.5 % BW,
-/// but 24–27 on sub_labels, whose markers and plates disagree).
+/// Development: subject01 2.6 vertical (the issue's "2–3 %"), walking2 6.2, Hamner's run
+/// 8.9–11.1 (no double support: its whole-body error). Corpus feet: Codamotion (2), Innovative
+/// Sports (2), gait-pig-nz, sub_labels (2), newwalk (2), TYPE-3, type1. Over the corpus the
+/// vertical error is still mostly the double support's (8.6–27 % BW over those frames against
+/// 5–16 in single support), and the sum of the feet errs by 3–9.5 % BW, 24–27 on sub_labels,
+/// whose markers and plates disagree.
 #[test]
 fn per_foot_grf_against_the_plates() {
     let feet = feet();
@@ -311,27 +371,27 @@ fn per_foot_grf_against_the_plates() {
     assert_eq!(dev.len(), 5, "{dev:?}");
     let [v, ap, ml] = summary(&dev);
     assert!(
-        v[0] < 7.5 && ap[0] < 6.0 && ml[0] < 3.2,
+        v[0] < 6.6 && ap[0] < 6.0 && ml[0] < 3.2,
         "{v:?} {ap:?} {ml:?}"
     );
-    assert!(v[1] < 11.0, "{v:?}");
+    assert!(v[1] < 10.5, "{v:?}");
     let corpus = of(feet, Sample::Corpus);
     if corpus.is_empty() {
         return;
     }
     let [v, ap, ml] = summary(&corpus);
     assert!(corpus.len() >= 10, "{corpus:?}");
-    // A little above today's 11.9 / 5.6 / 5.7 and 18.6 (in sample for the bounds: set after
-    // measuring, once a plate contact far from both feet went to no foot, and raised from
-    // 12.0 / 5.8 / 6.0 and 18.0 when TYPE-3's left foot joined the set, 18.6 / 7.5 / 8.4, its
-    // events given the step their detector missed (`events::swings`); no other foot moved). The
-    // lateral bound lowered from 6.5 when a lower-body set's head-arms-trunk swayed less than its
-    // hips (`pipeline::HAT_SWAY_OF_HIPS`, set on full-body captures): 6.1 → 5.7, p90 9.1 → 7.5.
+    // A little above today's 9.4 / 5.6 / 5.7 and 14.7 by `blend` (in sample for the bounds: set
+    // after measuring). By `smooth`, the default until 2026-12-25: 11.9 / 5.6 / 5.7 and 18.6,
+    // raised from 12.0 / 5.8 / 6.0 and 18.0 when TYPE-3's left foot joined the set (18.6 / 7.5 /
+    // 8.4, its events given the step their detector missed, `events::swings`); the lateral bound
+    // lowered from 6.5 when a lower-body set's head-arms-trunk swayed less than its hips
+    // (`pipeline::HAT_SWAY_OF_HIPS`, set on full-body captures): 6.1 → 5.7, p90 9.1 → 7.5.
     assert!(
-        v[0] < 12.5 && ap[0] < 5.8 && ml[0] < 6.0,
+        v[0] < 9.8 && ap[0] < 5.8 && ml[0] < 6.0,
         "{v:?} {ap:?} {ml:?}"
     );
-    assert!(v[1] < 19.0, "{v:?}");
+    assert!(v[1] < 15.2, "{v:?}");
 }
 
 /// Issue 26's goals on the corpus (out of sample): median vertical ≤ 5 % BW, fore-aft ≤ 4,
@@ -349,9 +409,9 @@ fn per_foot_grf_meets_the_issues_goals() {
     assert!(v[1] <= 8.0, "90th percentile vertical {:.1} % BW", v[1]);
 }
 
-/// The `blend` double support against the default (`smooth`), the same feet: the vertical
-/// error falls on the corpus and on the development trials; the horizontal errors are the
-/// default's. In sample: `blend` was made and chosen on these feet (its equal weight the first
+/// The `blend` double support (the default since 2026-12-25) against `smooth` (the default
+/// before), the same feet: the vertical error falls on the corpus and on the development trials;
+/// the horizontal errors are `smooth`'s. In sample: `blend` was made and chosen on these feet (its equal weight the first
 /// tried; the horizontal forces kept `smooth`'s after the corpus' fore-aft and lateral errors
 /// rose with the lever rule's, 5.6 → 6.1, 5.7 → 6.0; a weight chosen leave-one-lab-out over a
 /// grid gives the corpus 9.9 / 16.4, measured once). Measured 2026-12-24: corpus median vertical
@@ -359,7 +419,7 @@ fn per_foot_grf_meets_the_issues_goals() {
 /// little above (set after measuring).
 #[test]
 fn the_blended_double_support_errs_less_vertically() {
-    let (smooth, blend) = (feet(), blended_feet());
+    let (smooth, blend) = (smooth_feet(), blended_feet());
     assert_eq!(smooth.len(), blend.len());
     for sample in [Sample::Development, Sample::Corpus] {
         let (s, b) = (of(smooth, sample), of(blend, sample));
@@ -381,5 +441,37 @@ fn the_blended_double_support_errs_less_vertically() {
             Sample::Corpus => [9.8, 15.2],
         };
         assert!(bv[0] < bound[0] && bv[1] < bound[1], "{sample:?}: {bv:?}");
+    }
+}
+
+/// The fore-aft range check's tolerance (`verdict::FORE_AFT_TOLERANCE_RATIO`) covers the
+/// estimate's error of the check's statistic on every stance the plates measure completely, by
+/// `smooth` and by `blend`. Measured 2026-12-25 over 42 stances (13 of 7 corpus trials, 29 of the
+/// development trials): −0.120 (Codamotion's right stance at frame 71; Hamner's run) to +0.060
+/// (gait-pig-nz), the two methods within 0.02 of each other on every stance; the tolerance is
+/// the worst with a hundredth's margin (in sample: read off these figures).
+#[test]
+fn the_fore_aft_tolerance_covers_the_estimates_error() {
+    let tol = verdict::FORE_AFT_TOLERANCE_RATIO;
+    for (label, feet) in [("smooth", smooth_feet()), ("blend", blended_feet())] {
+        let mut errors: Vec<(f64, String)> = Vec::new();
+        for f in feet {
+            for &e in &f.fore_ratio_errors {
+                errors.push((e, format!("{} {}", f.trial, f.side)));
+            }
+        }
+        errors.sort_by(|a, b| a.0.total_cmp(&b.0));
+        eprintln!(
+            "{label}: {} stances, fore-aft ratio error {:?}",
+            errors.len(),
+            errors
+                .iter()
+                .map(|e| (format!("{:+.4}", e.0), &e.1))
+                .collect::<Vec<_>>()
+        );
+        assert!(errors.len() >= 3, "{label}: {errors:?}");
+        for (e, foot) in &errors {
+            assert!(e.abs() <= tol, "{label}: {foot}: {e:+.3} against ±{tol}");
+        }
     }
 }

@@ -549,6 +549,10 @@ fn moments_and_angles_against_plug_in_gait() {
 ///   190.5 → 70.2 (its peak is not at a contact); bigparlove (standing, double support
 ///   throughout) 38.9 → 46.8, step 2.9 → 5.1.
 ///
+/// With `blend` the default (2026-12-25; the figures above are `smooth`'s): walking2 79.1, step
+/// 11.2; gait-pig-nz 47.7, step 15.8; sub_labels 185.1, step 84.6 (inside its 60 Hz double
+/// supports); bigparlove 35.3, step 2.6.
+///
 /// The bottom-up moments do not depend on the estimate (unchanged). The estimated (top-down)
 /// moments against Plug-in Gait over the same 9 joints, before → after: median r 0.758 → 0.778,
 /// median RMS 0.426 → 0.442 N·m/kg, min r 0.630 → 0.378 (gait-pig-nz's right knee 0.630 →
@@ -564,6 +568,7 @@ fn estimated_knee_moment_has_no_step_at_contacts() {
     .unwrap();
     let a = analysis::analyze(&t, &AnalysisOptions::default()).unwrap();
     let (peak, step) = knee_spike_nm(&a);
+    eprintln!("walking2: estimated knee moment: peak {peak:.1} N·m, largest step {step:.1} N·m");
     assert!(
         peak < 100.0 && step < 20.0,
         "walking2: {peak} N·m, step {step} N·m"

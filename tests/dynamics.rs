@@ -308,7 +308,8 @@ fn bottom_up_equals_top_down_on_a_consistent_motion() {
 /// The treadmill walk with 72.6 kg against its plates, over the stance frames they measure
 /// completely (83 left, 76 right; ends trimmed 0.2 s; in-sample: the preset's calibration and the
 /// defaults were made on this trial): the default double-support method is within 3.3 % BW
-/// vertical, 4.0 % fore-aft, 2.4 % lateral on both feet and better than the paper's formulation; and the bottom-up moments against OpenSim with the
+/// vertical, 4.0 % fore-aft, 2.4 % lateral on both feet (`blend`: 2.4 / 3.8 / 1.9 left, 2.6 /
+/// 4.0 / 2.4 right; `smooth`, the default until 2026-12-25: 2.8 and 3.3 vertical) and better than the paper's formulation; and the bottom-up moments against OpenSim with the
 /// marker set's own centres (Harrington hips: r ≈ 0.85, 0.21 N·m/kg, because the regression puts
 /// the hips 3 cm in front of the scaled model's; the bounds with the model's hips are in
 /// `subject01_moments_with_the_scaled_models_hips`).
@@ -318,6 +319,7 @@ fn subject01_grf_and_moments() {
     let r = a.validation.rmse.clone().unwrap();
     assert!(r.left_frames >= 80 && r.right_frames >= 70, "{r:?}");
     for (foot, bw) in [("left", r.left_bw), ("right", r.right_bw)] {
+        eprintln!("{foot}: {:.2?} % BW", bw.map(|x| x * 100.0));
         assert!(bw[0] < 0.0335, "{foot} vertical {:.2} % BW", bw[0] * 100.0);
         assert!(bw[1] < 0.0405, "{foot} fore-aft {:.2} % BW", bw[1] * 100.0);
         assert!(bw[2] < 0.0245, "{foot} lateral {:.2} % BW", bw[2] * 100.0);
@@ -470,9 +472,11 @@ fn subject01_moments_with_the_scaled_models_hips() {
         assert!(corr >= 0.9, "{s} {joint}: correlation {corr:.3}");
         assert!(rms <= max_rms, "{s} {joint}: RMS {rms:.3} N·m/kg");
     }
-    // The GRF figures with these centres: 3.2 / 4.3 / 2.3 % BW at most.
+    // The GRF figures with these centres: 2.3 / 4.3 / 2.3 % BW at most (`blend`; 3.2 vertical by
+    // `smooth`, the default until 2026-12-25).
     let r = a.validation.rmse.clone().unwrap();
     for bw in [r.left_bw, r.right_bw] {
+        eprintln!("{:.2?} % BW", bw.map(|x| x * 100.0));
         assert!(bw[0] < 0.0325 && bw[1] < 0.0435 && bw[2] < 0.0235, "{bw:?}");
     }
 }

@@ -160,8 +160,8 @@ pub enum Command {
         /// `ignore`: judge as if the trial had no force plates (what the physics alone says).
         #[arg(long = "plates", value_name = "use|ignore", default_value = "use", value_parser = ["use", "ignore"])]
         plates_mode: String,
-        /// Double-support distribution: smooth (default), blend, hybrid or paper.
-        #[arg(long, default_value = "smooth", value_parser = ["smooth", "blend", "hybrid", "paper"])]
+        /// Double-support distribution: blend (default), smooth, hybrid or paper.
+        #[arg(long, default_value = "blend", value_parser = ["smooth", "blend", "hybrid", "paper"])]
         double_support: String,
         #[command(flatten)]
         json: JsonOut,

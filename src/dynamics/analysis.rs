@@ -104,7 +104,7 @@ impl Default for AnalysisOptions {
         AnalysisOptions {
             model: ModelOptions::default(),
             events: None,
-            double_support: DoubleSupport::Smooth,
+            double_support: DoubleSupport::Blend,
             running_cutoff_hz: Some(12.0),
             original_walking_bounds: None,
             plate_choices: Vec::new(),

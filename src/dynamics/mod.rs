@@ -16,10 +16,12 @@
 //!   d = O1 − O2, the moment equation is d × D = B, solvable only for B ⟂ d: the component of B
 //!   along d is the unbalanced moment (reported), and D = B × d / |d|² + λ d with λ free.
 //!   `paper` takes λ = 0 (the minimum-norm solution of the equations as stated);
-//!   `smooth` (the default) shares every component by a smooth transition (cubic smoothstep from
-//!   the trailing foot to the leading one, Ren et al. 2008); `hybrid` keeps what the moment
-//!   equation determines (the vertical and cross-line parts, with O moving from heel to toe over
-//!   each stance) and takes λ so that the along-line force follows the smooth transition.
+//!   `smooth` shares every component by a smooth transition (cubic smoothstep from the trailing
+//!   foot to the leading one, Ren et al. 2008); `hybrid` keeps what the moment equation
+//!   determines (the vertical and cross-line parts, with O moving from heel to toe over each
+//!   stance) and takes λ so that the along-line force follows the smooth transition; `blend`
+//!   (the default) moves `smooth`'s vertical loads towards `paper`'s, by 2φ(1 − φ) of the way at
+//!   the double support's phase φ.
 //!   Whatever the split, both assumed COPs are then moved by one horizontal offset so that the
 //!   feet's loads make the body's moment, as single support's COP does (`cops_making_moment`):
 //!   the COPs, and the joint moments from them, run on without a step where double support
@@ -57,7 +59,7 @@ pub enum DoubleSupport {
     Hybrid,
     /// The vertical loads moved from `smooth`'s towards `paper`'s, halfway at the middle of
     /// the double support; the horizontal forces `smooth`'s (see [`share_double_support`]).
-    /// Not the default yet: `docs/VALIDATION.md` says what it gains and what holds it back.
+    /// The default since 2026-12-25: `docs/VALIDATION.md` says what it gains, on which trials.
     Blend,
 }
 

@@ -32,16 +32,7 @@ fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
     let bw = inp.body_weight_n;
     let v: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(inp.up)).collect();
     let half = v.len() / 2;
-    // Fore-aft along the stance's own heading (the pelvis's forward, up × right, over the
-    // stance): a walk along a curve or back after a U-turn brakes and pushes along where it goes.
-    let right: DVec3 = (s.a..s.b)
-        .filter_map(|i| inp.right.get(i).copied().filter(|r| r.is_finite()))
-        .sum();
-    let heading = inp
-        .up
-        .cross(right)
-        .try_normalize()
-        .unwrap_or(inp.progression);
+    let heading = stance_heading(inp.up, inp.right, inp.progression, s.a, s.b);
     let ap: Vec<f64> = (s.a..s.b).map(|i| g[i].dot(heading)).collect();
     let vr = max(v.iter().copied()) - min(v.iter().copied());
     let sign = if s.side == Side::Left { 1.0 } else { -1.0 };
@@ -52,7 +43,7 @@ fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
             max(v[half..].iter().copied()) / bw,
         ],
         valley_bw: min(v[v.len() / 4..3 * v.len() / 4].iter().copied()) / bw,
-        fore_ratio: (max(ap.iter().copied()) - min(ap.iter().copied())) / vr,
+        fore_ratio: fore_aft_ratio(g, inp.up, inp.right, inp.progression, s.a, s.b),
         fore_means_bw: [
             ap[..half].iter().sum::<f64>() / half.max(1) as f64 / bw,
             ap[half..].iter().sum::<f64>() / (ap.len() - half).max(1) as f64 / bw,
@@ -62,12 +53,51 @@ fn stance_shape(inp: &Input, g: &[DVec3], s: &StanceSpan) -> StanceShape {
     }
 }
 
+/// A stance's own heading, frames `a..b`: the pelvis's forward (up × right) over the stance, so
+/// that a walk along a curve or back after a U-turn brakes and pushes along where it goes;
+/// `progression` where the pelvis is not seen.
+fn stance_heading(up: DVec3, right: &[DVec3], progression: DVec3, a: usize, b: usize) -> DVec3 {
+    let r: DVec3 = (a..b)
+        .filter_map(|i| right.get(i).copied().filter(|r| r.is_finite()))
+        .sum();
+    up.cross(r).try_normalize().unwrap_or(progression)
+}
+
+/// The fore-aft check's statistic on one stance, frames `a..b` of the ground reaction `grf`
+/// (N): its range along the stance's heading over its vertical range. `right` is the pelvis's
+/// right per frame, `progression` the trial's direction of travel (where the pelvis is unseen).
+pub fn fore_aft_ratio(
+    grf: &[DVec3],
+    up: DVec3,
+    right: &[DVec3],
+    progression: DVec3,
+    a: usize,
+    b: usize,
+) -> f64 {
+    let heading = stance_heading(up, right, progression, a, b);
+    let range = |axis: DVec3| {
+        let x = || grf[a..b].iter().map(|f| f.dot(axis));
+        max(x()) - min(x())
+    };
+    range(heading) / range(up)
+}
+
 /// How far the estimate may stray from a bound before a literature check fails: the estimate's
 /// own error against the plates (vertical, in BW; ratios, absolute). Read off the corpus trials
 /// of other labs (see `locoproof survey` and the README): out of sample for subject01, walking2
 /// and Hamner's run.
 pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
 pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
+/// The fore-aft range check's own tolerance (its ratio, absolute): the estimate's worst error of
+/// [`fore_aft_ratio`] against the plates over every stance they measure completely on the
+/// visible trials with plates, with a hundredth's margin. Measured 2026-12-25 over 42 stances
+/// (13 of 7 corpus trials, 29 of subject01, walking2 and Hamner's run), by `smooth` and by
+/// `blend`: −0.120 (Codamotion's right stance at frame 71, and Hamner's run) to +0.060
+/// (gait-pig-nz); the low-pass rounds the fore-aft peaks off. The shared 0.1 no longer covered
+/// it. Measured when `blend` as the default made 100STYLE's walk with turns fail this check at
+/// 0.0498 against 0.05 (`smooth`: 0.0505); that clip has no plates and counts in no figure
+/// here. `accuracy::the_fore_aft_tolerance_covers_the_estimates_error` asserts it.
+pub const FORE_AFT_TOLERANCE_RATIO: f64 = 0.13;
 /// How far the second half's mean fore-aft force may fall below the first's before braking
 /// then propulsion fails, BW: the estimate's fore-aft error (median 5.8 % BW per stance on
 /// the corpus).
@@ -240,7 +270,10 @@ fn walking_shapes(inp: &Input, st: &[StanceSpan]) -> (Vec<StanceShape>, WalkingB
         tb,
         measured.iter().map(|m| m.peaks_bw[0].max(m.peaks_bw[1])),
     );
-    let fore = Interval { lo: 0.15, hi: 0.5 }.widened(tr, measured.iter().map(|m| m.fore_ratio));
+    let fore = Interval { lo: 0.15, hi: 0.5 }.widened(
+        FORE_AFT_TOLERANCE_RATIO,
+        measured.iter().map(|m| m.fore_ratio),
+    );
     let lat = Interval {
         lo: f64::NEG_INFINITY,
         hi: 0.1,
@@ -324,7 +357,7 @@ fn walking_builders(b: &WalkingBounds) -> [Builder; 6] {
         CheckId::ForeAftRange,
         "fore-aft range about a third of the vertical range",
         &format!(
-            "{} of the vertical range (0.15–0.5 widened by {tr}{plates})",
+            "{} of the vertical range (0.15–0.5 widened by {FORE_AFT_TOLERANCE_RATIO}{plates})",
             fore.text("")
         ),
         PAPER,

@@ -39,7 +39,10 @@ use crate::events::Events;
 use crate::trial::Side;
 
 pub use id::{CheckId, Family};
-pub use literature::{Interval, WalkingBounds, ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO};
+pub use literature::{
+    fore_aft_ratio, Interval, WalkingBounds, ESTIMATE_TOLERANCE_BW, ESTIMATE_TOLERANCE_RATIO,
+    FORE_AFT_TOLERANCE_RATIO,
+};
 pub use physics::{BONE_JUMP_LEG, FLOOR_DRIFT_LEG, STANCE_RISE_M_S, UNEVEN};
 pub use planted::{
     FootContact, FRICTION_MU, JUMP_ACCEL_M_S2, JUMP_M, LIFT_M_S, MIN_SWING_S, PLANT_DETECT_M_S,
