@@ -217,28 +217,38 @@ fn fingerprint(t: &locoproof::trial::Trial) -> (usize, u64) {
 /// Every measured foot of every trial by the analysis' default double support, analysed once
 /// for the tests of this file.
 fn feet() -> &'static [Foot] {
-    match AnalysisOptions::default().double_support {
-        DoubleSupport::Smooth => smooth_feet(),
-        DoubleSupport::Blend => blended_feet(),
-        other => panic!("no table kept for {other:?}"),
-    }
+    by_method(AnalysisOptions::default().double_support)
 }
 
 /// The feet by the `smooth` double support (the analysis computes every method where plates
 /// measure the trial; the single supports are the same).
 fn smooth_feet() -> &'static [Foot] {
-    &both().0
+    by_method(DoubleSupport::Smooth)
 }
 
 /// The same feet by the `blend` double support.
 fn blended_feet() -> &'static [Foot] {
-    &both().1
+    by_method(DoubleSupport::Blend)
 }
 
-fn both() -> &'static (Vec<Foot>, Vec<Foot>) {
-    static FEET: OnceLock<(Vec<Foot>, Vec<Foot>)> = OnceLock::new();
+/// The double supports the analysis computes where plates measure a trial.
+const METHODS: [DoubleSupport; 4] = [
+    DoubleSupport::Paper,
+    DoubleSupport::Smooth,
+    DoubleSupport::Hybrid,
+    DoubleSupport::Blend,
+];
+
+fn by_method(method: DoubleSupport) -> &'static [Foot] {
+    let k = METHODS.iter().position(|m| *m == method).unwrap();
+    &every_method()[k]
+}
+
+/// The feet by each of [`METHODS`], in that order.
+fn every_method() -> &'static [Vec<Foot>; 4] {
+    static FEET: OnceLock<[Vec<Foot>; 4]> = OnceLock::new();
     FEET.get_or_init(|| {
-        let (mut smooth, mut blended) = (Vec::new(), Vec::new());
+        let mut out: [Vec<Foot>; 4] = Default::default();
         let mut motions = std::collections::HashSet::new();
         for (name, sample, path, grf) in trials() {
             let t = match io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) {
@@ -256,23 +266,20 @@ fn both() -> &'static (Vec<Foot>, Vec<Foot>) {
             }
             match analysis::analyze(&t, &AnalysisOptions::default()) {
                 Ok(a) => {
-                    for (method, out) in [
-                        (DoubleSupport::Smooth, &mut smooth),
-                        (DoubleSupport::Blend, &mut blended),
-                    ] {
-                        if let Some((_, e)) = a.methods.iter().find(|(m, _)| *m == method) {
-                            out.extend(feet_of(&name, sample, &a, e));
+                    for (method, feet) in METHODS.iter().zip(out.iter_mut()) {
+                        if let Some((_, e)) = a.methods.iter().find(|(m, _)| m == method) {
+                            feet.extend(feet_of(&name, sample, &a, e));
                         }
                     }
                 }
                 Err(e) => eprintln!("{name}: not analysed ({e})"),
             }
         }
-        println!("by the smooth double support:");
-        print_table(&smooth);
-        println!("by the blend double support:");
-        print_table(&blended);
-        (smooth, blended)
+        for (method, feet) in METHODS.iter().zip(&out) {
+            println!("by the {method:?} double support:");
+            print_table(feet);
+        }
+        out
     })
 }
 
@@ -474,4 +481,76 @@ fn the_fore_aft_tolerance_covers_the_estimates_error() {
             assert!(e.abs() <= tol, "{label}: {foot}: {e:+.3} against ±{tol}");
         }
     }
+}
+
+/// The lab of a corpus trial, as the learned detector's data list groups them
+/// (`assets/events/data.tsv`: files of one c3d.org sample set count as one lab); the file's own
+/// name where the list has none.
+fn lab_of(trial: &str) -> String {
+    let list = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/events/data.tsv"),
+    )
+    .unwrap();
+    list.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| l.split_once('\t'))
+        .find(|(_, path)| path.ends_with(trial))
+        .map_or_else(|| trial.to_string(), |(lab, _)| lab.to_string())
+}
+
+/// Choosing the double support out of sample: for each lab of the corpus, the method among
+/// `paper`, `smooth`, `hybrid` and `blend` with the lowest median vertical error over the other
+/// labs' feet, scored on that lab's feet. The default, `blend`, was chosen on all of them (in
+/// sample); this is the figure for the choice made without the lab. Measured 2026-12-25: 6
+/// labs, `blend` chosen in every fold, so the out-of-sample figure is the default's, 9.4 / 14.7
+/// % BW (median / 90th percentile over the 11 feet). The design of `blend` itself (its
+/// vertical-only form and its weight, `docs/VALIDATION.md`) was looked at on these feet: this
+/// holds the last step, the choice among the four, out of sample, not the design.
+#[test]
+fn the_double_support_chosen_leave_one_lab_out() {
+    let corpus: Vec<Vec<&Foot>> = METHODS
+        .iter()
+        .map(|m| of(by_method(*m), Sample::Corpus))
+        .collect();
+    if corpus[0].is_empty() {
+        return;
+    }
+    let labs: std::collections::BTreeSet<String> =
+        corpus[0].iter().map(|f| lab_of(&f.trial)).collect();
+    let vertical = |feet: &[&Foot]| feet.iter().map(|f| f.bw_percent[0]).collect::<Vec<_>>();
+    let mut scored = Vec::new();
+    let mut chosen = Vec::new();
+    for lab in &labs {
+        let (k, _) = corpus
+            .iter()
+            .map(|feet| {
+                let others: Vec<&Foot> = feet
+                    .iter()
+                    .copied()
+                    .filter(|f| lab_of(&f.trial) != *lab)
+                    .collect();
+                percentile(&vertical(&others), 50.0)
+            })
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        chosen.push((lab.clone(), METHODS[k]));
+        scored.extend(
+            corpus[k]
+                .iter()
+                .copied()
+                .filter(|f| lab_of(&f.trial) == *lab),
+        );
+    }
+    let v = vertical(&scored);
+    let (median, p90) = (percentile(&v, 50.0), percentile(&v, 90.0));
+    eprintln!(
+        "chosen by fold: {chosen:?}; out of sample: {median:.1} / {p90:.1} % BW over {} feet",
+        v.len()
+    );
+    assert_eq!(v.len(), corpus[0].len());
+    assert!(labs.len() >= 5, "{labs:?}");
+    let default = AnalysisOptions::default().double_support;
+    assert!(chosen.iter().all(|(_, m)| *m == default), "{chosen:?}");
+    assert!(median < 9.8 && p90 < 15.2, "{median:.1} / {p90:.1}");
 }
