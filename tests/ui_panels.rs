@@ -688,3 +688,47 @@ fn a_hover_names_the_markers_and_the_centres() {
     assert_eq!(centres, a.model.centres.names.len());
     assert!(names.iter().all(|(_, p)| p.is_finite()));
 }
+
+/// The subject panel's double support analyses the trial again with the method chosen: the
+/// default is `blend`; choosing `smooth` gives the core's `smooth` estimate to the bit, and the
+/// panel's GRF error line changes with it.
+#[test]
+fn the_subject_panel_chooses_the_double_support() {
+    use locoproof::dynamics::analysis::{self, AnalysisOptions};
+    use locoproof::dynamics::DoubleSupport;
+    let dir = TempDir::new("double-support");
+    let mut h = harness_on(Tool::Trial, &dir);
+    let estimate = |h: &Harness<'static, App>| {
+        let l = h.state().shared.loaded.as_ref().unwrap();
+        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        (
+            a.double_support,
+            a.estimate.left_n.clone(),
+            a.validation.rmse.clone().unwrap(),
+        )
+    };
+    let (method, blend, blend_rmse) = estimate(&h);
+    assert_eq!(method, DoubleSupport::Blend);
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "double support")
+        .click();
+    h.run();
+    h.get_by_label("smooth").click();
+    h.run();
+    let (method, smooth, smooth_rmse) = estimate(&h);
+    assert_eq!(method, DoubleSupport::Smooth);
+    assert_ne!(blend, smooth);
+    assert_ne!(blend_rmse.left_bw[0], smooth_rmse.left_bw[0]);
+    // The core with the same options gives the same numbers.
+    let l = h.state().shared.loaded.as_ref().unwrap();
+    let opts = h.state().shared.analysis_options();
+    assert_eq!(opts.double_support, DoubleSupport::Smooth);
+    let core = analysis::analyze(&l.trial, &opts).unwrap();
+    assert_eq!(core.estimate.left_n, smooth);
+    assert_eq!(
+        AnalysisOptions::default().double_support,
+        DoubleSupport::Blend
+    );
+    // The panel says what the estimate errs by, and that changed with the method.
+    let line = |r: &locoproof::dynamics::verdict::Rmse| format!("left {:.1}", r.left_bw[0] * 100.0);
+    h.get_by_label_contains(&line(&smooth_rmse));
+}

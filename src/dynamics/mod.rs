@@ -64,6 +64,22 @@ pub enum DoubleSupport {
 }
 
 impl DoubleSupport {
+    /// Every method, the default first.
+    pub const ALL: [DoubleSupport; 4] = [
+        DoubleSupport::Blend,
+        DoubleSupport::Smooth,
+        DoubleSupport::Hybrid,
+        DoubleSupport::Paper,
+    ];
+    /// The method's name, as `--double-support` and the JSON spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            DoubleSupport::Paper => "paper",
+            DoubleSupport::Smooth => "smooth",
+            DoubleSupport::Hybrid => "hybrid",
+            DoubleSupport::Blend => "blend",
+        }
+    }
     pub fn parse(s: &str) -> Option<DoubleSupport> {
         match s {
             "paper" => Some(DoubleSupport::Paper),

@@ -105,6 +105,8 @@ pub struct SubjectPanel {
     /// Judge as if the trial had no force plates (`analyze --plates ignore`): what the physics
     /// alone says about a captured trial.
     pub ignore_plates: bool,
+    /// How double support is shared between the feet (`analyze --double-support`).
+    pub double_support: crate::dynamics::DoubleSupport,
 }
 
 impl Default for SubjectPanel {
@@ -115,6 +117,7 @@ impl Default for SubjectPanel {
             cutoff_hz: 6.0,
             vaughan_legs: false,
             ignore_plates: false,
+            double_support: crate::dynamics::analysis::AnalysisOptions::default().double_support,
         }
     }
 }
@@ -243,6 +246,7 @@ impl Shared {
             (false, Some(_)) => Some(crate::trial::Sex::Male),
         };
         opts.model.cutoff_hz = Some(self.subject.cutoff_hz);
+        opts.double_support = self.subject.double_support;
         opts.model.subject.tables = if self.subject.vaughan_legs {
             crate::model::body::Tables::Vaughan
         } else {

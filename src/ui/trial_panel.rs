@@ -86,6 +86,25 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
                  vaughan --malleolus-height --malleolus-width)",
             );
     });
+    ui.horizontal(|ui| {
+        let label = ui.label("double support");
+        egui::ComboBox::from_id_salt("double support")
+            .selected_text(s.subject.double_support.name())
+            .show_ui(ui, |ui| {
+                for m in crate::dynamics::DoubleSupport::ALL {
+                    ui.selectable_value(&mut s.subject.double_support, m, m.name());
+                }
+            })
+            .response
+            .labelled_by(label.id)
+            .on_hover_text(
+                "how the body's ground reaction is shared between the feet when both are down: \
+                 blend (the default) moves smooth's vertical loads towards the lever rule's (paper) \
+                 at mid double support; smooth, a timing model (Ren et al. 2008); hybrid, what the \
+                 moment equation fixes; paper, its minimum-norm solution (command line: analyze \
+                 --double-support)",
+            );
+    });
     ui.checkbox(&mut s.subject.ignore_plates, "ignore the plates")
         .on_hover_text(
             "judge as if the trial had no force plates: what the physics alone says \
