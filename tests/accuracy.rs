@@ -232,12 +232,7 @@ fn blended_feet() -> &'static [Foot] {
 }
 
 /// The double supports the analysis computes where plates measure a trial.
-const METHODS: [DoubleSupport; 4] = [
-    DoubleSupport::Paper,
-    DoubleSupport::Smooth,
-    DoubleSupport::Hybrid,
-    DoubleSupport::Blend,
-];
+const METHODS: [DoubleSupport; 4] = DoubleSupport::ALL;
 
 fn by_method(method: DoubleSupport) -> &'static [Foot] {
     let k = METHODS.iter().position(|m| *m == method).unwrap();
@@ -553,4 +548,106 @@ fn the_double_support_chosen_leave_one_lab_out() {
     let default = AnalysisOptions::default().double_support;
     assert!(chosen.iter().all(|(_, m)| *m == default), "{chosen:?}");
     assert!(median < 9.8 && p90 < 15.2, "{median:.1} / {p90:.1}");
+}
+
+/// What a lower-body set's missing upper body costs: three captures with arm or trunk markers
+/// analysed as they are and with those markers taken away (renamed: the lab put on the legs' and
+/// pelvis' only), so that the head-arms-trunk follows the hips
+/// (`pipeline::HAT_SWAY_OF_HIPS`). Per trial, the mean over its measured feet of the vertical
+/// and lateral RMS and of the single-support vertical RMS (where the sum is the foot's: the
+/// whole body's error), % BW. Measured (2026-12-25): vertical 2.6 → 2.4 (subject01), 6.2 → 5.9
+/// (walking2), 8.9 → 10.4 (newwalk); lateral 2.3 → 2.7, 2.8 → 3.9, 2.1 → 2.4; single support
+/// 1.8 → 2.0, 5.6 → 5.9, 7.7 → 8.9. The corpus'
+/// lower-body sets err by 5–9.5 % BW in single support: most of that is not their missing upper
+/// body. The bounds were set after measuring; subject01 and walking2 are development trials,
+/// newwalk a corpus one.
+#[test]
+fn the_upper_body_costs_little_of_the_error() {
+    let corpus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
+    let cases: [(&str, PathBuf, Option<PathBuf>, &[&str]); 3] = [
+        (
+            "subject01_walk1",
+            data("subject01_walk1.trc"),
+            Some(data("subject01_walk1_grf.mot")),
+            &[
+                "Sternum",
+                "R.Acromium",
+                "L.Acromium",
+                "R.Bicep",
+                "L.Bicep",
+                "R.Elbow",
+                "L.Elbow",
+                "R.Wrist.Med",
+                "R.Wrist.Lat",
+                "L.Wrist.Med",
+                "L.Wrist.Lat",
+                "R.Temple",
+                "L.Temple",
+                "Top.Head",
+            ],
+        ),
+        (
+            "walking2",
+            data("walking2.c3d"),
+            None,
+            &["RFHD", "RBHD", "LFHD", "LBHD", "T10", "C7", "STRN", "CLAV"],
+        ),
+        (
+            "newwalk",
+            corpus.join("sample_06__newwalk.c3d"),
+            None,
+            &["RSHO", "LSHO", "RELB", "LELB", "RWRI", "LWRI"],
+        ),
+    ];
+    let opts = AnalysisOptions::default();
+    // Vertical, lateral and single-support vertical, mean over the trial's measured feet.
+    let figures = |name: &str, a: &Analysis| {
+        let feet = feet_of(name, Sample::Corpus, a, &a.estimate);
+        assert!(!feet.is_empty(), "{name}: no measured foot");
+        let mean = |f: &dyn Fn(&Foot) -> f64| feet.iter().map(f).sum::<f64>() / feet.len() as f64;
+        [
+            mean(&|f| f.bw_percent[0]),
+            mean(&|f| f.bw_percent[2]),
+            mean(&|f| f.vertical_single_double[0]),
+        ]
+    };
+    for (name, path, grf, upper) in cases {
+        if !path.exists() {
+            eprintln!("{name}: not on this machine, skipped");
+            continue;
+        }
+        let t = io::open_capture(&path, grf.as_deref(), &OpenOptions::default()).unwrap();
+        let full = analysis::analyze(&t, &opts).unwrap();
+        let mut lower_trial = t.clone();
+        let mut renamed = 0;
+        for l in lower_trial.markers.labels.iter_mut() {
+            if upper.contains(&l.as_str()) {
+                *l = format!("unused_{l}");
+                renamed += 1;
+            }
+        }
+        assert_eq!(
+            renamed,
+            upper.len(),
+            "{name}: every upper-body marker found"
+        );
+        let lower = analysis::analyze(&lower_trial, &opts).unwrap();
+        assert!(
+            lower
+                .model
+                .notes
+                .iter()
+                .any(|n| n.contains("follows the hips")),
+            "{name}: a lower-body set now: {:?}",
+            lower.model.notes
+        );
+        let (f, l) = (figures(name, &full), figures(name, &lower));
+        println!(
+            "{name}: vertical {:.1} -> {:.1}, lateral {:.1} -> {:.1}, single-support vertical {:.1} -> {:.1} % BW",
+            f[0], l[0], f[1], l[1], f[2], l[2]
+        );
+        assert!((l[0] - f[0]).abs() < 2.0, "{name}: vertical");
+        assert!(l[1] - f[1] < 1.5, "{name}: lateral");
+        assert!((l[2] - f[2]).abs() < 1.5, "{name}: single support");
+    }
 }

@@ -768,3 +768,71 @@ fn the_trunk_sways_less_than_the_hips() {
         "median {median:.3}"
     );
 }
+
+/// A capture in a preset's labels without the preset's upper-body markers (a lab that put on
+/// the legs' and pelvis' only: what the preset `requires`) is a lower-body set: the preset fits
+/// it, its arms, neck and head are left out (the set's `optional` centres), the head-arms-trunk
+/// follows the hips, and the legs' centres are the full set's to the bit. Before, the preset
+/// fitted by its `requires` and then refused the trial: "centre head_top needs landmark
+/// Top.Head". With the head's markers alone gone, the arms and the neck stay.
+#[test]
+fn a_preset_capture_without_its_upper_body_is_a_lower_body_set() {
+    let full_trial = open("subject01_walk1.trc");
+    let full = pipeline::build(&full_trial, &ModelOptions::default()).unwrap();
+    let upper = [
+        "Sternum",
+        "R.Acromium",
+        "L.Acromium",
+        "R.Bicep",
+        "L.Bicep",
+        "R.Elbow",
+        "L.Elbow",
+        "R.Wrist.Med",
+        "R.Wrist.Lat",
+        "L.Wrist.Med",
+        "L.Wrist.Lat",
+        "R.Temple",
+        "L.Temple",
+        "Top.Head",
+    ];
+    let without = |gone: &[&str]| {
+        let mut t = full_trial.clone();
+        for l in t.markers.labels.iter_mut() {
+            if gone.contains(&l.as_str()) {
+                *l = format!("unused_{l}");
+            }
+        }
+        pipeline::build(&t, &ModelOptions::default()).unwrap()
+    };
+    let lower = without(&upper);
+    assert_eq!(lower.markerset, "opensim-gait2354");
+    assert!(
+        lower.notes.iter().any(|n| n.contains("follows the hips")),
+        "{:?}",
+        lower.notes
+    );
+    for arm in ["r_shoulder", "l_elbow", "r_wrist", "head_top"] {
+        assert!(lower.centres.index(arm).is_none(), "{arm}");
+    }
+    for leg in ["r_hip", "l_knee", "r_ankle", "l_heel", "r_toe"] {
+        let (a, b) = (
+            full.centres.trajectory(leg).unwrap(),
+            lower.centres.trajectory(leg).unwrap(),
+        );
+        assert!(
+            a.iter()
+                .zip(b)
+                .all(|(p, q)| p == q || (p.is_nan() && q.is_nan())),
+            "{leg}"
+        );
+    }
+    let headless = without(&["R.Temple", "L.Temple", "Top.Head"]);
+    assert!(headless.centres.index("head_top").is_none());
+    for kept in ["neck", "r_shoulder", "l_wrist"] {
+        assert!(headless.centres.index(kept).is_some(), "{kept}");
+    }
+    assert!(!headless
+        .notes
+        .iter()
+        .any(|n| n.contains("follows the hips")));
+}

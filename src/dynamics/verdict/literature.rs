@@ -85,7 +85,8 @@ pub fn fore_aft_ratio(
 /// How far the estimate may stray from a bound before a literature check fails: the estimate's
 /// own error against the plates (vertical, in BW; ratios, absolute). Read off the corpus trials
 /// of other labs (see `locoproof survey` and the README): out of sample for subject01, walking2
-/// and Hamner's run.
+/// and Hamner's run. The ratio's serves the lateral range check only: the fore-aft one has its
+/// own, [`FORE_AFT_TOLERANCE_RATIO`].
 pub const ESTIMATE_TOLERANCE_BW: f64 = 0.1;
 pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
 /// The fore-aft range check's own tolerance (its ratio, absolute): the estimate's worst error of
