@@ -836,3 +836,36 @@ fn a_preset_capture_without_its_upper_body_is_a_lower_body_set() {
         .iter()
         .any(|n| n.contains("follows the hips")));
 }
+
+/// A preset fits a trial by its `requires` ([`MarkerSet::choose_preset`]), so every centre it
+/// computes must read only required labels, or be `optional`: a trial holding exactly the
+/// required labels gets every non-optional centre, and no optional one. (gait2354's ankles read
+/// the midfoot markers it did not require, and its arms, neck and head, like cmu-bvh's, were
+/// neither required nor optional: such a trial fitted and was then refused.)
+#[test]
+fn every_preset_computes_its_centres_from_what_it_requires() {
+    let frames = 8;
+    for set in MarkerSet::presets() {
+        let mut m = locoproof::trial::Markers::new(set.requires.clone(), frames);
+        for (k, p) in m.positions_m.iter_mut().enumerate() {
+            // Points apart from one another and moving: no cluster is degenerate.
+            let k = k as f64;
+            *p = glam::DVec3::new(
+                (k * 0.37).sin(),
+                (k * 0.61).cos(),
+                0.5 + 0.1 * (k * 0.23).sin(),
+            );
+        }
+        assert!(MarkerSet::choose_preset(&m).is_some(), "{}", set.name);
+        let c = markerset::centres(&set, &m, glam::DVec3::Z)
+            .unwrap_or_else(|e| panic!("{}: {e}", set.name));
+        for name in set.centres.keys() {
+            assert_eq!(
+                c.index(name).is_some(),
+                !set.optional.contains(name),
+                "{}: {name}",
+                set.name
+            );
+        }
+    }
+}
