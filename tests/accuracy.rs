@@ -569,22 +569,7 @@ fn the_upper_body_costs_little_of_the_error() {
             "subject01_walk1",
             data("subject01_walk1.trc"),
             Some(data("subject01_walk1_grf.mot")),
-            &[
-                "Sternum",
-                "R.Acromium",
-                "L.Acromium",
-                "R.Bicep",
-                "L.Bicep",
-                "R.Elbow",
-                "L.Elbow",
-                "R.Wrist.Med",
-                "R.Wrist.Lat",
-                "L.Wrist.Med",
-                "L.Wrist.Lat",
-                "R.Temple",
-                "L.Temple",
-                "Top.Head",
-            ],
+            &common::SUBJECT01_UPPER_BODY,
         ),
         (
             "walking2",
@@ -619,13 +604,7 @@ fn the_upper_body_costs_little_of_the_error() {
         let t = io::open_capture(&path, grf.as_deref(), &OpenOptions::default()).unwrap();
         let full = analysis::analyze(&t, &opts).unwrap();
         let mut lower_trial = t.clone();
-        let mut renamed = 0;
-        for l in lower_trial.markers.labels.iter_mut() {
-            if upper.contains(&l.as_str()) {
-                *l = format!("unused_{l}");
-                renamed += 1;
-            }
-        }
+        let renamed = common::without_markers(&mut lower_trial, upper);
         assert_eq!(
             renamed,
             upper.len(),

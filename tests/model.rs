@@ -779,32 +779,12 @@ fn the_trunk_sways_less_than_the_hips() {
 fn a_preset_capture_without_its_upper_body_is_a_lower_body_set() {
     let full_trial = open("subject01_walk1.trc");
     let full = pipeline::build(&full_trial, &ModelOptions::default()).unwrap();
-    let upper = [
-        "Sternum",
-        "R.Acromium",
-        "L.Acromium",
-        "R.Bicep",
-        "L.Bicep",
-        "R.Elbow",
-        "L.Elbow",
-        "R.Wrist.Med",
-        "R.Wrist.Lat",
-        "L.Wrist.Med",
-        "L.Wrist.Lat",
-        "R.Temple",
-        "L.Temple",
-        "Top.Head",
-    ];
     let without = |gone: &[&str]| {
         let mut t = full_trial.clone();
-        for l in t.markers.labels.iter_mut() {
-            if gone.contains(&l.as_str()) {
-                *l = format!("unused_{l}");
-            }
-        }
+        assert_eq!(common::without_markers(&mut t, gone), gone.len());
         pipeline::build(&t, &ModelOptions::default()).unwrap()
     };
-    let lower = without(&upper);
+    let lower = without(&common::SUBJECT01_UPPER_BODY);
     assert_eq!(lower.markerset, "opensim-gait2354");
     assert!(
         lower.notes.iter().any(|n| n.contains("follows the hips")),

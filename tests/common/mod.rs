@@ -237,3 +237,35 @@ pub fn rename_shanks(t: &mut locoproof::trial::Trial) {
         }
     }
 }
+
+/// subject01's markers above the pelvis (OpenSim's gait2354 set: trunk, arms, head), which a
+/// lab that put on the legs' and pelvis' only would not have.
+pub const SUBJECT01_UPPER_BODY: [&str; 14] = [
+    "Sternum",
+    "R.Acromium",
+    "L.Acromium",
+    "R.Bicep",
+    "L.Bicep",
+    "R.Elbow",
+    "L.Elbow",
+    "R.Wrist.Med",
+    "R.Wrist.Lat",
+    "L.Wrist.Med",
+    "L.Wrist.Lat",
+    "R.Temple",
+    "L.Temple",
+    "Top.Head",
+];
+
+/// `t` with the markers labelled `gone` renamed to labels no set reads (`unused_LABEL`), as if
+/// the lab had not put them on; how many were renamed.
+pub fn without_markers(t: &mut locoproof::trial::Trial, gone: &[&str]) -> usize {
+    let mut renamed = 0;
+    for l in t.markers.labels.iter_mut() {
+        if gone.contains(&l.as_str()) {
+            *l = format!("unused_{l}");
+            renamed += 1;
+        }
+    }
+    renamed
+}
