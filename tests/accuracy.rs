@@ -557,10 +557,10 @@ fn the_double_support_chosen_leave_one_lab_out() {
 /// and lateral RMS and of the single-support vertical RMS (where the sum is the foot's: the
 /// whole body's error), % BW. Measured (2026-12-25): vertical 2.6 → 2.4 (subject01), 6.2 → 5.9
 /// (walking2), 8.9 → 10.4 (newwalk); lateral 2.3 → 2.7, 2.8 → 3.9, 2.1 → 2.4; single support
-/// 1.8 → 2.0, 5.6 → 5.9, 7.7 → 8.9. The corpus'
-/// lower-body sets err by 5–9.5 % BW in single support: most of that is not their missing upper
-/// body. The bounds were set after measuring; subject01 and walking2 are development trials,
-/// newwalk a corpus one.
+/// 1.8 → 2.0, 5.6 → 5.9, 7.7 → 8.9. The corpus' lower-body sets err by 5–9.5 % BW in single
+/// support: most of that is not their missing upper body. The bounds were set after measuring;
+/// subject01 and walking2 are development trials, newwalk a corpus one (the feet's `sample` tag
+/// is not read here).
 #[test]
 fn the_upper_body_costs_little_of_the_error() {
     let corpus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
