@@ -133,15 +133,60 @@ fn real_trials_against_force_plates() {
         .unwrap();
     assert_eq!(speed["failures"], 0, "{speed}");
     // The printed Table 1: every time in ms (the trials' rates differ), one unit row under the
-    // header, each method's row with its 8 columns, the count's plural said.
+    // header, each method's row with its 10 columns, the count's plural said.
     let text = locoproof::report::score_text(&table);
     let lines: Vec<&str> = text.lines().collect();
     assert!(lines[0].ends_with(", 2 trials"), "{text}");
-    assert_eq!(lines[2].split_whitespace().collect::<Vec<_>>(), ["ms"; 4]);
+    assert_eq!(lines[2].split_whitespace().collect::<Vec<_>>(), ["ms"; 6]);
     assert!(!text.contains("fr)") && !text.contains("(s)"), "{text}");
     let speed_row = lines.iter().find(|l| l.starts_with("speed ")).unwrap();
-    // method, events, failed, MAE, SD, HS MAE, TO MAE, SD norm.
-    assert_eq!(speed_row.split_whitespace().count(), 8, "{text}");
+    // method, events, failed, MAE, SD, HS MAE, TO MAE, HS med., TO med., SD norm.
+    assert_eq!(speed_row.split_whitespace().count(), 10, "{text}");
+    // The per-trial medians: each trial scored alone, the median of those that have the figure
+    // (walking2 has no clean plate strike: no HS MAE), the upper of two as the table takes it.
+    let alone: Vec<serde_json::Value> = files
+        .iter()
+        .map(|f| {
+            serde_json::to_value(
+                locoproof::report::files::score_files(
+                    std::slice::from_ref(f),
+                    SupportSet::HeelToe,
+                    "forceplate",
+                    &Default::default(),
+                )
+                .unwrap(),
+            )
+            .unwrap()
+        })
+        .collect();
+    let row_of = |t: &serde_json::Value, m: &str| {
+        t["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["method"] == m)
+            .unwrap()
+            .clone()
+    };
+    for m in ["speed", "zeni", "best"] {
+        for (med, mae) in [
+            ("heel_strike_trial_median_ms", "heel_strike_mae_ms"),
+            ("toe_off_trial_median_ms", "toe_off_mae_ms"),
+        ] {
+            let each: Vec<f64> = alone
+                .iter()
+                .filter_map(|t| row_of(t, m)[mae].as_f64())
+                .collect();
+            assert!(!each.is_empty(), "{m} {mae}");
+            let want = each.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let got = row_of(&table, m)[med].as_f64().unwrap();
+            assert_eq!(got, want, "{m} {med}: {each:?}");
+            // A trial's own median is its MAE.
+            for t in &alone {
+                assert_eq!(row_of(t, m)[med], row_of(t, m)[mae], "{m} {med}");
+            }
+        }
+    }
 }
 
 /// A session beside the trial that cannot be read is said by the command line's visual events

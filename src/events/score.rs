@@ -199,6 +199,8 @@ pub struct Scorer {
     support: crate::events::SupportSet,
     reference: String,
     scores: Vec<(String, Score)>,
+    /// Per method (as `scores`), each trial's heel-strike and toe-off MAE, ms.
+    per_trial: Vec<[Vec<f64>; 2]>,
     fitted: Vec<(&'static str, Vec<f64>, Vec<f64>)>,
     trials: usize,
     learned: LearnedScoring,
@@ -250,6 +252,10 @@ pub struct MethodScore {
     /// Their normalised standard deviation ([`normalised_sd`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sd_norm: Option<f64>,
+    /// The median over trials of each trial's heel-strike and toe-off MAE, ms (`None`: no
+    /// trial has one): a lab's figure, where the pooled MAE is weighted by the longer trials.
+    pub heel_strike_trial_median_ms: Option<f64>,
+    pub toe_off_trial_median_ms: Option<f64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -266,6 +272,10 @@ impl Scorer {
             scores: crate::events::METHODS
                 .iter()
                 .map(|m| (m.to_string(), Score::default()))
+                .collect(),
+            per_trial: crate::events::METHODS
+                .iter()
+                .map(|_| Default::default())
                 .collect(),
             fitted: vec![("speed", vec![], vec![]), ("height", vec![], vec![])],
             trials: 0,
@@ -300,9 +310,20 @@ impl Scorer {
         // (The learned row is replaced in place: the reference stays at `at`.)
         self.learned_out_of_sample(src, &mut all);
         let refe = &all[at].1;
-        for (name, s) in self.scores.iter_mut() {
+        let rate_hz = src.trial.point_rate_hz;
+        for ((name, s), trial) in self.scores.iter_mut().zip(self.per_trial.iter_mut()) {
             if let Some((_, det)) = all.iter().find(|(n, _)| n == name) {
-                s.add(refe, det, src.trial.point_rate_hz);
+                s.add(refe, det, rate_hz);
+                let mut one = Score::default();
+                one.add(refe, det, rate_hz);
+                for (v, mae) in trial
+                    .iter_mut()
+                    .zip([one.heel_strike_mae_ms, one.toe_off_mae_ms])
+                {
+                    if mae.is_finite() {
+                        v.push(mae);
+                    }
+                }
             }
         }
         for (m, hs, to) in self.fitted.iter_mut() {
@@ -343,12 +364,18 @@ impl Scorer {
 
     pub fn table(self) -> ScoreTable {
         let fitted = self.fitted;
+        let median = |v: &[f64]| {
+            (!v.is_empty()).then(|| crate::kinematics::signal::percentile(v.to_vec(), 0.5))
+        };
         let methods = self
             .scores
             .into_iter()
-            .map(|(method, score)| {
+            .zip(self.per_trial)
+            .map(|((method, score), [hs, to])| {
                 let f = fitted.iter().find(|(m, _, _)| *m == method);
                 MethodScore {
+                    heel_strike_trial_median_ms: median(&hs),
+                    toe_off_trial_median_ms: median(&to),
                     sd_norm: f.map(|(_, hs, to)| normalised_sd(&[hs.clone(), to.clone()])),
                     fitted_thresholds: f.map(|(_, hs, to)| FittedThresholds {
                         heel_strike: hs.clone(),

@@ -255,17 +255,26 @@ pub fn score_text(t: &Value) -> String {
         if trials == 1 { "trial" } else { "trials" }
     );
     s += &format!(
-        "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>9}\n",
-        "method", "events", "failed", "MAE", "SD", "HS MAE", "TO MAE", "SD norm."
+        "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+        "method",
+        "events",
+        "failed",
+        "MAE",
+        "SD",
+        "HS MAE",
+        "TO MAE",
+        "HS med.",
+        "TO med.",
+        "SD norm."
     );
     s += &format!(
-        "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>9}\n",
-        "", "", "", "ms", "ms", "ms", "ms", ""
+        "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
+        "", "", "", "ms", "ms", "ms", "ms", "ms", "ms", ""
     );
     for r in t["methods"].as_array().into_iter().flatten() {
         let f = |k: &str| r[k].as_f64().map_or("-".to_string(), |v| format!("{v:.1}"));
         s += &format!(
-            "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>9}\n",
+            "{:<10} {:>8} {:>8} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n",
             r["method"].as_str().unwrap_or(""),
             r["contacts"].as_u64().unwrap_or(0),
             r["failures"].as_u64().unwrap_or(0),
@@ -273,13 +282,16 @@ pub fn score_text(t: &Value) -> String {
             f("sd_ms"),
             f("heel_strike_mae_ms"),
             f("toe_off_mae_ms"),
+            f("heel_strike_trial_median_ms"),
+            f("toe_off_trial_median_ms"),
             r["sd_norm"]
                 .as_f64()
                 .map_or("-".to_string(), |v| format!("{v:.2}"))
         );
     }
     s += &format!(
-        "events: the reference's heel strikes and toe offs; failed: missed or spurious (no match within {} s)\n",
+        "events: the reference's heel strikes and toe offs; failed: missed or spurious (no match within {} s)\n\
+         HS MAE, TO MAE: over every event of every trial; HS med., TO med.: the median of the trials' own MAEs\n",
         crate::events::score::TOLERANCE_S
     );
     let skipped = t["skipped"].as_array().map_or(&[][..], Vec::as_slice);
