@@ -26,9 +26,14 @@ fn harness_on(tool: Tool, dir: &TempDir) -> Harness<'static, App> {
 }
 
 /// The speed method's events and score as the core gives them, with `thr`, against the plates.
+/// The loaded trial's analysis (which the tests' trials all have).
+fn analysis(l: &locoproof::ui::state::Loaded) -> &locoproof::dynamics::analysis::Analysis {
+    l.analysis.as_ref().unwrap().as_ref().unwrap()
+}
+
 fn speed_by_the_core(app: &App, thr: &Thresholds) -> (events::Events, Score) {
     let l = app.shared.loaded.as_ref().unwrap();
-    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let a = analysis(l);
     let input = events::input_from_model(&a.model, &l.trial);
     let det = events::detect(&input, "speed", SupportSet::HeelToe, thr).unwrap();
     let plates = events::from_trial_forces(&l.trial, thr.force_n, Some(&input)).unwrap();
@@ -305,7 +310,7 @@ fn the_subject_panel_switches_the_leg_tables() {
     let mut h = harness_on(Tool::Trial, &dir);
     let table = |h: &Harness<'static, App>, name: &str| {
         let l = h.state().shared.loaded.as_ref().unwrap();
-        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        let a = analysis(l);
         let s = a
             .model
             .body
@@ -405,7 +410,7 @@ fn ignoring_the_plates_judges_by_the_physics_alone() {
     let mut h = harness_on(Tool::Trial, &dir);
     let summary = |h: &Harness<'static, App>| {
         let l = h.state().shared.loaded.as_ref().unwrap();
-        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        let a = analysis(l);
         let checks: Vec<_> = a
             .validation
             .checks
@@ -489,7 +494,7 @@ fn the_timeline_shows_the_bouts() {
     let dir = TempDir::new("bouts-row");
     let h = harness_on(Tool::Detectors, &dir);
     let l = h.state().shared.loaded.as_ref().unwrap();
-    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let a = analysis(l);
     assert!(!a.bouts.is_empty());
     for b in &a.bouts {
         h.get_by_label(&format!(
@@ -516,7 +521,7 @@ fn the_learned_row_of_a_training_trial_is_scored_out_of_sample() {
         .expect("a training trial");
     h.get_by_label_contains("scored by its model without the lab");
     let l = st.shared.loaded.as_ref().unwrap();
-    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let a = analysis(l);
     let input = events::input_from_model(&a.model, &l.trial);
     let w = events::learned::shipped().unwrap();
     let (fold, fold_lab) = w.model_for(&events::learned::fingerprint(&l.trial));
@@ -612,7 +617,7 @@ fn the_timeline_shows_the_gaps() {
         .build_eframe(move |_cc| app);
     h.run();
     let l = h.state().shared.loaded.as_ref().unwrap();
-    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let a = analysis(l);
     assert!(!a.model.gaps.is_empty(), "walking2 has gaps");
     let runs = &l.facts.gaps;
     assert!(!runs.is_empty());
@@ -684,7 +689,7 @@ fn a_hover_names_the_markers_and_the_centres() {
         .iter()
         .filter(|(n, _)| n.starts_with("centre "))
         .count();
-    let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+    let a = analysis(l);
     assert_eq!(centres, a.model.centres.names.len());
     assert!(names.iter().all(|(_, p)| p.is_finite()));
 }
@@ -700,7 +705,7 @@ fn the_subject_panel_chooses_the_double_support() {
     let mut h = harness_on(Tool::Trial, &dir);
     let estimate = |h: &Harness<'static, App>| {
         let l = h.state().shared.loaded.as_ref().unwrap();
-        let a = l.analysis.as_ref().unwrap().as_ref().unwrap();
+        let a = analysis(l);
         (
             a.double_support,
             a.estimate.left_n.clone(),

@@ -161,7 +161,8 @@ pub enum Command {
         #[arg(long = "plates", value_name = "use|ignore", default_value = "use", value_parser = ["use", "ignore"])]
         plates_mode: String,
         /// Double-support distribution: blend (default), smooth, hybrid or paper.
-        #[arg(long, default_value = "blend", value_parser = ["smooth", "blend", "hybrid", "paper"])]
+        #[arg(long, default_value = crate::dynamics::analysis::AnalysisOptions::default().double_support.name(),
+              value_parser = clap::builder::PossibleValuesParser::new(crate::dynamics::DoubleSupport::ALL.map(|m| m.name())))]
         double_support: String,
         #[command(flatten)]
         json: JsonOut,

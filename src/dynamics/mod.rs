@@ -80,14 +80,9 @@ impl DoubleSupport {
             DoubleSupport::Blend => "blend",
         }
     }
+    /// The method [`DoubleSupport::name`] spells `s`.
     pub fn parse(s: &str) -> Option<DoubleSupport> {
-        match s {
-            "paper" => Some(DoubleSupport::Paper),
-            "smooth" => Some(DoubleSupport::Smooth),
-            "hybrid" => Some(DoubleSupport::Hybrid),
-            "blend" => Some(DoubleSupport::Blend),
-            _ => None,
-        }
+        DoubleSupport::ALL.into_iter().find(|m| m.name() == s)
     }
 }
 
