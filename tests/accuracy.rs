@@ -479,18 +479,24 @@ fn the_fore_aft_tolerance_covers_the_estimates_error() {
 }
 
 /// The lab of a corpus trial, as the learned detector's data list groups them
-/// (`assets/events/data.tsv`: files of one c3d.org sample set count as one lab); the file's own
-/// name where the list has none.
+/// (`assets/events/data.tsv`, read once: files of one c3d.org sample set count as one lab); the
+/// file's own name where the list has none.
 fn lab_of(trial: &str) -> String {
-    let list = std::fs::read_to_string(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/events/data.tsv"),
-    )
-    .unwrap();
-    list.lines()
+    static LIST: OnceLock<Vec<(String, String)>> = OnceLock::new();
+    let list = LIST.get_or_init(|| {
+        std::fs::read_to_string(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/events/data.tsv"),
+        )
+        .unwrap()
+        .lines()
         .filter(|l| !l.starts_with('#'))
         .filter_map(|l| l.split_once('\t'))
+        .map(|(lab, path)| (lab.to_string(), path.to_string()))
+        .collect()
+    });
+    list.iter()
         .find(|(_, path)| path.ends_with(trial))
-        .map_or_else(|| trial.to_string(), |(lab, _)| lab.to_string())
+        .map_or_else(|| trial.to_string(), |(lab, _)| lab.clone())
 }
 
 /// Choosing the double support out of sample: for each lab of the corpus, the method among

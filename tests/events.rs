@@ -113,24 +113,23 @@ fn real_trials_against_force_plates() {
     let src =
         locoproof::report::files::event_sources(&files[0], None, &Default::default()).unwrap();
     let (chosen, _) = events::choose(&src.input);
-    let row = table["methods"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["method"] == chosen)
-        .unwrap()
-        .clone();
+    // A method's row of a score table.
+    let row_of = |t: &serde_json::Value, m: &str| {
+        t["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["method"] == m)
+            .unwrap()
+            .clone()
+    };
+    let row = row_of(&table, chosen);
     assert_eq!(row["contacts"], 9);
     assert_eq!(row["failures"], 0, "{row}");
     assert!(row["heel_strike_mae_ms"].as_f64().unwrap() <= 20.0, "{row}");
     assert!(row["toe_off_mae_ms"].as_f64().unwrap() <= 25.0, "{row}");
     // The paper's speed method finds every contact too.
-    let speed = table["methods"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["method"] == "speed")
-        .unwrap();
+    let speed = row_of(&table, "speed");
     assert_eq!(speed["failures"], 0, "{speed}");
     // The printed Table 1: every time in ms (the trials' rates differ), one unit row under the
     // header, each method's row with its 10 columns, the count's plural said.
@@ -159,15 +158,6 @@ fn real_trials_against_force_plates() {
             .unwrap()
         })
         .collect();
-    let row_of = |t: &serde_json::Value, m: &str| {
-        t["methods"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|r| r["method"] == m)
-            .unwrap()
-            .clone()
-    };
     for m in ["speed", "zeni", "best"] {
         for (med, mae) in [
             ("heel_strike_trial_median_ms", "heel_strike_mae_ms"),

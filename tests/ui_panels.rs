@@ -25,12 +25,12 @@ fn harness_on(tool: Tool, dir: &TempDir) -> Harness<'static, App> {
     h
 }
 
-/// The speed method's events and score as the core gives them, with `thr`, against the plates.
 /// The loaded trial's analysis (which the tests' trials all have).
 fn analysis(l: &locoproof::ui::state::Loaded) -> &locoproof::dynamics::analysis::Analysis {
     l.analysis.as_ref().unwrap().as_ref().unwrap()
 }
 
+/// The speed method's events and score as the core gives them, with `thr`, against the plates.
 fn speed_by_the_core(app: &App, thr: &Thresholds) -> (events::Events, Score) {
     let l = app.shared.loaded.as_ref().unwrap();
     let a = analysis(l);
