@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::events::learned::{TrainOptions, Weights};
+pub use crate::events::score::pooled;
 use crate::events::score::Score;
 use crate::events::train::LabTrial;
 use crate::events::Events;
@@ -122,22 +123,6 @@ fn scores_of(trials: &[LabTrial], held: Vec<Option<Events>>) -> Vec<TrialScores>
             }
         })
         .collect()
-}
-
-/// The scores summed over trials (errors pooled).
-pub fn pooled<'a>(scores: impl Iterator<Item = &'a Score>) -> Score {
-    let mut s = Score::default();
-    for x in scores {
-        s.contacts += x.contacts;
-        s.missing += x.missing;
-        s.spurious += x.spurious;
-        s.heel_strike_errors_s.extend(&x.heel_strike_errors_s);
-        s.toe_off_errors_s.extend(&x.toe_off_errors_s);
-        s.errors_s.extend(&x.errors_s);
-        s.errors_frames.extend(&x.errors_frames);
-    }
-    s.add(&Events::default(), &Events::default(), 1.0);
-    s
 }
 
 fn line(name: &str, s: &Score) -> String {

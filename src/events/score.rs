@@ -90,6 +90,21 @@ impl Score {
         }
         self.finish();
     }
+    /// Accumulates another score's trials (their errors pooled, as [`Score::add`] would have).
+    pub fn merge(&mut self, other: &Score) {
+        self.extend(other);
+        self.finish();
+    }
+    fn extend(&mut self, other: &Score) {
+        self.contacts += other.contacts;
+        self.missing += other.missing;
+        self.spurious += other.spurious;
+        self.errors_frames.extend(&other.errors_frames);
+        self.errors_s.extend(&other.errors_s);
+        self.heel_strike_errors_s
+            .extend(&other.heel_strike_errors_s);
+        self.toe_off_errors_s.extend(&other.toe_off_errors_s);
+    }
     fn add_foot(&mut self, r: &FootEvents, d: &FootEvents, rate_hz: f64) {
         let (mut hs, mut to) = (Vec::new(), Vec::new());
         let (m1, s1) = match_list(&r.heel_strike, &d.heel_strike, &mut hs);
@@ -112,6 +127,16 @@ impl Score {
         self.sd_frames = sd_abs(&self.errors_frames);
         self.sd_ms = sd_abs(&self.errors_s) * 1000.0;
     }
+}
+
+/// The scores summed over trials (errors pooled; NaN figures for none).
+pub fn pooled<'a>(scores: impl IntoIterator<Item = &'a Score>) -> Score {
+    let mut s = Score::default();
+    for x in scores {
+        s.extend(x);
+    }
+    s.finish();
+    s
 }
 
 /// Normalised standard deviation of per-trial fitted thresholds: Σ_p sd(threshold_p) /
@@ -313,9 +338,9 @@ impl Scorer {
         let rate_hz = src.trial.point_rate_hz;
         for ((name, s), trial) in self.scores.iter_mut().zip(self.per_trial.iter_mut()) {
             if let Some((_, det)) = all.iter().find(|(n, _)| n == name) {
-                s.add(refe, det, rate_hz);
                 let mut one = Score::default();
                 one.add(refe, det, rate_hz);
+                s.merge(&one);
                 for (v, mae) in trial
                     .iter_mut()
                     .zip([one.heel_strike_mae_ms, one.toe_off_mae_ms])
