@@ -636,3 +636,204 @@ fn the_upper_body_costs_little_of_the_error() {
         assert!((l[2] - f[2]).abs() < 1.5, "{name}: single support");
     }
 }
+
+/// One foot's vertical error over the frames where its stance is measured completely and every
+/// foot down is measured: the analysis' estimate, and the default split given the plates' own
+/// total force and moment low-passed at the analysis' cut-off (a whole-body estimate as good as
+/// the plates, with the kinematics' bandwidth), and by `smooth` (the split that reads no
+/// moment); with the error of that low-passed total alone (the bandwidth's share), % BW.
+struct SplitOfThePlates {
+    trial: String,
+    sample: Sample,
+    side: &'static str,
+    frames: usize,
+    /// Ours, default split of the plates' total, `smooth` split of it, the low-pass alone.
+    vertical: [f64; 4],
+}
+
+/// The plates' total force and moment about the origin (each foot's COP × force and free
+/// moment), per frame; NaN where a foot's force is not known.
+fn plates_total(
+    m: &locoproof::dynamics::contacts::FeetGrf,
+    up: glam::DVec3,
+) -> [Vec<glam::DVec3>; 2] {
+    let moment = |f: glam::DVec3, cop: glam::DVec3, free: f64| {
+        if f.length() < 1e-9 {
+            glam::DVec3::ZERO
+        } else {
+            cop.cross(f) + up * free
+        }
+    };
+    let n = m.left.len();
+    let force = (0..n).map(|i| m.left[i] + m.right[i]).collect();
+    let moments = (0..n)
+        .map(|i| {
+            moment(m.left[i], m.left_cop[i], m.left_free[i])
+                + moment(m.right[i], m.right_cop[i], m.right_free[i])
+        })
+        .collect();
+    [force, moments]
+}
+
+/// `x` low-passed as the kinematics are, over each run of frames where it is finite (NaN
+/// elsewhere and on runs shorter than the filter needs).
+fn low_passed(x: &[glam::DVec3], fc_hz: f64, rate_hz: f64) -> Vec<glam::DVec3> {
+    use locoproof::kinematics::signal::{filter_trajectory, runs, LowPass};
+    let lp = LowPass::new(2, fc_hz, rate_hz).unwrap();
+    let mut out = vec![glam::DVec3::NAN; x.len()];
+    for r in runs(x.len(), |i| x[i].is_finite()) {
+        if r.len() >= lp.min_len() {
+            let mut y = x[r.clone()].to_vec();
+            filter_trajectory(&mut y, &lp).unwrap();
+            out[r].copy_from_slice(&y);
+        }
+    }
+    out
+}
+
+fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfThePlates> {
+    let Some(m) = a.measured.as_ref() else {
+        return Vec::new();
+    };
+    let opts = AnalysisOptions::default();
+    let run = a.model.notes.iter().any(|n| n.starts_with("a run:"));
+    let fc = if run {
+        opts.running_cutoff_hz
+    } else {
+        opts.model.cutoff_hz
+    }
+    .unwrap();
+    let up = a.up;
+    let [force, moment] = plates_total(m, up);
+    let (f_lp, m_lp) = (
+        low_passed(&force, fc, a.rate_hz),
+        low_passed(&moment, fc, a.rate_hz),
+    );
+    let split =
+        |method| locoproof::dynamics::estimate_grf(&a.model, &f_lp, &m_lp, &a.contacts, up, method);
+    let (ours, smooth) = (split(opts.double_support), split(DoubleSupport::Smooth));
+    let mut out = Vec::new();
+    for (side, cov, me, e, p, s) in [
+        (
+            "left",
+            &m.left_covered,
+            &m.left,
+            &a.estimate.left_n,
+            &ours.left_n,
+            &smooth.left_n,
+        ),
+        (
+            "right",
+            &m.right_covered,
+            &m.right,
+            &a.estimate.right_n,
+            &ours.right_n,
+            &smooth.right_n,
+        ),
+    ] {
+        let (mut acc, mut k) = ([0.0; 4], 0usize);
+        for i in 0..me.len() {
+            if !(cov[i] && m.all_measured(&a.contacts, i)) {
+                continue;
+            }
+            let d = [e[i], p[i], s[i]].map(|x| (x - me[i]).dot(up));
+            // The low-pass alone, shared equally between the feet in double support (the
+            // split that errs least with that total).
+            let share = if a.estimate.double_support[i] {
+                0.5
+            } else {
+                1.0
+            };
+            let lp = (f_lp[i] - force[i]).dot(up) * share;
+            if d.iter().all(|x| x.is_finite()) && lp.is_finite() {
+                for (c, x) in d.iter().chain([lp].iter()).enumerate() {
+                    acc[c] += x * x;
+                }
+                k += 1;
+            }
+        }
+        if k > 0 {
+            out.push(SplitOfThePlates {
+                trial: name.to_string(),
+                sample,
+                side,
+                frames: k,
+                vertical: acc.map(|s| rms(s, k) / a.body_weight_n * 100.0),
+            });
+        }
+    }
+    out
+}
+
+/// Where the per-foot error is, on the frames where every foot down is measured: given the
+/// plates' own total force and moment low-passed at the kinematics' cut-off (the whole body
+/// known as well as the plates know it, with the kinematics' bandwidth), the default split errs
+/// by a corpus median of 3.4 % BW per foot (`smooth`'s the same), within issue 26's 5; the
+/// analysis' own estimate errs by 7.7 over the same frames; the low-pass alone, its error shared
+/// equally in double support, by 1.6. So the gap to the goal is the whole body's force and
+/// moment from the markers, not the split and not the cut-off. On four of the eleven corpus
+/// feet no double support is measured on these frames, and the split does not enter (its column
+/// is the low-pass's). Development: 5.6, 3.6, 3.6, 3.6. Measured 2026-12-25; out of sample for
+/// the corpus but for `blend`'s design (made on these feet); the bounds set after measuring.
+#[test]
+fn the_whole_body_not_the_split_holds_the_error() {
+    let mut feet = Vec::new();
+    let mut motions = std::collections::HashSet::new();
+    for (name, sample, path, grf) in trials() {
+        let Ok(t) = io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) else {
+            continue;
+        };
+        if !motions.insert(fingerprint(&t)) {
+            continue;
+        }
+        if let Ok(a) = analysis::analyze(&t, &AnalysisOptions::default()) {
+            feet.extend(split_of_the_plates(&name, sample, &a));
+        }
+    }
+    println!(
+        "{:58} {:>5} {:>6} {:>6} {:>9} {:>9} {:>9}",
+        "trial", "side", "frames", "ours", "split", "smooth", "low-pass"
+    );
+    for f in &feet {
+        let v = f.vertical;
+        println!(
+            "{:58} {:>5} {:>6} {:>6.1} {:>9.1} {:>9.1} {:>9.1}",
+            f.trial, f.side, f.frames, v[0], v[1], v[2], v[3]
+        );
+    }
+    let median = |sample: Sample, c: usize| {
+        let v: Vec<f64> = feet
+            .iter()
+            .filter(|f| f.sample == sample)
+            .map(|f| f.vertical[c])
+            .collect();
+        percentile(&v, 50.0)
+    };
+    for sample in [Sample::Development, Sample::Corpus] {
+        println!(
+            "{sample:?}: median vertical, ours {:.1}, the default split of the plates' total {:.1}, smooth's {:.1}, the low-pass alone {:.1} % BW",
+            median(sample, 0),
+            median(sample, 1),
+            median(sample, 2),
+            median(sample, 3)
+        );
+    }
+    let dev = median(Sample::Development, 1);
+    assert!(
+        dev < 4.0 && median(Sample::Development, 0) - dev > 1.5,
+        "development {dev:.1}"
+    );
+    if feet.iter().any(|f| f.sample == Sample::Corpus) {
+        let split = median(Sample::Corpus, 1);
+        assert!(
+            split < 4.0,
+            "the split of the plates' total: {split:.1} % BW"
+        );
+        assert!(median(Sample::Corpus, 3) < 2.5, "the low-pass alone");
+        assert!(
+            median(Sample::Corpus, 0) - split > 3.5,
+            "ours {:.1}",
+            median(Sample::Corpus, 0)
+        );
+    }
+}
