@@ -68,8 +68,11 @@ fn per_trial(
 /// two, TYPE-3's one); retrained with the same options: plates 43.4 against 40.2 ms, file events
 /// 24.1 against 24.3, toe offs against the plates 29.4 against 66.4 ms, missed 1.0 against 2.0 %.
 /// What held throughout is asserted; the heel strikes are held by regression bounds (46 and
-/// 26 ms, a little above 43.4 and 24.1, set after measuring). The issue's absolute goals are
-/// `learned_reaches_the_issue_goals` (ignored: not reached).
+/// 26 ms, a little above 43.4 and 24.1, set after measuring). Since each model's learning rate
+/// and rounds are chosen by leave-one-lab-out over the labs it is trained on (nested for the
+/// folds, 2026-12-25): plates HS 42.6 against 40.2 ms, TO 26.6 against 66.4, file events HS
+/// 19.6 against 24.3. The issue's absolute goals are `learned_reaches_the_issue_goals`
+/// (ignored: not reached).
 #[test]
 fn learned_leave_one_lab_out_no_worse_than_best() {
     let scores = lolo_scores(shipped(), trials());
@@ -111,14 +114,15 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
         );
     }
     // Per trial (each reference a trial has), the medians the issue's goal counts: the learned
-    // heel strikes below `best`'s (16.8 against 22.5 ms since the clean strikes; asserted after
-    // measuring), its toe offs not (27.7 against 14.1).
+    // heel strikes below `best`'s (16.8 against 22.5 ms since the clean strikes, 13.2 since the
+    // nested choice of options; asserted after measuring), its toe offs not (27.7, then 24.2,
+    // against 14.1).
     let (lh, lt) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
     let (bh, bt) = per_trial(&scores, |t| [&t.best_plates, &t.best_visual]);
     let (lh, lt, bh, bt) = (median(lh), median(lt), median(bh), median(bt));
     eprintln!("per-trial medians: learned HS {lh:.1} TO {lt:.1} ms; best HS {bh:.1} TO {bt:.1} ms");
     assert!(lh < bh, "learned HS median {lh:.1} against best's {bh:.1}");
-    // `best`'s toe offs (Zeni's) stay the choice: below the learned's (14.1 against 27.7). The
+    // `best`'s toe offs (Zeni's) stay the choice: below the learned's (14.1 against 24.2). The
     // learned figure is out of sample; Zeni's rule fits nothing to the list, but the composite
     // was picked at the start on subject01 and walking2, two of these trials (in sample for
     // them). Why `best` keeps speed heel strikes anyway: docs/VALIDATION.md (tried and left out).

@@ -36,7 +36,7 @@ pub const DIFF_S: f64 = 0.02;
 pub const MIN_STANCE_S: f64 = 0.08;
 pub const MIN_SWING_S: f64 = 0.1;
 /// The format of the weights file this code reads.
-pub const WEIGHTS_VERSION: u32 = 1;
+pub const WEIGHTS_VERSION: u32 = 2;
 
 const PER_TAP: [&str; 10] = [
     "rear_height",
@@ -100,6 +100,8 @@ impl Model {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Fold {
     pub lab: String,
+    /// The options chosen for it, by leave-one-lab-out over the labs it is trained on.
+    pub options: TrainOptions,
     pub model: Model,
 }
 

@@ -1,5 +1,7 @@
 //! Training the learned detector (`events::learned`): per-frame labels from visible ground truth
-//! only, boosted stumps fitted by Newton steps on the logistic loss, one model per left-out lab.
+//! only, boosted stumps fitted by Newton steps on the logistic loss, one model per left-out lab,
+//! each with its learning rate and rounds chosen by leave-one-lab-out over the labs it is trained
+//! on ([`LEARNING_RATES`], [`ROUNDS`]).
 //!
 //! Labels: a force-plate contact (vertical force over the threshold, ≥ 50 ms, 0.1–2 s long) is
 //! stance from its heel strike to its toe off, and swing over [`TrainOptions::swing_margin_s`]
@@ -249,31 +251,180 @@ fn train_on(
     fit(&x, &y, &w, opts)
 }
 
-/// The weights file: the model of every lab, and one per lab trained without it.
-pub fn train(trials: &[LabTrial], opts: &TrainOptions) -> Weights {
-    let data: Vec<(&LabTrial, Samples)> = trials.iter().map(|t| (t, samples(t, opts))).collect();
+/// The learning rates and numbers of rounds the training chooses among, for every model it
+/// makes: by leave-one-lab-out over the labs that model is trained on (nested for the
+/// folds: a fold's choice never sees its left-out lab). The detector's first options (150
+/// rounds at 0.2) are among them.
+pub const LEARNING_RATES: [f64; 2] = [0.05, 0.2];
+pub const ROUNDS: [usize; 5] = [25, 50, 100, 150, 300];
+
+/// A trial's training samples and its features for detection.
+struct Prepared<'a> {
+    trial: &'a LabTrial,
+    samples: Samples,
+    feet: Option<[FootFeatures; 2]>,
+}
+
+/// The options' figure of merit on held-out trials: the median over trial-references of the
+/// heel strikes' MAE plus that of the toe offs' (issue 26's per-trial medians; the upper
+/// median, as its test takes it), ms. Lower is better.
+fn merit(scores: &[crate::events::score::Score]) -> f64 {
+    let median = |f: fn(&crate::events::score::Score) -> f64| {
+        let mut v: Vec<f64> = scores.iter().map(f).filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::INFINITY)
+    };
+    median(|s| s.heel_strike_mae_ms) + median(|s| s.toe_off_mae_ms)
+}
+
+/// The trial's scores (against its plates, against its own events) for `events`.
+fn scores_of(t: &LabTrial, events: &Events) -> Vec<crate::events::score::Score> {
+    [&t.plates, &t.visual]
+        .into_iter()
+        .flatten()
+        .map(|r| {
+            let mut s = crate::events::score::Score::default();
+            s.add(r, events, t.input.rate_hz);
+            s
+        })
+        .collect()
+}
+
+/// Every model's training set, as the labs it leaves out (sorted), with its learning rate's
+/// index: one model per set at the largest number of rounds, the smaller ones its prefixes
+/// (boosting adds one stump a round, so `r` rounds are the first `r` stumps).
+type Cache = std::collections::BTreeMap<(Vec<String>, usize), Model>;
+
+/// The options chosen for a model trained on every lab but `outer` (None: every lab).
+fn choose(
+    data: &[Prepared],
+    cache: &Cache,
+    outer: Option<&str>,
+    base: &TrainOptions,
+) -> TrainOptions {
+    let held: Vec<&str> = scored_labs(data)
+        .into_iter()
+        .filter(|l| Some(*l) != outer)
+        .collect();
+    let mut best: Option<(f64, TrainOptions)> = None;
+    for (k, &rate) in LEARNING_RATES.iter().enumerate() {
+        for &rounds in &ROUNDS {
+            let mut scores = Vec::new();
+            for lab in &held {
+                let full = &cache[&(left_out(outer, Some(lab)), k)];
+                let model = Model {
+                    bias: full.bias,
+                    stumps: full.stumps.iter().take(rounds).cloned().collect(),
+                };
+                for p in data.iter().filter(|p| p.trial.lab == *lab) {
+                    if let Some(feet) = &p.feet {
+                        let ev = super::learned::detect_features(feet, &model);
+                        scores.extend(scores_of(p.trial, &ev));
+                    }
+                }
+            }
+            let m = merit(&scores);
+            if best.as_ref().is_none_or(|b| m < b.0) {
+                let o = TrainOptions {
+                    rounds,
+                    learning_rate: rate,
+                    ..*base
+                };
+                best = Some((m, o));
+            }
+        }
+    }
+    best.map_or(*base, |b| b.1)
+}
+
+/// The labs with a trial that gives training samples and a reference to score against.
+fn scored_labs<'a>(data: &'a [Prepared]) -> Vec<&'a str> {
+    let mut labs: Vec<&str> = data
+        .iter()
+        .filter(|p| !p.samples.is_empty() && p.feet.is_some())
+        .filter(|p| p.trial.plates.is_some() || p.trial.visual.is_some())
+        .map(|p| p.trial.lab.as_str())
+        .collect();
+    labs.sort_unstable();
+    labs.dedup();
+    labs
+}
+
+fn left_out(a: Option<&str>, b: Option<&str>) -> Vec<String> {
+    let mut v: Vec<String> = [a, b].into_iter().flatten().map(str::to_string).collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// The weights file: the model of every lab, and one per lab trained without it, each with
+/// the learning rate and rounds chosen by leave-one-lab-out over the labs it is trained on
+/// ([`LEARNING_RATES`], [`ROUNDS`]; `base` gives the other options).
+pub fn train(trials: &[LabTrial], base: &TrainOptions) -> Weights {
+    use rayon::prelude::*;
+    let data: Vec<Prepared> = trials
+        .iter()
+        .map(|t| Prepared {
+            trial: t,
+            samples: samples(t, base),
+            feet: features(&t.input, &t.walk),
+        })
+        .collect();
     let mut labs: Vec<&str> = trials.iter().map(|t| t.lab.as_str()).collect();
     labs.sort_unstable();
     labs.dedup();
+    let held = scored_labs(&data);
+    // The training sets every choice reads: every lab but one scored lab, and every lab but
+    // one lab and one scored lab.
+    let mut sets: Vec<Vec<String>> = held.iter().map(|h| left_out(None, Some(h))).collect();
+    for l in &labs {
+        sets.extend(held.iter().map(|h| left_out(Some(l), Some(h))));
+    }
+    sets.sort();
+    sets.dedup();
+    let pairs: Vec<(Vec<String>, usize)> = sets
+        .into_iter()
+        .flat_map(|s| (0..LEARNING_RATES.len()).map(move |k| (s.clone(), k)))
+        .collect();
+    let with: Vec<(&LabTrial, Samples)> =
+        data.iter().map(|p| (p.trial, p.samples.clone())).collect();
+    let cache: Cache = pairs
+        .into_par_iter()
+        .map(|(set, k)| {
+            let o = TrainOptions {
+                rounds: ROUNDS[ROUNDS.len() - 1],
+                learning_rate: LEARNING_RATES[k],
+                ..*base
+            };
+            let m = train_on(&with, |l| !set.iter().any(|s| s == l), &o);
+            ((set, k), m)
+        })
+        .collect();
+    let options = choose(&data, &cache, None, base);
+    let folds = labs
+        .par_iter()
+        .map(|&lab| {
+            let o = choose(&data, &cache, Some(lab), base);
+            Fold {
+                lab: lab.to_string(),
+                options: o,
+                model: train_on(&with, |l| l != lab, &o),
+            }
+        })
+        .collect();
     Weights {
         version: WEIGHTS_VERSION,
         features: feature_names(),
-        options: *opts,
-        model: train_on(&data, |_| true, opts),
-        folds: labs
-            .iter()
-            .map(|&lab| Fold {
-                lab: lab.to_string(),
-                model: train_on(&data, |l| l != lab, opts),
-            })
-            .collect(),
+        options,
+        model: train_on(&with, |_| true, &options),
+        folds,
         trials: data
             .iter()
-            .map(|(t, s)| TrainedTrial {
-                lab: t.lab.clone(),
-                file: t.file.clone(),
-                fingerprint: t.fingerprint.clone(),
-                labelled_samples: s.len(),
+            .map(|p| TrainedTrial {
+                lab: p.trial.lab.clone(),
+                file: p.trial.file.clone(),
+                fingerprint: p.trial.fingerprint.clone(),
+                labelled_samples: p.samples.len(),
             })
             .collect(),
     }
