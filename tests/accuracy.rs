@@ -353,8 +353,8 @@ fn print_table(feet: &[Foot]) {
 ///
 /// | trials | feet | vertical | fore-aft | lateral |
 /// | --- | --- | --- | --- | --- |
-/// | development (in sample), `smooth` | 5 | 7.1 / 10.2 | 5.6 / 8.5 | 2.8 / 3.7 |
-/// | development (in sample), `blend` | 5 | 6.2 / 10.2 | 5.6 / 8.5 | 2.8 / 3.7 |
+/// | development (in sample), `smooth` | 5 | 7.1 / 10.1 | 5.6 / 8.5 | 2.8 / 3.7 |
+/// | development (in sample), `blend` | 5 | 6.2 / 10.1 | 5.6 / 8.5 | 2.8 / 3.7 |
 /// | corpus (out of sample), trunk riding on the pelvis, `smooth` | 10 | 12.4 / 17.0 | 5.7 / 6.9 | 6.7 / 9.8 |
 /// | corpus, trunk upright above the hips, `smooth` | 11 | 11.9 / 18.6 | 5.6 / 6.2 | 5.7 / 7.5 |
 /// | corpus, `blend` (chosen on these feet: in sample for that choice) | 11 | 9.4 / 14.7 | 5.6 / 6.2 | 5.7 / 7.5 |
@@ -449,7 +449,8 @@ fn the_blended_double_support_errs_less_vertically() {
 /// The fore-aft range check's tolerance (`verdict::FORE_AFT_TOLERANCE_RATIO`) covers the
 /// estimate's error of the check's statistic on every stance the plates measure completely, by
 /// `smooth` and by `blend`. Measured 2026-12-25 over 42 stances (13 of 7 corpus trials, 29 of the
-/// development trials): −0.120 (Codamotion's right stance at frame 71; Hamner's run) to +0.060
+/// development trials; 43 and 30 since a treadmill stance of Hamner's went to its foot, the range
+/// unchanged): −0.120 (Codamotion's right stance at frame 71; Hamner's run) to +0.060
 /// (gait-pig-nz), the two methods within 0.02 of each other on every stance; the tolerance is
 /// the worst with a hundredth's margin (in sample: read off these figures).
 #[test]

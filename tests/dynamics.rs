@@ -369,9 +369,32 @@ fn moments_vs_opensim(
     t: &Trial,
     a: &analysis::Analysis,
 ) -> Vec<(&'static str, &'static str, f64, f64)> {
-    let id =
-        mot::read_table(&std::fs::read_to_string(data("inverse_dynamics.sto")).unwrap()).unwrap();
-    let ti = id.time().unwrap();
+    moments_vs_id(
+        t,
+        a,
+        "inverse_dynamics.sto",
+        72.6,
+        (f64::NEG_INFINITY, f64::INFINITY),
+    )
+}
+
+/// Sagittal moments (bottom-up, measured GRF) against an OpenSim inverse dynamics output
+/// `sto` (a Gait2392-family model: hip flexion, knee extension and ankle dorsiflexion
+/// positive) over the times within `window`, per kg of `mass_kg`: (side, joint, correlation,
+/// RMS difference in N·m/kg) per joint.
+fn moments_vs_id(
+    t: &Trial,
+    a: &analysis::Analysis,
+    sto: &str,
+    mass_kg: f64,
+    window: (f64, f64),
+) -> Vec<(&'static str, &'static str, f64, f64)> {
+    let id = mot::read_table(&std::fs::read_to_string(data(sto)).unwrap()).unwrap();
+    let all = id.time().unwrap();
+    let keep: Vec<usize> = (0..all.len())
+        .filter(|&i| all[i] >= window.0 && all[i] <= window.1)
+        .collect();
+    let ti: Vec<f64> = keep.iter().map(|&i| all[i]).collect();
     let (ml, mr) = a.moments_measured.as_ref().unwrap();
     let interp = |x: f64, v: &[f64]| {
         let f = (x - t.first_frame_time_s) * t.point_rate_hz;
@@ -390,7 +413,8 @@ fn moments_vs_opensim(
                 &sg.ankle,
             ),
         ] {
-            let reference: Vec<f64> = id.column(&col).unwrap().iter().map(|v| v * sign).collect();
+            let column = id.column(&col).unwrap();
+            let reference: Vec<f64> = keep.iter().map(|&i| column[i] * sign).collect();
             let got: Vec<f64> = ti.iter().map(|&x| interp(x, ours)).collect();
             let n = got.len() as f64;
             let (mg, mr2) = (
@@ -412,7 +436,7 @@ fn moments_vs_opensim(
                 .sum::<f64>()
                 / n)
                 .sqrt()
-                / 72.6;
+                / mass_kg;
             eprintln!("{s} {joint}: r {corr:.3}, RMS {rms:.3} N·m/kg");
             out.push((s, joint, corr, rms));
         }
@@ -964,4 +988,50 @@ fn plates_can_be_assigned_by_hand() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("fp9") && e.contains("fp1, fp2"), "{e}");
+}
+
+/// Hamner's treadmill run: every plate contact goes to a foot (the COP against the foot's
+/// centre sample by sample: on the belt the foot travels 0.7 m in a stance, and against the
+/// contact's mean COP the right foot was 0.22–0.25 m away, so the stance at 3.88 s, at 0.25 m,
+/// went to no foot and its moments were a swing's), and the sagittal moments from the plates
+/// agree with OpenSim's inverse dynamics of the same run (`hamner/subject02_running_id.sto`:
+/// OpenSim 4.6's ID on the example's IK, its external loads and its scaled Hamner 2010 model,
+/// coordinates low-passed at 12 Hz like our running cut-off; `tests/data/README.md`), 0.5–9.5
+/// s: knees r 0.988 / 0.991, RMS 0.170 / 0.159 N·m/kg; ankles r 0.999 / 0.999, 0.039 / 0.045;
+/// hips r 0.962 / 0.961, 0.398 / 0.410 (their centres are Harrington's, OpenSim's the scaled
+/// model's). Before the sample-by-sample distance the right knee was r 0.935, RMS 0.371, the
+/// right ankle 0.946, 0.298. Out of sample for the dynamics (the run is a development trial of
+/// the ground reactions' defaults, never of the moments against this reference); the bounds set
+/// after measuring.
+#[test]
+fn hamner_run_moments_against_opensim_inverse_dynamics() {
+    let t = io::open_capture(
+        &data("hamner/subject02_running.trc"),
+        None,
+        &OpenOptions::default(),
+    )
+    .unwrap();
+    let a = analysis::analyze(&t, &analysis::AnalysisOptions::default()).unwrap();
+    let m = a.measured.as_ref().unwrap();
+    assert!(m.contacts.len() >= 28, "{} contacts", m.contacts.len());
+    for c in &m.contacts {
+        assert!(
+            c.side.is_some(),
+            "{} at {:.3} s: {}",
+            c.series,
+            c.start_s,
+            c.why
+        );
+    }
+    for (side, joint, corr, rms) in
+        moments_vs_id(&t, &a, "hamner/subject02_running_id.sto", 65.9, (0.5, 9.5))
+    {
+        let (min_r, max_rms) = if joint == "hip" {
+            (0.95, 0.45)
+        } else {
+            (0.98, 0.2)
+        };
+        assert!(corr >= min_r, "{side} {joint}: r {corr:.3}");
+        assert!(rms <= max_rms, "{side} {joint}: RMS {rms:.3} N·m/kg");
+    }
 }

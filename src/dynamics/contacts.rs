@@ -48,7 +48,7 @@ pub struct PlateContact {
     /// The foot the contact is given (`None`: no foot could be found, or the user declared it
     /// invalid).
     pub side: Option<Side>,
-    /// Why this foot: "the record's foot" or the distances of both feet to the mean COP (and the
+    /// Why this foot: "the record's foot" or the distances of both feet to the COP (and the
     /// user's choice, when there is one).
     pub why: String,
     pub peak_vertical_n: f64,
@@ -327,42 +327,31 @@ impl PerFoot {
 }
 
 /// The foot a plate contact belongs to: the record's own, else the foot whose centre is nearest
-/// its mean COP over frames `f0..=f1`, with why.
+/// its COP over samples `a..b` ([`crate::events::cop_distance_to_foot`], each sample against
+/// the frame `frame_of` its time falls in), with why.
 fn contact_side(
     g: &GroundReaction,
-    cop: DVec3,
-    (f0, f1): (usize, usize),
+    (a, b): (usize, usize),
+    frame_of: &dyn Fn(f64) -> usize,
     model: &Motion,
     up: DVec3,
 ) -> (Option<Side>, String) {
     if let Some(s) = g.side {
         return (Some(s), "the record's foot".to_string());
     }
+    let vertical: Vec<f64> = g.force_n[a..b].iter().map(|f| f.dot(up)).collect();
     let dist = |s: Side| {
-        let (mut d, mut m) = (0.0, 0);
-        for i in f0..=f1 {
-            let p = foot_centre(model, s, i);
-            let e = horizontal(p - cop, up).length();
-            if e.is_finite() {
-                d += e;
-                m += 1;
-            }
-        }
-        if m > 0 {
-            d / m as f64
-        } else {
-            f64::NAN
-        }
+        crate::events::cop_distance_to_foot(
+            &g.cop_m[a..b],
+            &vertical,
+            |i| foot_centre(model, s, frame_of(g.time_s(a + i))),
+            up,
+        )
     };
     let (dl, dr) = (dist(Side::Left), dist(Side::Right));
-    let side = match (dl.is_finite(), dr.is_finite()) {
-        (true, true) => Some(if dl < dr { Side::Left } else { Side::Right }),
-        (true, false) => Some(Side::Left),
-        (false, true) => Some(Side::Right),
-        _ => None,
-    };
+    let side = crate::events::nearer_foot(dl, dr);
     let mut why = format!(
-        "mean COP {} m from the left foot, {} m from the right",
+        "COP {} m from the left foot, {} m from the right",
         fmt_m(dl),
         fmt_m(dr)
     );
@@ -551,16 +540,7 @@ pub fn measured_per_foot(
                 let (t0, t1) = (g.time_s(a), g.time_s(b - 1));
                 let frames = (frame_of(t0), frame_of(t1));
                 let peak = v[a..b].iter().copied().fold(0.0, f64::max);
-                // The contact's mean COP, weighted by the vertical force.
-                let (mut sum, mut w) = (DVec3::ZERO, 0.0);
-                for (c, f) in g.cop_m[a..b].iter().zip(&v[a..b]) {
-                    if c.is_finite() {
-                        sum += *c * *f;
-                        w += f;
-                    }
-                }
-                let cop = if w > 0.0 { sum / w } else { DVec3::NAN };
-                let (auto_side, mut why) = contact_side(g, cop, frames, model, up);
+                let (auto_side, mut why) = contact_side(g, (a, b), &frame_of, model, up);
                 if let Some(sp) = &split {
                     why = format!("{sp}; {why}");
                 }

@@ -796,8 +796,8 @@ fn force_contacts(v: &[f64], thr: f64, hold: usize) -> Vec<(Option<f64>, Option<
 
 /// Contacts from ground reactions: vertical force above the threshold for at least 50 ms.
 /// Series with a known foot keep it; others (force plates) go to the foot whose centre
-/// (mean of heel and toe) is nearest the mean COP of the contact, at the contact's middle,
-/// unless it is farther than [`FAR_FROM_EVERY_FOOT_M`].
+/// (mean of heel and toe) is nearest the contact's COP ([`cop_distance_to_foot`]), unless it is
+/// farther than [`FAR_FROM_EVERY_FOOT_M`].
 ///
 /// Clean strikes only, where `plates` (the series' plates, in order) and the feet are known: a
 /// plate's first load is the foot's heel strike only if the foot's rear point (heel, else
@@ -829,23 +829,28 @@ pub fn from_force(
             let side = g.side.or_else(|| {
                 let feet = feet?;
                 let end = off.unwrap_or(v.len() as f64 - 1.0);
-                let cops: Vec<DVec3> = (a.ceil() as usize..end as usize)
-                    .map(|i| g.cop_m[i])
-                    .filter(|c| c.is_finite())
-                    .collect();
-                if cops.is_empty() {
-                    return None;
-                }
-                let cop = cops.iter().sum::<DVec3>() / cops.len() as f64;
-                let mid_t = g.time_s(((a + end) / 2.0) as usize);
-                let frame = (feet.frame_at(mid_t).round().max(0.0) as usize)
-                    .min(feet.left.heel.len().saturating_sub(1));
-                let mid = |f: &Foot| (f.heel[frame] + f.toe[frame]) / 2.0;
-                let (l, r) = (mid(&feet.left), mid(&feet.right));
-                let side = nearest_foot(cop, l, r, up)?;
-                let d = (if side == Side::Left { l } else { r }) - cop;
+                let samples = a.ceil() as usize..end as usize;
+                let last = feet.left.heel.len().saturating_sub(1);
+                let dist = |f: &Foot| {
+                    cop_distance_to_foot(
+                        &g.cop_m[samples.clone()],
+                        &v[samples.clone()],
+                        |i| {
+                            let t = g.time_s(samples.start + i);
+                            let k = (feet.frame_at(t).round().max(0.0) as usize).min(last);
+                            (f.heel[k] + f.toe[k]) / 2.0
+                        },
+                        up,
+                    )
+                };
+                let side = nearer_foot(dist(&feet.left), dist(&feet.right))?;
                 // A contact far from both feet is no foot's (a plate touched by something else).
-                ((d - up * d.dot(up)).length() <= FAR_FROM_EVERY_FOOT_M).then_some(side)
+                let d = dist(if side == Side::Left {
+                    &feet.left
+                } else {
+                    &feet.right
+                });
+                (d <= FAR_FROM_EVERY_FOOT_M).then_some(side)
             });
             let Some(side) = side else { continue };
             let (t_on, t_off) = (
@@ -918,17 +923,46 @@ pub const ON_PLATE_MARGIN_M: f64 = 0.03;
 
 /// The foot whose centre is nearest (horizontally) to a centre of pressure; a foot whose
 /// centre is unknown (NaN) cannot be it.
-pub fn nearest_foot(cop: DVec3, left: DVec3, right: DVec3, up: DVec3) -> Option<Side> {
-    let h = |p: DVec3| {
-        let d = p - cop;
-        (d - up * d.dot(up)).length()
-    };
-    let (dl, dr) = (h(left), h(right));
-    match (dl.is_finite(), dr.is_finite()) {
-        (true, true) => Some(if dl < dr { Side::Left } else { Side::Right }),
+pub fn nearer_foot(left_m: f64, right_m: f64) -> Option<Side> {
+    match (left_m.is_finite(), right_m.is_finite()) {
+        (true, true) => Some(if left_m < right_m {
+            Side::Left
+        } else {
+            Side::Right
+        }),
         (true, false) => Some(Side::Left),
         (false, true) => Some(Side::Right),
         _ => None,
+    }
+}
+
+/// How far a contact's centre of pressure is from a foot, m: the mean over the contact's samples,
+/// weighted by the vertical force (`vertical_n`), of the horizontal distance from each sample's
+/// COP (`cops`) to the foot's centre at the same time (`centre(i)` for sample `i`); NaN when no
+/// sample has both. What [`FAR_FROM_EVERY_FOOT_M`] bounds and the nearer foot has least of.
+/// Sample by sample, not from the contact's mean COP: on a treadmill the foot travels with the
+/// belt (0.7 m in a running stance of Hamner's), and the mean COP was then 0.22–0.25 m from the
+/// foot on average though under it at every instant (one right stance of that run went to no
+/// foot).
+pub fn cop_distance_to_foot(
+    cops: &[DVec3],
+    vertical_n: &[f64],
+    centre: impl Fn(usize) -> DVec3,
+    up: DVec3,
+) -> f64 {
+    let (mut sum, mut w) = (0.0, 0.0);
+    for (i, (c, f)) in cops.iter().zip(vertical_n).enumerate() {
+        let d = centre(i) - *c;
+        let h = (d - up * d.dot(up)).length();
+        if h.is_finite() && *f > 0.0 {
+            sum += h * f;
+            w += f;
+        }
+    }
+    if w > 0.0 {
+        sum / w
+    } else {
+        f64::NAN
     }
 }
 

@@ -92,7 +92,8 @@ pub const ESTIMATE_TOLERANCE_RATIO: f64 = 0.1;
 /// The fore-aft range check's own tolerance (its ratio, absolute): the estimate's worst error of
 /// [`fore_aft_ratio`] against the plates over every stance they measure completely on the
 /// visible trials with plates, with a hundredth's margin. Measured 2026-12-25 over 42 stances
-/// (13 of 7 corpus trials, 29 of subject01, walking2 and Hamner's run), by `smooth` and by
+/// (13 of 7 corpus trials, 29 of subject01, walking2 and Hamner's run; 43 and 30 since a
+/// treadmill stance of Hamner's went to its foot, the range unchanged), by `smooth` and by
 /// `blend`: −0.120 (Codamotion's right stance at frame 71, and Hamner's run) to +0.060
 /// (gait-pig-nz); the low-pass rounds the fore-aft peaks off. The shared 0.1 no longer covered
 /// it. Measured when `blend` as the default made 100STYLE's walk with turns fail this check at
