@@ -999,7 +999,8 @@ fn plates_can_be_assigned_by_hand() {
 /// coordinates low-passed at 12 Hz like our running cut-off; `tests/data/README.md`), 0.5–9.5
 /// s: knees r 0.988 / 0.991, RMS 0.170 / 0.159 N·m/kg; ankles r 0.999 / 0.999, 0.039 / 0.045;
 /// hips r 0.962 / 0.961, 0.398 / 0.410 (their centres are Harrington's, OpenSim's the scaled
-/// model's). Before the sample-by-sample distance the right knee was r 0.935, RMS 0.371, the
+/// model's; with that model's hips, `--osim`, r 0.985 / 0.987, RMS 0.269 / 0.262, the knees and
+/// ankles within 0.01 of the above). Before the sample-by-sample distance the right knee was r 0.935, RMS 0.371, the
 /// right ankle 0.946, 0.298. Out of sample for the dynamics (the run is a development trial of
 /// the ground reactions' defaults, never of the moments against this reference); the bounds set
 /// after measuring.
@@ -1033,5 +1034,28 @@ fn hamner_run_moments_against_opensim_inverse_dynamics() {
         };
         assert!(corr >= min_r, "{side} {joint}: r {corr:.3}");
         assert!(rms <= max_rms, "{side} {joint}: RMS {rms:.3} N·m/kg");
+    }
+    // With the scaled model's hip centres (`--osim`), the hips come within the knees' reach.
+    let mut opts = analysis::AnalysisOptions::default();
+    opts.model.osim = Some(
+        locoproof::io::osim::parse(
+            &std::fs::read_to_string(data("hamner/subject02_registered_no_forces.osim")).unwrap(),
+        )
+        .unwrap(),
+    );
+    let a = analysis::analyze(&t, &opts).unwrap();
+    for (side, joint, corr, rms) in
+        moments_vs_id(&t, &a, "hamner/subject02_running_id.sto", 65.9, (0.5, 9.5))
+    {
+        let (min_r, max_rms) = if joint == "hip" {
+            (0.98, 0.3)
+        } else {
+            (0.98, 0.2)
+        };
+        assert!(corr >= min_r, "--osim: {side} {joint}: r {corr:.3}");
+        assert!(
+            rms <= max_rms,
+            "--osim: {side} {joint}: RMS {rms:.3} N·m/kg"
+        );
     }
 }

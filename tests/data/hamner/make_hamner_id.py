@@ -1,4 +1,5 @@
-"""Makes hamner/subject02_running_id.sto: OpenSim's inverse dynamics of Hamner's treadmill run.
+"""Makes hamner/subject02_running_id.sto, OpenSim's inverse dynamics of Hamner's treadmill run, and
+hamner/subject02_registered_no_forces.osim, the scaled model it used without its muscles.
 
 Run from the repository's root with `pip install opensim` (4.6) and ../shared/data beside the
 clone: python3 tests/data/hamner/make_hamner_id.py. Works in a temporary folder (OpenSim writes
@@ -47,4 +48,10 @@ excluded.append("Muscles")
 idt.setExcludedForces(excluded)
 assert idt.run()
 shutil.copy("subject02_running_id.sto", os.path.join(here, "subject02_running_id.sto"))
-print("wrote", os.path.join(here, "subject02_running_id.sto"))
+model = open("subject02_registered.osim").read()
+a = model.index('\t\t<ForceSet name="forceset">')
+b = model.index("</ForceSet>") + len("</ForceSet>")
+comment = "\t\t<!-- ForceSet (muscles) removed for locoproof's tests; see tests/data/README.md -->"
+with open(os.path.join(here, "subject02_registered_no_forces.osim"), "w") as f:
+    f.write(model[:a] + comment + model[b:])
+print("wrote", here)
