@@ -737,3 +737,28 @@ fn the_subject_panel_chooses_the_double_support() {
     let line = |r: &locoproof::dynamics::verdict::Rmse| format!("left {:.1}", r.left_bw[0] * 100.0);
     h.get_by_label_contains(&line(&smooth_rmse));
 }
+
+/// The subject panel says when the analysis low-passed the centres at another cut-off than the
+/// one it shows: a run is tracked again at the running cut-off (Hamner's treadmill run: "12 Hz
+/// used: a run" beside the 6 Hz setting); a walk shows no such line.
+#[test]
+fn the_subject_panel_says_a_runs_cut_off() {
+    let dir = TempDir::new("run-cut-off");
+    let mut h = harness_on(Tool::Trial, &dir);
+    assert!(h.query_by_label_contains("Hz used: a run").is_none());
+    for f in [
+        "subject02_running.trc",
+        "subject02_running_grf.mot",
+        "External_Loads.xml",
+    ] {
+        let from = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/hamner");
+        std::fs::copy(from.join(f), dir.path().join(f)).unwrap();
+    }
+    h.state_mut()
+        .open(&dir.path().join("subject02_running.trc"));
+    h.run();
+    let l = h.state().shared.loaded.as_ref().unwrap();
+    assert_eq!(analysis(l).model.cutoff_hz, Some(12.0));
+    assert_eq!(h.state().shared.subject.cutoff_hz, 6.0);
+    h.get_by_label("12 Hz used: a run");
+}

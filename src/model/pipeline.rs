@@ -119,6 +119,10 @@ pub struct Motion {
     /// low-pass, m (NaN at the ends and where fewer than three centres are tracked): a body
     /// that moves by accelerations changes it smoothly, a teleport is a step ([`centre_jumps`]).
     pub centre_jump_m: Vec<f64>,
+    /// The low-pass cut-off the centres got, Hz (None: not low-passed, or made elsewhere from
+    /// centres that were): the analysis tracks a run again at its running cut-off.
+    #[serde(skip)]
+    pub cutoff_hz: Option<f64>,
 }
 
 impl std::ops::Deref for Model {
@@ -594,6 +598,7 @@ fn track_once(trial: &Trial, opts: &ModelOptions) -> Result<Tracked, ModelError>
     t.found = found;
     t.motion.length_jumps = jumps;
     t.motion.centre_jump_m = centre_jump;
+    t.motion.cutoff_hz = opts.cutoff_hz;
     Ok(t)
 }
 

@@ -36,6 +36,12 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
         .and_then(|l| l.analysis.as_ref())
         .and_then(|a| a.as_ref().ok())
         .map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
+    let used_cutoff_hz = s
+        .loaded
+        .as_ref()
+        .and_then(|l| l.analysis.as_ref())
+        .and_then(|a| a.as_ref().ok())
+        .and_then(|a| a.model.cutoff_hz);
     ui.horizontal(|ui| {
         let given = s.subject.mass_kg.is_some();
         let label = ui.label("mass");
@@ -79,6 +85,12 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
                 .suffix(" Hz"),
         )
         .labelled_by(label.id);
+        // A run is tracked again at the running cut-off: say the one the analysis used.
+        if let Some(fc) = used_cutoff_hz.filter(|fc| (fc - s.subject.cutoff_hz).abs() > 1e-9) {
+            ui.weak(format!("{fc} Hz used: a run")).on_hover_text(
+                "a run's centres are low-passed at the running cut-off (its impacts and flights)",
+            );
+        }
         ui.checkbox(&mut s.subject.vaughan_legs, "Vaughan legs")
             .on_hover_text(
                 "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
