@@ -650,6 +650,8 @@ struct SplitOfThePlates {
     frames: usize,
     /// Ours, default split of the plates' total, `smooth` split of it, the low-pass alone.
     vertical: [f64; 4],
+    /// Fore-aft and lateral: ours, the default split of the plates' total.
+    horizontal: [[f64; 2]; 2],
 }
 
 /// The plates' total force and moment about the origin (each foot's COP × force and free
@@ -733,6 +735,7 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
         ),
     ] {
         let (mut acc, mut k) = ([0.0; 4], 0usize);
+        let mut hacc = [[0.0; 2]; 2];
         for i in 0..me.len() {
             if !(cov[i] && m.all_measured(&a.contacts, i)) {
                 continue;
@@ -746,9 +749,16 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
                 1.0
             };
             let lp = (f_lp[i] - force[i]).dot(up) * share;
-            if d.iter().all(|x| x.is_finite()) && lp.is_finite() {
+            let h =
+                [a.progression, a.right[i]].map(|axis| [e[i], p[i]].map(|x| (x - me[i]).dot(axis)));
+            if d.iter().chain(h.iter().flatten()).all(|x| x.is_finite()) && lp.is_finite() {
                 for (c, x) in d.iter().chain([lp].iter()).enumerate() {
                     acc[c] += x * x;
+                }
+                for (ha, hd) in hacc.iter_mut().zip(&h) {
+                    for (x, y) in ha.iter_mut().zip(hd) {
+                        *x += y * y;
+                    }
                 }
                 k += 1;
             }
@@ -760,6 +770,7 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
                 side,
                 frames: k,
                 vertical: acc.map(|s| rms(s, k) / a.body_weight_n * 100.0),
+                horizontal: hacc.map(|h| h.map(|s| rms(s, k) / a.body_weight_n * 100.0)),
             });
         }
     }
@@ -774,8 +785,10 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
 /// equally in double support, by 1.6. So the gap to the goal is the whole body's force and
 /// moment from the markers, not the split and not the cut-off. On four of the eleven corpus
 /// feet no double support is measured on these frames, and the split does not enter (its column
-/// is the low-pass's). Development: 5.6, 3.6, 3.6, 3.6. Measured 2026-12-25; out of sample for
-/// the corpus but for `blend`'s design (made on these feet); the bounds set after measuring.
+/// is the low-pass's). Development: 5.6, 3.6, 3.6, 3.6. The horizontal axes the same way: fore-aft
+/// 4.4 against 2.0 (development 4.5 against 1.7), lateral 5.0 against 0.4 (2.8 against 0.7).
+/// Measured 2026-12-25; out of sample for the corpus but for `blend`'s design (made on these
+/// feet); the bounds set after measuring.
 #[test]
 fn the_whole_body_not_the_split_holds_the_error() {
     let mut feet = Vec::new();
@@ -836,5 +849,39 @@ fn the_whole_body_not_the_split_holds_the_error() {
             "ours {:.1}",
             median(Sample::Corpus, 0)
         );
+    }
+    // The horizontal axes the same way: the split of the plates' total within the goal's 4 and
+    // 3, the estimate's own error the whole body's.
+    let horizontal = |sample: Sample, axis: usize, c: usize| {
+        let v: Vec<f64> = feet
+            .iter()
+            .filter(|f| f.sample == sample)
+            .map(|f| f.horizontal[axis][c])
+            .collect();
+        percentile(&v, 50.0)
+    };
+    for sample in [Sample::Development, Sample::Corpus] {
+        println!(
+            "{sample:?}: median fore-aft, ours {:.1}, the split of the plates' total {:.1}; lateral {:.1}, {:.1} % BW",
+            horizontal(sample, 0, 0),
+            horizontal(sample, 0, 1),
+            horizontal(sample, 1, 0),
+            horizontal(sample, 1, 1)
+        );
+    }
+    for (sample, bounds) in [
+        (Sample::Development, [(2.5, 2.0), (1.5, 1.5)]),
+        (Sample::Corpus, [(3.0, 1.5), (1.0, 3.5)]),
+    ] {
+        if !feet.iter().any(|f| f.sample == sample) {
+            continue;
+        }
+        for (axis, (split_below, gap_over)) in bounds.into_iter().enumerate() {
+            let (ours, split) = (horizontal(sample, axis, 0), horizontal(sample, axis, 1));
+            assert!(
+                split < split_below && ours - split > gap_over,
+                "{sample:?} axis {axis}: ours {ours:.1}, split {split:.1}"
+            );
+        }
     }
 }
