@@ -1024,17 +1024,18 @@ fn hamner_run_moments_against_opensim_inverse_dynamics() {
             c.why
         );
     }
-    for (side, joint, corr, rms) in
-        moments_vs_id(&t, &a, "hamner/subject02_running_id.sto", 65.9, (0.5, 9.5))
-    {
-        let (min_r, max_rms) = if joint == "hip" {
-            (0.95, 0.45)
-        } else {
-            (0.98, 0.2)
-        };
-        assert!(corr >= min_r, "{side} {joint}: r {corr:.3}");
-        assert!(rms <= max_rms, "{side} {joint}: RMS {rms:.3} N·m/kg");
-    }
+    // Each joint within (r, RMS) of OpenSim's: the hips by `hip`, the knees and ankles by
+    // (0.98, 0.2 N·m/kg).
+    let check = |a: &analysis::Analysis, hip: (f64, f64), how: &str| {
+        for (side, joint, corr, rms) in
+            moments_vs_id(&t, a, "hamner/subject02_running_id.sto", 65.9, (0.5, 9.5))
+        {
+            let (min_r, max_rms) = if joint == "hip" { hip } else { (0.98, 0.2) };
+            assert!(corr >= min_r, "{how}{side} {joint}: r {corr:.3}");
+            assert!(rms <= max_rms, "{how}{side} {joint}: RMS {rms:.3} N·m/kg");
+        }
+    };
+    check(&a, (0.95, 0.45), "");
     // With the scaled model's hip centres (`--osim`), the hips come within the knees' reach.
     let mut opts = analysis::AnalysisOptions::default();
     opts.model.osim = Some(
@@ -1043,19 +1044,9 @@ fn hamner_run_moments_against_opensim_inverse_dynamics() {
         )
         .unwrap(),
     );
-    let a = analysis::analyze(&t, &opts).unwrap();
-    for (side, joint, corr, rms) in
-        moments_vs_id(&t, &a, "hamner/subject02_running_id.sto", 65.9, (0.5, 9.5))
-    {
-        let (min_r, max_rms) = if joint == "hip" {
-            (0.98, 0.3)
-        } else {
-            (0.98, 0.2)
-        };
-        assert!(corr >= min_r, "--osim: {side} {joint}: r {corr:.3}");
-        assert!(
-            rms <= max_rms,
-            "--osim: {side} {joint}: RMS {rms:.3} N·m/kg"
-        );
-    }
+    check(
+        &analysis::analyze(&t, &opts).unwrap(),
+        (0.98, 0.3),
+        "--osim: ",
+    );
 }
