@@ -71,8 +71,9 @@ fn per_trial(
 /// 26 ms, a little above 43.4 and 24.1, set after measuring). Since each model's learning rate
 /// and rounds are chosen by leave-one-lab-out over the labs it is trained on (nested for the
 /// folds, 2026-12-25): plates HS 42.6 against 40.2 ms, TO 26.6 against 66.4, file events HS
-/// 19.6 against 24.3. The issue's absolute goals are `learned_reaches_the_issue_goals`
-/// (ignored: not reached).
+/// 19.6 against 24.3; with the points' vertical accelerations among the features (the same day):
+/// plates HS 33.9, TO 29.1, file events HS 19.7. The issue's absolute goals are
+/// `learned_reaches_the_issue_goals` (ignored: not reached).
 #[test]
 fn learned_leave_one_lab_out_no_worse_than_best() {
     let scores = lolo_scores(shipped(), trials());
@@ -115,8 +116,8 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
     }
     // Per trial (each reference a trial has), the medians the issue's goal counts: the learned
     // heel strikes below `best`'s (16.8 against 22.5 ms since the clean strikes, 13.2 since the
-    // nested choice of options; asserted after measuring), its toe offs not (27.7, then 24.2,
-    // against 14.1).
+    // nested choice of options, 11.3 with the accelerations; asserted after measuring), its toe
+    // offs not (27.7, then 24.2, against 14.1).
     let (lh, lt) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
     let (bh, bt) = per_trial(&scores, |t| [&t.best_plates, &t.best_visual]);
     let (lh, lt, bh, bt) = (median(lh), median(lt), median(bh), median(bt));

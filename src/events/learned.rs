@@ -10,8 +10,10 @@
 //! the rear point (the heel, or the ankle when the set has no heel) and the toe, each its height
 //! above its own lowest level in the trial, its vertical velocity, its horizontal speed (relative
 //! to a treadmill's belt), its position along the local direction of travel from the pelvis
-//! (Zeni's feature); and the lower point's height and horizontal speed. Lengths are divided by the
-//! leg length (the pelvis's median height above the floor), speeds by √(g·leg).
+//! (Zeni's feature), its vertical acceleration (a second difference over ±[`DIFF_S`]: the impact
+//! Hreljac & Marshall time the heel strike by; added 2026-12-25); and the lower point's height and
+//! horizontal speed. Lengths are divided by the
+//! leg length (the pelvis's median height above the floor), speeds by √(g·leg), accelerations by g.
 //!
 //! The model is boosted decision stumps (an additive model of the logit, one threshold of one
 //! feature per term), trained by `events::train`; the shipped weights are
@@ -38,15 +40,17 @@ pub const MIN_SWING_S: f64 = 0.1;
 /// The format of the weights file this code reads.
 pub const WEIGHTS_VERSION: u32 = 2;
 
-const PER_TAP: [&str; 10] = [
+const PER_TAP: [&str; 12] = [
     "rear_height",
     "rear_vz",
     "rear_vh",
     "rear_fwd",
+    "rear_az",
     "toe_height",
     "toe_vz",
     "toe_vh",
     "toe_fwd",
+    "toe_az",
     "low_height",
     "low_vh",
 ];
@@ -318,6 +322,18 @@ impl Frame<'_> {
         };
         (at(p, f), v)
     }
+
+    /// Vertical acceleration of a point at a time (frames, fractional), by the second difference
+    /// over ±[`DIFF_S`], its centre moved inside the trial at its ends.
+    fn vertical_accel(&self, p: &[DVec3], f: f64) -> f64 {
+        let d = DIFF_S * self.input.rate_hz;
+        if self.last_frame < 2.0 * d {
+            return f64::NAN;
+        }
+        let c = f.clamp(d, self.last_frame - d);
+        let second = at(p, c + d) - at(p, c) * 2.0 + at(p, c - d);
+        second.dot(self.input.up) * (self.input.rate_hz / d).powi(2)
+    }
 }
 
 /// Each foot's features on the [`STEP_S`] grid from the first frame to the last; `None` when the
@@ -394,7 +410,14 @@ fn sample(
             let (pos, v) = fr.state(p, f);
             let h = (pos.dot(up) - floors[k]) / leg;
             let vh = horizontal(v - fr.belt).length() / speed;
-            x.extend([h, v.dot(up) / speed, vh, (pos - pelvis).dot(heading) / leg]);
+            let az = fr.vertical_accel(p, f) / 9.81;
+            x.extend([
+                h,
+                v.dot(up) / speed,
+                vh,
+                (pos - pelvis).dot(heading) / leg,
+                az,
+            ]);
             if h < low.0 {
                 low = (h, vh);
             }
