@@ -67,8 +67,8 @@ fn per_trial(
 /// clean strikes only (a plate's onset with the heel beside the plate is no heel strike: walking2's
 /// two, TYPE-3's one); retrained with the same options: plates 43.4 against 40.2 ms, file events
 /// 24.1 against 24.3, toe offs against the plates 29.4 against 66.4 ms, missed 1.0 against 2.0 %.
-/// What held throughout is asserted; the heel strikes are held by regression bounds (46 and
-/// 26 ms, a little above 43.4 and 24.1, set after measuring). Since each model's learning rate
+/// What held throughout is asserted; the heel strikes were held by regression bounds (46 and
+/// 26 ms, a little above 43.4 and 24.1, set after measuring), now by `best`'s and 36 and 21 ms. Since each model's learning rate
 /// and rounds are chosen by leave-one-lab-out over the labs it is trained on (nested for the
 /// folds, 2026-12-25): plates HS 42.6 against 40.2 ms, TO 26.6 against 66.4, file events HS
 /// 19.6 against 24.3; with the points' vertical accelerations among the features (the same day):
@@ -105,9 +105,16 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
         if name == "plates" {
             assert!(learned.toe_off_mae_ms <= best.toe_off_mae_ms, "{name}");
         }
-        // The heel strikes, worse than `best`'s since the correction, held at what they are:
-        // regression bounds a little above the figures above (set after measuring them).
-        let hs_bound_ms = if name == "plates" { 46.0 } else { 26.0 };
+        // The heel strikes, worse than `best`'s from the correction until the accelerations
+        // joined the features, below them since (33.9 against 40.2 ms, 19.7 against 24.3), and
+        // held by regression bounds a little above (set after measuring them).
+        assert!(
+            learned.heel_strike_mae_ms < best.heel_strike_mae_ms,
+            "{name}: learned heel strikes {:.1} ms against best's {:.1}",
+            learned.heel_strike_mae_ms,
+            best.heel_strike_mae_ms
+        );
+        let hs_bound_ms = if name == "plates" { 36.0 } else { 21.0 };
         assert!(
             learned.heel_strike_mae_ms <= hs_bound_ms,
             "{name}: learned heel strikes {:.1} ms",
