@@ -244,38 +244,43 @@ fn every_method() -> &'static [Vec<Foot>; 4] {
     static FEET: OnceLock<[Vec<Foot>; 4]> = OnceLock::new();
     FEET.get_or_init(|| {
         let mut out: [Vec<Foot>; 4] = Default::default();
-        let mut motions = std::collections::HashSet::new();
-        for (name, sample, path, grf) in trials() {
-            let t = match io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) {
-                Ok(t) => t,
-                Err(e) => {
-                    eprintln!("{name}: not read ({e})");
-                    continue;
+        each_analysed_trial(|name, sample, a| {
+            for (method, feet) in METHODS.iter().zip(out.iter_mut()) {
+                if let Some((_, e)) = a.methods.iter().find(|(m, _)| m == method) {
+                    feet.extend(feet_of(name, sample, a, e));
                 }
-            };
-            // The same motion under another name (TYPE-2a is newwalk with its plates stored
-            // as type 2) counts once.
-            if !motions.insert(fingerprint(&t)) {
-                eprintln!("{name}: the motion of an earlier trial, not counted again");
-                continue;
             }
-            match analysis::analyze(&t, &AnalysisOptions::default()) {
-                Ok(a) => {
-                    for (method, feet) in METHODS.iter().zip(out.iter_mut()) {
-                        if let Some((_, e)) = a.methods.iter().find(|(m, _)| m == method) {
-                            feet.extend(feet_of(&name, sample, &a, e));
-                        }
-                    }
-                }
-                Err(e) => eprintln!("{name}: not analysed ({e})"),
-            }
-        }
+        });
         for (method, feet) in METHODS.iter().zip(&out) {
             println!("by the {method:?} double support:");
             print_table(feet);
         }
         out
     })
+}
+
+/// Every trial of [`trials`] analysed as `analyze` does, each motion once (TYPE-2a is newwalk
+/// with its plates stored as type 2: counted once), given to `f`; what is not read or not
+/// analysed is said on stderr.
+fn each_analysed_trial(mut f: impl FnMut(&str, Sample, &Analysis)) {
+    let mut motions = std::collections::HashSet::new();
+    for (name, sample, path, grf) in trials() {
+        let t = match io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("{name}: not read ({e})");
+                continue;
+            }
+        };
+        if !motions.insert(fingerprint(&t)) {
+            eprintln!("{name}: the motion of an earlier trial, not counted again");
+            continue;
+        }
+        match analysis::analyze(&t, &AnalysisOptions::default()) {
+            Ok(a) => f(&name, sample, &a),
+            Err(e) => eprintln!("{name}: not analysed ({e})"),
+        }
+    }
 }
 
 /// The `p`-th percentile (0–100) of `v`, by linear interpolation between order statistics.
@@ -792,18 +797,7 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
 #[test]
 fn the_whole_body_not_the_split_holds_the_error() {
     let mut feet = Vec::new();
-    let mut motions = std::collections::HashSet::new();
-    for (name, sample, path, grf) in trials() {
-        let Ok(t) = io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) else {
-            continue;
-        };
-        if !motions.insert(fingerprint(&t)) {
-            continue;
-        }
-        if let Ok(a) = analysis::analyze(&t, &AnalysisOptions::default()) {
-            feet.extend(split_of_the_plates(&name, sample, &a));
-        }
-    }
+    each_analysed_trial(|name, sample, a| feet.extend(split_of_the_plates(name, sample, a)));
     println!(
         "{:58} {:>5} {:>6} {:>6} {:>9} {:>9} {:>9}",
         "trial", "side", "frames", "ours", "split", "smooth", "low-pass"
@@ -815,14 +809,16 @@ fn the_whole_body_not_the_split_holds_the_error() {
             f.trial, f.side, f.frames, v[0], v[1], v[2], v[3]
         );
     }
-    let median = |sample: Sample, c: usize| {
+    // The median over a sample's feet of one figure.
+    let median_of = |sample: Sample, figure: &dyn Fn(&SplitOfThePlates) -> f64| {
         let v: Vec<f64> = feet
             .iter()
             .filter(|f| f.sample == sample)
-            .map(|f| f.vertical[c])
+            .map(figure)
             .collect();
         percentile(&v, 50.0)
     };
+    let median = |sample: Sample, c: usize| median_of(sample, &|f| f.vertical[c]);
     for sample in [Sample::Development, Sample::Corpus] {
         println!(
             "{sample:?}: median vertical, ours {:.1}, the default split of the plates' total {:.1}, smooth's {:.1}, the low-pass alone {:.1} % BW",
@@ -852,14 +848,8 @@ fn the_whole_body_not_the_split_holds_the_error() {
     }
     // The horizontal axes the same way: the split of the plates' total within the goal's 4 and
     // 3, the estimate's own error the whole body's.
-    let horizontal = |sample: Sample, axis: usize, c: usize| {
-        let v: Vec<f64> = feet
-            .iter()
-            .filter(|f| f.sample == sample)
-            .map(|f| f.horizontal[axis][c])
-            .collect();
-        percentile(&v, 50.0)
-    };
+    let horizontal =
+        |sample: Sample, axis: usize, c: usize| median_of(sample, &|f| f.horizontal[axis][c]);
     for sample in [Sample::Development, Sample::Corpus] {
         println!(
             "{sample:?}: median fore-aft, ours {:.1}, the split of the plates' total {:.1}; lateral {:.1}, {:.1} % BW",

@@ -340,11 +340,14 @@ fn contact_side(
         return (Some(s), "the record's foot".to_string());
     }
     let vertical: Vec<f64> = g.force_n[a..b].iter().map(|f| f.dot(up)).collect();
+    // Each foot's centre once per frame the contact spans, read per sample by its frame.
+    let (f0, f1) = (frame_of(g.time_s(a)), frame_of(g.time_s(b - 1)));
     let dist = |s: Side| {
+        let centres: Vec<DVec3> = (f0..=f1).map(|i| foot_centre(model, s, i)).collect();
         crate::events::cop_distance_to_foot(
             &g.cop_m[a..b],
             &vertical,
-            |i| foot_centre(model, s, frame_of(g.time_s(a + i))),
+            |i| centres[frame_of(g.time_s(a + i)).clamp(f0, f1) - f0],
             up,
         )
     };

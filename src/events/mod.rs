@@ -829,7 +829,9 @@ pub fn from_force(
             let side = g.side.or_else(|| {
                 let feet = feet?;
                 let end = off.unwrap_or(v.len() as f64 - 1.0);
-                let samples = a.ceil() as usize..end as usize;
+                // Within the series whatever the onset's rounding (an empty range, never a panic).
+                let last_sample = (end as usize).min(g.cop_m.len()).min(v.len());
+                let samples = (a.ceil() as usize).min(last_sample)..last_sample;
                 let last = feet.left.heel.len().saturating_sub(1);
                 let dist = |f: &Foot| {
                     cop_distance_to_foot(
@@ -843,14 +845,10 @@ pub fn from_force(
                         up,
                     )
                 };
-                let side = nearer_foot(dist(&feet.left), dist(&feet.right))?;
+                let (dl, dr) = (dist(&feet.left), dist(&feet.right));
+                let side = nearer_foot(dl, dr)?;
                 // A contact far from both feet is no foot's (a plate touched by something else).
-                let d = dist(if side == Side::Left {
-                    &feet.left
-                } else {
-                    &feet.right
-                });
-                (d <= FAR_FROM_EVERY_FOOT_M).then_some(side)
+                (dl.min(dr) <= FAR_FROM_EVERY_FOOT_M).then_some(side)
             });
             let Some(side) = side else { continue };
             let (t_on, t_off) = (

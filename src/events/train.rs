@@ -230,19 +230,16 @@ fn best_stump(
 }
 
 /// A model trained on the trials for which `keep` holds, each lab weighing the same.
-fn train_on(
-    trials: &[(&LabTrial, Samples)],
-    keep: impl Fn(&str) -> bool,
-    opts: &TrainOptions,
-) -> Model {
+fn train_on(data: &[Prepared], keep: impl Fn(&str) -> bool, opts: &TrainOptions) -> Model {
+    let kept = || data.iter().filter(|p| keep(&p.trial.lab));
     let mut per_lab: std::collections::BTreeMap<&str, usize> = Default::default();
-    for (t, s) in trials.iter().filter(|(t, _)| keep(&t.lab)) {
-        *per_lab.entry(t.lab.as_str()).or_default() += s.len();
+    for p in kept() {
+        *per_lab.entry(p.trial.lab.as_str()).or_default() += p.samples.len();
     }
     let (mut x, mut y, mut w) = (Vec::new(), Vec::new(), Vec::new());
-    for (t, s) in trials.iter().filter(|(t, _)| keep(&t.lab)) {
-        let wt = 1.0 / per_lab[t.lab.as_str()].max(1) as f64;
-        for (xi, yi) in s {
+    for p in kept() {
+        let wt = 1.0 / per_lab[p.trial.lab.as_str()].max(1) as f64;
+        for (xi, yi) in &p.samples {
             x.push(xi.clone());
             y.push(*yi);
             w.push(wt);
@@ -311,11 +308,7 @@ fn choose(
         for &rounds in &ROUNDS {
             let mut scores = Vec::new();
             for lab in &held {
-                let full = &cache[&(left_out(outer, Some(lab)), k)];
-                let model = Model {
-                    bias: full.bias,
-                    stumps: full.stumps.iter().take(rounds).cloned().collect(),
-                };
+                let model = prefix(&cache[&(left_out(outer, Some(lab)), k)], rounds);
                 for p in data.iter().filter(|p| p.trial.lab == *lab) {
                     if let Some(feet) = &p.feet {
                         let ev = super::learned::detect_features(feet, &model);
@@ -335,6 +328,15 @@ fn choose(
         }
     }
     best.map_or(*base, |b| b.1)
+}
+
+/// The first `rounds` stumps of a model: the model boosting makes in `rounds` rounds (each round
+/// adds one stump and reads only those before it).
+fn prefix(full: &Model, rounds: usize) -> Model {
+    Model {
+        bias: full.bias,
+        stumps: full.stumps.iter().take(rounds).cloned().collect(),
+    }
 }
 
 /// The labs with a trial that gives training samples and a reference to score against.
@@ -386,8 +388,6 @@ pub fn train(trials: &[LabTrial], base: &TrainOptions) -> Weights {
         .into_iter()
         .flat_map(|s| (0..LEARNING_RATES.len()).map(move |k| (s.clone(), k)))
         .collect();
-    let with: Vec<(&LabTrial, Samples)> =
-        data.iter().map(|p| (p.trial, p.samples.clone())).collect();
     let cache: Cache = pairs
         .into_par_iter()
         .map(|(set, k)| {
@@ -396,7 +396,7 @@ pub fn train(trials: &[LabTrial], base: &TrainOptions) -> Weights {
                 learning_rate: LEARNING_RATES[k],
                 ..*base
             };
-            let m = train_on(&with, |l| !set.iter().any(|s| s == l), &o);
+            let m = train_on(&data, |l| !set.iter().any(|s| s == l), &o);
             ((set, k), m)
         })
         .collect();
@@ -405,10 +405,16 @@ pub fn train(trials: &[LabTrial], base: &TrainOptions) -> Weights {
         .par_iter()
         .map(|&lab| {
             let o = choose(&data, &cache, Some(lab), base);
+            // A scored lab's fold is a prefix of a model the choices trained already.
+            let k = LEARNING_RATES.iter().position(|r| *r == o.learning_rate);
+            let model = match k.and_then(|k| cache.get(&(left_out(None, Some(lab)), k))) {
+                Some(full) => prefix(full, o.rounds),
+                None => train_on(&data, |l| l != lab, &o),
+            };
             Fold {
                 lab: lab.to_string(),
                 options: o,
-                model: train_on(&with, |l| l != lab, &o),
+                model,
             }
         })
         .collect();
@@ -416,7 +422,7 @@ pub fn train(trials: &[LabTrial], base: &TrainOptions) -> Weights {
         version: WEIGHTS_VERSION,
         features: feature_names(),
         options,
-        model: train_on(&with, |_| true, &options),
+        model: train_on(&data, |_| true, &options),
         folds,
         trials: data
             .iter()

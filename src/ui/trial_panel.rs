@@ -30,18 +30,14 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
     let before = s.subject.clone();
     // The mass the analysis used (given here, else the file's, the plates' weighing or an
     // estimate), never a 0 beside a weighed subject; editing it gives it.
-    let used = s
+    // And the cut-off its centres got (a run is tracked again at the running one).
+    let analysed = s
         .loaded
         .as_ref()
         .and_then(|l| l.analysis.as_ref())
-        .and_then(|a| a.as_ref().ok())
-        .map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
-    let used_cutoff_hz = s
-        .loaded
-        .as_ref()
-        .and_then(|l| l.analysis.as_ref())
-        .and_then(|a| a.as_ref().ok())
-        .and_then(|a| a.model.cutoff_hz);
+        .and_then(|a| a.as_ref().ok());
+    let used = analysed.map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
+    let used_cutoff_hz = analysed.and_then(|a| a.model.cutoff_hz);
     ui.horizontal(|ui| {
         let given = s.subject.mass_kg.is_some();
         let label = ui.label("mass");
