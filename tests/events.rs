@@ -261,9 +261,10 @@ fn visual_reference_from_the_session_file() {
 }
 
 /// Table 1 over a folder of mixed captures counts what it can score and says what it left out:
-/// a static trial (no plate contacts: no reference) and a file that is not a capture are
-/// skipped with their reasons, walking2 is counted (and scored as it is alone); when nothing can
-/// be scored, the error lists every file's reason.
+/// a static trial (no plate contacts: no reference), a file that is not a capture and a copy of
+/// a capture counted already (its markers the same: one motion counts once) are skipped with
+/// their reasons, walking2 is counted (and scored as it is alone); when nothing can be scored,
+/// the error lists every file's reason.
 #[test]
 fn table_1_skips_what_it_cannot_score_and_says_why() {
     use locoproof::report::files::score_files;
@@ -279,16 +280,25 @@ fn table_1_skips_what_it_cannot_score_and_says_why() {
             &Default::default(),
         )
     };
+    let copy = dir.join("walking2 again.c3d");
+    std::fs::copy(data("walking2.c3d"), &copy).unwrap();
     let mixed = [
         data("subject01_static.trc"),
         data("walking2.c3d"),
         junk.clone(),
+        copy.clone(),
     ];
     let table = score(&mixed).unwrap();
     assert_eq!(table.trials, 1);
     let skipped: Vec<&str> = table.skipped.iter().map(|s| s.file.as_str()).collect();
-    assert_eq!(skipped.len(), 2, "{:?}", table.skipped);
+    assert_eq!(skipped.len(), 3, "{:?}", table.skipped);
     assert!(skipped[0].ends_with("subject01_static.trc") && skipped[1].ends_with("notes.trc"));
+    assert!(skipped[2].ends_with("walking2 again.c3d"));
+    let why = &table.skipped[2].why;
+    assert!(
+        why.contains("the same markers as") && why.contains("walking2.c3d"),
+        "{why}"
+    );
     assert!(
         table.skipped[0]
             .why

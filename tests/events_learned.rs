@@ -72,8 +72,11 @@ fn per_trial(
 /// and rounds are chosen by leave-one-lab-out over the labs it is trained on (nested for the
 /// folds, 2026-12-25): plates HS 42.6 against 40.2 ms, TO 26.6 against 66.4, file events HS
 /// 19.6 against 24.3; with the points' vertical accelerations among the features (the same day):
-/// plates HS 33.9, TO 29.1, file events HS 19.7. The issue's absolute goals are
-/// `learned_reaches_the_issue_goals` (ignored: not reached).
+/// plates HS 33.9, TO 29.1, file events HS 19.7. Since a capture counts once (newwalk's markers
+/// are TYPE-2a's; the second is left out of the training and of the scores, 2026-12-25):
+/// plates HS 34.6 against 41.5, TO 28.7 against 68.8, file events HS 21.1 against 24.3. The
+/// issue's absolute goals are `learned_meets_the_toe_off_and_missed_goals` and
+/// `learned_reaches_the_issue_goals` (ignored: the heel strikes' is not reached).
 #[test]
 fn learned_leave_one_lab_out_no_worse_than_best() {
     let scores = lolo_scores(shipped(), trials());
@@ -106,15 +109,17 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
             assert!(learned.toe_off_mae_ms <= best.toe_off_mae_ms, "{name}");
         }
         // The heel strikes, worse than `best`'s from the correction until the accelerations
-        // joined the features, below them since (33.9 against 40.2 ms, 19.7 against 24.3), and
-        // held by regression bounds a little above (set after measuring them).
+        // joined the features, below them since (33.9 against 40.2 ms, 19.7 against 24.3; a
+        // capture counted once, 34.6 against 41.5, 21.1 against 24.3), and held by regression
+        // bounds a little above (set after measuring them: 36 and 21 ms, the second 22 since the
+        // duplicate capture left).
         assert!(
             learned.heel_strike_mae_ms < best.heel_strike_mae_ms,
             "{name}: learned heel strikes {:.1} ms against best's {:.1}",
             learned.heel_strike_mae_ms,
             best.heel_strike_mae_ms
         );
-        let hs_bound_ms = if name == "plates" { 36.0 } else { 21.0 };
+        let hs_bound_ms = if name == "plates" { 36.0 } else { 22.0 };
         assert!(
             learned.heel_strike_mae_ms <= hs_bound_ms,
             "{name}: learned heel strikes {:.1} ms",
@@ -123,32 +128,25 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
     }
     // Per trial (each reference a trial has), the medians the issue's goal counts: the learned
     // heel strikes below `best`'s (16.8 against 22.5 ms since the clean strikes, 13.2 since the
-    // nested choice of options, 11.3 with the accelerations; asserted after measuring), its toe
-    // offs not (27.7, then 24.2, against 14.1).
+    // nested choice of options, 11.3 with the accelerations; a capture counted once, 16.2
+    // against 26.2; asserted after measuring). Its toe offs were above `best`'s (Zeni's) until
+    // the duplicate capture left (27.7, then 24.2, against 14.1), below since (12.0 against
+    // 14.1): not asserted either way, the folds' choice of rounds moves them by more (VALIDATION).
     let (lh, lt) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
     let (bh, bt) = per_trial(&scores, |t| [&t.best_plates, &t.best_visual]);
     let (lh, lt, bh, bt) = (median(lh), median(lt), median(bh), median(bt));
     eprintln!("per-trial medians: learned HS {lh:.1} TO {lt:.1} ms; best HS {bh:.1} TO {bt:.1} ms");
     assert!(lh < bh, "learned HS median {lh:.1} against best's {bh:.1}");
-    // `best`'s toe offs (Zeni's) stay the choice: below the learned's (14.1 against 24.2). The
-    // learned figure is out of sample; Zeni's rule fits nothing to the list, but the composite
-    // was picked at the start on subject01 and walking2, two of these trials (in sample for
-    // them). Why `best` keeps speed heel strikes anyway: docs/VALIDATION.md (tried and left out).
-    assert!(
-        bt < lt,
-        "best's TO median {bt:.1} against the learned's {lt:.1}"
-    );
     // Every listed lab with a modelled trial has its fold.
     for t in trials() {
         assert!(shipped().folds.iter().any(|f| f.lab == t.lab), "{}", t.lab);
     }
 }
 
-/// Issue 26's goal for events, leave-one-lab-out: the median over trials (each reference a trial
-/// has) of heel-strike MAE ≤ 10 ms and toe-off MAE ≤ 15 ms, and ≤ 2 % of reference events missed.
-#[test]
-#[ignore = "issue 26's goal, not reached yet (see VALIDATION.md, learned detector)"]
-fn learned_reaches_the_issue_goals() {
+/// Issue 26's goals for events, leave-one-lab-out, over the trials of the data list (each capture
+/// once, each reference it has): the medians over trials of heel-strike and toe-off MAE, ms, and
+/// the share of the reference events missed.
+fn issue_figures() -> (f64, f64, f64) {
     let scores = lolo_scores(shipped(), trials());
     let (hs, to) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
     let all = pooled(
@@ -162,7 +160,50 @@ fn learned_reaches_the_issue_goals() {
         "median HS {hs:.1} ms, TO {to:.1} ms, missed {:.3}",
         missed(&all)
     );
-    assert!(hs <= 10.0 && to <= 15.0 && missed(&all) <= 0.02);
+    (hs, to, missed(&all))
+}
+
+/// The toe-off and missed-event goals: median toe-off MAE ≤ 15 ms (12.0 since a capture counts
+/// once), ≤ 2 % of the reference events missed (0.9 %).
+#[test]
+fn learned_meets_the_toe_off_and_missed_goals() {
+    let (_, to, missed) = issue_figures();
+    assert!(to <= 15.0, "toe-off median {to:.1} ms");
+    assert!(missed <= 0.02, "missed {missed:.3}");
+}
+
+/// The heel-strike goal: median heel-strike MAE ≤ 10 ms (16.2 since a capture counts once; 11.3
+/// before, with newwalk's motion counted twice).
+#[test]
+#[ignore = "issue 26's heel-strike goal, not reached yet (see VALIDATION.md, learned detector)"]
+fn learned_reaches_the_issue_goals() {
+    let (hs, to, missed) = issue_figures();
+    assert!(hs <= 10.0 && to <= 15.0 && missed <= 0.02);
+}
+
+/// A capture counts once in the training and its scores: newwalk and TYPE-2a (c3d.org's sample
+/// sets 06 and 10) hold the same markers to the bit, and the second listed is left out with the
+/// first's name; no two training trials share a fingerprint.
+#[test]
+fn a_capture_listed_twice_counts_once() {
+    let list = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/events/data.tsv");
+    let (kept, skipped) = training_trials(&list).unwrap();
+    let (file, why) = skipped
+        .iter()
+        .find(|(f, _)| f.ends_with("sample_10__TYPE-2a.c3d"))
+        .expect("TYPE-2a left out");
+    assert!(
+        why.contains("the same markers as") && why.contains("sample_06__newwalk.c3d"),
+        "{file}: {why}"
+    );
+    let mut prints: Vec<&str> = kept.iter().map(|t| t.fingerprint.as_str()).collect();
+    prints.sort_unstable();
+    let n = prints.len();
+    prints.dedup();
+    assert_eq!(prints.len(), n, "two training trials share their markers");
+    assert!(kept
+        .iter()
+        .any(|t| t.file.ends_with("sample_06__newwalk.c3d")));
 }
 
 /// The shipped weights are what the training program makes from the data list with their own

@@ -53,14 +53,22 @@ pub fn read_list(list: &Path) -> Result<Vec<ListEntry>> {
 pub type Skipped = Vec<(String, String)>;
 
 /// The listed trials opened (each with its plates and events); a file that cannot be opened or
-/// modelled is left out and said (the second list: file, reason).
+/// modelled is left out and said (the second list: file, reason), and so is one whose markers
+/// are those of a trial listed before it (the same motion in two files counts once: in its
+/// lab's weight and in the per-trial scores).
 pub fn training_trials(list: &Path) -> Result<(Vec<LabTrial>, Skipped)> {
-    let (mut trials, mut skipped) = (Vec::new(), Vec::new());
+    let (mut trials, mut skipped) = (Vec::<LabTrial>::new(), Vec::new());
     for e in read_list(list)? {
         match crate::report::files::event_sources(&e.path, None, &Default::default())
             .and_then(|src| Ok(LabTrial::of(&e.lab, &e.file, &src)?))
         {
-            Ok(t) => trials.push(t),
+            Ok(t) => match trials.iter().find(|u| u.fingerprint == t.fingerprint) {
+                Some(first) => skipped.push((
+                    e.file,
+                    format!("the same markers as {} (a capture counts once)", first.file),
+                )),
+                None => trials.push(t),
+            },
             Err(err) => skipped.push((e.file, format!("{err:#}"))),
         }
     }

@@ -216,6 +216,8 @@ pub enum ScoreError {
     Session(#[from] crate::session::SessionError),
     #[error("{file}: no {reference} reference events")]
     NoReference { file: String, reference: String },
+    #[error("the same markers as {first} (a capture counts once)")]
+    SameCapture { first: String },
 }
 
 /// Table 1 over captures, one at a time ([`Scorer::add`]): per method, the score against the
@@ -230,6 +232,8 @@ pub struct Scorer {
     trials: usize,
     learned: LearnedScoring,
     skipped: Vec<SkippedTrial>,
+    /// The counted captures' fingerprints ([`super::learned::fingerprint`]) and files.
+    counted: Vec<(String, String)>,
 }
 
 /// A capture Table 1 could not count, and why (it cannot be read or modelled, or it has no
@@ -306,6 +310,7 @@ impl Scorer {
             trials: 0,
             learned: LearnedScoring::default(),
             skipped: Vec::new(),
+            counted: Vec::new(),
         }
     }
 
@@ -317,23 +322,32 @@ impl Scorer {
         });
     }
 
-    /// One capture's methods scored against its reference events.
+    /// One capture's methods scored against its reference events. A capture whose markers are
+    /// those of one counted already (the same motion in two files, as c3d.org's newwalk and
+    /// TYPE-2a) is refused: it would count twice in the per-trial medians.
     pub fn add(&mut self, src: &super::sources::EventSources) -> Result<(), ScoreError> {
+        let file = src
+            .trial
+            .path
+            .as_deref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        let fingerprint = super::learned::fingerprint(&src.trial);
+        if let Some((_, first)) = self.counted.iter().find(|(f, _)| *f == fingerprint) {
+            return Err(ScoreError::SameCapture {
+                first: first.clone(),
+            });
+        }
         let mut all = super::sources::all_events(src, self.support)?;
         // The reference first: a capture without it changes nothing of the table.
         let Some(at) = all.iter().position(|(n, _)| *n == self.reference) else {
             return Err(ScoreError::NoReference {
-                file: src
-                    .trial
-                    .path
-                    .as_deref()
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_default(),
+                file,
                 reference: self.reference.clone(),
             });
         };
         // (The learned row is replaced in place: the reference stays at `at`.)
-        self.learned_out_of_sample(src, &mut all);
+        self.learned_out_of_sample(src, &fingerprint, &mut all);
         let refe = &all[at].1;
         let rate_hz = src.trial.point_rate_hz;
         for ((name, s), trial) in self.scores.iter_mut().zip(self.per_trial.iter_mut()) {
@@ -358,6 +372,7 @@ impl Scorer {
             }
         }
         self.trials += 1;
+        self.counted.push((fingerprint, file));
         Ok(())
     }
 
@@ -365,12 +380,13 @@ impl Scorer {
     fn learned_out_of_sample(
         &mut self,
         src: &super::sources::EventSources,
+        fingerprint: &str,
         all: &mut [(String, Events)],
     ) {
         let Ok(weights) = super::learned::shipped() else {
             return;
         };
-        let (model, lab) = weights.model_for(&super::learned::fingerprint(&src.trial));
+        let (model, lab) = weights.model_for(fingerprint);
         let Some(lab) = lab else {
             self.learned.unseen_trials += 1;
             return;
