@@ -19,9 +19,13 @@ fn sample() -> std::path::PathBuf {
 }
 
 fn analyze_json(extra: &[&str]) -> Value {
+    analyze_file_json(&sample(), extra)
+}
+
+fn analyze_file_json(file: &Path, extra: &[&str]) -> Value {
     let out = Command::new(env!("CARGO_BIN_EXE_locoproof"))
         .arg("analyze")
-        .arg(sample())
+        .arg(file)
         .arg("--json")
         .args(extra)
         .output()
@@ -116,6 +120,17 @@ fn the_series_are_the_analysis_numbers() {
             }
         }
     }
+}
+
+/// The document says the cut-off the centres were low-passed at: the option's 6 Hz on a walk,
+/// the running cut-off (12 Hz) on Hamner's run, which the analysis tracks again at it.
+#[test]
+fn the_document_says_the_cut_off_used() {
+    assert_eq!(analyze_json(&["--summary"])["cutoff_hz"], 6.0);
+    let run = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/hamner/subject02_running.trc");
+    let doc = analyze_file_json(&run, &["--summary"]);
+    assert_eq!(doc["gait"]["kind"], "running", "{}", doc["gait"]);
+    assert_eq!(doc["cutoff_hz"], 12.0);
 }
 
 #[test]

@@ -160,6 +160,8 @@ impl AnalysisDoc<'_> {
         let a = self.a;
         let k = self.opts.every.max(1);
         m.serialize_entry("rate_hz", &a.rate_hz)?;
+        // The low-pass the centres got (a run's is its running cut-off, not the option's).
+        m.serialize_entry("cutoff_hz", &a.model.cutoff_hz)?;
         m.serialize_entry("frames", &a.time_s.len())?;
         m.serialize_entry("every", &k)?;
         m.serialize_entry("body_weight_n", &a.body_weight_n)?;
