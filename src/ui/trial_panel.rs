@@ -73,6 +73,13 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
     });
     ui.horizontal_wrapped(|ui| {
         ui.checkbox(&mut s.subject.female, "female tables");
+        ui.checkbox(&mut s.subject.vaughan_legs, "Vaughan legs")
+            .on_hover_text(
+                "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
+                 estimated; the feet need the malleolus measurements (command line: --tables \
+                 vaughan --malleolus-height --malleolus-width)",
+            );
+        // The cut-off last: the run's note beside it wraps alone, not a checkbox.
         let label = ui.label("low-pass");
         ui.add(
             egui::DragValue::new(&mut s.subject.cutoff_hz)
@@ -87,12 +94,6 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
                 "a run's centres are low-passed at the running cut-off (its impacts and flights)",
             );
         }
-        ui.checkbox(&mut s.subject.vaughan_legs, "Vaughan legs")
-            .on_hover_text(
-                "Vaughan et al. 1999 regressions for thighs, shanks and feet, circumferences \
-                 estimated; the feet need the malleolus measurements (command line: --tables \
-                 vaughan --malleolus-height --malleolus-width)",
-            );
     });
     ui.horizontal(|ui| {
         let label = ui.label("double support");
