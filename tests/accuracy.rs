@@ -704,13 +704,11 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
         return Vec::new();
     };
     let opts = AnalysisOptions::default();
-    let run = a.model.notes.iter().any(|n| n.starts_with("a run:"));
-    let fc = if run {
-        opts.running_cutoff_hz
-    } else {
-        opts.model.cutoff_hz
-    }
-    .unwrap();
+    // The cut-off the centres got (a run's is the running one).
+    let fc = a
+        .model
+        .cutoff_hz
+        .expect("the analysis low-passes the centres");
     let up = a.up;
     let [force, moment] = plates_total(m, up);
     let (f_lp, m_lp) = (

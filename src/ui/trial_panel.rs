@@ -31,13 +31,11 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
     // The mass the analysis used (given here, else the file's, the plates' weighing or an
     // estimate), never a 0 beside a weighed subject; editing it gives it.
     // And the cut-off its centres got (a run is tracked again at the running one).
-    let analysed = s
-        .loaded
-        .as_ref()
-        .and_then(|l| l.analysis.as_ref())
-        .and_then(|a| a.as_ref().ok());
+    let analysed = s.analysed();
     let used = analysed.map(|a| (a.model.body.mass_kg, a.model.body.mass_source));
-    let used_cutoff_hz = analysed.and_then(|a| a.model.cutoff_hz);
+    let used_cutoff_hz = analysed
+        .filter(|a| a.validation.gait.kind == crate::dynamics::gait::GaitKind::Running)
+        .and_then(|a| a.model.cutoff_hz);
     ui.horizontal(|ui| {
         let given = s.subject.mass_kg.is_some();
         let label = ui.label("mass");
@@ -88,7 +86,8 @@ fn subject_ui(ui: &mut egui::Ui, s: &mut Shared) {
                 .suffix(" Hz"),
         )
         .labelled_by(label.id);
-        // A run is tracked again at the running cut-off: say the one the analysis used.
+        // A run is tracked again at the running cut-off: say the one the analysis used when it
+        // is not the one shown.
         if let Some(fc) = used_cutoff_hz.filter(|fc| (fc - s.subject.cutoff_hz).abs() > 1e-9) {
             ui.weak(format!("{fc} Hz used: a run")).on_hover_text(
                 "a run's centres are low-passed at the running cut-off (its impacts and flights)",
