@@ -388,21 +388,38 @@ fn per_foot_grf_against_the_plates() {
     }
     let [v, ap, ml] = summary(&corpus);
     assert!(corpus.len() >= 10, "{corpus:?}");
-    // A little above today's 9.4 / 5.6 / 5.7 and 14.7 by `blend` (in sample for the bounds: set
+    // A little above today's 9.4 / 5.6 / 2.9 and 14.7 by `blend` (in sample for the bounds: set
     // after measuring). By `smooth`, the default until 2026-12-25: 11.9 / 5.6 / 5.7 and 18.6,
     // raised from 12.0 / 5.8 / 6.0 and 18.0 when TYPE-3's left foot joined the set (18.6 / 7.5 /
     // 8.4, its events given the step their detector missed, `events::swings`); the lateral bound
     // lowered from 6.5 when a lower-body set's head-arms-trunk swayed less than its hips
-    // (`pipeline::HAT_SWAY_OF_HIPS`, set on full-body captures): 6.1 → 5.7, p90 9.1 → 7.5.
+    // (`pipeline::HAT_SWAY_OF_HIPS`, set on full-body captures): 6.1 → 5.7, p90 9.1 → 7.5; and
+    // to 3.2 when it followed the hips low-passed sideways (`pipeline::HAT_LATERAL_CUTOFF_HZ`,
+    // chosen on the plates leave-one-lab-out): 5.7 → 2.9, p90 7.5 → 4.4.
     assert!(
-        v[0] < 9.8 && ap[0] < 5.8 && ml[0] < 6.0,
+        v[0] < 9.8 && ap[0] < 5.8 && ml[0] < 3.2,
         "{v:?} {ap:?} {ml:?}"
     );
     assert!(v[1] < 15.2, "{v:?}");
 }
 
+/// Issue 26's lateral goal on the corpus: median ≤ 3 % BW (2.9 since 2026-12-25, 11 feet of 7
+/// trials; the cut-off it rests on chosen leave-one-lab-out,
+/// `the_head_arms_trunk_sways_as_the_hips_low_passed`).
+#[test]
+fn per_foot_grf_meets_the_lateral_goal() {
+    let corpus = of(feet(), Sample::Corpus);
+    if corpus.is_empty() {
+        eprintln!("the corpus is not on this machine");
+        return;
+    }
+    let [_, _, ml] = summary(&corpus);
+    assert!(ml[0] <= 3.0, "median lateral {:.1} % BW", ml[0]);
+}
+
 /// Issue 26's goals on the corpus (out of sample): median vertical ≤ 5 % BW, fore-aft ≤ 4,
-/// lateral ≤ 3, 90th percentile vertical ≤ 8. Ignored until they are met.
+/// lateral ≤ 3, 90th percentile vertical ≤ 8. Ignored until they are met (the lateral one is,
+/// `per_foot_grf_meets_the_lateral_goal`).
 #[test]
 #[ignore]
 fn per_foot_grf_meets_the_issues_goals() {
@@ -789,8 +806,9 @@ fn split_of_the_plates(name: &str, sample: Sample, a: &Analysis) -> Vec<SplitOfT
 /// moment from the markers, not the split and not the cut-off. On four of the eleven corpus
 /// feet no double support is measured on these frames, and the split does not enter (its column
 /// is the low-pass's). Development: 5.6, 3.6, 3.6, 3.6. The horizontal axes the same way: fore-aft
-/// 4.4 against 2.0 (development 4.5 against 1.7), lateral 5.0 against 0.4 (2.8 against 0.7).
-/// Measured 2026-12-25; out of sample for the corpus but for `blend`'s design (made on these
+/// 4.4 against 2.0 (development 4.5 against 1.7), lateral 3.5 against 0.4 (2.8 against 0.7;
+/// the corpus' was 5.0 before the lower-body sets' trunk followed the hips low-passed sideways,
+/// `the_head_arms_trunk_sways_as_the_hips_low_passed`). Measured 2026-12-25; out of sample for the corpus but for `blend`'s design (made on these
 /// feet); the bounds set after measuring.
 #[test]
 fn the_whole_body_not_the_split_holds_the_error() {
@@ -859,7 +877,7 @@ fn the_whole_body_not_the_split_holds_the_error() {
     }
     for (sample, bounds) in [
         (Sample::Development, [(2.5, 2.0), (1.5, 1.5)]),
-        (Sample::Corpus, [(3.0, 1.5), (1.0, 3.5)]),
+        (Sample::Corpus, [(3.0, 1.5), (1.0, 2.5)]),
     ] {
         if !feet.iter().any(|f| f.sample == sample) {
             continue;
@@ -872,4 +890,183 @@ fn the_whole_body_not_the_split_holds_the_error() {
             );
         }
     }
+}
+
+/// The sideways cut-off of a lower-body set's head-arms-trunk (`pipeline::HAT_LATERAL_CUTOFF_HZ`),
+/// chosen against the plates, leave-one-lab-out. On every lower-body set with plates (the
+/// corpus' and subject01, walking2 and newwalk without their upper-body markers), over the frames
+/// where every foot down is measured: the sideways force the head-arms-trunk needs (the plates'
+/// total low-passed at the kinematics' cut-off, less the legs' m·a) against its mass times the
+/// sideways acceleration of the hips' midpoint low-passed at each candidate cut-off, RMS % BW; and
+/// against the model's before (0.8 of the hips' sway, as fore-aft still). In each fold the cut-off
+/// with the lowest median over the other labs' trials is scored on the lab's own. Measured
+/// 2026-12-25: 8 trials of 7 labs; the folds chose 1.5–2 Hz; out of sample, median 4.8 → 3.4 %
+/// BW. The per-foot lateral error over the corpus' feet went 5.7 → 3.2 (median) and 7.5 → 4.7
+/// (90th percentile): `per_foot_grf_against_the_plates`.
+#[test]
+fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
+    use glam::DVec3;
+    use locoproof::kinematics::signal::{filter_trajectory, runs, LowPass};
+    use locoproof::model::pipeline::{HAT_LATERAL_CUTOFF_HZ, HAT_SWAY_OF_HIPS};
+    const CANDIDATES_HZ: [f64; 7] = [1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0];
+    let corpus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
+    let mut cases: Vec<(String, PathBuf, Option<PathBuf>, Vec<&str>)> = vec![
+        (
+            "subject01_walk1".into(),
+            data("subject01_walk1.trc"),
+            Some(data("subject01_walk1_grf.mot")),
+            common::SUBJECT01_UPPER_BODY.to_vec(),
+        ),
+        (
+            "walking2".into(),
+            data("walking2.c3d"),
+            None,
+            vec!["RFHD", "RBHD", "LFHD", "LBHD", "T10", "C7", "STRN", "CLAV"],
+        ),
+        (
+            "sample_06__newwalk.c3d".into(),
+            corpus.join("sample_06__newwalk.c3d"),
+            None,
+            vec!["RSHO", "LSHO", "RELB", "LELB", "RWRI", "LWRI"],
+        ),
+    ];
+    for (name, sample, path, grf) in trials() {
+        if sample == Sample::Corpus && !cases.iter().any(|c| c.0 == name) {
+            cases.push((name, path, grf, Vec::new()));
+        }
+    }
+    // Per trial: its lab, the model's error before, and each candidate's.
+    let mut rows: Vec<(String, f64, [f64; CANDIDATES_HZ.len()])> = Vec::new();
+    let mut motions_seen = std::collections::HashSet::new();
+    for (name, path, grf, upper) in cases {
+        let Ok(mut t) = io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) else {
+            continue;
+        };
+        if !motions_seen.insert(fingerprint(&t)) {
+            continue;
+        }
+        assert_eq!(
+            common::without_markers(&mut t, &upper),
+            upper.len(),
+            "{name}"
+        );
+        let Ok(a) = analysis::analyze(&t, &AnalysisOptions::default()) else {
+            continue;
+        };
+        let Some(m) = a.measured.as_ref() else {
+            continue;
+        };
+        if !a.model.notes.iter().any(|n| n.contains("follows the hips")) {
+            continue;
+        }
+        let (rate, up, fc) = (a.rate_hz, a.up, a.model.cutoff_hz.unwrap());
+        let motions = locoproof::dynamics::segment_motions(&a.model, rate);
+        let mass: f64 = motions.iter().map(|s| s.mass_kg).sum();
+        let hat = motions.iter().find(|s| s.name == "trunk").unwrap();
+        let [force, _] = plates_total(m, up);
+        let plates = low_passed(&force, fc, rate);
+        let hips = a.model.centres.trajectory("mid_hip").unwrap();
+        let n = hips.len();
+        // The acceleration as the dynamics take it: a central difference of a central difference.
+        let accel =
+            |x: &[DVec3], i: usize| (x[i + 2] - x[i] * 2.0 + x[i - 2]) * (rate * rate / 4.0);
+        let frames: Vec<usize> = (2..n.saturating_sub(2))
+            .filter(|&i| {
+                m.all_measured(&a.contacts, i)
+                    && (a.contacts.left[i].is_some() || a.contacts.right[i].is_some())
+                    && (i - 2..=i + 2).all(|j| hips[j].is_finite())
+                    && plates[i].is_finite()
+            })
+            .collect();
+        if frames.len() < 20 {
+            continue;
+        }
+        let needed = |i: usize| {
+            let legs: DVec3 = motions
+                .iter()
+                .filter(|s| s.name != "trunk")
+                .map(|s| s.accel_m_s2[i] * s.mass_kg)
+                .sum();
+            (plates[i] - legs).dot(a.right[i])
+        };
+        let rms_of = |pred: &dyn Fn(usize) -> f64| {
+            let sq: f64 = frames.iter().map(|&i| (pred(i) - needed(i)).powi(2)).sum();
+            rms(sq, frames.len()) / (mass * locoproof::dynamics::GRAVITY_M_S2) * 100.0
+        };
+        // The model before: the centre swaying 0.8 of the hips' sway about their 1.2 s moving
+        // average (the hips' path), the window shortened alike on both sides near a run's ends.
+        let half = (0.6 * rate).round() as usize;
+        let mut swaying = vec![DVec3::NAN; n];
+        for r in runs(n, |i| hips[i].is_finite()) {
+            for k in r.clone() {
+                let h = half.min(k - r.start).min(r.end - 1 - k);
+                let path = hips[k - h..=k + h].iter().sum::<DVec3>() / (2 * h + 1) as f64;
+                swaying[k] = path + (hips[k] - path) * HAT_SWAY_OF_HIPS;
+            }
+        }
+        let before = rms_of(&|i| accel(&swaying, i).dot(a.right[i]) * hat.mass_kg);
+        let now = rms_of(&|i| hat.accel_m_s2[i].dot(a.right[i]) * hat.mass_kg);
+        let mut errors = [0.0; CANDIDATES_HZ.len()];
+        for (e, &cut) in errors.iter_mut().zip(&CANDIDATES_HZ) {
+            let lp = LowPass::new(2, cut, rate).unwrap();
+            let mut smooth = vec![DVec3::NAN; n];
+            for r in runs(n, |i| hips[i].is_finite()) {
+                let mut y = hips[r.clone()].to_vec();
+                if y.len() >= lp.min_len() {
+                    filter_trajectory(&mut y, &lp).unwrap();
+                    smooth[r].copy_from_slice(&y);
+                }
+            }
+            *e = rms_of(&|i| accel(&smooth, i).dot(a.right[i]) * hat.mass_kg);
+        }
+        println!(
+            "{name:58} {:>4} frames: before {before:.1}, now {now:.1}, by cut-off {:?} % BW",
+            frames.len(),
+            errors.map(|e| (e * 10.0).round() / 10.0)
+        );
+        rows.push((lab_of(&name), before, errors));
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        (v[(n - 1) / 2] + v[n / 2]) / 2.0
+    };
+    let choose = |rows: &[&(String, f64, [f64; CANDIDATES_HZ.len()])]| {
+        (0..CANDIDATES_HZ.len())
+            .min_by(|&x, &y| {
+                let m = |c: usize| median(rows.iter().map(|r| r.2[c]).collect());
+                m(x).total_cmp(&m(y))
+            })
+            .unwrap()
+    };
+    let labs: std::collections::BTreeSet<&String> = rows.iter().map(|r| &r.0).collect();
+    let (mut ours, mut old, mut chosen) = (Vec::new(), Vec::new(), Vec::new());
+    for lab in &labs {
+        let others: Vec<_> = rows.iter().filter(|r| &r.0 != *lab).collect();
+        let c = choose(&others);
+        chosen.push(CANDIDATES_HZ[c]);
+        for r in rows.iter().filter(|r| &r.0 == *lab) {
+            ours.push(r.2[c]);
+            old.push(r.1);
+        }
+    }
+    let all: Vec<_> = rows.iter().collect();
+    let on_all = CANDIDATES_HZ[choose(&all)];
+    let (ours, old) = (median(ours), median(old));
+    println!(
+        "{} trials of {} labs; chosen per fold {chosen:?} Hz, on all {on_all} Hz; out of sample median {old:.1} -> {ours:.1} % BW",
+        rows.len(),
+        labs.len()
+    );
+    if labs.len() < 4 {
+        eprintln!("too few labs beside the clone for the choice");
+        return;
+    }
+    // The folds agree within a band, and the default is the choice on every lab.
+    assert!(
+        chosen.iter().all(|&c| (1.0..=2.0).contains(&c)),
+        "{chosen:?}"
+    );
+    assert_eq!(on_all, HAT_LATERAL_CUTOFF_HZ);
+    assert!(ours < 0.8 * old, "{old:.2} -> {ours:.2}");
 }

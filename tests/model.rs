@@ -675,8 +675,9 @@ fn the_model_is_its_motion_with_a_body() {
 
 /// The trunk's centre of mass sways less than the hips: on full-body captures (the trunk with its
 /// own landmarks or joints), the slope of its horizontal acceleration on the hips' midpoint's is
-/// below 1, the median being the constant a lower-body set's head-arms-trunk is given
-/// (`pipeline::HAT_SWAY_OF_HIPS`). The captures are those it was measured on: CMU, 100STYLE and
+/// below 1, the median being the constant a lower-body set's head-arms-trunk is given fore-aft
+/// (`pipeline::HAT_SWAY_OF_HIPS`; sideways it follows the hips low-passed, chosen on the plates:
+/// `accuracy::the_head_arms_trunk_sways_as_the_hips_low_passed`). The captures are those it was measured on: CMU, 100STYLE and
 /// Adelaide clips, OpenSim's subject01, walking2 and Hamner, c3d.org's sub_labels, a Helen Hayes
 /// sample (three files of one capture, counted once) and EVaRT; those not beside the clone are
 /// skipped. The lower-body sets this constant is for are not among them.

@@ -970,34 +970,54 @@ fn substitute_missing(
     // nearer the vertical than the pelvis tilts and drops (the trunk's lateral bend opposes the
     // pelvis's obliquity), and a head-arms-trunk rigid with the pelvis swings its 60 % of the
     // body's mass through every tilt of it (issue 26: the corpus' lower-body sets, lateral GRF
-    // median 6.7 → 5.6 % BW out of sample).
+    // median 6.7 → 5.6 % BW out of sample; with the sideways low-pass, 5.7 → 3.2 over the
+    // corpus' feet).
     let com_from_hips = de_leva(asex, Segment::Trunk).com_from_proximal;
     let neck = counter_swaying_neck(&mid, up, trunk_m, com_from_hips, trial.point_rate_hz);
     centres.push("neck", neck);
     notes.push(format!(
-        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk follows the hips, upright, its top {trunk_m:.2} m above them (de Leva's trunk to leg length), its centre of mass swaying horizontally {HAT_SWAY_OF_HIPS} of the hips' sway (as on full-body captures)"
+        "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk follows the hips, upright, its top {trunk_m:.2} m above them (de Leva's trunk to leg length), its centre of mass swaying fore-aft {HAT_SWAY_OF_HIPS} of the hips' sway (as on full-body captures) and sideways as the hips low-passed at {HAT_LATERAL_CUTOFF_HZ} Hz (against the plates)"
     ));
 }
 
-/// How much of the hips' horizontal sway (about their path) the trunk's centre of mass follows.
+/// How much of the hips' fore-aft sway (about their path) the trunk's centre of mass follows.
 /// Measured on full-body captures, where the trunk has its own landmarks: the slope of the trunk
 /// centre's horizontal acceleration on the hips' midpoint's, per capture, has a median of 0.80
 /// over 18 captures of 8 sources (0.50–0.92: walks, turns and runs of CMU, 100STYLE, Adelaide,
-/// OpenSim's subject01, walking2 and Hamner, c3d.org's sub_labels, Helen Hayes and EVaRT samples;
-/// `tests/model.rs::the_trunk_sways_less_than_the_hips`). The trunk is not rigid with the pelvis
-/// (its lateral bend and pitch oppose the pelvis's), so the head-arms-trunk of a lower-body set,
-/// 60 % of the mass, swings less than its hips. Chosen on the full-body captures before it was
-/// tried on any lower-body set: out of sample for those, whose plates judge it (issue 26).
+/// OpenSim's subject01, walking2 and Hamner, c3d.org's sub_labels, Helen Hayes and EVaRT samples).
+/// The trunk is not rigid with the pelvis (its pitch opposes the pelvis's), so the
+/// head-arms-trunk of a lower-body set, 60 % of the mass, swings less than its hips. Sideways the
+/// trunk follows the hips low-passed instead ([`HAT_LATERAL_CUTOFF_HZ`]).
 pub const HAT_SWAY_OF_HIPS: f64 = 0.8;
+
+/// The cut-off of the low-pass by which a lower-body set's head-arms-trunk follows the hips'
+/// midpoint sideways, Hz (zero lag, order 2 in all: first order each way; 1/√2 of the amplitude
+/// passes at 1.5 Hz, 85 % of a walk's sway at its stride frequency, 1 Hz, 8 % of an 8 Hz jolt).
+/// The trunk does not take the pelvis's quick sideways jolts (its lateral bend opposes the
+/// pelvis's, and the pelvis's markers wobble on it at each heel strike). Chosen against the
+/// plates, not on full-body captures (whose trunk centres stand on the same pelvis markers and
+/// carry their jolts): the sideways force the head-arms-trunk needs, the plates' total less the
+/// legs' m·a, on the corpus' lower-body sets and full-body trials stripped of their upper body,
+/// leave-one-lab-out (`tests/accuracy.rs::the_head_arms_trunk_sways_as_the_hips_low_passed`).
+/// Fore-aft the same low-pass would take the step's braking and push, at the step frequency
+/// (about 2 Hz): there the trunk keeps [`HAT_SWAY_OF_HIPS`].
+pub const HAT_LATERAL_CUTOFF_HZ: f64 = 1.5;
 
 /// The hips' path about which they sway: a centred moving average over this long, s (longer than
 /// a walking stride, about 1.1 s, Perry & Burnfield), shortened symmetrically near the ends of
 /// the frames the hips are seen.
 const HIP_PATH_WINDOW_S: f64 = 1.2;
 
+/// Below this speed of the hips' path, m/s, there is no progression to tell fore-aft from
+/// sideways: the trunk follows the hips low-passed in every horizontal direction.
+const HIP_PATH_MIN_SPEED_M_S: f64 = 0.2;
+
 /// The top of an upright trunk of length `trunk_m` above the hips' midpoint `mid`, moved
-/// horizontally so that its centre of mass (`com_from_hips` of the way up) sways
-/// [`HAT_SWAY_OF_HIPS`] of the hips' sway about their path: the top leans against the sway.
+/// horizontally so that its centre of mass (`com_from_hips` of the way up) sways fore-aft
+/// [`HAT_SWAY_OF_HIPS`] of the hips' sway about their path, and sideways (across the path's
+/// direction) as the hips low-passed at [`HAT_LATERAL_CUTOFF_HZ`]; its height is the hips'.
+/// Over each run of frames where the hips are seen (a run too short for the filter keeps the
+/// hips' sideways motion); the top leans against the hips' quick moves.
 fn counter_swaying_neck(
     mid: &[glam::DVec3],
     up: glam::DVec3,
@@ -1008,28 +1028,53 @@ fn counter_swaying_neck(
     use glam::DVec3;
     let n = mid.len();
     let half = ((HIP_PATH_WINDOW_S / 2.0 * rate_hz).round() as usize).max(1);
-    let gain = (HAT_SWAY_OF_HIPS - 1.0) / com_from_hips;
+    let horizontal = |v: DVec3| v - up * v.dot(up);
+    let lp = LowPass::new(2, HAT_LATERAL_CUTOFF_HZ, rate_hz).ok();
     let mut neck: Vec<DVec3> = mid.iter().map(|o| *o + up * trunk_m).collect();
-    // Over each run of frames where the hips are seen, [a, b): the window is shortened alike on
-    // both sides near the run's ends; inside, a running sum slides (no per-frame buffer).
     for run in crate::kinematics::signal::runs(n, |i| mid[i].is_finite()) {
         let (a, b) = (run.start, run.end);
+        // The path: the window shortened alike on both sides near the run's ends; inside, a
+        // running sum slides.
         let mut running: Option<DVec3> = None;
-        for k in a..b {
-            let h = half.min(k - a).min(b - 1 - k);
-            let sum = if h < half {
-                running = None;
-                mid[k - h..=k + h].iter().sum::<DVec3>()
-            } else {
-                let s = match running {
-                    Some(s) => s + mid[k + h] - mid[k - h - 1],
-                    None => mid[k - h..=k + h].iter().sum::<DVec3>(),
+        let path: Vec<DVec3> = (a..b)
+            .map(|k| {
+                let h = half.min(k - a).min(b - 1 - k);
+                let sum = if h < half {
+                    running = None;
+                    mid[k - h..=k + h].iter().sum::<DVec3>()
+                } else {
+                    let s = match running {
+                        Some(s) => s + mid[k + h] - mid[k - h - 1],
+                        None => mid[k - h..=k + h].iter().sum::<DVec3>(),
+                    };
+                    running = Some(s);
+                    s
                 };
-                running = Some(s);
-                s
+                sum / (2 * h + 1) as f64
+            })
+            .collect();
+        let mut smooth = mid[run.clone()].to_vec();
+        let smoothed = lp.as_ref().is_some_and(|lp| {
+            smooth.len() >= lp.min_len() && filter_trajectory(&mut smooth, lp).is_ok()
+        });
+        for k in a..b {
+            let j = k - a;
+            let sway = horizontal(mid[k] - path[j]);
+            let (p, q) = (path[j.saturating_sub(1)], path[(j + 1).min(path.len() - 1)]);
+            let steps = (j + 1).min(path.len() - 1) - j.saturating_sub(1);
+            let velocity = horizontal(q - p) * (rate_hz / steps.max(1) as f64);
+            let fore = (velocity.length() >= HIP_PATH_MIN_SPEED_M_S).then(|| velocity.normalize());
+            let to_smooth = horizontal(smooth[j] - mid[k]);
+            let offset = match (fore, smoothed) {
+                (Some(f), true) => {
+                    f * (sway.dot(f) * (HAT_SWAY_OF_HIPS - 1.0))
+                        + (to_smooth - f * to_smooth.dot(f))
+                }
+                (Some(f), false) => f * (sway.dot(f) * (HAT_SWAY_OF_HIPS - 1.0)),
+                (None, true) => to_smooth,
+                (None, false) => sway * (HAT_SWAY_OF_HIPS - 1.0),
             };
-            let sway = mid[k] - sum / (2 * h + 1) as f64;
-            neck[k] += (sway - up * sway.dot(up)) * gain;
+            neck[k] += offset / com_from_hips;
         }
     }
     neck
@@ -1172,30 +1217,42 @@ pub fn finish(
 
 #[cfg(test)]
 mod tests {
-    use super::{counter_swaying_neck, HAT_SWAY_OF_HIPS, HIP_PATH_WINDOW_S};
+    use super::{counter_swaying_neck, HAT_LATERAL_CUTOFF_HZ, HAT_SWAY_OF_HIPS, HIP_PATH_WINDOW_S};
+    use crate::kinematics::signal::LowPass;
     use glam::DVec3;
+    use std::f64::consts::PI;
 
-    /// Hips walking straight at 1.3 m/s, swaying 30 mm side to side once a second and bobbing
-    /// 20 mm twice a second, with a gap: the trunk's centre of mass (0.45 of the way up) follows
-    /// the progression and the bob exactly, and sways [`HAT_SWAY_OF_HIPS`] of the hips' sway about
-    /// their moving average (computed here on its own); around the gap, at its ends, the same with
-    /// the window shortened alike on both sides; the gap stays a gap.
+    /// Hips walking straight at 1.3 m/s, surging 10 mm fore-aft twice a second, swaying 30 mm
+    /// side to side once a second with a 4 mm jolt eight times a second, and bobbing 20 mm, with
+    /// a gap: the trunk's centre of mass (0.45 of the way up) has the hips' height exactly, their
+    /// progression, [`HAT_SWAY_OF_HIPS`] of their fore-aft sway about their moving average
+    /// (computed here on its own), and, half a second from a run's ends, their sideways sway and
+    /// jolt each times the low-pass's gain at its frequency (`LowPass::amplitude_gain`, the
+    /// filter's own), their fore-aft within 0.2 mm there and 2 mm at the ends. The gap stays a
+    /// gap.
     #[test]
     fn the_trunk_centre_sways_less_than_the_hips() {
         let rate = 100.0;
         let (trunk_m, share) = (0.5, 0.45);
         let n = 1000;
-        let sway = |t: f64| 0.03 * (2.0 * std::f64::consts::PI * t).sin();
+        let wave = |a: f64, f: f64, t: f64| a * (2.0 * PI * f * t).sin();
         let mut mid: Vec<DVec3> = (0..n)
             .map(|i| {
                 let t = i as f64 / rate;
-                let bob = 0.02 * (4.0 * std::f64::consts::PI * t).sin();
-                DVec3::new(1.3 * t, sway(t), 0.95 + bob)
+                DVec3::new(
+                    1.3 * t + wave(0.01, 2.0, t),
+                    wave(0.03, 1.0, t) + wave(0.004, 8.0, t),
+                    0.95 + wave(0.02, 2.0, t),
+                )
             })
             .collect();
         for p in &mut mid[400..420] {
             *p = DVec3::NAN;
         }
+        let lp = LowPass::new(2, HAT_LATERAL_CUTOFF_HZ, rate).unwrap();
+        let gain = |f: f64| lp.amplitude_gain(f);
+        assert!((gain(HAT_LATERAL_CUTOFF_HZ) - 0.5f64.sqrt()).abs() < 1e-6);
+        assert!(gain(1.0) > 0.8 && gain(8.0) < 0.1);
         let neck = counter_swaying_neck(&mid, DVec3::Z, trunk_m, share, rate);
         let half = (HIP_PATH_WINDOW_S / 2.0 * rate).round() as usize;
         for k in 0..n {
@@ -1203,17 +1260,28 @@ mod tests {
                 assert!(!neck[k].is_finite(), "{k}");
                 continue;
             }
+            let com = mid[k] + (neck[k] - mid[k]) * share;
+            assert!((com.z - (mid[k].z + share * trunk_m)).abs() < 1e-12, "{k}");
             let (a, b) = if k < 400 { (0, 400) } else { (420, n) };
             let h = half.min(k - a).min(b - 1 - k);
-            let path_y = mid[k - h..=k + h].iter().map(|p| p.y).sum::<f64>() / (2 * h + 1) as f64;
-            let com = mid[k] + (neck[k] - mid[k]) * share;
-            let want_y = path_y + HAT_SWAY_OF_HIPS * (mid[k].y - path_y);
-            assert!((com.y - want_y).abs() < 1e-9, "{k}: {} vs {want_y}", com.y);
-            // Progression and height: the hips', the trunk upright above them.
             let path_x = mid[k - h..=k + h].iter().map(|p| p.x).sum::<f64>() / (2 * h + 1) as f64;
-            assert!((path_x - mid[k].x).abs() < 1e-9, "{k}");
-            assert!((com.x - mid[k].x).abs() < 1e-9, "{k}");
-            assert!((com.z - (mid[k].z + share * trunk_m)).abs() < 1e-12, "{k}");
+            let want_x = path_x + HAT_SWAY_OF_HIPS * (mid[k].x - path_x);
+            // Near a run's ends the path's direction takes a little of the sway.
+            assert!(
+                (com.x - want_x).abs() < 2e-3,
+                "{k}: x {} vs {want_x}",
+                com.x
+            );
+            if (50..350).contains(&k) || (470..950).contains(&k) {
+                assert!(
+                    (com.x - want_x).abs() < 2e-4,
+                    "{k}: x {} vs {want_x}",
+                    com.x
+                );
+                let t = k as f64 / rate;
+                let y = gain(1.0) * wave(0.03, 1.0, t) + gain(8.0) * wave(0.004, 8.0, t);
+                assert!((com.y - y).abs() < 5e-4, "{k}: y {} vs {y}", com.y);
+            }
         }
     }
 }
