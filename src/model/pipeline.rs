@@ -1008,9 +1008,19 @@ pub const HAT_LATERAL_CUTOFF_HZ: f64 = 1.5;
 /// the frames the hips are seen.
 const HIP_PATH_WINDOW_S: f64 = 1.2;
 
-/// Below this speed of the hips' path, m/s, there is no progression to tell fore-aft from
-/// sideways: the trunk follows the hips low-passed in every horizontal direction.
-const HIP_PATH_MIN_SPEED_M_S: f64 = 0.2;
+/// The speeds of the hips' path, m/s, over which fore-aft and sideways come to be told apart:
+/// below the first there is no progression, and the trunk follows the hips low-passed in every
+/// horizontal direction; above the second, fore-aft and sideways as said; between, a smooth
+/// blend of the two.
+const HIP_PATH_SPEEDS_M_S: [f64; 2] = [0.1, 0.3];
+
+/// The weight of the along-and-across model at the path's speed: 0 to 1 over
+/// [`HIP_PATH_SPEEDS_M_S`], smoothly (a smoothstep: no kink either).
+fn progression_weight(speed_m_s: f64) -> f64 {
+    let [lo, hi] = HIP_PATH_SPEEDS_M_S;
+    let x = ((speed_m_s - lo) / (hi - lo)).clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
 
 /// The top of an upright trunk of length `trunk_m` above the hips' midpoint `mid`, moved
 /// horizontally so that its centre of mass (`com_from_hips` of the way up) sways fore-aft
@@ -1063,16 +1073,29 @@ fn counter_swaying_neck(
             let (p, q) = (path[j.saturating_sub(1)], path[(j + 1).min(path.len() - 1)]);
             let steps = (j + 1).min(path.len() - 1) - j.saturating_sub(1);
             let velocity = horizontal(q - p) * (rate_hz / steps.max(1) as f64);
-            let fore = (velocity.length() >= HIP_PATH_MIN_SPEED_M_S).then(|| velocity.normalize());
+            let speed = velocity.length();
             let to_smooth = horizontal(smooth[j] - mid[k]);
-            let offset = match (fore, smoothed) {
-                (Some(f), true) => {
-                    f * (sway.dot(f) * (HAT_SWAY_OF_HIPS - 1.0))
-                        + (to_smooth - f * to_smooth.dot(f))
-                }
-                (Some(f), false) => f * (sway.dot(f) * (HAT_SWAY_OF_HIPS - 1.0)),
-                (None, true) => to_smooth,
-                (None, false) => sway * (HAT_SWAY_OF_HIPS - 1.0),
+            // In every horizontal direction: the low-pass (else the sway gain).
+            let everywhere = if smoothed {
+                to_smooth
+            } else {
+                sway * (HAT_SWAY_OF_HIPS - 1.0)
+            };
+            // Along the path and across it, weighed in as the path gets a direction (no step
+            // where a walk starts or turns back: a step in the trunk's place is a spike in its
+            // force).
+            let w = progression_weight(speed);
+            let offset = if w > 0.0 {
+                let f = velocity / speed;
+                let across = if smoothed {
+                    to_smooth - f * to_smooth.dot(f)
+                } else {
+                    DVec3::ZERO
+                };
+                let along = f * (sway.dot(f) * (HAT_SWAY_OF_HIPS - 1.0));
+                (along + across) * w + everywhere * (1.0 - w)
+            } else {
+                everywhere
             };
             neck[k] += offset / com_from_hips;
         }
@@ -1283,5 +1306,47 @@ mod tests {
                 assert!((com.y - y).abs() < 5e-4, "{k}: y {} vs {y}", com.y);
             }
         }
+    }
+
+    /// A walk from rest to rest (6 s out along x, speed 0 → 1.3 → 0 m/s) and a stand, the hips
+    /// swaying 30 mm and jolting 4 mm sideways: where the path's speed crosses the band in which
+    /// fore-aft and sideways come to be told apart, the trunk's centre moves smoothly: its
+    /// horizontal acceleration, 0.2 s or more from the ends, nowhere exceeds the hips' own
+    /// largest (a step of a millimetre in one frame would be 10 m/s² more; a switch at one
+    /// speed, as first written, gives 36 m/s² against the hips' 11).
+    #[test]
+    fn the_trunk_centre_has_no_step_where_a_walk_starts_or_stops() {
+        let rate = 100.0;
+        let n = 800;
+        let (t_walk, length) = (6.0, 4.2);
+        let mid: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let t = i as f64 / rate;
+                let x = if t < t_walk {
+                    length * (1.0 - (PI * t / t_walk).cos()) / 2.0
+                } else {
+                    length
+                };
+                let y = 0.03 * (2.0 * PI * t).sin() + 0.004 * (16.0 * PI * t).sin();
+                DVec3::new(x, y, 0.95)
+            })
+            .collect();
+        let share = 0.45;
+        let neck = counter_swaying_neck(&mid, DVec3::Z, 0.5, share, rate);
+        let com: Vec<DVec3> = (0..n)
+            .map(|k| mid[k] + (neck[k] - mid[k]) * share)
+            .collect();
+        let accel = |x: &[DVec3], k: usize| {
+            let a = (x[k + 1] - x[k] * 2.0 + x[k - 1]) * rate * rate;
+            DVec3::new(a.x, a.y, 0.0).length()
+        };
+        // The analysis' figures leave 0.2 s at each end of a run (the filter's edges).
+        let largest = |x: &[DVec3]| (20..n - 20).map(|k| accel(x, k)).fold(0.0, f64::max);
+        let (hips, trunk) = (largest(&mid), largest(&com));
+        assert!(
+            hips > 5.0 && trunk <= hips,
+            "hips {hips:.2}, trunk {trunk:.2} m/s²"
+        );
+        eprintln!("hips {hips:.2}, trunk {trunk:.2} m/s²");
     }
 }
