@@ -388,14 +388,14 @@ fn per_foot_grf_against_the_plates() {
     }
     let [v, ap, ml] = summary(&corpus);
     assert!(corpus.len() >= 10, "{corpus:?}");
-    // A little above today's 9.4 / 5.6 / 2.9 and 14.7 by `blend` (in sample for the bounds: set
+    // A little above today's 9.4 / 5.6 / 3.0 and 14.7 by `blend` (in sample for the bounds: set
     // after measuring). By `smooth`, the default until 2026-12-25: 11.9 / 5.6 / 5.7 and 18.6,
     // raised from 12.0 / 5.8 / 6.0 and 18.0 when TYPE-3's left foot joined the set (18.6 / 7.5 /
     // 8.4, its events given the step their detector missed, `events::swings`); the lateral bound
     // lowered from 6.5 when a lower-body set's head-arms-trunk swayed less than its hips
     // (`pipeline::HAT_SWAY_OF_HIPS`, set on full-body captures): 6.1 → 5.7, p90 9.1 → 7.5; and
     // to 3.2 when it followed the hips low-passed sideways (`pipeline::HAT_LATERAL_CUTOFF_HZ`,
-    // chosen on the plates leave-one-lab-out): 5.7 → 2.9, p90 7.5 → 4.4.
+    // chosen on the plates leave-one-lab-out): 5.7 → 3.0 (2.96), p90 7.5 → 4.4.
     assert!(
         v[0] < 9.8 && ap[0] < 5.8 && ml[0] < 3.2,
         "{v:?} {ap:?} {ml:?}"
@@ -403,7 +403,7 @@ fn per_foot_grf_against_the_plates() {
     assert!(v[1] < 15.2, "{v:?}");
 }
 
-/// Issue 26's lateral goal on the corpus: median ≤ 3 % BW (2.9 since 2026-12-25, 11 feet of 7
+/// Issue 26's lateral goal on the corpus: median ≤ 3 % BW (2.96 since 2026-12-25, 11 feet of 7
 /// trials; the cut-off it rests on chosen leave-one-lab-out,
 /// `the_head_arms_trunk_sways_as_the_hips_low_passed`).
 #[test]
@@ -414,6 +414,7 @@ fn per_foot_grf_meets_the_lateral_goal() {
         return;
     }
     let [_, _, ml] = summary(&corpus);
+    println!("corpus median lateral {:.2} % BW", ml[0]);
     assert!(ml[0] <= 3.0, "median lateral {:.1} % BW", ml[0]);
 }
 
@@ -429,6 +430,7 @@ fn per_foot_grf_meets_the_issues_goals() {
     let [v, ap, ml] = summary(&corpus);
     assert!(v[0] <= 5.0, "median vertical {:.1} % BW", v[0]);
     assert!(ap[0] <= 4.0, "median fore-aft {:.1} % BW", ap[0]);
+    eprintln!("median lateral {:.3}", ml[0]);
     assert!(ml[0] <= 3.0, "median lateral {:.1} % BW", ml[0]);
     assert!(v[1] <= 8.0, "90th percentile vertical {:.1} % BW", v[1]);
 }
@@ -900,9 +902,9 @@ fn the_whole_body_not_the_split_holds_the_error() {
 /// sideways acceleration of the hips' midpoint low-passed at each candidate cut-off, RMS % BW; and
 /// against the model's before (0.8 of the hips' sway, as fore-aft still). In each fold the cut-off
 /// with the lowest median over the other labs' trials is scored on the lab's own. Measured
-/// 2026-12-25: 8 trials of 7 labs; the folds chose 1.5–2 Hz; out of sample, median 4.8 → 3.4 %
-/// BW. The per-foot lateral error over the corpus' feet went 5.7 → 3.2 (median) and 7.5 → 4.7
-/// (90th percentile): `per_foot_grf_against_the_plates`.
+/// 2026-12-25: 8 trials of 7 labs; the folds chose 1.25–2 Hz, all labs 1.5; out of sample,
+/// median 4.7 → 3.2 % BW. The per-foot lateral error over the corpus' feet went 5.7 → 3.0
+/// (median) and 7.5 → 4.4 (90th percentile): `per_foot_grf_against_the_plates`.
 #[test]
 fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
     use glam::DVec3;

@@ -970,10 +970,11 @@ fn substitute_missing(
     // nearer the vertical than the pelvis tilts and drops (the trunk's lateral bend opposes the
     // pelvis's obliquity), and a head-arms-trunk rigid with the pelvis swings its 60 % of the
     // body's mass through every tilt of it (issue 26: the corpus' lower-body sets, lateral GRF
-    // median 6.7 → 5.6 % BW out of sample; with the sideways low-pass, 5.7 → 3.2 over the
+    // median 6.7 → 5.6 % BW out of sample; with the sideways low-pass, 5.7 → 3.0 over the
     // corpus' feet).
     let com_from_hips = de_leva(asex, Segment::Trunk).com_from_proximal;
-    let neck = counter_swaying_neck(&mid, up, trunk_m, com_from_hips, trial.point_rate_hz);
+    let axis: Vec<DVec3> = r.iter().zip(l).map(|(a, b)| *a - *b).collect();
+    let neck = counter_swaying_neck(&mid, &axis, up, trunk_m, com_from_hips, trial.point_rate_hz);
     centres.push("neck", neck);
     notes.push(format!(
         "trunk: no trunk landmarks (C7, clavicle, shoulders): the head-arms-trunk follows the hips, upright, its top {trunk_m:.2} m above them (de Leva's trunk to leg length), its centre of mass swaying fore-aft {HAT_SWAY_OF_HIPS} of the hips' sway (as on full-body captures) and sideways as the hips low-passed at {HAT_LATERAL_CUTOFF_HZ} Hz (against the plates)"
@@ -1008,99 +1009,75 @@ pub const HAT_LATERAL_CUTOFF_HZ: f64 = 1.5;
 /// the frames the hips are seen.
 const HIP_PATH_WINDOW_S: f64 = 1.2;
 
-/// The speeds of the hips' path, m/s, over which fore-aft and sideways come to be told apart:
-/// below the first there is no progression, and the trunk follows the hips low-passed in every
-/// horizontal direction; above the second, fore-aft and sideways as said; between, a smooth
-/// blend of the two.
-const HIP_PATH_SPEEDS_M_S: [f64; 2] = [0.1, 0.3];
-
-/// The weight of the along-and-across model at the path's speed: 0 to 1 over
-/// [`HIP_PATH_SPEEDS_M_S`], smoothly (a smoothstep: no kink either).
-fn progression_weight(speed_m_s: f64) -> f64 {
-    let [lo, hi] = HIP_PATH_SPEEDS_M_S;
-    let x = ((speed_m_s - lo) / (hi - lo)).clamp(0.0, 1.0);
-    x * x * (3.0 - 2.0 * x)
-}
-
 /// The top of an upright trunk of length `trunk_m` above the hips' midpoint `mid`, moved
 /// horizontally so that its centre of mass (`com_from_hips` of the way up) sways fore-aft
-/// [`HAT_SWAY_OF_HIPS`] of the hips' sway about their path, and sideways (across the path's
-/// direction) as the hips low-passed at [`HAT_LATERAL_CUTOFF_HZ`]; its height is the hips'.
-/// Over each run of frames where the hips are seen (a run too short for the filter keeps the
-/// hips' sideways motion); the top leans against the hips' quick moves.
+/// [`HAT_SWAY_OF_HIPS`] of the hips' sway about their path, and sideways as the hips low-passed
+/// at [`HAT_LATERAL_CUTOFF_HZ`]; its height is the hips'. Sideways is along the hip-to-hip axis
+/// (`hip_axis`, right less left) averaged over the path's window: the pelvis's heading, which a
+/// treadmill walk, a stand and a turn on the spot have as an overground walk has (the path's
+/// direction has none there). Over each run of frames where the hips are seen (a run too short
+/// for the filter keeps the hips' sideways motion); the top leans against the hips' quick moves.
 fn counter_swaying_neck(
     mid: &[glam::DVec3],
+    hip_axis: &[glam::DVec3],
     up: glam::DVec3,
     trunk_m: f64,
     com_from_hips: f64,
     rate_hz: f64,
 ) -> Vec<glam::DVec3> {
     use glam::DVec3;
-    let n = mid.len();
+    let n = mid.len().min(hip_axis.len());
     let half = ((HIP_PATH_WINDOW_S / 2.0 * rate_hz).round() as usize).max(1);
     let horizontal = |v: DVec3| v - up * v.dot(up);
     let lp = LowPass::new(2, HAT_LATERAL_CUTOFF_HZ, rate_hz).ok();
     let mut neck: Vec<DVec3> = mid.iter().map(|o| *o + up * trunk_m).collect();
-    for run in crate::kinematics::signal::runs(n, |i| mid[i].is_finite()) {
-        let (a, b) = (run.start, run.end);
-        // The path: the window shortened alike on both sides near the run's ends; inside, a
-        // running sum slides.
-        let mut running: Option<DVec3> = None;
-        let path: Vec<DVec3> = (a..b)
-            .map(|k| {
-                let h = half.min(k - a).min(b - 1 - k);
-                let sum = if h < half {
-                    running = None;
-                    mid[k - h..=k + h].iter().sum::<DVec3>()
-                } else {
-                    let s = match running {
-                        Some(s) => s + mid[k + h] - mid[k - h - 1],
-                        None => mid[k - h..=k + h].iter().sum::<DVec3>(),
-                    };
-                    running = Some(s);
-                    s
-                };
-                sum / (2 * h + 1) as f64
-            })
-            .collect();
+    let seen = |i: usize| mid[i].is_finite() && hip_axis[i].is_finite();
+    for run in crate::kinematics::signal::runs(n, seen) {
+        let path = centred_means(&mid[run.clone()], half);
+        let heading = centred_means(&hip_axis[run.clone()], half);
         let mut smooth = mid[run.clone()].to_vec();
         let smoothed = lp.as_ref().is_some_and(|lp| {
             smooth.len() >= lp.min_len() && filter_trajectory(&mut smooth, lp).is_ok()
         });
-        for k in a..b {
-            let j = k - a;
+        for (j, k) in run.enumerate() {
             let sway = horizontal(mid[k] - path[j]);
-            let (p, q) = (path[j.saturating_sub(1)], path[(j + 1).min(path.len() - 1)]);
-            let steps = (j + 1).min(path.len() - 1) - j.saturating_sub(1);
-            let velocity = horizontal(q - p) * (rate_hz / steps.max(1) as f64);
-            let speed = velocity.length();
-            let to_smooth = horizontal(smooth[j] - mid[k]);
-            // In every horizontal direction: the low-pass (else the sway gain).
-            let everywhere = if smoothed {
-                to_smooth
+            let side = horizontal(heading[j]).normalize_or_zero();
+            let fore = up.cross(side);
+            let across = if smoothed {
+                side * horizontal(smooth[j] - mid[k]).dot(side)
             } else {
-                sway * (HAT_SWAY_OF_HIPS - 1.0)
+                DVec3::ZERO
             };
-            // Along the path and across it, weighed in as the path gets a direction (no step
-            // where a walk starts or turns back: a step in the trunk's place is a spike in its
-            // force).
-            let w = progression_weight(speed);
-            let offset = if w > 0.0 {
-                let f = velocity / speed;
-                let across = if smoothed {
-                    to_smooth - f * to_smooth.dot(f)
-                } else {
-                    DVec3::ZERO
-                };
-                let along = f * (sway.dot(f) * (HAT_SWAY_OF_HIPS - 1.0));
-                (along + across) * w + everywhere * (1.0 - w)
-            } else {
-                everywhere
-            };
-            neck[k] += offset / com_from_hips;
+            let along = fore * (sway.dot(fore) * (HAT_SWAY_OF_HIPS - 1.0));
+            neck[k] += (along + across) / com_from_hips;
         }
     }
     neck
+}
+
+/// The centred moving average of `x` over `2 · half + 1` samples, the window shortened alike on
+/// both sides near the ends; inside, a running sum slides.
+fn centred_means(x: &[glam::DVec3], half: usize) -> Vec<glam::DVec3> {
+    use glam::DVec3;
+    let n = x.len();
+    let mut running: Option<DVec3> = None;
+    (0..n)
+        .map(|k| {
+            let h = half.min(k).min(n - 1 - k);
+            let sum = if h < half {
+                running = None;
+                x[k - h..=k + h].iter().sum::<DVec3>()
+            } else {
+                let s = match running {
+                    Some(s) => s + x[k + h] - x[k - h - 1],
+                    None => x[k - h..=k + h].iter().sum::<DVec3>(),
+                };
+                running = Some(s);
+                s
+            };
+            sum / (2 * h + 1) as f64
+        })
+        .collect()
 }
 
 /// Fills the short interior gaps of the landmarks the set reads (in a copy of the markers, made
@@ -1245,75 +1222,73 @@ mod tests {
     use glam::DVec3;
     use std::f64::consts::PI;
 
-    /// Hips walking straight at 1.3 m/s, surging 10 mm fore-aft twice a second, swaying 30 mm
+    /// Hips walking straight at 1.3 m/s (and on a treadmill, in place: sideways is the hips'
+    /// axis, not the path's direction), surging 10 mm fore-aft twice a second, swaying 30 mm
     /// side to side once a second with a 4 mm jolt eight times a second, and bobbing 20 mm, with
     /// a gap: the trunk's centre of mass (0.45 of the way up) has the hips' height exactly, their
     /// progression, [`HAT_SWAY_OF_HIPS`] of their fore-aft sway about their moving average
     /// (computed here on its own), and, half a second from a run's ends, their sideways sway and
     /// jolt each times the low-pass's gain at its frequency (`LowPass::amplitude_gain`, the
-    /// filter's own), their fore-aft within 0.2 mm there and 2 mm at the ends. The gap stays a
-    /// gap.
+    /// filter's own). The gap stays a gap.
     #[test]
     fn the_trunk_centre_sways_less_than_the_hips() {
         let rate = 100.0;
         let (trunk_m, share) = (0.5, 0.45);
         let n = 1000;
         let wave = |a: f64, f: f64, t: f64| a * (2.0 * PI * f * t).sin();
-        let mut mid: Vec<DVec3> = (0..n)
-            .map(|i| {
-                let t = i as f64 / rate;
-                DVec3::new(
-                    1.3 * t + wave(0.01, 2.0, t),
-                    wave(0.03, 1.0, t) + wave(0.004, 8.0, t),
-                    0.95 + wave(0.02, 2.0, t),
-                )
-            })
-            .collect();
-        for p in &mut mid[400..420] {
-            *p = DVec3::NAN;
-        }
-        let lp = LowPass::new(2, HAT_LATERAL_CUTOFF_HZ, rate).unwrap();
-        let gain = |f: f64| lp.amplitude_gain(f);
-        assert!((gain(HAT_LATERAL_CUTOFF_HZ) - 0.5f64.sqrt()).abs() < 1e-6);
-        assert!(gain(1.0) > 0.8 && gain(8.0) < 0.1);
-        let neck = counter_swaying_neck(&mid, DVec3::Z, trunk_m, share, rate);
-        let half = (HIP_PATH_WINDOW_S / 2.0 * rate).round() as usize;
-        for k in 0..n {
-            if !mid[k].is_finite() {
-                assert!(!neck[k].is_finite(), "{k}");
-                continue;
+        for speed in [1.3, 0.0] {
+            let mut mid: Vec<DVec3> = (0..n)
+                .map(|i| {
+                    let t = i as f64 / rate;
+                    DVec3::new(
+                        speed * t + wave(0.01, 2.0, t),
+                        wave(0.03, 1.0, t) + wave(0.004, 8.0, t),
+                        0.95 + wave(0.02, 2.0, t),
+                    )
+                })
+                .collect();
+            for p in &mut mid[400..420] {
+                *p = DVec3::NAN;
             }
-            let com = mid[k] + (neck[k] - mid[k]) * share;
-            assert!((com.z - (mid[k].z + share * trunk_m)).abs() < 1e-12, "{k}");
-            let (a, b) = if k < 400 { (0, 400) } else { (420, n) };
-            let h = half.min(k - a).min(b - 1 - k);
-            let path_x = mid[k - h..=k + h].iter().map(|p| p.x).sum::<f64>() / (2 * h + 1) as f64;
-            let want_x = path_x + HAT_SWAY_OF_HIPS * (mid[k].x - path_x);
-            // Near a run's ends the path's direction takes a little of the sway.
-            assert!(
-                (com.x - want_x).abs() < 2e-3,
-                "{k}: x {} vs {want_x}",
-                com.x
-            );
-            if (50..350).contains(&k) || (470..950).contains(&k) {
+            let lp = LowPass::new(2, HAT_LATERAL_CUTOFF_HZ, rate).unwrap();
+            let gain = |f: f64| lp.amplitude_gain(f);
+            assert!((gain(HAT_LATERAL_CUTOFF_HZ) - 0.5f64.sqrt()).abs() < 1e-6);
+            assert!(gain(1.0) > 0.8 && gain(8.0) < 0.1);
+            let axis = vec![DVec3::new(0.0, -0.2, 0.0); n];
+            let neck = counter_swaying_neck(&mid, &axis, DVec3::Z, trunk_m, share, rate);
+            let half = (HIP_PATH_WINDOW_S / 2.0 * rate).round() as usize;
+            for k in 0..n {
+                if !mid[k].is_finite() {
+                    assert!(!neck[k].is_finite(), "{k}");
+                    continue;
+                }
+                let com = mid[k] + (neck[k] - mid[k]) * share;
+                assert!((com.z - (mid[k].z + share * trunk_m)).abs() < 1e-12, "{k}");
+                let (a, b) = if k < 400 { (0, 400) } else { (420, n) };
+                let h = half.min(k - a).min(b - 1 - k);
+                let path_x =
+                    mid[k - h..=k + h].iter().map(|p| p.x).sum::<f64>() / (2 * h + 1) as f64;
+                let want_x = path_x + HAT_SWAY_OF_HIPS * (mid[k].x - path_x);
                 assert!(
-                    (com.x - want_x).abs() < 2e-4,
+                    (com.x - want_x).abs() < 1e-9,
                     "{k}: x {} vs {want_x}",
                     com.x
                 );
-                let t = k as f64 / rate;
-                let y = gain(1.0) * wave(0.03, 1.0, t) + gain(8.0) * wave(0.004, 8.0, t);
-                assert!((com.y - y).abs() < 5e-4, "{k}: y {} vs {y}", com.y);
+                if (50..350).contains(&k) || (470..950).contains(&k) {
+                    let t = k as f64 / rate;
+                    let y = gain(1.0) * wave(0.03, 1.0, t) + gain(8.0) * wave(0.004, 8.0, t);
+                    assert!((com.y - y).abs() < 5e-4, "{k}: y {} vs {y}", com.y);
+                }
             }
         }
     }
 
     /// A walk from rest to rest (6 s out along x, speed 0 → 1.3 → 0 m/s) and a stand, the hips
-    /// swaying 30 mm and jolting 4 mm sideways: where the path's speed crosses the band in which
-    /// fore-aft and sideways come to be told apart, the trunk's centre moves smoothly: its
-    /// horizontal acceleration, 0.2 s or more from the ends, nowhere exceeds the hips' own
-    /// largest (a step of a millimetre in one frame would be 10 m/s² more; a switch at one
-    /// speed, as first written, gives 36 m/s² against the hips' 11).
+    /// swaying 30 mm and jolting 4 mm sideways: where the walk starts and stops the trunk's
+    /// centre moves smoothly: its horizontal acceleration, 0.2 s or more from the ends, nowhere
+    /// exceeds the hips' own largest (a step of a millimetre in one frame would be 10 m/s² more;
+    /// telling fore-aft from sideways by the path's direction, switched at a speed, as first
+    /// written, gave 36 m/s² against the hips' 11).
     #[test]
     fn the_trunk_centre_has_no_step_where_a_walk_starts_or_stops() {
         let rate = 100.0;
@@ -1332,7 +1307,8 @@ mod tests {
             })
             .collect();
         let share = 0.45;
-        let neck = counter_swaying_neck(&mid, DVec3::Z, 0.5, share, rate);
+        let axis = vec![DVec3::new(0.0, -0.2, 0.0); n];
+        let neck = counter_swaying_neck(&mid, &axis, DVec3::Z, 0.5, share, rate);
         let com: Vec<DVec3> = (0..n)
             .map(|k| mid[k] + (neck[k] - mid[k]) * share)
             .collect();
