@@ -401,6 +401,8 @@ fn per_foot_grf_against_the_plates() {
         "{v:?} {ap:?} {ml:?}"
     );
     assert!(v[1] < 15.2, "{v:?}");
+    // The lateral 90th percentile VALIDATION quotes, 4.4 (set after measuring).
+    assert!(ml[1] < 4.8, "{ml:?}");
 }
 
 /// Issue 26's lateral goal on the corpus: median ≤ 3 % BW (2.96 since 2026-12-25, 11 feet of 7
@@ -908,7 +910,7 @@ fn the_whole_body_not_the_split_holds_the_error() {
 #[test]
 fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
     use glam::DVec3;
-    use locoproof::kinematics::signal::{filter_trajectory, runs, LowPass};
+    use locoproof::kinematics::signal::runs;
     use locoproof::model::pipeline::{HAT_LATERAL_CUTOFF_HZ, HAT_SWAY_OF_HIPS};
     const CANDIDATES_HZ: [f64; 7] = [1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0];
     let corpus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
@@ -983,16 +985,20 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
         if frames.len() < 20 {
             continue;
         }
-        let needed = |i: usize| {
-            let legs: DVec3 = motions
-                .iter()
-                .filter(|s| s.name != "trunk")
-                .map(|s| s.accel_m_s2[i] * s.mass_kg)
-                .sum();
-            (plates[i] - legs).dot(a.right[i])
-        };
+        // Per frame: the sideways force the head-arms-trunk needs (computed once, for every
+        // candidate).
+        let needed: Vec<f64> = (0..n)
+            .map(|i| {
+                let legs: DVec3 = motions
+                    .iter()
+                    .filter(|s| s.name != "trunk")
+                    .map(|s| s.accel_m_s2[i] * s.mass_kg)
+                    .sum();
+                (plates[i] - legs).dot(a.right[i])
+            })
+            .collect();
         let rms_of = |pred: &dyn Fn(usize) -> f64| {
-            let sq: f64 = frames.iter().map(|&i| (pred(i) - needed(i)).powi(2)).sum();
+            let sq: f64 = frames.iter().map(|&i| (pred(i) - needed[i]).powi(2)).sum();
             rms(sq, frames.len()) / (mass * locoproof::dynamics::GRAVITY_M_S2) * 100.0
         };
         // The model before: the centre swaying 0.8 of the hips' sway about their 1.2 s moving
@@ -1010,15 +1016,8 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
         let now = rms_of(&|i| hat.accel_m_s2[i].dot(a.right[i]) * hat.mass_kg);
         let mut errors = [0.0; CANDIDATES_HZ.len()];
         for (e, &cut) in errors.iter_mut().zip(&CANDIDATES_HZ) {
-            let lp = LowPass::new(2, cut, rate).unwrap();
-            let mut smooth = vec![DVec3::NAN; n];
-            for r in runs(n, |i| hips[i].is_finite()) {
-                let mut y = hips[r.clone()].to_vec();
-                if y.len() >= lp.min_len() {
-                    filter_trajectory(&mut y, &lp).unwrap();
-                    smooth[r].copy_from_slice(&y);
-                }
-            }
+            // The order the model's low-pass has (`LowPass::new(2, ..)`, as `low_passed`'s).
+            let smooth = low_passed(hips, cut, rate);
             *e = rms_of(&|i| accel(&smooth, i).dot(a.right[i]) * hat.mass_kg);
         }
         println!(
@@ -1070,5 +1069,7 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
         "{chosen:?}"
     );
     assert_eq!(on_all, HAT_LATERAL_CUTOFF_HZ);
+    // The figures VALIDATION and README quote, 4.7 -> 3.2, a little around (set after measuring).
     assert!(ours < 0.8 * old, "{old:.2} -> {ours:.2}");
+    assert!(old > 4.5 && ours < 3.4, "{old:.2} -> {ours:.2}");
 }
