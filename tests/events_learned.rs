@@ -145,9 +145,14 @@ fn learned_leave_one_lab_out_no_worse_than_best() {
 
 /// Issue 26's goals for events, leave-one-lab-out, over the trials of the data list (each capture
 /// once, each reference it has): the medians over trials of heel-strike and toe-off MAE, ms, and
-/// the share of the reference events missed.
+/// the share of the reference events missed, by the shipped weights.
 fn issue_figures() -> (f64, f64, f64) {
-    let scores = lolo_scores(shipped(), trials());
+    issue_figures_of(shipped())
+}
+
+/// [`issue_figures`] by any weights (their folds detect each trial).
+fn issue_figures_of(weights: &Weights) -> (f64, f64, f64) {
+    let scores = lolo_scores(weights, trials());
     let (hs, to) = per_trial(&scores, |t| [&t.learned_plates, &t.learned_visual]);
     let all = pooled(
         scores
@@ -164,7 +169,9 @@ fn issue_figures() -> (f64, f64, f64) {
 }
 
 /// The toe-off and missed-event goals: median toe-off MAE ≤ 15 ms (12.0 since a capture counts
-/// once), ≤ 2 % of the reference events missed (0.9 %).
+/// once), ≤ 2 % of the reference events missed (0.9 %). Met by the shipped weights, trained on
+/// every second grid sample; not by the same training on every sample or every third
+/// (`the_toe_off_goal_is_met_by_the_shipped_grid_only`).
 #[test]
 fn learned_meets_the_toe_off_and_missed_goals() {
     let (_, to, missed) = issue_figures();
@@ -179,6 +186,33 @@ fn learned_meets_the_toe_off_and_missed_goals() {
 fn learned_reaches_the_issue_goals() {
     let (hs, to, missed) = issue_figures();
     assert!(hs <= 10.0 && to <= 15.0 && missed <= 0.02);
+}
+
+/// How firm the events' medians are: the training program with its options as shipped but for
+/// the stride of its samples (the shipped weights take every second grid sample, a choice made
+/// for speed before any score, never tuned), on every sample and on every third. Measured
+/// 2026-12-25, leave-one-lab-out as always: toe offs 19.6 and 19.9 ms against the shipped 12.0,
+/// heel strikes 15.6 and 15.0 against 16.2, missed 0.9 % on each. The 13 per-trial toe-off MAEs
+/// have a gap between about 12 and 20 ms and the median falls on its edge, so one trial crossing
+/// it (sub_labels' plates: 9.5 shipped, 19.6 on every sample) moves the median by 8 ms, and the
+/// goal of 15 lies inside the gap. Asserted: the toe-off goal is missed on both other grids and
+/// the heel-strike goal on every grid, so the toe-off goal's pass is the shipped draw's, not the
+/// detector's (VALIDATION, learned detector). Also measured once with scratch switches, not
+/// asserted: the other half of the every-second grid, 17.9 / 18.1 ms (HS / TO); an average of 2
+/// or 4 models each trained on a share of every sample (bagging), 16.6 / 17.1 and 18.0 / 19.9;
+/// the samples within 30–200 ms of a label's change weighted 1–4 times, HS 13.5–26.4.
+#[test]
+fn the_toe_off_goal_is_met_by_the_shipped_grid_only() {
+    let base = shipped().options;
+    for stride in [1, 3] {
+        let opts = locoproof::events::learned::TrainOptions { stride, ..base };
+        let w = locoproof::events::train::train(trials(), &opts);
+        let (hs, to, missed) = issue_figures_of(&w);
+        eprintln!("stride {stride}: HS {hs:.1} ms, TO {to:.1} ms, missed {missed:.3}");
+        assert!(to > 15.0, "stride {stride}: toe-off median {to:.1} ms");
+        assert!(hs > 10.0, "stride {stride}: heel-strike median {hs:.1} ms");
+        assert!(missed <= 0.02, "stride {stride}: missed {missed:.3}");
+    }
 }
 
 /// A capture counts once in the training and its scores: newwalk and TYPE-2a (c3d.org's sample
