@@ -43,6 +43,10 @@ struct Foot {
     bw_percent: [f64; 3],
     /// Vertical RMS over single-support and over double-support frames, % BW (NaN: none).
     vertical_single_double: [f64; 2],
+    /// The error this foot would keep with a perfect double support: its single-support frames'
+    /// squared errors over all its frames (vertical, fore-aft, lateral RMS, % BW). There the
+    /// foot's force is the whole body's, which no split of it changes.
+    single_support_floor: [f64; 3],
     /// Vertical RMS of the two feet's sum against the plates' sum, over this foot's frames where
     /// every foot down is measured (the whole body's error, apart from the split), % BW.
     vertical_total: f64,
@@ -134,7 +138,7 @@ fn feet_of(name: &str, sample: Sample, a: &Analysis, est: &Estimate) -> Vec<Foot
             &a.events.right,
         ),
     ] {
-        let (mut acc, mut n) = ([0.0; 3], 0usize);
+        let (mut acc, mut floor, mut n) = ([0.0; 3], [0.0; 3], 0usize);
         let (mut sd, mut nsd) = ([0.0; 2], [0usize; 2]);
         let (mut tot, mut ntot) = (0.0, 0usize);
         for i in 0..e.len().min(a.right.len()) {
@@ -148,6 +152,11 @@ fn feet_of(name: &str, sample: Sample, a: &Analysis, est: &Estimate) -> Vec<Foot
             }
             n += 1;
             let k = usize::from(est.double_support[i]);
+            if k == 0 {
+                for (c, axis) in [up, prog, z].iter().enumerate() {
+                    floor[c] += d.dot(*axis).powi(2);
+                }
+            }
             sd[k] += d.dot(up).powi(2);
             nsd[k] += 1;
             if m.all_measured(&a.contacts, i) {
@@ -169,6 +178,7 @@ fn feet_of(name: &str, sample: Sample, a: &Analysis, est: &Estimate) -> Vec<Foot
             frames: n,
             bw_percent: acc.map(|s| rms(s, n) / bw * 100.0),
             vertical_single_double: [0, 1].map(|k| rms(sd[k], nsd[k]) / bw * 100.0),
+            single_support_floor: floor.map(|s| rms(s, n) / bw * 100.0),
             vertical_total: rms(tot, ntot) / bw * 100.0,
             fore_ratio_errors: fore_ratio_errors(a, e, me, cov, ev),
         });
@@ -441,6 +451,67 @@ fn per_foot_grf_meets_the_issues_goals() {
     eprintln!("median lateral {:.3}", ml[0]);
     assert!(ml[0] <= 3.0, "median lateral {:.1} % BW", ml[0]);
     assert!(v[1] <= 8.0, "90th percentile vertical {:.1} % BW", v[1]);
+}
+
+/// What a perfect double support would leave (issue 26's GRF goals): in single support a foot's
+/// force is the whole body's (its m·a from the markers), the same by every method, so were every
+/// double-support frame exact each corpus foot would keep its single-support frames' error (their
+/// squared errors over all its frames). Measured 2026-12-25 over the 11 corpus feet (out of
+/// sample: the floor does not depend on the split): vertical median 5.02 % BW, 90th percentile
+/// 11.4 (sub_labels 11.4 / 11.6, type1 8.0), fore-aft median 3.1, against the goals 5, 8 and 4;
+/// by every frame the estimate errs 9.4, 14.7 and 5.2. So the vertical 90th percentile is out of
+/// reach of any double support (only a better whole-body force in single support can lower it),
+/// the vertical median sits at the goal, and the fore-aft goal is within reach of a better double
+/// support: most of both medians' error is in double support. Asserted (bounds set after
+/// measuring): p90 vertical floor > 8, median vertical floor within 4.5–5.5, median fore-aft
+/// floor < 4; the floor the same by every method.
+#[test]
+fn what_a_perfect_double_support_would_leave() {
+    let corpus = of(feet(), Sample::Corpus);
+    if corpus.is_empty() {
+        eprintln!("the corpus is not on this machine");
+        return;
+    }
+    for f in &corpus {
+        eprintln!(
+            "{:58} {:5} floor v {:5.1} ap {:5.1} ml {:5.1} | every frame v {:5.1} ap {:5.1}",
+            f.trial,
+            f.side,
+            f.single_support_floor[0],
+            f.single_support_floor[1],
+            f.single_support_floor[2],
+            f.bw_percent[0],
+            f.bw_percent[1]
+        );
+    }
+    let axis =
+        |c: usize| -> Vec<f64> { corpus.iter().map(|f| f.single_support_floor[c]).collect() };
+    let (v, ap) = (axis(0), axis(1));
+    let (v50, v90, ap50) = (
+        percentile(&v, 50.0),
+        percentile(&v, 90.0),
+        percentile(&ap, 50.0),
+    );
+    eprintln!(
+        "corpus floor: vertical median {v50:.2}, p90 {v90:.2}; fore-aft median {ap50:.2} % BW"
+    );
+    assert!(v90 > 8.0, "vertical p90 floor {v90:.2}");
+    assert!((4.5..5.5).contains(&v50), "vertical median floor {v50:.2}");
+    assert!(ap50 < 4.0, "fore-aft median floor {ap50:.2}");
+    for m in METHODS {
+        let other = of(by_method(m), Sample::Corpus);
+        assert_eq!(other.len(), corpus.len(), "{m:?}");
+        for (a, b) in other.iter().zip(&corpus) {
+            for c in 0..3 {
+                assert!(
+                    (a.single_support_floor[c] - b.single_support_floor[c]).abs() < 1e-9,
+                    "{m:?} {} {}",
+                    a.trial,
+                    a.side
+                );
+            }
+        }
+    }
 }
 
 /// The `blend` double support (the default since 2026-12-25) against `smooth` (the default
