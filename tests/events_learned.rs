@@ -195,9 +195,10 @@ fn learned_reaches_the_issue_goals() {
 /// heel strikes 15.6 and 15.0 against 16.2, missed 0.9 % on each. The 13 per-trial toe-off MAEs
 /// have a gap between about 12 and 20 ms and the median falls on its edge, so one trial crossing
 /// it (sub_labels' plates: 9.5 shipped, 19.6 on every sample) moves the median by 8 ms, and the
-/// goal of 15 lies inside the gap. Asserted: the toe-off goal is missed on both other grids and
-/// the heel-strike goal on every grid, so the toe-off goal's pass is the shipped draw's, not the
-/// detector's (VALIDATION, learned detector). Also measured once with scratch switches, not
+/// goal of 15 lies inside the gap. Asserted: both other grids miss the toe-off goal and the
+/// heel-strike goal (the shipped grid misses the latter too: `learned_reaches_the_issue_goals`,
+/// ignored), so the toe-off goal's pass is the shipped draw's, not the detector's (VALIDATION,
+/// learned detector). Also measured once with scratch switches, not
 /// asserted: the other half of the every-second grid, 17.9 / 18.1 ms (HS / TO); an average of 2
 /// or 4 models each trained on a share of every sample (bagging), 16.6 / 17.1 and 18.0 / 19.9;
 /// the samples within 30–200 ms of a label's change weighted 1–4 times, HS 13.5–26.4.
