@@ -596,12 +596,15 @@ pub fn estimate_grf_with_pivot(
                     assumed_cop(rh[i], rt[i], sr, floor, up),
                 );
                 // The pivot above the centre of mass, and the fore-aft direction: the pelvis's
-                // forward (a turn's, a treadmill's), square to its right axis.
-                let c = com.get(i).copied().unwrap_or(DVec3::NAN);
-                let pivot = c + up * (pivot_above_com * (c.dot(up) - floor));
-                let forward = right
-                    .get(i)
-                    .map_or(DVec3::NAN, |r| up.cross(*r).normalize_or(DVec3::NAN));
+                // forward (a turn's, a treadmill's), square to its right axis; read by `pivot`
+                // only (`right` is empty for the other methods).
+                let (pivot, forward) = match (com.get(i), right.get(i)) {
+                    (Some(&c), Some(r)) => (
+                        c + up * (pivot_above_com * (c.dot(up) - floor)),
+                        up.cross(*r).normalize_or(DVec3::NAN),
+                    ),
+                    _ => (DVec3::NAN, DVec3::NAN),
+                };
                 let (fl, fr, unbalanced) = share_double_support(
                     f,
                     m,
