@@ -1007,10 +1007,114 @@ fn the_whole_body_not_the_split_holds_the_error() {
 /// (median) and 7.5 → 4.4 (90th percentile): `per_foot_grf_against_the_plates`.
 #[test]
 fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
-    use glam::DVec3;
-    use locoproof::kinematics::signal::runs;
-    use locoproof::model::pipeline::{HAT_LATERAL_CUTOFF_HZ, HAT_SWAY_OF_HIPS};
+    use locoproof::model::pipeline::HAT_LATERAL_CUTOFF_HZ;
     const CANDIDATES_HZ: [f64; 7] = [1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0];
+    // The order the model's low-pass has (`LowPass::new(2, ..)`, as `low_passed`'s).
+    let Some(c) =
+        head_arms_trunk_leave_one_lab_out(Along::Sideways, &CANDIDATES_HZ, &|hips, cut, rate| {
+            low_passed(hips, cut, rate)
+        })
+    else {
+        return;
+    };
+    // The folds agree within a band, and the default is the choice on every lab.
+    assert!(
+        c.chosen.iter().all(|&c| (1.0..=2.0).contains(&c)),
+        "{:?}",
+        c.chosen
+    );
+    assert_eq!(c.on_all, HAT_LATERAL_CUTOFF_HZ);
+    // The figures VALIDATION and README quote, 4.7 -> 3.2, a little around (set after measuring).
+    let (old, ours) = (c.before, c.ours);
+    assert!(ours < 0.8 * old, "{old:.2} -> {ours:.2}");
+    assert!(old > 4.5 && ours < 3.4, "{old:.2} -> {ours:.2}");
+}
+
+/// Fore-aft, a sway gain chosen on the plates the same way gains nothing: the fore-aft force a
+/// lower-body set's head-arms-trunk needs (as in
+/// [`the_head_arms_trunk_sways_as_the_hips_low_passed`], along the progression) against its mass
+/// times the acceleration of the hips' path plus a gain of their sway about it, the gain chosen
+/// leave-one-lab-out among 0.3–1.2. Measured 2026-12-25 on the same 8 trials of 7 labs: the
+/// folds chose 0.5–0.7 (subject01, walking2 and newwalk stripped of their upper body and
+/// Innovative Sports prefer 0.5–0.6, Codamotion, TYPE-3 and type1 0.8–1.0, gait-pig-nz none:
+/// 0.6–1.0 within 0.05), out of sample median 4.2 → 4.3 % BW against the model's
+/// 0.8 (`pipeline::HAT_SWAY_OF_HIPS`, measured on full-body captures' trunk markers, not on
+/// plates), which stays.
+#[test]
+fn a_fore_aft_sway_gain_chosen_on_the_plates_gains_nothing() {
+    const GAINS: [f64; 9] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2];
+    let Some(c) = head_arms_trunk_leave_one_lab_out(Along::Forward, &GAINS, &|hips, gain, rate| {
+        swaying(hips, gain, rate)
+    }) else {
+        return;
+    };
+    assert!(
+        c.ours >= 0.97 * c.before,
+        "{:.2} -> {:.2}",
+        c.before,
+        c.ours
+    );
+    // The folds' choices, a band below the full-body captures' 0.8 (bounds set after measuring).
+    assert!(
+        c.chosen.iter().all(|&g| (0.4..=0.8).contains(&g)),
+        "{:?}",
+        c.chosen
+    );
+}
+
+/// A head-arms-trunk centre's path from the hips' centre, a candidate and the rate (Hz).
+type HatModel = dyn Fn(&[glam::DVec3], f64, f64) -> Vec<glam::DVec3>;
+
+/// The axis a head-arms-trunk model is scored along.
+#[derive(Clone, Copy)]
+enum Along {
+    /// The trial's progression.
+    Forward,
+    /// The frame's right.
+    Sideways,
+}
+
+/// What [`head_arms_trunk_leave_one_lab_out`] found: the candidate each fold chose (one per
+/// lab), the one all labs choose, and the out-of-sample median error of the folds' choices
+/// against the model's before (a sway of [`pipeline::HAT_SWAY_OF_HIPS`] about the hips' path), %
+/// BW.
+struct HatChoice {
+    chosen: Vec<f64>,
+    on_all: f64,
+    before: f64,
+    ours: f64,
+}
+
+/// The hips' `hips` centre swaying `gain` of their sway about their 1.2 s moving average (their
+/// path), the window shortened alike on both sides near a run's ends.
+fn swaying(hips: &[glam::DVec3], gain: f64, rate_hz: f64) -> Vec<glam::DVec3> {
+    use glam::DVec3;
+    let n = hips.len();
+    let half = (0.6 * rate_hz).round() as usize;
+    let mut out = vec![DVec3::NAN; n];
+    for r in locoproof::kinematics::signal::runs(n, |i| hips[i].is_finite()) {
+        for k in r.clone() {
+            let h = half.min(k - r.start).min(r.end - 1 - k);
+            let path = hips[k - h..=k + h].iter().sum::<DVec3>() / (2 * h + 1) as f64;
+            out[k] = path + (hips[k] - path) * gain;
+        }
+    }
+    out
+}
+
+/// On every lower-body set with plates (the corpus' and subject01, walking2 and newwalk without
+/// their upper-body markers), over the frames where every foot down is measured: the force along
+/// `along` the head-arms-trunk needs (the plates' total low-passed at the kinematics' cut-off,
+/// less the legs' m·a) against its mass times the acceleration of `model(hips, candidate, rate)`
+/// for each of `candidates`, RMS % BW; each lab's trials scored by the candidate with the lowest
+/// median over the other labs'. None (said on stderr) with fewer than 4 labs.
+fn head_arms_trunk_leave_one_lab_out(
+    along: Along,
+    candidates: &[f64],
+    model: &HatModel,
+) -> Option<HatChoice> {
+    use glam::DVec3;
+    use locoproof::model::pipeline::HAT_SWAY_OF_HIPS;
     let corpus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/gait-corpus/c3d");
     let mut cases: Vec<(String, PathBuf, Option<PathBuf>, Vec<&str>)> = vec![
         (
@@ -1038,7 +1142,7 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
         }
     }
     // Per trial: its lab, the model's error before, and each candidate's.
-    let mut rows: Vec<(String, f64, [f64; CANDIDATES_HZ.len()])> = Vec::new();
+    let mut rows: Vec<(String, f64, Vec<f64>)> = Vec::new();
     let mut motions_seen = std::collections::HashSet::new();
     for (name, path, grf, upper) in cases {
         let Ok(mut t) = io::open_capture(&path, grf.as_deref(), &OpenOptions::default()) else {
@@ -1083,8 +1187,12 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
         if frames.len() < 20 {
             continue;
         }
-        // Per frame: the sideways force the head-arms-trunk needs (computed once, for every
-        // candidate).
+        let axis = |i: usize| match along {
+            Along::Forward => a.progression,
+            Along::Sideways => a.right[i],
+        };
+        // Per frame: the force along the axis the head-arms-trunk needs (computed once, for
+        // every candidate).
         let needed: Vec<f64> = (0..n)
             .map(|i| {
                 let legs: DVec3 = motions
@@ -1092,36 +1200,31 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
                     .filter(|s| s.name != "trunk")
                     .map(|s| s.accel_m_s2[i] * s.mass_kg)
                     .sum();
-                (plates[i] - legs).dot(a.right[i])
+                (plates[i] - legs).dot(axis(i))
             })
             .collect();
         let rms_of = |pred: &dyn Fn(usize) -> f64| {
             let sq: f64 = frames.iter().map(|&i| (pred(i) - needed[i]).powi(2)).sum();
             rms(sq, frames.len()) / (mass * locoproof::dynamics::GRAVITY_M_S2) * 100.0
         };
-        // The model before: the centre swaying 0.8 of the hips' sway about their 1.2 s moving
-        // average (the hips' path), the window shortened alike on both sides near a run's ends.
-        let half = (0.6 * rate).round() as usize;
-        let mut swaying = vec![DVec3::NAN; n];
-        for r in runs(n, |i| hips[i].is_finite()) {
-            for k in r.clone() {
-                let h = half.min(k - r.start).min(r.end - 1 - k);
-                let path = hips[k - h..=k + h].iter().sum::<DVec3>() / (2 * h + 1) as f64;
-                swaying[k] = path + (hips[k] - path) * HAT_SWAY_OF_HIPS;
-            }
-        }
-        let before = rms_of(&|i| accel(&swaying, i).dot(a.right[i]) * hat.mass_kg);
-        let now = rms_of(&|i| hat.accel_m_s2[i].dot(a.right[i]) * hat.mass_kg);
-        let mut errors = [0.0; CANDIDATES_HZ.len()];
-        for (e, &cut) in errors.iter_mut().zip(&CANDIDATES_HZ) {
-            // The order the model's low-pass has (`LowPass::new(2, ..)`, as `low_passed`'s).
-            let smooth = low_passed(hips, cut, rate);
-            *e = rms_of(&|i| accel(&smooth, i).dot(a.right[i]) * hat.mass_kg);
-        }
+        // The model before: the centre swaying 0.8 of the hips' sway about their path.
+        let sway = swaying(hips, HAT_SWAY_OF_HIPS, rate);
+        let before = rms_of(&|i| accel(&sway, i).dot(axis(i)) * hat.mass_kg);
+        let now = rms_of(&|i| hat.accel_m_s2[i].dot(axis(i)) * hat.mass_kg);
+        let errors: Vec<f64> = candidates
+            .iter()
+            .map(|&c| {
+                let x = model(hips, c, rate);
+                rms_of(&|i| accel(&x, i).dot(axis(i)) * hat.mass_kg)
+            })
+            .collect();
         println!(
-            "{name:58} {:>4} frames: before {before:.1}, now {now:.1}, by cut-off {:?} % BW",
+            "{name:58} {:>4} frames: before {before:.1}, now {now:.1}, by candidate {:?} % BW",
             frames.len(),
-            errors.map(|e| (e * 10.0).round() / 10.0)
+            errors
+                .iter()
+                .map(|e| (e * 10.0).round() / 10.0)
+                .collect::<Vec<_>>()
         );
         rows.push((lab_of(&name), before, errors));
     }
@@ -1130,8 +1233,8 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
         let n = v.len();
         (v[(n - 1) / 2] + v[n / 2]) / 2.0
     };
-    let choose = |rows: &[&(String, f64, [f64; CANDIDATES_HZ.len()])]| {
-        (0..CANDIDATES_HZ.len())
+    let choose = |rows: &[&(String, f64, Vec<f64>)]| {
+        (0..candidates.len())
             .min_by(|&x, &y| {
                 let m = |c: usize| median(rows.iter().map(|r| r.2[c]).collect());
                 m(x).total_cmp(&m(y))
@@ -1143,33 +1246,30 @@ fn the_head_arms_trunk_sways_as_the_hips_low_passed() {
     for lab in &labs {
         let others: Vec<_> = rows.iter().filter(|r| &r.0 != *lab).collect();
         let c = choose(&others);
-        chosen.push(CANDIDATES_HZ[c]);
+        chosen.push(candidates[c]);
         for r in rows.iter().filter(|r| &r.0 == *lab) {
             ours.push(r.2[c]);
             old.push(r.1);
         }
     }
     let all: Vec<_> = rows.iter().collect();
-    let on_all = CANDIDATES_HZ[choose(&all)];
+    let on_all = candidates[choose(&all)];
     let (ours, old) = (median(ours), median(old));
     println!(
-        "{} trials of {} labs; chosen per fold {chosen:?} Hz, on all {on_all} Hz; out of sample median {old:.1} -> {ours:.1} % BW",
+        "{} trials of {} labs; chosen per fold {chosen:?}, on all {on_all}; out of sample median {old:.1} -> {ours:.1} % BW",
         rows.len(),
         labs.len()
     );
     if labs.len() < 4 {
         eprintln!("too few labs beside the clone for the choice");
-        return;
+        return None;
     }
-    // The folds agree within a band, and the default is the choice on every lab.
-    assert!(
-        chosen.iter().all(|&c| (1.0..=2.0).contains(&c)),
-        "{chosen:?}"
-    );
-    assert_eq!(on_all, HAT_LATERAL_CUTOFF_HZ);
-    // The figures VALIDATION and README quote, 4.7 -> 3.2, a little around (set after measuring).
-    assert!(ours < 0.8 * old, "{old:.2} -> {ours:.2}");
-    assert!(old > 4.5 && ours < 3.4, "{old:.2} -> {ours:.2}");
+    Some(HatChoice {
+        chosen,
+        on_all,
+        before: old,
+        ours,
+    })
 }
 
 /// The heights of the virtual pivot tried, as fractions of the centre of mass's height above the

@@ -681,6 +681,11 @@ fn the_model_is_its_motion_with_a_body() {
 /// Adelaide clips, OpenSim's subject01, walking2 and Hamner, c3d.org's sub_labels, a Helen Hayes
 /// sample (three files of one capture, counted once) and EVaRT; those not beside the clone are
 /// skipped. The lower-body sets this constant is for are not among them.
+///
+/// Vertically the trunk's centre follows the hips one to one (the slope of its vertical
+/// acceleration on the hips' is 0.77–1.09, median 1.00 over the same 18 captures, measured
+/// 2026-12-25): a lower-body set's head-arms-trunk rides at the hips' height, and a vertical gain
+/// like the fore-aft one has nothing to stand on.
 #[test]
 fn the_trunk_sways_less_than_the_hips() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -717,7 +722,7 @@ fn the_trunk_sways_less_than_the_hips() {
             shared.join(format!("bvh-locomotion/{clip}.bvh"))
         });
     }
-    let mut slopes = Vec::new();
+    let (mut slopes, mut vertical) = (Vec::new(), Vec::new());
     for f in files.iter().filter(|f| f.exists()) {
         let t = io::open(f, &OpenOptions::default()).unwrap();
         let m = pipeline::build(&t, &ModelOptions::default()).unwrap();
@@ -740,24 +745,36 @@ fn the_trunk_sways_less_than_the_hips() {
             .com_from_proximal;
         let up = t.vertical_axis.unit();
         let rate = t.point_rate_hz;
-        let horizontal_accel = |x: &dyn Fn(usize) -> glam::DVec3, i: usize| {
-            let a = (x(i + 1) - x(i) * 2.0 + x(i - 1)) * rate * rate;
-            a - up * a.dot(up)
+        let accel = |x: &dyn Fn(usize) -> glam::DVec3, i: usize| {
+            (x(i + 1) - x(i) * 2.0 + x(i - 1)) * rate * rate
         };
         let com = |i: usize| hips[i] + (neck[i] - hips[i]) * share;
         let hip = |i: usize| hips[i];
-        let (mut xy, mut xx) = (0.0, 0.0);
+        // Horizontal and vertical: the slope of the trunk centre's acceleration on the hips'.
+        let (mut xy, mut xx) = ([0.0; 2], [0.0; 2]);
         for i in 1..hips.len() - 1 {
-            let (a, b) = (horizontal_accel(&hip, i), horizontal_accel(&com, i));
+            let (a, b) = (accel(&hip, i), accel(&com, i));
             if a.is_finite() && b.is_finite() {
-                xy += a.dot(b);
-                xx += a.length_squared();
+                let (av, bv) = (up * a.dot(up), up * b.dot(up));
+                for (k, (a, b)) in [(a - av, b - bv), (av, bv)].into_iter().enumerate() {
+                    xy[k] += a.dot(b);
+                    xx[k] += a.length_squared();
+                }
             }
         }
-        let k = xy / xx;
-        eprintln!("{}: trunk sway / hips' sway {k:.3}", f.display());
+        let [k, kv] = [0, 1].map(|c| xy[c] / xx[c]);
+        eprintln!(
+            "{}: trunk sway / hips' sway {k:.3}, vertically {kv:.3}",
+            f.display()
+        );
         assert!(k.is_finite() && k < 1.0, "{}: {k}", f.display());
+        assert!(
+            (0.7..1.15).contains(&kv),
+            "{}: vertically {kv}",
+            f.display()
+        );
         slopes.push(k);
+        vertical.push(kv);
     }
     assert!(slopes.len() >= 8, "{} captures", slopes.len());
     slopes.sort_by(f64::total_cmp);
@@ -767,6 +784,13 @@ fn the_trunk_sways_less_than_the_hips() {
     assert!(
         (median - pipeline::HAT_SWAY_OF_HIPS).abs() <= 0.05,
         "median {median:.3}"
+    );
+    vertical.sort_by(f64::total_cmp);
+    let median_vertical = (vertical[(n - 1) / 2] + vertical[n / 2]) / 2.0;
+    eprintln!("vertically: median {median_vertical:.3}");
+    assert!(
+        (median_vertical - 1.0).abs() <= 0.03,
+        "vertically {median_vertical:.3}"
     );
 }
 
