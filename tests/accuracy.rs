@@ -1391,3 +1391,48 @@ fn the_virtual_pivot_chosen_leave_one_lab_out() {
     );
     assert!(percentile(&scored, 90.0) < 6.4);
 }
+
+/// Every plate of the repository's and the corpus' trials keeps time with the force the motion
+/// needs (`verdict::plates::lag_check`: over each plate's single supports, no lag within ±0.15 s
+/// beyond 50 ms, or three frames, leaves less than half the vertical error unshifted), but
+/// sub_labels' fp2. It leads the motion by 117 ms (seven frames at 60 Hz): there it agrees to
+/// 4.6 % BW against 14.9 unshifted, a share of 0.31. Its lab's events sit on that plate's
+/// onsets (the left foot strike at 1.041 s is fp2's), so they lead the markers too. The other
+/// plates' lowest shares, measured 2026-12-25 after the bound and the share were set a priori:
+/// TYPE-3 0.79 (its fp2, a foot partly off it, errs 42 % BW unshifted, 33 at 100 ms), gait-pig-nz
+/// 0.91, every other trial above 1 (no lag beyond the bound does better than none); the margin
+/// below is set after measuring.
+#[test]
+fn the_plates_keep_time_with_the_motion_but_one() {
+    use locoproof::dynamics::analysis::Status;
+    use locoproof::dynamics::verdict::CheckId;
+    let mut checked = 0;
+    each_analysed_trial(|name, _sample, a| {
+        let Some(c) = a
+            .validation
+            .checks
+            .iter()
+            .find(|c| c.id == CheckId::PlatesKeepTimeWithTheMotion)
+        else {
+            assert!(a.measured.is_none(), "{name}: plates, not checked for time");
+            return;
+        };
+        println!("{name:58} {:?} {:?}: {}", c.status, c.value, c.detail);
+        if c.status == Status::CannotJudge {
+            return;
+        }
+        checked += 1;
+        if name.contains("sub_labels") {
+            assert_eq!(c.status, Status::Fail, "{name}: {}", c.detail);
+            assert!(c.detail.contains("fp2's force leads"), "{}", c.detail);
+            assert!(!c.detail.contains("fp1"), "{}", c.detail);
+            let said = |ms: u32| c.detail.contains(&format!("leads the motion's by {ms} ms"));
+            assert!((100..=130).any(said), "{}", c.detail);
+            assert!(c.value.unwrap() < 0.4, "{:?}", c.value);
+        } else {
+            assert_eq!(c.status, Status::Pass, "{name}: {}", c.detail);
+            assert!(c.value.unwrap() > 0.75, "{name}: {:?}", c.value);
+        }
+    });
+    assert!(checked >= 3, "{checked} trials' plates checked for time");
+}

@@ -6,7 +6,9 @@
 //! - fp1 cut in two across the right foot (its heel half and its toe half, each sample's force
 //!   on the half that holds the centre of pressure): the stance over two plates is measured, their
 //!   sum, the same as on the whole plate, and it names both plates;
-//! - the toe half reading nothing (a dead plate): the stance is not measured.
+//! - the toe half reading nothing (a dead plate): the stance is not measured;
+//! - both plates' series moved in time against the cameras (an analog offset): the plates are
+//!   out of step with the motion, and the analysis cannot be trusted against them.
 
 mod common;
 
@@ -415,4 +417,58 @@ fn analyze_takes_the_plate_choices_of_the_session_beside_the_trial() {
         "{chosen}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// walking2 with every plate's series moved by `shift_s` against the cameras (positive: later).
+fn shifted(t: &Trial, shift_s: f64) -> Trial {
+    let mut t = t.clone();
+    for g in &mut t.ground_reactions {
+        g.first_time_s += shift_s;
+    }
+    t
+}
+
+/// The plates keep time with the motion on walking2 as captured and moved by a camera frame
+/// either way; moved by 0.1 s they lead or trail it, the check says which and by how much, and
+/// the verdict cannot be given (the analysis cannot be trusted against them). What it finds in
+/// the wild: `accuracy::the_plates_keep_time_with_the_motion_but_one`.
+#[test]
+fn plates_out_of_step_with_the_motion_are_not_trusted() {
+    use locoproof::dynamics::analysis::{Status, Verdict};
+    use locoproof::dynamics::verdict::CheckId;
+    let t = walking2();
+    let frame_s = 1.0 / t.point_rate_hz;
+    let check = |a: &Analysis| {
+        a.validation
+            .checks
+            .iter()
+            .find(|c| c.id == CheckId::PlatesKeepTimeWithTheMotion)
+            .cloned()
+            .expect("the plates' timing checked")
+    };
+    for shift_s in [0.0, frame_s, -frame_s] {
+        let a = analyse(&shifted(&t, shift_s));
+        let c = check(&a);
+        assert_eq!(c.status, Status::Pass, "{shift_s} s: {}", c.detail);
+        // The error a lag beyond the bound leaves, as a share of the unshifted: none is better.
+        assert!(c.value.unwrap() >= 0.95, "{shift_s} s: {:?}", c.value);
+    }
+    assert_eq!(analyse(&t).validation.verdict, Verdict::Valid);
+    for (shift_s, word) in [(-0.1, "leads"), (0.1, "trails")] {
+        let a = analyse(&shifted(&t, shift_s));
+        let c = check(&a);
+        assert_eq!(c.status, Status::Fail, "{shift_s} s: {}", c.detail);
+        assert!(c.value.unwrap() < 0.5, "{shift_s} s: {:?}", c.value);
+        let said = |ms: u32| {
+            c.detail
+                .contains(&format!("{word} the motion's by {ms} ms"))
+        };
+        assert!((90..=110).any(said), "{}", c.detail);
+        assert_eq!(
+            a.validation.verdict,
+            Verdict::CannotJudge,
+            "{shift_s} s: {:?}",
+            a.validation.reasons
+        );
+    }
 }

@@ -35,6 +35,7 @@ pub enum CheckId {
     PlatesMatchTheEvents,
     TotalGrfVsPlates,
     BodyWeightVsPlates,
+    PlatesKeepTimeWithTheMotion,
 }
 
 /// What a check is about: the kind of evidence it reads.
@@ -50,7 +51,7 @@ pub enum Family {
 }
 
 impl CheckId {
-    pub const ALL: [CheckId; 25] = [
+    pub const ALL: [CheckId; 26] = [
         CheckId::GroundOnlyPushes,
         CheckId::StanceFootOnFloor,
         CheckId::StanceFootStill,
@@ -76,6 +77,7 @@ impl CheckId {
         CheckId::PlatesMatchTheEvents,
         CheckId::TotalGrfVsPlates,
         CheckId::BodyWeightVsPlates,
+        CheckId::PlatesKeepTimeWithTheMotion,
     ];
 
     /// The identifier as the JSON writes it.
@@ -106,6 +108,7 @@ impl CheckId {
             CheckId::PlatesMatchTheEvents => "plates_match_the_events",
             CheckId::TotalGrfVsPlates => "total_grf_vs_plates",
             CheckId::BodyWeightVsPlates => "body_weight_vs_plates",
+            CheckId::PlatesKeepTimeWithTheMotion => "plates_keep_time_with_the_motion",
         }
     }
 
@@ -151,9 +154,11 @@ impl CheckId {
             | Cadence
             | VerticalPeakRunning
             | StanceShareRunning => Family::Literature,
-            PlatesUnderTheirFoot | PlatesMatchTheEvents | TotalGrfVsPlates | BodyWeightVsPlates => {
-                Family::Plates
-            }
+            PlatesUnderTheirFoot
+            | PlatesMatchTheEvents
+            | TotalGrfVsPlates
+            | BodyWeightVsPlates
+            | PlatesKeepTimeWithTheMotion => Family::Plates,
         }
     }
 

@@ -11,6 +11,23 @@ use crate::trial::Side;
 /// The bound on the whole-body ground reaction's RMS error against the plates, BW.
 pub const TOTAL_RMS_BW: f64 = 0.10;
 
+/// How far in time a plate's force may lie from the motion's before the plate is out of step
+/// with it, s (or [`LAG_BOUND_FRAMES`] frames, whichever is longer). Set a priori: a capture
+/// system's cameras and plates share a clock to within a frame, and the analysis' low-pass and
+/// differences are centred (they shift nothing); a sixth of the 6 Hz cut-off's period (28 ms)
+/// and a frame or two of the estimate's own shape errors stay inside it.
+pub const LAG_BOUND_S: f64 = 0.05;
+
+/// The lag bound in frames, for slow cameras (three frames: 50 ms at 60 Hz).
+pub const LAG_BOUND_FRAMES: f64 = 3.0;
+
+/// The lags tried, s either way: beyond the bound by three times.
+const LAG_SEARCH_S: f64 = 0.15;
+
+/// A plate is out of step only if a lag beyond the bound leaves less than this share of the
+/// motion's error against it unshifted: a timing offset, not a shape the estimate misses.
+const LAG_GAIN: f64 = 0.5;
+
 /// The plates: each contact within a stance of its foot, the RMS over the frames they measure,
 /// and the body weight they weigh.
 pub(super) fn plate_checks(inp: &Input) -> Vec<Check> {
@@ -18,6 +35,7 @@ pub(super) fn plate_checks(inp: &Input) -> Vec<Check> {
     if let Some(m) = inp.measured {
         out.extend(contacts_checks(inp, m));
         out.push(total_check(inp, m));
+        out.push(lag_check(inp, m));
     }
     if let Some(kg) = inp.plates_mass_kg {
         out.push(weight_check(inp, kg));
@@ -149,6 +167,121 @@ fn total_check(inp: &Input, m: &FeetGrf) -> Check {
     c.frames.clear();
     c.frame_count = count;
     c
+}
+
+/// Each plate's force against the motion's in time: over the frames where the motion has one
+/// foot alone down during the plate's contact under that foot, the vertical force the motion
+/// needs against that foot's force from the plates shifted by each lag within
+/// ±[`LAG_SEARCH_S`]. A plate that agrees at some lag beyond the bound more than twice as well
+/// as unshifted (the error it leaves under [`LAG_GAIN`] of the unshifted) leads or trails the
+/// motion: its analog channels are out of step with the cameras (an offset the capture's export
+/// carried, a plate on its own clock), and the analysis cannot be trusted against it. A foot
+/// partly off its plate errs at every lag alike, and passes.
+fn lag_check(inp: &Input, m: &FeetGrf) -> Check {
+    let bound_s = LAG_BOUND_S.max(LAG_BOUND_FRAMES / inp.rate_hz);
+    let mut b = Builder::new(
+        CheckId::PlatesKeepTimeWithTheMotion,
+        "each plate's force keeps time with the force the motion needs (its single supports, the best of the lags within ±0.15 s)",
+        &format!(
+            "no lag beyond {:.0} ms leaves less than half the unshifted error (the share it leaves > {LAG_GAIN})",
+            bound_s * 1000.0
+        ),
+        "physics: the plate and the cameras see one motion at one time (a shared clock within a frame; the analysis' filters are centred)",
+        false,
+    )
+    .role(Role::Trust);
+    let n = inp
+        .times
+        .len()
+        .min(inp.total_force_n.len())
+        .min(m.left.len());
+    let known = inp.span(true);
+    let up = inp.up;
+    // Each foot's force from the plates, per frame (zero off them): where the motion has that
+    // foot alone down, the whole body's. Not only over the stances the plates measure
+    // completely: a plate far out of step leaves no stance measured.
+    let foot = |side: Side| -> Vec<f64> {
+        let f = if side == Side::Left {
+            &m.left
+        } else {
+            &m.right
+        };
+        f.iter().take(n).map(|v| v.dot(up)).collect()
+    };
+    let feet = [foot(Side::Left), foot(Side::Right)];
+    let mut names: Vec<&str> = m.contacts.iter().map(|c| c.series.as_str()).collect();
+    names.sort_unstable();
+    names.dedup();
+    let reach = (LAG_SEARCH_S * inp.rate_hz).round() as i64;
+    // The first lag beyond the bound, frames.
+    let reach_min = (bound_s * inp.rate_hz + 1e-9).floor() as i64 + 1;
+    for name in names {
+        // The frames where the motion has one foot alone down, during this plate's contact
+        // under that foot.
+        let frames: Vec<(usize, usize)> = (known.start..known.end.min(n))
+            .filter_map(|i| {
+                let t = inp.times[i];
+                let (l, r) = (
+                    inp.contacts.left[i].is_some(),
+                    inp.contacts.right[i].is_some(),
+                );
+                if l == r || !inp.total_force_n[i].is_finite() {
+                    return None;
+                }
+                let side = if l { Side::Left } else { Side::Right };
+                m.contacts
+                    .iter()
+                    .any(|c| {
+                        c.series == name
+                            && c.side == Some(side)
+                            && (c.start_s..=c.end_s).contains(&t)
+                    })
+                    .then_some((i, usize::from(side == Side::Right)))
+            })
+            .collect();
+        if (frames.len() as f64) < 0.2 * inp.rate_hz {
+            continue;
+        }
+        // RMS of the motion's force at frame i against the plates' at i − k, over the frames
+        // that have a partner (at least 80 % of them).
+        let rms_at = |k: i64| {
+            let (mut sq, mut count) = (0.0, 0usize);
+            for &(i, s) in &frames {
+                let j = i as i64 - k;
+                let Some(&p) = usize::try_from(j).ok().and_then(|j| feet[s].get(j)) else {
+                    continue;
+                };
+                if p.is_finite() {
+                    sq += (inp.total_force_n[i].dot(up) - p).powi(2);
+                    count += 1;
+                }
+            }
+            (count * 10 >= frames.len() * 8).then(|| (sq / count as f64).sqrt())
+        };
+        let Some(at_zero) = rms_at(0) else { continue };
+        // The best lag beyond the bound, and the share of the unshifted error it leaves.
+        let beyond = (reach_min..=reach)
+            .flat_map(|k| [k, -k])
+            .filter_map(|k| rms_at(k).map(|r| (k, r)))
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        let Some((best_k, best)) = beyond else {
+            continue;
+        };
+        let left = if at_zero > 0.0 { best / at_zero } else { 1.0 };
+        let lag_s = best_k as f64 / inp.rate_hz;
+        let span = [frames[0].0, frames[frames.len() - 1].0];
+        b.item(span, left, left > LAG_GAIN, || {
+            format!(
+                "{name}'s force {} the motion's by {:.0} ms over {} frames of single support: {:.1} % BW at that lag, {:.1} unshifted (check the plates' synchronisation with the cameras)",
+                if lag_s > 0.0 { "leads" } else { "trails" },
+                lag_s.abs() * 1000.0,
+                frames.len(),
+                best / inp.body_weight_n * 100.0,
+                at_zero / inp.body_weight_n * 100.0
+            )
+        });
+    }
+    b.done("no plate holds 0.2 s of a single support")
 }
 
 /// The model's mass against the plates' weighing.
