@@ -168,10 +168,10 @@ fn issue_figures_of(weights: &Weights) -> (f64, f64, f64) {
     (hs, to, missed(&all))
 }
 
-/// The toe-off and missed-event goals: median toe-off MAE ≤ 15 ms (12.0 since a capture counts
-/// once), ≤ 2 % of the reference events missed (0.9 %). Met by the shipped weights, trained on
-/// every second grid sample; not by the same training on every sample or every third
-/// (`the_toe_off_goal_is_met_by_the_shipped_grid_only`).
+/// The toe-off and missed-event goals: median toe-off MAE ≤ 15 ms (11.4 since a plate out of
+/// step with the motion is no label; 12.0 before), ≤ 2 % of the reference events missed (0.9 %).
+/// Met by the shipped weights, trained on every second grid sample, and by the same training on
+/// every third (14.9); on every sample 15.3 (`the_events_medians_on_other_grids`).
 #[test]
 fn learned_meets_the_toe_off_and_missed_goals() {
     let (_, to, missed) = issue_figures();
@@ -179,8 +179,9 @@ fn learned_meets_the_toe_off_and_missed_goals() {
     assert!(missed <= 0.02, "missed {missed:.3}");
 }
 
-/// The heel-strike goal: median heel-strike MAE ≤ 10 ms (16.2 since a capture counts once; 11.3
-/// before, with newwalk's motion counted twice).
+/// The heel-strike goal: median heel-strike MAE ≤ 10 ms (12.2 since a plate out of step with the
+/// motion is no label; 16.2 since a capture counts once; 11.3 before, with newwalk's motion
+/// counted twice).
 #[test]
 #[ignore = "issue 26's heel-strike goal, not reached yet (see VALIDATION.md, learned detector)"]
 fn learned_reaches_the_issue_goals() {
@@ -191,29 +192,76 @@ fn learned_reaches_the_issue_goals() {
 /// How firm the events' medians are: the training program with its options as shipped but for
 /// the stride of its samples (the shipped weights take every second grid sample, a choice made
 /// for speed before any score, never tuned), on every sample and on every third. Measured
-/// 2026-12-25, leave-one-lab-out as always: toe offs 19.6 and 19.9 ms against the shipped 12.0,
-/// heel strikes 15.6 and 15.0 against 16.2, missed 0.9 % on each. The 13 per-trial toe-off MAEs
-/// have a gap between about 12 and 20 ms and the median falls on its edge, so one trial crossing
-/// it (sub_labels' plates: 9.5 shipped, 19.6 on every sample) moves the median by 8 ms, and the
-/// goal of 15 lies inside the gap. Asserted: both other grids miss the toe-off goal and the
-/// heel-strike goal (the shipped grid misses the latter too: `learned_reaches_the_issue_goals`,
-/// ignored), so the toe-off goal's pass is the shipped draw's, not the detector's (VALIDATION,
-/// learned detector). Also measured once with scratch switches, not
-/// asserted: the other half of the every-second grid, 17.9 / 18.1 ms (HS / TO); an average of 2
-/// or 4 models each trained on a share of every sample (bagging), 16.6 / 17.1 and 18.0 / 19.9;
-/// the samples within 30–200 ms of a label's change weighted 1–4 times, HS 13.5–26.4.
+/// 2026-12-25, leave-one-lab-out as always, since a plate out of step with the motion is no label
+/// (`a_plate_out_of_step_with_the_motion_is_no_label`): toe offs 15.3 and 14.9 ms against the
+/// shipped 11.4, heel strikes 16.8 and 15.8 against 12.2, 0.9 % missed on each. Before, with
+/// sub_labels' fp2 among the labels: toe offs 19.6 and 19.9 against 12.0, heel strikes 15.6 and
+/// 15.0 against 16.2; the 13 per-trial toe-off MAEs had a gap between about 12 and 20 ms with
+/// the median on its edge. Asserted: the heel-strike goal is missed on both other grids (and on
+/// the shipped one: `learned_reaches_the_issue_goals`, ignored), and their toe offs are within
+/// about a millisecond of the goal's 15 (bound set after measuring). Also measured once before,
+/// with scratch switches, not asserted: the other half of the every-second grid, 17.9 / 18.1 ms
+/// (HS / TO); an average of 2 or 4 models each trained on a share of every sample (bagging),
+/// 16.6 / 17.1 and 18.0 / 19.9; the samples within 30–200 ms of a label's change weighted 1–4
+/// times, HS 13.5–26.4.
 #[test]
-fn the_toe_off_goal_is_met_by_the_shipped_grid_only() {
+fn the_events_medians_on_other_grids() {
     let base = shipped().options;
     for stride in [1, 3] {
         let opts = locoproof::events::learned::TrainOptions { stride, ..base };
         let w = locoproof::events::train::train(trials(), &opts);
         let (hs, to, missed) = issue_figures_of(&w);
         eprintln!("stride {stride}: HS {hs:.1} ms, TO {to:.1} ms, missed {missed:.3}");
-        assert!(to > 15.0, "stride {stride}: toe-off median {to:.1} ms");
+        assert!(to <= 16.0, "stride {stride}: toe-off median {to:.1} ms");
         assert!(hs > 10.0, "stride {stride}: heel-strike median {hs:.1} ms");
         assert!(missed <= 0.02, "stride {stride}: missed {missed:.3}");
     }
+}
+
+/// A plate out of step with the motion is no label and no reference: sub_labels' fp2 (its force
+/// leads the markers by 117 ms, `accuracy::the_plates_keep_time_with_the_motion_but_one`) is
+/// refused where the detectors' sources are opened (`report::files::event_sources`, which the
+/// training program and Table 1 read), said in the trial's warnings, and its contacts are
+/// gone from the plates' events; fp1 stays. walking2 keeps both plates. With it among the labels
+/// the folds of the other labs learned its 0.1 s-early strikes: the issue's per-trial medians
+/// were HS 16.2 / TO 12.0 ms, since HS 12.2 / TO 11.4 (subject01's heel strikes 16.2 → 6.0,
+/// Hamner's run 40.8 → 31.5); Table 1's learned row against the plates, HS median 16.2 → 8.2.
+#[test]
+fn a_plate_out_of_step_with_the_motion_is_no_label() {
+    use locoproof::report::files::event_sources;
+    let sub = event_sources(
+        &data("corpus/sample_04__sub_labels.c3d"),
+        None,
+        &Default::default(),
+    )
+    .unwrap();
+    let g = |name: &str| {
+        sub.trial
+            .ground_reactions
+            .iter()
+            .find(|g| g.name == name)
+            .unwrap()
+    };
+    assert!(g("fp2").refused() && !g("fp1").refused());
+    assert!(
+        sub.trial
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("fp2 refused for the events") && w.contains("out of step")),
+        "{:?}",
+        sub.trial.warnings
+    );
+    let t = trials()
+        .iter()
+        .find(|t| t.file.ends_with("sample_04__sub_labels.c3d"))
+        .unwrap();
+    let plates = t.plates.as_ref().unwrap();
+    // fp1's right foot alone: its strike and toe off; fp2's left foot none.
+    assert!(plates.left.heel_strike.is_empty() && plates.left.toe_off.is_empty());
+    assert_eq!(plates.right.heel_strike.len(), 1);
+    let w2 = event_sources(&data("walking2.c3d"), None, &Default::default()).unwrap();
+    assert!(w2.trial.ground_reactions.iter().all(|g| !g.refused()));
+    assert!(!w2.trial.warnings.iter().any(|w| w.contains("out of step")));
 }
 
 /// A capture counts once in the training and its scores: newwalk and TYPE-2a (c3d.org's sample

@@ -353,9 +353,7 @@ pub fn saturation(
 
 /// A refused plate: its values are not numbers.
 fn refuse(gr: &mut GroundReaction) {
-    gr.force_n.fill(DVec3::NAN);
-    gr.cop_m.fill(DVec3::NAN);
-    gr.free_moment_nm.fill(f64::NAN);
+    gr.refuse();
 }
 
 /// The shortest analog sample over which [`signal_faults`] can tell a fault from a foot, s: at

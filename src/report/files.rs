@@ -15,10 +15,37 @@ use crate::events::SupportSet;
 use crate::io::{self, OpenOptions};
 use crate::model::pipeline::ModelOptions;
 
-/// A file's capture and the detectors' input from its model.
+/// A file's capture and the detectors' input from its model. A plate whose force the analysis
+/// finds out of step with the motion (`plates_keep_time_with_the_motion`) is refused here, and
+/// said in the trial's warnings: its contacts are no reference for the motion's events (Table
+/// 1's plates, the learned detector's labels).
 pub fn event_sources(file: &Path, grf: Option<&Path>, opts: &ModelOptions) -> Result<EventSources> {
-    let trial = io::open_capture(file, grf, &OpenOptions::default())?;
+    let mut trial = io::open_capture(file, grf, &OpenOptions::default())?;
+    refuse_plates_out_of_step(&mut trial, opts);
     Ok(EventSources::of(trial, opts)?)
+}
+
+/// Refuses the plates of `trial` that its analysis (default options but the model's `opts`)
+/// finds out of step with the motion; a trial that cannot be analysed keeps its plates.
+fn refuse_plates_out_of_step(trial: &mut crate::trial::Trial, opts: &ModelOptions) {
+    if trial.ground_reactions.iter().all(|g| g.refused()) {
+        return;
+    }
+    let aopts = AnalysisOptions {
+        model: opts.clone(),
+        ..AnalysisOptions::default()
+    };
+    let Ok(a) = crate::dynamics::analysis::analyze(trial, &aopts) else {
+        return;
+    };
+    for name in &a.validation.plates_out_of_step {
+        if let Some(g) = trial.ground_reactions.iter_mut().find(|g| &g.name == name) {
+            g.refuse();
+            trial.warnings.push(format!(
+                "{name} refused for the events: its force is out of step with the motion's (plates_keep_time_with_the_motion)"
+            ));
+        }
+    }
 }
 
 /// The `events --json` document of one file.

@@ -235,6 +235,13 @@ impl GroundReaction {
     pub fn time_s(&self, i: usize) -> f64 {
         self.first_time_s + i as f64 / self.rate_hz
     }
+    /// Refuses the series: every value becomes not a number (what [`GroundReaction::refused`]
+    /// tells).
+    pub fn refuse(&mut self) {
+        self.force_n.fill(DVec3::NAN);
+        self.cop_m.fill(DVec3::NAN);
+        self.free_moment_nm.fill(f64::NAN);
+    }
     /// Refused by the reader's checks (`io::forceplate`): every value is not a number.
     pub fn refused(&self) -> bool {
         !self.is_empty() && self.force_n.iter().all(|f| f.is_nan())

@@ -175,6 +175,9 @@ pub struct Validation {
     /// adaptation of this motion is judged by ([`Input::original_walking_bounds`]).
     #[serde(skip)]
     pub walking_bounds: Option<WalkingBounds>,
+    /// The plates whose force leads or trails the motion's (`plates_keep_time_with_the_motion`
+    /// fails on them), by series name: no reference for the motion's events either.
+    pub plates_out_of_step: Vec<String>,
 }
 
 /// Everything the checks read.
@@ -713,9 +716,16 @@ pub fn validate(inp: &Input) -> Validation {
         )),
         _ => {}
     }
-    checks.extend(plate_checks(inp));
+    let (plates, mut plates_out_of_step) = plate_checks(inp);
+    checks.extend(plates);
     if inp.legs_observed != [true, true] {
         one_sided(&mut checks, inp.legs_observed, &mut notes);
+    }
+    if !checks
+        .iter()
+        .any(|c| c.id == CheckId::PlatesKeepTimeWithTheMotion && c.status == Status::Fail)
+    {
+        plates_out_of_step.clear();
     }
     let (verdict, reasons) = decide(&checks, &needed);
     Validation {
@@ -726,6 +736,7 @@ pub fn validate(inp: &Input) -> Validation {
         reasons,
         notes,
         walking_bounds,
+        plates_out_of_step,
     }
 }
 

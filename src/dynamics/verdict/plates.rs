@@ -30,17 +30,20 @@ const LAG_GAIN: f64 = 0.5;
 
 /// The plates: each contact within a stance of its foot, the RMS over the frames they measure,
 /// and the body weight they weigh.
-pub(super) fn plate_checks(inp: &Input) -> Vec<Check> {
-    let mut out = Vec::new();
+/// With them, the plates out of step with the motion ([`lag_check`]), by series name.
+pub(super) fn plate_checks(inp: &Input) -> (Vec<Check>, Vec<String>) {
+    let (mut out, mut out_of_step) = (Vec::new(), Vec::new());
     if let Some(m) = inp.measured {
         out.extend(contacts_checks(inp, m));
         out.push(total_check(inp, m));
-        out.push(lag_check(inp, m));
+        let (lag, names) = lag_check(inp, m);
+        out.push(lag);
+        out_of_step = names;
     }
     if let Some(kg) = inp.plates_mass_kg {
         out.push(weight_check(inp, kg));
     }
-    out
+    (out, out_of_step)
 }
 
 /// The plates' contacts against the events' stances: under the wrong foot, or under neither.
@@ -177,7 +180,7 @@ fn total_check(inp: &Input, m: &FeetGrf) -> Check {
 /// motion: its analog channels are out of step with the cameras (an offset the capture's export
 /// carried, a plate on its own clock), and the analysis cannot be trusted against it. A foot
 /// partly off its plate errs at every lag alike, and passes.
-fn lag_check(inp: &Input, m: &FeetGrf) -> Check {
+fn lag_check(inp: &Input, m: &FeetGrf) -> (Check, Vec<String>) {
     let bound_s = LAG_BOUND_S.max(LAG_BOUND_FRAMES / inp.rate_hz);
     let mut b = Builder::new(
         CheckId::PlatesKeepTimeWithTheMotion,
@@ -213,6 +216,7 @@ fn lag_check(inp: &Input, m: &FeetGrf) -> Check {
     names.sort_unstable();
     names.dedup();
     let reach = (LAG_SEARCH_S * inp.rate_hz).round() as i64;
+    let mut out_of_step = Vec::new();
     // The first lag beyond the bound, frames.
     let reach_min = (bound_s * inp.rate_hz + 1e-9).floor() as i64 + 1;
     for name in names {
@@ -268,6 +272,9 @@ fn lag_check(inp: &Input, m: &FeetGrf) -> Check {
             continue;
         };
         let left = if at_zero > 0.0 { best / at_zero } else { 1.0 };
+        if left <= LAG_GAIN {
+            out_of_step.push(name.to_string());
+        }
         let lag_s = best_k as f64 / inp.rate_hz;
         let span = [frames[0].0, frames[frames.len() - 1].0];
         b.item(span, left, left > LAG_GAIN, || {
@@ -281,7 +288,10 @@ fn lag_check(inp: &Input, m: &FeetGrf) -> Check {
             )
         });
     }
-    b.done("no plate holds 0.2 s of a single support")
+    (
+        b.done("no plate holds 0.2 s of a single support"),
+        out_of_step,
+    )
 }
 
 /// The model's mass against the plates' weighing.
