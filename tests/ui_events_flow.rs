@@ -362,3 +362,35 @@ fn the_hand_labels_reference_is_only_the_hand_labels() {
     assert!(file_events.is_empty());
     assert!(d.result(locoproof::ui::detectors::FILE).is_none());
 }
+
+/// The detector panel takes the plates as Table 1 does: a plate the analysis finds out of step
+/// with the motion is no reference. On sub_labels (fp2 leads its markers by 117 ms) the
+/// forceplate row holds fp1's right stance alone, none of fp2's left one.
+#[test]
+fn the_detector_panel_takes_no_plate_out_of_step() {
+    let dir = TempDir::new("out-of-step");
+    let c3d = dir.path().join("sub_labels.c3d");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/corpus/sample_04__sub_labels.c3d"),
+        &c3d,
+    )
+    .unwrap();
+    let mut app = App::with_data_dir(Some(c3d), Some(dir.path().join("data")));
+    app.tool = Tool::Detectors;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .build_eframe(move |_cc| app);
+    h.run();
+    let plates = h
+        .state()
+        .detectors
+        .result("forceplate")
+        .expect("the plates' row")
+        .events
+        .clone();
+    assert!(
+        plates.left.heel_strike.is_empty() && plates.left.toe_off.is_empty(),
+        "{plates:?}"
+    );
+    assert_eq!(plates.right.heel_strike.len(), 1, "{plates:?}");
+}

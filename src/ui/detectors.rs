@@ -111,11 +111,38 @@ pub struct MethodResult {
     pub score: Option<Score>,
 }
 
+/// The plates' contacts of `trial` as `locoproof events` takes them, the plates named in
+/// `out_of_step` refused (their force keeps no time with the motion).
+fn plate_events(
+    trial: &Trial,
+    out_of_step: &[String],
+    force_n: f64,
+    input: &Input,
+) -> Option<Events> {
+    if out_of_step.is_empty() {
+        return events::from_trial_forces(trial, force_n, Some(input));
+    }
+    let mut series = trial.ground_reactions.clone();
+    for g in series.iter_mut().filter(|g| out_of_step.contains(&g.name)) {
+        g.refuse();
+    }
+    Some(events::from_force(
+        &series,
+        &trial.force_plates,
+        trial.vertical_axis.unit(),
+        force_n,
+        Some(input),
+    ))
+}
+
 /// The detectors' input, built once per analysis.
 struct Source {
     input: Input,
     walk: Walk,
     rate_hz: f64,
+    /// The plates the analysis found out of step with the motion: no reference here, as in
+    /// Table 1 (`report::files::event_sources`).
+    out_of_step: Vec<String>,
 }
 
 pub struct DetectorPanel {
@@ -234,6 +261,7 @@ impl DetectorPanel {
                     walk: input.walk(),
                     input,
                     rate_hz: trial.point_rate_hz,
+                    out_of_step: a.validation.plates_out_of_step.clone(),
                 }
             });
         }
@@ -286,8 +314,7 @@ impl DetectorPanel {
         };
         let mut all: Vec<(&'static str, Events)> =
             events::detect_all(&src.input, &src.walk, self.support, of);
-        if let Some(e) = events::from_trial_forces(trial, of(FORCEPLATE).force_n, Some(&src.input))
-        {
+        if let Some(e) = plate_events(trial, &src.out_of_step, of(FORCEPLATE).force_n, &src.input) {
             all.push((FORCEPLATE, e));
         }
         all.extend(references(hand, trial));
