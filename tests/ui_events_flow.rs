@@ -393,4 +393,6 @@ fn the_detector_panel_takes_no_plate_out_of_step() {
         "{plates:?}"
     );
     assert_eq!(plates.right.heel_strike.len(), 1, "{plates:?}");
+    // The panel says why.
+    h.get_by_label_contains("forceplate: fp2 left out, out of step with the motion");
 }

@@ -435,6 +435,16 @@ impl DetectorPanel {
                 .weak(),
             );
         }
+        if let Some(src) = self.source.as_ref().filter(|s| !s.out_of_step.is_empty()) {
+            ui.label(
+                egui::RichText::new(format!(
+                    "forceplate: {} left out, out of step with the motion (the verdict's plates_keep_time_with_the_motion)",
+                    src.out_of_step.join(", ")
+                ))
+                .small()
+                .weak(),
+            );
+        }
         let reference_count = self.reference_events().map_or(0, Events::count);
         ui.label(
             egui::RichText::new(format!(
