@@ -23,13 +23,25 @@ mod ui_common;
 use ui_common::{labels, TempDir};
 
 fn walking2_in(dir: &Path) -> PathBuf {
-    let to = dir.join("walking2.c3d");
-    std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/walking2.c3d"),
-        &to,
-    )
-    .unwrap();
+    copied_in(dir, "tests/data/walking2.c3d", "walking2.c3d")
+}
+
+/// The repository's file `from` copied into `dir` as `name`.
+fn copied_in(dir: &Path, from: &str, name: &str) -> PathBuf {
+    let to = dir.join(name);
+    std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join(from), &to).unwrap();
     to
+}
+
+/// The window on `file` (its data folder in `dir`), on the detector panel, run once.
+fn detectors_on(file: PathBuf, dir: &Path) -> Harness<'static, App> {
+    let mut app = App::with_data_dir(Some(file), Some(dir.join("data")));
+    app.tool = Tool::Detectors;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .build_eframe(move |_cc| app);
+    h.run();
+    h
 }
 
 /// One parameter as stored: type (-1 char, 1 byte, 2 int16, 4 float), dimensions, data bytes.
@@ -156,12 +168,7 @@ fn detector_events_become_labels_are_corrected_and_written_into_the_c3d() {
     let dir = TempDir::new("flow");
     let c3d = walking2_in(dir.path());
     let original = std::fs::read(&c3d).unwrap();
-    let mut app = App::with_data_dir(Some(c3d.clone()), Some(dir.path().join("data")));
-    app.tool = Tool::Detectors;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 900.0))
-        .build_eframe(move |_cc| app);
-    h.run();
+    let mut h = detectors_on(c3d.clone(), dir.path());
     assert!(labels(&h).is_empty(), "a fresh copy has no session");
 
     // "use zeni as labels": zeni's events, every one of them, as one undoable change.
@@ -342,12 +349,7 @@ fn the_hand_labels_reference_is_only_the_hand_labels() {
     let c3d = walking2_in(dir.path());
     let file_events =
         locoproof::events::from_labels(&io::open(&c3d, &OpenOptions::default()).unwrap().events);
-    let mut app = App::with_data_dir(Some(c3d), Some(dir.path().join("data")));
-    app.tool = Tool::Detectors;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 900.0))
-        .build_eframe(move |_cc| app);
-    h.run();
+    let mut h = detectors_on(c3d, dir.path());
     h.state_mut().detectors.reference = Reference::HandLabels;
     h.state_mut().detectors.invalidate();
     h.run();
@@ -369,18 +371,12 @@ fn the_hand_labels_reference_is_only_the_hand_labels() {
 #[test]
 fn the_detector_panel_takes_no_plate_out_of_step() {
     let dir = TempDir::new("out-of-step");
-    let c3d = dir.path().join("sub_labels.c3d");
-    std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/corpus/sample_04__sub_labels.c3d"),
-        &c3d,
-    )
-    .unwrap();
-    let mut app = App::with_data_dir(Some(c3d), Some(dir.path().join("data")));
-    app.tool = Tool::Detectors;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 900.0))
-        .build_eframe(move |_cc| app);
-    h.run();
+    let c3d = copied_in(
+        dir.path(),
+        "tests/data/corpus/sample_04__sub_labels.c3d",
+        "sub_labels.c3d",
+    );
+    let h = detectors_on(c3d, dir.path());
     let plates = h
         .state()
         .detectors

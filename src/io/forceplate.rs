@@ -185,7 +185,7 @@ fn check_plate(
         }
     }
     if let Some(sat) = saturation(plate, analog, &gr, up) {
-        refuse(&mut gr);
+        gr.refuse();
         notes.push(format!(
             "refused: its channel {} ({}) sits at {:.4} {} over {:.1} ms from {:.3} s while the plate is loaded, {}: a saturated channel measures no foot",
             plate.channels[sat.channel] + 1,
@@ -204,7 +204,7 @@ fn check_plate(
     }
     let faults = signal_faults(&gr, up);
     if let Some(first) = faults.first() {
-        refuse(&mut gr);
+        gr.refuse();
         notes.push(format!(
             "refused: its vertical force steps by {:.0} N ({:.0} % of its largest) from one sample to the next ({:.2} ms) at {:.3} s and stays there ({} such step(s)): no foot loads or unloads a plate that fast, a fault of the signal (an amplifier reset, a saturation, lost samples)",
             first.step_n.abs(),
@@ -245,7 +245,7 @@ fn check_plate(
                     ));
                 }
                 None => {
-                    refuse(&mut gr);
+                    gr.refuse();
                     notes.push(format!(
                         "refused: its centre of pressure is off the plate at {:.0} % of the loaded samples, whatever the moment unit",
                         (1.0 - share) * 100.0
@@ -349,11 +349,6 @@ pub fn saturation(
         }
     }
     best
-}
-
-/// A refused plate: its values are not numbers.
-fn refuse(gr: &mut GroundReaction) {
-    gr.refuse();
 }
 
 /// The shortest analog sample over which [`signal_faults`] can tell a fault from a foot, s: at

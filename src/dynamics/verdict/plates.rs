@@ -220,27 +220,20 @@ fn lag_check(inp: &Input, m: &FeetGrf) -> (Check, Vec<String>) {
     // The first lag beyond the bound, frames.
     let reach_min = (bound_s * inp.rate_hz + 1e-9).floor() as i64 + 1;
     for name in names {
-        // The frames where the motion has one foot alone down, during this plate's contact
-        // under that foot.
+        // Per frame, the foot this plate's contact is under (0 left, 1 right), then the frames
+        // where the motion has that foot alone down.
+        let mut under: Vec<Option<usize>> = vec![None; n];
+        for c in m.contacts.iter().filter(|c| c.series == name) {
+            let Some(side) = c.side else { continue };
+            let a = inp.times.partition_point(|&t| t < c.start_s);
+            let b = inp.times.partition_point(|&t| t <= c.end_s).min(n);
+            under[a.min(b)..b].fill(Some(usize::from(side == Side::Right)));
+        }
         let frames: Vec<(usize, usize)> = (known.start..known.end.min(n))
             .filter_map(|i| {
-                let t = inp.times[i];
-                let (l, r) = (
-                    inp.contacts.left[i].is_some(),
-                    inp.contacts.right[i].is_some(),
-                );
-                if l == r || !inp.total_force_n[i].is_finite() {
-                    return None;
-                }
-                let side = if l { Side::Left } else { Side::Right };
-                m.contacts
-                    .iter()
-                    .any(|c| {
-                        c.series == name
-                            && c.side == Some(side)
-                            && (c.start_s..=c.end_s).contains(&t)
-                    })
-                    .then_some((i, usize::from(side == Side::Right)))
+                let s = under[i]?;
+                let down = [&inp.contacts.left, &inp.contacts.right].map(|d| d[i].is_some());
+                (down[s] && !down[1 - s] && inp.total_force_n[i].is_finite()).then_some((i, s))
             })
             .collect();
         if (frames.len() as f64) < 0.2 * inp.rate_hz {
